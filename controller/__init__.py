@@ -1,0 +1,16 @@
+"""Drag-tracking guidance: the ISS guidance law, the high-gain observer, the reference profile.
+
+Pure numerics in SI units; nothing here imports an FMI library. `reference_design` (which
+imports the plant) is the offline generator of the reference table and is not shipped in
+the guidance FMU.
+"""
+
+from .guidance import Command, GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model, guidance_law
+from .observer import DISCRETIZATIONS, HighGainObserver, discretize, observer_matrices
+from .reference import DATA_FILE, ReferenceProfile
+
+__all__ = [
+    "Command", "DATA_FILE", "DISCRETIZATIONS", "GuidanceGains", "GuidanceModel",
+    "HighGainObserver", "ReferenceProfile", "discretize", "drag_dynamics", "drag_rate_model",
+    "guidance_law", "observer_matrices",
+]

@@ -1,0 +1,87 @@
+"""High-gain observer of the drag-tracking error (the paper's Eq. 16) and its discretization.
+
+Continuous form, x = (x1, x2) = (D - D*, D' - D*'), only x1 measured:
+
+  xh1' = xh2 + (l1 / eps) (x1 - xh1)
+  xh2' = -(a / eps0^2) x1 - (b / eps0) xh2 + (l2 / eps^2) (x1 - xh1)
+
+i.e. xh' = M xh + N x1 with
+  M = [[-l1/eps, 1], [-l2/eps^2, -b/eps0]],  N = [l1/eps, l2/eps^2 - a/eps0^2].
+
+A guidance computer samples x1 every T seconds and holds it, so over one sample period the
+observer is a linear system with a constant input and xh(k+1) = Phi xh(k) + Gamma x1(k):
+
+  exact : Phi = exp(M T), Gamma = int_0^T exp(M s) ds N  (zero-order-hold equivalent; the
+          default; stable for every T since M is Hurwitz)
+  euler : Phi = I + M T, Gamma = T N  (one forward-Euler step per period)
+  rk4   : one classical Runge-Kutta step per period with x1 held:
+          Phi = sum_{k<=4} (M T)^k / k!, Gamma = T sum_{k<=3} (M T)^k / (k+1)! N
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import expm
+
+DISCRETIZATIONS = ("exact", "euler", "rk4")
+
+
+def observer_matrices(a: float, b: float, eps0: float, l1: float, l2: float, eps: float):
+    """(M, N) of the continuous observer as numpy arrays."""
+    m = np.array([[-l1 / eps, 1.0], [-l2 / eps**2, -b / eps0]])
+    n = np.array([l1 / eps, l2 / eps**2 - a / eps0**2])
+    return m, n
+
+
+def discretize(m: np.ndarray, n: np.ndarray, period: float, method: str):
+    """(Phi, Gamma) of one sample period for the given method (see the module docstring)."""
+    if method == "exact":
+        aug = np.zeros((3, 3))
+        aug[:2, :2] = m * period
+        aug[:2, 2] = n * period
+        e = expm(aug)
+        return e[:2, :2], e[:2, 2]
+    mt = m * period
+    eye = np.eye(2)
+    if method == "euler":
+        return eye + mt, n * period
+    if method == "rk4":
+        mt2 = mt @ mt
+        mt3 = mt2 @ mt
+        phi = eye + mt + mt2 / 2.0 + mt3 / 6.0 + mt3 @ mt / 24.0
+        gamma = period * (eye + mt / 2.0 + mt2 / 6.0 + mt3 / 24.0) @ n
+        return phi, gamma
+    raise ValueError(
+        f"observer_discretization = {method!r}: must be one of {', '.join(DISCRETIZATIONS)}"
+    )
+
+
+class HighGainObserver:
+    """The sampled observer; state starts at zero (the paper's choice)."""
+
+    def __init__(self, a, b, eps0, l1, l2, eps, method: str = "exact"):
+        if method not in DISCRETIZATIONS:
+            discretize(np.zeros((2, 2)), np.zeros(2), 1.0, method)  # raises with the message
+        self.m, self.n = observer_matrices(a, b, eps0, l1, l2, eps)
+        self.method = method
+        self.x1_hat = 0.0
+        self.x2_hat = 0.0
+        self._period = None
+        self._coef = None
+
+    def step(self, x1: float, period: float) -> None:
+        """Advance one sample period with the measurement x1 held."""
+        if period != self._period:
+            phi, gam = discretize(self.m, self.n, period, self.method)
+            self._coef = (phi[0, 0], phi[0, 1], phi[1, 0], phi[1, 1], gam[0], gam[1])
+            self._period = period
+        p00, p01, p10, p11, g0, g1 = self._coef
+        z1, z2 = self.x1_hat, self.x2_hat
+        self.x1_hat = p00 * z1 + p01 * z2 + g0 * x1
+        self.x2_hat = p10 * z1 + p11 * z2 + g1 * x1
+
+    @property
+    def finite(self) -> bool:
+        return math.isfinite(self.x1_hat) and math.isfinite(self.x2_hat)

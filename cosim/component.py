@@ -1,0 +1,278 @@
+"""What the master sees of a simulator: the Component interface, and its FMU implementation.
+
+Call order for one run (the master keeps to it; an implementation may rely on it):
+
+  initialize(start_time, parameters)   set parameters, enter and exit initialization
+  repeat:  set_inputs(...) / get_outputs()   any number, at the current time
+           do_step(t, h)                      advance from t to t + h
+  reset()                              back to the state before initialize (next run)
+  close()                              free everything (once, at the end)
+
+Outputs are addressed by position in `output_names` (every output variable, of any type,
+read as floats), inputs by the handles that input_handles() returns.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from abc import ABC, abstractmethod
+from ctypes import byref
+from pathlib import Path
+from typing import Mapping, Sequence
+
+from .errors import ComponentError, ConfigurationError, FmuLoadError
+
+
+class Component(ABC):
+    """A simulator with named inputs and outputs, stepped in time by the master."""
+
+    name: str
+    output_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+
+    @abstractmethod
+    def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None: ...
+
+    @abstractmethod
+    def input_handles(self, names: Sequence[str]): ...
+
+    @abstractmethod
+    def set_inputs(self, handles, values: Sequence[float]) -> None: ...
+
+    @abstractmethod
+    def get_outputs(self) -> list[float]: ...
+
+    @abstractmethod
+    def do_step(self, t: float, h: float) -> None: ...
+
+    def reset(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+_TYPES = ("Real", "Integer", "Boolean", "String")
+
+
+class FmuComponent(Component):
+    """An FMI 2.0 co-simulation FMU through fmpy's FMU2Slave.
+
+    The FMU is extracted once; reset() reuses the same instance for the next run. Messages
+    the FMU logs are kept (status, text); errors carry those at warning level and above.
+    """
+
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
+        from fmpy import extract, read_model_description  # noqa: PLC0415
+
+        self.name = name
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise FmuLoadError(f"{name}: FMU file {self.path} does not exist")
+        try:
+            md = read_model_description(str(self.path), validate=False)
+        except Exception as exc:  # fmpy raises zipfile/xml/its own errors
+            raise FmuLoadError(f"{name}: {self.path} is not a readable FMU: {exc}") from None
+        if md.fmiVersion != "2.0":
+            raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI 2.0 is needed")
+        if md.coSimulation is None:
+            raise FmuLoadError(f"{name}: {self.path} has no co-simulation interface")
+        self.model_description = md
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+        self._owns_unzip_dir = unzip_dir is None
+        self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
+        self._make_instance()
+
+        outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES[:3]]
+        self.output_names = tuple(v.name for v in outputs)
+        self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
+        self._groups = []  # (getter, ctypes vr array, ctypes value array, positions)
+        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference  # noqa
+
+        ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+        getter = {"Real": self._fmu.fmi2GetReal, "Integer": self._fmu.fmi2GetInteger,
+                  "Boolean": self._fmu.fmi2GetBoolean}
+        for kind in _TYPES[:3]:
+            pos = [i for i, v in enumerate(outputs) if v.type == kind]
+            if pos:
+                vrs = (fmi2ValueReference * len(pos))(*[outputs[i].valueReference for i in pos])
+                vals = (ctype[kind] * len(pos))()
+                self._groups.append((getter[kind], vrs, vals, pos))
+        self._n_out = len(outputs)
+        self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
+        self._initialized = False
+
+    def _make_instance(self) -> None:
+        from fmpy.fmi2 import (  # noqa: PLC0415
+            FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy import calloc, free  # noqa: PLC0415
+
+        md = self.model_description
+        self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzip_dir,
+                              modelIdentifier=md.coSimulation.modelIdentifier,
+                              instanceName=self.name)
+
+        def logger(env, instance, status, category, message):
+            text = message.decode("utf-8", "replace") if message else ""
+            self.messages.append((int(status), text))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy  # noqa: PLC0415
+
+            addLoggerProxy(byref(cb))
+        except Exception:  # the proxy only formats printf-style messages
+            pass
+        self._callbacks = cb  # keep alive as long as the instance
+        try:
+            self._fmu.instantiate(callbacks=cb, loggingOn=True)
+        except Exception as exc:
+            raise FmuLoadError(f"{self.name}: could not instantiate {self.path}: {exc}"
+                               + self._message_tail()) from None
+
+    def _message_tail(self) -> str:
+        msgs = [m for s, m in self.messages if s >= 1]
+        return ("\n" + "\n".join(f"  {m}" for m in msgs)) if msgs else ""
+
+    def _fail(self, function: str, exc: Exception) -> ComponentError:
+        status = getattr(exc, "status", 4)
+        msgs = [m for s, m in self.messages if s >= 1]
+        self.messages.clear()
+        return ComponentError(self.name, function, status, msgs)
+
+    # -- Component interface ------------------------------------------------------------
+
+    def check_parameters(self, parameters: Mapping[str, object]) -> None:
+        """Raise ConfigurationError for every name that is not a settable variable or a value
+        of the wrong type or outside the declared min/max."""
+        problems = []
+        for key, value in parameters.items():
+            var = self.variables.get(key)
+            if var is None:
+                problems.append(f"{self.name}.{key}: no such variable in {self.path.name}")
+                continue
+            if var.causality not in ("parameter", "input") or var.variability == "constant":
+                problems.append(f"{self.name}.{key}: is {var.causality}, not a parameter")
+                continue
+            problems += _check_value(f"{self.name}.{key}", var, value)
+        if problems:
+            raise ConfigurationError("; ".join(problems))
+
+    def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
+        self.check_parameters(parameters)
+        fmu = self._fmu
+        step = "fmi2SetupExperiment"
+        try:
+            fmu.setupExperiment(startTime=start_time)
+            step = "fmi2EnterInitializationMode"
+            fmu.enterInitializationMode()
+            for key, value in parameters.items():
+                step = f"fmi2Set{self.variables[key].type} ({key})"
+                self._set_value(self.variables[key], value)
+            step = "fmi2ExitInitializationMode"
+            fmu.exitInitializationMode()
+        except Exception as exc:
+            raise self._fail(step, exc) from None
+        errors = [m for s, m in self.messages if s >= 3]
+        if errors:  # pythonfmu cannot fail exitInitializationMode; it logs instead
+            raise ComponentError(self.name, "fmi2ExitInitializationMode", 3, errors)
+        self.messages.clear()
+        self._initialized = True
+
+    def _set_value(self, var, value) -> None:
+        vr = [var.valueReference]
+        if var.type == "Real":
+            self._fmu.setReal(vr, [float(value)])
+        elif var.type == "Integer":
+            self._fmu.setInteger(vr, [int(value)])
+        elif var.type == "Boolean":
+            self._fmu.setBoolean(vr, [bool(value)])
+        else:
+            self._fmu.setString(vr, [str(value)])
+
+    def input_handles(self, names: Sequence[str]):
+        vrs = []
+        for n in names:
+            var = self.variables.get(n)
+            if var is None or var.causality != "input" or var.type != "Real":
+                raise ConfigurationError(f"{self.name}.{n}: not a Real input of {self.path.name}")
+            vrs.append(var.valueReference)
+        return (self._fmi2ValueReference * len(vrs))(*vrs), len(vrs)
+
+    def set_inputs(self, handles, values) -> None:
+        vrs, n = handles
+        try:
+            self._fmu.fmi2SetReal(self._fmu.component, vrs, n, (self._fmi2Real * n)(*values))
+        except Exception as exc:
+            raise self._fail("fmi2SetReal", exc) from None
+
+    def get_outputs(self) -> list[float]:
+        out = [0.0] * self._n_out
+        comp = self._fmu.component
+        try:
+            for getter, vrs, vals, pos in self._groups:
+                getter(comp, vrs, len(pos), vals)
+                for i, v in zip(pos, vals):
+                    out[i] = float(v)
+        except Exception as exc:
+            raise self._fail("fmi2Get", exc) from None
+        return out
+
+    def do_step(self, t: float, h: float) -> None:
+        try:
+            self._fmu.fmi2DoStep(self._fmu.component, t, h, 1)
+        except Exception as exc:
+            raise self._fail(f"fmi2DoStep(t={t:g}, h={h:g})", exc) from None
+
+    def reset(self) -> None:
+        if self._initialized:
+            try:
+                self._fmu.reset()
+            except Exception as exc:
+                raise self._fail("fmi2Reset", exc) from None
+            self.messages.clear()
+            self._initialized = False
+
+    def close(self) -> None:
+        fmu, self._fmu = getattr(self, "_fmu", None), None
+        if fmu is not None:
+            try:
+                if self._initialized:
+                    fmu.terminate()
+            finally:
+                fmu.freeInstance()
+                if self._owns_unzip_dir:
+                    shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+
+def _check_value(label: str, var, value) -> list[str]:
+    if var.type == "Real":
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            return [f"{label} = {value!r}: not a number"]
+        if math.isnan(x):
+            return [f"{label} = nan: not a number"]
+        lo = float(var.min) if var.min is not None else -math.inf
+        hi = float(var.max) if var.max is not None else math.inf
+        if not lo <= x <= hi:
+            return [f"{label} = {x:g}: outside [{lo:g}, {hi:g}]"]
+    elif var.type == "Integer":
+        if isinstance(value, float) and not value.is_integer():
+            return [f"{label} = {value!r}: not an integer"]
+        try:
+            int(value)
+        except (TypeError, ValueError):
+            return [f"{label} = {value!r}: not an integer"]
+    elif var.type == "Boolean" and not isinstance(value, (bool, int)):
+        return [f"{label} = {value!r}: not a Boolean"]
+    return []
+
+
+__all__ = ["Component", "FmuComponent"]

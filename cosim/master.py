@@ -1,0 +1,288 @@
+"""A fixed-step co-simulation master.
+
+The master knows components, connections and a clock; it does not know what they model.
+
+Communication points are t_k = t0 + k h, computed from the integer k (never accumulated).
+At each t_k the master exchanges values, records every output, checks the stop signal,
+and then steps every component from t_k to t_k + h.
+
+Coupling schemes (what each means for a plant -> controller -> plant loop, with a
+controller whose command is a direct feedthrough of its inputs, like DragGuidance):
+
+* gauss-seidel (default): components are visited in the system's order; each one's inputs
+  fed by components earlier in the order are set from their current outputs, then its
+  outputs are read; after the pass, the inputs fed by components later in the order are set
+  from their (now current) outputs. A component placed before one of its sources must
+  therefore not have direct feedthrough from that input (that would be an algebraic loop,
+  which this master does not iterate); the plant has none. With the
+  order (plant, controller), the command held over [t_k, t_k + h] is computed from the
+  plant's outputs at t_k: a zero-delay sampled-data loop, which is what a guidance
+  computer sampling at 1/h and commanding immediately does.
+* jacobi: every component's outputs are read first, then every input is set. The command
+  held over [t_k, t_k + h] was computed by the controller from the plant outputs it was
+  given at t_(k-1): one communication step of delay in the measurement path (plus the
+  hold). This is the fixed-step algorithm of libcosim and of fmpy's simulate_ssp.
+
+Both schemes start with one Gauss-Seidel exchange at t0 after initialization, so that every
+input has a consistent value before the first step. A component that fails (an FMI call
+returns discard, error or fatal) stops the run; the master first finishes the step for the
+other components so that every failure at that point is reported together, and the result
+recorded so far travels with the error.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .component import Component
+from .errors import ComponentError, ConfigurationError, CosimulationError
+
+SCHEMES = ("gauss-seidel", "jacobi")
+
+
+@dataclass(frozen=True)
+class Connection:
+    """source.output -> destination.input"""
+
+    source: str
+    output: str
+    destination: str
+    input: str
+
+    def __str__(self) -> str:
+        return f"{self.source}.{self.output} -> {self.destination}.{self.input}"
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Communication step h [s], coupling scheme, start and stop time [s].
+
+    stop_signal: (component, output) that ends the run when it becomes non-zero, or None.
+    """
+
+    comm_step: float = 0.1
+    scheme: str = "gauss-seidel"
+    start_time: float = 0.0
+    stop_time: float = 1000.0
+    stop_signal: tuple[str, str] | None = None
+
+    def problems(self) -> list[str]:
+        out = []
+        if not (isinstance(self.comm_step, (int, float)) and math.isfinite(self.comm_step)
+                and self.comm_step > 0.0):
+            out.append(f"comm_step = {self.comm_step}: must be a finite number > 0 s")
+        if self.scheme not in SCHEMES:
+            out.append(f"scheme = {self.scheme!r}: must be one of {', '.join(SCHEMES)}")
+        if not (math.isfinite(self.start_time) and math.isfinite(self.stop_time)
+                and self.stop_time > self.start_time):
+            out.append(f"stop_time = {self.stop_time}: must be finite and after "
+                       f"start_time = {self.start_time}")
+        return out
+
+
+@dataclass
+class Result:
+    """What a run recorded: one row per communication point.
+
+    time[k] = t0 + k h; columns["component.output"][k] is that output at t_k (after the
+    exchange at t_k). `ended_by` is 'stop-signal' or 'stop-time'.
+    """
+
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    settings: Settings
+    ended_by: str
+    steps: int
+    metadata: dict = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        try:
+            return self.columns[key]
+        except KeyError:
+            raise KeyError(f"no recorded output {key!r}; have {', '.join(self.columns)}") from None
+
+    def final(self, key: str) -> float:
+        return float(self[key][-1])
+
+
+class _Recorder:
+    """Rows of floats in a growing numpy array (amortized O(1) per row)."""
+
+    def __init__(self, width: int, capacity: int = 4096):
+        self.data = np.empty((capacity, width))
+        self.n = 0
+
+    def add(self, row: list[float]) -> None:
+        if self.n == len(self.data):
+            self.data = np.concatenate([self.data, np.empty_like(self.data)])
+        self.data[self.n] = row
+        self.n += 1
+
+    def rows(self) -> np.ndarray:
+        return self.data[: self.n]
+
+
+class Master:
+    """Runs a system of components with fixed communication steps.
+
+    components: in Gauss-Seidel order. connections: source.output -> destination.input,
+    each input fed at most once. parameters: {component: {variable: value}}.
+    """
+
+    def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
+                 parameters: Mapping[str, Mapping[str, object]] | None = None):
+        self.components = list(components)
+        self.by_name = {c.name: c for c in self.components}
+        if len(self.by_name) != len(self.components):
+            raise ConfigurationError("component names must be unique")
+        self.connections = list(connections)
+        self.parameters = {k: dict(v) for k, v in (parameters or {}).items()}
+        self._plan = self._make_plan()
+        self._runs = 0
+
+    def _make_plan(self):
+        problems = []
+        for comp_name in self.parameters:
+            if comp_name not in self.by_name:
+                problems.append(f"parameters for unknown component {comp_name!r}")
+        fed = {}
+        out_index = {}
+        for c in self.components:
+            out_index[c.name] = {n: i for i, n in enumerate(c.output_names)}
+        incoming = {c.name: [] for c in self.components}
+        for conn in self.connections:
+            src = self.by_name.get(conn.source)
+            dst = self.by_name.get(conn.destination)
+            if src is None or dst is None:
+                missing = conn.source if src is None else conn.destination
+                problems.append(f"{conn}: no component named {missing!r}")
+                continue
+            if conn.output not in out_index[src.name]:
+                problems.append(f"{conn}: {src.name} has no output {conn.output!r}")
+            if conn.input not in dst.input_names:
+                problems.append(f"{conn}: {dst.name} has no input {conn.input!r}")
+            key = (conn.destination, conn.input)
+            if key in fed:
+                problems.append(f"{conn}: input already fed by {fed[key]}")
+            fed[key] = conn
+            incoming[dst.name].append(conn)
+        if problems:
+            raise ConfigurationError("invalid system: " + "; ".join(problems))
+        plan = []
+        order = {c.name: i for i, c in enumerate(self.components)}
+        for i, c in enumerate(self.components):
+            groups = []
+            for backward in (False, True):
+                conns = [x for x in incoming[c.name] if (order[x.source] >= i) == backward]
+                sources = [(order[x.source], out_index[x.source][x.output]) for x in conns]
+                handles = c.input_handles([x.input for x in conns]) if conns else None
+                groups.append((handles, sources))
+            plan.append((c, *groups[0], *groups[1]))
+        return plan
+
+    def run(self, settings: Settings = Settings()) -> Result:
+        """Initialize every component, run to the stop signal or stop time, return the record."""
+        problems = settings.problems()
+        if settings.stop_signal is not None:
+            comp, out = settings.stop_signal
+            if comp not in self.by_name or out not in self.by_name[comp].output_names:
+                problems.append(f"stop_signal {comp}.{out}: no such output")
+        if problems:
+            raise ConfigurationError("; ".join(problems))
+        if self._runs:
+            for c in self.components:
+                c.reset()
+        self._runs += 1
+
+        t0, h = float(settings.start_time), float(settings.comm_step)
+        for c in self.components:
+            c.initialize(t0, self.parameters.get(c.name, {}))
+
+        names = [f"{c.name}.{n}" for c in self.components for n in c.output_names]
+        offsets = np.cumsum([0] + [len(c.output_names) for c in self.components])
+        stop_col = None
+        if settings.stop_signal is not None:
+            comp, out = settings.stop_signal
+            ci = self.components.index(self.by_name[comp])
+            stop_col = offsets[ci] + self.by_name[comp].output_names.index(out)
+        rec = _Recorder(len(names) + 1)
+        plan = self._plan
+        n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
+        outputs = [None] * len(plan)
+
+        def gauss_seidel():
+            for i, (c, handles, sources, _bh, _bs) in enumerate(plan):
+                if handles is not None:
+                    c.set_inputs(handles, [outputs[j][p] for j, p in sources])
+                outputs[i] = c.get_outputs()
+            for c, _h, _s, handles, sources in plan:
+                if handles is not None:
+                    c.set_inputs(handles, [outputs[j][p] for j, p in sources])
+
+        def jacobi():
+            for i, entry in enumerate(plan):
+                outputs[i] = entry[0].get_outputs()
+            for c, h1, s1, h2, s2 in plan:
+                for handles, sources in ((h1, s1), (h2, s2)):
+                    if handles is not None:
+                        c.set_inputs(handles, [outputs[j][p] for j, p in sources])
+
+        exchange = gauss_seidel if settings.scheme == "gauss-seidel" else jacobi
+
+        k, t, ended_by = 0, t0, "stop-time"
+        try:
+            gauss_seidel()  # consistent inputs at t0, whatever the scheme
+            while True:
+                t = t0 + k * h
+                if k > 0:
+                    exchange()
+                row = [t]
+                for o in outputs:
+                    row.extend(o)
+                rec.add(row)
+                if stop_col is not None and row[stop_col + 1] != 0.0:
+                    ended_by = "stop-signal"
+                    break
+                if k >= n_max:
+                    break
+                errors = []
+                for c in self.components:
+                    try:
+                        c.do_step(t, h)
+                    except ComponentError as exc:
+                        errors.append(exc)
+                if errors:
+                    raise CosimulationError(t, errors, self._result(rec, names, settings,
+                                                                    "error", k))
+                k += 1
+        except ComponentError as exc:
+            raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k)) \
+                from None
+        return self._result(rec, names, settings, ended_by, k)
+
+    @staticmethod
+    def _result(rec, names, settings, ended_by, k) -> Result:
+        rows = rec.rows().copy()
+        columns = {n: rows[:, i + 1] for i, n in enumerate(names)}
+        return Result(rows[:, 0], columns, settings, ended_by, k)
+
+    def close(self) -> None:
+        """Free every component (collects and re-raises the first failure at the end)."""
+        first = None
+        for c in self.components:
+            try:
+                c.close()
+            except Exception as exc:  # free the others regardless
+                first = first or exc
+        if first is not None:
+            raise first
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

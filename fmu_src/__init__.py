@@ -1,0 +1,1 @@
+"""FMU sources: the pythonfmu slaves, their variable tables and the build."""

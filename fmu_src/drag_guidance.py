@@ -1,0 +1,152 @@
+"""DragGuidance: the drag-tracking guidance law and high-gain observer as an FMI 2.0
+co-simulation slave (template; the build replaces @BUNDLE@, see entry_plant.py).
+
+Timing (a sampled-data guidance computer with period h = the communication step):
+  * The outputs at time t_k are a direct feedthrough of the inputs at t_k: after the importer
+    sets the inputs, getReal returns the command u_k = law(inputs(t_k), xh(t_k), D*(t_k)).
+  * do_step(t_k, h) advances the observer over [t_k, t_k + h] with the sample x1(t_k) held.
+So a master that sets the plant's outputs at t_k and then reads bank_angle gets a zero-delay
+loop; one that reads all outputs before setting any input (Jacobi) gets a command computed
+from the inputs of the previous step.
+"""
+
+import math
+from importlib import import_module
+
+from pythonfmu import Fmi2Slave
+
+_PACKAGE = "@BUNDLE@"
+numerics = import_module(_PACKAGE)
+support = import_module(_PACKAGE + ".support")
+interface = import_module(_PACKAGE + ".interface")
+
+_INPUTS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
+_OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"}
+_GAINS = ("eps0", "a", "b", "l1", "l2", "eps")
+_REFERENCE = []  # the reference profile, loaded once per process
+
+
+def _reference():
+    if not _REFERENCE:
+        _REFERENCE.append(numerics.ReferenceProfile.load())
+    return _REFERENCE[0]
+
+
+class DragGuidance(Fmi2Slave):
+    author = "entry-cosim"
+    description = ("ISS drag-tracking entry guidance (bank-angle magnitude) with a high-gain "
+                   "observer of the drag rate")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        support.register_table(self, interface.GUIDANCE_VARIABLES)
+        self._output_vrs = {vr for vr, v in self.vars.items() if v.name in _OUTPUTS}
+        self._time = 0.0
+        self._ready = False
+        self._dirty = True
+        self._error = None
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._time = start_time
+
+    def exit_initialization_mode(self):
+        try:
+            problems = []
+            gains = numerics.GuidanceGains(**{n: float(getattr(self, n)) for n in _GAINS})
+            problems += gains.problems()
+            for name in ("scale_height", "mu"):
+                value = float(getattr(self, name))
+                if not (math.isfinite(value) and value > 0.0):
+                    problems.append(f"{name} = {value}: must be a finite number > 0")
+            if self.drag_rate_source not in interface.DRAG_RATE_SOURCES:
+                problems.append(f"drag_rate_source = {self.drag_rate_source!r}: must be one of "
+                                + ", ".join(interface.DRAG_RATE_SOURCES))
+            if self.observer_discretization not in numerics.DISCRETIZATIONS:
+                problems.append(f"observer_discretization = {self.observer_discretization!r}: "
+                                "must be one of " + ", ".join(numerics.DISCRETIZATIONS))
+            if problems:
+                self._error = "invalid parameters: " + "; ".join(problems)
+                support.report(self, self._error)
+                return
+            self._gains = gains
+            self._model = numerics.GuidanceModel(float(self.scale_height), float(self.mu))
+            self._measured = self.drag_rate_source == "measured"
+            self._observer = numerics.HighGainObserver(
+                gains.a, gains.b, gains.eps0, gains.l1, gains.l2, gains.eps,
+                self.observer_discretization)
+            self._ref = _reference()
+            self._ready = True
+            self._dirty = True
+        except Exception:
+            self._error = "initialization failed"
+            support.report_exception(self, "exit_initialization_mode")
+
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        self._dirty = True
+
+    def get_real(self, vrs):
+        if self._dirty and self._ready and not self._output_vrs.isdisjoint(vrs):
+            self._update_outputs()
+        return super().get_real(vrs)
+
+    def get_boolean(self, vrs):
+        if self._dirty and self._ready:
+            self._update_outputs()
+        return super().get_boolean(vrs)
+
+    def _update_outputs(self):
+        """Evaluate the guidance law at the current time and inputs (direct feedthrough)."""
+        self._dirty = False
+        d_ref, dd_ref, ddd_ref = self._ref.drag(self._time)
+        obs = self._observer
+        x1 = self.drag_accel - d_ref
+        rate = self.drag_rate if self._measured else dd_ref + obs.x2_hat
+        try:
+            f, g0 = numerics.drag_dynamics(self.drag_accel, self.lift_accel, self.velocity,
+                                           self.flight_path_angle, self.radius, self._model)
+            cmd = numerics.guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
+            u_raw, u, sigma, saturated = cmd.u_raw, cmd.u, cmd.bank_angle, cmd.saturated
+        except (ZeroDivisionError, ValueError):
+            u_raw = u = sigma = math.nan
+            saturated = False
+        self.bank_angle = sigma
+        self.bank_cos = u
+        self.bank_cos_unsaturated = u_raw
+        self.saturated = saturated
+        self.drag_ref = d_ref
+        self.drag_rate_ref = dd_ref
+        self.drag_ddot_ref = ddd_ref
+        self.drag_error = x1
+        self.drag_rate_estimate = dd_ref + obs.x2_hat
+        self.drag_error_estimate = obs.x1_hat
+        self.drag_rate_error_estimate = obs.x2_hat
+        self.drag_rate_used = rate
+
+    def do_step(self, current_time, step_size):
+        if self._error is not None:
+            support.report(self, f"cannot step: {self._error}")
+            return False
+        try:
+            bad = support.non_finite(self, _INPUTS)
+            if bad:
+                support.report(self, f"non-finite input at t = {current_time} s: {', '.join(bad)}")
+                return False
+            for name in ("velocity", "radius"):
+                if getattr(self, name) <= 0.0:
+                    support.report(self, f"input {name} = {getattr(self, name)} at "
+                                         f"t = {current_time} s: must be > 0")
+                    return False
+            if self._dirty:
+                self._update_outputs()
+            self._observer.step(self.drag_error, step_size)
+            if not self._observer.finite:
+                support.report(self, f"observer diverged at t = {current_time} s "
+                                     f"(step {step_size} s, {self.observer_discretization})")
+                return False
+            self._time = current_time + step_size
+            self._dirty = True
+            return True
+        except Exception:
+            support.report_exception(self, f"do_step at t = {current_time} s")
+            return False

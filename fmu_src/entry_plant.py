@@ -1,0 +1,74 @@
+"""EntryPlant: the Mars entry vehicle as an FMI 2.0 co-simulation slave (template).
+
+The build (fmu_src/build.py) copies this file into the FMU with @BUNDLE@ replaced by the
+name of the FMU's own numerics package (the `plant` package plus interface and support
+modules, renamed so that no other FMU in the same interpreter can shadow it).
+
+Timing: the bank_angle input is held over each step [t, t + h]; the outputs after a step
+describe the state at t + h, or at the event once the flight has ended inside the step.
+"""
+
+from importlib import import_module
+
+from pythonfmu import Fmi2Slave
+
+_PACKAGE = "@BUNDLE@"
+numerics = import_module(_PACKAGE)
+support = import_module(_PACKAGE + ".support")
+interface = import_module(_PACKAGE + ".interface")
+
+_PARAMETERS = [v.name for v in interface.PLANT_VARIABLES if v.causality == "parameter"]
+_OUTPUTS = [v.name for v in interface.PLANT_VARIABLES if v.causality == "output"]
+
+
+class EntryPlant(Fmi2Slave):
+    author = "entry-cosim"
+    description = ("Point-mass Mars entry vehicle over a non-rotating planet with an "
+                   "exponential atmosphere and multiplicative dispersions; RK4 with events")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        support.register_table(self, interface.PLANT_VARIABLES)
+        self._start_time = 0.0
+        self._flight = None
+        self._error = None
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = start_time
+
+    def exit_initialization_mode(self):
+        try:
+            params = numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
+            problems = params.problems()
+            if problems:
+                self._error = "invalid parameters: " + "; ".join(problems)
+                support.report(self, self._error)
+                return
+            self._flight = numerics.EntryFlight(params, self._start_time)
+            self._publish()
+        except Exception:
+            self._error = "initialization failed"
+            support.report_exception(self, "exit_initialization_mode")
+
+    def do_step(self, current_time, step_size):
+        if self._error is not None:
+            support.report(self, f"cannot step: {self._error}")
+            return False
+        try:
+            bad = support.non_finite(self, ("bank_angle",))
+            if bad:
+                support.report(self, f"non-finite input at t = {current_time} s: {bad[0]}")
+                return False
+            self._flight.advance(current_time + step_size, self.bank_angle)
+            self._publish()
+            return True
+        except Exception:
+            support.report_exception(self, f"do_step at t = {current_time} s")
+            return False
+
+    def _publish(self):
+        out = self._flight.outputs()
+        out["state_time"] = out.pop("time")
+        out["flight_ended"] = self._flight.ended
+        for name in _OUTPUTS:
+            setattr(self, name, out[name])

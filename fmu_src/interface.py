@@ -1,0 +1,164 @@
+"""The variable tables of the two FMUs: one table per FMU defines its interface.
+
+Each table drives the slave's variable registration, the units and descriptions written into
+modelDescription.xml by the build, the contract in docs/interface.md and the default wiring
+of the closed loop. Pure data: no imports from the project, pythonfmu or fmpy, so this file
+is shipped unchanged inside each FMU.
+
+Start values must equal the defaults of plant.PlantParameters and controller.GuidanceGains
+(a test checks this).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable. causality: parameter | input | output; kind: Real | Integer |
+    Boolean | String; unit: an SI unit string of UNITS (Real only)."""
+
+    name: str
+    causality: str
+    kind: str
+    unit: str
+    description: str
+    start: object = None
+    min: float | None = None
+    max: float | None = None
+
+
+def _p(name, unit, description, start, **kw):
+    return Variable(name, "parameter", "Real", unit, description, start, **kw)
+
+
+def _o(name, unit, description, kind="Real"):
+    return Variable(name, "output", kind, unit if kind == "Real" else "", description)
+
+
+def _i(name, unit, description, start=0.0):
+    return Variable(name, "input", "Real", unit, description, start)
+
+
+PLANT_VARIABLES = (
+    _i("bank_angle", "rad", "Bank angle sigma commanded by the guidance, held over the step"),
+    _p("planet_radius", "m", "Reference radius r0 of Mars; altitude h = r - r0", 3397.0e3, min=0.0),
+    _p("mu", "m3/s2", "Gravitational parameter of Mars, g = mu / r^2", 4.2828e13, min=0.0),
+    _p("density_surface", "kg/m3", "Atmospheric density rho0 at r0", 0.0158, min=0.0),
+    _p("scale_height", "m", "Scale height h_s of the exponential atmosphere", 9354.5, min=0.0),
+    _p("mass", "kg", "Nominal vehicle mass", 992.0, min=0.0),
+    _p("reference_area", "m2", "Aerodynamic reference area S", 16.0, min=0.0),
+    _p("lift_to_drag", "1", "Nominal lift-to-drag ratio C_L / C_D", 0.18, min=0.0),
+    _p("ballistic_coefficient", "kg/m2", "Nominal ballistic coefficient m / (C_D S)", 115.0,
+       min=0.0),
+    _p("mass_factor", "1", "Dispersion: flown mass = mass * mass_factor", 1.0, min=0.0),
+    _p("density_factor", "1", "Dispersion: density = density_factor * rho0 exp(-h / h_s)", 1.0,
+       min=0.0),
+    _p("cl_factor", "1", "Dispersion: C_L = cl_factor * nominal C_L", 1.0, min=0.0),
+    _p("cd_factor", "1", "Dispersion: C_D = cd_factor * nominal C_D", 1.0, min=0.0),
+    _p("initial_altitude", "m", "Entry altitude h0", 126.1e3),
+    _p("initial_velocity", "m/s", "Entry velocity V0", 6750.0, min=0.0),
+    _p("initial_flight_path_angle", "rad", "Entry flight-path angle gamma0", -14.4 * DEG),
+    _p("initial_longitude", "rad", "Entry longitude", 0.0),
+    _p("initial_latitude", "rad", "Entry latitude", 0.0),
+    _p("initial_heading", "rad", "Entry heading chi0, from north towards east (east = pi/2)",
+       90.0 * DEG),
+    _p("trigger_velocity", "m/s", "The flight ends when the velocity falls to this value", 503.0,
+       min=0.0),
+    _p("skip_out_altitude", "m", "The flight ends as a skip-out above this altitude", 150.0e3),
+    _p("max_step", "s", "Largest internal RK4 step (each communication step is split into "
+       "equal substeps no longer than this)", 0.1, min=0.0),
+    _o("state_time", "s", "Time of the state the outputs describe: the communication time, or "
+       "the event time once the flight has ended"),
+    _o("altitude", "m", "Altitude h = r - r0"),
+    _o("radius", "m", "Radial distance r from the centre of Mars"),
+    _o("velocity", "m/s", "Speed V relative to the (non-rotating) planet"),
+    _o("flight_path_angle", "rad", "Flight-path angle gamma"),
+    _o("heading", "rad", "Heading angle chi, from north towards east"),
+    _o("longitude", "rad", "Longitude phi"),
+    _o("latitude", "rad", "Latitude theta"),
+    _o("downrange", "m", "Arc length from the entry point along the entry great circle"),
+    _o("crossrange", "m", "Arc length off the entry great circle, positive to the left"),
+    _o("density", "kg/m3", "Atmospheric density rho"),
+    _o("drag_accel", "m/s2", "Drag acceleration D (as an accelerometer measures it)"),
+    _o("lift_accel", "m/s2", "Lift acceleration L (as an accelerometer measures it)"),
+    _o("drag_rate", "m/s3", "True drag rate dD/dt (the 'measured' drag-rate source)"),
+    _o("gravity", "m/s2", "Gravitational acceleration g = mu / r^2"),
+    _o("termination", "", "0 in flight, 1 velocity trigger, 2 ground impact, 3 skip-out",
+       kind="Integer"),
+    _o("flight_ended", "", "True once the flight has ended (at the event inside the step)",
+       kind="Boolean"),
+)
+
+GUIDANCE_VARIABLES = (
+    _i("drag_accel", "m/s2", "Measured drag acceleration D", 0.0),
+    _i("lift_accel", "m/s2", "Measured lift acceleration L", 0.0),
+    _i("velocity", "m/s", "Navigated speed V", 6750.0),
+    _i("flight_path_angle", "rad", "Navigated flight-path angle gamma", -14.4 * DEG),
+    _i("radius", "m", "Navigated radial distance r", 3397.0e3 + 126.1e3),
+    _i("drag_rate", "m/s3", "Measured drag rate dD/dt; used only when drag_rate_source is "
+       "'measured'", 0.0),
+    _p("eps0", "s", "Guidance gain epsilon_0 (closed loop x1'' = -(a/eps0^2) x1 - (b/eps0) x1')",
+       5.0, min=0.0),
+    _p("a", "1", "Guidance gain a", 1.982, min=0.0),
+    _p("b", "1", "Guidance gain b", 3.0, min=0.0),
+    _p("l1", "1", "Observer gain l1", 2.0, min=0.0),
+    _p("l2", "1", "Observer gain l2", 1.0, min=0.0),
+    _p("eps", "s", "Observer gain epsilon (observer poles at the roots of "
+       "s^2 + (l1/eps) s + l2/eps^2)", 0.481, min=0.0),
+    _p("scale_height", "m", "Scale height h_s of the guidance's atmosphere model", 9354.5, min=0.0),
+    _p("mu", "m3/s2", "Gravitational parameter of the guidance's gravity model", 4.2828e13,
+       min=0.0),
+    Variable("drag_rate_source", "parameter", "String", "",
+             "Drag rate fed to the guidance law: 'observer' (high-gain observer estimate) or "
+             "'measured' (the drag_rate input: the paper's state-feedback case)", "observer"),
+    Variable("observer_discretization", "parameter", "String", "",
+             "Observer update over one sample period: 'exact' (zero-order-hold equivalent), "
+             "'euler' or 'rk4'", "exact"),
+    _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]"),
+    _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1]"),
+    _o("bank_cos_unsaturated", "1", "Guidance law output before saturation"),
+    _o("saturated", "", "True when the command is saturated", kind="Boolean"),
+    _o("drag_ref", "m/s2", "Reference drag D*(t)"),
+    _o("drag_rate_ref", "m/s3", "Reference drag rate D*'(t)"),
+    _o("drag_ddot_ref", "m/s4", "Reference drag second derivative D*''(t)"),
+    _o("drag_error", "m/s2", "Drag tracking error x1 = D - D*"),
+    _o("drag_rate_estimate", "m/s3", "Observer estimate of the drag rate, D*' + xh2"),
+    _o("drag_error_estimate", "m/s2", "Observer state xh1 (estimate of x1)"),
+    _o("drag_rate_error_estimate", "m/s3", "Observer state xh2 (estimate of x2 = D' - D*')"),
+    _o("drag_rate_used", "m/s3", "Drag rate the law used: the estimate or the measurement"),
+)
+
+# The closed loop: (source component, output) -> (destination component, input).
+LOOP_CONNECTIONS = (
+    ("plant", "drag_accel", "controller", "drag_accel"),
+    ("plant", "lift_accel", "controller", "lift_accel"),
+    ("plant", "velocity", "controller", "velocity"),
+    ("plant", "flight_path_angle", "controller", "flight_path_angle"),
+    ("plant", "radius", "controller", "radius"),
+    ("plant", "drag_rate", "controller", "drag_rate"),
+    ("controller", "bank_angle", "plant", "bank_angle"),
+)
+
+# Unit name -> exponents of the SI base units (kg, m, s, rad) for modelDescription.xml.
+UNITS = {
+    "1": {},
+    "s": {"s": 1},
+    "m": {"m": 1},
+    "m2": {"m": 2},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "m/s3": {"m": 1, "s": -3},
+    "m/s4": {"m": 1, "s": -4},
+    "kg": {"kg": 1},
+    "kg/m2": {"kg": 1, "m": -2},
+    "kg/m3": {"kg": 1, "m": -3},
+    "m3/s2": {"m": 3, "s": -2},
+    "rad": {"rad": 1},
+}
+
+DRAG_RATE_SOURCES = ("observer", "measured")

@@ -1,0 +1,214 @@
+"""One entry flight: the plant's state, its integrator and the end-of-flight events.
+
+The integrator is the classical fourth-order Runge-Kutta method with a fixed step: every
+communication step [t, t + H] is split into n = ceil(H / max_step) equal substeps, so the
+trajectory does not depend on H beyond the (tiny) RK4 truncation error, and the bank angle
+is held over the whole communication step (zero-order hold, as a sampled-data guidance
+computer holds its command).
+
+Events end the flight inside a substep, located to ~1e-9 s:
+  velocity trigger  v = trigger_velocity, v decreasing   -> Termination.VELOCITY_TRIGGER
+  ground impact     r = r0 (altitude 0), r decreasing    -> Termination.GROUND_IMPACT
+  skip-out          r = r0 + skip_out_altitude, rising   -> Termination.SKIP_OUT
+An event function is one state component minus a constant; its crossing is first bracketed
+by the cubic Hermite interpolant of the substep, then refined by Newton iterations on the
+length tau of a single RK4 step from the substep's start, so the final state is an RK4
+state at the event time, not an interpolated one.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+from .dynamics import Coefficients, aerodynamics, derivatives, drag_rate
+from .geometry import EntryFrame
+from .parameters import PlantParameters
+
+
+class Termination(enum.IntEnum):
+    """Why a flight ended (the plant FMU's `termination` output)."""
+
+    IN_FLIGHT = 0
+    VELOCITY_TRIGGER = 1
+    GROUND_IMPACT = 2
+    SKIP_OUT = 3
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", "-")
+
+
+def rk4_step(t: float, x: tuple, sigma: float, h: float, c: Coefficients, k1=None) -> tuple:
+    """One RK4 step of length h from (t, x) with the bank angle sigma held."""
+    if k1 is None:
+        k1 = derivatives(t, x, sigma, c)
+    hh = 0.5 * h
+    k2 = derivatives(t + hh, tuple(a + hh * b for a, b in zip(x, k1)), sigma, c)
+    k3 = derivatives(t + hh, tuple(a + hh * b for a, b in zip(x, k2)), sigma, c)
+    k4 = derivatives(t + h, tuple(a + h * b for a, b in zip(x, k3)), sigma, c)
+    h6 = h / 6.0
+    return tuple(
+        a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)
+    )
+
+
+def _hermite_root(y0: float, d0: float, y1: float, d1: float, h: float) -> float:
+    """Fraction s in [0, 1] where the cubic Hermite interpolant of (y0, d0)-(y1, d1) over a
+    step h first crosses zero (y0 and y1 of opposite sign or y1 == 0); bisection + secant."""
+
+    def y(s: float) -> float:
+        s2, s3 = s * s, s * s * s
+        return (
+            (2 * s3 - 3 * s2 + 1) * y0
+            + (s3 - 2 * s2 + s) * h * d0
+            + (-2 * s3 + 3 * s2) * y1
+            + (s3 - s2) * h * d1
+        )
+
+    # Scan for the first sign change (the cubic may cross more than once).
+    n = 8
+    lo, ylo = 0.0, y0
+    for i in range(1, n + 1):
+        hi = i / n
+        yhi = y(hi)
+        if (ylo > 0.0) != (yhi > 0.0) or yhi == 0.0:
+            break
+        lo, ylo = hi, yhi
+    else:
+        hi, yhi = 1.0, y1
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        ym = y(mid)
+        if (ylo > 0.0) != (ym > 0.0) or ym == 0.0:
+            hi, yhi = mid, ym
+        else:
+            lo, ylo = mid, ym
+        if hi - lo < 1e-13:
+            break
+    return hi
+
+
+# (state index, event name) for each event; the level depends on the parameters.
+_V, _R = 3, 0
+
+
+class EntryFlight:
+    """State of one flight and its advance over communication steps.
+
+    Use: flight = EntryFlight(params); flight.advance(t_end, sigma) repeatedly. After the
+    flight has ended (flight.termination != IN_FLIGHT) the state stays at the event.
+    """
+
+    def __init__(self, p: PlantParameters, t0: float = 0.0):
+        problems = p.problems()
+        if problems:
+            raise ValueError("invalid plant parameters: " + "; ".join(problems))
+        self.p = p
+        self.c = Coefficients(p)
+        self.frame = EntryFrame(
+            p.initial_longitude, p.initial_latitude, p.initial_heading, p.planet_radius
+        )
+        self.t = t0
+        self.x = (
+            p.planet_radius + p.initial_altitude,
+            p.initial_longitude,
+            p.initial_latitude,
+            p.initial_velocity,
+            p.initial_flight_path_angle,
+            p.initial_heading,
+        )
+        self.termination = Termination.IN_FLIGHT
+        # (component, level, direction, reason); direction -1: falling through the level.
+        self._events = (
+            (_V, p.trigger_velocity, -1, Termination.VELOCITY_TRIGGER),
+            (_R, p.planet_radius, -1, Termination.GROUND_IMPACT),
+            (_R, p.planet_radius + p.skip_out_altitude, +1, Termination.SKIP_OUT),
+        )
+
+    @property
+    def ended(self) -> bool:
+        return self.termination != Termination.IN_FLIGHT
+
+    def advance(self, t_end: float, sigma: float) -> None:
+        """Integrate from self.t to t_end with the bank angle sigma [rad] held; stop at an event."""
+        if self.ended:
+            return
+        span = t_end - self.t
+        if span <= 0.0:
+            return
+        n = max(1, math.ceil(span / self.p.max_step - 1e-9))
+        h = span / n
+        t0 = self.t
+        c = self.c
+        x = self.x
+        for i in range(n):
+            t = t0 + i * h
+            k1 = derivatives(t, x, sigma, c)
+            x_new = rk4_step(t, x, sigma, h, c, k1)
+            hit = self._first_event(t, x, k1, x_new, sigma, h)
+            if hit is not None:
+                tau, reason = hit
+                self.x = rk4_step(t, x, sigma, tau, c, k1) if tau > 0.0 else x
+                self.t = t + tau
+                self.termination = reason
+                return
+            x = x_new
+        self.x = x
+        self.t = t_end
+
+    def _first_event(self, t, x, k1, x_new, sigma, h):
+        """(tau, reason) of the earliest event inside the substep [t, t + h], or None."""
+        best = None
+        k_new = None
+        for idx, level, direction, reason in self._events:
+            y0 = direction * (x[idx] - level)
+            y1 = direction * (x_new[idx] - level)
+            # y goes from negative (before) to >= 0 (after) when the level is crossed.
+            if not (y0 < 0.0 <= y1):
+                continue
+            if k_new is None:
+                k_new = derivatives(t + h, x_new, sigma, self.c)
+            s = _hermite_root(y0, direction * k1[idx], y1, direction * k_new[idx], h)
+            tau = self._refine(t, x, k1, sigma, idx, level, s * h)
+            if best is None or tau < best[0]:
+                best = (tau, reason)
+        return best
+
+    def _refine(self, t, x, k1, sigma, idx, level, tau):
+        """Newton on the RK4 step length tau so that component idx reaches level exactly."""
+        for _ in range(8):
+            xt = rk4_step(t, x, sigma, tau, self.c, k1)
+            err = xt[idx] - level
+            rate = derivatives(t + tau, xt, sigma, self.c)[idx]
+            if rate == 0.0:
+                break
+            dtau = -err / rate
+            tau += dtau
+            if abs(dtau) < 1e-10:
+                break
+        return max(0.0, tau)
+
+    def outputs(self) -> dict:
+        """Everything the plant reports about its current state, in SI units."""
+        r, phi, theta, v, gamma, chi = self.x
+        rho, drag, lift, g = aerodynamics(r, v, self.c)
+        downrange, crossrange = self.frame.ranges(phi, theta)
+        return {
+            "time": self.t,
+            "radius": r,
+            "altitude": r - self.p.planet_radius,
+            "longitude": phi,
+            "latitude": theta,
+            "velocity": v,
+            "flight_path_angle": gamma,
+            "heading": chi,
+            "downrange": downrange,
+            "crossrange": crossrange,
+            "density": rho,
+            "drag_accel": drag,
+            "lift_accel": lift,
+            "gravity": g,
+            "drag_rate": drag_rate(self.x, self.c),
+            "termination": int(self.termination),
+        }
