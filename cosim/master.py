@@ -184,9 +184,16 @@ class Master:
             plan.append((c, *groups[0], *groups[1]))
         return plan
 
-    def run(self, settings: Settings = Settings()) -> Result:
-        """Initialize every component, run to the stop signal or stop time, return the record."""
+    def run(self, settings: Settings = Settings(),
+            parameters: Mapping[str, Mapping[str, object]] | None = None) -> Result:
+        """Initialize every component, run to the stop signal or stop time, return the record.
+
+        parameters, when given, replace the master's parameters for this run only.
+        """
+        params = self.parameters if parameters is None else parameters
         problems = settings.problems()
+        problems += [f"parameters for unknown component {n!r}" for n in params
+                     if n not in self.by_name]
         if settings.stop_signal is not None:
             comp, out = settings.stop_signal
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
@@ -200,7 +207,7 @@ class Master:
 
         t0, h = float(settings.start_time), float(settings.comm_step)
         for c in self.components:
-            c.initialize(t0, self.parameters.get(c.name, {}))
+            c.initialize(t0, params.get(c.name, {}))
 
         names = [f"{c.name}.{n}" for c in self.components for n in c.output_names]
         offsets = np.cumsum([0] + [len(c.output_names) for c in self.components])

@@ -61,8 +61,14 @@ def sampled_data_loop(
     reference: ReferenceProfile | None = None,
     rtol: float = 1e-11,
     stop_time: float = 1000.0,
+    measurement_delay: bool = False,
 ) -> MonolithicResult:
-    """The zero-delay sampled-data loop, integrated monolithically with solve_ivp."""
+    """The zero-delay sampled-data loop, integrated monolithically with solve_ivp.
+
+    measurement_delay=True models the master's Jacobi scheme instead: the command held over
+    [t_k, t_k + h] is computed at t_k (reference and observer state at t_k) from the plant
+    measurements of t_(k-1) (of t_0 for k = 0), while the observer is fed x1(t_k).
+    """
     ref = reference or ReferenceProfile.load()
     c = Coefficients(p)
     model = GuidanceModel()
@@ -81,9 +87,14 @@ def sampled_data_loop(
     names = ("velocity-trigger", "ground-impact", "skip-out")
     times, states, banks = [], [], []
     k, ended_by, t = 0, "stop-time", 0.0
+    x_seen = x[:6].copy()  # the plant state the command is computed from
     while t < stop_time:
         t = k * comm_step
-        cmd, x1 = _command(t, x[:6], x[7], model, ref, gains, c, measured_drag_rate)
+        if not measurement_delay:
+            x_seen = x[:6]
+        cmd, _ = _command(t, x_seen, x[7], model, ref, gains, c, measured_drag_rate)
+        x1 = aerodynamics(x[0], x[3], c)[1] - ref.drag(t)[0]
+        x_seen = x[:6].copy()
         sigma = cmd.bank_angle
         times.append(t)
         states.append(x[:6].copy())

@@ -1,0 +1,173 @@
+"""entry-cosim: build the FMUs, fly the guided entry, regenerate the reference.
+
+Exit codes: 0 success, 1 the co-simulation failed (partial results are still written),
+2 bad input (nothing was run). The process ends with os._exit after flushing its output,
+because a process that loaded a pythonfmu FMU can abort during interpreter shutdown
+after correct results; the exit code is therefore always the true one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from .errors import ConfigurationError, CosimulationError, EntryCosimError, FmuLoadError
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="entry-cosim",
+        description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
+                    "2.0 co-simulation: an entry-plant FMU, a guidance FMU and an fmpy master.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    b = sub.add_parser("build", help="build EntryPlant.fmu and DragGuidance.fmu")
+    b.add_argument("--out", type=Path, default=Path("build/fmu"),
+                   help="folder for the FMUs (default: build/fmu)")
+
+    r = sub.add_parser("run", help="co-simulate one guided entry and write its results")
+    r.add_argument("--comm-step", type=float, default=0.1, metavar="H",
+                   help="communication step [s] (default 0.1)")
+    r.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"),
+                   help="coupling: gauss-seidel (zero-delay loop, default) or jacobi "
+                        "(one step of delay)")
+    r.add_argument("--drag-rate", default="observer", choices=("observer", "measured"),
+                   help="drag rate fed to the law: observer estimate (default) or the "
+                        "plant's true drag rate (the paper's state-feedback case)")
+    r.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
+                   help="set an FMU parameter, e.g. plant.density_factor=1.1 or "
+                        "controller.eps=0.3 (repeatable)")
+    r.add_argument("--plant", type=Path, metavar="PATH.fmu",
+                   help="use this plant FMU instead of the project's EntryPlant")
+    r.add_argument("--controller", type=Path, metavar="PATH.fmu",
+                   help="use this guidance FMU instead of the project's DragGuidance")
+    r.add_argument("--stop-time", type=float, default=1000.0,
+                   help="give up if the flight has not ended by then [s] (default 1000)")
+    r.add_argument("--out", type=Path, default=Path("results/run"),
+                   help="output folder (default results/run)")
+    r.add_argument("--plot", action="store_true", help="also write the paper's figures as PNG")
+    r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
+                   help="where the project's FMUs are (built there if missing)")
+
+    g = sub.add_parser("reference", help="redesign the reference trajectory and write its table")
+    g.add_argument("--out", type=Path, default=None,
+                   help="file to write (default: the table shipped in the guidance FMU)")
+    return p
+
+
+def _experiment(args):
+    from .experiment import EntryExperiment, parse_assignment  # noqa: PLC0415
+
+    params = {"plant": {}, "controller": {}}
+    for text in args.set:
+        comp, var, value = parse_assignment(text)
+        params[comp][var] = value
+    if "drag_rate_source" in params["controller"]:
+        args.drag_rate = params["controller"].pop("drag_rate_source")
+    return EntryExperiment(
+        plant_fmu=args.plant, controller_fmu=args.controller, fmu_dir=args.fmu_dir,
+        comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
+        plant_parameters=params["plant"], controller_parameters=params["controller"],
+        stop_time=args.stop_time)
+
+
+def _print_summary(summary: dict) -> None:
+    keys = ("termination", "downrange_error_km", "altitude_error_km", "crossrange_km",
+            "final_time_s", "final_velocity_mps", "drag_error_rms",
+            "drag_rate_estimate_error_rms", "comm_step_s", "scheme", "drag_rate_source")
+    width = max(map(len, keys))
+    for k in keys:
+        v = summary.get(k)
+        text = f"{v:.6g}" if isinstance(v, float) else str(v)
+        print(f"  {k:<{width}}  {text}")
+    paper = summary.get("paper_downrange_error_km")
+    if paper is not None and summary.get("termination") == "velocity-trigger":
+        ours = abs(summary["downrange_error_km"])
+        print(f"  paper's downrange error for this case: {paper} km; ours {ours:.5f} km "
+              f"({'within' if ours <= paper else 'ABOVE'} the paper's)")
+
+
+def cmd_build(args) -> int:
+    from .experiment import ensure_fmus  # noqa: PLC0415
+
+    for path in ensure_fmus(args.out, force=True):
+        print(path)
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    from . import experiment as ex  # noqa: PLC0415
+
+    exp = _experiment(args)
+    ex.check(exp)  # before anything is built or loaded
+    for comp in ("plant", "controller"):
+        if not exp.own_fmu(comp) and not exp.fmu_path(comp).is_file():
+            raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
+    try:
+        run_ = ex.run(exp)
+        status = EXIT_OK
+    except CosimulationError as err:
+        run_ = getattr(err, "partial_run", None)
+        print(f"error: {err}", file=sys.stderr)
+        if run_ is None:
+            return EXIT_FAILED
+        status = EXIT_FAILED
+    files = ex.write_outputs(run_, args.out)
+    if args.plot and run_.result.time.size > 1:
+        from .plots import make_figures  # noqa: PLC0415
+
+        files += make_figures(run_, args.out)
+    print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}")
+    _print_summary(run_.summary)
+    print("wrote " + ", ".join(str(f) for f in files))
+    if run_.summary.get("status") == "no-termination" and status == EXIT_OK:
+        print("warning: the flight did not end before --stop-time", file=sys.stderr)
+        status = EXIT_FAILED
+    return status
+
+
+def cmd_reference(args) -> int:
+    from controller.reference_design import make_reference  # noqa: PLC0415
+    from controller.reference import DATA_FILE  # noqa: PLC0415
+
+    ref = make_reference(args.out or DATA_FILE)
+    print(json.dumps(ref.meta, indent=2))
+    print(f"wrote {args.out or DATA_FILE}")
+    return EXIT_OK
+
+
+def run_cli(argv=None) -> int:
+    """Parse and run; returns the exit code (no os._exit: usable from tests)."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its message
+        return EXIT_USAGE if exc.code else EXIT_OK
+    handler = {"build": cmd_build, "run": cmd_run, "reference": cmd_reference}[args.command]
+    try:
+        return handler(args)
+    except (ConfigurationError, FmuLoadError) as exc:
+        print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except EntryCosimError as exc:
+        print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def main(argv=None) -> None:
+    code = run_cli(argv)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+if __name__ == "__main__":
+    main()

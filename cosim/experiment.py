@@ -1,0 +1,307 @@
+"""The guided-entry experiment: the closed loop of EntryPlant and DragGuidance on the master.
+
+This layer knows the entry problem (which FMUs, how they are wired, what the mission
+targets are, what to report); the master below it does not.
+
+Data flow: EntryExperiment (a frozen config) -> check() before anything runs -> FMUs built
+if missing or stale -> Master(components, LOOP_CONNECTIONS, parameters) -> Result ->
+summary (a dict) -> trajectory.csv, summary.json, figures.
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import json
+import math
+import zipfile
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from controller import GuidanceGains, ReferenceProfile
+from controller.observer import DISCRETIZATIONS
+from fmu_src import interface
+from plant import PlantParameters, Termination
+
+from .component import FmuComponent
+from .errors import ConfigurationError, CosimulationError
+from .master import Connection, Master, Result, Settings
+
+DEFAULT_FMU_DIR = Path("build") / "fmu"
+PLANT_FMU_NAME = "EntryPlant.fmu"
+CONTROLLER_FMU_NAME = "DragGuidance.fmu"
+TARGET_ALTITUDE = 10.0e3  # [m] Table 1
+TARGET_DOWNRANGE = 3397.0e3 * math.radians(12.2)  # [m] r0 * 12.2 deg = 723.32 km
+PAPER_DOWNRANGE_ERROR_KM = {"measured": 0.00475, "observer": 0.0722}
+COMPONENTS = ("plant", "controller")
+TABLES = {"plant": interface.PLANT_VARIABLES, "controller": interface.GUIDANCE_VARIABLES}
+
+
+@dataclass(frozen=True)
+class EntryExperiment:
+    """One guided flight. FMU paths of None mean the project's own FMUs in fmu_dir, built
+    when missing or out of date. Parameters are {variable: value} per component."""
+
+    plant_fmu: Path | None = None
+    controller_fmu: Path | None = None
+    fmu_dir: Path = DEFAULT_FMU_DIR
+    comm_step: float = 0.1
+    scheme: str = "gauss-seidel"
+    drag_rate: str = "observer"
+    plant_parameters: Mapping[str, object] = field(default_factory=dict)
+    controller_parameters: Mapping[str, object] = field(default_factory=dict)
+    stop_time: float = 1000.0
+
+    def fmu_path(self, component: str) -> Path:
+        given = self.plant_fmu if component == "plant" else self.controller_fmu
+        if given is not None:
+            return Path(given)
+        return Path(self.fmu_dir) / (PLANT_FMU_NAME if component == "plant" else CONTROLLER_FMU_NAME)
+
+    def own_fmu(self, component: str) -> bool:
+        return (self.plant_fmu if component == "plant" else self.controller_fmu) is None
+
+    def parameters(self) -> dict[str, dict[str, object]]:
+        """Per-component parameter values the master sets (drag_rate included)."""
+        ctrl = {"drag_rate_source": self.drag_rate, **dict(self.controller_parameters)}
+        return {"plant": dict(self.plant_parameters), "controller": ctrl}
+
+    def settings(self) -> Settings:
+        return Settings(comm_step=self.comm_step, scheme=self.scheme, stop_time=self.stop_time,
+                        stop_signal=("plant", "flight_ended"))
+
+
+def parse_assignment(text: str) -> tuple[str, str, object]:
+    """'COMPONENT.VARIABLE=VALUE' -> (component, variable, value); numbers become floats."""
+    name, sep, raw = text.partition("=")
+    comp, dot, var = name.strip().partition(".")
+    if not sep or not dot or not var or not raw.strip():
+        raise ConfigurationError(f"--set {text!r}: expected COMPONENT.VARIABLE=VALUE, "
+                                 "e.g. plant.density_factor=1.1")
+    if comp not in COMPONENTS:
+        raise ConfigurationError(f"--set {text!r}: unknown component {comp!r}; "
+                                 f"use one of {', '.join(COMPONENTS)}")
+    raw = raw.strip()
+    try:
+        value: object = float(raw)
+    except ValueError:
+        value = raw
+    return comp, var, value
+
+
+def check(exp: EntryExperiment) -> None:
+    """Every problem with the experiment that can be seen without loading an FMU, at once."""
+    problems = list(exp.settings().problems())
+    if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
+        problems.append(f"drag rate source {exp.drag_rate!r}: must be one of "
+                        + ", ".join(interface.DRAG_RATE_SOURCES))
+    params = exp.parameters()
+    for comp in COMPONENTS:
+        if not exp.own_fmu(comp):
+            continue  # a third-party FMU: names and ranges are checked against its XML
+        table = {v.name: v for v in TABLES[comp]}
+        for name, value in params[comp].items():
+            var = table.get(name)
+            if var is None:
+                close = difflib.get_close_matches(name, [n for n, v in table.items()
+                                                         if v.causality == "parameter"], n=3)
+                hint = f" (did you mean {' or '.join(close)}?)" if close else ""
+                problems.append(f"{comp}.{name}: no such parameter{hint}")
+            elif var.causality != "parameter":
+                problems.append(f"{comp}.{name}: is an {var.causality}, not a parameter")
+            elif var.kind == "Real" and (isinstance(value, bool)
+                                         or not isinstance(value, (int, float))):
+                problems.append(f"{comp}.{name} = {value!r}: must be a number")
+            elif var.kind == "String" and not isinstance(value, str):
+                problems.append(f"{comp}.{name} = {value!r}: must be a word")
+    if problems:
+        raise ConfigurationError("; ".join(problems))
+    if exp.own_fmu("plant"):
+        defaults = PlantParameters()
+        fields_ = {k: v for k, v in params["plant"].items() if hasattr(defaults, k)}
+        problems += replace(defaults, **fields_).problems()
+    if exp.own_fmu("controller"):
+        ctrl = params["controller"]
+        gains = GuidanceGains(**{k: v for k, v in ctrl.items() if hasattr(GuidanceGains, k)})
+        problems += gains.problems()
+        for name in ("scale_height", "mu"):
+            if name in ctrl and not (math.isfinite(ctrl[name]) and ctrl[name] > 0):
+                problems.append(f"{name} = {ctrl[name]}: must be a finite number > 0")
+        disc = ctrl.get("observer_discretization", "exact")
+        if disc not in DISCRETIZATIONS:
+            problems.append(f"observer_discretization = {disc!r}: must be one of "
+                            + ", ".join(DISCRETIZATIONS))
+    if problems:
+        raise ConfigurationError("; ".join(problems))
+
+
+def fmu_is_current(path: Path, spec) -> bool:
+    """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
+    from fmu_src.build import bundle_name  # noqa: PLC0415
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            module = z.read("resources/slavemodule.txt").decode().strip()
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
+    return module == f"{bundle_name(spec)}_slave"
+
+
+def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Path]:
+    """Build the project's FMUs into fmu_dir unless they are there and current."""
+    from fmu_src.build import SPECS, build_all  # noqa: PLC0415
+
+    paths = [Path(fmu_dir) / f"{s.name}.fmu" for s in SPECS]
+    if force or not all(fmu_is_current(p, s) for p, s in zip(paths, SPECS)):
+        build_all(fmu_dir)
+    return paths
+
+
+def open_master(exp: EntryExperiment) -> Master:
+    """Load both FMUs and wire the closed loop (built first where they are the project's)."""
+    if exp.own_fmu("plant") or exp.own_fmu("controller"):
+        ensure_fmus(exp.fmu_dir)
+    components = []
+    try:
+        for comp in COMPONENTS:
+            c = FmuComponent(comp, exp.fmu_path(comp))
+            components.append(c)
+            c.check_parameters(exp.parameters()[comp])
+        conns = [Connection(*x) for x in interface.LOOP_CONNECTIONS]
+        return Master(components, conns, exp.parameters())
+    except Exception:
+        for c in components:
+            c.close()
+        raise
+
+
+@dataclass
+class EntryRun:
+    experiment: EntryExperiment
+    result: Result
+    summary: dict
+    units: dict[str, str]
+
+
+def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
+    """Check, (build,) load, fly and summarize one experiment. A failure in flight raises
+    CosimulationError with the partial EntryRun in .partial_run."""
+    check(exp)
+    own = master is None
+    master = master or open_master(exp)
+    try:
+        units = _units(master)
+        try:
+            result = master.run(exp.settings(), exp.parameters())
+        except CosimulationError as err:
+            if err.partial is not None:
+                summary = summarize(err.partial, exp)
+                summary.update(status="failed", error=str(err))
+                err.partial_run = EntryRun(exp, err.partial, summary, units)
+            raise
+        return EntryRun(exp, result, summarize(result, exp), units)
+    finally:
+        if own:
+            master.close()
+
+
+def _units(master: Master) -> dict[str, str]:
+    units = {}
+    for c in master.components:
+        variables = getattr(c, "variables", {})
+        for name in c.output_names:
+            var = variables.get(name)
+            units[f"{c.name}.{name}"] = (getattr(var, "unit", None) or "") if var else ""
+    return units
+
+
+def _rms(x: np.ndarray) -> float | None:
+    x = x[np.isfinite(x)]
+    return float(np.sqrt(np.mean(x * x))) if len(x) else None
+
+
+def summarize(result: Result, exp: EntryExperiment) -> dict:
+    """The summary.json content: end state and errors against the mission targets."""
+    col = result.columns
+    t_state = col["plant.state_time"]
+    ref = ReferenceProfile.load()
+    d_ref = np.array([ref.drag(t)[0] for t in t_state])
+    code = int(result.final("plant.termination"))
+    try:
+        termination = Termination(code).label
+    except ValueError:
+        termination = f"code-{code}"
+    if result.ended_by == "stop-time" and code == 0:
+        termination = "stop-time"
+    est = col.get("controller.drag_rate_estimate")
+    # Rows where the plant's state is at the communication time: all but the last row of a
+    # flight that ended inside a step, whose controller values belong to the next sample.
+    synced = t_state == result.time
+    summary = {
+        "status": "ok" if result.ended_by == "stop-signal" else "no-termination",
+        "termination": termination,
+        "downrange_error_km": (result.final("plant.downrange") - TARGET_DOWNRANGE) / 1e3,
+        "altitude_error_km": (result.final("plant.altitude") - TARGET_ALTITUDE) / 1e3,
+        "crossrange_km": result.final("plant.crossrange") / 1e3,
+        "final_time_s": result.final("plant.state_time"),
+        "final_velocity_mps": result.final("plant.velocity"),
+        "final_altitude_km": result.final("plant.altitude") / 1e3,
+        "final_downrange_km": result.final("plant.downrange") / 1e3,
+        "final_flight_path_angle_deg": math.degrees(result.final("plant.flight_path_angle")),
+        "comm_step_s": exp.comm_step,
+        "scheme": exp.scheme,
+        "drag_rate_source": exp.drag_rate,
+        "communication_steps": result.steps,
+        "drag_error_rms": _rms(col["plant.drag_accel"] - d_ref),
+        "drag_rate_estimate_error_rms": (_rms((est - col["plant.drag_rate"])[synced])
+                                         if est is not None else None),
+        "target_downrange_km": TARGET_DOWNRANGE / 1e3,
+        "target_altitude_km": TARGET_ALTITUDE / 1e3,
+        "paper_downrange_error_km": PAPER_DOWNRANGE_ERROR_KM.get(exp.drag_rate),
+        "plant_fmu": str(exp.fmu_path("plant")),
+        "controller_fmu": str(exp.fmu_path("controller")),
+        "parameters": exp.parameters(),
+    }
+    if "controller.saturated" in col:
+        summary["saturated_fraction"] = float(np.mean(col["controller.saturated"][synced] != 0))
+    return summary
+
+
+def write_outputs(run_: EntryRun, out_dir: str | Path) -> list[Path]:
+    """trajectory.csv (one row per communication point, units in the header) and
+    summary.json in out_dir."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    traj = out / "trajectory.csv"
+    names = list(run_.result.columns)
+    with open(traj, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time [s]"] + [f"{n} [{run_.units.get(n, '')}]" if run_.units.get(n)
+                                   else n for n in names])
+        data = np.column_stack([run_.result.time] + [run_.result.columns[n] for n in names])
+        for row in data:
+            w.writerow([repr(float(x)) for x in row])
+    summ = out / "summary.json"
+    summ.write_text(json.dumps(_jsonable(run_.summary), indent=2) + "\n")
+    return [traj, summ]
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+__all__ = [
+    "EntryExperiment", "EntryRun", "check", "ensure_fmus", "open_master", "parse_assignment",
+    "run", "summarize", "write_outputs",
+]

@@ -1,0 +1,118 @@
+"""The paper's figures (Figs. 1-5 for state feedback, 6-10 for the observer) from one run.
+
+Each figure is a PNG in the output folder:
+  drag.png           drag acceleration D and D*; tracking error D - D*
+  altitude.png       altitude and the reference's; altitude error
+  velocity.png       velocity and the reference's; velocity error
+  bank_fpa.png       bank angle sigma and flight-path angle gamma
+  downrange.png      downrange error against the reference (and its end value vs the target)
+  drag_rate.png      true drag rate and the observer's estimate; estimation error
+Time is the plant's state time (the last point is the velocity trigger).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from controller import ReferenceProfile
+
+
+def _pyplot():
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    return plt
+
+
+def _pair(plt, title, t, top, top_ref, top_label, bottom, bottom_label, labels):
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    a1.plot(t, top, label=labels[0])
+    if top_ref is not None:
+        a1.plot(t, top_ref, "--", label=labels[1])
+        a1.legend()
+    a1.set_xlabel("time [s]")
+    a1.set_ylabel(top_label)
+    a1.grid(True, alpha=0.3)
+    a2.plot(t, bottom, color="C3")
+    a2.set_xlabel("time [s]")
+    a2.set_ylabel(bottom_label)
+    a2.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Path]:
+    """Write the figures of one EntryRun into out_dir; returns their paths."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    col = run_.result.columns
+    t = col["plant.state_time"]
+    ref = ReferenceProfile.load()
+    s = run_.summary
+    case = title or (f"{'observer' if s['drag_rate_source'] == 'observer' else 'state feedback'}"
+                     f", h = {s['comm_step_s']:g} s, {s['scheme']}")
+    d_ref = np.array([ref.drag(x)[0] for x in t])
+    drag = col["plant.drag_accel"]
+    figs = {
+        "drag.png": _pair(plt, f"Drag tracking ({case})", t, drag, d_ref, "D [m/s²]",
+                          drag - d_ref, "D − D* [m/s²]", ("D", "D*")),
+        "altitude.png": _pair(plt, f"Altitude ({case})", t, col["plant.altitude"] / 1e3,
+                              ref.state("altitude", t) / 1e3, "altitude [km]",
+                              col["plant.altitude"] - ref.state("altitude", t),
+                              "altitude − reference [m]", ("flown", "reference")),
+        "velocity.png": _pair(plt, f"Velocity ({case})", t, col["plant.velocity"] / 1e3,
+                              ref.state("velocity", t) / 1e3, "velocity [km/s]",
+                              col["plant.velocity"] - ref.state("velocity", t),
+                              "velocity − reference [m/s]", ("flown", "reference")),
+    }
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    bank_col = "controller.bank_angle" if "controller.bank_angle" in col else None
+    if bank_col:
+        k = t == run_.result.time
+        a1.plot(t[k], np.degrees(col[bank_col][k]), label="σ")
+    a1.plot(t, np.degrees(ref.state("bank_angle", t)), "--", label="reference σ(V)")
+    a1.set_ylabel("bank angle σ [deg]")
+    a1.legend()
+    a2.plot(t, np.degrees(col["plant.flight_path_angle"]), label="γ")
+    a2.plot(t, np.degrees(ref.state("flight_path_angle", t)), "--", label="reference")
+    a2.set_ylabel("flight-path angle γ [deg]")
+    a2.legend()
+    for a in (a1, a2):
+        a.set_xlabel("time [s]")
+        a.grid(True, alpha=0.3)
+    fig.suptitle(f"Bank angle and flight-path angle ({case})")
+    fig.tight_layout()
+    figs["bank_fpa.png"] = fig
+
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax.plot(t, col["plant.downrange"] - ref.state("downrange", t), color="C3")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("downrange − reference [m]")
+    ax.set_title(f"Downrange error ({case})\nat the trigger: "
+                 f"{s['downrange_error_km'] * 1e3:.3f} m vs the 723.32 km target")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    figs["downrange.png"] = fig
+
+    if "controller.drag_rate_estimate" in col:
+        # The controller's values in the last row of a flight that ended inside a step
+        # belong to the next sample, not to the event: leave that row out.
+        k = t == run_.result.time
+        est = col["controller.drag_rate_estimate"][k]
+        true = col["plant.drag_rate"][k]
+        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", t[k], true, est,
+                                      "dD/dt [m/s³]", est - true, "estimate − true [m/s³]",
+                                      ("true", "observer estimate"))
+    paths = []
+    for name, fig in figs.items():
+        path = out / name
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths

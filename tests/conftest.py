@@ -1,0 +1,58 @@
+"""Shared fixtures: the project's FMUs, built once per test session into a temporary folder.
+
+The session ends with os._exit(status) after pytest has printed its summary: a process that
+loaded a pythonfmu FMU can abort during interpreter shutdown after correct results (exit
+code 134), which would otherwise replace pytest's true exit status. Set
+ENTRY_COSIM_NO_HARD_EXIT=1 to turn this off (e.g. to let other plugins run at exit).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory):
+    """Folder holding freshly built EntryPlant.fmu and DragGuidance.fmu."""
+    from fmu_src.build import build_all
+
+    out = tmp_path_factory.mktemp("fmu")
+    build_all(out)
+    return out
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(fmu_dir):
+    return fmu_dir / "EntryPlant.fmu"
+
+
+@pytest.fixture(scope="session")
+def controller_fmu(fmu_dir):
+    return fmu_dir / "DragGuidance.fmu"
+
+
+@pytest.fixture(scope="session")
+def loop(fmu_dir):
+    """One Master over the closed loop, reused (with reset) by every test that needs it."""
+    from cosim.experiment import EntryExperiment, open_master
+
+    master = open_master(EntryExperiment(fmu_dir=fmu_dir))
+    yield master
+    master.close()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    session.config._entry_cosim_exit_status = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    status = getattr(config, "_entry_cosim_exit_status", None)
+    if status is None or os.environ.get("ENTRY_COSIM_NO_HARD_EXIT") == "1":
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

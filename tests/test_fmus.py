@@ -1,0 +1,100 @@
+"""The FMUs themselves: they validate, declare what the interface tables say, and carry units."""
+
+from __future__ import annotations
+
+import dataclasses
+import zipfile
+from xml.etree import ElementTree as ET
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from controller import GuidanceGains
+from fmu_src import interface
+from plant import PlantParameters
+
+pytestmark = pytest.mark.fmu
+
+
+@pytest.mark.parametrize("name", ["EntryPlant", "DragGuidance"])
+def test_fmu_validates_clean(fmu_dir, name):
+    problems = validate_fmu(str(fmu_dir / f"{name}.fmu"))
+    assert problems == []
+
+
+@pytest.mark.parametrize("name,table", [("EntryPlant", interface.PLANT_VARIABLES),
+                                        ("DragGuidance", interface.GUIDANCE_VARIABLES)])
+def test_model_description_follows_the_table(fmu_dir, name, table):
+    md = read_model_description(str(fmu_dir / f"{name}.fmu"))
+    assert md.fmiVersion == "2.0" and md.coSimulation is not None
+    assert md.coSimulation.modelIdentifier == name
+    got = {v.name: v for v in md.modelVariables}
+    assert list(got) == [v.name for v in table]
+    units = {u.name for u in md.unitDefinitions}
+    for var in table:
+        v = got[var.name]
+        assert v.causality == var.causality, var.name
+        assert v.type == var.kind, var.name
+        assert v.description == var.description, var.name
+        if var.kind == "Real":
+            assert v.unit == var.unit and var.unit in units, var.name
+        if var.causality in ("parameter", "input"):
+            assert v.start is not None
+    assert md.defaultExperiment is not None and md.defaultExperiment.stepSize == "0.1"
+
+
+def test_output_dependencies_state_the_feedthrough(fmu_dir):
+    """The plant has no direct feedthrough (so Gauss-Seidel can order plant first); every
+    guidance output depends on its inputs."""
+    for name, expected_dep in (("EntryPlant", False), ("DragGuidance", True)):
+        with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+        outs = root.find("ModelStructure/Outputs")
+        deps = {u.get("dependencies") for u in outs}
+        assert (deps != {""}) == expected_dep, (name, deps)
+        assert root.find("ModelStructure/InitialUnknowns") is not None
+
+
+def test_table_start_values_are_the_numerics_defaults():
+    """One source of truth: the FMU start values equal the dataclass defaults."""
+    plant = {v.name: v.start for v in interface.PLANT_VARIABLES if v.causality == "parameter"}
+    assert plant == dataclasses.asdict(PlantParameters())
+    gains = {v.name: v.start for v in interface.GUIDANCE_VARIABLES if v.name in
+             {f.name for f in dataclasses.fields(GuidanceGains)}}
+    assert gains == dataclasses.asdict(GuidanceGains())
+
+
+def test_every_unit_in_the_tables_is_defined():
+    for var in interface.PLANT_VARIABLES + interface.GUIDANCE_VARIABLES:
+        if var.kind == "Real":
+            assert var.unit in interface.UNITS, var.name
+
+
+def test_bundles_have_names_unique_to_fmu_and_content(fmu_dir):
+    """Every pythonfmu FMU shares one sys.modules: the bundled packages must not collide."""
+    from fmu_src.build import SPECS, bundle_name
+
+    names = [bundle_name(s) for s in SPECS]
+    assert len(set(names)) == 2
+    for spec, bundle in zip(SPECS, names):
+        with zipfile.ZipFile(fmu_dir / f"{spec.name}.fmu") as z:
+            files = z.namelist()
+            assert z.read("resources/slavemodule.txt").decode() == f"{bundle}_slave"
+        assert f"resources/{bundle}/interface.py" in files
+        assert not any(f.startswith("resources/plant/") or f.startswith("resources/controller/")
+                       for f in files)
+    with zipfile.ZipFile(fmu_dir / "DragGuidance.fmu") as z:
+        files = z.namelist()
+    assert any(f.endswith("data/reference_trajectory.csv") for f in files)
+    assert not any(f.endswith("reference_design.py") for f in files)
+
+
+def test_stale_fmu_is_detected(fmu_dir, tmp_path):
+    from cosim.experiment import fmu_is_current
+    from fmu_src.build import SPECS
+
+    plant = SPECS[0]
+    assert fmu_is_current(fmu_dir / "EntryPlant.fmu", plant)
+    assert not fmu_is_current(fmu_dir / "DragGuidance.fmu", plant)
+    assert not fmu_is_current(tmp_path / "missing.fmu", plant)
