@@ -17,6 +17,11 @@ whose u-part is -(v / h_s + 2 g / v) c (L / v) u. Hence
   g0 = -(v / h_s + 2 g / v) L D c / v                                       (paper's g0)
   f  = D A^2 + D A'|_{u=0}.
 
+Expanded, f is the paper's printed expression after Eq. 10 with one sign corrected: the
+term v^2 cos^2(gamma) / (r h_s) inside D(...) enters with a minus sign, not a plus (a
+symbolic expansion gives the difference 2 v^2 cos^2(gamma) / (r h_s); the printed sign is
+8-31 % off the finite-difference D'' along a flight, the corrected one agrees to 1e-16).
+
 The guidance law (Eq. 14), with x1 = D - D*, x2 = D' - D*':
 
   u = g0^-1 (-f + D*'' - (a / eps0^2) x1 - (b / eps0) x2),  saturated to [-1, 1],
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 
 @dataclass(frozen=True)
@@ -92,8 +98,7 @@ class GuidanceGains:
         return out
 
 
-@dataclass(frozen=True)
-class Command:
+class Command(NamedTuple):
     """One evaluation of the guidance law."""
 
     u_raw: float  # unsaturated cos(sigma) [-]
@@ -112,5 +117,7 @@ def guidance_law(
         u_raw = nu / g0
     else:  # no lift or no drag: no authority; g0 -> 0- so u -> -sign(nu) * inf
         u_raw = -math.copysign(math.inf, nu) if nu != 0.0 else 0.0
+    if u_raw != u_raw:  # NaN in, NaN out (min/max would turn it into a full bank)
+        return Command(u_raw, u_raw, u_raw, False)
     u = min(1.0, max(-1.0, u_raw))
     return Command(u_raw, u, math.acos(u), u != u_raw)

@@ -20,12 +20,14 @@ observer is a linear system with a constant input and xh(k+1) = Phi xh(k) + Gamm
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy.linalg import expm
 
 DISCRETIZATIONS = ("exact", "euler", "rk4")
+
+# |xh1| [m/s^2] or |xh2| [m/s^3] above this is divergence, not estimation: entry drag
+# accelerations stay below ~1e3 m/s^2 and their rates below ~1e3 m/s^3.
+DIVERGENCE_LIMIT = 1.0e6
 
 
 def observer_matrices(a: float, b: float, eps0: float, l1: float, l2: float, eps: float):
@@ -83,5 +85,6 @@ class HighGainObserver:
         self.x2_hat = p10 * z1 + p11 * z2 + g1 * x1
 
     @property
-    def finite(self) -> bool:
-        return math.isfinite(self.x1_hat) and math.isfinite(self.x2_hat)
+    def diverged(self) -> bool:
+        """True once the state is non-finite or beyond DIVERGENCE_LIMIT."""
+        return not (abs(self.x1_hat) <= DIVERGENCE_LIMIT and abs(self.x2_hat) <= DIVERGENCE_LIMIT)

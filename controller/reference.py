@@ -5,7 +5,8 @@ reference flight on a uniform time grid with D*, D*' and D*'' at every node. Bet
 D* is the quintic Hermite interpolant of (D*, D*', D*'') at the two ends, and D*', D*'' are
 its exact derivatives, so the three signals the guidance uses are mutually consistent and
 accurate to O(dt^6). Beyond the last node (the reference's own velocity trigger) the
-reference holds its last value: D* constant, D*' = D*'' = 0; before the first it holds the first.
+reference holds its last value: D* constant, D*' = D*'' = 0 (at the last node itself the
+table's derivatives still apply); before the first node it holds the first.
 """
 
 from __future__ import annotations
@@ -83,11 +84,11 @@ class ReferenceProfile:
     def drag(self, t: float) -> tuple[float, float, float]:
         """(D*, D*', D*'') at time t [s]."""
         x = (t - self.t0) / self.dt
-        if x >= self.n:
+        if x > self.n:
             return self._last, 0.0, 0.0
         if x < 0.0:
             return self._first
-        i = int(x)
+        i = min(int(x), self.n - 1)
         s = x - i
         c0, c1, c2, c3, c4, c5 = self._coef[i]
         h = self.dt

@@ -85,22 +85,26 @@ class FmuComponent(Component):
         self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
         self._make_instance()
 
-        outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES[:3]]
+        # Outputs grouped by type (Real, Integer, Boolean), so one C call per type fills
+        # one contiguous slice of the output list.
+        outputs = [v for kind in _TYPES[:3] for v in md.modelVariables
+                   if v.causality == "output" and v.type == kind]
         self.output_names = tuple(v.name for v in outputs)
         self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
-        self._groups = []  # (getter, ctypes vr array, ctypes value array, positions)
         from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference  # noqa
 
         ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
-        getter = {"Real": self._fmu.fmi2GetReal, "Integer": self._fmu.fmi2GetInteger,
-                  "Boolean": self._fmu.fmi2GetBoolean}
+        # The hot path calls the C functions directly (fmpy's checked wrappers cost ~6 us a
+        # call, more than the call itself) and checks the returned status here.
+        raw = self._fmu._functions
+        self._raw_set_real = raw["fmi2SetReal"]
+        self._raw_do_step = raw["fmi2DoStep"]
+        self._groups = []  # (C getter, vr array, value array, count, is_real)
         for kind in _TYPES[:3]:
-            pos = [i for i, v in enumerate(outputs) if v.type == kind]
-            if pos:
-                vrs = (fmi2ValueReference * len(pos))(*[outputs[i].valueReference for i in pos])
-                vals = (ctype[kind] * len(pos))()
-                self._groups.append((getter[kind], vrs, vals, pos))
-        self._n_out = len(outputs)
+            vrs = [v.valueReference for v in outputs if v.type == kind]
+            if vrs:
+                self._groups.append((raw[f"fmi2Get{kind}"], (fmi2ValueReference * len(vrs))(*vrs),
+                                     (ctype[kind] * len(vrs))(), len(vrs), kind == "Real"))
         self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
         self._initialized = False
 
@@ -140,8 +144,8 @@ class FmuComponent(Component):
         msgs = [m for s, m in self.messages if s >= 1]
         return ("\n" + "\n".join(f"  {m}" for m in msgs)) if msgs else ""
 
-    def _fail(self, function: str, exc: Exception) -> ComponentError:
-        status = getattr(exc, "status", 4)
+    def _fail(self, function: str, exc: Exception | int) -> ComponentError:
+        status = exc if isinstance(exc, int) else getattr(exc, "status", 4)
         msgs = [m for s, m in self.messages if s >= 1]
         self.messages.clear()
         return ComponentError(self.name, function, status, msgs)
@@ -203,32 +207,30 @@ class FmuComponent(Component):
             if var is None or var.causality != "input" or var.type != "Real":
                 raise ConfigurationError(f"{self.name}.{n}: not a Real input of {self.path.name}")
             vrs.append(var.valueReference)
-        return (self._fmi2ValueReference * len(vrs))(*vrs), len(vrs)
+        n = len(vrs)
+        return (self._fmi2ValueReference * n)(*vrs), n, (self._fmi2Real * n)()
 
     def set_inputs(self, handles, values) -> None:
-        vrs, n = handles
-        try:
-            self._fmu.fmi2SetReal(self._fmu.component, vrs, n, (self._fmi2Real * n)(*values))
-        except Exception as exc:
-            raise self._fail("fmi2SetReal", exc) from None
+        vrs, n, buf = handles
+        buf[:] = values
+        status = self._raw_set_real(self._fmu.component, vrs, n, buf)
+        if status > 1:
+            raise self._fail("fmi2SetReal", status)
 
     def get_outputs(self) -> list[float]:
-        out = [0.0] * self._n_out
+        out = []
         comp = self._fmu.component
-        try:
-            for getter, vrs, vals, pos in self._groups:
-                getter(comp, vrs, len(pos), vals)
-                for i, v in zip(pos, vals):
-                    out[i] = float(v)
-        except Exception as exc:
-            raise self._fail("fmi2Get", exc) from None
+        for getter, vrs, vals, n, is_real in self._groups:
+            status = getter(comp, vrs, n, vals)
+            if status > 1:
+                raise self._fail("fmi2Get", status)
+            out += vals[:] if is_real else map(float, vals)
         return out
 
     def do_step(self, t: float, h: float) -> None:
-        try:
-            self._fmu.fmi2DoStep(self._fmu.component, t, h, 1)
-        except Exception as exc:
-            raise self._fail(f"fmi2DoStep(t={t:g}, h={h:g})", exc) from None
+        status = self._raw_do_step(self._fmu.component, t, h, 1)
+        if status > 1:
+            raise self._fail(f"fmi2DoStep(t={t:g}, h={h:g})", status)
 
     def reset(self) -> None:
         if self._initialized:

@@ -71,7 +71,7 @@ class EntryExperiment:
 
     def settings(self) -> Settings:
         return Settings(comm_step=self.comm_step, scheme=self.scheme, stop_time=self.stop_time,
-                        stop_signal=("plant", "flight_ended"))
+                        stop_signal=("plant", "termination"))
 
 
 def parse_assignment(text: str) -> tuple[str, str, object]:
@@ -99,6 +99,7 @@ def check(exp: EntryExperiment) -> None:
         problems.append(f"drag rate source {exp.drag_rate!r}: must be one of "
                         + ", ".join(interface.DRAG_RATE_SOURCES))
     params = exp.parameters()
+    typed = {comp: {} for comp in COMPONENTS}  # values of the right kind, for the physics
     for comp in COMPONENTS:
         if not exp.own_fmu(comp):
             continue  # a third-party FMU: names and ranges are checked against its XML
@@ -117,22 +118,20 @@ def check(exp: EntryExperiment) -> None:
                 problems.append(f"{comp}.{name} = {value!r}: must be a number")
             elif var.kind == "String" and not isinstance(value, str):
                 problems.append(f"{comp}.{name} = {value!r}: must be a word")
-    if problems:
-        raise ConfigurationError("; ".join(problems))
+            else:
+                typed[comp][name] = value
     if exp.own_fmu("plant"):
-        defaults = PlantParameters()
-        fields_ = {k: v for k, v in params["plant"].items() if hasattr(defaults, k)}
-        problems += replace(defaults, **fields_).problems()
+        problems += [f"plant.{p}" for p in replace(PlantParameters(), **typed["plant"]).problems()]
     if exp.own_fmu("controller"):
-        ctrl = params["controller"]
+        ctrl = typed["controller"]
         gains = GuidanceGains(**{k: v for k, v in ctrl.items() if hasattr(GuidanceGains, k)})
-        problems += gains.problems()
+        problems += [f"controller.{p}" for p in gains.problems()]
         for name in ("scale_height", "mu"):
             if name in ctrl and not (math.isfinite(ctrl[name]) and ctrl[name] > 0):
-                problems.append(f"{name} = {ctrl[name]}: must be a finite number > 0")
+                problems.append(f"controller.{name} = {ctrl[name]}: must be a finite number > 0")
         disc = ctrl.get("observer_discretization", "exact")
         if disc not in DISCRETIZATIONS:
-            problems.append(f"observer_discretization = {disc!r}: must be one of "
+            problems.append(f"controller.observer_discretization = {disc!r}: must be one of "
                             + ", ".join(DISCRETIZATIONS))
     if problems:
         raise ConfigurationError("; ".join(problems))
@@ -265,8 +264,9 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
         "controller_fmu": str(exp.fmu_path("controller")),
         "parameters": exp.parameters(),
     }
-    if "controller.saturated" in col:
-        summary["saturated_fraction"] = float(np.mean(col["controller.saturated"][synced] != 0))
+    if "controller.bank_cos_unsaturated" in col:
+        u_raw = col["controller.bank_cos_unsaturated"][synced]
+        summary["saturated_fraction"] = float(np.mean(np.abs(u_raw) > 1.0))
     return summary
 
 

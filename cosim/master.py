@@ -110,20 +110,16 @@ class Result:
 
 
 class _Recorder:
-    """Rows of floats in a growing numpy array (amortized O(1) per row)."""
+    """Rows of floats, kept as Python lists while running (appending a list is cheaper than
+    writing a numpy row) and turned into one array at the end."""
 
-    def __init__(self, width: int, capacity: int = 4096):
-        self.data = np.empty((capacity, width))
-        self.n = 0
-
-    def add(self, row: list[float]) -> None:
-        if self.n == len(self.data):
-            self.data = np.concatenate([self.data, np.empty_like(self.data)])
-        self.data[self.n] = row
-        self.n += 1
+    def __init__(self, width: int):
+        self.width = width
+        self.data: list[list[float]] = []
+        self.add = self.data.append
 
     def rows(self) -> np.ndarray:
-        return self.data[: self.n]
+        return np.array(self.data, dtype=float).reshape(len(self.data), self.width)
 
 
 class Master:
@@ -249,7 +245,7 @@ class Master:
                     exchange()
                 row = [t]
                 for o in outputs:
-                    row.extend(o)
+                    row += o
                 rec.add(row)
                 if stop_col is not None and row[stop_col + 1] != 0.0:
                     ended_by = "stop-signal"
@@ -273,7 +269,7 @@ class Master:
 
     @staticmethod
     def _result(rec, names, settings, ended_by, k) -> Result:
-        rows = rec.rows().copy()
+        rows = rec.rows()
         columns = {n: rows[:, i + 1] for i, n in enumerate(names)}
         return Result(rows[:, 0], columns, settings, ended_by, k)
 

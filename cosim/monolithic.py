@@ -125,10 +125,13 @@ def continuous_loop(
     measured_drag_rate: bool = False,
     reference: ReferenceProfile | None = None,
     rtol: float = 1e-6,
-    atol: float = 1e-9,
+    atol: float = 1e-6,
     method: str = "RK45",
 ) -> MonolithicResult:
-    """The continuous-time closed loop as one ODE (plant, observer, guidance law)."""
+    """The continuous-time closed loop as one ODE (plant, observer, guidance law).
+
+    rtol and atol default to scipy's own defaults for solve_ivp except rtol (1e-6).
+    """
     ref = reference or ReferenceProfile.load()
     c = Coefficients(p)
     model = GuidanceModel()

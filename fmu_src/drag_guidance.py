@@ -12,6 +12,7 @@ from the inputs of the previous step.
 
 import math
 from importlib import import_module
+from pathlib import Path
 
 from pythonfmu import Fmi2Slave
 
@@ -23,13 +24,17 @@ interface = import_module(_PACKAGE + ".interface")
 _INPUTS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
 _OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"}
 _GAINS = ("eps0", "a", "b", "l1", "l2", "eps")
-_REFERENCE = []  # the reference profile, loaded once per process
+_REFERENCES = {}  # reference profiles by file, loaded once per process
 
 
-def _reference():
-    if not _REFERENCE:
-        _REFERENCE.append(numerics.ReferenceProfile.load())
-    return _REFERENCE[0]
+def _reference(resources):
+    """The reference table of *this* instance's resources folder. (Not the module's own
+    __file__: the module may have been imported from another extraction of this FMU, since
+    all pythonfmu FMUs of a process share one sys.modules.)"""
+    path = Path(resources) / _PACKAGE / "data" / numerics.DATA_FILE.name
+    if path not in _REFERENCES:
+        _REFERENCES[path] = numerics.ReferenceProfile.load(path)
+    return _REFERENCES[path]
 
 
 class DragGuidance(Fmi2Slave):
@@ -41,6 +46,9 @@ class DragGuidance(Fmi2Slave):
         super().__init__(**kwargs)
         support.register_table(self, interface.GUIDANCE_VARIABLES)
         self._output_vrs = {vr for vr, v in self.vars.items() if v.name in _OUTPUTS}
+        support.install_fast_access(self)
+        self._get_real, self._set_real = self.get_real, self.set_real
+        del self.get_real, self.set_real  # the methods below wrap them
         self._time = 0.0
         self._ready = False
         self._dirty = True
@@ -74,7 +82,7 @@ class DragGuidance(Fmi2Slave):
             self._observer = numerics.HighGainObserver(
                 gains.a, gains.b, gains.eps0, gains.l1, gains.l2, gains.eps,
                 self.observer_discretization)
-            self._ref = _reference()
+            self._ref = _reference(self.resources)
             self._ready = True
             self._dirty = True
         except Exception:
@@ -82,18 +90,13 @@ class DragGuidance(Fmi2Slave):
             support.report_exception(self, "exit_initialization_mode")
 
     def set_real(self, vrs, values):
-        super().set_real(vrs, values)
+        self._set_real(vrs, values)
         self._dirty = True
 
     def get_real(self, vrs):
         if self._dirty and self._ready and not self._output_vrs.isdisjoint(vrs):
             self._update_outputs()
-        return super().get_real(vrs)
-
-    def get_boolean(self, vrs):
-        if self._dirty and self._ready:
-            self._update_outputs()
-        return super().get_boolean(vrs)
+        return self._get_real(vrs)
 
     def _update_outputs(self):
         """Evaluate the guidance law at the current time and inputs (direct feedthrough)."""
@@ -106,14 +109,12 @@ class DragGuidance(Fmi2Slave):
             f, g0 = numerics.drag_dynamics(self.drag_accel, self.lift_accel, self.velocity,
                                            self.flight_path_angle, self.radius, self._model)
             cmd = numerics.guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
-            u_raw, u, sigma, saturated = cmd.u_raw, cmd.u, cmd.bank_angle, cmd.saturated
+            u_raw, u, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
         except (ZeroDivisionError, ValueError):
             u_raw = u = sigma = math.nan
-            saturated = False
         self.bank_angle = sigma
         self.bank_cos = u
         self.bank_cos_unsaturated = u_raw
-        self.saturated = saturated
         self.drag_ref = d_ref
         self.drag_rate_ref = dd_ref
         self.drag_ddot_ref = ddd_ref
@@ -140,7 +141,7 @@ class DragGuidance(Fmi2Slave):
             if self._dirty:
                 self._update_outputs()
             self._observer.step(self.drag_error, step_size)
-            if not self._observer.finite:
+            if self._observer.diverged:
                 support.report(self, f"observer diverged at t = {current_time} s "
                                      f"(step {step_size} s, {self.observer_discretization})")
                 return False

@@ -18,7 +18,6 @@ support = import_module(_PACKAGE + ".support")
 interface = import_module(_PACKAGE + ".interface")
 
 _PARAMETERS = [v.name for v in interface.PLANT_VARIABLES if v.causality == "parameter"]
-_OUTPUTS = [v.name for v in interface.PLANT_VARIABLES if v.causality == "output"]
 
 
 class EntryPlant(Fmi2Slave):
@@ -29,6 +28,7 @@ class EntryPlant(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         support.register_table(self, interface.PLANT_VARIABLES)
+        support.install_fast_access(self)
         self._start_time = 0.0
         self._flight = None
         self._error = None
@@ -67,8 +67,5 @@ class EntryPlant(Fmi2Slave):
             return False
 
     def _publish(self):
-        out = self._flight.outputs()
-        out["state_time"] = out.pop("time")
-        out["flight_ended"] = self._flight.ended
-        for name in _OUTPUTS:
-            setattr(self, name, out[name])
+        for name, value in self._flight.outputs().items():
+            setattr(self, name, value)

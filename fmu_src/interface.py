@@ -88,10 +88,8 @@ PLANT_VARIABLES = (
     _o("lift_accel", "m/s2", "Lift acceleration L (as an accelerometer measures it)"),
     _o("drag_rate", "m/s3", "True drag rate dD/dt (the 'measured' drag-rate source)"),
     _o("gravity", "m/s2", "Gravitational acceleration g = mu / r^2"),
-    _o("termination", "", "0 in flight, 1 velocity trigger, 2 ground impact, 3 skip-out",
-       kind="Integer"),
-    _o("flight_ended", "", "True once the flight has ended (at the event inside the step)",
-       kind="Boolean"),
+    _o("termination", "", "0 in flight; once the flight has ended (at the event inside the "
+       "step): 1 velocity trigger, 2 ground impact, 3 skip-out", kind="Integer"),
 )
 
 GUIDANCE_VARIABLES = (
@@ -121,8 +119,8 @@ GUIDANCE_VARIABLES = (
              "'euler' or 'rk4'", "exact"),
     _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]"),
     _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1]"),
-    _o("bank_cos_unsaturated", "1", "Guidance law output before saturation"),
-    _o("saturated", "", "True when the command is saturated", kind="Boolean"),
+    _o("bank_cos_unsaturated", "1", "Guidance law output before saturation (the command is "
+       "saturated when its magnitude exceeds 1)"),
     _o("drag_ref", "m/s2", "Reference drag D*(t)"),
     _o("drag_rate_ref", "m/s3", "Reference drag rate D*'(t)"),
     _o("drag_ddot_ref", "m/s4", "Reference drag second derivative D*''(t)"),

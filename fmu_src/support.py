@@ -38,6 +38,41 @@ def register_table(slave, table) -> None:
         slave.register_variable(cls(var.name, description=var.description, **kw))
 
 
+def fast_access(slave, kind: str):
+    """(getter, setter) for the slave's variables of one kind, reading and writing the
+    attributes by name: pythonfmu's own check each variable's type and call a lambda per
+    value, which costs more than the physics. A value reference of another kind raises
+    TypeError as pythonfmu does."""
+    cls, cast = {"Real": (Real, float), "Integer": (Integer, int), "Boolean": (Boolean, bool)}[kind]
+    names = {vr: v.name for vr, v in slave.vars.items() if isinstance(v, cls)}
+
+    def wrong(vr):
+        return TypeError(f"Variable with valueReference={vr} is not of type {kind}!")
+
+    def get(vrs):
+        try:
+            return [cast(getattr(slave, names[vr])) for vr in vrs]
+        except KeyError as exc:
+            raise wrong(exc.args[0]) from None
+
+    def set_(vrs, values):
+        for vr, value in zip(vrs, values):
+            name = names.get(vr)
+            if name is None:
+                raise wrong(vr)
+            setattr(slave, name, value)
+
+    return get, set_
+
+
+def install_fast_access(slave) -> None:
+    """Replace the slave's get_/set_ real, integer and boolean by fast_access ones."""
+    for kind in ("Real", "Integer", "Boolean"):
+        get, set_ = fast_access(slave, kind)
+        setattr(slave, f"get_{kind.lower()}", get)
+        setattr(slave, f"set_{kind.lower()}", set_)
+
+
 def report(slave, message: str, status=Fmi2Status.error) -> None:
     """Send a message to the importer's logger with the given status."""
     slave.log(f"[{slave.instance_name}] {message}", status)

@@ -80,5 +80,10 @@ def drag_rate(x, c: Coefficients) -> float:
     """
     r, _phi, _theta, v, gamma, _chi = x
     _rho, drag, _lift, g = aerodynamics(r, v, c)
+    return drag_rate_at(drag, g, v, gamma, c.hs)
+
+
+def drag_rate_at(drag: float, g: float, v: float, gamma: float, hs: float) -> float:
+    """drag_rate() from the drag [m/s^2] and gravity [m/s^2] already computed at the state."""
     sg = math.sin(gamma)
-    return drag * (-v * sg / c.hs + 2.0 * (-drag - g * sg) / v)
+    return drag * (-v * sg / hs + 2.0 * (-drag - g * sg) / v)

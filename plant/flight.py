@@ -21,7 +21,7 @@ from __future__ import annotations
 import enum
 import math
 
-from .dynamics import Coefficients, aerodynamics, derivatives, drag_rate
+from .dynamics import Coefficients, aerodynamics, derivatives, drag_rate_at
 from .geometry import EntryFrame
 from .parameters import PlantParameters
 
@@ -40,16 +40,33 @@ class Termination(enum.IntEnum):
 
 
 def rk4_step(t: float, x: tuple, sigma: float, h: float, c: Coefficients, k1=None) -> tuple:
-    """One RK4 step of length h from (t, x) with the bank angle sigma held."""
+    """One RK4 step of length h from (t, x) with the bank angle sigma held.
+
+    Written out component by component: generator expressions over 6-tuples cost more
+    than the right-hand side itself.
+    """
+    x0, x1, x2, x3, x4, x5 = x
     if k1 is None:
         k1 = derivatives(t, x, sigma, c)
+    a0, a1, a2, a3, a4, a5 = k1
     hh = 0.5 * h
-    k2 = derivatives(t + hh, tuple(a + hh * b for a, b in zip(x, k1)), sigma, c)
-    k3 = derivatives(t + hh, tuple(a + hh * b for a, b in zip(x, k2)), sigma, c)
-    k4 = derivatives(t + h, tuple(a + h * b for a, b in zip(x, k3)), sigma, c)
+    b0, b1, b2, b3, b4, b5 = derivatives(
+        t + hh, (x0 + hh * a0, x1 + hh * a1, x2 + hh * a2, x3 + hh * a3, x4 + hh * a4,
+                 x5 + hh * a5), sigma, c)
+    c0, c1, c2, c3, c4, c5 = derivatives(
+        t + hh, (x0 + hh * b0, x1 + hh * b1, x2 + hh * b2, x3 + hh * b3, x4 + hh * b4,
+                 x5 + hh * b5), sigma, c)
+    d0, d1, d2, d3, d4, d5 = derivatives(
+        t + h, (x0 + h * c0, x1 + h * c1, x2 + h * c2, x3 + h * c3, x4 + h * c4, x5 + h * c5),
+        sigma, c)
     h6 = h / 6.0
-    return tuple(
-        a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)
+    return (
+        x0 + h6 * (a0 + 2.0 * (b0 + c0) + d0),
+        x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1),
+        x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2),
+        x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3),
+        x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4),
+        x5 + h6 * (a5 + 2.0 * (b5 + c5) + d5),
     )
 
 
@@ -190,12 +207,13 @@ class EntryFlight:
         return max(0.0, tau)
 
     def outputs(self) -> dict:
-        """Everything the plant reports about its current state, in SI units."""
+        """Everything the plant reports about its current state, in SI units; the keys are
+        the plant FMU's output names."""
         r, phi, theta, v, gamma, chi = self.x
         rho, drag, lift, g = aerodynamics(r, v, self.c)
         downrange, crossrange = self.frame.ranges(phi, theta)
         return {
-            "time": self.t,
+            "state_time": self.t,
             "radius": r,
             "altitude": r - self.p.planet_radius,
             "longitude": phi,
@@ -209,6 +227,6 @@ class EntryFlight:
             "drag_accel": drag,
             "lift_accel": lift,
             "gravity": g,
-            "drag_rate": drag_rate(self.x, self.c),
+            "drag_rate": drag_rate_at(drag, g, v, gamma, self.c.hs),
             "termination": int(self.termination),
         }

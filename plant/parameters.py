@@ -98,6 +98,9 @@ class PlantParameters:
                     f"initial_flight_path_angle = {self.initial_flight_path_angle}: "
                     "must lie in (-pi/2, pi/2) rad"
                 )
+            if not -math.pi / 2 < self.initial_latitude < math.pi / 2:
+                out.append(f"initial_latitude = {self.initial_latitude}: must lie in "
+                           "(-pi/2, pi/2) rad (the equations are singular at the poles)")
             if self.initial_altitude <= 0.0:
                 out.append(f"initial_altitude = {self.initial_altitude}: must be > 0")
             if self.trigger_velocity >= self.initial_velocity:

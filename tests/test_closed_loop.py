@@ -77,7 +77,7 @@ def _open_loop_plant(plant_fmu, comm_step, bank):
     try:
         master = Master([comp], [])
         # no controller: drive the bank input through the parameters-free input start value
-        res = master.run(Settings(comm_step=comm_step, stop_signal=("plant", "flight_ended")),
+        res = master.run(Settings(comm_step=comm_step, stop_signal=("plant", "termination")),
                          {"plant": {"bank_angle": bank}})
     finally:
         comp.close()

@@ -98,3 +98,10 @@ def test_stale_fmu_is_detected(fmu_dir, tmp_path):
     assert fmu_is_current(fmu_dir / "EntryPlant.fmu", plant)
     assert not fmu_is_current(fmu_dir / "DragGuidance.fmu", plant)
     assert not fmu_is_current(tmp_path / "missing.fmu", plant)
+
+
+def test_plant_numerics_publish_exactly_the_fmu_outputs():
+    from plant import EntryFlight
+
+    outputs = {v.name for v in interface.PLANT_VARIABLES if v.causality == "output"}
+    assert set(EntryFlight(PlantParameters()).outputs()) == outputs

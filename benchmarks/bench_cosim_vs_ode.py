@@ -1,0 +1,100 @@
+"""Benchmark: one nominal co-simulation (observer, h = 0.1 s, Gauss-Seidel, two pythonfmu
+FMUs through fmpy) against one solve_ivp (RK45, rtol 1e-6) of the same closed loop written
+as a single continuous-time ODE (plant + observer + guidance law), in one process.
+
+Both are timed alternately, `--repeats` times each after one warm-up, and compared by their
+medians: the ratio co-simulation / ODE is what the README reports (target: <= 1). Loading
+and building FMUs is not timed (a campaign pays it once); the co-simulation's time includes
+everything from fmi2SetupExperiment to the last doStep.
+
+    python benchmarks/bench_cosim_vs_ode.py [--repeats 7] [--update-readme]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from controller import ReferenceProfile  # noqa: E402
+from cosim import experiment as ex  # noqa: E402
+from cosim.monolithic import continuous_loop  # noqa: E402
+
+MARK = "bench:cosim-vs-ode"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
+    ap.add_argument("--update-readme", action="store_true")
+    args = ap.parse_args()
+
+    ex.ensure_fmus(args.fmu_dir)
+    exp = ex.EntryExperiment(fmu_dir=args.fmu_dir, comm_step=0.1)
+    master = ex.open_master(exp)
+    ref = ReferenceProfile.load()
+    settings, params = exp.settings(), exp.parameters()
+
+    def cosim():
+        return master.run(settings, params)
+
+    def ode():
+        return continuous_loop(reference=ref, rtol=1e-6)
+
+    cosim(), ode()  # warm-up
+    t_cosim, t_ode = [], []
+    for _ in range(args.repeats):
+        t = time.perf_counter()
+        res = cosim()
+        t_cosim.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        sol = ode()
+        t_ode.append(time.perf_counter() - t)
+    master.close()
+    med_c, med_o = statistics.median(t_cosim), statistics.median(t_ode)
+    out = {
+        "cosim_median_s": med_c,
+        "ode_median_s": med_o,
+        "ratio_cosim_over_ode": med_c / med_o,
+        "cosim_steps": res.steps,
+        "ode_steps": len(sol.time) - 1,
+        "cosim_downrange_error_m": res.final("plant.downrange") - ex.TARGET_DOWNRANGE,
+        "ode_downrange_error_m": sol.downrange - ex.TARGET_DOWNRANGE,
+        "repeats": args.repeats,
+        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+                   f"Python {platform.python_version()}",
+    }
+    (ROOT / "benchmarks" / "results_cosim_vs_ode.json").write_text(json.dumps(out, indent=2) + "\n")
+    table = (
+        "| run | wall time (median of {r}) | steps | downrange error |\n"
+        "|---|---|---|---|\n"
+        "| co-simulation, 2 FMUs, h = 0.1 s | {c:.3f} s | {cs} communication steps | {ce:.3f} m |\n"
+        "| solve_ivp RK45 rtol 1e-6, one ODE | {o:.3f} s | {os_} RK45 steps | {oe:.3f} m |\n"
+        "| **ratio co-simulation / ODE** | **{ratio:.2f}** | | |\n"
+    ).format(r=args.repeats, c=med_c, cs=res.steps, ce=out["cosim_downrange_error_m"], o=med_o,
+             os_=out["ode_steps"], oe=out["ode_downrange_error_m"], ratio=med_c / med_o)
+    print(table)
+    if args.update_readme:
+        readme = ROOT / "README.md"
+        text = readme.read_text()
+        pattern = re.compile(rf"(<!-- {MARK} -->\n).*?(<!-- /{MARK} -->)", re.S)
+        if not pattern.search(text):
+            print(f"README.md has no <!-- {MARK} --> block", file=sys.stderr)
+            return 1
+        readme.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
+    sys.stdout.flush()
+    os._exit(0)  # pythonfmu's interpreter finalizer can abort at exit
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,100 @@
+"""Write docs/interface.md, the contract a third-party FMU must meet, from the variable tables.
+
+    python -m fmu_src.docs            # rewrite docs/interface.md
+    python -m fmu_src.docs --check    # exit 1 if docs/interface.md is out of date
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from fmu_src.interface import GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_VARIABLES
+
+DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
+
+INTRO = """\
+# FMU interface contract
+
+This file is generated from `fmu_src/interface.py` by `python -m fmu_src.docs`; edit the
+tables there, not this file.
+
+Two FMI 2.0 co-simulation FMUs make the closed loop: **EntryPlant** (the vehicle, its
+atmosphere and its sensors) and **DragGuidance** (the guidance law and the high-gain
+observer). Either can be replaced by an FMU from another tool that meets this contract:
+the variables below with these names, causalities, types and units (SI throughout; angles in
+radians), and the timing semantics that follow.
+
+## Timing semantics
+
+* Communication points are t_k = t0 + k h. The master sets inputs at t_k, reads outputs at
+  t_k, then calls `fmi2DoStep(t_k, h)` on every FMU.
+* **Plant**: `bank_angle` is held constant over [t_k, t_k + h] (zero-order hold). After the
+  step, every output describes the state at t_k + h, except after the flight has ended inside
+  the step: then `termination` is non-zero and says why, and every output describes
+  the state *at the event*, whose time is `state_time`. The plant has no direct feedthrough:
+  no output depends on `bank_angle` at the same instant (ModelStructure declares
+  `dependencies=""`). Its results must not depend on h beyond its integrator's accuracy.
+* **Guidance**: a sampled-data computer with period h. Its outputs at t_k are a direct
+  feedthrough of its inputs at t_k (after `fmi2SetReal` on the inputs, `fmi2GetReal` returns
+  the command for those inputs); `fmi2DoStep(t_k, h)` advances the observer over
+  [t_k, t_k + h] with the sample taken at t_k held. The reference D*(t) is looked up at the
+  current communication time.
+* **Coupling**: with the master's default Gauss-Seidel scheme and the order
+  (plant, controller), the command held over [t_k, t_k + h] is computed from the plant
+  outputs at t_k (zero delay). With Jacobi it is computed from the plant outputs at t_(k-1)
+  (one step of delay in the measurement path), as in libcosim.
+* **Stop**: the master stops at the first communication point where the plant's
+  `termination` is non-zero.
+* **Errors**: an FMU that cannot go on (non-finite input, invalid parameter, divergence)
+  returns `fmi2Discard` or `fmi2Error` and logs why with status error; a pythonfmu FMU logs
+  invalid parameters at `fmi2ExitInitializationMode` (which it cannot fail) and refuses every
+  step after that.
+
+"""
+
+
+def _table(variables, causality: str) -> str:
+    rows = [v for v in variables if v.causality == causality]
+    if not rows:
+        return ""
+    lines = ["| name | type | unit | start | description |", "|---|---|---|---|---|"]
+    for v in rows:
+        start = "" if v.start is None else (f"{v.start!r}" if isinstance(v.start, str)
+                                             else f"{v.start:.10g}")
+        unit = v.unit or "-"
+        lines.append(f"| `{v.name}` | {v.kind} | {unit} | {start} | {v.description} |")
+    return "\n".join(lines) + "\n"
+
+
+def render() -> str:
+    out = [INTRO]
+    for title, variables in (("EntryPlant", PLANT_VARIABLES),
+                             ("DragGuidance", GUIDANCE_VARIABLES)):
+        out.append(f"## {title}\n")
+        for causality, heading in (("input", "Inputs"), ("parameter", "Parameters"),
+                                   ("output", "Outputs")):
+            table = _table(variables, causality)
+            if table:
+                out.append(f"### {heading}\n\n{table}")
+    out.append("## Connections of the closed loop\n\n| from | to |\n|---|---|\n")
+    out.append("".join(f"| `{a}.{b}` | `{c}.{d}` |\n" for a, b, c, d in LOOP_CONNECTIONS))
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    text = render()
+    if "--check" in argv:
+        if not DOC.is_file() or DOC.read_text() != text:
+            print(f"{DOC} is out of date: run python -m fmu_src.docs", file=sys.stderr)
+            return 1
+        return 0
+    DOC.parent.mkdir(exist_ok=True)
+    DOC.write_text(text)
+    print(DOC)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,115 @@
+"""The command line as a user drives it: files written, figures, exit codes."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cosim.cli import EXIT_OK, run_cli
+
+ROOT = Path(__file__).resolve().parent.parent
+SUMMARY_KEYS = ("downrange_error_km", "altitude_error_km", "final_time_s", "final_velocity_mps",
+                "termination", "comm_step_s", "scheme", "drag_error_rms",
+                "drag_rate_estimate_error_rms")
+FIGURES = ("drag.png", "altitude.png", "velocity.png", "bank_fpa.png", "downrange.png",
+           "drag_rate.png")
+
+pytestmark = pytest.mark.fmu
+
+
+def test_run_writes_trajectory_summary_and_figures(fmu_dir, tmp_path, capsys):
+    out = tmp_path / "run"
+    code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(out), "--comm-step", "0.5",
+                    "--plot"])
+    printed = capsys.readouterr().out
+    assert code == EXIT_OK
+    assert "downrange_error_km" in printed and "paper's downrange error" in printed
+    summary = json.loads((out / "summary.json").read_text())
+    for key in SUMMARY_KEYS:
+        assert key in summary, key
+    assert summary["termination"] == "velocity-trigger"
+    assert summary["comm_step_s"] == 0.5 and summary["scheme"] == "gauss-seidel"
+    with open(out / "trajectory.csv") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert header[0] == "time [s]"
+    assert "plant.altitude [m]" in header and "controller.bank_angle [rad]" in header
+    assert "plant.drag_accel [m/s2]" in header
+    assert len(rows) - 1 == summary["communication_steps"] + 1  # one row per point
+    times = [float(r[0]) for r in rows[1:]]
+    assert times[:3] == [0.0, 0.5, 1.0]
+    for name in FIGURES:
+        assert (out / name).stat().st_size > 10_000, name  # a real PNG, not an empty file
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_set_drag_rate_source_is_the_same_as_the_flag(fmu_dir, tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(a), "--comm-step", "1",
+                    "--drag-rate", "measured"]) == EXIT_OK
+    assert run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(b), "--comm-step", "1",
+                    "--set", "controller.drag_rate_source=measured"]) == EXIT_OK
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    assert sa["drag_rate_source"] == sb["drag_rate_source"] == "measured"
+    assert sa["downrange_error_km"] == sb["downrange_error_km"]
+
+
+def test_set_changes_the_flight(fmu_dir, tmp_path):
+    base, disp = tmp_path / "base", tmp_path / "disp"
+    run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(base), "--comm-step", "1"])
+    run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(disp), "--comm-step", "1",
+             "--set", "plant.density_factor=1.1", "--set", "plant.cd_factor=0.9"])
+    s0 = json.loads((base / "summary.json").read_text())
+    s1 = json.loads((disp / "summary.json").read_text())
+    assert s1["parameters"]["plant"] == {"density_factor": 1.1, "cd_factor": 0.9}
+    assert abs(s1["downrange_error_km"] - s0["downrange_error_km"]) > 0.1
+
+
+def test_swapped_fmus_are_used(fmu_dir, tmp_path):
+    """--plant/--controller take FMU files from anywhere (here: copies of ours)."""
+    import shutil
+
+    other = tmp_path / "elsewhere"
+    other.mkdir()
+    shutil.copy(fmu_dir / "EntryPlant.fmu", other / "ThirdPartyPlant.fmu")
+    out = tmp_path / "out"
+    code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--plant", str(other / "ThirdPartyPlant.fmu"),
+                    "--out", str(out), "--comm-step", "1", "--set", "plant.mass=990"])
+    assert code == EXIT_OK
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["plant_fmu"].endswith("ThirdPartyPlant.fmu")
+
+
+@pytest.mark.slow
+def test_cli_exit_code_is_true_three_times_in_a_row(fmu_dir, tmp_path):
+    """pythonfmu can abort the interpreter at exit (code 134) after correct results; the CLI
+    must end with its own code every time."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    for i in range(3):
+        proc = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--fmu-dir",
+                               str(fmu_dir), "--out", str(tmp_path / f"r{i}"), "--comm-step", "1"],
+                              capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+        assert "velocity-trigger" in proc.stdout
+    bad = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--comm-step", "0"],
+                         capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    assert bad.returncode == 2 and "comm_step" in bad.stderr
+
+
+def test_build_command_writes_both_fmus(tmp_path, capsys):
+    out = tmp_path / "fmu"
+    assert run_cli(["build", "--out", str(out)]) == EXIT_OK
+    assert sorted(p.name for p in out.glob("*.fmu")) == ["DragGuidance.fmu", "EntryPlant.fmu"]
+
+
+def test_interface_doc_is_current():
+    from fmu_src.docs import main
+
+    assert main(["--check"]) == 0, "docs/interface.md is stale: run python -m fmu_src.docs"

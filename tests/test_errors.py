@@ -1,0 +1,138 @@
+"""Bad input gets a clear error naming the thing at fault; nothing done is lost."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from cosim.cli import EXIT_FAILED, EXIT_USAGE, run_cli
+from cosim.component import FmuComponent
+from cosim.errors import ComponentError, ConfigurationError, FmuLoadError
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--set", "plant.mass=-1"], "mass"),
+    (["--set", "plant.mass_factor=0"], "mass_factor"),
+    (["--set", "controller.eps=0"], "eps"),
+    (["--set", "controller.eps0=-5"], "eps0"),
+    (["--set", "plant.density_factor=nan"], "density_factor"),
+    (["--comm-step", "0"], "comm_step"),
+    (["--comm-step", "-0.1"], "comm_step"),
+    (["--set", "plant.no_such_thing=1"], "no_such_thing"),
+    (["--set", "plant.masss=1"], "did you mean mass"),
+    (["--set", "plant.altitude=5"], "output, not a parameter"),
+    (["--set", "rover.mass=1"], "unknown component 'rover'"),
+    (["--set", "plant.mass"], "COMPONENT.VARIABLE=VALUE"),
+    (["--set", "controller.observer_discretization=trapezoid"], "observer_discretization"),
+    (["--set", "controller.eps=small"], "must be a number"),
+])
+def test_cli_rejects_bad_values_before_anything_runs(tmp_path, capsys, args, needle):
+    fmu_dir = tmp_path / "fmu"
+    out = tmp_path / "out"
+    code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(out)] + args)
+    err = capsys.readouterr().err
+    assert code == EXIT_USAGE
+    assert needle in err
+    assert "Traceback" not in err
+    assert not fmu_dir.exists() and not out.exists()  # nothing was built, nothing written
+
+
+def test_cli_reports_every_problem_at_once(tmp_path, capsys):
+    code = run_cli(["run", "--fmu-dir", str(tmp_path / "f"), "--set", "plant.mass=-1",
+                    "--set", "controller.eps=0", "--comm-step", "0"])
+    err = capsys.readouterr().err
+    assert code == EXIT_USAGE
+    for needle in ("mass", "eps", "comm_step"):
+        assert needle in err
+
+
+def test_missing_and_wrong_fmu_paths_say_which_and_why(tmp_path, capsys):
+    code = run_cli(["run", "--plant", str(tmp_path / "nope.fmu"), "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == EXIT_USAGE and "--plant" in err and "nope.fmu" in err and "no such file" in err
+
+    bogus = tmp_path / "bogus.fmu"
+    bogus.write_text("not a zip")
+    with pytest.raises(FmuLoadError, match="bogus.fmu.*not a readable FMU"):
+        FmuComponent("plant", bogus)
+
+
+@pytest.mark.fmu
+def test_fmu_reports_invalid_parameter_through_its_log(plant_fmu):
+    """Bypassing the CLI's checks (mass = 0 is inside the declared min of 0, so only the
+    FMU's own check catches it): the FMU itself refuses, naming the parameter."""
+    comp = FmuComponent("plant", plant_fmu)
+    try:
+        with pytest.raises(ComponentError) as info:
+            comp.initialize(0.0, {"mass": 0.0})
+        assert "mass = 0.0: must be > 0" in str(info.value)
+        assert "fatal" not in str(info.value)
+    finally:
+        comp.close()
+
+
+@pytest.mark.fmu
+def test_guidance_fmu_rejects_unknown_drag_rate_source(controller_fmu):
+    comp = FmuComponent("controller", controller_fmu)
+    try:
+        with pytest.raises(ComponentError, match="drag_rate_source = 'psychic'"):
+            comp.initialize(0.0, {"drag_rate_source": "psychic"})
+    finally:
+        comp.close()
+
+
+@pytest.mark.fmu
+def test_declared_ranges_are_checked_against_the_model_description(plant_fmu):
+    comp = FmuComponent("plant", plant_fmu)
+    try:
+        with pytest.raises(ConfigurationError, match=r"plant.mass = -3: outside \[0, inf\]"):
+            comp.check_parameters({"mass": -3.0})
+        with pytest.raises(ConfigurationError, match="plant.altitude: is output"):
+            comp.check_parameters({"altitude": 1.0})
+    finally:
+        comp.close()
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("which,name", [("plant", "bank_angle"), ("controller", "drag_accel")])
+def test_nan_input_is_an_error_not_a_nan_flight(plant_fmu, controller_fmu, which, name):
+    path = plant_fmu if which == "plant" else controller_fmu
+    comp = FmuComponent(which, path)
+    try:
+        comp.initialize(0.0, {})
+        comp.set_inputs(comp.input_handles([name]), [math.nan])
+        with pytest.raises(ComponentError) as info:
+            comp.do_step(0.0, 0.1)
+        text = str(info.value)
+        assert "non-finite input" in text and f"{name} = nan" in text and "t = 0.0" in text
+        assert info.value.status == 2  # fmi2Discard, with the message (not a bare fatal)
+    finally:
+        comp.close()
+
+
+def test_nan_parameter_is_refused_before_the_fmu_sees_it(plant_fmu):
+    comp = FmuComponent("plant", plant_fmu)
+    try:
+        with pytest.raises(ConfigurationError, match="plant.mass = nan: not a number"):
+            comp.initialize(0.0, {"mass": math.nan})
+    finally:
+        comp.close()
+
+
+@pytest.mark.fmu
+def test_failure_in_flight_keeps_what_was_recorded(fmu_dir, tmp_path, capsys):
+    """An observer made unstable (forward Euler, period far past its limit) diverges in
+    flight: the run fails with exit code 1, and the trajectory up to the failure is written."""
+    out = tmp_path / "out"
+    code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--out", str(out), "--comm-step", "1",
+                    "--set", "controller.observer_discretization=euler",
+                    "--set", "controller.eps=0.02"])
+    captured = capsys.readouterr()
+    assert code == EXIT_FAILED
+    assert "observer diverged" in captured.err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and "observer diverged" in summary["error"]
+    rows = (out / "trajectory.csv").read_text().splitlines()
+    assert len(rows) > 10  # header + the rows up to the failure
