@@ -26,7 +26,8 @@ def _parser() -> argparse.ArgumentParser:
                     "2.0 co-simulation: an entry-plant FMU, a guidance FMU and an fmpy master.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    b = sub.add_parser("build", help="build EntryPlant.fmu and DragGuidance.fmu")
+    b = sub.add_parser("build", help="build EntryPlant.fmu, DragGuidance.fmu and the native "
+                                     "C plant EntryPlantC.fmu")
     b.add_argument("--out", type=Path, default=Path("build/fmu"),
                    help="folder for the FMUs (default: build/fmu)")
 
@@ -95,8 +96,15 @@ def _print_summary(summary: dict) -> None:
 def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
+    from fmu_src.native import build_native_plant  # noqa: PLC0415
+
     for path in ensure_fmus(args.out, force=True):
         print(path)
+    try:
+        print(build_native_plant(args.out))
+    except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
+        print(f"entry-cosim build: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     return EXIT_OK
 
 

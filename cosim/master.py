@@ -46,15 +46,25 @@ SCHEMES = ("gauss-seidel", "jacobi")
 
 @dataclass(frozen=True)
 class Connection:
-    """source.output -> destination.input"""
+    """source.output -> destination.input, with the input set to gain * output + offset
+    (an SSP LinearTransformation; identity by default, e.g. gain = 180/pi for rad -> deg)."""
 
     source: str
     output: str
     destination: str
     input: str
+    gain: float = 1.0
+    offset: float = 0.0
+
+    @property
+    def is_identity(self) -> bool:
+        return self.gain == 1.0 and self.offset == 0.0
 
     def __str__(self) -> str:
-        return f"{self.source}.{self.output} -> {self.destination}.{self.input}"
+        text = f"{self.source}.{self.output} -> {self.destination}.{self.input}"
+        if not self.is_identity:
+            text += f" (x {self.gain:g} + {self.offset:g})"
+        return text
 
 
 @dataclass(frozen=True)
@@ -161,6 +171,8 @@ class Master:
                 problems.append(f"{conn}: {src.name} has no output {conn.output!r}")
             if conn.input not in dst.input_names:
                 problems.append(f"{conn}: {dst.name} has no input {conn.input!r}")
+            if not (math.isfinite(conn.gain) and math.isfinite(conn.offset)):
+                problems.append(f"{conn}: gain and offset must be finite numbers")
             key = (conn.destination, conn.input)
             if key in fed:
                 problems.append(f"{conn}: input already fed by {fed[key]}")
@@ -176,7 +188,11 @@ class Master:
                 conns = [x for x in incoming[c.name] if (order[x.source] >= i) == backward]
                 sources = [(order[x.source], out_index[x.source][x.output]) for x in conns]
                 handles = c.input_handles([x.input for x in conns]) if conns else None
-                groups.append((handles, sources))
+                # (gain, offset) per input, or None when every connection is the identity,
+                # so that untransformed loops pay nothing for the feature.
+                transform = (None if all(x.is_identity for x in conns)
+                             else [(x.gain, x.offset) for x in conns])
+                groups.append((handles, sources, transform))
             plan.append((c, *groups[0], *groups[1]))
         return plan
 
@@ -217,22 +233,27 @@ class Master:
         n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
         outputs = [None] * len(plan)
 
+        def values(sources, transform):
+            if transform is None:
+                return [outputs[j][p] for j, p in sources]
+            return [outputs[j][p] * g + o for (j, p), (g, o) in zip(sources, transform)]
+
         def gauss_seidel():
-            for i, (c, handles, sources, _bh, _bs) in enumerate(plan):
+            for i, (c, handles, sources, tf, _bh, _bs, _bt) in enumerate(plan):
                 if handles is not None:
-                    c.set_inputs(handles, [outputs[j][p] for j, p in sources])
+                    c.set_inputs(handles, values(sources, tf))
                 outputs[i] = c.get_outputs()
-            for c, _h, _s, handles, sources in plan:
+            for c, _h, _s, _t, handles, sources, tf in plan:
                 if handles is not None:
-                    c.set_inputs(handles, [outputs[j][p] for j, p in sources])
+                    c.set_inputs(handles, values(sources, tf))
 
         def jacobi():
             for i, entry in enumerate(plan):
                 outputs[i] = entry[0].get_outputs()
-            for c, h1, s1, h2, s2 in plan:
-                for handles, sources in ((h1, s1), (h2, s2)):
+            for c, h1, s1, t1, h2, s2, t2 in plan:
+                for handles, sources, tf in ((h1, s1, t1), (h2, s2, t2)):
                     if handles is not None:
-                        c.set_inputs(handles, [outputs[j][p] for j, p in sources])
+                        c.set_inputs(handles, values(sources, tf))
 
         exchange = gauss_seidel if settings.scheme == "gauss-seidel" else jacobi
 

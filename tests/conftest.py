@@ -35,6 +35,14 @@ def controller_fmu(fmu_dir):
 
 
 @pytest.fixture(scope="session")
+def native_plant_fmu(fmu_dir):
+    """EntryPlantC.fmu, the C plant, compiled into the same folder."""
+    from fmu_src.native import build_native_plant
+
+    return build_native_plant(fmu_dir)
+
+
+@pytest.fixture(scope="session")
 def loop(fmu_dir):
     """One Master over the closed loop, reused (with reset) by every test that needs it."""
     from cosim.experiment import EntryExperiment, open_master

@@ -1,0 +1,113 @@
+"""The native C plant (EntryPlantC): a third-party-style FMU with its own names and a bank
+input in degrees. It validates, and the guidance flown with it through a mapping gives the
+Python plant's downrange at the trigger."""
+
+from __future__ import annotations
+
+import math
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from cosim.component import FmuComponent
+from cosim.master import Connection, Master, Settings
+from fmu_src import interface
+from fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_is_current
+
+pytestmark = pytest.mark.fmu
+
+
+def c_loop_connections():
+    """LOOP_CONNECTIONS in the C plant's names; the bank command converted rad -> deg."""
+    out = []
+    for src, o, dst, i in interface.LOOP_CONNECTIONS:
+        if src == "plant":
+            out.append(Connection(src, CPLANT_RENAMED.get(o, o), dst, i))
+        else:
+            out.append(Connection(src, o, dst, CPLANT_RENAMED[i], gain=DEG_PER_RAD))
+    return out
+
+
+def fly(plant_fmu, controller_fmu, comm_step, connections, stop, scheme="gauss-seidel",
+        plant_parameters=None):
+    comps = [FmuComponent("plant", plant_fmu), FmuComponent("controller", controller_fmu)]
+    try:
+        master = Master(comps, connections, {"plant": dict(plant_parameters or {})})
+        return master.run(Settings(comm_step=comm_step, scheme=scheme,
+                                   stop_signal=("plant", stop)))
+    finally:
+        for c in comps:
+            c.close()
+
+
+def test_native_plant_validates_and_declares_degrees(native_plant_fmu):
+    assert validate_fmu(str(native_plant_fmu)) == []
+    md = read_model_description(str(native_plant_fmu))
+    var = {v.name: v for v in md.modelVariables}
+    assert "bank_angle" not in var and var["bank_cmd_deg"].unit == "deg"
+    assert var["bank_cmd_deg"].causality == "input"
+    deg = next(u for u in md.unitDefinitions if u.name == "deg")
+    assert deg.baseUnit.rad == 1 and deg.baseUnit.factor == pytest.approx(math.pi / 180, rel=1e-15)
+    assert all(v.description for v in md.modelVariables)
+    assert md.defaultExperiment is not None
+    with zipfile.ZipFile(native_plant_fmu) as z:
+        names = z.namelist()
+    assert "binaries/linux64/EntryPlantC.so" in names and "sources/entry_plant.c" in names
+    assert native_is_current(native_plant_fmu)
+
+
+@pytest.mark.parametrize("comm_step", [0.1, 1.0])
+def test_guidance_with_c_plant_matches_python_plant_within_1m(native_plant_fmu, plant_fmu,
+                                                              controller_fmu, comm_step):
+    """Same downrange at the trigger within 1 m (issue requirement; measured: bit-identical,
+    the C code repeats the Python arithmetic operation for operation on the same libm)."""
+    py = fly(plant_fmu, controller_fmu, comm_step,
+             [Connection(*c) for c in interface.LOOP_CONNECTIONS], "termination")
+    c = fly(native_plant_fmu, controller_fmu, comm_step, c_loop_connections(), "flight_end")
+    assert py.final("plant.termination") == c.final("plant.flight_end") == 1
+    assert abs(c.final("plant.downrange") - py.final("plant.downrange")) < 1.0
+    assert abs(c.final("plant.altitude") - py.final("plant.altitude")) < 1.0
+    assert abs(c.final("plant.t_state") - py.final("plant.state_time")) < 1e-6
+    assert len(c.time) == len(py.time)
+    # The bank really goes through the degree conversion: without it the flight is another.
+    wrong = [Connection(x.source, x.output, x.destination, x.input) for x in c_loop_connections()]
+    off = fly(native_plant_fmu, controller_fmu, comm_step, wrong, "flight_end")
+    assert abs(off.final("plant.downrange") - py.final("plant.downrange")) > 1e3
+
+
+def test_native_plant_dispersed_case_matches(native_plant_fmu, plant_fmu, controller_fmu):
+    disp = {"density_factor": 1.1, "cd_factor": 0.9}
+    py = fly(plant_fmu, controller_fmu, 0.5, [Connection(*c) for c in interface.LOOP_CONNECTIONS],
+             "termination", plant_parameters=disp)
+    c = fly(native_plant_fmu, controller_fmu, 0.5, c_loop_connections(), "flight_end",
+            plant_parameters=disp)
+    assert abs(c.final("plant.downrange") - py.final("plant.downrange")) < 1.0
+
+
+def test_native_plant_refuses_bad_parameters_with_its_message(native_plant_fmu):
+    from cosim.errors import ComponentError
+
+    comp = FmuComponent("plant", native_plant_fmu)
+    try:
+        with pytest.raises(ComponentError) as info:
+            comp.initialize(0.0, {"trigger_velocity": 9000.0})
+    finally:
+        comp.close()
+    assert "trigger_velocity" in str(info.value) and "fmi2ExitInitializationMode" in str(info.value)
+
+
+def test_native_plant_discards_a_non_finite_input(native_plant_fmu):
+    from cosim.errors import ComponentError
+
+    comp = FmuComponent("plant", native_plant_fmu)
+    try:
+        comp.initialize(0.0, {})
+        h = comp.input_handles(["bank_cmd_deg"])
+        comp.set_inputs(h, [math.nan])
+        with pytest.raises(ComponentError) as info:
+            comp.do_step(0.0, 0.1)
+    finally:
+        comp.close()
+    assert info.value.status == 2 and "bank_cmd_deg" in str(info.value)
