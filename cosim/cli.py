@@ -55,6 +55,37 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
 
+    m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
+                       description="Fly N dispersed entries (default: the paper's Table 2 "
+                                   "dispersions and Monte Carlo gains eps0=20, a=20, b=5, l1=2, "
+                                   "l2=1, eps=0.45) and write runs.csv, summary.json, figures.")
+    m.add_argument("--runs", type=int, default=1000, help="number of runs (default 1000)")
+    m.add_argument("--seed", type=int, default=0, help="campaign seed (default 0); run i's "
+                   "dispersions depend only on (seed, i)")
+    m.add_argument("--dispersions", type=Path, metavar="FILE.toml",
+                   help="dispersion file (default: the paper's Table 2)")
+    m.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
+                   help="fix an FMU parameter for every run (repeatable)")
+    m.add_argument("--comm-step", type=float, default=0.1, metavar="H",
+                   help="communication step [s] (default 0.1)")
+    m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
+    m.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
+    m.add_argument("--stop-time", type=float, default=1000.0)
+    m.add_argument("--plant", type=Path, metavar="PATH.fmu")
+    m.add_argument("--controller", type=Path, metavar="PATH.fmu")
+    m.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
+    m.add_argument("--workers", type=int, default=None,
+                   help="Dask worker processes on this machine (default: number of cores; "
+                        "0: fly in this process)")
+    m.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
+    m.add_argument("--resume", action="store_true",
+                   help="continue the campaign in --out, flying only the missing runs")
+    m.add_argument("--out", type=Path, default=Path("results/mc"),
+                   help="output folder (default results/mc)")
+    m.add_argument("--no-progress", action="store_true", help="no progress bar")
+    m.add_argument("--no-plot", action="store_true", help="no figures")
+
     g = sub.add_parser("reference", help="redesign the reference trajectory and write its table")
     g.add_argument("--out", type=Path, default=None,
                    help="file to write (default: the table shipped in the guidance FMU)")
@@ -139,6 +170,35 @@ def cmd_run(args) -> int:
     return status
 
 
+def cmd_mc(args) -> int:
+    from . import campaign as mc  # noqa: PLC0415
+
+    base = _experiment(args)
+    dispersions = mc.load_dispersions(args.dispersions) if args.dispersions else mc.TABLE_2
+    config = mc.CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
+                               base=base)
+    for comp in ("plant", "controller"):
+        if not base.own_fmu(comp) and not base.fmu_path(comp).is_file():
+            raise FmuLoadError(f"--{comp} {base.fmu_path(comp)}: no such file")
+    res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
+                          resume=args.resume, progress=not args.no_progress,
+                          plots=not args.no_plot)
+    s = res.summary
+    print(f"entry-cosim mc: {s['runs']} of {s['runs_requested']} runs on disk "
+          f"({s['runs_flown_now']} flown now in {s['wall_time_s']:.1f} s), "
+          f"{s['failed']} failed; terminations {s['terminations']}")
+    for key in ("downrange_error_km", "altitude_error_km"):
+        st, paper = s["table_3"][key], s["paper_table_3"][key]
+        if st.get("count"):
+            print(f"  {key:<20} min {st['minimum']:9.4f}  max {st['maximum']:9.4f}  "
+                  f"mean {st['mean']:9.4f}  std {st['standard_deviation']:9.4f}  "
+                  f"min|.| {st['smallest_absolute']:8.4f}   (paper: min {paper['minimum']}, "
+                  f"max {paper['maximum']}, mean {paper['mean']}, "
+                  f"std {paper['standard_deviation']})")
+    print("wrote " + ", ".join(str(f) for f in res.files))
+    return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
+
+
 def cmd_reference(args) -> int:
     from controller.reference_design import make_reference  # noqa: PLC0415
     from controller.reference import DATA_FILE  # noqa: PLC0415
@@ -156,7 +216,8 @@ def run_cli(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_USAGE if exc.code else EXIT_OK
-    handler = {"build": cmd_build, "run": cmd_run, "reference": cmd_reference}[args.command]
+    handler = {"build": cmd_build, "run": cmd_run, "mc": cmd_mc,
+               "reference": cmd_reference}[args.command]
     try:
         return handler(args)
     except (ConfigurationError, FmuLoadError) as exc:

@@ -137,6 +137,27 @@ def check(exp: EntryExperiment) -> None:
         raise ConfigurationError("; ".join(problems))
 
 
+def check_dispersed_names(exp: EntryExperiment, variables) -> None:
+    """Each 'component.variable' must be a Real parameter of that component (for the
+    project's own FMUs; a third-party FMU's names are checked against its XML at load)."""
+    problems = []
+    for key in variables:
+        comp, _, name = key.partition(".")
+        if comp not in COMPONENTS:
+            problems.append(f"{key}: unknown component {comp!r}")
+            continue
+        if not exp.own_fmu(comp):
+            continue
+        var = {v.name: v for v in TABLES[comp]}.get(name)
+        if var is None or var.causality != "parameter" or var.kind != "Real":
+            close = difflib.get_close_matches(name, [v.name for v in TABLES[comp]
+                                                     if v.causality == "parameter"], n=3)
+            hint = f" (did you mean {' or '.join(close)}?)" if close else ""
+            problems.append(f"{key}: not a Real parameter of the {comp}{hint}")
+    if problems:
+        raise ConfigurationError("; ".join(problems))
+
+
 def fmu_is_current(path: Path, spec) -> bool:
     """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
     from fmu_src.build import bundle_name  # noqa: PLC0415
@@ -222,11 +243,21 @@ def _rms(x: np.ndarray) -> float | None:
     return float(np.sqrt(np.mean(x * x))) if len(x) else None
 
 
+_REFERENCE: list[ReferenceProfile] = []
+
+
+def reference() -> ReferenceProfile:
+    """The project's reference profile (read once per process)."""
+    if not _REFERENCE:
+        _REFERENCE.append(ReferenceProfile.load())
+    return _REFERENCE[0]
+
+
 def summarize(result: Result, exp: EntryExperiment) -> dict:
     """The summary.json content: end state and errors against the mission targets."""
     col = result.columns
     t_state = col["plant.state_time"]
-    ref = ReferenceProfile.load()
+    ref = reference()
     d_ref = np.array([ref.drag(t)[0] for t in t_state])
     code = int(result.final("plant.termination"))
     try:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controller import ReferenceProfile
+from .experiment import reference
 
 
 def _pyplot():
@@ -53,7 +53,7 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     out.mkdir(parents=True, exist_ok=True)
     col = run_.result.columns
     t = col["plant.state_time"]
-    ref = ReferenceProfile.load()
+    ref = reference()
     s = run_.summary
     case = title or (f"{'observer' if s['drag_rate_source'] == 'observer' else 'state feedback'}"
                      f", h = {s['comm_step_s']:g} s, {s['scheme']}")
@@ -116,3 +116,44 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
+    """Fig. 11 (downrange and altitude error of every run) and their histograms."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
+    if not ok:
+        return []
+    idx = np.array([int(r["run"]) for r in ok])
+    dr = np.array([float(r["downrange_error_km"]) for r in ok])
+    dh = np.array([float(r["altitude_error_km"]) for r in ok])
+    n_bad = len(rows) - len(ok)
+    note = f"{len(ok)} runs at the velocity trigger" + (f", {n_bad} others" if n_bad else "")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    a1.plot(idx, dr, ".", ms=3)
+    a1.set_ylabel("downrange error [km]")
+    a2.plot(idx, dh, ".", ms=3, color="C1")
+    a2.set_ylabel("altitude error [km]")
+    for a in (a1, a2):
+        a.set_xlabel("run")
+        a.grid(True, alpha=0.3)
+    fig.suptitle(f"Monte Carlo study (Fig. 11): {note}")
+    fig.tight_layout()
+    fig11 = out / "fig11_errors.png"
+    fig.savefig(fig11, dpi=110)
+    plt.close(fig)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    a1.hist(dr, bins=40)
+    a1.set_xlabel("downrange error [km]")
+    a2.hist(dh, bins=40, color="C1")
+    a2.set_xlabel("altitude error [km]")
+    for a in (a1, a2):
+        a.set_ylabel("runs")
+        a.grid(True, alpha=0.3)
+    fig.suptitle(f"Monte Carlo error distributions: {note}")
+    fig.tight_layout()
+    hist = out / "histograms.png"
+    fig.savefig(hist, dpi=110)
+    plt.close(fig)
+    return [fig11, hist]

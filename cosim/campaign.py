@@ -1,0 +1,591 @@
+"""Monte Carlo campaigns of dispersed guided entries, on Dask (or in this process).
+
+Data flow: CampaignConfig (runs, seed, dispersions, the base EntryExperiment) ->
+run i's parameters, drawn from numpy's SeedSequence([seed, i]) (so they depend only on the
+seed and i, whatever the engine, the number of workers or the order runs finish in) ->
+tasks on a Dask cluster (each worker process extracts and instantiates both FMUs once and
+resets them between runs) -> one CSV row per run, appended and flushed as each finishes ->
+summary.json (the paper's Table 3 and counts) and figures (Fig. 11 and histograms).
+
+Failures are data: a run whose FMU reports an error, or that does not end before the stop
+time, is a row with status 'failed' and the reason. A worker process that dies loses only
+the run it was flying; Dask reschedules it once, and if it kills a worker again it is
+recorded as failed. An interrupted campaign continues with resume=True: the rows on disk
+are kept, a torn last line is dropped, and only the missing runs are flown.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import time
+import tomllib
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from . import experiment as ex
+from .errors import ConfigurationError, CosimulationError, EntryCosimError
+
+PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps": 0.45}
+DISTRIBUTIONS = ("uniform", "normal")
+# Setting this variable to a run index makes the worker process flying that run die (tests).
+FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
+RESULT_COLUMNS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "final_time_s",
+                  "final_velocity_mps", "drag_error_rms", "termination", "status", "error")
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """One dispersed FMU parameter, `component.variable`.
+
+    uniform: low <= x <= high. normal: mean, std, truncated to [low, high] when given.
+    """
+
+    variable: str
+    distribution: str = "uniform"
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    std: float | None = None
+
+    @property
+    def component(self) -> str:
+        return self.variable.partition(".")[0]
+
+    @property
+    def name(self) -> str:
+        return self.variable.partition(".")[2]
+
+    def problems(self) -> list[str]:
+        label = f"dispersion {self.variable!r}"
+        comp, dot, name = self.variable.partition(".")
+        out = []
+        if not dot or comp not in ex.COMPONENTS or not name:
+            out.append(f"{label}: must be COMPONENT.VARIABLE with COMPONENT one of "
+                       + ", ".join(ex.COMPONENTS))
+        if self.distribution not in DISTRIBUTIONS:
+            return out + [f"{label}: distribution {self.distribution!r} must be one of "
+                          + ", ".join(DISTRIBUTIONS)]
+        nums = {k: getattr(self, k) for k in ("low", "high", "mean", "std")}
+        for k, v in nums.items():
+            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v)):
+                out.append(f"{label}: {k} = {v!r} must be a finite number")
+        if out:
+            return out
+        if self.distribution == "uniform":
+            if self.low is None or self.high is None or not self.low <= self.high:
+                out.append(f"{label}: uniform needs low <= high (got low={self.low}, "
+                           f"high={self.high})")
+        else:
+            if self.mean is None or self.std is None or self.std < 0:
+                out.append(f"{label}: normal needs mean and std >= 0")
+            lo = -math.inf if self.low is None else self.low
+            hi = math.inf if self.high is None else self.high
+            if self.mean is not None and not lo <= self.mean <= hi:
+                out.append(f"{label}: mean {self.mean} lies outside its bounds [{lo}, {hi}]")
+        return out
+
+    def sample(self, rng: np.random.Generator) -> float:
+        if self.distribution == "uniform":
+            return float(rng.uniform(self.low, self.high))
+        if self.std == 0:
+            return float(self.mean)
+        lo = -math.inf if self.low is None else self.low
+        hi = math.inf if self.high is None else self.high
+        for _ in range(10_000):  # rejection: exact for any bounds that keep some mass
+            x = float(rng.normal(self.mean, self.std))
+            if lo <= x <= hi:
+                return x
+        raise ConfigurationError(f"dispersion {self.variable!r}: its bounds [{lo}, {hi}] keep "
+                                 "almost none of the normal distribution")
+
+
+# The paper's Table 2: uniform, mass +-5 %, density +-20 %, C_L +-30 %, C_D +-30 %.
+TABLE_2 = (
+    Dispersion("plant.mass_factor", "uniform", 0.95, 1.05),
+    Dispersion("plant.density_factor", "uniform", 0.80, 1.20),
+    Dispersion("plant.cl_factor", "uniform", 0.70, 1.30),
+    Dispersion("plant.cd_factor", "uniform", 0.70, 1.30),
+)
+
+
+def load_dispersions(path: str | Path) -> tuple[Dispersion, ...]:
+    """Read a TOML dispersion file: one [[dispersion]] table per variable, e.g.
+
+        [[dispersion]]
+        variable = "plant.density_factor"
+        distribution = "normal"   # or "uniform"
+        mean = 1.0
+        std = 0.07
+        low = 0.8                 # bounds (the range, for uniform)
+        high = 1.2
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigurationError(f"dispersion file {path}: no such file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigurationError(f"dispersion file {path}: not valid TOML: {exc}") from None
+    entries = data.get("dispersion")
+    if not isinstance(entries, list) or not entries:
+        raise ConfigurationError(f"dispersion file {path}: needs at least one [[dispersion]]")
+    allowed = {"variable", "distribution", "low", "high", "mean", "std"}
+    out, problems = [], []
+    for k, entry in enumerate(entries, start=1):
+        unknown = set(entry) - allowed
+        if unknown or "variable" not in entry:
+            problems.append(f"dispersion #{k}: " + (f"unknown keys {sorted(unknown)}" if unknown
+                                                    else "needs a 'variable'"))
+            continue
+        d = Dispersion(**entry)
+        problems += d.problems()
+        out.append(d)
+    names = [d.variable for d in out]
+    problems += [f"dispersion {n!r}: given twice" for n in sorted(set(names))
+                 if names.count(n) > 1]
+    if problems:
+        raise ConfigurationError(f"dispersion file {path}: " + "; ".join(problems))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """A campaign: `runs` flights of `base` with `dispersions` drawn from `seed`.
+
+    The base experiment's controller parameters default to the paper's Monte Carlo gains
+    (eps0 = 20, a = 20, b = 5, l1 = 2, l2 = 1, eps = 0.45); anything set in base overrides.
+    """
+
+    runs: int = 1000
+    seed: int = 0
+    dispersions: tuple[Dispersion, ...] = TABLE_2
+    base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
+
+    def experiment(self) -> ex.EntryExperiment:
+        """The base experiment with the Monte Carlo gains filled in."""
+        ctrl = {**PAPER_MC_GAINS, **dict(self.base.controller_parameters)}
+        return replace(self.base, controller_parameters=ctrl)
+
+    def problems(self) -> list[str]:
+        out = []
+        if not isinstance(self.runs, int) or self.runs < 1:
+            out.append(f"runs = {self.runs!r}: must be a whole number >= 1")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            out.append(f"seed = {self.seed!r}: must be a whole number >= 0")
+        for d in self.dispersions:
+            out += d.problems()
+        base = self.experiment()
+        fixed = {f"{c}.{k}" for c, ps in base.parameters().items() for k in ps}
+        out += [f"dispersion {d.variable!r}: also set with --set; choose one"
+                for d in self.dispersions if d.variable in fixed and
+                d.name in dict(getattr(self.base, f"{d.component}_parameters"))]
+        return out
+
+    def draw(self, i: int) -> dict[str, float]:
+        """Run i's dispersed values {component.variable: value}; depends only on (seed, i)."""
+        rng = np.random.default_rng(np.random.SeedSequence([self.seed, i]))
+        return {d.variable: d.sample(rng) for d in self.dispersions}
+
+    def run_experiment(self, values: dict[str, float]) -> ex.EntryExperiment:
+        base = self.experiment()
+        params = {c: dict(p) for c, p in base.parameters().items()}
+        for key, value in values.items():
+            comp, _, name = key.partition(".")
+            params[comp][name] = value
+        ctrl = dict(params["controller"])
+        drag_rate = ctrl.pop("drag_rate_source", base.drag_rate)
+        return replace(base, plant_parameters=params["plant"], controller_parameters=ctrl,
+                       drag_rate=drag_rate)
+
+    def describe(self) -> dict:
+        """Everything that defines the campaign's results (stored with them)."""
+        base = self.experiment()
+        return {
+            "runs": self.runs,
+            "seed": self.seed,
+            "sampling": "numpy default_rng(SeedSequence([seed, run])); dispersions drawn in "
+                        "the order listed",
+            "dispersions": [asdict(d) for d in self.dispersions],
+            "comm_step_s": base.comm_step,
+            "scheme": base.scheme,
+            "drag_rate_source": base.drag_rate,
+            "stop_time_s": base.stop_time,
+            "parameters": base.parameters(),
+            "plant_fmu": str(base.fmu_path("plant")),
+            "controller_fmu": str(base.fmu_path("controller")),
+        }
+
+    def columns(self) -> list[str]:
+        return ["run"] + [d.variable for d in self.dispersions] + list(RESULT_COLUMNS)
+
+
+# -- one run, on whichever process flies it -------------------------------------------------
+
+_MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
+
+
+def _master_for(exp: ex.EntryExperiment):
+    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")))
+    master = _MASTERS.get(key)
+    if master is None:
+        master = ex.open_master(exp)
+        _MASTERS[key] = master
+    return master
+
+
+def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None = None) -> dict:
+    """Fly run i and return its CSV row (never raises for a failing flight)."""
+    values = config.draw(i)
+    row = {"run": i, **values}
+    exp = exp_override or config.run_experiment(values)
+    try:
+        result = ex.run(exp, master=_master_for(exp))
+        s = result.summary
+        status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination "
+                                                                  f"before {exp.stop_time:g} s")
+    except CosimulationError as err:
+        run_ = getattr(err, "partial_run", None)
+        s = run_.summary if run_ is not None else {}
+        status, error = "failed", str(err).replace("\n", " | ")
+    except EntryCosimError as err:
+        s, status, error = {}, "failed", str(err).replace("\n", " | ")
+    for key in RESULT_COLUMNS[:-2]:
+        row[key] = s.get(key, "")
+    row["status"], row["error"] = status, error
+    return row
+
+
+def _fly_task(config_json: str, i: int, fmu_paths: tuple[str, str] | None) -> dict:
+    """The Dask task: configs travel as JSON, FMUs by the paths the worker plugin wrote."""
+    config = config_from_json(config_json)
+    if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
+        os._exit(70)
+    if fmu_paths is None:
+        fmu_paths = _worker_fmus()
+    exp = config.run_experiment(config.draw(i))
+    exp = replace(exp, plant_fmu=Path(fmu_paths[0]), controller_fmu=Path(fmu_paths[1]))
+    return fly(config, i, exp)
+
+
+# -- the FMUs on the workers ------------------------------------------------------------------
+
+def _worker_fmus() -> tuple[str, str]:
+    from distributed import get_worker  # noqa: PLC0415
+
+    paths = getattr(get_worker(), "entry_cosim_fmus", None)
+    if paths is None:
+        raise RuntimeError("no FMUs on this worker: the campaign's worker plugin did not run")
+    return paths
+
+
+try:
+    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPlugin
+except ImportError:  # Dask is only needed for campaigns on a cluster
+    _WorkerPlugin = object
+
+
+class EntryFmuPlugin(_WorkerPlugin):
+    """Writes both FMUs into each worker's local folder at setup (so a cluster without a
+    shared file system works the same as this machine) and frees the worker's FMU
+    instances at teardown."""
+
+    def __init__(self, plant: Path, controller: Path):
+        self.blobs = {"plant": plant.read_bytes(), "controller": controller.read_bytes()}
+        self.names = {"plant": plant.name, "controller": controller.name}
+        digest = hashlib.sha256(self.blobs["plant"] + self.blobs["controller"]).hexdigest()
+        self.name = f"entry-cosim-fmus-{digest[:12]}"
+
+    def setup(self, worker):
+        folder = Path(worker.local_directory) / self.name
+        paths = []
+        for comp in ("plant", "controller"):
+            target = folder / comp / self.names[comp]
+            target.parent.mkdir(parents=True, exist_ok=True)
+            if not target.exists():
+                tmp = target.with_suffix(".part")
+                tmp.write_bytes(self.blobs[comp])
+                tmp.replace(target)
+            paths.append(str(target))
+        worker.entry_cosim_fmus = tuple(paths)
+
+    def teardown(self, worker):
+        for master in list(_MASTERS.values()):
+            try:
+                master.close()
+            except Exception:
+                pass
+        _MASTERS.clear()
+
+
+def config_to_json(config: CampaignConfig) -> str:
+    d = {"runs": config.runs, "seed": config.seed,
+         "dispersions": [asdict(x) for x in config.dispersions],
+         "base": _experiment_to_dict(config.base)}
+    return json.dumps(d, sort_keys=True)
+
+
+def config_from_json(text: str) -> CampaignConfig:
+    d = json.loads(text)
+    base = d["base"]
+    for k in ("plant_fmu", "controller_fmu", "fmu_dir"):
+        if base.get(k) is not None:
+            base[k] = Path(base[k])
+    return CampaignConfig(runs=d["runs"], seed=d["seed"],
+                          dispersions=tuple(Dispersion(**x) for x in d["dispersions"]),
+                          base=ex.EntryExperiment(**base))
+
+
+def _experiment_to_dict(exp: ex.EntryExperiment) -> dict:
+    d = asdict(exp)
+    for k in ("plant_fmu", "controller_fmu", "fmu_dir"):
+        if d[k] is not None:
+            d[k] = str(d[k])
+    d["plant_parameters"] = dict(exp.plant_parameters)
+    d["controller_parameters"] = dict(exp.controller_parameters)
+    return d
+
+
+# -- the campaign -----------------------------------------------------------------------------
+
+@dataclass
+class CampaignResult:
+    out_dir: Path
+    rows: list[dict]
+    summary: dict
+    files: list[Path]
+    wall_time_s: float
+
+
+def _read_rows(path: Path, columns: list[str]) -> list[dict]:
+    """Rows already on disk; a torn last line (an interrupted write) is dropped."""
+    if not path.exists():
+        return []
+    text = path.read_text()
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines = lines[:-1]
+    if not lines:
+        return []
+    reader = csv.DictReader(lines)
+    if reader.fieldnames != columns:
+        raise ConfigurationError(f"{path}: its columns do not match this campaign's; use "
+                                 "another --out folder")
+    rows = []
+    for r in reader:
+        if None in r.values() or r.get("status") not in ("ok", "failed"):
+            continue  # incomplete row
+        rows.append(r)
+    # rewrite without the torn tail so appends start on a fresh line
+    if len(lines) != len(text.splitlines(keepends=True)):
+        path.write_text("".join(lines))
+    return rows
+
+
+def _check_resume(out: Path, description: dict) -> None:
+    stored = out / "campaign.json"
+    if not stored.exists():
+        return
+    before = json.loads(stored.read_text())
+    before.pop("runs", None)
+    now = json.loads(json.dumps(ex._jsonable(description)))
+    now.pop("runs", None)
+    diff = sorted(k for k in set(before) | set(now) if before.get(k) != now.get(k))
+    if diff:
+        raise ConfigurationError(f"--resume: {out} holds a campaign with different "
+                                 f"{', '.join(diff)}; use the same settings or another --out")
+
+
+def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | None = None,
+                 scheduler: str | None = None, resume: bool = False, progress: bool = True,
+                 plots: bool = True, on_row: Callable[[dict], None] | None = None,
+                 client=None) -> CampaignResult:
+    """Fly the campaign and write runs.csv, campaign.json, summary.json and figures.
+
+    workers: Dask worker processes of a LocalCluster on this machine (default: the number of
+    cores); 0 flies every run in this process, one after the other. scheduler: the address
+    of an existing Dask scheduler instead. client: an existing distributed.Client.
+    """
+    problems = config.problems()
+    if workers is not None and (not isinstance(workers, int) or workers < 0):
+        problems.append(f"workers = {workers!r}: must be a whole number >= 0")
+    if problems:
+        raise ConfigurationError("; ".join(problems))
+    base = config.experiment()
+    ex.check(base)  # every fixed name and value, before anything runs
+    ex.check_dispersed_names(base, [d.variable for d in config.dispersions])
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    description = config.describe()
+    runs_csv = out / "runs.csv"
+    columns = config.columns()
+    if resume:
+        _check_resume(out, description)
+        done = _read_rows(runs_csv, columns)
+    else:
+        if runs_csv.exists() and runs_csv.stat().st_size > 0:
+            raise ConfigurationError(f"{runs_csv} exists: pass --resume to continue that "
+                                     "campaign, or choose another --out")
+        done = []
+    (out / "campaign.json").write_text(json.dumps(ex._jsonable(description), indent=2) + "\n")
+    done_ids = {int(r["run"]) for r in done}
+    todo = [i for i in range(config.runs) if i not in done_ids]
+    if base.own_fmu("plant") or base.own_fmu("controller"):
+        ex.ensure_fmus(base.fmu_dir)
+
+    t_start = time.perf_counter()
+    new_rows: list[dict] = []
+    write_header = not runs_csv.exists() or runs_csv.stat().st_size == 0
+    with open(runs_csv, "a", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        if write_header:
+            writer.writeheader()
+            fh.flush()
+        bar = _progress(len(todo), len(done), progress)
+
+        def record(row):
+            writer.writerow(row)
+            fh.flush()
+            new_rows.append(row)
+            bar.update(row["status"] != "ok")
+            if on_row is not None:
+                on_row(row)
+
+        try:
+            if todo:
+                if workers == 0 and scheduler is None and client is None:
+                    for i in todo:
+                        record(fly(config, i))
+                else:
+                    _run_on_dask(config, todo, record, workers, scheduler, client)
+        finally:
+            bar.close()
+    rows = sorted(done + new_rows, key=lambda r: int(r["run"]))
+    summary = summarize_runs(rows, config)
+    summary["wall_time_s"] = time.perf_counter() - t_start
+    summary["runs_flown_now"] = len(new_rows)
+    files = [runs_csv, out / "campaign.json", out / "summary.json"]
+    (out / "summary.json").write_text(json.dumps(ex._jsonable(summary), indent=2) + "\n")
+    if plots:
+        from .plots import campaign_figures  # noqa: PLC0415
+
+        files += campaign_figures(rows, out)
+    return CampaignResult(out, rows, summary, files, summary["wall_time_s"])
+
+
+def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
+    import dask  # noqa: PLC0415
+    from distributed import Client, LocalCluster, as_completed  # noqa: PLC0415
+
+    base = config.experiment()
+    plugin = EntryFmuPlugin(base.fmu_path("plant"), base.fmu_path("controller"))
+    cluster = own_client = None
+    # A task that kills its worker is rescheduled once, then reported as KilledWorker.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        try:
+            if client is None:
+                if scheduler:
+                    client = own_client = Client(scheduler)
+                else:
+                    n = workers if workers else (os.cpu_count() or 1)
+                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                           dashboard_address=None)
+                    client = own_client = Client(cluster)
+            client.register_plugin(plugin)
+            payload = config_to_json(config)
+            tag = hashlib.sha256(payload.encode()).hexdigest()[:12]
+            futures = {client.submit(_fly_task, payload, i, None, key=f"entry-run-{tag}-{i}",
+                                     pure=False): i for i in todo}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # KilledWorker or an unexpected task failure
+                    row = {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
+                           "status": "failed",
+                           "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
+                record(row)
+        finally:
+            if own_client is not None:
+                own_client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+class _Bar:
+    """tqdm with runs done, failures and time left; silent when progress is off."""
+
+    def __init__(self, total, initial, enabled):
+        self.failures = 0
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm  # noqa: PLC0415
+
+            import sys  # noqa: PLC0415
+
+            tty = sys.stderr.isatty()
+            self.bar = tqdm(total=total + initial, initial=initial, unit="run",
+                            desc="entry-cosim mc", dynamic_ncols=True,
+                            mininterval=0.2 if tty else 15.0)
+
+    def update(self, failed: bool):
+        self.failures += failed
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(failed=self.failures, refresh=False)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _progress(total, initial, enabled):
+    return _Bar(total, initial, enabled)
+
+
+def _stats(values: Iterable[float]) -> dict:
+    x = np.array([float(v) for v in values], dtype=float)
+    if len(x) == 0:
+        return {"count": 0}
+    return {
+        "count": int(len(x)),
+        "minimum": float(x.min()),
+        "maximum": float(x.max()),
+        "mean": float(x.mean()),
+        "standard_deviation": float(x.std(ddof=1)) if len(x) > 1 else 0.0,
+        "smallest_absolute": float(np.abs(x).min()),
+    }
+
+
+def summarize_runs(rows: list[dict], config: CampaignConfig) -> dict:
+    """Table 3 (over the runs that reached the velocity trigger) and the counts."""
+    ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
+    by_reason: dict[str, int] = {}
+    for r in rows:
+        reason = r["termination"] or "none"
+        by_reason[reason] = by_reason.get(reason, 0) + 1
+    return {
+        "table_3": {
+            "downrange_error_km": _stats(r["downrange_error_km"] for r in ok),
+            "altitude_error_km": _stats(r["altitude_error_km"] for r in ok),
+        },
+        "paper_table_3": {
+            "downrange_error_km": {"minimum": 0.0028, "maximum": 24.3249, "mean": 2.3957,
+                                   "standard_deviation": 6.7809},
+            "altitude_error_km": {"minimum": -0.0013, "maximum": 3.9263, "mean": 0.6369,
+                                  "standard_deviation": 0.8584},
+        },
+        "runs": len(rows),
+        "runs_requested": config.runs,
+        "ok": sum(r["status"] == "ok" for r in rows),
+        "failed": sum(r["status"] == "failed" for r in rows),
+        "terminations": dict(sorted(by_reason.items())),
+        "statistics_over": "runs with status ok that ended at the velocity trigger",
+        "campaign": config.describe(),
+    }

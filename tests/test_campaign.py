@@ -1,0 +1,248 @@
+"""Monte Carlo campaigns: reproducible draws, Dask equals serial, nothing lost."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim import campaign as mc
+from cosim import experiment as ex
+from cosim.cli import EXIT_USAGE, run_cli
+from cosim.errors import ConfigurationError
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def small_config(fmu_dir, runs=6, seed=7, dispersions=mc.TABLE_2, comm_step=0.5):
+    return mc.CampaignConfig(runs=runs, seed=seed, dispersions=dispersions,
+                             base=ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=comm_step))
+
+
+def read_rows(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+# -- draws ------------------------------------------------------------------------------------
+
+def test_draws_depend_only_on_seed_and_run_index():
+    a = mc.CampaignConfig(runs=50, seed=3)
+    forward = [a.draw(i) for i in range(50)]
+    backward = [a.draw(i) for i in reversed(range(50))][::-1]
+    assert forward == backward
+    assert mc.CampaignConfig(runs=10, seed=3).draw(4) == forward[4]  # not on the run count
+    assert mc.CampaignConfig(seed=4).draw(4) != forward[4]
+    assert len({tuple(d.values()) for d in forward}) == 50
+
+
+def test_table_2_draws_stay_in_range_and_fill_it():
+    cfg = mc.CampaignConfig(seed=1)
+    draws = np.array([list(cfg.draw(i).values()) for i in range(2000)])
+    for col, d in enumerate(mc.TABLE_2):
+        x = draws[:, col]
+        assert x.min() >= d.low and x.max() <= d.high
+        # uniform: mean in the middle, std (high - low)/sqrt(12), within 4 standard errors
+        half = (d.high - d.low) / 2
+        assert abs(x.mean() - (d.low + half)) < 4 * (2 * half / math.sqrt(12)) / math.sqrt(2000)
+        assert x.std() == pytest.approx(2 * half / math.sqrt(12), rel=0.05)
+
+
+def test_dispersion_file_with_bounded_normal(tmp_path):
+    f = tmp_path / "disp.toml"
+    f.write_text('[[dispersion]]\nvariable = "plant.density_factor"\ndistribution = "normal"\n'
+                 'mean = 1.0\nstd = 0.2\nlow = 0.9\nhigh = 1.1\n\n'
+                 '[[dispersion]]\nvariable = "controller.eps"\nlow = 0.3\nhigh = 0.6\n')
+    disp = mc.load_dispersions(f)
+    assert [d.variable for d in disp] == ["plant.density_factor", "controller.eps"]
+    cfg = mc.CampaignConfig(seed=2, dispersions=disp)
+    x = np.array([cfg.draw(i)["plant.density_factor"] for i in range(2000)])
+    assert x.min() >= 0.9 and x.max() <= 1.1
+    assert x.std() > 0.05  # truncated, not collapsed to the mean
+    exp = cfg.run_experiment(cfg.draw(0))
+    assert exp.controller_parameters["eps"] == cfg.draw(0)["controller.eps"]
+    assert exp.controller_parameters["eps0"] == 20.0  # the paper's Monte Carlo gains
+
+
+@pytest.mark.parametrize("text,needle", [
+    ('[[dispersion]]\nvariable = "plant.mass_factor"\ndistribution = "cauchy"\n', "cauchy"),
+    ('[[dispersion]]\nvariable = "plant.mass_factor"\nlow = 2\nhigh = 1\n', "low <= high"),
+    ('[[dispersion]]\nvariable = "plant.mass_factor"\nlow = 0.9\nhgih = 1\n', "hgih"),
+    ('[[dispersion]]\nvariable = "mass_factor"\nlow = 0.9\nhigh = 1\n', "COMPONENT.VARIABLE"),
+    ("this is = = not toml", "not valid TOML"),
+    ("", "at least one [[dispersion]]"),
+])
+def test_bad_dispersion_files_are_named(tmp_path, text, needle):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ConfigurationError, match="bad.toml") as info:
+        mc.load_dispersions(f)
+    assert needle in str(info.value)
+
+
+def test_cli_refuses_bad_campaign_input_before_running(tmp_path, capsys):
+    for args, needle in ((["--runs", "0"], "runs = 0"),
+                         (["--set", "plant.mass=-2"], "mass"),
+                         (["--dispersions", str(tmp_path / "missing.toml")], "no such file")):
+        code = run_cli(["mc", "--workers", "0", "--out", str(tmp_path / "o")] + args)
+        assert code == EXIT_USAGE
+        assert needle in capsys.readouterr().err
+    assert not (tmp_path / "o" / "runs.csv").exists()
+
+
+def test_summary_is_table_3_of_the_rows():
+    rows = [{"run": i, "status": "ok", "termination": "velocity-trigger",
+             "downrange_error_km": str(x), "altitude_error_km": str(-x / 10)}
+            for i, x in enumerate([3.0, -1.5, 0.25, 8.0])]
+    rows.append({"run": 4, "status": "failed", "termination": "", "downrange_error_km": "",
+                 "altitude_error_km": ""})
+    s = mc.summarize_runs(rows, mc.CampaignConfig(runs=5))
+    d = s["table_3"]["downrange_error_km"]
+    x = np.array([3.0, -1.5, 0.25, 8.0])
+    assert (d["minimum"], d["maximum"], d["smallest_absolute"]) == (-1.5, 8.0, 0.25)
+    assert d["mean"] == pytest.approx(x.mean()) and d["standard_deviation"] == pytest.approx(
+        x.std(ddof=1))
+    assert (s["runs"], s["ok"], s["failed"]) == (5, 4, 1)
+    assert s["terminations"] == {"none": 1, "velocity-trigger": 4}
+
+
+# -- flights ----------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def serial_reference(fmu_dir, tmp_path_factory):
+    """The small campaign flown run by run in this process (the reference)."""
+    out = tmp_path_factory.mktemp("serial")
+    res = mc.run_campaign(small_config(fmu_dir), out, workers=0, progress=False, plots=False)
+    return {r["run"]: r for r in read_rows(out / "runs.csv")}, res
+
+
+@pytest.mark.fmu
+def test_serial_campaign_writes_everything(serial_reference):
+    rows, res = serial_reference
+    assert sorted(rows) == [str(i) for i in range(6)]
+    assert all(r["status"] == "ok" and r["termination"] == "velocity-trigger"
+               for r in rows.values())
+    stored = json.loads((res.out_dir / "campaign.json").read_text())
+    assert stored["seed"] == 7 and stored["runs"] == 6
+    assert stored["parameters"]["controller"]["eps0"] == 20.0
+    assert json.loads((res.out_dir / "summary.json").read_text())["ok"] == 6
+    # the dispersions are real: they spread the end points
+    errs = [float(r["downrange_error_km"]) for r in rows.values()]
+    assert max(errs) - min(errs) > 1.0
+
+
+@pytest.mark.fmu
+@pytest.mark.slow
+def test_local_cluster_with_two_workers_equals_serial(fmu_dir, tmp_path, serial_reference):
+    rows, _ = serial_reference
+    out = tmp_path / "dask"
+    res = mc.run_campaign(small_config(fmu_dir), out, workers=2, progress=False, plots=True)
+    got = {r["run"]: r for r in read_rows(out / "runs.csv")}
+    assert got == rows  # identical to the last digit, whatever ran where
+    assert (out / "fig11_errors.png").stat().st_size > 10_000
+    assert res.summary["ok"] == 6
+
+
+@pytest.mark.fmu
+def test_failed_run_is_recorded_and_the_rest_are_right(fmu_dir, tmp_path, serial_reference):
+    """A dispersion that sometimes gives an invalid (negative) mass factor: those runs are
+    recorded as failed with the reason, the campaign finishes, the others are unaffected."""
+    rows_ref, _ = serial_reference
+    disp = (mc.Dispersion("plant.mass_factor", "uniform", -1.0, 1.05),) + mc.TABLE_2[1:]
+    cfg = small_config(fmu_dir, runs=8, dispersions=disp)
+    res = mc.run_campaign(cfg, tmp_path / "f", workers=0, progress=False, plots=False)
+    rows = {r["run"]: r for r in read_rows(tmp_path / "f" / "runs.csv")}
+    assert len(rows) == 8
+    bad = [r for r in rows.values() if float(r["plant.mass_factor"]) < 0]
+    good = [r for r in rows.values() if float(r["plant.mass_factor"]) >= 0]
+    assert bad and good
+    for r in bad:
+        assert r["status"] == "failed" and "mass_factor" in r["error"]
+    for r in good:
+        assert r["status"] == "ok" and r["termination"] == "velocity-trigger"
+    assert res.summary["failed"] == len(bad)
+    # a good run equals the same parameters flown alone
+    r = good[0]
+    alone = ex.run(cfg.run_experiment(cfg.draw(int(r["run"]))))
+    assert float(r["downrange_error_km"]) == alone.summary["downrange_error_km"]
+
+
+@pytest.mark.fmu
+@pytest.mark.slow
+def test_worker_death_loses_one_run_retried_once(fmu_dir, tmp_path, monkeypatch,
+                                                 serial_reference):
+    rows_ref, _ = serial_reference
+    monkeypatch.setenv(mc.FAULT_KILL_RUN, "2")
+    out = tmp_path / "k"
+    res = mc.run_campaign(small_config(fmu_dir), out, workers=2, progress=False, plots=False)
+    rows = {r["run"]: r for r in read_rows(out / "runs.csv")}
+    assert sorted(rows) == [str(i) for i in range(6)]
+    assert rows["2"]["status"] == "failed" and "KilledWorker" in rows["2"]["error"]
+    for i in ("0", "1", "3", "4", "5"):
+        assert rows[i] == rows_ref[i]
+    assert res.summary["failed"] == 1
+
+
+@pytest.mark.fmu
+@pytest.mark.slow
+def test_interrupted_campaign_resumes_with_every_run_once(fmu_dir, tmp_path, serial_reference):
+    """Kill a running campaign (SIGKILL: no chance to clean up), then --resume it."""
+    rows_ref, _ = serial_reference
+    out = tmp_path / "r"
+    cmd = [sys.executable, "-m", "cosim.cli", "mc", "--runs", "6", "--seed", "7",
+           "--comm-step", "0.5", "--workers", "0", "--fmu-dir", str(fmu_dir), "--out", str(out),
+           "--no-progress", "--no-plot"]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    runs_csv = out / "runs.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if runs_csv.exists() and len(runs_csv.read_text().splitlines()) >= 3:  # header + 2
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = read_rows(runs_csv)
+    assert 2 <= len(before) < 6, "the campaign should have been interrupted mid-way"
+    code = run_cli(cmd[3:-2] + ["--resume", "--no-progress", "--no-plot"])
+    assert code == 0
+    rows = read_rows(runs_csv)
+    assert sorted(int(r["run"]) for r in rows) == list(range(6))  # every run exactly once
+    assert {r["run"]: r for r in rows} == rows_ref
+    # resuming a finished campaign flies nothing; a different seed is refused
+    assert run_cli(cmd[3:-2] + ["--resume", "--no-progress", "--no-plot"]) == 0
+    assert len(read_rows(runs_csv)) == 6
+    other = [a if a != "7" else "8" for a in cmd[3:-2]]
+    assert run_cli(other + ["--resume", "--no-progress", "--no-plot"]) == EXIT_USAGE
+
+
+def test_existing_campaign_is_not_overwritten_without_resume(tmp_path, fmu_dir):
+    out = tmp_path / "x"
+    out.mkdir()
+    (out / "runs.csv").write_text("run\n0\n")
+    with pytest.raises(ConfigurationError, match="--resume"):
+        mc.run_campaign(small_config(fmu_dir), out, workers=0, progress=False)
+    assert (out / "runs.csv").read_text() == "run\n0\n"
+
+
+def test_torn_last_line_is_dropped_on_resume(tmp_path):
+    cfg = mc.CampaignConfig(runs=3)
+    cols = cfg.columns()
+    path = tmp_path / "runs.csv"
+    good = ",".join(["0"] + ["1"] * (len(cols) - 4) + ["velocity-trigger", "ok", ""])
+    path.write_text(",".join(cols) + "\n" + good + "\n" + "1,0.9,1.0")
+    rows = mc._read_rows(path, cols)
+    assert [r["run"] for r in rows] == ["0"]
+    assert path.read_text().endswith(good + "\n")
+    assert replace(cfg, runs=4).columns() == cols
