@@ -8,6 +8,7 @@ Timing: the bank_angle input is held over each step [t, t + h]; the outputs afte
 describe the state at t + h, or at the event once the flight has ended inside the step.
 """
 
+import math
 from importlib import import_module
 
 from pythonfmu import Fmi2Slave
@@ -32,11 +33,36 @@ class EntryPlant(Fmi2Slave):
         self._start_time = 0.0
         self._flight = None
         self._error = None
+        self._initializing = False
+        fast_get = self.get_real
+
+        def get_real(vrs):
+            if self._initializing:
+                self._publish_entry_state()
+            return fast_get(vrs)
+
+        self.get_real = get_real
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = start_time
 
+    def enter_initialization_mode(self):
+        self._initializing = True
+
+    def _publish_entry_state(self):
+        """Outputs are calculated initial unknowns: read in initialization mode (libcosim
+        propagates them before fmi2ExitInitializationMode) they describe the entry state of
+        the parameters set so far, or stay as they are while those are invalid."""
+        try:
+            params = numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
+            if not params.problems():
+                self._flight = numerics.EntryFlight(params, self._start_time)
+                self._publish()
+        except Exception:  # checked and reported at fmi2ExitInitializationMode
+            pass
+
     def exit_initialization_mode(self):
+        self._initializing = False
         try:
             params = numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
             problems = params.problems()
@@ -55,9 +81,9 @@ class EntryPlant(Fmi2Slave):
             support.report(self, f"cannot step: {self._error}")
             return False
         try:
-            bad = support.non_finite(self, ("bank_angle",))
-            if bad:
-                support.report(self, f"non-finite input at t = {current_time} s: {bad[0]}")
+            if not math.isfinite(self.bank_angle):
+                support.report(self, f"non-finite input at t = {current_time} s: "
+                                     f"bank_angle = {self.bank_angle}")
                 return False
             self._flight.advance(current_time + step_size, self.bank_angle)
             self._publish()
@@ -67,5 +93,5 @@ class EntryPlant(Fmi2Slave):
             return False
 
     def _publish(self):
-        for name, value in self._flight.outputs().items():
-            setattr(self, name, value)
+        # the keys of outputs() are exactly the output names (a test checks it)
+        self.__dict__.update(self._flight.outputs())
