@@ -42,7 +42,7 @@ typedef struct {
 typedef struct {
     fmi2CallbackFunctions cb;
     char name[256];
-    int logging;
+    int logging, quiet;
     int mode;
     double v[N_REAL];
     int flight_end;
@@ -59,7 +59,7 @@ static void logf_(Plant *p, fmi2Status status, const char *category, const char 
     char buf[1024], esc[2048];
     va_list ap;
     size_t i, j;
-    if (!p->cb.logger) return;
+    if (!p->cb.logger || p->quiet) return;
     if (!p->logging && status == fmi2OK) return;
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
@@ -405,6 +405,14 @@ FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[
                                    fmi2Real value[]) {
     Plant *p = PLANT(c);
     size_t i;
+    if (p->mode == MODE_INIT) {
+        /* outputs are "calculated" initial unknowns: in initialization mode they describe the
+           entry state of the parameters set so far (a master may propagate them before
+           fmi2ExitInitializationMode, as libcosim does) */
+        p->quiet = 1;
+        if (check_parameters(p) == 0) start_flight(p);
+        p->quiet = 0;
+    }
     for (i = 0; i < n; i++) {
         if (vr[i] >= N_REAL) {
             logf_(p, fmi2Error, "logStatusError", "fmi2GetReal: no Real variable with "
