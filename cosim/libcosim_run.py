@@ -1,0 +1,157 @@
+"""Run an SSP in libcosim (the Open Simulation Platform's C++ master, via libcosimpy).
+
+libcosim runs in a child process (`python -m cosim.libcosim_run`): it and fmpy would
+otherwise both load the same pythonfmu FMUs into one interpreter, and a process that loaded
+a pythonfmu FMU must end with os._exit (see the README). The child loads the SSP with
+`CosimExecution.from_ssp_file` (which applies its ParameterBindings and
+LinearTransformations), records the requested outputs with a time-series observer, runs a
+fixed number of steps of its fixed-step algorithm (Jacobi) and writes the samples as JSON.
+
+Time in libcosim is int64 nanoseconds; the step must be a whole number of nanoseconds.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ConfigurationError, EntryCosimError
+
+NS = 1_000_000_000
+
+
+class LibcosimError(EntryCosimError, RuntimeError):
+    """libcosim could not load or run the system; the message carries its own."""
+
+
+@dataclass
+class LibcosimResult:
+    time: np.ndarray  # [s] communication points t_0 .. t_n
+    columns: dict[str, np.ndarray]  # "component.variable" -> values at those points
+    wall_time: float  # [s] of the run itself (loading excluded)
+    load_time: float  # [s] of from_ssp_file + observer setup
+
+    def __getitem__(self, key):
+        return self.columns[key]
+
+
+def step_ns(comm_step: float) -> int:
+    ns = round(comm_step * NS)
+    if ns <= 0 or abs(ns - comm_step * NS) > 1e-3:
+        raise ConfigurationError(f"comm_step = {comm_step}: libcosim needs a whole number of "
+                                 "nanoseconds > 0")
+    return ns
+
+
+def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[str],
+                 timeout: float = 600.0) -> LibcosimResult:
+    """Run ssp for `steps` communication steps of comm_step [s] in libcosim and return the
+    values of variables ("component.variable", Real or Integer outputs) at t_0 .. t_steps."""
+    ssp = Path(ssp).resolve()
+    if not ssp.exists():
+        raise ConfigurationError(f"{ssp}: no such SSP")
+    step_ns(comm_step)
+    with tempfile.TemporaryDirectory(prefix="libcosim_") as tmp:
+        out = Path(tmp) / "result.json"
+        args = [sys.executable, "-m", "cosim.libcosim_run", str(ssp), repr(comm_step),
+                str(int(steps)), str(out), *variables]
+        root = Path(__file__).resolve().parent.parent
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [str(root)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+        proc = subprocess.run(args, capture_output=True, text=True, timeout=timeout, env=env)
+        if proc.returncode != 0 or not out.is_file():
+            raise LibcosimError(f"libcosim run of {ssp.name} failed (exit {proc.returncode}):\n"
+                                + (proc.stderr.strip() or proc.stdout.strip()))
+        data = json.loads(out.read_text())
+    return LibcosimResult(np.array(data["time"]), {k: np.array(v) for k, v in
+                                                   data["columns"].items()},
+                          data["wall_time"], data["load_time"])
+
+
+def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str]) -> int:
+    from libcosimpy.CosimEnums import CosimVariableType  # noqa: PLC0415
+    from libcosimpy.CosimExecution import CosimExecution  # noqa: PLC0415
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: PLC0415
+    from libcosimpy.CosimObserver import CosimObserver  # noqa: PLC0415
+
+    log_output_level(getattr(CosimLogLevel, os.environ.get("ENTRY_COSIM_LIBCOSIM_LOG", "ERROR")))
+    t_load = time.perf_counter()
+    try:
+        execution = CosimExecution.from_ssp_file(ssp, step_size=step_ns(comm_step))
+    except AssertionError as exc:
+        print(f"libcosim could not load {ssp}: {exc}", file=sys.stderr)
+        return 1
+    index = {info.name.decode(): info.index for info in execution.slave_infos()}
+    observer = CosimObserver.create_time_series(buffer_size=steps + 10)
+    execution.add_observer(observer)
+    wanted = []
+    problems = []
+    for full in variables:
+        comp, _, var = full.partition(".")
+        if comp not in index:
+            problems.append(f"{full}: no component {comp!r} (have {', '.join(index)})")
+            continue
+        desc = {v.name.decode(): v for v in execution.slave_variables(index[comp])}
+        if var not in desc:
+            problems.append(f"{full}: {comp} has no variable {var!r}")
+            continue
+        kind = CosimVariableType(desc[var].type)
+        if kind not in (CosimVariableType.REAL, CosimVariableType.INTEGER):
+            problems.append(f"{full}: only Real and Integer variables are recorded")
+            continue
+        observer.start_time_series(index[comp], desc[var].reference, kind)
+        wanted.append((full, index[comp], desc[var].reference, kind))
+    if problems:
+        print("; ".join(problems), file=sys.stderr)
+        return 1
+    load_time = time.perf_counter() - t_load
+    t_run = time.perf_counter()
+    ok = execution.step(steps)
+    wall = time.perf_counter() - t_run
+    if not ok:
+        from libcosimpy._internal import get_last_error_message  # noqa: PLC0415
+
+        print(f"libcosim failed while stepping: {get_last_error_message()}", file=sys.stderr)
+        return 1
+    columns, times = {}, None
+    n = steps + 1
+    for full, si, vr, kind in wanted:
+        get = (observer.time_series_real_samples if kind == CosimVariableType.REAL
+               else observer.time_series_integer_samples)
+        # libcosimpy drops as many samples as it finds step numbers equal to 0, the initial
+        # sample's included: read t_0 (steps 0 and 1, one kept) and steps 1.. apart.
+        t0_ns, _s, v0 = get(si, vr, from_step=0, sample_count=2)
+        t_ns, _s, values = get(si, vr, from_step=1, sample_count=steps)
+        columns[full] = [float(v) for v in list(v0[:1]) + list(values)]
+        times = [t / NS for t in list(t0_ns[:1]) + list(t_ns)] if times is None else times
+    with open(out, "w") as fh:
+        json.dump({"time": times or [], "columns": columns, "wall_time": wall,
+                   "load_time": load_time}, fh)
+    return 0
+
+
+def _main() -> None:
+    argv = sys.argv[1:]
+    try:
+        code = _child(argv[0], float(argv[1]), int(argv[2]), argv[3], argv[4:])
+    except Exception as exc:  # report, then end without the interpreter's finalization
+        import traceback  # noqa: PLC0415
+
+        traceback.print_exc()
+        print(f"libcosim run failed: {exc}", file=sys.stderr)
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+if __name__ == "__main__":
+    _main()
