@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from .errors import ConfigurationError, CosimulationError, EntryCosimError, FmuLoadError
+from . import interop_cli
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -54,6 +55,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write the paper's figures as PNG")
     r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
+    interop_cli.add_run_arguments(r)
+    interop_cli.add_parsers(sub)
 
     m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
                        description="Fly N dispersed entries (default: the paper's Table 2 "
@@ -142,6 +145,8 @@ def cmd_build(args) -> int:
 def cmd_run(args) -> int:
     from . import experiment as ex  # noqa: PLC0415
 
+    if args.ssp is not None or args.plant_mapping is not None:
+        return interop_cli.cmd_run_ssp(args, _print_summary)
     exp = _experiment(args)
     ex.check(exp)  # before anything is built or loaded
     for comp in ("plant", "controller"):
@@ -217,7 +222,8 @@ def run_cli(argv=None) -> int:
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_USAGE if exc.code else EXIT_OK
     handler = {"build": cmd_build, "run": cmd_run, "mc": cmd_mc,
-               "reference": cmd_reference}[args.command]
+               "reference": cmd_reference, "export-ssp": interop_cli.cmd_export_ssp,
+               "check": interop_cli.cmd_check}[args.command]
     try:
         return handler(args)
     except (ConfigurationError, FmuLoadError) as exc:

@@ -211,6 +211,12 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
     CosimulationError with the partial EntryRun in .partial_run."""
     check(exp)
     own = master is None
+    if own:  # a swapped FMU must meet the contract (the whole list, before anything runs)
+        from .check import require_contract  # noqa: PLC0415
+
+        for comp in COMPONENTS:
+            if not exp.own_fmu(comp):
+                require_contract(exp.fmu_path(comp), comp)
     master = master or open_master(exp)
     try:
         units = _units(master)

@@ -1,0 +1,135 @@
+"""Interface check against docs/interface.md, and the master's refusal of a swapped FMU that
+does not meet it (the whole list), unless a mapping covers each difference."""
+
+from __future__ import annotations
+
+import re
+import zipfile
+from xml.etree import ElementTree as ET
+
+import pytest
+
+from cosim import experiment as ex
+from cosim.check import check_fmu, errors
+from cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
+from cosim.errors import ConfigurationError
+from cosim.mapping import Mapped, Mapping, load_mapping
+from tests.test_ssp import C_MAPPING
+
+pytestmark = pytest.mark.fmu
+
+
+def _broken_plant(src, dest):
+    """EntryPlant.fmu with five contract violations in its modelDescription."""
+    with zipfile.ZipFile(src) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+        members = {i.filename: z.read(i.filename) for i in z.infolist()}
+    units = root.find("UnitDefinitions")
+    km = ET.SubElement(units, "Unit", name="km")
+    ET.SubElement(km, "BaseUnit", m="1", factor="1000.0")
+    for sv in root.find("ModelVariables"):
+        name = sv.get("name")
+        if name == "velocity":
+            sv.set("name", "speed")  # missing output
+        elif name == "bank_angle":
+            sv.set("causality", "parameter")  # wrong causality
+            sv.set("variability", "fixed")
+        elif name == "altitude":
+            sv.find("Real").set("unit", "km")  # a scale the contract does not have
+        elif name == "drag_accel":
+            sv.find("Real").set("unit", "m/s")  # another dimension
+        elif name == "termination":
+            sv.remove(sv.find("Integer"))  # wrong type
+            ET.SubElement(sv, "Real")
+    members["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    with zipfile.ZipFile(dest, "w") as z:
+        for name, data in members.items():
+            z.writestr(name, data)
+    return dest
+
+
+EXPECTED = {
+    "velocity": "missing output",
+    "bank_angle": "causality is parameter, must be input",
+    "altitude": "unit km, the contract's is m: needs a mapping with gain 0.001",
+    "drag_accel": "unit m/s is not m/s2",
+    "termination": "type is Real, must be Integer",
+}
+
+
+def test_our_fmus_meet_the_contract(plant_fmu, controller_fmu):
+    assert check_fmu(plant_fmu, "plant") == []
+    assert check_fmu(controller_fmu, "controller") == []
+
+
+def test_wrong_fmu_gets_the_whole_list(tmp_path, plant_fmu):
+    bad = _broken_plant(plant_fmu, tmp_path / "Broken.fmu")
+    found = errors(check_fmu(bad, "plant"))
+    assert {f.variable for f in found} == set(EXPECTED)
+    for f in found:
+        assert EXPECTED[f.variable] in f.message, f
+
+
+def test_master_refuses_a_wrong_fmu_with_the_whole_list(tmp_path, plant_fmu, fmu_dir):
+    bad = _broken_plant(plant_fmu, tmp_path / "Broken.fmu")
+    with pytest.raises(ConfigurationError) as info:
+        ex.run(ex.EntryExperiment(plant_fmu=bad, fmu_dir=fmu_dir))
+    text = str(info.value)
+    assert "Broken.fmu does not meet the interface contract" in text
+    for var, message in EXPECTED.items():
+        assert re.search(rf"{var}: .*{re.escape(message)}", text), var
+    # the same through the CLI: exit 2, no traceback
+    code = run_cli(["run", "--plant", str(bad), "--fmu-dir", str(fmu_dir),
+                    "--out", str(tmp_path / "out")])
+    assert code == EXIT_USAGE and not (tmp_path / "out").exists()
+
+
+def test_c_plant_is_refused_without_mapping_and_accepted_with_it(native_plant_fmu):
+    plain = errors(check_fmu(native_plant_fmu, "plant"))
+    assert {f.variable for f in plain} == {
+        "bank_angle", "state_time", "radius", "velocity", "flight_path_angle", "heading",
+        "drag_accel", "lift_accel", "drag_rate", "termination"}
+    assert errors(check_fmu(native_plant_fmu, "plant", load_mapping(C_MAPPING))) == []
+    # a mapping that renames but forgets the degrees is caught by the unit check
+    m = load_mapping(C_MAPPING)
+    wrong = Mapping("plant", {**m.variables, "bank_angle": Mapped("bank_cmd_deg")})
+    (f,) = errors(check_fmu(native_plant_fmu, "plant", wrong))
+    assert f.variable == "bank_angle (as bank_cmd_deg)" and "gain 57.29577951308232" in f.message
+
+
+def test_check_command(tmp_path, plant_fmu, native_plant_fmu, capsys):
+    assert run_cli(["check", str(plant_fmu), "--role", "plant"]) == EXIT_OK
+    assert run_cli(["check", str(native_plant_fmu), "--role", "plant"]) == EXIT_FAILED
+    out = capsys.readouterr().out
+    assert "error: bank_angle: missing input" in out and "10 error(s)" in out
+    assert run_cli(["check", str(native_plant_fmu), "--role", "plant", "--mapping",
+                    str(C_MAPPING)]) == EXIT_OK
+    bad_map = tmp_path / "m.toml"
+    bad_map.write_text('role = "plant"\n[variables]\nbank = "x"\n')
+    assert run_cli(["check", str(native_plant_fmu), "--role", "plant", "--mapping",
+                    str(bad_map)]) == EXIT_USAGE
+    assert "variables.bank: 'bank' is not a plant variable" in capsys.readouterr().err
+
+
+def test_cli_runs_c_plant_through_mapping_and_ssp(tmp_path, native_plant_fmu, fmu_dir, capsys):
+    """The README's worked example: the C plant through its mapping, then as an SSP."""
+    import json
+
+    args = ["--plant", str(native_plant_fmu), "--plant-mapping", str(C_MAPPING),
+            "--fmu-dir", str(fmu_dir)]
+    assert run_cli(["run", *args, "--out", str(tmp_path / "a"), "--comm-step", "0.5"]) == EXIT_OK
+    a = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert a["termination"] == "velocity-trigger"
+    ssp = tmp_path / "c.ssp"
+    assert run_cli(["export-ssp", str(ssp), *args, "--set", "plant.density_factor=1.1"]) == EXIT_OK
+    assert run_cli(["run", "--ssp", str(ssp), "--comm-step", "0.5", "--set",
+                    "plant.density_factor=1.0", "--out", str(tmp_path / "b")]) == EXIT_OK
+    b = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert b["downrange_error_km"] == pytest.approx(a["downrange_error_km"], abs=1e-6)
+    assert run_cli(["run", "--ssp", str(ssp), "--comm-step", "0.5",
+                    "--out", str(tmp_path / "c")]) == EXIT_OK
+    c = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert c["downrange_error_km"] < a["downrange_error_km"] - 1.0  # the binding acts
+    header = (tmp_path / "c" / "trajectory.csv").read_text().splitlines()[0]
+    assert "plant.bank_cmd_deg" not in header and "plant.speed [m/s]" in header
+    assert run_cli(["run", "--ssp", str(tmp_path / "none.ssp")]) == EXIT_USAGE
