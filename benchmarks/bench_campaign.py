@@ -1,0 +1,80 @@
+"""Benchmark: the paper's 1000-run Monte Carlo campaign (Table 2 dispersions, Monte Carlo
+gains, h = 0.1 s) on a Dask LocalCluster with 1 and then 2 worker processes, on this machine.
+
+Reports each wall time (cluster start-up included, FMU build excluded), the runs per
+second, and the scaling ratio t(1 worker) / t(2 workers). Targets: 1000 runs in at most
+120 s with 2 workers, and a ratio of at least 1.8. Also checks that both campaigns wrote
+identical rows (the results must not depend on the number of workers).
+
+    python benchmarks/bench_campaign.py [--runs 1000] [--update-readme]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import platform
+import re
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from cosim import campaign as mc  # noqa: E402
+from cosim import experiment as ex  # noqa: E402
+
+MARK = "bench:campaign"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=1000)
+    ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
+    ap.add_argument("--update-readme", action="store_true")
+    args = ap.parse_args()
+    ex.ensure_fmus(args.fmu_dir)
+    config = mc.CampaignConfig(runs=args.runs, seed=0,
+                               base=ex.EntryExperiment(fmu_dir=args.fmu_dir))
+    times, rows = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for workers in (1, 2):
+            out = Path(tmp) / f"w{workers}"
+            t = time.perf_counter()
+            res = mc.run_campaign(config, out, workers=workers, progress=False, plots=False)
+            times[workers] = time.perf_counter() - t
+            with open(out / "runs.csv") as fh:
+                rows[workers] = sorted(csv.DictReader(fh), key=lambda r: int(r["run"]))
+            print(f"{workers} worker(s): {times[workers]:.1f} s, {res.summary['ok']} ok, "
+                  f"{res.summary['failed']} failed", flush=True)
+    identical = rows[1] == rows[2]
+    ratio = times[1] / times[2]
+    out = {"runs": args.runs, "wall_time_1_worker_s": times[1], "wall_time_2_workers_s": times[2],
+           "scaling_ratio": ratio, "identical_rows": identical,
+           "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
+                      f"Python {platform.python_version()}"}
+    (ROOT / "benchmarks" / "results_campaign.json").write_text(json.dumps(out, indent=2) + "\n")
+    table = (
+        f"| workers | wall time, {args.runs} runs | runs/s |\n|---|---|---|\n"
+        f"| 1 | {times[1]:.1f} s | {args.runs / times[1]:.2f} |\n"
+        f"| 2 | {times[2]:.1f} s | {args.runs / times[2]:.2f} |\n"
+        f"| **scaling 1 → 2** | **{ratio:.2f}×** | rows identical: {identical} |\n")
+    print(table)
+    if args.update_readme:
+        readme = ROOT / "README.md"
+        text = readme.read_text()
+        pattern = re.compile(rf"(<!-- {MARK} -->\n).*?(<!-- /{MARK} -->)", re.S)
+        if not pattern.search(text):
+            print(f"README.md has no <!-- {MARK} --> block", file=sys.stderr)
+            return 1
+        readme.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
+    sys.stdout.flush()
+    os._exit(0 if identical else 1)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
