@@ -62,6 +62,7 @@ class ReferenceProfile:
         d1, dd1, ddd1 = table[1:, 1:4].T
         coef = np.column_stack(quintic_coefficients(self.dt, d, dd, ddd, d1, dd1, ddd1))
         self._coef = [tuple(row) for row in coef.tolist()]
+        self._coef_array = coef
         self._last = float(table[-1, 1])
         self._first = (float(table[0, 1]), float(table[0, 2]), float(table[0, 3]))
 
@@ -96,6 +97,17 @@ class ReferenceProfile:
         dy = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
         ddy = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
         return y, dy / h, ddy / (h * h)
+
+    def drag_values(self, t) -> np.ndarray:
+        """D*(t) for an array of times (vectorized drag(); same values)."""
+        t = np.asarray(t, dtype=float)
+        x = (t - self.t0) / self.dt
+        i = np.clip(np.floor(x).astype(int), 0, self.n - 1)
+        s = np.clip(x - i, 0.0, 1.0)
+        c = self._coef_array[i]
+        y = c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * (c[:, 3] + s * (c[:, 4] + s * c[:, 5]))))
+        y = np.where(x > self.n, self._last, y)
+        return np.where(x < 0.0, self._first[0], y)
 
     def column(self, name: str) -> np.ndarray:
         return self.table[:, [c for c, _ in COLUMNS].index(name)]

@@ -80,7 +80,7 @@ def check_fmu(path: str | Path, role: str, mapping: Mapping | None = None) -> li
         shown = var.name if m.name == var.name else f"{var.name} (as {m.name})"
         v = variables.get(m.name)
         if v is None:
-            sev = "warning" if var.causality == "parameter" else "error"
+            sev = "warning" if var.causality == "parameter" or var.optional else "error"
             out.append(Finding(sev, shown, f"missing {var.causality} ({var.kind}"
                                f"{', ' + var.unit if var.unit else ''})"))
             continue

@@ -33,6 +33,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="folder for the FMUs (default: build/fmu)")
 
     r = sub.add_parser("run", help="co-simulate one guided entry and write its results")
+    r.add_argument("--controller-period", type=float, default=None, metavar="T",
+                   help="guidance sample period T_c [s], a whole multiple of --comm-step "
+                        "(default: the communication step); the plant keeps stepping every "
+                        "H with the command held")
     r.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
     r.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"),
@@ -69,6 +73,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="dispersion file (default: the paper's Table 2)")
     m.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                    help="fix an FMU parameter for every run (repeatable)")
+    m.add_argument("--controller-period", type=float, default=None, metavar="T",
+                   help="guidance sample period [s] (default: the communication step)")
     m.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
     m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
@@ -108,13 +114,14 @@ def _experiment(args):
         plant_fmu=args.plant, controller_fmu=args.controller, fmu_dir=args.fmu_dir,
         comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
         plant_parameters=params["plant"], controller_parameters=params["controller"],
-        stop_time=args.stop_time)
+        stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None))
 
 
 def _print_summary(summary: dict) -> None:
     keys = ("termination", "downrange_error_km", "altitude_error_km", "crossrange_km",
             "final_time_s", "final_velocity_mps", "drag_error_rms",
-            "drag_rate_estimate_error_rms", "comm_step_s", "scheme", "drag_rate_source")
+            "drag_rate_estimate_error_rms", "comm_step_s", "controller_period_s", "scheme",
+            "drag_rate_source")
     width = max(map(len, keys))
     for k in keys:
         v = summary.get(k)

@@ -54,6 +54,24 @@ class EntryExperiment:
     plant_parameters: Mapping[str, object] = field(default_factory=dict)
     controller_parameters: Mapping[str, object] = field(default_factory=dict)
     stop_time: float = 1000.0
+    controller_period: float | None = None  # [s] sample period T_c; None: the comm step
+
+    def controller_rate(self) -> int:
+        """T_c / h as a whole number of plant steps (1 when T_c is not given)."""
+        if self.controller_period is None:
+            return 1
+        tc, h = self.controller_period, self.comm_step
+        bad = ConfigurationError(
+            f"controller period T_c = {tc} s: must be a whole multiple of the plant's "
+            f"communication step h = {h} s (e.g. {h:g}, {2 * h:g}, {10 * h:g} s)")
+        if not (isinstance(tc, (int, float)) and math.isfinite(tc) and tc > 0):
+            raise bad
+        if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
+            return 1  # the comm step's own problem is reported by Settings.problems()
+        n = round(tc / h)
+        if n < 1 or abs(n * h - tc) > 1e-9 * tc:
+            raise bad
+        return n
 
     def fmu_path(self, component: str) -> Path:
         given = self.plant_fmu if component == "plant" else self.controller_fmu
@@ -70,8 +88,10 @@ class EntryExperiment:
         return {"plant": dict(self.plant_parameters), "controller": ctrl}
 
     def settings(self) -> Settings:
+        n = self.controller_rate()
         return Settings(comm_step=self.comm_step, scheme=self.scheme, stop_time=self.stop_time,
-                        stop_signal=("plant", "termination"))
+                        stop_signal=("plant", "termination"),
+                        rates={"controller": n} if n != 1 else {})
 
 
 def parse_assignment(text: str) -> tuple[str, str, object]:
@@ -94,7 +114,10 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
 
 def check(exp: EntryExperiment) -> None:
     """Every problem with the experiment that can be seen without loading an FMU, at once."""
-    problems = list(exp.settings().problems())
+    try:
+        problems = list(exp.settings().problems())
+    except ConfigurationError as err:  # the controller period
+        problems = [str(err)] + list(replace(exp, controller_period=None).settings().problems())
     if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
         problems.append(f"drag rate source {exp.drag_rate!r}: must be one of "
                         + ", ".join(interface.DRAG_RATE_SOURCES))
@@ -264,7 +287,7 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
     col = result.columns
     t_state = col["plant.state_time"]
     ref = reference()
-    d_ref = np.array([ref.drag(t)[0] for t in t_state])
+    d_ref = ref.drag_values(t_state)
     code = int(result.final("plant.termination"))
     try:
         termination = Termination(code).label
@@ -273,9 +296,12 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
     if result.ended_by == "stop-time" and code == 0:
         termination = "stop-time"
     est = col.get("controller.drag_rate_estimate")
-    # Rows where the plant's state is at the communication time: all but the last row of a
-    # flight that ended inside a step, whose controller values belong to the next sample.
-    synced = t_state == result.time
+    # Controller samples where the plant's state is at the communication time: every N-th
+    # row (N = T_c / h), less the last row of a flight that ended inside a step, whose
+    # controller values belong to the next sample.
+    n = exp.controller_rate()
+    synced = (t_state == result.time) & (np.arange(len(t_state)) % n == 0)
+    drag_true = col.get("plant.drag_accel_true", col["plant.drag_accel"])
     summary = {
         "status": "ok" if result.ended_by == "stop-signal" else "no-termination",
         "termination": termination,
@@ -288,12 +314,15 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
         "final_downrange_km": result.final("plant.downrange") / 1e3,
         "final_flight_path_angle_deg": math.degrees(result.final("plant.flight_path_angle")),
         "comm_step_s": exp.comm_step,
+        "controller_period_s": exp.comm_step * exp.controller_rate(),
         "scheme": exp.scheme,
         "drag_rate_source": exp.drag_rate,
         "communication_steps": result.steps,
-        "drag_error_rms": _rms(col["plant.drag_accel"] - d_ref),
+        "drag_error_rms": _rms(drag_true - d_ref),
         "drag_rate_estimate_error_rms": (_rms((est - col["plant.drag_rate"])[synced])
                                          if est is not None else None),
+        "drag_rate_estimate_error_max": (float(np.max(np.abs(
+            (est - col["plant.drag_rate"])[synced]), initial=0.0)) if est is not None else None),
         "target_downrange_km": TARGET_DOWNRANGE / 1e3,
         "target_altitude_km": TARGET_ALTITUDE / 1e3,
         "paper_downrange_error_km": PAPER_DOWNRANGE_ERROR_KM.get(exp.drag_rate),
@@ -304,6 +333,15 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
     if "controller.bank_cos_unsaturated" in col:
         u_raw = col["controller.bank_cos_unsaturated"][synced]
         summary["saturated_fraction"] = float(np.mean(np.abs(u_raw) > 1.0))
+    if "controller.bank_angle" in col:
+        sigma = col["controller.bank_angle"][synced]
+        rates = np.abs(np.diff(sigma)) / (n * exp.comm_step)
+        summary["peak_bank_rate_degps"] = float(np.degrees(rates.max(initial=0.0)))
+    if est is not None:
+        # Stable: the estimate error never grows past the drag rate's own peak (a diverging
+        # observer exceeds it within a few samples; a converged one stays orders below).
+        peak = float(np.max(np.abs(col["plant.drag_rate"][synced]), initial=0.0))
+        summary["observer_stable"] = bool(summary["drag_rate_estimate_error_max"] <= peak)
     return summary
 
 

@@ -23,6 +23,13 @@ controller whose command is a direct feedthrough of its inputs, like DragGuidanc
   given at t_(k-1): one communication step of delay in the measurement path (plus the
   hold). This is the fixed-step algorithm of libcosim and of fmpy's simulate_ssp.
 
+Multi-rate (Settings.rates): a component with rate N exchanges and steps only at every
+N-th communication point, with step N h; between its samples the others step with its
+outputs held. For a controller with period T_c = N h: under Gauss-Seidel the command held
+over [t_k, t_k + T_c] is computed from the plant's outputs at t_k (zero delay); under
+Jacobi, from the plant's outputs at the previous controller sample, t_k - T_c (one
+controller period of delay). N = 1 everywhere is exactly the single-rate master.
+
 Both schemes start with one Gauss-Seidel exchange at t0 after initialization, so that every
 input has a consistent value before the first step. A component that fails (an FMI call
 returns discard, error or fatal) stops the run; the master first finishes the step for the
@@ -72,6 +79,9 @@ class Settings:
     """Communication step h [s], coupling scheme, start and stop time [s].
 
     stop_signal: (component, output) that ends the run when it becomes non-zero, or None.
+    rates: multi-rate co-simulation, {component: N}: that component exchanges values and
+    steps only every N base steps, with step N h (its sample period); the others keep
+    stepping every h with its outputs held. Components not named step every h.
     """
 
     comm_step: float = 0.1
@@ -79,9 +89,13 @@ class Settings:
     start_time: float = 0.0
     stop_time: float = 1000.0
     stop_signal: tuple[str, str] | None = None
+    rates: Mapping[str, int] = field(default_factory=dict)
 
     def problems(self) -> list[str]:
         out = []
+        for name, n in dict(self.rates).items():
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                out.append(f"rates[{name!r}] = {n!r}: must be a whole number of base steps >= 1")
         if not (isinstance(self.comm_step, (int, float)) and math.isfinite(self.comm_step)
                 and self.comm_step > 0.0):
             out.append(f"comm_step = {self.comm_step}: must be a finite number > 0 s")
@@ -210,6 +224,8 @@ class Master:
             comp, out = settings.stop_signal
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
                 problems.append(f"stop_signal {comp}.{out}: no such output")
+        problems += [f"rates for unknown component {n!r}" for n in dict(settings.rates)
+                     if n not in self.by_name]
         if problems:
             raise ConfigurationError("; ".join(problems))
         if self._runs:
@@ -256,6 +272,10 @@ class Master:
                         c.set_inputs(handles, values(sources, tf))
 
         exchange = gauss_seidel if settings.scheme == "gauss-seidel" else jacobi
+        rates = [int(dict(settings.rates).get(c.name, 1)) for c in self.components]
+        multi_rate = any(n != 1 for n in rates)
+        if multi_rate:
+            exchange = self._multi_rate_exchange(settings.scheme, rates, outputs, values)
 
         k, t, ended_by = 0, t0, "stop-time"
         try:
@@ -263,7 +283,7 @@ class Master:
             while True:
                 t = t0 + k * h
                 if k > 0:
-                    exchange()
+                    exchange(k) if multi_rate else exchange()
                 row = [t]
                 for o in outputs:
                     row += o
@@ -274,9 +294,11 @@ class Master:
                 if k >= n_max:
                     break
                 errors = []
-                for c in self.components:
+                for c, n in zip(self.components, rates):
+                    if k % n:
+                        continue  # inside its sample period: still stepping
                     try:
-                        c.do_step(t, h)
+                        c.do_step(t, n * h)
                     except ComponentError as exc:
                         errors.append(exc)
                 if errors:
@@ -287,6 +309,34 @@ class Master:
             raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k)) \
                 from None
         return self._result(rec, names, settings, ended_by, k)
+
+    def _multi_rate_exchange(self, scheme, rates, outputs, values):
+        """The exchange at base step k when components run at different rates: only the
+        components at a sample instant (k % N == 0) have inputs set and outputs read; the
+        others' outputs and inputs stay as they were (held). Gauss-Seidel and Jacobi keep
+        their meaning among the components that take part."""
+        plan = self._plan
+
+        def exchange(k):
+            active = [k % n == 0 for n in rates]
+            if scheme == "gauss-seidel":
+                for i, (c, handles, sources, tf, _bh, _bs, _bt) in enumerate(plan):
+                    if active[i]:
+                        if handles is not None:
+                            c.set_inputs(handles, values(sources, tf))
+                        outputs[i] = c.get_outputs()
+                groups = ((i, p[4], p[5], p[6]) for i, p in enumerate(plan))
+            else:
+                for i, entry in enumerate(plan):
+                    if active[i]:
+                        outputs[i] = entry[0].get_outputs()
+                groups = [(i, p[1], p[2], p[3]) for i, p in enumerate(plan)]
+                groups += [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
+            for i, handles, sources, tf in groups:
+                if active[i] and handles is not None:
+                    plan[i][0].set_inputs(handles, values(sources, tf))
+
+        return exchange
 
     @staticmethod
     def _result(rec, names, settings, ended_by, k) -> Result:

@@ -54,17 +54,20 @@ class EntryPlant(Fmi2Slave):
         propagates them before fmi2ExitInitializationMode) they describe the entry state of
         the parameters set so far, or stay as they are while those are invalid."""
         try:
-            params = numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
+            params = self._parameters()
             if not params.problems():
                 self._flight = numerics.EntryFlight(params, self._start_time)
                 self._publish()
         except Exception:  # checked and reported at fmi2ExitInitializationMode
             pass
 
+    def _parameters(self):
+        return numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
+
     def exit_initialization_mode(self):
         self._initializing = False
         try:
-            params = numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
+            params = self._parameters()
             problems = params.problems()
             if problems:
                 self._error = "invalid parameters: " + "; ".join(problems)

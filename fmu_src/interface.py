@@ -30,6 +30,7 @@ class Variable:
     start: object = None
     min: float | None = None
     max: float | None = None
+    optional: bool = False  # a replacement FMU may leave it out (sensor model, diagnostics)
 
 
 def _p(name, unit, description, start, **kw):
@@ -72,6 +73,16 @@ PLANT_VARIABLES = (
     _p("skip_out_altitude", "m", "The flight ends as a skip-out above this altitude", 150.0e3),
     _p("max_step", "s", "Largest internal RK4 step (each communication step is split into "
        "equal substeps no longer than this)", 0.1, min=0.0),
+    _p("accel_noise_std", "m/s2", "Accelerometer white noise, standard deviation (one draw per "
+       "sensor sample, held between samples)", 0.0, min=0.0, optional=True),
+    _p("accel_bias", "m/s2", "Accelerometer bias", 0.0, optional=True),
+    _p("accel_quantization", "m/s2", "Accelerometer quantization step (0: none)", 0.0, min=0.0,
+       optional=True),
+    _p("sensor_period", "s", "Accelerometer sample period (the noise sequence is indexed by "
+       "sensor sample, so it does not depend on the communication step)", 0.01, min=0.0,
+       optional=True),
+    Variable("noise_seed", "parameter", "Integer", "", "Seed of the accelerometer noise", 0,
+             min=0, optional=True),
     _o("state_time", "s", "Time of the state the outputs describe: the communication time, or "
        "the event time once the flight has ended"),
     _o("altitude", "m", "Altitude h = r - r0"),
@@ -84,8 +95,12 @@ PLANT_VARIABLES = (
     _o("downrange", "m", "Arc length from the entry point along the entry great circle"),
     _o("crossrange", "m", "Arc length off the entry great circle, positive to the left"),
     _o("density", "kg/m3", "Atmospheric density rho"),
-    _o("drag_accel", "m/s2", "Drag acceleration D (as an accelerometer measures it)"),
-    _o("lift_accel", "m/s2", "Lift acceleration L (as an accelerometer measures it)"),
+    _o("drag_accel", "m/s2", "Drag acceleration D as the accelerometers measure it"),
+    _o("lift_accel", "m/s2", "Lift acceleration L as the accelerometers measure it"),
+    Variable("drag_accel_true", "output", "Real", "m/s2", "True drag acceleration D",
+             optional=True),
+    Variable("lift_accel_true", "output", "Real", "m/s2", "True lift acceleration L",
+             optional=True),
     _o("drag_rate", "m/s3", "True drag rate dD/dt (the 'measured' drag-rate source)"),
     _o("gravity", "m/s2", "Gravitational acceleration g = mu / r^2"),
     _o("termination", "", "0 in flight; once the flight has ended (at the event inside the "

@@ -63,6 +63,8 @@ class NativeVariable:
 def _native_table() -> tuple[NativeVariable, ...]:
     out = []
     for v in interface.PLANT_VARIABLES:
+        if v.optional:  # like many third-party plants, it has no sensor model
+            continue
         name = CPLANT_RENAMED.get(v.name, v.name)
         if v.name == "bank_angle":
             out.append(NativeVariable(name, "input", "Real", "deg",

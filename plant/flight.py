@@ -24,6 +24,7 @@ import math
 from .dynamics import Coefficients, aerodynamics, derivatives, drag_rate_at
 from .geometry import EntryFrame
 from .parameters import PlantParameters
+from .sensors import DRAG, LIFT, measure
 
 
 class Termination(enum.IntEnum):
@@ -136,6 +137,9 @@ class EntryFlight:
             p.initial_heading,
         )
         self.termination = Termination.IN_FLIGHT
+        ideal = p.accel_noise_std == 0.0 and p.accel_bias == 0.0 and p.accel_quantization == 0.0
+        self._sensor = None if ideal else (p.accel_noise_std, p.accel_bias, p.accel_quantization,
+                                           p.sensor_period, int(p.noise_seed))
         # (component, level, direction, reason); direction -1: falling through the level.
         self._events = (
             (_V, p.trigger_velocity, -1, Termination.VELOCITY_TRIGGER),
@@ -208,10 +212,17 @@ class EntryFlight:
 
     def outputs(self) -> dict:
         """Everything the plant reports about its current state, in SI units; the keys are
-        the plant FMU's output names."""
+        the plant FMU's output names. drag_accel and lift_accel are what the accelerometers
+        measure (plant.sensors), the *_true ones the physics."""
         r, phi, theta, v, gamma, chi = self.x
         rho, drag, lift, g = aerodynamics(r, v, self.c)
         downrange, crossrange = self.frame.ranges(phi, theta)
+        if self._sensor is None:
+            drag_meas, lift_meas = drag, lift
+        else:
+            std, bias, quantum, period, seed = self._sensor
+            drag_meas = measure(drag, self.t, DRAG, std, bias, quantum, period, seed)
+            lift_meas = measure(lift, self.t, LIFT, std, bias, quantum, period, seed)
         return {
             "state_time": self.t,
             "radius": r,
@@ -224,8 +235,10 @@ class EntryFlight:
             "downrange": downrange,
             "crossrange": crossrange,
             "density": rho,
-            "drag_accel": drag,
-            "lift_accel": lift,
+            "drag_accel": drag_meas,
+            "lift_accel": lift_meas,
+            "drag_accel_true": drag,
+            "lift_accel_true": lift,
             "gravity": g,
             "drag_rate": drag_rate_at(drag, g, v, gamma, self.c.hs),
             "termination": int(self.termination),

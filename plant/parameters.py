@@ -36,6 +36,12 @@ class PlantParameters:
     Integrator:
       max_step [s]             largest internal RK4 step; each communication step is split
                                into equal substeps no longer than this
+    Accelerometers (plant.sensors; the measured drag and lift accelerations):
+      accel_noise_std [m/s^2]  standard deviation of white noise, one draw per sensor sample
+      accel_bias [m/s^2]       constant bias
+      accel_quantization [m/s^2] quantization step (0: none)
+      sensor_period [s]        sensor sample period; the noise is held between samples
+      noise_seed [-]           seed of the noise (a whole number >= 0)
     """
 
     planet_radius: float = 3397.0e3
@@ -59,6 +65,11 @@ class PlantParameters:
     trigger_velocity: float = 503.0
     skip_out_altitude: float = 150.0e3
     max_step: float = 0.1
+    accel_noise_std: float = 0.0
+    accel_bias: float = 0.0
+    accel_quantization: float = 0.0
+    sensor_period: float = 0.01
+    noise_seed: int = 0
 
     @property
     def drag_coefficient(self) -> float:
@@ -82,8 +93,15 @@ class PlantParameters:
         positive = (
             "planet_radius", "mu", "density_surface", "scale_height", "mass", "reference_area",
             "ballistic_coefficient", "mass_factor", "density_factor", "cd_factor",
-            "initial_velocity", "trigger_velocity", "max_step",
+            "initial_velocity", "trigger_velocity", "max_step", "sensor_period",
         )
+        for name in ("accel_noise_std", "accel_quantization"):
+            value = getattr(self, name)
+            if math.isfinite(value) and value < 0.0:
+                out.append(f"{name} = {value}: must be >= 0")
+        seed = self.noise_seed
+        if isinstance(seed, bool) or not float(seed).is_integer() or seed < 0:
+            out.append(f"noise_seed = {seed}: must be a whole number >= 0")
         for f in fields(self):
             value = getattr(self, f.name)
             if not math.isfinite(value):
