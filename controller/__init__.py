@@ -6,11 +6,12 @@ the guidance FMU.
 """
 
 from .guidance import Command, GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model, guidance_law
-from .observer import DISCRETIZATIONS, HighGainObserver, discretize, observer_matrices
+from .observer import (DISCRETIZATIONS, HighGainObserver, discretize, observer_matrices,
+                       stability_limit)
 from .reference import DATA_FILE, ReferenceProfile
 
 __all__ = [
     "Command", "DATA_FILE", "DISCRETIZATIONS", "GuidanceGains", "GuidanceModel",
     "HighGainObserver", "ReferenceProfile", "discretize", "drag_dynamics", "drag_rate_model",
-    "guidance_law", "observer_matrices",
+    "guidance_law", "observer_matrices", "stability_limit",
 ]

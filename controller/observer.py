@@ -20,6 +20,8 @@ observer is a linear system with a constant input and xh(k+1) = Phi xh(k) + Gamm
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.linalg import expm
 
@@ -58,6 +60,38 @@ def discretize(m: np.ndarray, n: np.ndarray, period: float, method: str):
     raise ValueError(
         f"observer_discretization = {method!r}: must be one of {', '.join(DISCRETIZATIONS)}"
     )
+
+
+def stability_limit(method: str, m: np.ndarray) -> float:
+    """Largest sample period T [s] for which the discretized observer is stable (spectral
+    radius of Phi below 1); inf when it is stable for every T.
+
+    The eigenvalues of M are the roots of
+        s^2 + alpha s + beta,  alpha = l1/eps + b/eps0,  beta = l1 b/(eps eps0) + l2/eps^2.
+      exact: |exp(lambda T)| < 1 for every T > 0 (M is Hurwitz): inf.
+      euler: |1 + lambda T| < 1 for both roots, i.e. T < min(-2 Re(lambda) / |lambda|^2);
+             for complex roots (alpha^2 < 4 beta) that is T < alpha / beta.
+      rk4:   |1 + z + z^2/2 + z^3/6 + z^4/24| < 1 for z = lambda T (on the real axis,
+             z > -2.785); found here by bisection on the spectral radius.
+    """
+    lam = np.linalg.eigvals(m)
+    if method == "exact":
+        return math.inf
+    if method == "euler":
+        return float(min(-2.0 * lam.real / np.abs(lam) ** 2))
+    if method == "rk4":
+        def radius(t):
+            z = lam * t
+            return float(np.max(np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)))
+        lo, hi = 0.0, 1.0 / float(np.max(np.abs(lam)))
+        while radius(hi) < 1.0:
+            lo, hi = hi, 2.0 * hi
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if radius(mid) < 1.0 else (lo, mid)
+        return lo
+    discretize(m, np.zeros(2), 1.0, method)  # raises the naming error
+    return math.nan
 
 
 class HighGainObserver:

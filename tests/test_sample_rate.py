@@ -1,0 +1,114 @@
+"""Sample-rate studies through the real FMUs: multi-rate loop, observer discretization,
+accelerometer noise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controller import GuidanceGains, discretize, observer_matrices, stability_limit
+from cosim import experiment as ex
+from cosim.errors import ConfigurationError, CosimulationError
+from cosim.monolithic import sampled_data_loop
+from plant import PlantParameters
+from plant.sensors import standard_normal
+
+pytestmark = pytest.mark.fmu
+
+DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
+G = GuidanceGains()
+
+
+def fly(loop, fmu_dir, **kw):
+    plant = kw.pop("plant", {})
+    ctrl = kw.pop("controller", {})
+    return ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant,
+                                     controller_parameters=ctrl, **kw), master=loop)
+
+
+def test_controller_period_equal_to_the_step_is_the_single_rate_loop(loop, fmu_dir):
+    a = fly(loop, fmu_dir, comm_step=0.5)
+    b = fly(loop, fmu_dir, comm_step=0.5, controller_period=0.5)
+    for key in a.result.columns:
+        assert np.array_equal(a.result[key], b.result[key]), key
+
+
+def test_multi_rate_dispersed_case_matches_monolithic_held_command(loop, fmu_dir):
+    """h_p = 0.05 s, T_c = 1 s vs solve_ivp of the plant with the command held over each
+    T_c (DOP853, rtol 1e-11): within 10 m downrange (issue requirement)."""
+    run = fly(loop, fmu_dir, plant=DISPERSED, comm_step=0.05, controller_period=1.0)
+    mono = sampled_data_loop(PlantParameters(**DISPERSED), comm_step=1.0)
+    assert run.summary["controller_period_s"] == 1.0
+    assert abs(run.summary["final_downrange_km"] * 1e3 - mono.downrange) < 10.0
+    assert abs(run.summary["final_altitude_km"] * 1e3 - mono.altitude) < 2.0
+    # the command really is held: the bank angle changes only at controller samples
+    sigma = run.result["controller.bank_angle"][:-1]
+    changes = np.flatnonzero(np.diff(sigma)) + 1
+    assert np.all(changes % 20 == 0)
+
+
+def test_controller_period_must_be_a_whole_multiple(fmu_dir):
+    with pytest.raises(ConfigurationError, match="whole multiple"):
+        ex.check(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.1, controller_period=0.25))
+
+
+def test_euler_stability_limit_is_where_the_spectral_radius_crosses_one():
+    m, n = observer_matrices(G.a, G.b, G.eps0, G.l1, G.l2, G.eps)
+    alpha = G.l1 / G.eps + G.b / G.eps0
+    beta = G.l1 * G.b / (G.eps * G.eps0) + G.l2 / G.eps**2
+    assert alpha**2 < 4 * beta  # complex roots for the paper's gains: the limit is alpha/beta
+    t_max = stability_limit("euler", m)
+    assert t_max == pytest.approx(alpha / beta, rel=1e-12)
+    for method in ("euler", "rk4"):
+        limit = stability_limit(method, m)
+        for factor, stable in ((0.99, True), (1.01, False)):
+            phi, _ = discretize(m, n, factor * limit, method)
+            assert (max(abs(np.linalg.eigvals(phi))) < 1.0) == stable, (method, factor)
+    phi, _ = discretize(m, n, 5 * t_max, "exact")
+    assert max(abs(np.linalg.eigvals(phi))) < 1.0
+
+
+def test_euler_observer_goes_unstable_in_flight_past_its_limit(loop, fmu_dir):
+    """Paper gains: T_euler = 0.698 s. T_c = 0.6 s stays stable, 0.8 s diverges; exact is
+    stable at 0.8 s."""
+    m, _ = observer_matrices(G.a, G.b, G.eps0, G.l1, G.l2, G.eps)
+    t_max = stability_limit("euler", m)
+    assert 0.6 < t_max < 0.8
+    below = fly(loop, fmu_dir, comm_step=0.1, controller_period=0.6,
+                controller={"observer_discretization": "euler"})
+    assert below.summary["observer_stable"] and below.summary["termination"] == "velocity-trigger"
+    exact = fly(loop, fmu_dir, comm_step=0.1, controller_period=0.8)
+    assert exact.summary["observer_stable"]
+    assert abs(exact.summary["downrange_error_km"]) < 1.0
+    with pytest.raises(CosimulationError, match="observer diverged") as info:
+        fly(loop, fmu_dir, comm_step=0.1, controller_period=0.8,
+            controller={"observer_discretization": "euler"})
+    assert info.value.partial is not None and len(info.value.partial.time) > 10
+
+
+def test_noise_seen_by_the_controller_does_not_depend_on_the_plant_step(loop, fmu_dir):
+    noise = {"accel_noise_std": 0.05, "noise_seed": 11}
+    seen = {}
+    for h in (0.01, 0.1):
+        run = fly(loop, fmu_dir, plant=noise, comm_step=h, controller_period=0.1)
+        col = run.result.columns
+        n = round(0.1 / h)
+        k = slice(0, -1, n)  # controller samples, less the event row
+        seen[h] = (col["plant.drag_accel"] - col["plant.drag_accel_true"])[k]
+        t = run.result.time[k]
+    m = min(len(seen[0.01]), len(seen[0.1]))
+    assert m > 2000
+    np.testing.assert_allclose(seen[0.01][:m], seen[0.1][:m], rtol=0, atol=1e-12)
+    # and it is the documented sequence: std * n(seed, channel 0, floor(t / sensor_period))
+    expected = [0.05 * standard_normal(11, 0, int(round(x / 0.01))) for x in t[:m]]
+    np.testing.assert_allclose(seen[0.1][:m], expected, rtol=0, atol=1e-12)
+    assert 0.04 < np.std(seen[0.1]) < 0.06
+
+
+def test_bias_and_quantization_of_the_accelerometers(loop, fmu_dir):
+    run = fly(loop, fmu_dir, plant={"accel_bias": 0.01, "accel_quantization": 0.05},
+              comm_step=1.0)
+    col = run.result.columns
+    meas, true = col["plant.drag_accel"], col["plant.drag_accel_true"]
+    np.testing.assert_allclose(meas / 0.05, np.round(meas / 0.05), atol=1e-9)
+    assert np.all(np.abs(meas - (true + 0.01)) <= 0.025 + 1e-12)
