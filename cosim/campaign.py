@@ -480,13 +480,33 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
 
 
 def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
+    base = config.experiment()
+    payload = config_to_json(config)
+    tag = hashlib.sha256(payload.encode()).hexdigest()[:12]
+
+    def failed(i, exc):
+        return {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
+                "status": "failed", "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
+
+    run_tasks(_fly_task, {i: (payload, i, None) for i in todo}, record, failed,
+              base.fmu_path("plant"), base.fmu_path("controller"), key=f"entry-run-{tag}",
+              workers=workers, scheduler=scheduler, client=client)
+
+
+def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: Path, *,
+              key: str, workers=None, scheduler=None, client=None) -> None:
+    """Run fn(*tasks[i]) for every i on Dask and call record(row) as each finishes.
+
+    The worker processes get both FMUs through EntryFmuPlugin. A task that raises, or that
+    kills its worker twice (it is rescheduled once), becomes the row failed(i, exc).
+    workers: processes of a LocalCluster on this machine (default: one per core);
+    scheduler: the address of an existing cluster; client: an existing Client.
+    """
     import dask  # noqa: PLC0415
     from distributed import Client, LocalCluster, as_completed  # noqa: PLC0415
 
-    base = config.experiment()
-    plugin = EntryFmuPlugin(base.fmu_path("plant"), base.fmu_path("controller"))
+    plugin = EntryFmuPlugin(Path(plant_fmu), Path(controller_fmu))
     cluster = own_client = None
-    # A task that kills its worker is rescheduled once, then reported as KilledWorker.
     with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
         try:
             if client is None:
@@ -498,18 +518,14 @@ def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
                                            dashboard_address=None)
                     client = own_client = Client(cluster)
             client.register_plugin(plugin)
-            payload = config_to_json(config)
-            tag = hashlib.sha256(payload.encode()).hexdigest()[:12]
-            futures = {client.submit(_fly_task, payload, i, None, key=f"entry-run-{tag}-{i}",
-                                     pure=False): i for i in todo}
+            futures = {client.submit(fn, *args, key=f"{key}-{i}", pure=False): i
+                       for i, args in tasks.items()}
             for fut in as_completed(futures):
                 i = futures[fut]
                 try:
                     row = fut.result()
                 except Exception as exc:  # KilledWorker or an unexpected task failure
-                    row = {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
-                           "status": "failed",
-                           "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
+                    row = failed(i, exc)
                 record(row)
         finally:
             if own_client is not None:

@@ -95,6 +95,29 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--no-progress", action="store_true", help="no progress bar")
     m.add_argument("--no-plot", action="store_true", help="no figures")
 
+    w = sub.add_parser("sweep", help="fly a grid over FMU parameters and master settings",
+                       description="Every option takes a comma-separated list; the grid is "
+                                   "their product, e.g. --controller-period 0.1,0.5,1 "
+                                   "--set controller.eps=0.2,0.481")
+    w.add_argument("--controller-period", metavar="T1,T2,...", help="guidance sample periods [s]")
+    w.add_argument("--comm-step", metavar="H1,H2,...", help="plant communication steps [s] "
+                   "(default 0.1)")
+    w.add_argument("--scheme", metavar="S1,S2", help="gauss-seidel and/or jacobi")
+    w.add_argument("--drag-rate", metavar="D1,D2", help="observer and/or measured")
+    w.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=V1,V2,...",
+                   help="an FMU parameter axis, e.g. controller.observer_discretization=exact,"
+                        "euler or plant.accel_noise_std=0,0.01 (repeatable)")
+    w.add_argument("--plant", type=Path, metavar="PATH.fmu")
+    w.add_argument("--controller", type=Path, metavar="PATH.fmu")
+    w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
+    w.add_argument("--stop-time", type=float, default=1000.0)
+    w.add_argument("--workers", type=int, default=None,
+                   help="Dask worker processes (default: number of cores; 0: in this process)")
+    w.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
+    w.add_argument("--out", type=Path, default=Path("results/sweep"))
+    w.add_argument("--no-progress", action="store_true")
+    w.add_argument("--no-plot", action="store_true")
+
     g = sub.add_parser("reference", help="redesign the reference trajectory and write its table")
     g.add_argument("--out", type=Path, default=None,
                    help="file to write (default: the table shipped in the guidance FMU)")
@@ -211,6 +234,40 @@ def cmd_mc(args) -> int:
     return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
 
 
+def cmd_sweep(args) -> int:
+    from . import sweep as sw  # noqa: PLC0415
+    from .experiment import COMPONENTS, EntryExperiment  # noqa: PLC0415
+
+    axes = []
+    for name in ("controller_period", "comm_step", "scheme", "drag_rate"):
+        text = getattr(args, name)
+        if text is not None:
+            axes.append(sw.parse_axis(name, text))
+    for text in args.set:
+        key, sep, values = text.partition("=")
+        comp, dot, var = key.strip().partition(".")
+        if not sep or not dot or not var or comp not in COMPONENTS or not values.strip():
+            raise ConfigurationError(f"--set {text!r}: expected COMPONENT.VARIABLE=V1,V2,... "
+                                     f"with COMPONENT one of {', '.join(COMPONENTS)}")
+        axes.append(sw.parse_axis(key.strip(), values))
+    base = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
+                           fmu_dir=args.fmu_dir, stop_time=args.stop_time)
+    res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
+                       progress=not args.no_progress, plots=not args.no_plot)
+    names = [a.name for a in axes]
+    print(f"entry-cosim sweep: {len(res.rows)} points in {res.wall_time_s:.1f} s, "
+          f"{sum(r['status'] != 'ok' for r in res.rows)} failed")
+    head = names + ["downrange_error_km", "drag_rate_estimate_error_rms", "observer_stable",
+                    "status"]
+    print("  " + "  ".join(f"{h.split('.')[-1]:>14}" for h in head))
+    for r in res.rows:
+        cells = [r[h] for h in head]
+        print("  " + "  ".join(f"{c:>14.6g}" if isinstance(c, float) else f"{str(c):>14}"
+                               for c in cells))
+    print("wrote " + ", ".join(str(f) for f in res.files))
+    return EXIT_OK
+
+
 def cmd_reference(args) -> int:
     from controller.reference_design import make_reference  # noqa: PLC0415
     from controller.reference import DATA_FILE  # noqa: PLC0415
@@ -228,7 +285,7 @@ def run_cli(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_USAGE if exc.code else EXIT_OK
-    handler = {"build": cmd_build, "run": cmd_run, "mc": cmd_mc,
+    handler = {"build": cmd_build, "run": cmd_run, "mc": cmd_mc, "sweep": cmd_sweep,
                "reference": cmd_reference, "export-ssp": interop_cli.cmd_export_ssp,
                "check": interop_cli.cmd_check}[args.command]
     try:

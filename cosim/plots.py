@@ -157,3 +157,93 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
     fig.savefig(hist, dpi=110)
     plt.close(fig)
     return [fig11, hist]
+
+
+def _f(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) -> list[Path]:
+    """sweep_errors.png: downrange error and drag-rate estimation error against the swept
+    period, one line per combination of the other axes; stability_map.png over
+    (controller period, controller.eps), one panel per observer discretization, with the
+    predicted stability limit of each discretization drawn in."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    names = [a.name for a in axes]
+    xname = next((n for n in ("controller_period", "comm_step") if n in names), None)
+    if xname is None:
+        xname = next((a.name for a in axes if all(isinstance(v, float) for v in a.values)), None)
+    if xname is None:
+        return []
+    others = [n for n in names if n != xname]
+    groups: dict[tuple, list] = {}
+    for r in rows:
+        groups.setdefault(tuple(r[n] for n in others), []).append(r)
+    paths = []
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    for key, rs in groups.items():
+        rs = sorted(rs, key=lambda r: _f(r[xname]))
+        good = [r for r in rs if r["status"] == "ok" and r.get("observer_stable") is not False]
+        bad = [r for r in rs if r not in good]
+        label = ", ".join(f"{n.split('.')[-1]}={v}" for n, v in zip(others, key)) or "all"
+        x = [_f(r[xname]) for r in good]
+        line, = a1.plot(x, [abs(_f(r["downrange_error_km"])) * 1e3 for r in good], "o-",
+                        label=label, ms=4)
+        a2.plot(x, [_f(r["drag_rate_estimate_error_rms"]) for r in good], "o-", ms=4,
+                color=line.get_color())
+        for a in (a1, a2):
+            for r in bad:
+                a.axvline(_f(r[xname]), color=line.get_color(), ls=":", alpha=0.6)
+    a1.set_ylabel("|downrange error| [m]")
+    a2.set_ylabel("RMS drag-rate estimation error [m/s³]")
+    for a in (a1, a2):
+        a.set_xlabel(xname.replace("_", " ") + " [s]")
+        a.set_yscale("log")
+        a.grid(True, which="both", alpha=0.3)
+    a1.legend(fontsize=8)
+    fig.suptitle("Sweep: errors against the sample period (dotted: unstable or failed)")
+    fig.tight_layout()
+    p = out / "sweep_errors.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+
+    if "controller_period" in names and "controller.eps" in names:
+        disc_name = "controller.observer_discretization"
+        discs = sorted({r.get(disc_name, "exact") for r in rows}) if disc_name in names \
+            else ["exact"]
+        fig, axs = plt.subplots(1, len(discs), figsize=(5.5 * len(discs), 4.5), squeeze=False)
+        for ax, disc in zip(axs[0], discs):
+            rs = [r for r in rows if r.get(disc_name, disc) == disc]
+            for stable, style in ((True, dict(marker="o", color="C2", label="stable")),
+                                  (False, dict(marker="x", color="C3", label="unstable"))):
+                sel = [r for r in rs if (r["status"] == "ok" and r.get("observer_stable")
+                                         is not False) == stable]
+                ax.scatter([_f(r["controller_period"]) for r in sel],
+                           [_f(r["controller.eps"]) for r in sel], **style)
+            if gains is not None and disc != "exact":
+                from controller import observer_matrices, stability_limit  # noqa: PLC0415
+
+                import numpy as np  # noqa: PLC0415
+
+                eps = np.linspace(min(_f(r["controller.eps"]) for r in rs) * 0.8,
+                                  max(_f(r["controller.eps"]) for r in rs) * 1.2, 200)
+                lim = [stability_limit(disc, observer_matrices(
+                    gains["a"], gains["b"], gains["eps0"], gains["l1"], gains["l2"], e)[0])
+                    for e in eps]
+                ax.plot(lim, eps, "k--", label="predicted limit")
+            ax.set_xlabel("controller period T_c [s]")
+            ax.set_ylabel("observer ε [s]")
+            ax.set_title(f"observer discretization: {disc}")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        p = out / "stability_map.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths

@@ -1,0 +1,229 @@
+"""Parameter sweeps: a grid over FMU parameters and master settings, one flight per point.
+
+An axis is a master setting (controller_period, comm_step, scheme, drag_rate) or an FMU
+parameter (plant.NAME, controller.NAME) with a list of values; the grid is the product of
+the axes. Every point is checked before anything runs. Points fly on the Monte Carlo
+campaign's Dask engine (or one after the other in this process with workers=0), and each
+gives one row of sweep.csv:
+
+  the point's values, downrange and altitude error, RMS drag-tracking error, RMS and peak
+  drag-rate estimation error, peak bank-angle rate, saturated fraction, observer_stable,
+  termination, status, error.
+
+observer_stable: the run did not end in observer divergence and the drag-rate estimate's
+error never exceeded the drag rate's own peak (a diverging observer passes that within a
+few samples; a working one stays orders of magnitude below).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import itertools
+import json
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+from controller import GuidanceGains
+
+from . import experiment as ex
+from .campaign import _Bar, _master_for, _worker_fmus, run_tasks
+from .errors import ConfigurationError, CosimulationError, EntryCosimError
+
+SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str}
+METRICS = ("downrange_error_km", "altitude_error_km", "drag_error_rms",
+           "drag_rate_estimate_error_rms", "drag_rate_estimate_error_max",
+           "peak_bank_rate_degps", "saturated_fraction", "final_time_s")
+TAIL = ("observer_stable", "termination", "status", "error")
+
+
+@dataclass(frozen=True)
+class Axis:
+    name: str  # a key of SETTINGS, or component.variable
+    values: tuple
+
+    @property
+    def is_setting(self) -> bool:
+        return self.name in SETTINGS
+
+
+def parse_axis(name: str, text: str) -> Axis:
+    """'0.1,0.5,1' -> Axis(name, (0.1, 0.5, 1.0)); words stay words."""
+    items = [x.strip() for x in str(text).split(",")]
+    if not items or any(not x for x in items):
+        raise ConfigurationError(f"sweep axis {name}: {text!r} must be a comma-separated list")
+    kind = SETTINGS.get(name)
+    values = []
+    for x in items:
+        try:
+            v = float(x)
+        except ValueError:
+            v = x
+        if kind is float and not isinstance(v, float):
+            raise ConfigurationError(f"sweep axis {name}: {x!r} is not a number")
+        values.append(v)
+    if len(set(values)) != len(values):
+        raise ConfigurationError(f"sweep axis {name}: a value is repeated in {text!r}")
+    return Axis(name, tuple(values))
+
+
+def grid(axes: list[Axis]) -> list[dict]:
+    names = [a.name for a in axes]
+    if len(set(names)) != len(names):
+        raise ConfigurationError("sweep: an axis is given twice")
+    return [dict(zip(names, combo)) for combo in itertools.product(*(a.values for a in axes))]
+
+
+def point_experiment(base: ex.EntryExperiment, point: dict) -> ex.EntryExperiment:
+    settings = {k: v for k, v in point.items() if k in SETTINGS}
+    plant = dict(base.plant_parameters)
+    ctrl = dict(base.controller_parameters)
+    for key, value in point.items():
+        if key in SETTINGS:
+            continue
+        comp, _, name = key.partition(".")
+        if comp == "plant":
+            plant[name] = value
+        elif comp == "controller":
+            if name == "drag_rate_source":
+                settings["drag_rate"] = value
+            else:
+                ctrl[name] = value
+        else:
+            raise ConfigurationError(f"sweep axis {key}: must be one of "
+                                     f"{', '.join(SETTINGS)} or plant.NAME / controller.NAME")
+    return replace(base, plant_parameters=plant, controller_parameters=ctrl, **settings)
+
+
+def columns(axes: list[Axis]) -> list[str]:
+    return ["point"] + [a.name for a in axes] + list(METRICS) + list(TAIL)
+
+
+def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
+    """Fly one point; never raises for a failing flight."""
+    row = {"point": index, **point}
+    try:
+        s = ex.run(exp, master=_master_for(exp)).summary
+        status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination")
+    except CosimulationError as err:
+        part = getattr(err, "partial_run", None)
+        s = dict(part.summary) if part is not None else {}
+        status, error = "failed", str(err).replace("\n", " | ")
+        if "observer diverged" in error:
+            s["observer_stable"] = False
+    except EntryCosimError as err:
+        s, status, error = {}, "failed", str(err).replace("\n", " | ")
+    for key in METRICS + ("observer_stable", "termination"):
+        row[key] = s.get(key, "")
+    row["status"], row["error"] = status, error
+    return row
+
+
+def _point_task(exp_json: str, point_json: str, index: int) -> dict:
+    exp = _experiment_from_json(exp_json)
+    plant, ctrl = _worker_fmus()
+    return evaluate(replace(exp, plant_fmu=Path(plant), controller_fmu=Path(ctrl)),
+                    json.loads(point_json), index)
+
+
+def _experiment_to_json(exp: ex.EntryExperiment) -> str:
+    from .campaign import _experiment_to_dict  # noqa: PLC0415
+
+    return json.dumps(_experiment_to_dict(exp), sort_keys=True)
+
+
+def _experiment_from_json(text: str) -> ex.EntryExperiment:
+    d = json.loads(text)
+    for k in ("plant_fmu", "controller_fmu", "fmu_dir"):
+        if d.get(k) is not None:
+            d[k] = Path(d[k])
+    return ex.EntryExperiment(**d)
+
+
+@dataclass
+class SweepResult:
+    rows: list[dict]
+    files: list[Path]
+    wall_time_s: float
+
+
+def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *,
+              workers: int | None = None, scheduler: str | None = None, progress: bool = True,
+              plots: bool = True) -> SweepResult:
+    """Fly every grid point and write sweep.csv, sweep.json and the figures."""
+    import time  # noqa: PLC0415
+
+    if not axes:
+        raise ConfigurationError("sweep: give at least one axis with a comma-separated list, "
+                                 "e.g. --controller-period 0.1,0.5,1")
+    points = grid(axes)
+    experiments = [point_experiment(base, p) for p in points]
+    problems = []
+    for i, (p, e) in enumerate(zip(points, experiments)):
+        try:
+            ex.check(e)
+        except ConfigurationError as err:
+            problems.append(f"point {i} {p}: {err}")
+    if problems:
+        raise ConfigurationError("sweep: " + "; ".join(problems[:10])
+                                 + (f"; and {len(problems) - 10} more" if len(problems) > 10
+                                    else ""))
+    if base.own_fmu("plant") or base.own_fmu("controller"):
+        ex.ensure_fmus(base.fmu_dir)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cols = columns(axes)
+    path = out / "sweep.csv"
+    rows: list[dict] = []
+    t0 = time.perf_counter()
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=cols)
+        writer.writeheader()
+        bar = _Bar(len(points), 0, progress)
+
+        def record(row):
+            writer.writerow(row)
+            fh.flush()
+            rows.append(row)
+            bar.update(row["status"] != "ok")
+
+        try:
+            if workers == 0 and scheduler is None:
+                for i, (p, e) in enumerate(zip(points, experiments)):
+                    record(evaluate(e, p, i))
+            else:
+                tasks = {i: (_experiment_to_json(e), json.dumps(p), i)
+                         for i, (p, e) in enumerate(zip(points, experiments))}
+                tag = hashlib.sha256(json.dumps([list(t[:2]) for t in tasks.values()])
+                                     .encode()).hexdigest()[:12]
+
+                def failed(i, exc):
+                    return {"point": i, **points[i], **{k: "" for k in METRICS + TAIL},
+                            "status": "failed",
+                            "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
+
+                run_tasks(_point_task, tasks, record, failed, base.fmu_path("plant"),
+                          base.fmu_path("controller"), key=f"entry-sweep-{tag}",
+                          workers=workers, scheduler=scheduler)
+        finally:
+            bar.close()
+    rows.sort(key=lambda r: int(r["point"]))
+    with open(path, "w", newline="") as fh:  # in grid order, now that all are in
+        writer = csv.DictWriter(fh, fieldnames=cols)
+        writer.writeheader()
+        writer.writerows(rows)
+    wall = time.perf_counter() - t0
+    meta = {"axes": {a.name: list(a.values) for a in axes}, "points": len(points),
+            "ok": sum(r["status"] == "ok" for r in rows),
+            "failed": sum(r["status"] != "ok" for r in rows), "wall_time_s": wall,
+            "base": json.loads(_experiment_to_json(base))}
+    (out / "sweep.json").write_text(json.dumps(ex._jsonable(meta), indent=2) + "\n")
+    files = [path, out / "sweep.json"]
+    if plots:
+        from .plots import sweep_figures  # noqa: PLC0415
+
+        gains = {**{k: v for k, v in asdict(GuidanceGains()).items()},
+                 **{k: float(v) for k, v in base.controller_parameters.items()
+                    if k in ("a", "b", "eps0", "l1", "l2", "eps")}}
+        files += sweep_figures(rows, axes, out, gains)
+    return SweepResult(rows, files, wall)

@@ -1,0 +1,86 @@
+"""Sweeps over FMU parameters and master settings."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from controller import GuidanceGains, observer_matrices, stability_limit
+from cosim import experiment as ex
+from cosim import sweep as sw
+from cosim.cli import EXIT_USAGE, run_cli
+from cosim.errors import ConfigurationError
+
+
+def test_axes_and_grid():
+    a = sw.parse_axis("controller_period", "0.1, 0.5,1")
+    b = sw.parse_axis("controller.observer_discretization", "exact,euler")
+    assert a.values == (0.1, 0.5, 1.0) and b.values == ("exact", "euler")
+    points = sw.grid([a, b])
+    assert len(points) == 6 and points[1] == {"controller_period": 0.1,
+                                              "controller.observer_discretization": "euler"}
+    exp = sw.point_experiment(ex.EntryExperiment(), {"controller_period": 0.5,
+                                                     "plant.accel_noise_std": 0.01,
+                                                     "controller.eps": 0.2})
+    assert exp.controller_period == 0.5
+    assert exp.plant_parameters == {"accel_noise_std": 0.01}
+    assert exp.controller_parameters == {"eps": 0.2}
+    for bad, needle in (("controller_period", "x,1"), ("comm_step", "0.1,,0.2"),
+                        ("scheme", "jacobi,jacobi")):
+        with pytest.raises(ConfigurationError, match=bad):
+            sw.parse_axis(bad, needle)
+
+
+def test_invalid_points_are_refused_before_anything_runs(tmp_path, capsys):
+    code = run_cli(["sweep", "--controller-period", "0.1,0.25", "--comm-step", "0.1",
+                    "--workers", "0", "--fmu-dir", str(tmp_path / "f"), "--out",
+                    str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == EXIT_USAGE and "point 1" in err and "whole multiple" in err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "f").exists()
+
+
+@pytest.fixture(scope="module")
+def small_sweep(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    axes = [sw.parse_axis("controller_period", "0.5,0.8"),
+            sw.parse_axis("controller.observer_discretization", "exact,euler")]
+    res = sw.run_sweep(ex.EntryExperiment(fmu_dir=fmu_dir), axes, out, workers=0,
+                       progress=False)
+    return res, out
+
+
+@pytest.mark.fmu
+def test_sweep_rows_match_the_stability_prediction(small_sweep):
+    res, out = small_sweep
+    rows = {(r["controller_period"], r["controller.observer_discretization"]): r
+            for r in res.rows}
+    assert len(rows) == 4
+    g = GuidanceGains()
+    limit = stability_limit("euler", observer_matrices(g.a, g.b, g.eps0, g.l1, g.l2, g.eps)[0])
+    for (tc, disc), r in rows.items():
+        predicted = disc == "exact" or tc < limit
+        assert r["observer_stable"] == predicted, (tc, disc)
+        assert (r["status"] == "ok") == predicted
+    ok = rows[(0.5, "exact")]
+    assert 0 < ok["peak_bank_rate_degps"] < 90
+    assert 0 <= ok["saturated_fraction"] < 0.1
+    assert ok["drag_rate_estimate_error_rms"] < 1e-3
+    with open(out / "sweep.csv") as fh:
+        disk = list(csv.DictReader(fh))
+    assert [int(r["point"]) for r in disk] == [0, 1, 2, 3]
+    for name in ("sweep_errors.png",):
+        assert (out / name).stat().st_size > 10_000
+
+
+@pytest.mark.fmu
+@pytest.mark.slow
+def test_sweep_on_dask_equals_serial(small_sweep, fmu_dir, tmp_path):
+    res, out = small_sweep
+    axes = [sw.parse_axis("controller_period", "0.5,0.8"),
+            sw.parse_axis("controller.observer_discretization", "exact,euler")]
+    dask_res = sw.run_sweep(ex.EntryExperiment(fmu_dir=fmu_dir), axes, tmp_path, workers=2,
+                            progress=False, plots=False)
+    assert [{k: v for k, v in r.items() if k != "error"} for r in dask_res.rows] == \
+        [{k: v for k, v in r.items() if k != "error"} for r in res.rows]
