@@ -14,6 +14,7 @@ read as floats), inputs by the handles that input_handles() returns.
 
 from __future__ import annotations
 
+import itertools
 import math
 import shutil
 from abc import ABC, abstractmethod
@@ -54,6 +55,28 @@ class Component(ABC):
 
 
 _TYPES = ("Real", "Integer", "Boolean", "String")
+
+# FMU log messages reach one process-wide callback that files them by the
+# componentEnvironment each instance was given. (fmpy's printf-formatting proxy keeps a
+# single static pointer to "the" Python logger: with one callback per instance, every
+# message went to the newest instance's callback, and once that instance was freed the
+# next message from an older one called freed memory and crashed the process.)
+_LOG_SINKS: dict[int, list] = {}
+_LOG_IDS = itertools.count(1)
+_LOGGER = []
+
+
+def _process_logger():
+    if not _LOGGER:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415
+
+        def dispatch(env, instance, status, category, message):
+            sink = _LOG_SINKS.get(env or 0)
+            if sink is not None:
+                sink.append((int(status), message.decode("utf-8", "replace") if message else ""))
+
+        _LOGGER.append(fmi2CallbackLoggerTYPE(dispatch))  # lives as long as the process
+    return _LOGGER[0]
 
 
 class FmuComponent(Component):
@@ -111,7 +134,7 @@ class FmuComponent(Component):
     def _make_instance(self) -> None:
         from fmpy.fmi2 import (  # noqa: PLC0415
             FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+            fmi2CallbackFunctions)
         from fmpy import calloc, free  # noqa: PLC0415
 
         md = self.model_description
@@ -119,14 +142,13 @@ class FmuComponent(Component):
                               modelIdentifier=md.coSimulation.modelIdentifier,
                               instanceName=self.name)
 
-        def logger(env, instance, status, category, message):
-            text = message.decode("utf-8", "replace") if message else ""
-            self.messages.append((int(status), text))
-
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.logger = _process_logger()
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self._log_id = next(_LOG_IDS)
+        _LOG_SINKS[self._log_id] = self.messages
+        cb.componentEnvironment = self._log_id
         try:
             from fmpy.logging import addLoggerProxy  # noqa: PLC0415
 
@@ -137,6 +159,7 @@ class FmuComponent(Component):
         try:
             self._fmu.instantiate(callbacks=cb, loggingOn=True)
         except Exception as exc:
+            _LOG_SINKS.pop(self._log_id, None)
             raise FmuLoadError(f"{self.name}: could not instantiate {self.path}: {exc}"
                                + self._message_tail()) from None
 
@@ -249,6 +272,7 @@ class FmuComponent(Component):
                     fmu.terminate()
             finally:
                 fmu.freeInstance()
+                _LOG_SINKS.pop(getattr(self, "_log_id", None), None)
                 if self._owns_unzip_dir:
                     shutil.rmtree(self._unzip_dir, ignore_errors=True)
 

@@ -136,3 +136,21 @@ def test_failure_in_flight_keeps_what_was_recorded(fmu_dir, tmp_path, capsys):
     assert summary["status"] == "failed" and "observer diverged" in summary["error"]
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) > 10  # header + the rows up to the failure
+
+
+@pytest.mark.fmu
+def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
+    """Each instance's log messages go to that instance, also after a newer instance has
+    been freed (fmpy's logger proxy keeps one static pointer; a freed per-instance callback
+    there used to crash the process on the next message)."""
+    old = FmuComponent("old", plant_fmu)
+    new = FmuComponent("new", plant_fmu)
+    new.close()
+    try:
+        old.initialize(0.0, {})
+        old.set_inputs(old.input_handles(["bank_angle"]), [math.nan])
+        with pytest.raises(ComponentError) as info:
+            old.do_step(0.0, 0.1)
+        assert "[old] non-finite input" in str(info.value)
+    finally:
+        old.close()
