@@ -174,9 +174,11 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
     plt = _pyplot()
     out = Path(out_dir)
     names = [a.name for a in axes]
-    xname = next((n for n in ("controller_period", "comm_step") if n in names), None)
-    if xname is None:
-        xname = next((a.name for a in axes if all(isinstance(v, float) for v in a.values)), None)
+    numeric = [a.name for a in axes if len(a.values) > 1
+               and all(isinstance(v, float) for v in a.values)]
+    # x: the swept sample period if there is one, else the first numeric axis given
+    xname = next((n for n in ("controller_period", "comm_step") if n in numeric),
+                 numeric[0] if numeric else None)
     if xname is None:
         return []
     others = [n for n in names if n != xname]
@@ -189,7 +191,8 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
         rs = sorted(rs, key=lambda r: _f(r[xname]))
         good = [r for r in rs if r["status"] == "ok" and r.get("observer_stable") is not False]
         bad = [r for r in rs if r not in good]
-        label = ", ".join(f"{n.split('.')[-1]}={v}" for n, v in zip(others, key)) or "all"
+        label = ", ".join(f"{n.split('.')[-1]}={v}" for n, v in zip(others, key)
+                          if len(next(a for a in axes if a.name == n).values) > 1) or "all"
         x = [_f(r[xname]) for r in good]
         line, = a1.plot(x, [abs(_f(r["downrange_error_km"])) * 1e3 for r in good], "o-",
                         label=label, ms=4)
@@ -201,18 +204,20 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
     a1.set_ylabel("|downrange error| [m]")
     a2.set_ylabel("RMS drag-rate estimation error [m/s³]")
     for a in (a1, a2):
-        a.set_xlabel(xname.replace("_", " ") + " [s]")
+        a.set_xlabel(xname)
         a.set_yscale("log")
+        if xname in ("controller_period", "comm_step", "controller.eps"):
+            a.set_xscale("log")
         a.grid(True, which="both", alpha=0.3)
     a1.legend(fontsize=8)
-    fig.suptitle("Sweep: errors against the sample period (dotted: unstable or failed)")
+    fig.suptitle(f"Sweep: errors against {xname} (dotted: unstable or failed)")
     fig.tight_layout()
     p = out / "sweep_errors.png"
     fig.savefig(p, dpi=110)
     plt.close(fig)
     paths.append(p)
 
-    if "controller_period" in names and "controller.eps" in names:
+    if "controller_period" in numeric and "controller.eps" in numeric:
         disc_name = "controller.observer_discretization"
         discs = sorted({r.get(disc_name, "exact") for r in rows}) if disc_name in names \
             else ["exact"]
