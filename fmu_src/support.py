@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import traceback
+from operator import attrgetter
 
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real, String
@@ -41,25 +42,37 @@ def register_table(slave, table) -> None:
 def fast_access(slave, kind: str):
     """(getter, setter) for the slave's variables of one kind, reading and writing the
     attributes by name: pythonfmu's own check each variable's type and call a lambda per
-    value, which costs more than the physics. A value reference of another kind raises
-    TypeError as pythonfmu does."""
+    value, which costs more than the physics. The name lists are cached per request (the
+    importer asks for the same value references every step). A value reference of another
+    kind raises TypeError as pythonfmu does."""
     cls, cast = {"Real": (Real, float), "Integer": (Integer, int), "Boolean": (Boolean, bool)}[kind]
     names = {vr: v.name for vr, v in slave.vars.items() if isinstance(v, cls)}
+    getters, setters = {}, {}
 
-    def wrong(vr):
-        return TypeError(f"Variable with valueReference={vr} is not of type {kind}!")
+    def resolve(vrs):
+        try:
+            return [names[vr] for vr in vrs]
+        except KeyError as exc:
+            raise TypeError(f"Variable with valueReference={exc.args[0]} is not of type "
+                            f"{kind}!") from None
 
     def get(vrs):
-        try:
-            return [cast(getattr(slave, names[vr])) for vr in vrs]
-        except KeyError as exc:
-            raise wrong(exc.args[0]) from None
+        key = tuple(vrs)
+        g = getters.get(key)
+        if g is None:
+            wanted = resolve(key)
+            if kind == "Real" and len(wanted) > 1:
+                g = getters[key] = attrgetter(*wanted)  # Reals are stored as floats
+            else:
+                g = getters[key] = lambda obj, w=wanted: [cast(getattr(obj, n)) for n in w]
+        return list(g(slave))
 
     def set_(vrs, values):
-        for vr, value in zip(vrs, values):
-            name = names.get(vr)
-            if name is None:
-                raise wrong(vr)
+        key = tuple(vrs)
+        wanted = setters.get(key)
+        if wanted is None:
+            wanted = setters[key] = resolve(key)
+        for name, value in zip(wanted, values):
             setattr(slave, name, value)
 
     return get, set_
@@ -84,6 +97,8 @@ def report_exception(slave, where: str) -> None:
 
 def non_finite(slave, names) -> list[str]:
     """Names (with values) of the attributes in names that are NaN or infinite."""
+    if math.isfinite(sum(getattr(slave, n) for n in names)):
+        return []  # the common case, in one pass (a NaN or inf anywhere makes the sum so)
     out = []
     for name in names:
         value = getattr(slave, name)
