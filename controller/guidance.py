@@ -119,5 +119,5 @@ def guidance_law(
         u_raw = -math.copysign(math.inf, nu) if nu != 0.0 else 0.0
     if u_raw != u_raw:  # NaN in, NaN out (min/max would turn it into a full bank)
         return Command(u_raw, u_raw, u_raw, False)
-    u = min(1.0, max(-1.0, u_raw))
+    u = 1.0 if u_raw > 1.0 else -1.0 if u_raw < -1.0 else u_raw
     return Command(u_raw, u, math.acos(u), u != u_raw)

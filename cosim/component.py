@@ -119,7 +119,7 @@ class FmuComponent(Component):
         ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
         # The hot path calls the C functions directly (fmpy's checked wrappers cost ~6 us a
         # call, more than the call itself) and checks the returned status here.
-        raw = self._fmu._functions
+        raw = _hot_functions(self._fmu)
         self._raw_set_real = raw["fmi2SetReal"]
         self._raw_do_step = raw["fmi2DoStep"]
         self._groups = []  # (C getter, vr array, value array, count, is_real)
@@ -162,6 +162,7 @@ class FmuComponent(Component):
             _LOG_SINKS.pop(self._log_id, None)
             raise FmuLoadError(f"{self.name}: could not instantiate {self.path}: {exc}"
                                + self._message_tail()) from None
+        self._component = self._fmu.component  # the fmi2Component, for the hot path
 
     def _message_tail(self) -> str:
         msgs = [m for s, m in self.messages if s >= 1]
@@ -236,13 +237,13 @@ class FmuComponent(Component):
     def set_inputs(self, handles, values) -> None:
         vrs, n, buf = handles
         buf[:] = values
-        status = self._raw_set_real(self._fmu.component, vrs, n, buf)
+        status = self._raw_set_real(self._component, vrs, n, buf)
         if status > 1:
             raise self._fail("fmi2SetReal", status)
 
     def get_outputs(self) -> list[float]:
         out = []
-        comp = self._fmu.component
+        comp = self._component
         for getter, vrs, vals, n, is_real in self._groups:
             status = getter(comp, vrs, n, vals)
             if status > 1:
@@ -251,7 +252,7 @@ class FmuComponent(Component):
         return out
 
     def do_step(self, t: float, h: float) -> None:
-        status = self._raw_do_step(self._fmu.component, t, h, 1)
+        status = self._raw_do_step(self._component, t, h, 1)
         if status > 1:
             raise self._fail(f"fmi2DoStep(t={t:g}, h={h:g})", status)
 
@@ -275,6 +276,24 @@ class FmuComponent(Component):
                 _LOG_SINKS.pop(getattr(self, "_log_id", None), None)
                 if self._owns_unzip_dir:
                     shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+
+def _hot_functions(fmu) -> dict:
+    """fmi2Get*/fmi2SetReal/fmi2DoStep of the FMU's library, called without releasing the
+    GIL (ctypes.PyDLL): a pythonfmu FMU takes the GIL straight back on every call, and in a
+    process with other threads (a Dask worker's event loop) handing it over seven times a
+    step costs more than the call. Same signatures as fmpy's own bindings."""
+    import ctypes  # noqa: PLC0415
+
+    lib = ctypes.PyDLL(fmu.dll._name, handle=fmu.dll._handle)
+    out = {}
+    for name in ("fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetReal",
+                 "fmi2DoStep"):
+        src = fmu._functions[name]
+        f = getattr(lib, name)
+        f.argtypes, f.restype = src.argtypes, src.restype
+        out[name] = f
+    return out
 
 
 def _check_value(label: str, var, value) -> list[str]:

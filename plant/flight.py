@@ -140,6 +140,9 @@ class EntryFlight:
         ideal = p.accel_noise_std == 0.0 and p.accel_bias == 0.0 and p.accel_quantization == 0.0
         self._sensor = None if ideal else (p.accel_noise_std, p.accel_bias, p.accel_quantization,
                                            p.sensor_period, int(p.noise_seed))
+        self._v_trigger = p.trigger_velocity
+        self._r_ground = p.planet_radius
+        self._r_skip = p.planet_radius + p.skip_out_altitude
         # (component, level, direction, reason); direction -1: falling through the level.
         self._events = (
             (_V, p.trigger_velocity, -1, Termination.VELOCITY_TRIGGER),
@@ -167,6 +170,11 @@ class EntryFlight:
             t = t0 + i * h
             k1 = derivatives(t, x, sigma, c)
             x_new = rk4_step(t, x, sigma, h, c, k1)
+            # The state before the substep is strictly inside every event's level (or the
+            # flight would have ended), so a crossing needs the new state at or past one.
+            if x_new[_V] > self._v_trigger and self._r_ground < x_new[_R] < self._r_skip:
+                x = x_new
+                continue
             hit = self._first_event(t, x, k1, x_new, sigma, h)
             if hit is not None:
                 tau, reason = hit

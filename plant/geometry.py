@@ -19,7 +19,7 @@ import math
 class EntryFrame:
     """The entry great circle's basis (e1, e2, n), built once per flight."""
 
-    __slots__ = ("e1", "e2", "n", "radius")
+    __slots__ = ("e1", "e2", "n", "radius", "_basis")
 
     def __init__(self, longitude0: float, latitude0: float, heading0: float, radius: float):
         cp, sp = math.cos(longitude0), math.sin(longitude0)
@@ -32,12 +32,13 @@ class EntryFrame:
         a, b = self.e1, self.e2
         self.n = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
         self.radius = radius
+        self._basis = (*self.e1, *self.e2, *self.n)
 
     def ranges(self, longitude: float, latitude: float) -> tuple[float, float]:
         """(downrange, crossrange) [m] of the point at (longitude, latitude) [rad]."""
         ct = math.cos(latitude)
-        p = (ct * math.cos(longitude), ct * math.sin(longitude), math.sin(latitude))
-        d1 = p[0] * self.e1[0] + p[1] * self.e1[1] + p[2] * self.e1[2]
-        d2 = p[0] * self.e2[0] + p[1] * self.e2[1] + p[2] * self.e2[2]
-        dn = p[0] * self.n[0] + p[1] * self.n[1] + p[2] * self.n[2]
-        return self.radius * math.atan2(d2, d1), self.radius * math.asin(max(-1.0, min(1.0, dn)))
+        px, py, pz = ct * math.cos(longitude), ct * math.sin(longitude), math.sin(latitude)
+        a0, a1, a2, b0, b1, b2, n0, n1, n2 = self._basis
+        dn = px * n0 + py * n1 + pz * n2
+        return (self.radius * math.atan2(px * b0 + py * b1 + pz * b2, px * a0 + py * a1 + pz * a2),
+                self.radius * math.asin(-1.0 if dn < -1.0 else 1.0 if dn > 1.0 else dn))
