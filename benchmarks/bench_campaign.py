@@ -16,7 +16,6 @@ import csv
 import json
 import os
 import platform
-import re
 import sys
 import tempfile
 import time
@@ -25,6 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from readme_block import update_readme  # noqa: E402
 from cosim import campaign as mc  # noqa: E402
 from cosim import experiment as ex  # noqa: E402
 
@@ -64,14 +64,8 @@ def main() -> int:
         f"| 2 | {times[2]:.1f} s | {args.runs / times[2]:.2f} |\n"
         f"| **scaling 1 → 2** | **{ratio:.2f}×** | rows identical: {identical} |\n")
     print(table)
-    if args.update_readme:
-        readme = ROOT / "README.md"
-        text = readme.read_text()
-        pattern = re.compile(rf"(<!-- {MARK} -->\n).*?(<!-- /{MARK} -->)", re.S)
-        if not pattern.search(text):
-            print(f"README.md has no <!-- {MARK} --> block", file=sys.stderr)
-            return 1
-        readme.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
+    if args.update_readme and not update_readme(MARK, table):
+        return 1
     sys.stdout.flush()
     os._exit(0 if identical else 1)
 

@@ -16,7 +16,6 @@ import argparse
 import json
 import os
 import platform
-import re
 import statistics
 import sys
 import time
@@ -26,6 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from controller import ReferenceProfile  # noqa: E402
+from readme_block import update_readme  # noqa: E402
 from cosim import experiment as ex  # noqa: E402
 from cosim.monolithic import continuous_loop  # noqa: E402
 
@@ -84,14 +84,8 @@ def main() -> int:
     ).format(r=args.repeats, c=med_c, cs=res.steps, ce=out["cosim_downrange_error_m"], o=med_o,
              os_=out["ode_steps"], oe=out["ode_downrange_error_m"], ratio=med_c / med_o)
     print(table)
-    if args.update_readme:
-        readme = ROOT / "README.md"
-        text = readme.read_text()
-        pattern = re.compile(rf"(<!-- {MARK} -->\n).*?(<!-- /{MARK} -->)", re.S)
-        if not pattern.search(text):
-            print(f"README.md has no <!-- {MARK} --> block", file=sys.stderr)
-            return 1
-        readme.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
+    if args.update_readme and not update_readme(MARK, table):
+        return 1
     sys.stdout.flush()
     os._exit(0)  # pythonfmu's interpreter finalizer can abort at exit
 

@@ -507,7 +507,11 @@ def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: 
 
     plugin = EntryFmuPlugin(Path(plant_fmu), Path(controller_fmu))
     cluster = own_client = None
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    # allowed-failures 1: a task that kills its worker is rescheduled once, then reported
+    # as KilledWorker. worker-saturation 1.0: a worker holds only the task it is running,
+    # so when it dies no innocent task queued behind it is counted as a suspect.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.scheduler.worker-saturation": 1.0}):
         try:
             if client is None:
                 if scheduler:

@@ -254,14 +254,19 @@ class Master:
                 return [outputs[j][p] for j, p in sources]
             return [outputs[j][p] * g + o for (j, p), (g, o) in zip(sources, transform)]
 
+        # bound methods looked up once: this runs every communication step
+        forward = [(i, c.set_inputs, h1, s1, t1, c.get_outputs)
+                   for i, (c, h1, s1, t1, _h2, _s2, _t2) in enumerate(plan)]
+        backward = [(c.set_inputs, h2, s2, t2) for c, _h1, _s1, _t1, h2, s2, t2 in plan
+                    if h2 is not None]
+
         def gauss_seidel():
-            for i, (c, handles, sources, tf, _bh, _bs, _bt) in enumerate(plan):
+            for i, set_inputs, handles, sources, tf, get_outputs in forward:
                 if handles is not None:
-                    c.set_inputs(handles, values(sources, tf))
-                outputs[i] = c.get_outputs()
-            for c, _h, _s, _t, handles, sources, tf in plan:
-                if handles is not None:
-                    c.set_inputs(handles, values(sources, tf))
+                    set_inputs(handles, values(sources, tf))
+                outputs[i] = get_outputs()
+            for set_inputs, handles, sources, tf in backward:
+                set_inputs(handles, values(sources, tf))
 
         def jacobi():
             for i, entry in enumerate(plan):

@@ -46,6 +46,7 @@ class DragGuidance(Fmi2Slave):
         super().__init__(**kwargs)
         support.register_table(self, interface.GUIDANCE_VARIABLES)
         self._output_vrs = {vr for vr, v in self.vars.items() if v.name in _OUTPUTS}
+        self._asks_outputs = {}  # value-reference request -> does it include an output?
         support.install_fast_access(self)
         self._get_real, self._set_real = self.get_real, self.set_real
         del self.get_real, self.set_real  # the methods below wrap them
@@ -94,8 +95,13 @@ class DragGuidance(Fmi2Slave):
         self._dirty = True
 
     def get_real(self, vrs):
-        if self._dirty and self._ready and not self._output_vrs.isdisjoint(vrs):
-            self._update_outputs()
+        if self._dirty and self._ready:
+            key = tuple(vrs)
+            wants_outputs = self._asks_outputs.get(key)
+            if wants_outputs is None:
+                wants_outputs = self._asks_outputs[key] = not self._output_vrs.isdisjoint(key)
+            if wants_outputs:
+                self._update_outputs()
         return self._get_real(vrs)
 
     def _update_outputs(self):

@@ -33,21 +33,17 @@ class EntryPlant(Fmi2Slave):
         self._start_time = 0.0
         self._flight = None
         self._error = None
-        self._initializing = False
-        fast_get = self.get_real
+        self._fast_get_real = self.get_real
 
-        def get_real(vrs):
-            if self._initializing:
-                self._publish_entry_state()
-            return fast_get(vrs)
-
-        self.get_real = get_real
+    def _get_real_initializing(self, vrs):
+        self._publish_entry_state()
+        return self._fast_get_real(vrs)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = start_time
 
     def enter_initialization_mode(self):
-        self._initializing = True
+        self.get_real = self._get_real_initializing  # until fmi2ExitInitializationMode
 
     def _publish_entry_state(self):
         """Outputs are calculated initial unknowns: read in initialization mode (libcosim
@@ -65,7 +61,7 @@ class EntryPlant(Fmi2Slave):
         return numerics.PlantParameters(**{n: float(getattr(self, n)) for n in _PARAMETERS})
 
     def exit_initialization_mode(self):
-        self._initializing = False
+        self.get_real = self._fast_get_real  # the hot path: no initialization check
         try:
             params = self._parameters()
             problems = params.problems()

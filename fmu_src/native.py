@@ -19,7 +19,7 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
-from dataclasses import dataclass
+from dataclasses import replace
 from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
@@ -49,30 +49,17 @@ CPLANT_RENAMED = {
 DEG_PER_RAD = 180.0 / math.pi
 
 
-@dataclass(frozen=True)
-class NativeVariable:
-    name: str
-    causality: str
-    kind: str
-    unit: str
-    description: str
-    start: object = None
-    min: float | None = None
-
-
-def _native_table() -> tuple[NativeVariable, ...]:
+def _native_table() -> tuple[interface.Variable, ...]:
     out = []
     for v in interface.PLANT_VARIABLES:
         if v.optional:  # like many third-party plants, it has no sensor model
             continue
         name = CPLANT_RENAMED.get(v.name, v.name)
         if v.name == "bank_angle":
-            out.append(NativeVariable(name, "input", "Real", "deg",
-                                      "Commanded bank angle sigma in degrees, held over the step",
-                                      0.0))
+            out.append(replace(v, name=name, unit="deg", start=0.0, description=(
+                "Commanded bank angle sigma in degrees, held over the step")))
             continue
-        out.append(NativeVariable(name, v.causality, v.kind, v.unit, v.description, v.start,
-                                  v.min))
+        out.append(replace(v, name=name))
     # value references: parameters, then the input, then Real outputs, then the Integer
     params = [v for v in out if v.causality == "parameter"]
     inputs = [v for v in out if v.causality == "input"]

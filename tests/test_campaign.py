@@ -246,3 +246,15 @@ def test_torn_last_line_is_dropped_on_resume(tmp_path):
     assert [r["run"] for r in rows] == ["0"]
     assert path.read_text().endswith(good + "\n")
     assert replace(cfg, runs=4).columns() == cols
+
+
+@pytest.mark.fmu
+def test_run_without_termination_before_stop_time_is_failed(fmu_dir, tmp_path):
+    cfg = mc.CampaignConfig(runs=2, seed=1, base=ex.EntryExperiment(
+        fmu_dir=fmu_dir, comm_step=1.0, stop_time=20.0))
+    res = mc.run_campaign(cfg, tmp_path, workers=0, progress=False, plots=False)
+    rows = read_rows(tmp_path / "runs.csv")
+    assert [r["status"] for r in rows] == ["failed", "failed"]
+    assert all("no termination before 20 s" in r["error"] for r in rows)
+    assert res.summary["terminations"] == {"stop-time": 2}
+    assert res.summary["table_3"]["downrange_error_km"] == {"count": 0}
