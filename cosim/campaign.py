@@ -220,6 +220,7 @@ class CampaignConfig:
             "parameters": base.parameters(),
             "plant_fmu": str(base.fmu_path("plant")),
             "controller_fmu": str(base.fmu_path("controller")),
+            "ssp": None if base.ssp is None else str(base.ssp),
         }
 
     def columns(self) -> list[str]:
@@ -232,7 +233,7 @@ _MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
 
 
 def _master_for(exp: ex.EntryExperiment):
-    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")))
+    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None)
     master = _MASTERS.get(key)
     if master is None:
         master = ex.open_master(exp)
@@ -262,16 +263,20 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     return row
 
 
-def _fly_task(config_json: str, i: int, fmu_paths: tuple[str, str] | None) -> dict:
+def _fly_task(config_json: str, i: int, _unused=None) -> dict:
     """The Dask task: configs travel as JSON, FMUs by the paths the worker plugin wrote."""
     config = config_from_json(config_json)
     if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
         os._exit(70)
-    if fmu_paths is None:
-        fmu_paths = _worker_fmus()
-    exp = config.run_experiment(config.draw(i))
-    exp = replace(exp, plant_fmu=Path(fmu_paths[0]), controller_fmu=Path(fmu_paths[1]))
-    return fly(config, i, exp)
+    return fly(config, i, on_worker(config.run_experiment(config.draw(i))))
+
+
+def on_worker(exp: ex.EntryExperiment) -> ex.EntryExperiment:
+    """The experiment with its FMU (or SSP) files replaced by this worker's copies."""
+    plant, controller = _worker_fmus()
+    if exp.ssp is not None:
+        return replace(exp, ssp=Path(plant))
+    return replace(exp, plant_fmu=Path(plant), controller_fmu=Path(controller))
 
 
 # -- the FMUs on the workers ------------------------------------------------------------------
@@ -318,7 +323,7 @@ class EntryFmuPlugin(_WorkerPlugin):
     def teardown(self, worker):
         for master in list(_MASTERS.values()):
             try:
-                master.close()
+                ex.close_master(master)
             except Exception:
                 pass
         _MASTERS.clear()
@@ -334,7 +339,7 @@ def config_to_json(config: CampaignConfig) -> str:
 def config_from_json(text: str) -> CampaignConfig:
     d = json.loads(text)
     base = d["base"]
-    for k in ("plant_fmu", "controller_fmu", "fmu_dir"):
+    for k in ("plant_fmu", "controller_fmu", "fmu_dir", "ssp"):
         if base.get(k) is not None:
             base[k] = Path(base[k])
     return CampaignConfig(runs=d["runs"], seed=d["seed"],
@@ -344,7 +349,7 @@ def config_from_json(text: str) -> CampaignConfig:
 
 def _experiment_to_dict(exp: ex.EntryExperiment) -> dict:
     d = asdict(exp)
-    for k in ("plant_fmu", "controller_fmu", "fmu_dir"):
+    for k in ("plant_fmu", "controller_fmu", "fmu_dir", "ssp"):
         if d[k] is not None:
             d[k] = str(d[k])
     d["plant_parameters"] = dict(exp.plant_parameters)

@@ -80,6 +80,8 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     m.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
     m.add_argument("--stop-time", type=float, default=1000.0)
+    m.add_argument("--ssp", type=Path, metavar="FILE.ssp",
+                   help="fly the system of this SSP (e.g. from export-ssp) instead")
     m.add_argument("--plant", type=Path, metavar="PATH.fmu")
     m.add_argument("--controller", type=Path, metavar="PATH.fmu")
     m.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
@@ -107,6 +109,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=V1,V2,...",
                    help="an FMU parameter axis, e.g. controller.observer_discretization=exact,"
                         "euler or plant.accel_noise_std=0,0.01 (repeatable)")
+    w.add_argument("--ssp", type=Path, metavar="FILE.ssp",
+                   help="sweep the system of this SSP (e.g. from export-ssp) instead")
     w.add_argument("--plant", type=Path, metavar="PATH.fmu")
     w.add_argument("--controller", type=Path, metavar="PATH.fmu")
     w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
@@ -137,7 +141,18 @@ def _experiment(args):
         plant_fmu=args.plant, controller_fmu=args.controller, fmu_dir=args.fmu_dir,
         comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
         plant_parameters=params["plant"], controller_parameters=params["controller"],
-        stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None))
+        stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None),
+        ssp=_ssp_argument(args))
+
+
+def _ssp_argument(args):
+    ssp = getattr(args, "ssp", None)
+    if ssp is not None and (args.plant or args.controller):
+        raise ConfigurationError("--ssp describes the whole system: give it without --plant "
+                                 "or --controller")
+    if ssp is not None and not Path(ssp).exists():
+        raise FmuLoadError(f"--ssp {ssp}: no such file")
+    return ssp
 
 
 def _print_summary(summary: dict) -> None:
@@ -251,7 +266,8 @@ def cmd_sweep(args) -> int:
                                      f"with COMPONENT one of {', '.join(COMPONENTS)}")
         axes.append(sw.parse_axis(key.strip(), values))
     base = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
-                           fmu_dir=args.fmu_dir, stop_time=args.stop_time)
+                           fmu_dir=args.fmu_dir, stop_time=args.stop_time,
+                           ssp=_ssp_argument(args))
     res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, plots=not args.no_plot)
     names = [a.name for a in axes]

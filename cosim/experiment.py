@@ -27,7 +27,7 @@ from fmu_src import interface
 from plant import PlantParameters, Termination
 
 from .component import FmuComponent
-from .errors import ConfigurationError, CosimulationError
+from .errors import ConfigurationError, CosimulationError, FmuLoadError
 from .master import Connection, Master, Result, Settings
 
 DEFAULT_FMU_DIR = Path("build") / "fmu"
@@ -55,6 +55,11 @@ class EntryExperiment:
     controller_parameters: Mapping[str, object] = field(default_factory=dict)
     stop_time: float = 1000.0
     controller_period: float | None = None  # [s] sample period T_c; None: the comm step
+    # A whole system as an SSP instead (components, connections, parameter bindings); its
+    # components must be named plant and controller with the contract's outputs (directly
+    # or through the SSP's aliases). Parameters given here override its bindings, by the
+    # FMUs' own variable names; drag_rate is then the SSP's unless set as a parameter.
+    ssp: Path | None = None
 
     def controller_rate(self) -> int:
         """T_c / h as a whole number of plant steps (1 when T_c is not given)."""
@@ -74,17 +79,23 @@ class EntryExperiment:
         return n
 
     def fmu_path(self, component: str) -> Path:
+        if self.ssp is not None:
+            return Path(self.ssp)
         given = self.plant_fmu if component == "plant" else self.controller_fmu
         if given is not None:
             return Path(given)
         return Path(self.fmu_dir) / (PLANT_FMU_NAME if component == "plant" else CONTROLLER_FMU_NAME)
 
     def own_fmu(self, component: str) -> bool:
+        if self.ssp is not None:
+            return False
         return (self.plant_fmu if component == "plant" else self.controller_fmu) is None
 
     def parameters(self) -> dict[str, dict[str, object]]:
-        """Per-component parameter values the master sets (drag_rate included)."""
-        ctrl = {"drag_rate_source": self.drag_rate, **dict(self.controller_parameters)}
+        """Per-component parameter values the master sets (drag_rate included, except for
+        an SSP, whose own binding stands unless drag_rate_source is set explicitly)."""
+        extra = {} if self.ssp is not None else {"drag_rate_source": self.drag_rate}
+        ctrl = {**extra, **dict(self.controller_parameters)}
         return {"plant": dict(self.plant_parameters), "controller": ctrl}
 
     def settings(self) -> Settings:
@@ -204,7 +215,26 @@ def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Pa
 
 
 def open_master(exp: EntryExperiment) -> Master:
-    """Load both FMUs and wire the closed loop (built first where they are the project's)."""
+    """Load both FMUs and wire the closed loop (built first where they are the project's),
+    or load the SSP's system (the master then carries it as .system)."""
+    if exp.ssp is not None:
+        from .ssp import read_ssp  # noqa: PLC0415
+        from .system import open_system  # noqa: PLC0415
+
+        if not Path(exp.ssp).exists():
+            raise FmuLoadError(f"--ssp {exp.ssp}: no such file")
+        system = read_ssp(exp.ssp)
+        try:
+            names = {n for n, _ in system.components}
+            if not {"plant", "controller"} <= names:
+                raise ConfigurationError(f"{exp.ssp}: its components are {sorted(names)}; an "
+                                         "entry experiment needs 'plant' and 'controller'")
+            master = open_system(system, exp.parameters())
+        except Exception:
+            system.cleanup()
+            raise
+        master.system = system
+        return master
     if exp.own_fmu("plant") or exp.own_fmu("controller"):
         ensure_fmus(exp.fmu_dir)
     components = []
@@ -234,7 +264,7 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
     CosimulationError with the partial EntryRun in .partial_run."""
     check(exp)
     own = master is None
-    if own:  # a swapped FMU must meet the contract (the whole list, before anything runs)
+    if own and exp.ssp is None:  # a swapped FMU must meet the contract, before anything runs
         from .check import require_contract  # noqa: PLC0415
 
         for comp in COMPONENTS:
@@ -243,18 +273,46 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
     master = master or open_master(exp)
     try:
         units = _units(master)
+        settings, params = exp.settings(), exp.parameters()
+        system = getattr(master, "system", None)
+        if system is not None:  # an SSP: its stop signal, its bindings under ours
+            settings = replace(settings, stop_signal=system.stop_signal)
+            params = {c: {**system.parameters.get(c, {}), **params.get(c, {})}
+                      for c in set(system.parameters) | set(params)}
+
+        def summary_of(result):
+            if system is not None:
+                from .system import apply_aliases  # noqa: PLC0415
+
+                apply_aliases(result, system)
+            s = summarize(result, exp)
+            if system is not None:
+                s.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
+                    params.get("controller", {}).get("drag_rate_source", "observer")))
+            return s
+
         try:
-            result = master.run(exp.settings(), exp.parameters())
+            result = master.run(settings, params)
         except CosimulationError as err:
             if err.partial is not None:
-                summary = summarize(err.partial, exp)
+                summary = summary_of(err.partial)
                 summary.update(status="failed", error=str(err))
                 err.partial_run = EntryRun(exp, err.partial, summary, units)
             raise
-        return EntryRun(exp, result, summarize(result, exp), units)
+        return EntryRun(exp, result, summary_of(result), units)
     finally:
         if own:
-            master.close()
+            close_master(master)
+
+
+def close_master(master: Master) -> None:
+    """Free the master's components, and the SSP's unpacked files if it came from one."""
+    try:
+        master.close()
+    finally:
+        system = getattr(master, "system", None)
+        if system is not None:
+            system.cleanup()
 
 
 def _units(master: Master) -> dict[str, str]:

@@ -27,7 +27,7 @@ from pathlib import Path
 from controller import GuidanceGains
 
 from . import experiment as ex
-from .campaign import _Bar, _master_for, _worker_fmus, run_tasks
+from .campaign import _Bar, _master_for, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str}
@@ -120,10 +120,7 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
 
 
 def _point_task(exp_json: str, point_json: str, index: int) -> dict:
-    exp = _experiment_from_json(exp_json)
-    plant, ctrl = _worker_fmus()
-    return evaluate(replace(exp, plant_fmu=Path(plant), controller_fmu=Path(ctrl)),
-                    json.loads(point_json), index)
+    return evaluate(on_worker(_experiment_from_json(exp_json)), json.loads(point_json), index)
 
 
 def _experiment_to_json(exp: ex.EntryExperiment) -> str:
@@ -134,7 +131,7 @@ def _experiment_to_json(exp: ex.EntryExperiment) -> str:
 
 def _experiment_from_json(text: str) -> ex.EntryExperiment:
     d = json.loads(text)
-    for k in ("plant_fmu", "controller_fmu", "fmu_dir"):
+    for k in ("plant_fmu", "controller_fmu", "fmu_dir", "ssp"):
         if d.get(k) is not None:
             d[k] = Path(d[k])
     return ex.EntryExperiment(**d)
