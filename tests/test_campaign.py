@@ -258,3 +258,19 @@ def test_run_without_termination_before_stop_time_is_failed(fmu_dir, tmp_path):
     assert all("no termination before 20 s" in r["error"] for r in rows)
     assert res.summary["terminations"] == {"stop-time": 2}
     assert res.summary["table_3"]["downrange_error_km"] == {"count": 0}
+
+
+@pytest.mark.fmu
+@pytest.mark.slow
+def test_campaign_on_an_existing_cluster_by_address(fmu_dir, tmp_path, serial_reference):
+    """--scheduler ADDRESS: the same campaign on a cluster started elsewhere (here a
+    LocalCluster the test starts itself, reached only through its address)."""
+    from distributed import LocalCluster
+
+    rows_ref, _ = serial_reference
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        res = mc.run_campaign(small_config(fmu_dir), tmp_path / "c",
+                              scheduler=cluster.scheduler_address, progress=False, plots=False)
+    assert {r["run"]: r for r in read_rows(tmp_path / "c" / "runs.csv")} == rows_ref
+    assert res.summary["ok"] == 6
