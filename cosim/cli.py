@@ -166,7 +166,10 @@ def _print_summary(summary: dict) -> None:
         text = f"{v:.6g}" if isinstance(v, float) else str(v)
         print(f"  {k:<{width}}  {text}")
     paper = summary.get("paper_downrange_error_km")
-    if paper is not None and summary.get("termination") == "velocity-trigger":
+    params = summary.get("parameters", {})
+    paper_case = (not params.get("plant") and set(params.get("controller", {}))
+                  <= {"drag_rate_source"} and not summary.get("ssp"))
+    if paper is not None and paper_case and summary.get("termination") == "velocity-trigger":
         ours = abs(summary["downrange_error_km"])
         print(f"  paper's downrange error for this case: {paper} km; ours {ours:.5f} km "
               f"({'within' if ours <= paper else 'ABOVE'} the paper's)")
@@ -318,9 +321,15 @@ def run_cli(argv=None) -> int:
 
 
 def main(argv=None) -> None:
-    code = run_cli(argv)
-    sys.stdout.flush()
-    sys.stderr.flush()
+    try:
+        code = run_cli(argv)
+    except BrokenPipeError:  # e.g. piped into head: the reader has gone, not an error
+        code = EXIT_OK
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BrokenPipeError:
+            pass
     os._exit(code)
 
 
