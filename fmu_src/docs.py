@@ -63,7 +63,8 @@ def _table(variables, causality: str) -> str:
         start = "" if v.start is None else (f"{v.start!r}" if isinstance(v.start, str)
                                              else f"{v.start:.10g}")
         unit = v.unit or "-"
-        lines.append(f"| `{v.name}` | {v.kind} | {unit} | {start} | {v.description} |")
+        note = " *(optional: a replacement FMU may leave it out)*" if v.optional else ""
+        lines.append(f"| `{v.name}` | {v.kind} | {unit} | {start} | {v.description}{note} |")
     return "\n".join(lines) + "\n"
 
 
