@@ -425,6 +425,7 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     base = config.experiment()
     ex.check(base)  # every fixed name and value, before anything runs
     ex.check_dispersed_names(base, [d.variable for d in config.dispersions])
+    ex.require_swapped_contracts(base)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     description = config.describe()

@@ -264,12 +264,8 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
     CosimulationError with the partial EntryRun in .partial_run."""
     check(exp)
     own = master is None
-    if own and exp.ssp is None:  # a swapped FMU must meet the contract, before anything runs
-        from .check import require_contract  # noqa: PLC0415
-
-        for comp in COMPONENTS:
-            if not exp.own_fmu(comp):
-                require_contract(exp.fmu_path(comp), comp)
+    if own:  # a swapped FMU must meet the contract, before anything runs
+        require_swapped_contracts(exp)
     master = master or open_master(exp)
     try:
         units = _units(master)
@@ -303,6 +299,19 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
     finally:
         if own:
             close_master(master)
+
+
+def require_swapped_contracts(exp: EntryExperiment) -> None:
+    """A swapped FMU (--plant/--controller) must meet the contract of docs/interface.md:
+    ConfigurationError with the whole list of differences otherwise. (An SSP carries its
+    own mapping in its connections and is not checked here.)"""
+    if exp.ssp is not None:
+        return
+    from .check import require_contract  # noqa: PLC0415
+
+    for comp in COMPONENTS:
+        if not exp.own_fmu(comp):
+            require_contract(exp.fmu_path(comp), comp)
 
 
 def close_master(master: Master) -> None:

@@ -165,6 +165,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         raise ConfigurationError("sweep: " + "; ".join(problems[:10])
                                  + (f"; and {len(problems) - 10} more" if len(problems) > 10
                                     else ""))
+    ex.require_swapped_contracts(base)
     if base.own_fmu("plant") or base.own_fmu("controller"):
         ex.ensure_fmus(base.fmu_dir)
     out = Path(out_dir)
