@@ -410,14 +410,19 @@ def _check_resume(out: Path, description: dict) -> None:
 def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | None = None,
                  scheduler: str | None = None, resume: bool = False, progress: bool = True,
                  plots: bool = True, on_row: Callable[[dict], None] | None = None,
-                 client=None) -> CampaignResult:
+                 client=None, retry_failed: bool = False) -> CampaignResult:
     """Fly the campaign and write runs.csv, campaign.json, summary.json and figures.
 
     workers: Dask worker processes of a LocalCluster on this machine (default: the number of
     cores); 0 flies every run in this process, one after the other. scheduler: the address
     of an existing Dask scheduler instead. client: an existing distributed.Client.
+    resume: keep the rows already in out_dir/runs.csv and fly only the missing runs;
+    retry_failed (with resume): fly the runs recorded as failed again too (their old rows
+    are dropped, so every run still appears once).
     """
     problems = config.problems()
+    if retry_failed and not resume:
+        problems.append("retry_failed (--retry-failed) continues a campaign: it needs --resume")
     if workers is not None and (not isinstance(workers, int) or workers < 0):
         problems.append(f"workers = {workers!r}: must be a whole number >= 0")
     if problems:
@@ -434,6 +439,12 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     if resume:
         _check_resume(out, description)
         done = _read_rows(runs_csv, columns)
+        if retry_failed and any(r["status"] != "ok" for r in done):
+            done = [r for r in done if r["status"] == "ok"]
+            with open(runs_csv, "w", newline="") as fh:  # the failed rows make way
+                writer = csv.DictWriter(fh, fieldnames=columns)
+                writer.writeheader()
+                writer.writerows(done)
     else:
         if runs_csv.exists() and runs_csv.stat().st_size > 0:
             raise ConfigurationError(f"{runs_csv} exists: pass --resume to continue that "

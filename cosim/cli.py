@@ -92,6 +92,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
     m.add_argument("--resume", action="store_true",
                    help="continue the campaign in --out, flying only the missing runs")
+    m.add_argument("--retry-failed", action="store_true",
+                   help="with --resume: fly the runs recorded as failed again too")
     m.add_argument("--out", type=Path, default=Path("results/mc"),
                    help="output folder (default results/mc)")
     m.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -235,7 +237,7 @@ def cmd_mc(args) -> int:
             raise FmuLoadError(f"--{comp} {base.fmu_path(comp)}: no such file")
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
                           resume=args.resume, progress=not args.no_progress,
-                          plots=not args.no_plot)
+                          plots=not args.no_plot, retry_failed=args.retry_failed)
     s = res.summary
     print(f"entry-cosim mc: {s['runs']} of {s['runs_requested']} runs on disk "
           f"({s['runs_flown_now']} flown now in {s['wall_time_s']:.1f} s), "

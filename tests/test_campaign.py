@@ -274,3 +274,26 @@ def test_campaign_on_an_existing_cluster_by_address(fmu_dir, tmp_path, serial_re
                               scheduler=cluster.scheduler_address, progress=False, plots=False)
     assert {r["run"]: r for r in read_rows(tmp_path / "c" / "runs.csv")} == rows_ref
     assert res.summary["ok"] == 6
+
+
+@pytest.mark.fmu
+@pytest.mark.slow
+def test_resume_with_retry_failed_flies_the_failed_runs_again(fmu_dir, tmp_path, monkeypatch,
+                                                             serial_reference):
+    """A run lost to a dying worker (an environment problem, not the flight) is flown again
+    by --resume --retry-failed; every run then appears once, equal to the reference."""
+    rows_ref, _ = serial_reference
+    out = tmp_path / "r"
+    monkeypatch.setenv(mc.FAULT_KILL_RUN, "3")
+    mc.run_campaign(small_config(fmu_dir), out, workers=1, progress=False, plots=False)
+    assert {r["run"]: r["status"] for r in read_rows(out / "runs.csv")}["3"] == "failed"
+    monkeypatch.delenv(mc.FAULT_KILL_RUN)
+    with pytest.raises(ConfigurationError, match="needs --resume"):
+        mc.run_campaign(small_config(fmu_dir), out, workers=0, retry_failed=True,
+                        progress=False)
+    res = mc.run_campaign(small_config(fmu_dir), out, workers=0, resume=True,
+                          retry_failed=True, progress=False, plots=False)
+    rows = read_rows(out / "runs.csv")
+    assert sorted(int(r["run"]) for r in rows) == list(range(6))
+    assert {r["run"]: r for r in rows} == rows_ref
+    assert res.summary["runs_flown_now"] == 1 and res.summary["failed"] == 0
