@@ -332,29 +332,15 @@ class EntryFmuPlugin(_WorkerPlugin):
 def config_to_json(config: CampaignConfig) -> str:
     d = {"runs": config.runs, "seed": config.seed,
          "dispersions": [asdict(x) for x in config.dispersions],
-         "base": _experiment_to_dict(config.base)}
+         "base": config.base.to_dict()}
     return json.dumps(d, sort_keys=True)
 
 
 def config_from_json(text: str) -> CampaignConfig:
     d = json.loads(text)
-    base = d["base"]
-    for k in ("plant_fmu", "controller_fmu", "fmu_dir", "ssp"):
-        if base.get(k) is not None:
-            base[k] = Path(base[k])
     return CampaignConfig(runs=d["runs"], seed=d["seed"],
                           dispersions=tuple(Dispersion(**x) for x in d["dispersions"]),
-                          base=ex.EntryExperiment(**base))
-
-
-def _experiment_to_dict(exp: ex.EntryExperiment) -> dict:
-    d = asdict(exp)
-    for k in ("plant_fmu", "controller_fmu", "fmu_dir", "ssp"):
-        if d[k] is not None:
-            d[k] = str(d[k])
-    d["plant_parameters"] = dict(exp.plant_parameters)
-    d["controller_parameters"] = dict(exp.controller_parameters)
-    return d
+                          base=ex.EntryExperiment.from_dict(d["base"]))
 
 
 # -- the campaign -----------------------------------------------------------------------------

@@ -147,6 +147,13 @@ def _experiment(args):
         ssp=_ssp_argument(args))
 
 
+def _require_fmu_files(exp) -> None:
+    """A --plant/--controller that names no file is a usage error, said before anything runs."""
+    for comp in ("plant", "controller"):
+        if not exp.own_fmu(comp) and not exp.fmu_path(comp).is_file():
+            raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
+
+
 def _ssp_argument(args):
     ssp = getattr(args, "ssp", None)
     if ssp is not None and (args.plant or args.controller):
@@ -199,9 +206,7 @@ def cmd_run(args) -> int:
         return interop_cli.cmd_run_ssp(args, _print_summary)
     exp = _experiment(args)
     ex.check(exp)  # before anything is built or loaded
-    for comp in ("plant", "controller"):
-        if not exp.own_fmu(comp) and not exp.fmu_path(comp).is_file():
-            raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
+    _require_fmu_files(exp)
     try:
         run_ = ex.run(exp)
         status = EXIT_OK
@@ -232,9 +237,7 @@ def cmd_mc(args) -> int:
     dispersions = mc.load_dispersions(args.dispersions) if args.dispersions else mc.TABLE_2
     config = mc.CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
                                base=base)
-    for comp in ("plant", "controller"):
-        if not base.own_fmu(comp) and not base.fmu_path(comp).is_file():
-            raise FmuLoadError(f"--{comp} {base.fmu_path(comp)}: no such file")
+    _require_fmu_files(base)
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
                           resume=args.resume, progress=not args.no_progress,
                           plots=not args.no_plot, retry_failed=args.retry_failed)

@@ -15,7 +15,7 @@ import difflib
 import json
 import math
 import zipfile
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Mapping
 
@@ -60,6 +60,26 @@ class EntryExperiment:
     # or through the SSP's aliases). Parameters given here override its bindings, by the
     # FMUs' own variable names; drag_rate is then the SSP's unless set as a parameter.
     ssp: Path | None = None
+
+    _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
+
+    def to_dict(self) -> dict:
+        """Plain JSON-able fields (paths as strings): how an experiment travels to workers."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        for k in self._PATHS:
+            if d[k] is not None:
+                d[k] = str(d[k])
+        d["plant_parameters"] = dict(self.plant_parameters)
+        d["controller_parameters"] = dict(self.controller_parameters)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "EntryExperiment":
+        d = dict(d)
+        for k in cls._PATHS:
+            if d.get(k) is not None:
+                d[k] = Path(d[k])
+        return cls(**d)
 
     def controller_rate(self) -> int:
         """T_c / h as a whole number of plant steps (1 when T_c is not given)."""
@@ -123,6 +143,13 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
     return comp, var, value
 
 
+def _did_you_mean(comp: str, name: str) -> str:
+    """' (did you mean a or b?)' from the component's parameter names, or ''."""
+    close = difflib.get_close_matches(
+        name, [v.name for v in TABLES[comp] if v.causality == "parameter"], n=3)
+    return f" (did you mean {' or '.join(close)}?)" if close else ""
+
+
 def check(exp: EntryExperiment) -> None:
     """Every problem with the experiment that can be seen without loading an FMU, at once."""
     try:
@@ -141,10 +168,7 @@ def check(exp: EntryExperiment) -> None:
         for name, value in params[comp].items():
             var = table.get(name)
             if var is None:
-                close = difflib.get_close_matches(name, [n for n, v in table.items()
-                                                         if v.causality == "parameter"], n=3)
-                hint = f" (did you mean {' or '.join(close)}?)" if close else ""
-                problems.append(f"{comp}.{name}: no such parameter{hint}")
+                problems.append(f"{comp}.{name}: no such parameter{_did_you_mean(comp, name)}")
             elif var.causality != "parameter":
                 problems.append(f"{comp}.{name}: is an {var.causality}, not a parameter")
             elif var.kind == "Real" and (isinstance(value, bool)
@@ -184,10 +208,8 @@ def check_dispersed_names(exp: EntryExperiment, variables) -> None:
             continue
         var = {v.name: v for v in TABLES[comp]}.get(name)
         if var is None or var.causality != "parameter" or var.kind != "Real":
-            close = difflib.get_close_matches(name, [v.name for v in TABLES[comp]
-                                                     if v.causality == "parameter"], n=3)
-            hint = f" (did you mean {' or '.join(close)}?)" if close else ""
-            problems.append(f"{key}: not a Real parameter of the {comp}{hint}")
+            problems.append(f"{key}: not a Real parameter of the {comp}"
+                            f"{_did_you_mean(comp, name)}")
     if problems:
         raise ConfigurationError("; ".join(problems))
 
@@ -369,6 +391,7 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
     n = exp.controller_rate()
     synced = (t_state == result.time) & (np.arange(len(t_state)) % n == 0)
     drag_true = col.get("plant.drag_accel_true", col["plant.drag_accel"])
+    est_err = (est - col["plant.drag_rate"])[synced] if est is not None else None
     summary = {
         "status": "ok" if result.ended_by == "stop-signal" else "no-termination",
         "termination": termination,
@@ -386,10 +409,9 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
         "drag_rate_source": exp.drag_rate,
         "communication_steps": result.steps,
         "drag_error_rms": _rms(drag_true - d_ref),
-        "drag_rate_estimate_error_rms": (_rms((est - col["plant.drag_rate"])[synced])
+        "drag_rate_estimate_error_rms": _rms(est_err) if est is not None else None,
+        "drag_rate_estimate_error_max": (float(np.max(np.abs(est_err), initial=0.0))
                                          if est is not None else None),
-        "drag_rate_estimate_error_max": (float(np.max(np.abs(
-            (est - col["plant.drag_rate"])[synced]), initial=0.0)) if est is not None else None),
         "target_downrange_km": TARGET_DOWNRANGE / 1e3,
         "target_altitude_km": TARGET_ALTITUDE / 1e3,
         "paper_downrange_error_km": PAPER_DOWNRANGE_ERROR_KM.get(exp.drag_rate),

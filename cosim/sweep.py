@@ -120,21 +120,11 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
 
 
 def _point_task(exp_json: str, point_json: str, index: int) -> dict:
-    return evaluate(on_worker(_experiment_from_json(exp_json)), json.loads(point_json), index)
+    return evaluate(on_worker(ex.EntryExperiment.from_dict(json.loads(exp_json))), json.loads(point_json), index)
 
 
-def _experiment_to_json(exp: ex.EntryExperiment) -> str:
-    from .campaign import _experiment_to_dict  # noqa: PLC0415
-
-    return json.dumps(_experiment_to_dict(exp), sort_keys=True)
-
-
-def _experiment_from_json(text: str) -> ex.EntryExperiment:
-    d = json.loads(text)
-    for k in ("plant_fmu", "controller_fmu", "fmu_dir", "ssp"):
-        if d.get(k) is not None:
-            d[k] = Path(d[k])
-    return ex.EntryExperiment(**d)
+def _to_json(exp: ex.EntryExperiment) -> str:
+    return json.dumps(exp.to_dict(), sort_keys=True)
 
 
 @dataclass
@@ -190,7 +180,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
                 for i, (p, e) in enumerate(zip(points, experiments)):
                     record(evaluate(e, p, i))
             else:
-                tasks = {i: (_experiment_to_json(e), json.dumps(p), i)
+                tasks = {i: (_to_json(e), json.dumps(p), i)
                          for i, (p, e) in enumerate(zip(points, experiments))}
                 tag = hashlib.sha256(json.dumps([list(t[:2]) for t in tasks.values()])
                                      .encode()).hexdigest()[:12]
@@ -214,7 +204,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
     meta = {"axes": {a.name: list(a.values) for a in axes}, "points": len(points),
             "ok": sum(r["status"] == "ok" for r in rows),
             "failed": sum(r["status"] != "ok" for r in rows), "wall_time_s": wall,
-            "base": json.loads(_experiment_to_json(base))}
+            "base": json.loads(_to_json(base))}
     (out / "sweep.json").write_text(json.dumps(ex._jsonable(meta), indent=2) + "\n")
     files = [path, out / "sweep.json"]
     if plots:
