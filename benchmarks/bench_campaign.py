@@ -25,8 +25,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from readme_block import update_readme  # noqa: E402
-from cosim import campaign as mc  # noqa: E402
-from cosim import experiment as ex  # noqa: E402
+from entry_cosim import campaign as mc  # noqa: E402
+from entry_cosim import experiment as ex  # noqa: E402
 
 MARK = "bench:campaign"
 

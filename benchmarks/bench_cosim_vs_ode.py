@@ -24,10 +24,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from controller import ReferenceProfile  # noqa: E402
+from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from readme_block import update_readme  # noqa: E402
-from cosim import experiment as ex  # noqa: E402
-from cosim.monolithic import continuous_loop  # noqa: E402
+from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:cosim-vs-ode"
 

@@ -23,12 +23,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.experiment import ensure_fmus  # noqa: E402
-from cosim.libcosim_run import run_libcosim  # noqa: E402
-from cosim.mapping import load_mapping  # noqa: E402
-from cosim.ssp import read_ssp, write_ssp  # noqa: E402
-from cosim.system import entry_loop_system, open_system, settings_for  # noqa: E402
-from fmu_src.native import ensure_native_plant  # noqa: E402
+from entry_cosim.experiment import ensure_fmus  # noqa: E402
+from entry_cosim.libcosim_run import run_libcosim  # noqa: E402
+from entry_cosim.mapping import load_mapping  # noqa: E402
+from entry_cosim.ssp import read_ssp, write_ssp  # noqa: E402
+from entry_cosim.system import entry_loop_system, open_system, settings_for  # noqa: E402
+from entry_cosim.fmu_src.native import ensure_native_plant  # noqa: E402
 
 PARAMS = {"controller": {"drag_rate_source": "observer"}}
 

@@ -20,9 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.optimize import root
 
-from plant import Coefficients, EntryFrame, PlantParameters, aerodynamics, derivatives, drag_rate
+from ..plant import Coefficients, EntryFrame, PlantParameters, aerodynamics, derivatives, drag_rate
 
 from .guidance import GuidanceModel, drag_dynamics
 from .reference import DATA_FILE, ReferenceProfile, write_table
@@ -80,16 +79,60 @@ def end_errors(sigma0, sigmaf, p: PlantParameters, targets: ReferenceTargets):
     return xf[0] - p.planet_radius - targets.altitude, downrange - targets.downrange
 
 
+class ReferenceDesignError(RuntimeError):
+    """The reference design found no bank profile that meets the targets."""
+
+
+# Stopping rule of design(): both end errors (altitude and downrange at the trigger) below
+# END_TOLERANCE. The end errors carry the integrator's noise (DOP853 at rtol 1e-12 with a
+# located terminal event): about 1e-6 m, three orders below the tolerance, so whether the
+# iteration stops does not depend on the last bits of one machine's arithmetic.
+END_TOLERANCE = 1.0e-3  # [m]
+MAX_ITERATIONS = 12
+FD_STEP = 1.0e-6  # [rad] forward-difference step of the Jacobian (end errors ~1.5e5 m/rad)
+
+
 def design(p: PlantParameters = PlantParameters(), targets: ReferenceTargets = ReferenceTargets(),
-           guess_deg=(54.0, 47.7)):
-    """Solve for (sigma0, sigmaf) [rad]; returns them and the continuous solution."""
-    scale = np.array([1.0e3, 1.0e3])  # metres of error per unit of residual
-    sol = root(lambda s: np.array(end_errors(s[0], s[1], p, targets)) / scale,
-               np.array(guess_deg) * DEG, method="hybr", options={"xtol": 1e-13})
-    if not sol.success:
-        raise RuntimeError(f"reference design did not converge: {sol.message}")
-    sigma0, sigmaf = sol.x
-    return float(sigma0), float(sigmaf), fly_linear_bank(sigma0, sigmaf, p)
+           guess_deg=(54.0, 47.7), tolerance: float = END_TOLERANCE,
+           max_iterations: int = MAX_ITERATIONS):
+    """Solve for (sigma0, sigmaf) [rad]; returns them and the continuous solution.
+
+    Newton's method on the two end errors [m], with a forward-difference Jacobian at every
+    iterate and the step halved while it does not reduce the larger error; it stops when
+    both end errors are below `tolerance` [m] and raises ReferenceDesignError (naming the
+    targets and the last end errors) if that has not happened within `max_iterations`.
+    """
+    s = np.array(guess_deg, dtype=float) * DEG
+    err = np.array(end_errors(s[0], s[1], p, targets))
+    for _ in range(max_iterations):
+        if np.max(np.abs(err)) < tolerance:
+            return float(s[0]), float(s[1]), fly_linear_bank(s[0], s[1], p)
+        jac = np.empty((2, 2))
+        for j in range(2):
+            ds = np.zeros(2)
+            ds[j] = FD_STEP
+            jac[:, j] = (np.array(end_errors(*(s + ds), p, targets)) - err) / FD_STEP
+        step = np.linalg.solve(jac, -err)
+        for _halving in range(8):
+            trial = s + step
+            try:
+                trial_err = np.array(end_errors(trial[0], trial[1], p, targets))
+            except RuntimeError:  # that profile did not reach the trigger: a shorter step
+                trial_err = None
+            if trial_err is not None and np.max(np.abs(trial_err)) < np.max(np.abs(err)):
+                break
+            step = step / 2.0
+        else:
+            break
+        s, err = trial, trial_err
+    if np.max(np.abs(err)) < tolerance:
+        return float(s[0]), float(s[1]), fly_linear_bank(s[0], s[1], p)
+    raise ReferenceDesignError(
+        f"reference design did not converge in {max_iterations} Newton iterations: targets "
+        f"altitude {targets.altitude:.3f} m and downrange {targets.downrange:.3f} m at "
+        f"V = {p.trigger_velocity:g} m/s; last end errors {err[0]:.4g} m (altitude), "
+        f"{err[1]:.4g} m (downrange) at sigma0 = {s[0] / DEG:.6f} deg, "
+        f"sigmaf = {s[1] / DEG:.6f} deg; tolerance {tolerance:g} m")
 
 
 def sample(sigma0, sigmaf, sol, p: PlantParameters, sample_step: float = 0.1):
@@ -132,6 +175,7 @@ def make_reference(path=DATA_FILE, sample_step: float = 0.1) -> ReferenceProfile
         "target_downrange_m": f"{targets.downrange:.6f}",
         "end_altitude_error_m": f"{alt_err:.3e}",
         "end_downrange_error_m": f"{dr_err:.3e}",
+        "end_tolerance_m": f"{END_TOLERANCE:g}",
         "sample_step_s": f"{table[1, 0] - table[0, 0]:.10f}",
     }
     write_table(path, table, meta)

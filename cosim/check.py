@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from fmu_src.interface import UNITS
+from .fmu_src.interface import UNITS
 
 from .errors import ConfigurationError, FmuLoadError
 from .mapping import TABLES, Mapping, identity

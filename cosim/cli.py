@@ -187,7 +187,7 @@ def _print_summary(summary: dict) -> None:
 def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
-    from fmu_src.native import build_native_plant  # noqa: PLC0415
+    from .fmu_src.native import build_native_plant  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
         print(path)
@@ -293,12 +293,21 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_reference(args) -> int:
-    from controller.reference_design import make_reference  # noqa: PLC0415
-    from controller.reference import DATA_FILE  # noqa: PLC0415
+    from .controller.reference_design import ReferenceDesignError, make_reference  # noqa
+    from .controller.reference import DATA_FILE  # noqa: PLC0415
 
-    ref = make_reference(args.out or DATA_FILE)
+    out = args.out or DATA_FILE
+    if out.is_dir():
+        raise ConfigurationError(f"--out {out}: is a folder; give the file to write")
+    try:
+        ref = make_reference(out)
+    except ReferenceDesignError as exc:
+        print(f"entry-cosim reference: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except OSError as exc:
+        raise ConfigurationError(f"--out {out}: cannot be written: {exc.strerror}") from None
     print(json.dumps(ref.meta, indent=2))
-    print(f"wrote {args.out or DATA_FILE}")
+    print(f"wrote {out}")
     return EXIT_OK
 
 

@@ -21,10 +21,10 @@ from typing import Mapping
 
 import numpy as np
 
-from controller import GuidanceGains, ReferenceProfile
-from controller.observer import DISCRETIZATIONS
-from fmu_src import interface
-from plant import PlantParameters, Termination
+from .controller import GuidanceGains, ReferenceProfile
+from .controller.observer import DISCRETIZATIONS
+from .fmu_src import interface
+from .plant import PlantParameters, Termination
 
 from .component import FmuComponent
 from .errors import ConfigurationError, CosimulationError, FmuLoadError
@@ -216,7 +216,7 @@ def check_dispersed_names(exp: EntryExperiment, variables) -> None:
 
 def fmu_is_current(path: Path, spec) -> bool:
     """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
-    from fmu_src.build import bundle_name  # noqa: PLC0415
+    from .fmu_src.build import bundle_name  # noqa: PLC0415
 
     try:
         with zipfile.ZipFile(path) as z:
@@ -228,7 +228,7 @@ def fmu_is_current(path: Path, spec) -> bool:
 
 def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Path]:
     """Build the project's FMUs into fmu_dir unless they are there and current."""
-    from fmu_src.build import SPECS, build_all  # noqa: PLC0415
+    from .fmu_src.build import SPECS, build_all  # noqa: PLC0415
 
     paths = [Path(fmu_dir) / f"{s.name}.fmu" for s in SPECS]
     if force or not all(fmu_is_current(p, s) for p, s in zip(paths, SPECS)):

@@ -1,6 +1,6 @@
 """Run an SSP in libcosim (the Open Simulation Platform's C++ master, via libcosimpy).
 
-libcosim runs in a child process (`python -m cosim.libcosim_run`): it and fmpy would
+libcosim runs in a child process (`python -m entry_cosim.libcosim_run`): it and fmpy would
 otherwise both load the same pythonfmu FMUs into one interpreter, and a process that loaded
 a pythonfmu FMU must end with os._exit (see the README). The child loads the SSP with
 `CosimExecution.from_ssp_file` (which applies its ParameterBindings and
@@ -61,7 +61,7 @@ def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[
     step_ns(comm_step)
     with tempfile.TemporaryDirectory(prefix="libcosim_") as tmp:
         out = Path(tmp) / "result.json"
-        args = [sys.executable, "-m", "cosim.libcosim_run", str(ssp), repr(comm_step),
+        args = [sys.executable, "-m", "entry_cosim.libcosim_run", str(ssp), repr(comm_step),
                 str(int(steps)), str(out), *variables]
         root = Path(__file__).resolve().parent.parent
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(

@@ -23,7 +23,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmu_src import interface
+from .fmu_src import interface
 
 from .errors import ConfigurationError
 

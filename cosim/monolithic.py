@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from controller import GuidanceGains, GuidanceModel, ReferenceProfile, drag_dynamics, guidance_law
-from plant import Coefficients, EntryFrame, PlantParameters, aerodynamics, derivatives, drag_rate
+from .controller import GuidanceGains, GuidanceModel, ReferenceProfile, drag_dynamics, guidance_law
+from .plant import Coefficients, EntryFrame, PlantParameters, aerodynamics, derivatives, drag_rate
 
 
 @dataclass

@@ -231,7 +231,7 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
                 ax.scatter([_f(r["controller_period"]) for r in sel],
                            [_f(r["controller.eps"]) for r in sel], **style)
             if gains is not None and disc != "exact":
-                from controller import observer_matrices, stability_limit  # noqa: PLC0415
+                from .controller import observer_matrices, stability_limit  # noqa: PLC0415
 
                 import numpy as np  # noqa: PLC0415
 

@@ -24,7 +24,7 @@ import json
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
-from controller import GuidanceGains
+from .controller import GuidanceGains
 
 from . import experiment as ex
 from .campaign import _Bar, _master_for, on_worker, run_tasks

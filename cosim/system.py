@@ -13,7 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Mapping as TMapping
 
-from fmu_src import interface
+from .fmu_src import interface
 
 from .component import FmuComponent
 from .errors import ConfigurationError

@@ -28,8 +28,8 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from fmu_src import interface
-from fmu_src.interface import UNITS
+from . import interface
+from .interface import UNITS
 
 ROOT = Path(__file__).resolve().parent.parent
 HERE = Path(__file__).resolve().parent
@@ -171,7 +171,7 @@ def build_all(out_dir: str | Path) -> list[Path]:
     """Build both FMUs into out_dir, in a child Python process; returns their paths."""
     out_dir = Path(out_dir).resolve()
     proc = subprocess.run(
-        [sys.executable, "-m", "fmu_src.build", str(out_dir)],
+        [sys.executable, "-m", "entry_cosim.fmu_src.build", str(out_dir)],
         cwd=ROOT, capture_output=True, text=True,
     )
     if proc.returncode != 0:

@@ -1,7 +1,7 @@
 """Write docs/interface.md, the contract a third-party FMU must meet, from the variable tables.
 
-    python -m fmu_src.docs            # rewrite docs/interface.md
-    python -m fmu_src.docs --check    # exit 1 if docs/interface.md is out of date
+    python -m entry_cosim.fmu_src.docs            # rewrite docs/interface.md
+    python -m entry_cosim.fmu_src.docs --check    # exit 1 if docs/interface.md is out of date
 """
 
 from __future__ import annotations
@@ -9,14 +9,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fmu_src.interface import GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_VARIABLES
+from .interface import GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_VARIABLES
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
 
 INTRO = """\
 # FMU interface contract
 
-This file is generated from `fmu_src/interface.py` by `python -m fmu_src.docs`; edit the
+This file is generated from `fmu_src/interface.py` by `python -m entry_cosim.fmu_src.docs`; edit the
 tables there, not this file.
 
 Two FMI 2.0 co-simulation FMUs make the closed loop: **EntryPlant** (the vehicle, its
@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     text = render()
     if "--check" in argv:
         if not DOC.is_file() or DOC.read_text() != text:
-            print(f"{DOC} is out of date: run python -m fmu_src.docs", file=sys.stderr)
+            print(f"{DOC} is out of date: run python -m entry_cosim.fmu_src.docs", file=sys.stderr)
             return 1
         return 0
     DOC.parent.mkdir(exist_ok=True)

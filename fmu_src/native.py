@@ -24,8 +24,8 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from fmu_src import interface
-from fmu_src.interface import UNITS
+from . import interface
+from .interface import UNITS
 
 HERE = Path(__file__).resolve().parent
 C_SOURCE = HERE / "c_plant" / "entry_plant.c"
@@ -75,7 +75,7 @@ NATIVE_UNITS = {**UNITS, "deg": {"rad": 1, "factor": math.pi / 180.0}}
 
 def native_mapping():
     """The mapping that connects EntryPlantC to the plant contract (cosim.mapping.Mapping)."""
-    from cosim.mapping import Mapped, Mapping  # noqa: PLC0415
+    from ..mapping import Mapped, Mapping  # noqa: PLC0415
 
     return Mapping("plant", {k: Mapped(v, DEG_PER_RAD if k == "bank_angle" else 1.0)
                              for k, v in CPLANT_RENAMED.items()}, "EntryPlantC")

@@ -17,7 +17,7 @@ import pytest
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
     """Folder holding freshly built EntryPlant.fmu and DragGuidance.fmu."""
-    from fmu_src.build import build_all
+    from entry_cosim.fmu_src.build import build_all
 
     out = tmp_path_factory.mktemp("fmu")
     build_all(out)
@@ -37,7 +37,7 @@ def controller_fmu(fmu_dir):
 @pytest.fixture(scope="session")
 def native_plant_fmu(fmu_dir):
     """EntryPlantC.fmu, the C plant, compiled into the same folder."""
-    from fmu_src.native import build_native_plant
+    from entry_cosim.fmu_src.native import build_native_plant
 
     return build_native_plant(fmu_dir)
 
@@ -45,7 +45,7 @@ def native_plant_fmu(fmu_dir):
 @pytest.fixture(scope="session")
 def loop(fmu_dir):
     """One Master over the closed loop, reused (with reset) by every test that needs it."""
-    from cosim.experiment import EntryExperiment, open_master
+    from entry_cosim.experiment import EntryExperiment, open_master
 
     master = open_master(EntryExperiment(fmu_dir=fmu_dir))
     yield master

@@ -11,10 +11,10 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim.component import FmuComponent
-from cosim.master import Connection, Master, Settings
-from fmu_src import interface
-from fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_is_current
+from entry_cosim.component import FmuComponent
+from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.fmu_src import interface
+from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_is_current
 
 pytestmark = pytest.mark.fmu
 
@@ -87,7 +87,7 @@ def test_native_plant_dispersed_case_matches(native_plant_fmu, plant_fmu, contro
 
 
 def test_native_plant_refuses_bad_parameters_with_its_message(native_plant_fmu):
-    from cosim.errors import ComponentError
+    from entry_cosim.errors import ComponentError
 
     comp = FmuComponent("plant", native_plant_fmu)
     try:
@@ -99,7 +99,7 @@ def test_native_plant_refuses_bad_parameters_with_its_message(native_plant_fmu):
 
 
 def test_native_plant_discards_a_non_finite_input(native_plant_fmu):
-    from cosim.errors import ComponentError
+    from entry_cosim.errors import ComponentError
 
     comp = FmuComponent("plant", native_plant_fmu)
     try:

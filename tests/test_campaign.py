@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim import campaign as mc
-from cosim import experiment as ex
-from cosim.cli import EXIT_USAGE, run_cli
-from cosim.errors import ConfigurationError
+from entry_cosim import campaign as mc
+from entry_cosim import experiment as ex
+from entry_cosim.cli import EXIT_USAGE, run_cli
+from entry_cosim.errors import ConfigurationError
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -199,7 +199,7 @@ def test_interrupted_campaign_resumes_with_every_run_once(fmu_dir, tmp_path, ser
     """Kill a running campaign (SIGKILL: no chance to clean up), then --resume it."""
     rows_ref, _ = serial_reference
     out = tmp_path / "r"
-    cmd = [sys.executable, "-m", "cosim.cli", "mc", "--runs", "6", "--seed", "7",
+    cmd = [sys.executable, "-m", "entry_cosim.cli", "mc", "--runs", "6", "--seed", "7",
            "--comm-step", "0.5", "--workers", "0", "--fmu-dir", str(fmu_dir), "--out", str(out),
            "--no-progress", "--no-plot"]
     env = dict(os.environ, PYTHONPATH=str(ROOT))

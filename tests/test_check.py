@@ -9,11 +9,11 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from cosim import experiment as ex
-from cosim.check import check_fmu, errors
-from cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
-from cosim.errors import ConfigurationError
-from cosim.mapping import Mapped, Mapping, load_mapping
+from entry_cosim import experiment as ex
+from entry_cosim.check import check_fmu, errors
+from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.errors import ConfigurationError
+from entry_cosim.mapping import Mapped, Mapping, load_mapping
 from tests.test_ssp import C_MAPPING
 
 pytestmark = pytest.mark.fmu
@@ -136,8 +136,8 @@ def test_cli_runs_c_plant_through_mapping_and_ssp(tmp_path, native_plant_fmu, fm
 
 
 def test_campaigns_and_sweeps_refuse_a_wrong_fmu_before_flying(tmp_path, plant_fmu, fmu_dir):
-    from cosim import campaign as mc
-    from cosim import sweep as sw
+    from entry_cosim import campaign as mc
+    from entry_cosim import sweep as sw
 
     bad = _broken_plant(plant_fmu, tmp_path / "Broken.fmu")
     base = ex.EntryExperiment(plant_fmu=bad, fmu_dir=fmu_dir)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from cosim.cli import EXIT_OK, run_cli
+from entry_cosim.cli import EXIT_OK, run_cli
 
 ROOT = Path(__file__).resolve().parent.parent
 SUMMARY_KEYS = ("downrange_error_km", "altitude_error_km", "final_time_s", "final_velocity_mps",
@@ -93,12 +93,12 @@ def test_cli_exit_code_is_true_three_times_in_a_row(fmu_dir, tmp_path):
     must end with its own code every time."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     for i in range(3):
-        proc = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--fmu-dir",
+        proc = subprocess.run([sys.executable, "-m", "entry_cosim.cli", "run", "--fmu-dir",
                                str(fmu_dir), "--out", str(tmp_path / f"r{i}"), "--comm-step", "1"],
                               capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
         assert proc.returncode == 0, proc.stderr
         assert "velocity-trigger" in proc.stdout
-    bad = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--comm-step", "0"],
+    bad = subprocess.run([sys.executable, "-m", "entry_cosim.cli", "run", "--comm-step", "0"],
                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert bad.returncode == 2 and "comm_step" in bad.stderr
 
@@ -112,6 +112,6 @@ def test_build_command_writes_both_fmus(tmp_path, capsys):
 
 
 def test_interface_doc_is_current():
-    from fmu_src.docs import main
+    from entry_cosim.fmu_src.docs import main
 
-    assert main(["--check"]) == 0, "docs/interface.md is stale: run python -m fmu_src.docs"
+    assert main(["--check"]) == 0, "docs/interface.md is stale: run python -m entry_cosim.fmu_src.docs"

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from cosim import experiment as ex
-from cosim.component import FmuComponent
-from cosim.master import Master, Settings
-from cosim.monolithic import sampled_data_loop
-from plant import Coefficients, PlantParameters, derivatives
+from entry_cosim import experiment as ex
+from entry_cosim.component import FmuComponent
+from entry_cosim.master import Master, Settings
+from entry_cosim.monolithic import sampled_data_loop
+from entry_cosim.plant import Coefficients, PlantParameters, derivatives
 
 pytestmark = pytest.mark.fmu
 

@@ -7,9 +7,9 @@ import math
 
 import pytest
 
-from cosim.cli import EXIT_FAILED, EXIT_USAGE, run_cli
-from cosim.component import FmuComponent
-from cosim.errors import ComponentError, ConfigurationError, FmuLoadError
+from entry_cosim.cli import EXIT_FAILED, EXIT_USAGE, run_cli
+from entry_cosim.component import FmuComponent
+from entry_cosim.errors import ComponentError, ConfigurationError, FmuLoadError
 
 
 @pytest.mark.parametrize("args,needle", [

@@ -10,9 +10,9 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from controller import GuidanceGains
-from fmu_src import interface
-from plant import PlantParameters
+from entry_cosim.controller import GuidanceGains
+from entry_cosim.fmu_src import interface
+from entry_cosim.plant import PlantParameters
 
 pytestmark = pytest.mark.fmu
 
@@ -73,7 +73,7 @@ def test_every_unit_in_the_tables_is_defined():
 
 def test_bundles_have_names_unique_to_fmu_and_content(fmu_dir):
     """Every pythonfmu FMU shares one sys.modules: the bundled packages must not collide."""
-    from fmu_src.build import SPECS, bundle_name
+    from entry_cosim.fmu_src.build import SPECS, bundle_name
 
     names = [bundle_name(s) for s in SPECS]
     assert len(set(names)) == 2
@@ -91,8 +91,8 @@ def test_bundles_have_names_unique_to_fmu_and_content(fmu_dir):
 
 
 def test_stale_fmu_is_detected(fmu_dir, tmp_path):
-    from cosim.experiment import fmu_is_current
-    from fmu_src.build import SPECS
+    from entry_cosim.experiment import fmu_is_current
+    from entry_cosim.fmu_src.build import SPECS
 
     plant = SPECS[0]
     assert fmu_is_current(fmu_dir / "EntryPlant.fmu", plant)
@@ -101,7 +101,7 @@ def test_stale_fmu_is_detected(fmu_dir, tmp_path):
 
 
 def test_plant_numerics_publish_exactly_the_fmu_outputs():
-    from plant import EntryFlight
+    from entry_cosim.plant import EntryFlight
 
     outputs = {v.name for v in interface.PLANT_VARIABLES if v.causality == "output"}
     assert set(EntryFlight(PlantParameters()).outputs()) == outputs

@@ -15,7 +15,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from controller import (
+from entry_cosim.controller import (
     DATA_FILE,
     GuidanceGains,
     GuidanceModel,
@@ -27,8 +27,8 @@ from controller import (
     guidance_law,
     observer_matrices,
 )
-from controller.reference import quintic_coefficients
-from plant import DEG, Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives, drag_rate
+from entry_cosim.controller.reference import quintic_coefficients
+from entry_cosim.plant import DEG, Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives, drag_rate
 
 GAINS = GuidanceGains()  # the paper's nominal gains
 
@@ -433,16 +433,50 @@ def test_reference_table_agrees_with_independent_flight(reference):
 
 @pytest.mark.slow
 def test_regenerated_reference_equals_shipped_table(tmp_path, reference):
-    from controller.reference_design import make_reference
+    """The shipped table is what `entry-cosim reference` makes today, to the precision the
+    design's stopping rule defines: both end errors below END_TOLERANCE (1 mm). Two designs
+    that both meet it can differ in (sigma0, sigmaf) by at most |J^-1| (2 tol, 2 tol), J the
+    Jacobian of the end errors; the tables then differ by at most their sensitivity to sigma
+    times that. Nothing here depends on the last bits of one machine's integrator."""
+    from entry_cosim.controller.reference_design import (
+        END_TOLERANCE, ReferenceTargets, end_errors, fly_linear_bank, make_reference, sample)
 
+    p, targets = PlantParameters(), ReferenceTargets()
     fresh = make_reference(path=tmp_path / "ref.csv")
     assert fresh.table.shape == reference.table.shape
-    # rtol 1e-8 per element; atol 1e-8 of each column's scale for entries near zero
-    atol = 1e-8 * np.abs(reference.table).max(axis=0)
-    for k in range(reference.table.shape[1]):
-        np.testing.assert_allclose(fresh.table[:, k], reference.table[:, k], rtol=1e-8,
-                                   atol=atol[k], err_msg=f"column {k}")
+    shipped = np.array([float(reference.meta["sigma0_deg"]), float(reference.meta["sigmaf_deg"])])
+    regenerated = np.array([float(fresh.meta["sigma0_deg"]), float(fresh.meta["sigmaf_deg"])])
+    for sigma in (shipped, regenerated):
+        assert np.max(np.abs(end_errors(*(sigma * DEG), p, targets))) < END_TOLERANCE
+
+    step = 1e-6  # [rad]
+    base = np.array(end_errors(*(shipped * DEG), p, targets))
+    jac = np.column_stack([(np.array(end_errors(*(shipped * DEG + step * e), p, targets)) - base)
+                           / step for e in np.eye(2)])
+    bound = np.abs(np.linalg.inv(jac)) @ np.full(2, 2.0 * END_TOLERANCE)  # [rad]
+    assert np.all(np.abs(regenerated - shipped) * DEG <= bound)
+
+    def table(sigma):
+        return sample(*sigma, fly_linear_bank(*sigma, p), p)
+
+    t0 = table(shipped * DEG)
+    sens = [np.abs(table(shipped * DEG + step * e) - t0) / step for e in np.eye(2)]
+    tol = sens[0] * bound[0] + sens[1] * bound[1] + 1e-12 * np.abs(t0).max(axis=0)
+    excess = np.abs(fresh.table - reference.table) - tol
+    assert np.all(excess <= 0.0), f"worst row/column {np.unravel_index(excess.argmax(), excess.shape)}"
+
     reread = ReferenceProfile.load(tmp_path / "ref.csv")
     np.testing.assert_array_equal(reread.table, fresh.table)
-    for key in ("sigma0_deg", "sigmaf_deg"):
-        assert float(fresh.meta[key]) == pytest.approx(float(reference.meta[key]), abs=1e-8)
+
+
+def test_reference_design_that_cannot_converge_names_targets_and_errors():
+    """A target no linear bank profile reaches within the iteration limit: the error names
+    the targets and the last end errors instead of a solver's internal message."""
+    from entry_cosim.controller.reference_design import (ReferenceDesignError,
+                                                         ReferenceTargets, design)
+
+    with pytest.raises(ReferenceDesignError) as info:
+        design(targets=ReferenceTargets(altitude=10.0e3, downrange=5000.0e3), max_iterations=3)
+    text = str(info.value)
+    assert "downrange 5000000.000 m" in text and "altitude 10000.000 m" in text
+    assert "last end errors" in text and "3 Newton iterations" in text

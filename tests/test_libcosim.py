@@ -15,10 +15,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.libcosim_run import run_libcosim
-from cosim.mapping import load_mapping
-from cosim.ssp import read_ssp, write_ssp
-from cosim.system import entry_loop_system, run_system
+from entry_cosim.libcosim_run import run_libcosim
+from entry_cosim.mapping import load_mapping
+from entry_cosim.ssp import read_ssp, write_ssp
+from entry_cosim.system import entry_loop_system, run_system
 from tests.test_ssp import C_MAPPING, DISPERSED
 
 pytestmark = pytest.mark.fmu

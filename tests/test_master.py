@@ -8,15 +8,15 @@ import math
 import numpy as np
 import pytest
 
-import cosim.component
-from cosim.errors import ComponentError, ConfigurationError, CosimulationError
-from cosim.master import Connection, Master, Result, Settings
+import entry_cosim.component
+from entry_cosim.errors import ComponentError, ConfigurationError, CosimulationError
+from entry_cosim.master import Connection, Master, Result, Settings
 
 
 # -- mock component ------------------------------------------------------------------------
 
 
-class FunctionComponent(cosim.component.Component):
+class FunctionComponent(entry_cosim.component.Component):
     """A component whose behaviour is three plain functions.
 
     init(t0, parameters) -> state

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.errors import ConfigurationError
-from cosim.master import Settings
+from entry_cosim.errors import ConfigurationError
+from entry_cosim.master import Settings
 from tests.test_master import input_before_each_step, loop
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from plant import (
+from entry_cosim.plant import (
     DEG,
     Coefficients,
     EntryFlight,

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controller import GuidanceGains, discretize, observer_matrices, stability_limit
-from cosim import experiment as ex
-from cosim.errors import ConfigurationError, CosimulationError
-from cosim.monolithic import sampled_data_loop
-from plant import PlantParameters
-from plant.sensors import standard_normal
+from entry_cosim.controller import GuidanceGains, discretize, observer_matrices, stability_limit
+from entry_cosim import experiment as ex
+from entry_cosim.errors import ConfigurationError, CosimulationError
+from entry_cosim.monolithic import sampled_data_loop
+from entry_cosim.plant import PlantParameters
+from entry_cosim.plant.sensors import standard_normal
 
 pytestmark = pytest.mark.fmu
 

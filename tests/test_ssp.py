@@ -10,13 +10,13 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from cosim import experiment as ex
-from cosim.errors import ConfigurationError
-from cosim.mapping import load_mapping
-from cosim.master import Connection, Master, Settings
-from cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
-from cosim.system import entry_loop_system, run_system
-from fmu_src.native import MAPPING_DESCRIPTION, native_mapping
+from entry_cosim import experiment as ex
+from entry_cosim.errors import ConfigurationError
+from entry_cosim.mapping import load_mapping
+from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
+from entry_cosim.system import entry_loop_system, run_system
+from entry_cosim.fmu_src.native import MAPPING_DESCRIPTION, native_mapping
 from tests.test_master import make_controller, make_plant
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -48,7 +48,7 @@ def test_non_finite_gain_is_refused():
 
 
 def test_shipped_c_plant_mapping_is_current():
-    from cosim.mapping import dump_mapping
+    from entry_cosim.mapping import dump_mapping
 
     assert C_MAPPING.read_text() == dump_mapping(native_mapping(), MAPPING_DESCRIPTION)
     m = load_mapping(C_MAPPING, "plant")

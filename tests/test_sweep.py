@@ -6,11 +6,11 @@ import csv
 
 import pytest
 
-from controller import GuidanceGains, observer_matrices, stability_limit
-from cosim import experiment as ex
-from cosim import sweep as sw
-from cosim.cli import EXIT_USAGE, run_cli
-from cosim.errors import ConfigurationError
+from entry_cosim.controller import GuidanceGains, observer_matrices, stability_limit
+from entry_cosim import experiment as ex
+from entry_cosim import sweep as sw
+from entry_cosim.cli import EXIT_USAGE, run_cli
+from entry_cosim.errors import ConfigurationError
 
 
 def test_axes_and_grid():
