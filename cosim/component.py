@@ -286,10 +286,13 @@ def _hot_functions(fmu) -> dict:
     import ctypes  # noqa: PLC0415
 
     lib = ctypes.PyDLL(fmu.dll._name, handle=fmu.dll._handle)
+    # recent fmpy keeps its bound functions in _functions; older ones (0.3.20) set the
+    # signatures on the library's own function objects.
+    bound = getattr(fmu, "_functions", None)
     out = {}
     for name in ("fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetReal",
                  "fmi2DoStep"):
-        src = fmu._functions[name]
+        src = bound[name] if bound is not None else getattr(fmu.dll, name)
         f = getattr(lib, name)
         f.argtypes, f.restype = src.argtypes, src.restype
         out[name] = f

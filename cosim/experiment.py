@@ -371,6 +371,14 @@ def reference() -> ReferenceProfile:
     return _REFERENCE[0]
 
 
+def at_communication_time(state_time, time) -> np.ndarray:
+    """Rows where the plant's state time is the communication time (every row but the last
+    of a flight that ended inside a step). Not a test of equality: the plant reaches
+    t_k + h, which may differ from the master's t_(k+1) = t0 + (k+1) h in the last bit."""
+    state_time, time = np.asarray(state_time), np.asarray(time)
+    return np.abs(state_time - time) <= 1e-9 * np.maximum(1.0, np.abs(time))
+
+
 def summarize(result: Result, exp: EntryExperiment) -> dict:
     """The summary.json content: end state and errors against the mission targets."""
     col = result.columns
@@ -389,7 +397,7 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
     # row (N = T_c / h), less the last row of a flight that ended inside a step, whose
     # controller values belong to the next sample.
     n = exp.controller_rate()
-    synced = (t_state == result.time) & (np.arange(len(t_state)) % n == 0)
+    synced = at_communication_time(t_state, result.time) & (np.arange(len(t_state)) % n == 0)
     drag_true = col.get("plant.drag_accel_true", col["plant.drag_accel"])
     est_err = (est - col["plant.drag_rate"])[synced] if est is not None else None
     summary = {

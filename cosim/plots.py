@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .experiment import reference
+from .experiment import at_communication_time, reference
 
 
 def _pyplot():
@@ -74,7 +74,7 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     bank_col = "controller.bank_angle" if "controller.bank_angle" in col else None
     if bank_col:
-        k = t == run_.result.time
+        k = at_communication_time(t, run_.result.time)
         a1.plot(t[k], np.degrees(col[bank_col][k]), label="σ")
     a1.plot(t, np.degrees(ref.state("bank_angle", t)), "--", label="reference σ(V)")
     a1.set_ylabel("bank angle σ [deg]")
@@ -103,7 +103,7 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     if "controller.drag_rate_estimate" in col:
         # The controller's values in the last row of a flight that ended inside a step
         # belong to the next sample, not to the event: leave that row out.
-        k = t == run_.result.time
+        k = at_communication_time(t, run_.result.time)
         est = col["controller.drag_rate_estimate"][k]
         true = col["plant.drag_rate"][k]
         figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", t[k], true, est,

@@ -58,18 +58,81 @@ def test_native_plant_validates_and_declares_degrees(native_plant_fmu):
     assert native_is_current(native_plant_fmu)
 
 
+# An entry that is neither equatorial nor due east: on the paper's entry downrange is
+# r0 * longitude exactly and crossrange r0 * latitude, so a geometry bug would not show.
+INCLINED = {"initial_longitude": math.radians(-35.0), "initial_latitude": math.radians(20.0),
+            "initial_heading": math.radians(60.0)}
+# (Python plant name, C plant name) of what the comparison covers
+COMPARED = (("downrange", "downrange"), ("crossrange", "crossrange"), ("latitude", "latitude"),
+            ("longitude", "longitude"), ("heading", "chi"), ("altitude", "altitude"),
+            ("state_time", "t_state"))
+# The C code repeats the Python arithmetic operation for operation and both call the same
+# libm, so on this machine (x86-64, gcc -O2 without FMA) the end states were equal to the
+# bit except the closed-loop heading at h = 1 s (8.9e-16 rad). A compiler that contracts
+# a*b+c into an FMA, or another libm, changes the last bits: the tolerances allow that
+# (about 1e-12 relative over the flight), no more.
+TOL = {"downrange": 1e-6, "crossrange": 1e-6, "altitude": 1e-6, "latitude": 1e-12,
+       "longitude": 1e-12, "heading": 1e-12, "state_time": 1e-9}
+
+
+def open_loop(fmu, bank_input, bank, params, comm_step, stop):
+    comp = FmuComponent("plant", fmu)
+    try:
+        return Master([comp], [], {"plant": {**params, bank_input: bank}}).run(
+            Settings(comm_step=comm_step, stop_signal=("plant", stop)))
+    finally:
+        comp.close()
+
+
+def assert_same_end(py, c):
+    for py_name, c_name in COMPARED:
+        a, b = py.final("plant." + py_name), c.final("plant." + c_name)
+        assert abs(a - b) <= TOL[py_name], (py_name, a, b)
+
+
+@pytest.mark.parametrize("comm_step", [0.1, 1.0])
+def test_c_plant_matches_python_plant_on_an_inclined_entry_open_loop(native_plant_fmu, plant_fmu,
+                                                                      comm_step):
+    """Bank held at 60 deg from latitude 20 deg, heading 60 deg: same end state."""
+    py = open_loop(plant_fmu, "bank_angle", math.radians(60.0), INCLINED, comm_step,
+                   "termination")
+    c = open_loop(native_plant_fmu, "bank_cmd_deg", 60.0, INCLINED, comm_step, "flight_end")
+    assert py.final("plant.termination") == c.final("plant.flight_end") == 1
+    assert_same_end(py, c)
+    # the entry really is inclined: the end point is far from the equator
+    assert abs(math.degrees(py.final("plant.latitude"))) > 20.0
+
+
+@pytest.mark.parametrize("comm_step", [0.1, 1.0])
+def test_c_plant_matches_python_plant_on_an_inclined_entry_closed_loop(
+        native_plant_fmu, plant_fmu, controller_fmu, comm_step):
+    py = fly(plant_fmu, controller_fmu, comm_step,
+             [Connection(*c) for c in interface.LOOP_CONNECTIONS], "termination",
+             plant_parameters=INCLINED)
+    c = fly(native_plant_fmu, controller_fmu, comm_step, c_loop_connections(), "flight_end",
+            plant_parameters=INCLINED)
+    assert py.final("plant.termination") == c.final("plant.flight_end") == 1
+    assert_same_end(py, c)
+    # Over a non-rotating spherical planet the flight relative to the entry great circle
+    # does not depend on where the entry is or where it heads: downrange and crossrange
+    # equal the paper's equatorial due-east entry's (measured: within 6e-9 m).
+    eq = fly(plant_fmu, controller_fmu, comm_step,
+             [Connection(*x) for x in interface.LOOP_CONNECTIONS], "termination")
+    for name in ("downrange", "crossrange", "altitude"):
+        assert abs(py.final("plant." + name) - eq.final("plant." + name)) < 1e-6, name
+    assert abs(py.final("plant.crossrange")) > 40e3  # the paper's law turns to one side
+    assert abs(py.final("plant.latitude") - eq.final("plant.latitude")) > 0.3
+
+
 @pytest.mark.parametrize("comm_step", [0.1, 1.0])
 def test_guidance_with_c_plant_matches_python_plant_within_1m(native_plant_fmu, plant_fmu,
                                                               controller_fmu, comm_step):
-    """Same downrange at the trigger within 1 m (issue requirement; measured: bit-identical,
-    the C code repeats the Python arithmetic operation for operation on the same libm)."""
+    """The paper's entry: same end state (see TOL; measured: equal to the bit here)."""
     py = fly(plant_fmu, controller_fmu, comm_step,
              [Connection(*c) for c in interface.LOOP_CONNECTIONS], "termination")
     c = fly(native_plant_fmu, controller_fmu, comm_step, c_loop_connections(), "flight_end")
     assert py.final("plant.termination") == c.final("plant.flight_end") == 1
-    assert abs(c.final("plant.downrange") - py.final("plant.downrange")) < 1.0
-    assert abs(c.final("plant.altitude") - py.final("plant.altitude")) < 1.0
-    assert abs(c.final("plant.t_state") - py.final("plant.state_time")) < 1e-6
+    assert_same_end(py, c)
     assert len(c.time) == len(py.time)
     # The bank really goes through the degree conversion: without it the flight is another.
     wrong = [Connection(x.source, x.output, x.destination, x.input) for x in c_loop_connections()]
@@ -83,7 +146,7 @@ def test_native_plant_dispersed_case_matches(native_plant_fmu, plant_fmu, contro
              "termination", plant_parameters=disp)
     c = fly(native_plant_fmu, controller_fmu, 0.5, c_loop_connections(), "flight_end",
             plant_parameters=disp)
-    assert abs(c.final("plant.downrange") - py.final("plant.downrange")) < 1.0
+    assert_same_end(py, c)
 
 
 def test_native_plant_refuses_bad_parameters_with_its_message(native_plant_fmu):

@@ -14,6 +14,8 @@ from entry_cosim.master import Master, Settings
 from entry_cosim.monolithic import sampled_data_loop
 from entry_cosim.plant import Coefficients, PlantParameters, derivatives
 
+from . import paper_reference as pr
+
 pytestmark = pytest.mark.fmu
 
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
@@ -36,37 +38,57 @@ def test_nominal_downrange_error_beats_the_paper(loop, fmu_dir, drag_rate, paper
     assert abs(s["altitude_error_km"]) < 0.01  # the reference ends at 10 km
 
 
-@pytest.mark.parametrize("comm_step", [0.1, 1.0])
-def test_dispersed_case_matches_monolithic_sampled_data_loop(loop, fmu_dir, comm_step):
-    """Co-simulation vs. one solve_ivp (DOP853, rtol 1e-11) of the same sampled-data loop:
-    within 10 m downrange and 2 m altitude (issue requirement; measured: micrometres)."""
-    run = fly(loop, fmu_dir, plant=DISPERSED, comm_step=comm_step)
-    mono = sampled_data_loop(PlantParameters(**DISPERSED), comm_step=comm_step)
-    assert run.summary["termination"] == mono.ended_by == "velocity-trigger"
-    dr = run.summary["final_downrange_km"] * 1e3 - mono.downrange
-    dh = run.summary["final_altitude_km"] * 1e3 - mono.altitude
-    assert abs(dr) < 10.0, dr
-    assert abs(dh) < 2.0, dh
-    assert abs(run.summary["final_time_s"] - mono.final_time) < 1e-3
+@pytest.mark.parametrize("comm_step,scheme", [(0.1, "gauss-seidel"), (1.0, "gauss-seidel"),
+                                              (0.1, "jacobi")])
+def test_dispersed_case_matches_the_papers_equations(loop, fmu_dir, comm_step, scheme):
+    """Density x1.1, C_D x0.9, observer: the co-simulation through the FMUs against
+    tests/paper_reference.py, the same sampled-data loop written again from the paper's
+    equations (no code shared with entry_cosim.plant or .controller) and integrated by
+    DOP853 at rtol 1e-12 (Jacobi: the command from the plant state one step old).
+    Measured: 1.27-1.35 um downrange, 40-44 nm altitude, 1.2 ns in time (the plant's RK4
+    truncation error at its 0.1 s step); the tolerances are about ten times that."""
+    run = fly(loop, fmu_dir, plant=DISPERSED, comm_step=comm_step, scheme=scheme)
+    ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=comm_step, scheme=scheme)
+    s = run.summary
+    assert s["termination"] == "velocity-trigger"
+    assert s["communication_steps"] == ref.samples
+    assert abs(s["final_downrange_km"] * 1e3 - ref.downrange) < 1.5e-5
+    assert abs(s["final_altitude_km"] * 1e3 - ref.altitude) < 5e-7
+    assert abs(s["final_time_s"] - ref.time) < 1.5e-8
+    assert abs(s["downrange_error_km"] - (ref.downrange - pr.TARGET_DOWNRANGE_M) / 1e3) < 1.5e-8
     # The dispersion is real: it moves the end point by far more than the tolerance.
-    nominal = fly(loop, fmu_dir, comm_step=comm_step)
-    assert abs(run.summary["final_downrange_km"] - nominal.summary["final_downrange_km"]) > 0.1
+    nominal = pr.closed_loop(pr.Vehicle(), h=comm_step, scheme=scheme)
+    assert abs(nominal.downrange - ref.downrange) > 100.0
+
+
+def test_dispersed_case_matches_monolithic_sampled_data_loop(loop, fmu_dir):
+    """cosim.monolithic (which shares the physics with the FMUs) agrees too: measured
+    1.3 um downrange, 40 nm altitude at h = 0.1 s."""
+    run = fly(loop, fmu_dir, plant=DISPERSED, comm_step=0.1)
+    mono = sampled_data_loop(PlantParameters(**DISPERSED), comm_step=0.1)
+    assert run.summary["termination"] == mono.ended_by == "velocity-trigger"
+    assert abs(run.summary["final_downrange_km"] * 1e3 - mono.downrange) < 1.5e-5
+    assert abs(run.summary["final_altitude_km"] * 1e3 - mono.altitude) < 5e-7
 
 
 def test_jacobi_is_the_loop_with_one_step_of_measurement_delay(loop, fmu_dir):
+    """Measured drag rate: against the paper's equations with the one-step delay (measured:
+    0.4 um downrange); Gauss-Seidel ends elsewhere by far more."""
     run = fly(loop, fmu_dir, drag_rate="measured", scheme="jacobi", comm_step=0.1)
-    mono = sampled_data_loop(measured_drag_rate=True, comm_step=0.1, measurement_delay=True)
-    assert abs(run.summary["final_downrange_km"] * 1e3 - mono.downrange) < 1.0
-    assert abs(run.summary["final_altitude_km"] * 1e3 - mono.altitude) < 0.5
-    gs = fly(loop, fmu_dir, drag_rate="measured", comm_step=0.1)
-    assert abs(gs.summary["final_downrange_km"] - run.summary["final_downrange_km"]) > 0.05
+    ref = pr.closed_loop(pr.Vehicle(), h=0.1, observer=False, scheme="jacobi")
+    assert abs(run.summary["final_downrange_km"] * 1e3 - ref.downrange) < 1.5e-5
+    assert abs(run.summary["final_altitude_km"] * 1e3 - ref.altitude) < 5e-7
+    gs = pr.closed_loop(pr.Vehicle(), h=0.1, observer=False)
+    # README: -597 m (Jacobi) against -1.43 m (Gauss-Seidel) at h = 0.1 s
+    assert abs(gs.downrange - ref.downrange) > 500.0
 
 
 def test_gauss_seidel_command_uses_plant_outputs_of_the_same_instant(loop, fmu_dir):
     """Zero delay: the controller's recorded error at t_k is D(t_k) - D*(t_k)."""
     run = fly(loop, fmu_dir, comm_step=0.5)
     col = run.result.columns
-    synced = col["plant.state_time"] == run.result.time
+    synced = ex.at_communication_time(col["plant.state_time"], run.result.time)
+    assert synced.sum() == len(synced) - 1  # all but the trigger row
     x1 = (col["plant.drag_accel"] - col["controller.drag_ref"])[synced]
     assert np.allclose(col["controller.drag_error"][synced], x1, rtol=0, atol=1e-12)
     assert np.array_equal(run.result.time, np.arange(len(run.result.time)) * 0.5)

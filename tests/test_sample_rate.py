@@ -9,9 +9,9 @@ import pytest
 from entry_cosim.controller import GuidanceGains, discretize, observer_matrices, stability_limit
 from entry_cosim import experiment as ex
 from entry_cosim.errors import ConfigurationError, CosimulationError
-from entry_cosim.monolithic import sampled_data_loop
-from entry_cosim.plant import PlantParameters
 from entry_cosim.plant.sensors import standard_normal
+
+from . import paper_reference as pr
 
 pytestmark = pytest.mark.fmu
 
@@ -34,13 +34,15 @@ def test_controller_period_equal_to_the_step_is_the_single_rate_loop(loop, fmu_d
 
 
 def test_multi_rate_dispersed_case_matches_monolithic_held_command(loop, fmu_dir):
-    """h_p = 0.05 s, T_c = 1 s vs solve_ivp of the plant with the command held over each
-    T_c (DOP853, rtol 1e-11): within 10 m downrange (issue requirement)."""
+    """h_p = 0.05 s, T_c = 1 s against the loop written from the paper's equations with the
+    command held over each T_c (tests/paper_reference.py, DOP853 at rtol 1e-12). Measured:
+    0.08 um downrange, 3 nm altitude (the plant's RK4 at 0.05 s); tolerances ~10x that."""
     run = fly(loop, fmu_dir, plant=DISPERSED, comm_step=0.05, controller_period=1.0)
-    mono = sampled_data_loop(PlantParameters(**DISPERSED), comm_step=1.0)
+    ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=1.0)
     assert run.summary["controller_period_s"] == 1.0
-    assert abs(run.summary["final_downrange_km"] * 1e3 - mono.downrange) < 10.0
-    assert abs(run.summary["final_altitude_km"] * 1e3 - mono.altitude) < 2.0
+    assert abs(run.summary["final_downrange_km"] * 1e3 - ref.downrange) < 1e-6
+    assert abs(run.summary["final_altitude_km"] * 1e3 - ref.altitude) < 5e-8
+    assert abs(run.summary["final_time_s"] - ref.time) < 1e-9
     # the command really is held: the bank angle changes only at controller samples
     sigma = run.result["controller.bank_angle"][:-1]
     changes = np.flatnonzero(np.diff(sigma)) + 1

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 
 import pytest
 
@@ -11,6 +12,8 @@ from entry_cosim import experiment as ex
 from entry_cosim import sweep as sw
 from entry_cosim.cli import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
+
+from . import paper_reference as pr
 
 
 def test_axes_and_grid():
@@ -63,10 +66,19 @@ def test_sweep_rows_match_the_stability_prediction(small_sweep):
         predicted = disc == "exact" or tc < limit
         assert r["observer_stable"] == predicted, (tc, disc)
         assert (r["status"] == "ok") == predicted
-    ok = rows[(0.5, "exact")]
-    assert 0 < ok["peak_bank_rate_degps"] < 90
-    assert 0 <= ok["saturated_fraction"] < 0.1
-    assert ok["drag_rate_estimate_error_rms"] < 1e-3
+    # The stable points against the same loop written from the paper's equations
+    # (tests/paper_reference.py, controller period T_c, observer exact over each sample).
+    # Measured: peak bank rate 3e-8 relative, RMS estimate error 3e-7 relative, downrange
+    # 1.3 um (the plant's RK4 truncation error).
+    for tc in (0.5, 0.8):
+        got, ref = rows[(tc, "exact")], pr.closed_loop(pr.Vehicle(), h=tc)
+        assert got["peak_bank_rate_degps"] == pytest.approx(math.degrees(ref.peak_bank_rate),
+                                                            rel=1e-6)
+        assert got["saturated_fraction"] == ref.saturated_fraction == 0.0
+        assert got["drag_rate_estimate_error_rms"] == pytest.approx(
+            ref.rate_estimate_error_rms, rel=3e-6)
+        expected_m = ref.downrange - pr.TARGET_DOWNRANGE_M
+        assert abs(got["downrange_error_km"] * 1e3 - expected_m) < 1e-5
     with open(out / "sweep.csv") as fh:
         disk = list(csv.DictReader(fh))
     assert [int(r["point"]) for r in disk] == [0, 1, 2, 3]
