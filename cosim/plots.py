@@ -46,52 +46,86 @@ def _pair(plt, title, t, top, top_ref, top_label, bottom, bottom_label, labels):
     return fig
 
 
-def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Path]:
-    """Write the figures of one EntryRun into out_dir; returns their paths."""
-    plt = _pyplot()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def figure_data(run_) -> dict[str, dict[str, np.ndarray]]:
+    """The arrays each figure of make_figures plots, by file name: every figure is drawn
+    from these and nothing else (tests check them against known answers)."""
     col = run_.result.columns
     t = col["plant.state_time"]
     ref = reference()
+    d_ref = ref.drag_values(t)
+    drag = col["plant.drag_accel"]
+    synced = at_communication_time(t, run_.result.time)
+    data = {
+        "drag.png": {"time": t, "drag": drag, "drag_ref": d_ref, "drag_error": drag - d_ref},
+        "altitude.png": {"time": t, "altitude_km": col["plant.altitude"] / 1e3,
+                         "altitude_ref_km": ref.state("altitude", t) / 1e3,
+                         "altitude_error": col["plant.altitude"] - ref.state("altitude", t)},
+        "velocity.png": {"time": t, "velocity_kmps": col["plant.velocity"] / 1e3,
+                         "velocity_ref_kmps": ref.state("velocity", t) / 1e3,
+                         "velocity_error": col["plant.velocity"] - ref.state("velocity", t)},
+        "bank_fpa.png": {"time": t, "bank_ref_deg": np.degrees(ref.state("bank_angle", t)),
+                         "fpa_deg": np.degrees(col["plant.flight_path_angle"]),
+                         "fpa_ref_deg": np.degrees(ref.state("flight_path_angle", t))},
+        "downrange.png": {"time": t,
+                          "downrange_error": col["plant.downrange"] - ref.state("downrange", t)},
+    }
+    if "controller.bank_angle" in col:
+        data["bank_fpa.png"]["bank_time"] = t[synced]
+        data["bank_fpa.png"]["bank_deg"] = np.degrees(col["controller.bank_angle"][synced])
+    if "controller.drag_rate_estimate" in col:
+        # The controller's values in the last row of a flight that ended inside a step
+        # belong to the next sample, not to the event: leave that row out.
+        est = col["controller.drag_rate_estimate"][synced]
+        true = col["plant.drag_rate"][synced]
+        data["drag_rate.png"] = {"time": t[synced], "drag_rate": true, "estimate": est,
+                                 "estimate_error": est - true}
+    return data
+
+
+def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Path]:
+    """Write the figures of one EntryRun into out_dir (drawn from figure_data); returns
+    their paths."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     s = run_.summary
     case = title or (f"{'observer' if s['drag_rate_source'] == 'observer' else 'state feedback'}"
                      f", h = {s['comm_step_s']:g} s, {s['scheme']}")
-    d_ref = np.array([ref.drag(x)[0] for x in t])
-    drag = col["plant.drag_accel"]
+    data = figure_data(run_)
+    d = data["drag.png"]
+    a = data["altitude.png"]
+    v = data["velocity.png"]
     figs = {
-        "drag.png": _pair(plt, f"Drag tracking ({case})", t, drag, d_ref, "D [m/s²]",
-                          drag - d_ref, "D − D* [m/s²]", ("D", "D*")),
-        "altitude.png": _pair(plt, f"Altitude ({case})", t, col["plant.altitude"] / 1e3,
-                              ref.state("altitude", t) / 1e3, "altitude [km]",
-                              col["plant.altitude"] - ref.state("altitude", t),
+        "drag.png": _pair(plt, f"Drag tracking ({case})", d["time"], d["drag"], d["drag_ref"],
+                          "D [m/s²]", d["drag_error"], "D − D* [m/s²]", ("D", "D*")),
+        "altitude.png": _pair(plt, f"Altitude ({case})", a["time"], a["altitude_km"],
+                              a["altitude_ref_km"], "altitude [km]", a["altitude_error"],
                               "altitude − reference [m]", ("flown", "reference")),
-        "velocity.png": _pair(plt, f"Velocity ({case})", t, col["plant.velocity"] / 1e3,
-                              ref.state("velocity", t) / 1e3, "velocity [km/s]",
-                              col["plant.velocity"] - ref.state("velocity", t),
+        "velocity.png": _pair(plt, f"Velocity ({case})", v["time"], v["velocity_kmps"],
+                              v["velocity_ref_kmps"], "velocity [km/s]", v["velocity_error"],
                               "velocity − reference [m/s]", ("flown", "reference")),
     }
+    b = data["bank_fpa.png"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    bank_col = "controller.bank_angle" if "controller.bank_angle" in col else None
-    if bank_col:
-        k = at_communication_time(t, run_.result.time)
-        a1.plot(t[k], np.degrees(col[bank_col][k]), label="σ")
-    a1.plot(t, np.degrees(ref.state("bank_angle", t)), "--", label="reference σ(V)")
+    if "bank_deg" in b:
+        a1.plot(b["bank_time"], b["bank_deg"], label="σ")
+    a1.plot(b["time"], b["bank_ref_deg"], "--", label="reference σ(V)")
     a1.set_ylabel("bank angle σ [deg]")
     a1.legend()
-    a2.plot(t, np.degrees(col["plant.flight_path_angle"]), label="γ")
-    a2.plot(t, np.degrees(ref.state("flight_path_angle", t)), "--", label="reference")
+    a2.plot(b["time"], b["fpa_deg"], label="γ")
+    a2.plot(b["time"], b["fpa_ref_deg"], "--", label="reference")
     a2.set_ylabel("flight-path angle γ [deg]")
     a2.legend()
-    for a in (a1, a2):
-        a.set_xlabel("time [s]")
-        a.grid(True, alpha=0.3)
+    for ax in (a1, a2):
+        ax.set_xlabel("time [s]")
+        ax.grid(True, alpha=0.3)
     fig.suptitle(f"Bank angle and flight-path angle ({case})")
     fig.tight_layout()
     figs["bank_fpa.png"] = fig
 
+    r = data["downrange.png"]
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    ax.plot(t, col["plant.downrange"] - ref.state("downrange", t), color="C3")
+    ax.plot(r["time"], r["downrange_error"], color="C3")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("downrange − reference [m]")
     ax.set_title(f"Downrange error ({case})\nat the trigger: "
@@ -100,15 +134,11 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     fig.tight_layout()
     figs["downrange.png"] = fig
 
-    if "controller.drag_rate_estimate" in col:
-        # The controller's values in the last row of a flight that ended inside a step
-        # belong to the next sample, not to the event: leave that row out.
-        k = at_communication_time(t, run_.result.time)
-        est = col["controller.drag_rate_estimate"][k]
-        true = col["plant.drag_rate"][k]
-        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", t[k], true, est,
-                                      "dD/dt [m/s³]", est - true, "estimate − true [m/s³]",
-                                      ("true", "observer estimate"))
+    if "drag_rate.png" in data:
+        e = data["drag_rate.png"]
+        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", e["time"], e["drag_rate"],
+                                      e["estimate"], "dD/dt [m/s³]", e["estimate_error"],
+                                      "estimate − true [m/s³]", ("true", "observer estimate"))
     paths = []
     for name, fig in figs.items():
         path = out / name
@@ -118,18 +148,28 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     return paths
 
 
+def campaign_figure_data(rows) -> dict[str, np.ndarray] | None:
+    """What Fig. 11 and the histograms plot: the runs that reached the velocity trigger,
+    with their downrange and altitude errors [km] (None when there are none)."""
+    ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
+    if not ok:
+        return None
+    return {"run": np.array([int(r["run"]) for r in ok]),
+            "downrange_error_km": np.array([float(r["downrange_error_km"]) for r in ok]),
+            "altitude_error_km": np.array([float(r["altitude_error_km"]) for r in ok]),
+            "others": np.array(len(rows) - len(ok))}
+
+
 def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
     """Fig. 11 (downrange and altitude error of every run) and their histograms."""
     plt = _pyplot()
     out = Path(out_dir)
-    ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
-    if not ok:
+    data = campaign_figure_data(rows)
+    if data is None:
         return []
-    idx = np.array([int(r["run"]) for r in ok])
-    dr = np.array([float(r["downrange_error_km"]) for r in ok])
-    dh = np.array([float(r["altitude_error_km"]) for r in ok])
-    n_bad = len(rows) - len(ok)
-    note = f"{len(ok)} runs at the velocity trigger" + (f", {n_bad} others" if n_bad else "")
+    idx, dr, dh = data["run"], data["downrange_error_km"], data["altitude_error_km"]
+    n_bad = int(data["others"])
+    note = f"{len(idx)} runs at the velocity trigger" + (f", {n_bad} others" if n_bad else "")
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     a1.plot(idx, dr, ".", ms=3)
     a1.set_ylabel("downrange error [km]")
@@ -164,6 +204,17 @@ def _f(x):
         return float(x)
     except (TypeError, ValueError):
         return float("nan")
+
+
+def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, np.ndarray]:
+    """The stability map's predicted boundary: (eps, largest stable T_c) over 200 values of
+    eps from 0.8 x the smallest to 1.2 x the largest given, for one discretization."""
+    from .controller import observer_matrices, stability_limit  # noqa: PLC0415
+
+    eps = np.linspace(min(eps_values) * 0.8, max(eps_values) * 1.2, 200)
+    lim = np.array([stability_limit(disc, observer_matrices(
+        gains["a"], gains["b"], gains["eps0"], gains["l1"], gains["l2"], e)[0]) for e in eps])
+    return eps, lim
 
 
 def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) -> list[Path]:
@@ -231,15 +282,7 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
                 ax.scatter([_f(r["controller_period"]) for r in sel],
                            [_f(r["controller.eps"]) for r in sel], **style)
             if gains is not None and disc != "exact":
-                from .controller import observer_matrices, stability_limit  # noqa: PLC0415
-
-                import numpy as np  # noqa: PLC0415
-
-                eps = np.linspace(min(_f(r["controller.eps"]) for r in rs) * 0.8,
-                                  max(_f(r["controller.eps"]) for r in rs) * 1.2, 200)
-                lim = [stability_limit(disc, observer_matrices(
-                    gains["a"], gains["b"], gains["eps0"], gains["l1"], gains["l2"], e)[0])
-                    for e in eps]
+                eps, lim = stability_boundary(disc, gains, [_f(r["controller.eps"]) for r in rs])
                 ax.plot(lim, eps, "k--", label="predicted limit")
             ax.set_xlabel("controller period T_c [s]")
             ax.set_ylabel("observer ε [s]")
