@@ -370,13 +370,36 @@ def _read_rows(path: Path, columns: list[str]) -> list[dict]:
                                  "another --out folder")
     rows = []
     for r in reader:
-        if None in r.values() or r.get("status") not in ("ok", "failed"):
+        if (None in r.values() or r.get("status") not in ("ok", "failed")
+                or not str(r.get("run", "")).isdigit()):
             continue  # incomplete row
         rows.append(r)
     # rewrite without the torn tail so appends start on a fresh line
     if len(lines) != len(text.splitlines(keepends=True)):
         path.write_text("".join(lines))
     return rows
+
+
+def resume_plan(rows: list[dict], runs: int, retry_failed: bool = False
+                ) -> tuple[list[dict], list[int]]:
+    """(rows to keep, run indices to fly) when a campaign of `runs` runs resumes with the
+    complete rows read from runs.csv (_read_rows).
+
+    One row per run is kept, in the order on disk: of several rows of the same run (an
+    append that was repeated), an ok row wins over a failed one, else the first. With
+    retry_failed the failed rows are dropped, so those runs are flown again. The runs to
+    fly are those of range(runs) without a kept row, in increasing order.
+    """
+    chosen: dict[int, int] = {}  # run -> position in rows
+    for pos, r in enumerate(rows):
+        i = int(r["run"])
+        if i not in chosen or (rows[chosen[i]]["status"] != "ok" and r["status"] == "ok"):
+            chosen[i] = pos
+    keep = sorted(pos for pos in chosen.values()
+                  if not (retry_failed and rows[pos]["status"] != "ok"))
+    kept = [rows[pos] for pos in keep]
+    have = {int(r["run"]) for r in kept}
+    return kept, [i for i in range(runs) if i not in have]
 
 
 def _check_resume(out: Path, description: dict) -> None:
@@ -424,10 +447,10 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     columns = config.columns()
     if resume:
         _check_resume(out, description)
-        done = _read_rows(runs_csv, columns)
-        if retry_failed and any(r["status"] != "ok" for r in done):
-            done = [r for r in done if r["status"] == "ok"]
-            with open(runs_csv, "w", newline="") as fh:  # the failed rows make way
+        on_disk = _read_rows(runs_csv, columns)
+        done, todo = resume_plan(on_disk, config.runs, retry_failed)
+        if len(done) != len(on_disk):  # duplicates or retried failures make way
+            with open(runs_csv, "w", newline="") as fh:
                 writer = csv.DictWriter(fh, fieldnames=columns)
                 writer.writeheader()
                 writer.writerows(done)
@@ -435,10 +458,8 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
         if runs_csv.exists() and runs_csv.stat().st_size > 0:
             raise ConfigurationError(f"{runs_csv} exists: pass --resume to continue that "
                                      "campaign, or choose another --out")
-        done = []
+        done, todo = [], list(range(config.runs))
     (out / "campaign.json").write_text(json.dumps(ex._jsonable(description), indent=2) + "\n")
-    done_ids = {int(r["run"]) for r in done}
-    todo = [i for i in range(config.runs) if i not in done_ids]
     if base.own_fmu("plant") or base.own_fmu("controller"):
         ex.ensure_fmus(base.fmu_dir)
 

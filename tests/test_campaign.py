@@ -46,16 +46,38 @@ def test_draws_depend_only_on_seed_and_run_index():
     assert len({tuple(d.values()) for d in forward}) == 50
 
 
+# The paper's Table 2, written here: uniform, [Delta-, Delta+] of mass, atmospheric
+# density, C_L and C_D, as deviations from nominal.
+PAPER_TABLE_2 = {"plant.mass_factor": (-0.05, 0.05), "plant.density_factor": (-0.20, 0.20),
+                 "plant.cl_factor": (-0.30, 0.30), "plant.cd_factor": (-0.30, 0.30)}
+# Its Monte Carlo gains: eps0 = 20, a = 20, b = 5, l1 = 2 l2 = 2, eps = 0.45
+PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps": 0.45}
+
+
+def test_table_2_is_the_papers():
+    assert {d.variable: (d.distribution, d.low, d.high) for d in mc.TABLE_2} == {
+        k: ("uniform", 1.0 + lo, 1.0 + hi) for k, (lo, hi) in PAPER_TABLE_2.items()}
+    assert mc.CampaignConfig().dispersions == mc.TABLE_2  # the default campaign
+    assert mc.PAPER_MC_GAINS == PAPER_MC_GAINS
+    assert mc.CampaignConfig().experiment().controller_parameters == PAPER_MC_GAINS
+
+
 def test_table_2_draws_stay_in_range_and_fill_it():
+    """The draws against the paper's bounds (not the project's table)."""
     cfg = mc.CampaignConfig(seed=1)
+    names = list(cfg.draw(0))
+    assert names == list(PAPER_TABLE_2)
     draws = np.array([list(cfg.draw(i).values()) for i in range(2000)])
-    for col, d in enumerate(mc.TABLE_2):
+    for col, name in enumerate(names):
+        lo, hi = (1.0 + x for x in PAPER_TABLE_2[name])
         x = draws[:, col]
-        assert x.min() >= d.low and x.max() <= d.high
-        # uniform: mean in the middle, std (high - low)/sqrt(12), within 4 standard errors
-        half = (d.high - d.low) / 2
-        assert abs(x.mean() - (d.low + half)) < 4 * (2 * half / math.sqrt(12)) / math.sqrt(2000)
-        assert x.std() == pytest.approx(2 * half / math.sqrt(12), rel=0.05)
+        assert x.min() >= lo and x.max() <= hi
+        # uniform on [lo, hi]: reaches both ends (within 0.5 % of the width, which 2000
+        # draws miss with probability 2 x 0.995^2000 = 9e-5), mean in the middle within 4
+        # standard errors, std (hi - lo)/sqrt(12) within 5 %
+        assert x.min() < lo + 0.005 * (hi - lo) and x.max() > hi - 0.005 * (hi - lo)
+        assert abs(x.mean() - (lo + hi) / 2) < 4 * (hi - lo) / math.sqrt(12) / math.sqrt(2000)
+        assert x.std() == pytest.approx((hi - lo) / math.sqrt(12), rel=0.05)
 
 
 def test_dispersion_file_with_bounded_normal(tmp_path):
@@ -246,6 +268,64 @@ def test_torn_last_line_is_dropped_on_resume(tmp_path):
     assert [r["run"] for r in rows] == ["0"]
     assert path.read_text().endswith(good + "\n")
     assert replace(cfg, runs=4).columns() == cols
+
+
+# -- resume bookkeeping (no flights) -----------------------------------------------------------
+
+def _row(cols, run, status="ok", value="1"):
+    row = dict.fromkeys(cols, value)
+    row.update(run=str(run), termination="velocity-trigger" if status == "ok" else "",
+               status=status, error="" if status == "ok" else "ValueError: boom")
+    return row
+
+
+def _write(path, cols, rows, tail=""):
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+        fh.write(tail)
+
+
+def test_resume_plan_keeps_each_run_once_and_flies_the_missing():
+    cols = mc.CampaignConfig(runs=6).columns()
+    rows = [_row(cols, 0), _row(cols, 2, "failed"), _row(cols, 3), _row(cols, 3, value="2"),
+            _row(cols, 2), _row(cols, 5, "failed"), _row(cols, 5, "failed", value="3")]
+    kept, todo = mc.resume_plan(rows, 6)
+    # run 3 twice: the first; run 2 failed then ok: the ok one; run 5 failed twice: the first
+    assert [(r["run"], r["status"], r[cols[1]]) for r in kept] == [
+        ("0", "ok", "1"), ("3", "ok", "1"), ("2", "ok", "1"), ("5", "failed", "1")]
+    assert todo == [1, 4]
+    kept, todo = mc.resume_plan(rows, 6, retry_failed=True)
+    assert [r["run"] for r in kept] == ["0", "3", "2"] and todo == [1, 4, 5]
+    assert mc.resume_plan([], 3) == ([], [0, 1, 2])
+    assert mc.resume_plan([_row(cols, i) for i in range(3)], 3)[1] == []
+
+
+def test_rows_on_disk_drop_a_torn_line_and_incomplete_rows(tmp_path):
+    cols = mc.CampaignConfig(runs=4).columns()
+    path = tmp_path / "runs.csv"
+    good = [_row(cols, 0), _row(cols, 1, "failed"), _row(cols, 0)]
+    incomplete = {**_row(cols, 2), "status": "running"}
+    _write(path, cols, good + [incomplete, {**_row(cols, 3), "run": "x"}], tail="3,0.97,1.0")
+    rows = mc._read_rows(path, cols)
+    assert [(r["run"], r["status"]) for r in rows] == [("0", "ok"), ("1", "failed"), ("0", "ok")]
+    assert path.read_text().endswith("\n") and "0.97" not in path.read_text()
+    kept, todo = mc.resume_plan(rows, 4, retry_failed=True)
+    assert [r["run"] for r in kept] == ["0"] and todo == [1, 2, 3]
+
+
+def test_resume_of_a_complete_campaign_with_duplicates_flies_nothing(fmu_dir, tmp_path):
+    """The file is rewritten with each run once; nothing is flown."""
+    cfg = small_config(fmu_dir, runs=3)
+    cols = cfg.columns()
+    (tmp_path / "campaign.json").write_text(json.dumps(ex._jsonable(cfg.describe())))
+    rows = [_row(cols, 0), _row(cols, 1), _row(cols, 2), _row(cols, 1, value="2")]
+    _write(tmp_path / "runs.csv", cols, rows)
+    res = mc.run_campaign(cfg, tmp_path, workers=0, resume=True, progress=False, plots=False)
+    assert res.summary["runs_flown_now"] == 0 and res.summary["ok"] == 3
+    assert [r["run"] for r in read_rows(tmp_path / "runs.csv")] == ["0", "1", "2"]
+    assert read_rows(tmp_path / "runs.csv")[1][cols[1]] == "1"
 
 
 @pytest.mark.fmu

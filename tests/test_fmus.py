@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import zipfile
 from xml.etree import ElementTree as ET
 
@@ -13,6 +14,8 @@ from fmpy.validation import validate_fmu
 from entry_cosim.controller import GuidanceGains
 from entry_cosim.fmu_src import interface
 from entry_cosim.plant import PlantParameters
+
+from . import paper_reference as pr
 
 pytestmark = pytest.mark.fmu
 
@@ -40,8 +43,17 @@ def test_model_description_follows_the_table(fmu_dir, name, table):
         if var.kind == "Real":
             assert v.unit == var.unit and var.unit in units, var.name
         if var.causality in ("parameter", "input"):
-            assert v.start is not None
-    assert md.defaultExperiment is not None and md.defaultExperiment.stepSize == "0.1"
+            if var.kind == "Real":  # pythonfmu writes 16 significant digits, not repr():
+                # -0.2513274122871835 for -0.25132741228718347 (a difference of 1 ulp)
+                assert float(v.start) == pytest.approx(float(var.start), rel=1e-15), var.name
+            elif var.kind == "Integer":
+                assert int(v.start) == int(var.start), var.name
+            elif var.kind == "Boolean":
+                assert v.start in ("true", "false") and (v.start == "true") == bool(var.start)
+            else:
+                assert v.start == str(var.start), var.name
+    assert md.defaultExperiment.stepSize == "0.1"
+    assert float(md.defaultExperiment.startTime) == 0.0
 
 
 def test_output_dependencies_state_the_feedthrough(fmu_dir):
@@ -54,6 +66,32 @@ def test_output_dependencies_state_the_feedthrough(fmu_dir):
         deps = {u.get("dependencies") for u in outs}
         assert (deps != {""}) == expected_dep, (name, deps)
         assert root.find("ModelStructure/InitialUnknowns") is not None
+
+
+def test_start_values_are_the_papers(fmu_dir):
+    """The built FMUs start with the paper's vehicle, entry state (Table 1) and gains
+    (Section 4), written in tests/paper_reference.py."""
+    def starts(name):
+        md = read_model_description(str(fmu_dir / f"{name}.fmu"))
+        return {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
+
+    plant, guidance = starts("EntryPlant"), starts("DragGuidance")
+    t1 = pr.TABLE_1
+    paper = {"reference_area": pr.AREA, "mass": pr.MASS, "lift_to_drag": pr.L_OVER_D,
+             "ballistic_coefficient": pr.BALLISTIC, "initial_altitude": t1["h0_m"],
+             "initial_velocity": t1["v0_mps"], "trigger_velocity": t1["vf_mps"],
+             "initial_flight_path_angle": math.radians(t1["gamma0_deg"]),
+             "initial_longitude": math.radians(t1["lon0_deg"]),
+             "initial_latitude": math.radians(t1["lat0_deg"]),
+             "initial_heading": math.radians(90.0),  # due east: the flight ends on the equator
+             "planet_radius": pr.R0, "mu": pr.MU, "density_surface": pr.RHO0,
+             "scale_height": pr.HS, "mass_factor": 1.0, "density_factor": 1.0,
+             "cl_factor": 1.0, "cd_factor": 1.0}
+    for name, value in paper.items():
+        assert float(plant[name]) == pytest.approx(value, rel=1e-15, abs=1e-300), name
+    for name, value in pr.PAPER_GAINS.items():
+        assert float(guidance[name]) == value, name
+    assert guidance["drag_rate_source"] == "observer"
 
 
 def test_table_start_values_are_the_numerics_defaults():
