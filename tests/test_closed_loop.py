@@ -6,13 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from entry_cosim import experiment as ex
 from entry_cosim.component import FmuComponent
 from entry_cosim.master import Master, Settings
 from entry_cosim.monolithic import sampled_data_loop
-from entry_cosim.plant import Coefficients, PlantParameters, derivatives
+from entry_cosim.plant import PlantParameters
 
 from . import paper_reference as pr
 
@@ -34,8 +33,14 @@ def test_nominal_downrange_error_beats_the_paper(loop, fmu_dir, drag_rate, paper
     assert s["termination"] == "velocity-trigger"
     assert s["scheme"] == "gauss-seidel"
     assert abs(s["downrange_error_km"]) < paper_km
-    assert abs(s["final_velocity_mps"] - 503.0) < 1e-6
-    assert abs(s["altitude_error_km"]) < 0.01  # the reference ends at 10 km
+    assert abs(s["final_velocity_mps"] - 503.0) < 1e-9
+    # the value itself, from the paper's equations (measured agreement: 0.4-1.3 um, 40 nm)
+    ref = pr.closed_loop(pr.Vehicle(), h=0.1, observer=drag_rate == "observer")
+    assert abs(s["downrange_error_km"] * 1e3 - (ref.downrange - pr.TARGET_DOWNRANGE_M)) < 1.5e-5
+    assert abs(s["altitude_error_km"] * 1e3 - (ref.altitude - pr.TABLE_1["hf_m"])) < 5e-7
+    readme_m = {"measured": (-1.43, -0.04), "observer": (-2.28, -0.07)}[drag_rate]
+    assert s["downrange_error_km"] * 1e3 == pytest.approx(readme_m[0], abs=0.005)
+    assert s["altitude_error_km"] * 1e3 == pytest.approx(readme_m[1], abs=0.005)
 
 
 @pytest.mark.parametrize("comm_step,scheme", [(0.1, "gauss-seidel"), (1.0, "gauss-seidel"),
@@ -108,22 +113,14 @@ def _open_loop_plant(plant_fmu, comm_step, bank):
 
 @pytest.mark.parametrize("comm_step", [0.01, 1.0])
 def test_plant_fmu_open_loop_independent_of_comm_step(plant_fmu, comm_step):
-    """Constant bank 60 deg: downrange at the trigger within 1 m of solve_ivp (rtol 1e-12)."""
+    """Constant bank 60 deg, the paper's entry, against the paper's equations
+    (tests/paper_reference.py, DOP853 at rtol 1e-12). Measured: 0.3 um downrange,
+    8 nm altitude, 2e-10 s; the tolerances are about ten times that."""
     bank = math.radians(60.0)
-    p = PlantParameters()
-    c = Coefficients(p)
-
-    def trigger(t, x):
-        return x[3] - p.trigger_velocity
-
-    trigger.terminal, trigger.direction = True, -1
-    x0 = [p.planet_radius + p.initial_altitude, 0.0, 0.0, p.initial_velocity,
-          p.initial_flight_path_angle, p.initial_heading]
-    sol = solve_ivp(lambda t, x: derivatives(t, x, bank, c), (0, 2000), x0, method="DOP853",
-                    rtol=1e-12, atol=1e-9, events=trigger)
-    xf = sol.y_events[0][0]
+    ref = pr.open_loop(pr.Vehicle(), bank)
     res = _open_loop_plant(plant_fmu, comm_step, bank)
     assert res.final("plant.termination") == 1
-    assert abs(res.final("plant.downrange") - p.planet_radius * xf[1]) < 1.0
-    assert abs(res.final("plant.altitude") - (xf[0] - p.planet_radius)) < 1.0
-    assert abs(res.final("plant.state_time") - sol.t_events[0][0]) < 1e-3
+    assert abs(res.final("plant.downrange") - ref.downrange) < 4e-6
+    assert abs(res.final("plant.downrange") - pr.R0 * ref.state[1]) < 4e-6  # on the equator
+    assert abs(res.final("plant.altitude") - ref.altitude) < 1e-7
+    assert abs(res.final("plant.state_time") - ref.time) < 3e-9

@@ -185,12 +185,14 @@ def test_open_loop_flight_independent_of_communication_step(profile, H):
     t_ref, x_ref = reference_flight(profile)
     frame_downrange = R0 * x_ref[1]  # paper's entry: downrange = r0 * longitude
     assert flight.termination == Termination.VELOCITY_TRIGGER
-    # Project requirement: results independent of H; tolerances from the brief.
-    assert abs(out["state_time"] - t_ref) < 1e-3, (out["state_time"], t_ref)
-    assert abs(out["downrange"] - frame_downrange) < 1.0, (out["downrange"], frame_downrange)
-    assert abs(out["altitude"] - (x_ref[0] - p.planet_radius)) < 1.0
-    # The event is located inside the step: v is at the trigger (1e-6 m/s).
-    assert abs(out["velocity"] - p.trigger_velocity) < 1e-6
+    # Results independent of H. Measured against the reference: trigger time within
+    # 3.2e-10 s, downrange 3.9e-7 m, altitude 9e-9 m (RK4 at its 0.1 s substeps, or H when
+    # shorter); the tolerances are about ten times that.
+    assert abs(out["state_time"] - t_ref) < 3e-9, (out["state_time"], t_ref)
+    assert abs(out["downrange"] - frame_downrange) < 4e-6, (out["downrange"], frame_downrange)
+    assert abs(out["altitude"] - (x_ref[0] - p.planet_radius)) < 1e-7
+    # The event is located inside the step: v is at the trigger (measured: exactly).
+    assert abs(out["velocity"] - p.trigger_velocity) < 1e-9
 
 
 # --------------------------------------------------------------------------------------
@@ -232,10 +234,12 @@ def test_steep_entry_ends_with_ground_impact():
     flight = fly(p, sigma)
     assert flight.termination == Termination.GROUND_IMPACT
     out = flight.outputs()
-    assert abs(out["altitude"]) < 1e-3
+    assert abs(out["altitude"]) < 1e-6  # measured: 0
     assert out["velocity"] > p.trigger_velocity
-    t_ref, _ = reference_event_time(p, sigma, p.planet_radius, -1)
-    assert abs(out["state_time"] - t_ref) < 1e-3, (out["state_time"], t_ref)
+    t_ref, x_ref = reference_event_time(p, sigma, p.planet_radius, -1)
+    # measured: 6e-10 s, 1.8e-5 m/s (RK4 at 1 s steps against DOP853)
+    assert abs(out["state_time"] - t_ref) < 1e-8, (out["state_time"], t_ref)
+    assert abs(out["velocity"] - x_ref[3]) < 2e-4
     assert_frozen_after_end(flight, sigma)
 
 
@@ -245,10 +249,13 @@ def test_shallow_lifting_entry_ends_with_skip_out():
     flight = fly(p, sigma)
     assert flight.termination == Termination.SKIP_OUT
     out = flight.outputs()
-    assert abs(out["altitude"] - p.skip_out_altitude) < 1e-3
+    assert abs(out["altitude"] - p.skip_out_altitude) < 1e-6  # measured: 0
+    t_ref, x_ref = reference_event_time(p, sigma, p.planet_radius + p.skip_out_altitude, +1)
+    # measured: 6e-11 s, 3e-9 m/s, 1e-12 rad
+    assert abs(out["state_time"] - t_ref) < 1e-9, (out["state_time"], t_ref)
+    assert abs(out["velocity"] - x_ref[3]) < 3e-8
+    assert out["flight_path_angle"] == pytest.approx(x_ref[4], rel=1e-9)
     assert out["flight_path_angle"] > 0.0
-    t_ref, _ = reference_event_time(p, sigma, p.planet_radius + p.skip_out_altitude, +1)
-    assert abs(out["state_time"] - t_ref) < 1e-3, (out["state_time"], t_ref)
     assert_frozen_after_end(flight, sigma)
 
 
