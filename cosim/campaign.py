@@ -36,6 +36,9 @@ PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps"
 DISTRIBUTIONS = ("uniform", "normal")
 # Setting this variable to a run index makes the worker process flying that run die (tests).
 FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
+# ... and this one makes a campaign flown in this process (workers=0) stop before that run
+# and wait, so a test can interrupt it at a known point.
+FAULT_HANG_RUN = "ENTRY_COSIM_FAULT_HANG_RUN"
 RESULT_COLUMNS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "final_time_s",
                   "final_velocity_mps", "drag_error_rms", "termination", "status", "error")
 
@@ -485,6 +488,8 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
             if todo:
                 if workers == 0 and scheduler is None and client is None:
                     for i in todo:
+                        if os.environ.get(FAULT_HANG_RUN) == str(i):  # fault injection
+                            time.sleep(3600.0)
                         record(fly(config, i))
                 else:
                     _run_on_dask(config, todo, record, workers, scheduler, client)

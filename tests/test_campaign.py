@@ -170,7 +170,11 @@ def test_local_cluster_with_two_workers_equals_serial(fmu_dir, tmp_path, serial_
     out = tmp_path / "dask"
     res = mc.run_campaign(small_config(fmu_dir), out, workers=2, progress=False, plots=True)
     got = {r["run"]: r for r in read_rows(out / "runs.csv")}
-    assert got == rows  # identical to the last digit, whatever ran where
+    # Identical to the last digit, whatever ran where: every worker runs the same code on
+    # the same interpreter, numpy, scipy and libm as this process, with each run's inputs a
+    # function of (seed, i) only and the FMUs reset between runs, so a run is the same
+    # sequence of IEEE operations wherever it is flown.
+    assert got == rows
     assert (out / "fig11_errors.png").stat().st_size > 10_000
     assert res.summary["ok"] == 6
 
@@ -218,25 +222,27 @@ def test_worker_death_loses_one_run_retried_once(fmu_dir, tmp_path, monkeypatch,
 @pytest.mark.fmu
 @pytest.mark.slow
 def test_interrupted_campaign_resumes_with_every_run_once(fmu_dir, tmp_path, serial_reference):
-    """Kill a running campaign (SIGKILL: no chance to clean up), then --resume it."""
+    """Kill a running campaign (SIGKILL: no chance to clean up), then --resume it. The
+    campaign waits before run 3 (a fault hook), so it is killed with exactly runs 0-2 on
+    disk whatever the machine's load."""
     rows_ref, _ = serial_reference
     out = tmp_path / "r"
     cmd = [sys.executable, "-m", "entry_cosim.cli", "mc", "--runs", "6", "--seed", "7",
            "--comm-step", "0.5", "--workers", "0", "--fmu-dir", str(fmu_dir), "--out", str(out),
            "--no-progress", "--no-plot"]
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **{mc.FAULT_HANG_RUN: "3"})
     proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     runs_csv = out / "runs.csv"
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if runs_csv.exists() and len(runs_csv.read_text().splitlines()) >= 3:  # header + 2
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if runs_csv.exists() and len(runs_csv.read_text().splitlines()) >= 4:  # header + 3
             break
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     before = read_rows(runs_csv)
-    assert 2 <= len(before) < 6, "the campaign should have been interrupted mid-way"
+    assert [r["run"] for r in before] == ["0", "1", "2"]
     code = run_cli(cmd[3:-2] + ["--resume", "--no-progress", "--no-plot"])
     assert code == 0
     rows = read_rows(runs_csv)

@@ -30,7 +30,15 @@ from entry_cosim.controller import (
 from entry_cosim.controller.reference import quintic_coefficients
 from entry_cosim.plant import DEG, Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives, drag_rate
 
-GAINS = GuidanceGains()  # the paper's nominal gains
+from . import paper_reference as pr
+
+GAINS = GuidanceGains()  # the project's defaults: the paper's nominal gains (checked below)
+
+
+def test_default_gains_are_the_papers():
+    """Section 4: eps0 = 5, a = 1.982, b = 3, l1 = 2 l2 = 2, eps = 0.481."""
+    assert {k: getattr(GAINS, k) for k in pr.PAPER_GAINS} == pr.PAPER_GAINS
+    assert GuidanceModel() == GuidanceModel(scale_height=pr.HS, mu=pr.MU)
 
 
 # --------------------------------------------------------------------------------------
@@ -384,46 +392,48 @@ def test_reference_beyond_final_time_holds_last_value(reference):
 
 def test_reference_table_meets_paper_design_targets(reference):
     meta = reference.meta
-    assert float(meta["sigma0_deg"]) == pytest.approx(54.04, abs=0.05)
-    assert float(meta["sigmaf_deg"]) == pytest.approx(47.72, abs=0.05)
-    assert reference.t_final == pytest.approx(229.3, abs=0.2)
+    # the README's design: (sigma0, sigmaf) = (54.045, 47.720) deg, t_f = 229.30 s
+    assert float(meta["sigma0_deg"]) == pytest.approx(54.045, abs=5e-4)
+    assert float(meta["sigmaf_deg"]) == pytest.approx(47.720, abs=5e-4)
+    assert reference.t_final == pytest.approx(229.30, abs=5e-3)
     assert float(meta["final_time_s"]) == pytest.approx(reference.t_final, abs=1e-8)
     end = reference.table[-1]
     altitude, velocity, downrange = end[4], end[5], end[7]
-    assert altitude == pytest.approx(10.0e3, abs=1.0)  # Table 1: h_f = 10 km
-    assert downrange == pytest.approx(723.32e3, abs=10.0)  # "desired total downrange 723.32 km"
-    assert velocity == pytest.approx(503.0, abs=1e-6)  # V_f = 503 m/s
-    assert reference.table[0, 4] == pytest.approx(126.1e3, abs=1e-6)
-    assert reference.table[0, 5] == pytest.approx(6750.0, abs=1e-6)
+    # the design's stopping rule: both end errors below 1 mm (END_TOLERANCE), against
+    # Table 1: h_f = 10 km, longitude 12.2 deg on the equator (723.32 km), V_f = 503 m/s
+    assert altitude == pytest.approx(pr.TABLE_1["hf_m"], abs=1e-3)
+    assert downrange == pytest.approx(pr.TARGET_DOWNRANGE_M, abs=1e-3)
+    assert velocity == pytest.approx(pr.TABLE_1["vf_mps"], abs=1e-6)
+    assert reference.table[0, 4] == pr.TABLE_1["h0_m"]
+    assert reference.table[0, 5] == pr.TABLE_1["v0_mps"]
+    assert reference.table[0, 6] == pytest.approx(math.radians(pr.TABLE_1["gamma0_deg"]),
+                                                  rel=1e-15)
 
 
 def test_reference_table_agrees_with_independent_flight(reference):
     """Fly the nominal plant with the metadata's linear bank law sigma(V) in DOP853 (rtol
     1e-12) and compare the tabulated drag and states at a few nodes."""
-    p = PlantParameters()
-    c = Coefficients(p)
+    veh = pr.Vehicle()  # the paper's equations, written again in tests/paper_reference.py
     s0, sf = float(reference.meta["sigma0_deg"]) * DEG, float(reference.meta["sigmaf_deg"]) * DEG
-    v0, vf = p.initial_velocity, p.trigger_velocity
+    v0, vf = veh.velocity, veh.trigger_velocity
 
     def rhs(t, x):
         sigma = s0 + (sf - s0) * (v0 - x[3]) / (v0 - vf)
-        return derivatives(t, x, sigma, c)
+        return pr.eom(x, sigma, veh)
 
-    x0 = [p.planet_radius + p.initial_altitude, p.initial_longitude, p.initial_latitude,
-          v0, p.initial_flight_path_angle, p.initial_heading]
     idx = np.linspace(0, len(reference.table) - 1, 12).astype(int)
     times = reference.table[idx, 0]
-    sol = solve_ivp(rhs, (0.0, times[-1]), x0, method="DOP853", rtol=1e-12, atol=1e-9,
+    sol = solve_ivp(rhs, (0.0, times[-1]), veh.x0, method="DOP853", rtol=1e-12, atol=1e-9,
                     t_eval=times)
     assert sol.success
     for j, i in enumerate(idx):
         r, v = sol.y[0, j], sol.y[3, j]
         row = reference.table[i]
         # metadata rounded to 1e-10 deg; state error of the integration ~1e-9 relative
-        assert row[1] == pytest.approx(aerodynamics(r, v, c)[1], rel=1e-7)
-        assert row[4] == pytest.approx(r - p.planet_radius, abs=1e-3)
+        assert row[1] == pytest.approx(veh.lift_drag(r, v)[1], rel=1e-7)
+        assert row[4] == pytest.approx(r - pr.R0, abs=1e-3)
         assert row[5] == pytest.approx(v, rel=1e-9)
-        assert row[2] == pytest.approx(drag_rate(tuple(sol.y[:, j]), c), rel=1e-6,
+        assert row[2] == pytest.approx(pr.true_drag_rate(sol.y[:, j], veh), rel=1e-6,
                                        abs=1e-9)
 
 

@@ -65,7 +65,7 @@ def test_c_plant_with_mapping_same_in_both_masters(tmp_path, plant_fmu, controll
                                                    native_plant_fmu):
     """The SSP with the C plant and its mapping (bank in degrees through a
     LinearTransformation) gives the same flight in libcosim and in our master, and the
-    Python plant's flight within 1 m."""
+    Python plant's flight within 1 um."""
     ssp = write_ssp(entry_loop_system(native_plant_fmu, controller_fmu, load_mapping(C_MAPPING),
                                       parameters=PARAMS), tmp_path / "c.ssp")
     names = {"downrange": "plant.downrange", "altitude": "plant.altitude",
@@ -80,4 +80,6 @@ def test_c_plant_with_mapping_same_in_both_masters(tmp_path, plant_fmu, controll
         py = run_system(py_sys, comm_step=0.1, scheme="jacobi")
     finally:
         py_sys.cleanup()
-    assert abs(lc["plant.downrange"][-1] - py.final("plant.downrange")) < 1.0
+    # measured 3e-8 m (libcosim's nanosecond clock, see above); C vs Python plant: the same
+    # arithmetic (tests/test_c_plant.py)
+    assert abs(lc["plant.downrange"][-1] - py.final("plant.downrange")) < 1e-6

@@ -172,7 +172,9 @@ def test_time_is_t0_plus_k_h_without_drift():
     assert res.steps == n_steps
     assert len(res.time) == n
     expected = np.arange(n) * 0.1
-    assert np.array_equal(res.time, expected)  # bitwise
+    # bitwise: t_k = t0 + k h is one correctly rounded IEEE product (and a sum with t0 = 0),
+    # the same on every machine
+    assert np.array_equal(res.time, expected)
     step_ts = np.array([e[1] for e in c.calls("step")])
     assert len(step_ts) == n_steps
     assert np.array_equal(step_ts, expected[:-1])
@@ -211,7 +213,7 @@ def test_gauss_seidel_zero_delay_loop(K, h):
     x = res["plant.y"]
     assert len(x) == n_steps + 1
 
-    # same arithmetic as the mock: bitwise
+    # the same Python float operations as the mock, in the same order: bitwise
     ref = [1.0]
     for _ in range(n_steps):
         ref.append(ref[-1] + (-K * ref[-1]) * h)

@@ -112,7 +112,7 @@ def test_master_runs_exported_ssp_like_the_experiment(exported, loop, fmu_dir, s
 def test_parameters_from_ssv_file_and_c_plant_through_mapping(tmp_path, plant_fmu, controller_fmu,
                                                               native_plant_fmu):
     """The C plant, bank in degrees, connected by the mapping's LinearTransformation, with its
-    parameters in an .ssv file: same flight as the Python plant within 1 m."""
+    parameters in an .ssv file: same flight as the Python plant (within 1 um)."""
     params = {"plant": DISPERSED, "controller": {"drag_rate_source": "observer"}}
     c_ssp = write_ssp(entry_loop_system(native_plant_fmu, controller_fmu,
                                         load_mapping(C_MAPPING), parameters=params),
@@ -132,10 +132,12 @@ def test_parameters_from_ssv_file_and_c_plant_through_mapping(tmp_path, plant_fm
             sysd.cleanup()
     py, c = results
     assert c.final("plant.flight_end") == 1
-    assert abs(c.final("plant.downrange") - py.final("plant.downrange")) < 1.0
+    # the C plant repeats the Python plant's arithmetic (tests/test_c_plant.py: equal to the
+    # bit here; the tolerance allows other compilers' FMA contraction or another libm)
+    assert abs(c.final("plant.downrange") - py.final("plant.downrange")) < 1e-6
     # aliases give the contract names too
     assert c.final("plant.velocity") == c.final("plant.speed")
-    assert c.final("plant.state_time") == pytest.approx(py.final("plant.state_time"), abs=1e-6)
+    assert c.final("plant.state_time") == pytest.approx(py.final("plant.state_time"), abs=1e-9)
 
 
 def _ssd_with(tmp_path, plant_fmu, edit) -> Path:
