@@ -51,7 +51,8 @@ def test_native_plant_validates_and_declares_degrees(native_plant_fmu):
     deg = next(u for u in md.unitDefinitions if u.name == "deg")
     assert deg.baseUnit.rad == 1 and deg.baseUnit.factor == pytest.approx(math.pi / 180, rel=1e-15)
     assert all(v.description for v in md.modelVariables)
-    assert md.defaultExperiment is not None
+    de = md.defaultExperiment
+    assert (float(de.startTime), float(de.stopTime), float(de.stepSize)) == (0.0, 1000.0, 0.1)
     with zipfile.ZipFile(native_plant_fmu) as z:
         names = z.namelist()
     assert "binaries/linux64/EntryPlantC.so" in names and "sources/entry_plant.c" in names

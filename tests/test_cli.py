@@ -13,6 +13,8 @@ import pytest
 
 from entry_cosim.cli import EXIT_OK, run_cli
 
+from . import paper_reference as pr
+
 ROOT = Path(__file__).resolve().parent.parent
 SUMMARY_KEYS = ("downrange_error_km", "altitude_error_km", "final_time_s", "final_velocity_mps",
                 "termination", "comm_step_s", "scheme", "drag_error_rms",
@@ -69,7 +71,12 @@ def test_set_changes_the_flight(fmu_dir, tmp_path):
     s0 = json.loads((base / "summary.json").read_text())
     s1 = json.loads((disp / "summary.json").read_text())
     assert s1["parameters"]["plant"] == {"density_factor": 1.1, "cd_factor": 0.9}
-    assert abs(s1["downrange_error_km"] - s0["downrange_error_km"]) > 0.1
+    # the values: the loop written from the paper's equations (measured agreement ~1 um)
+    for s, veh in ((s0, pr.Vehicle()), (s1, pr.Vehicle(density_factor=1.1, cd_factor=0.9))):
+        ref = pr.closed_loop(veh, h=1.0)
+        assert s["downrange_error_km"] * 1e3 == pytest.approx(
+            ref.downrange - pr.TARGET_DOWNRANGE_M, abs=1.5e-5)
+    assert abs(s1["downrange_error_km"] - s0["downrange_error_km"]) > 1.0
 
 
 def test_swapped_fmus_are_used(fmu_dir, tmp_path):

@@ -65,7 +65,9 @@ def test_output_dependencies_state_the_feedthrough(fmu_dir):
         outs = root.find("ModelStructure/Outputs")
         deps = {u.get("dependencies") for u in outs}
         assert (deps != {""}) == expected_dep, (name, deps)
-        assert root.find("ModelStructure/InitialUnknowns") is not None
+        # InitialUnknowns: exactly the outputs (calculated from the parameters)
+        initial = root.find("ModelStructure/InitialUnknowns")
+        assert [u.get("index") for u in initial] == [u.get("index") for u in outs], name
 
 
 def test_start_values_are_the_papers(fmu_dir):

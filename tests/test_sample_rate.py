@@ -75,7 +75,7 @@ def test_euler_observer_goes_unstable_in_flight_past_its_limit(loop, fmu_dir):
     stable at 0.8 s."""
     m, _ = observer_matrices(G.a, G.b, G.eps0, G.l1, G.l2, G.eps)
     t_max = stability_limit("euler", m)
-    assert 0.6 < t_max < 0.8
+    assert t_max == pytest.approx(0.698, abs=5e-4)  # alpha / beta (README)
     below = fly(loop, fmu_dir, comm_step=0.1, controller_period=0.6,
                 controller={"observer_discretization": "euler"})
     assert below.summary["observer_stable"] and below.summary["termination"] == "velocity-trigger"
@@ -85,7 +85,11 @@ def test_euler_observer_goes_unstable_in_flight_past_its_limit(loop, fmu_dir):
     with pytest.raises(CosimulationError, match="observer diverged") as info:
         fly(loop, fmu_dir, comm_step=0.1, controller_period=0.8,
             controller={"observer_discretization": "euler"})
-    assert info.value.partial is not None and len(info.value.partial.time) > 10
+    # the result so far travels with the error: every point up to the failed step
+    # (measured: the observer diverges at the 250th sample, t = 199.2 s)
+    partial = info.value.partial
+    assert partial.time[-1] == pytest.approx(199.2, abs=1e-9)
+    np.testing.assert_allclose(partial.time, np.arange(len(partial.time)) * 0.1, atol=1e-9)
 
 
 def test_noise_seen_by_the_controller_does_not_depend_on_the_plant_step(loop, fmu_dir):
@@ -104,7 +108,8 @@ def test_noise_seen_by_the_controller_does_not_depend_on_the_plant_step(loop, fm
     # and it is the documented sequence: std * n(seed, channel 0, floor(t / sensor_period))
     expected = [0.05 * standard_normal(11, 0, int(round(x / 0.01))) for x in t[:m]]
     np.testing.assert_allclose(seen[0.1][:m], expected, rtol=0, atol=1e-12)
-    assert 0.04 < np.std(seen[0.1]) < 0.06
+    # std 0.05 over m > 2000 samples: within 5 % (4.5 standard errors of a std estimate)
+    assert np.std(seen[0.1]) == pytest.approx(0.05, rel=0.05)
 
 
 def test_bias_and_quantization_of_the_accelerometers(loop, fmu_dir):
