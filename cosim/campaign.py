@@ -169,8 +169,10 @@ class CampaignConfig:
     base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
 
     def experiment(self) -> ex.EntryExperiment:
-        """The base experiment with the Monte Carlo gains filled in."""
-        ctrl = {**PAPER_MC_GAINS, **dict(self.base.controller_parameters)}
+        """The base experiment with the Monte Carlo gains filled in (for the project's
+        guidance or an SSP; a swapped guidance keeps its own values unless --set)."""
+        mine = self.base.own_fmu("controller") or self.base.ssp is not None
+        ctrl = {**(PAPER_MC_GAINS if mine else {}), **dict(self.base.controller_parameters)}
         return replace(self.base, controller_parameters=ctrl)
 
     def problems(self) -> list[str]:
@@ -221,6 +223,8 @@ class CampaignConfig:
             "plant_fmu": str(base.fmu_path("plant")),
             "controller_fmu": str(base.fmu_path("controller")),
             "ssp": None if base.ssp is None else str(base.ssp),
+            "plant_mapping": base.mapping_label("plant"),
+            "controller_mapping": base.mapping_label("controller"),
         }
 
     def columns(self) -> list[str]:
@@ -233,7 +237,8 @@ _MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
 
 
 def _master_for(exp: ex.EntryExperiment):
-    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None)
+    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None,
+           repr(exp.plant_mapping), repr(exp.controller_mapping))
     master = _MASTERS.get(key)
     if master is None:
         master = ex.open_master(exp)

@@ -1,146 +1,236 @@
 """Interface check: does an FMU meet the contract of docs/interface.md for a role?
 
 Against the role's variable table (fmu_src/interface.py), each contract variable is looked
-up in the modelDescription under its contract name, or under the name a mapping gives it.
-Reported:
+up in the modelDescription under its contract name, or under the name a mapping gives it,
+and what is missing is judged by its tier (interface.tier_of):
 
-* error   missing input or output; wrong causality; wrong type; a unit whose dimension
-          differs from the contract's, or whose scale the mapping's gain/offset does not
-          convert exactly (FMU value = gain * contract value + offset); not FMI 2.0
-          co-simulation;
-* warning missing parameter (only --set can miss it); a Real with no declared unit
-          (taken as the contract's).
+* error   a variable the loop needs is missing (the bank command on both sides; for a plant
+          the signals the guidance reads, by default DragGuidance's six inputs, and a stop
+          signal of type Integer, Boolean or Real unless the mapping names `stop_when`; for
+          a guidance, an input that no plant signal feeds); wrong causality or type of a
+          variable the loop or the summary needs; a unit of another dimension, or a unit the
+          FMU does not declare for a variable mapped by name only (see mapping.resolve_entry);
+          not FMI 2.0 co-simulation;
+* warning a summary output that is missing and cannot be derived; an explicit gain/offset
+          that overrides the units' conversion;
+* note    a missing diagnostic or parameter; a summary output that will be derived; a Real
+          with no declared unit (taken as the contract's).
 
-The master runs this check before any run with a swapped FMU and refuses on any error.
+resolve() also returns the mapping with every gain and offset in numbers (the units'
+conversions filled in): what the system description is built from. Every run with a swapped
+FMU runs this check first and refuses on any error.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from .fmu_src.interface import UNITS
+from .fmu_src import interface
+from .fmu_src.interface import tier_of
 
 from .errors import ConfigurationError, FmuLoadError
-from .mapping import TABLES, Mapping, identity
+from .mapping import TABLES, Mapped, Mapping, contract_variable, identity, resolve_entry
 
-_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+GUIDANCE_READS = tuple(v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input")
+SEVERITIES = ("error", "warning", "note")
 
 
 @dataclass(frozen=True)
 class Finding:
-    severity: str  # "error" | "warning"
-    variable: str  # the contract name
+    severity: str  # "error" | "warning" | "note"
+    variable: str  # the contract name (and the FMU's, when mapped)
     message: str
 
     def __str__(self) -> str:
         return f"{self.severity}: {self.variable}: {self.message}"
 
 
-def _contract_unit(unit: str):
-    """(exponents, factor, offset) of one of our SI unit names."""
-    exps = {k: v for k, v in UNITS.get(unit, {}).items()}
-    return exps, 1.0, 0.0
-
-
-def _fmu_unit(md, name: str):
-    for u in md.unitDefinitions:
-        if u.name == name:
-            b = u.baseUnit
-            if b is None:  # no BaseUnit: dimensionless, scale 1
-                return {}, 1.0, 0.0
-            exps = {k: getattr(b, k) for k in _BASE if getattr(b, k, 0)}
-            return exps, float(b.factor or 1.0), float(b.offset or 0.0)
-    return UNITS.get(name) and _contract_unit(name)
-
-
-def check_fmu(path: str | Path, role: str, mapping: Mapping | None = None) -> list[Finding]:
-    """Every difference between the FMU at path and the role's contract, as Findings."""
+def read_md(path: str | Path):
     from fmpy import read_model_description  # noqa: PLC0415
 
-    if role not in TABLES:
-        raise ConfigurationError(f"role {role!r}: must be plant or controller")
     path = Path(path)
     if not path.is_file():
         raise FmuLoadError(f"{path}: no such FMU")
     try:
-        md = read_model_description(str(path), validate=False)
+        return read_model_description(str(path), validate=False)
     except Exception as exc:
         raise FmuLoadError(f"{path}: not a readable FMU: {exc}") from None
+
+
+def _derivable(name: str, present) -> str | None:
+    if name == "altitude" and "radius" in present:
+        return interface.DERIVATIONS["altitude"]
+    if name in ("downrange", "crossrange") and {"longitude", "latitude"} <= present:
+        return interface.DERIVATIONS[name]
+    if name == "state_time":
+        return interface.DERIVATIONS["state_time"]
+    return None
+
+
+def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
+            reads=None) -> tuple[Mapping, list[Finding]]:
+    """(the mapping with numeric gains for every contract variable the FMU has, findings).
+
+    reads (plant role): the contract names of the plant signals the connected guidance
+    reads (default: DragGuidance's inputs)."""
+    if role not in TABLES:
+        raise ConfigurationError(f"role {role!r}: must be plant or controller")
+    md = read_md(path)
     mapping = mapping or identity(role)
+    reads = set(GUIDANCE_READS if reads is None else reads)
     out: list[Finding] = []
     if md.fmiVersion != "2.0" or md.coSimulation is None:
         out.append(Finding("error", "(model)", f"FMI {md.fmiVersion}"
                            f"{'' if md.coSimulation else ' without co-simulation'}; the "
                            "contract is FMI 2.0 co-simulation"))
     variables = {v.name: v for v in md.modelVariables}
+    resolved: dict[str, Mapped] = {}
+    present = set()
+    for var in TABLES[role]:
+        if mapping.get(var.name).name in variables:
+            present.add(var.name)
     for var in TABLES[role]:
         m = mapping.get(var.name)
         shown = var.name if m.name == var.name else f"{var.name} (as {m.name})"
+        tier = tier_of(var, role)
         v = variables.get(m.name)
         if v is None:
-            sev = "warning" if var.causality == "parameter" or var.optional else "error"
-            out.append(Finding(sev, shown, f"missing {var.causality} ({var.kind}"
-                               f"{', ' + var.unit if var.unit else ''})"))
+            out.append(_missing(role, var, shown, tier, mapping, reads, present))
             continue
+        hard = tier in ("loop", "summary")
         if v.causality != var.causality:
-            out.append(Finding("error", shown, f"causality is {v.causality}, must be "
-                               f"{var.causality}"))
-        if v.type != var.kind:
-            out.append(Finding("error", shown, f"type is {v.type}, must be {var.kind}"))
+            out.append(Finding("error" if hard else "warning", shown,
+                               f"causality is {v.causality}, must be {var.causality}"
+                               + ("" if hard else " (left out)")))
             continue
-        if var.kind != "Real" or not var.unit:
+        if var.name == "termination" and role == "plant":
+            if v.type not in ("Integer", "Boolean", "Real"):
+                out.append(Finding("error", shown, f"type is {v.type}; a stop signal must be "
+                                   "Integer, Boolean or Real"))
+                continue
+        elif v.type != var.kind:
+            out.append(Finding("error" if hard else "warning", shown,
+                               f"type is {v.type}, must be {var.kind}"
+                               + ("" if hard else " (left out)")))
             continue
-        if not v.unit:
-            if not m.is_identity:
-                out.append(Finding("error", shown, "declares no unit, so the mapping's gain "
-                                   f"{m.gain:g} cannot be checked against {var.unit}"))
-            else:
-                out.append(Finding("warning", shown, f"declares no unit (taken as {var.unit})"))
+        r, problem, note = resolve_entry(role, var.name, m, md, v)
+        if problem:
+            out.append(Finding("error", shown, problem))
             continue
-        fu = _fmu_unit(md, v.unit)
-        if fu is None:
-            out.append(Finding("error", shown, f"unit {v.unit!r} has no definition"))
+        if note:
+            out.append(Finding("warning" if r.explicit and "override" in note else "note",
+                               shown, note))
+        resolved[var.name] = r
+    if role == "controller":
+        out += _guidance_inputs(md, mapping, resolved, variables)
+    if mapping.stop_when is not None and role == "plant":
+        sw = mapping.stop_when
+        name = mapping.fmu_name(sw.variable)
+        if sw.variable not in resolved:
+            out.append(Finding("error", f"stop_when ({sw})", f"the FMU has no output "
+                               f"{name!r} for {sw.variable}"))
+    return Mapping(role, resolved, mapping.source, mapping.stop_when), out
+
+
+def _missing(role, var, shown, tier, mapping, reads, present) -> Finding:
+    what = f"missing {var.causality} ({var.kind}{', ' + var.unit if var.unit else ''})"
+    if var.causality == "parameter":
+        return Finding("note", shown, f"{what}: only a study that sets it needs it")
+    if role == "plant":
+        if var.name == "termination":
+            if mapping.stop_when is not None:
+                return Finding("note", shown, f"no stop signal: the master ends the flight at "
+                               f"the first communication point where {mapping.stop_when}, the "
+                               "end state interpolated to the crossing")
+            return Finding("error", shown, f"{what}: the loop needs a stop signal (an Integer, "
+                           "Boolean or Real output, or stop_when = \"...\" in the mapping)")
+        if var.name == "bank_angle":
+            return Finding("error", shown, f"{what}: the bank command")
+        if tier == "loop" and var.name in reads:
+            return Finding("error", shown, f"{what}: the guidance reads it")
+        if tier in ("loop", "summary") or var.name in ("state_time", "crossrange"):
+            how = _derivable(var.name, present)
+            if how:
+                return Finding("note", shown, f"{what}: the summary derives it ({how})")
+            if tier == "summary":
+                return Finding("warning", shown, f"{what}: the summary cannot derive it and "
+                               "leaves it out")
+    if role == "controller":
+        if var.name == "bank_angle":
+            return Finding("error", shown, f"{what}: the bank command")
+        if var.causality == "input":
+            return Finding("note", shown, f"{what}: this guidance does not read it")
+    return Finding("note", shown, f"{what}: a diagnostic; the summary, CSV and figures leave "
+                   "it out")
+
+
+def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
+    """Every Real input of a guidance must be fed by one plant signal of the contract."""
+    out = []
+    fed = {m.name: key for key, m in mapping.variables.items()}
+    for v in md.modelVariables:
+        if v.causality != "input":
             continue
-        exps, factor, offset = fu
-        want, _, _ = _contract_unit(var.unit)
-        if exps != want:
-            out.append(Finding("error", shown, f"unit {v.unit} is not {var.unit} (another "
-                               "dimension)"))
+        key = fed.get(v.name) or (v.name if v.name in interface.PLANT_SIGNALS else None)
+        if key is None:
+            out.append(Finding("error", v.name, "input of the guidance that no plant signal "
+                               "feeds: map a plant output to it (e.g. velocity = "
+                               f"{{ name = \"{v.name}\" }} in the controller mapping)"))
             continue
-        # SI = factor * fmu + offset  =>  fmu = SI / factor - offset / factor
-        gain, off = 1.0 / factor, -offset / factor
-        if not (math.isclose(m.gain, gain, rel_tol=1e-9)
-                and math.isclose(m.offset, off, rel_tol=1e-9, abs_tol=1e-12)):
-            if m.is_identity:
-                out.append(Finding("error", shown, f"unit {v.unit}, the contract's is "
-                                   f"{var.unit}: needs a mapping with gain {gain!r}"
-                                   + (f", offset {off!r}" if off else "")))
-            else:
-                out.append(Finding("error", shown, f"unit {v.unit}: the mapping's gain "
-                                   f"{m.gain!r}, offset {m.offset!r} do not convert "
-                                   f"{var.unit} to it (needs gain {gain!r}, offset {off!r})"))
+        if v.type != "Real":
+            out.append(Finding("error", f"{key} (as {v.name})", f"type is {v.type}; a guidance "
+                               "input fed by a plant signal must be Real"))
+            continue
+        if key in resolved:
+            continue
+        cv = contract_variable("controller", key)
+        if cv is not None and cv.causality == "output" and key not in {
+                x.name for x in TABLES["controller"]}:
+            r, problem, note = resolve_entry("controller", key, mapping.get(key), md, v)
+            shown = f"{key} (as {v.name})"
+            if problem:
+                out.append(Finding("error", shown, problem))
+                continue
+            if note:
+                out.append(Finding("note", shown, note))
+            resolved[key] = r
+    for key, m in mapping.variables.items():
+        if m.name not in variables:
+            if key not in {x.name for x in TABLES["controller"]}:
+                out.append(Finding("error", f"{key} (as {m.name})", "the mapping names an input "
+                                   "the FMU does not have"))
     return out
+
+
+def check_fmu(path: str | Path, role: str, mapping: Mapping | None = None,
+              reads=None) -> list[Finding]:
+    """Every difference between the FMU at path and the role's contract, as Findings."""
+    return resolve(path, role, mapping, reads)[1]
 
 
 def errors(findings: list[Finding]) -> list[Finding]:
     return [f for f in findings if f.severity == "error"]
 
 
-def require_contract(path: str | Path, role: str, mapping: Mapping | None = None) -> list[Finding]:
+def refusal(path, role: str, mapping: Mapping | None, bad) -> ConfigurationError:
+    hint = ("" if mapping and mapping.variables else
+            f"; connect it through a mapping (--{role}-mapping FILE) that covers each "
+            "difference")
+    return ConfigurationError(
+        f"{role} FMU {Path(path).name} does not meet the interface contract "
+        f"(docs/interface.md){hint}:\n" + "\n".join(f"  {f}" for f in bad))
+
+
+def require_contract(path: str | Path, role: str, mapping: Mapping | None = None,
+                     reads=None) -> list[Finding]:
     """check_fmu, raising ConfigurationError with the whole list when anything is an error;
-    returns the warnings otherwise."""
-    found = check_fmu(path, role, mapping)
+    returns the warnings and notes otherwise."""
+    found = check_fmu(path, role, mapping, reads)
     bad = errors(found)
     if bad:
-        hint = ("" if mapping and mapping.variables else
-                f"; connect it through a mapping (--{role}-mapping FILE) that covers each "
-                "difference")
-        raise ConfigurationError(
-            f"{role} FMU {Path(path).name} does not meet the interface contract "
-            f"(docs/interface.md){hint}:\n" + "\n".join(f"  {f}" for f in bad))
+        raise refusal(path, role, mapping, bad)
     return found
 
 
-__all__ = ["Finding", "check_fmu", "errors", "require_contract"]
+__all__ = ["Finding", "check_fmu", "errors", "read_md", "require_contract", "resolve"]

@@ -59,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write the paper's figures as PNG")
     r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
-    interop_cli.add_run_arguments(r)
+    interop_cli.add_swap_arguments(r)
     interop_cli.add_parsers(sub)
 
     m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
@@ -80,10 +80,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     m.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
     m.add_argument("--stop-time", type=float, default=1000.0)
-    m.add_argument("--ssp", type=Path, metavar="FILE.ssp",
-                   help="fly the system of this SSP (e.g. from export-ssp) instead")
     m.add_argument("--plant", type=Path, metavar="PATH.fmu")
     m.add_argument("--controller", type=Path, metavar="PATH.fmu")
+    interop_cli.add_swap_arguments(m)
     m.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
     m.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes on this machine (default: number of cores; "
@@ -111,10 +110,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=V1,V2,...",
                    help="an FMU parameter axis, e.g. controller.observer_discretization=exact,"
                         "euler or plant.accel_noise_std=0,0.01 (repeatable)")
-    w.add_argument("--ssp", type=Path, metavar="FILE.ssp",
-                   help="sweep the system of this SSP (e.g. from export-ssp) instead")
     w.add_argument("--plant", type=Path, metavar="PATH.fmu")
     w.add_argument("--controller", type=Path, metavar="PATH.fmu")
+    interop_cli.add_swap_arguments(w)
     w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
     w.add_argument("--stop-time", type=float, default=1000.0)
     w.add_argument("--workers", type=int, default=None,
@@ -144,7 +142,24 @@ def _experiment(args):
         comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
         plant_parameters=params["plant"], controller_parameters=params["controller"],
         stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None),
-        ssp=_ssp_argument(args))
+        ssp=_ssp_argument(args), **_mappings(args))
+
+
+def _mappings(args) -> dict:
+    """--plant-mapping / --controller-mapping: each needs the FMU it maps."""
+    out = {}
+    for role in ("plant", "controller"):
+        path = getattr(args, f"{role}_mapping", None)
+        if path is None:
+            continue
+        if getattr(args, role, None) is None:
+            raise ConfigurationError(f"--{role}-mapping needs --{role} (the FMU it maps)"
+                                     + ("; an SSP carries its own" if getattr(args, "ssp", None)
+                                        else ""))
+        if not Path(path).is_file():
+            raise ConfigurationError(f"--{role}-mapping {path}: no such file")
+        out[f"{role}_mapping"] = Path(path)
+    return out
 
 
 def _require_fmu_files(exp) -> None:
@@ -172,8 +187,15 @@ def _print_summary(summary: dict) -> None:
     width = max(map(len, keys))
     for k in keys:
         v = summary.get(k)
-        text = f"{v:.6g}" if isinstance(v, float) else str(v)
+        text = f"{v:.6g}" if isinstance(v, float) else ("not given" if v is None else str(v))
         print(f"  {k:<{width}}  {text}")
+    if summary.get("end_located_by") == "communication-point":
+        print(f"  the end was located by the master at a communication point ({summary['stop']})"
+              ", the final state interpolated to the crossing")
+    for col, how in summary.get("derived", {}).items():
+        print(f"  derived {col}: {how}")
+    if summary.get("not_given"):
+        print("  not given by the FMUs (left out): " + ", ".join(summary["not_given"]))
     paper = summary.get("paper_downrange_error_km")
     params = summary.get("parameters", {})
     paper_case = (not params.get("plant") and set(params.get("controller", {}))
@@ -202,8 +224,9 @@ def cmd_build(args) -> int:
 def cmd_run(args) -> int:
     from . import experiment as ex  # noqa: PLC0415
 
-    if args.ssp is not None or args.plant_mapping is not None:
-        return interop_cli.cmd_run_ssp(args, _print_summary)
+    if args.ssp is not None and Path(args.ssp).exists() and not (
+            args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
+        return interop_cli.cmd_run_generic_ssp(args, _print_summary)
     exp = _experiment(args)
     ex.check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
@@ -216,12 +239,15 @@ def cmd_run(args) -> int:
         if run_ is None:
             return EXIT_FAILED
         status = EXIT_FAILED
+    for w in run_.warnings:
+        print(f"warning: {w}", file=sys.stderr)
     files = ex.write_outputs(run_, args.out)
     if args.plot and run_.result.time.size > 1:
         from .plots import make_figures  # noqa: PLC0415
 
         files += make_figures(run_, args.out)
-    print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}")
+    print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}"
+          + (f" ({exp.ssp})" if exp.ssp else ""))
     _print_summary(run_.summary)
     print("wrote " + ", ".join(str(f) for f in files))
     if run_.summary.get("status") == "no-termination" and status == EXIT_OK:
@@ -275,7 +301,7 @@ def cmd_sweep(args) -> int:
         axes.append(sw.parse_axis(key.strip(), values))
     base = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
                            fmu_dir=args.fmu_dir, stop_time=args.stop_time,
-                           ssp=_ssp_argument(args))
+                           ssp=_ssp_argument(args), **_mappings(args))
     res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, plots=not args.no_plot)
     names = [a.name for a in axes]

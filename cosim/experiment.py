@@ -1,11 +1,14 @@
-"""The guided-entry experiment: the closed loop of EntryPlant and DragGuidance on the master.
+"""The guided-entry experiment: one flight of a plant and a guidance, and its summary.
 
-This layer knows the entry problem (which FMUs, how they are wired, what the mission
-targets are, what to report); the master below it does not.
+This layer knows the entry problem (what the mission targets are, what to report); the
+system description below it knows how the loop is wired, the master nothing of either.
 
-Data flow: EntryExperiment (a frozen config) -> check() before anything runs -> FMUs built
-if missing or stale -> Master(components, LOOP_CONNECTIONS, parameters) -> Result ->
-summary (a dict) -> trajectory.csv, summary.json, figures.
+Data flow, the same for every run, campaign and sweep: EntryExperiment (a frozen config)
+-> check() before anything runs -> loop.describe(): one SystemDescription (the project's
+own loop, a loop of swapped FMUs through their mappings, or an SSP) -> open_system(): the
+Master -> Result -> finish(): contract names (aliases), the end located, what can be derived
+-> summary (a dict, saying what it derived and what was not given) -> trajectory.csv,
+summary.json, figures.
 """
 
 from __future__ import annotations
@@ -14,7 +17,6 @@ import csv
 import difflib
 import json
 import math
-import zipfile
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Mapping
@@ -26,13 +28,13 @@ from .controller.observer import DISCRETIZATIONS
 from .fmu_src import interface
 from .plant import PlantParameters, Termination
 
-from .component import FmuComponent
-from .errors import ConfigurationError, CosimulationError, FmuLoadError
-from .master import Connection, Master, Result, Settings
+from .description import SystemDescription, apply_aliases, locate_end, open_system
+from .description import translate_parameters
+from .errors import ConfigurationError, CosimulationError
+from .loop import (CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, describe, ensure_fmus,
+                   fmu_is_current, mapping_of, mapping_to_dict)
+from .master import Master, Result, Settings
 
-DEFAULT_FMU_DIR = Path("build") / "fmu"
-PLANT_FMU_NAME = "EntryPlant.fmu"
-CONTROLLER_FMU_NAME = "DragGuidance.fmu"
 TARGET_ALTITUDE = 10.0e3  # [m] Table 1
 TARGET_DOWNRANGE = 3397.0e3 * math.radians(12.2)  # [m] r0 * 12.2 deg = 723.32 km
 PAPER_DOWNRANGE_ERROR_KM = {"measured": 0.00475, "observer": 0.0722}
@@ -60,15 +62,24 @@ class EntryExperiment:
     # or through the SSP's aliases). Parameters given here override its bindings, by the
     # FMUs' own variable names; drag_rate is then the SSP's unless set as a parameter.
     ssp: Path | None = None
+    # How a swapped FMU meets the contract (cosim/mapping.py): a mapping file (Path), or a
+    # Mapping, or its dict form; parameters above are then still by contract names.
+    plant_mapping: object = None
+    controller_mapping: object = None
 
     _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
+    _MAPPINGS = ("plant_mapping", "controller_mapping")
 
     def to_dict(self) -> dict:
-        """Plain JSON-able fields (paths as strings): how an experiment travels to workers."""
+        """Plain JSON-able fields (paths as strings, mappings with their content): how an
+        experiment travels to workers (no shared file system needed)."""
         d = {f.name: getattr(self, f.name) for f in fields(self)}
         for k in self._PATHS:
             if d[k] is not None:
                 d[k] = str(d[k])
+        for k in self._MAPPINGS:
+            if d[k] is not None:
+                d[k] = mapping_to_dict(mapping_of(d[k], k.partition("_")[0]))
         d["plant_parameters"] = dict(self.plant_parameters)
         d["controller_parameters"] = dict(self.controller_parameters)
         return d
@@ -80,6 +91,15 @@ class EntryExperiment:
             if d.get(k) is not None:
                 d[k] = Path(d[k])
         return cls(**d)
+
+    def mapping_label(self, component: str) -> str | None:
+        """The mapping of a component as a string (its file, or its source), or None."""
+        m = getattr(self, f"{component}_mapping")
+        if m is None:
+            return None
+        if isinstance(m, dict):
+            return str(m.get("source", "mapping"))
+        return str(getattr(m, "source", m))
 
     def controller_rate(self) -> int:
         """T_c / h as a whole number of plant steps (1 when T_c is not given)."""
@@ -214,62 +234,18 @@ def check_dispersed_names(exp: EntryExperiment, variables) -> None:
         raise ConfigurationError("; ".join(problems))
 
 
-def fmu_is_current(path: Path, spec) -> bool:
-    """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
-    from .fmu_src.build import bundle_name  # noqa: PLC0415
-
-    try:
-        with zipfile.ZipFile(path) as z:
-            module = z.read("resources/slavemodule.txt").decode().strip()
-    except (OSError, KeyError, zipfile.BadZipFile):
-        return False
-    return module == f"{bundle_name(spec)}_slave"
-
-
-def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Path]:
-    """Build the project's FMUs into fmu_dir unless they are there and current."""
-    from .fmu_src.build import SPECS, build_all  # noqa: PLC0415
-
-    paths = [Path(fmu_dir) / f"{s.name}.fmu" for s in SPECS]
-    if force or not all(fmu_is_current(p, s) for p, s in zip(paths, SPECS)):
-        build_all(fmu_dir)
-    return paths
-
-
 def open_master(exp: EntryExperiment) -> Master:
-    """Load both FMUs and wire the closed loop (built first where they are the project's),
-    or load the SSP's system (the master then carries it as .system)."""
-    if exp.ssp is not None:
-        from .ssp import read_ssp  # noqa: PLC0415
-        from .system import open_system  # noqa: PLC0415
-
-        if not Path(exp.ssp).exists():
-            raise FmuLoadError(f"--ssp {exp.ssp}: no such file")
-        system = read_ssp(exp.ssp)
-        try:
-            names = {n for n, _ in system.components}
-            if not {"plant", "controller"} <= names:
-                raise ConfigurationError(f"{exp.ssp}: its components are {sorted(names)}; an "
-                                         "entry experiment needs 'plant' and 'controller'")
-            master = open_system(system, exp.parameters())
-        except Exception:
-            system.cleanup()
-            raise
-        master.system = system
-        return master
-    if exp.own_fmu("plant") or exp.own_fmu("controller"):
-        ensure_fmus(exp.fmu_dir)
-    components = []
+    """The Master of the experiment's system (loop.describe: built, checked, wired); the
+    description travels with it as master.system."""
+    system = describe(exp)
+    if exp.ssp is None:
+        # The bindings of an SSP stay; a loop's are this experiment's, which each run sets
+        # (run_parameters), so a reused master carries none from an earlier run.
+        system.parameters = {}
     try:
-        for comp in COMPONENTS:
-            c = FmuComponent(comp, exp.fmu_path(comp))
-            components.append(c)
-            c.check_parameters(exp.parameters()[comp])
-        conns = [Connection(*x) for x in interface.LOOP_CONNECTIONS]
-        return Master(components, conns, exp.parameters())
+        return open_system(system, exp.parameters() if exp.ssp is not None else None)
     except Exception:
-        for c in components:
-            c.close()
+        system.cleanup()
         raise
 
 
@@ -279,61 +255,93 @@ class EntryRun:
     result: Result
     summary: dict
     units: dict[str, str]
+    warnings: list[str] = field(default_factory=list)  # e.g. a foreign SSP's schema errors
 
 
 def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
-    """Check, (build,) load, fly and summarize one experiment. A failure in flight raises
-    CosimulationError with the partial EntryRun in .partial_run."""
+    """Check, describe (build, check the contract, wire), load, fly and summarize one
+    experiment. master: an open Master of the same system (open_master), reused with its
+    components reset. A failure in flight raises CosimulationError with the partial EntryRun
+    in .partial_run."""
     check(exp)
     own = master is None
-    if own:  # a swapped FMU must meet the contract, before anything runs
-        require_swapped_contracts(exp)
     master = master or open_master(exp)
     try:
+        system = master.system or SystemDescription("loop", [(c.name, None)
+                                                           for c in master.components], [])
+        settings, params = run_settings(exp, system), run_parameters(exp, master)
         units = _units(master)
-        settings, params = exp.settings(), exp.parameters()
-        system = getattr(master, "system", None)
-        if system is not None:  # an SSP: its stop signal, its bindings under ours
-            settings = replace(settings, stop_signal=system.stop_signal)
-            params = {c: {**system.parameters.get(c, {}), **params.get(c, {})}
-                      for c in set(system.parameters) | set(params)}
-
-        def summary_of(result):
-            if system is not None:
-                from .system import apply_aliases  # noqa: PLC0415
-
-                apply_aliases(result, system)
-            s = summarize(result, exp)
-            if system is not None:
-                s.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
-                    params.get("controller", {}).get("drag_rate_source", "observer")))
-            return s
-
         try:
             result = master.run(settings, params)
         except CosimulationError as err:
             if err.partial is not None:
-                summary = summary_of(err.partial)
+                finish(err.partial, master)
+                summary = summarize(err.partial, exp, master)
                 summary.update(status="failed", error=str(err))
-                err.partial_run = EntryRun(exp, err.partial, summary, units)
+                err.partial_run = EntryRun(exp, err.partial, summary, units,
+                                           list(system.warnings))
             raise
-        return EntryRun(exp, result, summary_of(result), units)
+        finish(result, master)
+        return EntryRun(exp, result, summarize(result, exp, master), units,
+                        list(system.warnings))
     finally:
         if own:
             close_master(master)
 
 
-def require_swapped_contracts(exp: EntryExperiment) -> None:
-    """A swapped FMU (--plant/--controller) must meet the contract of docs/interface.md:
-    ConfigurationError with the whole list of differences otherwise. (An SSP carries its
-    own mapping in its connections and is not checked here.)"""
-    if exp.ssp is not None:
-        return
-    from .check import require_contract  # noqa: PLC0415
+def run_settings(exp: EntryExperiment, system: SystemDescription) -> Settings:
+    """The experiment's master settings with the system's stop (signal or condition)."""
+    sc = system.stop_condition
+    return replace(exp.settings(), stop_signal=system.stop_signal,
+                   stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
+                                                      sc.threshold))
 
-    for comp in COMPONENTS:
-        if not exp.own_fmu(comp):
-            require_contract(exp.fmu_path(comp), comp)
+
+def run_parameters(exp: EntryExperiment, master: Master) -> dict:
+    """The system's bindings, under the experiment's parameters (contract or FMU names,
+    translated through the system's aliases). drag_rate_source is left out for a guidance
+    that has no such parameter unless it was asked for."""
+    system = master.system
+    have = {c.name: set(getattr(c, "variables", ())) for c in master.components}
+    optional = set()
+    if "drag_rate_source" not in exp.controller_parameters and exp.drag_rate == "observer":
+        optional.add("drag_rate_source")
+    if system is None:
+        return exp.parameters()
+    mine = translate_parameters(system, exp.parameters(), have, {"controller": optional})
+    return {c: {**system.parameters.get(c, {}), **mine.get(c, {})}
+            for c in set(system.parameters) | set(mine)}
+
+
+def finish(result: Result, master: Master) -> Result:
+    """Contract names for the mapped columns, the end located by a stop condition
+    (interpolated to the crossing), and result.metadata['stop'] saying what ended the run."""
+    system = master.system
+    if system is None:
+        return result
+    real = {f"{c.name}.{n}" for c in master.components for n, v in
+            getattr(c, "variables", {}).items() if v.causality == "output" and v.type == "Real"}
+    t_end = locate_end(result, system, real)
+    apply_aliases(result, system)
+    if t_end is not None:
+        result.metadata["end_time"] = t_end
+        result.metadata["stop"] = {"condition": str(system.stop_condition)}
+    elif system.stop_signal is not None:
+        comp, name = system.stop_signal
+        var = getattr(master.by_name.get(comp), "variables", {}).get(name)
+        result.metadata["stop"] = {"signal": f"{comp}.{name}",
+                                   "type": getattr(var, "type", "Integer")}
+    return result
+
+
+def require_swapped_contracts(exp: EntryExperiment) -> None:
+    """A swapped FMU (--plant/--controller, with its mapping) must meet the contract of
+    docs/interface.md, and the pair must make a loop: ConfigurationError with the whole list
+    of problems otherwise. (An SSP carries its own wiring and is not checked here.)"""
+    if exp.ssp is not None or (exp.own_fmu("plant") and exp.own_fmu("controller")
+                               and exp.plant_mapping is None and exp.controller_mapping is None):
+        return
+    describe(exp).cleanup()
 
 
 def close_master(master: Master) -> None:
@@ -347,12 +355,18 @@ def close_master(master: Master) -> None:
 
 
 def _units(master: Master) -> dict[str, str]:
+    """Column -> unit: the FMUs' declared units, the contract's for contract-named columns."""
     units = {}
     for c in master.components:
         variables = getattr(c, "variables", {})
         for name in c.output_names:
             var = variables.get(name)
             units[f"{c.name}.{name}"] = (getattr(var, "unit", None) or "") if var else ""
+    system = master.system
+    for a in (system.aliases if system is not None else ()):
+        var = {v.name: v for v in TABLES.get(a.component, ())}.get(a.name)
+        if var is not None and var.causality == "output":
+            units[f"{a.component}.{a.name}"] = var.unit if var.unit != "1" else ""
     return units
 
 
@@ -371,47 +385,154 @@ def reference() -> ReferenceProfile:
     return _REFERENCE[0]
 
 
-def summarize(result: Result, exp: EntryExperiment) -> dict:
-    """The summary.json content: end state and errors against the mission targets."""
+_PLANT_TABLE = {v.name: v for v in interface.PLANT_VARIABLES}
+
+
+def contract_parameter(exp: EntryExperiment, master: Master | None, name: str) -> float:
+    """A plant parameter's value in contract units: as the experiment sets it, else the
+    FMU's start value (through the system's alias), else the contract's default."""
+    value = dict(exp.plant_parameters).get(name)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    system = getattr(master, "system", None)
+    comp = getattr(master, "by_name", {}).get("plant")
+    variables = getattr(comp, "variables", {})
+    a = system.alias("plant", name) if system is not None else None
+    fmu_name = a.variable if a is not None else name
+    bound = (system.parameters.get("plant", {}) if system is not None else {}).get(fmu_name)
+    var = variables.get(fmu_name)
+    raw = bound if bound is not None else (getattr(var, "start", None) if var else None)
+    if raw is not None:
+        try:
+            x = float(raw)
+            return x * a.factor + a.offset if a is not None else x
+        except (TypeError, ValueError):
+            pass
+    return float(_PLANT_TABLE[name].start)
+
+
+def derive(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
+    """Add the summary's plant columns the plant does not give, from those it does (the
+    derivations of docs/interface.md); returns {column: how} of what it derived."""
+    from .plant.geometry import EntryFrame  # noqa: PLC0415
+
+    col = result.columns
+    done = {}
+    r0 = None
+    if "plant.altitude" not in col and "plant.radius" in col:
+        r0 = contract_parameter(exp, master, "planet_radius")
+        col["plant.altitude"] = col["plant.radius"] - r0
+        done["plant.altitude"] = interface.DERIVATIONS["altitude"] + f" (r0 = {r0:g} m)"
+    if ("plant.downrange" not in col or "plant.crossrange" not in col) and \
+            {"plant.longitude", "plant.latitude"} <= set(col):
+        r0 = r0 or contract_parameter(exp, master, "planet_radius")
+        frame = EntryFrame(contract_parameter(exp, master, "initial_longitude"),
+                           contract_parameter(exp, master, "initial_latitude"),
+                           contract_parameter(exp, master, "initial_heading"), r0)
+        ranges = np.array([frame.ranges(lo, la) for lo, la in
+                           zip(col["plant.longitude"], col["plant.latitude"])]).reshape(-1, 2)
+        for i, name in enumerate(("downrange", "crossrange")):
+            if f"plant.{name}" not in col:
+                col[f"plant.{name}"] = ranges[:, i]
+                done[f"plant.{name}"] = interface.DERIVATIONS[name]
+    if "plant.state_time" not in col:
+        t = np.array(result.time, dtype=float)
+        if "end_time" in result.metadata:
+            t[-1] = result.metadata["end_time"]
+        col["plant.state_time"] = t
+        done["plant.state_time"] = (interface.DERIVATIONS["state_time"]
+                                    + (", the crossing time at the end"
+                                       if "end_time" in result.metadata else ""))
+    elif "end_time" in result.metadata:
+        col["plant.state_time"][-1] = result.metadata["end_time"]
+    result.metadata.setdefault("derived", {}).update(done)
+    return done
+
+
+def _termination(result: Result, exp: EntryExperiment, master, stop: dict) -> str:
+    if result.ended_by == "stop-time":
+        return "stop-time"
+    if result.ended_by == "error":
+        return "error"
+    col = result.columns
+    if stop.get("type", "Integer") == "Integer" and "plant.termination" in col:
+        code = int(result.final("plant.termination"))
+        try:
+            return Termination(code).label
+        except ValueError:
+            return f"code-{code}"
+    # A Boolean/Real stop signal or a condition says that the flight ended, not why: tell
+    # from the end state (ground, or the trigger velocity reached), else "stop-signal".
+    if "plant.altitude" in col and result.final("plant.altitude") <= 0.0:
+        return "ground-impact"
+    if "plant.velocity" in col:
+        v_trig = contract_parameter(exp, master, "trigger_velocity")
+        if result.final("plant.velocity") <= v_trig * (1 + 1e-6) + 1e-6:
+            return "velocity-trigger"
+    return "stop-condition" if "condition" in stop else "stop-signal"
+
+
+def summarize(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
+    """The summary.json content: end state and errors against the mission targets, from the
+    outputs the plant and the guidance give (and what can be derived from them); says what it
+    derived (`derived`) and what was not given (`not_given`), and how the end was located."""
+    derive(result, exp, master)
     col = result.columns
     t_state = col["plant.state_time"]
     ref = reference()
     d_ref = ref.drag_values(t_state)
-    code = int(result.final("plant.termination"))
-    try:
-        termination = Termination(code).label
-    except ValueError:
-        termination = f"code-{code}"
-    if result.ended_by == "stop-time" and code == 0:
-        termination = "stop-time"
+    stop = result.metadata.get("stop", {"signal": "plant.termination", "type": "Integer"})
+    termination = _termination(result, exp, master, stop)
+    not_given = []
+
+    def final(name, scale=1.0):
+        key = f"plant.{name}"
+        if key not in col:
+            not_given.append(key)
+            return None
+        return result.final(key) / scale
+
     est = col.get("controller.drag_rate_estimate")
     # Controller samples where the plant's state is at the communication time: every N-th
     # row (N = T_c / h), less the last row of a flight that ended inside a step, whose
     # controller values belong to the next sample.
     n = exp.controller_rate()
     synced = (t_state == result.time) & (np.arange(len(t_state)) % n == 0)
-    drag_true = col.get("plant.drag_accel_true", col["plant.drag_accel"])
-    est_err = (est - col["plant.drag_rate"])[synced] if est is not None else None
+    drag = col.get("plant.drag_accel_true", col.get("plant.drag_accel"))
+    rate = col.get("plant.drag_rate")
+    est_err = (est - rate)[synced] if est is not None and rate is not None else None
+    alt, down = final("altitude"), final("downrange")
+    fpa = final("flight_path_angle")
+    cross = final("crossrange", 1e3)
+    if result.ended_by == "stop-condition":
+        located = "communication-point"
+    elif result.ended_by == "stop-signal":
+        located = "plant"
+    else:
+        located = None
     summary = {
-        "status": "ok" if result.ended_by == "stop-signal" else "no-termination",
+        "status": "ok" if result.ended_by in ("stop-signal", "stop-condition")
+        else "no-termination",
         "termination": termination,
-        "downrange_error_km": (result.final("plant.downrange") - TARGET_DOWNRANGE) / 1e3,
-        "altitude_error_km": (result.final("plant.altitude") - TARGET_ALTITUDE) / 1e3,
-        "crossrange_km": result.final("plant.crossrange") / 1e3,
-        "final_time_s": result.final("plant.state_time"),
-        "final_velocity_mps": result.final("plant.velocity"),
-        "final_altitude_km": result.final("plant.altitude") / 1e3,
-        "final_downrange_km": result.final("plant.downrange") / 1e3,
-        "final_flight_path_angle_deg": math.degrees(result.final("plant.flight_path_angle")),
+        "end_located_by": located,
+        "stop": stop.get("condition") or stop.get("signal"),
+        "downrange_error_km": None if down is None else (down - TARGET_DOWNRANGE) / 1e3,
+        "altitude_error_km": None if alt is None else (alt - TARGET_ALTITUDE) / 1e3,
+        "crossrange_km": cross,
+        "final_time_s": float(t_state[-1]),
+        "final_velocity_mps": final("velocity"),
+        "final_altitude_km": None if alt is None else alt / 1e3,
+        "final_downrange_km": None if down is None else down / 1e3,
+        "final_flight_path_angle_deg": None if fpa is None else math.degrees(fpa),
         "comm_step_s": exp.comm_step,
         "controller_period_s": exp.comm_step * exp.controller_rate(),
         "scheme": exp.scheme,
         "drag_rate_source": exp.drag_rate,
         "communication_steps": result.steps,
-        "drag_error_rms": _rms(drag_true - d_ref),
-        "drag_rate_estimate_error_rms": _rms(est_err) if est is not None else None,
+        "drag_error_rms": _rms(drag - d_ref) if drag is not None else None,
+        "drag_rate_estimate_error_rms": _rms(est_err) if est_err is not None else None,
         "drag_rate_estimate_error_max": (float(np.max(np.abs(est_err), initial=0.0))
-                                         if est is not None else None),
+                                         if est_err is not None else None),
         "target_downrange_km": TARGET_DOWNRANGE / 1e3,
         "target_altitude_km": TARGET_ALTITUDE / 1e3,
         "paper_downrange_error_km": PAPER_DOWNRANGE_ERROR_KM.get(exp.drag_rate),
@@ -419,18 +540,33 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
         "controller_fmu": str(exp.fmu_path("controller")),
         "parameters": exp.parameters(),
     }
+    for comp in ("plant", "controller"):
+        label = exp.mapping_label(comp)
+        if label is not None:
+            summary[f"{comp}_mapping"] = label
+    if drag is None:
+        not_given.append("plant.drag_accel")
+    if est is None:
+        not_given.append("controller.drag_rate_estimate")
     if "controller.bank_cos_unsaturated" in col:
         u_raw = col["controller.bank_cos_unsaturated"][synced]
         summary["saturated_fraction"] = float(np.mean(np.abs(u_raw) > 1.0))
+    else:
+        not_given.append("controller.bank_cos_unsaturated")
     if "controller.bank_angle" in col:
         sigma = col["controller.bank_angle"][synced]
         rates = np.abs(np.diff(sigma)) / (n * exp.comm_step)
         summary["peak_bank_rate_degps"] = float(np.degrees(rates.max(initial=0.0)))
-    if est is not None:
+    if est_err is not None:
         # Stable: the estimate error never grows past the drag rate's own peak (a diverging
         # observer exceeds it within a few samples; a converged one stays orders below).
-        peak = float(np.max(np.abs(col["plant.drag_rate"][synced]), initial=0.0))
+        peak = float(np.max(np.abs(rate[synced]), initial=0.0))
         summary["observer_stable"] = bool(summary["drag_rate_estimate_error_max"] <= peak)
+    derived = result.metadata.get("derived", {})
+    if derived:
+        summary["derived"] = dict(derived)
+    if not_given:
+        summary["not_given"] = sorted(set(not_given))
     return summary
 
 
@@ -466,6 +602,6 @@ def _jsonable(obj):
 
 
 __all__ = [
-    "EntryExperiment", "EntryRun", "check", "ensure_fmus", "open_master", "parse_assignment",
-    "run", "summarize", "write_outputs",
+    "EntryExperiment", "EntryRun", "check", "derive", "ensure_fmus", "finish", "fmu_is_current",
+    "open_master", "parse_assignment", "run", "summarize", "write_outputs",
 ]

@@ -1,4 +1,9 @@
-"""The CLI's interoperability commands: export-ssp, check, and run --ssp / --plant-mapping.
+"""The CLI's interoperability commands (export-ssp, check) and the options every command that
+flies shares for swapping a component (--ssp, --plant-mapping, --controller-mapping).
+
+A run, a campaign or a sweep of swapped FMUs or of an SSP takes the same path as the
+project's own loop (cosim/experiment.py: one system description, then the master); only an
+SSP whose components are not an entry loop gets the generic run below.
 
 Exit codes as in cosim/cli.py: 0 success, 1 failed (or: check found errors), 2 bad input.
 """
@@ -6,35 +11,43 @@ Exit codes as in cosim/cli.py: 0 success, 1 failed (or: check found errors), 2 b
 from __future__ import annotations
 
 import sys
-import tempfile
 from pathlib import Path
 
-from .errors import ConfigurationError, CosimulationError, FmuLoadError
+from .errors import ConfigurationError, CosimulationError
 
 EXIT_OK, EXIT_FAILED = 0, 1
 
 
-def add_run_arguments(r) -> None:
-    r.add_argument("--ssp", type=Path, metavar="FILE.ssp",
-                   help="run this SSP system (components, connections with "
-                        "LinearTransformations, parameter bindings) instead of the built-in loop; "
-                        "--set overrides its parameters")
+def add_swap_arguments(r, ssp: bool = True) -> None:
+    """--plant-mapping / --controller-mapping (and --ssp) for run, mc, sweep."""
+    if ssp:
+        r.add_argument("--ssp", type=Path, metavar="FILE.ssp",
+                       help="fly this SSP system (components, connections with "
+                            "LinearTransformations, parameter bindings) instead of the "
+                            "built-in loop; --set overrides its parameters")
     r.add_argument("--plant-mapping", type=Path, metavar="FILE.toml",
                    help="connect the --plant FMU through this mapping (its names and units "
                         "for the contract's, e.g. examples/EntryPlantC.mapping.toml)")
+    r.add_argument("--controller-mapping", type=Path, metavar="FILE.toml",
+                   help="connect the --controller FMU through this mapping (which plant "
+                        "signal feeds each of its inputs, its names and units)")
+
+
+def add_run_arguments(r) -> None:
+    add_swap_arguments(r)
 
 
 def add_parsers(sub) -> None:
     e = sub.add_parser("export-ssp", help="write the closed loop as an SSP 1.0 archive")
     e.add_argument("out", type=Path, metavar="OUT.ssp")
     e.add_argument("--plant", type=Path, metavar="PATH.fmu", help="plant FMU (default: ours)")
-    e.add_argument("--plant-mapping", type=Path, metavar="FILE.toml",
-                   help="mapping of the --plant FMU onto the contract")
     e.add_argument("--controller", type=Path, metavar="PATH.fmu",
                    help="guidance FMU (default: ours)")
+    add_swap_arguments(e, ssp=False)
     e.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
     e.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
-                   help="a parameter binding written into the SSP (repeatable)")
+                   help="a parameter binding written into the SSP, by contract or FMU name "
+                        "(repeatable)")
     e.add_argument("--ssv", action="store_true",
                    help="write parameter bindings as .ssv files instead of inline")
     e.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
@@ -45,62 +58,86 @@ def add_parsers(sub) -> None:
     c.add_argument("fmu", type=Path, metavar="FMU")
     c.add_argument("--role", required=True, choices=("plant", "controller"))
     c.add_argument("--mapping", type=Path, metavar="FILE.toml",
-                   help="check through this mapping (names, gain/offset)")
+                   help="check through this mapping (names, units, gain/offset)")
+    c.add_argument("--plant-mapping", type=Path, metavar="FILE.toml",
+                   help="the same as --mapping, for --role plant")
+    c.add_argument("--controller-mapping", type=Path, metavar="FILE.toml",
+                   help="the same as --mapping, for --role controller")
+    c.add_argument("--suggest-mapping", type=Path, metavar="OUT.toml",
+                   help="write a draft mapping for this FMU (matched by names, units and "
+                        "descriptions; every guess is marked) to OUT.toml")
 
 
 def _parameters(sets, drag_rate):
     from .experiment import parse_assignment  # noqa: PLC0415
 
-    params = {"plant": {}, "controller": {"drag_rate_source": drag_rate}}
+    params = {"plant": {}, "controller": {}}
+    if drag_rate != "observer":
+        params["controller"]["drag_rate_source"] = drag_rate
     for text in sets:
         comp, var, value = parse_assignment(text)
         params[comp][var] = value
     return params
 
 
-def _loop_system(plant, plant_mapping, controller, params, fmu_dir):
-    from .check import require_contract  # noqa: PLC0415
-    from .experiment import ensure_fmus  # noqa: PLC0415
-    from .mapping import load_mapping  # noqa: PLC0415
-    from .system import entry_loop_system  # noqa: PLC0415
-
-    if plant_mapping is not None and plant is None:
-        raise ConfigurationError("--plant-mapping needs --plant (the FMU it maps)")
-    for label, path in (("--plant", plant), ("--controller", controller)):
-        if path is not None and not Path(path).is_file():
-            raise FmuLoadError(f"{label} {path}: no such file")
-    mapping = load_mapping(plant_mapping, "plant") if plant_mapping else None
-    if plant is None or controller is None:
-        own_plant, own_ctrl = ensure_fmus(fmu_dir)
-        plant = plant or own_plant
-        controller = controller or own_ctrl
-    if plant != Path(fmu_dir) / "EntryPlant.fmu" or mapping is not None:
-        require_contract(plant, "plant", mapping)
-    return entry_loop_system(Path(plant), Path(controller), mapping, None, params)
-
-
 def cmd_export_ssp(args) -> int:
+    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .loop import describe  # noqa: PLC0415
     from .ssp import write_ssp  # noqa: PLC0415
 
-    system = _loop_system(args.plant, args.plant_mapping, args.controller,
-                          _parameters(args.set, args.drag_rate), args.fmu_dir)
+    for role in ("plant", "controller"):
+        if getattr(args, f"{role}_mapping") is not None and getattr(args, role) is None:
+            raise ConfigurationError(f"--{role}-mapping needs --{role} (the FMU it maps)")
+    params = _parameters(args.set, args.drag_rate)
+    exp = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
+                          fmu_dir=args.fmu_dir, plant_parameters=params["plant"],
+                          controller_parameters=params["controller"],
+                          plant_mapping=args.plant_mapping,
+                          controller_mapping=args.controller_mapping)
+    system = describe(exp)
     out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
     print(out)
     return EXIT_OK
+
+
+def _role_mapping(args):
+    given = [(flag, p) for flag, p in (("--mapping", args.mapping),
+                                       (f"--{args.role}-mapping",
+                                        getattr(args, f"{args.role}_mapping")))
+             if p is not None]
+    other = "controller" if args.role == "plant" else "plant"
+    if getattr(args, f"{other}_mapping") is not None:
+        raise ConfigurationError(f"--{other}-mapping: this check is of the {args.role}; give "
+                                 f"its mapping with --mapping or --{args.role}-mapping")
+    if len(given) > 1:
+        raise ConfigurationError(f"{given[0][0]} and {given[1][0]}: give the mapping once")
+    return given[0][1] if given else None
 
 
 def cmd_check(args) -> int:
     from .check import check_fmu, errors  # noqa: PLC0415
     from .mapping import load_mapping  # noqa: PLC0415
 
-    mapping = load_mapping(args.mapping, args.role) if args.mapping else None
+    path = _role_mapping(args)
+    mapping = load_mapping(path, args.role) if path else None
+    if args.suggest_mapping is not None:
+        from .suggest import write_suggestion  # noqa: PLC0415
+
+        out, n_guess = write_suggestion(args.fmu, args.role, args.suggest_mapping)
+        print(f"wrote {out}: a draft {args.role} mapping, {n_guess} line(s) marked as guesses; "
+              f"edit it, then: entry-cosim check {args.fmu} --role {args.role} --mapping {out}")
+        return EXIT_OK
     found = check_fmu(args.fmu, args.role, mapping)
-    for f in found:
+    order = {"error": 0, "warning": 1, "note": 2}
+    for f in sorted(found, key=lambda f: order.get(f.severity, 3)):
         print(f"  {f}")
     bad = errors(found)
     verdict = (f"{len(bad)} error(s): does NOT meet" if bad else "meets")
+    notes = sum(f.severity == "note" for f in found)
+    warns = sum(f.severity == "warning" for f in found)
     print(f"{args.fmu.name} {verdict} the {args.role} contract (docs/interface.md)"
-          + (f" through {args.mapping}" if args.mapping else ""))
+          + (f" through {path}" if path else "")
+          + (f"; {warns} warning(s), {notes} note(s)" if warns or notes else ""))
     return EXIT_FAILED if bad else EXIT_OK
 
 
@@ -113,69 +150,56 @@ def _units(system) -> dict[str, str]:
         for v in md.modelVariables:
             if v.causality == "output":
                 units[f"{name}.{v.name}"] = v.unit or ""
-    for a in system.aliases:
-        units.setdefault(f"{a.component}.{a.name}", "")
     return units
 
 
-def _generic_summary(result, system) -> dict:
-    return {"status": "ok" if result.ended_by == "stop-signal" else "no-termination",
-            "termination": result.ended_by, "final_time_s": float(result.time[-1]),
-            "communication_steps": result.steps, "ssp": str(system.source)}
-
-
-def cmd_run_ssp(args, print_summary) -> int:
-    """`entry-cosim run --ssp FILE` or `run --plant X --plant-mapping M` (turned into an SSP)."""
+def cmd_run_generic_ssp(args, print_summary) -> int:
+    """`entry-cosim run --ssp FILE` of a system that is not an entry loop (no components
+    named plant and controller): run it, record every output, a generic summary."""
     from . import experiment as ex  # noqa: PLC0415
-    from .ssp import read_ssp, write_ssp  # noqa: PLC0415
-    from .system import entry_experiment_for, run_system  # noqa: PLC0415
+    from .description import apply_aliases, run_system  # noqa: PLC0415
+    from .ssp import read_ssp  # noqa: PLC0415
 
-    if args.ssp is not None and (args.plant or args.controller or args.plant_mapping):
-        raise ConfigurationError("--ssp describes the whole system: give it without --plant, "
-                                 "--controller or --plant-mapping")
-    with tempfile.TemporaryDirectory(prefix="entry_ssp_") as tmp:
-        if args.ssp is not None:
-            system = read_ssp(args.ssp)
-            overrides = {}
-            for text in args.set:
-                comp, var, value = ex.parse_assignment(text)
-                overrides.setdefault(comp, {})[var] = value
-        else:
-            loop = _loop_system(args.plant, args.plant_mapping, args.controller,
-                                _parameters(args.set, args.drag_rate), args.fmu_dir)
-            system = read_ssp(write_ssp(loop, Path(tmp) / "mapped.ssp"))
-            overrides = {}
+    system = read_ssp(args.ssp)
+    try:
+        for w in system.warnings:
+            print(f"warning: {w}", file=sys.stderr)
+        overrides = {}
+        for text in args.set:
+            comp, var, value = ex.parse_assignment(text)
+            overrides.setdefault(comp, {})[var] = value
+        status = EXIT_OK
         try:
-            status = EXIT_OK
-            try:
-                result = run_system(system, comm_step=args.comm_step, scheme=args.scheme,
-                                    stop_time=args.stop_time, overrides=overrides)
-            except CosimulationError as err:
-                print(f"error: {err}", file=sys.stderr)
-                if err.partial is None:
-                    return EXIT_FAILED
-                from .system import apply_aliases  # noqa: PLC0415
-
-                result, status = apply_aliases(err.partial, system), EXIT_FAILED
-            for comp, values in overrides.items():
-                system.parameters.setdefault(comp, {}).update(values)
-            exp = entry_experiment_for(system, args.comm_step, args.scheme)
-            try:
-                summary = ex.summarize(result, exp) if exp is not None else None
-            except KeyError:  # not the entry loop's outputs: a generic summary
-                summary = None
-            if summary is None:
-                summary = _generic_summary(result, system)
-                exp = exp or ex.EntryExperiment(comm_step=args.comm_step, scheme=args.scheme)
-            summary["ssp"] = str(args.ssp) if args.ssp else None
-            files = ex.write_outputs(ex.EntryRun(exp, result, summary, _units(system)), args.out)
-        finally:
-            system.cleanup()
-    print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}"
-          + (f" ({args.ssp})" if args.ssp else f" ({args.plant} through {args.plant_mapping})"))
+            result = run_system(system, comm_step=args.comm_step, scheme=args.scheme,
+                                stop_time=args.stop_time, overrides=overrides)
+        except CosimulationError as err:
+            print(f"error: {err}", file=sys.stderr)
+            if err.partial is None:
+                return EXIT_FAILED
+            result, status = apply_aliases(err.partial, system), EXIT_FAILED
+        summary = {"status": "ok" if result.ended_by != "stop-time" else "no-termination",
+                   "termination": result.ended_by, "final_time_s": float(result.time[-1]),
+                   "communication_steps": result.steps, "ssp": str(args.ssp)}
+        exp = ex.EntryExperiment(comm_step=args.comm_step, scheme=args.scheme)
+        files = ex.write_outputs(ex.EntryRun(exp, result, summary, _units(system)), args.out)
+    finally:
+        system.cleanup()
+    print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'} ({args.ssp})")
     print_summary(summary)
     print("wrote " + ", ".join(str(f) for f in files))
     return status
 
 
-__all__ = ["add_parsers", "add_run_arguments", "cmd_check", "cmd_export_ssp", "cmd_run_ssp"]
+def is_entry_ssp(path) -> bool:
+    """Has the SSP components named plant and controller (an entry loop)?"""
+    from .ssp import read_ssp  # noqa: PLC0415
+
+    system = read_ssp(path)
+    try:
+        return {"plant", "controller"} <= {n for n, _ in system.components}
+    finally:
+        system.cleanup()
+
+
+__all__ = ["add_parsers", "add_run_arguments", "add_swap_arguments", "cmd_check",
+           "cmd_export_ssp", "cmd_run_generic_ssp", "is_entry_ssp"]

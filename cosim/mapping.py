@@ -7,18 +7,29 @@ A mapping is a small TOML file, for one role (plant or controller):
     bank_angle = { name = "bank_cmd_deg", gain = 57.29577951308232 }
     velocity = "speed"
 
-Each key is a contract name (docs/interface.md); the value is the FMU's name for it, and,
-when the FMU uses other units, the linear relation  FMU value = gain * contract value + offset
-(both directions: for an input the master sends gain * x + offset; for an output it reads
-(y - offset) / gain). Contract variables not listed keep their names, unscaled.
+Each key is a contract name (docs/interface.md); the value is the FMU's name for it, and
+the linear relation  FMU value = gain * contract value + offset  (both directions: for an
+input the master sends gain * x + offset; for an output it reads (y - offset) / gain).
 
-`entry-cosim run --plant X.fmu --plant-mapping M.toml` turns the mapping into an SSP system
-(connections with LinearTransformations) and runs that.
+* A name alone (`velocity = "v_nav_kms"`) converts through the units both sides declare: the
+  contract's SI unit and the FMU's unit definition (BaseUnit factor and offset), e.g. km/s,
+  deg, km or degC. A dimension mismatch, or an FMU unit that is not declared when the
+  contract's is not dimensionless, is refused by resolve_entry() naming both.
+* An explicit gain and/or offset overrides the units.
+* A controller mapping's keys are the guidance's contract names or any plant output of the
+  contract: `altitude = { name = "alt_nav_km" }` feeds the plant's altitude into the
+  guidance's input alt_nav_km.
+* A plant mapping may name a stop condition for a plant without a stop signal,
+  `stop_when = "velocity <= 503"` (a plant output in contract units), which the master
+  evaluates at communication points.
+
+Contract variables not listed keep their names, in the contract's units.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,19 +40,65 @@ from .errors import ConfigurationError
 
 ROLES = ("plant", "controller")
 TABLES = {"plant": interface.PLANT_VARIABLES, "controller": interface.GUIDANCE_VARIABLES}
+_PLANT = {v.name: v for v in interface.PLANT_VARIABLES}
+_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+OPERATORS = {"<=": lambda a, b: a <= b, "<": lambda a, b: a < b,
+             ">=": lambda a, b: a >= b, ">": lambda a, b: a > b}
+_FLIP = {"<=": ">=", "<": ">", ">=": "<=", ">": "<"}
 
 
 @dataclass(frozen=True)
 class Mapped:
-    """The FMU's name for a contract variable, and FMU value = gain * contract + offset."""
+    """The FMU's name for a contract variable, and FMU value = gain * contract + offset.
+
+    explicit: the gain/offset were given (they override the units); None means "explicit
+    when not the identity", so Mapped("x") converts by units and Mapped("x", 2.0) does not.
+    """
 
     name: str
     gain: float = 1.0
     offset: float = 0.0
+    explicit: bool | None = None
 
     @property
     def is_identity(self) -> bool:
         return self.gain == 1.0 and self.offset == 0.0
+
+    @property
+    def is_explicit(self) -> bool:
+        return (not self.is_identity) if self.explicit is None else self.explicit
+
+
+@dataclass(frozen=True)
+class StopWhen:
+    """The flight ends at the first communication point where `variable op threshold`
+    (a plant output, in the contract's units)."""
+
+    variable: str
+    op: str
+    threshold: float
+
+    def __str__(self) -> str:
+        return f"{self.variable} {self.op} {self.threshold:g}"
+
+
+def parse_stop_when(text: str, source: str = "stop_when") -> StopWhen:
+    m = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*(<=|>=|<|>)\s*(\S+)\s*", str(text))
+    if not m:
+        raise ConfigurationError(f"{source} = {text!r}: expected 'VARIABLE OP NUMBER' with OP "
+                                 "one of <=, <, >=, >, e.g. 'velocity <= 503'")
+    name, op, raw = m.groups()
+    var = _PLANT.get(name)
+    if var is None or var.causality != "output" or var.kind != "Real":
+        raise ConfigurationError(f"{source} = {text!r}: {name!r} is not a Real plant output of "
+                                 "the contract (docs/interface.md)")
+    try:
+        x = float(raw)
+    except ValueError:
+        x = math.nan
+    if not math.isfinite(x):
+        raise ConfigurationError(f"{source} = {text!r}: {raw!r} is not a finite number")
+    return StopWhen(name, op, x)
 
 
 @dataclass(frozen=True)
@@ -49,6 +106,7 @@ class Mapping:
     role: str
     variables: dict[str, Mapped] = field(default_factory=dict)
     source: str = ""
+    stop_when: StopWhen | None = None
 
     def fmu_name(self, contract: str) -> str:
         m = self.variables.get(contract)
@@ -62,6 +120,17 @@ def identity(role: str) -> Mapping:
     return Mapping(role, {}, "identity")
 
 
+def contract_variable(role: str, key: str):
+    """The contract Variable a mapping key of this role names (for a controller: its own
+    variable, or the plant output that feeds one of its inputs), or None."""
+    own = {v.name: v for v in TABLES[role]}.get(key)
+    if own is not None:
+        return own
+    if role == "controller" and key in interface.PLANT_SIGNALS:
+        return _PLANT[key]
+    return None
+
+
 def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
     """A Mapping from the TOML's content; every problem is reported at once."""
     problems = []
@@ -69,10 +138,19 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
     if role not in ROLES:
         raise ConfigurationError(f"{source}: role = {role!r}: must be one of {', '.join(ROLES)}")
     contract = {v.name for v in TABLES[role]}
-    unknown_keys = set(data) - {"role", "variables", "description"}
+    if role == "controller":
+        contract |= set(interface.PLANT_SIGNALS)
+    allowed = {"role", "variables", "description"} | ({"stop_when"} if role == "plant" else set())
+    unknown_keys = set(data) - allowed
     if unknown_keys:
-        problems.append(f"unknown key(s) {', '.join(sorted(unknown_keys))} (have role, "
-                        "variables, description)")
+        problems.append(f"unknown key(s) {', '.join(sorted(unknown_keys))} (have "
+                        f"{', '.join(sorted(allowed))})")
+    stop_when = None
+    if "stop_when" in data and role == "plant":
+        try:
+            stop_when = parse_stop_when(data["stop_when"])
+        except ConfigurationError as exc:
+            problems.append(str(exc))
     variables = {}
     raw = data.get("variables", {})
     if not isinstance(raw, dict):
@@ -80,7 +158,9 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
     for key, value in raw.items():
         label = f"variables.{key}"
         if key not in contract:
-            problems.append(f"{label}: {key!r} is not a {role} variable of the contract "
+            what = ("a controller variable or plant output" if role == "controller"
+                    else "a plant variable")
+            problems.append(f"{label}: {key!r} is not {what} of the contract "
                             "(docs/interface.md)")
             continue
         if isinstance(value, str):
@@ -102,7 +182,8 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
             nums[k] = float(x)
         if nums["gain"] == 0.0:
             problems.append(f"{label}.gain = 0: must not be zero")
-        variables[key] = Mapped(value["name"], nums["gain"], nums["offset"])
+        variables[key] = Mapped(value["name"], nums["gain"], nums["offset"],
+                                explicit="gain" in value or "offset" in value)
     names = [m.name for m in variables.values()]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -110,7 +191,7 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
                         "name")
     if problems:
         raise ConfigurationError(f"{source}: " + "; ".join(problems))
-    return Mapping(role, variables, source)
+    return Mapping(role, variables, source, stop_when)
 
 
 def load_mapping(path: str | Path, role: str | None = None) -> Mapping:
@@ -132,9 +213,12 @@ def dump_mapping(m: Mapping, description: str = "") -> str:
     lines = []
     if description:
         lines += [f"# {line}" if line else "#" for line in description.splitlines()]
-    lines += [f'role = "{m.role}"', "", "[variables]"]
+    lines += [f'role = "{m.role}"']
+    if m.stop_when is not None:
+        lines.append(f'stop_when = "{m.stop_when}"')
+    lines += ["", "[variables]"]
     for key, v in m.variables.items():
-        if v.is_identity:
+        if not v.is_explicit:
             lines.append(f'{key} = "{v.name}"')
         else:
             extra = f", gain = {v.gain!r}" + (f", offset = {v.offset!r}" if v.offset else "")
@@ -142,4 +226,75 @@ def dump_mapping(m: Mapping, description: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["Mapped", "Mapping", "dump_mapping", "identity", "load_mapping", "parse_mapping"]
+# -- units ----------------------------------------------------------------------------
+
+
+def contract_unit(unit: str) -> dict:
+    """Exponents of the SI base units of one of the contract's unit names."""
+    return dict(interface.UNITS.get(unit, {}))
+
+
+def fmu_unit(md, name: str):
+    """(exponents, factor, offset) of a unit of the FMU's modelDescription: SI value =
+    factor * value + offset (its BaseUnit); None when the FMU does not define it."""
+    for u in getattr(md, "unitDefinitions", None) or []:
+        if u.name == name:
+            b = u.baseUnit
+            if b is None:  # no BaseUnit: dimensionless, scale 1
+                return {}, 1.0, 0.0
+            exps = {k: getattr(b, k) for k in _BASE if getattr(b, k, 0)}
+            return exps, float(b.factor or 1.0), float(b.offset or 0.0)
+    if name in interface.UNITS:
+        return contract_unit(name), 1.0, 0.0
+    return None
+
+
+def unit_conversion(contract: str, md, unit: str):
+    """(gain, offset) with FMU value = gain * SI value + offset for an FMU variable in `unit`,
+    or a problem string (another dimension, or not defined)."""
+    fu = fmu_unit(md, unit)
+    if fu is None:
+        return f"unit {unit!r} has no definition in the FMU's UnitDefinitions"
+    exps, factor, offset = fu
+    if exps != contract_unit(contract):
+        return "another dimension"
+    return 1.0 / factor, -offset / factor
+
+
+def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = ""):
+    """The numeric Mapped for one contract key: explicit gain/offset as given, otherwise
+    converted through both sides' units. Returns (Mapped, problem or None, note or None).
+    var: the FMU's ScalarVariable (fmpy) the key maps to."""
+    cv = contract_variable(role, key)
+    if cv is None or cv.kind != "Real" or var.type != "Real":
+        return Mapped(m.name, m.gain, m.offset, explicit=m.is_explicit), None, None
+    cu, fu = cv.unit or "1", var.unit or ""
+    shown = f"contract {key} [{cu}] and {where}{var.name} [{fu or 'no unit'}]"
+    if m.is_explicit:
+        note = None
+        if fu:
+            conv = unit_conversion(cu, md, fu)
+            if not isinstance(conv, str) and not (
+                    math.isclose(conv[0], m.gain, rel_tol=1e-9)
+                    and math.isclose(conv[1], m.offset, rel_tol=1e-9, abs_tol=1e-12)):
+                note = (f"{shown}: the explicit gain {m.gain!r}, offset {m.offset!r} override "
+                        f"the units' conversion (gain {conv[0]!r}, offset {conv[1]!r})")
+        return Mapped(m.name, m.gain, m.offset, explicit=True), None, note
+    if not fu:
+        if cu == "1":
+            return Mapped(m.name, explicit=False), None, None
+        if m.name != key:
+            return None, (f"{shown}: the FMU declares no unit, so the conversion is unknown; "
+                          "give gain (and offset) explicitly"), None
+        return Mapped(m.name, explicit=False), None, f"{shown}: declares no unit (taken as {cu})"
+    conv = unit_conversion(cu, md, fu)
+    if isinstance(conv, str):
+        if fu == cu:
+            return Mapped(m.name, explicit=False), None, None
+        return None, f"{shown}: {conv}; cannot convert", None
+    return Mapped(m.name, conv[0], conv[1], explicit=False), None, None
+
+
+__all__ = ["Mapped", "Mapping", "StopWhen", "contract_variable", "dump_mapping", "fmu_unit",
+           "identity", "load_mapping", "parse_mapping", "parse_stop_when", "resolve_entry",
+           "unit_conversion"]

@@ -49,6 +49,8 @@ from .component import Component
 from .errors import ComponentError, ConfigurationError, CosimulationError
 
 SCHEMES = ("gauss-seidel", "jacobi")
+_OPS = {"<=": lambda a, b: a <= b, "<": lambda a, b: a < b,
+        ">=": lambda a, b: a >= b, ">": lambda a, b: a > b}
 
 
 @dataclass(frozen=True)
@@ -78,7 +80,11 @@ class Connection:
 class Settings:
     """Communication step h [s], coupling scheme, start and stop time [s].
 
-    stop_signal: (component, output) that ends the run when it becomes non-zero, or None.
+    stop_signal: (component, output) that ends the run when it becomes non-zero (an Integer,
+    a Boolean read as 0/1, or a Real), or None.
+    stop_when: (component, output, op, threshold) with op one of <=, <, >=, >: ends the run
+    at the first communication point where `output op threshold` holds (ended_by
+    'stop-condition'), or None.
     rates: multi-rate co-simulation, {component: N}: that component exchanges values and
     steps only every N base steps, with step N h (its sample period); the others keep
     stepping every h with its outputs held. Components not named step every h.
@@ -90,9 +96,16 @@ class Settings:
     stop_time: float = 1000.0
     stop_signal: tuple[str, str] | None = None
     rates: Mapping[str, int] = field(default_factory=dict)
+    stop_when: tuple[str, str, str, float] | None = None
 
     def problems(self) -> list[str]:
         out = []
+        if self.stop_when is not None:
+            sw = tuple(self.stop_when)
+            if len(sw) != 4 or sw[2] not in _OPS or not (
+                    isinstance(sw[3], (int, float)) and math.isfinite(sw[3])):
+                out.append(f"stop_when = {self.stop_when!r}: must be (component, output, op, "
+                           "finite threshold) with op one of " + ", ".join(_OPS))
         for name, n in dict(self.rates).items():
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
                 out.append(f"rates[{name!r}] = {n!r}: must be a whole number of base steps >= 1")
@@ -113,7 +126,7 @@ class Result:
     """What a run recorded: one row per communication point.
 
     time[k] = t0 + k h; columns["component.output"][k] is that output at t_k (after the
-    exchange at t_k). `ended_by` is 'stop-signal' or 'stop-time'.
+    exchange at t_k). `ended_by` is 'stop-signal', 'stop-condition' or 'stop-time'.
     """
 
     time: np.ndarray
@@ -152,6 +165,8 @@ class Master:
     components: in Gauss-Seidel order. connections: source.output -> destination.input,
     each input fed at most once. parameters: {component: {variable: value}}.
     """
+
+    system = None  # the SystemDescription it was opened from, if any
 
     def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
                  parameters: Mapping[str, Mapping[str, object]] | None = None):
@@ -224,6 +239,10 @@ class Master:
             comp, out = settings.stop_signal
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
                 problems.append(f"stop_signal {comp}.{out}: no such output")
+        if settings.stop_when is not None and not settings.problems():
+            comp, out = settings.stop_when[:2]
+            if comp not in self.by_name or out not in self.by_name[comp].output_names:
+                problems.append(f"stop_when {comp}.{out}: no such output")
         problems += [f"rates for unknown component {n!r}" for n in dict(settings.rates)
                      if n not in self.by_name]
         if problems:
@@ -244,6 +263,12 @@ class Master:
             comp, out = settings.stop_signal
             ci = self.components.index(self.by_name[comp])
             stop_col = offsets[ci] + self.by_name[comp].output_names.index(out)
+        when_col = when_op = when_x = None
+        if settings.stop_when is not None:
+            comp, out, op, when_x = settings.stop_when
+            ci = self.components.index(self.by_name[comp])
+            when_col = offsets[ci] + self.by_name[comp].output_names.index(out) + 1
+            when_op = _OPS[op]
         rec = _Recorder(len(names) + 1)
         plan = self._plan
         n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
@@ -295,6 +320,9 @@ class Master:
                 rec.add(row)
                 if stop_col is not None and row[stop_col + 1] != 0.0:
                     ended_by = "stop-signal"
+                    break
+                if when_col is not None and when_op(row[when_col], when_x):
+                    ended_by = "stop-condition"
                     break
                 if k >= n_max:
                     break

@@ -9,9 +9,14 @@ What is supported (everything else in an SSD is refused with an error that names
 * ssd:ParameterBinding on a component, inline (ssd:ParameterValues) or from an .ssv file
   (source=...), with an optional prefix; Real, Integer, Boolean and String values;
 * ssd:DefaultExperiment (startTime, stopTime);
-* our own annotation (type ANNOTATION_TYPE) on the system, which names the stop signal and
-  aliases: contract names for outputs a third-party FMU calls otherwise (recorded as
-  factor * variable + offset), so an entry summary can be made. Other tools ignore it.
+* our own annotation (type ANNOTATION_TYPE) in the system's ssd:Annotations, which names the
+  stop signal or stop condition and aliases: contract names for the variables (outputs and
+  parameters) a third-party FMU calls otherwise (contract = factor * variable + offset), so
+  an entry summary can be made and parameters set by contract name. Other tools ignore it.
+
+Every file written validates against the SSP 1.0 schemas (fmpy/ssp/schema/, tested);
+schema_problems() lists a foreign file's schema errors with line numbers (read_ssp keeps
+them as the description's warnings; lxml is needed for it, and said when missing).
 Geometry and foreign annotations are ignored, as SSP allows.
 
 Not supported, and refused by name: sub-systems (ssd:System inside ssd:Elements), system-level
@@ -28,11 +33,11 @@ from __future__ import annotations
 import math
 import tempfile
 import zipfile
-from dataclasses import dataclass, field
 from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
+from .description import Alias, StopCondition, SystemDescription
 from .errors import ConfigurationError
 from .master import Connection
 
@@ -63,45 +68,6 @@ def _label(el: ET.Element) -> str:
         ns, local = tag[1:].split("}", 1)
         return f"{_PREFIX.get(ns, ns)}:{local}"
     return tag
-
-
-@dataclass(frozen=True)
-class Alias:
-    """component.name (a contract name) is recorded as factor * component.variable + offset."""
-
-    component: str
-    name: str
-    variable: str
-    factor: float = 1.0
-    offset: float = 0.0
-
-
-@dataclass
-class SystemDescription:
-    """A co-simulation system: what an SSD says, with the FMU files on disk.
-
-    components: (name, FMU path) in Gauss-Seidel order; parameters: {component: {var: value}}.
-    """
-
-    name: str
-    components: list[tuple[str, Path]]
-    connections: list[Connection]
-    parameters: dict[str, dict[str, object]] = field(default_factory=dict)
-    aliases: list[Alias] = field(default_factory=list)
-    stop_signal: tuple[str, str] | None = None
-    start_time: float = 0.0
-    stop_time: float | None = None
-    step_size: float | None = None
-    source: Path | None = None
-    _tmp: object = field(default=None, repr=False)
-
-    def fmu(self, component: str) -> Path:
-        return dict(self.components)[component]
-
-    def cleanup(self) -> None:
-        if self._tmp is not None:
-            self._tmp.cleanup()
-            self._tmp = None
 
 
 # -- writing ---------------------------------------------------------------------------
@@ -176,12 +142,17 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
         if not c.is_identity:
             ET.SubElement(el, _q(SSC, "LinearTransformation"), factor=repr(float(c.gain)),
                           offset=repr(float(c.offset)))
-    if system.stop_signal or system.aliases:
-        anns = ET.SubElement(sys_el, _q(SSC, "Annotations"))
+    if system.stop_signal or system.aliases or system.stop_condition:
+        anns = ET.SubElement(sys_el, _q(SSD, "Annotations"))  # of type ssc:TAnnotations
         ann = ET.SubElement(anns, _q(SSC, "Annotation"), type=ANNOTATION_TYPE)
         if system.stop_signal:
             ET.SubElement(ann, _q(EC, "StopSignal"), component=system.stop_signal[0],
                           variable=system.stop_signal[1])
+        sc = system.stop_condition
+        if sc is not None:
+            ET.SubElement(ann, _q(EC, "StopCondition"), component=sc.component,
+                          variable=sc.variable, op=sc.op, threshold=repr(float(sc.threshold)),
+                          label=sc.label)
         for a in system.aliases:
             ET.SubElement(ann, _q(EC, "Alias"), component=a.component, name=a.name,
                           variable=a.variable, factor=repr(float(a.factor)),
@@ -303,6 +274,14 @@ def _read_annotation(system: SystemDescription, ann: ET.Element) -> None:
         where = f"annotation {ANNOTATION_TYPE}"
         if el.tag == _q(EC, "StopSignal"):
             system.stop_signal = (el.get("component", ""), el.get("variable", ""))
+        elif el.tag == _q(EC, "StopCondition"):
+            op = el.get("op", "")
+            if op not in ("<=", "<", ">=", ">"):
+                raise ConfigurationError(f"{where}: ec:StopCondition op={op!r} is not one of "
+                                         "<=, <, >=, >")
+            system.stop_condition = StopCondition(el.get("component", ""), el.get("variable", ""),
+                                                  op, _number(where, el, "threshold"),
+                                                  el.get("label", ""))
         elif el.tag == _q(EC, "Alias"):
             system.aliases.append(Alias(el.get("component", ""), el.get("name", ""),
                                         el.get("variable", ""), _number(where, el, "factor", 1.0),
@@ -328,7 +307,11 @@ def read_ssp(path: str | Path) -> SystemDescription:
     else:
         raise ConfigurationError(f"{path}: no such SSP file or folder")
     try:
-        return _read_ssd(ssd_path, path, tmp)
+        system = _read_ssd(ssd_path, path, tmp)
+        system.warnings += schema_problems(ssd_path)
+        for ssv in sorted(ssd_path.parent.rglob("*.ssv")):
+            system.warnings += schema_problems(ssv)
+        return system
     except Exception:
         if tmp is not None:
             tmp.cleanup()
@@ -359,7 +342,7 @@ def _read_ssd(ssd_path: Path, source: Path, tmp) -> SystemDescription:
             system.start_time = _number("ssd:DefaultExperiment", el, "startTime", 0.0)
             if el.get("stopTime") is not None:
                 system.stop_time = _number("ssd:DefaultExperiment", el, "stopTime")
-        elif el.tag in _IGNORED or el.tag == _q(SSC, "Annotations"):
+        elif el.tag in _IGNORED or el.tag in (_q(SSC, "Annotations"), _q(SSD, "Annotations")):
             continue
         else:
             raise _unsupported("ssd:SystemStructureDescription", el)
@@ -381,7 +364,7 @@ def _read_ssd(ssd_path: Path, source: Path, tmp) -> SystemDescription:
         elif tag == _q(SSD, "ParameterBindings"):
             raise _unsupported(sname, el, "system-level parameter bindings: bind parameters on "
                                           "the components")
-        elif tag == _q(SSC, "Annotations"):
+        elif tag in (_q(SSD, "Annotations"), _q(SSC, "Annotations")):
             for ann in el:
                 if ann.get("type") == ANNOTATION_TYPE:
                     _read_annotation(system, ann)
@@ -426,7 +409,8 @@ def _read_component(system: SystemDescription, comp: ET.Element, base: Path, whe
     for child in comp:
         if child.tag == _q(SSD, "ParameterBindings"):
             system.parameters.setdefault(name, {}).update(_read_bindings(cwhere, child, base))
-        elif child.tag in (_q(SSD, "Connectors"), _q(SSC, "Annotations")) or child.tag in _IGNORED:
+        elif child.tag in (_q(SSD, "Connectors"), _q(SSC, "Annotations"),
+                           _q(SSD, "Annotations")) or child.tag in _IGNORED:
             continue
         else:
             raise _unsupported(cwhere, child)
@@ -447,7 +431,8 @@ def _read_connection(conn: ET.Element, where: str) -> Connection:
         if child.tag == _q(SSC, "LinearTransformation"):
             gain = _number(label, child, "factor", 1.0)
             offset = _number(label, child, "offset", 0.0)
-        elif child.tag in (_q(SSD, "ConnectionGeometry"), _q(SSC, "Annotations")):
+        elif child.tag in (_q(SSD, "ConnectionGeometry"), _q(SSC, "Annotations"),
+                           _q(SSD, "Annotations")):
             continue
         else:
             raise _unsupported(label, child)
@@ -455,4 +440,50 @@ def _read_connection(conn: ET.Element, where: str) -> Connection:
                       gain, offset)
 
 
-__all__ = ["ANNOTATION_TYPE", "Alias", "SystemDescription", "read_ssp", "write_ssp"]
+# -- the SSP 1.0 schemas ----------------------------------------------------------------
+
+SCHEMAS = {"SystemStructureDescription": "SystemStructureDescription.xsd",
+           "ParameterSet": "SystemStructureParameterValues.xsd"}
+
+
+def schema_dir() -> Path:
+    import fmpy  # noqa: PLC0415
+
+    return Path(fmpy.__file__).parent / "ssp" / "schema"
+
+
+def schema_problems(path: str | Path) -> list[str]:
+    """The SSP 1.0 schema errors of an .ssd or .ssv file ('FILE:LINE: message'), [] when it
+    is valid; a one-line note when lxml (the validator) is not installed."""
+    try:
+        from lxml import etree  # noqa: PLC0415
+    except ImportError:
+        return [f"{Path(path).name}: not checked against the SSP 1.0 schema (install lxml)"]
+    path = Path(path)
+    try:
+        doc = etree.parse(str(path))
+    except etree.XMLSyntaxError as exc:
+        return [f"{path.name}: not well-formed XML: {exc}"]
+    local = etree.QName(doc.getroot()).localname
+    xsd = SCHEMAS.get(local)
+    if xsd is None:
+        return [f"{path.name}: root element {local} is not an SSP 1.0 document"]
+    schema = _schema(xsd)
+    if schema.validate(doc):
+        return []
+    return [f"{path.name}:{e.line}: {e.message}" for e in schema.error_log]
+
+
+_SCHEMA_CACHE: dict = {}
+
+
+def _schema(xsd: str):
+    from lxml import etree  # noqa: PLC0415
+
+    if xsd not in _SCHEMA_CACHE:
+        _SCHEMA_CACHE[xsd] = etree.XMLSchema(etree.parse(str(schema_dir() / xsd)))
+    return _SCHEMA_CACHE[xsd]
+
+
+__all__ = ["ANNOTATION_TYPE", "Alias", "StopCondition", "SystemDescription", "read_ssp",
+           "schema_problems", "write_ssp"]

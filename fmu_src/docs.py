@@ -9,7 +9,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .interface import GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_VARIABLES
+from .interface import (DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_SIGNALS,
+                        PLANT_VARIABLES, tier_of)
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
 
@@ -23,7 +24,30 @@ Two FMI 2.0 co-simulation FMUs make the closed loop: **EntryPlant** (the vehicle
 atmosphere and its sensors) and **DragGuidance** (the guidance law and the high-gain
 observer). Either can be replaced by an FMU from another tool that meets this contract:
 the variables below with these names, causalities, types and units (SI throughout; angles in
-radians), and the timing semantics that follow.
+radians), and the timing semantics that follow. An FMU with other names or units connects
+through a mapping file (`--plant-mapping`, `--controller-mapping`; see the README,
+"Bringing your own FMU"): its names, and units converted from its own unit definitions.
+
+## What needs each variable (tiers)
+
+The column "needed by" of every table says which tier needs the variable:
+
+* **the loop**: the plant signals the connected guidance reads, the bank command, and a stop
+  signal. A replacement must have these. The loop is built from what the guidance actually
+  has: each guidance input is fed by one plant signal (any plant output of this contract).
+  The stop signal may be an Integer, a Boolean or a Real output (the flight ends when it is
+  non-zero or true) or, for a plant without one, a condition on a plant output named in the
+  plant's mapping (`stop_when = "velocity <= 503"`), which the master evaluates at
+  communication points, interpolating the end state linearly to the crossing.
+* **the summary**: altitude and downrange at the end. When absent they are derived:
+{derivations}  The summary says what it derived (`derived`) and what was not given (`not_given`).
+* **diagnostics**: everything else (`state_time`, crossrange, density, gravity, the true
+  accelerations, every guidance output except its command). A missing diagnostic is a note
+  in `entry-cosim check`, never an error; the summary, the CSV and the figures leave it out
+  and say so.
+
+Parameters are needed only by a study that sets them (by these contract names; a mapping
+gives the FMU's names).
 
 ## Timing semantics
 
@@ -45,7 +69,8 @@ radians), and the timing semantics that follow.
   outputs at t_k (zero delay). With Jacobi it is computed from the plant outputs at t_(k-1)
   (one step of delay in the measurement path), as in libcosim.
 * **Stop**: the master stops at the first communication point where the plant's
-  `termination` is non-zero.
+  `termination` (or the output the mapping names for it) is non-zero or true, or where the
+  mapping's `stop_when` condition holds.
 * **Errors**: an FMU that cannot go on (non-finite input, invalid parameter, divergence)
   returns `fmi2Discard` or `fmi2Error` and logs why with status error; a pythonfmu FMU logs
   invalid parameters at `fmi2ExitInitializationMode` (which it cannot fail) and refuses every
@@ -54,32 +79,53 @@ radians), and the timing semantics that follow.
 """
 
 
-def _table(variables, causality: str) -> str:
+def _need(v, role: str) -> str:
+    tier = tier_of(v, role)
+    if v.name == "termination":
+        return "the loop (stop signal: Integer, Boolean or Real, or a stop_when condition)"
+    if role == "plant" and tier == "loop" and v.causality == "output":
+        return "the loop, when the guidance reads it"
+    if role == "controller" and v.causality == "input":
+        return "the loop, when the guidance has it"
+    return {"loop": "the loop", "summary": "the summary (derived when absent)",
+            "diagnostic": "diagnostics", "parameter": "a study that sets it"}[tier]
+
+
+def _table(variables, causality: str, role: str) -> str:
     rows = [v for v in variables if v.causality == causality]
     if not rows:
         return ""
-    lines = ["| name | type | unit | start | description |", "|---|---|---|---|---|"]
+    lines = ["| name | type | unit | start | needed by | description |",
+             "|---|---|---|---|---|---|"]
     for v in rows:
         start = "" if v.start is None else (f"{v.start!r}" if isinstance(v.start, str)
                                              else f"{v.start:.10g}")
         unit = v.unit or "-"
         note = " *(optional: a replacement FMU may leave it out)*" if v.optional else ""
-        lines.append(f"| `{v.name}` | {v.kind} | {unit} | {start} | {v.description}{note} |")
+        lines.append(f"| `{v.name}` | {v.kind} | {unit} | {start} | {_need(v, role)} | "
+                     f"{v.description}{note} |")
     return "\n".join(lines) + "\n"
 
 
 def render() -> str:
-    out = [INTRO]
-    for title, variables in (("EntryPlant", PLANT_VARIABLES),
-                             ("DragGuidance", GUIDANCE_VARIABLES)):
+    derivations = "".join(f"  `{k}` = {DERIVATIONS[k]};\n" for k in ("altitude", "downrange"))
+    out = [INTRO.replace("{derivations}", derivations)]
+    for title, role, variables in (("EntryPlant", "plant", PLANT_VARIABLES),
+                                   ("DragGuidance", "controller", GUIDANCE_VARIABLES)):
         out.append(f"## {title}\n")
         for causality, heading in (("input", "Inputs"), ("parameter", "Parameters"),
                                    ("output", "Outputs")):
-            table = _table(variables, causality)
+            table = _table(variables, causality, role)
             if table:
                 out.append(f"### {heading}\n\n{table}")
-    out.append("## Connections of the closed loop\n\n| from | to |\n|---|---|\n")
-    out.append("".join(f"| `{a}.{b}` | `{c}.{d}` |\n" for a, b, c, d in LOOP_CONNECTIONS))
+    out.append("A replacement guidance may read any plant output instead of (or besides) "
+               "these inputs: " + ", ".join(f"`{n}`" for n in PLANT_SIGNALS) + ". Its "
+               "controller mapping names the plant signal that feeds each of its inputs, e.g. "
+               "`altitude = { name = \"alt_nav_km\" }` (units converted from its unit "
+               "definitions).\n")
+    out.append("## Connections of the closed loop (the project's own two FMUs)\n\n"
+               "| from | to |\n|---|---|\n"
+               + "".join(f"| `{a}.{b}` | `{c}.{d}` |\n" for a, b, c, d in LOOP_CONNECTIONS))
     return "\n".join(out)
 
 

@@ -31,6 +31,7 @@ class Variable:
     min: float | None = None
     max: float | None = None
     optional: bool = False  # a replacement FMU may leave it out (sensor model, diagnostics)
+    tier: str = ""  # what needs it: see TIERS; "" = the default for its causality (tier_of)
 
 
 def _p(name, unit, description, start, **kw):
@@ -146,6 +147,45 @@ GUIDANCE_VARIABLES = (
     _o("drag_rate_used", "m/s3", "Drag rate the law used: the estimate or the measurement"),
 )
 
+# What needs each variable (docs/interface.md says it for every one). A replacement FMU must
+# have the "loop" variables the connected FMUs use; a missing "summary" variable is derived
+# when it can be (see DERIVATIONS); a missing "diagnostic" is a note, never an error.
+TIERS = {
+    "loop": "the loop",
+    "summary": "the summary",
+    "diagnostic": "diagnostics",
+    "parameter": "a study that sets it",
+}
+_PLANT_TIERS = {
+    "bank_angle": "loop", "termination": "loop",
+    "drag_accel": "loop", "lift_accel": "loop", "velocity": "loop",
+    "flight_path_angle": "loop", "radius": "loop", "drag_rate": "loop",
+    "altitude": "summary", "downrange": "summary",
+}
+_GUIDANCE_TIERS = {"bank_angle": "loop", "drag_accel": "loop", "lift_accel": "loop",
+                   "velocity": "loop", "flight_path_angle": "loop", "radius": "loop",
+                   "drag_rate": "loop"}
+# How the summary gets a plant output the FMU does not give (from other plant outputs and
+# parameters, in contract names and units).
+DERIVATIONS = {
+    "altitude": "radius - planet_radius",
+    "downrange": "from longitude and latitude along the entry great circle through "
+                 "(initial_longitude, initial_latitude) with initial_heading, radius planet_radius",
+    "crossrange": "from longitude and latitude, as downrange",
+    "state_time": "the communication time",
+}
+
+
+def tier_of(var: Variable, role: str) -> str:
+    """loop | summary | diagnostic | parameter: what needs this variable of the role."""
+    if var.tier:
+        return var.tier
+    if var.causality == "parameter":
+        return "parameter"
+    table = _PLANT_TIERS if role == "plant" else _GUIDANCE_TIERS
+    return table.get(var.name, "diagnostic")
+
+
 # The closed loop: (source component, output) -> (destination component, input).
 LOOP_CONNECTIONS = (
     ("plant", "drag_accel", "controller", "drag_accel"),
@@ -156,6 +196,9 @@ LOOP_CONNECTIONS = (
     ("plant", "drag_rate", "controller", "drag_rate"),
     ("controller", "bank_angle", "plant", "bank_angle"),
 )
+
+# Plant outputs a guidance input may be fed by (any of them, through a controller mapping).
+PLANT_SIGNALS = tuple(v.name for v in PLANT_VARIABLES if v.causality == "output")
 
 # Unit name -> exponents of the SI base units (kg, m, s, rad) for modelDescription.xml.
 UNITS = {

@@ -3,6 +3,7 @@ does not meet it (the whole list), unless a mapping covers each difference."""
 
 from __future__ import annotations
 
+import math
 import re
 import zipfile
 from xml.etree import ElementTree as ET
@@ -51,10 +52,11 @@ def _broken_plant(src, dest):
 EXPECTED = {
     "velocity": "missing output",
     "bank_angle": "causality is parameter, must be input",
-    "altitude": "unit km, the contract's is m: needs a mapping with gain 0.001",
-    "drag_accel": "unit m/s is not m/s2",
-    "termination": "type is Real, must be Integer",
+    "drag_accel": "another dimension",
 }
+# Not errors any more: a stop signal may be Real, and altitude in km (declared through its
+# unit definition) converts by itself.
+ACCEPTED = ("termination", "altitude")
 
 
 def test_our_fmus_meet_the_contract(plant_fmu, controller_fmu):
@@ -68,6 +70,14 @@ def test_wrong_fmu_gets_the_whole_list(tmp_path, plant_fmu):
     assert {f.variable for f in found} == set(EXPECTED)
     for f in found:
         assert EXPECTED[f.variable] in f.message, f
+    # the refusal names both sides and both units
+    (dim,) = [f for f in found if f.variable == "drag_accel"]
+    assert "contract drag_accel [m/s2]" in dim.message and "drag_accel [m/s]" in dim.message
+    from entry_cosim.check import resolve
+
+    mapping, _ = resolve(bad, "plant")
+    assert mapping.get("altitude").gain == pytest.approx(1e-3, rel=1e-15)  # m -> km
+    assert mapping.get("termination").name == "termination"
 
 
 def test_master_refuses_a_wrong_fmu_with_the_whole_list(tmp_path, plant_fmu, fmu_dir):
@@ -77,7 +87,11 @@ def test_master_refuses_a_wrong_fmu_with_the_whole_list(tmp_path, plant_fmu, fmu
     text = str(info.value)
     assert "Broken.fmu does not meet the interface contract" in text
     for var, message in EXPECTED.items():
-        assert re.search(rf"{var}: .*{re.escape(message)}", text), var
+        if var != "velocity":
+            assert re.search(rf"{var}: .*{re.escape(message)}", text), var
+    # a signal the guidance reads and the plant lacks: refused naming both
+    assert ("controller FMU DragGuidance.fmu: its input 'velocity' needs the plant's velocity, "
+            "which plant FMU Broken.fmu does not provide") in text
     # the same through the CLI: exit 2, no traceback
     code = run_cli(["run", "--plant", str(bad), "--fmu-dir", str(fmu_dir),
                     "--out", str(tmp_path / "out")])
@@ -86,22 +100,33 @@ def test_master_refuses_a_wrong_fmu_with_the_whole_list(tmp_path, plant_fmu, fmu
 
 def test_c_plant_is_refused_without_mapping_and_accepted_with_it(native_plant_fmu):
     plain = errors(check_fmu(native_plant_fmu, "plant"))
+    # the loop's signals; state_time and heading are diagnostics (notes, not errors)
     assert {f.variable for f in plain} == {
-        "bank_angle", "state_time", "radius", "velocity", "flight_path_angle", "heading",
+        "bank_angle", "radius", "velocity", "flight_path_angle",
         "drag_accel", "lift_accel", "drag_rate", "termination"}
     assert errors(check_fmu(native_plant_fmu, "plant", load_mapping(C_MAPPING))) == []
-    # a mapping that renames but forgets the degrees is caught by the unit check
+    # a mapping that gives only the name converts through the declared units (deg)
+    from entry_cosim.check import resolve
+
     m = load_mapping(C_MAPPING)
-    wrong = Mapping("plant", {**m.variables, "bank_angle": Mapped("bank_cmd_deg")})
-    (f,) = errors(check_fmu(native_plant_fmu, "plant", wrong))
-    assert f.variable == "bank_angle (as bank_cmd_deg)" and "gain 57.29577951308232" in f.message
+    by_name = Mapping("plant", {**m.variables, "bank_angle": Mapped("bank_cmd_deg")})
+    resolved, found = resolve(native_plant_fmu, "plant", by_name)
+    assert errors(found) == []
+    assert resolved.get("bank_angle").gain == pytest.approx(180 / math.pi, rel=1e-12)
+    # an explicit gain overrides the units, and the check says so
+    wrong = Mapping("plant", {**m.variables, "bank_angle": Mapped("bank_cmd_deg", 1.0,
+                                                                  explicit=True)})
+    found = check_fmu(native_plant_fmu, "plant", wrong)
+    assert errors(found) == []
+    (w,) = [f for f in found if f.severity == "warning"]
+    assert w.variable == "bank_angle (as bank_cmd_deg)" and "57.29577951308232" in w.message
 
 
 def test_check_command(tmp_path, plant_fmu, native_plant_fmu, capsys):
     assert run_cli(["check", str(plant_fmu), "--role", "plant"]) == EXIT_OK
     assert run_cli(["check", str(native_plant_fmu), "--role", "plant"]) == EXIT_FAILED
     out = capsys.readouterr().out
-    assert "error: bank_angle: missing input" in out and "10 error(s)" in out
+    assert "error: bank_angle: missing input" in out and "8 error(s)" in out
     assert run_cli(["check", str(native_plant_fmu), "--role", "plant", "--mapping",
                     str(C_MAPPING)]) == EXIT_OK
     bad_map = tmp_path / "m.toml"

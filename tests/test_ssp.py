@@ -141,7 +141,7 @@ def test_parameters_from_ssv_file_and_c_plant_through_mapping(tmp_path, plant_fm
 def _ssd_with(tmp_path, plant_fmu, edit) -> Path:
     """An unpacked SSP folder whose SSD has been changed by edit(root)."""
     src = tmp_path / "base.ssp"
-    write_ssp(entry_loop_system(plant_fmu, plant_fmu), src)
+    write_ssp(entry_loop_system(plant_fmu, plant_fmu.parent / "DragGuidance.fmu"), src)
     folder = tmp_path / "unpacked"
     with zipfile.ZipFile(src) as z:
         z.extractall(folder)

@@ -1,0 +1,224 @@
+"""System descriptions: what a co-simulation is, before it runs (what an SSP holds).
+
+A SystemDescription names the components (FMU files, in Gauss-Seidel order), the connections
+with their linear transformations, parameter values by each FMU's own names, the stop
+(a signal, or a condition the master evaluates), and aliases: contract names for the FMUs'
+own variables (contract value = factor * FMU value + offset), through which the studies set
+parameters and the summary reads outputs by contract name. The entry loop (cosim/loop.py)
+makes one from two FMUs and their mappings, cosim/ssp.py reads and writes one as an .ssp;
+open_system() turns any into a Master.
+
+Layering: studies (experiment, campaign, sweep) -> loop / ssp -> this -> master -> components.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .component import FmuComponent
+from .errors import ConfigurationError
+from .master import Connection, Master, Result, Settings
+
+__all__ = ["Alias", "StopCondition", "SystemDescription", "apply_aliases", "open_system",
+           "run_system", "settings_for", "translate_parameters"]
+
+
+@dataclass(frozen=True)
+class Alias:
+    """component.name (a contract name) is component.variable as factor * variable + offset."""
+
+    component: str
+    name: str
+    variable: str
+    factor: float = 1.0
+    offset: float = 0.0
+
+    def to_fmu(self, value: float) -> float:
+        return (value - self.offset) / self.factor
+
+
+@dataclass(frozen=True)
+class StopCondition:
+    """End at the first communication point where component.variable op threshold (the FMU's
+    own variable and units). label: the same in contract terms, for the summary."""
+
+    component: str
+    variable: str
+    op: str
+    threshold: float
+    label: str = ""
+
+    def holds(self, value: float) -> bool:
+        from .mapping import OPERATORS  # noqa: PLC0415
+
+        return OPERATORS[self.op](value, self.threshold)
+
+    def __str__(self) -> str:
+        return self.label or f"{self.component}.{self.variable} {self.op} {self.threshold:g}"
+
+
+@dataclass
+class SystemDescription:
+    """A co-simulation system: what an SSD says, with the FMU files on disk.
+
+    components: (name, FMU path) in Gauss-Seidel order; parameters: {component: {var: value}}
+    by the FMUs' own names; aliases: contract names of mapped variables; stop_signal or
+    stop_condition: what ends the run (else the stop time); warnings: what reading it found
+    (e.g. schema errors of a foreign SSP).
+    """
+
+    name: str
+    components: list[tuple[str, Path]]
+    connections: list[Connection]
+    parameters: dict[str, dict[str, object]] = field(default_factory=dict)
+    aliases: list[Alias] = field(default_factory=list)
+    stop_signal: tuple[str, str] | None = None
+    start_time: float = 0.0
+    stop_time: float | None = None
+    step_size: float | None = None
+    source: Path | None = None
+    _tmp: object = field(default=None, repr=False)
+    stop_condition: StopCondition | None = None
+    warnings: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def fmu(self, component: str) -> Path:
+        return dict(self.components)[component]
+
+    def alias(self, component: str, name: str) -> Alias | None:
+        return next((a for a in self.aliases if a.component == component and a.name == name),
+                    None)
+
+    def cleanup(self) -> None:
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+
+def translate_parameters(system: SystemDescription, params, variables=None,
+                         optional=None) -> dict[str, dict[str, object]]:
+    """{component: {name: value}} with contract names turned into the FMUs' names (and Real
+    values into their units) through the system's aliases; names the FMU has pass as they
+    are. variables: {component: set of the FMU's variable names} (to tell the two apart);
+    optional: {component: names} dropped when the FMU has no such variable."""
+    out: dict[str, dict[str, object]] = {}
+    for comp, values in (params or {}).items():
+        have = (variables or {}).get(comp)
+        dst = out.setdefault(comp, {})
+        for key, value in dict(values).items():
+            a = system.alias(comp, key)
+            if a is not None and (have is None or a.variable in have):
+                if (isinstance(value, (int, float)) and not isinstance(value, bool)
+                        and (a.factor, a.offset) != (1.0, 0.0)):
+                    value = a.to_fmu(float(value))
+                dst[a.variable] = value
+            elif have is not None and key not in have and key in (optional or {}).get(comp, ()):
+                continue
+            else:
+                dst[key] = value
+    return out
+
+
+def open_system(system: SystemDescription, overrides=None) -> Master:
+    """Load every component of the system and wire it; parameters are checked against each
+    FMU's modelDescription (overrides: {component: {variable: value}} on top of the system's,
+    by contract or FMU names)."""
+    comps = []
+    try:
+        for name, path in system.components:
+            comps.append(FmuComponent(name, path))
+        have = {c.name: set(c.variables) for c in comps}
+        params = {k: dict(v) for k, v in system.parameters.items()}
+        for comp, values in translate_parameters(system, overrides, have).items():
+            params.setdefault(comp, {}).update(values)
+        problems = []
+        for name, values in params.items():
+            if name not in have:
+                problems.append(f"parameters for {name!r}: the system has no such component")
+                continue
+            try:
+                next(c for c in comps if c.name == name).check_parameters(values)
+            except ConfigurationError as exc:
+                problems.append(str(exc))
+        if problems:
+            raise ConfigurationError("; ".join(problems))
+        master = Master(comps, system.connections, params)
+        master.system = system
+        return master
+    except Exception:
+        for c in comps:
+            c.close()
+        raise
+
+
+def apply_aliases(result: Result, system: SystemDescription) -> Result:
+    """Add the contract-named columns the aliases define (the FMU's own columns stay, except
+    one of the same name in other units, which the contract's replaces). Once per result."""
+    if result.metadata.get("aliases_applied"):
+        return result
+    result.metadata["aliases_applied"] = True
+    for a in system.aliases:
+        src = f"{a.component}.{a.variable}"
+        if src in result.columns:
+            col = result.columns[src] * a.factor + a.offset
+            if a.name == a.variable:  # the same name in other units: the contract's wins
+                result.metadata.setdefault("fmu_units_columns", {})[src] = a.variable
+                result.columns[src] = col
+            else:
+                result.columns.setdefault(f"{a.component}.{a.name}", col)
+    return result
+
+
+def locate_end(result: Result, system: SystemDescription, real_columns=None) -> float | None:
+    """For a run ended by the system's stop condition: replace the last row of the stopping
+    component's Real outputs by their linear interpolation to the crossing between the last
+    two communication points, and return the crossing time (None otherwise)."""
+    sc = system.stop_condition
+    if sc is None or result.ended_by != "stop-condition" or len(result.time) < 2:
+        return None
+    y = result.columns[f"{sc.component}.{sc.variable}"]
+    y0, y1 = float(y[-2]), float(y[-1])
+    f = 1.0 if y1 == y0 else min(1.0, max(0.0, (sc.threshold - y0) / (y1 - y0)))
+    t0, t1 = float(result.time[-2]), float(result.time[-1])
+    prefix = f"{sc.component}."
+    for name, col in result.columns.items():
+        if name.startswith(prefix) and (real_columns is None or name in real_columns):
+            col[-1] = col[-2] + f * (col[-1] - col[-2])
+    result.metadata["end_fraction"] = f
+    return t0 + f * (t1 - t0)
+
+
+def settings_for(system: SystemDescription, comm_step: float | None = None,
+                 scheme: str = "gauss-seidel", stop_time: float | None = None) -> Settings:
+    h = comm_step if comm_step is not None else (system.step_size or 0.1)
+    stop = stop_time if stop_time is not None else (system.stop_time or 1000.0)
+    sc = system.stop_condition
+    return Settings(comm_step=h, scheme=scheme, start_time=system.start_time, stop_time=stop,
+                    stop_signal=system.stop_signal,
+                    stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
+                                                       sc.threshold))
+
+
+def run_system(system: SystemDescription, comm_step: float | None = None,
+               scheme: str = "gauss-seidel", stop_time: float | None = None,
+               overrides=None, master: Master | None = None) -> Result:
+    """Run the system on our master; returns the Result with the alias columns added."""
+    settings = settings_for(system, comm_step, scheme, stop_time)
+    problems = settings.problems()
+    if problems:
+        raise ConfigurationError("; ".join(problems))
+    own = master is None
+    master = master or open_system(system, overrides)
+    try:
+        if settings.stop_signal is not None:
+            comp, out = settings.stop_signal
+            if comp not in master.by_name or out not in master.by_name[comp].output_names:
+                raise ConfigurationError(f"stop signal {comp}.{out}: the system has no such "
+                                         "output")
+        result = master.run(settings)
+        locate_end(result, system)
+        return apply_aliases(result, system)
+    finally:
+        if own:
+            master.close()

@@ -1,0 +1,198 @@
+"""The entry loop as a system description: a plant and a guidance, each through its mapping.
+
+describe(experiment) is the one place where a run's system is made: the SSP it names, or the
+loop of its two FMUs (the project's own, built when missing or stale, or swapped ones with
+their mappings). entry_loop_system() wires the loop from what the guidance actually has:
+
+* every Real input of the guidance is fed by the plant signal its controller mapping names
+  (or the plant output of the same contract name), through both sides' transformations:
+  contract x = (y - o_p) / g_p from the plant's output, g_c x + o_c into the guidance;
+* the guidance's bank_angle drives the plant's bank_angle the same way;
+* the stop is the plant's termination (any type) or its mapping's stop_when;
+* aliases record the contract name of every mapped output and parameter, so that studies set
+  parameters and the summary reads outputs by contract names.
+
+Both FMUs are checked against docs/interface.md first (cosim/check.py); a guidance that needs
+a signal the plant does not provide is refused naming both, before anything runs.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+from .fmu_src import interface
+
+from .check import errors, refusal, resolve
+from .description import Alias, StopCondition, SystemDescription, translate_parameters
+from .errors import ConfigurationError, FmuLoadError
+from .mapping import _FLIP, Mapping, load_mapping, parse_mapping
+from .master import Connection
+
+DEFAULT_FMU_DIR = Path("build") / "fmu"
+PLANT_FMU_NAME = "EntryPlant.fmu"
+CONTROLLER_FMU_NAME = "DragGuidance.fmu"
+COMPONENTS = ("plant", "controller")
+_GUIDANCE_NAMES = {v.name for v in interface.GUIDANCE_VARIABLES}
+
+__all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current", "mapping_of",
+           "mapping_to_dict"]
+
+
+def fmu_is_current(path: Path, spec) -> bool:
+    """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
+    from .fmu_src.build import bundle_name  # noqa: PLC0415
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            module = z.read("resources/slavemodule.txt").decode().strip()
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
+    return module == f"{bundle_name(spec)}_slave"
+
+
+def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Path]:
+    """Build the project's FMUs into fmu_dir unless they are there and current."""
+    from .fmu_src.build import SPECS, build_all  # noqa: PLC0415
+
+    paths = [Path(fmu_dir) / f"{s.name}.fmu" for s in SPECS]
+    if force or not all(fmu_is_current(p, s) for p, s in zip(paths, SPECS)):
+        build_all(fmu_dir)
+    return paths
+
+
+def mapping_of(value, role: str) -> Mapping | None:
+    """A mapping given as a file path, a dict (mapping_to_dict) or a Mapping; None stays."""
+    if value is None or isinstance(value, Mapping):
+        if isinstance(value, Mapping) and value.role != role:
+            raise ConfigurationError(f"mapping {value.source}: is for the {value.role}, given "
+                                     f"for the {role}")
+        return value
+    if isinstance(value, dict):
+        d = dict(value)
+        source = d.pop("source", "mapping")
+        m = parse_mapping(d, source)
+        if m.role != role:
+            raise ConfigurationError(f"mapping {source}: is for the {m.role}, given for the {role}")
+        return m
+    return load_mapping(value, role)
+
+
+def mapping_to_dict(m: Mapping) -> dict:
+    """A JSON-able form of a mapping that mapping_of() reads back (travels to workers)."""
+    variables = {}
+    for k, v in m.variables.items():
+        variables[k] = ({"name": v.name, "gain": v.gain, "offset": v.offset} if v.is_explicit
+                        else v.name)
+    d = {"role": m.role, "variables": variables, "source": m.source}
+    if m.stop_when is not None:
+        d["stop_when"] = str(m.stop_when)
+    return d
+
+
+def _feeds(path, mapping: Mapping, resolved: Mapping):
+    """(contract plant signal, guidance input, resolved Mapped) for every Real input."""
+    from .check import read_md  # noqa: PLC0415
+
+    fed = {m.name: key for key, m in mapping.variables.items()}
+    out = []
+    for v in read_md(path).modelVariables:
+        if v.causality == "input" and v.type == "Real":
+            key = fed.get(v.name) or v.name
+            if key in resolved.variables:
+                out.append((key, v.name, resolved.variables[key]))
+    return out
+
+
+def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
+                      plant_mapping: Mapping | None = None,
+                      controller_mapping: Mapping | None = None,
+                      parameters=None, name: str = "EntryLoop") -> SystemDescription:
+    """The closed loop of docs/interface.md between these two FMUs (ConfigurationError with
+    every problem of both, and of the pair, when they cannot make one)."""
+    pm = mapping_of(plant_mapping, "plant") or Mapping("plant", {}, "identity")
+    cm = mapping_of(controller_mapping, "controller") or Mapping("controller", {}, "identity")
+    cres, cfind = resolve(controller_fmu, "controller", cm)
+    feeds = _feeds(controller_fmu, cm, cres)
+    pres, pfind = resolve(plant_fmu, "plant", pm, reads=())
+    problems = []
+    if errors(cfind):
+        problems.append(str(refusal(controller_fmu, "controller", cm, errors(cfind))))
+    if errors(pfind):
+        problems.append(str(refusal(plant_fmu, "plant", pm, errors(pfind))))
+    missing = [(key, inp) for key, inp, _ in feeds if key not in pres.variables]
+    for key, inp in missing:
+        problems.append(f"controller FMU {Path(controller_fmu).name}: its input {inp!r} needs the "
+                        f"plant's {key}, which plant FMU {Path(plant_fmu).name} does not provide "
+                        f"(no output {pm.fmu_name(key)!r}; map it with {key} = \"...\" in the "
+                        "plant mapping)")
+    if problems:
+        raise ConfigurationError("\n".join(problems))
+    conns = []
+    for key, inp, mi in feeds:
+        po = pres.variables[key]
+        conns.append(Connection("plant", po.name, "controller", inp, mi.gain / po.gain,
+                                mi.offset - mi.gain * po.offset / po.gain))
+    co, pi = cres.variables["bank_angle"], pres.variables["bank_angle"]
+    conns.append(Connection("controller", co.name, "plant", pi.name, pi.gain / co.gain,
+                            pi.offset - pi.gain * co.offset / co.gain))
+    aliases = []
+    for role, res in (("plant", pres), ("controller", cres)):
+        table = {v.name: v for v in (interface.PLANT_VARIABLES if role == "plant"
+                                     else interface.GUIDANCE_VARIABLES)}
+        for contract, m in res.variables.items():
+            var = table.get(contract)
+            if var is None or var.causality == "input":
+                continue
+            if m.name != contract or not m.is_identity:
+                aliases.append(Alias(role, contract, m.name, 1.0 / m.gain, -m.offset / m.gain))
+    stop_signal = stop_condition = None
+    if "termination" in pres.variables:
+        stop_signal = ("plant", pres.variables["termination"].name)
+    elif pm.stop_when is not None:
+        sw = pm.stop_when
+        m = pres.variables[sw.variable]
+        stop_condition = StopCondition("plant", m.name, sw.op if m.gain > 0 else _FLIP[sw.op],
+                                       m.gain * sw.threshold + m.offset, label=f"plant.{sw}")
+    system = SystemDescription(
+        name=name, components=[("plant", Path(plant_fmu)), ("controller", Path(controller_fmu))],
+        connections=conns, aliases=aliases, stop_signal=stop_signal,
+        stop_condition=stop_condition, stop_time=1000.0,
+        notes=[f"plant: {f}" for f in pfind if f.severity != "error"]
+        + [f"controller: {f}" for f in cfind if f.severity != "error"])
+    system.parameters = {k: v for k, v in translate_parameters(
+        system, {k: dict(v) for k, v in (parameters or {}).items() if v},
+        _variables(system), optional={"controller": {"drag_rate_source"}}).items() if v}
+    return system
+
+
+def _variables(system: SystemDescription) -> dict[str, set]:
+    from .check import read_md  # noqa: PLC0415
+
+    return {name: {v.name for v in read_md(path).modelVariables}
+            for name, path in system.components}
+
+
+def describe(exp) -> SystemDescription:
+    """The system of an EntryExperiment: its SSP, or the loop of its two FMUs (the
+    project's own built first when missing or stale), with its parameters bound."""
+    if exp.ssp is not None:
+        from .ssp import read_ssp  # noqa: PLC0415
+
+        if not Path(exp.ssp).exists():
+            raise FmuLoadError(f"--ssp {exp.ssp}: no such file")
+        system = read_ssp(exp.ssp)
+        names = {n for n, _ in system.components}
+        if not set(COMPONENTS) <= names:
+            system.cleanup()
+            raise ConfigurationError(f"{exp.ssp}: its components are {sorted(names)}; an "
+                                     "entry experiment needs 'plant' and 'controller'")
+        return system
+    if exp.own_fmu("plant") or exp.own_fmu("controller"):
+        ensure_fmus(exp.fmu_dir)
+    for comp in COMPONENTS:
+        if not exp.own_fmu(comp) and not exp.fmu_path(comp).is_file():
+            raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
+    return entry_loop_system(exp.fmu_path("plant"), exp.fmu_path("controller"),
+                             getattr(exp, "plant_mapping", None),
+                             getattr(exp, "controller_mapping", None), exp.parameters())
