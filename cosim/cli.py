@@ -199,7 +199,9 @@ def _print_summary(summary: dict) -> None:
     paper = summary.get("paper_downrange_error_km")
     params = summary.get("parameters", {})
     paper_case = (not params.get("plant") and set(params.get("controller", {}))
-                  <= {"drag_rate_source"} and not summary.get("ssp"))
+                  <= {"drag_rate_source"} and not summary.get("ssp")
+                  and str(summary.get("plant_fmu", "")).endswith("EntryPlant.fmu")
+                  and str(summary.get("controller_fmu", "")).endswith("DragGuidance.fmu"))
     if paper is not None and paper_case and summary.get("termination") == "velocity-trigger":
         ours = abs(summary["downrange_error_km"])
         print(f"  paper's downrange error for this case: {paper} km; ours {ours:.5f} km "

@@ -282,8 +282,11 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
                                            list(system.warnings))
             raise
         finish(result, master)
-        return EntryRun(exp, result, summarize(result, exp, master), units,
-                        list(system.warnings))
+        summary = summarize(result, exp, master)
+        if exp.ssp is not None:  # its bindings under ours, by the FMUs' names
+            summary.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
+                params.get("controller", {}).get("drag_rate_source", "observer")))
+        return EntryRun(exp, result, summary, units, list(system.warnings))
     finally:
         if own:
             close_master(master)

@@ -129,8 +129,13 @@ def cmd_check(args) -> int:
         return EXIT_OK
     found = check_fmu(args.fmu, args.role, mapping)
     order = {"error": 0, "warning": 1, "note": 2}
+    params = [f for f in found if f.severity == "note" and "missing parameter" in f.message]
     for f in sorted(found, key=lambda f: order.get(f.severity, 3)):
-        print(f"  {f}")
+        if f not in params:
+            print(f"  {f}")
+    if params:
+        print(f"  note: {len(params)} contract parameter(s) not in this FMU (only a study that "
+              "sets them needs them): " + ", ".join(f.variable for f in params))
     bad = errors(found)
     verdict = (f"{len(bad)} error(s): does NOT meet" if bad else "meets")
     notes = sum(f.severity == "note" for f in found)

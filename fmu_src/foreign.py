@@ -1,0 +1,172 @@
+"""Two FMUs that look like other tools' exports, to swap in for ours (tests, README walk).
+
+* SupplierPlant.fmu (native C, fmu_src/foreign/supplier_plant.c): bank input sigma_deg [deg];
+  outputs h [km], r, V, gamma [deg], lon, lat, psi [deg], drag, lift, Ddot, s_down [km] and a
+  Boolean `done` (true once V has fallen to V_stop, the state frozen at the crossing);
+  parameters k_rho, k_cd, k_cl, k_m, V_stop. No state time, crossrange, density or gravity.
+* SupplierGuidance.fmu (native C, fmu_src/foreign/supplier_guidance.c): inputs v_nav_kms
+  [km/s] and alt_nav_km [km], output bank_cmd_deg [deg] (direct feedthrough), an Integer
+  step counter `steps`; a velocity-scheduled bank angle with altitude feedback.
+
+Their modelDescription.xml files are written here by hand, as a supplier ships them (unit
+definitions with BaseUnit factors, ModelStructure with the feedthrough declared). Neither
+knows the project's contract: they connect through mappings (`entry-cosim check
+--suggest-mapping` drafts them).
+
+    python -m entry_cosim.fmu_src.foreign build/fmu     # writes both FMUs there
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+from .native import compiler, fmi_headers
+
+HERE = Path(__file__).resolve().parent / "foreign"
+PLANT_ID, GUIDANCE_ID = "SupplierEntryPlant", "SupplierGuidance"
+PLANT_FMU, GUIDANCE_FMU = "SupplierPlant.fmu", "SupplierGuidance.fmu"
+
+_UNITS = {
+    "m": '<BaseUnit m="1"/>', "km": '<BaseUnit m="1" factor="1000.0"/>',
+    "m/s": '<BaseUnit m="1" s="-1"/>', "km/s": '<BaseUnit m="1" s="-1" factor="1000.0"/>',
+    "m/s2": '<BaseUnit m="1" s="-2"/>', "m/s3": '<BaseUnit m="1" s="-3"/>',
+    "deg": '<BaseUnit rad="1" factor="0.017453292519943295"/>',
+    "deg/km": '<BaseUnit rad="1" m="-1" factor="1.7453292519943296e-05"/>',
+    "1": "",
+}
+
+
+def _md(model_id, guid, description, reals, others, outputs_dep) -> str:
+    """reals: (name, causality, unit, start, description); others: (type, name, causality,
+    description); outputs_dep: {output name: dependency names}."""
+    units = sorted({u for _, _, u, _, _ in reals if u})
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<fmiModelDescription fmiVersion="2.0" modelName="{model_id}" guid="{guid}"',
+             f'  description="{description}" generationTool="Supplier hand-written C"',
+             '  variableNamingConvention="flat" numberOfEventIndicators="0">',
+             f'  <CoSimulation modelIdentifier="{model_id}" '
+             'canHandleVariableCommunicationStepSize="true" '
+             'canNotUseMemoryManagementFunctions="true"/>', "  <UnitDefinitions>"]
+    for u in units:
+        lines.append(f'    <Unit name="{u}">{_UNITS[u]}</Unit>' if _UNITS[u]
+                     else f'    <Unit name="{u}"/>')
+    lines += ["  </UnitDefinitions>",
+              '  <DefaultExperiment startTime="0.0" stopTime="600.0" stepSize="0.1"/>',
+              "  <ModelVariables>"]
+    index, k = {}, 0
+    for vr, (name, caus, unit, start, desc) in enumerate(reals):
+        k += 1
+        index[name] = k
+        var = {"parameter": 'variability="fixed" initial="exact"', "input": "",
+               "output": 'initial="calculated"'}[caus]
+        attrs = [f'unit="{unit}"'] if unit else []
+        if start is not None:
+            attrs.append(f'start="{start!r}"')
+        lines.append(f'    <ScalarVariable name="{name}" valueReference="{vr}" '
+                     f'causality="{caus}" {var} description="{desc}">'.replace("  ", " ")
+                     + f'<Real {" ".join(attrs)}/></ScalarVariable>')
+    for vr, (kind, name, caus, desc) in enumerate(others):
+        k += 1
+        index[name] = k
+        lines.append(f'    <ScalarVariable name="{name}" valueReference="{vr}" causality="{caus}" '
+                     f'variability="discrete" initial="calculated" description="{desc}">'
+                     f'<{kind}/></ScalarVariable>')
+    lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
+    for name, deps in outputs_dep.items():
+        d = " ".join(str(index[x]) for x in deps)
+        lines.append(f'      <Unknown index="{index[name]}" dependencies="{d}"/>')
+    lines += ["    </Outputs>", "    <InitialUnknowns>"]
+    for name, deps in outputs_dep.items():
+        lines.append(f'      <Unknown index="{index[name]}"/>')
+    lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def _guid(source: Path) -> str:
+    text = source.read_text()
+    return text.split('#define MODEL_GUID "', 1)[1].split('"', 1)[0]
+
+
+PLANT_REALS = (
+    ("k_rho", "parameter", "1", 1.0, "Atmospheric density factor"),
+    ("k_cd", "parameter", "1", 1.0, "Drag coefficient factor"),
+    ("k_cl", "parameter", "1", 1.0, "Lift coefficient factor"),
+    ("k_m", "parameter", "1", 1.0, "Vehicle mass factor"),
+    ("V_stop", "parameter", "m/s", 503.0, "Speed at which the flight ends"),
+    ("sigma_deg", "input", "deg", 0.0, "Bank angle command"),
+    ("h", "output", "km", None, "Altitude above the reference sphere"),
+    ("r", "output", "m", None, "Radius from the planet centre"),
+    ("V", "output", "m/s", None, "Planet-relative speed"),
+    ("gamma", "output", "deg", None, "Flight path angle"),
+    ("lon", "output", "deg", None, "Longitude"),
+    ("lat", "output", "deg", None, "Latitude"),
+    ("psi", "output", "deg", None, "Heading angle from north"),
+    ("drag", "output", "m/s2", None, "Drag acceleration"),
+    ("lift", "output", "m/s2", None, "Lift acceleration"),
+    ("Ddot", "output", "m/s3", None, "Time derivative of the drag acceleration"),
+    ("s_down", "output", "km", None, "Downrange distance from the entry point"),
+)
+GUIDANCE_REALS = (
+    ("sigma0_deg", "parameter", "deg", 54.045, "Bank angle at entry speed"),
+    ("sigmaf_deg", "parameter", "deg", 47.72, "Bank angle at final speed"),
+    ("v0_kms", "parameter", "km/s", 6.75, "Entry speed of the schedule"),
+    ("vf_kms", "parameter", "km/s", 0.503, "Final speed of the schedule"),
+    ("alt0_km", "parameter", "km", 126.1, "Reference altitude at entry speed"),
+    ("altf_km", "parameter", "km", 10.0, "Reference altitude at final speed"),
+    ("k_alt", "parameter", "deg/km", 0.0, "Bank correction per km above the reference"),
+    ("v_nav_kms", "input", "km/s", 6.75, "Navigated speed"),
+    ("alt_nav_km", "input", "km", 126.1, "Navigated altitude"),
+    ("bank_cmd_deg", "output", "deg", None, "Bank angle command"),
+)
+
+
+def plant_model_description() -> str:
+    outs = {name: [] for name, caus, *_ in PLANT_REALS if caus == "output"}
+    outs["done"] = []
+    return _md(PLANT_ID, _guid(HERE / "supplier_plant.c"),
+               "Mars entry vehicle, point mass, RK4; stops at V_stop", PLANT_REALS,
+               (("Boolean", "done", "output", "True once the speed has fallen to V_stop"),),
+               outs)
+
+
+def guidance_model_description() -> str:
+    return _md(GUIDANCE_ID, _guid(HERE / "supplier_guidance.c"),
+               "Velocity-scheduled bank angle with altitude feedback", GUIDANCE_REALS,
+               (("Integer", "steps", "output", "Number of guidance steps taken"),),
+               {"bank_cmd_deg": ["v_nav_kms", "alt_nav_km"], "steps": []})
+
+
+def _build(source: str, model_id: str, md: str, target: Path) -> Path:
+    with tempfile.TemporaryDirectory(prefix=f"stage_{model_id}_") as tmp:
+        lib = Path(tmp) / f"{model_id}.so"
+        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
+               f"-I{fmi_headers()}", f"-I{HERE}", str(HERE / source), "-o", str(lib), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"compiling {source} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        part = target.with_suffix(".part")
+        with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", md)
+            z.write(lib, f"binaries/linux64/{model_id}.so")
+            z.write(HERE / source, f"sources/{source}")
+            z.write(HERE / "fmi2_glue.h", "sources/fmi2_glue.h")
+        part.replace(target)
+    return target
+
+
+def build_foreign(out_dir: str | Path) -> tuple[Path, Path]:
+    """Compile and package SupplierPlant.fmu and SupplierGuidance.fmu into out_dir."""
+    out = Path(out_dir)
+    return (_build("supplier_plant.c", PLANT_ID, plant_model_description(), out / PLANT_FMU),
+            _build("supplier_guidance.c", GUIDANCE_ID, guidance_model_description(),
+                   out / GUIDANCE_FMU))
+
+
+if __name__ == "__main__":
+    for p in build_foreign(sys.argv[1] if len(sys.argv) > 1 else "build/fmu"):
+        print(p)
