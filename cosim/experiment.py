@@ -466,6 +466,8 @@ def _termination(result: Result, exp: EntryExperiment, master, stop: dict) -> st
             return f"code-{code}"
     # A Boolean/Real stop signal or a condition says that the flight ended, not why: tell
     # from the end state (ground, or the trigger velocity reached), else "stop-signal".
+    if str(stop.get("condition", "")).startswith("plant.velocity <"):
+        return "velocity-trigger"  # the condition is the trigger itself
     if "plant.altitude" in col and result.final("plant.altitude") <= 0.0:
         return "ground-impact"
     if "plant.velocity" in col:

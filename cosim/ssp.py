@@ -144,7 +144,9 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
                           offset=repr(float(c.offset)))
     if system.stop_signal or system.aliases or system.stop_condition:
         anns = ET.SubElement(sys_el, _q(SSD, "Annotations"))  # of type ssc:TAnnotations
-        ann = ET.SubElement(anns, _q(SSC, "Annotation"), type=ANNOTATION_TYPE)
+        # ssc:Annotation holds one element (xs:any, maxOccurs 1): ours wraps the rest
+        ann = ET.SubElement(ET.SubElement(anns, _q(SSC, "Annotation"), type=ANNOTATION_TYPE),
+                            _q(EC, "System"))
         if system.stop_signal:
             ET.SubElement(ann, _q(EC, "StopSignal"), component=system.stop_signal[0],
                           variable=system.stop_signal[1])
@@ -270,7 +272,10 @@ def _read_bindings(where: str, bindings: ET.Element, base: Path) -> dict:
 
 
 def _read_annotation(system: SystemDescription, ann: ET.Element) -> None:
-    for el in ann:
+    children = []
+    for el in ann:  # inside our ec:System wrapper (older files: directly)
+        children += list(el) if el.tag == _q(EC, "System") else [el]
+    for el in children:
         where = f"annotation {ANNOTATION_TYPE}"
         if el.tag == _q(EC, "StopSignal"):
             system.stop_signal = (el.get("component", ""), el.get("variable", ""))

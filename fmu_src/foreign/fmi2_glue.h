@@ -26,7 +26,7 @@ enum { M_INSTANTIATED, M_INIT, M_STEP, M_TERMINATED, M_ERROR };
 struct Instance {
     fmi2CallbackFunctions cb;
     char name[128];
-    int logging, mode;
+    int logging, mode, quiet;
     double start_time;
     double r[NR];
     int i[NI > 0 ? NI : 1];
@@ -37,7 +37,7 @@ struct Instance {
 static void logm(Instance *m, fmi2Status status, const char *fmt, ...) {
     char buf[512];
     va_list ap;
-    if (!m->cb.logger || (!m->logging && status == fmi2OK)) return;
+    if (!m->cb.logger || m->quiet || (!m->logging && status == fmi2OK)) return;
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
@@ -104,7 +104,15 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c) {
 FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                    fmi2Real v[]) {
     Instance *m = (Instance *)c;
-    if (m->mode == M_STEP) model_outputs(m);  /* direct feedthrough of the inputs set */
+    if (m->mode == M_INIT) {
+        /* outputs are calculated initial unknowns: in initialization mode they follow from
+           the parameters and inputs set so far (a master may propagate them, as libcosim does) */
+        m->quiet = 1;
+        if (model_initialize(m) == 0) model_outputs(m);
+        m->quiet = 0;
+    } else if (m->mode == M_STEP) {
+        model_outputs(m);  /* direct feedthrough of the inputs set */
+    }
     for (size_t k = 0; k < n; k++) {
         if (vr[k] >= NR) { logm(m, fmi2Error, "no Real with value reference %u", vr[k]); return fmi2Error; }
         v[k] = m->r[vr[k]];

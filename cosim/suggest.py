@@ -1,0 +1,204 @@
+"""A draft mapping for a third-party FMU: `entry-cosim check FMU --role R --suggest-mapping OUT`.
+
+Every contract variable of the role (for a guidance: also every plant signal that could feed
+one of its inputs) is matched against the FMU's variables of the right causality and type
+whose declared unit has the contract's dimension, by a score from
+
+* the name's words against the contract name and its usual short names (h, V, gamma, psi,
+  sigma, k_rho, Ddot, done, ...),
+* the description's words against the contract's description,
+* the unit (same dimension).
+
+Pairs are taken best first, each side once. An exact name match is written as it is; every
+other line carries a `# guess:` comment saying why, so that the user edits instead of typing.
+Units are not written: a name alone converts through both sides' unit definitions (or,
+where the FMU declares no unit, the line gets an explicit gain to set).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from .fmu_src import interface
+from .fmu_src.interface import tier_of
+
+from .check import read_md
+from .mapping import TABLES, contract_unit, fmu_unit
+
+SYNONYMS = {
+    "bank_angle": ["sigma", "bank", "roll"],
+    "state_time": ["t", "time"],
+    "altitude": ["h", "alt", "height"],
+    "radius": ["r", "rad_dist", "rmag"],
+    "velocity": ["v", "vel", "speed"],
+    "flight_path_angle": ["gamma", "fpa", "path"],
+    "heading": ["psi", "chi", "azimuth", "azi", "head"],
+    "longitude": ["lon", "long", "phi"],
+    "latitude": ["lat", "theta"],
+    "downrange": ["down", "s", "range"],
+    "crossrange": ["cross", "xrange"],
+    "density": ["rho"],
+    "drag_accel": ["drag", "d", "dacc"],
+    "lift_accel": ["lift", "l", "lacc"],
+    "drag_rate": ["ddot", "ddrag", "dot"],
+    "gravity": ["g", "grav"],
+    "termination": ["done", "stop", "end", "ended", "finished", "flag", "terminated"],
+    "density_factor": ["k", "rho", "krho"],
+    "cd_factor": ["k", "cd", "kcd"],
+    "cl_factor": ["k", "cl", "kcl"],
+    "mass_factor": ["k", "m", "km"],
+    "trigger_velocity": ["stop", "vstop", "v", "trigger"],
+    "planet_radius": ["r0", "rp", "planet"],
+    "initial_altitude": ["h0", "alt0"],
+    "initial_velocity": ["v0"],
+    "initial_flight_path_angle": ["gamma0", "fpa0"],
+    "initial_heading": ["psi0", "chi0"],
+}
+_STOP = {"the", "a", "of", "and", "in", "from", "to", "at", "as", "it", "by", "is", "on", "its",
+         "d", "l", "r", "v", "h", "s", "m"}
+
+
+def words(text: str) -> list[str]:
+    """'bank_cmd_deg' -> ['bank', 'cmd', 'deg']; 'vNavKms' -> ['v', 'nav', 'kms']."""
+    text = re.sub(r"([a-z0-9])([A-Z])", r"\1 \2", text or "")
+    return [w.lower() for w in re.split(r"[^A-Za-z0-9]+", text) if w]
+
+
+def _candidates(role: str):
+    """(contract key, contract Variable, the causality it has in this FMU)."""
+    out = [(v.name, v, v.causality) for v in TABLES[role]]
+    if role == "controller":
+        own = {v.name for v in TABLES[role]}
+        out += [(v.name, v, "input") for v in interface.PLANT_VARIABLES
+                if v.causality == "output" and v.name not in own]
+    return out
+
+
+def _dims_ok(md, var, cv) -> tuple[bool, str]:
+    if cv.kind != "Real" or var.type != "Real":
+        return True, ""
+    if not var.unit:
+        return True, "declares no unit"
+    fu = fmu_unit(md, var.unit)
+    if fu is None:
+        return False, ""
+    return fu[0] == contract_unit(cv.unit or "1"), f"unit {var.unit}"
+
+
+def _score(key, cv, var) -> tuple[float, list[str]]:
+    name_words = words(var.name)
+    keys = set(words(key)) | set(SYNONYMS.get(key, []))
+    why = []
+    hits = [w for w in name_words if w in keys or w.rstrip("0123456789") in keys]
+    score = 2.0 * len(hits)
+    if hits:
+        why.append(f"name {'/'.join(hits)}")
+    dw = {w for w in words(var.description or "") if w not in _STOP}
+    cw = {w for w in words(cv.description) if w not in _STOP} | set(words(key))
+    common = sorted(dw & cw)
+    score += 0.75 * len(common)
+    if common:
+        why.append("description " + "/".join(common[:3]))
+    return score, why
+
+
+def suggest(path: str | Path, role: str) -> tuple[list[tuple], list, object]:
+    """[(key, FMU variable, score, reasons, exact)] best first, the FMU variables left, md."""
+    md = read_md(path)
+    variables = [v for v in md.modelVariables if v.causality in ("input", "output", "parameter")]
+    pairs = []
+    for key, cv, causality in _candidates(role):
+        for v in variables:
+            if v.causality != causality:
+                continue
+            if key == "termination":
+                if v.type not in ("Integer", "Boolean", "Real"):
+                    continue
+            elif v.type != cv.kind:
+                continue
+            ok, unit_note = _dims_ok(md, v, cv)
+            if not ok:
+                continue
+            exact = v.name == key
+            score, why = (100.0, []) if exact else _score(key, cv, v)
+            if key == "termination" and v.type == "Boolean":
+                score += 1.0
+            if score < 1.5:
+                continue
+            if unit_note:
+                why.append(unit_note)
+                score += 0.5 if unit_note.startswith("unit") else 0.0
+            if tier_of(cv, role) in ("loop", "summary"):
+                score += 0.25
+            pairs.append((score, key, v, why, exact))
+    pairs.sort(key=lambda p: -p[0])
+    taken_keys, taken_vars, chosen = set(), set(), []
+    for score, key, v, why, exact in pairs:
+        if key in taken_keys or v.name in taken_vars:
+            continue
+        taken_keys.add(key)
+        taken_vars.add(v.name)
+        chosen.append((key, v, score, why, exact))
+    left = [v for v in variables if v.name not in taken_vars]
+    return chosen, left, md
+
+
+def render(path: str | Path, role: str) -> tuple[str, int]:
+    """The draft mapping's TOML text and the number of lines marked as guesses."""
+    chosen, left, md = suggest(path, role)
+    by_key = {c[0]: c for c in chosen}
+    name = Path(path).name
+    lines = [f"# Draft {role} mapping for {name}, written by entry-cosim check --suggest-mapping.",
+             "# Keys are contract names (docs/interface.md), values this FMU's names. Lines",
+             "# marked 'guess' were matched by name, description and unit: check each one.",
+             "# A name alone converts through both unit definitions; add gain/offset to override.",
+             f'role = "{role}"']
+    guesses = 0
+    if role == "plant" and "termination" not in by_key:
+        lines.append('# stop_when = "velocity <= 503"   # guess: no stop signal found; the master '
+                     "can stop on a condition")
+        guesses += 1
+    lines += ["", "[variables]"]
+    order = [k for k, _, _ in _candidates(role)]
+    for key in order:
+        c = by_key.get(key)
+        cv = next(v for k, v, _ in _candidates(role) if k == key)
+        tier = tier_of(cv, role)
+        if c is None:
+            if tier == "loop" and (role == "plant" or cv.causality == "output"):
+                lines.append(f'# {key} = "..."   # not found: the loop needs it')
+            continue
+        _, v, score, why, exact = c
+        needs_gain = (cv.kind == "Real" and v.type == "Real" and not v.unit
+                      and (cv.unit or "1") != "1")
+        value = (f'{{ name = "{v.name}", gain = 1.0 }}' if needs_gain else f'"{v.name}"')
+        comment = []
+        if not exact:
+            comment.append("guess: " + ", ".join(why))
+        if needs_gain:
+            comment.append(f"declares no unit: set gain (and offset) so that FMU value = gain * "
+                           f"contract value [{cv.unit}] + offset")
+        if v.unit and cv.kind == "Real" and v.unit != cv.unit:
+            comment.append(f"{v.unit} <-> {cv.unit or '1'} converted from its unit definition")
+        if comment:
+            guesses += not exact or needs_gain
+            lines.append(f"{key} = {value}   # " + "; ".join(comment))
+        else:
+            lines.append(f"{key} = {value}")
+    for v in left:
+        lines.append(f"# not mapped: {v.name} ({v.type} {v.causality}"
+                     f"{', ' + v.unit if getattr(v, 'unit', None) else ''}): no contract variable "
+                     "matched")
+    return "\n".join(lines) + "\n", guesses
+
+
+def write_suggestion(path: str | Path, role: str, out: str | Path) -> tuple[Path, int]:
+    text, guesses = render(path, role)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return out, guesses
+
+
+__all__ = ["render", "suggest", "words", "write_suggestion"]
