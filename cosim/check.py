@@ -193,7 +193,7 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
                 out.append(Finding("error", shown, problem))
                 continue
             if note:
-                out.append(Finding("note", shown, note))
+                out.append(Finding("warning" if "override" in note else "note", shown, note))
             resolved[key] = r
     for key, m in mapping.variables.items():
         if m.name not in variables:
