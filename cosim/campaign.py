@@ -169,11 +169,14 @@ class CampaignConfig:
     base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
 
     def experiment(self) -> ex.EntryExperiment:
-        """The base experiment with the Monte Carlo gains filled in (for the project's
-        guidance or an SSP; a swapped guidance keeps its own values unless --set)."""
-        mine = self.base.own_fmu("controller") or self.base.ssp is not None
-        ctrl = {**(PAPER_MC_GAINS if mine else {}), **dict(self.base.controller_parameters)}
-        return replace(self.base, controller_parameters=ctrl)
+        """The base experiment with the Monte Carlo gains filled in (set where the guidance
+        has them: a swapped guidance without them flies with its own values)."""
+        given = dict(self.base.controller_parameters)
+        ctrl = {**PAPER_MC_GAINS, **given}
+        optional = tuple(self.base.optional_parameters) + tuple(
+            f"controller.{k}" for k in PAPER_MC_GAINS if k not in given)
+        return replace(self.base, controller_parameters=ctrl,
+                       optional_parameters=tuple(dict.fromkeys(optional)))
 
     def problems(self) -> list[str]:
         out = []

@@ -175,8 +175,8 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
         key = fed.get(v.name) or (v.name if v.name in interface.PLANT_SIGNALS else None)
         if key is None:
             out.append(Finding("error", v.name, "input of the guidance that no plant signal "
-                               "feeds: map a plant output to it (e.g. velocity = "
-                               f"{{ name = \"{v.name}\" }} in the controller mapping)"))
+                               f"feeds: map a plant output to it (e.g. {_guess(v)} = "
+                               f"\"{v.name}\" in the controller mapping)"))
             continue
         if v.type != "Real":
             out.append(Finding("error", f"{key} (as {v.name})", f"type is {v.type}; a guidance "
@@ -201,6 +201,19 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
                 out.append(Finding("error", f"{key} (as {m.name})", "the mapping names an input "
                                    "the FMU does not have"))
     return out
+
+
+def _guess(var) -> str:
+    """The plant signal whose usual names best match an FMU input's name (for a hint)."""
+    from .suggest import SYNONYMS, words  # noqa: PLC0415
+
+    best, score = "velocity", 0
+    for key in interface.PLANT_SIGNALS:
+        keys = set(words(key)) | set(SYNONYMS.get(key, ()))
+        n = sum(w in keys for w in words(var.name))
+        if n > score:
+            best, score = key, n
+    return best
 
 
 def check_fmu(path: str | Path, role: str, mapping: Mapping | None = None,

@@ -66,6 +66,9 @@ class EntryExperiment:
     # Mapping, or its dict form; parameters above are then still by contract names.
     plant_mapping: object = None
     controller_mapping: object = None
+    # "component.name" of parameters set only where the FMU has them (defaults a study
+    # adds, like the Monte Carlo gains, which a swapped guidance may not have)
+    optional_parameters: tuple[str, ...] = ()
 
     _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
     _MAPPINGS = ("plant_mapping", "controller_mapping")
@@ -90,6 +93,7 @@ class EntryExperiment:
         for k in cls._PATHS:
             if d.get(k) is not None:
                 d[k] = Path(d[k])
+        d["optional_parameters"] = tuple(d.get("optional_parameters", ()))
         return cls(**d)
 
     def mapping_label(self, component: str) -> str | None:
@@ -243,7 +247,7 @@ def open_master(exp: EntryExperiment) -> Master:
         # (run_parameters), so a reused master carries none from an earlier run.
         system.parameters = {}
     try:
-        return open_system(system, exp.parameters() if exp.ssp is not None else None)
+        return open_system(system)  # the experiment's parameters: at each run
     except Exception:
         system.cleanup()
         raise
@@ -306,12 +310,15 @@ def run_parameters(exp: EntryExperiment, master: Master) -> dict:
     that has no such parameter unless it was asked for."""
     system = master.system
     have = {c.name: set(getattr(c, "variables", ())) for c in master.components}
-    optional = set()
+    optional = {"plant": set(), "controller": set()}
+    for key in exp.optional_parameters:
+        comp, _, name = key.partition(".")
+        optional.setdefault(comp, set()).add(name)
     if "drag_rate_source" not in exp.controller_parameters and exp.drag_rate == "observer":
-        optional.add("drag_rate_source")
+        optional["controller"].add("drag_rate_source")
     if system is None:
         return exp.parameters()
-    mine = translate_parameters(system, exp.parameters(), have, {"controller": optional})
+    mine = translate_parameters(system, exp.parameters(), have, optional)
     return {c: {**system.parameters.get(c, {}), **mine.get(c, {})}
             for c in set(system.parameters) | set(mine)}
 

@@ -320,3 +320,30 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
     for col, atol in (("plant.s_down", 1e-9), ("plant.h", 1e-9), ("plant.V", 1e-7),
                       ("controller.bank_cmd_deg", 1e-7)):
         assert np.max(np.abs(lc[col] - ours[col])) < atol, col
+
+
+def test_cli_mc_and_sweep_of_the_supplier_loop_and_its_ssp(supplier, fmu_dir, tmp_path):
+    """mc and sweep take --plant-mapping/--controller-mapping, and fly the exported SSP of
+    the same loop to the same rows (the Monte Carlo gains, which this guidance does not
+    have, are left out; Table 2's dispersions reach k_rho, k_cd, k_cl, k_m)."""
+    swap = ["--plant", str(supplier[0]), "--plant-mapping", str(PLANT_MAP),
+            "--controller", str(supplier[1]), "--controller-mapping", str(GUIDANCE_MAP),
+            "--fmu-dir", str(fmu_dir)]
+    common = ["--runs", "2", "--seed", "3", "--comm-step", "1", "--workers", "0",
+              "--no-progress", "--no-plot"]
+    assert run_cli(["mc", *swap, *common, "--out", str(tmp_path / "a")]) == EXIT_OK
+    ssp = tmp_path / "loop.ssp"
+    assert run_cli(["export-ssp", str(ssp), *swap]) == EXIT_OK
+    assert run_cli(["mc", "--ssp", str(ssp), *common, "--out", str(tmp_path / "b")]) == EXIT_OK
+
+    def rows(d):
+        with open(d / "runs.csv") as fh:
+            return [{k: v for k, v in r.items()} for r in csv.DictReader(fh)]
+
+    a, b = rows(tmp_path / "a"), rows(tmp_path / "b")
+    assert [r["status"] for r in a] == ["ok", "ok"] and a == b
+    assert run_cli(["sweep", *swap, "--set", "plant.density_factor=0.9,1.1", "--comm-step", "1",
+                    "--workers", "0", "--no-progress", "--no-plot",
+                    "--out", str(tmp_path / "sw")]) == EXIT_OK
+    assert run_cli(["mc", "--ssp", str(ssp), "--plant-mapping", str(PLANT_MAP), *common,
+                    "--out", str(tmp_path / "c")]) == EXIT_USAGE
