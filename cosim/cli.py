@@ -313,7 +313,7 @@ def cmd_sweep(args) -> int:
                     "status"]
     print("  " + "  ".join(f"{h.split('.')[-1]:>14}" for h in head))
     for r in res.rows:
-        cells = [r[h] for h in head]
+        cells = [r[h] if r[h] not in (None, "") else "-" for h in head]
         print("  " + "  ".join(f"{c:>14.6g}" if isinstance(c, float) else f"{str(c):>14}"
                                for c in cells))
     print("wrote " + ", ".join(str(f) for f in res.files))
