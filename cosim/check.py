@@ -30,7 +30,8 @@ from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
 from .errors import ConfigurationError, FmuLoadError
-from .mapping import TABLES, Mapped, Mapping, contract_variable, identity, resolve_entry
+from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable, identity,
+                      resolve_entry, words)
 
 GUIDANCE_READS = tuple(v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input")
 SEVERITIES = ("error", "warning", "note")
@@ -205,8 +206,6 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
 
 def _guess(var) -> str:
     """The plant signal whose usual names best match an FMU input's name (for a hint)."""
-    from .suggest import SYNONYMS, words  # noqa: PLC0415
-
     best, score = "velocity", 0
     for key in interface.PLANT_SIGNALS:
         keys = set(words(key)) | set(SYNONYMS.get(key, ()))

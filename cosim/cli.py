@@ -245,9 +245,11 @@ def cmd_run(args) -> int:
         print(f"warning: {w}", file=sys.stderr)
     files = ex.write_outputs(run_, args.out)
     if args.plot and run_.result.time.size > 1:
-        from .plots import make_figures  # noqa: PLC0415
+        from .plots import left_out, make_figures  # noqa: PLC0415
 
         files += make_figures(run_, args.out)
+        for name, cols in left_out(run_).items():
+            print(f"  figure {name} left out: the FMUs do not give {', '.join(cols)}")
     print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}"
           + (f" ({exp.ssp})" if exp.ssp else ""))
     _print_summary(run_.summary)

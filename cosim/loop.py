@@ -26,7 +26,7 @@ from .fmu_src import interface
 from .check import errors, refusal, resolve
 from .description import Alias, StopCondition, SystemDescription, translate_parameters
 from .errors import ConfigurationError, FmuLoadError
-from .mapping import _FLIP, Mapping, load_mapping, parse_mapping
+from .mapping import FLIP, Mapping, load_mapping, parse_mapping
 from .master import Connection
 
 DEFAULT_FMU_DIR = Path("build") / "fmu"
@@ -152,7 +152,7 @@ def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
     elif pm.stop_when is not None:
         sw = pm.stop_when
         m = pres.variables[sw.variable]
-        stop_condition = StopCondition("plant", m.name, sw.op if m.gain > 0 else _FLIP[sw.op],
+        stop_condition = StopCondition("plant", m.name, sw.op if m.gain > 0 else FLIP[sw.op],
                                        m.gain * sw.threshold + m.offset, label=f"plant.{sw}")
     system = SystemDescription(
         name=name, components=[("plant", Path(plant_fmu)), ("controller", Path(controller_fmu))],

@@ -44,7 +44,7 @@ _PLANT = {v.name: v for v in interface.PLANT_VARIABLES}
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 OPERATORS = {"<=": lambda a, b: a <= b, "<": lambda a, b: a < b,
              ">=": lambda a, b: a >= b, ">": lambda a, b: a > b}
-_FLIP = {"<=": ">=", "<": ">", ">=": "<=", ">": "<"}
+FLIP = {"<=": ">=", "<": ">", ">=": "<=", ">": "<"}
 
 
 @dataclass(frozen=True)
@@ -226,6 +226,45 @@ def dump_mapping(m: Mapping, description: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
+# -- names -----------------------------------------------------------------------------
+
+# Usual short names of contract variables in other tools' FMUs (for drafts and hints).
+SYNONYMS = {
+    "bank_angle": ["sigma", "bank", "roll"],
+    "state_time": ["t", "time"],
+    "altitude": ["h", "alt", "height"],
+    "radius": ["r", "rad_dist", "rmag"],
+    "velocity": ["v", "vel", "speed"],
+    "flight_path_angle": ["gamma", "fpa", "path"],
+    "heading": ["psi", "chi", "azimuth", "azi", "head"],
+    "longitude": ["lon", "long", "phi"],
+    "latitude": ["lat", "theta"],
+    "downrange": ["down", "s", "range"],
+    "crossrange": ["cross", "xrange"],
+    "density": ["rho"],
+    "drag_accel": ["drag", "d", "dacc"],
+    "lift_accel": ["lift", "l", "lacc"],
+    "drag_rate": ["ddot", "ddrag", "dot"],
+    "gravity": ["g", "grav"],
+    "termination": ["done", "stop", "end", "ended", "finished", "flag", "terminated"],
+    "density_factor": ["k", "rho", "krho"],
+    "cd_factor": ["k", "cd", "kcd"],
+    "cl_factor": ["k", "cl", "kcl"],
+    "mass_factor": ["k", "m", "km"],
+    "trigger_velocity": ["stop", "vstop", "v", "trigger"],
+    "planet_radius": ["r0", "rp", "planet"],
+    "initial_altitude": ["h0", "alt0"],
+    "initial_velocity": ["v0"],
+    "initial_flight_path_angle": ["gamma0", "fpa0"],
+    "initial_heading": ["psi0", "chi0"],
+}
+
+def words(text: str) -> list[str]:
+    """'bank_cmd_deg' -> ['bank', 'cmd', 'deg']; 'vNavKms' -> ['v', 'nav', 'kms']."""
+    text = re.sub(r"([a-z0-9])([A-Z])", r"\1 \2", text or "")
+    return [w.lower() for w in re.split(r"[^A-Za-z0-9]+", text) if w]
+
+
 # -- units ----------------------------------------------------------------------------
 
 
@@ -295,6 +334,6 @@ def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = ""):
     return Mapped(m.name, conv[0], conv[1], explicit=False), None, None
 
 
-__all__ = ["Mapped", "Mapping", "StopWhen", "contract_variable", "dump_mapping", "fmu_unit",
+__all__ = ["FLIP", "SYNONYMS", "Mapped", "Mapping", "StopWhen", "contract_variable", "dump_mapping", "fmu_unit",
            "identity", "load_mapping", "parse_mapping", "parse_stop_when", "resolve_entry",
-           "unit_conversion"]
+           "unit_conversion", "words"]

@@ -46,31 +46,76 @@ def _pair(plt, title, t, top, top_ref, top_label, bottom, bottom_label, labels):
     return fig
 
 
+# What each figure needs (a swapped FMU may not give it: the figure is then left out).
+NEEDS = {
+    "drag.png": ("plant.drag_accel",),
+    "altitude.png": ("plant.altitude",),
+    "velocity.png": ("plant.velocity",),
+    "bank_fpa.png": ("plant.flight_path_angle",),
+    "downrange.png": ("plant.downrange",),
+    "drag_rate.png": ("controller.drag_rate_estimate", "plant.drag_rate"),
+}
+
+
+def left_out(run_) -> dict[str, list[str]]:
+    """{figure: the columns it needs that the run does not have}."""
+    col = run_.result.columns
+    return {name: [c for c in need if c not in col] for name, need in NEEDS.items()
+            if any(c not in col for c in need)}
+
+
 def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Path]:
-    """Write the figures of one EntryRun into out_dir; returns their paths."""
+    """Write the figures of one EntryRun into out_dir; returns their paths. A figure whose
+    data the FMUs do not give is left out (left_out() says which and why)."""
     plt = _pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     col = run_.result.columns
+    skip = left_out(run_)
     t = col["plant.state_time"]
     ref = reference()
     s = run_.summary
     case = title or (f"{'observer' if s['drag_rate_source'] == 'observer' else 'state feedback'}"
                      f", h = {s['comm_step_s']:g} s, {s['scheme']}")
-    d_ref = np.array([ref.drag(x)[0] for x in t])
-    drag = col["plant.drag_accel"]
-    figs = {
-        "drag.png": _pair(plt, f"Drag tracking ({case})", t, drag, d_ref, "D [m/s²]",
-                          drag - d_ref, "D − D* [m/s²]", ("D", "D*")),
-        "altitude.png": _pair(plt, f"Altitude ({case})", t, col["plant.altitude"] / 1e3,
-                              ref.state("altitude", t) / 1e3, "altitude [km]",
-                              col["plant.altitude"] - ref.state("altitude", t),
-                              "altitude − reference [m]", ("flown", "reference")),
-        "velocity.png": _pair(plt, f"Velocity ({case})", t, col["plant.velocity"] / 1e3,
-                              ref.state("velocity", t) / 1e3, "velocity [km/s]",
-                              col["plant.velocity"] - ref.state("velocity", t),
-                              "velocity − reference [m/s]", ("flown", "reference")),
-    }
+    figs = {}
+    if "drag.png" not in skip:
+        d_ref = np.array([ref.drag(x)[0] for x in t])
+        drag = col["plant.drag_accel"]
+        figs["drag.png"] = _pair(plt, f"Drag tracking ({case})", t, drag, d_ref, "D [m/s²]",
+                                 drag - d_ref, "D − D* [m/s²]", ("D", "D*"))
+    for name, key, label, unit, scale in (("altitude.png", "altitude", "Altitude", "km", 1e3),
+                                          ("velocity.png", "velocity", "Velocity", "km/s", 1e3)):
+        if name in skip:
+            continue
+        figs[name] = _pair(plt, f"{label} ({case})", t, col[f"plant.{key}"] / scale,
+                           ref.state(key, t) / scale, f"{key} [{unit}]",
+                           col[f"plant.{key}"] - ref.state(key, t),
+                           f"{key} − reference [{'m' if key == 'altitude' else 'm/s'}]",
+                           ("flown", "reference"))
+    if "bank_fpa.png" not in skip:
+        figs["bank_fpa.png"] = _bank_fpa(plt, run_, t, ref, case)
+    if "downrange.png" not in skip:
+        figs["downrange.png"] = _downrange(plt, run_, t, ref, case)
+    if "drag_rate.png" not in skip:
+        # The controller's values in the last row of a flight that ended inside a step
+        # belong to the next sample, not to the event: leave that row out.
+        k = t == run_.result.time
+        est = col["controller.drag_rate_estimate"][k]
+        true = col["plant.drag_rate"][k]
+        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", t[k], true, est,
+                                      "dD/dt [m/s³]", est - true, "estimate − true [m/s³]",
+                                      ("true", "observer estimate"))
+    paths = []
+    for name, fig in figs.items():
+        path = out / name
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _bank_fpa(plt, run_, t, ref, case):
+    col = run_.result.columns
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     bank_col = "controller.bank_angle" if "controller.bank_angle" in col else None
     if bank_col:
@@ -88,8 +133,11 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
         a.grid(True, alpha=0.3)
     fig.suptitle(f"Bank angle and flight-path angle ({case})")
     fig.tight_layout()
-    figs["bank_fpa.png"] = fig
+    return fig
 
+
+def _downrange(plt, run_, t, ref, case):
+    col, s = run_.result.columns, run_.summary
     fig, ax = plt.subplots(figsize=(6.5, 4))
     ax.plot(t, col["plant.downrange"] - ref.state("downrange", t), color="C3")
     ax.set_xlabel("time [s]")
@@ -98,24 +146,7 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
                  f"{s['downrange_error_km'] * 1e3:.3f} m vs the 723.32 km target")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    figs["downrange.png"] = fig
-
-    if "controller.drag_rate_estimate" in col:
-        # The controller's values in the last row of a flight that ended inside a step
-        # belong to the next sample, not to the event: leave that row out.
-        k = t == run_.result.time
-        est = col["controller.drag_rate_estimate"][k]
-        true = col["plant.drag_rate"][k]
-        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", t[k], true, est,
-                                      "dD/dt [m/s³]", est - true, "estimate − true [m/s³]",
-                                      ("true", "observer estimate"))
-    paths = []
-    for name, fig in figs.items():
-        path = out / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+    return fig
 
 
 def campaign_figures(rows, out_dir: str | Path) -> list[Path]:

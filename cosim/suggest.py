@@ -17,52 +17,16 @@ where the FMU declares no unit, the line gets an explicit gain to set).
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
 from .check import read_md
-from .mapping import TABLES, contract_unit, fmu_unit
+from .mapping import SYNONYMS, TABLES, contract_unit, fmu_unit, words
 
-SYNONYMS = {
-    "bank_angle": ["sigma", "bank", "roll"],
-    "state_time": ["t", "time"],
-    "altitude": ["h", "alt", "height"],
-    "radius": ["r", "rad_dist", "rmag"],
-    "velocity": ["v", "vel", "speed"],
-    "flight_path_angle": ["gamma", "fpa", "path"],
-    "heading": ["psi", "chi", "azimuth", "azi", "head"],
-    "longitude": ["lon", "long", "phi"],
-    "latitude": ["lat", "theta"],
-    "downrange": ["down", "s", "range"],
-    "crossrange": ["cross", "xrange"],
-    "density": ["rho"],
-    "drag_accel": ["drag", "d", "dacc"],
-    "lift_accel": ["lift", "l", "lacc"],
-    "drag_rate": ["ddot", "ddrag", "dot"],
-    "gravity": ["g", "grav"],
-    "termination": ["done", "stop", "end", "ended", "finished", "flag", "terminated"],
-    "density_factor": ["k", "rho", "krho"],
-    "cd_factor": ["k", "cd", "kcd"],
-    "cl_factor": ["k", "cl", "kcl"],
-    "mass_factor": ["k", "m", "km"],
-    "trigger_velocity": ["stop", "vstop", "v", "trigger"],
-    "planet_radius": ["r0", "rp", "planet"],
-    "initial_altitude": ["h0", "alt0"],
-    "initial_velocity": ["v0"],
-    "initial_flight_path_angle": ["gamma0", "fpa0"],
-    "initial_heading": ["psi0", "chi0"],
-}
 _STOP = {"the", "a", "of", "and", "in", "from", "to", "at", "as", "it", "by", "is", "on", "its",
          "d", "l", "r", "v", "h", "s", "m"}
-
-
-def words(text: str) -> list[str]:
-    """'bank_cmd_deg' -> ['bank', 'cmd', 'deg']; 'vNavKms' -> ['v', 'nav', 'kms']."""
-    text = re.sub(r"([a-z0-9])([A-Z])", r"\1 \2", text or "")
-    return [w.lower() for w in re.split(r"[^A-Za-z0-9]+", text) if w]
 
 
 def _candidates(role: str):
@@ -201,4 +165,4 @@ def write_suggestion(path: str | Path, role: str, out: str | Path) -> tuple[Path
     return out, guesses
 
 
-__all__ = ["render", "suggest", "words", "write_suggestion"]
+__all__ = ["render", "suggest", "write_suggestion"]

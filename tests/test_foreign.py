@@ -161,6 +161,8 @@ def test_both_swapped_through_the_cli(supplier, fmu_dir, tmp_path, capsys):
     assert run_cli(["run", *args, "--out", str(out), "--plot"]) == EXIT_OK
     text = capsys.readouterr().out
     assert "not given by the FMUs (left out)" in text
+    assert "figure drag_rate.png left out: the FMUs do not give controller.drag_rate_estimate" \
+        in text
     s = json.loads((out / "summary.json").read_text())
     header = (out / "trajectory.csv").read_text().splitlines()[0]
     assert "controller.drag_rate_estimate" not in header and "plant.density" not in header
@@ -226,6 +228,22 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
         want = raw.result[col][k - 1] + f * (raw.result[col][k] - raw.result[col][k - 1])
         assert r.result[col][-1] == pytest.approx(want, rel=1e-12)
     assert s["final_time_s"] == pytest.approx(r.result.time[k - 1] + f * 0.1, abs=1e-12)
+    # the condition travels in an SSP, and our master evaluates it there too
+    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.ssp import read_ssp, write_ssp
+    from entry_cosim.system import run_system
+
+    ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", cond,
+                                      parameters={"plant": {"trigger_velocity": 300.0}}),
+                    fmu_dir.parent / "cond_ssp" / "cond.ssp")
+    sysd = read_ssp(ssp)
+    try:
+        assert sysd.stop_condition is not None and sysd.stop_signal is None
+        res = run_system(sysd, comm_step=0.1)
+    finally:
+        sysd.cleanup()
+    assert res.ended_by == "stop-condition"
+    assert res.final("plant.s_down") == pytest.approx(r.result.final("plant.s_down"), rel=1e-12)
     # and close to where the plant itself locates 503 m/s (linear over one 0.1 s step:
     # measured 0.17 mm downrange, 0.27 mm altitude)
     located = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
