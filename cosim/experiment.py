@@ -287,6 +287,10 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
             raise
         finish(result, master)
         summary = summarize(result, exp, master)
+        for name in result.metadata.get("derived", {}):  # contract units for derived columns
+            var = _PLANT_TABLE.get(name.partition(".")[2])
+            if var is not None and var.unit:
+                units[name] = var.unit
         if exp.ssp is not None:  # its bindings under ours, by the FMUs' names
             summary.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
                 params.get("controller", {}).get("drag_rate_source", "observer")))
