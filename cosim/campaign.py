@@ -172,9 +172,14 @@ class CampaignConfig:
     base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
 
     def experiment(self) -> ex.EntryExperiment:
-        """The base experiment with the Monte Carlo gains filled in."""
-        ctrl = {**PAPER_MC_GAINS, **dict(self.base.controller_parameters)}
-        return replace(self.base, controller_parameters=ctrl)
+        """The base experiment with the Monte Carlo gains filled in (set where the guidance
+        has them: a swapped guidance without them flies with its own values)."""
+        given = dict(self.base.controller_parameters)
+        ctrl = {**PAPER_MC_GAINS, **given}
+        optional = tuple(self.base.optional_parameters) + tuple(
+            f"controller.{k}" for k in PAPER_MC_GAINS if k not in given)
+        return replace(self.base, controller_parameters=ctrl,
+                       optional_parameters=tuple(dict.fromkeys(optional)))
 
     def problems(self) -> list[str]:
         out = []
@@ -224,6 +229,8 @@ class CampaignConfig:
             "plant_fmu": str(base.fmu_path("plant")),
             "controller_fmu": str(base.fmu_path("controller")),
             "ssp": None if base.ssp is None else str(base.ssp),
+            "plant_mapping": base.mapping_label("plant"),
+            "controller_mapping": base.mapping_label("controller"),
         }
 
     def columns(self) -> list[str]:
@@ -236,7 +243,8 @@ _MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
 
 
 def _master_for(exp: ex.EntryExperiment):
-    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None)
+    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None,
+           repr(exp.plant_mapping), repr(exp.controller_mapping))
     master = _MASTERS.get(key)
     if master is None:
         master = ex.open_master(exp)

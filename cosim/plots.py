@@ -46,33 +46,61 @@ def _pair(plt, title, t, top, top_ref, top_label, bottom, bottom_label, labels):
     return fig
 
 
+# What each figure needs (a swapped FMU may not give it: the figure is then left out).
+NEEDS = {
+    "drag.png": ("plant.drag_accel",),
+    "altitude.png": ("plant.altitude",),
+    "velocity.png": ("plant.velocity",),
+    "bank_fpa.png": ("plant.flight_path_angle",),
+    "downrange.png": ("plant.downrange",),
+    "drag_rate.png": ("controller.drag_rate_estimate", "plant.drag_rate"),
+}
+
+
+def left_out(run_) -> dict[str, list[str]]:
+    """{figure: the columns it needs that the run does not have}."""
+    col = run_.result.columns
+    return {name: [c for c in need if c not in col] for name, need in NEEDS.items()
+            if any(c not in col for c in need)}
+
+
 def figure_data(run_) -> dict[str, dict[str, np.ndarray]]:
     """The arrays each figure of make_figures plots, by file name: every figure is drawn
-    from these and nothing else (tests check them against known answers)."""
+    from these and nothing else (tests check them against known answers). A figure whose
+    columns the FMUs do not give is not in it (left_out() says which and why)."""
     col = run_.result.columns
+    skip = left_out(run_)
     t = col["plant.state_time"]
     ref = reference()
-    d_ref = ref.drag_values(t)
-    drag = col["plant.drag_accel"]
     synced = at_communication_time(t, run_.result.time)
-    data = {
-        "drag.png": {"time": t, "drag": drag, "drag_ref": d_ref, "drag_error": drag - d_ref},
-        "altitude.png": {"time": t, "altitude_km": col["plant.altitude"] / 1e3,
-                         "altitude_ref_km": ref.state("altitude", t) / 1e3,
-                         "altitude_error": col["plant.altitude"] - ref.state("altitude", t)},
-        "velocity.png": {"time": t, "velocity_kmps": col["plant.velocity"] / 1e3,
-                         "velocity_ref_kmps": ref.state("velocity", t) / 1e3,
-                         "velocity_error": col["plant.velocity"] - ref.state("velocity", t)},
-        "bank_fpa.png": {"time": t, "bank_ref_deg": np.degrees(ref.state("bank_angle", t)),
-                         "fpa_deg": np.degrees(col["plant.flight_path_angle"]),
-                         "fpa_ref_deg": np.degrees(ref.state("flight_path_angle", t))},
-        "downrange.png": {"time": t,
-                          "downrange_error": col["plant.downrange"] - ref.state("downrange", t)},
-    }
-    if "controller.bank_angle" in col:
-        data["bank_fpa.png"]["bank_time"] = t[synced]
-        data["bank_fpa.png"]["bank_deg"] = np.degrees(col["controller.bank_angle"][synced])
-    if "controller.drag_rate_estimate" in col:
+    data = {}
+    if "drag.png" not in skip:
+        d_ref = ref.drag_values(t)
+        drag = col["plant.drag_accel"]
+        data["drag.png"] = {"time": t, "drag": drag, "drag_ref": d_ref,
+                            "drag_error": drag - d_ref}
+    if "altitude.png" not in skip:
+        data["altitude.png"] = {
+            "time": t, "altitude_km": col["plant.altitude"] / 1e3,
+            "altitude_ref_km": ref.state("altitude", t) / 1e3,
+            "altitude_error": col["plant.altitude"] - ref.state("altitude", t)}
+    if "velocity.png" not in skip:
+        data["velocity.png"] = {
+            "time": t, "velocity_kmps": col["plant.velocity"] / 1e3,
+            "velocity_ref_kmps": ref.state("velocity", t) / 1e3,
+            "velocity_error": col["plant.velocity"] - ref.state("velocity", t)}
+    if "bank_fpa.png" not in skip:
+        data["bank_fpa.png"] = {"time": t,
+                                "bank_ref_deg": np.degrees(ref.state("bank_angle", t)),
+                                "fpa_deg": np.degrees(col["plant.flight_path_angle"]),
+                                "fpa_ref_deg": np.degrees(ref.state("flight_path_angle", t))}
+        if "controller.bank_angle" in col:
+            data["bank_fpa.png"]["bank_time"] = t[synced]
+            data["bank_fpa.png"]["bank_deg"] = np.degrees(col["controller.bank_angle"][synced])
+    if "downrange.png" not in skip:
+        data["downrange.png"] = {
+            "time": t, "downrange_error": col["plant.downrange"] - ref.state("downrange", t)}
+    if "drag_rate.png" not in skip:
         # The controller's values in the last row of a flight that ended inside a step
         # belong to the next sample, not to the event: leave that row out.
         est = col["controller.drag_rate_estimate"][synced]
@@ -84,7 +112,7 @@ def figure_data(run_) -> dict[str, dict[str, np.ndarray]]:
 
 def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Path]:
     """Write the figures of one EntryRun into out_dir (drawn from figure_data); returns
-    their paths."""
+    their paths. A figure whose data the FMUs do not give is left out."""
     plt = _pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -92,20 +120,42 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     case = title or (f"{'observer' if s['drag_rate_source'] == 'observer' else 'state feedback'}"
                      f", h = {s['comm_step_s']:g} s, {s['scheme']}")
     data = figure_data(run_)
-    d = data["drag.png"]
-    a = data["altitude.png"]
-    v = data["velocity.png"]
-    figs = {
-        "drag.png": _pair(plt, f"Drag tracking ({case})", d["time"], d["drag"], d["drag_ref"],
-                          "D [m/s²]", d["drag_error"], "D − D* [m/s²]", ("D", "D*")),
-        "altitude.png": _pair(plt, f"Altitude ({case})", a["time"], a["altitude_km"],
-                              a["altitude_ref_km"], "altitude [km]", a["altitude_error"],
-                              "altitude − reference [m]", ("flown", "reference")),
-        "velocity.png": _pair(plt, f"Velocity ({case})", v["time"], v["velocity_kmps"],
-                              v["velocity_ref_kmps"], "velocity [km/s]", v["velocity_error"],
-                              "velocity − reference [m/s]", ("flown", "reference")),
-    }
-    b = data["bank_fpa.png"]
+    figs = {}
+    if "drag.png" in data:
+        d = data["drag.png"]
+        figs["drag.png"] = _pair(plt, f"Drag tracking ({case})", d["time"], d["drag"],
+                                 d["drag_ref"], "D [m/s²]", d["drag_error"], "D − D* [m/s²]",
+                                 ("D", "D*"))
+    if "altitude.png" in data:
+        a = data["altitude.png"]
+        figs["altitude.png"] = _pair(plt, f"Altitude ({case})", a["time"], a["altitude_km"],
+                                     a["altitude_ref_km"], "altitude [km]", a["altitude_error"],
+                                     "altitude − reference [m]", ("flown", "reference"))
+    if "velocity.png" in data:
+        v = data["velocity.png"]
+        figs["velocity.png"] = _pair(plt, f"Velocity ({case})", v["time"], v["velocity_kmps"],
+                                     v["velocity_ref_kmps"], "velocity [km/s]",
+                                     v["velocity_error"], "velocity − reference [m/s]",
+                                     ("flown", "reference"))
+    if "bank_fpa.png" in data:
+        figs["bank_fpa.png"] = _bank_fpa(plt, data["bank_fpa.png"], case)
+    if "downrange.png" in data:
+        figs["downrange.png"] = _downrange(plt, data["downrange.png"], s, case)
+    if "drag_rate.png" in data:
+        e = data["drag_rate.png"]
+        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", e["time"], e["drag_rate"],
+                                      e["estimate"], "dD/dt [m/s³]", e["estimate_error"],
+                                      "estimate − true [m/s³]", ("true", "observer estimate"))
+    paths = []
+    for name, fig in figs.items():
+        path = out / name
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _bank_fpa(plt, b, case):
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     if "bank_deg" in b:
         a1.plot(b["bank_time"], b["bank_deg"], label="σ")
@@ -121,9 +171,10 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
         ax.grid(True, alpha=0.3)
     fig.suptitle(f"Bank angle and flight-path angle ({case})")
     fig.tight_layout()
-    figs["bank_fpa.png"] = fig
+    return fig
 
-    r = data["downrange.png"]
+
+def _downrange(plt, r, s, case):
     fig, ax = plt.subplots(figsize=(6.5, 4))
     ax.plot(r["time"], r["downrange_error"], color="C3")
     ax.set_xlabel("time [s]")
@@ -132,20 +183,7 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
                  f"{s['downrange_error_km'] * 1e3:.3f} m vs the 723.32 km target")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    figs["downrange.png"] = fig
-
-    if "drag_rate.png" in data:
-        e = data["drag_rate.png"]
-        figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", e["time"], e["drag_rate"],
-                                      e["estimate"], "dD/dt [m/s³]", e["estimate_error"],
-                                      "estimate − true [m/s³]", ("true", "observer estimate"))
-    paths = []
-    for name, fig in figs.items():
-        path = out / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+    return fig
 
 
 def campaign_figure_data(rows) -> dict[str, np.ndarray] | None:
