@@ -30,6 +30,23 @@ over [t_k, t_k + T_c] is computed from the plant's outputs at t_k (zero delay); 
 Jacobi, from the plant's outputs at the previous controller sample, t_k - T_c (one
 controller period of delay). N = 1 everywhere is exactly the single-rate master.
 
+Flight-computer timing (Settings.latency, Settings.jitter), for any component, e.g. a
+guidance FMU from another supplier:
+
+* latency {component: d}: the component's outputs reach the inputs they feed d base steps
+  (L = d h) after the sample at which they were read, and stay there until the next
+  sample's outputs arrive: the command computed from the sample at t_k is applied over
+  [t_k + L, t_(k+1) + L). Before the first sample's outputs would arrive (t0 to t0 + L),
+  they are applied from t0 (a flight computer's initial command). 0 <= d <= N (its rate).
+  The component's own recorded outputs are those it computed, at its sample times.
+* jitter {component: J [s]}: its j-th sample instant moves from t0 + j N h by m_j whole
+  base steps, m_j = round(u_j J / h) with u_j uniform in [-1, 1] drawn by a counter-based
+  generator from (jitter_seed, component name, j) alone: reproducible, and the same draw
+  whatever the plant's step (the applied offset then differs by at most h / 2). Sample 0
+  stays at t0. The component is stepped from one actual sample to the next, so the step
+  size it receives is the actual elapsed time. Needs 2 round(J / h) < N, which keeps the
+  samples in order.
+
 Both schemes start with one Gauss-Seidel exchange at t0 after initialization, so that every
 input has a consistent value before the first step. A component that fails (an FMI call
 returns discard, error or fatal) stops the run; the master first finishes the step for the
@@ -40,6 +57,8 @@ recorded so far travels with the error.
 from __future__ import annotations
 
 import math
+import zlib
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -90,12 +109,36 @@ class Settings:
     stop_time: float = 1000.0
     stop_signal: tuple[str, str] | None = None
     rates: Mapping[str, int] = field(default_factory=dict)
+    latency: Mapping[str, int] = field(default_factory=dict)
+    jitter: Mapping[str, float] = field(default_factory=dict)
+    jitter_seed: int = 0
 
     def problems(self) -> list[str]:
         out = []
-        for name, n in dict(self.rates).items():
+        rates = dict(self.rates)
+        for name, n in rates.items():
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
                 out.append(f"rates[{name!r}] = {n!r}: must be a whole number of base steps >= 1")
+        h = self.comm_step
+        h_ok = isinstance(h, (int, float)) and math.isfinite(h) and h > 0.0
+        for name, d in dict(self.latency).items():
+            n = rates.get(name, 1)
+            n = n if isinstance(n, int) and n >= 1 else 1
+            if isinstance(d, bool) or not isinstance(d, int) or not 0 <= d <= n:
+                out.append(f"latency[{name!r}] = {d!r}: must be a whole number of base steps "
+                           f"from 0 to its sample period ({n} steps)")
+        for name, j in dict(self.jitter).items():
+            n = rates.get(name, 1)
+            n = n if isinstance(n, int) and n >= 1 else 1
+            if isinstance(j, bool) or not isinstance(j, (int, float)) or not math.isfinite(j) \
+                    or j < 0.0:
+                out.append(f"jitter[{name!r}] = {j!r}: must be a number of seconds >= 0")
+            elif h_ok and 2 * round(j / h) >= n:
+                out.append(f"jitter[{name!r}] = {j:g} s: must stay below half its sample period "
+                           f"({n} x {h:g} s), so that its samples keep their order")
+        seed = self.jitter_seed
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            out.append(f"jitter_seed = {seed!r}: must be a whole number >= 0")
         if not (isinstance(self.comm_step, (int, float)) and math.isfinite(self.comm_step)
                 and self.comm_step > 0.0):
             out.append(f"comm_step = {self.comm_step}: must be a finite number > 0 s")
@@ -131,6 +174,57 @@ class Result:
 
     def final(self, key: str) -> float:
         return float(self[key][-1])
+
+
+_MASK64 = (1 << 64) - 1
+
+
+def _splitmix64(x: int) -> int:
+    x = (x + 0x9E3779B97F4A7C15) & _MASK64
+    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return x ^ (x >> 31)
+
+
+def jitter_draw(seed: int, component: str, j: int) -> float:
+    """u_j in [-1, 1], uniform: a pure function of (seed, component name, sample j)."""
+    key = zlib.crc32(component.encode())
+    x = _splitmix64((seed * 0x632BE59BD9B4E019 + key * 0x8CB92BA72F3D8DD7 + j) & _MASK64)
+    return ((x >> 11) / 9007199254740991.0) * 2.0 - 1.0  # (x >> 11) / (2**53 - 1)
+
+
+def jitter_offset(seed: int, component: str, j: int, jitter: float, h: float) -> int:
+    """Whole base steps by which sample j moves (0 for sample 0)."""
+    if j == 0 or jitter == 0.0:
+        return 0
+    x = jitter_draw(seed, component, j) * jitter / h
+    return int(math.floor(x + 0.5)) if x >= 0.0 else -int(math.floor(-x + 0.5))
+
+
+class _Schedule:
+    """The base steps at which one component samples: s_j = j N + m_j (m_j: jitter).
+    at(k), called with k = 0, 1, 2, ... in order, says whether k is a sample; length is
+    the number of base steps from the current sample to the next."""
+
+    __slots__ = ("n", "offset", "j", "current", "next")
+
+    def __init__(self, n: int, offset=None):
+        self.n, self.offset = n, offset
+        self.j, self.current = 0, 0
+        self.next = self._s(1)
+
+    def _s(self, j: int) -> int:
+        return j * self.n + (self.offset(j) if self.offset is not None else 0)
+
+    def at(self, k: int) -> bool:
+        if k == self.next:
+            self.j += 1
+            self.current, self.next = self.next, self._s(self.j + 1)
+        return k == self.current
+
+    @property
+    def length(self) -> int:
+        return self.next - self.current
 
 
 class _Recorder:
@@ -278,17 +372,38 @@ class Master:
 
         exchange = gauss_seidel if settings.scheme == "gauss-seidel" else jacobi
         rates = [int(dict(settings.rates).get(c.name, 1)) for c in self.components]
-        multi_rate = any(n != 1 for n in rates)
-        if multi_rate:
-            exchange = self._multi_rate_exchange(settings.scheme, rates, outputs, values)
+        delays = [int(dict(settings.latency).get(c.name, 0)) for c in self.components]
+        jitters = [float(dict(settings.jitter).get(c.name, 0.0)) for c in self.components]
+        general = any(n != 1 for n in rates) or any(delays) or any(jitters)
+        schedules = []
+        for c, n, jit in zip(self.components, rates, jitters):
+            offset = None
+            if jit > 0.0:
+                def offset(j, name=c.name, jit=jit, seed=settings.jitter_seed):
+                    return jitter_offset(seed, name, j, jit, h)
+            schedules.append(_Schedule(n, offset))
+        if general:
+            seen = list(outputs)  # what each component's consumers see (delayed outputs)
+            exchange = self._timed_exchange(settings.scheme, outputs, seen, delays)
+            values = exchange.values
+            first_exchange = exchange.first
+        else:
+            first_exchange = gauss_seidel
 
         k, t, ended_by = 0, t0, "stop-time"
+        active = [True] * len(plan)
         try:
-            gauss_seidel()  # consistent inputs at t0, whatever the scheme
+            first_exchange()  # consistent inputs at t0, whatever the scheme
+            for s in schedules:
+                s.at(0)
             while True:
                 t = t0 + k * h
                 if k > 0:
-                    exchange(k) if multi_rate else exchange()
+                    if general:
+                        active = [s.at(k) for s in schedules]
+                        exchange(k, active)
+                    else:
+                        exchange()
                 row = [t]
                 for o in outputs:
                     row += o
@@ -299,11 +414,11 @@ class Master:
                 if k >= n_max:
                     break
                 errors = []
-                for c, n in zip(self.components, rates):
-                    if k % n:
+                for c, s, on in zip(self.components, schedules, active):
+                    if not on:
                         continue  # inside its sample period: still stepping
                     try:
-                        c.do_step(t, n * h)
+                        c.do_step(t, s.length * h)
                     except ComponentError as exc:
                         errors.append(exc)
                 if errors:
@@ -315,32 +430,58 @@ class Master:
                 from None
         return self._result(rec, names, settings, ended_by, k)
 
-    def _multi_rate_exchange(self, scheme, rates, outputs, values):
-        """The exchange at base step k when components run at different rates: only the
-        components at a sample instant (k % N == 0) have inputs set and outputs read; the
-        others' outputs and inputs stay as they were (held). Gauss-Seidel and Jacobi keep
-        their meaning among the components that take part."""
+    def _timed_exchange(self, scheme, outputs, seen, delays):
+        """The exchange at base step k when components sample at their own instants
+        (multi-rate, jitter) or their outputs arrive late (latency): only the components at
+        a sample instant (active[i]) have inputs set and outputs read; the others' outputs
+        and inputs stay as they were (held). Consumers read `seen`: a component's outputs as
+        they arrive after its latency. Gauss-Seidel and Jacobi keep their meaning among the
+        components that take part."""
         plan = self._plan
+        queues = [deque() if d else None for d in delays]
 
-        def exchange(k):
-            active = [k % n == 0 for n in rates]
+        def values(sources, transform):
+            if transform is None:
+                return [seen[j][p] for j, p in sources]
+            return [seen[j][p] * g + o for (j, p), (g, o) in zip(sources, transform)]
+
+        def read(i, k, now):
+            outputs[i] = fresh = plan[i][0].get_outputs()
+            if queues[i] is None or now:
+                seen[i] = fresh
+            else:
+                queues[i].append((k + delays[i], fresh))
+
+        def arrive(k):
+            for i, q in enumerate(queues):
+                while q and q[0][0] <= k:
+                    seen[i] = q.popleft()[1]
+
+        def exchange(k, active, scheme=scheme, now=False):
+            arrive(k)
             if scheme == "gauss-seidel":
                 for i, (c, handles, sources, tf, _bh, _bs, _bt) in enumerate(plan):
                     if active[i]:
                         if handles is not None:
                             c.set_inputs(handles, values(sources, tf))
-                        outputs[i] = c.get_outputs()
-                groups = ((i, p[4], p[5], p[6]) for i, p in enumerate(plan))
+                        read(i, k, now)
+                groups = [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
             else:
-                for i, entry in enumerate(plan):
+                for i in range(len(plan)):
                     if active[i]:
-                        outputs[i] = entry[0].get_outputs()
+                        read(i, k, now)
                 groups = [(i, p[1], p[2], p[3]) for i, p in enumerate(plan)]
                 groups += [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
             for i, handles, sources, tf in groups:
                 if active[i] and handles is not None:
                     plan[i][0].set_inputs(handles, values(sources, tf))
 
+        def first():
+            """Gauss-Seidel at t0, whatever the scheme; the outputs read there count as
+            arrived at once (the initial command, applied until the first one arrives)."""
+            exchange(0, [True] * len(plan), "gauss-seidel", True)
+
+        exchange.values, exchange.first = values, first
         return exchange
 
     @staticmethod
