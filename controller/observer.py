@@ -97,6 +97,8 @@ def stability_limit(method: str, m: np.ndarray) -> float:
 class HighGainObserver:
     """The sampled observer; state starts at zero (the paper's choice)."""
 
+    _CACHE = 64  # discretizations kept, one per distinct sample period
+
     def __init__(self, a, b, eps0, l1, l2, eps, method: str = "exact"):
         if method not in DISCRETIZATIONS:
             discretize(np.zeros((2, 2)), np.zeros(2), 1.0, method)  # raises with the message
@@ -106,12 +108,21 @@ class HighGainObserver:
         self.x2_hat = 0.0
         self._period = None
         self._coef = None
+        self._cache = {}
 
     def step(self, x1: float, period: float) -> None:
-        """Advance one sample period with the measurement x1 held."""
+        """Advance one sample period with the measurement x1 held. The period may change
+        from sample to sample (a jittered flight computer): each discretization uses the
+        actual one (its matrices are kept for the periods seen, up to _CACHE of them)."""
         if period != self._period:
-            phi, gam = discretize(self.m, self.n, period, self.method)
-            self._coef = (phi[0, 0], phi[0, 1], phi[1, 0], phi[1, 1], gam[0], gam[1])
+            coef = self._cache.get(period)
+            if coef is None:
+                phi, gam = discretize(self.m, self.n, period, self.method)
+                coef = (phi[0, 0], phi[0, 1], phi[1, 0], phi[1, 1], gam[0], gam[1])
+                if len(self._cache) >= self._CACHE:
+                    self._cache.clear()
+                self._cache[period] = coef
+            self._coef = coef
             self._period = period
         p00, p01, p10, p11, g0, g1 = self._coef
         z1, z2 = self.x1_hat, self.x2_hat

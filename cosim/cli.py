@@ -39,6 +39,15 @@ def _parser() -> argparse.ArgumentParser:
                         "H with the command held")
     r.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
+    r.add_argument("--latency", type=float, default=0.0, metavar="L",
+                   help="command latency [s]: the command computed from the sample at t_k is "
+                        "applied from t_k + L (a whole multiple of --comm-step, 0 <= L <= T_c; "
+                        "default 0)")
+    r.add_argument("--jitter", type=float, default=0.0, metavar="J",
+                   help="sample-time jitter [s]: each guidance sample moves by whole plant "
+                        "steps drawn uniformly within +-J (default 0)")
+    r.add_argument("--jitter-seed", type=int, default=0, metavar="S",
+                   help="seed of the jitter (default 0)")
     r.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"),
                    help="coupling: gauss-seidel (zero-delay loop, default) or jacobi "
                         "(one step of delay)")
@@ -77,6 +86,15 @@ def _parser() -> argparse.ArgumentParser:
                    help="guidance sample period [s] (default: the communication step)")
     m.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
+    m.add_argument("--latency", type=float, default=0.0, metavar="L",
+                   help="command latency [s]: the command computed from the sample at t_k is "
+                        "applied from t_k + L (a whole multiple of --comm-step, 0 <= L <= T_c; "
+                        "default 0)")
+    m.add_argument("--jitter", type=float, default=0.0, metavar="J",
+                   help="sample-time jitter [s]: each guidance sample moves by whole plant "
+                        "steps drawn uniformly within +-J (default 0)")
+    m.add_argument("--jitter-seed", type=int, default=0, metavar="S",
+                   help="seed of the jitter (default 0)")
     m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     m.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
     m.add_argument("--stop-time", type=float, default=1000.0)
@@ -106,6 +124,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--controller-period", metavar="T1,T2,...", help="guidance sample periods [s]")
     w.add_argument("--comm-step", metavar="H1,H2,...", help="plant communication steps [s] "
                    "(default 0.1)")
+    w.add_argument("--latency", metavar="L1,L2,...", help="command latencies [s]")
+    w.add_argument("--jitter", metavar="J1,J2,...", help="sample-time jitters [s]")
+    w.add_argument("--jitter-seed", metavar="S1,S2,...", help="jitter seeds")
     w.add_argument("--scheme", metavar="S1,S2", help="gauss-seidel and/or jacobi")
     w.add_argument("--drag-rate", metavar="D1,D2", help="observer and/or measured")
     w.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=V1,V2,...",
@@ -144,6 +165,8 @@ def _experiment(args):
         comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
         plant_parameters=params["plant"], controller_parameters=params["controller"],
         stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None),
+        latency=getattr(args, "latency", 0.0), jitter=getattr(args, "jitter", 0.0),
+        jitter_seed=getattr(args, "jitter_seed", 0),
         ssp=_ssp_argument(args))
 
 
@@ -169,6 +192,7 @@ def _print_summary(summary: dict) -> None:
             "final_time_s", "final_velocity_mps", "drag_error_rms",
             "drag_rate_estimate_error_rms", "comm_step_s", "controller_period_s", "scheme",
             "drag_rate_source")
+    keys += tuple(k for k in ("latency_s", "jitter_s", "jitter_seed") if summary.get(k))
     width = max(map(len, keys))
     for k in keys:
         v = summary.get(k)
@@ -262,7 +286,8 @@ def cmd_sweep(args) -> int:
     from .experiment import COMPONENTS, EntryExperiment  # noqa: PLC0415
 
     axes = []
-    for name in ("controller_period", "comm_step", "scheme", "drag_rate"):
+    for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency", "jitter",
+                 "jitter_seed"):
         text = getattr(args, name)
         if text is not None:
             axes.append(sw.parse_axis(name, text))

@@ -55,6 +55,13 @@ class EntryExperiment:
     controller_parameters: Mapping[str, object] = field(default_factory=dict)
     stop_time: float = 1000.0
     controller_period: float | None = None  # [s] sample period T_c; None: the comm step
+    # Flight-computer timing (realized by the master, for any guidance FMU): the command
+    # computed from the sample at t_k is applied from t_k + latency [s], a whole multiple
+    # of the comm step in [0, T_c]; each sample instant moves by whole plant steps drawn
+    # uniformly within +-jitter [s] (seeded by jitter_seed).
+    latency: float = 0.0
+    jitter: float = 0.0
+    jitter_seed: int = 0
     # A whole system as an SSP instead (components, connections, parameter bindings); its
     # components must be named plant and controller with the contract's outputs (directly
     # or through the SSP's aliases). Parameters given here override its bindings, by the
@@ -98,6 +105,29 @@ class EntryExperiment:
             raise bad
         return n
 
+    def latency_steps(self) -> int:
+        """L / h as a whole number of plant steps, 0 <= L <= T_c."""
+        lat, h = self.latency, self.comm_step
+        if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
+            return 0  # the comm step's own problem is reported by Settings.problems()
+        tc = h * self.controller_rate()
+        bad = ConfigurationError(
+            f"latency L = {lat} s: must be a whole multiple of the plant's communication step "
+            f"h = {h:g} s with 0 <= L <= T_c = {tc:g} s (e.g. 0, {h:g}, {tc:g} s)")
+        if isinstance(lat, bool) or not isinstance(lat, (int, float)) or not math.isfinite(lat):
+            raise bad
+        d = round(lat / h)
+        if abs(d * h - lat) > 1e-9 * max(h, abs(lat)) or not 0 <= d <= round(tc / h):
+            raise bad
+        return d
+
+    def jitter_seconds(self) -> float:
+        j = self.jitter
+        if isinstance(j, bool) or not isinstance(j, (int, float)) or not math.isfinite(j) \
+                or j < 0:
+            raise ConfigurationError(f"jitter J = {j} s: must be a number of seconds >= 0")
+        return float(j)
+
     def fmu_path(self, component: str) -> Path:
         if self.ssp is not None:
             return Path(self.ssp)
@@ -119,10 +149,13 @@ class EntryExperiment:
         return {"plant": dict(self.plant_parameters), "controller": ctrl}
 
     def settings(self) -> Settings:
-        n = self.controller_rate()
+        n, d, jitter = self.controller_rate(), self.latency_steps(), self.jitter_seconds()
         return Settings(comm_step=self.comm_step, scheme=self.scheme, stop_time=self.stop_time,
                         stop_signal=("plant", "termination"),
-                        rates={"controller": n} if n != 1 else {})
+                        rates={"controller": n} if n != 1 else {},
+                        latency={"controller": d} if d else {},
+                        jitter={"controller": float(jitter)} if jitter else {},
+                        jitter_seed=self.jitter_seed)
 
 
 def parse_assignment(text: str) -> tuple[str, str, object]:
@@ -152,10 +185,18 @@ def _did_you_mean(comp: str, name: str) -> str:
 
 def check(exp: EntryExperiment) -> None:
     """Every problem with the experiment that can be seen without loading an FMU, at once."""
-    try:
-        problems = list(exp.settings().problems())
-    except ConfigurationError as err:  # the controller period
-        problems = [str(err)] + list(replace(exp, controller_period=None).settings().problems())
+    problems, safe = [], {}  # the controller period, latency and jitter, each said once
+    for name, method in (("controller_period", exp.controller_rate),
+                         ("latency", exp.latency_steps), ("jitter", exp.jitter_seconds)):
+        if name == "latency" and "controller_period" in safe:
+            safe["latency"] = 0.0  # its bound, T_c, is unknown
+            continue
+        try:
+            method()
+        except ConfigurationError as err:
+            problems.append(str(err))
+            safe[name] = None if name == "controller_period" else 0.0
+    problems += replace(exp, **safe).settings().problems()
     if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
         problems.append(f"drag rate source {exp.drag_rate!r}: must be one of "
                         + ", ".join(interface.DRAG_RATE_SOURCES))
@@ -389,7 +430,12 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
     # row (N = T_c / h), less the last row of a flight that ended inside a step, whose
     # controller values belong to the next sample.
     n = exp.controller_rate()
-    synced = (t_state == result.time) & (np.arange(len(t_state)) % n == 0)
+    sample_rows = result.samples.get("controller")
+    if sample_rows is None:
+        sample_rows = np.arange(0, len(t_state), n)
+    is_sample = np.zeros(len(t_state), dtype=bool)
+    is_sample[sample_rows] = True
+    synced = (t_state == result.time) & is_sample
     drag_true = col.get("plant.drag_accel_true", col["plant.drag_accel"])
     est_err = (est - col["plant.drag_rate"])[synced] if est is not None else None
     summary = {
@@ -405,6 +451,9 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
         "final_flight_path_angle_deg": math.degrees(result.final("plant.flight_path_angle")),
         "comm_step_s": exp.comm_step,
         "controller_period_s": exp.comm_step * exp.controller_rate(),
+        "latency_s": exp.comm_step * exp.latency_steps(),
+        "jitter_s": exp.jitter,
+        "jitter_seed": exp.jitter_seed,
         "scheme": exp.scheme,
         "drag_rate_source": exp.drag_rate,
         "communication_steps": result.steps,
@@ -424,7 +473,7 @@ def summarize(result: Result, exp: EntryExperiment) -> dict:
         summary["saturated_fraction"] = float(np.mean(np.abs(u_raw) > 1.0))
     if "controller.bank_angle" in col:
         sigma = col["controller.bank_angle"][synced]
-        rates = np.abs(np.diff(sigma)) / (n * exp.comm_step)
+        rates = np.abs(np.diff(sigma)) / np.diff(result.time[synced])
         summary["peak_bank_rate_degps"] = float(np.degrees(rates.max(initial=0.0)))
     if est is not None:
         # Stable: the estimate error never grows past the drag rate's own peak (a diverging

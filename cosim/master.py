@@ -165,6 +165,9 @@ class Result:
     ended_by: str
     steps: int
     metadata: dict = field(default_factory=dict)
+    # base-step indices at which each component sampled (exchanged and stepped), for the
+    # components whose samples are not every row (multi-rate, jitter)
+    samples: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:
@@ -392,6 +395,10 @@ class Master:
 
         k, t, ended_by = 0, t0, "stop-time"
         active = [True] * len(plan)
+        sampled = {c.name: [0] for c, s in zip(self.components, schedules)
+                   if s.n != 1 or s.offset is not None}
+        sampled_index = [(i, sampled[c.name]) for i, c in enumerate(self.components)
+                         if c.name in sampled]
         try:
             first_exchange()  # consistent inputs at t0, whatever the scheme
             for s in schedules:
@@ -402,6 +409,9 @@ class Master:
                     if general:
                         active = [s.at(k) for s in schedules]
                         exchange(k, active)
+                        for i, ks in sampled_index:
+                            if active[i]:
+                                ks.append(k)
                     else:
                         exchange()
                 row = [t]
@@ -423,12 +433,12 @@ class Master:
                         errors.append(exc)
                 if errors:
                     raise CosimulationError(t, errors, self._result(rec, names, settings,
-                                                                    "error", k))
+                                                                    "error", k, sampled))
                 k += 1
         except ComponentError as exc:
-            raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k)) \
-                from None
-        return self._result(rec, names, settings, ended_by, k)
+            raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k,
+                                                           sampled)) from None
+        return self._result(rec, names, settings, ended_by, k, sampled)
 
     def _timed_exchange(self, scheme, outputs, seen, delays):
         """The exchange at base step k when components sample at their own instants
@@ -485,10 +495,12 @@ class Master:
         return exchange
 
     @staticmethod
-    def _result(rec, names, settings, ended_by, k) -> Result:
+    def _result(rec, names, settings, ended_by, k, sampled=None) -> Result:
         rows = rec.rows()
         columns = {n: rows[:, i + 1] for i, n in enumerate(names)}
-        return Result(rows[:, 0], columns, settings, ended_by, k)
+        samples = {c: np.array([i for i in ks if i < len(rows)], dtype=int)
+                   for c, ks in (sampled or {}).items()}
+        return Result(rows[:, 0], columns, settings, ended_by, k, samples=samples)
 
     def close(self) -> None:
         """Free every component (collects and re-raises the first failure at the end)."""

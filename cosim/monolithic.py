@@ -62,12 +62,17 @@ def sampled_data_loop(
     rtol: float = 1e-11,
     stop_time: float = 1000.0,
     measurement_delay: bool = False,
+    command_delay: bool = False,
 ) -> MonolithicResult:
     """The zero-delay sampled-data loop, integrated monolithically with solve_ivp.
 
     measurement_delay=True models the master's Jacobi scheme instead: the command held over
     [t_k, t_k + h] is computed at t_k (reference and observer state at t_k) from the plant
     measurements of t_(k-1) (of t_0 for k = 0), while the observer is fed x1(t_k).
+
+    command_delay=True models a latency of one full period (the master's latency L = h
+    under Gauss-Seidel): the command computed at t_k from the sample, observer state and
+    reference at t_k is applied over [t_(k+1), t_(k+2)]; over [t_0, t_1] the command of t_0.
     """
     ref = reference or ReferenceProfile.load()
     c = Coefficients(p)
@@ -96,6 +101,8 @@ def sampled_data_loop(
         x1 = aerodynamics(x[0], x[3], c)[1] - ref.drag(t)[0]
         x_seen = x[:6].copy()
         sigma = cmd.bank_angle
+        if command_delay:
+            sigma, previous = (previous if k else sigma), sigma
         times.append(t)
         states.append(x[:6].copy())
         banks.append(sigma)

@@ -1,6 +1,7 @@
 """Parameter sweeps: a grid over FMU parameters and master settings, one flight per point.
 
-An axis is a master setting (controller_period, comm_step, scheme, drag_rate) or an FMU
+An axis is a master setting (controller_period, comm_step, scheme, drag_rate, latency,
+jitter, jitter_seed) or an FMU
 parameter (plant.NAME, controller.NAME) with a list of values; the grid is the product of
 the axes. Every point is checked before anything runs. Points fly on the Monte Carlo
 campaign's Dask engine (or one after the other in this process with workers=0), and each
@@ -30,7 +31,8 @@ from . import experiment as ex
 from .campaign import _Bar, _master_for, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
-SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str}
+SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
+            "latency": float, "jitter": float, "jitter_seed": int}
 METRICS = ("downrange_error_km", "altitude_error_km", "drag_error_rms",
            "drag_rate_estimate_error_rms", "drag_rate_estimate_error_max",
            "peak_bank_rate_degps", "saturated_fraction", "final_time_s")
@@ -61,6 +63,10 @@ def parse_axis(name: str, text: str) -> Axis:
             v = x
         if kind is float and not isinstance(v, float):
             raise ConfigurationError(f"sweep axis {name}: {x!r} is not a number")
+        if kind is int:
+            if not isinstance(v, float) or not v.is_integer():
+                raise ConfigurationError(f"sweep axis {name}: {x!r} is not a whole number")
+            v = int(v)
         values.append(v)
     if len(set(values)) != len(values):
         raise ConfigurationError(f"sweep axis {name}: a value is repeated in {text!r}")

@@ -105,3 +105,57 @@ def test_plant_fmu_open_loop_independent_of_comm_step(plant_fmu, comm_step):
     assert abs(res.final("plant.downrange") - p.planet_radius * xf[1]) < 1.0
     assert abs(res.final("plant.altitude") - (xf[0] - p.planet_radius)) < 1.0
     assert abs(res.final("plant.state_time") - sol.t_events[0][0]) < 1e-3
+
+
+@pytest.mark.parametrize("comm_step", [0.1, 1.0])
+def test_latency_of_one_period_is_a_pure_command_delay(loop, fmu_dir, comm_step):
+    """--latency T_c under Gauss-Seidel against a monolithic solve_ivp of the sampled loop
+    whose command, computed at t_k from the sample, observer and reference at t_k, is
+    applied over [t_(k+1), t_(k+2)]: micrometres apart (measured 1.3e-6 m downrange at
+    0.1 s, 2.0e-6 m at 1 s, 5e-8 m altitude; the tolerance is ten times that)."""
+    run = fly(loop, fmu_dir, plant=DISPERSED, comm_step=comm_step, latency=comm_step)
+    mono = sampled_data_loop(PlantParameters(**DISPERSED), comm_step=comm_step,
+                             command_delay=True)
+    assert run.summary["termination"] == mono.ended_by == "velocity-trigger"
+    assert run.summary["latency_s"] == comm_step
+    dr = run.summary["final_downrange_km"] * 1e3 - mono.downrange
+    dh = run.summary["final_altitude_km"] * 1e3 - mono.altitude
+    assert abs(dr) < 2e-5 and abs(dh) < 1e-6, (dr, dh)
+    # the delay is real (it moves the end by far more than that), and it is not Jacobi,
+    # whose command comes from the previous sample but the observer and reference of now
+    zero = fly(loop, fmu_dir, plant=DISPERSED, comm_step=comm_step)
+    jacobi = fly(loop, fmu_dir, plant=DISPERSED, comm_step=comm_step, scheme="jacobi")
+    assert abs(run.summary["final_downrange_km"] - zero.summary["final_downrange_km"]) > 1e-3
+    assert abs(run.summary["final_downrange_km"] - jacobi.summary["final_downrange_km"]) > 0.1
+
+
+@pytest.mark.parametrize("method", ["exact", "euler", "rk4"])
+def test_jittered_samples_reach_each_observer_discretization(loop, fmu_dir, method):
+    """With jitter, the guidance FMU is stepped by the actual elapsed time between its
+    samples, and each discretization uses it: its observer states follow the recursion
+    xh(j+1) = Phi(dt_j) xh(j) + Gamma(dt_j) x1(j) with the actual dt_j (recomputed here
+    with controller.discretize) to rounding, and not with the nominal period."""
+    from entry_cosim.controller import discretize, observer_matrices
+
+    run = fly(loop, fmu_dir, comm_step=0.1, controller_period=0.5, jitter=0.2, jitter_seed=4,
+              controller_parameters={"observer_discretization": method})
+    res = run.result
+    rows = res.samples["controller"]
+    dt = np.diff(res.time[rows])
+    assert len(set(np.round(dt, 9))) > 3  # the samples really are jittered
+    assert np.all(np.abs(dt - 0.5) <= 0.4 + 1e-9)
+    m, n = observer_matrices(1.982, 3.0, 5.0, 2.0, 1.0, 0.481)
+    x1 = res["controller.drag_error"][rows]
+    z = np.array([res["controller.drag_error_estimate"][rows],
+                  res["controller.drag_rate_error_estimate"][rows]])
+    worst = nominal_worst = 0.0
+    for j in range(len(rows) - 2):
+        phi, gam = discretize(m, n, dt[j], method)
+        pred = phi @ z[:, j] + gam * x1[j]
+        worst = max(worst, float(np.max(np.abs(pred - z[:, j + 1]) / (1e-3 + np.abs(z[:, j + 1])))))
+        phi0, gam0 = discretize(m, n, 0.5, method)
+        pred0 = phi0 @ z[:, j] + gam0 * x1[j]
+        nominal_worst = max(nominal_worst, float(np.max(np.abs(pred0 - z[:, j + 1])
+                                                        / (1e-3 + np.abs(z[:, j + 1])))))
+    assert worst < 1e-9, worst
+    assert nominal_worst > 1e-3  # the nominal period would not reproduce them

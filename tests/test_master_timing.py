@@ -172,3 +172,13 @@ def test_bad_timing_settings_are_refused(settings, needle):
     _, _, master = loop()
     with pytest.raises(ConfigurationError, match=needle.replace("[", r"\[").replace("]", r"\]")):
         master.run(Settings(comm_step=0.1, **settings))
+
+
+def test_result_lists_each_sampling_components_samples():
+    n, h = 10, 0.1
+    _, ctrl, res = fly(n=n, jitter=0.3, stop=20.0, seed=2)
+    expected = [round(t / h) for t, _ in sample_steps(ctrl)]
+    assert list(res.samples["controller"]) == expected
+    assert "plant" not in res.samples  # it samples every row
+    _, _, plain = fly(n=n, stop=20.0)
+    assert list(plain.samples["controller"]) == list(range(0, len(plain.time), n))
