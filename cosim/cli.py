@@ -125,6 +125,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--comm-step", metavar="H1,H2,...", help="plant communication steps [s] "
                    "(default 0.1)")
     w.add_argument("--latency", metavar="L1,L2,...", help="command latencies [s]")
+    w.add_argument("--latency-fraction", metavar="F1,F2,...",
+                   help="command latencies as fractions of each point's T_c (0 to 1)")
     w.add_argument("--jitter", metavar="J1,J2,...", help="sample-time jitters [s]")
     w.add_argument("--jitter-seed", metavar="S1,S2,...", help="jitter seeds")
     w.add_argument("--scheme", metavar="S1,S2", help="gauss-seidel and/or jacobi")
@@ -286,8 +288,8 @@ def cmd_sweep(args) -> int:
     from .experiment import COMPONENTS, EntryExperiment  # noqa: PLC0415
 
     axes = []
-    for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency", "jitter",
-                 "jitter_seed"):
+    for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency",
+                 "latency_fraction", "jitter", "jitter_seed"):
         text = getattr(args, name)
         if text is not None:
             axes.append(sw.parse_axis(name, text))

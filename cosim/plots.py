@@ -252,3 +252,67 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
         plt.close(fig)
         paths.append(p)
     return paths
+
+
+def loop_stable_in_flight(row) -> bool:
+    """A flown point's loop is stable when the flight ended normally and the bank never
+    reached its limits: the reference leaves |cos sigma| well inside 1, so in a flight that
+    starts on it only a growing oscillation of the drag error drives the command there."""
+    return row["status"] == "ok" and _f(row.get("saturated_fraction")) == 0.0
+
+
+def latency_map_data(rows, gains: dict, drag_rate: str = "observer", averaging=False,
+                     method: str = "exact") -> dict:
+    """What latency_map.png draws: the flown points (T_c, L, stable in flight) and the
+    predicted boundary L_max(T_c) of controller.timing.latency_limit on a fine grid."""
+    import numpy as np  # noqa: PLC0415
+
+    from .controller import GuidanceGains  # noqa: PLC0415
+    from .controller.timing import latency_limit  # noqa: PLC0415
+
+    tc = np.array([_f(r["controller_period"]) for r in rows])
+    lat = np.array([_f(r["latency"]) if "latency" in r
+                    else _f(r["latency_fraction"]) * _f(r["controller_period"]) for r in rows])
+    stable = np.array([loop_stable_in_flight(r) for r in rows])
+    g = GuidanceGains(**{k: float(v) for k, v in gains.items()
+                         if k in ("a", "b", "eps0", "l1", "l2", "eps")})
+    grid_t = np.linspace(min(tc.min(), 0.1), tc.max() * 1.05, 300)
+    boundary = np.array([latency_limit(g, t, drag_rate=drag_rate, averaging=averaging,
+                                       method=method) for t in grid_t])
+    predicted = np.array([_f(r.get("spectral_radius")) < 1.0 for r in rows])
+    return {"controller_period": tc, "latency": lat, "stable_in_flight": stable,
+            "predicted_stable": predicted, "boundary_period": grid_t,
+            "boundary_latency": boundary}
+
+
+def latency_map_figure(rows, out_dir: str | Path, gains: dict, **kw) -> list[Path]:
+    """latency_map.png: flown points over (T_c, L), stable or not in flight, against the
+    predicted largest tolerable latency (the loop is predicted unstable above the curve
+    and to the right of where it ends)."""
+    import numpy as np  # noqa: PLC0415
+
+    plt = _pyplot()
+    d = latency_map_data(rows, gains, **kw)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    ok = d["stable_in_flight"]
+    agree = ok == d["predicted_stable"]
+    ax.scatter(d["controller_period"][ok], d["latency"][ok], marker="o", color="C2",
+               label="flown: stable (bank never saturated)")
+    ax.scatter(d["controller_period"][~ok], d["latency"][~ok], marker="x", color="C3",
+               label="flown: unstable (limit cycle at the bank limit)")
+    ax.scatter(d["controller_period"][~agree], d["latency"][~agree], s=160,
+               facecolors="none", edgecolors="k", label="prediction disagrees")
+    bt, bl = d["boundary_period"], d["boundary_latency"]
+    ax.plot(bt, np.minimum(bt, np.nan_to_num(bl, nan=np.nan)), "k-",
+            label="predicted largest latency L_max(T_c)")
+    ax.plot(bt, bt, color="0.6", lw=0.8, ls=":", label="L = T_c")
+    ax.set_xlabel("guidance period T_c [s]")
+    ax.set_ylabel("command latency L [s]")
+    ax.set_title("Sampled loop with latency: predicted stability limit vs flights")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    p = Path(out_dir) / "latency_map.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return [p]

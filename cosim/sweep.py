@@ -1,7 +1,7 @@
 """Parameter sweeps: a grid over FMU parameters and master settings, one flight per point.
 
 An axis is a master setting (controller_period, comm_step, scheme, drag_rate, latency,
-jitter, jitter_seed) or an FMU
+latency_fraction (latency as a fraction of the point's T_c), jitter, jitter_seed) or an FMU
 parameter (plant.NAME, controller.NAME) with a list of values; the grid is the product of
 the axes. Every point is checked before anything runs. Points fly on the Monte Carlo
 campaign's Dask engine (or one after the other in this process with workers=0), and each
@@ -32,10 +32,10 @@ from .campaign import _Bar, _master_for, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
-            "latency": float, "jitter": float, "jitter_seed": int}
+            "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int}
 METRICS = ("downrange_error_km", "altitude_error_km", "drag_error_rms",
            "drag_rate_estimate_error_rms", "drag_rate_estimate_error_max",
-           "peak_bank_rate_degps", "saturated_fraction", "final_time_s")
+           "peak_bank_rate_degps", "saturated_fraction", "final_time_s", "spectral_radius")
 TAIL = ("observer_stable", "termination", "status", "error")
 
 
@@ -81,7 +81,13 @@ def grid(axes: list[Axis]) -> list[dict]:
 
 
 def point_experiment(base: ex.EntryExperiment, point: dict) -> ex.EntryExperiment:
-    settings = {k: v for k, v in point.items() if k in SETTINGS}
+    settings = {k: v for k, v in point.items() if k in SETTINGS and k != "latency_fraction"}
+    if "latency_fraction" in point:
+        if "latency" in point:
+            raise ConfigurationError("sweep: give latency or latency_fraction, not both")
+        tc = settings.get("controller_period", base.controller_period)
+        tc = tc if tc is not None else settings.get("comm_step", base.comm_step)
+        settings["latency"] = point["latency_fraction"] * tc
     plant = dict(base.plant_parameters)
     ctrl = dict(base.controller_parameters)
     for key, value in point.items():
@@ -123,6 +129,29 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
     return row
+
+
+def predicted_radius(exp: ex.EntryExperiment):
+    """Spectral radius of the sampled loop's linearized drag-error dynamics at this point
+    (controller.timing): below 1 the loop is predicted stable. '' for a guidance FMU that
+    is not ours (its gains are unknown) or an averaging window other than T_c."""
+    if not exp.own_fmu("controller"):
+        return ""
+    from .controller.timing import spectral_radius  # noqa: PLC0415
+
+    ctrl = exp.controller_parameters
+    gains = GuidanceGains(**{k: float(v) for k, v in ctrl.items()
+                             if k in ("a", "b", "eps0", "l1", "l2", "eps")})
+    tc = exp.comm_step * exp.controller_rate()
+    window = float(exp.plant_parameters.get("accel_average_period", 0.0))
+    if window and abs(window - tc) > 1e-9 * tc:
+        return ""
+    try:
+        return spectral_radius(gains, tc, exp.comm_step * exp.latency_steps(),
+                               method=str(ctrl.get("observer_discretization", "exact")),
+                               drag_rate=exp.drag_rate, averaging=bool(window))
+    except ValueError:
+        return ""
 
 
 def _point_task(exp_json: str, point_json: str, index: int) -> dict:
@@ -202,6 +231,8 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         finally:
             bar.close()
     rows.sort(key=lambda r: int(r["point"]))
+    for r in rows:  # the prediction, made here: on a worker the FMUs are copies of ours
+        r["spectral_radius"] = predicted_radius(experiments[int(r["point"])])
     with open(path, "w", newline="") as fh:  # in grid order, now that all are in
         writer = csv.DictWriter(fh, fieldnames=cols)
         writer.writeheader()
@@ -220,4 +251,12 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
                  **{k: float(v) for k, v in base.controller_parameters.items()
                     if k in ("a", "b", "eps0", "l1", "l2", "eps")}}
         files += sweep_figures(rows, axes, out, gains)
+        names = {a.name for a in axes}
+        if "controller_period" in names and names & {"latency", "latency_fraction"}:
+            from .plots import latency_map_figure  # noqa: PLC0415
+
+            window = float(base.plant_parameters.get("accel_average_period", 0.0))
+            files += latency_map_figure(
+                rows, out, gains, drag_rate=base.drag_rate, averaging=bool(window),
+                method=str(base.controller_parameters.get("observer_discretization", "exact")))
     return SweepResult(rows, files, wall)

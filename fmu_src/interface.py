@@ -83,6 +83,10 @@ PLANT_VARIABLES = (
        optional=True),
     Variable("noise_seed", "parameter", "Integer", "", "Seed of the accelerometer noise", 0,
              min=0, optional=True),
+    _p("accel_average_period", "s", "Integrating accelerometer: 0 gives the instantaneous "
+       "drag and lift; P > 0 gives their mean over the last completed window "
+       "[t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes", 0.0,
+       min=0.0, optional=True),
     _o("state_time", "s", "Time of the state the outputs describe: the communication time, or "
        "the event time once the flight has ended"),
     _o("altitude", "m", "Altitude h = r - r0"),

@@ -140,6 +140,12 @@ class EntryFlight:
         ideal = p.accel_noise_std == 0.0 and p.accel_bias == 0.0 and p.accel_quantization == 0.0
         self._sensor = None if ideal else (p.accel_noise_std, p.accel_bias, p.accel_quantization,
                                            p.sensor_period, int(p.noise_seed))
+        # integrating accelerometer: window index j (the window ending at t0 + j P), the
+        # drag integral of the current window, and the mean of the last completed one
+        self._avg = None
+        if p.accel_average_period > 0.0:
+            _rho, drag0, _lift, _g = aerodynamics(self.x[0], self.x[3], self.c)
+            self._avg = [p.accel_average_period, t0, 1, 0.0, drag0]
         self._v_trigger = p.trigger_velocity
         self._r_ground = p.planet_radius
         self._r_skip = p.planet_radius + p.skip_out_altitude
@@ -173,15 +179,21 @@ class EntryFlight:
             # The state before the substep is strictly inside every event's level (or the
             # flight would have ended), so a crossing needs the new state at or past one.
             if x_new[_V] > self._v_trigger and self._r_ground < x_new[_R] < self._r_skip:
+                if self._avg is not None:
+                    self._accumulate(t, h, x, x_new)
                 x = x_new
                 continue
             hit = self._first_event(t, x, k1, x_new, sigma, h)
             if hit is not None:
                 tau, reason = hit
                 self.x = rk4_step(t, x, sigma, tau, c, k1) if tau > 0.0 else x
+                if self._avg is not None and tau > 0.0:
+                    self._accumulate(t, tau, x, self.x)
                 self.t = t + tau
                 self.termination = reason
                 return
+            if self._avg is not None:
+                self._accumulate(t, h, x, x_new)
             x = x_new
         self.x = x
         self.t = t_end
@@ -218,6 +230,43 @@ class EntryFlight:
                 break
         return max(0.0, tau)
 
+    def _accumulate(self, t: float, h: float, x0, x1) -> None:
+        """Add the drag integral over the substep [t, t + h] to the accelerometer's window,
+        completing every window that ends inside it. D(t) over the substep is the cubic
+        Hermite interpolant of D and D' at its ends (fourth order, as the RK4 step), whose
+        integral from 0 to s h is h (H00 y0 + H10 h d0 + H01 y1 + H11 h d1) with
+        H00 = s^4/2 - s^3 + s, H10 = s^4/4 - 2 s^3/3 + s^2/2, H01 = s^3 - s^4/2,
+        H11 = s^4/4 - s^3/3. Window ends are t0 + j P from the integer j."""
+        c = self.c
+        _rho, y0, _l, g0 = aerodynamics(x0[0], x0[3], c)
+        _rho, y1, _l, g1 = aerodynamics(x1[0], x1[3], c)
+        d0 = h * drag_rate_at(y0, g0, x0[3], x0[4], c.hs)
+        d1 = h * drag_rate_at(y1, g1, x1[3], x1[4], c.hs)
+
+        def integral(s):
+            s2 = s * s
+            s3, s4 = s2 * s, s2 * s2
+            return h * ((0.5 * s4 - s3 + s) * y0 + (0.25 * s4 - 2.0 * s3 / 3.0 + 0.5 * s2) * d0
+                        + (s3 - 0.5 * s4) * y1 + (0.25 * s4 - s3 / 3.0) * d1)
+
+        avg = self._avg
+        period, t_start = avg[0], avg[1]
+        lo, f_lo = 0.0, 0.0
+        while True:
+            s = (t_start + avg[2] * period - t) / h  # where the current window ends
+            if s > 1.0 + 1e-9:  # beyond this substep
+                avg[3] += integral(1.0) - f_lo
+                return
+            s = min(s, 1.0)
+            f = integral(s)
+            avg[3] += f - f_lo
+            avg[4] = avg[3] / period  # the window is complete: its mean is the output
+            avg[2] += 1
+            avg[3] = 0.0
+            lo, f_lo = s, f
+            if s >= 1.0:
+                return
+
     def outputs(self) -> dict:
         """Everything the plant reports about its current state, in SI units; the keys are
         the plant FMU's output names. drag_accel and lift_accel are what the accelerometers
@@ -225,12 +274,16 @@ class EntryFlight:
         r, phi, theta, v, gamma, chi = self.x
         rho, drag, lift, g = aerodynamics(r, v, self.c)
         downrange, crossrange = self.frame.ranges(phi, theta)
+        drag_seen, lift_seen = drag, lift
+        if self._avg is not None:  # L / D = k_lift / k_drag at every instant, so also on average
+            drag_seen = self._avg[4]
+            lift_seen = drag_seen * (self.c.k_lift / self.c.k_drag)
         if self._sensor is None:
-            drag_meas, lift_meas = drag, lift
+            drag_meas, lift_meas = drag_seen, lift_seen
         else:
             std, bias, quantum, period, seed = self._sensor
-            drag_meas = measure(drag, self.t, DRAG, std, bias, quantum, period, seed)
-            lift_meas = measure(lift, self.t, LIFT, std, bias, quantum, period, seed)
+            drag_meas = measure(drag_seen, self.t, DRAG, std, bias, quantum, period, seed)
+            lift_meas = measure(lift_seen, self.t, LIFT, std, bias, quantum, period, seed)
         return {
             "state_time": self.t,
             "radius": r,

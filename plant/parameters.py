@@ -42,6 +42,11 @@ class PlantParameters:
       accel_quantization [m/s^2] quantization step (0: none)
       sensor_period [s]        sensor sample period; the noise is held between samples
       noise_seed [-]           seed of the noise (a whole number >= 0)
+      accel_average_period [s] 0 (default): the accelerometers give the instantaneous drag
+                               and lift; P > 0: an integrating accelerometer (an IMU's
+                               velocity increments): the mean over the last completed
+                               window [t0 + jP, t0 + (j+1)P], held until the next completes
+                               (so it lags the true value by about P/2)
     """
 
     planet_radius: float = 3397.0e3
@@ -70,6 +75,7 @@ class PlantParameters:
     accel_quantization: float = 0.0
     sensor_period: float = 0.01
     noise_seed: int = 0
+    accel_average_period: float = 0.0
 
     @property
     def drag_coefficient(self) -> float:
@@ -95,7 +101,7 @@ class PlantParameters:
             "ballistic_coefficient", "mass_factor", "density_factor", "cd_factor",
             "initial_velocity", "trigger_velocity", "max_step", "sensor_period",
         )
-        for name in ("accel_noise_std", "accel_quantization"):
+        for name in ("accel_noise_std", "accel_quantization", "accel_average_period"):
             value = getattr(self, name)
             if math.isfinite(value) and value < 0.0:
                 out.append(f"{name} = {value}: must be >= 0")

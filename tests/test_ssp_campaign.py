@@ -52,8 +52,12 @@ def test_sweep_of_an_ssp(fmu_dir, loop_ssp, tmp_path):
                      progress=False, plots=False)
     b = sw.run_sweep(ex.EntryExperiment(ssp=loop_ssp), axes, tmp_path / "b", workers=0,
                      progress=False, plots=False)
-    strip = [{k: v for k, v in r.items()} for r in a.rows]
-    assert strip == [{k: v for k, v in r.items()} for r in b.rows]
+    # the flown metrics are the same; the predicted spectral radius needs the gains, which
+    # the sweep knows for our own guidance FMU only
+    strip = [{k: v for k, v in r.items() if k != "spectral_radius"} for r in a.rows]
+    assert strip == [{k: v for k, v in r.items() if k != "spectral_radius"} for r in b.rows]
+    assert all(0.0 < r["spectral_radius"] < 1.0 for r in a.rows)
+    assert all(r["spectral_radius"] == "" for r in b.rows)
     assert all(r["status"] == "ok" for r in b.rows)
 
 

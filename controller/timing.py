@@ -1,0 +1,104 @@
+"""Stability of the sampled guidance loop with a flight computer's timing: a command
+latency L and, optionally, an integrating (averaging) accelerometer.
+
+Model: the linearized drag-error dynamics under the law. At each sample t_j the law
+cancels f, g0 and D*'' and commands the virtual control
+    nu_j = -(a / eps0^2) y_j - (b / eps0) z_j,
+with y_j the drag error the computer measured (x1(t_j), or its mean over the last period
+for an averaging accelerometer) and z_j the drag-rate error it uses (the observer's xh2(j),
+or the true x2(t_j) for the state-feedback case). Between samples the error is a double
+integrator x1'' = nu held: nu_(j-1) over [t_j, t_j + L), nu_j over [t_j + L, t_(j+1)).
+Over a time tau with nu held from (x1, x2):
+    x1 <- x1 + x2 tau + nu tau^2 / 2,   x2 <- x2 + nu tau,
+    int x1 dt = x1 tau + x2 tau^2 / 2 + nu tau^3 / 6.
+The observer is the computer's own discretization: xh(j+1) = Phi xh(j) + Gamma y_j
+(controller.observer.discretize).
+
+The sampled closed loop is xi(j+1) = F xi(j) with
+    xi = (x1, x2, xh1, xh2, nu_(j-1) [, y_j for an averaging accelerometer]),
+and it is stable when the spectral radius of F is below 1. The model leaves out the slow
+drift of f, g0 and D*'' over a period (they act as forcing, not on stability) and the
+bank's saturation (which bounds what an unstable loop can do in flight).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .guidance import GuidanceGains
+from .observer import discretize, observer_matrices
+
+
+def _hold(tau: float):
+    """(A, B, C, E) of the double integrator held for tau: x+ = A x + B nu,
+    int x1 = C x + E nu."""
+    a = np.array([[1.0, tau], [0.0, 1.0]])
+    b = np.array([0.5 * tau * tau, tau])
+    c = np.array([tau, 0.5 * tau * tau])
+    return a, b, c, tau ** 3 / 6.0
+
+
+def sampled_loop_matrix(gains: GuidanceGains, period: float, latency: float = 0.0,
+                        method: str = "exact", drag_rate: str = "observer",
+                        averaging: bool = False) -> np.ndarray:
+    """F of the sampled loop (see the module docstring); period T and latency L in s,
+    0 <= L <= T."""
+    if not (period > 0.0 and 0.0 <= latency <= period * (1.0 + 1e-12)):
+        raise ValueError(f"latency = {latency} s: must lie in [0, T = {period} s]")
+    latency = min(latency, period)
+    g = gains
+    m, n = observer_matrices(g.a, g.b, g.eps0, g.l1, g.l2, g.eps)
+    phi, gam = discretize(m, n, period, method)
+    size = 6 if averaging else 5
+    iy = 5 if averaging else 0  # where y_j sits in xi
+    k = np.zeros(size)  # nu_j = k . xi_j
+    k[iy] += -g.a / g.eps0 ** 2
+    if drag_rate == "observer":
+        k[3] = -g.b / g.eps0
+    elif drag_rate == "measured":
+        k[1] = -g.b / g.eps0
+    else:
+        raise ValueError(f"drag_rate = {drag_rate!r}: must be 'observer' or 'measured'")
+    a1, b1, c1, e1 = _hold(latency)
+    a2, b2, c2, e2 = _hold(period - latency)
+    # x at t_j + L = a1 x_j + b1 nu_(j-1);  x_(j+1) = a2 x(t_j + L) + b2 nu_j
+    mid = np.zeros((2, size))
+    mid[:, :2] = a1
+    mid[:, 4] = b1
+    f = np.zeros((size, size))
+    f[:2] = a2 @ mid + np.outer(b2, k)
+    f[2:4, 2:4] = phi
+    f[2:4, iy] += gam
+    f[4] = k
+    if averaging:  # y_(j+1) = mean of x1 over [t_j, t_(j+1)]
+        row = np.zeros(size)
+        row[:2] += c1
+        row[4] += e1
+        row += c2 @ mid + e2 * k
+        f[5] = row / period
+    return f
+
+
+def spectral_radius(gains: GuidanceGains, period: float, latency: float = 0.0, **kw) -> float:
+    return float(np.max(np.abs(np.linalg.eigvals(sampled_loop_matrix(gains, period, latency,
+                                                                      **kw)))))
+
+
+def latency_limit(gains: GuidanceGains, period: float, **kw) -> float:
+    """Largest latency L in [0, T] for which the sampled loop is stable: T when every
+    latency up to a full period is, nan when even L = 0 is not (bisection; the spectral
+    radius grows with L over [0, T] for these loops)."""
+    if spectral_radius(gains, period, 0.0, **kw) >= 1.0:
+        return math.nan
+    if spectral_radius(gains, period, period, **kw) < 1.0:
+        return period
+    lo, hi = 0.0, period
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if spectral_radius(gains, period, mid, **kw) < 1.0 else (lo, mid)
+    return lo
+
+
+__all__ = ["latency_limit", "sampled_loop_matrix", "spectral_radius"]
