@@ -5,7 +5,8 @@ imports the plant) is the offline generator of the reference table and is not sh
 the guidance FMU.
 """
 
-from .guidance import Command, GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model, guidance_law
+from .guidance import (Command, GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model,
+                       guidance_law, window_mean_to_now)
 from .observer import (DISCRETIZATIONS, HighGainObserver, discretize, observer_matrices,
                        stability_limit)
 from .reference import DATA_FILE, ReferenceProfile
@@ -13,5 +14,5 @@ from .reference import DATA_FILE, ReferenceProfile
 __all__ = [
     "Command", "DATA_FILE", "DISCRETIZATIONS", "GuidanceGains", "GuidanceModel",
     "HighGainObserver", "ReferenceProfile", "discretize", "drag_dynamics", "drag_rate_model",
-    "guidance_law", "observer_matrices", "stability_limit",
+    "guidance_law", "observer_matrices", "stability_limit", "window_mean_to_now",
 ]

@@ -121,3 +121,16 @@ def guidance_law(
         return Command(u_raw, u_raw, u_raw, False)
     u = 1.0 if u_raw > 1.0 else -1.0 if u_raw < -1.0 else u_raw
     return Command(u_raw, u, math.acos(u), u != u_raw)
+
+
+def window_mean_to_now(drag_mean: float, lift_mean: float, drag_rate: float, drag_ddot: float,
+                       window: float) -> tuple[float, float]:
+    """(D, L) at t from their means over [t - P, t] (an integrating accelerometer).
+
+    The mean of a smooth D over the window is D - D' P/2 + D'' P^2/6 + O(P^3), so
+    D(t) = mean + D' P/2 - D'' P^2/6 to that order, with the guidance's own estimates of
+    D' and D''. L / D is the same at every instant (C_L / C_D constant), so L is scaled
+    with D."""
+    drag = drag_mean + drag_rate * window / 2.0 - drag_ddot * window * window / 6.0
+    lift = lift_mean * (drag / drag_mean) if drag_mean != 0.0 else lift_mean
+    return drag, lift

@@ -42,9 +42,11 @@ def _hold(tau: float):
 
 def sampled_loop_matrix(gains: GuidanceGains, period: float, latency: float = 0.0,
                         method: str = "exact", drag_rate: str = "observer",
-                        averaging: bool = False) -> np.ndarray:
+                        averaging: bool = False, compensated: bool = False) -> np.ndarray:
     """F of the sampled loop (see the module docstring); period T and latency L in s,
-    0 <= L <= T."""
+    0 <= L <= T. averaging: the drag is measured as its mean over the last period;
+    compensated: the guidance brings that mean forward by half a period with its own rate
+    estimate (drag_average_period = T), so it uses y_j + (T/2) xh2_j."""
     if not (period > 0.0 and 0.0 <= latency <= period * (1.0 + 1e-12)):
         raise ValueError(f"latency = {latency} s: must lie in [0, T = {period} s]")
     latency = min(latency, period)
@@ -53,12 +55,15 @@ def sampled_loop_matrix(gains: GuidanceGains, period: float, latency: float = 0.
     phi, gam = discretize(m, n, period, method)
     size = 6 if averaging else 5
     iy = 5 if averaging else 0  # where y_j sits in xi
-    k = np.zeros(size)  # nu_j = k . xi_j
-    k[iy] += -g.a / g.eps0 ** 2
+    used = np.zeros(size)  # the drag error the computer uses at t_j
+    used[iy] = 1.0
+    if averaging and compensated:
+        used[3] += period / 2.0
+    k = -g.a / g.eps0 ** 2 * used  # nu_j = k . xi_j
     if drag_rate == "observer":
-        k[3] = -g.b / g.eps0
+        k[3] += -g.b / g.eps0
     elif drag_rate == "measured":
-        k[1] = -g.b / g.eps0
+        k[1] += -g.b / g.eps0
     else:
         raise ValueError(f"drag_rate = {drag_rate!r}: must be 'observer' or 'measured'")
     a1, b1, c1, e1 = _hold(latency)
@@ -70,7 +75,7 @@ def sampled_loop_matrix(gains: GuidanceGains, period: float, latency: float = 0.
     f = np.zeros((size, size))
     f[:2] = a2 @ mid + np.outer(b2, k)
     f[2:4, 2:4] = phi
-    f[2:4, iy] += gam
+    f[2:4] += np.outer(gam, used)
     f[4] = k
     if averaging:  # y_(j+1) = mean of x1 over [t_j, t_(j+1)]
         row = np.zeros(size)
@@ -87,7 +92,8 @@ def spectral_radius(gains: GuidanceGains, period: float, latency: float = 0.0, *
 
 
 def latency_limit(gains: GuidanceGains, period: float, **kw) -> float:
-    """Largest latency L in [0, T] for which the sampled loop is stable: T when every
+    """Largest latency L in [0, T] for which the sampled loop is stable (keyword arguments
+    as sampled_loop_matrix): T when every
     latency up to a full period is, nan when even L = 0 is not (bisection; the spectral
     radius grows with L over [0, T] for these loops)."""
     if spectral_radius(gains, period, 0.0, **kw) >= 1.0:

@@ -128,6 +128,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--latency-fraction", metavar="F1,F2,...",
                    help="command latencies as fractions of each point's T_c (0 to 1)")
     w.add_argument("--jitter", metavar="J1,J2,...", help="sample-time jitters [s]")
+    w.add_argument("--accelerometer", metavar="A1,A2,...",
+                   help="instantaneous, average (an integrating accelerometer whose window is "
+                        "each point's T_c) and/or average-told (the guidance told so too)")
     w.add_argument("--jitter-seed", metavar="S1,S2,...", help="jitter seeds")
     w.add_argument("--scheme", metavar="S1,S2", help="gauss-seidel and/or jacobi")
     w.add_argument("--drag-rate", metavar="D1,D2", help="observer and/or measured")
@@ -289,7 +292,7 @@ def cmd_sweep(args) -> int:
 
     axes = []
     for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency",
-                 "latency_fraction", "jitter", "jitter_seed"):
+                 "latency_fraction", "jitter", "jitter_seed", "accelerometer"):
         text = getattr(args, name)
         if text is not None:
             axes.append(sw.parse_axis(name, text))

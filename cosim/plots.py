@@ -315,4 +315,32 @@ def latency_map_figure(rows, out_dir: str | Path, gains: dict, **kw) -> list[Pat
     p = Path(out_dir) / "latency_map.png"
     fig.savefig(p, dpi=110)
     plt.close(fig)
-    return [p]
+    paths = [p]
+
+    # errors against latency, one line per period
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    for k, tc in enumerate(sorted(set(d["controller_period"]))):
+        sel = [i for i in np.argsort(d["latency"]) if d["controller_period"][i] == tc]
+        lat = d["latency"][sel]
+        ok = d["stable_in_flight"][sel]
+        dr = np.array([abs(_f(rows[i]["downrange_error_km"])) * 1e3 for i in sel])
+        est = np.array([_f(rows[i]["drag_rate_estimate_error_rms"]) for i in sel])
+        line, = a1.plot(lat, dr, "-", color=f"C{k % 10}", label=f"T_c = {tc:g} s")
+        a2.plot(lat, est, "-", color=line.get_color())
+        for a, y in ((a1, dr), (a2, est)):
+            a.plot(lat[ok], y[ok], "o", color=line.get_color(), ms=4)
+            a.plot(lat[~ok], y[~ok], "x", color=line.get_color(), ms=6)
+    a1.set_ylabel("|downrange error| [m]")
+    a2.set_ylabel("RMS drag-rate estimation error [m/s³]")
+    for a in (a1, a2):
+        a.set_xlabel("command latency L [s]")
+        a.set_yscale("log")
+        a.grid(True, which="both", alpha=0.3)
+    a1.legend(fontsize=8)
+    fig.suptitle("Errors against latency (o: stable in flight, x: bank limit cycle)")
+    fig.tight_layout()
+    p = Path(out_dir) / "latency_errors.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+    return paths

@@ -1,7 +1,10 @@
 """Parameter sweeps: a grid over FMU parameters and master settings, one flight per point.
 
 An axis is a master setting (controller_period, comm_step, scheme, drag_rate, latency,
-latency_fraction (latency as a fraction of the point's T_c), jitter, jitter_seed) or an FMU
+latency_fraction (latency as a fraction of the point's T_c), jitter, jitter_seed,
+accelerometer: instantaneous | average (an integrating accelerometer whose window is the
+point's T_c, plant.accel_average_period) | average-told (the guidance told so too,
+controller.drag_average_period)) or an FMU
 parameter (plant.NAME, controller.NAME) with a list of values; the grid is the product of
 the axes. Every point is checked before anything runs. Points fly on the Monte Carlo
 campaign's Dask engine (or one after the other in this process with workers=0), and each
@@ -32,7 +35,10 @@ from .campaign import _Bar, _master_for, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
-            "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int}
+            "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int,
+            "accelerometer": str}
+# accelerometer axis: how the drag reaches the guidance, with the point's T_c as the window
+ACCELEROMETERS = ("instantaneous", "average", "average-told")
 METRICS = ("downrange_error_km", "altitude_error_km", "drag_error_rms",
            "drag_rate_estimate_error_rms", "drag_rate_estimate_error_max",
            "peak_bank_rate_degps", "saturated_fraction", "final_time_s", "spectral_radius")
@@ -81,7 +87,8 @@ def grid(axes: list[Axis]) -> list[dict]:
 
 
 def point_experiment(base: ex.EntryExperiment, point: dict) -> ex.EntryExperiment:
-    settings = {k: v for k, v in point.items() if k in SETTINGS and k != "latency_fraction"}
+    settings = {k: v for k, v in point.items()
+                if k in SETTINGS and k not in ("latency_fraction", "accelerometer")}
     if "latency_fraction" in point:
         if "latency" in point:
             raise ConfigurationError("sweep: give latency or latency_fraction, not both")
@@ -104,6 +111,17 @@ def point_experiment(base: ex.EntryExperiment, point: dict) -> ex.EntryExperimen
         else:
             raise ConfigurationError(f"sweep axis {key}: must be one of "
                                      f"{', '.join(SETTINGS)} or plant.NAME / controller.NAME")
+    mode = point.get("accelerometer")
+    if mode is not None:
+        if mode not in ACCELEROMETERS:
+            raise ConfigurationError(f"sweep axis accelerometer: {mode!r} must be one of "
+                                     + ", ".join(ACCELEROMETERS))
+        tc = settings.get("controller_period", base.controller_period)
+        tc = tc if tc is not None else settings.get("comm_step", base.comm_step)
+        if mode != "instantaneous":
+            plant["accel_average_period"] = tc
+        if mode == "average-told":
+            ctrl["drag_average_period"] = tc
     return replace(base, plant_parameters=plant, controller_parameters=ctrl, **settings)
 
 
@@ -144,12 +162,14 @@ def predicted_radius(exp: ex.EntryExperiment):
                              if k in ("a", "b", "eps0", "l1", "l2", "eps")})
     tc = exp.comm_step * exp.controller_rate()
     window = float(exp.plant_parameters.get("accel_average_period", 0.0))
-    if window and abs(window - tc) > 1e-9 * tc:
+    told = float(ctrl.get("drag_average_period", 0.0))
+    if (window and abs(window - tc) > 1e-9 * tc) or (told and abs(told - window) > 1e-9 * tc):
         return ""
     try:
         return spectral_radius(gains, tc, exp.comm_step * exp.latency_steps(),
                                method=str(ctrl.get("observer_discretization", "exact")),
-                               drag_rate=exp.drag_rate, averaging=bool(window))
+                               drag_rate=exp.drag_rate, averaging=bool(window),
+                               compensated=bool(told))
     except ValueError:
         return ""
 

@@ -44,6 +44,19 @@ radians), and the timing semantics that follow.
   (plant, controller), the command held over [t_k, t_k + h] is computed from the plant
   outputs at t_k (zero delay). With Jacobi it is computed from the plant outputs at t_(k-1)
   (one step of delay in the measurement path), as in libcosim.
+* **Flight-computer timing** (the master's, so it holds for any guidance FMU):
+  `--latency L` applies the command computed from the sample at t_k from t_k + L until the
+  next command arrives (L a whole multiple of h, 0 <= L <= T_c; over [t0, t0 + L) the
+  first command). With L = T_c under Gauss-Seidel the loop is a pure one-period command
+  delay: the command is computed at t_k from the sample, the observer state and the
+  reference *at t_k*, and flown over [t_k + T_c, t_k + 2 T_c]. Jacobi is not that: its
+  command over [t_k, t_k + T_c] comes from the *previous* sample but is computed with the
+  observer state and the reference of t_k, a mismatch the law reads as a drag error.
+  Measured on the dispersed case (density x1.1, C_D x0.9, observer): downrange error
+  -1.607 km without delay, -1.613 km with L = T_c, -2.475 km with Jacobi at h = 0.1 s;
+  -1.637, -1.715 and -8.339 km at h = 1 s. `--jitter J` moves each guidance sample by
+  whole plant steps drawn within +-J; the guidance is stepped by the actual time between
+  its samples (`fmi2DoStep`'s step size), and must use it.
 * **Stop**: the master stops at the first communication point where the plant's
   `termination` is non-zero.
 * **Errors**: an FMU that cannot go on (non-finite input, invalid parameter, divergence)

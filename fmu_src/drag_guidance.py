@@ -67,6 +67,9 @@ class DragGuidance(Fmi2Slave):
                 value = float(getattr(self, name))
                 if not (math.isfinite(value) and value > 0.0):
                     problems.append(f"{name} = {value}: must be a finite number > 0")
+            window = float(self.drag_average_period)
+            if not (math.isfinite(window) and window >= 0.0):
+                problems.append(f"drag_average_period = {window}: must be a finite number >= 0")
             if self.drag_rate_source not in interface.DRAG_RATE_SOURCES:
                 problems.append(f"drag_rate_source = {self.drag_rate_source!r}: must be one of "
                                 + ", ".join(interface.DRAG_RATE_SOURCES))
@@ -80,6 +83,7 @@ class DragGuidance(Fmi2Slave):
             self._gains = gains
             self._model = numerics.GuidanceModel(float(self.scale_height), float(self.mu))
             self._measured = self.drag_rate_source == "measured"
+            self._window = float(self.drag_average_period)
             self._observer = numerics.HighGainObserver(
                 gains.a, gains.b, gains.eps0, gains.l1, gains.l2, gains.eps,
                 self.observer_discretization)
@@ -109,10 +113,14 @@ class DragGuidance(Fmi2Slave):
         self._dirty = False
         d_ref, dd_ref, ddd_ref = self._ref.drag(self._time)
         obs = self._observer
-        x1 = self.drag_accel - d_ref
+        drag, lift = self.drag_accel, self.lift_accel
+        if self._window:  # a window mean: brought forward to t_k (see drag_average_period)
+            drag, lift = numerics.window_mean_to_now(drag, lift, dd_ref + obs.x2_hat, ddd_ref,
+                                                     self._window)
+        x1 = drag - d_ref
         rate = self.drag_rate if self._measured else dd_ref + obs.x2_hat
         try:
-            f, g0 = numerics.drag_dynamics(self.drag_accel, self.lift_accel, self.velocity,
+            f, g0 = numerics.drag_dynamics(drag, lift, self.velocity,
                                            self.flight_path_angle, self.radius, self._model)
             cmd = numerics.guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
             u_raw, u, sigma = cmd.u_raw, cmd.u, cmd.bank_angle

@@ -130,6 +130,11 @@ GUIDANCE_VARIABLES = (
     _p("scale_height", "m", "Scale height h_s of the guidance's atmosphere model", 9354.5, min=0.0),
     _p("mu", "m3/s2", "Gravitational parameter of the guidance's gravity model", 4.2828e13,
        min=0.0),
+    _p("drag_average_period", "s", "Window P of an integrating accelerometer, when the drag "
+       "and lift inputs are their means over [t - P, t] (velocity increments / P): the "
+       "guidance brings them forward to t with its own drag-rate estimate, "
+       "D = mean + D' P/2 - D*'' P^2/6, before the law and the observer use them. "
+       "0: the inputs are instantaneous", 0.0, min=0.0),
     Variable("drag_rate_source", "parameter", "String", "",
              "Drag rate fed to the guidance law: 'observer' (high-gain observer estimate) or "
              "'measured' (the drag_rate input: the paper's state-feedback case)", "observer"),

@@ -137,3 +137,20 @@ def test_average_accelerometer_through_the_fmus(loop, fmu_dir):
     inst = fly(loop, fmu_dir, comm_step=0.1, controller_period=T).summary
     # the lag is real: it moves the end point
     assert abs(run.summary["downrange_error_km"] - inst["downrange_error_km"]) > 1e-3
+
+
+@pytest.mark.fmu
+def test_telling_the_guidance_about_the_averaging_removes_the_lag(loop, fmu_dir):
+    """An integrating accelerometer with P = T_c = 1 s lags the drag by P/2: uncompensated
+    it costs kilometres (measured 3.87 km vs 23 m instantaneous); with
+    controller.drag_average_period = P the guidance brings the mean forward with its own
+    rate estimate and lands within 10 m of the instantaneous case (measured 1.3 m apart)."""
+    T = 1.0
+    inst = fly(loop, fmu_dir, controller_period=T).summary
+    lag = fly(loop, fmu_dir, controller_period=T, plant={"accel_average_period": T}).summary
+    told = fly(loop, fmu_dir, controller_period=T, plant={"accel_average_period": T},
+               controller={"drag_average_period": T}).summary
+    assert abs(lag["downrange_error_km"]) > 1.0
+    assert abs(told["downrange_error_km"] - inst["downrange_error_km"]) < 0.010
+    assert told["drag_rate_estimate_error_rms"] < 3 * inst["drag_rate_estimate_error_rms"]
+    assert lag["drag_rate_estimate_error_rms"] > 100 * inst["drag_rate_estimate_error_rms"]

@@ -17,12 +17,14 @@ from entry_cosim.controller.timing import latency_limit, sampled_loop_matrix, sp
 G = GuidanceGains()
 
 
-def simulate_one_period(xi, T, L, g, drag_rate="observer", averaging=False):
+def simulate_one_period(xi, T, L, g, drag_rate="observer", averaging=False, compensated=False):
     """One period of the linear sampled loop, integrated by solve_ivp (rtol 1e-12) with the
     virtual control held: nu_(j-1) over [0, L), nu_j over [L, T); the observer advanced by
     the exact zero-order-hold solution of its own ODE with the sample held (expm)."""
     x1, x2, z1, z2, nu_prev = xi[:5]
     y = xi[5] if averaging else x1
+    if averaging and compensated:
+        y = y + T / 2 * z2  # the mean brought forward with the observer's rate estimate
     nu = -g.a / g.eps0 ** 2 * y - g.b / g.eps0 * (z2 if drag_rate == "observer" else x2)
 
     def rhs(t, s):
@@ -48,13 +50,14 @@ def simulate_one_period(xi, T, L, g, drag_rate="observer", averaging=False):
 
 @pytest.mark.parametrize("T,L", [(0.5, 0.0), (1.0, 0.3), (2.0, 2.0), (1.5, 0.75)])
 @pytest.mark.parametrize("drag_rate", ["observer", "measured"])
-@pytest.mark.parametrize("averaging", [False, True])
-def test_loop_matrix_is_one_period_of_the_sampled_loop(T, L, drag_rate, averaging):
+@pytest.mark.parametrize("averaging,compensated", [(False, False), (True, False), (True, True)])
+def test_loop_matrix_is_one_period_of_the_sampled_loop(T, L, drag_rate, averaging, compensated):
     rng = np.random.default_rng(7)
-    f = sampled_loop_matrix(G, T, L, drag_rate=drag_rate, averaging=averaging)
+    f = sampled_loop_matrix(G, T, L, drag_rate=drag_rate, averaging=averaging,
+                            compensated=compensated)
     for _ in range(3):
         xi = rng.normal(size=6 if averaging else 5)
-        ref = simulate_one_period(xi, T, L, G, drag_rate, averaging)
+        ref = simulate_one_period(xi, T, L, G, drag_rate, averaging, compensated)
         np.testing.assert_allclose(f @ xi, ref, rtol=1e-9, atol=1e-11)
 
 
@@ -84,3 +87,17 @@ def test_latency_limit_is_where_the_spectral_radius_crosses_one():
 def test_latency_outside_the_period_is_refused():
     with pytest.raises(ValueError, match="latency"):
         sampled_loop_matrix(G, 1.0, 1.5)
+
+
+def test_window_mean_brought_forward_recovers_the_present_value():
+    """For a cubic D(s) = c0 + c1 s + c2 s^2 + c3 s^3 the mean over [-P, 0] is exactly
+    c0 - c1 P/2 + c2 P^2/3 - c3 P^3/4, so the correction leaves exactly -c3 P^3 / 4;
+    L scales with D."""
+    from entry_cosim.controller import window_mean_to_now
+
+    c0, c1, c2, c3 = 40.0, 3.0, -0.4, 0.02
+    for P in (0.2, 1.0, 2.0):
+        mean = (c0 * P - c1 * P**2 / 2 + c2 * P**3 / 3 - c3 * P**4 / 4) / P
+        drag, lift = window_mean_to_now(mean, 0.18 * mean, c1, 2 * c2, P)
+        assert drag - c0 == pytest.approx(-c3 * P**3 / 4, rel=1e-9, abs=1e-13)
+        assert lift == pytest.approx(0.18 * drag, rel=1e-15)
