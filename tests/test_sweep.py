@@ -84,3 +84,42 @@ def test_sweep_on_dask_equals_serial(small_sweep, fmu_dir, tmp_path):
                             progress=False, plots=False)
     assert [{k: v for k, v in r.items() if k != "error"} for r in dask_res.rows] == \
         [{k: v for k, v in r.items() if k != "error"} for r in res.rows]
+
+
+def test_timing_axes_become_the_experiments_settings():
+    base = ex.EntryExperiment(comm_step=0.125)
+    exp = sw.point_experiment(base, {"controller_period": 2.0, "latency_fraction": 0.25,
+                                     "jitter": 0.25, "jitter_seed": 3})
+    assert (exp.latency, exp.jitter, exp.jitter_seed) == (0.5, 0.25, 3)
+    assert exp.latency_steps() == 4
+    assert sw.parse_axis("jitter_seed", "1,2").values == (1, 2)
+    with pytest.raises(ConfigurationError, match="whole number"):
+        sw.parse_axis("jitter_seed", "1.5")
+    with pytest.raises(ConfigurationError, match="not both"):
+        sw.point_experiment(base, {"latency": 0.1, "latency_fraction": 0.5})
+    told = sw.point_experiment(base, {"controller_period": 0.5, "accelerometer": "average-told"})
+    assert told.plant_parameters == {"accel_average_period": 0.5}
+    assert told.controller_parameters == {"drag_average_period": 0.5}
+    plain = sw.point_experiment(base, {"controller_period": 0.5, "accelerometer": "average"})
+    assert plain.plant_parameters == {"accel_average_period": 0.5}
+    assert plain.controller_parameters == {}
+    with pytest.raises(ConfigurationError, match="accelerometer"):
+        sw.point_experiment(base, {"accelerometer": "gyro"})
+
+
+def test_predicted_radius_follows_the_points_timing():
+    """The sweep's prediction is controller.timing's for the point's T_c, L, averaging."""
+    from entry_cosim.controller.timing import spectral_radius
+
+    g = GuidanceGains()
+    base = ex.EntryExperiment(comm_step=0.125)
+    for point, kw in (({"controller_period": 2.0, "latency_fraction": 0.5},
+                       dict(period=2.0, latency=1.0)),
+                      ({"controller_period": 1.0, "accelerometer": "average"},
+                       dict(period=1.0, averaging=True)),
+                      ({"controller_period": 1.5, "accelerometer": "average-told"},
+                       dict(period=1.5, averaging=True, compensated=True))):
+        exp = sw.point_experiment(base, point)
+        assert sw.predicted_radius(exp) == spectral_radius(g, **kw)
+    other = ex.EntryExperiment(controller_fmu="elsewhere/Guidance.fmu")
+    assert sw.predicted_radius(other) == ""
