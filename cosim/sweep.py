@@ -1,6 +1,10 @@
 """Parameter sweeps: a grid over FMU parameters and master settings, one flight per point.
 
-An axis is a master setting (controller_period, comm_step, scheme, drag_rate) or an FMU
+An axis is a master setting (controller_period, comm_step, scheme, drag_rate, latency,
+latency_fraction (latency as a fraction of the point's T_c), jitter, jitter_seed,
+accelerometer: instantaneous | average (an integrating accelerometer whose window is the
+point's T_c, plant.accel_average_period) | average-told (the guidance told so too,
+controller.drag_average_period)) or an FMU
 parameter (plant.NAME, controller.NAME) with a list of values; the grid is the product of
 the axes. Every point is checked before anything runs. Points fly on the Monte Carlo
 campaign's Dask engine (or one after the other in this process with workers=0), and each
@@ -30,10 +34,14 @@ from . import experiment as ex
 from .campaign import _Bar, _master_for, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
-SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str}
+SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
+            "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int,
+            "accelerometer": str}
+# accelerometer axis: how the drag reaches the guidance, with the point's T_c as the window
+ACCELEROMETERS = ("instantaneous", "average", "average-told")
 METRICS = ("downrange_error_km", "altitude_error_km", "drag_error_rms",
            "drag_rate_estimate_error_rms", "drag_rate_estimate_error_max",
-           "peak_bank_rate_degps", "saturated_fraction", "final_time_s")
+           "peak_bank_rate_degps", "saturated_fraction", "final_time_s", "spectral_radius")
 TAIL = ("observer_stable", "termination", "status", "error")
 
 
@@ -61,6 +69,10 @@ def parse_axis(name: str, text: str) -> Axis:
             v = x
         if kind is float and not isinstance(v, float):
             raise ConfigurationError(f"sweep axis {name}: {x!r} is not a number")
+        if kind is int:
+            if not isinstance(v, float) or not v.is_integer():
+                raise ConfigurationError(f"sweep axis {name}: {x!r} is not a whole number")
+            v = int(v)
         values.append(v)
     if len(set(values)) != len(values):
         raise ConfigurationError(f"sweep axis {name}: a value is repeated in {text!r}")
@@ -75,7 +87,14 @@ def grid(axes: list[Axis]) -> list[dict]:
 
 
 def point_experiment(base: ex.EntryExperiment, point: dict) -> ex.EntryExperiment:
-    settings = {k: v for k, v in point.items() if k in SETTINGS}
+    settings = {k: v for k, v in point.items()
+                if k in SETTINGS and k not in ("latency_fraction", "accelerometer")}
+    if "latency_fraction" in point:
+        if "latency" in point:
+            raise ConfigurationError("sweep: give latency or latency_fraction, not both")
+        tc = settings.get("controller_period", base.controller_period)
+        tc = tc if tc is not None else settings.get("comm_step", base.comm_step)
+        settings["latency"] = point["latency_fraction"] * tc
     plant = dict(base.plant_parameters)
     ctrl = dict(base.controller_parameters)
     for key, value in point.items():
@@ -92,6 +111,17 @@ def point_experiment(base: ex.EntryExperiment, point: dict) -> ex.EntryExperimen
         else:
             raise ConfigurationError(f"sweep axis {key}: must be one of "
                                      f"{', '.join(SETTINGS)} or plant.NAME / controller.NAME")
+    mode = point.get("accelerometer")
+    if mode is not None:
+        if mode not in ACCELEROMETERS:
+            raise ConfigurationError(f"sweep axis accelerometer: {mode!r} must be one of "
+                                     + ", ".join(ACCELEROMETERS))
+        tc = settings.get("controller_period", base.controller_period)
+        tc = tc if tc is not None else settings.get("comm_step", base.comm_step)
+        if mode != "instantaneous":
+            plant["accel_average_period"] = tc
+        if mode == "average-told":
+            ctrl["drag_average_period"] = tc
     return replace(base, plant_parameters=plant, controller_parameters=ctrl, **settings)
 
 
@@ -117,6 +147,31 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
     return row
+
+
+def predicted_radius(exp: ex.EntryExperiment):
+    """Spectral radius of the sampled loop's linearized drag-error dynamics at this point
+    (controller.timing): below 1 the loop is predicted stable. '' for a guidance FMU that
+    is not ours (its gains are unknown) or an averaging window other than T_c."""
+    if not exp.own_fmu("controller"):
+        return ""
+    from .controller.timing import spectral_radius  # noqa: PLC0415
+
+    ctrl = exp.controller_parameters
+    gains = GuidanceGains(**{k: float(v) for k, v in ctrl.items()
+                             if k in ("a", "b", "eps0", "l1", "l2", "eps")})
+    tc = exp.comm_step * exp.controller_rate()
+    window = float(exp.plant_parameters.get("accel_average_period", 0.0))
+    told = float(ctrl.get("drag_average_period", 0.0))
+    if (window and abs(window - tc) > 1e-9 * tc) or (told and abs(told - window) > 1e-9 * tc):
+        return ""
+    try:
+        return spectral_radius(gains, tc, exp.comm_step * exp.latency_steps(),
+                               method=str(ctrl.get("observer_discretization", "exact")),
+                               drag_rate=exp.drag_rate, averaging=bool(window),
+                               compensated=bool(told))
+    except ValueError:
+        return ""
 
 
 def _point_task(exp_json: str, point_json: str, index: int) -> dict:
@@ -196,6 +251,8 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         finally:
             bar.close()
     rows.sort(key=lambda r: int(r["point"]))
+    for r in rows:  # the prediction, made here: on a worker the FMUs are copies of ours
+        r["spectral_radius"] = predicted_radius(experiments[int(r["point"])])
     with open(path, "w", newline="") as fh:  # in grid order, now that all are in
         writer = csv.DictWriter(fh, fieldnames=cols)
         writer.writeheader()
@@ -214,4 +271,12 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
                  **{k: float(v) for k, v in base.controller_parameters.items()
                     if k in ("a", "b", "eps0", "l1", "l2", "eps")}}
         files += sweep_figures(rows, axes, out, gains)
+        names = {a.name for a in axes}
+        if "controller_period" in names and names & {"latency", "latency_fraction"}:
+            from .plots import latency_map_figure  # noqa: PLC0415
+
+            window = float(base.plant_parameters.get("accel_average_period", 0.0))
+            files += latency_map_figure(
+                rows, out, gains, drag_rate=base.drag_rate, averaging=bool(window),
+                method=str(base.controller_parameters.get("observer_discretization", "exact")))
     return SweepResult(rows, files, wall)

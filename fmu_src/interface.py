@@ -84,6 +84,10 @@ PLANT_VARIABLES = (
        optional=True),
     Variable("noise_seed", "parameter", "Integer", "", "Seed of the accelerometer noise", 0,
              min=0, optional=True),
+    _p("accel_average_period", "s", "Integrating accelerometer: 0 gives the instantaneous "
+       "drag and lift; P > 0 gives their mean over the last completed window "
+       "[t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes", 0.0,
+       min=0.0, optional=True),
     _o("state_time", "s", "Time of the state the outputs describe: the communication time, or "
        "the event time once the flight has ended"),
     _o("altitude", "m", "Altitude h = r - r0"),
@@ -127,6 +131,11 @@ GUIDANCE_VARIABLES = (
     _p("scale_height", "m", "Scale height h_s of the guidance's atmosphere model", 9354.5, min=0.0),
     _p("mu", "m3/s2", "Gravitational parameter of the guidance's gravity model", 4.2828e13,
        min=0.0),
+    _p("drag_average_period", "s", "Window P of an integrating accelerometer, when the drag "
+       "and lift inputs are their means over [t - P, t] (velocity increments / P): the "
+       "guidance brings them forward to t with its own drag-rate estimate, "
+       "D = mean + D' P/2 - D*'' P^2/6, before the law and the observer use them. "
+       "0: the inputs are instantaneous", 0.0, min=0.0),
     Variable("drag_rate_source", "parameter", "String", "",
              "Drag rate fed to the guidance law: 'observer' (high-gain observer estimate) or "
              "'measured' (the drag_rate input: the paper's state-feedback case)", "observer"),
