@@ -1,7 +1,9 @@
 """The reference drag profile D*(t) and the nominal reference states, read from a data file.
 
 The file (`data/reference_trajectory.csv`, made by `entry-cosim reference`) samples the
-reference flight on a uniform time grid with D*, D*' and D*'' at every node. Between nodes
+reference flight on a uniform time grid with D*, D*' and D*'' at every node, and the
+nominal states; its last three columns index the same nodes by specific energy (E, dD*/dE,
+d2D*/dE2, used by controller/modes.py). Between nodes
 D* is the quintic Hermite interpolant of (D*, D*', D*'') at the two ends, and D*', D*'' are
 its exact derivatives, so the three signals the guidance uses are mutually consistent and
 accurate to O(dt^6). Beyond the last node (the reference's own velocity trigger) the
@@ -28,6 +30,10 @@ COLUMNS = (
     ("downrange", "m"),
     ("crossrange", "m"),
     ("bank_angle", "rad"),
+    # the energy index (controller/modes.py): E = V^2/2 - mu/r, dD*/dE, d2D*/dE2
+    ("energy", "m2/s2"),
+    ("drag_energy_slope", "1/m"),
+    ("drag_energy_curvature", "s2/m3"),
 )
 
 
@@ -108,6 +114,11 @@ class ReferenceProfile:
         y = c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * (c[:, 3] + s * (c[:, 4] + s * c[:, 5]))))
         y = np.where(x > self.n, self._last, y)
         return np.where(x < 0.0, self._first[0], y)
+
+    @property
+    def final_drag(self) -> float:
+        """D* at the reference's end (its velocity trigger) [m/s^2]."""
+        return self._last
 
     def column(self, name: str) -> np.ndarray:
         return self.table[:, [c for c, _ in COLUMNS].index(name)]

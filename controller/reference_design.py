@@ -8,7 +8,9 @@ with (sigma0, sigmaf) solved so that at V = Vf the altitude is the target altitu
 downrange the target downrange (Table 1: 10 km and 723.32 km = r0 * 12.2 deg). The flight is
 integrated continuously (DOP853, rtol 1e-12) with a terminal event at V = Vf, then sampled on
 a uniform grid of about `sample_step` seconds with D*, D*' (plant drag rate) and
-D*'' = f + g0 cos(sigma) (the guidance's drag dynamics, exact for the nominal plant).
+D*'' = f + g0 cos(sigma) (the guidance's drag dynamics, exact for the nominal plant), and
+the energy index of each node: E = V^2/2 - mu/r, dD*/dE = D*'/E' and
+d2D*/dE2 = (D*'' E' - D*' E'')/E'^3 with E' = -D V (see controller/modes.py).
 
 This module imports the plant; the guidance FMU ships only the table it writes.
 """
@@ -152,8 +154,13 @@ def sample(sigma0, sigmaf, sol, p: PlantParameters, sample_step: float = 0.1):
         sigma = linear_bank(v, sigma0, sigmaf, p)
         f, g0 = drag_dynamics(drag, lift, v, gamma, r, model)
         downrange, crossrange = frame.ranges(lon, lat)
-        rows.append((t, drag, drag_rate(x, c), f + g0 * math.cos(sigma), r - p.planet_radius,
-                     v, gamma, downrange, crossrange, sigma))
+        d_dot, d_ddot = drag_rate(x, c), f + g0 * math.cos(sigma)
+        # energy index: E' = -D V, E'' = -(D' V - D (D + g sin gamma)) (controller/modes.py)
+        e_dot = -drag * v
+        e_ddot = -(d_dot * v - drag * (drag + p.mu / (r * r) * math.sin(gamma)))
+        rows.append((t, drag, d_dot, d_ddot, r - p.planet_radius, v, gamma, downrange,
+                     crossrange, sigma, 0.5 * v * v - p.mu / r, d_dot / e_dot,
+                     (d_ddot * e_dot - d_dot * e_ddot) / e_dot**3))
     return np.array(rows)
 
 

@@ -31,13 +31,17 @@ import numpy as np
 
 from . import experiment as ex
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
+from .floor import FLOOR_COLUMNS, FloorFlyer, floor_row, floor_statistics
+
+DEFAULT_SCALE_HEIGHT = 9354.5  # [m] the guidance's h_s unless set (interface start value)
 
 PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps": 0.45}
 DISTRIBUTIONS = ("uniform", "normal")
 # Setting this variable to a run index makes the worker process flying that run die (tests).
 FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
 RESULT_COLUMNS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "final_time_s",
-                  "final_velocity_mps", "drag_error_rms", "termination", "status", "error")
+                  "final_velocity_mps", "drag_error_rms", "saturated_fraction", "termination",
+                  "status", "error")
 
 
 @dataclass(frozen=True)
@@ -167,6 +171,14 @@ class CampaignConfig:
     seed: int = 0
     dispersions: tuple[Dispersion, ...] = TABLE_2
     base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
+    # Fly each draw's plant alone at full lift up and down too: the floor columns of
+    # runs.csv (cosim/floor.py). For an SSP system, its plant FMU (left blank when the SSP
+    # maps the plant's names or units: the floor flights use the contract's names).
+    floor: bool = True
+
+    @property
+    def with_floor(self) -> bool:
+        return self.floor
 
     def experiment(self) -> ex.EntryExperiment:
         """The base experiment with the Monte Carlo gains filled in."""
@@ -221,10 +233,14 @@ class CampaignConfig:
             "plant_fmu": str(base.fmu_path("plant")),
             "controller_fmu": str(base.fmu_path("controller")),
             "ssp": None if base.ssp is None else str(base.ssp),
+            "floor": self.with_floor,
         }
 
     def columns(self) -> list[str]:
-        return ["run"] + [d.variable for d in self.dispersions] + list(RESULT_COLUMNS)
+        floor = list(FLOOR_COLUMNS) if self.with_floor else []
+        # the floor before termination, status, error: those stay the last three
+        return (["run"] + [d.variable for d in self.dispersions] + list(RESULT_COLUMNS[:-3])
+                + floor + list(RESULT_COLUMNS[-3:]))
 
 
 # -- one run, on whichever process flies it -------------------------------------------------
@@ -260,7 +276,60 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     for key in RESULT_COLUMNS[:-2]:
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
+    if config.with_floor:
+        row.update(_floor_of(exp))
     return row
+
+
+_FLOORS: dict = {}  # per process: plant path -> open FloorFlyer
+
+
+def _floor_of(exp: ex.EntryExperiment) -> dict:
+    """The floor columns of this draw (its plant parameters), flown with the same plant."""
+    key = str(exp.fmu_path("plant"))
+    try:
+        if key not in _FLOORS:
+            _FLOORS[key] = _open_floor_flyer(exp)
+        flyer, bound = _FLOORS[key]
+        if flyer is None:
+            return {k: "" for k in FLOOR_COLUMNS}
+        ctrl = {**bound.get("controller", {}), **exp.parameters()["controller"]}
+        plant = {**bound.get("plant", {}), **exp.plant_parameters}
+        return floor_row(flyer, plant, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE,
+                         ex.reference().final_drag,
+                         float(ctrl.get("scale_height", DEFAULT_SCALE_HEIGHT)))
+    except EntryCosimError as err:
+        return {k: "" for k in FLOOR_COLUMNS} | {"floor_reachable": f"failed: {err}"[:200]}
+
+
+class _SspFloorFlyer(FloorFlyer):
+    """A FloorFlyer over an SSP's plant FMU; frees the SSP's unpacked files on close."""
+
+    def __init__(self, system, stop_time):
+        super().__init__(system.fmu("plant"), stop_time=stop_time)
+        self.system = system
+
+    def close(self) -> None:
+        try:
+            super().close()
+        finally:
+            self.system.cleanup()
+
+
+def _open_floor_flyer(exp: ex.EntryExperiment):
+    """(flyer, the SSP's parameter bindings); flyer None for an SSP whose plant is mapped."""
+    if exp.ssp is None:
+        return FloorFlyer(exp.fmu_path("plant"), stop_time=exp.stop_time), {}
+    from .ssp import read_ssp  # noqa: PLC0415
+
+    system = read_ssp(exp.ssp)
+    bank = [c for c in system.connections if c.destination == "plant"]
+    mapped = (any(a.component == "plant" for a in system.aliases)
+              or [(c.input, c.is_identity) for c in bank] != [("bank_angle", True)])
+    if mapped:
+        system.cleanup()
+        return None, {}
+    return _SspFloorFlyer(system, exp.stop_time), system.parameters
 
 
 def _fly_task(config_json: str, i: int, _unused=None) -> dict:
@@ -327,12 +396,19 @@ class EntryFmuPlugin(_WorkerPlugin):
             except Exception:
                 pass
         _MASTERS.clear()
+        for flyer, _bound in list(_FLOORS.values()):
+            try:
+                if flyer is not None:
+                    flyer.close()
+            except Exception:
+                pass
+        _FLOORS.clear()
 
 
 def config_to_json(config: CampaignConfig) -> str:
     d = {"runs": config.runs, "seed": config.seed,
          "dispersions": [asdict(x) for x in config.dispersions],
-         "base": config.base.to_dict()}
+         "base": config.base.to_dict(), "floor": config.floor}
     return json.dumps(d, sort_keys=True)
 
 
@@ -340,7 +416,8 @@ def config_from_json(text: str) -> CampaignConfig:
     d = json.loads(text)
     return CampaignConfig(runs=d["runs"], seed=d["seed"],
                           dispersions=tuple(Dispersion(**x) for x in d["dispersions"]),
-                          base=ex.EntryExperiment.from_dict(d["base"]))
+                          base=ex.EntryExperiment.from_dict(d["base"]),
+                          floor=d.get("floor", True))
 
 
 # -- the campaign -----------------------------------------------------------------------------
@@ -479,6 +556,12 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
         from .plots import campaign_figures  # noqa: PLC0415
 
         files += campaign_figures(rows, out)
+        if config.with_floor:
+            from .plots import floor_figure  # noqa: PLC0415
+
+            label = mode_label(base.parameters()["controller"])
+            fig = floor_figure({label: rows}, out / "floor_errors.png")
+            files += [fig] if fig is not None else []
     return CampaignResult(out, rows, summary, files, summary["wall_time_s"])
 
 
@@ -610,5 +693,42 @@ def summarize_runs(rows: list[dict], config: CampaignConfig) -> dict:
         "failed": sum(r["status"] == "failed" for r in rows),
         "terminations": dict(sorted(by_reason.items())),
         "statistics_over": "runs with status ok that ended at the velocity trigger",
+        **({"floor": floor_summary(ok),
+            "mode": mode_label(config.experiment().parameters()["controller"])}
+           if config.with_floor else {}),
         "campaign": config.describe(),
     }
+
+
+def mode_label(controller_parameters: dict) -> str:
+    """'time', 'energy', 'energy + range update', ... from the guidance parameters."""
+    label = str(controller_parameters.get("indexing", "time"))
+    return label + (" + range update" if controller_parameters.get("range_update") else "")
+
+
+def floor_summary(rows: list[dict]) -> dict:
+    """The campaign's floor statistics and how close this mode comes to them, over the same
+    draws: std of the error against std of the floor, and the std of the errors of the
+    draws that can reach the target (floor 0)."""
+    out = floor_statistics(rows)
+    both = [r for r in rows if r.get("floor_km", "") != ""]
+    if not both:
+        return out
+    err = np.array([float(r["downrange_error_km"]) for r in both])
+    fl = np.array([float(r["floor_km"]) for r in both])
+    reach = err[fl == 0.0]
+    alt = np.array([float(r["altitude_error_km"]) for r in both])
+    alt_fl = np.array([float(r["altitude_floor_km"]) for r in both])
+    out.update(
+        downrange_std_km=float(err.std(ddof=1)) if len(err) > 1 else 0.0,
+        downrange_std_over_floor_std=(float(err.std(ddof=1) / out["downrange_floor_std_km"])
+                                      if len(err) > 1 and out["downrange_floor_std_km"] > 0
+                                      else None),
+        reachable_count=int(len(reach)),
+        reachable_downrange_std_km=float(reach.std(ddof=1)) if len(reach) > 1 else None,
+        reachable_downrange_max_abs_km=float(np.abs(reach).max()) if len(reach) else None,
+        excess_over_floor_rms_km=float(np.sqrt(np.mean((err - fl) ** 2))),
+        altitude_minus_floor_std_km=float((alt - alt_fl).std(ddof=1)) if len(alt) > 1 else None,
+        altitude_minus_floor_mean_km=float((alt - alt_fl).mean()),
+    )
+    return out

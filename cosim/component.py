@@ -315,8 +315,9 @@ def _check_value(label: str, var, value) -> list[str]:
             int(value)
         except (TypeError, ValueError):
             return [f"{label} = {value!r}: not an integer"]
-    elif var.type == "Boolean" and not isinstance(value, (bool, int)):
-        return [f"{label} = {value!r}: not a Boolean"]
+    elif var.type == "Boolean" and not (isinstance(value, (bool, int))
+                                        or (isinstance(value, float) and value in (0.0, 1.0))):
+        return [f"{label} = {value!r}: not a Boolean (true/false or 1/0)"]
     return []
 
 

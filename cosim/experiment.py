@@ -135,12 +135,29 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
     if comp not in COMPONENTS:
         raise ConfigurationError(f"--set {text!r}: unknown component {comp!r}; "
                                  f"use one of {', '.join(COMPONENTS)}")
+    return comp, var, coerce_value(comp, var, parse_value(raw))
+
+
+def parse_value(raw: str) -> object:
+    """A value typed by a user: true/false (any case) -> bool, a number -> float, else the
+    word itself."""
     raw = raw.strip()
+    if raw.lower() in ("true", "false"):
+        return raw.lower() == "true"
     try:
-        value: object = float(raw)
+        return float(raw)
     except ValueError:
-        value = raw
-    return comp, var, value
+        return raw
+
+
+def coerce_value(comp: str, var: str, value: object) -> object:
+    """1/0 given for a Boolean parameter of the contract (e.g. controller.range_update=1)
+    -> True/False; anything else unchanged (check() reports what is still wrong)."""
+    spec = next((v for v in TABLES.get(comp, ()) if v.name == var), None)
+    if (spec is not None and spec.kind == "Boolean" and not isinstance(value, bool)
+            and isinstance(value, (int, float)) and value in (0, 1)):
+        return bool(value)
+    return value
 
 
 def _did_you_mean(comp: str, name: str) -> str:
@@ -176,6 +193,8 @@ def check(exp: EntryExperiment) -> None:
                 problems.append(f"{comp}.{name} = {value!r}: must be a number")
             elif var.kind == "String" and not isinstance(value, str):
                 problems.append(f"{comp}.{name} = {value!r}: must be a word")
+            elif var.kind == "Boolean" and not isinstance(value, bool):
+                problems.append(f"{comp}.{name} = {value!r}: must be true or false (or 1 or 0)")
             else:
                 typed[comp][name] = value
     if exp.own_fmu("plant"):
@@ -187,12 +206,26 @@ def check(exp: EntryExperiment) -> None:
         for name in ("scale_height", "mu"):
             if name in ctrl and not (math.isfinite(ctrl[name]) and ctrl[name] > 0):
                 problems.append(f"controller.{name} = {ctrl[name]}: must be a finite number > 0")
+        indexing = ctrl.get("indexing", "time")
+        if indexing not in interface.INDEXINGS:
+            problems.append(f"controller.indexing = {indexing!r}: must be one of "
+                            + ", ".join(interface.INDEXINGS))
+        for name in ("range_update_time_constant", "range_update_freeze_range"):
+            var = table_var("controller", name)
+            if name in ctrl and not (var.min <= ctrl[name] <= var.max):
+                problems.append(f"controller.{name} = {ctrl[name]:g}: outside "
+                                f"[{var.min:g}, {var.max:g}] {var.unit}")
         disc = ctrl.get("observer_discretization", "exact")
         if disc not in DISCRETIZATIONS:
             problems.append(f"controller.observer_discretization = {disc!r}: must be one of "
                             + ", ".join(DISCRETIZATIONS))
     if problems:
         raise ConfigurationError("; ".join(problems))
+
+
+def table_var(comp: str, name: str) -> interface.Variable:
+    """The contract's variable `name` of component `comp`."""
+    return next(v for v in TABLES[comp] if v.name == name)
 
 
 def check_dispersed_names(exp: EntryExperiment, variables) -> None:
@@ -265,12 +298,22 @@ def open_master(exp: EntryExperiment) -> Master:
             c = FmuComponent(comp, exp.fmu_path(comp))
             components.append(c)
             c.check_parameters(exp.parameters()[comp])
-        conns = [Connection(*x) for x in interface.LOOP_CONNECTIONS]
+        conns = [Connection(*x) for x in interface.LOOP_CONNECTIONS
+                 if _connectable(x, components)]
         return Master(components, conns, exp.parameters())
     except Exception:
         for c in components:
             c.close()
         raise
+
+
+def _connectable(conn, components) -> bool:
+    """A loop connection to an input the contract marks optional (the guidance's downrange)
+    is left out when the destination FMU does not have that input."""
+    _src, _out, dst, inp = conn
+    comp = next(c for c in components if c.name == dst)
+    spec = next((v for v in TABLES[dst] if v.name == inp), None)
+    return inp in comp.input_names or spec is None or not spec.optional
 
 
 @dataclass

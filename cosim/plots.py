@@ -252,3 +252,47 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
         plt.close(fig)
         paths.append(p)
     return paths
+
+
+def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) -> Path | None:
+    """Each mode's downrange and altitude error per run against the run's floor, on the same
+    draws. modes: {label: runs.csv rows with the floor columns}. Left: downrange error
+    against C_L/C_D relative to nominal, with the downrange floor (0 where the target is
+    reachable); right: altitude error against the altitude floor of a drag tracker."""
+    plt = _pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
+    drawn = False
+    floor_drawn = False
+    for k, (label, rows) in enumerate(modes.items()):
+        ok = [r for r in rows if r.get("status") == "ok" and r.get("floor_km", "") != ""
+              and r.get("termination") == "velocity-trigger"]
+        if not ok:
+            continue
+        ld = np.array([_f(r["plant.cl_factor"]) / _f(r["plant.cd_factor"]) for r in ok])
+        dr = np.array([_f(r["downrange_error_km"]) for r in ok])
+        fl = np.array([_f(r["floor_km"]) for r in ok])
+        dh = np.array([_f(r["altitude_error_km"]) for r in ok])
+        hf = np.array([_f(r["altitude_floor_km"]) for r in ok])
+        if not floor_drawn:
+            a1.plot(ld, fl, "k.", ms=5, label="floor (full lift up/down)", zorder=5)
+            a2.plot(hf, hf, "k-", lw=1, label="altitude floor", zorder=5)
+            floor_drawn = True
+        a1.plot(ld, dr, ".", ms=2.5, color=f"C{k}", label=f"{label} (std {dr.std(ddof=1):.2f} km)")
+        a2.plot(hf, dh, ".", ms=2.5, color=f"C{k}", label=label)
+        drawn = True
+    if not drawn:
+        plt.close(fig)
+        return None
+    a1.set_xlabel("C_L / C_D relative to nominal")
+    a1.set_ylabel("downrange error [km]")
+    a2.set_xlabel("altitude floor of a drag tracker [km]")
+    a2.set_ylabel("altitude error [km]")
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8, markerscale=3)
+    fig.suptitle(title or "Error of each run against its physical floor (same draws)")
+    fig.tight_layout()
+    path = Path(out_path)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -27,6 +27,7 @@ from pathlib import Path
 from .controller import GuidanceGains
 
 from . import experiment as ex
+from .experiment import coerce_value, parse_value
 from .campaign import _Bar, _master_for, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
@@ -54,11 +55,9 @@ def parse_axis(name: str, text: str) -> Axis:
         raise ConfigurationError(f"sweep axis {name}: {text!r} must be a comma-separated list")
     kind = SETTINGS.get(name)
     values = []
+    comp, _, var = name.partition(".")
     for x in items:
-        try:
-            v = float(x)
-        except ValueError:
-            v = x
+        v = coerce_value(comp, var, parse_value(x))
         if kind is float and not isinstance(v, float):
             raise ConfigurationError(f"sweep axis {name}: {x!r} is not a number")
         values.append(v)

@@ -19,12 +19,13 @@ from pythonfmu import Fmi2Slave
 _PACKAGE = "@BUNDLE@"
 numerics = import_module(_PACKAGE)
 support = import_module(_PACKAGE + ".support")
+modes = import_module(_PACKAGE + ".modes")
 interface = import_module(_PACKAGE + ".interface")
 
 _INPUTS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
 _OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"}
 _GAINS = ("eps0", "a", "b", "l1", "l2", "eps")
-_REFERENCES = {}  # reference profiles by file, loaded once per process
+_REFERENCES = {}  # (time profile, energy profile) by file, loaded once per process
 
 
 def _reference(resources):
@@ -33,7 +34,8 @@ def _reference(resources):
     all pythonfmu FMUs of a process share one sys.modules.)"""
     path = Path(resources) / _PACKAGE / "data" / numerics.DATA_FILE.name
     if path not in _REFERENCES:
-        _REFERENCES[path] = numerics.ReferenceProfile.load(path)
+        profile = numerics.ReferenceProfile.load(path)
+        _REFERENCES[path] = (profile, modes.EnergyReference(profile))
     return _REFERENCES[path]
 
 
@@ -73,6 +75,12 @@ class DragGuidance(Fmi2Slave):
             if self.observer_discretization not in numerics.DISCRETIZATIONS:
                 problems.append(f"observer_discretization = {self.observer_discretization!r}: "
                                 "must be one of " + ", ".join(numerics.DISCRETIZATIONS))
+            if self.indexing not in modes.INDEXINGS:
+                problems.append(f"indexing = {self.indexing!r}: must be one of "
+                                + ", ".join(modes.INDEXINGS))
+            update = modes.RangeUpdateSettings(float(self.range_update_time_constant),
+                                               float(self.range_update_freeze_range))
+            problems += update.problems()
             if problems:
                 self._error = "invalid parameters: " + "; ".join(problems)
                 support.report(self, self._error)
@@ -83,7 +91,9 @@ class DragGuidance(Fmi2Slave):
             self._observer = numerics.HighGainObserver(
                 gains.a, gains.b, gains.eps0, gains.l1, gains.l2, gains.eps,
                 self.observer_discretization)
-            self._ref = _reference(self.resources)
+            self._ref, self._ref_energy = _reference(self.resources)
+            self._energy = self.indexing == "energy"
+            self._update = modes.RangeUpdate(update) if self.range_update else None
             self._ready = True
             self._dirty = True
         except Exception:
@@ -107,17 +117,34 @@ class DragGuidance(Fmi2Slave):
     def _update_outputs(self):
         """Evaluate the guidance law at the current time and inputs (direct feedthrough)."""
         self._dirty = False
-        d_ref, dd_ref, ddd_ref = self._ref.drag(self._time)
         obs = self._observer
-        x1 = self.drag_accel - d_ref
-        rate = self.drag_rate if self._measured else dd_ref + obs.x2_hat
+        d_ref = dd_ref = ddd_ref = x1 = rate = energy = math.nan
+        k = self._update.scale if self._update is not None else 1.0
         try:
+            energy = modes.specific_energy(self.velocity, self.radius, self._model.mu)
+            if self._energy:
+                d_e = self._ref_energy.drag(energy)
+                d_ref, dd_ref, _ = modes.energy_reference_terms(
+                    d_e, self.drag_accel, 0.0, self.velocity, self.flight_path_angle,
+                    self.radius, self._model.mu)
+            else:
+                d_ref, dd_ref, ddd_ref = self._ref.drag(self._time)
+            d_ref, dd_ref = k * d_ref, k * dd_ref
+            x1 = self.drag_accel - d_ref
+            rate = self.drag_rate if self._measured else dd_ref + obs.x2_hat
+            if self._energy:  # D*_eff'' needs the drag rate the law uses (modes.py, E5)
+                ddd_ref = k * modes.energy_reference_terms(
+                    d_e, self.drag_accel, rate, self.velocity, self.flight_path_angle,
+                    self.radius, self._model.mu)[2]
+            elif k != 1.0:
+                ddd_ref = k * ddd_ref
             f, g0 = numerics.drag_dynamics(self.drag_accel, self.lift_accel, self.velocity,
                                            self.flight_path_angle, self.radius, self._model)
             cmd = numerics.guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
             u_raw, u, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
         except (ZeroDivisionError, ValueError):
             u_raw = u = sigma = math.nan
+        self._energy_now = energy
         self.bank_angle = sigma
         self.bank_cos = u
         self.bank_cos_unsaturated = u_raw
@@ -129,6 +156,8 @@ class DragGuidance(Fmi2Slave):
         self.drag_error_estimate = obs.x1_hat
         self.drag_rate_error_estimate = obs.x2_hat
         self.drag_rate_used = rate
+        self.range_scale = k
+        self.specific_energy = energy
 
     def do_step(self, current_time, step_size):
         if self._error is not None:
@@ -147,6 +176,12 @@ class DragGuidance(Fmi2Slave):
             if self._dirty:
                 self._update_outputs()
             self._observer.step(self.drag_error, step_size)
+            if self._update is not None:
+                ref_togo = (self._ref_energy.range_to_trigger(self._energy_now, self.radius,
+                                                              self._model.mu)
+                            if self._energy else modes.time_range_to_go(self._ref, self._time))
+                self._update.step(ref_togo, float(self.target_downrange) - self.downrange,
+                                  step_size)
             if self._observer.diverged:
                 support.report(self, f"observer diverged at t = {current_time} s "
                                      f"(step {step_size} s, {self.observer_discretization})")

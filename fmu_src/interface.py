@@ -115,6 +115,8 @@ GUIDANCE_VARIABLES = (
     _i("radius", "m", "Navigated radial distance r", 3397.0e3 + 126.1e3),
     _i("drag_rate", "m/s3", "Measured drag rate dD/dt; used only when drag_rate_source is "
        "'measured'", 0.0),
+    Variable("downrange", "input", "Real", "m", "Navigated downrange S along the entry great "
+             "circle; used only when range_update is on", 0.0, optional=True),
     _p("eps0", "s", "Guidance gain epsilon_0 (closed loop x1'' = -(a/eps0^2) x1 - (b/eps0) x1')",
        5.0, min=0.0),
     _p("a", "1", "Guidance gain a", 1.982, min=0.0),
@@ -132,6 +134,19 @@ GUIDANCE_VARIABLES = (
     Variable("observer_discretization", "parameter", "String", "",
              "Observer update over one sample period: 'exact' (zero-order-hold equivalent), "
              "'euler' or 'rk4'", "exact"),
+    Variable("indexing", "parameter", "String", "",
+             "Independent variable of the reference drag: 'time' (the paper's D*(t)) or "
+             "'energy' (D*(E), E = V^2/2 - mu/r, with the law's error dynamics re-derived; "
+             "see controller/modes.py)", "time"),
+    Variable("range_update", "parameter", "Boolean", "",
+             "Scale the reference drag in flight by the filtered ratio of the reference's "
+             "range to go to the vehicle's (target_downrange - downrange input)", False),
+    _p("range_update_time_constant", "s", "Time constant tau of the range-update filter",
+       2.0, min=1.0e-3, max=1.0e4),
+    _p("range_update_freeze_range", "m", "The range-update scale is held once the range to go "
+       "falls below this", 3.0e3, min=0.0, max=1.0e6),
+    _p("target_downrange", "m", "Downrange of the target (range update: range to go = "
+       "target_downrange - downrange)", 3397.0e3 * 12.2 * DEG, min=0.0),
     _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]"),
     _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1]"),
     _o("bank_cos_unsaturated", "1", "Guidance law output before saturation (the command is "
@@ -144,6 +159,8 @@ GUIDANCE_VARIABLES = (
     _o("drag_error_estimate", "m/s2", "Observer state xh1 (estimate of x1)"),
     _o("drag_rate_error_estimate", "m/s3", "Observer state xh2 (estimate of x2 = D' - D*')"),
     _o("drag_rate_used", "m/s3", "Drag rate the law used: the estimate or the measurement"),
+    _o("range_scale", "1", "Range-update scale k of the reference drag (1 without the update)"),
+    _o("specific_energy", "m2/s2", "Specific energy E = V^2/2 - mu/r of the navigated state"),
 )
 
 # The closed loop: (source component, output) -> (destination component, input).
@@ -154,6 +171,7 @@ LOOP_CONNECTIONS = (
     ("plant", "flight_path_angle", "controller", "flight_path_angle"),
     ("plant", "radius", "controller", "radius"),
     ("plant", "drag_rate", "controller", "drag_rate"),
+    ("plant", "downrange", "controller", "downrange"),  # optional input (range_update)
     ("controller", "bank_angle", "plant", "bank_angle"),
 )
 
@@ -171,7 +189,9 @@ UNITS = {
     "kg/m2": {"kg": 1, "m": -2},
     "kg/m3": {"kg": 1, "m": -3},
     "m3/s2": {"m": 3, "s": -2},
+    "m2/s2": {"m": 2, "s": -2},
     "rad": {"rad": 1},
 }
 
 DRAG_RATE_SOURCES = ("observer", "measured")
+INDEXINGS = ("time", "energy")

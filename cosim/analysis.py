@@ -1,0 +1,109 @@
+"""What explains a Monte Carlo campaign's spread: least-squares regression of the end errors
+on the dispersions and the saturated fraction.
+
+For an error y (downrange or altitude error of each run) and terms x_j, the fit is
+y = c0 + sum_j c_j x_j (numpy lstsq). Reported per term:
+
+  r2_alone   R^2 of y on that term alone (with an intercept): how much of the variance it
+             explains by itself;
+  r2_partial partial R^2 when it enters last: (SSE_without_j - SSE_all) / SSE_without_j,
+             the fraction of what the other terms leave unexplained that this one explains;
+  coef       its coefficient in the full fit (units of y per unit of x_j);
+
+and r2 of the full fit. The campaign's terms (runs.csv columns):
+
+  ln_ballistic   ln(density_factor cd_factor / mass_factor): the drag per unit dynamic
+                 pressure, rho C_D / m, relative to nominal;
+  ln_lift_drag   ln(cl_factor / cd_factor): the lift-to-drag ratio relative to nominal;
+  saturated_fraction  share of guidance samples with |u| > 1.
+
+    python -m entry_cosim.analysis results/mc/runs.csv      # prints the table as JSON
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+ERRORS = ("downrange_error_km", "altitude_error_km")
+
+
+def _sse(y: np.ndarray, columns: Sequence[np.ndarray]) -> tuple[float, np.ndarray]:
+    a = np.column_stack([np.ones_like(y)] + list(columns))
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    res = y - a @ coef
+    return float(res @ res), coef
+
+
+def regress(y, terms: Mapping[str, Sequence[float]]) -> dict:
+    """Full fit of y on the terms, with each term's r2_alone, r2_partial and coef."""
+    y = np.asarray(y, dtype=float)
+    x = {k: np.asarray(v, dtype=float) for k, v in terms.items()}
+    sst = float(((y - y.mean()) ** 2).sum())
+    sse_all, coef = _sse(y, list(x.values()))
+    out = {"r2": 1.0 - sse_all / sst if sst > 0 else 1.0, "intercept": float(coef[0]),
+           "count": int(len(y)), "std": float(y.std(ddof=1)) if len(y) > 1 else 0.0,
+           "terms": {}}
+    for j, name in enumerate(x):
+        sse_alone, _ = _sse(y, [x[name]])
+        sse_without, _ = _sse(y, [v for k, v in x.items() if k != name])
+        out["terms"][name] = {
+            "coef": float(coef[j + 1]),
+            "r2_alone": 1.0 - sse_alone / sst if sst > 0 else 0.0,
+            "r2_partial": (sse_without - sse_all) / sse_without if sse_without > 0 else 0.0,
+        }
+    return out
+
+
+def campaign_terms(rows: Sequence[Mapping[str, object]]) -> dict[str, np.ndarray]:
+    """The regression terms of a campaign's rows (Table 2 dispersion columns)."""
+    def col(name):
+        return np.array([float(r[name]) for r in rows])
+
+    terms = {
+        "ln_ballistic": np.log(col("plant.density_factor") * col("plant.cd_factor")
+                               / col("plant.mass_factor")),
+        "ln_lift_drag": np.log(col("plant.cl_factor") / col("plant.cd_factor")),
+    }
+    if rows and "saturated_fraction" in rows[0]:
+        terms["saturated_fraction"] = col("saturated_fraction")
+    return terms
+
+
+def explain(rows: Sequence[Mapping[str, object]]) -> dict:
+    """The regression of each end error on campaign_terms, over the runs that ended ok at
+    the velocity trigger."""
+    ok = [r for r in rows if r.get("status") == "ok" and r.get("termination") == "velocity-trigger"]
+    terms = campaign_terms(ok)
+    return {err: regress([float(r[err]) for r in ok], terms) for err in ERRORS}
+
+
+def read_rows(path: str | Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m entry_cosim.analysis RUNS.csv", file=sys.stderr)
+        return 2
+    try:
+        rows = read_rows(argv[0])
+        print(json.dumps(explain(rows), indent=2))
+    except (OSError, KeyError, ValueError) as exc:
+        print(f"entry_cosim.analysis: error: {argv[0]}: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+
+
+__all__ = ["campaign_terms", "explain", "regress"]
