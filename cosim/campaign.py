@@ -717,8 +717,9 @@ def floor_summary(rows: list[dict]) -> dict:
     err = np.array([float(r["downrange_error_km"]) for r in both])
     fl = np.array([float(r["floor_km"]) for r in both])
     reach = err[fl == 0.0]
-    alt = np.array([float(r["altitude_error_km"]) for r in both])
-    alt_fl = np.array([float(r["altitude_floor_km"]) for r in both])
+    with_alt = [r for r in both if r.get("altitude_floor_km", "") != ""]
+    alt = np.array([float(r["altitude_error_km"]) for r in with_alt])
+    alt_fl = np.array([float(r["altitude_floor_km"]) for r in with_alt])
     out.update(
         downrange_std_km=float(err.std(ddof=1)) if len(err) > 1 else 0.0,
         downrange_std_over_floor_std=(float(err.std(ddof=1) / out["downrange_floor_std_km"])
@@ -729,6 +730,6 @@ def floor_summary(rows: list[dict]) -> dict:
         reachable_downrange_max_abs_km=float(np.abs(reach).max()) if len(reach) else None,
         excess_over_floor_rms_km=float(np.sqrt(np.mean((err - fl) ** 2))),
         altitude_minus_floor_std_km=float((alt - alt_fl).std(ddof=1)) if len(alt) > 1 else None,
-        altitude_minus_floor_mean_km=float((alt - alt_fl).mean()),
+        altitude_minus_floor_mean_km=float((alt - alt_fl).mean()) if len(alt) else None,
     )
     return out

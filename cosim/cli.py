@@ -98,6 +98,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="output folder (default results/mc)")
     m.add_argument("--no-progress", action="store_true", help="no progress bar")
     m.add_argument("--no-plot", action="store_true", help="no figures")
+    m.add_argument("--no-floor", action="store_true",
+                   help="do not fly each draw's plant at full lift up and down (the floor "
+                        "columns of runs.csv)")
 
     w = sub.add_parser("sweep", help="fly a grid over FMU parameters and master settings",
                        description="Every option takes a comma-separated list; the grid is "
@@ -236,7 +239,7 @@ def cmd_mc(args) -> int:
     base = _experiment(args)
     dispersions = mc.load_dispersions(args.dispersions) if args.dispersions else mc.TABLE_2
     config = mc.CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
-                               base=base)
+                               base=base, floor=not args.no_floor)
     _require_fmu_files(base)
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
                           resume=args.resume, progress=not args.no_progress,
@@ -253,6 +256,13 @@ def cmd_mc(args) -> int:
                   f"min|.| {st['smallest_absolute']:8.4f}   (paper: min {paper['minimum']}, "
                   f"max {paper['maximum']}, mean {paper['mean']}, "
                   f"std {paper['standard_deviation']})")
+    fl = s.get("floor", {})
+    if fl.get("count"):
+        print(f"  floor ({s['mode']}): downrange floor std {fl['downrange_floor_std_km']:.4f} km,"
+              f" max |.| {fl['downrange_floor_max_abs_km']:.4f} km, {fl['unreachable']} of "
+              f"{fl['count']} draws cannot reach the target; error std / floor std "
+              f"{fl['downrange_std_over_floor_std']:.3f}; reachable draws' std "
+              f"{fl['reachable_downrange_std_km']:.4f} km")
     print("wrote " + ", ".join(str(f) for f in res.files))
     return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
 

@@ -18,7 +18,8 @@ to it:
 A full-lift-down flight that ends at the ground before the trigger has no D_down: the
 target is then never "too long" for it (the vehicle can always come down earlier), and that
 end of the interval is open ("ground" in runs.csv). Likewise a full-lift-up flight that
-skips out has no D_up: the vehicle can fly as far as it likes ("skip-out").
+skips out, or is still gliding at the stop time (a high-L/D draw: thousands of km), has no
+D_up: the vehicle can fly as far as it likes ("skip-out", "stop-time").
 
 Altitude floor under drag tracking: a guidance that meets the reference drag D*_f at the
 trigger velocity V_f ends at the altitude where this vehicle's drag at V_f is D*_f. For an
@@ -149,12 +150,12 @@ def floor_row(flyer: FloorFlyer, plant_parameters: Mapping[str, object], target_
     row = {k: "" for k in FLOOR_COLUMNS}
     ends = {"up": up, "down": down}
     at_trigger = {k: e.downrange if e.termination == 1 else None for k, e in ends.items()}
-    if (up.termination not in (1, 3) or down.termination not in (1, 2)):
+    if up.termination not in (0, 1, 3) or down.termination not in (1, 2):
         return row  # neither the trigger nor the open end expected on that side
     fl = downrange_floor(target_downrange, at_trigger["up"], at_trigger["down"])
     row["floor_km"] = fl / 1e3
     row["floor_reachable"] = int(fl == 0.0)
-    labels = {2: "ground", 3: "skip-out"}
+    labels = {0: "stop-time", 2: "ground", 3: "skip-out"}
     for k, e in ends.items():
         row[f"full_{k}_error_km"] = ((e.downrange - target_downrange) / 1e3
                                      if e.termination == 1 else labels[e.termination])

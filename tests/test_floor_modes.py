@@ -87,6 +87,18 @@ def test_floor_row_of_a_draw_that_cannot_reach_the_target(flyer):
     assert set(row) == set(FLOOR_COLUMNS)
 
 
+def test_a_draw_that_glides_on_at_full_lift_up_can_reach_the_target(flyer):
+    """Run 149 of seed 0 (L/D 0.33): at full lift up it is still gliding at the stop time,
+    thousands of km downrange; the upper end is open and the floor is 0."""
+    draw = {"mass_factor": 0.9552347536447684, "density_factor": 1.089625937073721,
+            "cl_factor": 1.290592349574832, "cd_factor": 0.7062879888658639}
+    row = floor_row(flyer, draw, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE,
+                    ex.reference().final_drag, 9354.5)
+    assert row["full_up_error_km"] == "stop-time" and row["full_down_error_km"] == "ground"
+    assert row["floor_km"] == 0.0 and row["floor_reachable"] == 1
+    assert row["altitude_floor_km"] == ""  # neither flight reached the trigger
+
+
 def test_downrange_floor_is_the_distance_to_the_reachable_interval():
     assert downrange_floor(100.0, up=90.0, down=50.0) == -10.0
     assert downrange_floor(40.0, up=90.0, down=50.0) == 10.0
@@ -181,7 +193,7 @@ def test_small_campaign_has_floor_columns_and_statistics(fmu_dir, tmp_path):
     for r in rows:
         fl = float(r["floor_km"])
         up, down = r["full_up_error_km"], r["full_down_error_km"]
-        short = 0.0 if up == "skip-out" else min(float(up), 0.0)
+        short = 0.0 if up in ("skip-out", "stop-time") else min(float(up), 0.0)
         long_ = 0.0 if down == "ground" else max(float(down), 0.0)
         assert fl == short + long_
         assert int(r["floor_reachable"]) == (fl == 0.0)
@@ -194,3 +206,20 @@ def test_small_campaign_has_floor_columns_and_statistics(fmu_dir, tmp_path):
     assert floor["downrange_floor_max_abs_km"] == pytest.approx(np.abs(fls).max(), rel=1e-12)
     assert (tmp_path / "mc" / "floor_errors.png").exists()
     assert result.summary["floor"] == floor
+
+
+def test_modes_travel_through_an_ssp(fmu_dir, tmp_path):
+    """indexing and range_update bound in an SSP (String and Boolean bindings) give the
+    flight of the same parameters set directly (the same FMUs: within 1 mm)."""
+    from entry_cosim.ssp import write_ssp  # noqa: PLC0415
+    from entry_cosim.system import entry_loop_system  # noqa: PLC0415
+
+    modes = {"indexing": "energy", "range_update": True, "range_update_time_constant": 4.0}
+    system = entry_loop_system(fmu_dir / "EntryPlant.fmu", fmu_dir / "DragGuidance.fmu",
+                               parameters={"controller": {**PAPER_MC_GAINS, **modes}})
+    ssp = write_ssp(system, tmp_path / "modes.ssp")
+    via_ssp = ex.run(ex.EntryExperiment(ssp=ssp, plant_parameters=REACHABLE)).summary
+    direct = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=REACHABLE,
+                                       controller_parameters={**PAPER_MC_GAINS, **modes})).summary
+    assert via_ssp["downrange_error_km"] == pytest.approx(direct["downrange_error_km"], abs=1e-6)
+    assert abs(direct["downrange_error_km"]) < 0.5
