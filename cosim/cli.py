@@ -258,11 +258,14 @@ def cmd_mc(args) -> int:
                   f"std {paper['standard_deviation']})")
     fl = s.get("floor", {})
     if fl.get("count"):
-        print(f"  floor ({s['mode']}): downrange floor std {fl['downrange_floor_std_km']:.4f} km,"
-              f" max |.| {fl['downrange_floor_max_abs_km']:.4f} km, {fl['unreachable']} of "
+        def num(key):
+            return "n/a" if fl.get(key) is None else f"{fl[key]:.4g}"
+
+        print(f"  floor ({s['mode']}): downrange floor std {num('downrange_floor_std_km')} km, "
+              f"max |.| {num('downrange_floor_max_abs_km')} km, {fl['unreachable']} of "
               f"{fl['count']} draws cannot reach the target; error std / floor std "
-              f"{fl['downrange_std_over_floor_std']:.3f}; reachable draws' std "
-              f"{fl['reachable_downrange_std_km']:.4f} km")
+              f"{num('downrange_std_over_floor_std')}; reachable draws' std "
+              f"{num('reachable_downrange_std_km')} km")
     print("wrote " + ", ".join(str(f) for f in res.files))
     return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
 
