@@ -38,7 +38,8 @@ def main() -> int:
     ap.add_argument("--update-readme", action="store_true")
     args = ap.parse_args()
     ex.ensure_fmus(args.fmu_dir)
-    config = mc.CampaignConfig(runs=args.runs, seed=0,
+    # the guided runs only (floor=False): the numbers stay comparable with earlier ones
+    config = mc.CampaignConfig(runs=args.runs, seed=0, floor=False,
                                base=ex.EntryExperiment(fmu_dir=args.fmu_dir))
     times, rows = {}, {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -274,7 +274,8 @@ def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) ->
         dh = np.array([_f(r["altitude_error_km"]) for r in ok])
         hf = np.array([_f(r["altitude_floor_km"]) for r in ok])
         if not floor_drawn:
-            a1.plot(ld, fl, "k.", ms=5, label="floor (full lift up/down)", zorder=5)
+            a1.plot(ld, fl, "o", ms=4, mfc="none", mec="k", mew=0.6,
+                    label="floor (full lift up/down)", zorder=5)
             a2.plot(hf, hf, "k-", lw=1, label="altitude floor", zorder=5)
             floor_drawn = True
         a1.plot(ld, dr, ".", ms=2.5, color=f"C{k}", label=f"{label} (std {dr.std(ddof=1):.2f} km)")

@@ -77,9 +77,10 @@ def test_energy_indexed_error_dynamics_match_finite_differences(dispersed_states
             second = (4.0 * fd2(0.1) - fd2(0.2)) / 3.0
             first = (4.0 * fd1(0.1) - fd1(0.2)) / 3.0
             model_second = f + g0 * math.cos(sigma) - eff2
-            # measured agreement: ~1e-9 relative (first), ~1e-7 relative (second)
-            assert first == pytest.approx(d_dot - eff1, rel=1e-6, abs=1e-9)
-            assert model_second == pytest.approx(second, rel=1e-5, abs=1e-8), (sigma, r)
+            # measured agreement: <= 2e-9 relative (first), <= 3e-8 (second); the energy
+            # terms D*_eff'' are 5-50 % of x1'' at these states, so leaving one out fails
+            assert first == pytest.approx(d_dot - eff1, rel=1e-7, abs=1e-10)
+            assert model_second == pytest.approx(second, rel=1e-6, abs=1e-9), (sigma, r)
 
 
 @pytest.fixture(scope="module")
@@ -179,3 +180,21 @@ def test_regression_recovers_known_coefficients_and_shares():
     assert out["terms"]["b"]["r2_partial"] == pytest.approx(0.25 / 0.34, abs=0.02)
     assert out["terms"]["z"]["r2_partial"] < 1e-3
     assert out["r2"] == pytest.approx(1 - 0.09 / var_y, abs=0.003)
+
+
+def test_range_to_trigger_corrects_for_the_height_offset(profiles):
+    """On the reference (r = r*(E)) the range to the trigger is R*(E); a vehicle dr higher
+    reaches V_f at an energy g_f dr above E_f and has g_f dr / D*_f less to fly."""
+    ref, energy_ref = profiles
+    p = PlantParameters()
+    i = 1200
+    e = ref.column("energy")[i]
+    r_ref = p.planet_radius + ref.column("altitude")[i]
+    assert energy_ref.reference_radius(e, p.mu) == pytest.approx(r_ref, abs=1e-3)
+    assert energy_ref.range_to_trigger(e, r_ref, p.mu) == pytest.approx(
+        energy_ref.range_to_go(e), abs=1e-3)
+    r_f = p.planet_radius + ref.column("altitude")[-1]
+    g_f = p.mu / r_f**2
+    dr = 2000.0
+    expected = energy_ref.range_to_go(e) - g_f * dr / ref.column("drag")[-1]
+    assert energy_ref.range_to_trigger(e, r_ref + dr, p.mu) == pytest.approx(expected, abs=1e-3)
