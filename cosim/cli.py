@@ -115,6 +115,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="output folder (default results/mc)")
     m.add_argument("--no-progress", action="store_true", help="no progress bar")
     m.add_argument("--no-plot", action="store_true", help="no figures")
+    m.add_argument("--no-floor", action="store_true",
+                   help="do not fly each draw's plant at full lift up and down (the floor "
+                        "columns of runs.csv)")
 
     w = sub.add_parser("sweep", help="fly a grid over FMU parameters and master settings",
                        description="Every option takes a comma-separated list; the grid is "
@@ -295,7 +298,7 @@ def cmd_mc(args) -> int:
     base = _experiment(args)
     dispersions = mc.load_dispersions(args.dispersions) if args.dispersions else mc.TABLE_2
     config = mc.CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
-                               base=base)
+                               base=base, floor=not args.no_floor)
     _require_fmu_files(base)
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
                           resume=args.resume, progress=not args.no_progress,
@@ -312,6 +315,16 @@ def cmd_mc(args) -> int:
                   f"min|.| {st['smallest_absolute']:8.4f}   (paper: min {paper['minimum']}, "
                   f"max {paper['maximum']}, mean {paper['mean']}, "
                   f"std {paper['standard_deviation']})")
+    fl = s.get("floor", {})
+    if fl.get("count"):
+        def num(key):
+            return "n/a" if fl.get(key) is None else f"{fl[key]:.4g}"
+
+        print(f"  floor ({s['mode']}): downrange floor std {num('downrange_floor_std_km')} km, "
+              f"max |.| {num('downrange_floor_max_abs_km')} km, {fl['unreachable']} of "
+              f"{fl['count']} draws cannot reach the target; error std / floor std "
+              f"{num('downrange_std_over_floor_std')}; reachable draws' std "
+              f"{num('reachable_downrange_std_km')} km")
     print("wrote " + ", ".join(str(f) for f in res.files))
     return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
 
