@@ -33,7 +33,10 @@ from .errors import ConfigurationError, FmuLoadError
 from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable, identity,
                       resolve_entry, words)
 
-GUIDANCE_READS = tuple(v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input")
+# What DragGuidance reads; its drag_rate input only with drag_rate_source = 'measured' (the
+# paper's state-feedback case): a plant without a drag rate flies it with the observer.
+GUIDANCE_READS = tuple(v.name for v in interface.GUIDANCE_VARIABLES
+                       if v.causality == "input" and v.name != "drag_rate")
 SEVERITIES = ("error", "warning", "note")
 
 
@@ -150,6 +153,9 @@ def _missing(role, var, shown, tier, mapping, reads, present) -> Finding:
             return Finding("error", shown, f"{what}: the bank command")
         if tier == "loop" and var.name in reads:
             return Finding("error", shown, f"{what}: the guidance reads it")
+        if var.name == "drag_rate":
+            return Finding("note", shown, f"{what}: DragGuidance reads it only with "
+                           "drag_rate_source = 'measured'; with its observer it needs none")
         if tier in ("loop", "summary") or var.name in ("state_time", "crossrange"):
             how = _derivable(var.name, present)
             if how:

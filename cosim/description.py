@@ -82,6 +82,8 @@ class SystemDescription:
     stop_condition: StopCondition | None = None
     warnings: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    # inputs left unconnected, {(component, input): why}; a study that needs them refuses
+    unfed: dict = field(default_factory=dict)
 
     def fmu(self, component: str) -> Path:
         return dict(self.components)[component]

@@ -323,8 +323,12 @@ def run_parameters(exp: EntryExperiment, master: Master) -> dict:
     if system is None:
         return exp.parameters()
     mine = translate_parameters(system, exp.parameters(), have, optional)
-    return {c: {**system.parameters.get(c, {}), **mine.get(c, {})}
-            for c in set(system.parameters) | set(mine)}
+    params = {c: {**system.parameters.get(c, {}), **mine.get(c, {})}
+              for c in set(system.parameters) | set(mine)}
+    unfed = getattr(system, "unfed", {})
+    if unfed and params.get("controller", {}).get("drag_rate_source") == "measured":
+        raise ConfigurationError("; ".join(unfed.values()))
+    return params
 
 
 def finish(result: Result, master: Master) -> Result:
@@ -562,6 +566,8 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
             summary[f"{comp}_mapping"] = label
     if drag is None:
         not_given.append("plant.drag_accel")
+    if rate is None:
+        not_given.append("plant.drag_rate")
     if est is None:
         not_given.append("controller.drag_rate_estimate")
     if "controller.bank_cos_unsaturated" in col:

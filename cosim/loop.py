@@ -121,6 +121,20 @@ def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
     if errors(pfind):
         problems.append(str(refusal(plant_fmu, "plant", pm, errors(pfind))))
     missing = [(key, inp) for key, inp, _ in feeds if key not in pres.variables]
+    unfed = {}
+    rate = [m for m in missing if m[0] == "drag_rate"]
+    if rate and "drag_rate_source" in cres.variables:
+        # DragGuidance reads its drag_rate input only in the measured mode: with the
+        # observer (the paper's case, no drag rate measurement) it flies without one
+        missing.remove(rate[0])
+        feeds = [f for f in feeds if f[0] != "drag_rate"]
+        unfed[("controller", cres.variables["drag_rate"].name)] = (
+            f"drag_rate_source = 'measured' needs the plant's drag_rate, which plant FMU "
+            f"{Path(plant_fmu).name} does not provide (no output {pm.fmu_name('drag_rate')!r}); "
+            "fly it with the observer")
+    asked = dict((parameters or {}).get("controller", {})).get("drag_rate_source")
+    if unfed and asked == "measured":
+        problems += list(unfed.values())
     for key, inp in missing:
         problems.append(f"controller FMU {Path(controller_fmu).name}: its input {inp!r} needs the "
                         f"plant's {key}, which plant FMU {Path(plant_fmu).name} does not provide "
@@ -157,7 +171,7 @@ def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
     system = SystemDescription(
         name=name, components=[("plant", Path(plant_fmu)), ("controller", Path(controller_fmu))],
         connections=conns, aliases=aliases, stop_signal=stop_signal,
-        stop_condition=stop_condition, stop_time=1000.0,
+        stop_condition=stop_condition, stop_time=1000.0, unfed=unfed,
         notes=[f"plant: {f}" for f in pfind if f.severity != "error"]
         + [f"controller: {f}" for f in cfind if f.severity != "error"])
     system.parameters = {k: v for k, v in translate_parameters(

@@ -142,7 +142,7 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
         if not c.is_identity:
             ET.SubElement(el, _q(SSC, "LinearTransformation"), factor=repr(float(c.gain)),
                           offset=repr(float(c.offset)))
-    if system.stop_signal or system.aliases or system.stop_condition:
+    if system.stop_signal or system.aliases or system.stop_condition or system.unfed:
         anns = ET.SubElement(sys_el, _q(SSD, "Annotations"))  # of type ssc:TAnnotations
         # ssc:Annotation holds one element (xs:any, maxOccurs 1): ours wraps the rest
         ann = ET.SubElement(ET.SubElement(anns, _q(SSC, "Annotation"), type=ANNOTATION_TYPE),
@@ -155,6 +155,8 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
             ET.SubElement(ann, _q(EC, "StopCondition"), component=sc.component,
                           variable=sc.variable, op=sc.op, threshold=repr(float(sc.threshold)),
                           label=sc.label)
+        for (comp, inp), why in system.unfed.items():
+            ET.SubElement(ann, _q(EC, "Unfed"), component=comp, variable=inp, reason=why)
         for a in system.aliases:
             ET.SubElement(ann, _q(EC, "Alias"), component=a.component, name=a.name,
                           variable=a.variable, factor=repr(float(a.factor)),
@@ -287,6 +289,8 @@ def _read_annotation(system: SystemDescription, ann: ET.Element) -> None:
             system.stop_condition = StopCondition(el.get("component", ""), el.get("variable", ""),
                                                   op, _number(where, el, "threshold"),
                                                   el.get("label", ""))
+        elif el.tag == _q(EC, "Unfed"):
+            system.unfed[(el.get("component", ""), el.get("variable", ""))] = el.get("reason", "")
         elif el.tag == _q(EC, "Alias"):
             system.aliases.append(Alias(el.get("component", ""), el.get("name", ""),
                                         el.get("variable", ""), _number(where, el, "factor", 1.0),

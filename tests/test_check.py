@@ -100,10 +100,11 @@ def test_master_refuses_a_wrong_fmu_with_the_whole_list(tmp_path, plant_fmu, fmu
 
 def test_c_plant_is_refused_without_mapping_and_accepted_with_it(native_plant_fmu):
     plain = errors(check_fmu(native_plant_fmu, "plant"))
-    # the loop's signals; state_time and heading are diagnostics (notes, not errors)
+    # the loop's signals; state_time and heading are diagnostics (notes, not errors), and
+    # DragGuidance reads drag_rate only in its measured mode
     assert {f.variable for f in plain} == {
         "bank_angle", "radius", "velocity", "flight_path_angle",
-        "drag_accel", "lift_accel", "drag_rate", "termination"}
+        "drag_accel", "lift_accel", "termination"}
     assert errors(check_fmu(native_plant_fmu, "plant", load_mapping(C_MAPPING))) == []
     # a mapping that gives only the name converts through the declared units (deg)
     from entry_cosim.check import resolve
@@ -126,7 +127,7 @@ def test_check_command(tmp_path, plant_fmu, native_plant_fmu, capsys):
     assert run_cli(["check", str(plant_fmu), "--role", "plant"]) == EXIT_OK
     assert run_cli(["check", str(native_plant_fmu), "--role", "plant"]) == EXIT_FAILED
     out = capsys.readouterr().out
-    assert "error: bank_angle: missing input" in out and "8 error(s)" in out
+    assert "error: bank_angle: missing input" in out and "7 error(s)" in out
     assert run_cli(["check", str(native_plant_fmu), "--role", "plant", "--mapping",
                     str(C_MAPPING)]) == EXIT_OK
     bad_map = tmp_path / "m.toml"

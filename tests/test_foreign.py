@@ -365,3 +365,30 @@ def test_cli_mc_and_sweep_of_the_supplier_loop_and_its_ssp(supplier, fmu_dir, tm
                     "--out", str(tmp_path / "sw")]) == EXIT_OK
     assert run_cli(["mc", "--ssp", str(ssp), "--plant-mapping", str(PLANT_MAP), *common,
                     "--out", str(tmp_path / "c")]) == EXIT_USAGE
+
+
+def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_path):
+    """The paper's premise: no drag-rate measurement. With `drag_rate` left out of the
+    mapping, DragGuidance's drag_rate input stays unconnected and the observer flies the
+    same flight bit for bit (it never reads that input); the measured mode is refused naming
+    both, before anything runs, also from the loop's SSP."""
+    m = load_mapping(PLANT_MAP)
+    no_rate = parse_mapping({"role": "plant", "variables": {
+        k: v.name for k, v in m.variables.items() if k != "drag_rate"}}, "no-rate")
+    base = dict(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0])
+    a = ex.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
+    b = ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate)).summary
+    assert b["downrange_error_km"] == a["downrange_error_km"]
+    assert "plant.drag_rate" in b["not_given"] and b["drag_rate_estimate_error_rms"] is None
+    with pytest.raises(ConfigurationError, match="drag_rate_source = 'measured' needs the "
+                       "plant's drag_rate, which plant FMU SupplierPlant.fmu does not"):
+        ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
+    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.ssp import write_ssp
+
+    ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", no_rate),
+                    tmp_path / "no_rate.ssp")
+    with pytest.raises(ConfigurationError, match="needs the plant's drag_rate"):
+        ex.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
+            "drag_rate_source": "measured"}))
+    assert not errors(check_fmu(supplier[0], "plant", no_rate))
