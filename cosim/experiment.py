@@ -219,23 +219,45 @@ def check(exp: EntryExperiment) -> None:
         raise ConfigurationError("; ".join(problems))
 
 
-def check_dispersed_names(exp: EntryExperiment, variables) -> None:
-    """Each 'component.variable' must be a Real parameter of that component (for the
-    project's own FMUs; a third-party FMU's names are checked against its XML at load)."""
+def check_dispersed_names(exp: EntryExperiment, variables, real: bool = True) -> None:
+    """Each 'component.variable' must be a (Real, unless real=False) parameter of that
+    component: by the contract's table for the project's own FMUs; for a swapped FMU or an
+    SSP, a name of its own or a contract name its mapping gives it (read from the FMU)."""
     problems = []
-    for key in variables:
-        comp, _, name = key.partition(".")
-        if comp not in COMPONENTS:
-            problems.append(f"{key}: unknown component {comp!r}")
-            continue
-        if not exp.own_fmu(comp):
-            continue
-        var = {v.name: v for v in TABLES[comp]}.get(name)
-        if var is None or var.causality != "parameter" or var.kind != "Real":
-            problems.append(f"{key}: not a Real parameter of the {comp}"
-                            f"{_did_you_mean(comp, name)}")
+    system = None
+    try:
+        for key in variables:
+            comp, _, name = key.partition(".")
+            if comp not in COMPONENTS:
+                problems.append(f"{key}: unknown component {comp!r}")
+                continue
+            if not exp.own_fmu(comp):
+                system = system or describe(exp)
+                if not _swapped_parameter(system, comp, name, real):
+                    fmu = Path(system.fmu(comp)).name
+                    problems.append(f"{key}: not a{' Real' if real else ''} parameter of the "
+                                    f"{comp} FMU {fmu} (by its own name, or a contract name its "
+                                    "mapping gives it)")
+                continue
+            var = {v.name: v for v in TABLES[comp]}.get(name)
+            if var is None or var.causality != "parameter" or (real and var.kind != "Real"):
+                problems.append(f"{key}: not a{' Real' if real else ''} parameter of the {comp}"
+                                f"{_did_you_mean(comp, name)}")
+    finally:
+        if system is not None:
+            system.cleanup()
     if problems:
         raise ConfigurationError("; ".join(problems))
+
+
+def _swapped_parameter(system: SystemDescription, comp: str, name: str, real: bool) -> bool:
+    from .check import read_md  # noqa: PLC0415
+
+    variables = {v.name: v for v in read_md(system.fmu(comp)).modelVariables}
+    a = system.alias(comp, name)
+    var = variables.get(a.variable if a is not None else name)
+    return (var is not None and var.causality == "parameter"
+            and (not real or var.type == "Real"))
 
 
 def open_master(exp: EntryExperiment) -> Master:

@@ -156,6 +156,8 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
                                  + (f"; and {len(problems) - 10} more" if len(problems) > 10
                                     else ""))
     ex.require_swapped_contracts(base)
+    ex.check_dispersed_names(base, [a.name for a in axes if not a.is_setting
+                                    and not a.name.endswith(".drag_rate_source")], real=False)
     if base.own_fmu("plant") or base.own_fmu("controller"):
         ex.ensure_fmus(base.fmu_dir)
     out = Path(out_dir)

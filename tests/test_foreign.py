@@ -392,3 +392,20 @@ def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_pat
         ex.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
             "drag_rate_source": "measured"}))
     assert not errors(check_fmu(supplier[0], "plant", no_rate))
+
+
+def test_unknown_parameter_of_a_swapped_fmu_is_refused_before_flying(supplier, fmu_dir,
+                                                                     tmp_path):
+    base = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
+                              controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP)
+    bad = (mc.Dispersion("plant.density_factr", "uniform", 0.9, 1.1),)
+    with pytest.raises(ConfigurationError, match="plant.density_factr: not a Real parameter "
+                       "of the plant FMU SupplierPlant.fmu"):
+        mc.run_campaign(mc.CampaignConfig(runs=2, dispersions=bad, base=base), tmp_path / "mc",
+                        workers=0, progress=False)
+    with pytest.raises(ConfigurationError, match="controller.k_altt: not a parameter"):
+        sw.run_sweep(base, [sw.parse_axis("controller.k_altt", "0,1")], tmp_path / "sw",
+                     workers=0, progress=False)
+    assert not (tmp_path / "mc" / "runs.csv").exists() and not (tmp_path / "sw").exists()
+    # by contract name (through the mapping) and by the FMU's own name, both accepted
+    ex.check_dispersed_names(base, ["plant.density_factor", "plant.k_cd", "controller.k_alt"])
