@@ -43,6 +43,14 @@ def native_plant_fmu(fmu_dir):
 
 
 @pytest.fixture(scope="session")
+def supplier(fmu_dir):
+    """(SupplierPlant.fmu, SupplierGuidance.fmu): FMUs as another tool exports them (C)."""
+    from entry_cosim.fmu_src.foreign import build_foreign
+
+    return build_foreign(fmu_dir)
+
+
+@pytest.fixture(scope="session")
 def loop(fmu_dir):
     """One Master over the closed loop, reused (with reset) by every test that needs it."""
     from entry_cosim.experiment import EntryExperiment, open_master

@@ -30,13 +30,6 @@ GUIDANCE_MAP = ROOT / "examples" / "SupplierGuidance.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 
 
-@pytest.fixture(scope="session")
-def supplier(fmu_dir):
-    from entry_cosim.fmu_src.foreign import build_foreign
-
-    return build_foreign(fmu_dir)
-
-
 def guidance_law(v_mps, alt_m, k_alt=0.0, alt0=126.1, altf=10.0):
     """SupplierGuidance's law written again from its documentation (deg)."""
     s = (6.75 - v_mps / 1e3) / (6.75 - 0.503)
@@ -309,7 +302,7 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
     run; libcosim (Jacobi) gives our Jacobi trajectories within 1e-6 m (measured: 1.3e-8 m
     downrange, 1e-9 m altitude, 1.1e-10 m/s, 1.2e-13 deg)."""
     from entry_cosim.libcosim_run import run_libcosim
-    from entry_cosim.ssp import read_ssp, schema_problems
+    from entry_cosim.ssp import read_ssp
     from entry_cosim.system import run_system
 
     ssp = tmp_path / "supplier.ssp"

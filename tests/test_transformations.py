@@ -18,7 +18,7 @@ from entry_cosim.errors import ConfigurationError
 from entry_cosim.loop import entry_loop_system
 from entry_cosim.mapping import Mapped, Mapping, fmu_unit, load_mapping
 from entry_cosim.master import Master, Settings
-from tests.test_foreign import GUIDANCE_MAP, PLANT_MAP, supplier  # noqa: F401 (fixture)
+from tests.test_foreign import GUIDANCE_MAP, PLANT_MAP
 from tests.test_master import make_plant
 
 pytestmark = pytest.mark.fmu
