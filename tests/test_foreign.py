@@ -30,13 +30,6 @@ GUIDANCE_MAP = ROOT / "examples" / "SupplierGuidance.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 
 
-@pytest.fixture(scope="session")
-def supplier(fmu_dir):
-    from entry_cosim.fmu_src.foreign import build_foreign
-
-    return build_foreign(fmu_dir)
-
-
 def guidance_law(v_mps, alt_m, k_alt=0.0, alt0=126.1, altf=10.0):
     """SupplierGuidance's law written again from its documentation (deg)."""
     s = (6.75 - v_mps / 1e3) / (6.75 - 0.503)
@@ -309,7 +302,7 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
     run; libcosim (Jacobi) gives our Jacobi trajectories within 1e-6 m (measured: 1.3e-8 m
     downrange, 1e-9 m altitude, 1.1e-10 m/s, 1.2e-13 deg)."""
     from entry_cosim.libcosim_run import run_libcosim
-    from entry_cosim.ssp import read_ssp, schema_problems
+    from entry_cosim.ssp import read_ssp
     from entry_cosim.system import run_system
 
     ssp = tmp_path / "supplier.ssp"
@@ -365,3 +358,47 @@ def test_cli_mc_and_sweep_of_the_supplier_loop_and_its_ssp(supplier, fmu_dir, tm
                     "--out", str(tmp_path / "sw")]) == EXIT_OK
     assert run_cli(["mc", "--ssp", str(ssp), "--plant-mapping", str(PLANT_MAP), *common,
                     "--out", str(tmp_path / "c")]) == EXIT_USAGE
+
+
+def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_path):
+    """The paper's premise: no drag-rate measurement. With `drag_rate` left out of the
+    mapping, DragGuidance's drag_rate input stays unconnected and the observer flies the
+    same flight bit for bit (it never reads that input); the measured mode is refused naming
+    both, before anything runs, also from the loop's SSP."""
+    m = load_mapping(PLANT_MAP)
+    no_rate = parse_mapping({"role": "plant", "variables": {
+        k: v.name for k, v in m.variables.items() if k != "drag_rate"}}, "no-rate")
+    base = dict(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0])
+    a = ex.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
+    b = ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate)).summary
+    assert b["downrange_error_km"] == a["downrange_error_km"]
+    assert "plant.drag_rate" in b["not_given"] and b["drag_rate_estimate_error_rms"] is None
+    with pytest.raises(ConfigurationError, match="drag_rate_source = 'measured' needs the "
+                       "plant's drag_rate, which plant FMU SupplierPlant.fmu does not"):
+        ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
+    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.ssp import write_ssp
+
+    ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", no_rate),
+                    tmp_path / "no_rate.ssp")
+    with pytest.raises(ConfigurationError, match="needs the plant's drag_rate"):
+        ex.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
+            "drag_rate_source": "measured"}))
+    assert not errors(check_fmu(supplier[0], "plant", no_rate))
+
+
+def test_unknown_parameter_of_a_swapped_fmu_is_refused_before_flying(supplier, fmu_dir,
+                                                                     tmp_path):
+    base = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
+                              controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP)
+    bad = (mc.Dispersion("plant.density_factr", "uniform", 0.9, 1.1),)
+    with pytest.raises(ConfigurationError, match="plant.density_factr: not a Real parameter "
+                       "of the plant FMU SupplierPlant.fmu"):
+        mc.run_campaign(mc.CampaignConfig(runs=2, dispersions=bad, base=base), tmp_path / "mc",
+                        workers=0, progress=False)
+    with pytest.raises(ConfigurationError, match="controller.k_altt: not a parameter"):
+        sw.run_sweep(base, [sw.parse_axis("controller.k_altt", "0,1")], tmp_path / "sw",
+                     workers=0, progress=False)
+    assert not (tmp_path / "mc" / "runs.csv").exists() and not (tmp_path / "sw").exists()
+    # by contract name (through the mapping) and by the FMU's own name, both accepted
+    ex.check_dispersed_names(base, ["plant.density_factor", "plant.k_cd", "controller.k_alt"])
