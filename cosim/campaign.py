@@ -6,6 +6,9 @@ seed and i, whatever the engine, the number of workers or the order runs finish 
 tasks on a Dask cluster (each worker process extracts and instantiates both FMUs once and
 resets them between runs) -> one CSV row per run, appended and flushed as each finishes ->
 summary.json (the paper's Table 3 and counts) and figures (Fig. 11 and histograms).
+With the floor on (the default), each row also carries the draw's physical floor: its plant
+flown alone at full lift up and down (cosim/floor.py), and summary.json the campaign's floor
+statistics next to the mode's errors on the same draws.
 
 Failures are data: a run whose FMU reports an error, or that does not end before the stop
 time, is a row with status 'failed' and the reason. A worker process that dies loses only

@@ -16,7 +16,8 @@ from scipy.integrate import solve_ivp
 from entry_cosim import experiment as ex
 from entry_cosim.campaign import PAPER_MC_GAINS, CampaignConfig, run_campaign
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.floor import FLOOR_COLUMNS, FULL_DOWN, FULL_UP, FloorFlyer, downrange_floor, floor_row
+from entry_cosim.floor import (FLOOR_COLUMNS, FULL_DOWN, FULL_UP, FloorFlyer, downrange_floor,
+                               floor_row)
 from entry_cosim.plant import Coefficients, PlantParameters, derivatives
 
 pytestmark = pytest.mark.fmu

@@ -17,7 +17,8 @@ from entry_cosim.controller import GuidanceModel, ReferenceProfile, drag_dynamic
 from entry_cosim.controller.modes import (K_MAX, K_MIN, EnergyReference, RangeUpdate,
                                           RangeUpdateSettings, energy_reference_terms,
                                           raw_scale, specific_energy, time_range_to_go)
-from entry_cosim.plant import DEG, Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives, drag_rate
+from entry_cosim.plant import (DEG, Coefficients, EntryFlight, PlantParameters, aerodynamics,
+                               derivatives, drag_rate)
 
 DISPERSED = PlantParameters(density_factor=1.15, cd_factor=0.8, mass_factor=1.03, cl_factor=1.2)
 
