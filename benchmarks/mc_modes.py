@@ -89,6 +89,8 @@ def main(argv=None) -> int:
     p.add_argument("campaigns", nargs="+", metavar="LABEL=FOLDER")
     p.add_argument("--out", type=Path, default=Path("results/mc_modes"))
     p.add_argument("--update-readme", action="store_true")
+    p.add_argument("--figure-modes", type=int, default=None, metavar="N",
+                   help="only the first N modes in the figure (default: all)")
     args = p.parse_args(argv)
     modes = {}
     for item in args.campaigns:
@@ -102,7 +104,8 @@ def main(argv=None) -> int:
     cause, reg = cause_table(modes)
     (args.out / "modes.json").write_text(json.dumps({"modes": stats, "regression": reg},
                                                     indent=2) + "\n")
-    floor_figure(modes, args.out / "floor_errors.png")
+    shown = list(modes)[:args.figure_modes] if args.figure_modes else list(modes)
+    floor_figure({k: modes[k] for k in shown}, args.out / "floor_errors.png")
     print(table)
     print(cause)
     if args.update_readme:
