@@ -199,3 +199,31 @@ def test_range_to_trigger_corrects_for_the_height_offset(profiles):
     dr = 2000.0
     expected = energy_ref.range_to_go(e) - g_f * dr / ref.column("drag")[-1]
     assert energy_ref.range_to_trigger(e, r_ref + dr, p.mu) == pytest.approx(expected, abs=1e-3)
+
+
+def test_analysis_command_line(tmp_path, capsys):
+    """python -m entry_cosim.analysis RUNS.csv: the regression as JSON; a missing file or a
+    file without the dispersion columns is a one-line error with exit code 2."""
+    import csv  # noqa: PLC0415
+    import json  # noqa: PLC0415
+
+    from entry_cosim.analysis import main  # noqa: PLC0415
+
+    rng = np.random.default_rng(5)
+    path = tmp_path / "runs.csv"
+    names = ["plant.mass_factor", "plant.density_factor", "plant.cl_factor", "plant.cd_factor"]
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["run"] + names + ["downrange_error_km", "altitude_error_km",
+                                      "saturated_fraction", "termination", "status"])
+        for i in range(50):
+            m, d, cl, cd = rng.uniform(0.8, 1.2, 4)
+            lb = math.log(d * cd / m)
+            w.writerow([i, m, d, cl, cd, -100.0 * lb, 9.35 * lb, rng.uniform(), "velocity-trigger",
+                        "ok"])
+    assert main([str(path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    fit = out["downrange_error_km"]["terms"]["ln_ballistic"]
+    assert fit["coef"] == pytest.approx(-100.0, rel=1e-9) and fit["r2_alone"] == pytest.approx(1.0)
+    assert main([str(tmp_path / "none.csv")]) == 2
+    assert "none.csv" in capsys.readouterr().err
