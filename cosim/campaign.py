@@ -34,7 +34,7 @@ import numpy as np
 
 from . import experiment as ex
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
-from .floor import FLOOR_COLUMNS, FloorFlyer, floor_row, floor_statistics
+from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row, floor_statistics
 
 DEFAULT_SCALE_HEIGHT = 9354.5  # [m] the guidance's h_s unless set (interface start value)
 
@@ -178,8 +178,8 @@ class CampaignConfig:
     dispersions: tuple[Dispersion, ...] = TABLE_2
     base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
     # Fly each draw's plant alone at full lift up and down too: the floor columns of
-    # runs.csv (cosim/floor.py). For an SSP system, its plant FMU (left blank when the SSP
-    # maps the plant's names or units: the floor flights use the contract's names).
+    # runs.csv (cosim/floor.py), through the system's own wiring: our plant, a swapped one
+    # through its mapping, or an SSP's.
     floor: bool = True
 
     @property
@@ -316,34 +316,31 @@ def _floor_of(exp: ex.EntryExperiment) -> dict:
         return {k: "" for k in FLOOR_COLUMNS} | {"floor_reachable": f"failed: {err}"[:200]}
 
 
-class _SspFloorFlyer(FloorFlyer):
-    """A FloorFlyer over an SSP's plant FMU; frees the SSP's unpacked files on close."""
+class _OwnedFloorFlyer(SystemFloorFlyer):
+    """A SystemFloorFlyer that frees the system description's files (an SSP's) on close."""
 
-    def __init__(self, system, stop_time):
-        super().__init__(system.fmu("plant"), stop_time=stop_time)
-        self.system = system
+    def __init__(self, system, exp):
+        self.described = system
+        super().__init__(system, exp)
 
     def close(self) -> None:
         try:
             super().close()
         finally:
-            self.system.cleanup()
+            self.described.cleanup()
 
 
 def _open_floor_flyer(exp: ex.EntryExperiment):
-    """(flyer, the SSP's parameter bindings); flyer None for an SSP whose plant is mapped."""
-    if exp.ssp is None:
-        return FloorFlyer(exp.fmu_path("plant"), stop_time=exp.stop_time), {}
-    from .ssp import read_ssp  # noqa: PLC0415
+    """(flyer, bindings) for the experiment's plant: its own, swapped through a mapping, or
+    an SSP's (the flyer reads the system's names, units and stop; the bindings are in it)."""
+    from .loop import describe  # noqa: PLC0415
 
-    system = read_ssp(exp.ssp)
-    bank = [c for c in system.connections if c.destination == "plant"]
-    mapped = (any(a.component == "plant" for a in system.aliases)
-              or [(c.input, c.is_identity) for c in bank] != [("bank_angle", True)])
-    if mapped:
+    system = describe(exp)
+    try:
+        return _OwnedFloorFlyer(system, exp), {}
+    except Exception:
         system.cleanup()
-        return None, {}
-    return _SspFloorFlyer(system, exp.stop_time), system.parameters
+        raise
 
 
 def _fly_task(config_json: str, i: int, _unused=None) -> dict:

@@ -580,7 +580,9 @@ def derive(result: Result, exp: EntryExperiment, master: Master | None = None) -
     return done
 
 
-def _termination(result: Result, exp: EntryExperiment, master, stop: dict) -> str:
+def termination_label(result: Result, exp: EntryExperiment, master, stop: dict) -> str:
+    """Why the flight ended, from the stop signal's code or, for a Boolean/Real signal or a
+    condition, from the end state."""
     if result.ended_by == "stop-time":
         return "stop-time"
     if result.ended_by == "error":
@@ -615,7 +617,7 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
     ref = reference()
     d_ref = ref.drag_values(t_state)
     stop = result.metadata.get("stop", {"signal": "plant.termination", "type": "Integer"})
-    termination = _termination(result, exp, master, stop)
+    termination = termination_label(result, exp, master, stop)
     not_given = []
 
     def final(name, scale=1.0):

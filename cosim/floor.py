@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from .component import Component, FmuComponent
-from .errors import CosimulationError
+from .errors import ConfigurationError, CosimulationError
 from .master import Connection, Master, Settings
 
 FULL_UP = 0.0
@@ -120,6 +120,63 @@ class FloorFlyer:
         self.master.close()
 
 
+class SystemFloorFlyer(FloorFlyer):
+    """The floor flights of a system's plant, whatever its names, units and stop signal: the
+    constant command enters where the guidance's does (the system's own connection, with
+    its transformation), the plant's outputs are read through the system's aliases and
+    derivations (docs/interface.md), and the end is what the system's stop signal or
+    condition says. Our own loop is the identity case."""
+
+    def __init__(self, system, exp, comm_step: float = FLOOR_COMM_STEP):
+        from dataclasses import replace  # noqa: PLC0415
+
+        from .description import SystemDescription, settings_for  # noqa: PLC0415
+
+        bank = [c for c in system.connections
+                if c.destination == "plant" and c.source == "controller"]
+        if len(bank) != 1:
+            raise ConfigurationError(
+                f"the floor flights need the one command the guidance sends the plant; this "
+                f"system has {len(bank)} connections from controller to plant")
+        conn = bank[0]
+        alias = system.alias("controller", "bank_angle")
+        self._to_command = alias.to_fmu if alias is not None else float
+        self._command = conn.output
+        self.exp = exp
+        self.bindings = dict(system.parameters.get("plant", {}))
+        stop = system.stop_condition
+        self.system = SystemDescription(
+            name=f"{system.name}-floor", components=[("plant", system.fmu("plant"))],
+            connections=[], aliases=[a for a in system.aliases if a.component == "plant"],
+            stop_signal=system.stop_signal if (system.stop_signal or ("",))[0] == "plant"
+            else None,
+            stop_condition=stop if stop is not None and stop.component == "plant" else None)
+        self.plant = FmuComponent("plant", system.fmu("plant"))
+        self.source = ConstantSource("controller", {conn.output: 0.0})
+        self.master = Master([self.source, self.plant], [replace(conn)])
+        self.master.system = self.system
+        self.settings = settings_for(self.system, comm_step, stop_time=exp.stop_time)
+
+    def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
+        from . import experiment as ex  # noqa: PLC0415
+        from .description import translate_parameters  # noqa: PLC0415
+
+        have = {"plant": set(self.plant.variables)}
+        given = translate_parameters(self.system, {"plant": dict(plant_parameters)}, have)
+        params = {"controller": {self._command: self._to_command(bank_angle)},
+                  "plant": {**self.bindings, **given.get("plant", {})}}
+        result = ex.finish(self.master.run(self.settings, params), self.master)
+        ex.derive(result, self.exp, self.master)
+        label = ex.termination_label(result, self.exp, self.master,
+                                     result.metadata.get("stop", {}))
+        code = {"velocity-trigger": 1, "ground-impact": 2, "skip-out": 3}.get(label, 0)
+        col = result.columns
+        drag_key = "plant.drag_accel_true" if "plant.drag_accel_true" in col else "plant.drag_accel"
+        return ConstantBankEnd(code, result.final("plant.downrange"),
+                               result.final("plant.altitude"), result.final(drag_key),
+                               result.final("plant.velocity"))
+
+
 def downrange_floor(target: float, up: float | None, down: float | None) -> float:
     """Signed distance [m] of target to the reachable interval [down, up] (0 inside);
     down None: no lower end (the full-lift-down flight ends before the trigger); up None:
@@ -189,5 +246,6 @@ def floor_statistics(rows: Sequence[Mapping[str, object]]) -> dict:
     }
 
 
-__all__ = ["ConstantBankEnd", "ConstantSource", "FLOOR_COLUMNS", "FloorFlyer", "altitude_floor",
+__all__ = ["ConstantBankEnd", "ConstantSource", "FLOOR_COLUMNS", "FloorFlyer", "SystemFloorFlyer",
+           "altitude_floor",
            "downrange_floor", "floor_row", "floor_statistics"]

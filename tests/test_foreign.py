@@ -258,6 +258,13 @@ def test_campaign_of_the_supplier_plant_disperses_by_contract_names(supplier, fm
                                                                      key=lambda r: r["run"])):
         assert rb["status"] == "ok" and rb["termination"] == "velocity-trigger"
         assert abs(float(ra["downrange_error_km"]) - float(rb["downrange_error_km"])) < 1e-3
+        # the floor flights go through the mapping too (sigma_deg, Boolean done, h in km):
+        # the same reachable range as with our plant
+        for key in ("floor_km", "full_up_error_km", "full_down_error_km", "altitude_floor_km"):
+            if ra[key] in ("", "ground", "skip-out", "stop-time"):
+                assert rb[key] == ra[key], key
+            else:
+                assert abs(float(ra[key]) - float(rb[key])) < 1e-6, key  # measured 1e-9 km
     spread = [float(r["downrange_error_km"]) for r in b.rows]
     assert max(spread) - min(spread) > 1.0  # the dispersions act
     assert b.summary["campaign"]["plant_mapping"] == str(PLANT_MAP)
