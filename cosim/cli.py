@@ -187,12 +187,13 @@ def _print_summary(summary: dict) -> None:
 def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
-    from .fmu_src.native import build_native_plant  # noqa: PLC0415
+    from .fmu_src.native import ensure_all_native  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
         print(path)
-    try:
-        print(build_native_plant(args.out))
+    try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0)
+        for path in ensure_all_native(args.out, force=True):
+            print(path)
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
         print(f"entry-cosim build: error: {exc}", file=sys.stderr)
         return EXIT_FAILED

@@ -1,14 +1,25 @@
-"""EntryPlantC: the entry plant as a native C FMU, standing in for a third-party plant.
+"""The native C FMUs: EntryPlantC (the plant) and DragGuidanceC (the guidance), FMI 2.0 and
+FMI 3.0 co-simulation, compiled with the system C compiler against the FMI headers fmpy
+ships.
 
-Same equations, integrator and event location as `plant/` (RK4 with max_step substeps,
-Hermite bracket + Newton on the RK4 step length), written in C against the FMI 2.0 headers
-that fmpy ships, compiled with the system C compiler. It differs from our contract the way
-FMUs from other tools do: its bank input is in degrees and named `bank_cmd_deg`, and several
-outputs carry other names (CPLANT_RENAMED below), so it connects to DragGuidance only through
-a mapping (connections with a LinearTransformation: see cosim/mapping.py).
+Laid out like modelica/Reference-FMUs (fmu_src/csrc/):
 
-The table below is the one source of the FMU's variables: it generates the C header of
-value references and the modelDescription.xml.
+  glue.h, instance.c        what the glue and a model share (instance, logging)
+  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions, shared by both models
+  entry_plant/model.[ch]    the plant's physics (Eqs. 1a-1f, RK4, located events)
+  drag_guidance/model.[ch]  the law, the observer (expm3.c: exp of the 3x3 augmented
+                            matrix for the exact discretization), the reference profile
+
+For each model and FMI version the build generates model_vars.h (value references, names,
+kinds, start values, the GUID) and modelDescription.xml from one variable table, compiles a
+linux64 / x86_64-linux binary, and packs the sources (and for FMI 3.0 a
+sources/buildDescription.xml; for FMI 2.0 the <SourceFiles> list) so a tool elsewhere can
+compile them.
+
+EntryPlantC stands in for a third-party plant: its bank input is in degrees and named
+`bank_cmd_deg`, and several outputs carry other names (CPLANT_RENAMED), so it connects to
+the guidance only through a mapping (cosim/mapping.py). DragGuidanceC has the contract's
+own names (interface.GUIDANCE_VARIABLES): it replaces DragGuidance.fmu as it is.
 """
 
 from __future__ import annotations
@@ -19,7 +30,7 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
@@ -28,10 +39,10 @@ from . import interface
 from .interface import UNITS
 
 HERE = Path(__file__).resolve().parent
-C_SOURCE = HERE / "c_plant" / "entry_plant.c"
-MODEL_IDENTIFIER = "EntryPlantC"
-FMU_NAME = f"{MODEL_IDENTIFIER}.fmu"
+CSRC = HERE / "csrc"
+REFERENCE_CSV = HERE.parent / "controller" / "data" / "reference_trajectory.csv"
 DEFAULT_EXPERIMENT = {"startTime": "0.0", "stopTime": "1000.0", "stepSize": "0.1"}
+FMI_VERSIONS = ("2.0", "3.0")
 
 # contract name -> the C plant's name (every other plant variable keeps its contract name)
 CPLANT_RENAMED = {
@@ -49,7 +60,7 @@ CPLANT_RENAMED = {
 DEG_PER_RAD = 180.0 / math.pi
 
 
-def _native_table() -> tuple[interface.Variable, ...]:
+def _native_plant_table() -> tuple[interface.Variable, ...]:
     out = []
     for v in interface.PLANT_VARIABLES:
         if v.optional:  # like many third-party plants, it has no sensor model
@@ -68,9 +79,44 @@ def _native_table() -> tuple[interface.Variable, ...]:
     return tuple(params + inputs + reals + ints)
 
 
-NATIVE_VARIABLES = _native_table()
-# Units of the C plant: the project's SI set plus degrees.
+NATIVE_VARIABLES = _native_plant_table()
+# Units of the C FMUs: the project's SI set plus degrees.
 NATIVE_UNITS = {**UNITS, "deg": {"rad": 1, "factor": math.pi / 180.0}}
+
+
+@dataclass(frozen=True)
+class NativeSpec:
+    identifier: str  # model identifier, FMU file stem
+    folder: str  # model folder under csrc/
+    table: tuple  # its variables; value reference = position
+    description: str
+    feedthrough: bool  # do the outputs depend directly on the inputs?
+    extra_sources: tuple = ()  # more .c/.h files of the model folder
+    resources: tuple = ()  # (file, name in resources/)
+
+    @property
+    def fmu_name(self) -> str:
+        return f"{self.identifier}.fmu"
+
+
+PLANT = NativeSpec(
+    "EntryPlantC", "entry_plant", NATIVE_VARIABLES,
+    "Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative "
+    "dispersions, RK4 with located events; bank input in degrees", False)
+GUIDANCE = NativeSpec(
+    "DragGuidanceC", "drag_guidance", interface.GUIDANCE_VARIABLES,
+    "ISS drag-tracking entry guidance (bank-angle magnitude) with a high-gain observer of the "
+    "drag rate (native C)", True, ("expm3.c", "expm3.h"),
+    ((REFERENCE_CSV, "reference_trajectory.csv"),))
+SPECS = (PLANT, GUIDANCE)
+MODEL_IDENTIFIER = PLANT.identifier  # the plant, as before
+FMU_NAME = PLANT.fmu_name
+GUIDANCE_FMU_NAME = GUIDANCE.fmu_name
+C_SOURCE = CSRC / PLANT.folder / "model.c"
+
+_KIND = {"Real": "K_REAL", "Integer": "K_INTEGER", "Boolean": "K_BOOLEAN", "String": "K_STRING"}
+_CAUSALITY = {"parameter": "C_PARAMETER", "input": "C_INPUT", "output": "C_OUTPUT"}
+_FMI3_TYPE = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
 
 
 def native_mapping():
@@ -87,48 +133,77 @@ Keys are contract names; values the FMU's names, with FMU value = gain * contrac
 Its bank input is in degrees: gain = 180/pi. Generated by fmu_src/native.py (a test checks it)."""
 
 
-def c_header() -> str:
-    """entry_plant_vars.h: value references, counts, the GUID."""
-    lines = ["/* Generated by fmu_src/native.py from its variable table: do not edit. */",
-             "#ifndef ENTRY_PLANT_VARS_H", "#define ENTRY_PLANT_VARS_H", ""]
-    n_real = sum(v.kind == "Real" for v in NATIVE_VARIABLES)
-    for vr, v in enumerate(NATIVE_VARIABLES):
-        lines.append(f"#define VR_{v.name.upper()} {vr}")
-    lines += [f"#define N_REAL {n_real}", f"#define N_PARAMETERS "
-              f"{sum(v.causality == 'parameter' for v in NATIVE_VARIABLES)}",
-              f'#define MODEL_GUID "{guid()}"', ""]
-    lines.append("static const char *const VARIABLE_NAMES[] = {"
-                 + ", ".join(f'"{v.name}"' for v in NATIVE_VARIABLES) + "};")
-    lines.append("static const double REAL_STARTS[N_REAL] = {"
-                 + ", ".join(repr(float(v.start)) if v.start is not None else "0.0"
-                             for v in NATIVE_VARIABLES if v.kind == "Real") + "};")
-    lines += ["", "#endif", ""]
-    return "\n".join(lines)
+def source_files(spec: NativeSpec, fmi_version: str) -> list[Path]:
+    """The C sources of one model and FMI version (without the generated model_vars.h)."""
+    glue = "fmi2_glue.c" if fmi_version == "2.0" else "fmi3_glue.c"
+    model = CSRC / spec.folder
+    return ([CSRC / "glue.h", CSRC / "instance.c", CSRC / glue, model / "model.h",
+             model / "model.c"] + [model / f for f in spec.extra_sources])
 
 
-def guid() -> str:
-    """A hash of the C source and the variable table: a rebuilt FMU with other code has
-    another GUID, so `fmu_is_current` can tell."""
-    h = hashlib.sha256(C_SOURCE.read_bytes())
-    h.update(repr(NATIVE_VARIABLES).encode())
+def guid(spec: NativeSpec = PLANT) -> str:
+    """A hash of the C sources, the resources and the variable table: a rebuilt FMU with
+    other code has another GUID (instantiationToken in FMI 3.0), so `native_is_current`
+    can tell."""
+    h = hashlib.sha256()
+    for f in sorted({*source_files(spec, "2.0"), *source_files(spec, "3.0")}):
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    for f, name in spec.resources:
+        h.update(name.encode())
+        h.update(Path(f).read_bytes())
+    h.update(repr(spec.table).encode())
     d = h.hexdigest()
     return "{" + f"{d[:8]}-{d[8:12]}-{d[12:16]}-{d[16:20]}-{d[20:32]}" + "}"
 
 
-def model_description() -> bytes:
-    root = ET.Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": MODEL_IDENTIFIER, "guid": guid(),
-        "description": "Point-mass Mars entry vehicle (native C): exponential atmosphere, "
-                       "multiplicative dispersions, RK4 with located events; bank input in "
-                       "degrees",
-        "generationTool": "entry-cosim native build (C, FMI 2.0 headers)",
-        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
-    ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": MODEL_IDENTIFIER, "canHandleVariableCommunicationStepSize": "true",
-        "canNotUseMemoryManagementFunctions": "true", "canBeInstantiatedOnlyOncePerProcess":
-        "false"})
+def _c_string(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def c_header(spec: NativeSpec = PLANT) -> str:
+    """model_vars.h: value references, the variable table, start values, the GUID."""
+    table = spec.table
+    n = len(table)
+    n_par = sum(v.causality == "parameter" for v in table)
+    lines = ["/* Generated by fmu_src/native.py from the model's variable table: do not edit. */",
+             "#ifndef MODEL_VARS_H", "#define MODEL_VARS_H", "",
+             "#ifdef __GNUC__", "#define MAYBE_UNUSED __attribute__((unused))", "#else",
+             "#define MAYBE_UNUSED", "#endif", "",
+             f'#define MODEL_IDENTIFIER "{spec.identifier}"',
+             f'#define MODEL_GUID "{guid(spec)}"',
+             f"#define N_VARS {n}", f"#define N_PARAMETERS {n_par}",
+             f"#define VR_TIME {n} /* FMI 3.0: the independent variable */", ""]
+    for vr, v in enumerate(table):
+        lines.append(f"#define VR_{v.name.upper()} {vr}")
+
+    def arr(ctype, name, items):
+        lines.append(f"static const {ctype} {name}[N_VARS] MAYBE_UNUSED = {{"
+                     + ", ".join(items) + "};")
+
+    arr("char *const", "VAR_NAMES", [_c_string(v.name) for v in table])
+    arr("unsigned char", "VAR_KIND", [_KIND[v.kind] for v in table])
+    arr("unsigned char", "VAR_CAUSALITY", [_CAUSALITY[v.causality] for v in table])
+    arr("double", "REAL_STARTS", [repr(float(v.start)) if v.kind == "Real" and v.start is not None
+                                  else "0.0" for v in table])
+    arr("int", "INTEGER_STARTS", [str(int(v.start)) if v.kind == "Integer" and v.start is not None
+                                  else "0" for v in table])
+    arr("int", "BOOLEAN_STARTS", [("1" if v.start else "0") if v.kind == "Boolean" else "0"
+                                  for v in table])
+    arr("char *const", "STRING_STARTS", [_c_string(v.start) if v.kind == "String" else "0"
+                                         for v in table])
+    lines += ["", "#endif", ""]
+    return "\n".join(lines)
+
+
+def _pretty(root) -> bytes:
+    text = ET.tostring(root, encoding="unicode")
+    return minidom.parseString(text).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+def _unit_definitions(root, table) -> None:
     units = ET.SubElement(root, "UnitDefinitions")
-    for u in sorted({v.unit for v in NATIVE_VARIABLES if v.kind == "Real" and v.unit}):
+    for u in sorted({v.unit for v in table if v.kind == "Real" and v.unit}):
         unit = ET.SubElement(units, "Unit", name=u)
         exps = dict(NATIVE_UNITS[u])
         if exps:
@@ -137,10 +212,39 @@ def model_description() -> bytes:
             if factor is not None:
                 attrs["factor"] = repr(factor)
             ET.SubElement(unit, "BaseUnit", attrs)
+
+
+def _source_names(spec: NativeSpec, fmi_version: str) -> list[str]:
+    return [f.name for f in source_files(spec, fmi_version)] + ["model_vars.h"]
+
+
+def model_description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> bytes:
+    if fmi_version == "3.0":
+        return _model_description3(spec)
+    table = spec.table
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": spec.identifier, "guid": guid(spec),
+        "description": spec.description,
+        "generationTool": "entry-cosim native build (C, FMI 2.0 headers)",
+        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
+    cs = ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
+        "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0",
+        "canRunAsynchronuously": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
+        "providesDirectionalDerivative": "false"})
+    files = ET.SubElement(cs, "SourceFiles")
+    for name in _source_names(spec, "2.0"):
+        if name.endswith(".c"):
+            ET.SubElement(files, "File", name=name)
+    _unit_definitions(root, table)
     ET.SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT)
     mv = ET.SubElement(root, "ModelVariables")
-    outputs = []
-    for vr, v in enumerate(NATIVE_VARIABLES):
+    outputs, inputs = [], []
+    for vr, v in enumerate(table):
         attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
                  "causality": v.causality}
         if v.causality == "parameter":
@@ -153,23 +257,103 @@ def model_description() -> bytes:
         sv = ET.SubElement(mv, "ScalarVariable", attrs)
         if v.causality == "output":
             outputs.append(len(mv))
+        elif v.causality == "input":
+            inputs.append(len(mv))
         t = {}
         if v.kind == "Real" and v.unit:
             t["unit"] = v.unit
         if v.start is not None:
-            t["start"] = repr(float(v.start)) if v.kind == "Real" else str(v.start)
+            t["start"] = (repr(float(v.start)) if v.kind == "Real" else
+                          str(v.start).lower() if v.kind == "Boolean" else str(v.start))
         if v.min is not None:
-            t["min"] = repr(float(v.min))
+            t["min"] = repr(float(v.min)) if v.kind == "Real" else str(int(v.min))
+        if v.max is not None:
+            t["max"] = repr(float(v.max)) if v.kind == "Real" else str(int(v.max))
         ET.SubElement(sv, v.kind, t)
     ms = ET.SubElement(root, "ModelStructure")
     outs = ET.SubElement(ms, "Outputs")
+    deps = inputs if spec.feedthrough else []
     for i in outputs:
-        ET.SubElement(outs, "Unknown", index=str(i), dependencies="")
+        attrs = {"index": str(i), "dependencies": " ".join(map(str, deps))}
+        if deps:
+            attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
+        ET.SubElement(outs, "Unknown", attrs)
     init = ET.SubElement(ms, "InitialUnknowns")
     for i in outputs:
         ET.SubElement(init, "Unknown", index=str(i))
-    text = ET.tostring(root, encoding="unicode")
-    return minidom.parseString(text).toprettyxml(indent="  ", encoding="UTF-8")
+    return _pretty(root)
+
+
+def _model_description3(spec: NativeSpec) -> bytes:
+    table = spec.table
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "3.0", "modelName": spec.identifier, "instantiationToken": guid(spec),
+        "description": spec.description,
+        "generationTool": "entry-cosim native build (C, FMI 3.0 headers)",
+        "variableNamingConvention": "flat"})
+    ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canGetAndSetFMUState": "true", "canSerializeFMUState": "false",
+        "providesDirectionalDerivatives": "false", "providesAdjointDerivatives": "false",
+        "canHandleVariableCommunicationStepSize": "true",
+        "canReturnEarlyAfterIntermediateUpdate": "false",
+        "hasEventMode": "false", "providesIntermediateUpdate": "false"})
+    _unit_definitions(root, table)
+    ET.SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT)
+    mv = ET.SubElement(root, "ModelVariables")
+    ET.SubElement(mv, "Float64", {"name": "time", "valueReference": str(len(table)),
+                                  "causality": "independent", "variability": "continuous",
+                                  "description": "Simulation time", "unit": "s"})
+    outputs, inputs = [], []
+    for vr, v in enumerate(table):
+        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
+                 "causality": v.causality}
+        if v.causality == "parameter":
+            attrs.update(variability="fixed")
+        elif v.causality == "input":
+            attrs["variability"] = "continuous" if v.kind == "Real" else "discrete"
+            inputs.append(vr)
+        else:
+            attrs["variability"] = "continuous" if v.kind == "Real" else "discrete"
+            outputs.append(vr)
+        if v.kind == "Real" and v.unit:
+            attrs["unit"] = v.unit
+        if v.min is not None:
+            attrs["min"] = repr(float(v.min)) if v.kind == "Real" else str(int(v.min))
+        if v.max is not None:
+            attrs["max"] = repr(float(v.max)) if v.kind == "Real" else str(int(v.max))
+        if v.start is not None and v.kind != "String":
+            attrs["start"] = (repr(float(v.start)) if v.kind == "Real" else
+                              str(v.start).lower() if v.kind == "Boolean" else str(v.start))
+        sv = ET.SubElement(mv, _FMI3_TYPE[v.kind], attrs)
+        if v.kind == "String" and v.start is not None:
+            ET.SubElement(sv, "Start", value=str(v.start))
+    ms = ET.SubElement(root, "ModelStructure")
+    deps = inputs if spec.feedthrough else []
+    for vr in outputs:
+        attrs = {"valueReference": str(vr), "dependencies": " ".join(map(str, deps))}
+        if deps:
+            attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
+        ET.SubElement(ms, "Output", attrs)
+    for vr in outputs:
+        ET.SubElement(ms, "InitialUnknown", valueReference=str(vr))
+    return _pretty(root)
+
+
+def build_description(spec: NativeSpec) -> bytes:
+    """sources/buildDescription.xml of the FMI 3.0 source FMU."""
+    root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
+    cfg = ET.SubElement(root, "BuildConfiguration", modelIdentifier=spec.identifier,
+                        description="Compile every source file below with the FMI 3.0 "
+                                    "headers on the include path; link with libm")
+    files = ET.SubElement(cfg, "SourceFileSet", language="C99")
+    for name in _source_names(spec, "3.0"):
+        if name.endswith(".c"):
+            ET.SubElement(files, "SourceFile", name=name)
+    ET.SubElement(files, "PreprocessorDefinition", name="_POSIX_C_SOURCE", value="200809L")
+    ET.SubElement(cfg, "Library", name="m")
+    return _pretty(root)
 
 
 def fmi_headers() -> Path:
@@ -182,50 +366,106 @@ def compiler() -> str:
     for cc in ("cc", "gcc", "clang"):
         if shutil.which(cc):
             return cc
-    raise RuntimeError("no C compiler (cc, gcc or clang) on PATH: the native plant FMU "
-                       "needs one (e.g. apt-get install gcc)")
+    raise RuntimeError("no C compiler (cc, gcc or clang) on PATH: the native FMUs need one "
+                       "(e.g. apt-get install gcc)")
 
 
-def build_native_plant(out_dir: str | Path) -> Path:
-    """Compile the C plant and package it as out_dir/EntryPlantC.fmu (linux64)."""
+COMPILE_FLAGS = ("-O2", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-ffp-contract=off", "-Wall",
+                 "-Werror", "-shared", "-fPIC", "-fvisibility=hidden")
+
+
+def compile_sources(sources_dir: Path, sources: list[str], out: Path, extra_flags=()) -> None:
+    """Compile the named .c files of sources_dir into the shared object out."""
+    cmd = [compiler(), *COMPILE_FLAGS, *extra_flags, f"-I{fmi_headers()}", f"-I{sources_dir}",
+           *[str(sources_dir / s) for s in sources if s.endswith(".c")], "-o", str(out), "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"compiling {out.name} failed:\n{' '.join(cmd)}\n"
+                           f"{proc.stdout}{proc.stderr}")
+
+
+def _platform_dir(fmi_version: str) -> str:
+    return "linux64" if fmi_version == "2.0" else "x86_64-linux"
+
+
+def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0") -> Path:
+    """Compile one native model for one FMI version and package out_dir/<identifier>.fmu."""
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"FMI version {fmi_version!r}: must be one of {', '.join(FMI_VERSIONS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / FMU_NAME
-    with tempfile.TemporaryDirectory(prefix="stage_EntryPlantC_") as tmp:
-        tmp = Path(tmp)
-        (tmp / "entry_plant_vars.h").write_text(c_header())
-        lib = tmp / f"{MODEL_IDENTIFIER}.so"
-        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
-               "-fvisibility=hidden", f"-I{fmi_headers()}", f"-I{tmp}",
-               str(C_SOURCE), "-o", str(lib), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"compiling {C_SOURCE.name} failed:\n{' '.join(cmd)}\n"
-                               f"{proc.stdout}{proc.stderr}")
-        tmp_fmu = target.with_suffix(".tmp")
+    target = out_dir / spec.fmu_name
+    with tempfile.TemporaryDirectory(prefix=f"stage_{spec.identifier}_") as tmp:
+        src = Path(tmp) / "sources"
+        src.mkdir()
+        for f in source_files(spec, fmi_version):
+            shutil.copy2(f, src / f.name)
+        (src / "model_vars.h").write_text(c_header(spec))
+        names = _source_names(spec, fmi_version)
+        lib = Path(tmp) / f"{spec.identifier}.so"
+        compile_sources(src, names, lib)
+        tmp_fmu = target.with_name(target.name + ".tmp")
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml", model_description())
-            z.write(lib, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
-            z.write(C_SOURCE, "sources/entry_plant.c")
-            z.write(tmp / "entry_plant_vars.h", "sources/entry_plant_vars.h")
+            z.writestr("modelDescription.xml", model_description(spec, fmi_version))
+            z.write(lib, f"binaries/{_platform_dir(fmi_version)}/{spec.identifier}.so")
+            for name in names:
+                z.write(src / name, f"sources/{name}")
+            if fmi_version == "3.0":
+                z.writestr("sources/buildDescription.xml", build_description(spec))
+            for f, name in spec.resources:
+                z.write(f, f"resources/{name}")
         tmp_fmu.replace(target)
     return target
 
 
-def native_is_current(path: str | Path) -> bool:
+def build_native_plant(out_dir: str | Path) -> Path:
+    """Compile the C plant and package it as out_dir/EntryPlantC.fmu (FMI 2.0, linux64)."""
+    return build_native(PLANT, out_dir)
+
+
+def build_native_guidance(out_dir: str | Path) -> Path:
+    """Compile the C guidance and package it as out_dir/DragGuidanceC.fmu (FMI 2.0)."""
+    return build_native(GUIDANCE, out_dir)
+
+
+def native_is_current(path: str | Path, spec: NativeSpec | None = None,
+                      fmi_version: str | None = None) -> bool:
     try:
         with zipfile.ZipFile(path) as z:
             root = ET.fromstring(z.read("modelDescription.xml"))
     except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
         return False
-    return root.get("guid") == guid()
+    if spec is None:
+        spec = next((s for s in SPECS if s.identifier == root.get("modelName")), None)
+        if spec is None:
+            return False
+    if fmi_version is not None and root.get("fmiVersion") != fmi_version:
+        return False
+    return (root.get("guid") or root.get("instantiationToken")) == guid(spec)
 
 
-def ensure_native_plant(out_dir: str | Path, force: bool = False) -> Path:
-    path = Path(out_dir) / FMU_NAME
-    if force or not native_is_current(path):
-        build_native_plant(out_dir)
+def ensure_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0",
+                  force: bool = False) -> Path:
+    path = Path(out_dir) / spec.fmu_name
+    if force or not native_is_current(path, spec, fmi_version):
+        build_native(spec, out_dir, fmi_version)
     return path
 
 
-__all__ = ["CPLANT_RENAMED", "NATIVE_VARIABLES", "build_native_plant", "ensure_native_plant"]
+def ensure_native_plant(out_dir: str | Path, force: bool = False) -> Path:
+    return ensure_native(PLANT, out_dir, "2.0", force)
+
+
+def ensure_all_native(out_dir: str | Path, force: bool = False) -> list[Path]:
+    """Both native FMUs, FMI 2.0 in out_dir and FMI 3.0 in out_dir/fmi3."""
+    out = []
+    for spec in SPECS:
+        out.append(ensure_native(spec, out_dir, "2.0", force))
+    for spec in SPECS:
+        out.append(ensure_native(spec, Path(out_dir) / "fmi3", "3.0", force))
+    return out
+
+
+__all__ = ["CPLANT_RENAMED", "GUIDANCE", "NATIVE_VARIABLES", "PLANT", "SPECS", "build_native",
+           "build_native_guidance", "build_native_plant", "ensure_all_native", "ensure_native",
+           "ensure_native_plant"]

@@ -43,6 +43,23 @@ def native_plant_fmu(fmu_dir):
 
 
 @pytest.fixture(scope="session")
+def native_guidance_fmu(fmu_dir):
+    """DragGuidanceC.fmu, the C guidance (FMI 2.0), compiled into the same folder."""
+    from entry_cosim.fmu_src.native import build_native_guidance
+
+    return build_native_guidance(fmu_dir)
+
+
+@pytest.fixture(scope="session")
+def native_fmi3(fmu_dir):
+    """{"plant": EntryPlantC.fmu, "controller": DragGuidanceC.fmu}, FMI 3.0, in fmu_dir/fmi3."""
+    from entry_cosim.fmu_src.native import GUIDANCE, PLANT, build_native
+
+    return {"plant": build_native(PLANT, fmu_dir / "fmi3", "3.0"),
+            "controller": build_native(GUIDANCE, fmu_dir / "fmi3", "3.0")}
+
+
+@pytest.fixture(scope="session")
 def loop(fmu_dir):
     """One Master over the closed loop, reused (with reset) by every test that needs it."""
     from entry_cosim.experiment import EntryExperiment, open_master

@@ -54,7 +54,7 @@ def test_native_plant_validates_and_declares_degrees(native_plant_fmu):
     assert md.defaultExperiment is not None
     with zipfile.ZipFile(native_plant_fmu) as z:
         names = z.namelist()
-    assert "binaries/linux64/EntryPlantC.so" in names and "sources/entry_plant.c" in names
+    assert "binaries/linux64/EntryPlantC.so" in names and "sources/model.c" in names
     assert native_is_current(native_plant_fmu)
 
 

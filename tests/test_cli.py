@@ -104,11 +104,14 @@ def test_cli_exit_code_is_true_three_times_in_a_row(fmu_dir, tmp_path):
 
 
 def test_build_command_writes_both_fmus(tmp_path, capsys):
-    """Both pythonfmu FMUs, and the native C plant compiled by the system compiler."""
+    """Both pythonfmu FMUs, and the native C FMUs (FMI 2.0 next to them, FMI 3.0 in fmi3/)
+    compiled by the system compiler."""
     out = tmp_path / "fmu"
     assert run_cli(["build", "--out", str(out)]) == EXIT_OK
-    assert sorted(p.name for p in out.glob("*.fmu")) == ["DragGuidance.fmu", "EntryPlant.fmu",
-                                                         "EntryPlantC.fmu"]
+    assert sorted(p.name for p in out.glob("*.fmu")) == ["DragGuidance.fmu", "DragGuidanceC.fmu",
+                                                         "EntryPlant.fmu", "EntryPlantC.fmu"]
+    assert sorted(p.name for p in (out / "fmi3").glob("*.fmu")) == ["DragGuidanceC.fmu",
+                                                                    "EntryPlantC.fmu"]
 
 
 def test_interface_doc_is_current():

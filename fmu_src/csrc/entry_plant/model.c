@@ -1,0 +1,326 @@
+/*
+ * EntryPlantC: point-mass Mars entry vehicle (the model; the FMI 2.0 / 3.0 glue is shared).
+ *
+ * The same model as the project's Python plant (plant/dynamics.py, plant/flight.py,
+ * plant/geometry.py), written again in C the way a third-party tool would export it:
+ *
+ *   r'     = v sin(gamma)
+ *   phi'   = v cos(gamma) sin(chi) / (r cos(theta))
+ *   theta' = v cos(gamma) cos(chi) / r
+ *   v'     = -D - g sin(gamma)
+ *   gamma' = L cos(sigma) / v - (g / v - v / r) cos(gamma)
+ *   chi'   = L sin(sigma) / (v cos(gamma)) + v cos(gamma) sin(chi) tan(theta) / r
+ *
+ * g = mu / r^2, rho = density_factor rho0 exp(-(r - r0) / h_s), D = rho v^2 S C_D / (2 m),
+ * L = rho v^2 S C_L / (2 m). Integrator: classical RK4, each communication step split into
+ * n = ceil(H / max_step) equal substeps, the bank angle held. Events (velocity trigger,
+ * ground impact, skip-out) are bracketed by the cubic Hermite interpolant of the substep and
+ * refined by Newton on the length of one RK4 step; once the flight has ended the outputs
+ * describe the state at the event and flight_end says why (1 trigger, 2 impact, 3 skip-out).
+ *
+ * Interface differences from the project's contract (on purpose): the bank input is
+ * bank_cmd_deg [deg]; several outputs have other names (see fmu_src/native.py).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "glue.h"
+
+#define PI 3.14159265358979323846
+
+enum { X_R, X_PHI, X_THETA, X_V, X_GAMMA, X_CHI };
+
+/* ---- numerics (mirrors plant/dynamics.py and plant/flight.py) ---------------------- */
+
+static void derivatives(const double *x, double sigma, const Coefficients *c, double *dx) {
+    double r = x[X_R], theta = x[X_THETA], v = x[X_V], gamma = x[X_GAMMA], chi = x[X_CHI];
+    double rho = c->rho0 * exp(-(r - c->r0) / c->hs);
+    double q = rho * v * v;
+    double drag = c->k_drag * q, lift = c->k_lift * q, g = c->mu / (r * r);
+    double sg = sin(gamma), cg = cos(gamma), sc = sin(chi), cc = cos(chi);
+    double vcg_r = v * cg / r;
+    dx[0] = v * sg;
+    dx[1] = vcg_r * sc / cos(theta);
+    dx[2] = vcg_r * cc;
+    dx[3] = -drag - g * sg;
+    dx[4] = lift * cos(sigma) / v - (g / v - v / r) * cg;
+    dx[5] = lift * sin(sigma) / (v * cg) + vcg_r * sc * tan(theta);
+}
+
+static void rk4_step(const double *x, double sigma, double h, const Coefficients *c,
+                     const double *k1, double *out) {
+    double k2[6], k3[6], k4[6], y[6], hh = 0.5 * h, h6 = h / 6.0;
+    int i;
+    for (i = 0; i < 6; i++) y[i] = x[i] + hh * k1[i];
+    derivatives(y, sigma, c, k2);
+    for (i = 0; i < 6; i++) y[i] = x[i] + hh * k2[i];
+    derivatives(y, sigma, c, k3);
+    for (i = 0; i < 6; i++) y[i] = x[i] + h * k3[i];
+    derivatives(y, sigma, c, k4);
+    for (i = 0; i < 6; i++) out[i] = x[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+}
+
+static double hermite(double s, double y0, double d0, double y1, double d1, double h) {
+    double s2 = s * s, s3 = s * s * s;
+    return (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * d0
+           + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * d1;
+}
+
+/* Fraction s in [0, 1] where the Hermite cubic first crosses zero: scan, then bisect. */
+static double hermite_root(double y0, double d0, double y1, double d1, double h) {
+    const int n = 8;
+    double lo = 0.0, ylo = y0, hi = 1.0, yhi = y1, mid, ym;
+    int i, found = 0;
+    for (i = 1; i <= n; i++) {
+        hi = (double)i / n;
+        yhi = hermite(hi, y0, d0, y1, d1, h);
+        if ((ylo > 0.0) != (yhi > 0.0) || yhi == 0.0) { found = 1; break; }
+        lo = hi;
+        ylo = yhi;
+    }
+    if (!found) { hi = 1.0; yhi = y1; }
+    for (i = 0; i < 60; i++) {
+        mid = 0.5 * (lo + hi);
+        ym = hermite(mid, y0, d0, y1, d1, h);
+        if ((ylo > 0.0) != (ym > 0.0) || ym == 0.0) { hi = mid; yhi = ym; }
+        else { lo = mid; ylo = ym; }
+        if (hi - lo < 1e-13) break;
+    }
+    return hi;
+}
+
+/* Newton on the RK4 step length tau so that component idx reaches level. */
+static double refine(const ModelState *p, const double *x, const double *k1, double sigma, int idx,
+                     double level, double tau) {
+    double xt[6], rate[6], dtau;
+    int i;
+    for (i = 0; i < 8; i++) {
+        rk4_step(x, sigma, tau, &p->c, k1, xt);
+        derivatives(xt, sigma, &p->c, rate);
+        if (rate[idx] == 0.0) break;
+        dtau = -(xt[idx] - level) / rate[idx];
+        tau += dtau;
+        if (fabs(dtau) < 1e-10) break;
+    }
+    return tau > 0.0 ? tau : 0.0;
+}
+
+/* Earliest event inside the substep [t, t + h]: returns its code (0: none) and tau. */
+static int first_event(const ModelState *p, const double *x, const double *k1, const double *x_new,
+                       double sigma, double h, double *tau_out) {
+    double k_new[6], y0, y1, s, tau, best_tau = 0.0;
+    int e, idx, dir, have_k_new = 0, best = 0;
+    for (e = 0; e < 3; e++) {
+        idx = p->ev_idx[e];
+        dir = p->ev_dir[e];
+        y0 = dir * (x[idx] - p->ev_level[e]);
+        y1 = dir * (x_new[idx] - p->ev_level[e]);
+        if (!(y0 < 0.0 && 0.0 <= y1)) continue;
+        if (!have_k_new) { derivatives(x_new, sigma, &p->c, k_new); have_k_new = 1; }
+        s = hermite_root(y0, dir * k1[idx], y1, dir * k_new[idx], h);
+        tau = refine(p, x, k1, sigma, idx, p->ev_level[e], s * h);
+        if (!best || tau < best_tau) { best = e + 1; best_tau = tau; }
+    }
+    *tau_out = best_tau;
+    return best;
+}
+
+static void advance(Instance *inst, double t_end, double sigma) {
+    ModelState *p = &inst->state;
+    double span, h, t0, k1[6], x[6], x_new[6], tau;
+    int n, i, hit;
+    if (inst->integer[VR_FLIGHT_END]) return;
+    span = t_end - p->t;
+    if (span <= 0.0) return;
+    n = (int)ceil(span / p->max_step - 1e-9);
+    if (n < 1) n = 1;
+    h = span / n;
+    t0 = p->t;
+    memcpy(x, p->x, sizeof x);
+    for (i = 0; i < n; i++) {
+        derivatives(x, sigma, &p->c, k1);
+        rk4_step(x, sigma, h, &p->c, k1, x_new);
+        hit = first_event(p, x, k1, x_new, sigma, h, &tau);
+        if (hit) {
+            if (tau > 0.0) rk4_step(x, sigma, tau, &p->c, k1, p->x);
+            else memcpy(p->x, x, sizeof x);
+            p->t = (t0 + i * h) + tau;
+            inst->integer[VR_FLIGHT_END] = hit;
+            return;
+        }
+        memcpy(x, x_new, sizeof x);
+    }
+    memcpy(p->x, x, sizeof x);
+    p->t = t_end;
+}
+
+static void publish(Instance *inst) {
+    ModelState *p = &inst->state;
+    double *v = inst->real, *x = p->x;
+    double r = x[X_R], vel = x[X_V], gamma = x[X_GAMMA];
+    double rho = p->c.rho0 * exp(-(r - p->c.r0) / p->c.hs);
+    double q = rho * vel * vel, drag = p->c.k_drag * q, lift = p->c.k_lift * q;
+    double g = p->c.mu / (r * r), sg = sin(gamma);
+    double ct = cos(x[X_THETA]);
+    double pt[3] = {ct * cos(x[X_PHI]), ct * sin(x[X_PHI]), sin(x[X_THETA])};
+    double d1 = pt[0] * p->e1[0] + pt[1] * p->e1[1] + pt[2] * p->e1[2];
+    double d2 = pt[0] * p->e2[0] + pt[1] * p->e2[1] + pt[2] * p->e2[2];
+    double dn = pt[0] * p->n[0] + pt[1] * p->n[1] + pt[2] * p->n[2];
+    if (dn > 1.0) dn = 1.0;
+    if (dn < -1.0) dn = -1.0;
+    v[VR_T_STATE] = p->t;
+    v[VR_R] = r;
+    v[VR_ALTITUDE] = r - v[VR_PLANET_RADIUS];
+    v[VR_LONGITUDE] = x[X_PHI];
+    v[VR_LATITUDE] = x[X_THETA];
+    v[VR_SPEED] = vel;
+    v[VR_GAMMA] = gamma;
+    v[VR_CHI] = x[X_CHI];
+    v[VR_DOWNRANGE] = p->frame_radius * atan2(d2, d1);
+    v[VR_CROSSRANGE] = p->frame_radius * asin(dn);
+    v[VR_DENSITY] = rho;
+    v[VR_DRAG_ACC] = drag;
+    v[VR_LIFT_ACC] = lift;
+    v[VR_GRAVITY] = g;
+    v[VR_DRAG_ACC_RATE] = drag * (-vel * sg / p->c.hs + 2.0 * (-drag - g * sg) / vel);
+}
+
+/* Every non-physical parameter value, logged; returns the number of problems. */
+static int check_parameters(Instance *inst) {
+    static const int positive[] = {VR_PLANET_RADIUS, VR_MU, VR_DENSITY_SURFACE, VR_SCALE_HEIGHT,
+                                   VR_MASS, VR_REFERENCE_AREA, VR_BALLISTIC_COEFFICIENT,
+                                   VR_MASS_FACTOR, VR_DENSITY_FACTOR, VR_CD_FACTOR,
+                                   VR_INITIAL_VELOCITY, VR_TRIGGER_VELOCITY, VR_MAX_STEP};
+    const double *v = inst->real;
+    int i, bad = 0;
+    for (i = 0; i < N_PARAMETERS; i++) {
+        if (!isfinite(v[i])) {
+            log_message(inst, ST_ERROR, "invalid parameter %s = %g: must be finite",
+                  VAR_NAMES[i], v[i]);
+            bad++;
+        }
+    }
+    if (bad) return bad;
+    for (i = 0; i < (int)(sizeof positive / sizeof positive[0]); i++) {
+        if (v[positive[i]] <= 0.0) {
+            log_message(inst, ST_ERROR, "invalid parameter %s = %g: must be > 0",
+                  VAR_NAMES[positive[i]], v[positive[i]]);
+            bad++;
+        }
+    }
+    if (v[VR_LIFT_TO_DRAG] < 0.0 || v[VR_CL_FACTOR] < 0.0) {
+        log_message(inst, ST_ERROR, "lift_to_drag and cl_factor must be >= 0");
+        bad++;
+    }
+    if (!(fabs(v[VR_INITIAL_FLIGHT_PATH_ANGLE]) < PI / 2) || !(fabs(v[VR_INITIAL_LATITUDE]) < PI / 2)) {
+        log_message(inst, ST_ERROR, "initial_flight_path_angle and initial_latitude must lie in (-pi/2, pi/2) rad");
+        bad++;
+    }
+    if (v[VR_INITIAL_ALTITUDE] <= 0.0) {
+        log_message(inst, ST_ERROR, "invalid parameter initial_altitude = %g: must be > 0",
+              v[VR_INITIAL_ALTITUDE]);
+        bad++;
+    }
+    if (v[VR_TRIGGER_VELOCITY] >= v[VR_INITIAL_VELOCITY]) {
+        log_message(inst, ST_ERROR, "invalid parameter trigger_velocity = %g: must be below initial_velocity = %g",
+              v[VR_TRIGGER_VELOCITY], v[VR_INITIAL_VELOCITY]);
+        bad++;
+    }
+    if (v[VR_SKIP_OUT_ALTITUDE] <= v[VR_INITIAL_ALTITUDE]) {
+        log_message(inst, ST_ERROR, "invalid parameter skip_out_altitude = %g: must be above initial_altitude = %g",
+              v[VR_SKIP_OUT_ALTITUDE], v[VR_INITIAL_ALTITUDE]);
+        bad++;
+    }
+    return bad;
+}
+
+static void start_flight(Instance *inst) {
+    ModelState *p = &inst->state;
+    const double *v = inst->real;
+    double nominal_cd = v[VR_MASS] / (v[VR_BALLISTIC_COEFFICIENT] * v[VR_REFERENCE_AREA]);
+    double cd = nominal_cd * v[VR_CD_FACTOR];
+    double cl = v[VR_LIFT_TO_DRAG] * nominal_cd * v[VR_CL_FACTOR];
+    double m = v[VR_MASS] * v[VR_MASS_FACTOR];
+    double lon0 = v[VR_INITIAL_LONGITUDE], lat0 = v[VR_INITIAL_LATITUDE];
+    double head0 = v[VR_INITIAL_HEADING];
+    double cp = cos(lon0), sp = sin(lon0), ct = cos(lat0), st = sin(lat0);
+    double ch = cos(head0), sh = sin(head0);
+    double east[3] = {-sp, cp, 0.0}, north[3] = {-st * cp, -st * sp, ct};
+    double *a = p->e1, *b = p->e2;
+    int i;
+    p->c.r0 = v[VR_PLANET_RADIUS];
+    p->c.mu = v[VR_MU];
+    p->c.rho0 = v[VR_DENSITY_SURFACE] * v[VR_DENSITY_FACTOR];
+    p->c.hs = v[VR_SCALE_HEIGHT];
+    p->c.k_drag = v[VR_REFERENCE_AREA] * cd / (2.0 * m);
+    p->c.k_lift = v[VR_REFERENCE_AREA] * cl / (2.0 * m);
+    p->max_step = v[VR_MAX_STEP];
+    a[0] = ct * cp; a[1] = ct * sp; a[2] = st;
+    for (i = 0; i < 3; i++) b[i] = ch * north[i] + sh * east[i];
+    p->n[0] = a[1] * b[2] - a[2] * b[1];
+    p->n[1] = a[2] * b[0] - a[0] * b[2];
+    p->n[2] = a[0] * b[1] - a[1] * b[0];
+    p->frame_radius = v[VR_PLANET_RADIUS];
+    p->t = inst->start_time;
+    p->x[X_R] = v[VR_PLANET_RADIUS] + v[VR_INITIAL_ALTITUDE];
+    p->x[X_PHI] = lon0;
+    p->x[X_THETA] = lat0;
+    p->x[X_V] = v[VR_INITIAL_VELOCITY];
+    p->x[X_GAMMA] = v[VR_INITIAL_FLIGHT_PATH_ANGLE];
+    p->x[X_CHI] = head0;
+    p->ev_idx[0] = X_V; p->ev_level[0] = v[VR_TRIGGER_VELOCITY]; p->ev_dir[0] = -1;
+    p->ev_idx[1] = X_R; p->ev_level[1] = v[VR_PLANET_RADIUS]; p->ev_dir[1] = -1;
+    p->ev_idx[2] = X_R; p->ev_level[2] = v[VR_PLANET_RADIUS] + v[VR_SKIP_OUT_ALTITUDE];
+    p->ev_dir[2] = +1;
+    inst->integer[VR_FLIGHT_END] = 0;
+    publish(inst);
+}
+
+/* ---- the model interface (glue.h) ---------------------------------------------------- */
+
+int model_instantiate(Instance *inst) { model_reset(inst); return 0; }
+
+void model_free(Instance *inst) { (void)inst; }
+
+void model_reset(Instance *inst) {
+    memset(&inst->state, 0, sizeof inst->state);
+    inst->integer[VR_FLIGHT_END] = 0;
+}
+
+/* Outputs are "calculated" initial unknowns: in initialization mode they describe the entry
+   state of the parameters set so far (a master may propagate them before
+   fmi2ExitInitializationMode, as libcosim does). */
+void model_initial_outputs(Instance *inst) {
+    LogSink sink = inst->sink;
+    inst->sink = NULL; /* quiet: the parameters may not be complete yet */
+    if (check_parameters(inst) == 0) start_flight(inst);
+    inst->sink = sink;
+}
+
+int model_exit_initialization(Instance *inst) {
+    int bad = check_parameters(inst);
+    if (bad) {
+        snprintf(inst->error, sizeof inst->error, "%d invalid parameter%s (see the log)", bad,
+                 bad == 1 ? "" : "s");
+        return -1;
+    }
+    start_flight(inst);
+    return 0;
+}
+
+void model_update(Instance *inst) { (void)inst; } /* no direct feedthrough */
+
+int model_do_step(Instance *inst, double t, double h) {
+    double deg = inst->real[VR_BANK_CMD_DEG];
+    char a[40], b[40];
+    if (!isfinite(deg)) {
+        log_message(inst, ST_ERROR, "non-finite input at t = %s s: bank_cmd_deg = %s",
+                    py_repr(t, a, sizeof a), py_repr(deg, b, sizeof b));
+        return ST_DISCARD;
+    }
+    advance(inst, t + h, deg * (PI / 180.0));
+    publish(inst);
+    return ST_OK;
+}

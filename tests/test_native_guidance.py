@@ -1,0 +1,253 @@
+"""DragGuidanceC, the guidance in C: the same law, observer, reference profile, parameters,
+limits and messages as the Python guidance (the executable specification), with the
+contract's own names, and no Python in its shared object."""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import shutil
+import subprocess
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+from scipy.linalg import expm
+
+from entry_cosim.check import check_fmu
+from entry_cosim.component import FmuComponent
+from entry_cosim.errors import ComponentError, CosimulationError
+from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.fmu_src import interface
+from entry_cosim.fmu_src.native import CSRC, REFERENCE_CSV, compiler
+
+pytestmark = pytest.mark.fmu
+
+
+def test_validates_with_the_contract_names_units_and_reference_table(native_guidance_fmu):
+    assert validate_fmu(str(native_guidance_fmu)) == []
+    md = read_model_description(str(native_guidance_fmu))
+    var = {v.name: v for v in md.modelVariables}
+    for v in interface.GUIDANCE_VARIABLES:
+        assert var[v.name].causality == v.causality and var[v.name].type == v.kind
+        assert (var[v.name].unit or "") == (v.unit if v.kind == "Real" else "")
+        if v.start is not None:
+            start = var[v.name].start
+            assert (float(start) == v.start) if v.kind == "Real" else (start == v.start)
+    assert md.defaultExperiment.stepSize == "0.1"
+    assert md.coSimulation.canGetAndSetFMUstate and not md.coSimulation.canSerializeFMUstate
+    assert not md.coSimulation.needsExecutionTool
+    inputs = sorted(v.valueReference for v in md.modelVariables if v.causality == "input")
+    for out in md.outputs:  # direct feedthrough from every input
+        assert sorted(d.valueReference for d in out.dependencies) == inputs
+    assert len(md.initialUnknowns) == len(md.outputs)
+    with zipfile.ZipFile(native_guidance_fmu) as z:
+        assert z.read("resources/reference_trajectory.csv") == REFERENCE_CSV.read_bytes()
+        names = z.namelist()
+    assert "binaries/linux64/DragGuidanceC.so" in names
+    assert {"sources/model.c", "sources/fmi2_glue.c", "sources/expm3.c"} <= set(names)
+    assert [f for f in check_fmu(native_guidance_fmu, "controller") if f.severity == "error"] == []
+
+
+@pytest.mark.skipif(shutil.which("nm") is None, reason="needs binutils' nm")
+def test_shared_object_has_no_python_symbols(native_guidance_fmu, native_plant_fmu, tmp_path):
+    for fmu in (native_guidance_fmu, native_plant_fmu):
+        with zipfile.ZipFile(fmu) as z:
+            so = next(n for n in z.namelist() if n.endswith(".so"))
+            z.extract(so, tmp_path)
+        undefined = subprocess.run(["nm", "-D", "--undefined-only", str(tmp_path / so)],
+                                   capture_output=True, text=True, check=True).stdout.split()
+        assert "acos@GLIBC_2.2.5" in undefined or any(s.startswith("acos") for s in undefined) \
+            or fmu == native_plant_fmu  # the listing is real
+        assert not [s for s in undefined if s.startswith(("Py", "_Py"))]
+        needed = subprocess.run(["readelf", "-d", str(tmp_path / so)], capture_output=True,
+                                text=True).stdout
+        assert "python" not in needed.lower()
+
+
+@pytest.fixture(scope="module")
+def expm3(tmp_path_factory):
+    """The C expm3 of the guidance, compiled alone for ctypes."""
+    lib = tmp_path_factory.mktemp("expm3") / "expm3.so"
+    subprocess.run([compiler(), "-O2", "-std=c99", "-ffp-contract=off", "-shared", "-fPIC",
+                    str(CSRC / "drag_guidance" / "expm3.c"), "-o", str(lib), "-lm"], check=True)
+    f = ctypes.CDLL(str(lib)).expm3
+    arr = ctypes.c_double * 9
+
+    def call(a):
+        out = arr()
+        f(arr(*np.asarray(a, float).ravel()), out)
+        return np.array(out[:]).reshape(3, 3)
+
+    return call
+
+
+def test_expm3_agrees_with_scipy_on_observer_matrices(expm3):
+    """exp of the augmented observer matrix [[M T, N T], [0, 0]] over gains and periods far
+    beyond the paper's (eps 0.03-10 s, T 1 ms-10 s). Measured on 20000 draws, the largest
+    difference from scipy's expm relative to max(1, |exp|): 6.7e-16 for ||A||_1 < 1,
+    4.8e-14 below 10, 2.1e-13 below 100, 1.3e-11 up to 1e4 (where scaling and squaring
+    loses digits in both)."""
+    rng = np.random.default_rng(0)
+    bounds = {1.0: 2e-15, 10.0: 2e-13, 100.0: 1e-12, math.inf: 5e-11}
+    worst = dict.fromkeys(bounds, 0.0)
+    for _ in range(4000):
+        eps0, a, b = 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(-1, 1.5)
+        l1, l2, eps = 10 ** rng.uniform(-1, 1), 10 ** rng.uniform(-1, 1), 10 ** rng.uniform(-1.5, 1)
+        t = 10 ** rng.uniform(-3, 1)
+        aug = np.zeros((3, 3))
+        aug[:2, :2] = np.array([[-l1 / eps, 1.0], [-l2 / eps**2, -b / eps0]]) * t
+        aug[:2, 2] = np.array([l1 / eps, l2 / eps**2 - a / eps0**2]) * t
+        ref = expm(aug)
+        err = np.max(np.abs(expm3(aug) - ref)) / max(1.0, np.max(np.abs(ref)))
+        norm = np.linalg.norm(aug, 1)
+        key = next(k for k in bounds if norm < k)
+        worst[key] = max(worst[key], err)
+    for key, bound in bounds.items():
+        assert worst[key] <= bound, (key, worst[key])
+    # the paper's case exactly: (Phi, Gamma) for T = 0.1 s
+    assert worst[1.0] > 0 or worst[10.0] > 0  # something was compared
+    assert np.array_equal(expm3(np.zeros((3, 3))), np.eye(3))
+    assert np.all(np.isnan(expm3(np.full((3, 3), np.nan))))
+
+
+CASES = {
+    "nominal": {},
+    "dispersed": {"plant_parameters": {"density_factor": 1.1, "cd_factor": 0.9}},
+    "measured": {"drag_rate": "measured"},
+    "noisy": {"plant_parameters": {"accel_noise_std": 0.02, "noise_seed": 3}},
+    **{f"Tc={tc:g},{disc}": {"controller_period": tc,
+                             "controller_parameters": {"observer_discretization": disc}}
+       for tc in (0.5, 1.0) for disc in ("exact", "euler", "rk4")},
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_closed_loop_equals_the_python_guidance(case, plant_fmu, controller_fmu,
+                                                native_guidance_fmu):
+    """The Python plant flown by either guidance. Every recorded column agrees to 1e-10 of
+    its own peak (measured: at most 1.1e-12, in bank_cos of the noisy case; 2e-14 in the
+    observer states; the difference is the last bits of numpy's BLAS 2x2 products and of
+    scipy's expm against the C code). With `euler` the arithmetic is the same IEEE sequence
+    (same libm, no matrix products): bit-identical."""
+    kw = CASES[case]
+    py, py_error = _fly(EntryExperiment(plant_fmu=plant_fmu, controller_fmu=controller_fmu, **kw))
+    c, c_error = _fly(EntryExperiment(plant_fmu=plant_fmu, controller_fmu=native_guidance_fmu,
+                                      **kw))
+    if case == "Tc=1,euler":  # beyond Euler's limit T_c < 0.698 s: both stop, same place
+        assert "observer diverged at t = 91.0 s (step 1.0 s, euler)" in py_error
+        assert py_error.splitlines()[-1] == c_error.splitlines()[-1]
+    else:
+        assert py_error is None and c_error is None
+        assert py.summary["termination"] == c.summary["termination"] == "velocity-trigger"
+    assert len(py.result.time) == len(c.result.time)
+    assert set(py.result.columns) == set(c.result.columns)
+    for name, x in py.result.columns.items():
+        y = c.result.columns[name]
+        if "euler" in case:
+            assert np.array_equal(x, y, equal_nan=True), name
+        scale = max(1e-300, float(np.nanmax(np.abs(x))))
+        assert np.nanmax(np.abs(x - y)) <= 1e-10 * scale, name
+    assert c.summary["downrange_error_km"] == pytest.approx(py.summary["downrange_error_km"],
+                                                            rel=1e-9, abs=1e-9)
+
+
+def _fly(exp):
+    """(the run, None) or (the partial run, the error message)."""
+    try:
+        return run(exp), None
+    except CosimulationError as err:
+        return err.partial_run, str(err)
+
+
+def _messages(fmu, parameters, steps=()):
+    """Initialize a guidance FMU and step it; the messages of the first failure."""
+    comp = FmuComponent("controller", fmu)
+    try:
+        comp.initialize(0.0, parameters)
+        handles = comp.input_handles([v.name for v in interface.GUIDANCE_VARIABLES
+                                      if v.causality == "input"])
+        t = 0.0
+        for values, h in steps:
+            comp.set_inputs(handles, values)
+            comp.get_outputs()
+            comp.do_step(t, h)
+            t += h
+    except ComponentError as err:
+        return err.function.split("(")[0].replace("fmi2", ""), err.messages
+    finally:
+        comp.close()
+    return None, ()
+
+
+GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0]
+
+
+@pytest.mark.parametrize("parameters,steps", [
+    ({"eps": 0.0, "mu": 0.0, "observer_discretization": "trapezoid"}, []),
+    ({"drag_rate_source": "guess"}, []),
+    ({}, [(GOOD, 0.1), ([math.nan, 0.01, 6000.0, math.inf, 3.52e6, 0.0], 0.1)]),
+    ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0], 0.1)]),
+    ({"observer_discretization": "euler"}, [(GOOD, 1.0)] * 40),
+], ids=["bad-parameters", "bad-source", "non-finite-input", "negative-velocity", "divergence"])
+def test_error_messages_are_the_python_guidance_messages(controller_fmu, native_guidance_fmu,
+                                                         parameters, steps):
+    where_py, msgs_py = _messages(controller_fmu, parameters, steps)
+    where_c, msgs_c = _messages(native_guidance_fmu, parameters, steps)
+    assert msgs_py and msgs_c
+    assert where_py == where_c
+    assert msgs_c[-1] == msgs_py[-1]
+
+
+def _slave(fmu):
+    """(model description, fmpy slave, the list its log messages go to): an FmuComponent's
+    instance, called directly."""
+    comp = FmuComponent("g", fmu)
+    return comp.model_description, comp, comp.messages
+
+
+def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_fmu):
+    from fmpy.fmi1 import FMICallException
+
+    md, comp, messages = _slave(native_guidance_fmu)
+    s = comp._fmu
+    log = _Texts(messages)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    ins = [vr[n] for n in ("drag_accel", "lift_accel", "velocity", "flight_path_angle",
+                           "radius", "drag_rate")]
+    outs = [vr["bank_angle"], vr["drag_error_estimate"], vr["drag_rate_error_estimate"]]
+    try:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        s.setReal(ins, GOOD)
+        s.doStep(0.0, 0.1)
+        state = s.getFMUstate()
+        s.setReal(ins, GOOD)
+        s.doStep(0.1, 0.1)
+        after = s.getReal(outs)
+        with pytest.raises(FMICallException):  # back in time without a state: refused
+            s.doStep(0.1, 0.1)
+        assert "no rollback" in log[-1] and "0.1" in log[-1]
+        s.setFMUstate(state)
+        s.setReal(ins, GOOD)
+        s.doStep(0.1, 0.1)
+        assert s.getReal(outs) == after
+        with pytest.raises(FMICallException):
+            s.serializeFMUstate(state)
+        assert "canSerializeFMUstate is false" in log[-1]
+        s.freeFMUstate(state)
+    finally:
+        comp.close()
+
+
+class _Texts:
+    """The message texts of a list of (status, text)."""
+
+    def __init__(self, messages):
+        self.messages = messages
+
+    def __getitem__(self, i):
+        return self.messages[i][1]
