@@ -440,7 +440,7 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     done_ids = {int(r["run"]) for r in done}
     todo = [i for i in range(config.runs) if i not in done_ids]
     if base.own_fmu("plant") or base.own_fmu("controller"):
-        ex.ensure_fmus(base.fmu_dir)
+        ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
 
     t_start = time.perf_counter()
     new_rows: list[dict] = []

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from .fmu_src.interface import UNITS
 
+from .component3 import kind
 from .errors import ConfigurationError, FmuLoadError
 from .mapping import TABLES, Mapping, identity
 
@@ -70,10 +71,10 @@ def check_fmu(path: str | Path, role: str, mapping: Mapping | None = None) -> li
         raise FmuLoadError(f"{path}: not a readable FMU: {exc}") from None
     mapping = mapping or identity(role)
     out: list[Finding] = []
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
+    if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
         out.append(Finding("error", "(model)", f"FMI {md.fmiVersion}"
                            f"{'' if md.coSimulation else ' without co-simulation'}; the "
-                           "contract is FMI 2.0 co-simulation"))
+                           "contract is FMI 2.0 or 3.0 co-simulation"))
     variables = {v.name: v for v in md.modelVariables}
     for var in TABLES[role]:
         m = mapping.get(var.name)
@@ -87,7 +88,7 @@ def check_fmu(path: str | Path, role: str, mapping: Mapping | None = None) -> li
         if v.causality != var.causality:
             out.append(Finding("error", shown, f"causality is {v.causality}, must be "
                                f"{var.causality}"))
-        if v.type != var.kind:
+        if kind(v.type) != var.kind:
             out.append(Finding("error", shown, f"type is {v.type}, must be {var.kind}"))
             continue
         if var.kind != "Real" or not var.unit:

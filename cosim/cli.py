@@ -59,6 +59,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write the paper's figures as PNG")
     r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
+    r.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
     interop_cli.add_run_arguments(r)
     interop_cli.add_parsers(sub)
 
@@ -85,6 +88,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--plant", type=Path, metavar="PATH.fmu")
     m.add_argument("--controller", type=Path, metavar="PATH.fmu")
     m.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
+    m.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
     m.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes on this machine (default: number of cores; "
                         "0: fly in this process)")
@@ -116,6 +122,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--plant", type=Path, metavar="PATH.fmu")
     w.add_argument("--controller", type=Path, metavar="PATH.fmu")
     w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
+    w.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
     w.add_argument("--stop-time", type=float, default=1000.0)
     w.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes (default: number of cores; 0: in this process)")
@@ -144,7 +153,7 @@ def _experiment(args):
         comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
         plant_parameters=params["plant"], controller_parameters=params["controller"],
         stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None),
-        ssp=_ssp_argument(args))
+        ssp=_ssp_argument(args), fmus=getattr(args, "fmus", "python"))
 
 
 def _require_fmu_files(exp) -> None:
@@ -276,7 +285,7 @@ def cmd_sweep(args) -> int:
         axes.append(sw.parse_axis(key.strip(), values))
     base = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
                            fmu_dir=args.fmu_dir, stop_time=args.stop_time,
-                           ssp=_ssp_argument(args))
+                           ssp=_ssp_argument(args), fmus=args.fmus)
     res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, plots=not args.no_plot)
     names = [a.name for a in axes]

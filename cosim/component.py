@@ -86,6 +86,13 @@ class FmuComponent(Component):
     the FMU logs are kept (status, text); errors carry those at warning level and above.
     """
 
+    def __new__(cls, name=None, path=None, unzip_dir=None):
+        if cls is FmuComponent and path is not None and _fmi_version(path) == "3.0":
+            from .component3 import Fmu3Component  # noqa: PLC0415
+
+            return super().__new__(Fmu3Component)
+        return super().__new__(cls)
+
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
         from fmpy import extract, read_model_description  # noqa: PLC0415
 
@@ -296,8 +303,25 @@ def _hot_functions(fmu) -> dict:
     return out
 
 
+def _fmi_version(path) -> str | None:
+    """The fmiVersion attribute of an FMU's modelDescription.xml (None if unreadable)."""
+    import re  # noqa: PLC0415
+    import zipfile  # noqa: PLC0415
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            head = z.read("modelDescription.xml")[:4096].decode("utf-8", "replace")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+    m = re.search(r'fmiVersion\s*=\s*"([^"]+)"', head)
+    return m.group(1) if m else None
+
+
 def _check_value(label: str, var, value) -> list[str]:
-    if var.type == "Real":
+    from .component3 import kind  # noqa: PLC0415
+
+    vtype = kind(var.type)
+    if vtype == "Real":
         try:
             x = float(value)
         except (TypeError, ValueError):
@@ -308,14 +332,14 @@ def _check_value(label: str, var, value) -> list[str]:
         hi = float(var.max) if var.max is not None else math.inf
         if not lo <= x <= hi:
             return [f"{label} = {x:g}: outside [{lo:g}, {hi:g}]"]
-    elif var.type == "Integer":
+    elif vtype == "Integer":
         if isinstance(value, float) and not value.is_integer():
             return [f"{label} = {value!r}: not an integer"]
         try:
             int(value)
         except (TypeError, ValueError):
             return [f"{label} = {value!r}: not an integer"]
-    elif var.type == "Boolean" and not isinstance(value, (bool, int)):
+    elif vtype == "Boolean" and not isinstance(value, (bool, int)):
         return [f"{label} = {value!r}: not a Boolean"]
     return []
 

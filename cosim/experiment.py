@@ -60,6 +60,9 @@ class EntryExperiment:
     # or through the SSP's aliases). Parameters given here override its bindings, by the
     # FMUs' own variable names; drag_rate is then the SSP's unless set as a parameter.
     ssp: Path | None = None
+    # Which of the project's pairs: "python" (EntryPlant, DragGuidance: pythonfmu) or
+    # "native" (EntryPlantC, DragGuidanceC: C, see native_pair.py). Only for FMUs not given.
+    fmus: str = "python"
 
     _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
 
@@ -104,6 +107,11 @@ class EntryExperiment:
         given = self.plant_fmu if component == "plant" else self.controller_fmu
         if given is not None:
             return Path(given)
+        if self.fmus == "native":
+            from .native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
+
+            return Path(self.fmu_dir) / (NATIVE_PLANT if component == "plant"
+                                         else NATIVE_CONTROLLER)
         return Path(self.fmu_dir) / (PLANT_FMU_NAME if component == "plant" else CONTROLLER_FMU_NAME)
 
     def own_fmu(self, component: str) -> bool:
@@ -156,6 +164,8 @@ def check(exp: EntryExperiment) -> None:
         problems = list(exp.settings().problems())
     except ConfigurationError as err:  # the controller period
         problems = [str(err)] + list(replace(exp, controller_period=None).settings().problems())
+    if exp.fmus not in ("python", "native"):
+        problems.append(f"fmus = {exp.fmus!r}: must be python or native")
     if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
         problems.append(f"drag rate source {exp.drag_rate!r}: must be one of "
                         + ", ".join(interface.DRAG_RATE_SOURCES))
@@ -226,9 +236,16 @@ def fmu_is_current(path: Path, spec) -> bool:
     return module == f"{bundle_name(spec)}_slave"
 
 
-def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Path]:
-    """Build the project's FMUs into fmu_dir unless they are there and current."""
+def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False,
+                fmus: str = "python") -> list[Path]:
+    """Build the project's FMUs (the pair `fmus`: python or native) into fmu_dir unless they
+    are there and current; returns [plant, controller]."""
     from .fmu_src.build import SPECS, build_all  # noqa: PLC0415
+
+    if fmus == "native":
+        from .native_pair import ensure_native_fmus  # noqa: PLC0415
+
+        return ensure_native_fmus(fmu_dir, force)
 
     paths = [Path(fmu_dir) / f"{s.name}.fmu" for s in SPECS]
     if force or not all(fmu_is_current(p, s) for p, s in zip(paths, SPECS)):
@@ -258,11 +275,15 @@ def open_master(exp: EntryExperiment) -> Master:
         master.system = system
         return master
     if exp.own_fmu("plant") or exp.own_fmu("controller"):
-        ensure_fmus(exp.fmu_dir)
+        ensure_fmus(exp.fmu_dir, fmus=exp.fmus)
     components = []
     try:
         for comp in COMPONENTS:
             c = FmuComponent(comp, exp.fmu_path(comp))
+            if exp.fmus == "native":
+                from .native_pair import contract_view  # noqa: PLC0415
+
+                c = contract_view(c)
             components.append(c)
             c.check_parameters(exp.parameters()[comp])
         conns = [Connection(*x) for x in interface.LOOP_CONNECTIONS]
@@ -333,7 +354,12 @@ def require_swapped_contracts(exp: EntryExperiment) -> None:
 
     for comp in COMPONENTS:
         if not exp.own_fmu(comp):
-            require_contract(exp.fmu_path(comp), comp)
+            mapping = None
+            if exp.fmus == "native" and comp == "plant":  # EntryPlantC: through its mapping
+                from .native_pair import plant_mapping_for  # noqa: PLC0415
+
+                mapping = plant_mapping_for(exp.fmu_path(comp))
+            require_contract(exp.fmu_path(comp), comp, mapping)
 
 
 def close_master(master: Master) -> None:

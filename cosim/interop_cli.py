@@ -39,6 +39,9 @@ def add_parsers(sub) -> None:
                    help="write parameter bindings as .ssv files instead of inline")
     e.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
+    e.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to pack: python (default) or native (C: "
+                        "EntryPlantC through its mapping, DragGuidanceC)")
 
     c = sub.add_parser("check", help="check an FMU against the interface contract "
                                      "(docs/interface.md)")
@@ -58,7 +61,7 @@ def _parameters(sets, drag_rate):
     return params
 
 
-def _loop_system(plant, plant_mapping, controller, params, fmu_dir):
+def _loop_system(plant, plant_mapping, controller, params, fmu_dir, fmus="python"):
     from .check import require_contract  # noqa: PLC0415
     from .experiment import ensure_fmus  # noqa: PLC0415
     from .mapping import load_mapping  # noqa: PLC0415
@@ -70,8 +73,12 @@ def _loop_system(plant, plant_mapping, controller, params, fmu_dir):
         if path is not None and not Path(path).is_file():
             raise FmuLoadError(f"{label} {path}: no such file")
     mapping = load_mapping(plant_mapping, "plant") if plant_mapping else None
+    if fmus == "native" and plant is None and mapping is None:
+        from .fmu_src.native import native_mapping  # noqa: PLC0415
+
+        mapping = native_mapping()  # EntryPlantC meets the contract through it
     if plant is None or controller is None:
-        own_plant, own_ctrl = ensure_fmus(fmu_dir)
+        own_plant, own_ctrl = ensure_fmus(fmu_dir, fmus=fmus)
         plant = plant or own_plant
         controller = controller or own_ctrl
     if plant != Path(fmu_dir) / "EntryPlant.fmu" or mapping is not None:
@@ -83,7 +90,7 @@ def cmd_export_ssp(args) -> int:
     from .ssp import write_ssp  # noqa: PLC0415
 
     system = _loop_system(args.plant, args.plant_mapping, args.controller,
-                          _parameters(args.set, args.drag_rate), args.fmu_dir)
+                          _parameters(args.set, args.drag_rate), args.fmu_dir, args.fmus)
     out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
     print(out)
     return EXIT_OK

@@ -33,6 +33,7 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
+from .component3 import kind
 from .errors import ConfigurationError
 from .master import Connection
 
@@ -150,10 +151,10 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
         md = read_model_description(str(fmu), validate=False)
         conns = ET.SubElement(comp, _q(SSD, "Connectors"))
         for v in md.modelVariables:
-            if v.causality in ("input", "output", "parameter") and v.type in (
+            if v.causality in ("input", "output", "parameter") and kind(v.type) in (
                     "Real", "Integer", "Boolean", "String"):
                 c = ET.SubElement(conns, _q(SSD, "Connector"), name=v.name, kind=v.causality)
-                ET.SubElement(c, _q(SSC, v.type))
+                ET.SubElement(c, _q(SSC, kind(v.type)))
         values = system.parameters.get(name) or {}
         if values:
             bindings = ET.SubElement(comp, _q(SSD, "ParameterBindings"))

@@ -157,7 +157,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
                                     else ""))
     ex.require_swapped_contracts(base)
     if base.own_fmu("plant") or base.own_fmu("controller"):
-        ex.ensure_fmus(base.fmu_dir)
+        ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cols = columns(axes)

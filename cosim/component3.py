@@ -1,0 +1,202 @@
+"""FMI 3.0 co-simulation FMUs as master components, through fmpy's FMU3Slave.
+
+`FmuComponent(name, path)` returns an Fmu3Component when the FMU is FMI 3.0, so every
+caller (the entry experiment, SSP systems, campaigns, sweeps) takes either version and mixed
+2.0/3.0 loops. The same Component interface and call order (see component.py); FMI 3.0
+names: Float64 for Real, Int32 for Integer. Co-simulation without event mode: after
+fmi3ExitInitializationMode the instance is in step mode.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import itertools
+from pathlib import Path
+from typing import Mapping
+
+from .component import FmuComponent, _LOG_IDS, _LOG_SINKS
+from .errors import ComponentError, FmuLoadError
+
+# FMI 3.0 type -> the FMI 2.0 kind the project's tables and checks speak
+KINDS = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer",
+         "Int16": "Integer", "Int8": "Integer", "UInt32": "Integer", "UInt64": "Integer",
+         "UInt16": "Integer", "UInt8": "Integer"}
+
+
+def kind(var_type: str) -> str:
+    """Real | Integer | Boolean | String | ... for a variable type of FMI 2.0 or 3.0."""
+    return KINDS.get(var_type, var_type)
+
+
+_LOGGER3 = []
+
+
+def _process_logger3():
+    """One process-wide fmi3LogMessageCallback, filing messages by instanceEnvironment."""
+    if not _LOGGER3:
+        from fmpy.fmi3 import fmi3LogMessageCallback  # noqa: PLC0415
+
+        def dispatch(env, status, category, message):
+            sink = _LOG_SINKS.get(env or 0)
+            if sink is not None:
+                sink.append((int(status), message.decode("utf-8", "replace") if message else ""))
+
+        _LOGGER3.append(fmi3LogMessageCallback(dispatch))
+    return _LOGGER3[0]
+
+
+class Fmu3Component(FmuComponent):
+    """An FMI 3.0 co-simulation FMU through fmpy's FMU3Slave (see FmuComponent)."""
+
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
+        from fmpy import extract, read_model_description  # noqa: PLC0415
+        from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference  # noqa
+
+        self.name = name
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise FmuLoadError(f"{name}: FMU file {self.path} does not exist")
+        try:
+            md = read_model_description(str(self.path), validate=False)
+        except Exception as exc:
+            raise FmuLoadError(f"{name}: {self.path} is not a readable FMU: {exc}") from None
+        if md.fmiVersion != "3.0":
+            raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}, not 3.0")
+        if md.coSimulation is None:
+            raise FmuLoadError(f"{name}: {self.path} has no co-simulation interface")
+        self.model_description = md
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+        self._owns_unzip_dir = unzip_dir is None
+        self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
+        self._make_instance()
+
+        groups = (("Real", ("Float64",), fmi3Float64, "fmi3GetFloat64"),
+                  ("Integer", ("Int32",), fmi3Int32, "fmi3GetInt32"),
+                  ("Boolean", ("Boolean",), fmi3Boolean, "fmi3GetBoolean"))
+        outputs = [v for _, types, _, _ in groups for v in md.modelVariables
+                   if v.causality == "output" and v.type in types]
+        self.output_names = tuple(v.name for v in outputs)
+        self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
+        raw = {n: getattr(self._fmu, n) for n in ("fmi3GetFloat64", "fmi3GetInt32",
+                                                   "fmi3GetBoolean", "fmi3SetFloat64",
+                                                   "fmi3DoStep")}
+        self._raw = raw
+        self._groups = []
+        for label, types, ctype, getter in groups:
+            vrs = [v.valueReference for v in outputs if v.type in types]
+            if vrs:
+                self._groups.append((raw[getter], (fmi3ValueReference * len(vrs))(*vrs),
+                                     (ctype * len(vrs))(), len(vrs), label == "Real"))
+        self._vr_type, self._real_type = fmi3ValueReference, fmi3Float64
+        self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
+        self._flag_refs = tuple(ctypes.byref(f) for f in self._flags)
+        self._initialized = False
+
+    def _make_instance(self) -> None:
+        from fmpy.fmi3 import (FMU3Slave, fmi3Boolean, fmi3IntermediateUpdateCallback,  # noqa
+                               fmi3ValueReference)
+
+        md = self.model_description
+        self._fmu = fmu = FMU3Slave(guid=md.guid, unzipDirectory=self._unzip_dir,
+                                    modelIdentifier=md.coSimulation.modelIdentifier,
+                                    instanceName=self.name)
+        self._log_id = next(_LOG_IDS)
+        _LOG_SINKS[self._log_id] = self.messages
+        self._logger = _process_logger3()
+        self._no_update = fmi3IntermediateUpdateCallback()
+        resources = str(Path(self._unzip_dir) / "resources") + "/"
+        fmu.component = fmu.fmi3InstantiateCoSimulation(
+            self.name.encode(), md.guid.encode(), resources.encode(), fmi3Boolean(False),
+            fmi3Boolean(True), fmi3Boolean(False), fmi3Boolean(False),
+            (fmi3ValueReference * 0)(), 0, self._log_id, self._logger, self._no_update)
+        if not fmu.component:
+            _LOG_SINKS.pop(self._log_id, None)
+            raise FmuLoadError(f"{self.name}: could not instantiate {self.path}"
+                               + self._message_tail())
+        self._component = fmu.component
+
+    def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
+        self.check_parameters(parameters)
+        fmu = self._fmu
+        step = "fmi3EnterInitializationMode"
+        try:
+            fmu.enterInitializationMode(startTime=start_time)
+            for key, value in parameters.items():
+                step = f"fmi3Set{self.variables[key].type} ({key})"
+                self._set_value(self.variables[key], value)
+            step = "fmi3ExitInitializationMode"
+            fmu.exitInitializationMode()
+        except Exception as exc:
+            raise self._fail(step, exc) from None
+        self.messages.clear()
+        self._initialized = True
+
+    def _set_value(self, var, value) -> None:
+        vr = [var.valueReference]
+        k = kind(var.type)
+        if var.type == "Float64":
+            self._fmu.setFloat64(vr, [float(value)])
+        elif var.type == "Int32":
+            self._fmu.setInt32(vr, [int(value)])
+        elif k == "Boolean":
+            self._fmu.setBoolean(vr, [bool(value)])
+        elif k == "String":
+            self._fmu.setString(vr, [str(value)])
+        else:
+            raise ComponentError(self.name, f"fmi3Set{var.type}", 3,
+                                 [f"{var.name}: type {var.type} is not supported by the master"])
+
+    def input_handles(self, names):
+        from .errors import ConfigurationError  # noqa: PLC0415
+
+        vrs = []
+        for n in names:
+            var = self.variables.get(n)
+            if var is None or var.causality != "input" or var.type != "Float64":
+                raise ConfigurationError(f"{self.name}.{n}: not a Float64 input of "
+                                         f"{self.path.name}")
+            vrs.append(var.valueReference)
+        n = len(vrs)
+        return (self._vr_type * n)(*vrs), n, (self._real_type * n)()
+
+    def set_inputs(self, handles, values) -> None:
+        vrs, n, buf = handles
+        buf[:] = values
+        status = self._raw["fmi3SetFloat64"](self._component, vrs, n, buf, n)
+        if status > 1:
+            raise self._fail("fmi3SetFloat64", status)
+
+    def get_outputs(self) -> list[float]:
+        out = []
+        comp = self._component
+        for getter, vrs, vals, n, is_real in self._groups:
+            status = getter(comp, vrs, n, vals, n)
+            if status > 1:
+                raise self._fail("fmi3Get", status)
+            out += vals[:] if is_real else map(float, vals)
+        return out
+
+    def do_step(self, t: float, h: float) -> None:
+        e, term, early, last = self._flag_refs
+        status = self._raw["fmi3DoStep"](self._component, t, h, True, e, term, early, last)
+        if status > 1:
+            raise self._fail(f"fmi3DoStep(t={t:g}, h={h:g})", status)
+        if self._flags[0].value or self._flags[2].value:  # no event mode, no early return
+            raise ComponentError(self.name, f"fmi3DoStep(t={t:g}, h={h:g})", 3,
+                                 ["the FMU asked for event handling or returned early, which "
+                                  "this master does not do"])
+
+    def reset(self) -> None:
+        if self._initialized:
+            try:
+                self._fmu.reset()
+            except Exception as exc:
+                raise self._fail("fmi3Reset", exc) from None
+            self.messages.clear()
+            self._initialized = False
+
+
+_ = itertools  # (the log ids come from component.py's counter)
+
+__all__ = ["Fmu3Component", "kind"]
