@@ -29,6 +29,7 @@
 #include "glue.h"
 
 #define PI 3.14159265358979323846
+#define MAX_SUBSTEPS 1.0e7 /* RK4 substeps in one communication step: beyond, refused */
 
 enum { X_R, X_PHI, X_THETA, X_V, X_GAMMA, X_CHI };
 
@@ -314,13 +315,34 @@ void model_update(Instance *inst) { (void)inst; } /* no direct feedthrough */
 
 int model_do_step(Instance *inst, double t, double h) {
     double deg = inst->real[VR_BANK_CMD_DEG];
-    char a[40], b[40];
+    char a[40], b[40], c[40];
+    int i;
     if (!isfinite(deg)) {
         log_message(inst, ST_ERROR, "non-finite input at t = %s s: bank_cmd_deg = %s",
                     py_repr(t, a, sizeof a), py_repr(deg, b, sizeof b));
         return ST_DISCARD;
     }
+    if (!inst->integer[VR_FLIGHT_END]) {
+        double substeps = ceil((t + h - inst->state.t) / inst->state.max_step - 1e-9);
+        if (!(substeps <= MAX_SUBSTEPS)) {
+            log_message(inst, ST_ERROR, "communication step h = %s s at t = %s s would take "
+                        "%.3g RK4 substeps of max_step = %s s (at most %g per step): use a "
+                        "shorter step or a longer max_step", py_repr(h, a, sizeof a),
+                        py_repr(t, b, sizeof b), substeps,
+                        py_repr(inst->state.max_step, c, sizeof c), MAX_SUBSTEPS);
+            return ST_DISCARD;
+        }
+    }
     advance(inst, t + h, deg * (PI / 180.0));
     publish(inst);
+    for (i = 0; i < 6; i++) {
+        if (!isfinite(inst->state.x[i])) {
+            snprintf(inst->error, sizeof inst->error, "the state became non-finite in the step "
+                     "from t = %s s (parameters or input outside the model's range)",
+                     py_repr(t, a, sizeof a));
+            log_message(inst, ST_ERROR, "%s", inst->error);
+            return ST_ERROR;
+        }
+    }
     return ST_OK;
 }
