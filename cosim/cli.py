@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from .errors import ConfigurationError, CosimulationError, EntryCosimError, FmuLoadError
-from . import interop_cli
+from . import interop_cli, loop_fmu
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -64,6 +64,7 @@ def _parser() -> argparse.ArgumentParser:
                         "default) or native (C: EntryPlantC, DragGuidanceC)")
     interop_cli.add_run_arguments(r)
     interop_cli.add_parsers(sub)
+    loop_fmu.add_parser(sub)
 
     m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
                        description="Fly N dispersed entries (default: the paper's Table 2 "
@@ -330,7 +331,7 @@ def run_cli(argv=None) -> int:
         return EXIT_USAGE if exc.code else EXIT_OK
     handler = {"build": cmd_build, "run": cmd_run, "mc": cmd_mc, "sweep": cmd_sweep,
                "reference": cmd_reference, "export-ssp": interop_cli.cmd_export_ssp,
-               "check": interop_cli.cmd_check}[args.command]
+               "check": interop_cli.cmd_check, "export-fmu": loop_fmu.cmd_export_fmu}[args.command]
     try:
         return handler(args)
     except (ConfigurationError, FmuLoadError) as exc:

@@ -129,12 +129,19 @@ class FmuComponent(Component):
         raw = _hot_functions(self._fmu)
         self._raw_set_real = raw["fmi2SetReal"]
         self._raw_do_step = raw["fmi2DoStep"]
+        # Arguments as ready-made ctypes objects for the untyped get/set functions (ctypes
+        # converts nothing then: 0.5 us a call instead of 1.2 us)
+        from ctypes import c_size_t, c_void_p  # noqa: PLC0415
+
+        self._c_component = c_void_p(self._component)
+        self._c_size_t = c_size_t
         self._groups = []  # (C getter, vr array, value array, count, is_real)
         for kind in _TYPES[:3]:
             vrs = [v.valueReference for v in outputs if v.type == kind]
             if vrs:
                 self._groups.append((raw[f"fmi2Get{kind}"], (fmi2ValueReference * len(vrs))(*vrs),
-                                     (ctype[kind] * len(vrs))(), len(vrs), kind == "Real"))
+                                     (ctype[kind] * len(vrs))(), c_size_t(len(vrs)),
+                                     kind == "Real"))
         self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
         self._initialized = False
 
@@ -239,18 +246,18 @@ class FmuComponent(Component):
                 raise ConfigurationError(f"{self.name}.{n}: not a Real input of {self.path.name}")
             vrs.append(var.valueReference)
         n = len(vrs)
-        return (self._fmi2ValueReference * n)(*vrs), n, (self._fmi2Real * n)()
+        return (self._fmi2ValueReference * n)(*vrs), self._c_size_t(n), (self._fmi2Real * n)()
 
     def set_inputs(self, handles, values) -> None:
         vrs, n, buf = handles
         buf[:] = values
-        status = self._raw_set_real(self._component, vrs, n, buf)
+        status = self._raw_set_real(self._c_component, vrs, n, buf)
         if status > 1:
             raise self._fail("fmi2SetReal", status)
 
     def get_outputs(self) -> list[float]:
         out = []
-        comp = self._component
+        comp = self._c_component
         for getter, vrs, vals, n, is_real in self._groups:
             status = getter(comp, vrs, n, vals)
             if status > 1:
@@ -298,7 +305,9 @@ def _hot_functions(fmu) -> dict:
                  "fmi2DoStep"):
         src = fmu._functions[name]
         f = getattr(lib, name)
-        f.argtypes, f.restype = src.argtypes, src.restype
+        if name == "fmi2DoStep":  # takes Python floats: typed
+            f.argtypes = src.argtypes
+        f.restype = src.restype  # get/set: untyped, called with ctypes objects only
         out[name] = f
     return out
 

@@ -46,6 +46,10 @@ class ContractView(Component):
         self.variables = {back.get(n, (n, None))[0]: v
                           for n, v in getattr(inner, "variables", {}).items()}
         self.messages = getattr(inner, "messages", [])
+        # the hot path: no wrapper where nothing is converted (one call less per FMI call)
+        self.do_step = inner.do_step
+        if not self._out_scale:
+            self.get_outputs = inner.get_outputs
         self.path = getattr(inner, "path", None)
         self.model_description = getattr(inner, "model_description", None)
 

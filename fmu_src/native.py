@@ -108,6 +108,14 @@ GUIDANCE = NativeSpec(
     "ISS drag-tracking entry guidance (bank-angle magnitude) with a high-gain observer of the "
     "drag rate (native C)", True, ("expm3.c", "expm3.h"),
     ((REFERENCE_CSV, "reference_trajectory.csv"),))
+LINEAR = NativeSpec(
+    "LinearTransformation", "linear_transformation", (
+        interface.Variable("u", "input", "Real", "", "Input u", 0.0),
+        interface.Variable("factor", "parameter", "Real", "", "y = factor * u + offset", 1.0),
+        interface.Variable("offset", "parameter", "Real", "", "y = factor * u + offset", 0.0),
+        interface.Variable("y", "output", "Real", "", "Output y = factor * u + offset")),
+    "A connection's linear transformation y = factor * u + offset as a component (native C)",
+    True)
 SPECS = (PLANT, GUIDANCE)
 MODEL_IDENTIFIER = PLANT.identifier  # the plant, as before
 FMU_NAME = PLANT.fmu_name
@@ -202,8 +210,11 @@ def _pretty(root) -> bytes:
 
 
 def _unit_definitions(root, table) -> None:
+    used = sorted({v.unit for v in table if v.kind == "Real" and v.unit})
+    if not used:
+        return
     units = ET.SubElement(root, "UnitDefinitions")
-    for u in sorted({v.unit for v in table if v.kind == "Real" and v.unit}):
+    for u in used:
         unit = ET.SubElement(units, "Unit", name=u)
         exps = dict(NATIVE_UNITS[u])
         if exps:
