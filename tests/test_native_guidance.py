@@ -251,3 +251,40 @@ class _Texts:
 
     def __getitem__(self, i):
         return self.messages[i][1]
+
+
+def test_reference_table_with_more_columns_loads_and_a_broken_one_is_refused(
+        native_guidance_fmu, tmp_path):
+    """A table with columns after the ten it needs (a later table format) gives the same
+    guidance; a table it cannot read fails fmi2Instantiate with the file and line named."""
+    from fmpy import extract
+
+    from entry_cosim.errors import FmuLoadError
+
+    def with_table(lines, name):
+        folder = extract(str(native_guidance_fmu), str(tmp_path / name))
+        (tmp_path / name / "resources" / "reference_trajectory.csv").write_text(
+            "\n".join(lines) + "\n")
+        return folder
+
+    lines = REFERENCE_CSV.read_text().splitlines()
+    wider = [ln if ln.startswith("#") else ln + (",extra_col" if ln.startswith("time") else ",1.5")
+             for ln in lines]
+    outs = []
+    for folder in (extract(str(native_guidance_fmu), str(tmp_path / "plain")),
+                   with_table(wider, "wider")):
+        comp = FmuComponent("controller", native_guidance_fmu, unzip_dir=folder)
+        try:
+            comp.initialize(0.0, {})
+            handles = comp.input_handles([v.name for v in interface.GUIDANCE_VARIABLES
+                                          if v.causality == "input"])
+            comp.set_inputs(handles, GOOD)
+            comp.do_step(0.0, 0.1)
+            comp.do_step(0.1, 0.1)
+            outs.append(comp.get_outputs())
+        finally:
+            comp.close()
+    assert outs[0] == outs[1]
+    broken = lines[:20] + [lines[20].replace(",", ";", 1)]
+    with pytest.raises(FmuLoadError, match=r"reference_trajectory.csv, line 21"):
+        FmuComponent("controller", native_guidance_fmu, unzip_dir=with_table(broken, "broken"))

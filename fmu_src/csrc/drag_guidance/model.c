@@ -40,7 +40,7 @@ static int load_reference(Instance *inst, ModelStatic *ref) {
     FILE *fh;
     double *rows = NULL;
     size_t n_rows = 0, cap = 0;
-    int header = 0, i, lineno = 0;
+    int header = 0, i, lineno = 0, n_cols = N_COLUMNS;
     snprintf(path, sizeof path, "%s%s", inst->resources, REFERENCE_FILE);
     fh = fopen(path, "r");
     if (!fh) {
@@ -53,14 +53,15 @@ static int load_reference(Instance *inst, ModelStatic *ref) {
         lineno++;
         while (*p == ' ' || *p == '\t') p++;
         if (*p == '#' || *p == '\n' || *p == '\r' || *p == 0) continue;
-        if (!header) {
+        if (!header) { /* the table's own columns first; later ones (if any) are skipped */
             int commas = 0;
             for (; *p; p++) commas += *p == ',';
-            if (commas != N_COLUMNS - 1) {
-                log_message(inst, ST_ERROR, "%s: expected a header of %d columns", path,
-                            N_COLUMNS);
+            if (commas < N_COLUMNS - 1) {
+                log_message(inst, ST_ERROR, "%s: expected a header of at least %d columns",
+                            path, N_COLUMNS);
                 goto fail;
             }
+            n_cols = commas + 1;
             header = 1;
             continue;
         }
@@ -71,20 +72,20 @@ static int load_reference(Instance *inst, ModelStatic *ref) {
             if (!more) { log_message(inst, ST_ERROR, "%s: out of memory", path); goto fail; }
             rows = more;
         }
-        for (i = 0; i < N_COLUMNS; i++) {
+        for (i = 0; i < n_cols; i++) {
             double x = strtod(p, &end);
             if (end == p || !isfinite(x)) {
                 log_message(inst, ST_ERROR, "%s, line %d: column %d is not a finite number",
                             path, lineno, i + 1);
                 goto fail;
             }
-            rows[n_rows * N_COLUMNS + i] = x;
+            if (i < N_COLUMNS) rows[n_rows * N_COLUMNS + i] = x;
             p = end;
             while (*p == ' ') p++;
-            if (i < N_COLUMNS - 1) {
+            if (i < n_cols - 1) {
                 if (*p != ',') {
                     log_message(inst, ST_ERROR, "%s, line %d: expected %d columns", path,
-                                lineno, N_COLUMNS);
+                                lineno, n_cols);
                     goto fail;
                 }
                 p++;
@@ -287,6 +288,20 @@ int model_exit_initialization(Instance *inst) {
         snprintf(problems + len, sizeof problems - len, "%sobserver_discretization = '%.200s': "
                  "must be one of exact, euler, rk4", len ? "; " : "", disc ? disc : "");
     }
+#ifdef VR_INDEXING /* guidance modes of a newer variable table, not in this C code yet */
+    if (inst->string[VR_INDEXING] && strcmp(inst->string[VR_INDEXING], "time") != 0) {
+        size_t len = strlen(problems);
+        snprintf(problems + len, sizeof problems - len, "%sindexing = '%.100s': only 'time' is "
+                 "implemented in " MODEL_IDENTIFIER, len ? "; " : "", inst->string[VR_INDEXING]);
+    }
+#endif
+#ifdef VR_RANGE_UPDATE
+    if (inst->boolean[VR_RANGE_UPDATE]) {
+        size_t len = strlen(problems);
+        snprintf(problems + len, sizeof problems - len, "%srange_update = True: not "
+                 "implemented in " MODEL_IDENTIFIER, len ? "; " : "");
+    }
+#endif
     if (problems[0]) {
         snprintf(inst->error, sizeof inst->error, "invalid parameters: %s", problems);
         log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
