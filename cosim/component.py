@@ -144,6 +144,35 @@ class FmuComponent(Component):
                                      kind == "Real"))
         self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
         self._initialized = False
+        self.get_outputs = self._fast_get_outputs()
+
+    def _fast_get_outputs(self):
+        """get_outputs as a closure over the ctypes objects of the common layouts (Reals only;
+        Reals then one Integer): the master calls it every communication step."""
+        groups = self._groups
+        comp, fail = self._c_component, self._fail
+        if len(groups) == 1 and groups[0][4]:
+            (g, vrs, vals, n, _), = groups
+
+            def reals():
+                status = g(comp, vrs, n, vals)
+                if status > 1:
+                    raise fail("fmi2Get", status)
+                return vals[:]
+            return reals
+        if len(groups) == 2 and groups[0][4] and not groups[1][4] and groups[1][3].value == 1:
+            (g, vrs, vals, n, _), (gi, ivrs, ivals, ni, _) = groups
+
+            def reals_and_one_integer():
+                status = g(comp, vrs, n, vals)
+                status2 = gi(comp, ivrs, ni, ivals)
+                if status > 1 or status2 > 1:
+                    raise fail("fmi2Get", max(status, status2))
+                out = vals[:]
+                out.append(float(ivals[0]))
+                return out
+            return reals_and_one_integer
+        return self.get_outputs
 
     def _make_instance(self) -> None:
         from fmpy.fmi2 import (  # noqa: PLC0415

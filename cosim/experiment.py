@@ -283,10 +283,14 @@ def open_master(exp: EntryExperiment) -> Master:
             if exp.fmus == "native":
                 from .native_pair import contract_view  # noqa: PLC0415
 
-                c = contract_view(c)
+                c = contract_view(c, scale_inputs=False)
             components.append(c)
             c.check_parameters(exp.parameters()[comp])
         conns = [Connection(*x) for x in interface.LOOP_CONNECTIONS]
+        if exp.fmus == "native":  # EntryPlantC's degrees: a gain on the bank connection
+            from .native_pair import scaled_connections  # noqa: PLC0415
+
+            conns = scaled_connections(conns, components)
         return Master(components, conns, exp.parameters())
     except Exception:
         for c in components:

@@ -31,10 +31,13 @@ def ensure_native_fmus(fmu_dir: str | Path, force: bool = False) -> list[Path]:
 
 class ContractView(Component):
     """A component under the contract's names: inputs scaled gain * x + offset on the way
-    in, outputs (y - offset) / gain on the way out."""
+    in, outputs (y - offset) / gain on the way out. With scale_inputs=False the inputs are
+    only renamed: the caller puts their (gain, offset) on the connections instead
+    (`scaled_connections`), which costs the master nothing extra per step."""
 
-    def __init__(self, inner, mapping):
+    def __init__(self, inner, mapping, scale_inputs: bool = True):
         self.inner = inner
+        self.scale_inputs = scale_inputs
         self.name = inner.name
         self._to_fmu = {c: m for c, m in mapping.variables.items()}
         back = {m.name: (c, m) for c, m in mapping.variables.items()}
@@ -48,6 +51,10 @@ class ContractView(Component):
         self.messages = getattr(inner, "messages", [])
         # the hot path: no wrapper where nothing is converted (one call less per FMI call)
         self.do_step = inner.do_step
+        if not scale_inputs:
+            self.input_handles = lambda names: self.inner.input_handles(
+                [self._to_fmu[n].name if n in self._to_fmu else n for n in names])
+            self.set_inputs = inner.set_inputs
         if not self._out_scale:
             self.get_outputs = inner.get_outputs
         self.path = getattr(inner, "path", None)
@@ -63,7 +70,7 @@ class ContractView(Component):
         mapped = [self._to_fmu.get(n) for n in names]
         fmu_names = [m.name if m else n for m, n in zip(mapped, names)]
         scales = [(m.gain, m.offset) if m else (1.0, 0.0) for m in mapped]
-        identity = all(s == (1.0, 0.0) for s in scales)
+        identity = all(s == (1.0, 0.0) for s in scales) or not self.scale_inputs
         return self.inner.input_handles(fmu_names), None if identity else scales
 
     def set_inputs(self, handles, values: Sequence[float]) -> None:
@@ -101,14 +108,32 @@ def plant_mapping_for(path):
     return native_mapping() if name == "EntryPlantC" else None
 
 
-def contract_view(component):
+def contract_view(component, scale_inputs: bool = True):
     """EntryPlantC under the contract's names; any other component as it is."""
     md = getattr(component, "model_description", None)
     if md is not None and md.modelName == "EntryPlantC":
         from .fmu_src.native import native_mapping  # noqa: PLC0415
 
-        return ContractView(component, native_mapping())
+        return ContractView(component, native_mapping(), scale_inputs)
     return component
 
 
-__all__ = ["FMU_SETS", "ContractView", "contract_view", "ensure_native_fmus", "plant_mapping_for"]
+def scaled_connections(connections, components):
+    """The connections with each ContractView(scale_inputs=False) input's (gain, offset)
+    composed onto the connection that feeds it."""
+    from dataclasses import replace  # noqa: PLC0415
+
+    views = {c.name: c for c in components if isinstance(c, ContractView)
+             and not c.scale_inputs}
+    out = []
+    for conn in connections:
+        view = views.get(conn.destination)
+        m = view._to_fmu.get(conn.input) if view is not None else None
+        if m is not None and not m.is_identity:
+            conn = replace(conn, gain=m.gain * conn.gain, offset=m.gain * conn.offset + m.offset)
+        out.append(conn)
+    return out
+
+
+__all__ = ["FMU_SETS", "ContractView", "contract_view", "ensure_native_fmus", "plant_mapping_for",
+           "scaled_connections"]
