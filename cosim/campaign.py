@@ -549,7 +549,7 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
         done, todo = [], list(range(config.runs))
     (out / "campaign.json").write_text(json.dumps(ex._jsonable(description), indent=2) + "\n")
     if base.own_fmu("plant") or base.own_fmu("controller"):
-        ex.ensure_fmus(base.fmu_dir)
+        ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
 
     t_start = time.perf_counter()
     new_rows: list[dict] = []

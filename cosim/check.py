@@ -29,6 +29,7 @@ from pathlib import Path
 from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
+from .component3 import kind
 from .errors import ConfigurationError, FmuLoadError
 from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable, identity,
                       resolve_entry, words)
@@ -84,10 +85,10 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
     mapping = mapping or identity(role)
     reads = set(GUIDANCE_READS if reads is None else reads)
     out: list[Finding] = []
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
+    if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
         out.append(Finding("error", "(model)", f"FMI {md.fmiVersion}"
                            f"{'' if md.coSimulation else ' without co-simulation'}; the "
-                           "contract is FMI 2.0 co-simulation"))
+                           "contract is FMI 2.0 or 3.0 co-simulation"))
     variables = {v.name: v for v in md.modelVariables}
     resolved: dict[str, Mapped] = {}
     present = set()
@@ -109,11 +110,11 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
                                + ("" if hard else " (left out)")))
             continue
         if var.name == "termination" and role == "plant":
-            if v.type not in ("Integer", "Boolean", "Real"):
+            if kind(v.type) not in ("Integer", "Boolean", "Real"):
                 out.append(Finding("error", shown, f"type is {v.type}; a stop signal must be "
                                    "Integer, Boolean or Real"))
                 continue
-        elif v.type != var.kind:
+        elif kind(v.type) != var.kind:
             out.append(Finding("error" if hard else "warning", shown,
                                f"type is {v.type}, must be {var.kind}"
                                + ("" if hard else " (left out)")))
@@ -185,7 +186,7 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
                                f"feeds: map a plant output to it (e.g. {_guess(v)} = "
                                f"\"{v.name}\" in the controller mapping)"))
             continue
-        if v.type != "Real":
+        if kind(v.type) != "Real":
             out.append(Finding("error", f"{key} (as {v.name})", f"type is {v.type}; a guidance "
                                "input fed by a plant signal must be Real"))
             continue

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from .errors import ConfigurationError, CosimulationError, EntryCosimError, FmuLoadError
-from . import interop_cli
+from . import interop_cli, loop_fmu
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -68,8 +68,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write the paper's figures as PNG")
     r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
+    r.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
     interop_cli.add_swap_arguments(r)
     interop_cli.add_parsers(sub)
+    loop_fmu.add_parser(sub)
 
     m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
                        description="Fly N dispersed entries (default: the paper's Table 2 "
@@ -102,6 +106,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--controller", type=Path, metavar="PATH.fmu")
     interop_cli.add_swap_arguments(m)
     m.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
+    m.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
     m.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes on this machine (default: number of cores; "
                         "0: fly in this process)")
@@ -143,6 +150,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--controller", type=Path, metavar="PATH.fmu")
     interop_cli.add_swap_arguments(w)
     w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
+    w.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
     w.add_argument("--stop-time", type=float, default=1000.0)
     w.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes (default: number of cores; 0: in this process)")
@@ -173,7 +183,8 @@ def _experiment(args):
         stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None),
         latency=getattr(args, "latency", 0.0), jitter=getattr(args, "jitter", 0.0),
         jitter_seed=getattr(args, "jitter_seed", 0),
-        ssp=_ssp_argument(args), **_mappings(args))
+        ssp=_ssp_argument(args), fmus=getattr(args, "fmus", "python"),
+        **_mappings(args))
 
 
 def _mappings(args) -> dict:
@@ -243,12 +254,13 @@ def _print_summary(summary: dict) -> None:
 def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
-    from .fmu_src.native import build_native_plant  # noqa: PLC0415
+    from .fmu_src.native import ensure_all_native  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
         print(path)
-    try:
-        print(build_native_plant(args.out))
+    try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0)
+        for path in ensure_all_native(args.out, force=True):
+            print(path)
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
         print(f"entry-cosim build: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
@@ -348,7 +360,7 @@ def cmd_sweep(args) -> int:
         axes.append(sw.parse_axis(key.strip(), values))
     base = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
                            fmu_dir=args.fmu_dir, stop_time=args.stop_time,
-                           ssp=_ssp_argument(args), **_mappings(args))
+                           ssp=_ssp_argument(args), fmus=args.fmus, **_mappings(args))
     res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, plots=not args.no_plot)
     names = [a.name for a in axes]
@@ -393,7 +405,7 @@ def run_cli(argv=None) -> int:
         return EXIT_USAGE if exc.code else EXIT_OK
     handler = {"build": cmd_build, "run": cmd_run, "mc": cmd_mc, "sweep": cmd_sweep,
                "reference": cmd_reference, "export-ssp": interop_cli.cmd_export_ssp,
-               "check": interop_cli.cmd_check}[args.command]
+               "check": interop_cli.cmd_check, "export-fmu": loop_fmu.cmd_export_fmu}[args.command]
     try:
         return handler(args)
     except (ConfigurationError, FmuLoadError) as exc:

@@ -86,6 +86,13 @@ class FmuComponent(Component):
     the FMU logs are kept (status, text); errors carry those at warning level and above.
     """
 
+    def __new__(cls, name=None, path=None, unzip_dir=None):
+        if cls is FmuComponent and path is not None and _fmi_version(path) == "3.0":
+            from .component3 import Fmu3Component  # noqa: PLC0415
+
+            return super().__new__(Fmu3Component)
+        return super().__new__(cls)
+
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
         from fmpy import extract, read_model_description  # noqa: PLC0415
 
@@ -122,14 +129,50 @@ class FmuComponent(Component):
         raw = _hot_functions(self._fmu)
         self._raw_set_real = raw["fmi2SetReal"]
         self._raw_do_step = raw["fmi2DoStep"]
+        # Arguments as ready-made ctypes objects for the untyped get/set functions (ctypes
+        # converts nothing then: 0.5 us a call instead of 1.2 us)
+        from ctypes import c_size_t, c_void_p  # noqa: PLC0415
+
+        self._c_component = c_void_p(self._component)
+        self._c_size_t = c_size_t
         self._groups = []  # (C getter, vr array, value array, count, is_real)
         for kind in _TYPES[:3]:
             vrs = [v.valueReference for v in outputs if v.type == kind]
             if vrs:
                 self._groups.append((raw[f"fmi2Get{kind}"], (fmi2ValueReference * len(vrs))(*vrs),
-                                     (ctype[kind] * len(vrs))(), len(vrs), kind == "Real"))
+                                     (ctype[kind] * len(vrs))(), c_size_t(len(vrs)),
+                                     kind == "Real"))
         self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
         self._initialized = False
+        self.get_outputs = self._fast_get_outputs()
+
+    def _fast_get_outputs(self):
+        """get_outputs as a closure over the ctypes objects of the common layouts (Reals only;
+        Reals then one Integer): the master calls it every communication step."""
+        groups = self._groups
+        comp, fail = self._c_component, self._fail
+        if len(groups) == 1 and groups[0][4]:
+            (g, vrs, vals, n, _), = groups
+
+            def reals():
+                status = g(comp, vrs, n, vals)
+                if status > 1:
+                    raise fail("fmi2Get", status)
+                return vals[:]
+            return reals
+        if len(groups) == 2 and groups[0][4] and not groups[1][4] and groups[1][3].value == 1:
+            (g, vrs, vals, n, _), (gi, ivrs, ivals, ni, _) = groups
+
+            def reals_and_one_integer():
+                status = g(comp, vrs, n, vals)
+                status2 = gi(comp, ivrs, ni, ivals)
+                if status > 1 or status2 > 1:
+                    raise fail("fmi2Get", max(status, status2))
+                out = vals[:]
+                out.append(float(ivals[0]))
+                return out
+            return reals_and_one_integer
+        return self.get_outputs
 
     def _make_instance(self) -> None:
         from fmpy.fmi2 import (  # noqa: PLC0415
@@ -232,18 +275,18 @@ class FmuComponent(Component):
                 raise ConfigurationError(f"{self.name}.{n}: not a Real input of {self.path.name}")
             vrs.append(var.valueReference)
         n = len(vrs)
-        return (self._fmi2ValueReference * n)(*vrs), n, (self._fmi2Real * n)()
+        return (self._fmi2ValueReference * n)(*vrs), self._c_size_t(n), (self._fmi2Real * n)()
 
     def set_inputs(self, handles, values) -> None:
         vrs, n, buf = handles
         buf[:] = values
-        status = self._raw_set_real(self._component, vrs, n, buf)
+        status = self._raw_set_real(self._c_component, vrs, n, buf)
         if status > 1:
             raise self._fail("fmi2SetReal", status)
 
     def get_outputs(self) -> list[float]:
         out = []
-        comp = self._component
+        comp = self._c_component
         for getter, vrs, vals, n, is_real in self._groups:
             status = getter(comp, vrs, n, vals)
             if status > 1:
@@ -294,13 +337,32 @@ def _hot_functions(fmu) -> dict:
                  "fmi2DoStep"):
         src = bound[name] if bound is not None else getattr(fmu.dll, name)
         f = getattr(lib, name)
-        f.argtypes, f.restype = src.argtypes, src.restype
+        if name == "fmi2DoStep":  # takes Python floats: typed
+            f.argtypes = src.argtypes
+        f.restype = src.restype  # get/set: untyped, called with ctypes objects only
         out[name] = f
     return out
 
 
+def _fmi_version(path) -> str | None:
+    """The fmiVersion attribute of an FMU's modelDescription.xml (None if unreadable)."""
+    import re  # noqa: PLC0415
+    import zipfile  # noqa: PLC0415
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            head = z.read("modelDescription.xml")[:4096].decode("utf-8", "replace")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+    m = re.search(r'fmiVersion\s*=\s*"([^"]+)"', head)
+    return m.group(1) if m else None
+
+
 def _check_value(label: str, var, value) -> list[str]:
-    if var.type == "Real":
+    from .component3 import kind  # noqa: PLC0415
+
+    vtype = kind(var.type)
+    if vtype == "Real":
         try:
             x = float(value)
         except (TypeError, ValueError):
@@ -311,14 +373,14 @@ def _check_value(label: str, var, value) -> list[str]:
         hi = float(var.max) if var.max is not None else math.inf
         if not lo <= x <= hi:
             return [f"{label} = {x:g}: outside [{lo:g}, {hi:g}]"]
-    elif var.type == "Integer":
+    elif vtype == "Integer":
         if isinstance(value, float) and not value.is_integer():
             return [f"{label} = {value!r}: not an integer"]
         try:
             int(value)
         except (TypeError, ValueError):
             return [f"{label} = {value!r}: not an integer"]
-    elif var.type == "Boolean" and not (isinstance(value, (bool, int))
+    elif vtype == "Boolean" and not (isinstance(value, (bool, int))
                                         or (isinstance(value, float) and value in (0.0, 1.0))):
         return [f"{label} = {value!r}: not a Boolean (true/false or 1/0)"]
     return []

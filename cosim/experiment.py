@@ -76,6 +76,9 @@ class EntryExperiment:
     # "component.name" of parameters set only where the FMU has them (defaults a study
     # adds, like the Monte Carlo gains, which a swapped guidance may not have)
     optional_parameters: tuple[str, ...] = ()
+    # Which of the project's pairs: "python" (EntryPlant, DragGuidance: pythonfmu) or
+    # "native" (EntryPlantC, DragGuidanceC: C, see native_pair.py). Only for FMUs not given.
+    fmus: str = "python"
 
     _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
     _MAPPINGS = ("plant_mapping", "controller_mapping")
@@ -158,6 +161,11 @@ class EntryExperiment:
         given = self.plant_fmu if component == "plant" else self.controller_fmu
         if given is not None:
             return Path(given)
+        if self.fmus == "native":
+            from .native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
+
+            return Path(self.fmu_dir) / (NATIVE_PLANT if component == "plant"
+                                         else NATIVE_CONTROLLER)
         return Path(self.fmu_dir) / (PLANT_FMU_NAME if component == "plant" else CONTROLLER_FMU_NAME)
 
     def own_fmu(self, component: str) -> bool:
@@ -238,6 +246,8 @@ def check(exp: EntryExperiment) -> None:
             problems.append(str(err))
             safe[name] = None if name == "controller_period" else 0.0
     problems += replace(exp, **safe).settings().problems()
+    if exp.fmus not in ("python", "native"):
+        problems.append(f"fmus = {exp.fmus!r}: must be python or native")
     if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
         problems.append(f"drag rate source {exp.drag_rate!r}: must be one of "
                         + ", ".join(interface.DRAG_RATE_SOURCES))

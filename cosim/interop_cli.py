@@ -52,6 +52,9 @@ def add_parsers(sub) -> None:
                    help="write parameter bindings as .ssv files instead of inline")
     e.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
+    e.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to pack: python (default) or native (C: "
+                        "EntryPlantC through its mapping, DragGuidanceC)")
 
     c = sub.add_parser("check", help="check an FMU against the interface contract "
                                      "(docs/interface.md)")
@@ -93,7 +96,8 @@ def cmd_export_ssp(args) -> int:
                           fmu_dir=args.fmu_dir, plant_parameters=params["plant"],
                           controller_parameters=params["controller"],
                           plant_mapping=args.plant_mapping,
-                          controller_mapping=args.controller_mapping)
+                          controller_mapping=args.controller_mapping,
+                          fmus=getattr(args, "fmus", "python"))
     system = describe(exp)
     out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
     print(out)

@@ -51,9 +51,16 @@ def fmu_is_current(path: Path, spec) -> bool:
     return module == f"{bundle_name(spec)}_slave"
 
 
-def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False) -> list[Path]:
-    """Build the project's FMUs into fmu_dir unless they are there and current."""
+def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False,
+                fmus: str = "python") -> list[Path]:
+    """Build the project's FMUs (the pair `fmus`: python, or native C) into fmu_dir unless
+    they are there and current; returns [plant, controller]."""
     from .fmu_src.build import SPECS, build_all  # noqa: PLC0415
+
+    if fmus == "native":
+        from .native_pair import ensure_native_fmus  # noqa: PLC0415
+
+        return ensure_native_fmus(fmu_dir, force)
 
     paths = [Path(fmu_dir) / f"{s.name}.fmu" for s in SPECS]
     if force or not all(fmu_is_current(p, s) for p, s in zip(paths, SPECS)):
@@ -202,11 +209,17 @@ def describe(exp) -> SystemDescription:
             raise ConfigurationError(f"{exp.ssp}: its components are {sorted(names)}; an "
                                      "entry experiment needs 'plant' and 'controller'")
         return system
+    fmus = getattr(exp, "fmus", "python")
     if exp.own_fmu("plant") or exp.own_fmu("controller"):
-        ensure_fmus(exp.fmu_dir)
+        ensure_fmus(exp.fmu_dir, fmus=fmus)
     for comp in COMPONENTS:
         if not exp.own_fmu(comp) and not exp.fmu_path(comp).is_file():
             raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
+    plant_mapping = getattr(exp, "plant_mapping", None)
+    if plant_mapping is None and fmus == "native" and exp.own_fmu("plant"):
+        from .fmu_src.native import native_mapping  # noqa: PLC0415
+
+        plant_mapping = native_mapping()  # EntryPlantC meets the contract through it
     return entry_loop_system(exp.fmu_path("plant"), exp.fmu_path("controller"),
-                             getattr(exp, "plant_mapping", None),
-                             getattr(exp, "controller_mapping", None), exp.parameters())
+                             plant_mapping, getattr(exp, "controller_mapping", None),
+                             exp.parameters())

@@ -213,7 +213,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
     ex.check_dispersed_names(base, [a.name for a in axes if not a.is_setting
                                     and not a.name.endswith(".drag_rate_source")], real=False)
     if base.own_fmu("plant") or base.own_fmu("controller"):
-        ex.ensure_fmus(base.fmu_dir)
+        ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cols = columns(axes)
