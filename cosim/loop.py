@@ -216,10 +216,10 @@ def describe(exp) -> SystemDescription:
         if not exp.own_fmu(comp) and not exp.fmu_path(comp).is_file():
             raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
     plant_mapping = getattr(exp, "plant_mapping", None)
-    if plant_mapping is None and fmus == "native" and exp.own_fmu("plant"):
-        from .fmu_src.native import native_mapping  # noqa: PLC0415
+    if plant_mapping is None and fmus == "native":  # EntryPlantC: through its own mapping
+        from .native_pair import plant_mapping_for  # noqa: PLC0415
 
-        plant_mapping = native_mapping()  # EntryPlantC meets the contract through it
+        plant_mapping = plant_mapping_for(exp.fmu_path("plant"))
     return entry_loop_system(exp.fmu_path("plant"), exp.fmu_path("controller"),
                              plant_mapping, getattr(exp, "controller_mapping", None),
                              exp.parameters())
