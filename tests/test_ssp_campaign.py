@@ -59,7 +59,7 @@ def test_sweep_of_an_ssp(fmu_dir, loop_ssp, tmp_path):
 
 def test_campaign_of_the_c_plant_through_its_mapping(fmu_dir, native_plant_fmu, tmp_path):
     """The native C plant, connected through its mapping (degrees, other names) in an SSP,
-    flies the same campaign as the Python plant: same downrange within 1 m."""
+    flies the same campaign as the Python plant: same downrange within 1 um."""
     from entry_cosim.fmu_src.native import native_mapping
 
     system = entry_loop_system(native_plant_fmu, fmu_dir / "DragGuidance.fmu", native_mapping())
@@ -72,4 +72,5 @@ def test_campaign_of_the_c_plant_through_its_mapping(fmu_dir, native_plant_fmu, 
     a, b = rows_of(tmp_path / "py" / "runs.csv"), rows_of(tmp_path / "c" / "runs.csv")
     for i in a:
         assert b[i]["status"] == "ok"
-        assert abs(float(a[i]["downrange_error_km"]) - float(b[i]["downrange_error_km"])) < 1e-3
+        # the C plant repeats the Python plant's arithmetic (tests/test_c_plant.py): 1 um
+        assert abs(float(a[i]["downrange_error_km"]) - float(b[i]["downrange_error_km"])) < 1e-9
