@@ -52,7 +52,7 @@ def test_model_description_follows_the_table(fmu_dir, name, table):
                 assert v.start in ("true", "false") and (v.start == "true") == bool(var.start)
             else:
                 assert v.start == str(var.start), var.name
-    assert md.defaultExperiment.stepSize == "0.1"
+    assert float(md.defaultExperiment.stepSize) == 0.1  # a string in newer fmpy, a float in 0.3.20
     assert float(md.defaultExperiment.startTime) == 0.0
 
 
