@@ -154,3 +154,25 @@ def test_telling_the_guidance_about_the_averaging_removes_the_lag(loop, fmu_dir)
     assert abs(told["downrange_error_km"] - inst["downrange_error_km"]) < 0.010
     assert told["drag_rate_estimate_error_rms"] < 3 * inst["drag_rate_estimate_error_rms"]
     assert lag["drag_rate_estimate_error_rms"] > 100 * inst["drag_rate_estimate_error_rms"]
+
+
+@pytest.mark.fmu
+def test_campaign_flies_with_latency_and_jitter(fmu_dir, tmp_path):
+    """mc takes the timing options as run does: every draw flown with the delayed command
+    (and jittered samples) ends where a single run of the same draw ends."""
+    from entry_cosim import campaign as mc
+
+    base = ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5, controller_period=1.0,
+                              latency=0.5, jitter=0.2, jitter_seed=3)
+    cfg = mc.CampaignConfig(runs=2, seed=5, base=base, floor=False)
+    res = mc.run_campaign(cfg, tmp_path / "mc", workers=0, progress=False, plots=False)
+    plain = mc.run_campaign(mc.CampaignConfig(runs=2, seed=5, floor=False, base=ex.EntryExperiment(
+        fmu_dir=fmu_dir, comm_step=0.5, controller_period=1.0)), tmp_path / "plain", workers=0,
+        progress=False, plots=False)
+    for row, other in zip(sorted(res.rows, key=lambda r: int(r["run"])),
+                          sorted(plain.rows, key=lambda r: int(r["run"]))):
+        assert row["status"] == "ok"
+        single = ex.run(cfg.run_experiment(cfg.draw(int(row["run"])))).summary
+        assert float(row["downrange_error_km"]) == pytest.approx(single["downrange_error_km"],
+                                                                 abs=1e-9)
+        assert float(row["downrange_error_km"]) != float(other["downrange_error_km"])
