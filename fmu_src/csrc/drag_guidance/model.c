@@ -345,6 +345,13 @@ void model_update(Instance *inst) {
     v[VR_DRAG_ERROR_ESTIMATE] = m->x1_hat;
     v[VR_DRAG_RATE_ERROR_ESTIMATE] = m->x2_hat;
     v[VR_DRAG_RATE_USED] = rate;
+#ifdef VR_RANGE_SCALE /* outputs of a newer variable table: what they are without its modes */
+    v[VR_RANGE_SCALE] = 1.0;
+#endif
+#ifdef VR_SPECIFIC_ENERGY
+    v[VR_SPECIFIC_ENERGY] = v[VR_RADIUS] != 0.0
+        ? 0.5 * v[VR_VELOCITY] * v[VR_VELOCITY] - m->mu / v[VR_RADIUS] : NAN;
+#endif
 }
 
 int model_do_step(Instance *inst, double t, double h) {
