@@ -271,6 +271,20 @@ def _fly_task(config_json: str, i: int, _unused=None) -> dict:
     return fly(config, i, on_worker(config.run_experiment(config.draw(i))))
 
 
+NATIVE_BATCH = 8  # runs per Dask task for the native pair
+
+
+def _fly_batch_task(config_json: str, ids: tuple, _unused=None) -> list[dict]:
+    """The Dask task of a batch of runs (the native pair): their rows, in order."""
+    config = config_from_json(config_json)
+    rows = []
+    for i in ids:
+        if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
+            os._exit(70)
+        rows.append(fly(config, i, on_worker(config.run_experiment(config.draw(i)))))
+    return rows
+
+
 def on_worker(exp: ex.EntryExperiment) -> ex.EntryExperiment:
     """The experiment with its FMU (or SSP) files replaced by this worker's copies."""
     plant, controller = _worker_fmus()
@@ -491,6 +505,28 @@ def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
         return {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
                 "status": "failed", "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
 
+    if base.fmus == "native" and base.ssp is None and len(todo) > 1:
+        # A native run takes ~25 ms, about a scheduler round trip: fly NATIVE_BATCH runs per
+        # task. A batch that fails as a task (it killed its worker twice) is flown again run
+        # by run below, so a run that kills its worker still takes no other run with it.
+        batches = [tuple(todo[k:k + NATIVE_BATCH]) for k in range(0, len(todo), NATIVE_BATCH)]
+        retry: list[int] = []
+
+        def record_batch(rows):
+            for row in rows or ():
+                record(row)
+
+        def failed_batch(first, exc):
+            retry.extend(next(b for b in batches if b[0] == first))
+            return None
+
+        run_tasks(_fly_batch_task, {b[0]: (payload, b, None) for b in batches}, record_batch,
+                  failed_batch, base.fmu_path("plant"), base.fmu_path("controller"),
+                  key=f"entry-batch-{tag}", workers=workers, scheduler=scheduler,
+                  client=client)
+        todo = sorted(retry)
+        if not todo:
+            return
     run_tasks(_fly_task, {i: (payload, i, None) for i in todo}, record, failed,
               base.fmu_path("plant"), base.fmu_path("controller"), key=f"entry-run-{tag}",
               workers=workers, scheduler=scheduler, client=client)

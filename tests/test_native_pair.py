@@ -139,3 +139,32 @@ def test_campaign_of_the_native_pair_gives_the_python_pairs_rows(tmp_path, fmu_d
                 continue
             assert abs(x - y) <= 1e-9, (a["run"], k, x, y)
     assert {r["status"] for r in rows["native"]} == {"ok"}
+
+
+def _rows(path):
+    with open(path) as fh:
+        return {r["run"]: r for r in csv.DictReader(fh)}
+
+
+@pytest.mark.slow
+def test_native_campaign_in_batches_equals_serial_and_a_killer_run_takes_no_other(
+        tmp_path, fmu_dir, native_plant_fmu, native_guidance_fmu, monkeypatch):
+    """The native pair flies mc.NATIVE_BATCH runs per Dask task. On 2 workers the rows are
+    the serial rows; a run that kills its worker (in a batch of others) is recorded failed
+    and every other run of its batch is flown again, run by run, and is right."""
+    def config():
+        return mc.CampaignConfig(runs=12, seed=0, dispersions=mc.TABLE_2,
+                                 base=EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
+
+    mc.run_campaign(config(), tmp_path / "serial", workers=0, progress=False, plots=False)
+    ref = _rows(tmp_path / "serial" / "runs.csv")
+    mc.run_campaign(config(), tmp_path / "two", workers=2, progress=False, plots=False)
+    assert _rows(tmp_path / "two" / "runs.csv") == ref
+    monkeypatch.setenv(mc.FAULT_KILL_RUN, "3")  # in the first batch (runs 0-7)
+    res = mc.run_campaign(config(), tmp_path / "kill", workers=2, progress=False, plots=False)
+    rows = _rows(tmp_path / "kill" / "runs.csv")
+    assert sorted(rows, key=int) == [str(i) for i in range(12)]
+    assert rows["3"]["status"] == "failed" and "KilledWorker" in rows["3"]["error"]
+    for i in set(ref) - {"3"}:
+        assert rows[i] == ref[i], i
+    assert res.summary["failed"] == 1
