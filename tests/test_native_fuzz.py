@@ -1,5 +1,5 @@
-"""Both native FMUs under abuse, through fmpy: random call orders, NaN/inf/huge values for
-inputs and parameters, unknown value references, steps after an error, many instances at
+"""Both native FMUs (FMI 2.0, and the FMI 3.0 builds) under abuse, through fmpy: random call
+orders, NaN/inf/huge values for inputs and parameters, unknown value references, steps after an error, many instances at
 once, thousands of instantiate/free cycles. Never a crash (it would take the test process
 with it), a hang (every call is bounded) or a leak; every refused call returns an FMI error
 status (discard or error) and logs a message that names the cause.
@@ -249,3 +249,78 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
         finally:
             comp._initialized = False
             comp.close()
+
+
+def _play3(fmu, unzip_dir, ops):
+    """The FMI 3.0 build under the same abuse (fmpy's FMU3Slave)."""
+    from fmpy.fmi1 import FMICallException
+
+    comp = FmuComponent("fuzz3", fmu, unzip_dir=unzip_dir)
+    s, msgs = comp._fmu, comp.messages
+    t = 0.0
+    try:
+        for op in ops:
+            msgs.clear()
+            kind = op[0]
+            try:
+                if kind == "setup":  # FMI 3.0: the start time comes with initialization
+                    s.enterInitializationMode(startTime=op[1])
+                    t = op[1]
+                elif kind == "enter":
+                    s.enterInitializationMode(startTime=0.0)
+                    t = 0.0
+                elif kind == "exit":
+                    s.exitInitializationMode()
+                elif kind == "terminate":
+                    s.terminate()
+                elif kind == "reset":
+                    s.reset()
+                    t = 0.0
+                elif kind == "set_real":
+                    s.setFloat64([op[1]], [op[2]])
+                elif kind == "set_string":
+                    s.setString([op[1]], [op[2]])
+                elif kind == "set_integer":
+                    s.setInt32([op[1]], [op[2]])
+                elif kind == "get_real":
+                    s.getFloat64(op[1])
+                elif kind == "get_integer":
+                    s.getInt32([op[1]])
+                elif kind == "get_string":
+                    s.getString([op[1]])
+                elif kind == "step":
+                    start = t if op[1] else op[2]
+                    h = abs(op[2]) if op[1] else 0.1
+                    s.doStep(start, h)
+                    t = start + h
+                elif kind == "state":
+                    state = s.getFMUState()
+                    s.setFMUState(state)
+                    s.freeFMUState(state)
+            except FMICallException as exc:
+                assert exc.status in (2, 3), (op, exc.status)
+                texts = [m for status, m in msgs if status >= 2]
+                assert texts and all(len(m) > 10 for m in texts), (op, msgs)
+                continue
+            assert not [m for status, m in msgs if status >= 3], (op, msgs)
+    finally:
+        comp.close()
+
+
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_fmi3_builds_under_random_call_sequences(unzipped3, data):
+    from fmpy import read_model_description
+
+    for fmu, folder in unzipped3.values():
+        n = len(read_model_description(str(fmu)).modelVariables)
+        _play3(fmu, folder, data.draw(_ops(n), label=fmu.stem))
+
+
+@pytest.fixture(scope="module")
+def unzipped3(native_fmi3, tmp_path_factory):
+    from fmpy import extract
+
+    return {role: (fmu, extract(str(fmu), str(tmp_path_factory.mktemp(f"fmi3_{role}"))))
+            for role, fmu in native_fmi3.items()}
