@@ -1,8 +1,8 @@
 """Both native FMUs (FMI 2.0, and the FMI 3.0 builds) under abuse, through fmpy: random call
-orders, NaN/inf/huge values for inputs and parameters, unknown value references, steps after an error, many instances at
-once, thousands of instantiate/free cycles. Never a crash (it would take the test process
-with it), a hang (every call is bounded) or a leak; every refused call returns an FMI error
-status (discard or error) and logs a message that names the cause.
+orders, NaN/inf/huge values for inputs and parameters, unknown value references, steps after
+an error, many instances at once, thousands of instantiate/free cycles. Never a crash (it
+would take the test process with it), a hang (every call is bounded) or a leak; every refused
+call returns an FMI error status (discard or error) and logs a message that names the cause.
 
 Hypothesis runs derandomized (the same examples on every machine) with a bounded number of
 examples; the sequences are short, so the whole module takes a few seconds."""
