@@ -21,6 +21,8 @@ from entry_cosim import experiment as ex
 from entry_cosim.cli import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 
+from . import paper_reference as pr
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -161,6 +163,17 @@ def test_serial_campaign_writes_everything(serial_reference):
     # the dispersions are real: they spread the end points
     errs = [float(r["downrange_error_km"]) for r in rows.values()]
     assert max(errs) - min(errs) > 1.0
+    # and each is applied as the paper means it: two runs against the loop written from
+    # the paper's equations with the paper's Monte Carlo gains (measured: ~1 um)
+    for i in ("0", "3"):
+        r = rows[i]
+        veh = pr.Vehicle(**{k: float(r[f"plant.{k}"]) for k in
+                            ("mass_factor", "density_factor", "cl_factor", "cd_factor")})
+        ref = pr.closed_loop(veh, gains=PAPER_MC_GAINS, h=0.5)
+        assert float(r["downrange_error_km"]) * 1e3 == pytest.approx(
+            ref.downrange - pr.TARGET_DOWNRANGE_M, abs=1.5e-5), i
+        assert float(r["altitude_error_km"]) * 1e3 == pytest.approx(
+            ref.altitude - pr.TABLE_1["hf_m"], abs=5e-7), i
 
 
 @pytest.mark.fmu
