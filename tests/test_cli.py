@@ -125,3 +125,28 @@ def test_interface_doc_is_current():
     from entry_cosim.fmu_src.docs import main
 
     assert main(["--check"]) == 0, "docs/interface.md is stale: run python -m entry_cosim.fmu_src.docs"
+
+
+def test_reference_command_writes_the_table_or_says_why_not(tmp_path, capsys, monkeypatch):
+    """`entry-cosim reference`: a table that meets the design's 1 mm rule (exit 0); a folder
+    as --out is refused in one line (exit 2); a design that cannot converge says so in one
+    line naming the targets and the last end errors (exit 1), no traceback."""
+    from entry_cosim.controller import reference_design as rd
+    from entry_cosim.controller.reference import ReferenceProfile
+
+    out = tmp_path / "ref.csv"
+    assert run_cli(["reference", "--out", str(out)]) == EXIT_OK
+    meta = ReferenceProfile.load(out).meta
+    assert abs(float(meta["end_downrange_error_m"])) < rd.END_TOLERANCE
+    assert abs(float(meta["end_altitude_error_m"])) < rd.END_TOLERANCE
+    capsys.readouterr()
+    assert run_cli(["reference", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "is a folder" in err and "Traceback" not in err and err.count("\n") == 1
+    targets = rd.ReferenceTargets
+    monkeypatch.setattr(rd, "ReferenceTargets", lambda: targets(downrange=5000.0e3))
+    assert run_cli(["reference", "--out", str(tmp_path / "never.csv")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("entry-cosim reference: error: reference design did not converge")
+    assert "downrange 5000000.000 m" in err and "last end errors" in err
+    assert "Traceback" not in err and not (tmp_path / "never.csv").exists()
