@@ -20,6 +20,25 @@ from . import interop_cli, loop_fmu
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 
+def _add_timing_arguments(p) -> None:
+    """A flight computer's timing (run, mc; sweep takes lists of the same)."""
+    p.add_argument("--latency", type=float, default=0.0, metavar="L",
+                   help="command latency [s]: the command computed from the sample at t_k is "
+                        "applied from t_k + L (a whole multiple of --comm-step, 0 <= L <= T_c; "
+                        "default 0)")
+    p.add_argument("--jitter", type=float, default=0.0, metavar="J",
+                   help="sample-time jitter [s]: each guidance sample moves by whole plant "
+                        "steps drawn uniformly within +-J (default 0)")
+    p.add_argument("--jitter-seed", type=int, default=0, metavar="S",
+                   help="seed of the jitter (default 0)")
+
+
+def _add_fmus_argument(p) -> None:
+    p.add_argument("--fmus", default="python", choices=("python", "native"),
+                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
+                        "default) or native (C: EntryPlantC, DragGuidanceC)")
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="entry-cosim",
@@ -39,15 +58,7 @@ def _parser() -> argparse.ArgumentParser:
                         "H with the command held")
     r.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
-    r.add_argument("--latency", type=float, default=0.0, metavar="L",
-                   help="command latency [s]: the command computed from the sample at t_k is "
-                        "applied from t_k + L (a whole multiple of --comm-step, 0 <= L <= T_c; "
-                        "default 0)")
-    r.add_argument("--jitter", type=float, default=0.0, metavar="J",
-                   help="sample-time jitter [s]: each guidance sample moves by whole plant "
-                        "steps drawn uniformly within +-J (default 0)")
-    r.add_argument("--jitter-seed", type=int, default=0, metavar="S",
-                   help="seed of the jitter (default 0)")
+    _add_timing_arguments(r)
     r.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"),
                    help="coupling: gauss-seidel (zero-delay loop, default) or jacobi "
                         "(one step of delay)")
@@ -68,9 +79,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write the paper's figures as PNG")
     r.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
                    help="where the project's FMUs are (built there if missing)")
-    r.add_argument("--fmus", default="python", choices=("python", "native"),
-                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
-                        "default) or native (C: EntryPlantC, DragGuidanceC)")
+    _add_fmus_argument(r)
     interop_cli.add_swap_arguments(r)
     interop_cli.add_parsers(sub)
     loop_fmu.add_parser(sub)
@@ -90,15 +99,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="guidance sample period [s] (default: the communication step)")
     m.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
-    m.add_argument("--latency", type=float, default=0.0, metavar="L",
-                   help="command latency [s]: the command computed from the sample at t_k is "
-                        "applied from t_k + L (a whole multiple of --comm-step, 0 <= L <= T_c; "
-                        "default 0)")
-    m.add_argument("--jitter", type=float, default=0.0, metavar="J",
-                   help="sample-time jitter [s]: each guidance sample moves by whole plant "
-                        "steps drawn uniformly within +-J (default 0)")
-    m.add_argument("--jitter-seed", type=int, default=0, metavar="S",
-                   help="seed of the jitter (default 0)")
+    _add_timing_arguments(m)
     m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     m.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
     m.add_argument("--stop-time", type=float, default=1000.0)
@@ -106,9 +107,7 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--controller", type=Path, metavar="PATH.fmu")
     interop_cli.add_swap_arguments(m)
     m.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
-    m.add_argument("--fmus", default="python", choices=("python", "native"),
-                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
-                        "default) or native (C: EntryPlantC, DragGuidanceC)")
+    _add_fmus_argument(m)
     m.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes on this machine (default: number of cores; "
                         "0: fly in this process)")
@@ -150,9 +149,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--controller", type=Path, metavar="PATH.fmu")
     interop_cli.add_swap_arguments(w)
     w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
-    w.add_argument("--fmus", default="python", choices=("python", "native"),
-                   help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
-                        "default) or native (C: EntryPlantC, DragGuidanceC)")
+    _add_fmus_argument(w)
     w.add_argument("--stop-time", type=float, default=1000.0)
     w.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes (default: number of cores; 0: in this process)")
