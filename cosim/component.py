@@ -61,6 +61,21 @@ _TYPES = ("Real", "Integer", "Boolean", "String")
 # single static pointer to "the" Python logger: with one callback per instance, every
 # message went to the newest instance's callback, and once that instance was freed the
 # next message from an older one called freed memory and crashed the process.)
+# FMI 3.0 type -> the FMI 2.0 kind the project's tables and checks speak
+KINDS = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer",
+         "Int16": "Integer", "Int8": "Integer", "UInt32": "Integer", "UInt64": "Integer",
+         "UInt16": "Integer", "UInt8": "Integer"}
+
+
+def kind(var_type: str) -> str:
+    """Real | Integer | Boolean | String | ... for a variable type of FMI 2.0 or 3.0."""
+    return KINDS.get(var_type, var_type)
+
+
+# The FMI 3.0 component class: component3 registers Fmu3Component here when it is imported
+# (the package imports it), so this module does not import the one that builds on it.
+FMI3_COMPONENT: list = []
+
 _LOG_SINKS: dict[int, list] = {}
 _LOG_IDS = itertools.count(1)
 _LOGGER = []
@@ -88,9 +103,7 @@ class FmuComponent(Component):
 
     def __new__(cls, name=None, path=None, unzip_dir=None):
         if cls is FmuComponent and path is not None and _fmi_version(path) == "3.0":
-            from .component3 import Fmu3Component  # noqa: PLC0415
-
-            return super().__new__(Fmu3Component)
+            return super().__new__(FMI3_COMPONENT[0])
         return super().__new__(cls)
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
@@ -359,8 +372,6 @@ def _fmi_version(path) -> str | None:
 
 
 def _check_value(label: str, var, value) -> list[str]:
-    from .component3 import kind  # noqa: PLC0415
-
     vtype = kind(var.type)
     if vtype == "Real":
         try:

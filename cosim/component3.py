@@ -14,19 +14,9 @@ import itertools
 from pathlib import Path
 from typing import Mapping
 
-from .component import FmuComponent, _LOG_IDS, _LOG_SINKS
+from .component import (FMI3_COMPONENT, KINDS, FmuComponent, _LOG_IDS, _LOG_SINKS,  # noqa: F401
+                        kind)
 from .errors import ComponentError, FmuLoadError
-
-# FMI 3.0 type -> the FMI 2.0 kind the project's tables and checks speak
-KINDS = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer",
-         "Int16": "Integer", "Int8": "Integer", "UInt32": "Integer", "UInt64": "Integer",
-         "UInt16": "Integer", "UInt8": "Integer"}
-
-
-def kind(var_type: str) -> str:
-    """Real | Integer | Boolean | String | ... for a variable type of FMI 2.0 or 3.0."""
-    return KINDS.get(var_type, var_type)
-
 
 _LOGGER3 = []
 
@@ -198,5 +188,6 @@ class Fmu3Component(FmuComponent):
 
 
 _ = itertools  # (the log ids come from component.py's counter)
+FMI3_COMPONENT[:] = [Fmu3Component]
 
 __all__ = ["Fmu3Component", "kind"]

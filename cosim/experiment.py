@@ -25,6 +25,7 @@ import numpy as np
 
 from .controller import GuidanceGains, ReferenceProfile
 from .controller.observer import DISCRETIZATIONS
+from .component import kind
 from .fmu_src import interface
 from .plant import PlantParameters, Termination
 
@@ -341,7 +342,7 @@ def _swapped_parameter(system: SystemDescription, comp: str, name: str, real: bo
     a = system.alias(comp, name)
     var = variables.get(a.variable if a is not None else name)
     return (var is not None and var.causality == "parameter"
-            and (not real or var.type == "Real"))
+            and (not real or kind(var.type) == "Real"))
 
 
 def open_master(exp: EntryExperiment) -> Master:
@@ -453,7 +454,8 @@ def finish(result: Result, master: Master) -> Result:
     if system is None:
         return result
     real = {f"{c.name}.{n}" for c in master.components for n, v in
-            getattr(c, "variables", {}).items() if v.causality == "output" and v.type == "Real"}
+            getattr(c, "variables", {}).items() if v.causality == "output"
+            and kind(v.type) == "Real"}
     t_end = locate_end(result, system, real)
     apply_aliases(result, system)
     if t_end is not None:

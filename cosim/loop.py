@@ -24,6 +24,7 @@ from pathlib import Path
 from .fmu_src import interface
 
 from .check import errors, refusal, resolve
+from .component import kind
 from .description import Alias, StopCondition, SystemDescription, translate_parameters
 from .errors import ConfigurationError, FmuLoadError
 from .mapping import FLIP, Mapping, load_mapping, parse_mapping
@@ -104,7 +105,7 @@ def _feeds(path, mapping: Mapping, resolved: Mapping):
     fed = {m.name: key for key, m in mapping.variables.items()}
     out = []
     for v in read_md(path).modelVariables:
-        if v.causality == "input" and v.type == "Real":
+        if v.causality == "input" and kind(v.type) == "Real":  # (Float64 in FMI 3.0)
             key = fed.get(v.name) or v.name
             if key in resolved.variables:
                 out.append((key, v.name, resolved.variables[key]))

@@ -305,7 +305,7 @@ def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = ""):
     converted through both sides' units. Returns (Mapped, problem or None, note or None).
     var: the FMU's ScalarVariable (fmpy) the key maps to."""
     cv = contract_variable(role, key)
-    if cv is None or cv.kind != "Real" or var.type != "Real":
+    if cv is None or cv.kind != "Real" or var.type not in ("Real", "Float64"):
         return Mapped(m.name, m.gain, m.offset, explicit=m.is_explicit), None, None
     cu, fu = cv.unit or "1", var.unit or ""
     shown = f"contract {key} [{cu}] and {where}{var.name} [{fu or 'no unit'}]"

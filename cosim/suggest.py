@@ -40,7 +40,7 @@ def _candidates(role: str):
 
 
 def _dims_ok(md, var, cv) -> tuple[bool, str]:
-    if cv.kind != "Real" or var.type != "Real":
+    if cv.kind != "Real" or var.type not in ("Real", "Float64"):
         return True, ""
     if not var.unit:
         return True, "declares no unit"

@@ -58,13 +58,15 @@ CPLANT_RENAMED = {
     "termination": "flight_end",
 }
 DEG_PER_RAD = 180.0 / math.pi
+# the contract's optional variables the C plant has: an integrating accelerometer
+CPLANT_OPTIONAL = ("accel_average_period",)
 
 
 def _native_plant_table() -> tuple[interface.Variable, ...]:
     out = []
     for v in interface.PLANT_VARIABLES:
-        if v.optional:  # like many third-party plants, it has no sensor model
-            continue
+        if v.optional and v.name not in CPLANT_OPTIONAL:  # like many third-party plants,
+            continue  # it has no noise model
         name = CPLANT_RENAMED.get(v.name, v.name)
         if v.name == "bank_angle":
             out.append(replace(v, name=name, unit="deg", start=0.0, description=(

@@ -175,3 +175,63 @@ def test_native_plant_discards_a_non_finite_input(native_plant_fmu):
     finally:
         comp.close()
     assert info.value.status == 2 and "bank_cmd_deg" in str(info.value)
+
+
+def _trace(result, name):
+    import numpy as np  # noqa: PLC0415
+
+    return np.asarray(result[name], float)
+
+
+@pytest.mark.parametrize("period,comm_step", [(1.0, 1.0), (0.37, 1.0), (0.03, 0.1)])
+def test_c_plant_integrating_accelerometer_equals_the_python_plant_open_loop(
+        native_plant_fmu, plant_fmu, period, comm_step):
+    """accel_average_period P: the window means (a cubic-Hermite quadrature over each RK4
+    substep, windows ending at t0 + j P) equal the Python plant's over the whole flight:
+    P = T_c, windows ending inside substeps (0.37 s) and several per substep (0.03 s with
+    substeps of 0.1 s). Measured: the drag and lift traces equal to the bit here (the same
+    operations); 1e-12 of the peak allows another compiler or libm."""
+    import numpy as np  # noqa: PLC0415
+
+    params = {**INCLINED, "accel_average_period": period}
+    py = open_loop(plant_fmu, "bank_angle", math.radians(60.0), params, comm_step,
+                   "termination")
+    c = open_loop(native_plant_fmu, "bank_cmd_deg", 60.0, params, comm_step, "flight_end")
+    assert py.final("plant.termination") == c.final("plant.flight_end") == 1
+    assert_same_end(py, c)
+    for py_name, c_name in (("drag_accel", "drag_acc"), ("lift_accel", "lift_acc")):
+        x, y = _trace(py, "plant." + py_name), _trace(c, "plant." + c_name)
+        assert len(x) == len(y)
+        assert np.max(np.abs(x - y)) <= 1e-12 * np.max(np.abs(x)), py_name
+    # the averaging is on: the output lags the true drag (by about P/2 on the rising part)
+    true = _trace(py, "plant.drag_accel_true")
+    assert np.max(np.abs(true - _trace(c, "plant.drag_acc"))) > 1e-3 * np.max(true) * period
+    # before the first window completes: the instantaneous drag at t0
+    assert c["plant.drag_acc"][0] == py["plant.drag_accel"][0] == true[0]
+
+
+def test_c_plant_integrating_accelerometer_equals_the_python_plant_closed_loop(
+        native_plant_fmu, plant_fmu, controller_fmu):
+    """T_c = 1 s, accel_average_period = 1 s, the guidance told (drag_average_period = 1 s):
+    the same flight with either plant (measured: end states equal to the bit)."""
+    import numpy as np  # noqa: PLC0415
+
+    comps = {}
+    for key, plant, conns, stop in (
+            ("py", plant_fmu, [Connection(*x) for x in interface.LOOP_CONNECTIONS],
+             "termination"),
+            ("c", native_plant_fmu, c_loop_connections(), "flight_end")):
+        fmus = [FmuComponent("plant", plant), FmuComponent("controller", controller_fmu)]
+        try:
+            master = Master(fmus, conns, {"plant": {"accel_average_period": 1.0},
+                                          "controller": {"drag_average_period": 1.0}})
+            comps[key] = master.run(Settings(comm_step=1.0, stop_signal=("plant", stop)))
+        finally:
+            for f in fmus:
+                f.close()
+    py, c = comps["py"], comps["c"]
+    assert py.final("plant.termination") == c.final("plant.flight_end") == 1
+    assert_same_end(py, c)
+    x, y = _trace(py, "plant.drag_accel"), _trace(c, "plant.drag_acc")
+    assert np.max(np.abs(x - y)) <= 1e-12 * np.max(np.abs(x))
+    assert np.max(np.abs(x - _trace(py, "plant.drag_accel_true"))) > 1e-3

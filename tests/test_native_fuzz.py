@@ -24,7 +24,8 @@ pytestmark = pytest.mark.fmu
 SPECIAL = [math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324, 0.0, -0.0, 1e-300]
 FLOATS = st.one_of(st.sampled_from(SPECIAL), st.floats(allow_nan=True, allow_infinity=True),
                    st.floats(-1e7, 1e7))
-WORDS = st.one_of(st.sampled_from(["observer", "measured", "exact", "euler", "rk4", ""]),
+WORDS = st.one_of(st.sampled_from(["observer", "measured", "exact", "euler", "rk4", "time",
+                                   "energy", ""]),
                   st.text(max_size=12))
 
 
@@ -37,6 +38,8 @@ def _ops(n_vars):
         st.tuples(st.just("set_real"), vr, FLOATS),
         st.tuples(st.just("set_string"), vr, WORDS),
         st.tuples(st.just("set_integer"), vr, st.integers(-2**31, 2**31 - 1)),
+        st.tuples(st.just("set_boolean"), vr, st.booleans()),
+        st.tuples(st.just("get_boolean"), vr),
         st.tuples(st.just("get_real"), st.lists(vr, max_size=5)),
         st.tuples(st.just("get_integer"), vr), st.tuples(st.just("get_string"), vr),
         st.tuples(st.just("step"), st.booleans(), FLOATS),
@@ -84,6 +87,10 @@ def _play(fmu, unzip_dir, ops):
                     s.setString([op[1]], [op[2]])
                 elif kind == "set_integer":
                     s.setInteger([op[1]], [op[2]])
+                elif kind == "set_boolean":
+                    s.setBoolean([op[1]], [op[2]])
+                elif kind == "get_boolean":
+                    s.getBoolean([op[1]])
                 elif kind == "get_real":
                     s.getReal(op[1])
                 elif kind == "get_integer":
@@ -103,8 +110,9 @@ def _play(fmu, unzip_dir, ops):
                 assert exc.status in (2, 3), (op, exc.status)
                 texts = [m for status, m in msgs if status >= 2]
                 assert texts and all(len(m) > 10 for m in texts), (op, msgs)
-                if kind in ("set_real", "set_string", "set_integer", "get_integer",
-                            "get_string") and op[1] >= n_vars:
+                if kind in ("set_real", "set_string", "set_integer", "set_boolean",
+                            "get_integer", "get_string", "get_boolean") and op[1] >= n_vars \
+                        and "not allowed in" not in texts[-1]:  # (a call refused in its mode)
                     assert f"value reference {op[1]}" in texts[-1], texts
                 continue
             # accepted: nothing at error level was logged
@@ -128,14 +136,26 @@ def test_random_call_sequences_never_crash_and_always_say_why(unzipped, data):
 
 @settings(max_examples=60, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-@given(values=st.lists(FLOATS, min_size=6, max_size=6), gain=FLOATS, h=FLOATS)
-def test_initialized_guidance_takes_any_inputs_and_gains(unzipped, values, gain, h):
-    """A sequence that gets past initialization: every input, a gain and the step size from
-    the abusive set. Either the step is taken (finite outputs or NaN, as the Python
-    guidance gives), or it is refused with the cause."""
-    ops = [("setup", 0.0), ("enter",), ("set_real", 9, gain), ("exit",)]
-    ops += [("set_real", vr, v) for vr, v in enumerate(values)]
-    ops += [("get_real", list(range(16, 27))), ("step", True, h), ("step", True, 0.1)]
+@given(values=st.lists(FLOATS, min_size=7, max_size=7), gain=FLOATS, h=FLOATS,
+       indexing=st.sampled_from(["time", "energy"]), update=st.booleans(),
+       window=st.one_of(st.just(0.0), FLOATS))
+def test_initialized_guidance_takes_any_inputs_and_gains(unzipped, values, gain, h, indexing,
+                                                         update, window):
+    """A sequence that gets past initialization: every input, a gain, the averaging window
+    and the step size from the abusive set, in either indexing, with or without the range
+    update. Either the step is taken (finite outputs or NaN, as the Python guidance gives),
+    or it is refused with the cause."""
+    from entry_cosim.fmu_src import interface
+
+    vr = {v.name: i for i, v in enumerate(interface.GUIDANCE_VARIABLES)}
+    inputs = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
+    outputs = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "output"]
+    ops = [("setup", 0.0), ("enter",), ("set_real", vr["l1"], gain),
+           ("set_real", vr["drag_average_period"], window),
+           ("set_string", vr["indexing"], indexing),
+           ("set_boolean", vr["range_update"], update), ("exit",)]
+    ops += [("set_real", i, v) for i, v in zip(inputs, values)]
+    ops += [("get_real", outputs), ("step", True, h), ("step", True, 0.1)]
     fmu, folder = unzipped["DragGuidanceC"]
     _play(fmu, folder, ops)
 

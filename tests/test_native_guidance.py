@@ -35,7 +35,12 @@ def test_validates_with_the_contract_names_units_and_reference_table(native_guid
         assert (var[v.name].unit or "") == (v.unit if v.kind == "Real" else "")
         if v.start is not None:
             start = var[v.name].start
-            assert (float(start) == v.start) if v.kind == "Real" else (start == v.start)
+            if v.kind == "Real":
+                assert float(start) == v.start, v.name
+            elif v.kind == "Boolean":
+                assert (start in ("true", "1", True)) == v.start, v.name
+            else:
+                assert start == v.start, v.name
     assert md.defaultExperiment.stepSize == "0.1"
     assert md.coSimulation.canGetAndSetFMUstate and not md.coSimulation.canSerializeFMUstate
     assert not md.coSimulation.needsExecutionTool
@@ -121,6 +126,19 @@ CASES = {
     **{f"Tc={tc:g},{disc}": {"controller_period": tc,
                              "controller_parameters": {"observer_discretization": disc}}
        for tc in (0.5, 1.0) for disc in ("exact", "euler", "rk4")},
+    # the guidance modes (controller/modes.py) and the averaging accelerometer told to it
+    "energy": {"controller_parameters": {"indexing": "energy"}},
+    "energy,update,dispersed": {
+        "plant_parameters": {"density_factor": 1.1, "cd_factor": 0.9},
+        "controller_parameters": {"indexing": "energy", "range_update": True}},
+    "time,update,dispersed": {
+        "plant_parameters": {"density_factor": 1.1, "cd_factor": 0.9},
+        "controller_parameters": {"range_update": True}},
+    "averaged,Tc=1": {"controller_period": 1.0, "plant_parameters": {"accel_average_period": 1.0},
+                      "controller_parameters": {"drag_average_period": 1.0}},
+    "averaged,energy,Tc=1": {
+        "controller_period": 1.0, "plant_parameters": {"accel_average_period": 1.0},
+        "controller_parameters": {"drag_average_period": 1.0, "indexing": "energy"}},
 }
 
 
@@ -131,7 +149,14 @@ def test_closed_loop_equals_the_python_guidance(case, plant_fmu, controller_fmu,
     its own peak (measured: at most 1.1e-12, in bank_cos of the noisy case; 2e-14 in the
     observer states; the difference is the last bits of numpy's BLAS 2x2 products and of
     scipy's expm against the C code). With `euler` the arithmetic is the same IEEE sequence
-    (same libm, no matrix products): bit-identical."""
+    (same libm, no matrix products): bit-identical.
+
+    The modes and the told averaging accelerometer (measured, worst column relative to its
+    peak): energy indexing 2.1e-14; time + range update (density x1.1, C_D x0.9: the scale
+    moves 7.9 % off 1, 5.2 % with energy indexing) 1.1e-11; averaged T_c = 1 s, time 2.2e-14 and energy 2.2e-14; energy +
+    range update dispersed 9.7e-10 in bank_angle: the first last-bit difference (t = 33 s)
+    is amplified by the saturating loop near the end of the flight (4.9e-12 m/s2 in the drag
+    error, 5e-9 m in downrange at t = 231 s), so that case gets 3e-9."""
     kw = CASES[case]
     py, py_error = _fly(EntryExperiment(plant_fmu=plant_fmu, controller_fmu=controller_fmu, **kw))
     c, c_error = _fly(EntryExperiment(plant_fmu=plant_fmu, controller_fmu=native_guidance_fmu,
@@ -144,12 +169,18 @@ def test_closed_loop_equals_the_python_guidance(case, plant_fmu, controller_fmu,
         assert py.summary["termination"] == c.summary["termination"] == "velocity-trigger"
     assert len(py.result.time) == len(c.result.time)
     assert set(py.result.columns) == set(c.result.columns)
+    worst = {}
     for name, x in py.result.columns.items():
         y = c.result.columns[name]
         if "euler" in case:
             assert np.array_equal(x, y, equal_nan=True), name
         scale = max(1e-300, float(np.nanmax(np.abs(x))))
-        assert np.nanmax(np.abs(x - y)) <= 1e-10 * scale, name
+        worst[name] = float(np.nanmax(np.abs(x - y))) / scale
+    bound = 3e-9 if case == "energy,update,dispersed" else 1e-10
+    for name, w in worst.items():
+        assert w <= bound, (name, w)
+    if "update" in case:  # a draw where the update matters: the scale moves off 1
+        assert np.nanmax(np.abs(py.result.columns["controller.range_scale"] - 1.0)) > 0.01
     assert c.summary["downrange_error_km"] == pytest.approx(py.summary["downrange_error_km"],
                                                             rel=1e-9, abs=1e-9)
 
@@ -182,16 +213,17 @@ def _messages(fmu, parameters, steps=()):
     return None, ()
 
 
-GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0]
+GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5]  # ..., drag_rate, downrange
 
 
 @pytest.mark.parametrize("parameters,steps", [
     ({"eps": 0.0, "mu": 0.0, "observer_discretization": "trapezoid"}, []),
     ({"drag_rate_source": "guess"}, []),
-    ({}, [(GOOD, 0.1), ([math.nan, 0.01, 6000.0, math.inf, 3.52e6, 0.0], 0.1)]),
-    ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0], 0.1)]),
+    ({"indexing": "altitude", "range_update": True, "eps0": 0.0}, []),
+    ({}, [(GOOD, 0.1), ([math.nan, 0.01, 6000.0, math.inf, 3.52e6, 0.0, math.nan], 0.1)]),
+    ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
     ({"observer_discretization": "euler"}, [(GOOD, 1.0)] * 40),
-], ids=["bad-parameters", "bad-source", "non-finite-input", "negative-velocity", "divergence"])
+], ids=["bad-parameters", "bad-source", "bad-modes", "non-finite-input", "negative-velocity", "divergence"])
 def test_error_messages_are_the_python_guidance_messages(controller_fmu, native_guidance_fmu,
                                                          parameters, steps):
     where_py, msgs_py = _messages(controller_fmu, parameters, steps)
@@ -216,7 +248,7 @@ def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_f
     log = _Texts(messages)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ins = [vr[n] for n in ("drag_accel", "lift_accel", "velocity", "flight_path_angle",
-                           "radius", "drag_rate")]
+                           "radius", "drag_rate", "downrange")]
     outs = [vr["bank_angle"], vr["drag_error_estimate"], vr["drag_rate_error_estimate"]]
     try:
         s.setupExperiment(startTime=0.0)

@@ -74,8 +74,13 @@ def test_native_pair_equals_the_python_pair(fmu_dir, native_plant_fmu, native_gu
     assert c.summary["plant_fmu"].endswith("EntryPlantC.fmu")
     assert c.summary["controller_fmu"].endswith("DragGuidanceC.fmu")
     assert len(py.result.time) == len(c.result.time)
-    for name, y in c.result.columns.items():
-        x = py.result.columns[name]
+    # c also has EntryPlantC's own names; it has no true-acceleration outputs (optional)
+    assert set(py.result.columns) - set(c.result.columns) == {"plant.drag_accel_true",
+                                                              "plant.lift_accel_true"}
+    for name, x in py.result.columns.items():
+        if name not in c.result.columns:
+            continue
+        y = c.result.columns[name]
         assert np.nanmax(np.abs(x - y)) <= 1e-10 * max(1e-300, np.nanmax(np.abs(x))), name
 
 

@@ -26,12 +26,20 @@
 #include "expm3.h"
 
 #define DIVERGENCE_LIMIT 1.0e6
-#define N_COLUMNS 10
+#define N_COLUMNS 13 /* controller/reference.py COLUMNS; later ones are skipped */
+#define C_TIME 0
+#define C_VELOCITY 5
+#define C_DOWNRANGE 7
+#define C_ENERGY 10
+#define C_SLOPE 11
+#define C_CURVATURE 12
+#define K_MIN 0.5
+#define K_MAX 2.0
 #define REFERENCE_FILE "reference_trajectory.csv"
 
 static const char *const METHODS[] = {"exact", "euler", "rk4"};
 static const int INPUTS[] = {VR_DRAG_ACCEL, VR_LIFT_ACCEL, VR_VELOCITY, VR_FLIGHT_PATH_ANGLE,
-                             VR_RADIUS, VR_DRAG_RATE};
+                             VR_RADIUS, VR_DRAG_RATE, VR_DOWNRANGE};
 
 /* ---- the reference profile (controller/reference.py) ------------------------------- */
 
@@ -131,6 +139,57 @@ static int load_reference(Instance *inst, ModelStatic *ref) {
             o[5] = 6.0 * a - 3.0 * b + 0.5 * c;
         }
     }
+    {   /* the nodes' time, downrange and the energy index (controller/modes.py) */
+        int n1 = ref->n + 1;
+        size_t k;
+        double v_f;
+        ref->time = (double *)malloc((size_t)n1 * sizeof(double));
+        ref->downrange = (double *)malloc((size_t)n1 * sizeof(double));
+        ref->e = (double *)malloc((size_t)n1 * sizeof(double));
+        ref->eh = (double *)malloc((size_t)ref->n * sizeof(double));
+        ref->ecoef = (double *)malloc((size_t)ref->n * 6 * sizeof(double));
+        ref->range_to_go = (double *)malloc((size_t)n1 * sizeof(double));
+        ref->velocity = (double *)malloc((size_t)n1 * sizeof(double));
+        if (!ref->time || !ref->downrange || !ref->e || !ref->eh || !ref->ecoef
+            || !ref->range_to_go || !ref->velocity) {
+            log_message(inst, ST_ERROR, "%s: out of memory", path);
+            goto fail;
+        }
+        for (k = 0; k < (size_t)n1; k++) {
+            const double *row = rows + k * N_COLUMNS;
+            ref->time[k] = row[C_TIME];
+            ref->downrange[k] = row[C_DOWNRANGE];
+            ref->e[k] = row[C_ENERGY];
+            ref->velocity[k] = row[C_VELOCITY];
+            if (k > 0 && !(ref->e[k] - ref->e[k - 1] < 0.0)) {
+                log_message(inst, ST_ERROR, "%s: reference table: energy must decrease "
+                            "strictly", path);
+                goto fail;
+            }
+        }
+        for (k = 0; k < (size_t)n1; k++)
+            ref->range_to_go[k] = ref->downrange[n1 - 1] - ref->downrange[k];
+        for (k = 0; k < (size_t)ref->n; k++) {
+            const double *r0 = rows + k * N_COLUMNS, *r1 = r0 + N_COLUMNS;
+            double h = r1[C_ENERGY] - r0[C_ENERGY];
+            double y0 = r0[1], d0 = r0[C_SLOPE], dd0 = r0[C_CURVATURE];
+            double y1 = r1[1], d1 = r1[C_SLOPE], dd1 = r1[C_CURVATURE];
+            double c0 = y0, c1 = h * d0, c2 = 0.5 * h * h * dd0;
+            double a = y1 - (c0 + c1 + c2);
+            double b = h * d1 - (c1 + 2.0 * c2);
+            double c = h * h * dd1 - 2.0 * c2;
+            double *o = ref->ecoef + 6 * k;
+            ref->eh[k] = h;
+            o[0] = c0; o[1] = c1; o[2] = c2;
+            o[3] = 10.0 * a - 4.0 * b + 0.5 * c;
+            o[4] = -15.0 * a + 7.0 * b - c;
+            o[5] = 6.0 * a - 3.0 * b + 0.5 * c;
+        }
+        ref->efirst[0] = rows[1]; ref->efirst[1] = rows[C_SLOPE];
+        ref->efirst[2] = rows[C_CURVATURE];
+        v_f = ref->velocity[n1 - 1];
+        ref->mu_over_rf = 0.5 * v_f * v_f - ref->e[n1 - 1];
+    }
     free(rows);
     return 0;
 fail:
@@ -152,6 +211,73 @@ static void reference_drag(const ModelStatic *ref, double t, double out[3]) {
     out[0] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
     out[1] = (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) / h;
     out[2] = (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
+}
+
+/* R*(t) = S*_f - S*(t), S* linear between nodes, held at the ends (modes.time_range_to_go,
+   numpy's interp) */
+static double time_range_to_go(const ModelStatic *ref, double t) {
+    const double *x = ref->time, *y = ref->downrange;
+    int n1 = ref->n + 1, lo = 0, hi = n1 - 1;
+    double slope, out;
+    if (!(t == t)) return NAN;
+    if (t <= x[0]) return y[n1 - 1] - y[0];
+    if (t >= x[n1 - 1]) return y[n1 - 1] - y[n1 - 1];
+    while (hi - lo > 1) { /* x[lo] <= t < x[hi] */
+        int mid = (lo + hi) / 2;
+        if (x[mid] <= t) lo = mid; else hi = mid;
+    }
+    slope = (y[lo + 1] - y[lo]) / (x[lo + 1] - x[lo]);
+    out = slope * (t - x[lo]) + y[lo];
+    if (out != out) out = slope * (t - x[lo + 1]) + y[lo + 1];
+    return y[n1 - 1] - out;
+}
+
+/* the interval i and fraction s of an energy strictly between the first and last nodes
+   (EnergyReference._locate) */
+static int energy_locate(const ModelStatic *ref, double energy, double *s) {
+    int lo = 0, hi = ref->n; /* e[lo] >= energy > e[hi] */
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (ref->e[mid] >= energy) lo = mid; else hi = mid;
+    }
+    *s = (energy - ref->e[lo]) / ref->eh[lo];
+    return lo;
+}
+
+/* D*(E), D*_E, D*_EE (EnergyReference.drag) */
+static void energy_drag(const ModelStatic *ref, double energy, double out[3]) {
+    double s, h, ds;
+    const double *c;
+    int i;
+    if (energy >= ref->e[0]) { memcpy(out, ref->efirst, 3 * sizeof(double)); return; }
+    if (energy <= ref->e[ref->n]) { out[0] = ref->last; out[1] = 0.0; out[2] = 0.0; return; }
+    if (energy != energy) { out[0] = out[1] = out[2] = NAN; return; }
+    i = energy_locate(ref, energy, &s);
+    c = ref->ecoef + 6 * i;
+    h = ref->eh[i];
+    out[0] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+    ds = c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
+    out[1] = ds / h;
+    out[2] = (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
+}
+
+/* R*_trig(E, r) = R*(E) - g_f (r - r*(E)) / D*_f (EnergyReference.range_to_trigger) */
+static double energy_range_to_trigger(const ModelStatic *ref, double energy, double r,
+                                      double mu) {
+    double rtg, v, s, r_f, g_f, dr;
+    int i;
+    if (energy >= ref->e[0]) { rtg = ref->range_to_go[0]; v = ref->velocity[0]; }
+    else if (energy <= ref->e[ref->n]) { rtg = 0.0; v = ref->velocity[ref->n]; }
+    else if (energy != energy) return NAN;
+    else {
+        i = energy_locate(ref, energy, &s);
+        rtg = ref->range_to_go[i] + s * (ref->range_to_go[i + 1] - ref->range_to_go[i]);
+        v = ref->velocity[i] + s * (ref->velocity[i + 1] - ref->velocity[i]);
+    }
+    r_f = mu / ref->mu_over_rf;
+    g_f = mu / (r_f * r_f);
+    dr = r - mu / (0.5 * v * v - energy);
+    return rtg - g_f * dr / ref->last;
 }
 
 /* ---- the law (controller/guidance.py) ---------------------------------------------- */
@@ -242,7 +368,11 @@ int model_instantiate(Instance *inst) {
 }
 
 void model_free(Instance *inst) {
-    if (inst->fixed) free(inst->fixed->coef);
+    if (inst->fixed) {
+        free(inst->fixed->coef); free(inst->fixed->time); free(inst->fixed->downrange);
+        free(inst->fixed->e); free(inst->fixed->eh); free(inst->fixed->ecoef);
+        free(inst->fixed->range_to_go); free(inst->fixed->velocity);
+    }
     free(inst->fixed);
     inst->fixed = NULL;
 }
@@ -270,6 +400,7 @@ int model_exit_initialization(Instance *inst) {
     const double *v = inst->real;
     const char *src = inst->string[VR_DRAG_RATE_SOURCE];
     const char *disc = inst->string[VR_OBSERVER_DISCRETIZATION];
+    const char *idx = inst->string[VR_INDEXING];
     char problems[900] = "";
     size_t i;
     for (i = 0; i < sizeof gains / sizeof gains[0]; i++) {
@@ -277,6 +408,12 @@ int model_exit_initialization(Instance *inst) {
         if (!isfinite(x) || x <= 0.0)
             problem(problems, sizeof problems, VAR_NAMES[gains[i]], x,
                     "must be a finite number > 0");
+    }
+    {
+        double x = v[VR_DRAG_AVERAGE_PERIOD];
+        if (!isfinite(x) || x < 0.0)
+            problem(problems, sizeof problems, "drag_average_period", x,
+                    "must be a finite number >= 0");
     }
     if (!src || (strcmp(src, "observer") != 0 && strcmp(src, "measured") != 0)) {
         size_t len = strlen(problems);
@@ -288,20 +425,20 @@ int model_exit_initialization(Instance *inst) {
         snprintf(problems + len, sizeof problems - len, "%sobserver_discretization = '%.200s': "
                  "must be one of exact, euler, rk4", len ? "; " : "", disc ? disc : "");
     }
-#ifdef VR_INDEXING /* guidance modes of a newer variable table, not in this C code yet */
-    if (inst->string[VR_INDEXING] && strcmp(inst->string[VR_INDEXING], "time") != 0) {
+    if (!idx || (strcmp(idx, "time") != 0 && strcmp(idx, "energy") != 0)) {
         size_t len = strlen(problems);
-        snprintf(problems + len, sizeof problems - len, "%sindexing = '%.100s': only 'time' is "
-                 "implemented in " MODEL_IDENTIFIER, len ? "; " : "", inst->string[VR_INDEXING]);
+        snprintf(problems + len, sizeof problems - len, "%sindexing = '%.200s': must be one "
+                 "of time, energy", len ? "; " : "", idx ? idx : "");
     }
-#endif
-#ifdef VR_RANGE_UPDATE
-    if (inst->boolean[VR_RANGE_UPDATE]) {
-        size_t len = strlen(problems);
-        snprintf(problems + len, sizeof problems - len, "%srange_update = True: not "
-                 "implemented in " MODEL_IDENTIFIER, len ? "; " : "");
+    {
+        double tau = v[VR_RANGE_UPDATE_TIME_CONSTANT], freeze = v[VR_RANGE_UPDATE_FREEZE_RANGE];
+        if (!isfinite(tau) || tau <= 0.0)
+            problem(problems, sizeof problems, "range_update_time_constant", tau,
+                    "must be a finite number > 0 s");
+        if (!isfinite(freeze) || freeze < 0.0)
+            problem(problems, sizeof problems, "range_update_freeze_range", freeze,
+                    "must be a finite number >= 0 m");
     }
-#endif
     if (problems[0]) {
         snprintf(inst->error, sizeof inst->error, "invalid parameters: %s", problems);
         log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
@@ -313,6 +450,14 @@ int model_exit_initialization(Instance *inst) {
     m->hs = v[VR_SCALE_HEIGHT]; m->mu = v[VR_MU];
     m->measured = strcmp(src, "measured") == 0;
     m->method = method_of(disc);
+    m->window = v[VR_DRAG_AVERAGE_PERIOD];
+    m->energy = strcmp(idx, "energy") == 0;
+    m->update = inst->boolean[VR_RANGE_UPDATE] != 0;
+    m->tau = v[VR_RANGE_UPDATE_TIME_CONSTANT];
+    m->freeze = v[VR_RANGE_UPDATE_FREEZE_RANGE];
+    m->k = 1.0;
+    m->frozen = 0;
+    m->energy_now = NAN;
     m->m[0][0] = -m->l1 / m->eps;
     m->m[0][1] = 1.0;
     m->m[1][0] = -m->l2 / pow(m->eps, 2.0);
@@ -323,17 +468,68 @@ int model_exit_initialization(Instance *inst) {
     return 0;
 }
 
+/* (D, L) at t from their means over [t - P, t] (guidance.window_mean_to_now) */
+static void window_mean_to_now(double *drag, double *lift, double rate, double ddot,
+                               double window) {
+    double mean = *drag, d = mean + rate * window / 2.0 - ddot * window * window / 6.0;
+    *lift = mean != 0.0 ? *lift * (d / mean) : *lift;
+    *drag = d;
+}
+
+/* The outputs at the current time and inputs, as fmu_src/drag_guidance.py::_update_outputs:
+   where Python divides by zero (or takes the sine of an infinite angle) the values not yet
+   computed stay NaN. */
 void model_update(Instance *inst) {
     ModelState *m = &inst->state;
-    double *v = inst->real, ref[3], x1, rate, f, g0, cmd[3];
+    double *v = inst->real, ref[3] = {NAN, NAN, NAN}, d_e[3], cmd[3] = {NAN, NAN, NAN};
+    double x1 = NAN, rate = NAN, energy = NAN, f, g0, k;
+    double drag = v[VR_DRAG_ACCEL], lift = v[VR_LIFT_ACCEL], vel = v[VR_VELOCITY];
+    double gamma = v[VR_FLIGHT_PATH_ANGLE], r = v[VR_RADIUS];
     if (!m->ready) return;
-    reference_drag(inst->fixed, inst->time, ref);
-    x1 = v[VR_DRAG_ACCEL] - ref[0];
+    k = m->update ? m->k : 1.0;
+    if (r == 0.0) goto done;
+    energy = 0.5 * vel * vel - m->mu / r;
+    if (m->window != 0.0) { /* an integrating accelerometer's mean, brought forward to t_k */
+        double now_rate, now_ddot;
+        if (m->energy) { /* the nominal drag-rate model (Eq. 9) */
+            double g, sg;
+            if (r * r == 0.0 || vel == 0.0 || isinf(gamma)) goto done;
+            g = m->mu / (r * r);
+            sg = sin(gamma);
+            now_rate = drag * (-vel * sg / m->hs - 2.0 * drag / vel - 2.0 * g * sg / vel);
+            now_ddot = 0.0;
+        } else { /* the guidance's own estimate D*' + xh2, and D*'' */
+            double t3[3];
+            reference_drag(inst->fixed, inst->time, t3);
+            now_rate = k * t3[1] + m->x2_hat;
+            now_ddot = k * t3[2];
+        }
+        window_mean_to_now(&drag, &lift, now_rate, now_ddot, m->window);
+    }
+    if (m->energy) { /* (D*, D*_eff', D*_eff'') of the energy-indexed law (modes.py E4, E5) */
+        if (r * r == 0.0 || isinf(gamma)) goto done;
+        energy_drag(inst->fixed, energy, d_e);
+        ref[0] = d_e[0];
+        ref[1] = d_e[1] * (-drag * vel);
+    } else {
+        reference_drag(inst->fixed, inst->time, ref);
+    }
+    ref[0] = k * ref[0];
+    ref[1] = k * ref[1];
+    x1 = drag - ref[0];
     rate = m->measured ? v[VR_DRAG_RATE] : ref[1] + m->x2_hat;
-    if (!drag_dynamics(v[VR_DRAG_ACCEL], v[VR_LIFT_ACCEL], v[VR_VELOCITY],
-                       v[VR_FLIGHT_PATH_ANGLE], v[VR_RADIUS], m->hs, m->mu, &f, &g0)
+    if (m->energy) { /* D*_eff'' needs the drag rate the law uses */
+        double g = m->mu / (r * r), e_dot = -drag * vel;
+        double e_ddot = -(rate * vel - drag * (drag + g * sin(gamma)));
+        ref[2] = k * (d_e[2] * e_dot * e_dot + d_e[1] * e_ddot);
+    } else if (k != 1.0) {
+        ref[2] = k * ref[2];
+    }
+    if (!drag_dynamics(drag, lift, vel, gamma, r, m->hs, m->mu, &f, &g0)
         || !guidance_law(m, f, g0, ref[2], x1, rate - ref[1], cmd))
         cmd[0] = cmd[1] = cmd[2] = NAN;
+done:
+    m->energy_now = energy;
     v[VR_BANK_ANGLE] = cmd[2];
     v[VR_BANK_COS] = cmd[1];
     v[VR_BANK_COS_UNSATURATED] = cmd[0];
@@ -345,6 +541,23 @@ void model_update(Instance *inst) {
     v[VR_DRAG_ERROR_ESTIMATE] = m->x1_hat;
     v[VR_DRAG_RATE_ERROR_ESTIMATE] = m->x2_hat;
     v[VR_DRAG_RATE_USED] = rate;
+    v[VR_RANGE_SCALE] = k;
+    v[VR_SPECIFIC_ENERGY] = energy;
+}
+
+/* the filtered, frozen scale k over one sample period (modes.RangeUpdate.step) */
+static void range_update_step(ModelState *m, double ref_togo, double togo, double period) {
+    double alpha, raw;
+    if (m->frozen) return;
+    if (togo < m->freeze) { m->frozen = 1; return; }
+    alpha = 1.0 - exp(-period / m->tau);
+    if (togo <= 0.0) raw = K_MAX;
+    else {
+        double q = ref_togo / togo;
+        q = q > K_MIN ? q : K_MIN; /* Python's max(K_MIN, q), min(K_MAX, .) */
+        raw = q < K_MAX ? q : K_MAX;
+    }
+    m->k += alpha * (raw - m->k);
 }
 
 int model_do_step(Instance *inst, double t, double h) {
@@ -378,6 +591,12 @@ int model_do_step(Instance *inst, double t, double h) {
     z2 = m->x2_hat;
     m->x1_hat = m->coef[0] * z1 + m->coef[1] * z2 + m->coef[4] * x1;
     m->x2_hat = m->coef[2] * z1 + m->coef[3] * z2 + m->coef[5] * x1;
+    if (m->update) {
+        double ref_togo = m->energy
+            ? energy_range_to_trigger(inst->fixed, m->energy_now, v[VR_RADIUS], m->mu)
+            : time_range_to_go(inst->fixed, inst->time);
+        range_update_step(m, ref_togo, v[VR_TARGET_DOWNRANGE] - v[VR_DOWNRANGE], h);
+    }
     if (!(fabs(m->x1_hat) <= DIVERGENCE_LIMIT && fabs(m->x2_hat) <= DIVERGENCE_LIMIT)) {
         snprintf(inst->error, sizeof inst->error, "observer diverged at t = %s s (step %s s, "
                  "%s)", py_repr(t, b, sizeof b), py_repr(h, a, sizeof a), METHODS[m->method]);

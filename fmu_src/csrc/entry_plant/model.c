@@ -128,6 +128,51 @@ static int first_event(const ModelState *p, const double *x, const double *k1, c
     return best;
 }
 
+/* h times the integral from 0 to s of the cubic Hermite interpolant (y0, d0)-(y1, d1), the
+   slopes d0, d1 already times h (flight.py _accumulate's integral(s)) */
+static double integral_hermite(double s, double h, double y0, double d0, double y1,
+                               double d1) {
+    double s2 = s * s, s3 = s2 * s, s4 = s2 * s2;
+    return h * ((0.5 * s4 - s3 + s) * y0 + (0.25 * s4 - 2.0 * s3 / 3.0 + 0.5 * s2) * d0
+                + (s3 - 0.5 * s4) * y1 + (0.25 * s4 - s3 / 3.0) * d1);
+}
+
+/* Drag and its rate at a state (plant/dynamics.py aerodynamics, drag_rate_at). */
+static double drag_at(const ModelState *p, const double *x, double *rate) {
+    double r = x[X_R], vel = x[X_V], sg = sin(x[X_GAMMA]);
+    double rho = p->c.rho0 * exp(-(r - p->c.r0) / p->c.hs);
+    double drag = p->c.k_drag * (rho * vel * vel), g = p->c.mu / (r * r);
+    *rate = drag * (-vel * sg / p->c.hs + 2.0 * (-drag - g * sg) / vel);
+    return drag;
+}
+
+/* The integrating accelerometer (plant/flight.py EntryFlight._accumulate): add the drag
+   integral over the substep [t, t + h] to the current window, completing every window that
+   ends inside it. D over the substep is the cubic Hermite interpolant of D and D' at its
+   ends, integrated from 0 to s h exactly; window ends are t0 + j P from the integer j. */
+static void accumulate(ModelState *p, double t, double h, const double *x0, const double *x1) {
+    double y0, y1, d0, d1, f_lo = 0.0;
+    y0 = drag_at(p, x0, &d0);
+    y1 = drag_at(p, x1, &d1);
+    d0 = h * d0;
+    d1 = h * d1;
+    for (;;) {
+        double s = (p->avg_t0 + p->avg_j * p->avg_period - t) / h, f;
+        if (s > 1.0 + 1e-9) {
+            p->avg_integral += integral_hermite(1.0, h, y0, d0, y1, d1) - f_lo;
+            return;
+        }
+        if (s > 1.0) s = 1.0;
+        f = integral_hermite(s, h, y0, d0, y1, d1);
+        p->avg_integral += f - f_lo;
+        p->avg_mean = p->avg_integral / p->avg_period;
+        p->avg_j += 1.0;
+        p->avg_integral = 0.0;
+        f_lo = f;
+        if (s >= 1.0) return;
+    }
+}
+
 static void advance(Instance *inst, double t_end, double sigma) {
     ModelState *p = &inst->state;
     double span, h, t0, k1[6], x[6], x_new[6], tau;
@@ -147,10 +192,12 @@ static void advance(Instance *inst, double t_end, double sigma) {
         if (hit) {
             if (tau > 0.0) rk4_step(x, sigma, tau, &p->c, k1, p->x);
             else memcpy(p->x, x, sizeof x);
+            if (p->averaging && tau > 0.0) accumulate(p, t0 + i * h, tau, x, p->x);
             p->t = (t0 + i * h) + tau;
             inst->integer[VR_FLIGHT_END] = hit;
             return;
         }
+        if (p->averaging) accumulate(p, t0 + i * h, h, x, x_new);
         memcpy(x, x_new, sizeof x);
     }
     memcpy(p->x, x, sizeof x);
@@ -182,8 +229,13 @@ static void publish(Instance *inst) {
     v[VR_DOWNRANGE] = p->frame_radius * atan2(d2, d1);
     v[VR_CROSSRANGE] = p->frame_radius * asin(dn);
     v[VR_DENSITY] = rho;
-    v[VR_DRAG_ACC] = drag;
-    v[VR_LIFT_ACC] = lift;
+    if (p->averaging) { /* L / D = k_lift / k_drag at every instant, so also on average */
+        v[VR_DRAG_ACC] = p->avg_mean;
+        v[VR_LIFT_ACC] = p->avg_mean * (p->c.k_lift / p->c.k_drag);
+    } else {
+        v[VR_DRAG_ACC] = drag;
+        v[VR_LIFT_ACC] = lift;
+    }
     v[VR_GRAVITY] = g;
     v[VR_DRAG_ACC_RATE] = drag * (-vel * sg / p->c.hs + 2.0 * (-drag - g * sg) / vel);
 }
@@ -227,6 +279,11 @@ static int check_parameters(Instance *inst) {
     if (v[VR_TRIGGER_VELOCITY] >= v[VR_INITIAL_VELOCITY]) {
         log_message(inst, ST_ERROR, "invalid parameter trigger_velocity = %g: must be below initial_velocity = %g",
               v[VR_TRIGGER_VELOCITY], v[VR_INITIAL_VELOCITY]);
+        bad++;
+    }
+    if (v[VR_ACCEL_AVERAGE_PERIOD] < 0.0) {
+        log_message(inst, ST_ERROR, "invalid parameter accel_average_period = %g: must be >= 0",
+              v[VR_ACCEL_AVERAGE_PERIOD]);
         bad++;
     }
     if (v[VR_SKIP_OUT_ALTITUDE] <= v[VR_INITIAL_ALTITUDE]) {
@@ -276,6 +333,15 @@ static void start_flight(Instance *inst) {
     p->ev_idx[2] = X_R; p->ev_level[2] = v[VR_PLANET_RADIUS] + v[VR_SKIP_OUT_ALTITUDE];
     p->ev_dir[2] = +1;
     inst->integer[VR_FLIGHT_END] = 0;
+    p->averaging = v[VR_ACCEL_AVERAGE_PERIOD] > 0.0;
+    if (p->averaging) {
+        double unused;
+        p->avg_period = v[VR_ACCEL_AVERAGE_PERIOD];
+        p->avg_t0 = p->t;
+        p->avg_j = 1.0;
+        p->avg_integral = 0.0;
+        p->avg_mean = drag_at(p, p->x, &unused);
+    }
     publish(inst);
 }
 
