@@ -146,8 +146,8 @@ CASES = {
 def test_closed_loop_equals_the_python_guidance(case, plant_fmu, controller_fmu,
                                                 native_guidance_fmu):
     """The Python plant flown by either guidance. Every recorded column agrees to 1e-10 of
-    its own peak (measured: at most 1.1e-12, in bank_cos of the noisy case; 2e-14 in the
-    observer states; the difference is the last bits of numpy's BLAS 2x2 products and of
+    its own peak (measured: at most 4.4e-12, in drag_rate_error_estimate at T_c = 1 s, exact;
+    2e-14 at T_c = 0.1 s; the difference is the last bits of numpy's BLAS 2x2 products and of
     scipy's expm against the C code). With `euler` the arithmetic is the same IEEE sequence
     (same libm, no matrix products): bit-identical.
 
@@ -193,9 +193,12 @@ def _fly(exp):
         return err.partial_run, str(err)
 
 
-def _messages(fmu, parameters, steps=()):
-    """Initialize a guidance FMU and step it; the messages of the first failure."""
+def _messages(fmu, parameters, steps=(), unchecked=False):
+    """Initialize a guidance FMU and step it; the messages of the first failure. unchecked:
+    the values go to the FMU without the master's own check of min/max first."""
     comp = FmuComponent("controller", fmu)
+    if unchecked:
+        comp.check_parameters = lambda values: None
     try:
         comp.initialize(0.0, parameters)
         handles = comp.input_handles([v.name for v in interface.GUIDANCE_VARIABLES
@@ -231,6 +234,23 @@ def test_error_messages_are_the_python_guidance_messages(controller_fmu, native_
     assert msgs_py and msgs_c
     assert where_py == where_c
     assert msgs_c[-1] == msgs_py[-1]
+
+
+@pytest.mark.parametrize("parameters", [
+    {"drag_average_period": -1.0, "range_update_time_constant": 0.0,
+     "range_update_freeze_range": -5.0},
+    {"drag_average_period": math.inf, "range_update_time_constant": math.nan,
+     "indexing": "altitude", "a": -1.0},
+], ids=["negative", "non-finite"])
+def test_mode_parameter_messages_are_the_python_guidance_messages(
+        controller_fmu, native_guidance_fmu, parameters):
+    """Values the master's min/max check would stop, sent to the FMUs as they are: both
+    refuse them at the same call with the same message."""
+    where_py, msgs_py = _messages(controller_fmu, parameters, unchecked=True)
+    where_c, msgs_c = _messages(native_guidance_fmu, parameters, unchecked=True)
+    assert msgs_py and msgs_c and where_py == where_c
+    assert msgs_c[-1] == msgs_py[-1]
+    assert "range_update_time_constant" in msgs_c[-1]
 
 
 def _slave(fmu):
