@@ -14,6 +14,17 @@
  * The reference drag D*(t), D*', D*'' is the quintic Hermite interpolant of the table in
  * resources/reference_trajectory.csv (controller/reference.py), read at instantiation.
  *
+ * Guidance modes (controller/modes.py, its section 3 is the numeric spec followed here):
+ *   indexing = energy: D*(E), D*_E, D*_EE from the table's energy columns (quintic Hermite
+ *     in E), E = V^2/2 - mu/r, the law given D*, D*_eff' = -D*_E D V and
+ *     D*_eff'' = D*_EE D^2 V^2 - D*_E (D' V - D (D + g sin gamma));
+ *   range_update: the reference terms times the filtered, frozen scale k, advanced in each
+ *     step from the reference range to go (R*(t), or R*_trig(E, r)) and the vehicle's,
+ *     target_downrange - downrange;
+ *   drag_average_period P > 0: the drag and lift inputs are window means, brought forward
+ *     to t (guidance.window_mean_to_now) with D' = k D*'(t) + xh2 and D'' = k D*''(t) in
+ *     time indexing, the nominal Eq. 9 rate and D'' = 0 in energy indexing.
+ *
  * Timing: the outputs at t_k are a direct feedthrough of the inputs at t_k; fmi2DoStep(t, h)
  * advances the observer over [t, t + h] with the sample x1(t) held.
  */

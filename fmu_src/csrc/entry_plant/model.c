@@ -18,6 +18,11 @@
  * refined by Newton on the length of one RK4 step; once the flight has ended the outputs
  * describe the state at the event and flight_end says why (1 trigger, 2 impact, 3 skip-out).
  *
+ * Integrating accelerometer (accel_average_period P > 0, as plant/flight.py): drag_acc is
+ * the mean drag over the last completed window [t0 + jP, t0 + (j+1)P] (the instantaneous
+ * drag at t0 before the first completes), from the exact integral of the cubic Hermite
+ * interpolant of D, D' over each RK4 substep; lift_acc = drag_acc k_lift / k_drag.
+ *
  * Interface differences from the project's contract (on purpose): the bank input is
  * bank_cmd_deg [deg]; several outputs have other names (see fmu_src/native.py).
  */
