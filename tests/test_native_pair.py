@@ -84,6 +84,33 @@ def test_native_pair_equals_the_python_pair(fmu_dir, native_plant_fmu, native_gu
         assert np.nanmax(np.abs(x - y)) <= 1e-10 * max(1e-300, np.nanmax(np.abs(x))), name
 
 
+@pytest.mark.parametrize("indexing", ["time", "energy"])
+def test_native_pair_with_the_averaging_accelerometer_equals_the_python_pair(
+        fmu_dir, native_plant_fmu, native_guidance_fmu, indexing):
+    """Both C FMUs with their new parts at once: EntryPlantC's integrating accelerometer
+    (accel_average_period = T_c = 1 s) told to DragGuidanceC (drag_average_period = 1 s),
+    with the range update on a dispersed flight. Measured: every column within 6.4e-10 of
+    its peak in time indexing (bank_angle; the plant's states within 2.4e-12: last-bit
+    differences the saturating loop amplifies near the trigger, as in
+    test_native_guidance), 5.3e-13 in energy indexing."""
+    kw = dict(controller_period=1.0,
+              plant_parameters={**DISPERSED, "accel_average_period": 1.0},
+              controller_parameters={"drag_average_period": 1.0, "indexing": indexing,
+                                     "range_update": True})
+    py = run(EntryExperiment(fmu_dir=fmu_dir, **kw))
+    c = run(EntryExperiment(fmu_dir=fmu_dir, fmus="native", **kw))
+    assert py.summary["termination"] == c.summary["termination"] == "velocity-trigger"
+    assert len(py.result.time) == len(c.result.time)
+    worst = 0.0
+    for name, x in py.result.columns.items():
+        if name in c.result.columns:
+            y = c.result.columns[name]
+            worst = max(worst, np.nanmax(np.abs(x - y)) / max(1e-300, np.nanmax(np.abs(x))))
+    assert worst <= 2e-9, worst
+    assert c.summary["downrange_error_km"] == pytest.approx(py.summary["downrange_error_km"],
+                                                            abs=1e-9)
+
+
 def test_cli_runs_checks_and_exports_the_native_and_fmi3_fmus(tmp_path, fmu_dir, native_fmi3,
                                                               native_plant_fmu,
                                                               native_guidance_fmu, capsys):
