@@ -41,6 +41,9 @@ def test_validates_with_the_contract_names_units_and_reference_table(native_guid
                 assert (start in ("true", "1", True)) == v.start, v.name
             else:
                 assert start == v.start, v.name
+        for bound in ("min", "max"):  # the limits of the variable table, or none
+            declared = getattr(var[v.name], bound)
+            assert (None if declared is None else float(declared)) == getattr(v, bound), v.name
     assert md.defaultExperiment.stepSize == "0.1"
     assert md.coSimulation.canGetAndSetFMUstate and not md.coSimulation.canSerializeFMUstate
     assert not md.coSimulation.needsExecutionTool
@@ -260,7 +263,9 @@ def _slave(fmu):
     return comp.model_description, comp, comp.messages
 
 
-def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_fmu):
+@pytest.mark.parametrize("modes", [False, True], ids=["time", "energy+update"])
+def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_fmu, modes):
+    """The FMU state holds the observer and, with the modes, the range-update scale."""
     from fmpy.fmi1 import FMICallException
 
     md, comp, messages = _slave(native_guidance_fmu)
@@ -269,10 +274,14 @@ def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_f
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ins = [vr[n] for n in ("drag_accel", "lift_accel", "velocity", "flight_path_angle",
                            "radius", "drag_rate", "downrange")]
-    outs = [vr["bank_angle"], vr["drag_error_estimate"], vr["drag_rate_error_estimate"]]
+    outs = [vr["bank_angle"], vr["drag_error_estimate"], vr["drag_rate_error_estimate"],
+            vr["range_scale"]]
     try:
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
+        if modes:
+            s.setString([vr["indexing"]], ["energy"])
+            s.setBoolean([vr["range_update"]], [True])
         s.exitInitializationMode()
         s.setReal(ins, GOOD)
         s.doStep(0.0, 0.1)
@@ -287,6 +296,7 @@ def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_f
         s.setReal(ins, GOOD)
         s.doStep(0.1, 0.1)
         assert s.getReal(outs) == after
+        assert (after[3] != 1.0) == modes  # the scale moved (and was restored)
         with pytest.raises(FMICallException):
             s.serializeFMUstate(state)
         assert "canSerializeFMUstate is false" in log[-1]
