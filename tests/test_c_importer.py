@@ -99,3 +99,56 @@ def test_c_master_and_both_fmus_are_clean_under_asan_and_ubsan(
         assert needle not in proc.stderr
     got = end_state(proc.stdout)
     _compare(got, master_end)
+
+
+def test_the_new_modes_are_clean_under_asan_and_ubsan_and_fly_as_our_master(
+        tmp_path, native_plant_fmu, native_guidance_fmu):
+    """The code paths of the guidance modes and of the integrating accelerometer under the
+    sanitizers: both FMUs rebuilt instrumented with other start values compiled in (the
+    plant's accel_average_period = 1 s; the guidance in energy indexing with the range
+    update and drag_average_period = 1 s; fly_loop.c sets only the dispersions), flown by
+    the C master; clean, and the end state is our master's with those parameters (measured:
+    identical in every printed %.17g digit)."""
+    from dataclasses import replace
+
+    from entry_cosim.fmu_src import native
+
+    starts = {"EntryPlantC": {"accel_average_period": 1.0},
+              "DragGuidanceC": {"indexing": "energy", "range_update": True,
+                                "drag_average_period": 1.0}}
+    exe = build_program(tmp_path / "fly_loop_asan", SANITIZE)
+    dirs = []
+    for fmu, spec in ((native_plant_fmu, native.PLANT), (native_guidance_fmu, native.GUIDANCE)):
+        folder = unpack(fmu, tmp_path / spec.identifier)
+        sources = folder / "sources"
+        table = tuple(replace(v, start=starts[spec.identifier].get(v.name, v.start))
+                      for v in spec.table)
+        header = native.c_header(replace(spec, table=table))
+        lines = [ln if not ln.startswith("#define MODEL_GUID") else
+                 f'#define MODEL_GUID "{native.guid(spec)}"' for ln in header.splitlines()]
+        (sources / "model_vars.h").write_text("\n".join(lines) + "\n")
+        so = folder / "binaries" / "linux64" / f"{spec.identifier}.so"
+        compile_sources(sources, sorted(p.name for p in sources.glob("*.c")), so, SANITIZE)
+        dirs.append(folder)
+    env = {"ASAN_OPTIONS": "detect_leaks=1:halt_on_error=1:abort_on_error=0",
+           "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1"}
+    proc = subprocess.run(["env", "-i", *[f"{k}={v}" for k, v in env.items()], str(exe),
+                           *map(str, dirs), "0.1", "1.1", "0.9", "1"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    for needle in ("AddressSanitizer", "LeakSanitizer", "runtime error"):
+        assert needle not in proc.stderr
+    got = end_state(proc.stdout)
+    r = run(EntryExperiment(plant_fmu=native_plant_fmu, controller_fmu=native_guidance_fmu,
+                            fmus="native",
+                            plant_parameters={"density_factor": 1.1, "cd_factor": 0.9,
+                                              **starts["EntryPlantC"]},
+                            controller_parameters=starts["DragGuidanceC"]))
+    f = r.result.final
+    want = {"t_state": f("plant.state_time"), "downrange": f("plant.downrange"),
+            "altitude": f("plant.altitude"), "speed": f("plant.velocity"),
+            "gamma": f("plant.flight_path_angle"), "crossrange": f("plant.crossrange"),
+            "flight_end": f("plant.termination"), "steps": r.result.steps}
+    _compare(got, want)
+    # the modes changed the flight: not the default loop's end
+    assert abs(got["downrange"] - 723323.783221 - (-1607.08)) > 1.0

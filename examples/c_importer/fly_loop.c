@@ -139,9 +139,11 @@ static void load(Fmu *f, const char *dir, const char *instance, fmi2CallbackFunc
 #define CHECK(call, what) do { if ((call) > fmi2Warning) die("%s failed", what); } while (0)
 
 /* plant outputs read each step, in the order they feed the guidance's inputs */
-static const char *const FEED[6][2] = {
+#define N_FEED 7
+static const char *const FEED[N_FEED][2] = {
     {"drag_acc", "drag_accel"}, {"lift_acc", "lift_accel"}, {"speed", "velocity"},
-    {"gamma", "flight_path_angle"}, {"r", "radius"}, {"drag_acc_rate", "drag_rate"}};
+    {"gamma", "flight_path_angle"}, {"r", "radius"}, {"drag_acc_rate", "drag_rate"},
+    {"downrange", "downrange"}};
 static const char *const SHOW[] = {"t_state", "downrange", "altitude", "speed", "gamma",
                                    "crossrange"};
 
@@ -150,10 +152,10 @@ int main(int argc, char **argv) {
     Fmu plant, guid;
     double h = 0.1, density = 1.0, cd = 1.0, total = 0.0, deg = 180.0 / 3.14159265358979323846;
     int flights = 1, n, k = 0, end = 0, i;
-    fmi2ValueReference p_out[6], g_in[6], g_bank, p_bank, p_end, p_dens, p_cd, p_show[6];
+    fmi2ValueReference p_out[N_FEED], g_in[N_FEED], g_bank, p_bank, p_end, p_dens, p_cd, p_show[6];
     fmi2ValueReference g_src;
     fmi2String observer = "observer";
-    double y[6], bank, cmd, shown[6];
+    double y[N_FEED], bank, cmd, shown[6];
     if (argc < 3) {
         fprintf(stderr, "usage: fly_loop PLANT_DIR GUIDANCE_DIR [h] [density_factor] "
                 "[cd_factor] [flights]\n");
@@ -167,11 +169,11 @@ int main(int argc, char **argv) {
     memset(&guid, 0, sizeof guid);
     load(&plant, argv[1], "plant", &cb);
     load(&guid, argv[2], "controller", &cb);
-    for (i = 0; i < 6; i++) {
+    for (i = 0; i < N_FEED; i++) {
         p_out[i] = vr_of(&plant, FEED[i][0]);
         g_in[i] = vr_of(&guid, FEED[i][1]);
-        p_show[i] = vr_of(&plant, SHOW[i]);
     }
+    for (i = 0; i < 6; i++) p_show[i] = vr_of(&plant, SHOW[i]);
     g_bank = vr_of(&guid, "bank_angle");
     g_src = vr_of(&guid, "drag_rate_source");
     p_bank = vr_of(&plant, "bank_cmd_deg");
@@ -197,9 +199,9 @@ int main(int argc, char **argv) {
         CHECK(guid.exit_init(guid.c), "guidance exit initialization");
         for (k = 0;; k++) {
             double t = 0.0 + k * h; /* from the step counter, never accumulated */
-            CHECK(plant.get_real(plant.c, p_out, 6, y), "plant fmi2GetReal");
+            CHECK(plant.get_real(plant.c, p_out, N_FEED, y), "plant fmi2GetReal");
             CHECK(plant.get_integer(plant.c, &p_end, 1, &flight_end), "plant fmi2GetInteger");
-            CHECK(guid.set_real(guid.c, g_in, 6, y), "guidance fmi2SetReal");
+            CHECK(guid.set_real(guid.c, g_in, N_FEED, y), "guidance fmi2SetReal");
             CHECK(guid.get_real(guid.c, &g_bank, 1, &bank), "guidance fmi2GetReal");
             cmd = bank * deg;
             CHECK(plant.set_real(plant.c, &p_bank, 1, &cmd), "plant fmi2SetReal");
