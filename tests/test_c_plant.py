@@ -213,7 +213,9 @@ def test_c_plant_integrating_accelerometer_equals_the_python_plant_open_loop(
 def test_c_plant_integrating_accelerometer_equals_the_python_plant_closed_loop(
         native_plant_fmu, plant_fmu, controller_fmu):
     """T_c = 1 s, accel_average_period = 1 s, the guidance told (drag_average_period = 1 s):
-    the same flight with either plant (measured: end states equal to the bit)."""
+    the same flight with either plant. Measured: the drag traces within 1.1e-12 m/s2 (2e-14
+    of the peak), downrange within 1.0e-9 m, crossrange 3.5e-9 m: the bank's round trip
+    through EntryPlantC's degrees changes its last bit (open loop: equal to the bit)."""
     import numpy as np  # noqa: PLC0415
 
     comps = {}
