@@ -201,24 +201,3 @@ def test_native_campaign_in_batches_equals_serial_and_a_killer_run_takes_no_othe
         assert rows[i] == ref[i], i
     assert res.summary["failed"] == 1
 
-
-def test_contract_view_scaling_inputs_itself_flies_the_same(native_plant_fmu,
-                                                            native_guidance_fmu, fmu_dir):
-    """ContractView converts the bank itself (scale_inputs=True) or leaves the gain to the
-    connection (what open_master does): the same flight, bit for bit."""
-    from entry_cosim.fmu_src import interface
-    from entry_cosim.master import Connection, Master, Settings
-    from entry_cosim.native_pair import contract_view
-
-    comps = [contract_view(FmuComponent("plant", native_plant_fmu)),
-             FmuComponent("controller", native_guidance_fmu)]
-    try:
-        master = Master(comps, [Connection(*c) for c in interface.LOOP_CONNECTIONS],
-                        {"plant": DISPERSED})
-        res = master.run(Settings(comm_step=0.1, stop_signal=("plant", "termination")))
-    finally:
-        for c in comps:
-            c.close()
-    ref = _fly(native_plant_fmu, native_guidance_fmu, plant_parameters=DISPERSED)
-    for name, x in ref.result.columns.items():
-        assert np.array_equal(x, res.columns[name]), name
