@@ -48,13 +48,15 @@ PROGRAM = ROOT / "examples" / "c_importer" / "fly_loop.c"
 
 
 def flights(args):
-    py = ex.open_master(ex.EntryExperiment(fmu_dir=args.fmu_dir))
-    nat = ex.open_master(ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus="native"))
-    exp = ex.EntryExperiment(fmu_dir=args.fmu_dir)
-    settings, params = exp.settings(), exp.parameters()
+    py_exp = ex.EntryExperiment(fmu_dir=args.fmu_dir)
+    nat_exp = ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus="native")
+    py, nat = ex.open_master(py_exp), ex.open_master(nat_exp)
+    # each master with its system's stop signal and its FMUs' parameter names
+    py_settings, py_params = ex.run_settings(py_exp, py.system), ex.run_parameters(py_exp, py)
+    settings, params = ex.run_settings(nat_exp, nat.system), ex.run_parameters(nat_exp, nat)
     ref = ReferenceProfile.load()
     jobs = {"native": lambda: nat.run(settings, params),
-            "python": lambda: py.run(settings, params),
+            "python": lambda: py.run(py_settings, py_params),
             "ode": lambda: continuous_loop(reference=ref, rtol=1e-6)}
     for f in jobs.values():  # warm-up
         f()

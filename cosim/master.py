@@ -420,6 +420,7 @@ class Master:
 
         k, t, ended_by = 0, t0, "stop-time"
         active = [True] * len(plan)
+        do_steps = [c.do_step for c in self.components]
         sampled = {c.name: [0] for c, s in zip(self.components, schedules)
                    if s.n != 1 or s.offset is not None}
         sampled_index = [(i, sampled[c.name]) for i, c in enumerate(self.components)
@@ -452,13 +453,20 @@ class Master:
                 if k >= n_max:
                     break
                 errors = []
-                for c, s, on in zip(self.components, schedules, active):
-                    if not on:
-                        continue  # inside its sample period: still stepping
-                    try:
-                        c.do_step(t, s.length * h)
-                    except ComponentError as exc:
-                        errors.append(exc)
+                if general:
+                    for c, s, on in zip(self.components, schedules, active):
+                        if not on:
+                            continue  # inside its sample period: still stepping
+                        try:
+                            c.do_step(t, s.length * h)
+                        except ComponentError as exc:
+                            errors.append(exc)
+                else:  # every component steps every h: the hot path of a plain loop
+                    for do_step in do_steps:
+                        try:
+                            do_step(t, h)
+                        except ComponentError as exc:
+                            errors.append(exc)
                 if errors:
                     raise CosimulationError(t, errors, self._result(rec, names, settings,
                                                                     "error", k, sampled))
