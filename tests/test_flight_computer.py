@@ -10,19 +10,11 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 from entry_cosim import experiment as ex
-from entry_cosim.controller import GuidanceGains
 from entry_cosim.controller.timing import spectral_radius
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.plant import Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives
 
-G = GuidanceGains()
-
-
-def fly(loop, fmu_dir, **kw):
-    plant = kw.pop("plant", {})
-    ctrl = kw.pop("controller", {})
-    return ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant,
-                                     controller_parameters=ctrl, **kw), master=loop)
+from tests.test_sample_rate import G, fly  # one flight helper for both
 
 
 @pytest.mark.fmu
