@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from typing import Mapping
 
-from .errors import ConfigurationError
+from .errors import ConfigurationError, EntryCosimError
 from .fmu_src import interface
 
 OUTPUTS = ("state_time", "altitude", "velocity", "flight_path_angle", "downrange",
@@ -33,8 +33,16 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
                     parameters: Mapping[str, Mapping[str, object]] | None = None,
                     fmu_dir: str | Path = Path("build") / "fmu", comm_step: float = 0.1) -> Path:
     """Write the loop FMU to out; returns its path."""
+    import fmpy  # noqa: PLC0415
     from fmpy import read_model_description  # noqa: PLC0415
-    from fmpy.container_fmu.cli import create_container_fmu  # noqa: PLC0415
+
+    try:
+        from fmpy.container_fmu.cli import create_container_fmu  # noqa: PLC0415
+    except ImportError:
+        raise EntryCosimError(
+            f"export-fmu needs fmpy's container FMU (fmpy.container_fmu, fmpy >= 0.3.28); "
+            f"this environment has fmpy {fmpy.__version__}: pip install 'fmpy>=0.3.28'"
+        ) from None
     from fmpy.container_fmu.config import Component, Configuration, Connection  # noqa
     from attrs import evolve  # noqa: PLC0415
     from fmpy.model_description import (CoSimulation, DefaultExperiment,  # noqa: PLC0415

@@ -150,3 +150,16 @@ def test_reference_command_writes_the_table_or_says_why_not(tmp_path, capsys, mo
     assert err.startswith("entry-cosim reference: error: reference design did not converge")
     assert "downrange 5000000.000 m" in err and "last end errors" in err
     assert "Traceback" not in err and not (tmp_path / "never.csv").exists()
+
+
+def test_export_fmu_without_fmpys_container_says_what_it_needs(tmp_path, capsys, monkeypatch):
+    """fmpy < 0.3.28 has no container FMU: export-fmu says which fmpy it needs (exit 1)."""
+    import sys
+
+    for name in ("fmpy.container_fmu", "fmpy.container_fmu.cli", "fmpy.container_fmu.config"):
+        monkeypatch.setitem(sys.modules, name, None)  # importing it raises ImportError
+    assert run_cli(["export-fmu", str(tmp_path / "loop.fmu"), "--fmu-dir",
+                    str(tmp_path / "fmu")]) == 1
+    err = capsys.readouterr().err
+    assert "fmpy >= 0.3.28" in err and "Traceback" not in err
+    assert not (tmp_path / "loop.fmu").exists()

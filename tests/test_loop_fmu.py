@@ -16,8 +16,13 @@ import sys
 
 import numpy as np
 import pytest
-from fmpy import read_csv
-from fmpy.validation import validate_fmu
+
+# fmpy's container FMU came with fmpy 0.3.28 (which needs numpy >= 2.1): on the oldest
+# versions pyproject.toml allows, export-fmu says so instead (test_cli)
+pytest.importorskip("fmpy.container_fmu", reason="export-fmu needs fmpy >= 0.3.28")
+
+from fmpy import read_csv  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
 
 from entry_cosim.cli import run_cli
 from entry_cosim.component import FmuComponent

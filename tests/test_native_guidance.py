@@ -44,7 +44,7 @@ def test_validates_with_the_contract_names_units_and_reference_table(native_guid
         for bound in ("min", "max"):  # the limits of the variable table, or none
             declared = getattr(var[v.name], bound)
             assert (None if declared is None else float(declared)) == getattr(v, bound), v.name
-    assert md.defaultExperiment.stepSize == "0.1"
+    assert float(md.defaultExperiment.stepSize) == 0.1  # a str or a float, by fmpy version
     assert md.coSimulation.canGetAndSetFMUstate and not md.coSimulation.canSerializeFMUstate
     assert not md.coSimulation.needsExecutionTool
     inputs = sorted(v.valueReference for v in md.modelVariables if v.causality == "input")

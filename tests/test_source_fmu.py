@@ -15,6 +15,8 @@ from entry_cosim.experiment import EntryExperiment, run
 
 pytestmark = [pytest.mark.fmu,
               pytest.mark.skipif(shutil.which("cmake") is None, reason="needs cmake")]
+# fmpy's builder (fmpy.build) came with fmpy 0.3.26; the oldest versions allowed predate it
+pytest.importorskip("fmpy.build", reason="rebuilding from sources needs fmpy >= 0.3.26")
 
 
 def _rebuild(fmu: Path, out: Path) -> Path:
