@@ -106,7 +106,9 @@ class FmuComponent(Component):
             return super().__new__(FMI3_COMPONENT[0])
         return super().__new__(cls)
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
+    def _open(self, name: str, path, unzip_dir, fmi_version: str):
+        """Read and check the FMU's modelDescription, extract it, instantiate it (the part
+        every FMI version shares); returns the model description."""
         from fmpy import extract, read_model_description  # noqa: PLC0415
 
         self.name = name
@@ -117,8 +119,9 @@ class FmuComponent(Component):
             md = read_model_description(str(self.path), validate=False)
         except Exception as exc:  # fmpy raises zipfile/xml/its own errors
             raise FmuLoadError(f"{name}: {self.path} is not a readable FMU: {exc}") from None
-        if md.fmiVersion != "2.0":
-            raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI 2.0 is needed")
+        if md.fmiVersion != fmi_version:
+            raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI "
+                               f"{fmi_version} is needed")
         if md.coSimulation is None:
             raise FmuLoadError(f"{name}: {self.path} has no co-simulation interface")
         self.model_description = md
@@ -127,6 +130,10 @@ class FmuComponent(Component):
         self._owns_unzip_dir = unzip_dir is None
         self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
         self._make_instance()
+        return md
+
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
+        md = self._open(name, path, unzip_dir, "2.0")
 
         # Outputs grouped by type (Real, Integer, Boolean), so one C call per type fills
         # one contiguous slice of the output list.

@@ -39,27 +39,9 @@ class Fmu3Component(FmuComponent):
     """An FMI 3.0 co-simulation FMU through fmpy's FMU3Slave (see FmuComponent)."""
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
-        from fmpy import extract, read_model_description  # noqa: PLC0415
         from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference  # noqa
 
-        self.name = name
-        self.path = Path(path)
-        if not self.path.is_file():
-            raise FmuLoadError(f"{name}: FMU file {self.path} does not exist")
-        try:
-            md = read_model_description(str(self.path), validate=False)
-        except Exception as exc:
-            raise FmuLoadError(f"{name}: {self.path} is not a readable FMU: {exc}") from None
-        if md.fmiVersion != "3.0":
-            raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}, not 3.0")
-        if md.coSimulation is None:
-            raise FmuLoadError(f"{name}: {self.path} has no co-simulation interface")
-        self.model_description = md
-        self.variables = {v.name: v for v in md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
-        self._owns_unzip_dir = unzip_dir is None
-        self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
-        self._make_instance()
+        md = self._open(name, path, unzip_dir, "3.0")
 
         groups = (("Real", ("Float64",), fmi3Float64, "fmi3GetFloat64"),
                   ("Integer", ("Int32",), fmi3Int32, "fmi3GetInt32"),
