@@ -10,11 +10,18 @@ and what is missing is judged by its tier (interface.tier_of):
           a guidance, an input that no plant signal feeds); wrong causality or type of a
           variable the loop or the summary needs; a unit of another dimension, or a unit the
           FMU does not declare for a variable mapped by name only (see mapping.resolve_entry);
-          not FMI 2.0 co-simulation;
+          not FMI 2.0 or 3.0 co-simulation;
 * warning a summary output that is missing and cannot be derived; an explicit gain/offset
           that overrides the units' conversion;
 * note    a missing diagnostic or parameter; a summary output that will be derived; a Real
-          with no declared unit (taken as the contract's).
+          the mapping does not list whose FMU variable declares no unit (taken as the
+          contract's).
+
+Types compare by kind (component.kind: FMI 3.0 Float64/Float32 are Real, IntN/UIntN Integer);
+messages name the FMU's own types. Units: mapping.unit_of (the variable's, else its
+declaredType's). Refused in one line before any finding (ConfigurationError/FmuLoadError,
+by check and run alike): an FMU with no co-simulation binary for this machine's platform
+(require_platform), and a mapping whose role does not match the FMU (require_role).
 
 resolve() also returns the mapping with every gain and offset in numbers (the units'
 conversions filled in): what the system description is built from. Every run with a swapped
@@ -31,8 +38,8 @@ from .fmu_src.interface import tier_of
 
 from .component3 import kind
 from .errors import ConfigurationError, FmuLoadError
-from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable, identity,
-                      resolve_entry, words)
+from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable,
+                      did_you_mean, identity, resolve_entry, type_name, words)
 
 # What DragGuidance reads; its drag_rate input only with drag_rate_source = 'measured' (the
 # paper's state-feedback case): a plant without a drag rate flies it with the observer.
@@ -89,7 +96,10 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
         out.append(Finding("error", "(model)", f"FMI {md.fmiVersion}"
                            f"{'' if md.coSimulation else ' without co-simulation'}; the "
                            "contract is FMI 2.0 or 3.0 co-simulation"))
+    else:
+        require_platform(path, md)
     variables = {v.name: v for v in md.modelVariables}
+    require_role(path, md, role, mapping)
     resolved: dict[str, Mapped] = {}
     present = set()
     for var in TABLES[role]:
@@ -101,7 +111,13 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
         tier = tier_of(var, role)
         v = variables.get(m.name)
         if v is None:
-            out.append(_missing(role, var, shown, tier, mapping, reads, present))
+            f = _missing(role, var, shown, tier, mapping, reads, present, md)
+            if var.name in mapping.variables:  # the mapping names it: say the FMU lacks it
+                hint = did_you_mean(m.name, [x.name for x in md.modelVariables
+                                             if x.causality == var.causality])
+                f = Finding(f.severity, f.variable, f"the FMU has no {m.name!r}{hint}; "
+                            + f.message)
+            out.append(f)
             continue
         hard = tier in ("loop", "summary")
         if v.causality != var.causality:
@@ -111,15 +127,19 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
             continue
         if var.name == "termination" and role == "plant":
             if kind(v.type) not in ("Integer", "Boolean", "Real"):
+                allowed = ", ".join(type_name(k, md) for k in ("Integer", "Boolean"))
                 out.append(Finding("error", shown, f"type is {v.type}; a stop signal must be "
-                                   "Integer, Boolean or Real"))
+                                   f"{allowed} or {type_name('Real', md)}"))
                 continue
         elif kind(v.type) != var.kind:
+            want = type_name(var.kind, md)
+            want += f" (the contract's {var.kind})" if want != var.kind else ""
             out.append(Finding("error" if hard else "warning", shown,
-                               f"type is {v.type}, must be {var.kind}"
+                               f"type is {v.type}, must be {want}"
                                + ("" if hard else " (left out)")))
             continue
-        r, problem, note = resolve_entry(role, var.name, m, md, v)
+        r, problem, note = resolve_entry(role, var.name, m, md, v,
+                                         listed=var.name in mapping.variables)
         if problem:
             out.append(Finding("error", shown, problem))
             continue
@@ -131,15 +151,21 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
         out += _guidance_inputs(md, mapping, resolved, variables)
     if mapping.stop_when is not None and role == "plant":
         sw = mapping.stop_when
-        name = mapping.fmu_name(sw.variable)
-        if sw.variable not in resolved:
-            out.append(Finding("error", f"stop_when ({sw})", f"the FMU has no output "
-                               f"{name!r} for {sw.variable}"))
+        outputs = [x.name for x in md.modelVariables if x.causality == "output"]
+        for key, what in ((sw.variable, "output"), (sw.parameter, "parameter")):
+            if key is None or key in resolved:
+                continue
+            name = mapping.fmu_name(key)
+            names = outputs if what == "output" else [
+                x.name for x in md.modelVariables if x.causality == "parameter"]
+            out.append(Finding("error", f"stop_when ({sw})", f"the FMU has no {what} "
+                               f"{name!r} for {key}{did_you_mean(name, names)}"))
     return Mapping(role, resolved, mapping.source, mapping.stop_when), out
 
 
-def _missing(role, var, shown, tier, mapping, reads, present) -> Finding:
-    what = f"missing {var.causality} ({var.kind}{', ' + var.unit if var.unit else ''})"
+def _missing(role, var, shown, tier, mapping, reads, present, md=None) -> Finding:
+    what = (f"missing {var.causality} ({type_name(var.kind, md)}"
+            f"{', ' + var.unit if var.unit else ''})")
     if var.causality == "parameter":
         return Finding("note", shown, f"{what}: only a study that sets it needs it")
     if role == "plant":
@@ -188,7 +214,7 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
             continue
         if kind(v.type) != "Real":
             out.append(Finding("error", f"{key} (as {v.name})", f"type is {v.type}; a guidance "
-                               "input fed by a plant signal must be Real"))
+                               f"input fed by a plant signal must be {type_name('Real', md)}"))
             continue
         if key in resolved:
             continue
@@ -203,12 +229,99 @@ def _guidance_inputs(md, mapping, resolved, variables) -> list[Finding]:
             if note:
                 out.append(Finding("warning" if "override" in note else "note", shown, note))
             resolved[key] = r
+    inputs = [x.name for x in md.modelVariables if x.causality == "input"]
     for key, m in mapping.variables.items():
         if m.name not in variables:
             if key not in {x.name for x in TABLES["controller"]}:
                 out.append(Finding("error", f"{key} (as {m.name})", "the mapping names an input "
-                                   "the FMU does not have"))
+                                   f"the FMU does not have{did_you_mean(m.name, inputs)}"))
     return out
+
+
+def loadable_interfaces(path: str | Path, md) -> list[str]:
+    """The interfaces ('CS', 'ME') of the FMU that have a binary for this machine's platform,
+    where fmpy loads it from (binaries/<platform>/ in FMI 2.0, binaries/<arch-os>/ in 3.0)."""
+    import zipfile  # noqa: PLC0415
+
+    from fmpy import platform, platform_tuple, sharedLibraryExtension  # noqa: PLC0415
+
+    folder = platform_tuple if md.fmiVersion == "3.0" else platform
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = set(z.namelist())
+    except (OSError, zipfile.BadZipFile):
+        return []
+    out = []
+    for label, iface in (("CS", md.coSimulation), ("ME", md.modelExchange)):
+        if iface is not None and (f"binaries/{folder}/{iface.modelIdentifier}"
+                                  f"{sharedLibraryExtension}") in names:
+            out.append(label)
+    return out
+
+
+def require_platform(path: str | Path, md) -> None:
+    """FmuLoadError in one line unless the FMU offers co-simulation or model exchange with a
+    binary for this machine's platform (which interfaces the master then accepts is
+    checked apart from this)."""
+    import zipfile  # noqa: PLC0415
+
+    from fmpy import platform, platform_tuple  # noqa: PLC0415
+
+    if loadable_interfaces(path, md):
+        return
+    here = platform_tuple if md.fmiVersion == "3.0" else platform
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+    except (OSError, zipfile.BadZipFile):
+        names = []
+    folders = sorted({n.split("/")[1] for n in names
+                      if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[2]})
+    sources = any(n.startswith("sources/") and n.endswith(".c") for n in names)
+    raise FmuLoadError(
+        f"{Path(path).name}: no co-simulation or model-exchange binary for this platform "
+        f"(binaries/{here}/); it has binaries for: {', '.join(folders) or 'none'}"
+        + ("; it ships C sources: compile them for this platform" if sources else ""))
+
+
+_OTHER = {"plant": "controller", "controller": "plant"}
+_ROLE_WORD = {"plant": "plant", "controller": "guidance (controller)"}
+
+
+def require_role(path: str | Path, md, role: str, mapping: Mapping) -> None:
+    """ConfigurationError in one line when the FMU is the other role's: most of the inputs
+    and outputs the role's mapping (or the contract's own names) points at have the other
+    causality there (a plant mapping given for a guidance FMU, or the other way round)."""
+    variables = {v.name: v for v in md.modelVariables}
+    wrong, right, example = 0, 0, None
+    keys = [v.name for v in TABLES[role]]
+    if role == "controller":
+        keys += [k for k in mapping.variables if k not in keys]
+    for key in keys:
+        cv = contract_variable(role, key)
+        v = variables.get(mapping.fmu_name(key))
+        if cv is None or v is None or v.causality not in ("input", "output"):
+            continue
+        want = cv.causality
+        if role == "controller" and key not in {x.name for x in TABLES[role]}:
+            want = "input"  # a plant signal that feeds the guidance
+        if want not in ("input", "output"):
+            continue
+        if v.causality == want:
+            right += 1
+        else:
+            wrong += 1
+            if example is None or key == "bank_angle":
+                example = (key, v.name, v.causality)
+    if wrong and wrong > right:
+        key, name, caus = example
+        source = f"mapping {mapping.source}" if mapping.variables else "the contract's names"
+        other = _OTHER[role]
+        raise ConfigurationError(
+            f"{role} FMU {Path(path).name} looks like a {_ROLE_WORD[other]}, not a "
+            f"{_ROLE_WORD[role]}: {wrong} of the {wrong + right} inputs/outputs {source} points "
+            f"at have the other causality ({key} = {name!r} is its {caus}); give it as the "
+            f"{other} (--{other}, --role {other}) or give the {role}'s FMU")
 
 
 def _guess(var) -> str:
@@ -252,4 +365,6 @@ def require_contract(path: str | Path, role: str, mapping: Mapping | None = None
     return found
 
 
-__all__ = ["Finding", "check_fmu", "errors", "read_md", "require_contract", "resolve"]
+__all__ = ["Finding", "check_fmu", "errors", "loadable_interfaces", "read_md",
+           "require_contract", "require_platform",
+           "require_role", "resolve"]

@@ -41,13 +41,25 @@ class Alias:
 @dataclass(frozen=True)
 class StopCondition:
     """End at the first communication point where component.variable op threshold (the FMU's
-    own variable and units). label: the same in contract terms, for the summary."""
+    own variable and units). label: the same in contract terms, for the summary.
+
+    parameter: an FMU parameter of the same component the threshold follows in each run,
+    threshold = scale[0] * value + scale[1] (threshold then holds its value when the system
+    was made, what an SSP records)."""
 
     component: str
     variable: str
     op: str
     threshold: float
     label: str = ""
+    parameter: str | None = None
+    scale: tuple[float, float] = (1.0, 0.0)
+
+    def master_threshold(self):
+        """What Settings.stop_when takes: the number, or (parameter, a, b)."""
+        if self.parameter is None:
+            return self.threshold
+        return (self.parameter, float(self.scale[0]), float(self.scale[1]))
 
     def holds(self, value: float) -> bool:
         from .mapping import OPERATORS  # noqa: PLC0415
@@ -181,7 +193,8 @@ def locate_end(result: Result, system: SystemDescription, real_columns=None) -> 
         return None
     y = result.columns[f"{sc.component}.{sc.variable}"]
     y0, y1 = float(y[-2]), float(y[-1])
-    f = 1.0 if y1 == y0 else min(1.0, max(0.0, (sc.threshold - y0) / (y1 - y0)))
+    x = float(result.metadata.get("stop_threshold", sc.threshold))
+    f = 1.0 if y1 == y0 else min(1.0, max(0.0, (x - y0) / (y1 - y0)))
     t0, t1 = float(result.time[-2]), float(result.time[-1])
     prefix = f"{sc.component}."
     for name, col in result.columns.items():
@@ -199,7 +212,7 @@ def settings_for(system: SystemDescription, comm_step: float | None = None,
     return Settings(comm_step=h, scheme=scheme, start_time=system.start_time, stop_time=stop,
                     stop_signal=system.stop_signal,
                     stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
-                                                       sc.threshold))
+                                                       sc.master_threshold()))
 
 
 def run_system(system: SystemDescription, comm_step: float | None = None,

@@ -421,7 +421,7 @@ def run_settings(exp: EntryExperiment, system: SystemDescription) -> Settings:
     sc = system.stop_condition
     return replace(exp.settings(), stop_signal=system.stop_signal,
                    stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
-                                                      sc.threshold))
+                                                      sc.master_threshold()))
 
 
 def run_parameters(exp: EntryExperiment, master: Master) -> dict:

@@ -169,23 +169,60 @@ def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
             if m.name != contract or not m.is_identity:
                 aliases.append(Alias(role, contract, m.name, 1.0 / m.gain, -m.offset / m.gain))
     stop_signal = stop_condition = None
+    warnings = []
     if "termination" in pres.variables:
         stop_signal = ("plant", pres.variables["termination"].name)
     elif pm.stop_when is not None:
-        sw = pm.stop_when
-        m = pres.variables[sw.variable]
-        stop_condition = StopCondition("plant", m.name, sw.op if m.gain > 0 else FLIP[sw.op],
-                                       m.gain * sw.threshold + m.offset, label=f"plant.{sw}")
+        stop_condition, warning = _stop_condition(plant_fmu, pm.stop_when, pres, parameters)
+        warnings += [warning] if warning else []
     system = SystemDescription(
         name=name, components=[("plant", Path(plant_fmu)), ("controller", Path(controller_fmu))],
         connections=conns, aliases=aliases, stop_signal=stop_signal,
-        stop_condition=stop_condition, stop_time=1000.0, unfed=unfed,
+        stop_condition=stop_condition, stop_time=1000.0, unfed=unfed, warnings=warnings,
         notes=[f"plant: {f}" for f in pfind if f.severity != "error"]
         + [f"controller: {f}" for f in cfind if f.severity != "error"])
     system.parameters = {k: v for k, v in translate_parameters(
         system, {k: dict(v) for k, v in (parameters or {}).items() if v},
         _variables(system), optional={"controller": {"drag_rate_source"}}).items() if v}
     return system
+
+
+def _stop_condition(plant_fmu, sw, pres: Mapping, parameters):
+    """(StopCondition in the FMU's variables and units, a warning or None) for the plant
+    mapping's stop_when. With a parameter threshold, the condition follows that parameter
+    in every run (scale: its FMU value to the variable's FMU units); a fixed number that
+    contradicts a trigger_velocity set for the plant gets a warning."""
+    from .check import read_md  # noqa: PLC0415
+
+    m = pres.variables[sw.variable]
+    op = sw.op if m.gain > 0 else FLIP[sw.op]
+    given = dict((parameters or {}).get("plant", {}))
+    label = f"plant.{sw}"
+    if sw.parameter is None:
+        warning = None
+        t = pres.variables.get("trigger_velocity")
+        value = given.get("trigger_velocity")
+        if value is None and t is not None and t.name in given:
+            value = (float(given[t.name]) - t.offset) / t.gain
+        if (sw.variable == "velocity" and isinstance(value, (int, float))
+                and not isinstance(value, bool) and float(value) != sw.threshold):
+            warning = (f"plant: stop_when = \"{sw}\" holds a fixed {sw.threshold:g} m/s but "
+                       f"plant.trigger_velocity is set to {float(value):g}: the master ends the "
+                       f"flight at {sw.threshold:g}; write stop_when = \"velocity {sw.op} "
+                       "trigger_velocity\" in the mapping to follow the parameter")
+        return StopCondition("plant", m.name, op, m.gain * sw.threshold + m.offset,
+                             label=label), warning
+    p = pres.variables[sw.parameter]
+    a, b = m.gain / p.gain, m.offset - m.gain * p.offset / p.gain
+    if sw.parameter in given:  # contract units
+        fmu_value = p.gain * float(given[sw.parameter]) + p.offset
+    elif p.name in given:
+        fmu_value = float(given[p.name])
+    else:
+        var = next(v for v in read_md(plant_fmu).modelVariables if v.name == p.name)
+        fmu_value = float(var.start)
+    return StopCondition("plant", m.name, op, a * fmu_value + b, label=label,
+                         parameter=p.name, scale=(a, b)), None
 
 
 def _variables(system: SystemDescription) -> dict[str, set]:

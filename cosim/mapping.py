@@ -21,13 +21,19 @@ input the master sends gain * x + offset; for an output it reads (y - offset) / 
   guidance's input alt_nav_km.
 * A plant mapping may name a stop condition for a plant without a stop signal,
   `stop_when = "velocity <= 503"` (a plant output in contract units), which the master
-  evaluates at communication points.
+  evaluates at communication points. The threshold may be a plant parameter instead of a
+  number, `stop_when = "velocity <= trigger_velocity"` (its contract name, or the FMU's name
+  this mapping gives it): the master compares with the value that parameter has in each run.
+* Units: a variable's own `unit`, else the unit of its declaredType (FMI 3.0 Float64Type,
+  FMI 2.0 SimpleType), see unit_of(). Types are compared by kind (FMI 3.0 Float64/Float32 are
+  the contract's Real, IntN/UIntN its Integer); messages use the FMU's own type names.
 
 Contract variables not listed keep their names, in the contract's units.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 import tomllib
@@ -36,6 +42,7 @@ from pathlib import Path
 
 from .fmu_src import interface
 
+from .component import kind
 from .errors import ConfigurationError
 
 ROLES = ("plant", "controller")
@@ -72,31 +79,75 @@ class Mapped:
 @dataclass(frozen=True)
 class StopWhen:
     """The flight ends at the first communication point where `variable op threshold`
-    (a plant output, in the contract's units)."""
+    (a plant output, in the contract's units); threshold is a number, or the contract name
+    of a plant parameter (`parameter`), whose value in each run is the threshold."""
 
     variable: str
     op: str
-    threshold: float
+    threshold: float | None
+    parameter: str | None = None
 
     def __str__(self) -> str:
-        return f"{self.variable} {self.op} {self.threshold:g}"
+        rhs = self.parameter if self.parameter is not None else f"{self.threshold:g}"
+        return f"{self.variable} {self.op} {rhs}"
 
 
-def parse_stop_when(text: str, source: str = "stop_when") -> StopWhen:
+def close_names(name: str, names, n: int = 3) -> list[str]:
+    """The names most like `name` (difflib), for a 'did you mean'."""
+    names = [x for x in names if x]
+    found = difflib.get_close_matches(name, names, n=n, cutoff=0.6)
+    low = {x.lower(): x for x in names}
+    if name.lower() in low and low[name.lower()] not in found:
+        found.insert(0, low[name.lower()])
+    return found
+
+
+def did_you_mean(name: str, names, n: int = 3) -> str:
+    """' (did you mean 'speed'?)' or ''."""
+    found = close_names(name, names, n)
+    if not found:
+        return ""
+    return " (did you mean " + " or ".join(repr(x) for x in found) + "?)"
+
+
+_PLANT_OUTPUTS = [v.name for v in interface.PLANT_VARIABLES
+                  if v.causality == "output" and v.kind == "Real"]
+_PLANT_REAL_PARAMETERS = [v.name for v in interface.PLANT_VARIABLES
+                          if v.causality == "parameter" and v.kind == "Real"]
+
+
+def parse_stop_when(text: str, source: str = "stop_when", variables=None) -> StopWhen:
+    """variables: the mapping's {contract name: Mapped}, to tell an FMU name from a contract
+    name (the variable must be the contract's; a parameter may be either)."""
     m = re.fullmatch(r"\s*([A-Za-z_]\w*)\s*(<=|>=|<|>)\s*(\S+)\s*", str(text))
     if not m:
-        raise ConfigurationError(f"{source} = {text!r}: expected 'VARIABLE OP NUMBER' with OP "
-                                 "one of <=, <, >=, >, e.g. 'velocity <= 503'")
+        raise ConfigurationError(f"{source} = {text!r}: expected 'VARIABLE OP NUMBER' or "
+                                 "'VARIABLE OP PARAMETER' with OP one of <=, <, >=, >, e.g. "
+                                 "'velocity <= 503' or 'velocity <= trigger_velocity'")
     name, op, raw = m.groups()
+    by_fmu = {v.name: k for k, v in (variables or {}).items()}
     var = _PLANT.get(name)
     if var is None or var.causality != "output" or var.kind != "Real":
+        if by_fmu.get(name) in _PLANT_OUTPUTS:
+            hint = (f"; {name!r} is the FMU's name, the contract's is {by_fmu[name]!r}: write "
+                    f"stop_when = \"{by_fmu[name]} {op} {raw}\"")
+        else:
+            hint = did_you_mean(name, _PLANT_OUTPUTS)
         raise ConfigurationError(f"{source} = {text!r}: {name!r} is not a Real plant output of "
-                                 "the contract (docs/interface.md)")
+                                 f"the contract (docs/interface.md){hint}")
     try:
         x = float(raw)
     except ValueError:
-        x = math.nan
-    if not math.isfinite(x):
+        x = None
+    if x is None and re.fullmatch(r"[A-Za-z_][\w.]*", raw):
+        key = raw if raw in _PLANT_REAL_PARAMETERS else by_fmu.get(raw)
+        if key not in _PLANT_REAL_PARAMETERS:
+            raise ConfigurationError(
+                f"{source} = {text!r}: {raw!r} is neither a number nor a Real plant parameter "
+                f"of the contract (docs/interface.md) or the FMU's name for one in this "
+                f"mapping{did_you_mean(raw, _PLANT_REAL_PARAMETERS + list(by_fmu))}")
+        return StopWhen(name, op, None, key)
+    if x is None or not math.isfinite(x):
         raise ConfigurationError(f"{source} = {text!r}: {raw!r} is not a finite number")
     return StopWhen(name, op, x)
 
@@ -145,12 +196,6 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
     if unknown_keys:
         problems.append(f"unknown key(s) {', '.join(sorted(unknown_keys))} (have "
                         f"{', '.join(sorted(allowed))})")
-    stop_when = None
-    if "stop_when" in data and role == "plant":
-        try:
-            stop_when = parse_stop_when(data["stop_when"])
-        except ConfigurationError as exc:
-            problems.append(str(exc))
     variables = {}
     raw = data.get("variables", {})
     if not isinstance(raw, dict):
@@ -161,7 +206,7 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
             what = ("a controller variable or plant output" if role == "controller"
                     else "a plant variable")
             problems.append(f"{label}: {key!r} is not {what} of the contract "
-                            "(docs/interface.md)")
+                            f"(docs/interface.md){did_you_mean(key, sorted(contract))}")
             continue
         if isinstance(value, str):
             variables[key] = Mapped(value)
@@ -184,6 +229,12 @@ def parse_mapping(data: dict, source: str = "mapping") -> Mapping:
             problems.append(f"{label}.gain = 0: must not be zero")
         variables[key] = Mapped(value["name"], nums["gain"], nums["offset"],
                                 explicit="gain" in value or "offset" in value)
+    stop_when = None
+    if "stop_when" in data and role == "plant":
+        try:
+            stop_when = parse_stop_when(data["stop_when"], variables=variables)
+        except ConfigurationError as exc:
+            problems.append(str(exc))
     names = [m.name for m in variables.values()]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -288,6 +339,23 @@ def fmu_unit(md, name: str):
     return None
 
 
+def unit_of(var) -> str:
+    """The unit of an FMU variable: its own `unit` attribute, else its declaredType's (FMI 3.0
+    Float64Type/Float32Type, FMI 2.0 SimpleType Real), else ''."""
+    unit = getattr(var, "unit", None)
+    if unit:
+        return unit
+    declared = getattr(var, "declaredType", None)
+    return (getattr(declared, "unit", None) or "") if declared is not None else ""
+
+
+def type_name(kind_: str, md) -> str:
+    """The FMU's own name for a contract kind: Float64 / Int32 in FMI 3.0, else the kind."""
+    if getattr(md, "fmiVersion", "2.0") == "3.0":
+        return {"Real": "Float64", "Integer": "Int32"}.get(kind_, kind_)
+    return kind_
+
+
 def unit_conversion(contract: str, md, unit: str):
     """(gain, offset) with FMU value = gain * SI value + offset for an FMU variable in `unit`,
     or a problem string (another dimension, or not defined)."""
@@ -300,14 +368,17 @@ def unit_conversion(contract: str, md, unit: str):
     return 1.0 / factor, -offset / factor
 
 
-def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = ""):
+def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = "",
+                  listed: bool = True):
     """The numeric Mapped for one contract key: explicit gain/offset as given, otherwise
     converted through both sides' units. Returns (Mapped, problem or None, note or None).
-    var: the FMU's ScalarVariable (fmpy) the key maps to."""
+    var: the FMU's ScalarVariable (fmpy) the key maps to; listed: the key is an entry of the
+    mapping (False: a contract name the mapping leaves alone, which keeps the contract's
+    units when the FMU declares none)."""
     cv = contract_variable(role, key)
-    if cv is None or cv.kind != "Real" or var.type not in ("Real", "Float64"):
+    if cv is None or cv.kind != "Real" or kind(var.type) != "Real":
         return Mapped(m.name, m.gain, m.offset, explicit=m.is_explicit), None, None
-    cu, fu = cv.unit or "1", var.unit or ""
+    cu, fu = cv.unit or "1", unit_of(var)
     shown = f"contract {key} [{cu}] and {where}{var.name} [{fu or 'no unit'}]"
     if m.is_explicit:
         note = None
@@ -322,10 +393,11 @@ def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = ""):
     if not fu:
         if cu == "1":
             return Mapped(m.name, explicit=False), None, None
-        if m.name != key:
-            return None, (f"{shown}: the FMU declares no unit, so the conversion is unknown; "
-                          "give gain (and offset) explicitly"), None
-        return Mapped(m.name, explicit=False), None, f"{shown}: declares no unit (taken as {cu})"
+        if not listed:
+            return Mapped(m.name, explicit=False), None, (
+                f"{shown}: declares no unit (not in the mapping: taken as {cu})")
+        return None, (f"{shown}: the FMU declares no unit, so the conversion is unknown; "
+                      "give gain (and offset) explicitly"), None
     conv = unit_conversion(cu, md, fu)
     if isinstance(conv, str):
         if fu == cu:
@@ -334,6 +406,7 @@ def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = ""):
     return Mapped(m.name, conv[0], conv[1], explicit=False), None, None
 
 
-__all__ = ["FLIP", "SYNONYMS", "Mapped", "Mapping", "StopWhen", "contract_variable", "dump_mapping", "fmu_unit",
-           "identity", "load_mapping", "parse_mapping", "parse_stop_when", "resolve_entry",
-           "unit_conversion", "words"]
+__all__ = ["FLIP", "SYNONYMS", "Mapped", "Mapping", "StopWhen", "close_names",
+           "contract_variable", "did_you_mean", "dump_mapping", "fmu_unit", "identity",
+           "load_mapping", "parse_mapping", "parse_stop_when", "resolve_entry", "type_name",
+           "unit_conversion", "unit_of", "words"]

@@ -103,7 +103,9 @@ class Settings:
     a Boolean read as 0/1, or a Real), or None.
     stop_when: (component, output, op, threshold) with op one of <=, <, >=, >: ends the run
     at the first communication point where `output op threshold` holds (ended_by
-    'stop-condition'), or None.
+    'stop-condition'), or None. threshold may be (parameter, a, b): a * value + b with the
+    value that parameter of the same component has in the run (its start value when not
+    set); the number used is result.metadata['stop_threshold'].
     rates: multi-rate co-simulation, {component: N}: that component exchanges values and
     steps only every N base steps, with step N h (its sample period); the others keep
     stepping every h with its outputs held. Components not named step every h.
@@ -124,8 +126,11 @@ class Settings:
         out = []
         if self.stop_when is not None:
             sw = tuple(self.stop_when)
+            x = sw[3] if len(sw) == 4 else None
+            if isinstance(x, tuple) and len(x) == 3 and isinstance(x[0], str):
+                x = x[1] + x[2]  # (parameter, a, b): its numbers must be finite
             if len(sw) != 4 or sw[2] not in _OPS or not (
-                    isinstance(sw[3], (int, float)) and math.isfinite(sw[3])):
+                    isinstance(x, (int, float)) and math.isfinite(x)):
                 out.append(f"stop_when = {self.stop_when!r}: must be (component, output, op, "
                            "finite threshold) with op one of " + ", ".join(_OPS))
         rates = dict(self.rates)
@@ -363,6 +368,12 @@ class Master:
         when_col = when_op = when_x = None
         if settings.stop_when is not None:
             comp, out, op, when_x = settings.stop_when
+            if isinstance(when_x, tuple):  # (parameter, a, b): this run's parameter value
+                pname, a, b = when_x
+                value = params.get(comp, {}).get(pname)
+                if value is None:
+                    value = getattr(self.by_name[comp], "variables", {})[pname].start
+                when_x = a * float(value) + b
             ci = self.components.index(self.by_name[comp])
             when_col = offsets[ci] + self.by_name[comp].output_names.index(out) + 1
             when_op = _OPS[op]
@@ -474,7 +485,10 @@ class Master:
         except ComponentError as exc:
             raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k,
                                                            sampled)) from None
-        return self._result(rec, names, settings, ended_by, k, sampled)
+        result = self._result(rec, names, settings, ended_by, k, sampled)
+        if when_x is not None:
+            result.metadata["stop_threshold"] = when_x
+        return result
 
     def _timed_exchange(self, scheme, outputs, seen, delays):
         """The exchange at base step k when components sample at their own instants

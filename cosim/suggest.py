@@ -7,7 +7,11 @@ whose declared unit has the contract's dimension, by a score from
 * the name's words against the contract name and its usual short names (h, V, gamma, psi,
   sigma, k_rho, Ddot, done, ...),
 * the description's words against the contract's description,
-* the unit (same dimension).
+* the unit (same dimension; a variable that declares no unit is a weaker candidate for a
+  contract variable with a dimension than for a dimensionless one).
+
+Types compare by kind (FMI 3.0 Float64 is the contract's Real, Int32 its Integer), and a
+unit is the variable's own or its declaredType's (mapping.unit_of).
 
 Pairs are taken best first, each side once. An exact name match is written as it is; every
 other line carries a `# guess:` comment saying why, so that the user edits instead of typing.
@@ -23,7 +27,8 @@ from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
 from .check import read_md
-from .mapping import SYNONYMS, TABLES, contract_unit, fmu_unit, words
+from .component import kind
+from .mapping import SYNONYMS, TABLES, contract_unit, fmu_unit, unit_of, words
 
 _STOP = {"the", "a", "of", "and", "in", "from", "to", "at", "as", "it", "by", "is", "on", "its",
          "d", "l", "r", "v", "h", "s", "m"}
@@ -40,14 +45,15 @@ def _candidates(role: str):
 
 
 def _dims_ok(md, var, cv) -> tuple[bool, str]:
-    if cv.kind != "Real" or var.type not in ("Real", "Float64"):
+    if cv.kind != "Real" or kind(var.type) != "Real":
         return True, ""
-    if not var.unit:
+    unit = unit_of(var)
+    if not unit:
         return True, "declares no unit"
-    fu = fmu_unit(md, var.unit)
+    fu = fmu_unit(md, unit)
     if fu is None:
         return False, ""
-    return fu[0] == contract_unit(cv.unit or "1"), f"unit {var.unit}"
+    return fu[0] == contract_unit(cv.unit or "1"), f"unit {unit}"
 
 
 def _score(key, cv, var) -> tuple[float, list[str]]:
@@ -77,9 +83,9 @@ def suggest(path: str | Path, role: str) -> tuple[list[tuple], list, object]:
             if v.causality != causality:
                 continue
             if key == "termination":
-                if v.type not in ("Integer", "Boolean", "Real"):
+                if kind(v.type) not in ("Integer", "Boolean", "Real"):
                     continue
-            elif v.type != cv.kind:
+            elif kind(v.type) != cv.kind:
                 continue
             ok, unit_note = _dims_ok(md, v, cv)
             if not ok:
@@ -93,6 +99,8 @@ def suggest(path: str | Path, role: str) -> tuple[list[tuple], list, object]:
             if unit_note:
                 why.append(unit_note)
                 score += 0.5 if unit_note.startswith("unit") else 0.0
+                if unit_note == "declares no unit" and (cv.unit or "1") != "1":
+                    score -= 1.0  # a quantity with a dimension would declare its unit
             if tier_of(cv, role) in ("loop", "summary"):
                 score += 0.25
             pairs.append((score, key, v, why, exact))
@@ -120,8 +128,9 @@ def render(path: str | Path, role: str) -> tuple[str, int]:
              f'role = "{role}"']
     guesses = 0
     if role == "plant" and "termination" not in by_key:
-        lines.append('# stop_when = "velocity <= 503"   # guess: no stop signal found; the master '
-                     "can stop on a condition")
+        rhs = "trigger_velocity" if "trigger_velocity" in by_key else "503"
+        lines.append(f'# stop_when = "velocity <= {rhs}"   # guess: no stop signal found; the '
+                     "master can stop on a condition")
         guesses += 1
     lines += ["", "[variables]"]
     order = [k for k, _, _ in _candidates(role)]
@@ -134,7 +143,8 @@ def render(path: str | Path, role: str) -> tuple[str, int]:
                 lines.append(f'# {key} = "..."   # not found: the loop needs it')
             continue
         _, v, score, why, exact = c
-        needs_gain = (cv.kind == "Real" and v.type == "Real" and not v.unit
+        unit = unit_of(v)
+        needs_gain = (cv.kind == "Real" and kind(v.type) == "Real" and not unit
                       and (cv.unit or "1") != "1")
         value = (f'{{ name = "{v.name}", gain = 1.0 }}' if needs_gain else f'"{v.name}"')
         comment = []
@@ -143,8 +153,10 @@ def render(path: str | Path, role: str) -> tuple[str, int]:
         if needs_gain:
             comment.append(f"declares no unit: set gain (and offset) so that FMU value = gain * "
                            f"contract value [{cv.unit}] + offset")
-        if v.unit and cv.kind == "Real" and v.unit != cv.unit:
-            comment.append(f"{v.unit} <-> {cv.unit or '1'} converted from its unit definition")
+        if unit and cv.kind == "Real" and unit != cv.unit:
+            comment.append(f"{unit} <-> {cv.unit or '1'} converted from its unit definition")
+        elif unit and not v.unit:
+            comment.append(f"{unit} from its declared type {v.declaredType.name}")
         if comment:
             guesses += not exact or needs_gain
             lines.append(f"{key} = {value}   # " + "; ".join(comment))
@@ -152,7 +164,7 @@ def render(path: str | Path, role: str) -> tuple[str, int]:
             lines.append(f"{key} = {value}")
     for v in left:
         lines.append(f"# not mapped: {v.name} ({v.type} {v.causality}"
-                     f"{', ' + v.unit if getattr(v, 'unit', None) else ''}): no contract variable "
+                     f"{', ' + unit_of(v) if unit_of(v) else ''}): no contract variable "
                      "matched")
     return "\n".join(lines) + "\n", guesses
 

@@ -1,4 +1,4 @@
-"""Two FMUs that look like other tools' exports, to swap in for ours (tests, README walk).
+"""FMUs that look like other tools' exports, to swap in for ours (tests, README walk).
 
 * SupplierPlant.fmu (native C, fmu_src/foreign/supplier_plant.c): bank input sigma_deg [deg];
   outputs h [km], r, V, gamma [deg], lon, lat, psi [deg], drag, lift, Ddot, s_down [km] and a
@@ -13,7 +13,14 @@ definitions with BaseUnit factors, ModelStructure with the feedthrough declared)
 knows the project's contract: they connect through mappings (`entry-cosim check
 --suggest-mapping` drafts them).
 
-    python -m entry_cosim.fmu_src.foreign build/fmu     # writes both FMUs there
+* SupplierPlant3.fmu (native C, FMI 3.0, fmu_src/foreign/supplier_plant3.c): the same
+  vehicle as a Modelica tool exports it: structured names (bank.phi [deg], pos.h [km],
+  vel.gamma [deg], range.down [km], accel.drag, disp.Cd, event.v_stop, ...), longitude,
+  latitude and heading in rad through declaredType="Modelica.Units.SI.Angle" only, value
+  references out of list order, calculated outputs, no stop output (fmi3DoStep's
+  terminateSimulation instead), DefaultExperiment step 0.05 s.
+
+    python -m entry_cosim.fmu_src.foreign build/fmu     # writes the three FMUs there
 """
 
 from __future__ import annotations
@@ -140,7 +147,8 @@ def guidance_model_description() -> str:
                {"bank_cmd_deg": ["v_nav_kms", "alt_nav_km"], "steps": []})
 
 
-def _build(source: str, model_id: str, md: str, target: Path) -> Path:
+def _build(source: str, model_id: str, md: str, target: Path, platform: str = "linux64",
+           glue: str = "fmi2_glue.h") -> Path:
     with tempfile.TemporaryDirectory(prefix=f"stage_{model_id}_") as tmp:
         lib = Path(tmp) / f"{model_id}.so"
         cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
@@ -152,11 +160,90 @@ def _build(source: str, model_id: str, md: str, target: Path) -> Path:
         part = target.with_suffix(".part")
         with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", md)
-            z.write(lib, f"binaries/linux64/{model_id}.so")
+            z.write(lib, f"binaries/{platform}/{model_id}.so")
             z.write(HERE / source, f"sources/{source}")
-            z.write(HERE / "fmi2_glue.h", "sources/fmi2_glue.h")
+            z.write(HERE / glue, f"sources/{glue}")
         part.replace(target)
     return target
+
+
+# SupplierPlant3.fmu: (name, value reference, causality, unit, declaredType, start,
+# description), in the order of its ModelVariables (the value references are not)
+PLANT3_ID, PLANT3_FMU = "SupplierEntryPlant3", "SupplierPlant3.fmu"
+ANGLE = "Modelica.Units.SI.Angle"
+PLANT3_VARIABLES = (
+    ("disp.rho", 21, "parameter", "1", None, 1.0, "Scale factor of the atmospheric density"),
+    ("disp.Cd", 22, "parameter", "1", None, 1.0, "Scale factor of the drag coefficient"),
+    ("disp.Cl", 23, "parameter", "1", None, 1.0, "Scale factor of the lift coefficient"),
+    ("disp.mass", 24, "parameter", "1", None, 1.0, "Scale factor of the vehicle mass"),
+    ("event.v_stop", 25, "parameter", "m/s", None, 503.0,
+     "Velocity at which the simulation terminates"),
+    ("bank.phi", 1, "input", "deg", None, 0.0, "Bank angle command"),
+    ("pos.h", 12, "output", "km", None, None, "Altitude above the reference sphere"),
+    ("pos.r", 11, "output", "m", None, None, "Radius from the planet centre"),
+    ("vel.V", 14, "output", "m/s", None, None, "Planet-relative speed"),
+    ("vel.gamma", 15, "output", "deg", None, None, "Flight path angle"),
+    ("pos.lon", 16, "output", None, ANGLE, None, "Longitude"),
+    ("pos.lat", 17, "output", None, ANGLE, None, "Latitude"),
+    ("heading", 18, "output", None, ANGLE, None, "Heading angle from north"),
+    ("range.down", 19, "output", "km", None, None, "Downrange distance from the entry point"),
+    ("accel.drag", 5, "output", "m/s2", None, None, "Drag acceleration"),
+    ("accel.lift", 6, "output", "m/s2", None, None, "Lift acceleration"),
+    ("accel.dragRate", 7, "output", "m/s3", None, None,
+     "Time derivative of the drag acceleration"),
+    ("atm.rho", 8, "output", "kg/m3", None, None, "Atmospheric density"),
+)
+_UNITS3 = {"rad": '<BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/>',
+           "kg/m3": '<BaseUnit kg="1" m="-3"/>'}
+
+
+def plant3_model_description() -> str:
+    """SupplierPlant3.fmu's modelDescription, as a Modelica tool writes an FMI 3.0 one."""
+    guid = _guid(HERE / "supplier_plant3.c")
+    units = sorted({u for _, _, _, u, _, _, _ in PLANT3_VARIABLES if u} | {"rad", "s"})
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<fmiModelDescription fmiVersion="3.0" modelName="EntryVehicle.Plant" '
+             f'instantiationToken="{guid}"',
+             '  description="Mars entry vehicle, point mass; terminates at event.v_stop"',
+             '  generationTool="Supplier Modelica tool (hand-written C)" '
+             'variableNamingConvention="structured">',
+             f'  <CoSimulation modelIdentifier="{PLANT3_ID}" '
+             'canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>',
+             "  <UnitDefinitions>"]
+    for u in units:
+        body = _UNITS3.get(u) or _UNITS.get(u) or {"s": '<BaseUnit s="1"/>'}.get(u, "")
+        lines.append(f'    <Unit name="{u}">{body}</Unit>' if body else f'    <Unit name="{u}"/>')
+    lines += ["  </UnitDefinitions>", "  <TypeDefinitions>",
+              f'    <Float64Type name="{ANGLE}" quantity="Angle" unit="rad" displayUnit="deg"/>',
+              "  </TypeDefinitions>",
+              '  <DefaultExperiment startTime="0.0" stopTime="600.0" stepSize="0.05"/>',
+              "  <ModelVariables>",
+              '    <Float64 name="time" valueReference="0" causality="independent" '
+              'variability="continuous" unit="s" description="Simulation time"/>']
+    for name, vr, caus, unit, declared, start, desc in PLANT3_VARIABLES:
+        attrs = [f'name="{name}"', f'valueReference="{vr}"', f'causality="{caus}"',
+                 {"parameter": 'variability="fixed"', "input": 'variability="continuous"',
+                  "output": 'variability="continuous" initial="calculated"'}[caus]]
+        if declared:
+            attrs.append(f'declaredType="{declared}"')
+        if unit and unit != "1":
+            attrs.append(f'unit="{unit}"')
+        if start is not None:
+            attrs.append(f'start="{start!r}"')
+        attrs.append(f'description="{desc}"')
+        lines.append(f'    <Float64 {" ".join(attrs)}/>')
+    lines += ["  </ModelVariables>", "  <ModelStructure>"]
+    outs = [vr for _, vr, caus, *_ in PLANT3_VARIABLES if caus == "output"]
+    lines += [f'    <Output valueReference="{vr}"/>' for vr in outs]
+    lines += [f'    <InitialUnknown valueReference="{vr}"/>' for vr in outs]
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def build_plant3(out_dir: str | Path) -> Path:
+    """Compile and package SupplierPlant3.fmu (FMI 3.0) into out_dir."""
+    return _build("supplier_plant3.c", PLANT3_ID, plant3_model_description(),
+                  Path(out_dir) / PLANT3_FMU, platform="x86_64-linux", glue="fmi3_glue.h")
 
 
 def build_foreign(out_dir: str | Path) -> tuple[Path, Path]:
@@ -168,5 +255,6 @@ def build_foreign(out_dir: str | Path) -> tuple[Path, Path]:
 
 
 if __name__ == "__main__":
-    for p in build_foreign(sys.argv[1] if len(sys.argv) > 1 else "build/fmu"):
+    out = sys.argv[1] if len(sys.argv) > 1 else "build/fmu"
+    for p in (*build_foreign(out), build_plant3(out)):
         print(p)
