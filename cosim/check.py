@@ -313,15 +313,22 @@ def require_role(path: str | Path, md, role: str, mapping: Mapping) -> None:
             wrong += 1
             if example is None or key == "bank_angle":
                 example = (key, v.name, v.causality)
+    listed = [m.name for m in mapping.variables.values()]
+    if listed and not any(n in variables for n in listed):
+        raise ConfigurationError(
+            f"{role} FMU {Path(path).name}: has none of the {len(listed)} variables the "
+            f"{role} mapping ({mapping.source}) names (e.g. {listed[0]!r}): is the mapping for "
+            "another FMU, or the FMU another role's?")
     if wrong and wrong > right:
         key, name, caus = example
-        source = f"mapping {mapping.source}" if mapping.variables else "the contract's names"
+        source = (f"the {role} mapping ({mapping.source})" if mapping.variables
+                  else f"the {role} contract")
         other = _OTHER[role]
         raise ConfigurationError(
             f"{role} FMU {Path(path).name} looks like a {_ROLE_WORD[other]}, not a "
-            f"{_ROLE_WORD[role]}: {wrong} of the {wrong + right} inputs/outputs {source} points "
-            f"at have the other causality ({key} = {name!r} is its {caus}); give it as the "
-            f"{other} (--{other}, --role {other}) or give the {role}'s FMU")
+            f"{_ROLE_WORD[role]}: {wrong} of the {wrong + right} inputs and outputs named by "
+            f"{source} have the other causality ({key} = {name!r} is its {caus}); give it as "
+            f"the {other} (--{other}, --role {other}) or give the {role}'s FMU")
 
 
 def _guess(var) -> str:

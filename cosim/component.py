@@ -122,6 +122,9 @@ class FmuComponent(Component):
         if md.fmiVersion != fmi_version:
             raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI "
                                f"{fmi_version} is needed")
+        from .check import require_platform  # noqa: PLC0415
+
+        require_platform(self.path, md)  # one line, not fmpy's "Cannot find shared library"
         if md.coSimulation is None:
             raise FmuLoadError(f"{name}: {self.path} has no co-simulation interface")
         self.model_description = md

@@ -34,6 +34,7 @@ from .description import translate_parameters
 from .errors import ConfigurationError, CosimulationError
 from .loop import (CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, describe, ensure_fmus,
                    fmu_is_current, mapping_of, mapping_to_dict)
+from .mapping import unit_of
 from .master import Master, Result, Settings
 
 TARGET_ALTITUDE = 10.0e3  # [m] Table 1
@@ -496,7 +497,7 @@ def _units(master: Master) -> dict[str, str]:
         variables = getattr(c, "variables", {})
         for name in c.output_names:
             var = variables.get(name)
-            units[f"{c.name}.{name}"] = (getattr(var, "unit", None) or "") if var else ""
+            units[f"{c.name}.{name}"] = unit_of(var) if var else ""  # (or its declaredType's)
     system = master.system
     for a in (system.aliases if system is not None else ()):
         var = {v.name: v for v in TABLES.get(a.component, ())}.get(a.name)

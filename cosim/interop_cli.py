@@ -153,12 +153,14 @@ def cmd_check(args) -> int:
 def _units(system) -> dict[str, str]:
     from fmpy import read_model_description  # noqa: PLC0415
 
+    from .mapping import unit_of  # noqa: PLC0415
+
     units = {}
     for name, path in system.components:
         md = read_model_description(str(path), validate=False)
         for v in md.modelVariables:
             if v.causality == "output":
-                units[f"{name}.{v.name}"] = v.unit or ""
+                units[f"{name}.{v.name}"] = unit_of(v)
     return units
 
 

@@ -51,6 +51,14 @@ def supplier(fmu_dir):
 
 
 @pytest.fixture(scope="session")
+def supplier3(fmu_dir):
+    """SupplierPlant3.fmu: an FMI 3.0 plant as a Modelica tool exports it (C)."""
+    from entry_cosim.fmu_src.foreign import build_plant3
+
+    return build_plant3(fmu_dir)
+
+
+@pytest.fixture(scope="session")
 def native_guidance_fmu(fmu_dir):
     """DragGuidanceC.fmu, the C guidance (FMI 2.0), compiled into the same folder."""
     from entry_cosim.fmu_src.native import build_native_guidance
