@@ -174,8 +174,9 @@ def _missing(role, var, shown, tier, mapping, reads, present, md=None) -> Findin
                 return Finding("note", shown, f"no stop signal: the master ends the flight at "
                                f"the first communication point where {mapping.stop_when}, the "
                                "end state interpolated to the crossing")
-            return Finding("error", shown, f"{what}: the loop needs a stop signal (an Integer, "
-                           "Boolean or Real output, or stop_when = \"...\" in the mapping)")
+            return Finding("error", shown, f"{what}: the loop needs a stop signal (an "
+                           f"{type_name('Integer', md)}, Boolean or {type_name('Real', md)} "
+                           "output, or stop_when = \"...\" in the mapping)")
         if var.name == "bank_angle":
             return Finding("error", shown, f"{what}: the bank command")
         if tier == "loop" and var.name in reads:

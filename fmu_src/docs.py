@@ -13,6 +13,7 @@ from .interface import (DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT
                         PLANT_VARIABLES, tier_of)
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
+FMI3_TYPE = {"Real": "Float64", "Integer": "Int32"}  # the FMI 3.0 names of the contract's kinds
 
 INTRO = """\
 # FMU interface contract
@@ -28,6 +29,12 @@ radians), and the timing semantics that follow. An FMU with other names or units
 through a mapping file (`--plant-mapping`, `--controller-mapping`; see the README,
 "Bringing your own FMU"): its names, and units converted from its own unit definitions.
 
+FMI 3.0 FMUs meet the same contract: its Real is a Float64 (or Float32), its Integer an
+Int32 (or any IntN/UIntN), compared by kind; `entry-cosim check` names the FMU's own types.
+A variable's unit is its `unit` attribute or, without one, the unit of its `declaredType`
+(FMI 3.0 `Float64Type`, FMI 2.0 `SimpleType`), converted through the BaseUnit factor and
+offset of its unit definition.
+
 ## What needs each variable (tiers)
 
 The column "needed by" of every table says which tier needs the variable:
@@ -38,7 +45,9 @@ The column "needed by" of every table says which tier needs the variable:
   The stop signal may be an Integer, a Boolean or a Real output (the flight ends when it is
   non-zero or true) or, for a plant without one, a condition on a plant output named in the
   plant's mapping (`stop_when = "velocity <= 503"`), which the master evaluates at
-  communication points, interpolating the end state linearly to the crossing.
+  communication points, interpolating the end state linearly to the crossing. The threshold
+  may be a plant parameter (`stop_when = "velocity <= trigger_velocity"`): the master
+  compares with the value that parameter has in each run (`--set`, sweeps, dispersions).
 * **the summary**: altitude and downrange at the end. When absent they are derived:
 {derivations}  The summary says what it derived (`derived`) and what was not given (`not_given`).
 * **diagnostics**: everything else (`state_time`, crossrange, density, gravity, the true
@@ -108,14 +117,15 @@ def _table(variables, causality: str, role: str) -> str:
     rows = [v for v in variables if v.causality == causality]
     if not rows:
         return ""
-    lines = ["| name | type | unit | start | needed by | description |",
+    lines = ["| name | type (FMI 2.0 / 3.0) | unit | start | needed by | description |",
              "|---|---|---|---|---|---|"]
     for v in rows:
         start = "" if v.start is None else (f"{v.start!r}" if isinstance(v.start, str)
                                              else f"{v.start:.10g}")
         unit = v.unit or "-"
         note = " *(optional: a replacement FMU may leave it out)*" if v.optional else ""
-        lines.append(f"| `{v.name}` | {v.kind} | {unit} | {start} | {_need(v, role)} | "
+        lines.append(f"| `{v.name}` | {v.kind} / {FMI3_TYPE.get(v.kind, v.kind)} | {unit} | "
+                     f"{start} | {_need(v, role)} | "
                      f"{v.description}{note} |")
     return "\n".join(lines) + "\n"
 
