@@ -122,7 +122,7 @@ class FmuComponent(Component):
         if md.fmiVersion != fmi_version:
             raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI "
                                f"{fmi_version} is needed")
-        from .check import require_platform  # noqa: PLC0415
+        from .platforms import require_platform  # noqa: PLC0415
 
         require_platform(self.path, md)  # one line, not fmpy's "Cannot find shared library"
         if md.coSimulation is None:

@@ -254,6 +254,11 @@ def test_stop_when_naming_the_fmus_variable_says_the_contracts_name():
         parse_mapping({"role": "plant", "stop_when": "velocty <= 503"}, "m")
     with pytest.raises(ConfigurationError, match=r"did you mean 'trigger_velocity'"):
         parse_mapping({"role": "plant", "stop_when": "velocity <= triger_velocity"}, "m")
+    # the parameter by the FMU's name through the mapping: the contract's parameter
+    m = parse_mapping({"role": "plant", "stop_when": "velocity <= event.v_stop",
+                       "variables": {"trigger_velocity": "event.v_stop"}}, "m")
+    assert (m.stop_when.parameter, m.stop_when.threshold) == ("trigger_velocity", None)
+    assert str(m.stop_when) == "velocity <= trigger_velocity"
     with pytest.raises(ConfigurationError, match=r"'velocty' is not a plant variable of the "
                        r"contract \(docs/interface.md\) \(did you mean 'velocity' or"):
         parse_mapping({"role": "plant", "variables": {"velocty": "vel.V"}}, "m")
@@ -274,6 +279,15 @@ def test_a_typo_in_the_mapping_says_the_fmu_lacks_it_and_suggests_its_name(suppl
             if f.variable.startswith("velocity")]
     assert "the FMU has no 'VV' (did you mean 'V'?)" in f.message
     assert "missing output (Real, m/s)" in f.message  # FMI 2.0: Real
+
+
+def test_stop_when_on_a_parameter_the_fmu_lacks_is_an_error_naming_it(supplier3):
+    data = tomllib.loads(MAP3.read_text())
+    data["variables"]["trigger_velocity"] = "event.v_stp"
+    found = errors(check_fmu(supplier3, "plant", parse_mapping(data, "m")))
+    assert [f.message for f in found] == [
+        "the FMU has no parameter 'event.v_stp' for trigger_velocity (did you mean "
+        "'event.v_stop'?)"]
 
 
 def test_type_mismatch_names_the_fmus_type_and_the_contracts(native_fmi3):
