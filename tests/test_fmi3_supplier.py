@@ -63,8 +63,11 @@ def test_supplier_plant3_is_fmi3_as_a_modelica_tool_writes_it(supplier3):
 
 
 def test_suggest_maps_every_line_of_the_fmi3_supplier(supplier3, tmp_path):
-    """Measured: 18 of 18 draft lines equal the hand-written mapping (before FMI 3.0 types
-    compared by kind: 0; with kinds but no declaredType units and no no-unit penalty: 17)."""
+    """Measured: 18 of 18 draft lines equal the hand-written mapping. Before FMI 3.0 types
+    compared by kind: none mapped; with kinds only: 14 lines as written (17 names right, the
+    three angles drafted with a gain to fill in); with declaredType units too: 17 (disp.mass
+    taken for the contract's mass [kg]); with a unitless variable a weaker candidate for a
+    dimensional contract variable: 18."""
     from entry_cosim.suggest import render
 
     text, guesses = render(supplier3, "plant")
@@ -129,8 +132,11 @@ FMI2_MD = """<?xml version="1.0" encoding="UTF-8"?>
       <Real declaredType="Radius"/></ScalarVariable>
     <ScalarVariable name="gam" valueReference="2" causality="output" initial="calculated">
       <Real declaredType="Angle_deg" unit="km"/></ScalarVariable>
+    <ScalarVariable name="heading" valueReference="3" causality="output" initial="calculated">
+      <Real/></ScalarVariable>
   </ModelVariables>
   <ModelStructure><Outputs><Unknown index="1"/><Unknown index="2"/><Unknown index="3"/>
+    <Unknown index="4"/>
   </Outputs></ModelStructure>
 </fmiModelDescription>
 """
@@ -154,6 +160,13 @@ def test_fmi2_simple_type_units_convert_with_factor_and_offset(tmp_path):
     m, problem, _ = resolve_entry("plant", "radius", Mapped("rr"), md, v["rr"])
     assert problem is None and not m.is_explicit
     assert (m.gain, m.offset) == pytest.approx((1e-3, -3397.0), rel=1e-15)
+    # no unit at all: a mapping entry by name is refused (README), even under the contract's
+    # own name; a contract name the mapping leaves alone keeps the contract's unit
+    _, problem, _ = resolve_entry("plant", "heading", Mapped("heading"), md, v["heading"])
+    assert "contract heading [rad] and heading [no unit]: the FMU declares no unit" in problem
+    m, problem, note = resolve_entry("plant", "heading", Mapped("heading"), md, v["heading"],
+                                     listed=False)
+    assert problem is None and m.gain == 1.0 and "not in the mapping: taken as rad" in note
     assert unit_of(v["gam"]) == "km"
     _, problem, _ = resolve_entry("plant", "flight_path_angle", Mapped("gam"), md, v["gam"])
     assert "another dimension" in problem
