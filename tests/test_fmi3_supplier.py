@@ -13,6 +13,7 @@ import tomllib
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
@@ -370,3 +371,46 @@ def test_a_mapping_or_fmu_of_the_other_role_is_refused_in_one_line(
         err = capsys.readouterr().err.strip()
         assert text in err and len(err.splitlines()) == 1, err
     assert not (tmp_path / "never").exists()
+
+
+def test_the_fmu_asks_to_terminate_at_its_stop_velocity(supplier3):
+    """The FMU alone through fmpy's FMU3Slave, bank 60 deg held, h = 1 s, a dispersed vehicle
+    and event.v_stop = 480: fmi3DoStep returns terminateSimulation first at the communication
+    point just past the crossing that tests/paper_reference.py locates (DOP853), never before;
+    and its state in its own units (km, deg, rad by declared type) is the paper's state at
+    200 s (measured: 1.5e-8 m altitude, 2.5e-13 rad flight-path angle, 1.3e-13 rad
+    heading: the FMU's RK4 at its 0.05 s substeps)."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+
+    veh = pr.Vehicle(density_factor=1.1, cd_factor=0.9, trigger_velocity=480.0)
+    ref = pr.open_loop(veh, math.radians(60.0), h=1.0)
+    md = read_model_description(str(supplier3))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(supplier3)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="p")
+    fmu.instantiate()
+    try:
+        fmu.enterInitializationMode()
+        fmu.setFloat64([vr["disp.rho"], vr["disp.Cd"], vr["event.v_stop"], vr["bank.phi"]],
+                       [1.1, 0.9, 480.0, 60.0])
+        fmu.exitInitializationMode()
+        k, asked, at200 = 0, False, None
+        while not asked and k < 1000:
+            _event, asked, _early, last = fmu.doStep(float(k), 1.0)
+            k += 1
+            if k == 200:
+                at200 = fmu.getFloat64([vr[n] for n in ("pos.h", "vel.gamma", "heading")])
+        assert asked and last == float(k)
+        assert k == math.ceil(ref.time) and fmu.getFloat64([vr["vel.V"]])[0] <= 480.0
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(lambda _t, y: pr.eom(y, math.radians(60.0), veh), (0.0, 200.0), veh.x0,
+                    method="DOP853", rtol=1e-12, atol=1e-12 * np.maximum(1.0, np.abs(veh.x0)))
+    x = sol.y[:, -1]
+    assert abs(at200[0] * 1e3 - (x[0] - pr.R0)) < 2e-7
+    assert abs(math.radians(at200[1]) - x[4]) < 3e-12
+    assert abs(at200[2] - x[5]) < 2e-12
