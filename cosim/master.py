@@ -345,6 +345,11 @@ class Master:
             comp, out = settings.stop_when[:2]
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
                 problems.append(f"stop_when {comp}.{out}: no such output")
+            x = settings.stop_when[3]
+            if isinstance(x, tuple) and comp in self.by_name and x[0] not in params.get(
+                    comp, {}) and x[0] not in getattr(self.by_name[comp], "variables", {}):
+                problems.append(f"stop_when {comp}.{out}: its threshold parameter {x[0]!r} is "
+                                "neither set nor a variable of the component")
         problems += [f"rates for unknown component {n!r}" for n in dict(settings.rates)
                      if n not in self.by_name]
         if problems:

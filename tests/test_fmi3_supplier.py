@@ -414,3 +414,21 @@ def test_the_fmu_asks_to_terminate_at_its_stop_velocity(supplier3):
     assert abs(at200[0] * 1e3 - (x[0] - pr.R0)) < 2e-7
     assert abs(math.radians(at200[1]) - x[4]) < 3e-12
     assert abs(at200[2] - x[5]) < 2e-12
+
+
+def test_master_takes_the_stop_threshold_from_the_runs_parameter():
+    """The master alone (mock components): stop_when's threshold (parameter, a, b) is
+    a * value + b with the value set for that run; one left unset and unknown is refused."""
+    from entry_cosim.master import Master, Settings
+
+    from .test_master import clock
+
+    c = clock()
+    master = Master([c], [])
+    s = Settings(comm_step=0.5, stop_when=("clock", "n", ">=", ("n_stop", 2.0, 1.0)))
+    for n_stop, steps in ((2, 5), (3, 7)):  # n >= 2 n_stop + 1
+        res = master.run(s, {"clock": {"n_stop": n_stop}})
+        assert res.ended_by == "stop-condition" and res.final("clock.n") == steps
+        assert res.metadata["stop_threshold"] == 2.0 * n_stop + 1.0
+    with pytest.raises(ConfigurationError, match="threshold parameter 'n_stop' is neither set"):
+        master.run(s, {})
