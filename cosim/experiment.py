@@ -34,6 +34,7 @@ from .description import translate_parameters
 from .errors import ConfigurationError, CosimulationError
 from .loop import (CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, describe, ensure_fmus,
                    fmu_is_current, mapping_of, mapping_to_dict)
+from .mapping import unit_of
 from .master import Master, Result, Settings
 
 TARGET_ALTITUDE = 10.0e3  # [m] Table 1
@@ -421,7 +422,7 @@ def run_settings(exp: EntryExperiment, system: SystemDescription) -> Settings:
     sc = system.stop_condition
     return replace(exp.settings(), stop_signal=system.stop_signal,
                    stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
-                                                      sc.threshold))
+                                                      sc.master_threshold()))
 
 
 def run_parameters(exp: EntryExperiment, master: Master) -> dict:
@@ -496,7 +497,7 @@ def _units(master: Master) -> dict[str, str]:
         variables = getattr(c, "variables", {})
         for name in c.output_names:
             var = variables.get(name)
-            units[f"{c.name}.{name}"] = (getattr(var, "unit", None) or "") if var else ""
+            units[f"{c.name}.{name}"] = unit_of(var) if var else ""  # (or its declaredType's)
     system = master.system
     for a in (system.aliases if system is not None else ()):
         var = {v.name: v for v in TABLES.get(a.component, ())}.get(a.name)
