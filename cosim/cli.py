@@ -43,15 +43,28 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="entry-cosim",
         description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
-                    "2.0 co-simulation: an entry-plant FMU, a guidance FMU and an fmpy master.")
+                    "co-simulation FMUs (pythonfmu FMI 2.0; native C FMI 2.0 and 3.0): an "
+                    "entry-plant FMU, a guidance FMU and an fmpy master.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    b = sub.add_parser("build", help="build EntryPlant.fmu, DragGuidance.fmu and the native "
-                                     "C plant EntryPlantC.fmu")
+    b = sub.add_parser("build", help="build the six FMUs: EntryPlant.fmu and DragGuidance.fmu "
+                                     "(pythonfmu), EntryPlantC.fmu and DragGuidanceC.fmu (C, "
+                                     "FMI 2.0) and fmi3/ (C, FMI 3.0), the C ones with "
+                                     "binaries for Linux, Windows and macOS",
+                       description="Build the six FMUs into --out. The C FMUs carry this "
+                                   "machine's binary (system C compiler) and, with the "
+                                   "ziglang package installed (pip install "
+                                   "'entry-cosim[platforms]'), those of linux64, win64, "
+                                   "darwin64 (FMI 2.0) and x86_64/aarch64-linux, "
+                                   "x86_64-windows, x86_64/aarch64-darwin (FMI 3.0).")
     b.add_argument("--out", type=Path, default=Path("build/fmu"),
                    help="folder for the FMUs (default: build/fmu)")
 
-    r = sub.add_parser("run", help="co-simulate one guided entry and write its results")
+    r = sub.add_parser("run", help="co-simulate one guided entry and write its results",
+                       description="Co-simulate one guided entry and write its results. The "
+                                   "pair it flies (--fmus) is built into --fmu-dir when "
+                                   "missing or stale (this machine's binaries; `entry-cosim "
+                                   "build` makes all six FMUs with every platform's).")
     r.add_argument("--controller-period", type=float, default=None, metavar="T",
                    help="guidance sample period T_c [s], a whole multiple of --comm-step "
                         "(default: the communication step); the plant keeps stepping every "
@@ -251,12 +264,14 @@ def _print_summary(summary: dict) -> None:
 def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
-    from .fmu_src.native import ensure_all_native  # noqa: PLC0415
+    from .fmu_src.native import NO_CROSS_COMPILER, cross_compiler, ensure_all_native  # noqa
 
     for path in ensure_fmus(args.out, force=True):
         print(path)
-    try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0)
-        for path in ensure_all_native(args.out, force=True):
+    if cross_compiler() is None:
+        print(f"entry-cosim build: note: {NO_CROSS_COMPILER}", file=sys.stderr)
+    try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0), every platform
+        for path in ensure_all_native(args.out, force=True, platforms="all"):
             print(path)
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
         print(f"entry-cosim build: error: {exc}", file=sys.stderr)

@@ -11,10 +11,12 @@ Laid out like modelica/Reference-FMUs (fmu_src/csrc/):
                             matrix for the exact discretization), the reference profile
 
 For each model and FMI version the build generates model_vars.h (value references, names,
-kinds, start values, the GUID) and modelDescription.xml from one variable table, compiles a
-linux64 / x86_64-linux binary, and packs the sources (and for FMI 3.0 a
-sources/buildDescription.xml; for FMI 2.0 the <SourceFiles> list) so a tool elsewhere can
-compile them.
+kinds, start values, the GUID) and modelDescription.xml from one variable table, compiles
+this machine's binary (linux64 / x86_64-linux) with the system C compiler and, with
+platforms="all" (`entry-cosim build`), every other platform of PLATFORMS with zig's C
+compiler (the `ziglang` package: one compiler for Windows, macOS and Linux arm64, no SDK),
+and packs the sources (and for FMI 3.0 a sources/buildDescription.xml; for FMI 2.0 the
+<SourceFiles> list) so a tool elsewhere can compile them.
 
 EntryPlantC stands in for a third-party plant: its bank input is in degrees and named
 `bank_cmd_deg`, and several outputs carry other names (CPLANT_RENAMED), so it connects to
@@ -28,6 +30,7 @@ import hashlib
 import math
 import shutil
 import subprocess
+import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass, replace
@@ -355,7 +358,9 @@ def _model_description3(spec: NativeSpec) -> bytes:
 
 
 def build_description(spec: NativeSpec) -> bytes:
-    """sources/buildDescription.xml of the FMI 3.0 source FMU."""
+    """sources/buildDescription.xml of the FMI 3.0 source FMU (FMI 3.0 section 2.4.8, as
+    modelica/Reference-FMUs ship it): every .c file, the definitions the build uses, the
+    folder of model_vars.h, libm."""
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
     cfg = ET.SubElement(root, "BuildConfiguration", modelIdentifier=spec.identifier,
                         description="Compile every source file below with the FMI 3.0 "
@@ -365,6 +370,7 @@ def build_description(spec: NativeSpec) -> bytes:
         if name.endswith(".c"):
             ET.SubElement(files, "SourceFile", name=name)
     ET.SubElement(files, "PreprocessorDefinition", name="_POSIX_C_SOURCE", value="200809L")
+    ET.SubElement(files, "IncludeDirectory", name=".")
     ET.SubElement(cfg, "Library", name="m")
     return _pretty(root)
 
@@ -386,25 +392,84 @@ def compiler() -> str:
 COMPILE_FLAGS = ("-O2", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-ffp-contract=off", "-Wall",
                  "-Werror", "-shared", "-fPIC", "-fvisibility=hidden")
 
+# Every platform the native FMUs carry a binary for: the folder under binaries/ (FMI 2.0 and
+# FMI 3.0 names) -> the target of zig's C compiler. The local platform's binary is compiled
+# by the system compiler (compiler()); the others by `python -m ziglang cc -target T`.
+# The macOS targets name their oldest macOS (11.0: the first on Apple silicon; 10.15 for
+# Intel), else zig would mark the libraries for the newest one.
+PLATFORMS = {
+    "2.0": {"linux64": "x86_64-linux-gnu", "win64": "x86_64-windows-gnu",
+            "darwin64": "x86_64-macos.10.15"},
+    "3.0": {"x86_64-linux": "x86_64-linux-gnu", "aarch64-linux": "aarch64-linux-gnu",
+            "x86_64-windows": "x86_64-windows-gnu", "x86_64-darwin": "x86_64-macos.10.15",
+            "aarch64-darwin": "aarch64-macos.11.0"},
+}
+CROSS_FLAGS = ("-g0", "-s")  # no debug information or local symbols in the libraries
 
-def compile_sources(sources_dir: Path, sources: list[str], out: Path, extra_flags=()) -> None:
-    """Compile the named .c files of sources_dir into the shared object out."""
-    cmd = [compiler(), *COMPILE_FLAGS, *extra_flags, f"-I{fmi_headers()}", f"-I{sources_dir}",
-           *[str(sources_dir / s) for s in sources if s.endswith(".c")], "-o", str(out), "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+
+def shared_library_suffix(platform: str) -> str:
+    """.dll, .dylib or .so for a binaries/ folder name (FMI 2.0 or 3.0)."""
+    if platform.startswith("win") or platform.endswith("windows"):
+        return ".dll"
+    return ".dylib" if "darwin" in platform else ".so"
+
+
+def local_platform(fmi_version: str) -> str:
+    """This machine's binaries/ folder for the FMI version (fmpy's names for it)."""
+    import fmpy  # noqa: PLC0415
+
+    return fmpy.platform if fmi_version == "2.0" else fmpy.platform_tuple
+
+
+def cross_compiler() -> list[str] | None:
+    """The command of zig's C compiler from the ziglang package, None if not installed."""
+    import importlib.util  # noqa: PLC0415
+
+    if importlib.util.find_spec("ziglang") is None:
+        return None
+    return [sys.executable, "-m", "ziglang", "cc"]
+
+
+NO_CROSS_COMPILER = ("no cross compiler (pip install 'entry-cosim[platforms]' for ziglang): "
+                     "the native FMUs carry this platform's binary only")
+
+
+def _run_compiler(cmd: list[str], out: Path) -> None:
+    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, cwd=out.parent)
     if proc.returncode != 0:
         raise RuntimeError(f"compiling {out.name} failed:\n{' '.join(cmd)}\n"
                            f"{proc.stdout}{proc.stderr}")
 
 
-def _platform_dir(fmi_version: str) -> str:
-    return "linux64" if fmi_version == "2.0" else "x86_64-linux"
+def compile_sources(sources_dir: Path, sources: list[str], out: Path, extra_flags=(),
+                    target: str | None = None) -> None:
+    """Compile the named .c files of sources_dir into the shared library out: with the system
+    compiler, or with zig's for another platform (target, e.g. x86_64-windows-gnu)."""
+    if target is None:
+        head = [compiler()]
+    else:
+        zig = cross_compiler()
+        if zig is None:
+            raise RuntimeError(f"{out.name} for {target}: {NO_CROSS_COMPILER}")
+        head = [*zig, "-target", target, *CROSS_FLAGS]
+        if "macos" in target:  # the library's own name, not the path it was built at
+            head.append(f"-Wl,-install_name,@rpath/{out.name}")
+    cmd = [*head, *COMPILE_FLAGS, *extra_flags, f"-I{fmi_headers()}", f"-I{sources_dir}",
+           *[str(sources_dir / s) for s in sources if s.endswith(".c")], "-o", str(out), "-lm"]
+    _run_compiler(cmd, out)
 
 
-def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0") -> Path:
-    """Compile one native model for one FMI version and package out_dir/<identifier>.fmu."""
+def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0",
+                 platforms: str = "local") -> Path:
+    """Compile one native model for one FMI version and package out_dir/<identifier>.fmu.
+
+    platforms: "local" (this machine's binary, by the system compiler) or "all" (also every
+    other platform of PLATFORMS, by zig's compiler; only the local one when ziglang is not
+    installed: `cross_compiler()` tells)."""
     if fmi_version not in FMI_VERSIONS:
         raise ValueError(f"FMI version {fmi_version!r}: must be one of {', '.join(FMI_VERSIONS)}")
+    if platforms not in ("local", "all"):
+        raise ValueError(f"platforms {platforms!r}: must be 'local' or 'all'")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / spec.fmu_name
@@ -415,12 +480,22 @@ def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0"
             shutil.copy2(f, src / f.name)
         (src / "model_vars.h").write_text(c_header(spec))
         names = _source_names(spec, fmi_version)
-        lib = Path(tmp) / f"{spec.identifier}.so"
-        compile_sources(src, names, lib)
+        local = local_platform(fmi_version)
+        binaries = {}
+        wanted = [local]
+        if platforms == "all" and cross_compiler() is not None:
+            wanted += [p for p in PLATFORMS[fmi_version] if p != local]
+        for plat in wanted:
+            lib = Path(tmp) / "bin" / plat / (spec.identifier + shared_library_suffix(plat))
+            lib.parent.mkdir(parents=True)
+            compile_sources(src, names, lib,
+                            target=None if plat == local else PLATFORMS[fmi_version][plat])
+            binaries[plat] = lib
         tmp_fmu = target.with_name(target.name + ".tmp")
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", model_description(spec, fmi_version))
-            z.write(lib, f"binaries/{_platform_dir(fmi_version)}/{spec.identifier}.so")
+            for plat, lib in binaries.items():
+                z.write(lib, f"binaries/{plat}/{lib.name}")
             for name in names:
                 z.write(src / name, f"sources/{name}")
             if fmi_version == "3.0":
@@ -458,10 +533,10 @@ def native_is_current(path: str | Path, spec: NativeSpec | None = None,
 
 
 def ensure_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0",
-                  force: bool = False) -> Path:
+                  force: bool = False, platforms: str = "local") -> Path:
     path = Path(out_dir) / spec.fmu_name
     if force or not native_is_current(path, spec, fmi_version):
-        build_native(spec, out_dir, fmi_version)
+        build_native(spec, out_dir, fmi_version, platforms)
     return path
 
 
@@ -469,13 +544,15 @@ def ensure_native_plant(out_dir: str | Path, force: bool = False) -> Path:
     return ensure_native(PLANT, out_dir, "2.0", force)
 
 
-def ensure_all_native(out_dir: str | Path, force: bool = False) -> list[Path]:
-    """Both native FMUs, FMI 2.0 in out_dir and FMI 3.0 in out_dir/fmi3."""
+def ensure_all_native(out_dir: str | Path, force: bool = False,
+                      platforms: str = "local") -> list[Path]:
+    """Both native FMUs, FMI 2.0 in out_dir and FMI 3.0 in out_dir/fmi3 (platforms: see
+    build_native)."""
     out = []
     for spec in SPECS:
-        out.append(ensure_native(spec, out_dir, "2.0", force))
+        out.append(ensure_native(spec, out_dir, "2.0", force, platforms))
     for spec in SPECS:
-        out.append(ensure_native(spec, Path(out_dir) / "fmi3", "3.0", force))
+        out.append(ensure_native(spec, Path(out_dir) / "fmi3", "3.0", force, platforms))
     return out
 
 

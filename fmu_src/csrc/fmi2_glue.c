@@ -27,7 +27,7 @@ static void sink(Instance *inst, int status, const char *category, const char *m
 #define INST(c) ((Instance *)(c))
 #define CHECK_INSTANCE(c) do { if (!(c)) return fmi2Error; } while (0)
 
-/* file:///a/b or file:/a/b -> /a/b (percent-decoded) */
+/* file:///a/b or file:/a/b -> /a/b (percent-decoded; on Windows file:///C:/a -> C:/a) */
 static void path_from_uri(const char *uri, char *out, size_t n) {
     const char *p = uri;
     size_t j = 0;
@@ -39,6 +39,10 @@ static void path_from_uri(const char *uri, char *out, size_t n) {
     } else if (strncmp(p, "file:", 5) == 0) {
         p += 5;
     }
+#ifdef _WIN32
+    /* file:///C:/a/b -> C:/a/b */
+    if (p[0] == '/' && p[1] && p[2] == ':') p++;
+#endif
     while (*p && j + 1 < n) {
         if (p[0] == '%' && p[1] && p[2]) {
             char hex[3];

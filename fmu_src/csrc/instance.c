@@ -107,7 +107,8 @@ Instance *glue_new(const char *name, const char *resources_dir, int logging, Log
     inst->logging = logging;
     snprintf(inst->resources, sizeof inst->resources, "%s", resources_dir ? resources_dir : "");
     n = strlen(inst->resources);
-    if (n > 0 && n + 1 < sizeof inst->resources && inst->resources[n - 1] != '/') {
+    if (n > 0 && n + 1 < sizeof inst->resources && inst->resources[n - 1] != '/' &&
+        inst->resources[n - 1] != '\\') { /* Windows paths may end with a backslash */
         inst->resources[n] = '/';
         inst->resources[n + 1] = 0;
     }
