@@ -86,7 +86,7 @@ def _parameters(sets, drag_rate):
 def cmd_export_ssp(args) -> int:
     from .experiment import EntryExperiment  # noqa: PLC0415
     from .loop import describe  # noqa: PLC0415
-    from .ssp import write_ssp  # noqa: PLC0415
+    from .ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
 
     for role in ("plant", "controller"):
         if getattr(args, f"{role}_mapping") is not None and getattr(args, role) is None:
@@ -100,6 +100,10 @@ def cmd_export_ssp(args) -> int:
                           fmus=getattr(args, "fmus", "python"))
     system = describe(exp)
     out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
+    fmi3 = fmi3_components(system)
+    if fmi3:
+        print(f"entry-cosim export-ssp: warning: {', '.join(fmi3)}: FMI 3.0; {LIBCOSIM_FMI3}",
+              file=sys.stderr)
     print(out)
     return EXIT_OK
 

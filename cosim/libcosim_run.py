@@ -4,8 +4,11 @@ libcosim runs in a child process (`python -m entry_cosim.libcosim_run`): it and 
 otherwise both load the same pythonfmu FMUs into one interpreter, and a process that loaded
 a pythonfmu FMU must end with os._exit (see the README). The child loads the SSP with
 `CosimExecution.from_ssp_file` (which applies its ParameterBindings and
-LinearTransformations), records the requested outputs with a time-series observer, runs a
-fixed number of steps of its fixed-step algorithm (Jacobi) and writes the samples as JSON.
+LinearTransformations; by default each component's first parameter set, which is every value
+our SSPs bind), records the requested outputs with a time-series observer, runs a fixed
+number of steps of its fixed-step algorithm (Jacobi), or with `stop` one step at a time until
+that Integer output is nonzero (the plant's termination: libcosim does not read our SSP's stop
+annotation), and writes the samples as JSON.
 
 Time in libcosim is int64 nanoseconds; the step must be a whole number of nanoseconds.
 """
@@ -52,9 +55,11 @@ def step_ns(comm_step: float) -> int:
 
 
 def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[str],
-                 timeout: float = 600.0) -> LibcosimResult:
+                 timeout: float = 600.0, stop: str | None = None) -> LibcosimResult:
     """Run ssp for `steps` communication steps of comm_step [s] in libcosim and return the
-    values of variables ("component.variable", Real or Integer outputs) at t_0 .. t_steps."""
+    values of variables ("component.variable", Real or Integer outputs) at t_0 .. t_steps;
+    with stop ("component.variable", an Integer output), end at the first communication
+    point where it is nonzero (at most `steps` steps)."""
     ssp = Path(ssp).resolve()
     if not ssp.exists():
         raise ConfigurationError(f"{ssp}: no such SSP")
@@ -62,7 +67,7 @@ def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[
     with tempfile.TemporaryDirectory(prefix="libcosim_") as tmp:
         out = Path(tmp) / "result.json"
         args = [sys.executable, "-m", "entry_cosim.libcosim_run", str(ssp), repr(comm_step),
-                str(int(steps)), str(out), *variables]
+                str(int(steps)), str(out), *variables] + ([f"--stop={stop}"] if stop else [])
         root = Path(__file__).resolve().parent.parent
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             [str(root)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
@@ -76,7 +81,8 @@ def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[
                           data["wall_time"], data["load_time"])
 
 
-def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str]) -> int:
+def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str],
+           stop: str | None = None) -> int:
     from libcosimpy.CosimEnums import CosimVariableType  # noqa: PLC0415
     from libcosimpy.CosimExecution import CosimExecution  # noqa: PLC0415
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: PLC0415
@@ -109,12 +115,30 @@ def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str
             continue
         observer.start_time_series(index[comp], desc[var].reference, kind)
         wanted.append((full, index[comp], desc[var].reference, kind))
+    stop_at = None
+    if stop is not None:
+        comp, _, var = stop.partition(".")
+        desc = ({v.name.decode(): v for v in execution.slave_variables(index[comp])}
+                if comp in index else {})
+        if var not in desc:
+            problems.append(f"stop {stop}: no such variable")
+        else:
+            stop_at = (index[comp], desc[var].reference)
+            last = CosimObserver.create_last_value()
+            execution.add_observer(last)
     if problems:
         print("; ".join(problems), file=sys.stderr)
         return 1
     load_time = time.perf_counter() - t_load
     t_run = time.perf_counter()
-    ok = execution.step(steps)
+    if stop_at is None:
+        ok = execution.step(steps)
+    else:  # one step at a time, until the stop output is set
+        ok, done = True, 0
+        while ok and done < steps and last.last_integer_values(stop_at[0], [stop_at[1]])[0] == 0:
+            ok = execution.step(1)
+            done += 1
+        steps = done
     wall = time.perf_counter() - t_run
     if not ok:
         from libcosimpy._internal import get_last_error_message  # noqa: PLC0415
@@ -140,8 +164,10 @@ def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str
 
 def _main() -> None:
     argv = sys.argv[1:]
+    stop = next((a.partition("=")[2] for a in argv if a.startswith("--stop=")), None)
+    argv = [a for a in argv if not a.startswith("--stop=")]
     try:
-        code = _child(argv[0], float(argv[1]), int(argv[2]), argv[3], argv[4:])
+        code = _child(argv[0], float(argv[1]), int(argv[2]), argv[3], argv[4:], stop)
     except Exception as exc:  # report, then end without the interpreter's finalization
         import traceback  # noqa: PLC0415
 

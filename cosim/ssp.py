@@ -7,7 +7,9 @@ What is supported (everything else in an SSD is refused with an error that names
 * ssd:Connection between component connectors, optionally with ssc:LinearTransformation
   (factor, offset): the input is set to factor * output + offset;
 * ssd:ParameterBinding on a component, inline (ssd:ParameterValues) or from an .ssv file
-  (source=...), with an optional prefix; Real, Integer, Boolean and String values;
+  (source=...), with an optional prefix; Real, Integer, Boolean and String values (written as
+  one ssv:ParameterSet per component, all named PARAMETER_SET, so that libcosim's default
+  and Ecos's named set both apply every component's values);
 * ssd:DefaultExperiment (startTime, stopTime);
 * our own annotation (type ANNOTATION_TYPE) in the system's ssd:Annotations, which names the
   stop signal or stop condition and aliases: contract names for the variables (outputs and
@@ -51,6 +53,10 @@ EC = "urn:entry-cosim:ssp-annotation:1"
 ANNOTATION_TYPE = "org.entry-cosim.system"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 SSD_NAME = "SystemStructure.ssd"
+# Every component's parameter values go in a set of this one name: libcosim applies each
+# component's first set by default and Ecos one named set chosen at init (`init(parameter_set=
+# "default")`), so one name across the components is what both apply in full.
+PARAMETER_SET = "default"
 for _p, _u in (("ssd", SSD), ("ssc", SSC), ("ssv", SSV), ("ec", EC)):
     ET.register_namespace(_p, _u)
 
@@ -127,11 +133,11 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
             if parameters_in_ssv:
                 ssv = f"resources/{name}.ssv"
                 ET.SubElement(bindings, _q(SSD, "ParameterBinding"), source=ssv)
-                files[ssv] = _pretty(_parameter_set(name, values))
+                files[ssv] = _pretty(_parameter_set(PARAMETER_SET, values))
             else:
                 binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
                 pv = ET.SubElement(binding, _q(SSD, "ParameterValues"))
-                pv.append(_parameter_set(name, values))
+                pv.append(_parameter_set(PARAMETER_SET, values))
     connections = ET.SubElement(sys_el, _q(SSD, "Connections"))
     for c in system.connections:
         attrs = dict(startElement=c.source, startConnector=c.output, endElement=c.destination,
@@ -177,6 +183,25 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
                 z.writestr(arc, data)
     tmp.replace(out)
     return out
+
+
+def fmi3_components(system: SystemDescription) -> list[str]:
+    """The components whose FMU is FMI 3.0: libcosim (libcosimpy 0.0.6) cannot load an SSP
+    that holds one ("Unable to create execution from path"); Ecos and our master can."""
+    out = []
+    for name, fmu in system.components:
+        try:
+            with zipfile.ZipFile(fmu) as z:
+                root = ET.fromstring(z.read("modelDescription.xml"))
+        except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
+            continue
+        if root.get("fmiVersion", "").startswith("3."):
+            out.append(name)
+    return out
+
+
+LIBCOSIM_FMI3 = ("libcosim cannot load FMI 3.0 FMUs (it stops with 'Unable to create execution "
+                 "from path'); this master and Ecos fly it")
 
 
 # -- reading ---------------------------------------------------------------------------
@@ -495,5 +520,5 @@ def _schema(xsd: str):
     return _SCHEMA_CACHE[xsd]
 
 
-__all__ = ["ANNOTATION_TYPE", "Alias", "StopCondition", "SystemDescription", "read_ssp",
+__all__ = ["ANNOTATION_TYPE", "LIBCOSIM_FMI3", "PARAMETER_SET", "Alias", "fmi3_components", "StopCondition", "SystemDescription", "read_ssp",
            "schema_problems", "write_ssp"]
