@@ -520,5 +520,5 @@ def _schema(xsd: str):
     return _SCHEMA_CACHE[xsd]
 
 
-__all__ = ["ANNOTATION_TYPE", "LIBCOSIM_FMI3", "PARAMETER_SET", "Alias", "fmi3_components", "StopCondition", "SystemDescription", "read_ssp",
-           "schema_problems", "write_ssp"]
+__all__ = ["ANNOTATION_TYPE", "LIBCOSIM_FMI3", "PARAMETER_SET", "Alias", "StopCondition",
+           "SystemDescription", "fmi3_components", "read_ssp", "schema_problems", "write_ssp"]

@@ -98,7 +98,8 @@ def check_binary(path: Path, platform: str) -> None:
         assert minos and minos[0] <= [11, 0, 0], minos  # not only the newest macOS
     else:
         assert isinstance(binary, lief.ELF.Binary), path
-        assert binary.header.machine_type == (lief.ELF.ARCH.AARCH64 if arm else lief.ELF.ARCH.X86_64)
+        arch = lief.ELF.ARCH.AARCH64 if arm else lief.ELF.ARCH.X86_64
+        assert binary.header.machine_type == arch
         assert binary.header.file_type == lief.ELF.Header.FILE_TYPE.DYN
         assert set(binary.libraries) <= {"libc.so.6", "libm.so.6"}, binary.libraries
     return binary
@@ -237,3 +238,22 @@ def test_linux_arm64_binaries_fly_the_loop_under_qemu(all_platforms, tmp_path):
     for key in ("downrange", "altitude", "crossrange", "t_state", "speed"):
         assert abs(a[key] - b[key]) <= 1e-6, (key, a[key], b[key])
     assert abs(a["gamma"] - b["gamma"]) <= 1e-12
+
+
+def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatch, capsys):
+    """`entry-cosim build` where ziglang is missing: one line, this machine's binaries only."""
+    from entry_cosim import cli, experiment
+    from entry_cosim.fmu_src import native
+
+    monkeypatch.setattr(native, "cross_compiler", lambda: None)
+    # the pythonfmu pair is built as ever (the session's fixtures cover it): not rebuilt here
+    monkeypatch.setattr(experiment, "ensure_fmus", lambda out, force=False: [])
+    assert cli.run_cli(["build", "--out", str(tmp_path)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no cross compiler" in err[0] and "ziglang" in err[0], err
+    for version, folder in (("2.0", tmp_path), ("3.0", tmp_path / "fmi3")):
+        fmus = sorted(folder.glob("*.fmu"))
+        assert [f.name for f in fmus] == ["DragGuidanceC.fmu", "EntryPlantC.fmu"]
+        for fmu in fmus:
+            assert set(binaries_of(fmu, tmp_path / "x" / version / fmu.stem)) == {
+                local_platform(version)}

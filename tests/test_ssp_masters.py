@@ -88,6 +88,12 @@ def test_ecos_flies_the_exported_dispersed_case(exported):
     cols = [*PLANT_COLUMNS, "plant.flight_end"]
     theirs = run_ecos(exported, 0.1, 20000, cols, stop="plant.flight_end")
     _check(theirs, ours, nominal)
+    # stepped on past the trigger, as `ecos simulate --stopTime` does (it cannot read our stop):
+    # the plant holds its end state, so the last row is still the trigger's
+    past = run_ecos(exported, 0.1, len(ours.time) + 200, cols)
+    assert len(past.time) == len(ours.time) + 201
+    for col in PLANT_COLUMNS:
+        assert past[col][-1] == theirs[col][-1], col
     # Ecos's plain init() applies no parameter set: it flies the nominal case (so the README
     # gives the set's name)
     plain = run_ecos(exported, 0.1, 20000, cols, stop="plant.flight_end", parameter_set=None)
