@@ -55,8 +55,8 @@ def _parser() -> argparse.ArgumentParser:
                                    "machine's binary (system C compiler) and, with the "
                                    "ziglang package installed (pip install "
                                    "'entry-cosim[platforms]'), those of linux64, win64, "
-                                   "darwin64 (FMI 2.0) and x86_64/aarch64-linux, "
-                                   "x86_64-windows, x86_64/aarch64-darwin (FMI 3.0).")
+                                   "darwin64 (FMI 2.0) and x86_64-linux, aarch64-linux, "
+                                   "x86_64-windows, x86_64-darwin, aarch64-darwin (FMI 3.0).")
     b.add_argument("--out", type=Path, default=Path("build/fmu"),
                    help="folder for the FMUs (default: build/fmu)")
 

@@ -257,3 +257,18 @@ def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatc
         for fmu in fmus:
             assert set(binaries_of(fmu, tmp_path / "x" / version / fmu.stem)) == {
                 local_platform(version)}
+
+
+def test_help_names_every_fmu_and_platform_the_build_makes(capsys, monkeypatch):
+    from entry_cosim import cli
+
+    monkeypatch.setenv("COLUMNS", "1000")  # argparse wraps at hyphens too
+
+    assert cli.run_cli(["--help"]) == 0
+    top = " ".join(capsys.readouterr().out.split())
+    assert "FMI 2.0 and 3.0" in top and "build the six FMUs" in top
+    assert cli.run_cli(["build", "--help"]) == 0
+    words = set(re.split(r"[\s,()]+", capsys.readouterr().out))
+    for table in PLATFORMS.values():
+        for platform in table:
+            assert platform in words, platform

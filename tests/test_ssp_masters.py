@@ -69,7 +69,7 @@ def _check(theirs, ours, nominal):
     assert theirs["plant.flight_end"][-1] == 1 and theirs["plant.flight_end"][-2] == 0
     for col, atol in ATOL.items():
         assert np.max(np.abs(theirs[col] - ours[col])) < atol, col
-    # the dispersions were applied: the nominal case ends ~1.7 km further
+    # the dispersions were applied: the nominal case ends 1.5 km further
     assert abs(theirs["plant.downrange"][-1] - nominal.final("plant.downrange")) > 100.0
 
 
