@@ -264,7 +264,8 @@ def _print_summary(summary: dict) -> None:
 def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
-    from .fmu_src.native import NO_CROSS_COMPILER, cross_compiler, ensure_all_native  # noqa
+    from .fmu_src.native import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
+                                 cross_compiler, ensure_all_native)
 
     for path in ensure_fmus(args.out, force=True):
         print(path)
@@ -272,7 +273,7 @@ def cmd_build(args) -> int:
         print(f"entry-cosim build: note: {NO_CROSS_COMPILER}", file=sys.stderr)
     try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0), every platform
         for path in ensure_all_native(args.out, force=True, platforms="all"):
-            print(path)
+            print(f"{path} ({', '.join(binary_platforms(path))})")
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
         print(f"entry-cosim build: error: {exc}", file=sys.stderr)
         return EXIT_FAILED

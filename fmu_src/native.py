@@ -516,6 +516,13 @@ def build_native_guidance(out_dir: str | Path) -> Path:
     return build_native(GUIDANCE, out_dir)
 
 
+def binary_platforms(path: str | Path) -> list[str]:
+    """The binaries/ folders of the FMU at path, sorted."""
+    with zipfile.ZipFile(path) as z:
+        return sorted({n.split("/")[1] for n in z.namelist()
+                       if n.startswith("binaries/") and n.count("/") == 2 and not n.endswith("/")})
+
+
 def native_is_current(path: str | Path, spec: NativeSpec | None = None,
                       fmi_version: str | None = None) -> bool:
     try:

@@ -75,7 +75,7 @@ def exports(binary) -> set[str]:
     return names
 
 
-def check_binary(path: Path, platform: str) -> None:
+def check_binary(path: Path, platform: str):
     """Format, architecture, kind (shared library) and imports of one binary."""
     binary = lief.parse(str(path))
     arm = platform.startswith("aarch64")
