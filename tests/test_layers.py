@@ -13,7 +13,7 @@ LAYERS = {
     "cli": 6, "interop_cli": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
     "analysis": 5,
-    "libcosim_run": 5, "loop_fmu": 5,
+    "libcosim_run": 5, "ecos_run": 5, "loop_fmu": 5,
     "system": 4, "loop": 4, "ssp": 4, "suggest": 4,
     "check": 3,
     "description": 2, "mapping": 2, "native_pair": 2,
