@@ -85,10 +85,15 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
     mapping = mapping or identity(role)
     reads = set(GUIDANCE_READS if reads is None else reads)
     out: list[Finding] = []
-    if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
+    if md.fmiVersion not in ("2.0", "3.0") or (md.coSimulation is None and (
+            role != "plant" or md.modelExchange is None)):
         out.append(Finding("error", "(model)", f"FMI {md.fmiVersion}"
                            f"{'' if md.coSimulation else ' without co-simulation'}; the "
-                           "contract is FMI 2.0 or 3.0 co-simulation"))
+                           "contract is FMI 2.0 or 3.0 co-simulation (or, for a plant, "
+                           "model exchange)"))
+    elif md.coSimulation is None:
+        out.append(Finding("note", "(model)", "model exchange only: the master integrates it "
+                           "between communication points (--me-rtol, --me-method)"))
     variables = {v.name: v for v in md.modelVariables}
     resolved: dict[str, Mapped] = {}
     present = set()
@@ -148,8 +153,10 @@ def _missing(role, var, shown, tier, mapping, reads, present) -> Finding:
                 return Finding("note", shown, f"no stop signal: the master ends the flight at "
                                f"the first communication point where {mapping.stop_when}, the "
                                "end state interpolated to the crossing")
-            return Finding("error", shown, f"{what}: the loop needs a stop signal (an Integer, "
-                           "Boolean or Real output, or stop_when = \"...\" in the mapping)")
+            return Finding("warning", shown, f"{what}: no stop signal (an Integer, Boolean or "
+                           "Real output) and no stop_when = \"...\" in the mapping: the flight "
+                           "ends only where the FMU asks to through the standard's "
+                           "terminateSimulation, else at the stop time")
         if var.name == "bank_angle":
             return Finding("error", shown, f"{what}: the bank command")
         if tier == "loop" and var.name in reads:

@@ -33,6 +33,18 @@ def _add_timing_arguments(p) -> None:
                    help="seed of the jitter (default 0)")
 
 
+def _add_me_arguments(p) -> None:
+    """How the master integrates a Model Exchange plant (run, mc, sweep)."""
+    from .component_me import DEFAULT_SOLVER, METHODS  # noqa: PLC0415
+
+    p.add_argument("--me-rtol", type=float, default=DEFAULT_SOLVER.rtol, metavar="TOL",
+                   help="a Model Exchange plant: relative tolerance of the master's integrator "
+                        f"between communication points (default {DEFAULT_SOLVER.rtol:g})")
+    p.add_argument("--me-method", default=DEFAULT_SOLVER.method, choices=METHODS,
+                   help="a Model Exchange plant: scipy's Runge-Kutta method (default "
+                        f"{DEFAULT_SOLVER.method})")
+
+
 def _add_fmus_argument(p) -> None:
     p.add_argument("--fmus", default="python", choices=("python", "native"),
                    help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
@@ -59,6 +71,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
     _add_timing_arguments(r)
+    _add_me_arguments(r)
     r.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"),
                    help="coupling: gauss-seidel (zero-delay loop, default) or jacobi "
                         "(one step of delay)")
@@ -100,6 +113,7 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--comm-step", type=float, default=0.1, metavar="H",
                    help="communication step [s] (default 0.1)")
     _add_timing_arguments(m)
+    _add_me_arguments(m)
     m.add_argument("--scheme", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     m.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
     m.add_argument("--stop-time", type=float, default=1000.0)
@@ -151,6 +165,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"))
     _add_fmus_argument(w)
     w.add_argument("--stop-time", type=float, default=1000.0)
+    _add_me_arguments(w)
     w.add_argument("--workers", type=int, default=None,
                    help="Dask worker processes (default: number of cores; 0: in this process)")
     w.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
@@ -181,7 +196,11 @@ def _experiment(args):
         latency=getattr(args, "latency", 0.0), jitter=getattr(args, "jitter", 0.0),
         jitter_seed=getattr(args, "jitter_seed", 0),
         ssp=_ssp_argument(args), fmus=getattr(args, "fmus", "python"),
-        **_mappings(args))
+        **_me_options(args), **_mappings(args))
+
+
+def _me_options(args) -> dict:
+    return {k: getattr(args, k) for k in ("me_rtol", "me_method") if hasattr(args, k)}
 
 
 def _mappings(args) -> dict:
@@ -232,6 +251,9 @@ def _print_summary(summary: dict) -> None:
     if summary.get("end_located_by") == "communication-point":
         print(f"  the end was located by the master at a communication point ({summary['stop']})"
               ", the final state interpolated to the crossing")
+    elif summary.get("end_located_by") == "terminate-simulation":
+        print(f"  the FMU asked to end the simulation ({summary['stop']}); the flight ended at "
+              "that communication point")
     for col, how in summary.get("derived", {}).items():
         print(f"  derived {col}: {how}")
     if summary.get("not_given"):
@@ -357,7 +379,8 @@ def cmd_sweep(args) -> int:
         axes.append(sw.parse_axis(key.strip(), values))
     base = EntryExperiment(plant_fmu=args.plant, controller_fmu=args.controller,
                            fmu_dir=args.fmu_dir, stop_time=args.stop_time,
-                           ssp=_ssp_argument(args), fmus=args.fmus, **_mappings(args))
+                           ssp=_ssp_argument(args), fmus=args.fmus, **_me_options(args),
+                           **_mappings(args))
     res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, plots=not args.no_plot)
     names = [a.name for a in axes]

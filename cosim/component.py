@@ -4,7 +4,9 @@ Call order for one run (the master keeps to it; an implementation may rely on it
 
   initialize(start_time, parameters)   set parameters, enter and exit initialization
   repeat:  set_inputs(...) / get_outputs()   any number, at the current time
-           do_step(t, h)                      advance from t to t + h
+           do_step(t, h)                      advance from t to t + h; returns None, or
+                                              the time reached when the simulator asks to
+                                              end the simulation (FMI terminateSimulation)
   reset()                              back to the state before initialize (next run)
   close()                              free everything (once, at the end)
 
@@ -45,7 +47,10 @@ class Component(ABC):
     def get_outputs(self) -> list[float]: ...
 
     @abstractmethod
-    def do_step(self, t: float, h: float) -> None: ...
+    def do_step(self, t: float, h: float) -> float | None:
+        """Advance from t to t + h. None, or the time its state reached when it asks to end
+        the simulation there (FMI's terminateSimulation): the master then ends the run at
+        the next communication point, stepping it no more."""
 
     def reset(self) -> None:
         pass
@@ -72,9 +77,11 @@ def kind(var_type: str) -> str:
     return KINDS.get(var_type, var_type)
 
 
-# The FMI 3.0 component class: component3 registers Fmu3Component here when it is imported
-# (the package imports it), so this module does not import the one that builds on it.
+# The FMI 3.0 and Model Exchange component classes: component3 and component_me register
+# them here when imported (the package imports both), so this module does not import the
+# ones that build on it.
 FMI3_COMPONENT: list = []
+ME_COMPONENT: list = []
 
 _LOG_SINKS: dict[int, list] = {}
 _LOG_IDS = itertools.count(1)
@@ -101,14 +108,19 @@ class FmuComponent(Component):
     the FMU logs are kept (status, text); errors carry those at warning level and above.
     """
 
-    def __new__(cls, name=None, path=None, unzip_dir=None):
-        if cls is FmuComponent and path is not None and _fmi_version(path) == "3.0":
-            return super().__new__(FMI3_COMPONENT[0])
+    def __new__(cls, name=None, path=None, unzip_dir=None, solver=None):
+        if cls is FmuComponent and path is not None:
+            version, interfaces = _fmi_interfaces(path)
+            if "CoSimulation" not in interfaces and "ModelExchange" in interfaces:
+                return super().__new__(ME_COMPONENT[0])  # integrated by the master's solver
+            if version == "3.0":
+                return super().__new__(FMI3_COMPONENT[0])
         return super().__new__(cls)
 
-    def _open(self, name: str, path, unzip_dir, fmi_version: str):
+    def _open(self, name: str, path, unzip_dir, fmi_version: str,
+              model_exchange: bool = False):
         """Read and check the FMU's modelDescription, extract it, instantiate it (the part
-        every FMI version shares); returns the model description."""
+        every FMI version and interface shares); returns the model description."""
         from fmpy import extract, read_model_description  # noqa: PLC0415
 
         self.name = name
@@ -122,8 +134,10 @@ class FmuComponent(Component):
         if md.fmiVersion != fmi_version:
             raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI "
                                f"{fmi_version} is needed")
-        if md.coSimulation is None:
-            raise FmuLoadError(f"{name}: {self.path} has no co-simulation interface")
+        if (md.modelExchange if model_exchange else md.coSimulation) is None:
+            raise FmuLoadError(f"{name}: {self.path} has no "
+                               f"{'model exchange' if model_exchange else 'co-simulation'} "
+                               "interface")
         self.model_description = md
         self.variables = {v.name: v for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
@@ -132,8 +146,9 @@ class FmuComponent(Component):
         self._make_instance()
         return md
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
-        md = self._open(name, path, unzip_dir, "2.0")
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
+                 solver=None):
+        md = self._open(name, path, unzip_dir, "2.0")  # (solver: for Model Exchange only)
 
         # Outputs grouped by type (Real, Integer, Boolean), so one C call per type fills
         # one contiguous slice of the output list.
@@ -164,6 +179,7 @@ class FmuComponent(Component):
                                      kind == "Real"))
         self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
         self._initialized = False
+        self._stopped = False  # it asked to end the simulation (no more inputs or steps)
         self.get_outputs = self._fast_get_outputs()
 
     def _fast_get_outputs(self):
@@ -275,6 +291,7 @@ class FmuComponent(Component):
             raise ComponentError(self.name, "fmi2ExitInitializationMode", 3, errors)
         self.messages.clear()
         self._initialized = True
+        self._stopped = False
 
     def _set_value(self, var, value) -> None:
         vr = [var.valueReference]
@@ -298,6 +315,8 @@ class FmuComponent(Component):
         return (self._fmi2ValueReference * n)(*vrs), self._c_size_t(n), (self._fmi2Real * n)()
 
     def set_inputs(self, handles, values) -> None:
+        if self._stopped:
+            return  # after a terminating step only getters are allowed
         vrs, n, buf = handles
         buf[:] = values
         status = self._raw_set_real(self._c_component, vrs, n, buf)
@@ -314,10 +333,35 @@ class FmuComponent(Component):
             out += vals[:] if is_real else map(float, vals)
         return out
 
-    def do_step(self, t: float, h: float) -> None:
+    def do_step(self, t: float, h: float) -> float | None:
         status = self._raw_do_step(self._component, t, h, 1)
         if status > 1:
+            # FMI 2.0's own stop: fmi2Discard with fmi2GetBooleanStatus(fmi2Terminated) true
+            # and no error logged (any other discard, or an FMU that cannot say, is a failed
+            # step; pythonfmu FMUs say Terminated after every refused step, with the error)
+            if status == 2 and not any(s >= 3 for s, _ in self.messages) \
+                    and self._status("Boolean", 3):
+                self._stopped = True
+                self.messages.clear()
+                reached = self._status("Real", 2)  # fmi2LastSuccessfulTime
+                return float(reached) if reached is not None else t + h
             raise self._fail(f"fmi2DoStep(t={t:g}, h={h:g})", status)
+        return None
+
+    def _status(self, kind: str, status_kind: int):
+        """fmi2Get<kind>Status(status_kind): its value, or None when the FMU does not say."""
+        from ctypes import c_int  # noqa: PLC0415
+
+        from fmpy.fmi2 import fmi2Boolean, fmi2Real  # noqa: PLC0415
+
+        value = (fmi2Boolean if kind == "Boolean" else fmi2Real)()
+        f = getattr(self._fmu.dll, f"fmi2Get{kind}Status", None)
+        if f is None:
+            return None
+        f.restype = c_int
+        if f(self._c_component, c_int(status_kind), byref(value)) != 0:
+            return None
+        return value.value if kind == "Real" else bool(value.value)
 
     def reset(self) -> None:
         if self._initialized:
@@ -327,6 +371,7 @@ class FmuComponent(Component):
                 raise self._fail("fmi2Reset", exc) from None
             self.messages.clear()
             self._initialized = False
+            self._stopped = False
 
     def close(self) -> None:
         fmu, self._fmu = getattr(self, "_fmu", None), None
@@ -366,16 +411,25 @@ def _hot_functions(fmu) -> dict:
 
 def _fmi_version(path) -> str | None:
     """The fmiVersion attribute of an FMU's modelDescription.xml (None if unreadable)."""
+    return _fmi_interfaces(path)[0]
+
+
+def _fmi_interfaces(path) -> tuple[str | None, set[str]]:
+    """(fmiVersion, {"CoSimulation", "ModelExchange"} the modelDescription declares), read
+    from the XML's opening (None, set() if unreadable)."""
     import re  # noqa: PLC0415
     import zipfile  # noqa: PLC0415
 
     try:
         with zipfile.ZipFile(path) as z:
-            head = z.read("modelDescription.xml")[:4096].decode("utf-8", "replace")
+            head = z.read("modelDescription.xml")[:20000].decode("utf-8", "replace")
     except (OSError, KeyError, zipfile.BadZipFile):
-        return None
+        return None, set()
     m = re.search(r'fmiVersion\s*=\s*"([^"]+)"', head)
-    return m.group(1) if m else None
+    found = set(re.findall(r"<(CoSimulation|ModelExchange)[\s/>]", head))
+    if not found and "<ModelVariables" not in head:
+        found = {"CoSimulation", "ModelExchange"}  # past the head: let _open decide
+    return (m.group(1) if m else None), found
 
 
 def _check_value(label: str, var, value) -> list[str]:

@@ -38,7 +38,8 @@ def _process_logger3():
 class Fmu3Component(FmuComponent):
     """An FMI 3.0 co-simulation FMU through fmpy's FMU3Slave (see FmuComponent)."""
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
+                 solver=None):
         from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference  # noqa
 
         md = self._open(name, path, unzip_dir, "3.0")
@@ -64,6 +65,7 @@ class Fmu3Component(FmuComponent):
         self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
         self._flag_refs = tuple(ctypes.byref(f) for f in self._flags)
         self._initialized = False
+        self._stopped = False
 
     def _make_instance(self) -> None:
         from fmpy.fmi3 import (FMU3Slave, fmi3Boolean, fmi3IntermediateUpdateCallback,  # noqa
@@ -103,6 +105,7 @@ class Fmu3Component(FmuComponent):
             raise self._fail(step, exc) from None
         self.messages.clear()
         self._initialized = True
+        self._stopped = False
 
     def _set_value(self, var, value) -> None:
         vr = [var.valueReference]
@@ -133,6 +136,8 @@ class Fmu3Component(FmuComponent):
         return (self._vr_type * n)(*vrs), n, (self._real_type * n)()
 
     def set_inputs(self, handles, values) -> None:
+        if self._stopped:
+            return  # it asked to end the simulation: no more inputs or steps
         vrs, n, buf = handles
         buf[:] = values
         status = self._raw["fmi3SetFloat64"](self._component, vrs, n, buf, n)
@@ -149,15 +154,23 @@ class Fmu3Component(FmuComponent):
             out += vals[:] if is_real else map(float, vals)
         return out
 
-    def do_step(self, t: float, h: float) -> None:
+    def do_step(self, t: float, h: float) -> float | None:
         e, term, early, last = self._flag_refs
         status = self._raw["fmi3DoStep"](self._component, t, h, True, e, term, early, last)
+        # FMI 3.0's own stop: terminateSimulation (with OK, warning or discard), the state
+        # at lastSuccessfulTime
+        if self._flags[1].value and status <= 2:
+            self._stopped = True
+            self.messages.clear()
+            reached = float(self._flags[3].value)
+            return reached if t <= reached <= t + h else t + h  # (one that does not say)
         if status > 1:
             raise self._fail(f"fmi3DoStep(t={t:g}, h={h:g})", status)
         if self._flags[0].value or self._flags[2].value:  # no event mode, no early return
             raise ComponentError(self.name, f"fmi3DoStep(t={t:g}, h={h:g})", 3,
                                  ["the FMU asked for event handling or returned early, which "
                                   "this master does not do"])
+        return None
 
     def reset(self) -> None:
         if self._initialized:
@@ -167,6 +180,7 @@ class Fmu3Component(FmuComponent):
                 raise self._fail("fmi3Reset", exc) from None
             self.messages.clear()
             self._initialized = False
+            self._stopped = False
 
 
 _ = itertools  # (the log ids come from component.py's counter)

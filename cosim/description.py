@@ -122,14 +122,15 @@ def translate_parameters(system: SystemDescription, params, variables=None,
     return out
 
 
-def open_system(system: SystemDescription, overrides=None) -> Master:
+def open_system(system: SystemDescription, overrides=None, solver=None) -> Master:
     """Load every component of the system and wire it; parameters are checked against each
     FMU's modelDescription (overrides: {component: {variable: value}} on top of the system's,
-    by contract or FMU names)."""
+    by contract or FMU names). solver: component_me.SolverOptions for a Model Exchange FMU
+    (None: the defaults)."""
     comps = []
     try:
         for name, path in system.components:
-            comps.append(FmuComponent(name, path))
+            comps.append(FmuComponent(name, path, solver=solver))
         have = {c.name: set(c.variables) for c in comps}
         params = {k: dict(v) for k, v in system.parameters.items()}
         for comp, values in translate_parameters(system, overrides, have).items():

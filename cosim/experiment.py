@@ -26,6 +26,7 @@ import numpy as np
 from .controller import GuidanceGains, ReferenceProfile
 from .controller.observer import DISCRETIZATIONS
 from .component import kind
+from .component_me import DEFAULT_SOLVER, SolverOptions
 from .fmu_src import interface
 from .plant import PlantParameters, Termination
 
@@ -80,6 +81,10 @@ class EntryExperiment:
     # Which of the project's pairs: "python" (EntryPlant, DragGuidance: pythonfmu) or
     # "native" (EntryPlantC, DragGuidanceC: C, see native_pair.py). Only for FMUs not given.
     fmus: str = "python"
+    # A Model Exchange plant: the master's integrator between communication points
+    # (cosim/component_me.py): relative tolerance, and scipy method RK45 or DOP853
+    me_rtol: float = DEFAULT_SOLVER.rtol
+    me_method: str = DEFAULT_SOLVER.method
 
     _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
     _MAPPINGS = ("plant_mapping", "controller_mapping")
@@ -181,6 +186,10 @@ class EntryExperiment:
         ctrl = {**extra, **dict(self.controller_parameters)}
         return {"plant": dict(self.plant_parameters), "controller": ctrl}
 
+    def solver(self) -> SolverOptions:
+        """How a Model Exchange FMU of the loop is integrated (unused for co-simulation)."""
+        return SolverOptions(rtol=self.me_rtol, method=self.me_method)
+
     def settings(self) -> Settings:
         n, d, jitter = self.controller_rate(), self.latency_steps(), self.jitter_seconds()
         return Settings(comm_step=self.comm_step, scheme=self.scheme, stop_time=self.stop_time,
@@ -247,6 +256,7 @@ def check(exp: EntryExperiment) -> None:
             problems.append(str(err))
             safe[name] = None if name == "controller_period" else 0.0
     problems += replace(exp, **safe).settings().problems()
+    problems += exp.solver().problems()
     if exp.fmus not in ("python", "native"):
         problems.append(f"fmus = {exp.fmus!r}: must be python or native")
     if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
@@ -354,7 +364,7 @@ def open_master(exp: EntryExperiment) -> Master:
         # (run_parameters), so a reused master carries none from an earlier run.
         system.parameters = {}
     try:
-        return open_system(system)  # the experiment's parameters: at each run
+        return open_system(system, solver=exp.solver())  # parameters: at each run
     except Exception:
         system.cleanup()
         raise
@@ -458,9 +468,16 @@ def finish(result: Result, master: Master) -> Result:
             and kind(v.type) == "Real"}
     t_end = locate_end(result, system, real)
     apply_aliases(result, system)
+    reached = result.metadata.get("terminated", {}).get("plant")
+    if t_end is None and reached is not None:
+        result.metadata["end_time"] = reached  # its state: where the plant FMU stopped
     if t_end is not None:
         result.metadata["end_time"] = t_end
         result.metadata["stop"] = {"condition": str(system.stop_condition)}
+    elif result.ended_by == "terminate-simulation":
+        # the FMU's own stop (FMI terminateSimulation): its state is where it stopped
+        comp = next(iter(result.metadata["terminated"]))
+        result.metadata["stop"] = {"terminate": f"{comp}.terminateSimulation"}
     elif system.stop_signal is not None:
         comp, name = system.stop_signal
         var = getattr(master.by_name.get(comp), "variables", {}).get(name)
@@ -616,6 +633,8 @@ def termination_label(result: Result, exp: EntryExperiment, master, stop: dict) 
         v_trig = contract_parameter(exp, master, "trigger_velocity")
         if result.final("plant.velocity") <= v_trig * (1 + 1e-6) + 1e-6:
             return "velocity-trigger"
+    if "terminate" in stop:
+        return "terminate-simulation"
     return "stop-condition" if "condition" in stop else "stop-signal"
 
 
@@ -660,14 +679,17 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         located = "communication-point"
     elif result.ended_by == "stop-signal":
         located = "plant"
+    elif result.ended_by == "terminate-simulation":
+        located = "terminate-simulation"  # the FMU's request, at that communication point
     else:
         located = None
     summary = {
-        "status": "ok" if result.ended_by in ("stop-signal", "stop-condition")
+        "status": "ok" if result.ended_by in ("stop-signal", "stop-condition",
+                                              "terminate-simulation")
         else "no-termination",
         "termination": termination,
         "end_located_by": located,
-        "stop": stop.get("condition") or stop.get("signal"),
+        "stop": stop.get("condition") or stop.get("signal") or stop.get("terminate"),
         "downrange_error_km": None if down is None else (down - TARGET_DOWNRANGE) / 1e3,
         "altitude_error_km": None if alt is None else (alt - TARGET_ALTITUDE) / 1e3,
         "crossrange_km": cross,

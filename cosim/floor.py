@@ -151,7 +151,8 @@ class SystemFloorFlyer(FloorFlyer):
             stop_signal=system.stop_signal if (system.stop_signal or ("",))[0] == "plant"
             else None,
             stop_condition=stop if stop is not None and stop.component == "plant" else None)
-        self.plant = FmuComponent("plant", system.fmu("plant"))
+        self.plant = FmuComponent("plant", system.fmu("plant"),
+                                  solver=exp.solver() if hasattr(exp, "solver") else None)
         self.source = ConstantSource("controller", {conn.output: 0.0})
         self.master = Master([self.source, self.plant], [replace(conn)])
         self.master.system = self.system

@@ -100,8 +100,20 @@ def cmd_export_ssp(args) -> int:
                           fmus=getattr(args, "fmus", "python"))
     system = describe(exp)
     out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
+    _warn_model_exchange(system)
     print(out)
     return EXIT_OK
+
+
+def _warn_model_exchange(system) -> None:
+    """An SSP with a Model Exchange only FMU: say which masters can run it."""
+    from .component import _fmi_interfaces  # noqa: PLC0415
+
+    for name, fmu in system.components:
+        if "CoSimulation" not in _fmi_interfaces(fmu)[1]:
+            print(f"warning: {name} FMU {Path(fmu).name} is Model Exchange only "
+                  "(implementation=\"ModelExchange\" in the SSD): `entry-cosim run --ssp` "
+                  "integrates it; libcosim takes co-simulation FMUs only", file=sys.stderr)
 
 
 def _role_mapping(args):

@@ -47,6 +47,14 @@ guidance FMU from another supplier:
   size it receives is the actual elapsed time. Needs 2 round(J / h) < N, which keeps the
   samples in order.
 
+The standard's own stop: a component whose do_step says that its FMU asks to end the
+simulation (FMI 3.0 fmi3DoStep's terminateSimulation; FMI 2.0 fmi2DoStep returning
+fmi2Discard with fmi2GetBooleanStatus(fmi2Terminated) true; Model Exchange the flag of
+fmi2NewDiscreteStates / fmi3UpdateDiscreteStates or fmi2CompletedIntegratorStep) is stepped
+no more: the master finishes that step for the others, exchanges and records at the next
+communication point and ends there (ended_by 'terminate-simulation', unless the stop signal
+or the stop condition holds at that point: those are checked first, as at any point).
+
 Both schemes start with one Gauss-Seidel exchange at t0 after initialization, so that every
 input has a consistent value before the first step. A component that fails (an FMI call
 returns discard, error or fatal) stops the run; the master first finishes the step for the
@@ -169,7 +177,9 @@ class Result:
     """What a run recorded: one row per communication point.
 
     time[k] = t0 + k h; columns["component.output"][k] is that output at t_k (after the
-    exchange at t_k). `ended_by` is 'stop-signal', 'stop-condition' or 'stop-time'.
+    exchange at t_k). `ended_by` is 'stop-signal', 'stop-condition', 'terminate-simulation'
+    (a component's FMU asked to end: metadata['terminated'] = {component: the time its state
+    reached}) or 'stop-time'.
     """
 
     time: np.ndarray
@@ -421,6 +431,8 @@ class Master:
         k, t, ended_by = 0, t0, "stop-time"
         active = [True] * len(plan)
         do_steps = [c.do_step for c in self.components]
+        names_c = [c.name for c in self.components]
+        terminated: dict[str, float] = {}  # component -> the time its state reached
         sampled = {c.name: [0] for c, s in zip(self.components, schedules)
                    if s.n != 1 or s.offset is not None}
         sampled_index = [(i, sampled[c.name]) for i, c in enumerate(self.components)
@@ -450,6 +462,9 @@ class Master:
                 if when_col is not None and when_op(row[when_col], when_x):
                     ended_by = "stop-condition"
                     break
+                if terminated:
+                    ended_by = "terminate-simulation"
+                    break
                 if k >= n_max:
                     break
                 errors = []
@@ -458,13 +473,16 @@ class Master:
                         if not on:
                             continue  # inside its sample period: still stepping
                         try:
-                            c.do_step(t, s.length * h)
+                            reached = c.do_step(t, s.length * h)
+                            if reached is not None:
+                                terminated[c.name] = reached
                         except ComponentError as exc:
                             errors.append(exc)
                 else:  # every component steps every h: the hot path of a plain loop
-                    for do_step in do_steps:
+                    for i, do_step in enumerate(do_steps):
                         try:
-                            do_step(t, h)
+                            if (reached := do_step(t, h)) is not None:
+                                terminated[names_c[i]] = reached
                         except ComponentError as exc:
                             errors.append(exc)
                 if errors:
@@ -474,7 +492,10 @@ class Master:
         except ComponentError as exc:
             raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k,
                                                            sampled)) from None
-        return self._result(rec, names, settings, ended_by, k, sampled)
+        result = self._result(rec, names, settings, ended_by, k, sampled)
+        if terminated:
+            result.metadata["terminated"] = dict(terminated)
+        return result
 
     def _timed_exchange(self, scheme, outputs, seen, delays):
         """The exchange at base step k when components sample at their own instants

@@ -112,9 +112,11 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
     for name, fmu in system.components:
         arc = f"resources/{name}_{Path(fmu).name}"
         files[arc] = Path(fmu)
-        comp = ET.SubElement(elements, _q(SSD, "Component"), name=name, type=FMU_TYPE,
-                             source=arc, implementation="CoSimulation")
         md = read_model_description(str(fmu), validate=False)
+        # a Model Exchange only plant: the importing master integrates it
+        impl = "CoSimulation" if md.coSimulation is not None else "ModelExchange"
+        comp = ET.SubElement(elements, _q(SSD, "Component"), name=name, type=FMU_TYPE,
+                             source=arc, implementation=impl)
         conns = ET.SubElement(comp, _q(SSD, "Connectors"))
         for v in md.modelVariables:
             if v.causality in ("input", "output", "parameter") and kind(v.type) in (
@@ -405,8 +407,9 @@ def _read_component(system: SystemDescription, comp: ET.Element, base: Path, whe
     if kind != FMU_TYPE:
         raise _unsupported(cwhere, comp, f"type {kind!r}; only FMUs ({FMU_TYPE})")
     impl = comp.get("implementation", "any")
-    if impl not in ("any", "CoSimulation"):
-        raise _unsupported(cwhere, comp, f"implementation={impl!r}; co-simulation only")
+    if impl not in ("any", "CoSimulation", "ModelExchange"):
+        raise _unsupported(cwhere, comp, f"implementation={impl!r}; co-simulation or model "
+                           "exchange only")
     src = comp.get("source", "")
     if "://" in src or src.startswith("file:"):
         raise _unsupported(cwhere, comp, f"source {src!r}: give a path relative to the SSD")

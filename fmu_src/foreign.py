@@ -167,6 +167,130 @@ def build_foreign(out_dir: str | Path) -> tuple[Path, Path]:
                    out / GUIDANCE_FMU))
 
 
+# -- SupplierMEPlant: Model Exchange only (FMI 2.0) -------------------------------------------
+
+ME_PLANT_ID, ME_PLANT_FMU = "SupplierMEPlant", "SupplierMEPlant.fmu"
+# (name, value reference, causality, variability, initial, unit, start, description)
+_ME_PARAMS = (
+    ("rhoScale", 0, "1", 1.0, "Atmospheric density scale"),
+    ("cdScale", 1, "1", 1.0, "Drag coefficient scale"),
+    ("clScale", 2, "1", 1.0, "Lift coefficient scale"),
+    ("massScale", 3, "1", 1.0, "Mass scale"),
+    ("vTrigger", 4, "m/s", 503.0, "Speed at which the parachute is triggered"),
+    ("beaconPeriod", 5, "s", 2.5, "Period of the telemetry beacon"),
+)
+# states (value reference 7 + i) with their derivatives (13 + i): name, unit, start, nominal
+_ME_STATES = (
+    ("posRadius", "m", 3397.0e3 + 126.1e3, 3.4e6, "Distance from the planet centre"),
+    ("posLongitude", "rad", 0.0, 0.1, "Longitude"),
+    ("posLatitude", "rad", 0.0, 0.1, "Latitude"),
+    ("speed", "m/s", 6750.0, 1000.0, "Planet-relative speed"),
+    ("gammaFPA", "rad", -0.25132741228718347, 0.1, "Flight path angle"),
+    ("headingAngle", "rad", 1.5707963267948966, 1.0, "Heading from north"),
+)
+_ME_DERIVATIVE_UNITS = ("m/s", "rad/s", "rad/s", "m/s2", "rad/s", "rad/s")
+_ME_OUTPUTS = (
+    ("altitudeKm", 19, "km", "Altitude above the reference sphere"),
+    ("dragAcc", 20, "m/s2", "Drag acceleration"),
+    ("liftAcc", 21, "m/s2", "Lift acceleration"),
+    ("dragDot", 22, "m/s3", "Time derivative of the drag acceleration"),
+    ("rangeKm", 23, "km", "Distance flown along the entry great circle"),
+)
+_ME_UNITS = {
+    "1": "", "m": '<BaseUnit m="1"/>', "km": '<BaseUnit m="1" factor="1000.0"/>',
+    "s": '<BaseUnit s="1"/>', "rad": '<BaseUnit rad="1"/>', "rad/s": '<BaseUnit rad="1" s="-1"/>',
+    "m/s": '<BaseUnit m="1" s="-1"/>', "m/s2": '<BaseUnit m="1" s="-2"/>',
+    "m/s3": '<BaseUnit m="1" s="-3"/>',
+}
+
+
+def me_plant_model_description() -> str:
+    """SupplierMEPlant's modelDescription.xml: FMI 2.0, Model Exchange only, six states with
+    nominals, two event indicators, an Integer discrete state `phase` (1 trigger, 2 ground)."""
+    guid = (HERE / "supplier_me_plant.c").read_text().split('#define GUID "', 1)[1]
+    guid = guid.split('"', 1)[0]
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<fmiModelDescription fmiVersion="2.0" modelName="{ME_PLANT_ID}" guid="{guid}"',
+             '  description="Mars entry vehicle, point mass; the importer integrates it"',
+             '  generationTool="Supplier hand-written C (Model Exchange)"',
+             '  variableNamingConvention="flat" numberOfEventIndicators="2">',
+             f'  <ModelExchange modelIdentifier="{ME_PLANT_ID}" '
+             'completedIntegratorStepNotNeeded="true" canNotUseMemoryManagementFunctions="true"/>',
+             "  <UnitDefinitions>"]
+    for u, base in sorted(_ME_UNITS.items()):
+        lines.append(f'    <Unit name="{u}">{base}</Unit>' if base else f'    <Unit name="{u}"/>')
+    lines += ["  </UnitDefinitions>",
+              '  <DefaultExperiment startTime="0.0" stopTime="600.0" tolerance="1e-08"/>',
+              "  <ModelVariables>"]
+    index = {}
+
+    def var(name, vr, attrs, real):
+        index[name] = len(index) + 1
+        lines.append(f'    <ScalarVariable name="{name}" valueReference="{vr}" {attrs}>'
+                     f"{real}</ScalarVariable>")
+
+    for name, vr, unit, start, desc in _ME_PARAMS:
+        var(name, vr, f'causality="parameter" variability="fixed" initial="exact" '
+            f'description="{desc}"', f'<Real unit="{unit}" start="{start!r}"/>')
+    var("bankCmd", 6, 'causality="input" description="Bank angle"',
+        '<Real unit="rad" start="0.0"/>')
+    for i, (name, unit, start, nominal, desc) in enumerate(_ME_STATES):
+        var(name, 7 + i, f'causality="output" variability="continuous" initial="exact" '
+            f'description="{desc}"', f'<Real unit="{unit}" start="{start!r}" '
+            f'nominal="{nominal!r}"/>')
+    for i, (name, *_rest) in enumerate(_ME_STATES):
+        var(f"der({name})", 13 + i, 'causality="local" variability="continuous" '
+            'initial="calculated"', f'<Real unit="{_ME_DERIVATIVE_UNITS[i]}" '
+            f'derivative="{index[name]}"/>')
+    for name, vr, unit, desc in _ME_OUTPUTS:
+        var(name, vr, f'causality="output" variability="continuous" initial="calculated" '
+            f'description="{desc}"', f'<Real unit="{unit}"/>')
+    var("phase", 0, 'causality="output" variability="discrete" initial="exact" '
+        'description="0 in flight, 1 parachute trigger (speed), 2 ground"',
+        '<Integer start="0"/>')
+    var("beacon", 1, 'causality="output" variability="discrete" initial="exact" '
+        'description="Telemetry beacons sent (one every beaconPeriod)"', '<Integer start="0"/>')
+    states = [index[n] for n, *_ in _ME_STATES]
+    lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
+    for name in [n for n, *_ in _ME_STATES]:  # states: their own values
+        lines.append(f'      <Unknown index="{index[name]}" dependencies=""/>')
+    for name in [n for n, *_ in _ME_OUTPUTS]:  # functions of the states alone
+        lines.append(f'      <Unknown index="{index[name]}" dependencies="'
+                     f'{" ".join(map(str, states))}"/>')
+    for name in ("phase", "beacon"):
+        lines.append(f'      <Unknown index="{index[name]}" dependencies=""/>')
+    lines += ["    </Outputs>", "    <Derivatives>"]
+    for name, *_ in _ME_STATES:
+        lines.append(f'      <Unknown index="{index["der(" + name + ")"]}" dependencies="'
+                     f'{" ".join(map(str, states + [index["bankCmd"]]))}"/>')
+    lines += ["    </Derivatives>", "    <InitialUnknowns>"]
+    for name in [f"der({n})" for n, *_ in _ME_STATES] + [n for n, *_ in _ME_OUTPUTS]:
+        lines.append(f'      <Unknown index="{index[name]}"/>')
+    lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def build_me_plant(out_dir: str | Path) -> Path:
+    """Compile and package SupplierMEPlant.fmu (FMI 2.0 Model Exchange only) into out_dir."""
+    source = "supplier_me_plant.c"
+    target = Path(out_dir) / ME_PLANT_FMU
+    with tempfile.TemporaryDirectory(prefix=f"stage_{ME_PLANT_ID}_") as tmp:
+        lib = Path(tmp) / f"{ME_PLANT_ID}.so"
+        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
+               f"-I{fmi_headers()}", str(HERE / source), "-o", str(lib), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"compiling {source} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        part = target.with_suffix(".part")
+        with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", me_plant_model_description())
+            z.write(lib, f"binaries/linux64/{ME_PLANT_ID}.so")
+            z.write(HERE / source, f"sources/{source}")
+        part.replace(target)
+    return target
+
+
 if __name__ == "__main__":
     for p in build_foreign(sys.argv[1] if len(sys.argv) > 1 else "build/fmu"):
         print(p)

@@ -104,7 +104,11 @@ def test_c_plant_is_refused_without_mapping_and_accepted_with_it(native_plant_fm
     # DragGuidance reads drag_rate only in its measured mode
     assert {f.variable for f in plain} == {
         "bank_angle", "radius", "velocity", "flight_path_angle",
-        "drag_accel", "lift_accel", "termination"}
+        "drag_accel", "lift_accel"}
+    # no stop signal and no stop_when: a warning, the flight may still end through the
+    # standard's terminateSimulation
+    (stop,) = [f for f in check_fmu(native_plant_fmu, "plant") if f.variable == "termination"]
+    assert stop.severity == "warning" and "terminateSimulation" in stop.message
     assert errors(check_fmu(native_plant_fmu, "plant", load_mapping(C_MAPPING))) == []
     # a mapping that gives only the name converts through the declared units (deg)
     from entry_cosim.check import resolve
@@ -127,7 +131,7 @@ def test_check_command(tmp_path, plant_fmu, native_plant_fmu, capsys):
     assert run_cli(["check", str(plant_fmu), "--role", "plant"]) == EXIT_OK
     assert run_cli(["check", str(native_plant_fmu), "--role", "plant"]) == EXIT_FAILED
     out = capsys.readouterr().out
-    assert "error: bank_angle: missing input" in out and "7 error(s)" in out
+    assert "error: bank_angle: missing input" in out and "6 error(s)" in out
     assert run_cli(["check", str(native_plant_fmu), "--role", "plant", "--mapping",
                     str(C_MAPPING)]) == EXIT_OK
     bad_map = tmp_path / "m.toml"

@@ -1,0 +1,470 @@
+"""Model Exchange FMUs (FMI 2.0 and 3.0) as master components: the master integrates them.
+
+`FmuComponent(name, path)` returns an FmuMEComponent when the FMU offers Model Exchange and
+no Co-Simulation, so a plant exported as ME only goes wherever a co-simulation plant goes
+(run, mc, sweep, floor flights, SSPs). The same Component interface and call order (see
+component.py). do_step(t, h) integrates the FMU's continuous states from t to t + h with the
+inputs held at their values set at t:
+
+* the integrator is scipy's DOP853 (explicit Runge-Kutta 8(5,3), the one solve_ivp uses)
+  on the FMU's derivatives, restarted at every communication point (the held input jumps
+  there), with relative tolerance `rtol` and absolute tolerance rtol times each state's
+  nominal (FMI's own convention, fmpy's too);
+* state events: after every accepted solver step the event indicators are read; where one
+  changes sign ((z > 0) turns), the crossing is bracketed on the step's dense output and
+  bisected to `event_tol` seconds, keeping the right end of the bracket (where the sign has
+  changed, as CVODE does), and the FMU is put into event mode there;
+* time events: the integration stops at the FMU's nextEventTime;
+* step events: fmi2CompletedIntegratorStep / fmi3CompletedIntegratorStep after each
+  communication interval (unless the FMU says it needs none);
+* in event mode, fmi2NewDiscreteStates / fmi3UpdateDiscreteStates are iterated until the
+  FMU needs no more; a changed state vector is read back; terminateSimulation there (or
+  from the completed-integrator-step call) ends the flight at that instant: do_step returns
+  the time reached, and the master ends the run at the next communication point.
+
+Why DOP853 and not CVODE (fmpy.sundials, BDF): measured on SupplierMEPlant, closed loop,
+h = 0.1 s (benchmarks/bench_me.py): see the README's "Bringing your own FMU".
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .component import _TYPES, FmuComponent, ME_COMPONENT, _LOG_IDS, _LOG_SINKS, kind
+from .component import _fmi_version, _process_logger
+from .errors import ComponentError, ConfigurationError, FmuLoadError
+
+__all__ = ["FmuMEComponent", "SolverOptions", "DEFAULT_SOLVER"]
+
+
+METHODS = ("DOP853", "RK45")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """How the master integrates a Model Exchange FMU between communication points.
+
+    rtol: relative tolerance (absolute: rtol x each state's nominal); event_tol [s]: a state
+    event is located within this time; max_step [s]: the solver's largest step (inf: none).
+    """
+
+    rtol: float = 1e-8
+    event_tol: float = 1e-10
+    max_step: float = math.inf
+    method: str = "RK45"
+
+    def problems(self) -> list[str]:
+        out = []
+        if not (isinstance(self.rtol, (int, float)) and 1e-14 <= self.rtol <= 1e-2):
+            out.append(f"me_rtol = {self.rtol!r}: must be a number in [1e-14, 1e-2]")
+        if not (isinstance(self.event_tol, (int, float)) and 0 < self.event_tol <= 1e-2):
+            out.append(f"me_event_tol = {self.event_tol!r}: must be a number of seconds in "
+                       "(0, 1e-2]")
+        if self.method not in METHODS:
+            out.append(f"me_method = {self.method!r}: must be one of {', '.join(METHODS)}")
+        if not (isinstance(self.max_step, (int, float)) and self.max_step > 0):
+            out.append(f"me_max_step = {self.max_step!r}: must be a number of seconds > 0")
+        return out
+
+
+DEFAULT_SOLVER = SolverOptions()
+
+
+class FmuMEComponent(FmuComponent):
+    """A Model Exchange FMU (FMI 2.0 or 3.0) whose states the master integrates."""
+
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
+                 solver: SolverOptions | None = None):
+        self.solver = solver or DEFAULT_SOLVER
+        bad = self.solver.problems()
+        if bad:
+            raise ConfigurationError("; ".join(bad))
+        self.fmi3 = _fmi_version(path) == "3.0"
+        md = self._open(name, path, unzip_dir, "3.0" if self.fmi3 else "2.0",
+                        model_exchange=True)
+        self.nx = md.numberOfContinuousStates
+        self.nz = md.numberOfEventIndicators
+        real_types = ("Float64", "Float32") if self.fmi3 else ("Real",)
+        int_types = ("Int32",) if self.fmi3 else ("Integer",)
+        self._kinds = (("Real", real_types), ("Integer", int_types), ("Boolean", ("Boolean",)))
+        outputs = [v for _, types in self._kinds for v in md.modelVariables
+                   if v.causality == "output" and v.type in types]
+        self.output_names = tuple(v.name for v in outputs)
+        self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
+        self._out_groups = [(label, [v.valueReference for v in outputs if v.type in types])
+                            for label, types in self._kinds]
+        self._out_groups = [(label, vrs) for label, vrs in self._out_groups if vrs]
+        self._bind_raw()
+        needs = md.modelExchange
+        self._completed_needed = not getattr(needs, "completedIntegratorStepNotNeeded", False)
+        self._initialized = False
+        self._stopped = False
+        self.statistics = {"rhs": 0, "steps": 0, "state_events": 0, "time_events": 0}
+
+    # -- instance ------------------------------------------------------------------------
+
+    def _make_instance(self) -> None:
+        md = self.model_description
+        ident = md.modelExchange.modelIdentifier
+        self._log_id = next(_LOG_IDS)
+        _LOG_SINKS[self._log_id] = self.messages
+        if self.fmi3:
+            from fmpy.fmi3 import FMU3Model, fmi3Boolean  # noqa: PLC0415
+
+            from .component3 import _process_logger3  # noqa: PLC0415
+
+            self._fmu = fmu = FMU3Model(guid=md.guid, unzipDirectory=self._unzip_dir,
+                                        modelIdentifier=ident, instanceName=self.name)
+            self._logger = _process_logger3()
+            resources = str(Path(self._unzip_dir) / "resources") + "/"
+            fmu.component = fmu.fmi3InstantiateModelExchange(
+                self.name.encode(), md.guid.encode(), resources.encode(), fmi3Boolean(False),
+                fmi3Boolean(True), self._log_id, self._logger)
+            ok = bool(fmu.component)
+        else:
+            from fmpy import calloc, free  # noqa: PLC0415
+            from fmpy.fmi2 import (FMU2Model, fmi2CallbackAllocateMemoryTYPE,  # noqa: PLC0415
+                                   fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions)
+
+            self._fmu = fmu = FMU2Model(guid=md.guid, unzipDirectory=self._unzip_dir,
+                                        modelIdentifier=ident, instanceName=self.name)
+            cb = fmi2CallbackFunctions()
+            cb.logger = _process_logger()
+            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            cb.componentEnvironment = self._log_id
+            try:
+                from fmpy.logging import addLoggerProxy  # noqa: PLC0415
+
+                addLoggerProxy(ctypes.byref(cb))
+            except Exception:  # the proxy only formats printf-style messages
+                pass
+            self._callbacks = cb
+            try:
+                fmu.instantiate(callbacks=cb, loggingOn=True)
+                ok = True
+            except Exception:
+                ok = False
+        if not ok:
+            _LOG_SINKS.pop(self._log_id, None)
+            raise FmuLoadError(f"{self.name}: could not instantiate {self.path} for model "
+                               "exchange" + self._message_tail())
+        self._component = self._fmu.component
+
+    def _bind_raw(self) -> None:
+        """The four functions of the right-hand side, called directly (ctypes, GIL kept):
+        they run a few hundred times per flight-second."""
+        lib = ctypes.PyDLL(self._fmu.dll._name, handle=self._fmu.dll._handle)
+        p = "fmi3" if self.fmi3 else "fmi2"
+        dbl, vp, sz = ctypes.c_double, ctypes.c_void_p, ctypes.c_size_t
+        pd = ctypes.POINTER(dbl)
+        names = {"time": f"{p}SetTime", "set_x": f"{p}SetContinuousStates",
+                 "dx": f"{p}GetContinuousStateDerivatives" if self.fmi3 else "fmi2GetDerivatives",
+                 "z": f"{p}GetEventIndicators", "get_x": f"{p}GetContinuousStates",
+                 "nominal": f"{p}GetNominalsOfContinuousStates"}
+        self._raw = {}
+        for key, fname in names.items():
+            f = getattr(lib, fname)
+            f.argtypes = [vp, dbl] if key == "time" else [vp, pd, sz]
+            f.restype = ctypes.c_int
+            self._raw[key] = f
+        n, m = max(self.nx, 1), max(self.nz, 1)
+        self._xbuf, self._dxbuf, self._zbuf = (dbl * n)(), (dbl * n)(), (dbl * m)()
+        self._x_view = np.ctypeslib.as_array(self._xbuf)
+        self._dx_view = np.ctypeslib.as_array(self._dxbuf)
+        self._z_view = np.ctypeslib.as_array(self._zbuf)
+        self._c_comp = vp(self._component)
+
+    def _call(self, function: str, status: int) -> None:
+        if status > 1:
+            raise self._fail(function, status)
+
+    # -- the FMU at (t, x) ---------------------------------------------------------------
+
+    def _set_state(self, t: float, x) -> None:
+        raw, c = self._raw, self._c_comp
+        self._call("SetTime", raw["time"](c, t))
+        if self.nx:
+            self._x_view[:] = x
+            self._call("SetContinuousStates", raw["set_x"](c, self._xbuf, self.nx))
+
+    def _rhs(self, t, x):
+        self._set_state(t, x)
+        self.statistics["rhs"] += 1
+        self._call("GetDerivatives", self._raw["dx"](self._c_comp, self._dxbuf, self.nx))
+        return self._dx_view.copy()
+
+    def _indicators(self) -> np.ndarray:
+        if not self.nz:
+            return np.zeros(0)
+        self._call("GetEventIndicators", self._raw["z"](self._c_comp, self._zbuf, self.nz))
+        return self._z_view.copy()
+
+    def _read_states(self) -> np.ndarray:
+        if not self.nx:
+            return np.zeros(0)
+        self._call("GetContinuousStates", self._raw["get_x"](self._c_comp, self._xbuf, self.nx))
+        return self._x_view.copy()
+
+    def _nominals(self) -> np.ndarray:
+        if not self.nx:
+            return np.zeros(0)
+        self._call("GetNominals", self._raw["nominal"](self._c_comp, self._xbuf, self.nx))
+        nominal = np.abs(self._x_view.copy())
+        nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
+        return nominal
+
+    # -- Component interface -------------------------------------------------------------
+
+    def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
+        self.check_parameters(parameters)
+        fmu = self._fmu
+        p = "fmi3" if self.fmi3 else "fmi2"
+        step = f"{p}EnterInitializationMode"
+        try:
+            if self.fmi3:
+                fmu.enterInitializationMode(tolerance=self.solver.rtol, startTime=start_time)
+            else:
+                step = "fmi2SetupExperiment"
+                fmu.setupExperiment(tolerance=self.solver.rtol, startTime=start_time)
+                step = "fmi2EnterInitializationMode"
+                fmu.enterInitializationMode()
+            for key, value in parameters.items():
+                var = self.variables[key]
+                step = f"{p}Set{var.type} ({key})"
+                if self.fmi3:
+                    from .component3 import Fmu3Component  # noqa: PLC0415
+
+                    Fmu3Component._set_value(self, var, value)
+                else:
+                    FmuComponent._set_value(self, var, value)
+            step = f"{p}ExitInitializationMode"
+            fmu.exitInitializationMode()
+        except ComponentError:
+            raise
+        except Exception as exc:
+            raise self._fail(step, exc) from None
+        self.messages.clear()
+        self._initialized = True
+        self._stopped = False
+        self._time = float(start_time)
+        self._next_event = None
+        self._h_try = None
+        self.statistics = {"rhs": 0, "steps": 0, "state_events": 0, "time_events": 0}
+        self._event_iteration(self._time)  # initialization ends in event mode
+        if not self._stopped:
+            self._x = self._read_states()
+            self._atol = self.solver.rtol * self._nominals()
+            self._z = self._indicators()
+
+    def _event_iteration(self, t: float) -> None:
+        """In event mode at t: iterate the discrete states; then continuous-time mode, or
+        stopped when the FMU asks to terminate."""
+        fmu = self._fmu
+        p = "fmi3" if self.fmi3 else "fmi2"
+        for _ in range(1000):
+            try:
+                if self.fmi3:
+                    (more, terminate, _nominals, values, next_defined,
+                     next_time) = fmu.updateDiscreteStates()
+                else:
+                    (more, terminate, _nominals, values, next_defined,
+                     next_time) = fmu.newDiscreteStates()
+            except Exception as exc:
+                raise self._fail(f"{p}{'UpdateDiscreteStates' if self.fmi3 else 'NewDiscreteStates'}"
+                                 f" (t={t:g})", exc) from None
+            if terminate:
+                self._stopped = True
+                self._time = t
+                return
+            if not more:
+                break
+        else:
+            raise ComponentError(self.name, f"{p} event iteration (t={t:g})", 3,
+                                 ["the discrete states did not settle in 1000 iterations"])
+        self._next_event = float(next_time) if next_defined else None
+        try:
+            fmu.enterContinuousTimeMode()
+        except Exception as exc:
+            raise self._fail(f"{p}EnterContinuousTimeMode (t={t:g})", exc) from None
+        self._x = self._read_states()
+        if _nominals:
+            self._atol = self.solver.rtol * self._nominals()
+        self._z = self._indicators()
+
+    def _event(self, t: float, x) -> None:
+        self._set_state(t, x)
+        try:
+            self._fmu.enterEventMode()
+        except Exception as exc:
+            raise self._fail(f"{'fmi3' if self.fmi3 else 'fmi2'}EnterEventMode (t={t:g})",
+                             exc) from None
+        self._event_iteration(t)
+
+    def input_handles(self, names: Sequence[str]):
+        vrs = []
+        real = ("Float64",) if self.fmi3 else ("Real",)
+        for n in names:
+            var = self.variables.get(n)
+            if var is None or var.causality != "input" or var.type not in real:
+                raise ConfigurationError(f"{self.name}.{n}: not a {real[0]} input of "
+                                         f"{self.path.name}")
+            vrs.append(var.valueReference)
+        return vrs
+
+    def set_inputs(self, handles, values) -> None:
+        if self._stopped:
+            return
+        try:
+            if self.fmi3:
+                self._fmu.setFloat64(handles, [float(v) for v in values])
+            else:
+                self._fmu.setReal(handles, [float(v) for v in values])
+        except Exception as exc:
+            raise self._fail("SetReal" if not self.fmi3 else "fmi3SetFloat64", exc) from None
+
+    def get_outputs(self) -> list[float]:
+        fmu = self._fmu
+        out: list[float] = []
+        try:
+            for label, vrs in self._out_groups:
+                if label == "Real":
+                    out += (fmu.getFloat64(vrs) if self.fmi3 else fmu.getReal(vrs))
+                elif label == "Integer":
+                    out += map(float, fmu.getInt32(vrs) if self.fmi3 else fmu.getInteger(vrs))
+                else:
+                    out += map(float, fmu.getBoolean(vrs))
+        except Exception as exc:
+            raise self._fail("Get (outputs)", exc) from None
+        return out
+
+    def do_step(self, t: float, h: float) -> float | None:
+        if self._stopped:
+            return self._time
+        t_end = t + h
+        x = self._x
+        self._set_state(t, x)
+        z = self._indicators()  # an input jump at t may itself cross an indicator
+        if _crossed(self._z, z):
+            self.statistics["state_events"] += 1
+            self._event(t, x)
+            if self._stopped:
+                return t
+            x, z = self._x, self._z
+        self._z = z
+        tc = t
+        while tc < t_end:
+            te = self._next_event
+            time_event = te is not None and te <= t_end + 1e-12 * max(1.0, abs(t_end))
+            t_stop = max(te, tc) if time_event else t_end
+            tc, x, state_event = self._integrate(tc, x, t_stop)
+            self._x = x
+            if state_event or (time_event and tc >= t_stop):
+                self.statistics["state_events" if state_event else "time_events"] += 1
+                self._event(tc, x)
+                if self._stopped:
+                    return tc
+                x = self._x
+                if time_event and not state_event and t_stop >= t_end - 1e-12 * max(1.0, abs(t_end)):
+                    break  # the time event was at the communication point itself
+        self._set_state(t_end, x)
+        self._time = t_end
+        if self._completed_needed:
+            try:
+                enter, terminate = self._fmu.completedIntegratorStep()
+            except Exception as exc:
+                raise self._fail(f"CompletedIntegratorStep (t={t_end:g})", exc) from None
+            if terminate:
+                self._stopped = True
+                return t_end
+            if enter:
+                self._event(t_end, x)
+                if self._stopped:
+                    return t_end
+        self._z = self._indicators()
+        return None
+
+    def _integrate(self, t0: float, x0, t1: float):
+        """DOP853 from (t0, x0) towards t1; stops at the first sign change of an event
+        indicator: (time reached, state there, whether a state event stopped it)."""
+        import scipy.integrate  # noqa: PLC0415
+
+        if t1 <= t0 or self.nx == 0:
+            return t1, x0, False
+        solver = getattr(scipy.integrate, self.solver.method)(self._rhs, t0, np.asarray(x0, dtype=float), t1,
+                        max_step=self.solver.max_step, rtol=self.solver.rtol, atol=self._atol,
+                        first_step=min(self._h_try, t1 - t0) if self._h_try else None)
+        z0 = self._z
+        while solver.status == "running":
+            msg = solver.step()
+            if solver.status == "failed":
+                raise ComponentError(self.name, f"integration (t={solver.t:g})", 3,
+                                     [f"DOP853: {msg}"])
+            self.statistics["steps"] += 1
+            self._h_try = solver.h_abs  # the step it proposes next: where the next starts
+            if self.nz:
+                self._set_state(solver.t, solver.y)
+                z1 = self._indicators()
+                if _crossed(z0, z1):
+                    return (*self._locate(solver.dense_output(), solver.t_old, solver.t, z0),
+                            True)
+                z0 = z1
+        return solver.t, solver.y, False
+
+    def _locate(self, dense, ta: float, tb: float, z0):
+        """Bisect [ta, tb] on the step's dense output to event_tol, keeping the right end
+        (where an indicator has changed sign): (t, x) of the event."""
+        tol = self.solver.event_tol
+        xb = dense(tb)
+        for _ in range(200):
+            if tb - ta <= tol:
+                break
+            tm = 0.5 * (ta + tb)
+            xm = dense(tm)
+            self._set_state(tm, xm)
+            if _crossed(z0, self._indicators()):
+                tb, xb = tm, xm
+            else:
+                ta = tm
+        return tb, xb
+
+    def reset(self) -> None:
+        if self._initialized:
+            try:
+                self._fmu.reset()
+            except Exception as exc:
+                raise self._fail("Reset", exc) from None
+            self.messages.clear()
+            self._initialized = False
+            self._stopped = False
+
+    def close(self) -> None:
+        fmu, self._fmu = getattr(self, "_fmu", None), None
+        if fmu is not None:
+            import shutil  # noqa: PLC0415
+
+            try:
+                if self._initialized:
+                    fmu.terminate()
+            finally:
+                fmu.freeInstance()
+                _LOG_SINKS.pop(getattr(self, "_log_id", None), None)
+                if self._owns_unzip_dir:
+                    shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+
+def _crossed(z0, z1) -> bool:
+    """Has any event indicator changed domain ((z > 0) turned, FMI's definition)?"""
+    if len(z0) == 0 or len(z0) != len(z1):
+        return False
+    return bool(np.any((np.asarray(z0) > 0) != (np.asarray(z1) > 0)))
+
+
+_ = (_TYPES, kind)
+ME_COMPONENT[:] = [FmuMEComponent]
