@@ -140,10 +140,11 @@ def guidance_model_description() -> str:
                {"bank_cmd_deg": ["v_nav_kms", "alt_nav_km"], "steps": []})
 
 
-def _build(source: str, model_id: str, md: str, target: Path) -> Path:
+def _build(source: str, model_id: str, md: str, target: Path, defines=()) -> Path:
     with tempfile.TemporaryDirectory(prefix=f"stage_{model_id}_") as tmp:
         lib = Path(tmp) / f"{model_id}.so"
-        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
+        cmd = [compiler(), *(f"-D{d}" for d in defines), "-O2", "-std=c99", "-Wall", "-Werror",
+               "-shared", "-fPIC",
                f"-I{fmi_headers()}", f"-I{HERE}", str(HERE / source), "-o", str(lib), "-lm"]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
@@ -165,6 +166,15 @@ def build_foreign(out_dir: str | Path) -> tuple[Path, Path]:
     return (_build("supplier_plant.c", PLANT_ID, plant_model_description(), out / PLANT_FMU),
             _build("supplier_guidance.c", GUIDANCE_ID, guidance_model_description(),
                    out / GUIDANCE_FMU))
+
+
+def build_terminating_plant(out_dir: str | Path) -> Path:
+    """SupplierPlantT.fmu: SupplierPlant compiled to end the simulation at V_stop through
+    FMI 2.0's own channel (fmi2Discard + fmi2Terminated), for tests of that stop."""
+    md = plant_model_description().replace(f'modelIdentifier="{PLANT_ID}"',
+                                           f'modelIdentifier="{PLANT_ID}T"')
+    return _build("supplier_plant.c", f"{PLANT_ID}T", md, Path(out_dir) / "SupplierPlantT.fmu",
+                  defines=("STOP_BY_TERMINATE",))
 
 
 # -- SupplierMEPlant: Model Exchange only (FMI 2.0) -------------------------------------------

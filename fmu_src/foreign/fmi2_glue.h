@@ -7,7 +7,11 @@
  *   typedef struct {...} State;       the model's own state
  *   static void model_defaults(Instance *m);          start values
  *   static int model_initialize(Instance *m);         0, or the number of invalid parameters
- *   static int model_step(Instance *m, double t, double h);  0 ok, else fmi2Discard
+ *   static int model_step(Instance *m, double t, double h);  0 ok, 2 the simulation ends
+ *                                     here (FMI 2.0's own stop: fmi2Discard, then
+ *                                     fmi2GetBooleanStatus(fmi2Terminated) true and
+ *                                     fmi2GetRealStatus(fmi2LastSuccessfulTime) m->stop_time),
+ *                                     else fmi2Discard
  *   static void model_outputs(Instance *m);           outputs from the state and the inputs
  *   static int real_kind(unsigned vr);   0 output, 1 parameter, 2 input
  *   static int integer_settable / boolean_settable: none in these models
@@ -32,6 +36,8 @@ struct Instance {
     int i[NI > 0 ? NI : 1];
     int b[NB > 0 ? NB : 1];
     State s;
+    int terminated;    /* the last step ended the simulation */
+    double stop_time;  /* where, set by model_step */
 };
 
 static void logm(Instance *m, fmi2Status status, const char *fmt, ...) {
@@ -200,14 +206,26 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2B
              m->mode == M_ERROR ? "invalid parameters" : "not initialized");
         return fmi2Error;
     }
-    if (model_step(m, t, h)) return fmi2Discard;
+    m->terminated = 0;
+    m->stop_time = t + h;
+    switch (model_step(m, t, h)) {
+    case 0: break;
+    case 2: model_outputs(m); m->terminated = 1; return fmi2Discard;
+    default: return fmi2Discard;
+    }
     model_outputs(m);
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep"); }
 FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *v) { (void)c; (void)s; (void)v; return fmi2Discard; }
-FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v) { (void)c; (void)s; (void)v; return fmi2Discard; }
+FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v) {
+    if (s != fmi2LastSuccessfulTime) return fmi2Discard;
+    *v = ((Instance *)c)->stop_time; return fmi2OK;
+}
 FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v) { (void)c; (void)s; (void)v; return fmi2Discard; }
-FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) { (void)c; (void)s; (void)v; return fmi2Discard; }
+FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
+    if (s != fmi2Terminated) return fmi2Discard;
+    *v = ((Instance *)c)->terminated ? fmi2True : fmi2False; return fmi2OK;
+}
 FMI2_Export fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) { (void)c; (void)s; (void)v; return fmi2Discard; }

@@ -10,6 +10,10 @@
  * Its interface is its own, not the project's contract: bank input sigma_deg [deg];
  * outputs h [km], r [m], V [m/s], gamma [deg], lon, lat, psi [deg], drag, lift [m/s2],
  * Ddot [m/s3], s_down [km], done; no state time, crossrange, density or gravity.
+ *
+ * Compiled with -DSTOP_BY_TERMINATE (SupplierPlantT.fmu, for tests of the standard's own
+ * stop), the step that reaches V_stop also ends the simulation the FMI 2.0 way: fmi2Discard,
+ * fmi2Terminated true, fmi2LastSuccessfulTime at the crossing.
  */
 #include <math.h>
 
@@ -128,6 +132,10 @@ static int model_step(Instance *m, double t, double h) {
         }
         memcpy(s->x, x1, sizeof x1);
         s->done = 1;
+#ifdef STOP_BY_TERMINATE
+        m->stop_time = t + k * hs + tau;
+        return 2;
+#endif
         break;
     }
     return 0;
