@@ -180,6 +180,24 @@ class FmuMEComponent(FmuComponent):
         self._dx_view = np.ctypeslib.as_array(self._dxbuf)
         self._z_view = np.ctypeslib.as_array(self._zbuf)
         self._c_comp = vp(self._component)
+        self._rhs = self._make_rhs()
+
+    def _make_rhs(self):
+        """f(t, x) for the integrator: the FMU's derivatives at (t, x), as one closure over
+        the ctypes objects (about 5 us a call)."""
+        raw, c, nx = self._raw, self._c_comp, self.nx
+        set_time, set_x, get_dx = raw["time"], raw["set_x"], raw["dx"]
+        xv, xb, dxb, dxv = self._x_view, self._xbuf, self._dxbuf, self._dx_view
+        counts = self._counts = [0]
+
+        def rhs(t, x):
+            xv[:] = x
+            status = max(set_time(c, t), set_x(c, xb, nx), get_dx(c, dxb, nx))
+            if status > 1:
+                raise self._fail(f"derivatives at t = {t:g}", status)
+            counts[0] += 1
+            return dxv.copy()
+        return rhs
 
     def _call(self, function: str, status: int) -> None:
         if status > 1:
@@ -194,17 +212,11 @@ class FmuMEComponent(FmuComponent):
             self._x_view[:] = x
             self._call("SetContinuousStates", raw["set_x"](c, self._xbuf, self.nx))
 
-    def _rhs(self, t, x):
-        self._set_state(t, x)
-        self.statistics["rhs"] += 1
-        self._call("GetDerivatives", self._raw["dx"](self._c_comp, self._dxbuf, self.nx))
-        return self._dx_view.copy()
-
-    def _indicators(self) -> np.ndarray:
+    def _indicators(self) -> list[float]:
         if not self.nz:
-            return np.zeros(0)
+            return []
         self._call("GetEventIndicators", self._raw["z"](self._c_comp, self._zbuf, self.nz))
-        return self._z_view.copy()
+        return self._zbuf[:]
 
     def _read_states(self) -> np.ndarray:
         if not self.nx:
@@ -257,6 +269,7 @@ class FmuMEComponent(FmuComponent):
         self._next_event = None
         self._h_try = None
         self.statistics = {"rhs": 0, "steps": 0, "state_events": 0, "time_events": 0}
+        self._counts[0] = 0
         self._event_iteration(self._time)  # initialization ends in event mode
         if not self._stopped:
             self._x = self._read_states()
@@ -375,6 +388,7 @@ class FmuMEComponent(FmuComponent):
                     break  # the time event was at the communication point itself
         self._set_state(t_end, x)
         self._time = t_end
+        self.statistics["rhs"] = self._counts[0]
         if self._completed_needed:
             try:
                 enter, terminate = self._fmu.completedIntegratorStep()
@@ -461,9 +475,7 @@ class FmuMEComponent(FmuComponent):
 
 def _crossed(z0, z1) -> bool:
     """Has any event indicator changed domain ((z > 0) turned, FMI's definition)?"""
-    if len(z0) == 0 or len(z0) != len(z1):
-        return False
-    return bool(np.any((np.asarray(z0) > 0) != (np.asarray(z1) > 0)))
+    return len(z0) == len(z1) and any((a > 0.0) != (b > 0.0) for a, b in zip(z0, z1))
 
 
 _ = (_TYPES, kind)
