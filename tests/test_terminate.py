@@ -112,9 +112,10 @@ def test_fmi2_discard_with_terminated_is_a_stop_and_without_it_an_error(supplier
     """SupplierPlant built to stop the FMI 2.0 way, its `done` signal unmapped: the flight
     ends at the communication point after its crossing, the state frozen at V_stop and the
     end time its fmi2LastSuccessfulTime. The same flight as SupplierPlant's own stop signal
-    (same numerics: measured 0 difference); its crossing time against the paper's equations
-    (tests/paper_reference.py; measured 2e-10 s)."""
-    base = dict(fmu_dir=fmu_dir, plant_parameters=DISPERSED)
+    (same numerics); its crossing time against the paper's equations (tests/paper_reference.py;
+    measured 2.2e-9 s at h = 1 s: the flight ends at the point t = 230 s, the state and end
+    time those of the crossing at 229.272 s)."""
+    base = dict(fmu_dir=fmu_dir, plant_parameters=DISPERSED, comm_step=1.0)
     theirs = ex.run(ex.EntryExperiment(plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
                                        **base)).summary
     r = ex.run(ex.EntryExperiment(plant_fmu=terminating_plant,
@@ -126,7 +127,7 @@ def test_fmi2_discard_with_terminated_is_a_stop_and_without_it_an_error(supplier
     assert s["final_velocity_mps"] == pytest.approx(503.0, abs=1e-6)
     assert s["downrange_error_km"] == pytest.approx(theirs["downrange_error_km"], abs=1e-12)
     assert s["communication_steps"] == theirs["communication_steps"]
-    ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=0.1)
+    ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=1.0)
     assert s["final_time_s"] == pytest.approx(ref.time, abs=1e-8)
     assert r.result.time[-1] > s["final_time_s"] > r.result.time[-2]
     # a discard the FMU does not call a termination is still a failure (NaN input)
