@@ -83,7 +83,21 @@ gives the FMU's names).
   its samples (`fmi2DoStep`'s step size), and must use it.
 * **Stop**: the master stops at the first communication point where the plant's
   `termination` (or the output the mapping names for it) is non-zero or true, or where the
-  mapping's `stop_when` condition holds.
+  mapping's `stop_when` condition holds. The standard's own stop channel is honoured too,
+  for any FMU of the loop: FMI 3.0 `fmi3DoStep` returning `terminateSimulation = true`;
+  FMI 2.0 `fmi2DoStep` returning `fmi2Discard` with `fmi2GetBooleanStatus(fmi2Terminated)`
+  true (a discard without it, or with an error logged, is a failed step); for a Model
+  Exchange plant the `terminateSimulation` flag of `fmi2NewDiscreteStates` /
+  `fmi3UpdateDiscreteStates` (or of the completed-integrator-step call). The FMU is not
+  stepped again; the master exchanges and records at the next communication point and ends
+  there (`end_located_by = "terminate-simulation"`, the end time the FMU's
+  `lastSuccessfulTime` / event time). A stop signal or `stop_when` that holds at that point
+  wins, and is located as always; a plant with neither ends only through this channel or at
+  the stop time.
+* **Model Exchange plants**: a plant FMU that offers Model Exchange and no Co-Simulation is
+  integrated by the master between communication points with `bank_angle` held (scipy RK45,
+  `--me-rtol`, default 1e-8; `--me-method DOP853`), its state events located from its event
+  indicators to 1e-10 s, its time events and event iterations handled.
 * **Errors**: an FMU that cannot go on (non-finite input, invalid parameter, divergence)
   returns `fmi2Discard` or `fmi2Error` and logs why with status error; a pythonfmu FMU logs
   invalid parameters at `fmi2ExitInitializationMode` (which it cannot fail) and refuses every
