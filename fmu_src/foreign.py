@@ -217,7 +217,7 @@ _ME_UNITS = {
 def me_plant_model_description() -> str:
     """SupplierMEPlant's modelDescription.xml: FMI 2.0, Model Exchange only, six states with
     nominals, two event indicators, an Integer discrete state `phase` (1 trigger, 2 ground)."""
-    guid = (HERE / "supplier_me_plant.c").read_text().split('#define GUID "', 1)[1]
+    guid = (HERE / "supplier_me_model.h").read_text().split('#define GUID "', 1)[1]
     guid = guid.split('"', 1)[0]
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              f'<fmiModelDescription fmiVersion="2.0" modelName="{ME_PLANT_ID}" guid="{guid}"',
@@ -287,7 +287,7 @@ def build_me_plant(out_dir: str | Path) -> Path:
     with tempfile.TemporaryDirectory(prefix=f"stage_{ME_PLANT_ID}_") as tmp:
         lib = Path(tmp) / f"{ME_PLANT_ID}.so"
         cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
-               f"-I{fmi_headers()}", str(HERE / source), "-o", str(lib), "-lm"]
+               f"-I{fmi_headers()}", f"-I{HERE}", str(HERE / source), "-o", str(lib), "-lm"]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"compiling {source} failed:\n{' '.join(cmd)}\n{proc.stderr}")
@@ -297,6 +297,7 @@ def build_me_plant(out_dir: str | Path) -> Path:
             z.writestr("modelDescription.xml", me_plant_model_description())
             z.write(lib, f"binaries/linux64/{ME_PLANT_ID}.so")
             z.write(HERE / source, f"sources/{source}")
+            z.write(HERE / "supplier_me_model.h", "sources/supplier_me_model.h")
         part.replace(target)
     return target
 
