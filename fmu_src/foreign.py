@@ -8,6 +8,13 @@
   [km/s] and alt_nav_km [km], output bank_cmd_deg [deg] (direct feedthrough), an Integer
   step counter `steps`; a velocity-scheduled bank angle with altitude feedback.
 
+* SupplierMEPlant.fmu / SupplierMEPlant3.fmu (native C, fmu_src/foreign/supplier_me_model.h
+  with supplier_me_plant.c / supplier_me_plant3.c): the same entry vehicle exported as Model
+  Exchange only, FMI 2.0 and FMI 3.0 (build_me_plant, build_me_plant3): six states in rad and
+  m, a trigger and a ground event indicator, an Integer `phase` stop code and
+  terminateSimulation at the trigger, a beacon counter on time events; the importer
+  integrates it.
+
 Their modelDescription.xml files are written here by hand, as a supplier ships them (unit
 definitions with BaseUnit factors, ModelStructure with the feedthrough declared). Neither
 knows the project's contract: they connect through mappings (`entry-cosim check
@@ -296,6 +303,98 @@ def build_me_plant(out_dir: str | Path) -> Path:
         with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", me_plant_model_description())
             z.write(lib, f"binaries/linux64/{ME_PLANT_ID}.so")
+            z.write(HERE / source, f"sources/{source}")
+            z.write(HERE / "supplier_me_model.h", "sources/supplier_me_model.h")
+        part.replace(target)
+    return target
+
+
+
+ME_PLANT3_ID, ME_PLANT3_FMU = "SupplierMEPlant3", "SupplierMEPlant3.fmu"
+
+
+def me_plant3_model_description() -> str:
+    """SupplierMEPlant3's modelDescription.xml: the same model as FMI 3.0 Model Exchange only
+    (Float64 / Int32, derivatives by value reference, event indicators in ModelStructure)."""
+    token = (HERE / "supplier_me_model.h").read_text().split('#define GUID "', 1)[1]
+    token = token.split('"', 1)[0]
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<fmiModelDescription fmiVersion="3.0" modelName="{ME_PLANT3_ID}" '
+             f'instantiationToken="{token}"',
+             '  description="Mars entry vehicle, point mass; the importer integrates it"',
+             '  generationTool="Supplier hand-written C (Model Exchange)"',
+             '  variableNamingConvention="flat">',
+             f'  <ModelExchange modelIdentifier="{ME_PLANT3_ID}" '
+             'needsCompletedIntegratorStep="false"/>', "  <UnitDefinitions>"]
+    for u, base in sorted(_ME_UNITS.items()):
+        lines.append(f'    <Unit name="{u}">{base}</Unit>' if base else f'    <Unit name="{u}"/>')
+    lines += ["  </UnitDefinitions>",
+              '  <DefaultExperiment startTime="0.0" stopTime="600.0" tolerance="1e-08"/>',
+              "  <ModelVariables>",
+              '    <Float64 name="time" valueReference="999" causality="independent" '
+              'variability="continuous" unit="s" description="Simulation time"/>']
+    for name, vr, unit, start, desc in _ME_PARAMS:
+        lines.append(f'    <Float64 name="{name}" valueReference="{vr}" causality="parameter" '
+                     f'variability="fixed" unit="{unit}" start="{start!r}" description="{desc}"/>')
+    lines.append('    <Float64 name="bankCmd" valueReference="6" causality="input" unit="rad" '
+                 'start="0.0" description="Bank angle"/>')
+    for i, (name, unit, start, nominal, desc) in enumerate(_ME_STATES):
+        lines.append(f'    <Float64 name="{name}" valueReference="{7 + i}" causality="output" '
+                     f'variability="continuous" initial="exact" unit="{unit}" start="{start!r}" '
+                     f'nominal="{nominal!r}" description="{desc}"/>')
+    for i, (name, *_rest) in enumerate(_ME_STATES):
+        lines.append(f'    <Float64 name="der({name})" valueReference="{13 + i}" '
+                     f'causality="local" variability="continuous" initial="calculated" '
+                     f'unit="{_ME_DERIVATIVE_UNITS[i]}" derivative="{7 + i}"/>')
+    for name, vr, unit, desc in _ME_OUTPUTS:
+        lines.append(f'    <Float64 name="{name}" valueReference="{vr}" causality="output" '
+                     f'variability="continuous" initial="calculated" unit="{unit}" '
+                     f'description="{desc}"/>')
+    for vr, (name, desc) in enumerate((("zTrigger", "speed - vTrigger"),
+                                       ("zGround", "radius - planet radius"))):
+        lines.append(f'    <Float64 name="{name}" valueReference="{24 + vr}" causality="local" '
+                     f'variability="continuous" initial="calculated" description="{desc}"/>')
+    lines.append('    <Int32 name="phase" valueReference="100" causality="output" '
+                 'variability="discrete" initial="exact" start="0" '
+                 'description="0 in flight, 1 parachute trigger (speed), 2 ground"/>')
+    lines.append('    <Int32 name="beacon" valueReference="101" causality="output" '
+                 'variability="discrete" initial="exact" start="0" '
+                 'description="Telemetry beacons sent (one every beaconPeriod)"/>')
+    lines += ["  </ModelVariables>", "  <ModelStructure>"]
+    states = " ".join(str(7 + i) for i in range(len(_ME_STATES)))
+    for i in range(len(_ME_STATES)):
+        lines.append(f'    <Output valueReference="{7 + i}" dependencies=""/>')
+    for _name, vr, *_ in _ME_OUTPUTS:
+        lines.append(f'    <Output valueReference="{vr}" dependencies="{states}"/>')
+    lines += ['    <Output valueReference="100" dependencies=""/>',
+              '    <Output valueReference="101" dependencies=""/>']
+    for i in range(len(_ME_STATES)):
+        lines.append(f'    <ContinuousStateDerivative valueReference="{13 + i}" '
+                     f'dependencies="{states} 6"/>')
+    for vr in [13 + i for i in range(len(_ME_STATES))] + [vr for _, vr, *_ in _ME_OUTPUTS]:
+        lines.append(f'    <InitialUnknown valueReference="{vr}"/>')
+    lines += ['    <EventIndicator valueReference="24"/>',
+              '    <EventIndicator valueReference="25"/>',
+              "  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def build_me_plant3(out_dir: str | Path) -> Path:
+    """Compile and package SupplierMEPlant3.fmu (FMI 3.0 Model Exchange only) into out_dir."""
+    source = "supplier_me_plant3.c"
+    target = Path(out_dir) / ME_PLANT3_FMU
+    with tempfile.TemporaryDirectory(prefix=f"stage_{ME_PLANT3_ID}_") as tmp:
+        lib = Path(tmp) / f"{ME_PLANT3_ID}.so"
+        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
+               f"-I{fmi_headers()}", f"-I{HERE}", str(HERE / source), "-o", str(lib), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"compiling {source} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        part = target.with_suffix(".part")
+        with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", me_plant3_model_description())
+            z.write(lib, f"binaries/x86_64-linux/{ME_PLANT3_ID}.so")
             z.write(HERE / source, f"sources/{source}")
             z.write(HERE / "supplier_me_model.h", "sources/supplier_me_model.h")
         part.replace(target)

@@ -44,6 +44,14 @@ def me_plant(fmu_dir):
     return build_me_plant(fmu_dir / "me")
 
 
+@pytest.fixture(scope="module")
+def me_plants(me_plant, fmu_dir):
+    """{"2.0": SupplierMEPlant.fmu, "3.0": SupplierMEPlant3.fmu}: the same model, both ME."""
+    from entry_cosim.fmu_src.foreign import build_me_plant3
+
+    return {"2.0": me_plant, "3.0": build_me_plant3(fmu_dir / "me")}
+
+
 def _open_loop(me_plant, bank, h):
     comp = FmuComponent("plant", me_plant)
     master = Master([ConstantSource("command", {"bank_angle": bank}), comp],
@@ -51,27 +59,32 @@ def _open_loop(me_plant, bank, h):
     return master, comp
 
 
-def test_it_validates_and_comes_out_of_the_factory_as_model_exchange(me_plant):
-    assert validate_fmu(str(me_plant)) == []
-    with zipfile.ZipFile(me_plant) as z:
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_it_validates_and_comes_out_of_the_factory_as_model_exchange(me_plants, version):
+    fmu = me_plants[version]
+    assert validate_fmu(str(fmu)) == []
+    with zipfile.ZipFile(fmu) as z:
         md = z.read("modelDescription.xml").decode()
     assert "<ModelExchange" in md and "<CoSimulation" not in md
-    comp = FmuComponent("plant", me_plant)
+    assert f'fmiVersion="{version}"' in md
+    comp = FmuComponent("plant", fmu)
     try:
         assert isinstance(comp, FmuMEComponent) and comp.nx == 6 and comp.nz == 2
-        assert comp.input_names == ("bankCmd",)
+        assert comp.input_names == ("bankCmd",) and comp.fmi3 == (version == "3.0")
     finally:
         comp.close()
+    assert errors(check_fmu(fmu, "plant", load_mapping(ME_MAP))) == []
 
 
-@pytest.mark.parametrize("h", [0.5, 1.0])
-def test_open_loop_flight_matches_the_papers_equations(me_plant, h):
+@pytest.mark.parametrize("version,h", [("2.0", 0.5), ("2.0", 1.0), ("3.0", 1.0)])
+def test_open_loop_flight_matches_the_papers_equations(me_plants, version, h):
     """Bank 0.9 rad held: the trigger crossing (its time, the state there) against
     tests/paper_reference.py's open loop (the paper's Eqs. 1-4 written again, DOP853 at rtol
     1e-12 with its own event). Measured at h = 1 s: 3e-10 s, 1.3 um downrange; the
     trigger speed within 2e-9 m/s of 503 (event_tol 1e-10 s). Time events: one beacon every
-    2.5 s, between communication points (h = 1 s) or on them (h = 0.5 s)."""
-    master, comp = _open_loop(me_plant, 0.9, h)
+    2.5 s, between communication points (h = 1 s) or on them (h = 0.5 s). FMI 2.0 and 3.0
+    exports of the same model alike."""
+    master, comp = _open_loop(me_plants[version], 0.9, h)
     with master:
         r = master.run(Settings(comm_step=h))
     ref = pr.open_loop(pr.Vehicle(), 0.9, h=h)
@@ -92,15 +105,15 @@ def test_open_loop_flight_matches_the_papers_equations(me_plant, h):
     assert comp.statistics["time_events"] == int(te // 2.5)
 
 
-@pytest.mark.parametrize("h", [0.1, 1.0])
-def test_dispersed_closed_loop_matches_the_papers_equations_and_the_cs_plant(me_plant, supplier,
-                                                                            fmu_dir, h):
+@pytest.mark.parametrize("version,h", [("2.0", 0.1), ("2.0", 1.0), ("3.0", 1.0)])
+def test_dispersed_closed_loop_matches_the_papers_equations_and_the_cs_plant(me_plants, supplier,
+                                                                            fmu_dir, version, h):
     """Our guidance flying the ME plant: density x1.1, C_D x0.9, observer, against
     tests/paper_reference.py's closed loop (DOP853 at rtol 1e-12) and against SupplierPlant
     (co-simulation, RK4). Measured (RK45, rtol 1e-8): 4e-8 m at h = 0.1 s and 6.2e-5 m at
     h = 1 s in downrange from the reference, far below the communication step's own error
     (3.2 m and 33.5 m against h = 0.01 s); 2 um from SupplierPlant (its RK4)."""
-    me = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=me_plant,
+    me = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=me_plants[version],
                                    plant_mapping=ME_MAP, plant_parameters=DISPERSED)).summary
     cs = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=supplier[0],
                                    plant_mapping=CS_MAP, plant_parameters=DISPERSED)).summary
