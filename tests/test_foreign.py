@@ -56,8 +56,11 @@ def reference_flight(h, k_alt=0.0, **plant):
 def test_supplier_fmus_validate_and_are_not_our_contract(supplier):
     plant, guidance = supplier
     assert validate_fmu(str(plant)) == [] and validate_fmu(str(guidance)) == []
-    bad = {f.variable for f in errors(check_fmu(plant, "plant"))}
-    assert {"bank_angle", "velocity", "termination"} <= bad
+    found = check_fmu(plant, "plant")
+    bad = {f.variable for f in errors(found)}
+    assert {"bank_angle", "velocity"} <= bad
+    # its `done` unmapped: no stop signal, a warning (it could stop through terminateSimulation)
+    assert [f.severity for f in found if f.variable == "termination"] == ["warning"]
     (g,) = [f for f in errors(check_fmu(guidance, "controller")) if f.variable == "v_nav_kms"]
     assert "no plant signal feeds" in g.message
 

@@ -18,7 +18,7 @@ LAYERS = {
     "check": 3,
     "description": 2, "mapping": 2, "native_pair": 2,
     "master": 1,
-    "component": 0, "component3": 0, "errors": 0,
+    "component": 0, "component3": 0, "component_me": 0, "errors": 0,
 }
 
 
