@@ -209,3 +209,23 @@ def test_check_suggest_ssp_and_solver_options(me_plant, fmu_dir, tmp_path, capsy
                     str(tmp_path / "bad")]) == EXIT_USAGE
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "me_rtol" in err[0] and not (tmp_path / "bad").exists()
+
+
+def test_sweep_of_the_me_plant_by_contract_names(me_plant, fmu_dir, tmp_path):
+    """sweep over plant.density_factor (-> rhoScale through the mapping) and the comm step,
+    with the integrator's options from the CLI: each point equals the same flight run alone
+    (measured: identical; DOP853 differs from RK45 by 6e-5 m here, so the option reached it)."""
+    assert run_cli(["sweep", "--plant", str(me_plant), "--plant-mapping", str(ME_MAP),
+                    "--fmu-dir", str(fmu_dir), "--set", "plant.density_factor=1.0,1.1",
+                    "--comm-step", "1", "--me-method", "DOP853", "--workers", "0",
+                    "--no-progress", "--no-plot", "--out", str(tmp_path / "sw")]) == EXIT_OK
+    rows = list(__import__("csv").DictReader(open(tmp_path / "sw" / "sweep.csv")))
+    assert len(rows) == 2
+    for row in rows:
+        k = float(row["plant.density_factor"])
+        alone = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
+                                          plant_mapping=ME_MAP, me_method="DOP853",
+                                          plant_parameters={"density_factor": k})).summary
+        assert float(row["downrange_error_km"]) == pytest.approx(alone["downrange_error_km"],
+                                                                 abs=1e-12)
+    assert rows[0]["downrange_error_km"] != rows[1]["downrange_error_km"]
