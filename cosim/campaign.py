@@ -263,7 +263,7 @@ _MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
 
 def _master_for(exp: ex.EntryExperiment):
     key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None,
-           repr(exp.plant_mapping), repr(exp.controller_mapping))
+           repr(exp.plant_mapping), repr(exp.controller_mapping), repr(exp.solver()))
     master = _MASTERS.get(key)
     if master is None:
         master = ex.open_master(exp)
@@ -300,7 +300,7 @@ _FLOORS: dict = {}  # per process: plant path -> open FloorFlyer
 
 def _floor_of(exp: ex.EntryExperiment) -> dict:
     """The floor columns of this draw (its plant parameters), flown with the same plant."""
-    key = str(exp.fmu_path("plant"))
+    key = (str(exp.fmu_path("plant")), repr(exp.solver()))  # (a Model Exchange plant's)
     try:
         if key not in _FLOORS:
             _FLOORS[key] = _open_floor_flyer(exp)

@@ -6,10 +6,10 @@ no Co-Simulation, so a plant exported as ME only goes wherever a co-simulation p
 component.py). do_step(t, h) integrates the FMU's continuous states from t to t + h with the
 inputs held at their values set at t:
 
-* the integrator is scipy's DOP853 (explicit Runge-Kutta 8(5,3), the one solve_ivp uses)
-  on the FMU's derivatives, restarted at every communication point (the held input jumps
-  there), with relative tolerance `rtol` and absolute tolerance rtol times each state's
-  nominal (FMI's own convention, fmpy's too);
+* the integrator is scipy's RK45 (Dormand-Prince 5(4); DOP853 on request: the classes
+  solve_ivp drives, stepped here one step at a time) on the FMU's derivatives, restarted at
+  every communication point (the held input jumps there), with relative tolerance `rtol` and
+  absolute tolerance rtol times each state's nominal (FMI's own convention, fmpy's too);
 * state events: after every accepted solver step the event indicators are read; where one
   changes sign ((z > 0) turns), the crossing is bracketed on the step's dense output and
   bisected to `event_tol` seconds, keeping the right end of the bracket (where the sign has
@@ -22,8 +22,12 @@ inputs held at their values set at t:
   from the completed-integrator-step call) ends the flight at that instant: do_step returns
   the time reached, and the master ends the run at the next communication point.
 
-Why DOP853 and not CVODE (fmpy.sundials, BDF): measured on SupplierMEPlant, closed loop,
-h = 0.1 s (benchmarks/bench_me.py): see the README's "Bringing your own FMU".
+Why a one-step Runge-Kutta method and not CVODE (fmpy.sundials, BDF, a multistep method
+that restarts at low order after every communication point): benchmarks/bench_me.py,
+measured on SupplierMEPlant (the README's "Bringing your own FMU"). On the dispersed case
+RK45 at rtol 1e-8 is 4e-8 m (h = 0.1 s) and 6e-5 m (h = 1 s) from the paper's equations in
+downrange, 5-8 orders below the communication step's own error; CVODE at the same rtol was
+metres off at about the same cost.
 """
 
 from __future__ import annotations
@@ -102,10 +106,18 @@ class FmuMEComponent(FmuComponent):
         self._out_groups = [(label, vrs) for label, vrs in self._out_groups if vrs]
         self._bind_raw()
         needs = md.modelExchange
-        self._completed_needed = not getattr(needs, "completedIntegratorStepNotNeeded", False)
+        # FMI 2.0: needed unless completedIntegratorStepNotNeeded; FMI 3.0: if it says so
+        self._completed_needed = (bool(getattr(needs, "needsCompletedIntegratorStep", False))
+                                  if self.fmi3 else
+                                  not getattr(needs, "completedIntegratorStepNotNeeded", False))
         self._initialized = False
         self._stopped = False
-        self.statistics = {"rhs": 0, "steps": 0, "state_events": 0, "time_events": 0}
+        self._stats = {"steps": 0, "state_events": 0, "time_events": 0}
+
+    @property
+    def statistics(self) -> dict:
+        """This flight's integration: derivative evaluations, solver steps, events."""
+        return {"rhs": self._counts[0], **self._stats}
 
     # -- instance ------------------------------------------------------------------------
 
@@ -268,7 +280,7 @@ class FmuMEComponent(FmuComponent):
         self._time = float(start_time)
         self._next_event = None
         self._h_try = None
-        self.statistics = {"rhs": 0, "steps": 0, "state_events": 0, "time_events": 0}
+        self._stats = {"steps": 0, "state_events": 0, "time_events": 0}
         self._counts[0] = 0
         self._event_iteration(self._time)  # initialization ends in event mode
         if not self._stopped:
@@ -365,7 +377,7 @@ class FmuMEComponent(FmuComponent):
         self._set_state(t, x)
         z = self._indicators()  # an input jump at t may itself cross an indicator
         if _crossed(self._z, z):
-            self.statistics["state_events"] += 1
+            self._stats["state_events"] += 1
             self._event(t, x)
             if self._stopped:
                 return t
@@ -379,7 +391,7 @@ class FmuMEComponent(FmuComponent):
             tc, x, state_event = self._integrate(tc, x, t_stop)
             self._x = x
             if state_event or (time_event and tc >= t_stop):
-                self.statistics["state_events" if state_event else "time_events"] += 1
+                self._stats["state_events" if state_event else "time_events"] += 1
                 self._event(tc, x)
                 if self._stopped:
                     return tc
@@ -388,7 +400,6 @@ class FmuMEComponent(FmuComponent):
                     break  # the time event was at the communication point itself
         self._set_state(t_end, x)
         self._time = t_end
-        self.statistics["rhs"] = self._counts[0]
         if self._completed_needed:
             try:
                 enter, terminate = self._fmu.completedIntegratorStep()
@@ -420,7 +431,7 @@ class FmuMEComponent(FmuComponent):
             if solver.status == "failed":
                 raise ComponentError(self.name, f"integration (t={solver.t:g})", 3,
                                      [f"DOP853: {msg}"])
-            self.statistics["steps"] += 1
+            self._stats["steps"] += 1
             self._h_try = solver.h_abs  # the step it proposes next: where the next starts
             if self.nz:
                 self._set_state(solver.t, solver.y)
