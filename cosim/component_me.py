@@ -302,8 +302,8 @@ class FmuMEComponent(FmuComponent):
                     (more, terminate, _nominals, values, next_defined,
                      next_time) = fmu.newDiscreteStates()
             except Exception as exc:
-                raise self._fail(f"{p}{'UpdateDiscreteStates' if self.fmi3 else 'NewDiscreteStates'}"
-                                 f" (t={t:g})", exc) from None
+                update = "fmi3UpdateDiscreteStates" if self.fmi3 else "fmi2NewDiscreteStates"
+                raise self._fail(f"{update} (t={t:g})", exc) from None
             if terminate:
                 self._stopped = True
                 self._time = t
@@ -383,8 +383,13 @@ class FmuMEComponent(FmuComponent):
                 return t
             x, z = self._x, self._z
         self._z = z
-        tc = t
+        tc, events = t, 0
         while tc < t_end:
+            events += 1
+            if events > 10000:
+                raise ComponentError(self.name, f"integration (t={tc:g})", 3, [
+                    "more than 10000 events in one communication step (a time event that "
+                    "does not move on?)"])
             te = self._next_event
             time_event = te is not None and te <= t_end + 1e-12 * max(1.0, abs(t_end))
             t_stop = max(te, tc) if time_event else t_end
@@ -396,7 +401,8 @@ class FmuMEComponent(FmuComponent):
                 if self._stopped:
                     return tc
                 x = self._x
-                if time_event and not state_event and t_stop >= t_end - 1e-12 * max(1.0, abs(t_end)):
+                at_end = t_stop >= t_end - 1e-12 * max(1.0, abs(t_end))
+                if time_event and not state_event and at_end:
                     break  # the time event was at the communication point itself
         self._set_state(t_end, x)
         self._time = t_end
@@ -416,13 +422,14 @@ class FmuMEComponent(FmuComponent):
         return None
 
     def _integrate(self, t0: float, x0, t1: float):
-        """DOP853 from (t0, x0) towards t1; stops at the first sign change of an event
-        indicator: (time reached, state there, whether a state event stopped it)."""
+        """The solver (RK45 or DOP853) from (t0, x0) towards t1; stops at the first sign change
+        of an event indicator: (time reached, state there, whether a state event stopped it)."""
         import scipy.integrate  # noqa: PLC0415
 
         if t1 <= t0 or self.nx == 0:
             return t1, x0, False
-        solver = getattr(scipy.integrate, self.solver.method)(self._rhs, t0, np.asarray(x0, dtype=float), t1,
+        method = getattr(scipy.integrate, self.solver.method)
+        solver = method(self._rhs, t0, np.asarray(x0, dtype=float), t1,
                         max_step=self.solver.max_step, rtol=self.solver.rtol, atol=self._atol,
                         first_step=min(self._h_try, t1 - t0) if self._h_try else None)
         z0 = self._z
@@ -430,7 +437,7 @@ class FmuMEComponent(FmuComponent):
             msg = solver.step()
             if solver.status == "failed":
                 raise ComponentError(self.name, f"integration (t={solver.t:g})", 3,
-                                     [f"DOP853: {msg}"])
+                                     [f"{self.solver.method}: {msg}"])
             self._stats["steps"] += 1
             self._h_try = solver.h_abs  # the step it proposes next: where the next starts
             if self.nz:

@@ -30,10 +30,12 @@ ME_MAP = ROOT / "examples" / "SupplierMEPlant.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 
 STOPPER_MD = """<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Stopper3" instantiationToken="{7c1d9e52-stopper3}">
+<fmiModelDescription fmiVersion="3.0" modelName="Stopper3"
+    instantiationToken="{7c1d9e52-stopper3}">
   <CoSimulation modelIdentifier="Stopper3" canHandleVariableCommunicationStepSize="true"/>
   <ModelVariables>
-    <Float64 name="t_stop" valueReference="1" causality="parameter" variability="fixed" start="1.0"/>
+    <Float64 name="t_stop" valueReference="1" causality="parameter" variability="fixed"
+        start="1.0"/>
     <Float64 name="y" valueReference="2" causality="output" initial="exact" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
