@@ -80,8 +80,9 @@ def test_it_validates_and_comes_out_of_the_factory_as_model_exchange(me_plants, 
 def test_open_loop_flight_matches_the_papers_equations(me_plants, version, h):
     """Bank 0.9 rad held: the trigger crossing (its time, the state there) against
     tests/paper_reference.py's open loop (the paper's Eqs. 1-4 written again, DOP853 at rtol
-    1e-12 with its own event). Measured at h = 1 s: 3e-10 s, 1.3 um downrange; the
-    trigger speed within 2e-9 m/s of 503 (event_tol 1e-10 s). Time events: one beacon every
+    1e-12 with its own event). Measured: 6e-11 s and 0.25 um downrange at h = 0.5 s,
+    2.8e-9 s and 10 um at h = 1 s (RK45 at rtol 1e-8); the trigger speed within 7e-11 m/s
+    of 503 (event_tol 1e-10 s). Time events: one beacon every
     2.5 s, between communication points (h = 1 s) or on them (h = 0.5 s). FMI 2.0 and 3.0
     exports of the same model alike."""
     master, comp = _open_loop(me_plants[version], 0.9, h)
