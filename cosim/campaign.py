@@ -19,7 +19,6 @@ are kept, a torn last line is dropped, and only the missing runs are flown.
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
 import math
@@ -32,6 +31,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from . import campaign_store as store
 from . import experiment as ex
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row, floor_statistics
@@ -454,32 +454,12 @@ class CampaignResult:
     summary: dict
     files: list[Path]
     wall_time_s: float
+    warnings: list[str] = field(default_factory=list)
 
 
-def _read_rows(path: Path, columns: list[str]) -> list[dict]:
-    """Rows already on disk; a torn last line (an interrupted write) is dropped."""
-    if not path.exists():
-        return []
-    text = path.read_text()
-    lines = text.splitlines(keepends=True)
-    if lines and not lines[-1].endswith("\n"):
-        lines = lines[:-1]
-    if not lines:
-        return []
-    reader = csv.DictReader(lines)
-    if reader.fieldnames != columns:
-        raise ConfigurationError(f"{path}: its columns do not match this campaign's; use "
-                                 "another --out folder")
-    rows = []
-    for r in reader:
-        if (None in r.values() or r.get("status") not in ("ok", "failed")
-                or not str(r.get("run", "")).isdigit()):
-            continue  # incomplete row
-        rows.append(r)
-    # rewrite without the torn tail so appends start on a fresh line
-    if len(lines) != len(text.splitlines(keepends=True)):
-        path.write_text("".join(lines))
-    return rows
+def _read_rows(path: Path, columns: list[str], key: str) -> store.OnDisk:
+    """The rows on disk that prove to be this campaign's (campaign_store.read_rows)."""
+    return store.read_rows(path, columns, key)
 
 
 def resume_plan(rows: list[dict], runs: int, retry_failed: bool = False
@@ -504,24 +484,82 @@ def resume_plan(rows: list[dict], runs: int, retry_failed: bool = False
     return kept, [i for i in range(runs) if i not in have]
 
 
-def _check_resume(out: Path, description: dict) -> None:
+class CampaignWriteError(EntryCosimError, OSError):
+    """runs.csv (or another file of the campaign) could not be written mid-campaign; the
+    rows already on disk are kept and --resume completes the campaign."""
+
+
+def _stored_campaign(out: Path) -> dict | None:
+    """campaign.json of the folder, or None if there is none; refuses one that is damaged."""
     stored = out / "campaign.json"
     if not stored.exists():
+        return None
+    try:
+        before = json.loads(stored.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError, OSError) as exc:
+        raise ConfigurationError(f"--resume: {stored} cannot be read ({exc}); it says which "
+                                 "campaign the folder holds: restore it, or choose another "
+                                 "--out") from None
+    if not isinstance(before, dict):
+        raise ConfigurationError(f"--resume: {stored} is not a campaign description; restore "
+                                 "it, or choose another --out")
+    return before
+
+
+def _check_resume(out: Path, description: dict, before: dict | None) -> None:
+    """Refuse to resume a folder that holds another campaign, or fewer runs than it has."""
+    if before is None:
         return
-    before = json.loads(stored.read_text())
-    before.pop("runs", None)
     now = json.loads(json.dumps(ex._jsonable(description)))
-    now.pop("runs", None)
-    diff = sorted(k for k in set(before) | set(now) if before.get(k) != now.get(k))
+    skip = ("runs", "campaign_key")
+    diff = sorted(k for k in (set(before) | set(now)) - set(skip)
+                  if before.get(k) != now.get(k))
     if diff:
         raise ConfigurationError(f"--resume: {out} holds a campaign with different "
                                  f"{', '.join(diff)}; use the same settings or another --out")
+    stored_runs = before.get("runs")
+    if isinstance(stored_runs, int) and description["runs"] < stored_runs:
+        raise ConfigurationError(f"--resume --runs {description['runs']}: {out} holds a "
+                                 f"campaign of {stored_runs} runs; give --runs {stored_runs} "
+                                 "or more (a resume adds runs, it never drops any)")
+
+
+def _plan_resume(out: Path, runs_csv: Path, config: "CampaignConfig", key: str,
+                 retry_failed: bool) -> tuple[list[dict], list[int], list[str], list | None]:
+    """(rows kept, runs to fly, warnings, the lines to rewrite runs.csv with or None) for a
+    resume; refuses (nothing written) when the folder is not this campaign's."""
+    description = config.describe()
+    before = _stored_campaign(out)
+    _check_resume(out, description, before)
+    disk = _read_rows(runs_csv, config.columns(), key)
+    if before is None and disk.complete_lines:
+        if not disk.rows:
+            raise ConfigurationError(
+                f"--resume: {runs_csv} holds rows but {out / 'campaign.json'} is missing and "
+                "none of the rows is of this campaign (another seed, dispersions, --set or "
+                "FMUs); use the settings of that campaign, or another --out")
+    beyond = sorted({int(r["run"]) for r in disk.rows if int(r["run"]) >= config.runs})
+    if beyond:
+        raise ConfigurationError(f"--resume --runs {config.runs}: {runs_csv} holds run "
+                                 f"{beyond[-1]}; give --runs {beyond[-1] + 1} or more")
+    done, todo = resume_plan(disk.rows, config.runs, retry_failed)
+    warnings = []
+    if disk.damaged:
+        warnings.append(f"{runs_csv}: {disk.damaged} damaged line(s) dropped (torn, glued, "
+                        "edited, or of another campaign: their row_crc32 does not match); "
+                        "their runs are flown again")
+    lines = None  # the file is rewritten with only these, when it holds anything else
+    if disk.rewrite or len(done) != len(disk.rows):
+        line_of = {id(r): line for r, line in zip(disk.rows, disk.lines)}
+        lines = [line_of[id(r)] for r in done]
+    return done, todo, warnings, lines
 
 
 def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | None = None,
                  scheduler: str | None = None, resume: bool = False, progress: bool = True,
                  plots: bool = True, on_row: Callable[[dict], None] | None = None,
-                 client=None, retry_failed: bool = False) -> CampaignResult:
+                 client=None, retry_failed: bool = False,
+                 warn: Callable[[str], None] | None = None) -> CampaignResult:
     """Fly the campaign and write runs.csv, campaign.json, summary.json and figures.
 
     workers: Dask worker processes of a LocalCluster on this machine (default: the number of
@@ -529,7 +567,10 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     of an existing Dask scheduler instead. client: an existing distributed.Client.
     resume: keep the rows already in out_dir/runs.csv and fly only the missing runs;
     retry_failed (with resume): fly the runs recorded as failed again too (their old rows
-    are dropped, so every run still appears once).
+    are dropped, so every run still appears once). The folder is a small database
+    (cosim/campaign_store.py): a resume completes it to the rows of an uninterrupted
+    campaign, dropping and flying again the damaged rows (warn(text) says how many; default:
+    printed to stderr), or refuses with a ConfigurationError and changes nothing.
     """
     problems = config.problems()
     if retry_failed and not resume:
@@ -542,48 +583,115 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     ex.check(base)  # every fixed name and value, before anything runs
     ex.check_dispersed_names(base, [d.variable for d in config.dispersions])
     ex.require_swapped_contracts(base)
+    if scheduler and client is None:
+        check_scheduler(scheduler)
+    out = prepare_out_folder(out_dir)
+    lock = store.CampaignLock(out).acquire()  # one writer; refused if another holds it
+    try:
+        return _run_locked(config, base, out, workers, scheduler, resume, progress, plots,
+                           on_row, client, retry_failed, warn)
+    finally:
+        lock.release()
+
+
+SCHEDULER_TIMEOUT_S = 5.0
+
+
+def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
+    """Fail fast (before any file is written) when a tcp:// Dask scheduler cannot be reached
+    within timeout seconds; other protocols are left to Dask."""
+    import socket  # noqa: PLC0415
+
+    proto, sep, rest = str(address).partition("://")
+    if not sep:
+        proto, rest = "tcp", str(address)
+    if proto != "tcp":
+        return
+    host, colon, port = rest.rpartition(":")
+    host = host.strip("[]")
+    if not colon or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ConfigurationError(f"--scheduler {address}: expected tcp://HOST:PORT, e.g. "
+                                 "tcp://10.0.0.5:8786")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        why = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise ConfigurationError(f"--scheduler {address}: cannot connect ({why} within "
+                                 f"{timeout:g} s)") from None
+
+
+def prepare_out_folder(out_dir: str | Path) -> Path:
+    """The output folder, created if missing; a one-line error for a path that cannot be one
+    (an existing file, a file among its parents, no permission)."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise ConfigurationError(f"--out {out}: is a file; give a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigurationError(f"--out {out}: cannot be created ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ConfigurationError(f"--out {out}: cannot be written (permission denied)")
+    return out
+
+
+def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, on_row, client,
+                retry_failed, warn) -> "CampaignResult":
     description = config.describe()
+    key = store.campaign_key(ex._jsonable(description))
     runs_csv = out / "runs.csv"
     columns = config.columns()
+    warnings: list[str] = []
     if resume:
-        _check_resume(out, description)
-        on_disk = _read_rows(runs_csv, columns)
-        done, todo = resume_plan(on_disk, config.runs, retry_failed)
-        if len(done) != len(on_disk):  # duplicates or retried failures make way
-            with open(runs_csv, "w", newline="") as fh:
-                writer = csv.DictWriter(fh, fieldnames=columns)
-                writer.writeheader()
-                writer.writerows(done)
+        done, todo, warnings, lines = _plan_resume(out, runs_csv, config, key, retry_failed)
+        for w in warnings:
+            (warn or _warn)(w)
     else:
-        if runs_csv.exists() and runs_csv.stat().st_size > 0:
+        if runs_csv.exists() and (runs_csv.is_dir() or runs_csv.stat().st_size > 0):
             raise ConfigurationError(f"{runs_csv} exists: pass --resume to continue that "
                                      "campaign, or choose another --out")
-        done, todo = [], list(range(config.runs))
-    (out / "campaign.json").write_text(json.dumps(ex._jsonable(description), indent=2) + "\n")
+        done, todo, lines = [], list(range(config.runs)), []
+    stored = {**ex._jsonable(description), "campaign_key": key}
+    try:  # campaign.json first: rows on disk always have their campaign beside them
+        store.atomic_write_text(out / "campaign.json", json.dumps(stored, indent=2) + "\n")
+        if lines is not None:
+            store.rewrite(runs_csv, columns, lines)
+    except OSError as exc:
+        raise ConfigurationError(f"--out {out}: cannot be written ({exc.strerror})") from None
     if base.own_fmu("plant") or base.own_fmu("controller"):
         ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
 
     t_start = time.perf_counter()
     new_rows: list[dict] = []
-    write_header = not runs_csv.exists() or runs_csv.stat().st_size == 0
-    with open(runs_csv, "a", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns)
-        if write_header:
-            writer.writeheader()
-            fh.flush()
+    try:
+        # unbuffered: each row reaches the file as it is written, and a write that fails
+        # leaves nothing behind in a buffer to fail again at close
+        fh = open(runs_csv, "ab", buffering=0)
+    except OSError as exc:
+        raise ConfigurationError(f"{runs_csv}: cannot be written ({exc.strerror})") from None
+    with fh:
         bar = _progress(len(todo), len(done), progress)
 
         def record(row):
-            writer.writerow(row)
-            fh.flush()
+            try:
+                store.write_all(fh, store.format_row(row, columns, key))
+            except OSError as exc:
+                raise CampaignWriteError(
+                    f"{runs_csv}: cannot be written ({exc.strerror}) after {len(new_rows)} of "
+                    f"the {len(todo)} runs to fly; the rows on disk are kept: fix it and run "
+                    "again with --resume to complete the campaign") from None
             new_rows.append(row)
             bar.update(row["status"] != "ok")
             if on_row is not None:
                 on_row(row)
 
         try:
+            if fh.tell() == 0:
+                try:
+                    store.write_all(fh, store.header(columns))
+                except OSError as exc:
+                    raise ConfigurationError(f"{runs_csv}: cannot be written "
+                                             f"({exc.strerror})") from None
             if todo:
                 if workers == 0 and scheduler is None and client is None:
                     for i in todo:
@@ -599,7 +707,12 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     summary["wall_time_s"] = time.perf_counter() - t_start
     summary["runs_flown_now"] = len(new_rows)
     files = [runs_csv, out / "campaign.json", out / "summary.json"]
-    (out / "summary.json").write_text(json.dumps(ex._jsonable(summary), indent=2) + "\n")
+    try:
+        store.atomic_write_text(out / "summary.json",
+                                json.dumps(ex._jsonable(summary), indent=2) + "\n")
+    except OSError as exc:
+        raise CampaignWriteError(f"{out / 'summary.json'}: cannot be written ({exc.strerror}); "
+                                 "every run is in runs.csv: --resume writes it") from None
     if plots:
         from .plots import campaign_figures  # noqa: PLC0415
 
@@ -610,7 +723,13 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
             label = mode_label(base.parameters()["controller"])
             fig = floor_figure({label: rows}, out / "floor_errors.png")
             files += [fig] if fig is not None else []
-    return CampaignResult(out, rows, summary, files, summary["wall_time_s"])
+    return CampaignResult(out, rows, summary, files, summary["wall_time_s"], warnings)
+
+
+def _warn(text: str) -> None:
+    import sys  # noqa: PLC0415
+
+    print(f"warning: {text}", file=sys.stderr)
 
 
 def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
@@ -671,7 +790,11 @@ def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: 
         try:
             if client is None:
                 if scheduler:
-                    client = own_client = Client(scheduler)
+                    try:
+                        client = own_client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+                    except OSError as exc:
+                        raise ConfigurationError(f"--scheduler {scheduler}: cannot connect "
+                                                 f"({exc})") from None
                 else:
                     n = workers if workers else (os.cpu_count() or 1)
                     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,

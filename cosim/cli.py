@@ -335,7 +335,19 @@ def cmd_mc(args) -> int:
               f"{num('downrange_std_over_floor_std')}; reachable draws' std "
               f"{num('reachable_downrange_std_km')} km")
     print("wrote " + ", ".join(str(f) for f in res.files))
-    return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
+    # the verdict last: how many runs failed; exit 1 when none succeeded
+    if s["runs"] != s["runs_requested"]:
+        print(f"entry-cosim mc: INCOMPLETE: {s['runs']} of {s['runs_requested']} runs on disk; "
+              "--resume flies the others")
+        return EXIT_FAILED
+    if s["ok"] == 0:
+        first = next((r["error"] for r in res.rows if r.get("error")), "")
+        print(f"entry-cosim mc: FAILED: all {s['runs']} runs failed"
+              + (f" (run {res.rows[0]['run']}: {first[:160]})" if first else ""))
+        return EXIT_FAILED
+    print(f"entry-cosim mc: {s['runs']} of {s['runs_requested']} runs, {s['failed']} failed"
+          + (" (their reasons: the error column of runs.csv)" if s["failed"] else ""))
+    return EXIT_OK
 
 
 def cmd_sweep(args) -> int:

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from entry_cosim import campaign as mc
+from entry_cosim import campaign_store as store
 from entry_cosim import experiment as ex
 from entry_cosim.cli import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
@@ -281,11 +282,10 @@ def test_torn_last_line_is_dropped_on_resume(tmp_path):
     cfg = mc.CampaignConfig(runs=3)
     cols = cfg.columns()
     path = tmp_path / "runs.csv"
-    good = ",".join(["0"] + ["1"] * (len(cols) - 4) + ["velocity-trigger", "ok", ""])
-    path.write_text(",".join(cols) + "\n" + good + "\n" + "1,0.9,1.0")
-    rows = mc._read_rows(path, cols)
-    assert [r["run"] for r in rows] == ["0"]
-    assert path.read_text().endswith(good + "\n")
+    good = store.format_row(_row(cols, 0), cols, "k")
+    path.write_bytes((store.header(cols) + good + "1,0.9,1.0").encode())
+    disk = mc._read_rows(path, cols, "k")
+    assert [r["run"] for r in disk.rows] == ["0"] and disk.damaged == 1 and disk.rewrite
     assert replace(cfg, runs=4).columns() == cols
 
 
@@ -298,12 +298,9 @@ def _row(cols, run, status="ok", value="1"):
     return row
 
 
-def _write(path, cols, rows, tail=""):
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols)
-        w.writeheader()
-        w.writerows(rows)
-        fh.write(tail)
+def _write(path, cols, rows, tail="", key="k"):
+    text = store.header(cols) + "".join(store.format_row(r, cols, key) for r in rows) + tail
+    Path(path).write_bytes(text.encode())
 
 
 def test_resume_plan_keeps_each_run_once_and_flies_the_missing():
@@ -325,12 +322,13 @@ def test_rows_on_disk_drop_a_torn_line_and_incomplete_rows(tmp_path):
     cols = mc.CampaignConfig(runs=4).columns()
     path = tmp_path / "runs.csv"
     good = [_row(cols, 0), _row(cols, 1, "failed"), _row(cols, 0)]
-    incomplete = {**_row(cols, 2), "status": "running"}
-    _write(path, cols, good + [incomplete, {**_row(cols, 3), "run": "x"}], tail="3,0.97,1.0")
-    rows = mc._read_rows(path, cols)
-    assert [(r["run"], r["status"]) for r in rows] == [("0", "ok"), ("1", "failed"), ("0", "ok")]
-    assert path.read_text().endswith("\n") and "0.97" not in path.read_text()
-    kept, todo = mc.resume_plan(rows, 4, retry_failed=True)
+    other = store.format_row(_row(cols, 2), cols, "other")  # another campaign's row
+    _write(path, cols, good, tail=other + "3,0.97,1.0")
+    disk = mc._read_rows(path, cols, "k")
+    assert [(r["run"], r["status"]) for r in disk.rows] == [("0", "ok"), ("1", "failed"),
+                                                           ("0", "ok")]
+    assert disk.damaged == 2  # the other campaign's row and the torn tail
+    kept, todo = mc.resume_plan(disk.rows, 4, retry_failed=True)
     assert [r["run"] for r in kept] == ["0"] and todo == [1, 2, 3]
 
 
@@ -340,7 +338,8 @@ def test_resume_of_a_complete_campaign_with_duplicates_flies_nothing(fmu_dir, tm
     cols = cfg.columns()
     (tmp_path / "campaign.json").write_text(json.dumps(ex._jsonable(cfg.describe())))
     rows = [_row(cols, 0), _row(cols, 1), _row(cols, 2), _row(cols, 1, value="2")]
-    _write(tmp_path / "runs.csv", cols, rows)
+    key = store.campaign_key(ex._jsonable(cfg.describe()))
+    _write(tmp_path / "runs.csv", cols, rows, key=key)
     res = mc.run_campaign(cfg, tmp_path, workers=0, resume=True, progress=False, plots=False)
     assert res.summary["runs_flown_now"] == 0 and res.summary["ok"] == 3
     assert [r["run"] for r in read_rows(tmp_path / "runs.csv")] == ["0", "1", "2"]

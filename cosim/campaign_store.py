@@ -1,0 +1,226 @@
+"""A campaign folder as a small database: one writer at a time, rows that prove their origin.
+
+The folder holds runs.csv (one row per run, the format users read), campaign.json (what
+defines the campaign) and summary.json. Three mechanisms keep it whole whatever happens to
+it (a kill at any byte, a torn or edited file, a second process, a lost campaign.json):
+
+- **One writer.** campaign.lock, held with fcntl.flock for the campaign's whole life. The
+  kernel drops the lock when its process dies (even by SIGKILL), so a dead owner never
+  blocks a resume and no PID has to be guessed stale; the owner's PID, host and start time
+  are written into the file only to say who holds it. A second campaign into the same
+  folder is refused in one line while the first one runs.
+- **Rows that prove their origin.** The last column, row_crc32, is the CRC-32 of the
+  row's other fields and of the campaign's key (a hash of its configuration, runs count
+  excepted). A row that is torn, glued to the next one, edited, or written by another
+  campaign fails it and is dropped, and its run flown again; a folder whose campaign.json
+  is lost is resumed only if its rows prove they are this campaign's.
+- **Atomic files.** campaign.json, summary.json and a rewritten runs.csv go to a temporary
+  file in the same folder, then os.replace: a reader sees the old file or the new one.
+  runs.csv itself is append-only between rewrites, each row flushed as it is flown.
+"""
+
+from __future__ import annotations
+
+import csv
+import fcntl
+import hashlib
+import io
+import json
+import os
+import socket
+import time
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import ConfigurationError
+
+LOCK_NAME = "campaign.lock"
+CRC_COLUMN = "row_crc32"
+
+
+def campaign_key(description: dict) -> str:
+    """A hash of what defines a campaign's rows (everything but its number of runs, which
+    a resume may raise): rows of two campaigns with the same key are interchangeable."""
+    d = {k: v for k, v in description.items() if k not in ("runs", "campaign_key")}
+    text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write path through a temporary file in its folder and os.replace (never half a file;
+    the temporary file is removed if the write fails)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+# -- one writer ---------------------------------------------------------------------------------
+
+class CampaignLock:
+    """The folder's campaign.lock, held (fcntl.flock, exclusive) from acquire to release."""
+
+    def __init__(self, folder: Path):
+        self.path = Path(folder) / LOCK_NAME
+        self.fd: int | None = None
+
+    def acquire(self) -> "CampaignLock":
+        for _ in range(10):
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                owner = _owner_text(fd)
+                os.close(fd)
+                raise ConfigurationError(
+                    f"--out {self.path.parent}: a campaign is being written there ({owner}); "
+                    "wait for it to end, or choose another --out") from None
+            except OSError as exc:
+                os.close(fd)
+                raise ConfigurationError(f"--out {self.path.parent}: cannot lock "
+                                         f"{self.path.name} ({exc.strerror})") from None
+            # The previous owner may have removed the file between our open and our lock:
+            # then we hold a lock on a file nobody else sees; take the one on disk instead.
+            try:
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:
+                os.close(fd)
+                continue
+            owner = {"pid": os.getpid(), "host": socket.gethostname(),
+                     "since": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+            os.ftruncate(fd, 0)
+            os.write(fd, (json.dumps(owner) + "\n").encode())
+            self.fd = fd
+            return self
+        raise ConfigurationError(f"--out {self.path.parent}: cannot take {self.path.name}")
+
+    def release(self) -> None:
+        if self.fd is None:
+            return
+        try:
+            self.path.unlink(missing_ok=True)  # still ours: we hold the lock
+        finally:
+            os.close(self.fd)
+            self.fd = None
+
+    def __enter__(self):
+        return self.acquire()
+
+    def __exit__(self, *exc):
+        self.release()
+
+
+def _owner_text(fd: int) -> str:
+    try:
+        owner = json.loads(os.pread(fd, 4096, 0).decode())
+        return f"PID {owner['pid']} on {owner['host']} since {owner['since']}"
+    except (ValueError, KeyError, TypeError, OSError):
+        return "by another process"
+
+
+# -- rows ---------------------------------------------------------------------------------------
+
+def _crc(key: str, body: str) -> str:
+    value = zlib.crc32((key + "\n" + body).encode())
+    return f"{value:08x}"
+
+
+def format_row(row: dict, columns: list[str], key: str) -> str:
+    """The CSV line of row (columns: without the CRC column), ending in CRLF as csv writes."""
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="").writerow(["" if row.get(c) is None else row.get(c)
+                                                 for c in columns])
+    body = buf.getvalue()
+    return f"{body},{_crc(key, body)}\r\n"
+
+
+def write_all(fh, text: str) -> None:
+    """Write text to an unbuffered binary file, all of it (a raw write may be partial)."""
+    data = memoryview(text.encode("utf-8"))
+    while data:
+        data = data[fh.write(data):]
+
+
+def header(columns: list[str]) -> str:
+    return ",".join(list(columns) + [CRC_COLUMN]) + "\r\n"
+
+
+@dataclass
+class OnDisk:
+    """What a runs.csv holds: its rows that prove to be this campaign's (dicts of strings,
+    with their line), how many lines were damaged (torn, glued, edited or another
+    campaign's), and whether the file has to be rewritten before appending."""
+
+    rows: list[dict] = field(default_factory=list)
+    lines: list[bytes] = field(default_factory=list)
+    damaged: int = 0
+    complete_lines: int = 0
+    rewrite: bool = False
+    exists: bool = False
+
+
+def read_rows(path: Path, columns: list[str], key: str) -> OnDisk:
+    """The rows of path (see OnDisk). Refuses (ConfigurationError) a file whose header is
+    not this campaign's columns: it is another file, not a damaged one."""
+    path = Path(path)
+    out = OnDisk()
+    if not path.exists():
+        return out
+    if path.is_dir():
+        raise ConfigurationError(f"{path}: is a folder, not a campaign's runs.csv")
+    out.exists = True
+    data = path.read_bytes()
+    lines = data.split(b"\n")
+    tail = lines.pop()  # after the last newline: b"" if the file ends in one, else torn
+    head = header(columns).rstrip("\r\n").encode()
+    if not lines:  # no complete line: empty, or a header torn while it was written
+        if tail and not head.startswith(tail.rstrip(b"\r")):
+            raise ConfigurationError(f"{path}: is not a runs.csv of this campaign (its first "
+                                     "line is not the campaign's columns); use another --out")
+        out.rewrite = True
+        return out
+    if lines[0].rstrip(b"\r") != head:
+        raise ConfigurationError(f"{path}: its columns do not match this campaign's; use "
+                                 "another --out folder")
+    n = len(columns)
+    for raw in lines[1:]:
+        out.complete_lines += 1
+        row = _parse(raw.rstrip(b"\r"), columns, n, key)
+        if row is None:
+            out.damaged += 1
+        else:
+            out.rows.append(row)
+            out.lines.append(raw.rstrip(b"\r") + b"\r\n")
+    if tail:
+        out.damaged += 1
+    out.rewrite = out.damaged > 0
+    return out
+
+
+def _parse(raw: bytes, columns: list[str], n: int, key: str) -> dict | None:
+    body, sep, crc = raw.rpartition(b",")
+    try:
+        text = body.decode("utf-8")
+        if not sep or crc.decode("ascii") != _crc(key, text):
+            return None
+        fields = next(csv.reader([text]))
+    except (UnicodeDecodeError, csv.Error, StopIteration):
+        return None
+    if len(fields) != n or not fields[0].isdigit():
+        return None
+    return dict(zip(columns, fields))
+
+
+def rewrite(path: Path, columns: list[str], lines: list[bytes]) -> None:
+    """runs.csv as its header and these lines, atomically."""
+    atomic_write_text(path, header(columns) + b"".join(lines).decode("utf-8"))
