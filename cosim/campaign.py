@@ -74,6 +74,11 @@ class Dispersion:
 
     def problems(self) -> list[str]:
         label = f"dispersion {self.variable!r}"
+        if not isinstance(self.variable, str):
+            return [f"{label}: variable must be a name in quotes, COMPONENT.VARIABLE"]
+        if not isinstance(self.distribution, str):
+            return [f"{label}: distribution = {self.distribution!r} must be one of "
+                    + ", ".join(DISTRIBUTIONS) + " (in quotes)"]
         comp, dot, name = self.variable.partition(".")
         out = []
         if not dot or comp not in ex.COMPONENTS or not name:
@@ -84,7 +89,9 @@ class Dispersion:
                           + ", ".join(DISTRIBUTIONS)]
         nums = {k: getattr(self, k) for k in ("low", "high", "mean", "std")}
         for k, v in nums.items():
-            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v)):
+            if isinstance(v, bool):
+                out.append(f"{label}: {k} = {str(v).lower()} is true/false, not a number")
+            elif v is not None and not (isinstance(v, (int, float)) and math.isfinite(v)):
                 out.append(f"{label}: {k} = {v!r} must be a finite number")
         if out:
             return out
@@ -138,14 +145,28 @@ def load_dispersions(path: str | Path) -> tuple[Dispersion, ...]:
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigurationError(f"dispersion file {path}: no such file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except IsADirectoryError:
+        raise ConfigurationError(f"dispersion file {path}: is a folder") from None
+    except OSError as exc:
+        raise ConfigurationError(f"dispersion file {path}: cannot be read ({exc.strerror})"
+                                 ) from None
+    except UnicodeDecodeError as exc:
+        raise ConfigurationError(f"dispersion file {path}: is not UTF-8 text (byte "
+                                 f"{exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
         raise ConfigurationError(f"dispersion file {path}: not valid TOML: {exc}") from None
     entries = data.get("dispersion")
-    if not isinstance(entries, list) or not entries:
-        raise ConfigurationError(f"dispersion file {path}: needs at least one [[dispersion]]")
+    if not isinstance(entries, list) or not entries or not all(
+            isinstance(e, dict) for e in entries):
+        raise ConfigurationError(f"dispersion file {path}: needs at least one [[dispersion]] "
+                                 "table (dispersion = [...] of anything else is not one)")
+    unknown_top = sorted(set(data) - {"dispersion"})
+    if unknown_top:
+        raise ConfigurationError(f"dispersion file {path}: unknown keys {unknown_top} (only "
+                                 "[[dispersion]] tables)")
     allowed = {"variable", "distribution", "low", "high", "mean", "std"}
     out, problems = [], []
     for k, entry in enumerate(entries, start=1):
@@ -155,9 +176,11 @@ def load_dispersions(path: str | Path) -> tuple[Dispersion, ...]:
                                                     else "needs a 'variable'"))
             continue
         d = Dispersion(**entry)
-        problems += d.problems()
+        found = d.problems()
+        problems += [p.replace(f"dispersion {d.variable!r}", f"dispersion #{k}")
+                     if not isinstance(d.variable, str) else p for p in found]
         out.append(d)
-    names = [d.variable for d in out]
+    names = [d.variable for d in out if isinstance(d.variable, str)]
     problems += [f"dispersion {n!r}: given twice" for n in sorted(set(names))
                  if names.count(n) > 1]
     if problems:

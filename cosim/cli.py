@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .errors import ConfigurationError, CosimulationError, EntryCosimError, FmuLoadError
 from . import interop_cli, loop_fmu
+from .cli_args import OneLineParser, apply_types
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -40,7 +41,7 @@ def _add_fmus_argument(p) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = OneLineParser(
         prog="entry-cosim",
         description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
                     "2.0 co-simulation: an entry-plant FMU, a guidance FMU and an fmpy master.")
@@ -161,16 +162,14 @@ def _parser() -> argparse.ArgumentParser:
     g = sub.add_parser("reference", help="redesign the reference trajectory and write its table")
     g.add_argument("--out", type=Path, default=None,
                    help="file to write (default: the table shipped in the guidance FMU)")
+    apply_types(p)  # every option's type and range (cosim/cli_args.py)
     return p
 
 
 def _experiment(args):
-    from .experiment import EntryExperiment, parse_assignment  # noqa: PLC0415
+    from .experiment import EntryExperiment, parse_assignments  # noqa: PLC0415
 
-    params = {"plant": {}, "controller": {}}
-    for text in args.set:
-        comp, var, value = parse_assignment(text)
-        params[comp][var] = value
+    params = parse_assignments(args.set)
     if "drag_rate_source" in params["controller"]:
         args.drag_rate = params["controller"].pop("drag_rate_source")
     return EntryExperiment(
@@ -273,6 +272,9 @@ def cmd_run(args) -> int:
     exp = _experiment(args)
     ex.check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
+    from .campaign import prepare_out_folder  # noqa: PLC0415
+
+    prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
     try:
         run_ = ex.run(exp)
         status = EXIT_OK
@@ -284,7 +286,11 @@ def cmd_run(args) -> int:
         status = EXIT_FAILED
     for w in run_.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    files = ex.write_outputs(run_, args.out)
+    try:
+        files = ex.write_outputs(run_, args.out)
+    except OSError as exc:
+        raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
+                                 ) from None
     if args.plot and run_.result.time.size > 1:
         from .plots import left_out, make_figures  # noqa: PLC0415
 
@@ -383,6 +389,10 @@ def cmd_sweep(args) -> int:
         print("  " + "  ".join(f"{c:>14.6g}" if isinstance(c, float) else f"{str(c):>14}"
                                for c in cells))
     print("wrote " + ", ".join(str(f) for f in res.files))
+    failed = sum(r["status"] != "ok" for r in res.rows)
+    if failed == len(res.rows):
+        print(f"entry-cosim sweep: FAILED: all {failed} points failed")
+        return EXIT_FAILED
     return EXIT_OK
 
 
@@ -426,6 +436,18 @@ def run_cli(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:  # a file the command reads or writes, named by the OS
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"entry-cosim {args.command}: error: {where}{exc.strerror or exc}",
+              file=sys.stderr)
+        return EXIT_USAGE if exc.filename else EXIT_FAILED
+    except Exception as exc:  # a bug: one line, the traceback on request
+        if os.environ.get("ENTRY_COSIM_DEBUG") == "1":
+            raise
+        text = str(exc).replace("\n", " | ")[:300]
+        print(f"entry-cosim {args.command}: internal error: {type(exc).__name__}: {text} "
+              "(please report it; ENTRY_COSIM_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_FAILED
 
 
 def main(argv=None) -> None:

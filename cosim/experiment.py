@@ -204,6 +204,21 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
     return comp, var, coerce_value(comp, var, parse_value(raw))
 
 
+def parse_assignments(texts) -> dict[str, dict[str, object]]:
+    """Every --set: {component: {variable: value}}; a variable set twice is refused (which
+    of two values was meant cannot be guessed)."""
+    params: dict[str, dict[str, object]] = {c: {} for c in COMPONENTS}
+    given: dict[tuple[str, str], str] = {}
+    for text in texts:
+        comp, var, value = parse_assignment(text)
+        if (comp, var) in given:
+            raise ConfigurationError(f"--set {comp}.{var}: given twice ({given[comp, var]!r} "
+                                     f"and {text!r}); give it once")
+        given[comp, var] = text
+        params[comp][var] = value
+    return params
+
+
 def parse_value(raw: str) -> object:
     """A value typed by a user: true/false (any case) -> bool, a number -> float, else the
     word itself."""
@@ -247,6 +262,7 @@ def check(exp: EntryExperiment) -> None:
             problems.append(str(err))
             safe[name] = None if name == "controller_period" else 0.0
     problems += replace(exp, **safe).settings().problems()
+    problems += _size_problems(exp, safe)
     if exp.fmus not in ("python", "native"):
         problems.append(f"fmus = {exp.fmus!r}: must be python or native")
     if exp.drag_rate not in interface.DRAG_RATE_SOURCES:
@@ -269,6 +285,10 @@ def check(exp: EntryExperiment) -> None:
                 problems.append(f"{comp}.{name} = {value!r}: must be a number")
             elif var.kind == "String" and not isinstance(value, str):
                 problems.append(f"{comp}.{name} = {value!r}: must be a word")
+            elif var.kind == "Integer" and (isinstance(value, bool)
+                                            or not isinstance(value, (int, float))
+                                            or not float(value).is_integer()):
+                problems.append(f"{comp}.{name} = {value!r}: must be a whole number")
             elif var.kind == "Boolean" and not isinstance(value, bool):
                 problems.append(f"{comp}.{name} = {value!r}: must be true or false (or 1 or 0)")
             else:
@@ -297,6 +317,32 @@ def check(exp: EntryExperiment) -> None:
                             + ", ".join(DISCRETIZATIONS))
     if problems:
         raise ConfigurationError("; ".join(problems))
+
+
+MAX_STEPS = 10_000_000  # communication steps of one flight: ~3 h of the Python pair
+
+
+def _finite_positive(x) -> bool:
+    return (not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x)
+            and x > 0)
+
+
+def _size_problems(exp: EntryExperiment, safe: dict) -> list[str]:
+    """A flight must end in a bounded number of steps, and its guidance must sample in it."""
+    h, stop = exp.comm_step, exp.stop_time
+    if not (_finite_positive(h) and _finite_positive(stop)):
+        return []  # said by Settings.problems()
+    out = []
+    steps = stop / h
+    if steps > MAX_STEPS:
+        out.append(f"comm_step = {h:g} s: a flight to the stop time {stop:g} s would take "
+                   f"{steps:.3g} communication steps; at most {MAX_STEPS:,} (a step of at "
+                   f"least {stop / MAX_STEPS:.3g} s, or a shorter stop time)")
+    tc = exp.controller_period
+    if "controller_period" not in safe and _finite_positive(tc) and tc > stop:
+        out.append(f"controller period T_c = {tc:g} s: longer than the stop time {stop:g} s "
+                   "(the guidance would sample once); give 0 < T_c <= the stop time")
+    return out
 
 
 def table_var(comp: str, name: str) -> interface.Variable:
@@ -410,10 +456,22 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
         if exp.ssp is not None:  # its bindings under ours, by the FMUs' names
             summary.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
                 params.get("controller", {}).get("drag_rate_source", "observer")))
-        return EntryRun(exp, result, summary, units, list(system.warnings))
+        return EntryRun(exp, result, summary, units,
+                        list(system.warnings) + mapping_warnings(system))
     finally:
         if own:
             close_master(master)
+
+
+def mapping_warnings(system: SystemDescription) -> list[str]:
+    """The interface check's warnings on a swapped FMU's mapping (e.g. an explicit gain that
+    overrides the units' conversion), as `check` prints them."""
+    out = []
+    for note in system.notes:
+        role, _, finding = note.partition(": ")
+        if finding.startswith("warning: "):
+            out.append(f"{role}: {finding[len('warning: '):]}")
+    return out
 
 
 def run_settings(exp: EntryExperiment, system: SystemDescription) -> Settings:

@@ -72,14 +72,11 @@ def add_parsers(sub) -> None:
 
 
 def _parameters(sets, drag_rate):
-    from .experiment import parse_assignment  # noqa: PLC0415
+    from .experiment import parse_assignments  # noqa: PLC0415
 
-    params = {"plant": {}, "controller": {}}
+    params = parse_assignments(sets)
     if drag_rate != "observer":
-        params["controller"]["drag_rate_source"] = drag_rate
-    for text in sets:
-        comp, var, value = parse_assignment(text)
-        params[comp][var] = value
+        params["controller"].setdefault("drag_rate_source", drag_rate)
     return params
 
 
@@ -173,10 +170,7 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
     try:
         for w in system.warnings:
             print(f"warning: {w}", file=sys.stderr)
-        overrides = {}
-        for text in args.set:
-            comp, var, value = ex.parse_assignment(text)
-            overrides.setdefault(comp, {})[var] = value
+        overrides = {c: v for c, v in ex.parse_assignments(args.set).items() if v}
         status = EXIT_OK
         try:
             result = run_system(system, comm_step=args.comm_step, scheme=args.scheme,

@@ -139,11 +139,17 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
                            components=list(components.values()), connections=connections,
                            variableMappings=mappings)
     out = Path(out).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="entry_loop_fmu_") as tmp:
-        if out.exists():
-            out.unlink()
-        create_container_fmu(config, Path(tmp), out)
+    if out.is_dir():
+        raise ConfigurationError(f"{out}: is a folder; give the FMU file to write")
+    part = out.with_name(out.name + ".part")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix="entry_loop_fmu_") as tmp:
+            create_container_fmu(config, Path(tmp), part)
+        part.replace(out)
+    except OSError as exc:
+        part.unlink(missing_ok=True)
+        raise ConfigurationError(f"{out}: cannot be written ({exc.strerror})") from None
     return out
 
 
@@ -167,11 +173,9 @@ def add_parser(sub) -> None:
 
 
 def cmd_export_fmu(args) -> int:
-    from .experiment import parse_assignment  # noqa: PLC0415
+    from .experiment import parse_assignments  # noqa: PLC0415
 
-    params = {"plant": {}, "controller": {"drag_rate_source": args.drag_rate}}
-    for text in args.set:
-        comp, name, value = parse_assignment(text)
-        params[comp][name] = value
+    params = parse_assignments(args.set)
+    params["controller"].setdefault("drag_rate_source", args.drag_rate)
     print(export_loop_fmu(args.out, args.fmus, params, args.fmu_dir, args.comm_step))
     return 0

@@ -166,16 +166,22 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
     if system.stop_time is not None:
         exp["stopTime"] = repr(float(system.stop_time))
     ET.SubElement(root, _q(SSD, "DefaultExperiment"), exp)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.is_dir():
+        raise ConfigurationError(f"{out}: is a folder; give the SSP file to write")
     tmp = out.with_name(out.name + ".tmp")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr(SSD_NAME, _pretty(root))
-        for arc, data in files.items():
-            if isinstance(data, Path):
-                z.write(data, arc)
-            else:
-                z.writestr(arc, data)
-    tmp.replace(out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr(SSD_NAME, _pretty(root))
+            for arc, data in files.items():
+                if isinstance(data, Path):
+                    z.write(data, arc)
+                else:
+                    z.writestr(arc, data)
+        tmp.replace(out)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise ConfigurationError(f"{out}: cannot be written ({exc.strerror})") from None
     return out
 
 

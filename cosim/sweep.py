@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 import itertools
 import json
 from dataclasses import asdict, dataclass, replace
@@ -32,7 +33,9 @@ from .controller import GuidanceGains
 
 from . import experiment as ex
 from .experiment import coerce_value, parse_value
-from .campaign import _Bar, _master_for, on_worker, run_tasks
+from .campaign import (CampaignWriteError, _Bar, _master_for, check_scheduler, on_worker,
+                       prepare_out_folder, run_tasks)
+from .campaign_store import atomic_write_text
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
@@ -212,22 +215,32 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
     ex.require_swapped_contracts(base)
     ex.check_dispersed_names(base, [a.name for a in axes if not a.is_setting
                                     and not a.name.endswith(".drag_rate_source")], real=False)
+    if scheduler:
+        check_scheduler(scheduler)
+    out = prepare_out_folder(out_dir)
     if base.own_fmu("plant") or base.own_fmu("controller"):
         ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     cols = columns(axes)
     path = out / "sweep.csv"
     rows: list[dict] = []
     t0 = time.perf_counter()
-    with open(path, "w", newline="") as fh:
+    try:
+        fh = open(path, "w", newline="")
         writer = csv.DictWriter(fh, fieldnames=cols)
         writer.writeheader()
+        fh.flush()
+    except OSError as exc:
+        raise ConfigurationError(f"{path}: cannot be written ({exc.strerror})") from None
+    with fh:
         bar = _Bar(len(points), 0, progress)
 
         def record(row):
-            writer.writerow(row)
-            fh.flush()
+            try:  # as each point ends (a sweep interrupted keeps what it flew)
+                writer.writerow(row)
+                fh.flush()
+            except OSError as exc:
+                raise CampaignWriteError(f"{path}: cannot be written ({exc.strerror}) after "
+                                         f"{len(rows)} of {len(points)} points") from None
             rows.append(row)
             bar.update(row["status"] != "ok")
 
@@ -254,16 +267,20 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
     rows.sort(key=lambda r: int(r["point"]))
     for r in rows:  # the prediction, made here: on a worker the FMUs are copies of ours
         r["spectral_radius"] = predicted_radius(experiments[int(r["point"])])
-    with open(path, "w", newline="") as fh:  # in grid order, now that all are in
-        writer = csv.DictWriter(fh, fieldnames=cols)
-        writer.writeheader()
-        writer.writerows(rows)
+    buf = io.StringIO()  # in grid order, now that all are in
+    writer = csv.DictWriter(buf, fieldnames=cols)
+    writer.writeheader()
+    writer.writerows(rows)
     wall = time.perf_counter() - t0
     meta = {"axes": {a.name: list(a.values) for a in axes}, "points": len(points),
             "ok": sum(r["status"] == "ok" for r in rows),
             "failed": sum(r["status"] != "ok" for r in rows), "wall_time_s": wall,
             "base": json.loads(_to_json(base))}
-    (out / "sweep.json").write_text(json.dumps(ex._jsonable(meta), indent=2) + "\n")
+    try:
+        atomic_write_text(path, buf.getvalue())
+        atomic_write_text(out / "sweep.json", json.dumps(ex._jsonable(meta), indent=2) + "\n")
+    except OSError as exc:
+        raise CampaignWriteError(f"{out}: cannot be written ({exc.strerror})") from None
     files = [path, out / "sweep.json"]
     if plots:
         from .plots import sweep_figures  # noqa: PLC0415

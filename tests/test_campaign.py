@@ -116,7 +116,7 @@ def test_bad_dispersion_files_are_named(tmp_path, text, needle):
 
 
 def test_cli_refuses_bad_campaign_input_before_running(tmp_path, capsys):
-    for args, needle in ((["--runs", "0"], "runs = 0"),
+    for args, needle in ((["--runs", "0"], "--runs: 0: must be a number of runs >= 1"),
                          (["--set", "plant.mass=-2"], "mass"),
                          (["--dispersions", str(tmp_path / "missing.toml")], "no such file")):
         code = run_cli(["mc", "--workers", "0", "--out", str(tmp_path / "o")] + args)

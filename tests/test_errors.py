@@ -18,8 +18,8 @@ from entry_cosim.errors import ComponentError, ConfigurationError, FmuLoadError
     (["--set", "controller.eps=0"], "eps"),
     (["--set", "controller.eps0=-5"], "eps0"),
     (["--set", "plant.density_factor=nan"], "density_factor"),
-    (["--comm-step", "0"], "comm_step"),
-    (["--comm-step", "-0.1"], "comm_step"),
+    (["--comm-step", "0"], "--comm-step: 0: must be a communication step"),
+    (["--comm-step", "-0.1"], "--comm-step: -0.1"),
     (["--set", "plant.no_such_thing=1"], "no_such_thing"),
     (["--set", "plant.masss=1"], "did you mean mass"),
     (["--set", "plant.altitude=5"], "output, not a parameter"),
@@ -41,10 +41,10 @@ def test_cli_rejects_bad_values_before_anything_runs(tmp_path, capsys, args, nee
 
 def test_cli_reports_every_problem_at_once(tmp_path, capsys):
     code = run_cli(["run", "--fmu-dir", str(tmp_path / "f"), "--set", "plant.mass=-1",
-                    "--set", "controller.eps=0", "--comm-step", "0"])
+                    "--set", "controller.eps=0", "--latency", "0.05"])
     err = capsys.readouterr().err
     assert code == EXIT_USAGE
-    for needle in ("mass", "eps", "comm_step"):
+    for needle in ("mass", "eps", "latency L = 0.05"):
         assert needle in err
 
 
