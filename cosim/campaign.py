@@ -32,6 +32,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from . import campaign_store as store
+from .campaign_store import prepare_out_folder
 from . import experiment as ex
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
 from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row, floor_statistics
@@ -641,21 +642,6 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
         why = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
         raise ConfigurationError(f"--scheduler {address}: cannot connect ({why} within "
                                  f"{timeout:g} s)") from None
-
-
-def prepare_out_folder(out_dir: str | Path) -> Path:
-    """The output folder, created if missing; a one-line error for a path that cannot be one
-    (an existing file, a file among its parents, no permission)."""
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ConfigurationError(f"--out {out}: is a file; give a folder")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigurationError(f"--out {out}: cannot be created ({exc.strerror})") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise ConfigurationError(f"--out {out}: cannot be written (permission denied)")
-    return out
 
 
 def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, on_row, client,

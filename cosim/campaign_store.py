@@ -63,6 +63,40 @@ def atomic_write_text(path: Path, text: str) -> None:
         raise
 
 
+def prepare_out_folder(out_dir: str | Path) -> Path:
+    """The output folder, created if missing; a one-line error for a path that cannot be one
+    (an existing file, a file among its parents, no permission)."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ConfigurationError(f"--out {out}: is a file; give a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigurationError(f"--out {out}: cannot be created ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ConfigurationError(f"--out {out}: cannot be written (permission denied)")
+    return out
+
+
+def missing_parents(folder: str | Path) -> list[Path]:
+    """The folder and those of its parents that do not exist yet, deepest first (what
+    creating it creates, so that a command that fails can remove exactly those)."""
+    out, p = [], Path(folder).absolute()
+    while not p.exists() and p != p.parent:
+        out.append(p)
+        p = p.parent
+    return out
+
+
+def remove_empty(folders: list[Path]) -> None:
+    """Remove these folders (deepest first) where they are empty."""
+    for f in folders:
+        try:
+            f.rmdir()
+        except OSError:
+            return
+
+
 # -- one writer ---------------------------------------------------------------------------------
 
 class CampaignLock:

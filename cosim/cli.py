@@ -248,8 +248,10 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_build(args) -> int:
+    from .campaign_store import prepare_out_folder  # noqa: PLC0415
     from .experiment import ensure_fmus  # noqa: PLC0415
 
+    prepare_out_folder(args.out)
     from .fmu_src.native import ensure_all_native  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
@@ -272,8 +274,9 @@ def cmd_run(args) -> int:
     exp = _experiment(args)
     ex.check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
-    from .campaign import prepare_out_folder  # noqa: PLC0415
+    from .campaign_store import missing_parents, prepare_out_folder  # noqa: PLC0415
 
+    created = missing_parents(args.out)
     prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
     try:
         run_ = ex.run(exp)
@@ -282,8 +285,12 @@ def cmd_run(args) -> int:
         run_ = getattr(err, "partial_run", None)
         print(f"error: {err}", file=sys.stderr)
         if run_ is None:
+            _remove_if_empty(args.out, created)
             return EXIT_FAILED
         status = EXIT_FAILED
+    except BaseException:  # nothing was flown: leave no empty folder behind
+        _remove_if_empty(args.out, created)
+        raise
     for w in run_.warnings:
         print(f"warning: {w}", file=sys.stderr)
     try:
@@ -305,6 +312,12 @@ def cmd_run(args) -> int:
         print("warning: the flight did not end before --stop-time", file=sys.stderr)
         status = EXIT_FAILED
     return status
+
+
+def _remove_if_empty(folder, created: list) -> None:
+    from .campaign_store import remove_empty  # noqa: PLC0415
+
+    remove_empty(created)
 
 
 def cmd_mc(args) -> int:

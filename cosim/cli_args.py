@@ -16,6 +16,7 @@ import argparse
 import math
 import os
 import sys
+import tempfile
 import tomllib
 from pathlib import Path
 
@@ -69,9 +70,10 @@ def whole(low: int = 0, high: int | None = None, what: str = "a whole number"):
     return parse
 
 
-def input_file(kind: str = "", folder_ok: bool = False):
+def input_file(kind: str = "", folder_ok: bool = False, loads: bool = False):
     """A file the command reads: it exists and is a file (or a folder, if folder_ok); kind
-    'toml': UTF-8 text that parses as TOML; 'fmu' or 'ssp': a zip archive."""
+    'toml': UTF-8 text that parses as TOML; 'fmu' or 'ssp': a zip archive; loads (an FMU the
+    command runs): with a binary this machine can load."""
 
     def parse(text: str) -> Path:
         path = Path(text)
@@ -97,9 +99,54 @@ def input_file(kind: str = "", folder_ok: bool = False):
         elif kind in ("fmu", "ssp") and not data.startswith(b"PK"):
             raise argparse.ArgumentTypeError(
                 f"{text}: is not an {kind.upper()} (an {kind.upper()} is a zip archive)")
+        if loads:
+            _loadable(text, path)
         return path
 
     return parse
+
+
+# This machine's binary folders in an FMU (FMI 2.0, FMI 3.0) and its ELF machine number.
+_PLATFORMS = {"x86_64": (("linux64", "x86_64-linux"), 62),
+              "aarch64": (("aarch64-linux",), 183)}
+
+
+def _loadable(text: str, path: Path) -> None:
+    """An FMU this machine can load: if it ships binaries, one for this platform, and that
+    one a shared library of this machine (a source-only FMU is left to its loader)."""
+    import platform  # noqa: PLC0415
+    import zipfile  # noqa: PLC0415
+
+    known = _PLATFORMS.get(platform.machine())
+    if not sys.platform.startswith("linux") or known is None:
+        return
+    folders, machine = known
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+            binaries = sorted({n.split("/")[1] for n in names
+                               if n.startswith("binaries/") and n.count("/") >= 2
+                               and n.split("/")[2]})
+            if not binaries:
+                return
+            ours = [n for n in names if n.split("/")[:2] in (["binaries", f] for f in folders)
+                    and n.endswith(".so")]
+            if not ours:
+                raise argparse.ArgumentTypeError(
+                    f"{text}: has binaries for {', '.join(binaries)} only, none for this "
+                    f"machine ({' or '.join(folders)})")
+            for n in ours:
+                with z.open(n) as fh:
+                    head = fh.read(20)
+                if head[:4] != b"\x7fELF" or len(head) < 20:
+                    raise argparse.ArgumentTypeError(f"{text}: its {n} is not a shared library")
+                if int.from_bytes(head[18:20], "little") != machine:
+                    raise argparse.ArgumentTypeError(
+                        f"{text}: its {n} is built for another processor than this machine's "
+                        f"({platform.machine()})")
+    except zipfile.BadZipFile as exc:
+        raise argparse.ArgumentTypeError(f"{text}: is not a readable zip archive ({exc})"
+                                         ) from None
 
 
 def _first_existing(path: Path) -> Path:
@@ -133,8 +180,11 @@ def _writable_ancestor(text: str, folder: Path) -> None:
     base = _first_existing(folder)
     if not base.is_dir():
         raise argparse.ArgumentTypeError(f"{text}: {base} is a file, not a folder")
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise argparse.ArgumentTypeError(f"{text}: cannot be written ({base}: permission denied)")
+    try:  # a real probe (permission bits say nothing for root, or on a read-only mount)
+        tempfile.TemporaryFile(dir=base).close()
+    except OSError as exc:
+        raise argparse.ArgumentTypeError(
+            f"{text}: cannot be written ({base}: {exc.strerror or exc})") from None
 
 
 SECONDS = dict(unit="s")
@@ -164,6 +214,7 @@ PATHS = {
     "fmu_dir": output_folder,
 }
 OUT_IS_A_FILE = {"export-ssp", "export-fmu", "reference"}  # --out/OUT of the others: a folder
+LOADS_FMUS = {"run", "mc", "sweep"}  # commands that run their --plant/--controller here
 
 
 def apply_types(parser: argparse.ArgumentParser) -> None:
@@ -177,5 +228,7 @@ def apply_types(parser: argparse.ArgumentParser) -> None:
                     a.type = NUMBERS[a.dest]
                 elif a.type is Path and a.dest == "out":
                     a.type = output_file if name in OUT_IS_A_FILE else output_folder
+                elif a.type is Path and a.dest in ("plant", "controller") and name in LOADS_FMUS:
+                    a.type = input_file("fmu", loads=True)
                 elif a.type is Path and a.dest in PATHS:
                     a.type = PATHS[a.dest]

@@ -81,7 +81,7 @@ def _parameters(sets, drag_rate):
 
 
 def cmd_export_ssp(args) -> int:
-    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .experiment import EntryExperiment, check  # noqa: PLC0415
     from .loop import describe  # noqa: PLC0415
     from .ssp import write_ssp  # noqa: PLC0415
 
@@ -95,8 +95,12 @@ def cmd_export_ssp(args) -> int:
                           plant_mapping=args.plant_mapping,
                           controller_mapping=args.controller_mapping,
                           fmus=getattr(args, "fmus", "python"))
+    check(exp)  # the parameters' names and types, before anything is built or written
     system = describe(exp)
-    out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
+    try:
+        out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
+    finally:
+        system.cleanup()
     print(out)
     return EXIT_OK
 

@@ -173,9 +173,13 @@ def add_parser(sub) -> None:
 
 
 def cmd_export_fmu(args) -> int:
-    from .experiment import parse_assignments  # noqa: PLC0415
+    from .experiment import EntryExperiment, check, parse_assignments  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     params["controller"].setdefault("drag_rate_source", args.drag_rate)
+    ctrl = {k: v for k, v in params["controller"].items() if k != "drag_rate_source"}
+    check(EntryExperiment(fmu_dir=args.fmu_dir, fmus=args.fmus, comm_step=args.comm_step,
+                          drag_rate=params["controller"]["drag_rate_source"],
+                          plant_parameters=params["plant"], controller_parameters=ctrl))
     print(export_loop_fmu(args.out, args.fmus, params, args.fmu_dir, args.comm_step))
     return 0
