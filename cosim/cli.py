@@ -1,7 +1,8 @@
 """entry-cosim: build the FMUs, fly the guided entry, regenerate the reference.
 
-Exit codes: 0 success, 1 the co-simulation failed (partial results are still written),
-2 bad input (nothing was run). The process ends with os._exit after flushing its output,
+Exit codes: 0 success, 1 the co-simulation failed (partial results are still written; a
+campaign: no run succeeded, or runs.csv could not be written), 2 bad input (one line naming
+it; nothing was run or written), 130 interrupted. The process ends with os._exit after flushing its output,
 because a process that loaded a pythonfmu FMU can abort during interpreter shutdown
 after correct results; the exit code is therefore always the true one.
 """
@@ -42,7 +43,11 @@ def _add_fmus_argument(p) -> None:
 
 def _parser() -> argparse.ArgumentParser:
     p = OneLineParser(
-        prog="entry-cosim",
+        prog="entry-cosim", formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="exit codes: 0 done (mc: every run on disk, at least one succeeded; its last "
+               "line counts the\nfailed ones); 1 it ran and failed (a flight, every run of a "
+               "campaign, runs.csv unwritable\nmid-campaign: --resume completes it); 2 bad "
+               "input, one line naming it, nothing run or written;\n130 interrupted",
         description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
                     "2.0 co-simulation: an entry-plant FMU, a guidance FMU and an fmpy master.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -88,7 +93,11 @@ def _parser() -> argparse.ArgumentParser:
     m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
                        description="Fly N dispersed entries (default: the paper's Table 2 "
                                    "dispersions and Monte Carlo gains eps0=20, a=20, b=5, l1=2, "
-                                   "l2=1, eps=0.45) and write runs.csv, summary.json, figures.")
+                                   "l2=1, eps=0.45) and write runs.csv, summary.json, figures.",
+                       epilog="exit codes: 0 every run on disk and at least one succeeded "
+                              "(the last line counts the failed ones); 1 none succeeded, or "
+                              "runs.csv could not be written mid-campaign (--resume completes "
+                              "it); 2 bad input or a folder --resume refuses (nothing changed)")
     m.add_argument("--runs", type=int, default=1000, help="number of runs (default 1000)")
     m.add_argument("--seed", type=int, default=0, help="campaign seed (default 0); run i's "
                    "dispersions depend only on (seed, i)")

@@ -358,12 +358,23 @@ def outcomes(fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path_factory):
             "unchanged": unchanged}
 
 
+BOILERPLATE = {("--fmu-dir", "{FMU}"), ("--workers", "0"), ("--fmus", "native"),
+               ("--runs", "2"), ("--no-plot",), ("--no-progress",), ("--no-floor",)}
+
+
 def _id(case):
+    """The case's command line without the options every case of its command shares."""
     cls, argv, _code, _needle = case
-    shown = [a for a in argv if a not in ("--fmu-dir", "{FMU}", "--workers", "0", "--no-plot",
-                                          "--no-progress", "--no-floor", "--fmus", "native",
-                                          "--runs", "2")]
-    return f"{cls}:" + " ".join(shown)[:70]
+    shown, k = [], 0
+    while k < len(argv):
+        if tuple(argv[k:k + 2]) in BOILERPLATE:
+            k += 2
+        elif (argv[k],) in BOILERPLATE:
+            k += 1
+        else:
+            shown.append(argv[k])
+            k += 1
+    return f"{cls}:" + " ".join(shown)[:90]
 
 
 @pytest.mark.fmu
@@ -395,6 +406,23 @@ def test_bad_input_leaves_the_files_it_reads_alone(outcomes):
     assert outcomes["unchanged"] == [[], []]
 
 
+@pytest.mark.fmu
+def test_run_warns_of_a_mapping_gain_that_overrides_the_units_as_check_does(
+        fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys):
+    from entry_cosim.cli import run_cli  # noqa: PLC0415
+
+    big = tmp_path / "big.toml"
+    big.write_text(MAP.read_text().replace("gain = 57.29577951308232", "gain = 1e308"))
+    assert "1e308" in big.read_text()
+    run_cli(["check", str(native_plant_fmu), "--role", "plant", "--mapping", str(big)])
+    said = [x for x in capsys.readouterr().out.splitlines() if "1e+308" in x]
+    run_cli(["run", "--plant", str(native_plant_fmu), "--plant-mapping", str(big),
+             "--fmu-dir", str(fmu_dir), "--fmus", "native", "--out", str(tmp_path / "r")])
+    warned = [x for x in capsys.readouterr().err.splitlines() if "1e+308" in x]
+    assert len(said) == 1 and said[0].strip().startswith("warning: bank_angle")
+    assert warned == ["warning: plant: " + said[0].strip()[len("warning: "):]]
+
+
 def test_every_command_is_in_the_table():
     from entry_cosim.cli import _parser  # noqa: PLC0415
 
@@ -422,5 +450,7 @@ if __name__ == "__main__":  # the table, for the docs: python -m tests.test_cli_
             msg = " ".join(err.split()).replace(str(bad), "BAD").replace(str(fmus), "FMUS")
             msg = msg.replace("|", "\\|")
             cmd = _id(case).partition(":")[2].replace(str(bad), "BAD").replace("|", "\\|")
+            cmd = cmd.replace(str(ROOT) + "/", "").replace("{FMU}", "FMUS")
+            msg = msg.replace(str(ROOT) + "/", "")
             print(f"| {case[0]} | `{cmd}` | {rc} | {msg} |")
         shutil.rmtree(tmp, ignore_errors=True)

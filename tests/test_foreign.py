@@ -354,9 +354,10 @@ def test_cli_mc_and_sweep_of_the_supplier_loop_and_its_ssp(supplier, fmu_dir, tm
     assert run_cli(["export-ssp", str(ssp), *swap]) == EXIT_OK
     assert run_cli(["mc", "--ssp", str(ssp), *common, "--out", str(tmp_path / "b")]) == EXIT_OK
 
-    def rows(d):
+    def rows(d):  # row_crc32 is of each campaign's own configuration: left out
         with open(d / "runs.csv") as fh:
-            return [{k: v for k, v in r.items()} for r in csv.DictReader(fh)]
+            return [{k: v for k, v in r.items() if k != "row_crc32"}
+                    for r in csv.DictReader(fh)]
 
     a, b = rows(tmp_path / "a"), rows(tmp_path / "b")
     assert [r["status"] for r in a] == ["ok", "ok"] and a == b

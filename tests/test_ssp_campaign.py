@@ -24,7 +24,9 @@ def loop_ssp(fmu_dir, tmp_path_factory):
 
 def rows_of(path):
     with open(path) as fh:
-        return {r["run"]: {k: v for k, v in r.items()} for r in csv.DictReader(fh)}
+        # row_crc32 is of each campaign's own configuration: left out
+        return {r["run"]: {k: v for k, v in r.items() if k != "row_crc32"}
+                for r in csv.DictReader(fh)}
 
 
 def test_campaign_of_an_ssp_equals_the_campaign_of_its_fmus(fmu_dir, loop_ssp, tmp_path):
