@@ -150,7 +150,7 @@ def _loadable(text: str, path: Path) -> None:
 
 
 def _first_existing(path: Path) -> Path:
-    p = path.absolute()
+    p = path  # as the user wrote it (relative stays relative, for the message)
     while not p.exists() and p != p.parent:
         p = p.parent
     return p

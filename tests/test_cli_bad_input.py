@@ -450,7 +450,7 @@ if __name__ == "__main__":  # the table, for the docs: python -m tests.test_cli_
             msg = " ".join(err.split()).replace(str(bad), "BAD").replace(str(fmus), "FMUS")
             msg = msg.replace("|", "\\|")
             cmd = _id(case).partition(":")[2].replace(str(bad), "BAD").replace("|", "\\|")
-            cmd = cmd.replace(str(ROOT) + "/", "").replace("{FMU}", "FMUS")
+            cmd = cmd.replace(str(ROOT) + "/", "").replace("{FMU}", "FMUS").replace("{F}", "BAD")
             msg = msg.replace(str(ROOT) + "/", "")
             print(f"| {case[0]} | `{cmd}` | {rc} | {msg} |")
         shutil.rmtree(tmp, ignore_errors=True)
