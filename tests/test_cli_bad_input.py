@@ -336,7 +336,7 @@ OWN_PROCESS = sorted({next(k for k, c in enumerate(CASES) if c[0] == cls)
 
 
 @pytest.fixture(scope="module")
-def outcomes(fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path_factory):
+def outcomes(fmu_dir, native_plant_fmu, native_guidance_fmu, native_fmi3, tmp_path_factory):
     """Every case (two driver processes, one per core), a few again as their own process;
     and whether the shared files (the bad files, the session's FMUs) were left unchanged."""
     root = tmp_path_factory.mktemp("bad_input")
@@ -349,10 +349,9 @@ def outcomes(fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path_factory):
         own = dict(zip(OWN_PROCESS, pool.map(
             lambda k: run_case(CASES[k][1], bad, fmu_dir, root / f"own{k}"), OWN_PROCESS)))
     now = _snapshot(bad), _snapshot(fmu_dir)
-    # --fmu-dir is the project's FMU cache: the FMUs of the pair asked for may be built into
-    # it (the native FMI 3.0 pair with the 2.0 one), but nothing there may change or be left
-    unchanged = [sorted(k for k in set(a) | set(b) if a.get(k, "gone") != b.get(k, "gone")
-                        and not (k not in a and (k.endswith(".fmu") or k == "fmi3")))
+    # every FMU the native pair needs is there (with its FMI 3.0 twin, which the project
+    # builds beside it on demand): nothing in --fmu-dir may change or be added
+    unchanged = [sorted(k for k in set(a) | set(b) if a.get(k, "gone") != b.get(k, "gone"))
                  for a, b in zip(shared, now)]
     return {"results": results, "own": own, "bad": bad, "fmu_dir": fmu_dir,
             "unchanged": unchanged}
