@@ -1,7 +1,8 @@
 """entry-cosim: build the FMUs, fly the guided entry, regenerate the reference.
 
-Exit codes: 0 success, 1 the co-simulation failed (partial results are still written),
-2 bad input (nothing was run). The process ends with os._exit after flushing its output,
+Exit codes: 0 success, 1 the co-simulation failed (partial results are still written; a
+campaign: no run succeeded, or runs.csv could not be written), 2 bad input (one line naming
+it; nothing was run or written), 130 interrupted. The process ends with os._exit after flushing its output,
 because a process that loaded a pythonfmu FMU can abort during interpreter shutdown
 after correct results; the exit code is therefore always the true one.
 """
@@ -16,6 +17,7 @@ from pathlib import Path
 
 from .errors import ConfigurationError, CosimulationError, EntryCosimError, FmuLoadError
 from . import interop_cli, loop_fmu
+from .cli_args import OneLineParser, apply_types
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -52,8 +54,12 @@ def _add_fmus_argument(p) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="entry-cosim",
+    p = OneLineParser(
+        prog="entry-cosim", formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="exit codes: 0 done (mc: every run on disk, at least one succeeded; its last "
+               "line counts the\nfailed ones); 1 it ran and failed (a flight, every run of a "
+               "campaign, runs.csv unwritable\nmid-campaign: --resume completes it); 2 bad "
+               "input, one line naming it, nothing run or written;\n130 interrupted",
         description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
                     "co-simulation FMUs (pythonfmu FMI 2.0; native C FMI 2.0 and 3.0): an "
                     "entry-plant FMU, a guidance FMU and an fmpy master.")
@@ -113,7 +119,11 @@ def _parser() -> argparse.ArgumentParser:
     m = sub.add_parser("mc", help="Monte Carlo campaign of dispersed flights on Dask",
                        description="Fly N dispersed entries (default: the paper's Table 2 "
                                    "dispersions and Monte Carlo gains eps0=20, a=20, b=5, l1=2, "
-                                   "l2=1, eps=0.45) and write runs.csv, summary.json, figures.")
+                                   "l2=1, eps=0.45) and write runs.csv, summary.json, figures.",
+                       epilog="exit codes: 0 every run on disk and at least one succeeded "
+                              "(the last line counts the failed ones); 1 none succeeded, or "
+                              "runs.csv could not be written mid-campaign (--resume completes "
+                              "it); 2 bad input or a folder --resume refuses (nothing changed)")
     m.add_argument("--runs", type=int, default=1000, help="number of runs (default 1000)")
     m.add_argument("--seed", type=int, default=0, help="campaign seed (default 0); run i's "
                    "dispersions depend only on (seed, i)")
@@ -189,16 +199,14 @@ def _parser() -> argparse.ArgumentParser:
     g = sub.add_parser("reference", help="redesign the reference trajectory and write its table")
     g.add_argument("--out", type=Path, default=None,
                    help="file to write (default: the table shipped in the guidance FMU)")
+    apply_types(p)  # every option's type and range (cosim/cli_args.py)
     return p
 
 
 def _experiment(args):
-    from .experiment import EntryExperiment, parse_assignment  # noqa: PLC0415
+    from .experiment import EntryExperiment, parse_assignments  # noqa: PLC0415
 
-    params = {"plant": {}, "controller": {}}
-    for text in args.set:
-        comp, var, value = parse_assignment(text)
-        params[comp][var] = value
+    params = parse_assignments(args.set)
     if "drag_rate_source" in params["controller"]:
         args.drag_rate = params["controller"].pop("drag_rate_source")
     return EntryExperiment(
@@ -284,8 +292,10 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_build(args) -> int:
+    from .campaign_store import prepare_out_folder  # noqa: PLC0415
     from .experiment import ensure_fmus  # noqa: PLC0415
 
+    prepare_out_folder(args.out)
     from .fmu_src.native import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
                                  cross_compiler, ensure_all_native)
 
@@ -311,6 +321,10 @@ def cmd_run(args) -> int:
     exp = _experiment(args)
     ex.check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
+    from .campaign_store import missing_parents, prepare_out_folder  # noqa: PLC0415
+
+    created = missing_parents(args.out)
+    prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
     try:
         run_ = ex.run(exp)
         status = EXIT_OK
@@ -318,11 +332,19 @@ def cmd_run(args) -> int:
         run_ = getattr(err, "partial_run", None)
         print(f"error: {err}", file=sys.stderr)
         if run_ is None:
+            _remove_if_empty(args.out, created)
             return EXIT_FAILED
         status = EXIT_FAILED
+    except BaseException:  # nothing was flown: leave no empty folder behind
+        _remove_if_empty(args.out, created)
+        raise
     for w in run_.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    files = ex.write_outputs(run_, args.out)
+    try:
+        files = ex.write_outputs(run_, args.out)
+    except OSError as exc:
+        raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
+                                 ) from None
     if args.plot and run_.result.time.size > 1:
         from .plots import left_out, make_figures  # noqa: PLC0415
 
@@ -337,6 +359,12 @@ def cmd_run(args) -> int:
         print("warning: the flight did not end before --stop-time", file=sys.stderr)
         status = EXIT_FAILED
     return status
+
+
+def _remove_if_empty(folder, created: list) -> None:
+    from .campaign_store import remove_empty  # noqa: PLC0415
+
+    remove_empty(created)
 
 
 def cmd_mc(args) -> int:
@@ -373,7 +401,19 @@ def cmd_mc(args) -> int:
               f"{num('downrange_std_over_floor_std')}; reachable draws' std "
               f"{num('reachable_downrange_std_km')} km")
     print("wrote " + ", ".join(str(f) for f in res.files))
-    return EXIT_OK if s["runs"] == s["runs_requested"] else EXIT_FAILED
+    # the verdict last: how many runs failed; exit 1 when none succeeded
+    if s["runs"] != s["runs_requested"]:
+        print(f"entry-cosim mc: INCOMPLETE: {s['runs']} of {s['runs_requested']} runs on disk; "
+              "--resume flies the others")
+        return EXIT_FAILED
+    if s["ok"] == 0:
+        first = next((r["error"] for r in res.rows if r.get("error")), "")
+        print(f"entry-cosim mc: FAILED: all {s['runs']} runs failed"
+              + (f" (run {res.rows[0]['run']}: {first[:160]})" if first else ""))
+        return EXIT_FAILED
+    print(f"entry-cosim mc: {s['runs']} of {s['runs_requested']} runs, {s['failed']} failed"
+          + (" (their reasons: the error column of runs.csv)" if s["failed"] else ""))
+    return EXIT_OK
 
 
 def cmd_sweep(args) -> int:
@@ -410,6 +450,10 @@ def cmd_sweep(args) -> int:
         print("  " + "  ".join(f"{c:>14.6g}" if isinstance(c, float) else f"{str(c):>14}"
                                for c in cells))
     print("wrote " + ", ".join(str(f) for f in res.files))
+    failed = sum(r["status"] != "ok" for r in res.rows)
+    if failed == len(res.rows):
+        print(f"entry-cosim sweep: FAILED: all {failed} points failed")
+        return EXIT_FAILED
     return EXIT_OK
 
 
@@ -453,6 +497,18 @@ def run_cli(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:  # a file the command reads or writes, named by the OS
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"entry-cosim {args.command}: error: {where}{exc.strerror or exc}",
+              file=sys.stderr)
+        return EXIT_USAGE if exc.filename else EXIT_FAILED
+    except Exception as exc:  # a bug: one line, the traceback on request
+        if os.environ.get("ENTRY_COSIM_DEBUG") == "1":
+            raise
+        text = str(exc).replace("\n", " | ")[:300]
+        print(f"entry-cosim {args.command}: internal error: {type(exc).__name__}: {text} "
+              "(please report it; ENTRY_COSIM_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_FAILED
 
 
 def main(argv=None) -> None:

@@ -72,19 +72,16 @@ def add_parsers(sub) -> None:
 
 
 def _parameters(sets, drag_rate):
-    from .experiment import parse_assignment  # noqa: PLC0415
+    from .experiment import parse_assignments  # noqa: PLC0415
 
-    params = {"plant": {}, "controller": {}}
+    params = parse_assignments(sets)
     if drag_rate != "observer":
-        params["controller"]["drag_rate_source"] = drag_rate
-    for text in sets:
-        comp, var, value = parse_assignment(text)
-        params[comp][var] = value
+        params["controller"].setdefault("drag_rate_source", drag_rate)
     return params
 
 
 def cmd_export_ssp(args) -> int:
-    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .experiment import EntryExperiment, check  # noqa: PLC0415
     from .loop import describe  # noqa: PLC0415
     from .ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
 
@@ -98,13 +95,17 @@ def cmd_export_ssp(args) -> int:
                           plant_mapping=args.plant_mapping,
                           controller_mapping=args.controller_mapping,
                           fmus=getattr(args, "fmus", "python"))
+    check(exp)  # the parameters' names and types, before anything is built or written
     system = describe(exp)
-    out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
-    fmi3 = fmi3_components(system)
-    if fmi3:
-        print(f"entry-cosim export-ssp: warning: {', '.join(fmi3)}: FMI 3.0; {LIBCOSIM_FMI3}",
-              file=sys.stderr)
-    _warn_model_exchange(system)
+    try:
+        out = write_ssp(system, args.out, parameters_in_ssv=args.ssv)
+        fmi3 = fmi3_components(system)
+        if fmi3:
+            print(f"entry-cosim export-ssp: warning: {', '.join(fmi3)}: FMI 3.0; "
+                  f"{LIBCOSIM_FMI3}", file=sys.stderr)
+        _warn_model_exchange(system)
+    finally:
+        system.cleanup()
     print(out)
     return EXIT_OK
 
@@ -191,10 +192,7 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
     try:
         for w in system.warnings:
             print(f"warning: {w}", file=sys.stderr)
-        overrides = {}
-        for text in args.set:
-            comp, var, value = ex.parse_assignment(text)
-            overrides.setdefault(comp, {})[var] = value
+        overrides = {c: v for c, v in ex.parse_assignments(args.set).items() if v}
         status = EXIT_OK
         try:
             result = run_system(system, comm_step=args.comm_step, scheme=args.scheme,
