@@ -264,6 +264,7 @@ class Master:
     """
 
     system = None  # the SystemDescription it was opened from, if any
+    loop = "auto"  # "python": never the compiled exchange loop (cosim/fastloop.py)
 
     def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
                  parameters: Mapping[str, Mapping[str, object]] | None = None):
@@ -352,6 +353,11 @@ class Master:
         t0, h = float(settings.start_time), float(settings.comm_step)
         for c in self.components:
             c.initialize(t0, params.get(c.name, {}))
+        from .fastloop import run_compiled  # noqa: PLC0415
+
+        compiled = run_compiled(self, settings)  # this run's loop in C, when it covers it
+        if compiled is not None:
+            return compiled
 
         names = [f"{c.name}.{n}" for c in self.components for n in c.output_names]
         offsets = np.cumsum([0] + [len(c.output_names) for c in self.components])

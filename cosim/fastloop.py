@@ -1,0 +1,326 @@
+"""The master's step loop compiled: Master.run's exchange, stepping, stop checks and
+recording in C (fmu_src/csrc/loop/fastloop.c), calling the FMI functions of FMUs that fmpy
+loaded, instantiated and initialized, through the function pointers fmpy resolved.
+
+Master.run calls run_compiled() once its components are initialized; it returns the Result
+(or raises CosimulationError, with the partial result, as the Python loop does), or None when
+this run is not for the compiled loop, and the Python loop runs it. Covered: FMI 2.0 and 3.0
+co-simulation FMUs with a native binary, constant sources (the floor flights' command),
+Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
+and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
+once per reason in the log `entry_cosim.fastloop`): pythonfmu FMUs (their time is spent
+inside the FMU), any other component class (Model Exchange, user components), and a
+machine without a C compiler.
+
+The library is compiled on first use with the C compiler the native FMUs use, into
+$ENTRY_COSIM_CACHE (default: ~/.cache/entry-cosim), named by a hash of its source and flags
+(`entry-cosim build` compiles it too). ENTRY_COSIM_LOOP=python turns the compiled loop off;
+Master.loop = "python" does the same for one master.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import math
+import os
+import subprocess
+import tempfile
+import zlib
+from ctypes import POINTER, c_double, c_int32, c_int64, c_uint64, c_void_p
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ComponentError, CosimulationError
+
+LOG = logging.getLogger("entry_cosim.fastloop")
+SOURCE = Path(__file__).resolve().parent.parent / "fmu_src" / "csrc" / "loop" / "fastloop.c"
+FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-shared", "-fPIC")
+TERMINATED = "fmu-terminated"  # ended_by when an FMU asked to end the simulation
+_ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
+_OPS = {"<=": 0, "<": 1, ">=": 2, ">": 3}
+
+
+class _Comp(ctypes.Structure):
+    _fields_ = [("kind", c_int32), ("n_real", c_int32), ("n_int", c_int32), ("n_bool", c_int32),
+                ("instance", c_void_p),
+                ("get_real", c_void_p), ("get_int", c_void_p), ("get_bool", c_void_p),
+                ("set_real", c_void_p), ("do_step", c_void_p), ("get_bool_status", c_void_p),
+                ("vr_real", c_void_p), ("vr_int", c_void_p), ("vr_bool", c_void_p),
+                ("constant", c_void_p),
+                ("out_offset", c_int32), ("n_out", c_int32),
+                ("n_in", c_int32 * 2), ("in_vr", c_void_p * 2), ("in_src", c_void_p * 2),
+                ("in_gain", c_void_p * 2), ("in_off", c_void_p * 2),
+                ("rate", c_int32), ("delay", c_int32), ("jitter", c_double),
+                ("jitter_key", c_uint64), ("sampled", c_int32),
+                ("samples", c_void_p), ("n_samples", c_int64), ("terminated", c_int32)]
+
+
+class _Run(ctypes.Structure):
+    _fields_ = [("n_comp", c_int32), ("n_cols", c_int32), ("scheme", c_int32),
+                ("general", c_int32), ("t0", c_double), ("h", c_double), ("n_max", c_int64),
+                ("stop_col", c_int32), ("when_col", c_int32), ("when_op", c_int32),
+                ("_pad", c_int32), ("when_x", c_double), ("jitter_seed", c_uint64),
+                ("rows", c_void_p), ("n_rows", c_int64), ("k", c_int64),
+                ("ended", c_int32), ("n_err", c_int32), ("t_err", c_double),
+                ("err_comp", c_void_p), ("err_func", c_void_p), ("err_status", c_void_p),
+                ("err_h", c_void_p)]
+
+
+_LIB: list = []  # [ctypes function] once loaded, [None] when it cannot be
+_SAID: set = set()
+
+
+def _say_once(reason: str) -> None:
+    if reason not in _SAID:
+        _SAID.add(reason)
+        LOG.info("the Python exchange loop runs this system: %s", reason)
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("ENTRY_COSIM_CACHE") or Path.home() / ".cache" / "entry-cosim")
+
+
+def library_path() -> Path:
+    digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(FLAGS).encode()).hexdigest()[:16]
+    return cache_dir() / f"libentry_fastloop-{digest}.so"
+
+
+def build_library(force: bool = False) -> Path:
+    """Compile the loop into the cache (atomically: workers may do it at the same time)."""
+    from .fmu_src.native import compiler  # noqa: PLC0415
+
+    out = library_path()
+    if out.exists() and not force:
+        return out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=out.parent)
+    os.close(fd)
+    try:
+        proc = subprocess.run([compiler(), *FLAGS, str(SOURCE), "-o", tmp, "-lm"],
+                              check=False, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"compiling {SOURCE.name} failed: {proc.stderr.strip()[:400]}")
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return out
+
+
+def _library():
+    if not _LIB:
+        try:
+            lib = ctypes.CDLL(str(build_library()))
+            f = lib.efl_run_loop
+            f.argtypes = [POINTER(_Run), POINTER(_Comp)]
+            f.restype = ctypes.c_int
+            _LIB.append(f)
+        except (RuntimeError, OSError) as exc:
+            _LIB.append(None)
+            _say_once(f"the compiled loop is not available ({exc}); it needs a C compiler "
+                      "(cc, gcc or clang)")
+    return _LIB[0]
+
+
+def _pythonfmu(c) -> bool:
+    tool = (getattr(c.model_description, "generationTool", None) or "").lower()
+    return tool.startswith("pythonfmu") or (
+        Path(c._unzip_dir) / "resources" / "slavemodule.txt").exists()
+
+
+class _Prepared:
+    """What the C loop needs of one master's components and plan (kept for its life)."""
+
+    def __init__(self, master, kinds):
+        self.keep = []  # ctypes and numpy objects the structures point into
+        comps = master.components
+        self.offsets = [0]
+        for c in comps:
+            self.offsets.append(self.offsets[-1] + len(c.output_names))
+        self.n_cols = self.offsets[-1]
+        self.array = (_Comp * len(comps))()
+        self.constants = []
+        for i, (c, kind) in enumerate(zip(comps, kinds)):
+            s = self.array[i]
+            s.kind, s.out_offset, s.n_out = kind, self.offsets[i], len(c.output_names)
+            if kind == 0:
+                buf = (c_double * max(1, s.n_out))()
+                self.constants.append((i, c, buf))
+                s.constant = ctypes.addressof(buf)
+                self.keep.append(buf)
+            else:
+                self._fmu(s, c, kind)
+        for i, (_c, h1, s1, t1, h2, s2, t2) in enumerate(master._plan):
+            for g, (handles, sources, tf) in enumerate(((h1, s1, t1), (h2, s2, t2))):
+                if handles is None:
+                    continue
+                vrs = handles[0]
+                cols = np.array([self.offsets[j] + p for j, p in sources], dtype=np.int32)
+                self.keep += [vrs, cols]
+                self.array[i].n_in[g] = len(sources)
+                self.array[i].in_vr[g] = ctypes.addressof(vrs)
+                self.array[i].in_src[g] = cols.ctypes.data
+                if tf is not None:
+                    gain = np.array([x for x, _ in tf], dtype=float)
+                    off = np.array([o for _, o in tf], dtype=float)
+                    self.keep += [gain, off]
+                    self.array[i].in_gain[g] = gain.ctypes.data
+                    self.array[i].in_off[g] = off.ctypes.data
+        self.names = [f"{c.name}.{n}" for c in comps for n in c.output_names]
+
+    def _fmu(self, s, c, kind):
+        dll = c._fmu.dll
+        s.instance = c._component
+        names = (("fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetReal",
+                  "fmi2DoStep") if kind == 2 else
+                 ("fmi3GetFloat64", "fmi3GetInt32", "fmi3GetBoolean", "fmi3SetFloat64",
+                  "fmi3DoStep"))
+        addr = [ctypes.cast(dll[n], c_void_p).value for n in names]
+        s.get_real, s.get_int, s.get_bool, s.set_real, s.do_step = addr
+        if kind == 2:
+            try:
+                s.get_bool_status = ctypes.cast(dll["fmi2GetBooleanStatus"], c_void_p).value
+            except AttributeError:  # not exported: discard stays a failure
+                s.get_bool_status = None
+        label = {addr[0]: "Real", addr[1]: "Integer", addr[2]: "Boolean"}
+        for getter, vrs, _vals, n, _is_real in c._groups:
+            n = n.value if hasattr(n, "value") else int(n)
+            kind_ = label[ctypes.cast(getter, c_void_p).value]
+            self.keep.append(vrs)
+            if kind_ == "Real":
+                s.n_real, s.vr_real = n, ctypes.addressof(vrs)
+            elif kind_ == "Integer":
+                s.n_int, s.vr_int = n, ctypes.addressof(vrs)
+            else:
+                s.n_bool, s.vr_bool = n, ctypes.addressof(vrs)
+
+
+def _kinds(master):
+    """Per component 0 (constant source), 2 or 3 (native FMU), or a reason it is not for the
+    compiled loop."""
+    from .component import FmuComponent  # noqa: PLC0415
+    from .component3 import Fmu3Component  # noqa: PLC0415
+    from .floor import ConstantSource  # noqa: PLC0415
+
+    kinds = []
+    for c in master.components:
+        if type(c) is ConstantSource:
+            kinds.append(0)
+        elif type(c) in (FmuComponent, Fmu3Component):
+            if _pythonfmu(c):
+                return f"{c.name} is a pythonfmu FMU"
+            kinds.append(2 if type(c) is FmuComponent else 3)
+        else:
+            return f"{c.name} is a {type(c).__name__}, which only the Python loop steps"
+    return kinds
+
+
+def run_compiled(master, settings):
+    """Master.run's loop for this run in C, after its components' initialization: the
+    Result, or None for the Python loop (see the module's docstring)."""
+    if master.loop == "python" or os.environ.get("ENTRY_COSIM_LOOP") == "python":
+        return None
+    prep = getattr(master, "_compiled", None)
+    if prep is None:
+        kinds = _kinds(master)
+        if isinstance(kinds, str):
+            _say_once(kinds)
+            master._compiled = False
+            return None
+        if _library() is None:
+            return None
+        prep = master._compiled = _Prepared(master, kinds)
+    elif prep is False:
+        return None
+    run_loop = _library()
+    if run_loop is None:
+        return None
+    return _run(master, prep, run_loop, settings)
+
+
+def _run(master, prep, run_loop, settings):
+    from .master import Result  # noqa: PLC0415
+
+    comps = master.components
+    for i, c, buf in prep.constants:  # a constant source's outputs for this run
+        buf[:len(c.output_names)] = [float(v) for v in c.get_outputs()]
+    t0, h = float(settings.start_time), float(settings.comm_step)
+    n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
+    r = _Run()
+    r.n_comp, r.n_cols = len(comps), prep.n_cols
+    r.scheme = 0 if settings.scheme == "gauss-seidel" else 1
+    r.t0, r.h, r.n_max = t0, h, n_max
+    index = {c.name: i for i, c in enumerate(comps)}
+
+    def column(comp, out):
+        i = index[comp]
+        return prep.offsets[i] + comps[i].output_names.index(out)
+
+    r.stop_col = column(*settings.stop_signal) if settings.stop_signal is not None else -1
+    r.when_col, r.when_op = -1, 0
+    if settings.stop_when is not None:
+        comp, out, op, x = settings.stop_when
+        r.when_col, r.when_op, r.when_x = column(comp, out), _OPS[op], float(x)
+    r.jitter_seed = int(settings.jitter_seed) & ((1 << 64) - 1)
+    rates, latency, jitter = dict(settings.rates), dict(settings.latency), dict(settings.jitter)
+    general = False
+    samples = {}
+    for i, c in enumerate(comps):
+        s = prep.array[i]
+        s.rate = int(rates.get(c.name, 1))
+        s.delay = int(latency.get(c.name, 0))
+        s.jitter = float(jitter.get(c.name, 0.0))
+        s.jitter_key = zlib.crc32(c.name.encode())
+        general = general or s.rate != 1 or s.delay != 0 or s.jitter != 0.0
+        s.sampled = int(s.rate != 1 or s.jitter > 0.0)
+        if s.sampled:
+            samples[c.name] = buf = np.empty(n_max + 2, dtype=np.int64)
+            s.samples = buf.ctypes.data
+        else:
+            s.samples = None
+    r.general = int(general)
+    width = prep.n_cols + 1
+    rows = np.empty((n_max + 1, width))
+    r.rows = rows.ctypes.data
+    n = len(comps)
+    err = [np.zeros(n, dtype=np.int32) for _ in range(3)] + [np.zeros(n)]
+    r.err_comp, r.err_func, r.err_status, r.err_h = (e.ctypes.data for e in err)
+    if run_loop(ctypes.byref(r), prep.array) != 0:
+        raise MemoryError("the compiled exchange loop could not allocate its buffers")
+    m = int(r.n_rows)
+    data = rows[:m] if 2 * m > n_max else rows[:m].copy()
+    columns = {name: data[:, i + 1] for i, name in enumerate(prep.names)}
+    sampled = {name: buf[:prep.array[index[name]].n_samples] for name, buf in samples.items()}
+    sampled = {name: ks[ks < m] for name, ks in sampled.items()}
+    ended = int(r.ended)
+    if ended != 4:
+        result = Result(data[:, 0], columns, settings, _ENDED[ended], int(r.k), samples=sampled)
+        if ended == 3:
+            result.metadata["terminated_by"] = [c.name for i, c in enumerate(comps)
+                                                if prep.array[i].terminated]
+        return result
+    partial = Result(data[:, 0], columns, settings, "error", int(r.k), samples=sampled)
+    errors = []
+    t = float(r.t_err)
+    for q in range(int(r.n_err)):
+        c = comps[int(err[0][q])]
+        func, status, hq = int(err[1][q]), int(err[2][q]), float(err[3][q])
+        v = "fmi2" if prep.array[int(err[0][q])].kind == 2 else "fmi3"
+        if func == 1:
+            errors.append(c._fail(f"{v}Get", status))
+        elif func == 2:
+            errors.append(c._fail(f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
+        elif func == 3:
+            errors.append(c._fail(f"{v}DoStep(t={t:g}, h={hq:g})", status))
+        else:
+            errors.append(ComponentError(
+                c.name, f"fmi3DoStep(t={t:g}, h={hq:g})", 3,
+                [("the FMU asked for event handling or returned early, which this master "
+                  "does not do")]))
+    raise CosimulationError(t, errors, partial)
+
+
+__all__ = ["TERMINATED", "build_library", "library_path", "run_compiled"]
