@@ -258,6 +258,9 @@ def cmd_build(args) -> int:
     try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0)
         for path in ensure_all_native(args.out, force=True):
             print(path)
+        from .fastloop import build_library  # noqa: PLC0415
+
+        print(build_library(force=True))  # the master's compiled exchange loop
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
         print(f"entry-cosim build: error: {exc}", file=sys.stderr)
         return EXIT_FAILED

@@ -28,7 +28,7 @@ import os
 import subprocess
 import tempfile
 import zlib
-from ctypes import POINTER, c_double, c_int32, c_int64, c_uint64, c_void_p
+from ctypes import POINTER, c_double, c_int32, c_int64, c_uint32, c_uint64, c_void_p
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +40,9 @@ SOURCE = Path(__file__).resolve().parent.parent / "fmu_src" / "csrc" / "loop" / 
 FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-shared", "-fPIC")
 TERMINATED = "fmu-terminated"  # ended_by when an FMU asked to end the simulation
 _ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
+_KIND = {"Float64": "Real", "Int32": "Integer"}
+_FIELDS = {"Real": ("n_real", "vr_real"), "Integer": ("n_int", "vr_int"),
+           "Boolean": ("n_bool", "vr_bool")}
 _OPS = {"<=": 0, "<": 1, ">=": 2, ">": 3}
 
 
@@ -47,7 +50,7 @@ class _Comp(ctypes.Structure):
     _fields_ = [("kind", c_int32), ("n_real", c_int32), ("n_int", c_int32), ("n_bool", c_int32),
                 ("instance", c_void_p),
                 ("get_real", c_void_p), ("get_int", c_void_p), ("get_bool", c_void_p),
-                ("set_real", c_void_p), ("do_step", c_void_p), ("get_bool_status", c_void_p),
+                ("set_real", c_void_p), ("do_step", c_void_p),
                 ("vr_real", c_void_p), ("vr_int", c_void_p), ("vr_bool", c_void_p),
                 ("constant", c_void_p),
                 ("out_offset", c_int32), ("n_out", c_int32),
@@ -180,22 +183,31 @@ class _Prepared:
                   "fmi3DoStep"))
         addr = [ctypes.cast(dll[n], c_void_p).value for n in names]
         s.get_real, s.get_int, s.get_bool, s.set_real, s.do_step = addr
-        if kind == 2:
-            try:
-                s.get_bool_status = ctypes.cast(dll["fmi2GetBooleanStatus"], c_void_p).value
-            except AttributeError:  # not exported: discard stays a failure
-                s.get_bool_status = None
-        label = {addr[0]: "Real", addr[1]: "Integer", addr[2]: "Boolean"}
-        for getter, vrs, _vals, n, _is_real in c._groups:
-            n = n.value if hasattr(n, "value") else int(n)
-            kind_ = label[ctypes.cast(getter, c_void_p).value]
-            self.keep.append(vrs)
-            if kind_ == "Real":
-                s.n_real, s.vr_real = n, ctypes.addressof(vrs)
-            elif kind_ == "Integer":
-                s.n_int, s.vr_int = n, ctypes.addressof(vrs)
-            else:
-                s.n_bool, s.vr_bool = n, ctypes.addressof(vrs)
+        by_kind = {"Real": [], "Integer": [], "Boolean": []}
+        for name in c.output_names:  # grouped Real, Integer, Boolean as get_outputs reads them
+            var = c.variables[name]
+            by_kind[_KIND.get(var.type, var.type)].append(var.valueReference)
+        for label, vrs in by_kind.items():
+            arr = (c_uint32 * max(1, len(vrs)))(*vrs)
+            self.keep.append(arr)
+            setattr(s, _FIELDS[label][0], len(vrs))
+            setattr(s, _FIELDS[label][1], ctypes.addressof(arr))
+
+
+def _fmi2_terminated(c) -> bool:
+    """After a doStep's discard: fmi2GetBooleanStatus(fmi2Terminated), asked as the standard
+    says. An FMU that cannot say (an error, or not exported) has not terminated; what it
+    logged while asked is dropped, so that the failure reads as the Python loop's."""
+    kept = len(c.messages)
+    value = ctypes.c_int(0)
+    try:
+        f = c._fmu.dll["fmi2GetBooleanStatus"]
+        f.argtypes, f.restype = [c_void_p, ctypes.c_int, POINTER(ctypes.c_int)], ctypes.c_int
+        ok = f(c._component, 3, ctypes.byref(value)) == 0  # 3: fmi2Terminated
+    except AttributeError:
+        ok = False
+    del c.messages[kept:]
+    return ok and bool(value.value)
 
 
 def _kinds(master):
@@ -302,13 +314,21 @@ def _run(master, prep, run_loop, settings):
             result.metadata["terminated_by"] = [c.name for i, c in enumerate(comps)
                                                 if prep.array[i].terminated]
         return result
+    failures = [(comps[int(err[0][q])], int(err[1][q]), int(err[2][q]), float(err[3][q]))
+                for q in range(int(r.n_err))]
+    done = [c for c, func, status, _h in failures if func == 3 and status == 2
+            and prep.array[index[c.name]].kind == 2 and _fmi2_terminated(c)]
+    if done and len(done) == len(failures):  # every failure was an FMU ending the run
+        result = Result(data[:, 0], columns, settings, TERMINATED, int(r.k), samples=sampled)
+        result.metadata["terminated_by"] = [c.name for c in done]
+        return result
     partial = Result(data[:, 0], columns, settings, "error", int(r.k), samples=sampled)
     errors = []
     t = float(r.t_err)
-    for q in range(int(r.n_err)):
-        c = comps[int(err[0][q])]
-        func, status, hq = int(err[1][q]), int(err[2][q]), float(err[3][q])
-        v = "fmi2" if prep.array[int(err[0][q])].kind == 2 else "fmi3"
+    for c, func, status, hq in failures:
+        if c in done:
+            continue
+        v = "fmi2" if prep.array[index[c.name]].kind == 2 else "fmi3"
         if func == 1:
             errors.append(c._fail(f"{v}Get", status))
         elif func == 2:

@@ -12,8 +12,9 @@
  * rates, latency or jitter), the row [t_k, outputs...] recorded, the stop signal and stop
  * condition checked, every (sampling) component stepped. An FMI call that returns discard,
  * error or fatal ends the run with what failed (a step's failures all collected); a doStep
- * that asks to terminate (FMI 3.0 terminateSimulation, FMI 2.0 discard with fmi2Terminated
- * true) ends it after that step, without a further row. */
+ * that asks to terminate (FMI 3.0 terminateSimulation) ends it after that step, without a
+ * further row; an FMI 2.0 doStep's discard ends it as a failure, which Python turns into
+ * the same end when fmi2GetBooleanStatus(fmi2Terminated) says so. */
 
 #include <math.h>
 #include <stdbool.h>
@@ -25,14 +26,11 @@ typedef int (*f2_get_real)(void *, const uint32_t *, size_t, double *);
 typedef int (*f2_get_int)(void *, const uint32_t *, size_t, int *);
 typedef int (*f2_set_real)(void *, const uint32_t *, size_t, const double *);
 typedef int (*f2_do_step)(void *, double, double, int);
-typedef int (*f2_get_bool_status)(void *, int, int *);
 typedef int (*f3_get_f64)(void *, const uint32_t *, size_t, double *, size_t);
 typedef int (*f3_get_i32)(void *, const uint32_t *, size_t, int32_t *, size_t);
 typedef int (*f3_get_bool)(void *, const uint32_t *, size_t, bool *, size_t);
 typedef int (*f3_set_f64)(void *, const uint32_t *, size_t, const double *, size_t);
 typedef int (*f3_do_step)(void *, double, double, bool, bool *, bool *, bool *, double *);
-
-#define FMI2_TERMINATED 3 /* fmi2StatusKind fmi2Terminated */
 
 enum { KIND_CONSTANT = 0, KIND_FMI2 = 2, KIND_FMI3 = 3 };
 enum { FUNC_GET = 1, FUNC_SET = 2, FUNC_STEP = 3, FUNC_EVENT = 4 };
@@ -41,7 +39,7 @@ enum { END_TIME = 0, END_SIGNAL = 1, END_CONDITION = 2, END_TERMINATED = 3, END_
 typedef struct {
     int32_t kind, n_real, n_int, n_bool;
     void *instance;
-    void *get_real, *get_int, *get_bool, *set_real, *do_step, *get_bool_status;
+    void *get_real, *get_int, *get_bool, *set_real, *do_step;
     const uint32_t *vr_real, *vr_int, *vr_bool;
     const double *constant; /* KIND_CONSTANT: its outputs */
     int32_t out_offset, n_out;
@@ -295,13 +293,7 @@ static int do_step(ctx *x, int i, double t, double h) {
     if (c->kind == KIND_FMI2) {
         int st = ((f2_do_step)c->do_step)(c->instance, t, h, 1);
         if (st <= 1) return 0;
-        if (st == 2 && c->get_bool_status) { /* discard: has it terminated? */
-            int term = 0;
-            int st2 = ((f2_get_bool_status)c->get_bool_status)(c->instance, FMI2_TERMINATED,
-                                                                &term);
-            if (st2 == 0 && term) return 1;
-        }
-        fail(x, i, FUNC_STEP, st, h);
+        fail(x, i, FUNC_STEP, st, h); /* a discard may be fmi2Terminated: Python asks */
         return -1;
     }
     bool event = false, term = false, early = false;

@@ -1,0 +1,196 @@
+"""The compiled exchange loop (cosim/fastloop.py, fmu_src/csrc/loop/fastloop.c) against the
+Python loop of Master.run on the same master: every recorded row, the end, the steps and
+the sample indices equal bit for bit (the same arithmetic in the same order), across
+schemes and timing features, FMI 2.0 and 3.0, mapped FMUs with gains and offsets, the
+stop signal and the stop condition, the floor flights and a failing FMU. pythonfmu FMUs
+keep the Python loop."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from entry_cosim import experiment as ex
+from entry_cosim import fastloop as fl
+from entry_cosim.component import FmuComponent
+from entry_cosim.errors import CosimulationError
+from entry_cosim.floor import ConstantSource, SystemFloorFlyer, floor_row
+from entry_cosim.master import Connection, Master, Settings
+
+pytestmark = pytest.mark.fmu
+
+ROOT = Path(__file__).resolve().parent.parent
+TIMINGS = {
+    "gauss-seidel": {},
+    "jacobi": {"scheme": "jacobi"},
+    "multi-rate": {"rates": {"controller": 5}},
+    "rate+latency+jitter": {"rates": {"controller": 5}, "latency": {"controller": 3},
+                            "jitter": {"controller": 0.2}, "jitter_seed": 7},
+    "jacobi+rate+latency+jitter": {"scheme": "jacobi", "rates": {"controller": 4},
+                                   "latency": {"controller": 4},
+                                   "jitter": {"controller": 0.1}},
+}
+
+
+def both_loops(master, settings, params):
+    """(Python loop's result, compiled loop's result) of one run on the same master."""
+    master.loop = "python"
+    try:
+        slow = master.run(settings, params)
+    finally:
+        master.loop = "auto"
+    fast = master.run(settings, params)
+    assert isinstance(master._compiled, fl._Prepared)  # the compiled loop ran it
+    return slow, fast
+
+
+def assert_same(a, b):
+    assert (a.ended_by, a.steps) == (b.ended_by, b.steps)
+    assert a.time.tobytes() == b.time.tobytes()
+    assert list(a.columns) == list(b.columns)
+    for k in a.columns:
+        assert a.columns[k].tobytes() == b.columns[k].tobytes(), k
+    assert {k: v.tolist() for k, v in a.samples.items()} == \
+        {k: v.tolist() for k, v in b.samples.items()}
+
+
+@pytest.fixture(scope="module")
+def native_masters(fmu_dir, native_plant_fmu, native_guidance_fmu, native_fmi3):
+    out = {}
+    for version, fmus in (("2.0", {"plant": native_plant_fmu, "controller": native_guidance_fmu}),
+                          ("3.0", native_fmi3)):
+        exp = ex.EntryExperiment(plant_fmu=fmus["plant"], controller_fmu=fmus["controller"],
+                                 fmus="native", plant_parameters={"density_factor": 1.1,
+                                                                  "cd_factor": 0.9})
+        master = ex.open_master(exp)
+        out[version] = (exp, master)
+    yield out
+    for _exp, master in out.values():
+        master.close()
+
+
+@pytest.mark.parametrize("timing", list(TIMINGS))
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_native_pair_same_bits_as_the_python_loop(native_masters, version, timing):
+    """The native pair through EntryPlantC's mapping (bank in degrees: gain 180/pi)."""
+    exp, master = native_masters[version]
+    assert {c.model_description.fmiVersion for c in master.components} == {version}
+    settings = replace(ex.run_settings(exp, master.system), **TIMINGS[timing])
+    slow, fast = both_loops(master, settings, ex.run_parameters(exp, master))
+    assert_same(slow, fast)
+    assert fast.ended_by == "stop-signal" and fast.steps > 2000
+    if "rates" in TIMINGS[timing]:
+        assert len(fast.samples["controller"]) < fast.steps / 3
+
+
+def test_native_pair_summary_through_the_experiment(native_masters, monkeypatch):
+    """ex.run (aliases, derived columns, summary) equal whichever loop flew it."""
+    exp, master = native_masters["2.0"]
+    fast = ex.run(exp, master=master).summary
+    monkeypatch.setenv("ENTRY_COSIM_LOOP", "python")
+    slow = ex.run(exp, master=master).summary
+    assert slow == fast
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_supplier_pair_gains_offsets_and_stop_condition(supplier, fmu_dir, scheme):
+    """Both supplier FMUs through their mappings (km/s, km, degrees: gains on every
+    connection), first with their Boolean stop signal, then with a stop condition the master
+    evaluates and an end the experiment interpolates to the crossing."""
+    from entry_cosim.mapping import load_mapping, parse_mapping
+
+    plant_map = ROOT / "examples" / "SupplierPlant.mapping.toml"
+    m = load_mapping(plant_map)
+    cond = parse_mapping({"role": "plant", "stop_when": "velocity <= 503",
+                          "variables": {k: v.name for k, v in m.variables.items()
+                                        if k != "termination"}}, "cond")
+    for mapping, params in ((plant_map, {}), (cond, {"trigger_velocity": 300.0})):
+        exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=mapping,
+                                 controller_fmu=supplier[1], scheme=scheme,
+                                 controller_mapping=ROOT / "examples"
+                                 / "SupplierGuidance.mapping.toml", plant_parameters=params)
+        master = ex.open_master(exp)
+        try:
+            assert any(not c.is_identity for c in master.connections)
+            settings = ex.run_settings(exp, master.system)
+            slow, fast = both_loops(master, settings, ex.run_parameters(exp, master))
+            assert_same(slow, fast)
+            want = "stop-condition" if mapping is cond else "stop-signal"
+            assert fast.ended_by == want
+            summary = ex.run(exp, master=master).summary
+            master.loop = "python"
+            assert ex.run(exp, master=master).summary == summary
+            if mapping is cond:
+                assert summary["end_located_by"] == "communication-point"
+                assert summary["final_velocity_mps"] == pytest.approx(503.0, abs=1e-9)
+        finally:
+            master.close()
+
+
+def test_floor_flights_same_row(fmu_dir, native_plant_fmu):
+    """The floor flights (a constant source and the plant, 1 s steps) on the compiled loop."""
+    from entry_cosim.loop import describe
+
+    exp = ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native")
+    system = describe(exp)
+    flyer = SystemFloorFlyer(system, exp)
+    try:
+        draw = {"density_factor": 0.85, "cd_factor": 1.2, "mass_factor": 1.03}
+        args = (draw, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE, ex.reference().final_drag,
+                9354.5)
+        fast = floor_row(flyer, *args)
+        assert isinstance(flyer.master._compiled, fl._Prepared)
+        flyer.master.loop = "python"
+        slow = floor_row(flyer, *args)
+        assert fast == slow and isinstance(fast["floor_km"], float)
+    finally:
+        flyer.close()
+        system.cleanup()
+
+
+def test_failing_fmu_same_error_and_partial_result(native_plant_fmu):
+    """A bank command that the gain makes infinite: the plant's doStep fails; both loops
+    raise the same error (the FMU's message) with the same partial record."""
+    plant = FmuComponent("plant", native_plant_fmu)
+    master = Master([ConstantSource("command", {"bank": 1e308}), plant],
+                    [Connection("command", "bank", "plant", "bank_cmd_deg", gain=10.0)])
+    try:
+        errs = []
+        for loop in ("python", "auto"):
+            master.loop = loop
+            with pytest.raises(CosimulationError) as info:
+                master.run(Settings(comm_step=0.5, stop_time=100.0))
+            errs.append(info.value)
+        assert isinstance(master._compiled, fl._Prepared)
+        slow, fast = errs
+        assert str(slow) == str(fast) and "non-finite input" in str(fast)
+        assert_same(slow.partial, fast.partial)
+        assert fast.partial.ended_by == "error" and len(fast.partial.time) == 1
+    finally:
+        master.close()
+
+
+def test_pythonfmu_pair_keeps_the_python_loop_and_says_so_once(loop, caplog, monkeypatch):
+    monkeypatch.setattr(fl, "_SAID", set())
+    loop._compiled = None
+    settings = Settings(comm_step=0.5, stop_time=2.0)
+    with caplog.at_level(logging.INFO, logger="entry_cosim.fastloop"):
+        loop.run(settings)
+        loop._compiled = None
+        loop.run(settings)
+    said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.fastloop"]
+    assert len(said) == 1 and "pythonfmu" in said[0]
+    assert loop._compiled is False
+
+
+def test_library_is_cached_by_its_source(tmp_path, monkeypatch):
+    monkeypatch.setenv("ENTRY_COSIM_CACHE", str(tmp_path))
+    path = fl.build_library()
+    assert path.parent == tmp_path and path.stat().st_size > 0
+    mtime = path.stat().st_mtime_ns
+    assert fl.build_library() == path and path.stat().st_mtime_ns == mtime
+    assert np.all([p.suffix == ".so" for p in tmp_path.iterdir()])
