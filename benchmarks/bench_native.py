@@ -1,19 +1,27 @@
-"""Benchmark: the native pair (EntryPlantC + DragGuidanceC, C) against the Python pair and the
-monolithic solve_ivp closed loop, all ratios measured in one run of this script:
+"""Benchmark: our master on the native pair (EntryPlantC + DragGuidanceC, C) with its compiled
+exchange loop and with its Python loop, against the plain C master (examples/c_importer/
+fly_loop.c), the Ecos engine (ecospy) on the same exported SSP, the Python pair and the
+monolithic solve_ivp closed loop; every ratio measured in one run of this script:
 
-1. one nominal flight (observer, h = 0.1 s, Gauss-Seidel) through our master, native pair
-   and Python pair, and one solve_ivp (RK45, rtol 1e-6) of the loop as a single ODE, timed
-   alternately (`--repeats`, medians; loading not timed). Target: native / ODE <= 0.2.
-2. the C master of examples/c_importer/fly_loop.c: mean wall time per flight over
-   `--flights` flights (dispersed case, the instances reset between flights). Target: <= 10 ms.
-3. the Monte Carlo campaign (Table 2, `--runs` runs, seed 0) on a 2-worker Dask
-   LocalCluster with each pair; wall time from the call to the last row, cluster start
-   included. Target: native / Python <= 0.25.
-4. a profile (cProfile) of native-pair flights through our master: where the time goes.
+1. per flight (h = 0.1 s, loading not timed, medians of `--repeats` alternating runs): our
+   master's compiled loop and Python loop, native pair; the Python pair; one solve_ivp (RK45,
+   rtol 1e-6); the C master (mean over `--flights`, instances reset between flights); Ecos,
+   one `step(n)` per flight on the SSP that `export-ssp --fmus native` writes, against our
+   master flying that SSP with Ecos's scheme (Jacobi). Targets: compiled loop <= 2x the C
+   master and <= 0.5x Ecos; native / ODE <= 0.2.
+2. the Monte Carlo campaign (Table 2, `--runs` runs, seed 0, with its floor flights: 3 flights
+   a run) on a 2-worker Dask LocalCluster, wall time from the call to the last row, cluster
+   start included: native pair (compiled loop, also on 1 worker for the scaling; Python
+   loop), Python pair; against 3 x `--runs` flights of the C master and of Ecos, spread over
+   2 processes. Targets: native campaign <= 4x the C master's flights; 1 -> 2 workers >= 1.8x;
+   native / Python pair <= 0.25.
+3. a profile (cProfile) of native-pair flights through our master: where the time goes.
 
     python benchmarks/bench_native.py [--repeats 7] [--flights 200] [--runs 1000]
-                                      [--update-readme]
+                                      [--no-python-campaign] [--update-readme]
     python benchmarks/bench_native.py --from-results   # README block from the JSON
+
+Ecos needs `pip install entry-cosim[benchmark]` (ecospy, tbb); without it its rows are blank.
 """
 
 from __future__ import annotations
@@ -40,6 +48,7 @@ from readme_block import update_readme  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
+from entry_cosim.fastloop import _Prepared  # noqa: E402
 from entry_cosim.fmu_src.native import compiler, fmi_headers  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
@@ -47,33 +56,41 @@ MARK = "bench:native"
 PROGRAM = ROOT / "examples" / "c_importer" / "fly_loop.c"
 
 
-def flights(args):
+def flights(args, ssp):
     py_exp = ex.EntryExperiment(fmu_dir=args.fmu_dir)
     nat_exp = ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus="native")
-    py, nat = ex.open_master(py_exp), ex.open_master(nat_exp)
+    ssp_exp = ex.EntryExperiment(ssp=ssp, scheme="jacobi")
+    py, nat, slow, on_ssp = (ex.open_master(e) for e in (py_exp, nat_exp, nat_exp, ssp_exp))
+    slow.loop = "python"
     # each master with its system's stop signal and its FMUs' parameter names
     py_settings, py_params = ex.run_settings(py_exp, py.system), ex.run_parameters(py_exp, py)
     settings, params = ex.run_settings(nat_exp, nat.system), ex.run_parameters(nat_exp, nat)
+    ssp_settings = ex.run_settings(ssp_exp, on_ssp.system)
+    ssp_params = ex.run_parameters(ssp_exp, on_ssp)
     ref = ReferenceProfile.load()
     jobs = {"native": lambda: nat.run(settings, params),
+            "native_python_loop": lambda: slow.run(settings, params),
+            "ssp_jacobi": lambda: on_ssp.run(ssp_settings, ssp_params),
             "python": lambda: py.run(py_settings, py_params),
             "ode": lambda: continuous_loop(reference=ref, rtol=1e-6)}
     for f in jobs.values():  # warm-up
         f()
+    assert all(isinstance(m._compiled, _Prepared) for m in (nat, on_ssp))  # compiled loop
     times = {k: [] for k in jobs}
     for _ in range(args.repeats):
         for k, f in jobs.items():
             t = time.perf_counter()
             f()
             times[k].append(time.perf_counter() - t)
+    ssp_steps = on_ssp.run(ssp_settings, ssp_params).steps
     prof = cProfile.Profile()
     prof.enable()
-    for _ in range(5):
+    for _ in range(20):
         res = nat.run(settings, params)
     prof.disable()
-    py.close()
-    nat.close()
-    return {k: statistics.median(v) for k, v in times.items()}, res, prof
+    for m in (py, nat, slow, on_ssp):
+        ex.close_master(m)
+    return {k: statistics.median(v) for k, v in times.items()}, res, prof, ssp_steps
 
 
 def profile_summary(prof) -> list[tuple[str, float]]:
@@ -85,7 +102,19 @@ def profile_summary(prof) -> list[tuple[str, float]]:
     return [(name, t / total) for t, name in rows[:8]]
 
 
-def c_program(args):
+def _parallel(commands) -> float:
+    """Wall time of the commands run side by side (one process each)."""
+    t = time.perf_counter()
+    procs = [subprocess.Popen(c, stdout=subprocess.PIPE, text=True) for c in commands]
+    outs = [p.communicate()[0] for p in procs]
+    wall = time.perf_counter() - t
+    if any(p.returncode for p in procs):
+        raise RuntimeError(f"a benchmark process failed: {outs}")
+    return wall
+
+
+def c_program(args, flights_total):
+    """(seconds per flight, wall time of flights_total flights over 2 processes)."""
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         exe = tmp / "fly_loop"
@@ -97,46 +126,150 @@ def c_program(args):
             with zipfile.ZipFile(args.fmu_dir / f"{name}.fmu") as z:
                 z.extractall(tmp / name)
             dirs.append(str(tmp / name))
-        out = subprocess.run(["env", "-i", str(exe), *dirs, "0.1", "1.1", "0.9",
-                              str(args.flights)], capture_output=True, text=True, check=True)
+        cmd = ["env", "-i", str(exe), *dirs, "0.1", "1.1", "0.9"]
+        out = subprocess.run([*cmd, str(args.flights)], capture_output=True, text=True,
+                             check=True)
+        wall = _parallel([[*cmd, str(n)] for n in _halves(flights_total)]) if flights_total \
+            else float("nan")
     values = dict(line.split() for line in out.stdout.splitlines())
-    return float(values["seconds_per_flight"])
+    return float(values["seconds_per_flight"]), wall
 
 
-def campaigns(args):
-    walls = {}
-    for fmus in ("python", "native"):
+def _halves(n):
+    return [n - n // 2, n // 2]
+
+
+ECOS = r"""
+import ctypes, statistics, sys, time
+ctypes.CDLL(sys.argv[1])
+from ecospy import EcosSimulation
+sim = EcosSimulation(ssp_path=sys.argv[2], step_size=0.1)
+steps, flights = int(sys.argv[3]), int(sys.argv[4])
+times = []
+for i in range(flights):
+    t = time.perf_counter()
+    if i:
+        sim.reset()
+    sim.init()
+    sim.step(steps)
+    times.append(time.perf_counter() - t)
+print("median", statistics.median(times[1:] or times))
+print("downrange", sim.get_real("plant::downrange"))
+"""
+
+
+def tbb_library() -> str | None:
+    """libtbb.so.12 of this environment (the tbb package puts it in the prefix's lib/)."""
+    import sysconfig  # noqa: PLC0415
+
+    for d in (Path(sys.prefix) / "lib", Path(sys.base_prefix) / "lib",
+              Path(sysconfig.get_config_var("LIBDIR") or "/nonexistent")):
+        if (d / "libtbb.so.12").exists():
+            return str(d / "libtbb.so.12")
+    return None
+
+
+def ecos(args, ssp, steps, flights_total):
+    """(seconds per flight (median), wall time of flights_total flights over 2 processes), or
+    NaNs without ecospy/tbb."""
+    tbb = tbb_library()
+    try:
+        import importlib.util  # noqa: PLC0415
+
+        have = tbb is not None and importlib.util.find_spec("ecospy") is not None
+    except ImportError:
+        have = False
+    if not have:
+        print("ecospy or tbb is not installed: no Ecos rows", file=sys.stderr)
+        return float("nan"), float("nan")
+    cmd = [sys.executable, "-c", ECOS, tbb, str(ssp), str(steps)]
+    out = subprocess.run([*cmd, str(max(3, args.repeats))], capture_output=True, text=True,
+                         check=True).stdout
+    per_flight = float(dict(line.split() for line in out.splitlines()
+                            if line.startswith(("median", "downrange")))["median"])
+    wall = _parallel([[*cmd, str(n)] for n in _halves(flights_total)]) if flights_total \
+        else float("nan")
+    return per_flight, wall
+
+
+def campaign(args, fmus, workers, loop="auto"):
+    if loop == "python":
+        os.environ["ENTRY_COSIM_LOOP"] = "python"  # the workers inherit it
+    try:
         with tempfile.TemporaryDirectory() as tmp:
             cfg = mc.CampaignConfig(runs=args.runs, seed=0, dispersions=mc.TABLE_2,
                                     base=ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus=fmus))
             t = time.perf_counter()
-            res = mc.run_campaign(cfg, tmp, workers=2, progress=False, plots=False)
-            walls[fmus] = time.perf_counter() - t
+            res = mc.run_campaign(cfg, tmp, workers=workers, progress=False, plots=False)
+            wall = time.perf_counter() - t
             assert res.summary["runs"] == args.runs
-    return walls
+            rows = (Path(tmp) / "runs.csv").read_text()
+    finally:
+        os.environ.pop("ENTRY_COSIM_LOOP", None)
+    return wall, rows
+
+
+def campaigns(args):
+    walls, rows = {}, {}
+    keys = [("native", 2, "auto"), ("native", 1, "auto"), ("native", 2, "python")]
+    if args.python_campaign:
+        keys.append(("python", 2, "auto"))
+    for fmus, workers, loop in keys:
+        key = f"{fmus}_{workers}w" + ("_python_loop" if loop == "python" else "")
+        walls[key], rows[key] = campaign(args, fmus, workers, loop)
+        print(f"campaign {key}: {walls[key]:.1f} s", flush=True)
+    same = sorted(rows["native_2w"].splitlines()) == sorted(rows["native_1w"].splitlines()) \
+        == sorted(rows["native_2w_python_loop"].splitlines())
+    return walls, same
 
 
 def render(out: dict) -> str:
-    med = {"ode": out["ode_median_s"], "python": out["python_median_s"],
-           "native": out["native_median_s"]}
-    walls = {"python": out["mc_python_wall_s"], "native": out["mc_native_wall_s"]}
-    runs, per_flight = out["mc_runs"], out["c_program_s_per_flight"]
+    f = out["flight_s"]
+    c, e = out["c_program_s_per_flight"], out["ecos_s_per_flight"]
+    w = out["campaign_s"]
+    runs, n3 = out["mc_runs"], 3 * out["mc_runs"]
+    cw, ew = out["c_program_campaign_s"], out["ecos_campaign_s"]
+    nat = f["native"]
+
+    def ms(x):
+        return f"{x * 1e3:.2f} ms"
+
+    def ratio(a, b, digits=2):
+        return "" if not (a == a and b == b) else f"{a / b:.{digits}f}"
+
     table = (
-        "| run | wall time | ratio | target |\n"
+        "| per flight (native pair unless said, h = 0.1 s) | wall time | ratio | target |\n"
         "|---|---|---|---|\n"
-        f"| solve_ivp RK45 rtol 1e-6, one ODE (nominal) | {med['ode']:.3f} s | 1 | |\n"
-        f"| our master, Python pair, h = 0.1 s | {med['python']:.3f} s | "
-        f"{med['python'] / med['ode']:.2f} × ODE | |\n"
-        f"| our master, native pair, h = 0.1 s | {med['native']:.4f} s | "
-        f"**{med['native'] / med['ode']:.3f} × ODE** | ≤ 0.2 |\n"
-        f"| C master (fly_loop.c), native pair, per flight | {per_flight * 1e3:.2f} ms | | "
-        "≤ 10 ms |\n"
-        f"| Monte Carlo, {runs} runs, 2 workers, Python pair | {walls['python']:.1f} s | | |\n"
-        f"| Monte Carlo, {runs} runs, 2 workers, native pair | {walls['native']:.1f} s | "
-        f"**{walls['native'] / walls['python']:.3f} × Python** | ≤ 0.25 |\n")
-    table += ("\nWhere the native pair's time goes through our master (cProfile, own time): "
-              + ", ".join(f"{name} {share:.0%}" for name, share in out["profile_native_master"][:5])
-              + ".\n")
+        f"| C master (fly_loop.c), Gauss-Seidel | {ms(c)} | 1 | |\n"
+        f"| **our master, compiled loop**, Gauss-Seidel | {ms(nat)} | "
+        f"**{ratio(nat, c)} × C** | ≤ 2 |\n"
+        f"| our master, Python loop, Gauss-Seidel | {ms(f['native_python_loop'])} | "
+        f"{ratio(f['native_python_loop'], c, 1)} × C | |\n"
+        f"| Ecos (ecospy), the exported SSP, one step({out['ssp_steps']}), Jacobi | {ms(e)} | "
+        f"{ratio(e, c)} × C | |\n"
+        f"| **our master, compiled loop, the same SSP, Jacobi** | {ms(f['ssp_jacobi'])} | "
+        f"**{ratio(f['ssp_jacobi'], e)} × Ecos** | ≤ 0.5 |\n"
+        f"| our master, Python pair | {ms(f['python'])} | {ratio(f['python'], c, 0)} × C | |\n"
+        f"| solve_ivp RK45 rtol 1e-6, one ODE (nominal) | {ms(f['ode'])} | "
+        f"native {ratio(nat, f['ode'], 3)} × ODE | ≤ 0.2 |\n"
+        f"\n| {runs}-run campaign with the floor ({n3} flights), cluster start included "
+        "| wall time | ratio | target |\n|---|---|---|---|\n"
+        f"| C master, {n3} flights over 2 processes | {cw:.2f} s | 1 | |\n"
+        f"| Ecos, {n3} flights over 2 processes | {ew:.2f} s | {ratio(ew, cw, 1)} × C | |\n"
+        f"| **our master, compiled loop, 2 workers** | {w['native_2w']:.1f} s | "
+        f"**{ratio(w['native_2w'], cw, 1)} × C** | ≤ 4 |\n"
+        f"| our master, compiled loop, 1 worker | {w['native_1w']:.1f} s | **scaling 1 → 2: "
+        f"{ratio(w['native_1w'], w['native_2w'])}×** | ≥ 1.8 |\n"
+        f"| our master, Python loop, 2 workers | {w['native_2w_python_loop']:.1f} s | "
+        f"{ratio(w['native_2w_python_loop'], cw, 1)} × C | |\n")
+    if "python_2w" in w:
+        table += (f"| our master, Python pair, 2 workers | {w['python_2w']:.1f} s | native "
+                  f"{ratio(w['native_2w'], w['python_2w'], 3)} × Python | ≤ 0.25 |\n")
+    table += (f"\nRows of the native campaigns identical (1 or 2 workers, compiled or Python "
+              f"loop): {out['campaign_rows_identical']}. Load average during the run: "
+              f"{out['load_average']}. Where a compiled-loop flight's time goes (cProfile, own "
+              "time): " + ", ".join(f"{name} {share:.0%}" for name, share
+                                    in out["profile_native_master"][:4]) + ".\n")
     return table
 
 
@@ -145,11 +278,14 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--flights", type=int, default=200)
     ap.add_argument("--runs", type=int, default=1000)
+    ap.add_argument("--no-python-campaign", dest="python_campaign", action="store_false",
+                    help="leave out the Python pair's campaign (the longest part)")
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--update-readme", action="store_true")
     ap.add_argument("--from-results", action="store_true",
                     help="measure nothing: write the README block from results_native.json")
     args = ap.parse_args()
+    args.fmu_dir = args.fmu_dir.resolve()
     results = ROOT / "benchmarks" / "results_native.json"
     if args.from_results:
         table = render(json.loads(results.read_text()))
@@ -158,18 +294,30 @@ def main() -> int:
 
     ex.ensure_fmus(args.fmu_dir)
     ex.ensure_fmus(args.fmu_dir, fmus="native")
-    med, res, prof = flights(args)
-    per_flight = c_program(args)
-    walls = campaigns(args) if args.runs > 0 else {"python": float("nan"), "native": float("nan")}
+    load0 = f"{os.getloadavg()[0]:.1f}"
+    with tempfile.TemporaryDirectory() as tmp:
+        ssp = Path(tmp) / "native.ssp"
+        subprocess.run([sys.executable, "-m", "entry_cosim.cli", "export-ssp", str(ssp),
+                        "--fmus", "native", "--fmu-dir", str(args.fmu_dir)], check=True,
+                       capture_output=True)
+        med, res, prof, ssp_steps = flights(args, ssp)
+        per_flight, c_wall = c_program(args, 3 * args.runs)
+        ecos_flight, ecos_wall = ecos(args, ssp, ssp_steps, 3 * args.runs)
+    walls, same = campaigns(args) if args.runs > 0 else ({}, None)
     out = {
-        "native_median_s": med["native"], "python_median_s": med["python"],
-        "ode_median_s": med["ode"], "ratio_native_over_ode": med["native"] / med["ode"],
-        "ratio_python_over_ode": med["python"] / med["ode"],
-        "native_steps": res.steps, "c_program_s_per_flight": per_flight,
-        "c_program_flights": args.flights, "mc_runs": args.runs,
-        "mc_python_wall_s": walls["python"], "mc_native_wall_s": walls["native"],
-        "ratio_mc_native_over_python": walls["native"] / walls["python"],
+        "flight_s": med, "native_steps": res.steps, "ssp_steps": ssp_steps,
+        "c_program_s_per_flight": per_flight, "c_program_flights": args.flights,
+        "ecos_s_per_flight": ecos_flight,
+        "ratio_native_over_c": med["native"] / per_flight,
+        "ratio_native_ssp_over_ecos": med["ssp_jacobi"] / ecos_flight,
+        "ratio_native_over_ode": med["native"] / med["ode"],
+        "mc_runs": args.runs, "campaign_s": walls, "campaign_rows_identical": same,
+        "c_program_campaign_s": c_wall, "ecos_campaign_s": ecos_wall,
+        "ratio_campaign_over_c": walls.get("native_2w", float("nan")) / c_wall,
+        "scaling_1_to_2": walls.get("native_1w", float("nan"))
+        / walls.get("native_2w", float("nan")),
         "profile_native_master": profile_summary(prof), "repeats": args.repeats,
+        "load_average": f"{load0} at the start, {os.getloadavg()[0]:.1f} at the end",
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                    f"Python {platform.python_version()}",
     }

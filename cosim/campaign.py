@@ -271,9 +271,11 @@ def _master_for(exp: ex.EntryExperiment):
     return master
 
 
-def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None = None) -> dict:
-    """Fly run i and return its CSV row (never raises for a failing flight)."""
-    values = config.draw(i)
+def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None = None,
+        values: dict | None = None) -> dict:
+    """Fly run i and return its CSV row (never raises for a failing flight); values: its
+    draw, when the caller has it already."""
+    values = config.draw(i) if values is None else values
     row = {"run": i, **values}
     exp = exp_override or config.run_experiment(values)
     try:
@@ -351,7 +353,16 @@ def _fly_task(config_json: str, i: int, _unused=None) -> dict:
     return fly(config, i, on_worker(config.run_experiment(config.draw(i))))
 
 
-NATIVE_BATCH = 8  # runs per Dask task for the native pair
+NATIVE_BATCH = 8  # the fewest runs per Dask task for the native pair
+MAX_BATCH = 256  # the most (a task of ~5 s on the compiled loop)
+
+
+def batch_size(runs: int) -> int:
+    """Runs per Dask task for a campaign of `runs` native runs: about 48 tasks (a Dask task
+    costs ~10 ms of scheduler and client time on this machine, a compiled-loop run with its
+    floor flights ~20 ms), so the per-task cost stays near 2 % while the last tasks still
+    balance over the workers; between NATIVE_BATCH and MAX_BATCH."""
+    return min(MAX_BATCH, max(NATIVE_BATCH, runs // 48))
 
 
 def _fly_batch_task(config_json: str, ids: tuple, _unused=None) -> list[dict]:
@@ -361,7 +372,8 @@ def _fly_batch_task(config_json: str, ids: tuple, _unused=None) -> list[dict]:
     for i in ids:
         if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
             os._exit(70)
-        rows.append(fly(config, i, on_worker(config.run_experiment(config.draw(i)))))
+        values = config.draw(i)
+        rows.append(fly(config, i, on_worker(config.run_experiment(values)), values))
     return rows
 
 
@@ -623,10 +635,11 @@ def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
                 "status": "failed", "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
 
     if base.fmus == "native" and base.ssp is None and len(todo) > 1:
-        # A native run takes ~25 ms, about a scheduler round trip: fly NATIVE_BATCH runs per
-        # task. A batch that fails as a task (it killed its worker twice) is flown again run
-        # by run below, so a run that kills its worker still takes no other run with it.
-        batches = [tuple(todo[k:k + NATIVE_BATCH]) for k in range(0, len(todo), NATIVE_BATCH)]
+        # A native run takes ~20 ms, about two scheduler round trips: fly batch_size() runs
+        # per task. A batch that fails as a task (it killed its worker twice) is flown again
+        # run by run below, so a run that kills its worker still takes no other run with it.
+        size = batch_size(len(todo))
+        batches = [tuple(todo[k:k + size]) for k in range(0, len(todo), size)]
         retry: list[int] = []
 
         def record_batch(rows):

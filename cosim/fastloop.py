@@ -303,7 +303,7 @@ def _run(master, prep, run_loop, settings):
     if run_loop(ctypes.byref(r), prep.array) != 0:
         raise MemoryError("the compiled exchange loop could not allocate its buffers")
     m = int(r.n_rows)
-    data = rows[:m] if 2 * m > n_max else rows[:m].copy()
+    data = rows[:m]  # the pages past row m were never touched: they take no memory
     columns = {name: data[:, i + 1] for i, name in enumerate(prep.names)}
     sampled = {name: buf[:prep.array[index[name]].n_samples] for name, buf in samples.items()}
     sampled = {name: ks[ks < m] for name, ks in sampled.items()}
