@@ -36,7 +36,6 @@ import numpy as np
 from .errors import ComponentError, CosimulationError
 
 LOG = logging.getLogger("entry_cosim.fastloop")
-SOURCE = Path(__file__).resolve().parent.parent / "fmu_src" / "csrc" / "loop" / "fastloop.c"
 FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-shared", "-fPIC")
 TERMINATED = "fmu-terminated"  # ended_by when an FMU asked to end the simulation
 _ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
@@ -86,8 +85,15 @@ def cache_dir() -> Path:
     return Path(os.environ.get("ENTRY_COSIM_CACHE") or Path.home() / ".cache" / "entry-cosim")
 
 
+def source() -> Path:
+    """fastloop.c, package data of entry_cosim.fmu_src (installed or in the repository)."""
+    from . import fmu_src  # noqa: PLC0415
+
+    return Path(fmu_src.__file__).resolve().parent / "csrc" / "loop" / "fastloop.c"
+
+
 def library_path() -> Path:
-    digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(FLAGS).encode()).hexdigest()[:16]
+    digest = hashlib.sha256(source().read_bytes() + " ".join(FLAGS).encode()).hexdigest()[:16]
     return cache_dir() / f"libentry_fastloop-{digest}.so"
 
 
@@ -102,10 +108,10 @@ def build_library(force: bool = False) -> Path:
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=out.parent)
     os.close(fd)
     try:
-        proc = subprocess.run([compiler(), *FLAGS, str(SOURCE), "-o", tmp, "-lm"],
+        proc = subprocess.run([compiler(), *FLAGS, str(source()), "-o", tmp, "-lm"],
                               check=False, capture_output=True, text=True)
         if proc.returncode != 0:
-            raise RuntimeError(f"compiling {SOURCE.name} failed: {proc.stderr.strip()[:400]}")
+            raise RuntimeError(f"compiling {source().name} failed: {proc.stderr.strip()[:400]}")
         os.replace(tmp, out)
     finally:
         if os.path.exists(tmp):

@@ -1,0 +1,95 @@
+"""Benchmark: a large campaign of the native pair on a 2-worker Dask LocalCluster (compiled
+loop, Table 2 dispersions, with the floor flights): wall time, runs per second, peak memory
+of the client process (which also hosts the LocalCluster's scheduler) and of each worker,
+the size of runs.csv, and the number of Dask tasks; written to results_scale.json and the
+README block `bench:scale`.
+
+    python benchmarks/bench_scale.py [--runs 10000] [--update-readme]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from readme_block import update_readme  # noqa: E402
+
+from entry_cosim import campaign as mc  # noqa: E402
+from entry_cosim import experiment as ex  # noqa: E402
+
+MARK = "bench:scale"
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+
+
+def render(out: dict) -> str:
+    workers = ", ".join(f"{m:.0f} MB" for m in out["worker_peak_rss_mb"])
+    return (
+        f"| {out['runs']} runs, 2 workers, floor on | |\n|---|---|\n"
+        f"| wall time (cluster start included) | {out['wall_s']:.1f} s |\n"
+        f"| runs per second | {out['runs_per_s']:.1f} |\n"
+        f"| Dask tasks ({out['batch']} runs each) | {out['tasks']} |\n"
+        f"| peak memory, client (and scheduler) | {out['client_peak_rss_mb']:.0f} MB |\n"
+        f"| peak memory, each worker | {workers} |\n"
+        f"| runs.csv | {out['runs_csv_mb']:.2f} MB ({out['bytes_per_row']:.0f} bytes a row) |\n"
+        f"| load average (1 min) at the start, at the end | {out['load_average']} |\n")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=10_000)
+    ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
+    ap.add_argument("--update-readme", action="store_true")
+    args = ap.parse_args()
+    from distributed import Client, LocalCluster  # noqa: PLC0415
+
+    fmu_dir = args.fmu_dir.resolve()
+    ex.ensure_fmus(fmu_dir, fmus="native")
+    config = mc.CampaignConfig(runs=args.runs, seed=0, dispersions=mc.TABLE_2,
+                               base=ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
+    load0 = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+        try:
+            res = mc.run_campaign(config, tmp, client=client, progress=False, plots=False)
+            wall = time.perf_counter() - t
+            peaks = client.run(_peak_rss_mb)
+        finally:
+            client.close()
+            cluster.close()
+        size = (Path(tmp) / "runs.csv").stat().st_size
+    batch = mc.batch_size(args.runs)
+    out = {"runs": args.runs, "ok": res.summary["ok"], "wall_s": wall,
+           "runs_per_s": args.runs / wall, "batch": batch, "tasks": -(-args.runs // batch),
+           "client_peak_rss_mb": _peak_rss_mb(),
+           "worker_peak_rss_mb": sorted(peaks.values()), "runs_csv_mb": size / 1e6,
+           "bytes_per_row": size / args.runs,
+           "load_average": f"{load0:.1f}, {os.getloadavg()[0]:.1f}",
+           "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
+                      f"Python {platform.python_version()}"}
+    (ROOT / "benchmarks" / "results_scale.json").write_text(json.dumps(out, indent=2) + "\n")
+    table = render(out)
+    print(table)
+    if args.update_readme and not update_readme(MARK, table):
+        return 1
+    sys.stdout.flush()
+    os._exit(0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
