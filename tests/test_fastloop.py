@@ -194,3 +194,69 @@ def test_library_is_cached_by_its_source(tmp_path, monkeypatch):
     mtime = path.stat().st_mtime_ns
     assert fl.build_library() == path and path.stat().st_mtime_ns == mtime
     assert np.all([p.suffix == ".so" for p in tmp_path.iterdir()])
+
+
+def _fake_fmu(version: int, terminated: bool):
+    """An FMU of ctypes callbacks for the C loop alone (the master's logic in isolation):
+    one Real output y = the time reached; its step to t >= 1 s asks to end the simulation
+    (FMI 3.0: terminateSimulation; FMI 2.0: discard, then fmi2Terminated = `terminated`)."""
+    import ctypes
+    from types import SimpleNamespace
+
+    c_int, c_double, p = ctypes.c_int, ctypes.c_double, ctypes.c_void_p
+    state = {"t": 0.0}
+    b = ctypes.POINTER(ctypes.c_bool)
+
+    def get(inst, vrs, n, vals, *rest):
+        ctypes.cast(vals, ctypes.POINTER(c_double))[0] = state["t"]
+        return 0
+
+    def step2(inst, t, h, flag):
+        state["t"] = t + h
+        return 2 if t + h >= 1.0 - 1e-9 else 0
+
+    def step3(inst, t, h, flag, event, term, early, last):
+        state["t"] = t + h
+        term[0] = t + h >= 1.0 - 1e-9
+        return 0
+
+    def status(inst, kind, value):
+        value[0] = int(terminated and kind == 3)
+        return 0
+
+    getter = (ctypes.CFUNCTYPE(c_int, p, p, ctypes.c_size_t, p) if version == 2 else
+              ctypes.CFUNCTYPE(c_int, p, p, ctypes.c_size_t, p, ctypes.c_size_t))(get)
+    stepper = (ctypes.CFUNCTYPE(c_int, p, c_double, c_double, c_int)(step2) if version == 2
+               else ctypes.CFUNCTYPE(c_int, p, c_double, c_double, ctypes.c_bool, b, b, b,
+                                     ctypes.POINTER(c_double))(step3))
+    status_f = ctypes.CFUNCTYPE(c_int, p, c_int, ctypes.POINTER(c_int))(status)
+    array = (fl._Comp * 1)()
+    vr = (ctypes.c_uint32 * 1)(0)
+    s = array[0]
+    s.kind, s.n_real, s.n_out, s.instance = version, 1, 1, 1
+    s.vr_real = ctypes.addressof(vr)
+    s.get_real = ctypes.cast(getter, p).value
+    s.do_step = ctypes.cast(stepper, p).value
+    comp = SimpleNamespace(name="fake", output_names=("y",), messages=[], _component=1,
+                           _fmu=SimpleNamespace(dll={"fmi2GetBooleanStatus": status_f}),
+                           _fail=lambda f, st: RuntimeError(f"fake {f} {st}"))
+    prep = SimpleNamespace(array=array, offsets=[0, 1], n_cols=1, names=["fake.y"],
+                           constants=[], keep=[vr, getter, stepper, status_f])
+    return SimpleNamespace(components=[comp]), prep
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_an_fmu_asking_to_terminate_ends_the_run_after_that_step(version):
+    master, prep = _fake_fmu(version, terminated=True)
+    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0))
+    assert res.ended_by == fl.TERMINATED and res.metadata["terminated_by"] == ["fake"]
+    # the step from t_9 = 0.9 s asked: rows t_0..t_9, no row after the request
+    assert res.steps == 9 and res.time.tolist() == [k * 0.1 for k in range(10)]
+    assert res["fake.y"][-1] == pytest.approx(0.9)
+
+
+def test_an_fmi2_discard_that_is_not_termination_stays_a_failure():
+    master, prep = _fake_fmu(2, terminated=False)
+    with pytest.raises(CosimulationError, match="fmi2DoStep") as info:
+        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0))
+    assert len(info.value.partial.time) == 10 and info.value.time == pytest.approx(0.9)
