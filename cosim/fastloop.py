@@ -152,6 +152,7 @@ class _Prepared:
         self.n_cols = self.offsets[-1]
         self.array = (_Comp * len(comps))()
         self.constants = []
+        self.fmus = [(i, c) for i, (c, kind) in enumerate(zip(comps, kinds)) if kind]
         for i, (c, kind) in enumerate(zip(comps, kinds)):
             s = self.array[i]
             s.kind, s.out_offset, s.n_out = kind, self.offsets[i], len(c.output_names)
@@ -253,6 +254,11 @@ def run_compiled(master, settings):
         prep = master._compiled = _Prepared(master, kinds)
     elif prep is False:
         return None
+    elif any(getattr(c, "_fmu", True) is None for c in master.components):
+        return None  # a component was closed: the Python loop reports it as it does
+    elif any(prep.array[i].instance != c._component for i, c in prep.fmus):
+        prep = master._compiled = _Prepared(master, [prep.array[i].kind
+                                                     for i in range(len(master.components))])
     run_loop = _library()
     if run_loop is None:
         return None
