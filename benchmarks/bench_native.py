@@ -12,8 +12,9 @@ monolithic solve_ivp closed loop; every ratio measured in one run of this script
 2. the Monte Carlo campaign (Table 2, `--runs` runs, seed 0, with its floor flights: 3 flights
    a run) on a 2-worker Dask LocalCluster, wall time from the call to the last row, cluster
    start included: native pair (compiled loop, also on 1 worker for the scaling; Python
-   loop), Python pair; against 3 x `--runs` flights of the C master and of Ecos, spread over
-   2 processes. Targets: native campaign <= 4x the C master's flights; 1 -> 2 workers >= 1.8x;
+   loop), Python pair (the compiled loop's fastest of `--campaign-repeats`, alternating 1 and
+   2 workers); against 3 x `--runs` flights of the C master (the faster of a run before and
+   one after the campaigns) and of Ecos, spread over 2 processes. Targets: native campaign <= 4x the C master's flights; 1 -> 2 workers >= 1.8x;
    native / Python pair <= 0.25.
 3. a profile (cProfile) of native-pair flights through our master: where the time goes.
 
@@ -29,6 +30,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import json
+import math
 import os
 import platform
 import pstats
@@ -210,14 +212,19 @@ def campaign(args, fmus, workers, loop="auto"):
 
 
 def campaigns(args):
+    """Wall times; the compiled loop's campaigns flown `--campaign-repeats` times alternately
+    (1 worker, 2 workers, ...), each the fastest of its repeats (the machine's load drifts
+    over a run of minutes); the Python loop's and the Python pair's once."""
     walls, rows = {}, {}
-    keys = [("native", 2, "auto"), ("native", 1, "auto"), ("native", 2, "python")]
+    keys = [("native", w, "auto") for _ in range(args.campaign_repeats) for w in (1, 2)]
+    keys.append(("native", 2, "python"))
     if args.python_campaign:
         keys.append(("python", 2, "auto"))
     for fmus, workers, loop in keys:
         key = f"{fmus}_{workers}w" + ("_python_loop" if loop == "python" else "")
-        walls[key], rows[key] = campaign(args, fmus, workers, loop)
-        print(f"campaign {key}: {walls[key]:.1f} s", flush=True)
+        wall, rows[key] = campaign(args, fmus, workers, loop)
+        walls[key] = min(wall, walls.get(key, math.inf))
+        print(f"campaign {key}: {wall:.1f} s", flush=True)
     same = sorted(rows["native_2w"].splitlines()) == sorted(rows["native_1w"].splitlines()) \
         == sorted(rows["native_2w_python_loop"].splitlines())
     return walls, same
@@ -235,7 +242,7 @@ def render(out: dict) -> str:
         return f"{x * 1e3:.2f} ms"
 
     def ratio(a, b, digits=2):
-        return "" if not (a == a and b == b) else f"{a / b:.{digits}f}"
+        return "" if math.isnan(a) or math.isnan(b) else f"{a / b:.{digits}f}"
 
     table = (
         "| per flight (native pair unless said, h = 0.1 s) | wall time | ratio | target |\n"
@@ -252,7 +259,8 @@ def render(out: dict) -> str:
         f"| our master, Python pair | {ms(f['python'])} | {ratio(f['python'], c, 0)} × C | |\n"
         f"| solve_ivp RK45 rtol 1e-6, one ODE (nominal) | {ms(f['ode'])} | "
         f"native {ratio(nat, f['ode'], 3)} × ODE | ≤ 0.2 |\n"
-        f"\n| {runs}-run campaign with the floor ({n3} flights), cluster start included "
+        f"\n| {runs}-run campaign with the floor ({n3} flights), cluster start included; "
+        f"compiled loop: fastest of {out.get('campaign_repeats', 1)} "
         "| wall time | ratio | target |\n|---|---|---|---|\n"
         f"| C master, {n3} flights over 2 processes | {cw:.2f} s | 1 | |\n"
         f"| Ecos, {n3} flights over 2 processes | {ew:.2f} s | {ratio(ew, cw, 1)} × C | |\n"
@@ -278,6 +286,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--flights", type=int, default=200)
     ap.add_argument("--runs", type=int, default=1000)
+    ap.add_argument("--campaign-repeats", type=int, default=2)
     ap.add_argument("--no-python-campaign", dest="python_campaign", action="store_false",
                     help="leave out the Python pair's campaign (the longest part)")
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
@@ -304,6 +313,8 @@ def main() -> int:
         per_flight, c_wall = c_program(args, 3 * args.runs)
         ecos_flight, ecos_wall = ecos(args, ssp, ssp_steps, 3 * args.runs)
     walls, same = campaigns(args) if args.runs > 0 else ({}, None)
+    if args.runs > 0:  # the C master's flights again next to the campaigns: the faster one
+        c_wall = min(c_wall, c_program(args, 3 * args.runs)[1])
     out = {
         "flight_s": med, "native_steps": res.steps, "ssp_steps": ssp_steps,
         "c_program_s_per_flight": per_flight, "c_program_flights": args.flights,
@@ -317,6 +328,7 @@ def main() -> int:
         "scaling_1_to_2": walls.get("native_1w", float("nan"))
         / walls.get("native_2w", float("nan")),
         "profile_native_master": profile_summary(prof), "repeats": args.repeats,
+        "campaign_repeats": args.campaign_repeats,
         "load_average": f"{load0} at the start, {os.getloadavg()[0]:.1f} at the end",
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                    f"Python {platform.python_version()}",
