@@ -2,9 +2,10 @@
 recording in C (fmu_src/csrc/loop/fastloop.c), calling the FMI functions of FMUs that fmpy
 loaded, instantiated and initialized, through the function pointers fmpy resolved.
 
-Master.run calls run_compiled() once its components are initialized; it returns the Result
-(or raises CosimulationError, with the partial result, as the Python loop does), or None when
-this run is not for the compiled loop, and the Python loop runs it. Covered: FMI 2.0 and 3.0
+Master.run calls run_compiled(master, settings, Result) once its components are
+initialized; it returns the Result (or raises CosimulationError, with the partial result,
+as the Python loop does), or None when this run is not for the compiled loop, and the
+Python loop runs it. Covered: FMI 2.0 and 3.0
 co-simulation FMUs with a native binary, constant sources (the floor flights' command),
 Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
 and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
@@ -222,11 +223,9 @@ def _kinds(master):
     compiled loop."""
     from .component import FmuComponent  # noqa: PLC0415
     from .component3 import Fmu3Component  # noqa: PLC0415
-    from .floor import ConstantSource  # noqa: PLC0415
-
     kinds = []
     for c in master.components:
-        if type(c) is ConstantSource:
+        if type(c).__dict__.get("compiled_kind") == "constant":  # floor.ConstantSource
             kinds.append(0)
         elif type(c) in (FmuComponent, Fmu3Component):
             if _pythonfmu(c):
@@ -237,7 +236,7 @@ def _kinds(master):
     return kinds
 
 
-def run_compiled(master, settings):
+def run_compiled(master, settings, result_type):
     """Master.run's loop for this run in C, after its components' initialization: the
     Result, or None for the Python loop (see the module's docstring)."""
     if master.loop == "python" or os.environ.get("ENTRY_COSIM_LOOP") == "python":
@@ -262,12 +261,10 @@ def run_compiled(master, settings):
     run_loop = _library()
     if run_loop is None:
         return None
-    return _run(master, prep, run_loop, settings)
+    return _run(master, prep, run_loop, settings, result_type)
 
 
-def _run(master, prep, run_loop, settings):
-    from .master import Result  # noqa: PLC0415
-
+def _run(master, prep, run_loop, settings, Result):  # noqa: N803 (master.Result)
     comps = master.components
     for i, c, buf in prep.constants:  # a constant source's outputs for this run
         buf[:len(c.output_names)] = [float(v) for v in c.get_outputs()]

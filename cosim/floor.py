@@ -58,6 +58,7 @@ class ConstantSource(Component):
     """A component with constant outputs and no inputs (a held command)."""
 
     input_names: tuple[str, ...] = ()
+    compiled_kind = "constant"  # the compiled exchange loop holds its outputs (fastloop.py)
 
     def __init__(self, name: str, outputs: Mapping[str, float]):
         self.name = name

@@ -355,7 +355,7 @@ class Master:
             c.initialize(t0, params.get(c.name, {}))
         from .fastloop import run_compiled  # noqa: PLC0415
 
-        compiled = run_compiled(self, settings)  # this run's loop in C, when it covers it
+        compiled = run_compiled(self, settings, Result)  # this run's loop in C, if it covers it
         if compiled is not None:
             return compiled
 

@@ -19,7 +19,7 @@ from entry_cosim import fastloop as fl
 from entry_cosim.component import FmuComponent
 from entry_cosim.errors import CosimulationError
 from entry_cosim.floor import ConstantSource, SystemFloorFlyer, floor_row
-from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.master import Connection, Master, Result, Settings
 
 pytestmark = pytest.mark.fmu
 
@@ -248,7 +248,7 @@ def _fake_fmu(version: int, terminated: bool):
 @pytest.mark.parametrize("version", [2, 3])
 def test_an_fmu_asking_to_terminate_ends_the_run_after_that_step(version):
     master, prep = _fake_fmu(version, terminated=True)
-    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0))
+    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result)
     assert res.ended_by == fl.TERMINATED and res.metadata["terminated_by"] == ["fake"]
     # the step from t_9 = 0.9 s asked: rows t_0..t_9, no row after the request
     assert res.steps == 9 and res.time.tolist() == [k * 0.1 for k in range(10)]
@@ -258,5 +258,5 @@ def test_an_fmu_asking_to_terminate_ends_the_run_after_that_step(version):
 def test_an_fmi2_discard_that_is_not_termination_stays_a_failure():
     master, prep = _fake_fmu(2, terminated=False)
     with pytest.raises(CosimulationError, match="fmi2DoStep") as info:
-        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0))
+        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result)
     assert len(info.value.partial.time) == 10 and info.value.time == pytest.approx(0.9)

@@ -17,7 +17,7 @@ LAYERS = {
     "system": 4, "loop": 4, "ssp": 4, "suggest": 4,
     "check": 3,
     "description": 2, "mapping": 2, "native_pair": 2,
-    "master": 1,
+    "master": 1, "fastloop": 1,
     "component": 0, "component3": 0, "errors": 0,
 }
 
