@@ -38,7 +38,7 @@ from .errors import ComponentError, CosimulationError
 
 LOG = logging.getLogger("entry_cosim.fastloop")
 FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-shared", "-fPIC")
-TERMINATED = "fmu-terminated"  # ended_by when an FMU asked to end the simulation
+TERMINATED = "terminate-simulation"  # ended_by when an FMU asked to end it (as Master.run)
 _ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
 _KIND = {"Float64": "Real", "Int32": "Integer"}
 _FIELDS = {"Real": ("n_real", "vr_real"), "Integer": ("n_int", "vr_int"),
@@ -58,7 +58,32 @@ class _Comp(ctypes.Structure):
                 ("in_gain", c_void_p * 2), ("in_off", c_void_p * 2),
                 ("rate", c_int32), ("delay", c_int32), ("jitter", c_double),
                 ("jitter_key", c_uint64), ("sampled", c_int32),
-                ("samples", c_void_p), ("n_samples", c_int64), ("terminated", c_int32)]
+                ("samples", c_void_p), ("n_samples", c_int64), ("terminated", c_int32),
+                ("on_stop", c_void_p), ("reached", c_double), ("stopped", c_int32)]
+
+
+_STOP_CB = ctypes.CFUNCTYPE(c_int32, c_int32, c_double, c_double, POINTER(c_double))
+
+
+def _stop_callback(comps, kinds):
+    """fastloop.c's stop_cb for these components: the FMU's own stop decided, and the
+    component left, as its do_step leaves it (FmuComponent / Fmu3Component)."""
+    def on_stop(i, t, h, reached):
+        try:
+            c = comps[i]
+            if kinds[i] == 2:
+                # FMI 2.0: a discard is the FMU's stop when it logged no error and says
+                # fmi2Terminated; the time reached is its fmi2LastSuccessfulTime
+                if any(level >= 3 for level, _ in c.messages) or not c._status("Boolean", 3):
+                    return 0
+                last = c._status("Real", 2)
+                reached[0] = float(last) if last is not None else t + h
+            c._stopped = True
+            c.messages.clear()
+            return 1
+        except Exception:  # noqa: BLE001 (a callback must not raise into C)
+            return 0
+    return _STOP_CB(on_stop)
 
 
 class _Run(ctypes.Structure):
@@ -181,6 +206,9 @@ class _Prepared:
                     self.array[i].in_gain[g] = gain.ctypes.data
                     self.array[i].in_off[g] = off.ctypes.data
         self.names = [f"{c.name}.{n}" for c in comps for n in c.output_names]
+        self.on_stop = _stop_callback(list(comps), list(kinds))
+        for i, _c in self.fmus:
+            self.array[i].on_stop = ctypes.cast(self.on_stop, c_void_p).value
 
     def _fmu(self, s, c, kind):
         dll = c._fmu.dll
@@ -202,22 +230,6 @@ class _Prepared:
             setattr(s, _FIELDS[label][1], ctypes.addressof(arr))
 
 
-def _fmi2_terminated(c) -> bool:
-    """After a doStep's discard: fmi2GetBooleanStatus(fmi2Terminated), asked as the standard
-    says. An FMU that cannot say (an error, or not exported) has not terminated; what it
-    logged while asked is dropped, so that the failure reads as the Python loop's."""
-    kept = len(c.messages)
-    value = ctypes.c_int(0)
-    try:
-        f = c._fmu.dll["fmi2GetBooleanStatus"]
-        f.argtypes, f.restype = [c_void_p, ctypes.c_int, POINTER(ctypes.c_int)], ctypes.c_int
-        ok = f(c._component, 3, ctypes.byref(value)) == 0  # 3: fmi2Terminated
-    except AttributeError:
-        ok = False
-    del c.messages[kept:]
-    return ok and bool(value.value)
-
-
 def _kinds(master):
     """Per component 0 (constant source), 2 or 3 (native FMU), or a reason it is not for the
     compiled loop."""
@@ -236,9 +248,10 @@ def _kinds(master):
     return kinds
 
 
-def run_compiled(master, settings, result_type):
+def run_compiled(master, settings, result_type, when_x=None):
     """Master.run's loop for this run in C, after its components' initialization: the
-    Result, or None for the Python loop (see the module's docstring)."""
+    Result, or None for the Python loop (see the module's docstring). when_x: the stop
+    condition's threshold as a number (Master.run resolves one that names a parameter)."""
     if master.loop == "python" or os.environ.get("ENTRY_COSIM_LOOP") == "python":
         return None
     prep = getattr(master, "_compiled", None)
@@ -261,10 +274,10 @@ def run_compiled(master, settings, result_type):
     run_loop = _library()
     if run_loop is None:
         return None
-    return _run(master, prep, run_loop, settings, result_type)
+    return _run(master, prep, run_loop, settings, result_type, when_x)
 
 
-def _run(master, prep, run_loop, settings, Result):  # noqa: N803 (master.Result)
+def _run(master, prep, run_loop, settings, Result, when_x):  # noqa: N803 (master.Result)
     comps = master.components
     for i, c, buf in prep.constants:  # a constant source's outputs for this run
         buf[:len(c.output_names)] = [float(v) for v in c.get_outputs()]
@@ -283,8 +296,8 @@ def _run(master, prep, run_loop, settings, Result):  # noqa: N803 (master.Result
     r.stop_col = column(*settings.stop_signal) if settings.stop_signal is not None else -1
     r.when_col, r.when_op = -1, 0
     if settings.stop_when is not None:
-        comp, out, op, x = settings.stop_when
-        r.when_col, r.when_op, r.when_x = column(comp, out), _OPS[op], float(x)
+        comp, out, op, _x = settings.stop_when
+        r.when_col, r.when_op, r.when_x = column(comp, out), _OPS[op], float(when_x)
     r.jitter_seed = int(settings.jitter_seed) & ((1 << 64) - 1)
     rates, latency, jitter = dict(settings.rates), dict(settings.latency), dict(settings.jitter)
     general = False
@@ -317,26 +330,19 @@ def _run(master, prep, run_loop, settings, Result):  # noqa: N803 (master.Result
     sampled = {name: buf[:prep.array[index[name]].n_samples] for name, buf in samples.items()}
     sampled = {name: ks[ks < m] for name, ks in sampled.items()}
     ended = int(r.ended)
+    stopped = [(i, c) for i, c in enumerate(comps) if prep.array[i].terminated]
     if ended != 4:
         result = Result(data[:, 0], columns, settings, _ENDED[ended], int(r.k), samples=sampled)
-        if ended == 3:
-            result.metadata["terminated_by"] = [c.name for i, c in enumerate(comps)
-                                                if prep.array[i].terminated]
+        if stopped:
+            result.metadata["terminated"] = {c.name: float(prep.array[i].reached)
+                                             for i, c in stopped}
         return result
     failures = [(comps[int(err[0][q])], int(err[1][q]), int(err[2][q]), float(err[3][q]))
                 for q in range(int(r.n_err))]
-    done = [c for c, func, status, _h in failures if func == 3 and status == 2
-            and prep.array[index[c.name]].kind == 2 and _fmi2_terminated(c)]
-    if done and len(done) == len(failures):  # every failure was an FMU ending the run
-        result = Result(data[:, 0], columns, settings, TERMINATED, int(r.k), samples=sampled)
-        result.metadata["terminated_by"] = [c.name for c in done]
-        return result
     partial = Result(data[:, 0], columns, settings, "error", int(r.k), samples=sampled)
     errors = []
     t = float(r.t_err)
     for c, func, status, hq in failures:
-        if c in done:
-            continue
         v = "fmi2" if prep.array[index[c.name]].kind == 2 else "fmi3"
         if func == 1:
             errors.append(c._fail(f"{v}Get", status))

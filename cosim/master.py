@@ -373,10 +373,22 @@ class Master:
         t0, h = float(settings.start_time), float(settings.comm_step)
         for c in self.components:
             c.initialize(t0, params.get(c.name, {}))
+        when_x = None
+        if settings.stop_when is not None:
+            comp, _out, _op, when_x = settings.stop_when
+            if isinstance(when_x, tuple):  # (parameter, a, b): this run's parameter value
+                pname, a, b = when_x
+                value = params.get(comp, {}).get(pname)
+                if value is None:
+                    value = getattr(self.by_name[comp], "variables", {})[pname].start
+                when_x = a * float(value) + b
         from .fastloop import run_compiled  # noqa: PLC0415
 
-        compiled = run_compiled(self, settings, Result)  # this run's loop in C, if it covers it
+        # this run's loop in C, if it covers it
+        compiled = run_compiled(self, settings, Result, when_x)
         if compiled is not None:
+            if when_x is not None:
+                compiled.metadata["stop_threshold"] = when_x
             return compiled
 
         names = [f"{c.name}.{n}" for c in self.components for n in c.output_names]
@@ -386,15 +398,9 @@ class Master:
             comp, out = settings.stop_signal
             ci = self.components.index(self.by_name[comp])
             stop_col = offsets[ci] + self.by_name[comp].output_names.index(out)
-        when_col = when_op = when_x = None
+        when_col = when_op = None
         if settings.stop_when is not None:
-            comp, out, op, when_x = settings.stop_when
-            if isinstance(when_x, tuple):  # (parameter, a, b): this run's parameter value
-                pname, a, b = when_x
-                value = params.get(comp, {}).get(pname)
-                if value is None:
-                    value = getattr(self.by_name[comp], "variables", {})[pname].start
-                when_x = a * float(value) + b
+            comp, out, op, _x = settings.stop_when
             ci = self.components.index(self.by_name[comp])
             when_col = offsets[ci] + self.by_name[comp].output_names.index(out) + 1
             when_op = _OPS[op]

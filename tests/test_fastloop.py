@@ -218,10 +218,7 @@ def _fake_fmu(version: int, terminated: bool):
     def step3(inst, t, h, flag, event, term, early, last):
         state["t"] = t + h
         term[0] = t + h >= 1.0 - 1e-9
-        return 0
-
-    def status(inst, kind, value):
-        value[0] = int(terminated and kind == 3)
+        last[0] = t + h
         return 0
 
     getter = (ctypes.CFUNCTYPE(c_int, p, p, ctypes.c_size_t, p) if version == 2 else
@@ -229,7 +226,6 @@ def _fake_fmu(version: int, terminated: bool):
     stepper = (ctypes.CFUNCTYPE(c_int, p, c_double, c_double, c_int)(step2) if version == 2
                else ctypes.CFUNCTYPE(c_int, p, c_double, c_double, ctypes.c_bool, b, b, b,
                                      ctypes.POINTER(c_double))(step3))
-    status_f = ctypes.CFUNCTYPE(c_int, p, c_int, ctypes.POINTER(c_int))(status)
     array = (fl._Comp * 1)()
     vr = (ctypes.c_uint32 * 1)(0)
     s = array[0]
@@ -237,26 +233,34 @@ def _fake_fmu(version: int, terminated: bool):
     s.vr_real = ctypes.addressof(vr)
     s.get_real = ctypes.cast(getter, p).value
     s.do_step = ctypes.cast(stepper, p).value
+    # fmi2GetBooleanStatus(fmi2Terminated = 3) says `terminated`; no fmi2LastSuccessfulTime
     comp = SimpleNamespace(name="fake", output_names=("y",), messages=[], _component=1,
-                           _fmu=SimpleNamespace(dll={"fmi2GetBooleanStatus": status_f}),
-                           _fail=lambda f, st: RuntimeError(f"fake {f} {st}"))
+                           _fail=lambda f, st: RuntimeError(f"fake {f} {st}"),
+                           _status=lambda kind, which: (terminated and which == 3
+                                                        if kind == "Boolean" else None))
+    on_stop = fl._stop_callback([comp], [version])
+    s.on_stop = ctypes.cast(on_stop, p).value
     prep = SimpleNamespace(array=array, offsets=[0, 1], n_cols=1, names=["fake.y"],
-                           constants=[], keep=[vr, getter, stepper, status_f])
+                           constants=[], keep=[vr, getter, stepper, on_stop])
     return SimpleNamespace(components=[comp]), prep
 
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_an_fmu_asking_to_terminate_ends_the_run_after_that_step(version):
     master, prep = _fake_fmu(version, terminated=True)
-    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result)
-    assert res.ended_by == fl.TERMINATED and res.metadata["terminated_by"] == ["fake"]
-    # the step from t_9 = 0.9 s asked: rows t_0..t_9, no row after the request
-    assert res.steps == 9 and res.time.tolist() == [k * 0.1 for k in range(10)]
-    assert res["fake.y"][-1] == pytest.approx(0.9)
+    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result,
+                  None)
+    assert res.ended_by == fl.TERMINATED == "terminate-simulation"
+    assert res.metadata["terminated"] == {"fake": pytest.approx(1.0)}
+    # the step from t_9 = 0.9 s asked: the run ends at the next communication point, t_10,
+    # with its row (as Master.run's Python loop), and steps it no more
+    assert res.steps == 10 and res.time.tolist() == [k * 0.1 for k in range(11)]
+    assert res["fake.y"][-1] == pytest.approx(1.0)
 
 
 def test_an_fmi2_discard_that_is_not_termination_stays_a_failure():
     master, prep = _fake_fmu(2, terminated=False)
     with pytest.raises(CosimulationError, match="fmi2DoStep") as info:
-        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result)
+        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result,
+                None)
     assert len(info.value.partial.time) == 10 and info.value.time == pytest.approx(0.9)

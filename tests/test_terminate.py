@@ -160,3 +160,38 @@ def test_model_exchange_terminate_simulation_ends_the_flight(me_plant, fmu_dir):
     assert s["final_time_s"] == pytest.approx(ref.time, abs=3e-7)
     assert s["final_velocity_mps"] == pytest.approx(503.0, abs=1e-6)
     assert r.result.time[-1] == pytest.approx(math.ceil(ref.time), abs=1e-9)
+
+
+def test_compiled_loop_ends_as_the_python_loop_on_the_fmus_own_stop(stopper3,
+                                                                  terminating_plant,
+                                                                  supplier, fmu_dir):
+    """The master's compiled loop (native FMUs) honours both co-simulation channels of the
+    standard's stop exactly as the Python loop: the same rows to the bit, the same end
+    (the communication point after the request) and the same time reached. FMI 3.0: Stopper3;
+    FMI 2.0 (discard + fmi2Terminated): SupplierPlant built to stop so, with the supplier's C
+    guidance, under both schemes, and a stop_when on a parameter that holds first."""
+    from .test_fastloop import assert_same, both_loops
+
+    with Master([FmuComponent("s", stopper3)], []) as m:
+        for t_stop in (1.6, 0.3):
+            slow, fast = both_loops(m, Settings(comm_step=0.25, stop_time=10.0),
+                                    {"s": {"t_stop": t_stop}})
+            assert_same(slow, fast)
+            assert fast.ended_by == "terminate-simulation"
+            assert fast.metadata["terminated"] == slow.metadata["terminated"] == {"s": t_stop}
+    guidance = dict(controller_fmu=supplier[1],
+                    controller_mapping=ROOT / "examples" / "SupplierGuidance.mapping.toml")
+    for scheme in ("gauss-seidel", "jacobi"):
+        exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=terminating_plant, scheme=scheme,
+                                 plant_mapping=_without_stop(PLANT_MAP),
+                                 plant_parameters=DISPERSED, comm_step=0.5, **guidance)
+        master = ex.open_master(exp)
+        try:
+            slow, fast = both_loops(master, ex.run_settings(exp, master.system),
+                                    ex.run_parameters(exp, master))
+            assert_same(slow, fast)
+            assert fast.ended_by == "terminate-simulation"
+            assert fast.metadata["terminated"] == slow.metadata["terminated"]
+            assert 229.0 < fast.metadata["terminated"]["plant"] < fast.time[-1]
+        finally:
+            master.close()

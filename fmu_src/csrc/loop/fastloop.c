@@ -12,9 +12,9 @@
  * rates, latency or jitter), the row [t_k, outputs...] recorded, the stop signal and stop
  * condition checked, every (sampling) component stepped. An FMI call that returns discard,
  * error or fatal ends the run with what failed (a step's failures all collected); a doStep
- * that asks to terminate (FMI 3.0 terminateSimulation) ends it after that step, without a
- * further row; an FMI 2.0 doStep's discard ends it as a failure, which Python turns into
- * the same end when fmi2GetBooleanStatus(fmi2Terminated) says so. */
+ * that asks to terminate (FMI 3.0 terminateSimulation; FMI 2.0 fmi2Discard with
+ * fmi2GetBooleanStatus(fmi2Terminated) true) takes no more inputs or steps, and the run
+ * ends at the next communication point, after its exchange and row, as in Python. */
 
 #include <math.h>
 #include <stdbool.h>
@@ -31,6 +31,11 @@ typedef int (*f3_get_i32)(void *, const uint32_t *, size_t, int32_t *, size_t);
 typedef int (*f3_get_bool)(void *, const uint32_t *, size_t, bool *, size_t);
 typedef int (*f3_set_f64)(void *, const uint32_t *, size_t, const double *, size_t);
 typedef int (*f3_do_step)(void *, double, double, bool, bool *, bool *, bool *, double *);
+/* the master's word on an FMU's own stop (cosim/fastloop.py), called with the component's
+   index: FMI 2.0, on a doStep's discard: 1 when it is the FMU's request to terminate
+   (*reached set to the time its state reached), 0 when it is a failure; FMI 3.0, when
+   terminateSimulation is set (*reached holds the time it reached): 1 */
+typedef int (*stop_cb)(int32_t, double, double, double *);
 
 enum { KIND_CONSTANT = 0, KIND_FMI2 = 2, KIND_FMI3 = 3 };
 enum { FUNC_GET = 1, FUNC_SET = 2, FUNC_STEP = 3, FUNC_EVENT = 4 };
@@ -55,6 +60,9 @@ typedef struct {
     int64_t *samples;
     int64_t n_samples;
     int32_t terminated; /* out: asked to terminate */
+    void *on_stop;      /* stop_cb, or NULL: a discard is a failure */
+    double reached;     /* out: the time its state reached when it asked to terminate */
+    int32_t stopped;    /* it asked to terminate: no more inputs or steps */
 } efl_comp;
 
 typedef struct {
@@ -185,6 +193,7 @@ static int read_outputs(ctx *x, int i, double *out) {
 /* set_inputs of group g of component i from the vector src; 0 or the failing status */
 static int set_group(ctx *x, int i, int g, const double *src) {
     efl_comp *c = &x->c[i];
+    if (c->stopped) return 0; /* after a terminating step only getters are allowed */
     int n = c->n_in[g];
     const int32_t *s = c->in_src[g];
     double *buf = x->in_buf;
@@ -286,24 +295,37 @@ static int timed_exchange(ctx *x, int64_t k, const bool *active, int scheme, int
     return 0;
 }
 
-/* one doStep; 0 ok, 1 asked to terminate, -1 failed (recorded) */
+/* one doStep; 0 ok, 1 asked to terminate (FMI's terminateSimulation: c->reached is the
+   time its state reached), -1 failed (recorded); as FmuComponent/Fmu3Component.do_step */
 static int do_step(ctx *x, int i, double t, double h) {
     efl_comp *c = &x->c[i];
     if (c->kind == KIND_CONSTANT) return 0;
     if (c->kind == KIND_FMI2) {
         int st = ((f2_do_step)c->do_step)(c->instance, t, h, 1);
         if (st <= 1) return 0;
-        fail(x, i, FUNC_STEP, st, h); /* a discard may be fmi2Terminated: Python asks */
+        /* FMI 2.0's own stop: fmi2Discard with fmi2GetBooleanStatus(fmi2Terminated) true */
+        double last = t + h;
+        if (st == 2 && c->on_stop && ((stop_cb)c->on_stop)(i, t, h, &last)) {
+            c->reached = last;
+            c->stopped = 1;
+            return 1;
+        }
+        fail(x, i, FUNC_STEP, st, h);
         return -1;
     }
     bool event = false, term = false, early = false;
     double last = t;
     int st = ((f3_do_step)c->do_step)(c->instance, t, h, true, &event, &term, &early, &last);
+    if (term && st <= 2) { /* FMI 3.0's own stop, the state at lastSuccessfulTime */
+        c->reached = (t <= last && last <= t + h) ? last : t + h;
+        if (c->on_stop) ((stop_cb)c->on_stop)(i, t, h, &c->reached);
+        c->stopped = 1;
+        return 1;
+    }
     if (st > 1) {
         fail(x, i, FUNC_STEP, st, h);
         return -1;
     }
-    if (term) return 1;
     if (event || early) {
         fail(x, i, FUNC_EVENT, 3, h);
         return -1;
@@ -356,6 +378,7 @@ int efl_run_loop(efl_run *r, efl_comp *comps) {
         }
         active[i] = true;
         comps[i].terminated = 0;
+        comps[i].stopped = 0;
         comps[i].n_samples = 0;
         if (comps[i].sampled) comps[i].samples[comps[i].n_samples++] = 0;
     }
@@ -364,6 +387,7 @@ int efl_run_loop(efl_run *r, efl_comp *comps) {
     r->ended = END_TIME;
     double h = r->h, t0 = r->t0, t = t0;
     int64_t k = 0;
+    int pending = 0; /* a component asked to terminate: end at the next communication point */
     r->t_err = t0;
     /* consistent inputs at t0, whatever the scheme */
     int st = r->general ? timed_exchange(&x, 0, active, 0, 1) : gauss_seidel(&x);
@@ -407,24 +431,23 @@ int efl_run_loop(efl_run *r, efl_comp *comps) {
             r->ended = END_CONDITION;
             break;
         }
+        if (pending) { /* the communication point after a terminating step: the end */
+            r->ended = END_TERMINATED;
+            break;
+        }
         if (k >= r->n_max) break;
-        int terminated = 0;
         for (int i = 0; i < n; i++) {
             if (r->general && !active[i]) continue; /* inside its sample period */
             double hi = r->general ? (double)(sched[i].next - sched[i].current) * h : h;
             int s = do_step(&x, i, t, hi);
             if (s == 1) {
                 comps[i].terminated = 1;
-                terminated = 1;
+                pending = 1;
             }
         }
         if (r->n_err) {
             r->ended = END_ERROR;
             r->t_err = t;
-            break;
-        }
-        if (terminated) {
-            r->ended = END_TERMINATED;
             break;
         }
         k++;
