@@ -24,6 +24,9 @@ interface = import_module(_PACKAGE + ".interface")
 
 _INPUTS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
 _OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"}
+_REAL_OUTPUTS = [v.name for v in interface.GUIDANCE_VARIABLES
+                 if v.causality == "output" and v.kind == "Real"]
+_STARTS = {v.name: v.start for v in interface.GUIDANCE_VARIABLES}
 _GAINS = ("eps0", "a", "b", "l1", "l2", "eps")
 _REFERENCES = {}  # (time profile, energy profile) by file, loaded once per process
 
@@ -116,7 +119,42 @@ class DragGuidance(Fmi2Slave):
                 wants_outputs = self._asks_outputs[key] = not self._output_vrs.isdisjoint(key)
             if wants_outputs:
                 self._update_outputs()
-        return self._get_real(vrs)
+        values = self._get_real(vrs)
+        if self._ready and not math.isfinite(sum(values)):
+            # A get cannot be refused here: pythonfmu 0.7 turns an exception raised in get_real
+            # into fmi2Fatal, and that path corrupts the host process (a segfault after a few
+            # such calls, measured). So the values go out with the reason logged as an error,
+            # and the next do_step is refused (discard) with the same message.
+            fault = self._non_finite_outputs(
+                [self.vars[vr].name for vr, x in zip(vrs, values) if not math.isfinite(x)])
+            if fault:
+                support.report(self, fault)
+        return values
+
+    def _non_finite_outputs(self, names=_REAL_OUTPUTS):
+        """None if the outputs among names are finite, else the message that names the input
+        at fault (the C guidance's model_explain_outputs): each finite input is put back to
+        its start value alone; those that alone make the outputs finite are at fault."""
+        if all(n not in _OUTPUTS or math.isfinite(getattr(self, n)) for n in names):
+            return None
+        bad = [f"{n} = {getattr(self, n)}" for n in _REAL_OUTPUTS
+               if not math.isfinite(getattr(self, n))]
+        nan_in = support.non_finite(self, _INPUTS)
+        if nan_in:
+            return f"non-finite input at t = {self._time} s: {', '.join(nan_in)}"
+        fault = []
+        for name in _INPUTS:
+            keep = getattr(self, name)
+            setattr(self, name, _STARTS[name])
+            self._update_outputs()
+            setattr(self, name, keep)
+            if all(math.isfinite(getattr(self, n)) for n in _REAL_OUTPUTS):
+                fault.append(f"{name} = {keep}")
+        self._update_outputs()
+        named = ", ".join(fault or [f"{n} = {getattr(self, n)}" for n in _INPUTS])
+        return (f"non-finite output at t = {self._time} s: {', '.join(bad)}: "
+                + ("input " + named + " is" if len(fault) == 1 else "inputs " + named + " are")
+                + " out of the guidance's range")
 
     def _update_outputs(self):
         """Evaluate the guidance law at the current time and inputs (direct feedthrough)."""
@@ -190,6 +228,10 @@ class DragGuidance(Fmi2Slave):
                     return False
             if self._dirty:
                 self._update_outputs()
+            fault = self._non_finite_outputs()
+            if fault:
+                support.report(self, fault)
+                return False
             self._observer.step(self.drag_error, step_size)
             if self._update is not None:
                 ref_togo = (self._ref_energy.range_to_trigger(self._energy_now, self.radius,

@@ -57,12 +57,18 @@ def unzipped(native_plant_fmu, native_guidance_fmu, tmp_path_factory):
     return out
 
 
+def _outputs(comp):
+    return {v.valueReference for v in comp.model_description.modelVariables
+            if v.causality == "output" and v.type in ("Real", "Float64")}
+
+
 def _play(fmu, unzip_dir, ops):
     from fmpy.fmi1 import FMICallException
 
     comp = FmuComponent("fuzz", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
     n_vars = len(comp.model_description.modelVariables)
+    outputs = _outputs(comp)
     t = 0.0
     try:
         for op in ops:
@@ -91,8 +97,9 @@ def _play(fmu, unzip_dir, ops):
                     s.setBoolean([op[1]], [op[2]])
                 elif kind == "get_boolean":
                     s.getBoolean([op[1]])
-                elif kind == "get_real":
-                    s.getReal(op[1])
+                elif kind == "get_real":  # an output returned with OK is a number
+                    for vr, x in zip(op[1], s.getReal(op[1])):
+                        assert vr not in outputs or math.isfinite(x), (op, x)
                 elif kind == "get_integer":
                     s.getInteger([op[1]])
                 elif kind == "get_string":
@@ -143,8 +150,8 @@ def test_initialized_guidance_takes_any_inputs_and_gains(unzipped, values, gain,
                                                          update, window):
     """A sequence that gets past initialization: every input, a gain, the averaging window
     and the step size from the abusive set, in either indexing, with or without the range
-    update. Either the step is taken (finite outputs or NaN, as the Python guidance gives),
-    or it is refused with the cause."""
+    update. Either the outputs are finite numbers and the step is taken, or the call is
+    refused with the cause (a NaN or infinite output is never returned with OK)."""
     from entry_cosim.fmu_src import interface
 
     vr = {v.name: i for i, v in enumerate(interface.GUIDANCE_VARIABLES)}
@@ -185,10 +192,16 @@ def test_steps_after_an_error_are_refused_with_the_reason(unzipped):
         s.exitInitializationMode()
         s.setReal([vr["bank_cmd_deg"]], [50.0])
         s.doStep(0.0, 0.1)
+        before = s.getFMUstate()
         with pytest.raises(FMICallException):  # a step of 1e9 s: 1e10 substeps, refused
             s.doStep(0.1, 1e9)
         assert "RK4 substeps" in comp.messages[-1][1]
-        s.doStep(0.1, 0.1)  # a discarded step changed nothing
+        with pytest.raises(FMICallException):  # the step-failed state: no further step
+            s.doStep(0.1, 0.1)
+        assert "not allowed in the step-failed state" in comp.messages[-1][1]
+        s.setFMUstate(before)  # a discarded step changed nothing: the state before it
+        s.doStep(0.1, 0.1)
+        s.freeFMUstate(before)
     finally:
         comp.close()
 
@@ -249,6 +262,10 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
         fmu, folder = unzipped[name]
         comp = FmuComponent("cycle", fmu, unzip_dir=folder)
         s: FMU2Slave = comp._fmu
+        inputs = [v.valueReference for v in comp.model_description.modelVariables
+                  if v.causality == "input"]
+        values = [50.0] if name == "EntryPlantC" else [0.05, 0.01] + [None] * 5  # D, L > 0
+        values = [x for x in values if x is not None]
         try:
             s.fmi2FreeInstance(s.component)  # (fmpy's freeInstance unloads the library too)
             before = None
@@ -259,6 +276,7 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
                 s.setupExperiment(startTime=0.0)
                 s.enterInitializationMode()
                 s.exitInitializationMode()
+                s.setReal(inputs[:len(values)], values)
                 s.doStep(0.0, 0.1)
                 s.terminate()
                 s.fmi2FreeInstance(s.component)
@@ -277,6 +295,7 @@ def _play3(fmu, unzip_dir, ops):
 
     comp = FmuComponent("fuzz3", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
+    outputs = _outputs(comp)
     t = 0.0
     try:
         for op in ops:
@@ -302,8 +321,9 @@ def _play3(fmu, unzip_dir, ops):
                     s.setString([op[1]], [op[2]])
                 elif kind == "set_integer":
                     s.setInt32([op[1]], [op[2]])
-                elif kind == "get_real":
-                    s.getFloat64(op[1])
+                elif kind == "get_real":  # an output returned with OK is a number
+                    for vr, x in zip(op[1], s.getFloat64(op[1])):
+                        assert vr not in outputs or math.isfinite(x), (op, x)
                 elif kind == "get_integer":
                     s.getInt32([op[1]])
                 elif kind == "get_string":

@@ -212,8 +212,9 @@ def _messages(fmu, parameters, steps=(), unchecked=False):
             comp.get_outputs()
             comp.do_step(t, h)
             t += h
-    except ComponentError as err:
-        return err.function.split("(")[0].replace("fmi2", ""), err.messages
+    except ComponentError as err:  # (pythonfmu adds its own line when a get refuses: fatal)
+        return err.function.split("(")[0].replace("fmi2", ""), [
+            m for m in err.messages if not m.startswith("Fatal py exception")]
     finally:
         comp.close()
     return None, ()
@@ -229,13 +230,21 @@ GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5]  # ..., drag_rate, downran
     ({}, [(GOOD, 0.1), ([math.nan, 0.01, 6000.0, math.inf, 3.52e6, 0.0, math.nan], 0.1)]),
     ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
     ({"observer_discretization": "euler"}, [(GOOD, 1.0)] * 40),
-], ids=["bad-parameters", "bad-source", "bad-modes", "non-finite-input", "negative-velocity", "divergence"])
+    ({}, [(GOOD, 0.1), ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
+    ({}, [(GOOD, 0.1), ([0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
+], ids=["bad-parameters", "bad-source", "bad-modes", "non-finite-input", "negative-velocity",
+        "divergence", "absurd-input", "no-drag-no-lift"])
 def test_error_messages_are_the_python_guidance_messages(controller_fmu, native_guidance_fmu,
-                                                         parameters, steps):
+                                                         parameters, steps, request):
     where_py, msgs_py = _messages(controller_fmu, parameters, steps)
     where_c, msgs_c = _messages(native_guidance_fmu, parameters, steps)
     assert msgs_py and msgs_c
-    assert where_py == where_c
+    if request.node.callspec.id in ("non-finite-input", "absurd-input", "no-drag-no-lift"):
+        # non-finite outputs: the C guidance refuses the get, the Python one (which cannot
+        # refuse a get through pythonfmu) logs the same message there and refuses the step
+        assert (where_c, where_py) == ("Get", "DoStep")
+    else:
+        assert where_py == where_c
     assert msgs_c[-1] == msgs_py[-1]
 
 
@@ -254,6 +263,55 @@ def test_mode_parameter_messages_are_the_python_guidance_messages(
     assert msgs_py and msgs_c and where_py == where_c
     assert msgs_c[-1] == msgs_py[-1]
     assert "range_update_time_constant" in msgs_c[-1]
+
+
+@pytest.mark.parametrize("values,output,named", [
+    ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5], "bank_angle", "input velocity = 1e+200 is"),
+    ([0.05, 0.01, 6000.0, -0.2, 1e-160, 0.0, 1.0e5], "bank_angle", "input radius = 1e-160 is"),
+    ([0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5], "bank_cos_unsaturated",
+     "inputs drag_accel = 0.0, lift_accel = 0.0, velocity = 6000.0"),
+], ids=["huge-velocity", "tiny-radius", "no-drag-no-lift"])
+def test_a_finite_absurd_input_never_gives_an_ok_nan(controller_fmu, native_guidance_fmu,
+                                                     values, output, named):
+    """Finite inputs the law cannot compute with (its bank command came out NaN with OK,
+    and the plant refused it a step later): the C guidance refuses the output (discard from
+    fmi2GetReal) and the step, naming the input at fault (put back to its start value
+    alone, it gives finite outputs; when none does alone, all are named). With no drag and
+    no lift the bank command is the saturated pi but the unsaturated cosine is -inf: that
+    output is refused, and the step. The Python guidance logs the same message at the get,
+    which pythonfmu cannot refuse safely, and refuses the step with it."""
+    from fmpy.fmi1 import FMICallException
+
+    ins = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
+    said = []
+    for fmu in (native_guidance_fmu, controller_fmu):
+        md, comp, messages = _slave(fmu)
+        s = comp._fmu
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        try:
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+            s.setReal([vr[n] for n in ins], values)
+            if fmu == native_guidance_fmu:
+                with pytest.raises(FMICallException) as info:
+                    s.getReal([vr[output]])
+                assert info.value.status == 2
+                assert s.getReal([vr["drag_ref"]])[0] > 0.0  # a finite output still reads
+            else:
+                assert not math.isfinite(s.getReal([vr[output]])[0])
+            text = messages[-1][1]
+            assert messages[-1][0] == 3
+            assert f"non-finite output at t = 0.0 s: {output} = " in text
+            assert named in text and text.endswith("out of the guidance's range")
+            messages.clear()
+            with pytest.raises(FMICallException) as info:
+                s.doStep(0.0, 0.1)
+            assert info.value.status == 2 and messages[-1][1] == text
+            said.append(text)
+        finally:
+            comp.close()
+    assert said[0] == said[1]
 
 
 def _slave(fmu):

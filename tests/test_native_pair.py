@@ -35,7 +35,8 @@ def test_fmi3_fmus_validate_and_declare_the_fmi3_essentials(native_fmi3):
         time_var = next(v for v in md.modelVariables if v.causality == "independent")
         assert time_var.name == "time" and time_var.unit == "s"
         assert md.defaultExperiment is not None and md.unitDefinitions
-        assert len(md.initialUnknowns) == len(md.outputs) > 0
+        # the outputs and, with Model Exchange (the plant), the state derivatives
+        assert len(md.initialUnknowns) == len(md.outputs) + len(md.derivatives) > 0
         with zipfile.ZipFile(fmu) as z:
             names = z.namelist()
         assert f"binaries/x86_64-linux/{md.coSimulation.modelIdentifier}.so" in names

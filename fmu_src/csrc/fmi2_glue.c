@@ -1,8 +1,10 @@
 /*
- * FMI 2.0 co-simulation glue, shared by every model of fmu_src/csrc/ (compiled with the
- * model's model.c and model_vars.h; the logic common to FMI 2.0 and 3.0 is in instance.c).
- * Every call is checked against the instance's mode and the variable table; a refused call
- * returns fmi2Error with a log message naming the call, the variable and the reason.
+ * FMI 2.0 glue, shared by every model of fmu_src/csrc/ (compiled with the model's model.c
+ * and model_vars.h; the logic common to FMI 2.0 and 3.0 is in instance.c): co-simulation,
+ * and Model Exchange for a model with continuous states (N_STATES > 0).
+ * Every call is checked against the state machine of the standard (the modes each function
+ * is allowed in, as the FMI 2.0 state tables give them) and the variable table; a refused
+ * call returns fmi2Error with a log message naming the call, the variable and the reason.
  */
 #include <math.h>
 #include <stdio.h>
@@ -26,6 +28,8 @@ static void sink(Instance *inst, int status, const char *category, const char *m
 
 #define INST(c) ((Instance *)(c))
 #define CHECK_INSTANCE(c) do { if (!(c)) return fmi2Error; } while (0)
+#define ALLOWED(c, FN, MASK) do { CHECK_INSTANCE(c); \
+    if (!glue_allowed(INST(c), FN, MASK)) return fmi2Error; } while (0)
 
 /* file:///a/b or file:/a/b -> /a/b (percent-decoded) */
 static void path_from_uri(const char *uri, char *out, size_t n) {
@@ -58,7 +62,7 @@ FMI2_Export const char *fmi2GetVersion(void) { return fmi2Version; }
 FMI2_Export fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
                                            const fmi2String categories[]) {
     (void)n; (void)categories;
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi2SetDebugLogging", M_ANY);
     INST(c)->logging = on;
     return fmi2OK;
 }
@@ -72,9 +76,10 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
     (void)visible;
     if (!cb || !cb->logger) return NULL;
     if (!name) name = MODEL_IDENTIFIER;
-    if (type != fmi2CoSimulation) {
+    if (type != fmi2CoSimulation && (type != fmi2ModelExchange || N_STATES == 0)) {
         cb->logger(cb->componentEnvironment, name, fmi2Error, "logStatusError",
-                   "fmi2Instantiate: " MODEL_IDENTIFIER " supports co-simulation only");
+                   N_STATES == 0 ? "fmi2Instantiate: " MODEL_IDENTIFIER " supports "
+                   "co-simulation only" : "fmi2Instantiate: unknown fmi2Type");
         return NULL;
     }
     if (!guid || strcmp(guid, MODEL_GUID) != 0) {
@@ -89,6 +94,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
     path_from_uri(resources, dir, sizeof dir);
     inst = glue_new(name, dir, loggingOn, sink, env);
     if (!inst) free(env);
+    else inst->me = type == fmi2ModelExchange;
     return inst;
 }
 
@@ -99,8 +105,7 @@ FMI2_Export fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefin
                                            fmi2Real stopTime) {
     Instance *inst = INST(c);
     (void)tolDefined; (void)tol; (void)stopDefined; (void)stopTime;
-    CHECK_INSTANCE(c);
-    if (!glue_allowed(inst, "fmi2SetupExperiment", MODE_BIT(MODE_INSTANTIATED))) return fmi2Error;
+    ALLOWED(c, "fmi2SetupExperiment", M_INST);
     if (!isfinite(startTime)) {
         log_message(inst, ST_ERROR, "fmi2SetupExperiment: the start time must be finite");
         return fmi2Error;
@@ -110,30 +115,24 @@ FMI2_Export fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefin
 }
 
 FMI2_Export fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    CHECK_INSTANCE(c);
-    if (!glue_allowed(INST(c), "fmi2EnterInitializationMode", MODE_BIT(MODE_INSTANTIATED)))
-        return fmi2Error;
+    ALLOWED(c, "fmi2EnterInitializationMode", M_INST);
     INST(c)->mode = MODE_INIT;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    CHECK_INSTANCE(c);
-    if (!glue_allowed(INST(c), "fmi2ExitInitializationMode", MODE_BIT(MODE_INIT)))
-        return fmi2Error;
+    ALLOWED(c, "fmi2ExitInitializationMode", M_INIT);
     return (fmi2Status)glue_exit_initialization(INST(c));
 }
 
 FMI2_Export fmi2Status fmi2Terminate(fmi2Component c) {
-    CHECK_INSTANCE(c);
-    if (INST(c)->mode == MODE_ERROR) return fmi2OK; /* nothing to finish */
-    if (!glue_allowed(INST(c), "fmi2Terminate", MODE_BIT(MODE_STEP))) return fmi2Error;
+    ALLOWED(c, "fmi2Terminate", MASK_TERMINATE);
     INST(c)->mode = MODE_TERMINATED;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2Reset(fmi2Component c) {
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi2Reset", M_ANY);
     glue_reset(INST(c));
     return fmi2OK;
 }
@@ -143,20 +142,19 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c) {
 #define GET_BODY(FN, KIND, FIELD, CAST)                                                    \
     Instance *inst = INST(c);                                                              \
     size_t i;                                                                              \
-    CHECK_INSTANCE(c);                                                                     \
+    ALLOWED(c, FN, MASK_GET);                                                              \
     if (!glue_check_args(inst, FN, vr, n, value)) return fmi2Error;                        \
     for (i = 0; i < n; i++)                                                                \
         if (!glue_check_vr(inst, FN, vr[i], KIND, KIND_NAME[KIND])) return fmi2Error;      \
     glue_before_get(inst);                                                                 \
+    if (KIND == K_REAL && glue_check_outputs(inst, FN, vr, n) != ST_OK) return fmi2Discard; \
     for (i = 0; i < n; i++) value[i] = CAST inst->FIELD[vr[i]];                            \
     return fmi2OK;
 
 #define SET_CHECKS(FN, KIND)                                                               \
     Instance *inst = INST(c);                                                              \
     size_t i;                                                                              \
-    CHECK_INSTANCE(c);                                                                     \
-    if (!glue_allowed(inst, FN, MODE_BIT(MODE_INSTANTIATED) | MODE_BIT(MODE_INIT) |        \
-                      MODE_BIT(MODE_STEP))) return fmi2Error;                              \
+    ALLOWED(c, FN, KIND == K_REAL ? MASK_SET_REAL : MASK_SET_DISCRETE);                    \
     if (!glue_check_args(inst, FN, vr, n, value)) return fmi2Error;                        \
     for (i = 0; i < n; i++)                                                                \
         if (!glue_check_vr(inst, FN, vr[i], KIND, KIND_NAME[KIND]) ||                      \
@@ -212,7 +210,7 @@ FMI2_Export fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference v
 
 FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *out) {
     void *s;
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi2GetFMUstate", M_ANY);
     if (!out) {
         log_message(INST(c), ST_ERROR, "fmi2GetFMUstate: NULL state pointer");
         return fmi2Error;
@@ -229,7 +227,7 @@ FMI2_Export fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
 }
 
 FMI2_Export fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    (void)c;
+    ALLOWED(c, "fmi2FreeFMUstate", M_ANY);
     if (state) { glue_free_state(*state); *state = NULL; }
     return fmi2OK;
 }
@@ -242,16 +240,19 @@ static fmi2Status unsupported(fmi2Component c, const char *what) {
 
 FMI2_Export fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
     (void)s; (void)n;
+    ALLOWED(c, "fmi2SerializedFMUstateSize", M_ANY);
     return unsupported(c, "fmi2SerializedFMUstateSize (canSerializeFMUstate is false)");
 }
 FMI2_Export fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[],
                                              size_t n) {
     (void)s; (void)b; (void)n;
+    ALLOWED(c, "fmi2SerializeFMUstate", M_ANY);
     return unsupported(c, "fmi2SerializeFMUstate (canSerializeFMUstate is false)");
 }
 FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n,
                                                fmi2FMUstate *s) {
     (void)s; (void)b; (void)n;
+    ALLOWED(c, "fmi2DeSerializeFMUstate", M_ANY);
     return unsupported(c, "fmi2DeSerializeFMUstate (canSerializeFMUstate is false)");
 }
 FMI2_Export fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
@@ -259,18 +260,21 @@ FMI2_Export fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2V
                                                     size_t nz, const fmi2Real dv[],
                                                     fmi2Real dz[]) {
     (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
+    ALLOWED(c, "fmi2GetDirectionalDerivative", MASK_GET);
     return unsupported(c, "fmi2GetDirectionalDerivative");
 }
 FMI2_Export fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                                    size_t n, const fmi2Integer order[],
                                                    const fmi2Real value[]) {
     (void)vr; (void)n; (void)order; (void)value;
+    ALLOWED(c, "fmi2SetRealInputDerivatives", M_INST | M_INIT | M_STEP);
     return unsupported(c, "fmi2SetRealInputDerivatives");
 }
 FMI2_Export fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                                     size_t n, const fmi2Integer order[],
                                                     fmi2Real value[]) {
     (void)vr; (void)n; (void)order; (void)value;
+    ALLOWED(c, "fmi2GetRealOutputDerivatives", M_STEP | M_FAILED | M_TERM | M_ERROR);
     return unsupported(c, "fmi2GetRealOutputDerivatives");
 }
 
@@ -284,30 +288,113 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
 }
 
 FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c) {
-    return unsupported(c, "fmi2CancelStep (steps are never asynchronous)");
+    ALLOWED(c, "fmi2CancelStep (no step is ever in progress: steps are synchronous)", 0u);
+    return fmi2Error;
 }
 
+#define MASK_STATUS (M_STEP | M_FAILED | M_TERM)
 FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     (void)s; (void)value;
+    ALLOWED(c, "fmi2GetStatus", MASK_STATUS);
     return unsupported(c, "fmi2GetStatus");
 }
 FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi2GetRealStatus", MASK_STATUS);
     if (s == fmi2LastSuccessfulTime && value) { *value = INST(c)->time; return fmi2OK; }
     return unsupported(c, "fmi2GetRealStatus of this kind");
 }
 FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s,
                                             fmi2Integer *value) {
     (void)s; (void)value;
+    ALLOWED(c, "fmi2GetIntegerStatus", MASK_STATUS);
     return unsupported(c, "fmi2GetIntegerStatus");
 }
 FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s,
                                             fmi2Boolean *value) {
     (void)s; (void)value;
+    ALLOWED(c, "fmi2GetBooleanStatus", MASK_STATUS);
     return unsupported(c, "fmi2GetBooleanStatus");
 }
 FMI2_Export fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s,
                                            fmi2String *value) {
     (void)s; (void)value;
+    ALLOWED(c, "fmi2GetStringStatus", MASK_STATUS);
     return unsupported(c, "fmi2GetStringStatus");
+}
+
+/* ---- Model Exchange ---------------------------------------------------------------- */
+
+#if N_STATES > 0
+#define ME_CALL(FN, MASK, CALL) do { ALLOWED(c, FN, MASK); return (fmi2Status)(CALL); } while (0)
+#else
+#define ME_CALL(FN, MASK, CALL) do { ALLOWED(c, FN, MASK); \
+    return unsupported(c, FN " (a co-simulation FMU)"); } while (0)
+#endif
+
+FMI2_Export fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    ALLOWED(c, "fmi2EnterEventMode", M_EVENT | M_CONT);
+    INST(c)->mode = MODE_EVENT;
+    return fmi2OK;
+}
+FMI2_Export fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    int terminate = 0, status;
+    ALLOWED(c, "fmi2NewDiscreteStates", M_EVENT);
+    if (!info) {
+        log_message(INST(c), ST_ERROR, "fmi2NewDiscreteStates: NULL fmi2EventInfo");
+        return fmi2Error;
+    }
+#if N_STATES > 0
+    status = glue_me_update(INST(c), "fmi2NewDiscreteStates", &terminate);
+#else
+    status = ST_OK;
+#endif
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = terminate ? fmi2True : fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = fmi2False;
+    info->nextEventTime = 0.0;
+    return (fmi2Status)status;
+}
+FMI2_Export fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    ALLOWED(c, "fmi2EnterContinuousTimeMode", M_EVENT);
+    INST(c)->mode = MODE_CONT;
+    return fmi2OK;
+}
+FMI2_Export fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSet,
+                                                   fmi2Boolean *enterEventMode,
+                                                   fmi2Boolean *terminateSimulation) {
+    (void)noSet;
+    ALLOWED(c, "fmi2CompletedIntegratorStep", M_CONT);
+    if (!enterEventMode || !terminateSimulation) {
+        log_message(INST(c), ST_ERROR, "fmi2CompletedIntegratorStep: NULL argument");
+        return fmi2Error;
+    }
+    *enterEventMode = fmi2False; /* the events are state events: the event indicators */
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+FMI2_Export fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) {
+    ME_CALL("fmi2SetTime", M_EVENT | M_CONT, glue_me_set_time(INST(c), "fmi2SetTime", t));
+}
+FMI2_Export fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n) {
+    ME_CALL("fmi2SetContinuousStates", M_CONT,
+            glue_me_states(INST(c), "fmi2SetContinuousStates", (double *)x, n, 1));
+}
+FMI2_Export fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t n) {
+    ME_CALL("fmi2GetDerivatives", M_EVENT | M_CONT | M_TERM | M_ERROR,
+            glue_me_derivatives(INST(c), "fmi2GetDerivatives", dx, n));
+}
+FMI2_Export fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t n) {
+    ME_CALL("fmi2GetEventIndicators", MASK_ME_STATES,
+            glue_me_event_indicators(INST(c), "fmi2GetEventIndicators", z, n));
+}
+FMI2_Export fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
+    ME_CALL("fmi2GetContinuousStates", MASK_ME_STATES,
+            glue_me_states(INST(c), "fmi2GetContinuousStates", x, n, 0));
+}
+FMI2_Export fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[],
+                                                         size_t n) {
+    ME_CALL("fmi2GetNominalsOfContinuousStates", M_INST | M_EVENT | M_CONT | M_TERM | M_ERROR,
+            glue_me_nominals(INST(c), "fmi2GetNominalsOfContinuousStates", x, n));
 }

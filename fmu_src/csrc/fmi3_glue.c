@@ -1,8 +1,10 @@
 /*
- * FMI 3.0 co-simulation glue, shared by every model of fmu_src/csrc/ (the same models and
- * instance logic as fmi2_glue.c). Real = Float64, Integer = Int32; the independent variable
- * `time` has value reference VR_TIME. No event mode, no intermediate update, no clocks; every
- * function outside co-simulation returns fmi3Error with a message saying so.
+ * FMI 3.0 glue, shared by every model of fmu_src/csrc/ (the same models and instance logic
+ * as fmi2_glue.c): co-simulation, and Model Exchange for a model with continuous states
+ * (N_STATES > 0). Real = Float64, Integer = Int32; the independent variable `time` has value
+ * reference VR_TIME. Co-simulation has no event mode, no intermediate update, no clocks;
+ * every function the FMU does not support returns fmi3Error with a message saying so. Every
+ * call is checked against the modes the FMI 3.0 state machine allows it in.
  */
 #include <math.h>
 #include <stdio.h>
@@ -27,11 +29,14 @@ static void sink(Instance *inst, int status, const char *category, const char *m
 
 #define INST(c) ((Instance *)(c))
 #define CHECK_INSTANCE(c) do { if (!(c)) return fmi3Error; } while (0)
+#define ALLOWED(c, FN, MASK) do { CHECK_INSTANCE(c); \
+    if (!glue_allowed(INST(c), FN, MASK)) return fmi3Error; } while (0)
 
 static fmi3Status unsupported(fmi3Instance c, const char *what) {
     CHECK_INSTANCE(c);
     log_message(INST(c), ST_ERROR, "%s is not supported by " MODEL_IDENTIFIER
-                " (FMI 3.0 co-simulation without event mode)", what);
+                " (FMI 3.0 %s)", what, N_STATES > 0 ? "co-simulation without event mode, "
+                "and Model Exchange" : "co-simulation without event mode");
     return fmi3Error;
 }
 
@@ -40,7 +45,7 @@ FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
 FMI3_Export fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean on, size_t n,
                                            const fmi3String categories[]) {
     (void)n; (void)categories;
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi3SetDebugLogging", M_ANY);
     INST(c)->logging = on;
     return fmi3OK;
 }
@@ -50,10 +55,28 @@ FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String name, fmi3Strin
                                                       fmi3Boolean visible, fmi3Boolean loggingOn,
                                                       fmi3InstanceEnvironment env,
                                                       fmi3LogMessageCallback log) {
-    (void)name; (void)token; (void)resourcePath; (void)visible; (void)loggingOn;
-    if (log) log(env, fmi3Error, "logStatusError", "fmi3InstantiateModelExchange: "
-                 MODEL_IDENTIFIER " supports co-simulation only");
-    return NULL;
+    Fmi3Env *e;
+    Instance *inst;
+    (void)visible;
+    if (!log) return NULL;
+    if (N_STATES == 0) {
+        log(env, fmi3Error, "logStatusError", "fmi3InstantiateModelExchange: "
+            MODEL_IDENTIFIER " supports co-simulation only");
+        return NULL;
+    }
+    if (!token || strcmp(token, MODEL_GUID) != 0) {
+        log(env, fmi3Error, "logStatusError", "fmi3InstantiateModelExchange: the "
+            "instantiation token does not match this binary's (" MODEL_GUID "): rebuild the FMU");
+        return NULL;
+    }
+    e = (Fmi3Env *)calloc(1, sizeof(Fmi3Env));
+    if (!e) return NULL;
+    e->env = env;
+    e->log = log;
+    inst = glue_new(name, resourcePath, loggingOn, sink, e);
+    if (!inst) free(e);
+    else inst->me = 1;
+    return inst;
 }
 
 FMI3_Export fmi3Instance fmi3InstantiateCoSimulation(
@@ -111,9 +134,7 @@ FMI3_Export fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean t
                                                    fmi3Float64 stopTime) {
     Instance *inst = INST(c);
     (void)tolDefined; (void)tol; (void)stopDefined; (void)stopTime;
-    CHECK_INSTANCE(c);
-    if (!glue_allowed(inst, "fmi3EnterInitializationMode", MODE_BIT(MODE_INSTANTIATED)))
-        return fmi3Error;
+    ALLOWED(c, "fmi3EnterInitializationMode", M_INST);
     if (!isfinite(startTime)) {
         log_message(inst, ST_ERROR, "fmi3EnterInitializationMode: the start time must be finite");
         return fmi3Error;
@@ -124,26 +145,24 @@ FMI3_Export fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean t
 }
 
 FMI3_Export fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
-    CHECK_INSTANCE(c);
-    if (!glue_allowed(INST(c), "fmi3ExitInitializationMode", MODE_BIT(MODE_INIT)))
-        return fmi3Error;
+    ALLOWED(c, "fmi3ExitInitializationMode", M_INIT);
     return (fmi3Status)glue_exit_initialization(INST(c));
 }
 
 FMI3_Export fmi3Status fmi3EnterEventMode(fmi3Instance c) {
-    return unsupported(c, "fmi3EnterEventMode");
+    ALLOWED(c, "fmi3EnterEventMode", M_CONT);
+    INST(c)->mode = MODE_EVENT;
+    return fmi3OK;
 }
 
 FMI3_Export fmi3Status fmi3Terminate(fmi3Instance c) {
-    CHECK_INSTANCE(c);
-    if (INST(c)->mode == MODE_ERROR) return fmi3OK; /* nothing to finish */
-    if (!glue_allowed(INST(c), "fmi3Terminate", MODE_BIT(MODE_STEP))) return fmi3Error;
+    ALLOWED(c, "fmi3Terminate", MASK_TERMINATE);
     INST(c)->mode = MODE_TERMINATED;
     return fmi3OK;
 }
 
 FMI3_Export fmi3Status fmi3Reset(fmi3Instance c) {
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi3Reset", M_ANY);
     glue_reset(INST(c));
     return fmi3OK;
 }
@@ -162,13 +181,18 @@ static int check_count(Instance *inst, const char *fn, size_t nvr, size_t nv) {
 #define GET_BODY(FN, KIND, FIELD, CAST)                                                    \
     Instance *inst = INST(c);                                                              \
     size_t i;                                                                              \
-    CHECK_INSTANCE(c);                                                                     \
+    ALLOWED(c, FN, MASK_GET);                                                              \
     if (!glue_check_args(inst, FN, vr, nvr, value) || !check_count(inst, FN, nvr, nv))    \
         return fmi3Error;                                                                  \
     for (i = 0; i < nvr; i++)                                                              \
         if (!(KIND == K_REAL && vr[i] == VR_TIME) &&                                       \
             !glue_check_vr(inst, FN, vr[i], KIND, KIND_NAME[KIND])) return fmi3Error;      \
     glue_before_get(inst);                                                                 \
+    if (KIND == K_REAL) {                                                                  \
+        for (i = 0; i < nvr; i++)                                                          \
+            if (vr[i] != VR_TIME && glue_check_outputs(inst, FN, vr + i, 1) != ST_OK)      \
+                return fmi3Discard;                                                        \
+    }                                                                                      \
     for (i = 0; i < nvr; i++) value[i] = CAST inst->FIELD[vr[i] == VR_TIME ? 0 : vr[i]];   \
     GET_TIME_FIX                                                                           \
     return fmi3OK;
@@ -176,9 +200,7 @@ static int check_count(Instance *inst, const char *fn, size_t nvr, size_t nv) {
 #define SET_CHECKS(FN, KIND)                                                               \
     Instance *inst = INST(c);                                                              \
     size_t i;                                                                              \
-    CHECK_INSTANCE(c);                                                                     \
-    if (!glue_allowed(inst, FN, MODE_BIT(MODE_INSTANTIATED) | MODE_BIT(MODE_INIT) |        \
-                      MODE_BIT(MODE_STEP))) return fmi3Error;                              \
+    ALLOWED(c, FN, KIND == K_REAL ? MASK_SET_REAL : MASK_SET_DISCRETE);                    \
     if (!glue_check_args(inst, FN, vr, nvr, value) || !check_count(inst, FN, nvr, nv))    \
         return fmi3Error;                                                                  \
     for (i = 0; i < nvr; i++) {                                                            \
@@ -241,11 +263,12 @@ FMI3_Export fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr
 }
 
 /* types this model does not use: every value reference is unknown for them */
+#define CONST_MASK(k) (sizeof(k) > 1 ? MASK_SET_DISCRETE : MASK_GET)
 #define NO_SUCH_TYPE(NAME, CTYPE, CONST)                                                   \
     FMI3_Export fmi3Status NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, \
                                 CONST CTYPE value[], size_t nv) {                          \
         (void)value; (void)nv;                                                             \
-        CHECK_INSTANCE(c);                                                                 \
+        ALLOWED(c, #NAME, CONST_MASK(#CONST));                                             \
         if (nvr == 0) return fmi3OK;                                                       \
         log_message(INST(c), ST_ERROR, #NAME ": no variable of this type with value "      \
                     "reference %u", vr ? (unsigned)vr[0] : 0u);                            \
@@ -271,12 +294,14 @@ NO_SUCH_TYPE(fmi3SetUInt64, fmi3UInt64, const)
 FMI3_Export fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
                                      size_t sizes[], fmi3Binary value[], size_t nv) {
     (void)vr; (void)sizes; (void)value; (void)nv;
+    ALLOWED(c, "fmi3GetBinary", MASK_GET);
     if (nvr == 0) return fmi3OK;
     return unsupported(c, "fmi3GetBinary (no Binary variables)");
 }
 FMI3_Export fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
                                      const size_t sizes[], const fmi3Binary value[], size_t nv) {
     (void)vr; (void)sizes; (void)value; (void)nv;
+    ALLOWED(c, "fmi3SetBinary", MASK_SET_DISCRETE);
     if (nvr == 0) return fmi3OK;
     return unsupported(c, "fmi3SetBinary (no Binary variables)");
 }
@@ -311,7 +336,7 @@ FMI3_Export fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueRefe
 
 FMI3_Export fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *out) {
     void *s;
-    CHECK_INSTANCE(c);
+    ALLOWED(c, "fmi3GetFMUState", M_ANY);
     if (!out) {
         log_message(INST(c), ST_ERROR, "fmi3GetFMUState: NULL state pointer");
         return fmi3Error;
@@ -326,7 +351,7 @@ FMI3_Export fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
     return glue_set_state(INST(c), "fmi3SetFMUState", state) ? fmi3OK : fmi3Error;
 }
 FMI3_Export fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state) {
-    (void)c;
+    ALLOWED(c, "fmi3FreeFMUState", M_ANY);
     if (state) { glue_free_state(*state); *state = NULL; }
     return fmi3OK;
 }
@@ -413,56 +438,89 @@ FMI3_Export fmi3Status fmi3SetShiftFraction(fmi3Instance c, const fmi3ValueRefer
 FMI3_Export fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) {
     return unsupported(c, "fmi3EvaluateDiscreteStates");
 }
-FMI3_Export fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *a, fmi3Boolean *b,
-                                                fmi3Boolean *d, fmi3Boolean *e, fmi3Boolean *f,
-                                                fmi3Float64 *g) {
-    (void)a; (void)b; (void)d; (void)e; (void)f; (void)g;
-    return unsupported(c, "fmi3UpdateDiscreteStates");
+FMI3_Export fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate,
+                                                fmi3Boolean *terminate,
+                                                fmi3Boolean *nominalsChanged,
+                                                fmi3Boolean *valuesChanged,
+                                                fmi3Boolean *nextTimeDefined,
+                                                fmi3Float64 *nextTime) {
+    int term = 0, status;
+    ALLOWED(c, "fmi3UpdateDiscreteStates", M_EVENT);
+    if (!needUpdate || !terminate || !nominalsChanged || !valuesChanged || !nextTimeDefined
+        || !nextTime) {
+        log_message(INST(c), ST_ERROR, "fmi3UpdateDiscreteStates: NULL argument");
+        return fmi3Error;
+    }
+#if N_STATES > 0
+    status = glue_me_update(INST(c), "fmi3UpdateDiscreteStates", &term);
+#else
+    status = ST_OK;
+#endif
+    *needUpdate = fmi3False;
+    *terminate = term ? fmi3True : fmi3False;
+    *nominalsChanged = fmi3False;
+    *valuesChanged = fmi3False;
+    *nextTimeDefined = fmi3False;
+    *nextTime = 0.0;
+    return (fmi3Status)status;
 }
 
 /* model exchange */
+#if N_STATES > 0
+#define ME_CALL(FN, MASK, CALL) do { ALLOWED(c, FN, MASK); return (fmi3Status)(CALL); } while (0)
+#else
+#define ME_CALL(FN, MASK, CALL) do { ALLOWED(c, FN, MASK); return unsupported(c, FN); } while (0)
+#endif
 FMI3_Export fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {
-    return unsupported(c, "fmi3EnterContinuousTimeMode");
+    ALLOWED(c, "fmi3EnterContinuousTimeMode", M_EVENT);
+    INST(c)->mode = MODE_CONT;
+    return fmi3OK;
 }
 FMI3_Export fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noSet,
                                                    fmi3Boolean *enter, fmi3Boolean *term) {
-    (void)noSet; (void)enter; (void)term;
-    return unsupported(c, "fmi3CompletedIntegratorStep");
+    (void)noSet;
+    ALLOWED(c, "fmi3CompletedIntegratorStep", M_CONT);
+    if (!enter || !term) {
+        log_message(INST(c), ST_ERROR, "fmi3CompletedIntegratorStep: NULL argument");
+        return fmi3Error;
+    }
+    *enter = fmi3False; /* the events are state events: the event indicators */
+    *term = fmi3False;
+    return fmi3OK;
 }
 FMI3_Export fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 t) {
-    (void)t;
-    return unsupported(c, "fmi3SetTime");
+    ME_CALL("fmi3SetTime", M_EVENT | M_CONT, glue_me_set_time(INST(c), "fmi3SetTime", t));
 }
 FMI3_Export fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t n) {
-    (void)x; (void)n;
-    return unsupported(c, "fmi3SetContinuousStates");
+    ME_CALL("fmi3SetContinuousStates", M_CONT,
+            glue_me_states(INST(c), "fmi3SetContinuousStates", (double *)x, n, 1));
 }
 FMI3_Export fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 d[],
                                                          size_t n) {
-    (void)d; (void)n;
-    return unsupported(c, "fmi3GetContinuousStateDerivatives");
+    ME_CALL("fmi3GetContinuousStateDerivatives", MASK_ME_STATES,
+            glue_me_derivatives(INST(c), "fmi3GetContinuousStateDerivatives", d, n));
 }
 FMI3_Export fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64 z[], size_t n) {
-    (void)z; (void)n;
-    return unsupported(c, "fmi3GetEventIndicators");
+    ME_CALL("fmi3GetEventIndicators", MASK_ME_STATES,
+            glue_me_event_indicators(INST(c), "fmi3GetEventIndicators", z, n));
 }
 FMI3_Export fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
-    (void)x; (void)n;
-    return unsupported(c, "fmi3GetContinuousStates");
+    ME_CALL("fmi3GetContinuousStates", MASK_ME_STATES,
+            glue_me_states(INST(c), "fmi3GetContinuousStates", x, n, 0));
 }
 FMI3_Export fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 x[],
                                                          size_t n) {
-    (void)x; (void)n;
-    return unsupported(c, "fmi3GetNominalsOfContinuousStates");
+    ME_CALL("fmi3GetNominalsOfContinuousStates", M_INST | MASK_ME_STATES,
+            glue_me_nominals(INST(c), "fmi3GetNominalsOfContinuousStates", x, n));
 }
 FMI3_Export fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n) {
-    CHECK_INSTANCE(c);
-    if (n) *n = 0;
+    ALLOWED(c, "fmi3GetNumberOfEventIndicators", M_ANY);
+    if (n) *n = N_EVENT_INDICATORS;
     return fmi3OK;
 }
 FMI3_Export fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t *n) {
-    CHECK_INSTANCE(c);
-    if (n) *n = 0;
+    ALLOWED(c, "fmi3GetNumberOfContinuousStates", M_ANY);
+    if (n) *n = N_STATES;
     return fmi3OK;
 }
 
@@ -488,6 +546,7 @@ FMI3_Export fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h,
     status = glue_do_step(INST(c), "fmi3DoStep", t, h);
     if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
+
     if (earlyReturn) *earlyReturn = fmi3False;
     if (lastSuccessfulTime) *lastSuccessfulTime = INST(c)->time;
     return (fmi3Status)status;

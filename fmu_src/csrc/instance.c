@@ -71,8 +71,11 @@ const char *py_repr(double x, char *buf, size_t n) {
 
 /* ---- the instance, shared by the FMI 2.0 and 3.0 glue -------------------------------- */
 
-static const char *const MODE_NAME[] = {"instantiated", "initialization mode", "step mode",
-                                        "terminated", "error"};
+static const char *const MODE_NAME[] = {
+    "the instantiated state (before initialization)", "initialization mode", "step mode",
+    "the step-failed state (after a discarded step: get values, restore an FMU state, "
+    "terminate or reset)", "event mode", "continuous-time mode", "the terminated state",
+    "error"};
 
 char *glue_strdup(const char *s) {
     size_t n = strlen(s) + 1;
@@ -140,7 +143,8 @@ int glue_allowed(Instance *inst, const char *fn, unsigned modes) {
         log_message(inst, ST_ERROR, "%s: not allowed after an error (%s); reset or free the "
                     "instance", fn, inst->error[0] ? inst->error : "unknown");
     else
-        log_message(inst, ST_ERROR, "%s: not allowed in %s", fn, MODE_NAME[inst->mode]);
+        log_message(inst, ST_ERROR, "%s: not allowed in %s%s", fn, MODE_NAME[inst->mode],
+                    inst->me ? " of a Model Exchange instance" : "");
     return 0;
 }
 
@@ -162,8 +166,14 @@ int glue_check_args(Instance *inst, const char *fn, const void *vr, size_t n, co
 }
 
 int glue_settable(Instance *inst, const char *fn, unsigned vr) {
-    if (VAR_CAUSALITY[vr] == C_OUTPUT) {
-        log_message(inst, ST_ERROR, "%s: %s is an output, it cannot be set", fn, VAR_NAMES[vr]);
+    if (VAR_CAUSALITY[vr] == C_OUTPUT || VAR_CAUSALITY[vr] == C_LOCAL) {
+        log_message(inst, ST_ERROR, "%s: %s is %s, it cannot be set", fn, VAR_NAMES[vr],
+                    VAR_CAUSALITY[vr] == C_OUTPUT ? "an output" : "computed by the model");
+        return 0;
+    }
+    if (inst->mode == MODE_CONT && VAR_CAUSALITY[vr] != C_INPUT) {
+        log_message(inst, ST_ERROR, "%s: %s can be set in continuous-time mode only if it is "
+                    "a continuous input", fn, VAR_NAMES[vr]);
         return 0;
     }
     if (VAR_CAUSALITY[vr] == C_PARAMETER && inst->mode != MODE_INSTANTIATED &&
@@ -177,7 +187,32 @@ int glue_settable(Instance *inst, const char *fn, unsigned vr) {
 
 void glue_before_get(Instance *inst) {
     if (inst->mode == MODE_INIT) model_initial_outputs(inst);
-    else if (inst->mode == MODE_STEP && inst->dirty) { model_update(inst); inst->dirty = 0; }
+    else if ((inst->mode == MODE_STEP || inst->mode == MODE_EVENT || inst->mode == MODE_CONT)
+             && inst->dirty) {
+        model_update(inst);
+        inst->dirty = 0;
+    }
+}
+
+void glue_touch(Instance *inst) { inst->dirty = 1; }
+
+int glue_check_outputs(Instance *inst, const char *fn, const unsigned *vr, size_t n) {
+    char out[600] = "", a[40];
+    size_t i, len;
+    int bad = 0;
+    for (i = 0; i < n; i++)
+        if (!isfinite(inst->real[vr[i]]) &&
+            (VAR_CAUSALITY[vr[i]] == C_OUTPUT || VAR_CAUSALITY[vr[i]] == C_LOCAL)) bad = 1;
+    if (!bad || inst->mode == MODE_ERROR || inst->mode == MODE_TERMINATED) return ST_OK;
+    for (i = 0; i < N_VARS; i++) { /* every non-finite output, in table order */
+        if (VAR_KIND[i] != K_REAL || isfinite(inst->real[i]) ||
+            (VAR_CAUSALITY[i] != C_OUTPUT && VAR_CAUSALITY[i] != C_LOCAL)) continue;
+        len = strlen(out);
+        snprintf(out + len, sizeof out - len, "%s%s = %s", len ? ", " : "", VAR_NAMES[i],
+                 py_repr(inst->real[i], a, sizeof a));
+    }
+    model_explain_outputs(inst, fn, out);
+    return ST_DISCARD;
 }
 
 int glue_set_string(Instance *inst, const char *fn, unsigned vr, const char *value) {
@@ -200,7 +235,7 @@ int glue_exit_initialization(Instance *inst) {
         inst->mode = MODE_ERROR;
         return ST_ERROR;
     }
-    inst->mode = MODE_STEP;
+    inst->mode = inst->me ? MODE_EVENT : MODE_STEP;
     inst->dirty = 1;
     return ST_OK;
 }
@@ -224,6 +259,7 @@ int glue_do_step(Instance *inst, const char *fn, double t, double h) {
     }
     status = model_do_step(inst, t, h);
     if (status == ST_ERROR) { inst->mode = MODE_ERROR; return ST_ERROR; }
+    if (status == ST_DISCARD) { inst->mode = MODE_STEP_FAILED; return status; }
     if (status != ST_OK) return status;
     inst->time = t + h;
     inst->dirty = 1;
@@ -253,7 +289,7 @@ void glue_free_state(void *state) {
 void *glue_get_state(Instance *inst, const char *fn, void *reuse) {
     Snapshot *s;
     int i;
-    if (!glue_allowed(inst, fn, MODES_ANY_BUT_ERROR)) return NULL;
+    if (!glue_allowed(inst, fn, M_ANY)) return NULL;
     s = reuse ? (Snapshot *)reuse : (Snapshot *)calloc(1, sizeof(Snapshot));
     if (!s) { log_message(inst, ST_ERROR, "%s: out of memory", fn); return NULL; }
     for (i = 0; i < N_VARS; i++) { free(s->string[i]); s->string[i] = NULL; }
@@ -273,7 +309,7 @@ int glue_set_state(Instance *inst, const char *fn, void *state) {
     Snapshot *s = (Snapshot *)state;
     int i;
     if (!s) { log_message(inst, ST_ERROR, "%s: NULL state", fn); return 0; }
-    if (!glue_allowed(inst, fn, MODES_ANY_BUT_ERROR)) return 0;
+    if (!glue_allowed(inst, fn, M_ANY)) return 0;
     inst->mode = s->mode; inst->start_time = s->start_time; inst->time = s->time;
     inst->dirty = s->dirty;
     memcpy(inst->real, s->real, sizeof s->real);
@@ -287,3 +323,85 @@ int glue_set_state(Instance *inst, const char *fn, void *state) {
     }
     return 1;
 }
+
+/* ---- Model Exchange ---------------------------------------------------------------- */
+
+#if N_STATES > 0
+static int check_n(Instance *inst, const char *fn, const void *p, size_t n, size_t want,
+                   const char *what) {
+    if (n != want || (n > 0 && !p)) {
+        log_message(inst, ST_ERROR, "%s: %u %s expected (got %u%s)", fn, (unsigned)want, what,
+                    (unsigned)n, p ? "" : ", NULL array");
+        return 0;
+    }
+    return 1;
+}
+
+int glue_me_set_time(Instance *inst, const char *fn, double t) {
+    char a[40];
+    if (!isfinite(t)) {
+        log_message(inst, ST_ERROR, "%s: t = %s s: the time must be finite", fn,
+                    py_repr(t, a, sizeof a));
+        return ST_ERROR;
+    }
+    inst->time = t;
+    inst->dirty = 1;
+    return ST_OK;
+}
+
+int glue_me_states(Instance *inst, const char *fn, double *x, size_t n, int set) {
+    size_t i;
+    char a[40], b[40];
+    if (!check_n(inst, fn, x, n, N_STATES, "continuous states")) return ST_ERROR;
+    if (!set) {
+        if (inst->mode == MODE_INIT) model_initial_outputs(inst);
+        model_get_states(inst, x);
+        return ST_OK;
+    }
+    for (i = 0; i < N_STATES; i++) {
+        if (!isfinite(x[i])) {
+            log_message(inst, ST_ERROR, "%s: state %s = %s at t = %s s: must be finite", fn,
+                        VAR_NAMES[STATE_VRS[i]], py_repr(x[i], a, sizeof a),
+                        py_repr(inst->time, b, sizeof b));
+            return ST_DISCARD;
+        }
+    }
+    model_set_states(inst, x);
+    inst->dirty = 1;
+    return ST_OK;
+}
+
+int glue_me_derivatives(Instance *inst, const char *fn, double *dx, size_t n) {
+    unsigned vr[N_STATES];
+    size_t i;
+    if (!check_n(inst, fn, dx, n, N_STATES, "state derivatives")) return ST_ERROR;
+    glue_before_get(inst);
+    model_derivatives(inst, dx);
+    for (i = 0; i < N_STATES; i++) { inst->real[DERIVATIVE_VRS[i]] = dx[i]; vr[i] = DERIVATIVE_VRS[i]; }
+    return glue_check_outputs(inst, fn, vr, N_STATES);
+}
+
+int glue_me_event_indicators(Instance *inst, const char *fn, double *z, size_t n) {
+    if (!check_n(inst, fn, z, n, N_EVENT_INDICATORS, "event indicators")) return ST_ERROR;
+    if (inst->mode == MODE_INIT) model_initial_outputs(inst);
+    model_event_indicators(inst, z);
+    return ST_OK;
+}
+
+int glue_me_nominals(Instance *inst, const char *fn, double *x, size_t n) {
+    size_t i;
+    if (!check_n(inst, fn, x, n, N_STATES, "nominals")) return ST_ERROR;
+    for (i = 0; i < N_STATES; i++) x[i] = STATE_NOMINALS[i];
+    return ST_OK;
+}
+
+int glue_me_update(Instance *inst, const char *fn, int *terminate) {
+    int status;
+    (void)fn;
+    *terminate = 0;
+    status = model_event_update(inst, terminate);
+    inst->dirty = 1;
+    if (status == ST_ERROR) inst->mode = MODE_ERROR;
+    return status;
+}
+#endif

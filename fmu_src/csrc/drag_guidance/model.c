@@ -596,6 +596,13 @@ int model_do_step(Instance *inst, double t, double h) {
         return ST_DISCARD;
     }
     if (inst->dirty) { model_update(inst); inst->dirty = 0; }
+    for (i = 0; i < N_VARS; i++) {
+        if (VAR_CAUSALITY[i] == C_OUTPUT && VAR_KIND[i] == K_REAL && !isfinite(v[i])) {
+            unsigned vr = (unsigned)i;
+            glue_check_outputs(inst, "fmi2DoStep", &vr, 1); /* logs the input at fault */
+            return ST_DISCARD;
+        }
+    }
     if (!m->have_period || h != m->period) discretize(m, h);
     x1 = inst->real[VR_DRAG_ERROR];
     z1 = m->x1_hat;
@@ -612,7 +619,60 @@ int model_do_step(Instance *inst, double t, double h) {
         snprintf(inst->error, sizeof inst->error, "observer diverged at t = %s s (step %s s, "
                  "%s)", py_repr(t, b, sizeof b), py_repr(h, a, sizeof a), METHODS[m->method]);
         log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
-        return ST_ERROR;
+        return ST_DISCARD; /* as the Python guidance: the step is refused */
     }
     return ST_OK;
+}
+
+static int outputs_finite(const Instance *inst) {
+    int i;
+    for (i = 0; i < N_VARS; i++)
+        if (VAR_CAUSALITY[i] == C_OUTPUT && VAR_KIND[i] == K_REAL && !isfinite(inst->real[i]))
+            return 0;
+    return 1;
+}
+
+/* Non-finite outputs (out names them): a non-finite input is named as fmi2DoStep names it;
+   finite inputs out of the law's range are found by putting each back to its start value
+   (the nominal entry state) alone: those that alone make the outputs finite are at fault
+   (all of them if none does). The outputs are then computed again as they were. */
+void model_explain_outputs(Instance *inst, const char *fn, const char *out) {
+    double *v = inst->real, keep;
+    char names[600] = "", all[600] = "", a[40], b[40];
+    size_t i, len, n_in = sizeof INPUTS / sizeof INPUTS[0];
+    int n_fault = 0, non_finite = 0;
+    (void)fn;
+    for (i = 0; i < n_in; i++) {
+        len = strlen(all);
+        snprintf(all + len, sizeof all - len, "%s%s = %s", len ? ", " : "",
+                 VAR_NAMES[INPUTS[i]], py_repr(v[INPUTS[i]], a, sizeof a));
+        if (!isfinite(v[INPUTS[i]])) {
+            non_finite = 1;
+            len = strlen(names);
+            snprintf(names + len, sizeof names - len, "%s%s = %s", len ? ", " : "",
+                     VAR_NAMES[INPUTS[i]], py_repr(v[INPUTS[i]], a, sizeof a));
+        }
+    }
+    if (non_finite) {
+        log_message(inst, ST_ERROR, "[%s] non-finite input at t = %s s: %s", inst->name,
+                    py_repr(inst->time, b, sizeof b), names);
+        return;
+    }
+    for (i = 0; i < n_in; i++) {
+        keep = v[INPUTS[i]];
+        v[INPUTS[i]] = REAL_STARTS[INPUTS[i]];
+        model_update(inst);
+        v[INPUTS[i]] = keep;
+        if (outputs_finite(inst)) {
+            len = strlen(names);
+            snprintf(names + len, sizeof names - len, "%s%s = %s", len ? ", " : "",
+                     VAR_NAMES[INPUTS[i]], py_repr(keep, a, sizeof a));
+            n_fault++;
+        }
+    }
+    model_update(inst);
+    log_message(inst, ST_ERROR, "[%s] non-finite output at t = %s s: %s: %s %s %s out of the "
+                "guidance's range", inst->name, py_repr(inst->time, b, sizeof b), out,
+                n_fault == 1 ? "input" : "inputs", n_fault ? names : all,
+                n_fault == 1 ? "is" : "are");
 }

@@ -245,6 +245,17 @@ static void publish(Instance *inst) {
     v[VR_DRAG_ACC_RATE] = drag * (-vel * sg / p->c.hs + 2.0 * (-drag - g * sg) / vel);
 }
 
+/* The Model Exchange locals at the state: der(x) with the bank input held, the event
+   indicators (positive in flight; each falls through 0 at its event). */
+static void publish_locals(Instance *inst) {
+    double dx[6], z[3];
+    int i;
+    model_derivatives(inst, dx);
+    model_event_indicators(inst, z);
+    for (i = 0; i < 6; i++) inst->real[DERIVATIVE_VRS[i]] = dx[i];
+    for (i = 0; i < 3; i++) inst->real[INDICATOR_VRS[i]] = z[i];
+}
+
 /* Every non-physical parameter value, logged; returns the number of problems. */
 static int check_parameters(Instance *inst) {
     static const int positive[] = {VR_PLANET_RADIUS, VR_MU, VR_DENSITY_SURFACE, VR_SCALE_HEIGHT,
@@ -338,7 +349,7 @@ static void start_flight(Instance *inst) {
     p->ev_idx[2] = X_R; p->ev_level[2] = v[VR_PLANET_RADIUS] + v[VR_SKIP_OUT_ALTITUDE];
     p->ev_dir[2] = +1;
     inst->integer[VR_FLIGHT_END] = 0;
-    p->averaging = v[VR_ACCEL_AVERAGE_PERIOD] > 0.0;
+    p->averaging = v[VR_ACCEL_AVERAGE_PERIOD] > 0.0 && !inst->me;
     if (p->averaging) {
         double unused;
         p->avg_period = v[VR_ACCEL_AVERAGE_PERIOD];
@@ -348,6 +359,7 @@ static void start_flight(Instance *inst) {
         p->avg_mean = drag_at(p, p->x, &unused);
     }
     publish(inst);
+    publish_locals(inst);
 }
 
 /* ---- the model interface (glue.h) ---------------------------------------------------- */
@@ -373,6 +385,13 @@ void model_initial_outputs(Instance *inst) {
 
 int model_exit_initialization(Instance *inst) {
     int bad = check_parameters(inst);
+    if (!bad && inst->me && inst->real[VR_ACCEL_AVERAGE_PERIOD] > 0.0) {
+        /* the window means are sampled: no continuous-time equivalent */
+        log_message(inst, ST_ERROR, "invalid parameter accel_average_period = %g: the "
+                    "integrating accelerometer is co-simulation only (Model Exchange needs 0)",
+                    inst->real[VR_ACCEL_AVERAGE_PERIOD]);
+        bad = 1;
+    }
     if (bad) {
         snprintf(inst->error, sizeof inst->error, "%d invalid parameter%s (see the log)", bad,
                  bad == 1 ? "" : "s");
@@ -382,7 +401,14 @@ int model_exit_initialization(Instance *inst) {
     return 0;
 }
 
-void model_update(Instance *inst) { (void)inst; } /* no direct feedthrough */
+/* No direct feedthrough in co-simulation; in Model Exchange the outputs at the time and
+   states the importer set. */
+void model_update(Instance *inst) {
+    if (!inst->me) return;
+    inst->state.t = inst->time;
+    publish(inst);
+    publish_locals(inst);
+}
 
 int model_do_step(Instance *inst, double t, double h) {
     double deg = inst->real[VR_BANK_CMD_DEG];
@@ -406,6 +432,7 @@ int model_do_step(Instance *inst, double t, double h) {
     }
     advance(inst, t + h, deg * (PI / 180.0));
     publish(inst);
+    publish_locals(inst);
     for (i = 0; i < 6; i++) {
         if (!isfinite(inst->state.x[i])) {
             snprintf(inst->error, sizeof inst->error, "the state became non-finite in the step "
@@ -413,6 +440,54 @@ int model_do_step(Instance *inst, double t, double h) {
                      py_repr(t, a, sizeof a));
             log_message(inst, ST_ERROR, "%s", inst->error);
             return ST_ERROR;
+        }
+    }
+    return ST_OK;
+}
+
+void model_explain_outputs(Instance *inst, const char *fn, const char *out) {
+    char a[40], xs[400] = "";
+    size_t len;
+    int i;
+    for (i = 0; i < N_STATES; i++) {
+        len = strlen(xs);
+        snprintf(xs + len, sizeof xs - len, "%s%s = %s", i ? ", " : "", VAR_NAMES[STATE_VRS[i]],
+                 py_repr(inst->state.x[i], a, sizeof a));
+    }
+    log_message(inst, ST_ERROR, "%s: non-finite output at t = %s s: %s (at the state %s; "
+                "bank_cmd_deg = %s): parameters or state outside the model's range", fn,
+                py_repr(inst->time, a, sizeof a), out, xs,
+                py_repr(inst->real[VR_BANK_CMD_DEG], a + 20, 20));
+}
+
+/* ---- Model Exchange: the same dynamics as the RK4 above, for the importer's solver ---- */
+
+void model_get_states(const Instance *inst, double *x) { memcpy(x, inst->state.x, 6 * sizeof *x); }
+
+void model_set_states(Instance *inst, const double *x) { memcpy(inst->state.x, x, 6 * sizeof *x); }
+
+void model_derivatives(Instance *inst, double *dx) {
+    derivatives(inst->state.x, inst->real[VR_BANK_CMD_DEG] * (PI / 180.0), &inst->state.c, dx);
+}
+
+void model_event_indicators(Instance *inst, double *z) {
+    const ModelState *p = &inst->state;
+    int e;
+    for (e = 0; e < 3; e++) z[e] = -p->ev_dir[e] * (p->x[p->ev_idx[e]] - p->ev_level[e]);
+}
+
+/* An event: the first indicator at or below 0 ends the flight (flight_end, the discrete
+   state, says which: 1 trigger, 2 impact, 3 skip-out) and the simulation. */
+int model_event_update(Instance *inst, int *terminate) {
+    double z[3];
+    int e;
+    if (inst->integer[VR_FLIGHT_END]) { *terminate = 1; return ST_OK; }
+    model_event_indicators(inst, z);
+    for (e = 0; e < 3; e++) {
+        if (z[e] <= 0.0) {
+            inst->integer[VR_FLIGHT_END] = e + 1;
+            *terminate = 1;
+            break;
         }
     }
     return ST_OK;

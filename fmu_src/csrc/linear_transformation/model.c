@@ -37,3 +37,10 @@ int model_do_step(Instance *inst, double t, double h) {
     model_update(inst);
     return ST_OK;
 }
+
+void model_explain_outputs(Instance *inst, const char *fn, const char *out) {
+    char a[40], b[40];
+    log_message(inst, ST_ERROR, "%s: non-finite output at t = %s s: %s (input u = %s%s)", fn,
+                py_repr(inst->time, a, sizeof a), out, py_repr(inst->real[VR_U], b, sizeof b),
+                isfinite(inst->real[VR_U]) ? ": factor * u + offset overflows" : "");
+}
