@@ -10,6 +10,7 @@ import subprocess
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from entry_cosim.experiment import EntryExperiment, run
@@ -22,9 +23,9 @@ SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined",
             "-fno-omit-frame-pointer", "-g")
 
 
-def build_program(out: Path, extra=()) -> Path:
+def build_program(out: Path, extra=(), program: Path = PROGRAM) -> Path:
     cmd = [compiler(), "-O2", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Werror",
-           *extra, f"-I{fmi_headers()}", str(PROGRAM), "-o", str(out), "-ldl", "-lm"]
+           *extra, f"-I{fmi_headers()}", str(program), "-o", str(out), "-ldl", "-lm"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return out
 
@@ -152,3 +153,39 @@ def test_the_new_modes_are_clean_under_asan_and_ubsan_and_fly_as_our_master(
     _compare(got, want)
     # the modes changed the flight: not the default loop's end
     assert abs(got["downrange"] - 723323.783221 - (-1607.08)) > 1.0
+
+
+def test_a_c_model_exchange_importer_finds_the_trigger_of_co_simulation(tmp_path,
+                                                                        native_plant_fmu):
+    """examples/c_importer/fly_me.c: EntryPlantC's FMI 2.0 Model Exchange interface run by a
+    C program with its own integrator (RK4, h = 0.01 s, the event bisected to 1e-12 s), the
+    plant rebuilt from its sources under AddressSanitizer and UBSan. The trigger against the
+    FMU's co-simulation interface over the same flight (50 deg, 1 s steps of 0.01 s RK4
+    substeps, the event located by Newton): measured 1.1e-13 s apart, r equal to the last
+    digit, the speed 503 m/s to 4.5e-13."""
+    from fmpy import simulate_fmu
+
+    exe = build_program(tmp_path / "fly_me", SANITIZE, PROGRAM.with_name("fly_me.c"))
+    folder = unpack(native_plant_fmu, tmp_path / "EntryPlantC")
+    sources = folder / "sources"
+    compile_sources(sources, sorted(p.name for p in sources.glob("*.c")),
+                    folder / "binaries" / "linux64" / "EntryPlantC.so", SANITIZE)
+    env = {"ASAN_OPTIONS": "detect_leaks=1:halt_on_error=1:abort_on_error=0",
+           "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1"}
+    proc = subprocess.run(["env", "-i", *[f"{k}={v}" for k, v in env.items()], str(exe),
+                           str(folder), "50", "0.01"], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    for needle in ("AddressSanitizer", "LeakSanitizer", "runtime error"):
+        assert needle not in proc.stderr
+    got = end_state(proc.stdout)
+    assert got["flight_end"] == 1 and got["terminate"] == 1
+    cs = simulate_fmu(str(native_plant_fmu), stop_time=1000.0, output_interval=1.0,
+                      input=np.array([(0.0, 50.0), (1000.0, 50.0)],
+                                     dtype=[("time", float), ("bank_cmd_deg", float)]),
+                      start_values={"max_step": 0.01},
+                      output=["t_state", "r", "speed", "gamma", "flight_end"])
+    assert cs["flight_end"][-1] == 1
+    assert got["t_event"] == pytest.approx(cs["t_state"][-1], abs=1e-11)
+    assert got["r"] == pytest.approx(cs["r"][-1], abs=1e-6)
+    assert got["speed"] == pytest.approx(503.0, abs=1e-9)
