@@ -394,8 +394,8 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
         try:
             result = master.run(settings, params)
         except CosimulationError as err:
-            if err.partial is not None:
-                finish(err.partial, master)
+            if err.partial is not None and len(err.partial.time):  # (a failure at the first
+                finish(err.partial, master)  # get has recorded nothing: no partial run)
                 summary = summarize(err.partial, exp, master)
                 summary.update(status="failed", error=str(err))
                 err.partial_run = EntryRun(exp, err.partial, summary, units,

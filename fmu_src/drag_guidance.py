@@ -27,6 +27,13 @@ _OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "outp
 _REAL_OUTPUTS = [v.name for v in interface.GUIDANCE_VARIABLES
                  if v.causality == "output" and v.kind == "Real"]
 _STARTS = {v.name: v.start for v in interface.GUIDANCE_VARIABLES}
+# may be -inf/+inf (never NaN): the cosine before saturation when the law has no control
+# authority (no drag and lift measured), the command then saturated (fmu_src/native.py)
+_MAY_BE_INFINITE = {"bank_cos_unsaturated"}
+
+
+def _number_ok(name, x):
+    return math.isfinite(x) or (math.isinf(x) and name in _MAY_BE_INFINITE)
 _GAINS = ("eps0", "a", "b", "l1", "l2", "eps")
 _REFERENCES = {}  # (time profile, energy profile) by file, loaded once per process
 
@@ -135,10 +142,10 @@ class DragGuidance(Fmi2Slave):
         """None if the outputs among names are finite, else the message that names the input
         at fault (the C guidance's model_explain_outputs): each finite input is put back to
         its start value alone; those that alone make the outputs finite are at fault."""
-        if all(n not in _OUTPUTS or math.isfinite(getattr(self, n)) for n in names):
+        if all(n not in _OUTPUTS or _number_ok(n, getattr(self, n)) for n in names):
             return None
         bad = [f"{n} = {getattr(self, n)}" for n in _REAL_OUTPUTS
-               if not math.isfinite(getattr(self, n))]
+               if not _number_ok(n, getattr(self, n))]
         nan_in = support.non_finite(self, _INPUTS)
         if nan_in:
             return f"non-finite input at t = {self._time} s: {', '.join(nan_in)}"
@@ -148,7 +155,7 @@ class DragGuidance(Fmi2Slave):
             setattr(self, name, _STARTS[name])
             self._update_outputs()
             setattr(self, name, keep)
-            if all(math.isfinite(getattr(self, n)) for n in _REAL_OUTPUTS):
+            if all(_number_ok(n, getattr(self, n)) for n in _REAL_OUTPUTS):
                 fault.append(f"{name} = {keep}")
         self._update_outputs()
         named = ", ".join(fault or [f"{n} = {getattr(self, n)}" for n in _INPUTS])

@@ -1,11 +1,12 @@
 """The native C FMUs: EntryPlantC (the plant) and DragGuidanceC (the guidance), FMI 2.0 and
-FMI 3.0 co-simulation, compiled with the system C compiler against the FMI headers fmpy
-ships.
+FMI 3.0 co-simulation (and, for the plant, Model Exchange in the same FMU), compiled with
+the system C compiler against the FMI headers fmpy ships.
 
 Laid out like modelica/Reference-FMUs (fmu_src/csrc/):
 
   glue.h, instance.c        what the glue and a model share (instance, logging)
-  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions, shared by both models
+  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions (the standard's state machine on
+                            every call), shared by every model
   entry_plant/model.[ch]    the plant's physics (Eqs. 1a-1f, RK4, located events)
   drag_guidance/model.[ch]  the law, the observer (expm3.c: exp of the 3x3 augmented
                             matrix for the exact discretization), the reference profile
@@ -86,6 +87,10 @@ NATIVE_VARIABLES = _native_plant_table()
 NATIVE_UNITS = {**UNITS, "deg": {"rad": 1, "factor": math.pi / 180.0},
                 "rad/s": {"rad": 1, "s": -1}}
 _PER_SECOND = {"m": "m/s", "m/s": "m/s2", "rad": "rad/s"}
+# Outputs that may be infinite (never NaN): the law's cosine before saturation is -inf or
+# +inf when the law has no control authority (no drag and lift measured, e.g. a quantized
+# accelerometer before the atmosphere), the command itself then saturated and finite.
+MAY_BE_INFINITE = ("bank_cos_unsaturated",)
 
 
 @dataclass(frozen=True)
@@ -260,6 +265,8 @@ def c_header(spec: NativeSpec = PLANT) -> str:
                                   else "0" for v in table])
     arr("int", "BOOLEAN_STARTS", [("1" if v.start else "0") if v.kind == "Boolean" else "0"
                                   for v in table])
+    arr("unsigned char", "VAR_INF_OK", ["1" if v.name in MAY_BE_INFINITE else "0"
+                                        for v in table])
     arr("char *const", "STRING_STARTS", [_c_string(v.start) if v.kind == "String" else "0"
                                          for v in table])
     lines += ["", "#endif", ""]

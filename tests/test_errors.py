@@ -154,3 +154,17 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
         assert "[old] non-finite input" in str(info.value)
     finally:
         old.close()
+
+
+@pytest.mark.fmu
+def test_failure_at_the_first_get_says_why_in_one_line(fmu_dir, native_plant_fmu,
+                                                       native_guidance_fmu, tmp_path, capsys):
+    """A parameter so absurd that the native plant's first outputs are infinite: its first
+    get is refused (nothing recorded yet), and the run fails with the plant's reason and no
+    traceback."""
+    code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--fmus", "native", "--out",
+                    str(tmp_path / "out"), "--set", "plant.density_surface=1e308"])
+    err = capsys.readouterr().err
+    assert code == EXIT_FAILED
+    assert "non-finite output at t = 0.0 s: drag_acc = inf" in err
+    assert "Traceback" not in err

@@ -58,8 +58,13 @@ def unzipped(native_plant_fmu, native_guidance_fmu, tmp_path_factory):
 
 
 def _outputs(comp):
+    """Value references of the Real outputs that must be finite (MAY_BE_INFINITE: never
+    NaN, but +-inf allowed)."""
+    from entry_cosim.fmu_src.native import MAY_BE_INFINITE
+
     return {v.valueReference for v in comp.model_description.modelVariables
-            if v.causality == "output" and v.type in ("Real", "Float64")}
+            if v.causality == "output" and v.type in ("Real", "Float64")
+            and v.name not in MAY_BE_INFINITE}
 
 
 def _play(fmu, unzip_dir, ops):
@@ -69,6 +74,8 @@ def _play(fmu, unzip_dir, ops):
     s, msgs = comp._fmu, comp.messages
     n_vars = len(comp.model_description.modelVariables)
     outputs = _outputs(comp)
+    all_outputs = {v.valueReference for v in comp.model_description.modelVariables
+                   if v.causality == "output"}
     t = 0.0
     try:
         for op in ops:
@@ -100,6 +107,7 @@ def _play(fmu, unzip_dir, ops):
                 elif kind == "get_real":  # an output returned with OK is a number
                     for vr, x in zip(op[1], s.getReal(op[1])):
                         assert vr not in outputs or math.isfinite(x), (op, x)
+                        assert not math.isnan(x) or vr not in all_outputs, (op, x)
                 elif kind == "get_integer":
                     s.getInteger([op[1]])
                 elif kind == "get_string":
@@ -296,6 +304,8 @@ def _play3(fmu, unzip_dir, ops):
     comp = FmuComponent("fuzz3", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
     outputs = _outputs(comp)
+    all_outputs = {v.valueReference for v in comp.model_description.modelVariables
+                   if v.causality == "output"}
     t = 0.0
     try:
         for op in ops:
@@ -324,6 +334,7 @@ def _play3(fmu, unzip_dir, ops):
                 elif kind == "get_real":  # an output returned with OK is a number
                     for vr, x in zip(op[1], s.getFloat64(op[1])):
                         assert vr not in outputs or math.isfinite(x), (op, x)
+                        assert not math.isnan(x) or vr not in all_outputs, (op, x)
                 elif kind == "get_integer":
                     s.getInt32([op[1]])
                 elif kind == "get_string":
@@ -364,3 +375,33 @@ def unzipped3(native_fmi3, tmp_path_factory):
 
     return {role: (fmu, extract(str(fmu), str(tmp_path_factory.mktemp(f"fmi3_{role}"))))
             for role, fmu in native_fmi3.items()}
+
+
+def test_the_plant_never_returns_an_infinite_output_with_ok(unzipped):
+    """A finite but absurd parameter (surface density 1e308): the drag comes out infinite at
+    the entry state. The get is refused (discard) with the outputs and the state named; the
+    first step then fails with the state non-finite (error)."""
+    from fmpy.fmi1 import FMICallException
+
+    fmu, folder = unzipped["EntryPlantC"]
+    comp = FmuComponent("p", fmu, unzip_dir=folder)
+    s = comp._fmu
+    vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
+    try:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.setReal([vr["density_surface"]], [1e308])
+        s.exitInitializationMode()
+        assert s.getReal([vr["speed"]]) == [6750.0]  # a finite output still reads
+        with pytest.raises(FMICallException) as info:
+            s.getReal([vr["speed"], vr["drag_acc"]])
+        assert info.value.status == 2
+        text = comp.messages[-1][1]
+        assert text.startswith("fmi2GetReal: non-finite output at t = 0.0 s: drag_acc = inf")
+        assert "at the state r = 3523100.0" in text and "speed = 6750.0" in text
+        s.setReal([vr["bank_cmd_deg"]], [50.0])
+        with pytest.raises(FMICallException) as info:
+            s.doStep(0.0, 0.1)
+        assert info.value.status == 3 and "became non-finite" in comp.messages[-1][1]
+    finally:
+        comp.close()

@@ -231,15 +231,14 @@ GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5]  # ..., drag_rate, downran
     ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
     ({"observer_discretization": "euler"}, [(GOOD, 1.0)] * 40),
     ({}, [(GOOD, 0.1), ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
-    ({}, [(GOOD, 0.1), ([0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
 ], ids=["bad-parameters", "bad-source", "bad-modes", "non-finite-input", "negative-velocity",
-        "divergence", "absurd-input", "no-drag-no-lift"])
+        "divergence", "absurd-input"])
 def test_error_messages_are_the_python_guidance_messages(controller_fmu, native_guidance_fmu,
                                                          parameters, steps, request):
     where_py, msgs_py = _messages(controller_fmu, parameters, steps)
     where_c, msgs_c = _messages(native_guidance_fmu, parameters, steps)
     assert msgs_py and msgs_c
-    if request.node.callspec.id in ("non-finite-input", "absurd-input", "no-drag-no-lift"):
+    if request.node.callspec.id in ("non-finite-input", "absurd-input"):
         # non-finite outputs: the C guidance refuses the get, the Python one (which cannot
         # refuse a get through pythonfmu) logs the same message there and refuses the step
         assert (where_c, where_py) == ("Get", "DoStep")
@@ -268,18 +267,18 @@ def test_mode_parameter_messages_are_the_python_guidance_messages(
 @pytest.mark.parametrize("values,output,named", [
     ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5], "bank_angle", "input velocity = 1e+200 is"),
     ([0.05, 0.01, 6000.0, -0.2, 1e-160, 0.0, 1.0e5], "bank_angle", "input radius = 1e-160 is"),
-    ([0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5], "bank_cos_unsaturated",
-     "inputs drag_accel = 0.0, lift_accel = 0.0, velocity = 6000.0"),
-], ids=["huge-velocity", "tiny-radius", "no-drag-no-lift"])
+    ([0.05, 0.01, 1e200, -0.2, 1e-160, 0.0, 1.0e5], "bank_angle",  # neither alone: all
+     "inputs drag_accel = 0.05, lift_accel = 0.01, velocity = 1e+200, flight_path_angle = "
+     "-0.2, radius = 1e-160, drag_rate = 0.0, downrange = 100000.0 are"),
+], ids=["huge-velocity", "tiny-radius", "two-at-fault"])
 def test_a_finite_absurd_input_never_gives_an_ok_nan(controller_fmu, native_guidance_fmu,
                                                      values, output, named):
     """Finite inputs the law cannot compute with (its bank command came out NaN with OK,
     and the plant refused it a step later): the C guidance refuses the output (discard from
     fmi2GetReal) and the step, naming the input at fault (put back to its start value
-    alone, it gives finite outputs; when none does alone, all are named). With no drag and
-    no lift the bank command is the saturated pi but the unsaturated cosine is -inf: that
-    output is refused, and the step. The Python guidance logs the same message at the get,
-    which pythonfmu cannot refuse safely, and refuses the step with it."""
+    alone, it gives finite outputs; when none does alone, all are named). The Python
+    guidance logs the same message at the get, which pythonfmu cannot refuse safely, and
+    refuses the step with it."""
     from fmpy.fmi1 import FMICallException
 
     ins = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
@@ -312,6 +311,30 @@ def test_a_finite_absurd_input_never_gives_an_ok_nan(controller_fmu, native_guid
         finally:
             comp.close()
     assert said[0] == said[1]
+
+
+def test_no_control_authority_saturates_with_an_infinite_unsaturated_cosine(
+        controller_fmu, native_guidance_fmu):
+    """No drag and no lift measured (a quantized accelerometer before the atmosphere): the
+    law has no control authority, its cosine before saturation is -inf and the command the
+    saturated pi. The one output that may be infinite: both guidances return it with OK and
+    take the step."""
+    ins = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
+    for fmu in (native_guidance_fmu, controller_fmu):
+        md, comp, messages = _slave(fmu)
+        s = comp._fmu
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        try:
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+            s.setReal([vr[n] for n in ins], [0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5])
+            assert s.getReal([vr["bank_angle"], vr["bank_cos_unsaturated"]]) == [
+                math.pi, -math.inf]
+            s.doStep(0.0, 0.1)
+            assert not [m for st, m in messages if st >= 2]
+        finally:
+            comp.close()
 
 
 def _slave(fmu):

@@ -109,8 +109,10 @@ int glue_do_step(Instance *inst, const char *fn, double t, double h);
 /* a set of a value reference after init */
 void glue_touch(Instance *inst);
 /* an output the importer reads is never a non-finite number returned with OK: ST_OK, or
-   ST_DISCARD logged (the model's model_check_outputs names the input at fault) */
+   ST_DISCARD logged (the model's model_explain_outputs names the input at fault) */
 int glue_check_outputs(Instance *inst, const char *fn, const unsigned *vr, size_t n);
+/* is variable vr's value a number it may take? (finite, or infinite where VAR_INF_OK) */
+int glue_number_ok(const Instance *inst, unsigned vr);
 /* Model Exchange (N_STATES > 0): ST_* */
 int glue_me_set_time(Instance *inst, const char *fn, double t);
 int glue_me_states(Instance *inst, const char *fn, double *x, size_t n, int set);

@@ -196,17 +196,21 @@ void glue_before_get(Instance *inst) {
 
 void glue_touch(Instance *inst) { inst->dirty = 1; }
 
+int glue_number_ok(const Instance *inst, unsigned vr) {
+    double x = inst->real[vr];
+    return isfinite(x) || (isinf(x) && VAR_INF_OK[vr]) ||
+           (VAR_CAUSALITY[vr] != C_OUTPUT && VAR_CAUSALITY[vr] != C_LOCAL);
+}
+
 int glue_check_outputs(Instance *inst, const char *fn, const unsigned *vr, size_t n) {
     char out[600] = "", a[40];
     size_t i, len;
     int bad = 0;
     for (i = 0; i < n; i++)
-        if (!isfinite(inst->real[vr[i]]) &&
-            (VAR_CAUSALITY[vr[i]] == C_OUTPUT || VAR_CAUSALITY[vr[i]] == C_LOCAL)) bad = 1;
+        if (!glue_number_ok(inst, vr[i])) bad = 1;
     if (!bad || inst->mode == MODE_ERROR || inst->mode == MODE_TERMINATED) return ST_OK;
-    for (i = 0; i < N_VARS; i++) { /* every non-finite output, in table order */
-        if (VAR_KIND[i] != K_REAL || isfinite(inst->real[i]) ||
-            (VAR_CAUSALITY[i] != C_OUTPUT && VAR_CAUSALITY[i] != C_LOCAL)) continue;
+    for (i = 0; i < N_VARS; i++) { /* every output that is not a number it may take */
+        if (VAR_KIND[i] != K_REAL || glue_number_ok(inst, (unsigned)i)) continue;
         len = strlen(out);
         snprintf(out + len, sizeof out - len, "%s%s = %s", len ? ", " : "", VAR_NAMES[i],
                  py_repr(inst->real[i], a, sizeof a));
