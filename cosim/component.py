@@ -333,7 +333,10 @@ class FmuComponent(Component):
         if fmu is not None:
             try:
                 if self._initialized:
-                    fmu.terminate()
+                    try:
+                        fmu.terminate()
+                    except Exception:  # noqa: BLE001 - an instance in the error state
+                        pass  # refuses Terminate (FMI 2.0/3.0 allow only Reset or Free there)
             finally:
                 fmu.freeInstance()
                 _LOG_SINKS.pop(getattr(self, "_log_id", None), None)

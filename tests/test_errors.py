@@ -157,14 +157,19 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
 
 
 @pytest.mark.fmu
-def test_failure_at_the_first_get_says_why_in_one_line(fmu_dir, native_plant_fmu,
-                                                       native_guidance_fmu, tmp_path, capsys):
-    """A parameter so absurd that the native plant's first outputs are infinite: its first
-    get is refused (nothing recorded yet), and the run fails with the plant's reason and no
-    traceback."""
+@pytest.mark.parametrize("density,reason", [
+    ("1e308", "non-finite output at t = 0.0 s: drag_acc = inf"),
+    ("1e150", "the state became non-finite in the step from t = 0.0 s"),
+], ids=["first-get", "error-state"])
+def test_a_native_plant_failure_says_why_without_a_traceback(
+        fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys, density, reason):
+    """A surface density so absurd that the native plant's first outputs are infinite (its
+    first get refused, nothing recorded yet), or that its first step leaves it in the error
+    state (where Terminate is refused, as the standard says, and closing must not mask the
+    reason): the run fails with the plant's reason and no traceback."""
     code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--fmus", "native", "--out",
-                    str(tmp_path / "out"), "--set", "plant.density_surface=1e308"])
+                    str(tmp_path / "out"), "--set", f"plant.density_surface={density}"])
     err = capsys.readouterr().err
     assert code == EXIT_FAILED
-    assert "non-finite output at t = 0.0 s: drag_acc = inf" in err
+    assert reason in err
     assert "Traceback" not in err
