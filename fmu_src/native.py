@@ -1,11 +1,12 @@
 """The native C FMUs: EntryPlantC (the plant) and DragGuidanceC (the guidance), FMI 2.0 and
-FMI 3.0 co-simulation, compiled with the system C compiler against the FMI headers fmpy
-ships.
+FMI 3.0 co-simulation (and, for the plant, Model Exchange in the same FMU), compiled with
+the system C compiler against the FMI headers fmpy ships.
 
 Laid out like modelica/Reference-FMUs (fmu_src/csrc/):
 
   glue.h, instance.c        what the glue and a model share (instance, logging)
-  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions, shared by both models
+  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions (the standard's state machine on
+                            every call), shared by every model
   entry_plant/model.[ch]    the plant's physics (Eqs. 1a-1f, RK4, located events)
   drag_guidance/model.[ch]  the law, the observer (expm3.c: exp of the 3x3 augmented
                             matrix for the exact discretization), the reference profile
@@ -85,8 +86,14 @@ def _native_plant_table() -> tuple[interface.Variable, ...]:
 
 
 NATIVE_VARIABLES = _native_plant_table()
-# Units of the C FMUs: the project's SI set plus degrees.
-NATIVE_UNITS = {**UNITS, "deg": {"rad": 1, "factor": math.pi / 180.0}}
+# Units of the C FMUs: the project's SI set plus degrees (and rad/s, of state derivatives).
+NATIVE_UNITS = {**UNITS, "deg": {"rad": 1, "factor": math.pi / 180.0},
+                "rad/s": {"rad": 1, "s": -1}}
+_PER_SECOND = {"m": "m/s", "m/s": "m/s2", "rad": "rad/s"}
+# Outputs that may be infinite (never NaN): the law's cosine before saturation is -inf or
+# +inf when the law has no control authority (no drag and lift measured, e.g. a quantized
+# accelerometer before the atmosphere), the command itself then saturated and finite.
+MAY_BE_INFINITE = ("bank_cos_unsaturated",)
 
 
 @dataclass(frozen=True)
@@ -98,16 +105,56 @@ class NativeSpec:
     feedthrough: bool  # do the outputs depend directly on the inputs?
     extra_sources: tuple = ()  # more .c/.h files of the model folder
     resources: tuple = ()  # (file, name in resources/)
+    # Model Exchange (beside co-simulation): the continuous states, as (the output that is
+    # the state, its nominal value), in the order of the state vector; the event indicators
+    # as (name, description). Each state's derivative is a local variable der(<name>).
+    states: tuple = ()
+    indicators: tuple = ()
 
     @property
     def fmu_name(self) -> str:
         return f"{self.identifier}.fmu"
 
+    @property
+    def model_exchange(self) -> bool:
+        return bool(self.states)
+
+    @property
+    def variables(self) -> tuple:
+        """The table, then the locals of Model Exchange: the state derivatives, the event
+        indicators (value reference = position)."""
+        units = {v.name: v.unit for v in self.table}
+        ders = tuple(interface.Variable(
+            f"der({name})", "local", "Real", _PER_SECOND[units[name]],
+            f"Time derivative of the continuous state {name}") for name, _ in self.states)
+        zs = tuple(interface.Variable(name, "local", "Real", "", text)
+                   for name, text in self.indicators)
+        return self.table + ders + zs
+
+    def derivative_of(self, vr: int) -> int | None:
+        """The value reference of the state whose derivative has value reference vr."""
+        n = len(self.table)
+        if n <= vr < n + len(self.states):
+            return self.vr(self.states[vr - n][0])
+        return None
+
+    def vr(self, name: str) -> int:
+        return next(i for i, v in enumerate(self.variables) if v.name == name)
+
 
 PLANT = NativeSpec(
     "EntryPlantC", "entry_plant", NATIVE_VARIABLES,
     "Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative "
-    "dispersions, RK4 with located events; bank input in degrees", False)
+    "dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model "
+    "Exchange", False,
+    states=(("r", 3.4e6), ("longitude", 1.0), ("latitude", 1.0), ("speed", 1.0e3),
+            ("gamma", 1.0), ("chi", 1.0)),
+    indicators=(
+        ("trigger_indicator",
+         "speed - trigger_velocity [m/s]: the velocity trigger when it falls through 0"),
+        ("impact_indicator", "r - planet_radius [m]: ground impact when it falls through 0"),
+        ("skip_out_indicator",
+         "planet_radius + skip_out_altitude - r [m]: skip-out when it falls through 0")))
 GUIDANCE = NativeSpec(
     "DragGuidanceC", "drag_guidance", interface.GUIDANCE_VARIABLES,
     "ISS drag-tracking entry guidance (bank-angle magnitude) with a high-gain observer of the "
@@ -128,7 +175,8 @@ GUIDANCE_FMU_NAME = GUIDANCE.fmu_name
 C_SOURCE = CSRC / PLANT.folder / "model.c"
 
 _KIND = {"Real": "K_REAL", "Integer": "K_INTEGER", "Boolean": "K_BOOLEAN", "String": "K_STRING"}
-_CAUSALITY = {"parameter": "C_PARAMETER", "input": "C_INPUT", "output": "C_OUTPUT"}
+_CAUSALITY = {"parameter": "C_PARAMETER", "input": "C_INPUT", "output": "C_OUTPUT",
+              "local": "C_LOCAL"}
 _FMI3_TYPE = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
 
 
@@ -165,7 +213,8 @@ def guid(spec: NativeSpec = PLANT) -> str:
     for f, name in spec.resources:
         h.update(name.encode())
         h.update(Path(f).read_bytes())
-    h.update(repr(spec.table).encode())
+    h.update(repr(spec.variables).encode())
+    h.update(repr(spec.states).encode())
     d = h.hexdigest()
     return "{" + f"{d[:8]}-{d[8:12]}-{d[12:16]}-{d[16:20]}-{d[20:32]}" + "}"
 
@@ -175,8 +224,9 @@ def _c_string(s: str) -> str:
 
 
 def c_header(spec: NativeSpec = PLANT) -> str:
-    """model_vars.h: value references, the variable table, start values, the GUID."""
-    table = spec.table
+    """model_vars.h: value references, the variable table, start values, the GUID, and the
+    continuous states and event indicators of Model Exchange."""
+    table = spec.variables
     n = len(table)
     n_par = sum(v.causality == "parameter" for v in table)
     lines = ["/* Generated by fmu_src/native.py from the model's variable table: do not edit. */",
@@ -188,7 +238,22 @@ def c_header(spec: NativeSpec = PLANT) -> str:
              f"#define N_VARS {n}", f"#define N_PARAMETERS {n_par}",
              f"#define VR_TIME {n} /* FMI 3.0: the independent variable */", ""]
     for vr, v in enumerate(table):
-        lines.append(f"#define VR_{v.name.upper()} {vr}")
+        if v.causality != "local":
+            lines.append(f"#define VR_{v.name.upper()} {vr}")
+    lines += [f"#define N_STATES {len(spec.states)}",
+              f"#define N_EVENT_INDICATORS {len(spec.indicators)}"]
+    if spec.states:
+        n_tab = len(spec.table)
+        lines += [
+            "static const unsigned STATE_VRS[N_STATES] MAYBE_UNUSED = {"
+            + ", ".join(str(spec.vr(name)) for name, _ in spec.states) + "};",
+            "static const unsigned DERIVATIVE_VRS[N_STATES] MAYBE_UNUSED = {"
+            + ", ".join(str(n_tab + i) for i in range(len(spec.states))) + "};",
+            "static const double STATE_NOMINALS[N_STATES] MAYBE_UNUSED = {"
+            + ", ".join(repr(float(x)) for _, x in spec.states) + "};",
+            "static const unsigned INDICATOR_VRS[N_EVENT_INDICATORS] MAYBE_UNUSED = {"
+            + ", ".join(str(n_tab + len(spec.states) + i) for i in range(len(spec.indicators)))
+            + "};"]
 
     def arr(ctype, name, items):
         lines.append(f"static const {ctype} {name}[N_VARS] MAYBE_UNUSED = {{"
@@ -203,6 +268,8 @@ def c_header(spec: NativeSpec = PLANT) -> str:
                                   else "0" for v in table])
     arr("int", "BOOLEAN_STARTS", [("1" if v.start else "0") if v.kind == "Boolean" else "0"
                                   for v in table])
+    arr("unsigned char", "VAR_INF_OK", ["1" if v.name in MAY_BE_INFINITE else "0"
+                                        for v in table])
     arr("char *const", "STRING_STARTS", [_c_string(v.start) if v.kind == "String" else "0"
                                          for v in table])
     lines += ["", "#endif", ""]
@@ -234,15 +301,34 @@ def _source_names(spec: NativeSpec, fmi_version: str) -> list[str]:
     return [f.name for f in source_files(spec, fmi_version)] + ["model_vars.h"]
 
 
+def _start_text(v) -> str:
+    return (repr(float(v.start)) if v.kind == "Real" else
+            str(v.start).lower() if v.kind == "Boolean" else str(v.start))
+
+
+def _state_vrs(spec: NativeSpec) -> list[int]:
+    return [spec.vr(name) for name, _ in spec.states]
+
+
 def model_description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> bytes:
     if fmi_version == "3.0":
         return _model_description3(spec)
-    table = spec.table
+    table = spec.variables
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": spec.identifier, "guid": guid(spec),
         "description": spec.description,
         "generationTool": "entry-cosim native build (C, FMI 2.0 headers)",
-        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
+        "variableNamingConvention": "flat",
+        "numberOfEventIndicators": str(len(spec.indicators))})
+    if spec.model_exchange:
+        me = ET.SubElement(root, "ModelExchange", {
+            "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
+            "completedIntegratorStepNotNeeded": "true",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "true",
+            "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
+            "providesDirectionalDerivative": "false"})
+        _source_files2(me, spec)
     cs = ET.SubElement(root, "CoSimulation", {
         "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
         "canHandleVariableCommunicationStepSize": "true",
@@ -252,14 +338,12 @@ def model_description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> byt
         "canNotUseMemoryManagementFunctions": "true",
         "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
         "providesDirectionalDerivative": "false"})
-    files = ET.SubElement(cs, "SourceFiles")
-    for name in _source_names(spec, "2.0"):
-        if name.endswith(".c"):
-            ET.SubElement(files, "File", name=name)
+    _source_files2(cs, spec)
     _unit_definitions(root, table)
     ET.SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT)
     mv = ET.SubElement(root, "ModelVariables")
-    outputs, inputs = [], []
+    outputs, inputs, derivatives = [], [], []
+    index = {}  # value reference -> 1-based index in ModelVariables
     for vr, v in enumerate(table):
         attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
                  "causality": v.causality}
@@ -271,16 +355,20 @@ def model_description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> byt
             attrs.update(variability="continuous" if v.kind == "Real" else "discrete",
                          initial="calculated")
         sv = ET.SubElement(mv, "ScalarVariable", attrs)
+        index[vr] = len(mv)
         if v.causality == "output":
             outputs.append(len(mv))
         elif v.causality == "input":
             inputs.append(len(mv))
         t = {}
+        state = spec.derivative_of(vr)
+        if state is not None:
+            t["derivative"] = str(index[state])
+            derivatives.append(len(mv))
         if v.kind == "Real" and v.unit:
             t["unit"] = v.unit
         if v.start is not None:
-            t["start"] = (repr(float(v.start)) if v.kind == "Real" else
-                          str(v.start).lower() if v.kind == "Boolean" else str(v.start))
+            t["start"] = _start_text(v)
         if v.min is not None:
             t["min"] = repr(float(v.min)) if v.kind == "Real" else str(int(v.min))
         if v.max is not None:
@@ -288,25 +376,48 @@ def model_description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> byt
         ET.SubElement(sv, v.kind, t)
     ms = ET.SubElement(root, "ModelStructure")
     outs = ET.SubElement(ms, "Outputs")
-    deps = inputs if spec.feedthrough else []
+    states = [index[vr] for vr in _state_vrs(spec)]
+    deps = (inputs if spec.feedthrough else []) + states
     for i in outputs:
-        attrs = {"index": str(i), "dependencies": " ".join(map(str, deps))}
-        if deps:
-            attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
-        ET.SubElement(outs, "Unknown", attrs)
+        _unknown2(outs, i, deps)
+    if derivatives:
+        ders = ET.SubElement(ms, "Derivatives")
+        for i in derivatives:
+            _unknown2(ders, i, inputs + states)
     init = ET.SubElement(ms, "InitialUnknowns")
-    for i in outputs:
+    for i in sorted(outputs + derivatives):
         ET.SubElement(init, "Unknown", index=str(i))
     return _pretty(root)
 
 
+def _source_files2(parent, spec: NativeSpec) -> None:
+    files = ET.SubElement(parent, "SourceFiles")
+    for name in _source_names(spec, "2.0"):
+        if name.endswith(".c"):
+            ET.SubElement(files, "File", name=name)
+
+
+def _unknown2(parent, i: int, deps: list[int]) -> None:
+    attrs = {"index": str(i), "dependencies": " ".join(map(str, deps))}
+    if deps:
+        attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
+    ET.SubElement(parent, "Unknown", attrs)
+
+
 def _model_description3(spec: NativeSpec) -> bytes:
-    table = spec.table
+    table = spec.variables
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "3.0", "modelName": spec.identifier, "instantiationToken": guid(spec),
         "description": spec.description,
         "generationTool": "entry-cosim native build (C, FMI 3.0 headers)",
         "variableNamingConvention": "flat"})
+    if spec.model_exchange:
+        ET.SubElement(root, "ModelExchange", {
+            "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canGetAndSetFMUState": "true", "canSerializeFMUState": "false",
+            "providesDirectionalDerivatives": "false", "providesAdjointDerivatives": "false",
+            "needsCompletedIntegratorStep": "false"})
     ET.SubElement(root, "CoSimulation", {
         "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
         "canBeInstantiatedOnlyOncePerProcess": "false",
@@ -321,7 +432,7 @@ def _model_description3(spec: NativeSpec) -> bytes:
     ET.SubElement(mv, "Float64", {"name": "time", "valueReference": str(len(table)),
                                   "causality": "independent", "variability": "continuous",
                                   "description": "Simulation time", "unit": "s"})
-    outputs, inputs = [], []
+    outputs, inputs, derivatives, indicators = [], [], [], []
     for vr, v in enumerate(table):
         attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
                  "causality": v.causality}
@@ -332,7 +443,14 @@ def _model_description3(spec: NativeSpec) -> bytes:
             inputs.append(vr)
         else:
             attrs["variability"] = "continuous" if v.kind == "Real" else "discrete"
-            outputs.append(vr)
+            if v.causality == "output":
+                outputs.append(vr)
+        state = spec.derivative_of(vr)
+        if state is not None:
+            attrs["derivative"] = str(state)
+            derivatives.append(vr)
+        elif v.causality == "local":
+            indicators.append(vr)
         if v.kind == "Real" and v.unit:
             attrs["unit"] = v.unit
         if v.min is not None:
@@ -340,21 +458,29 @@ def _model_description3(spec: NativeSpec) -> bytes:
         if v.max is not None:
             attrs["max"] = repr(float(v.max)) if v.kind == "Real" else str(int(v.max))
         if v.start is not None and v.kind != "String":
-            attrs["start"] = (repr(float(v.start)) if v.kind == "Real" else
-                              str(v.start).lower() if v.kind == "Boolean" else str(v.start))
+            attrs["start"] = _start_text(v)
         sv = ET.SubElement(mv, _FMI3_TYPE[v.kind], attrs)
         if v.kind == "String" and v.start is not None:
             ET.SubElement(sv, "Start", value=str(v.start))
     ms = ET.SubElement(root, "ModelStructure")
-    deps = inputs if spec.feedthrough else []
+    states = _state_vrs(spec)
+    deps = (inputs if spec.feedthrough else []) + states
     for vr in outputs:
-        attrs = {"valueReference": str(vr), "dependencies": " ".join(map(str, deps))}
-        if deps:
-            attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
-        ET.SubElement(ms, "Output", attrs)
-    for vr in outputs:
+        _unknown3(ms, "Output", vr, deps)
+    for vr in derivatives:
+        _unknown3(ms, "ContinuousStateDerivative", vr, inputs + states)
+    for vr in sorted(outputs + derivatives):
         ET.SubElement(ms, "InitialUnknown", valueReference=str(vr))
+    for vr in indicators:
+        _unknown3(ms, "EventIndicator", vr, states)
     return _pretty(root)
+
+
+def _unknown3(parent, tag: str, vr: int, deps: list[int]) -> None:
+    attrs = {"valueReference": str(vr), "dependencies": " ".join(map(str, deps))}
+    if deps:
+        attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
+    ET.SubElement(parent, tag, attrs)
 
 
 def build_description(spec: NativeSpec) -> bytes:

@@ -154,3 +154,22 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
         assert "[old] non-finite input" in str(info.value)
     finally:
         old.close()
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("density,reason", [
+    ("1e308", "non-finite output at t = 0.0 s: drag_acc = inf"),
+    ("1e150", "the state became non-finite in the step from t = 0.0 s"),
+], ids=["first-get", "error-state"])
+def test_a_native_plant_failure_says_why_without_a_traceback(
+        fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys, density, reason):
+    """A surface density so absurd that the native plant's first outputs are infinite (its
+    first get refused, nothing recorded yet), or that its first step leaves it in the error
+    state (where Terminate is refused, as the standard says, and closing must not mask the
+    reason): the run fails with the plant's reason and no traceback."""
+    code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--fmus", "native", "--out",
+                    str(tmp_path / "out"), "--set", f"plant.density_surface={density}"])
+    err = capsys.readouterr().err
+    assert code == EXIT_FAILED
+    assert reason in err
+    assert "Traceback" not in err

@@ -57,12 +57,25 @@ def unzipped(native_plant_fmu, native_guidance_fmu, tmp_path_factory):
     return out
 
 
+def _outputs(comp):
+    """Value references of the Real outputs that must be finite (MAY_BE_INFINITE: never
+    NaN, but +-inf allowed)."""
+    from entry_cosim.fmu_src.native import MAY_BE_INFINITE
+
+    return {v.valueReference for v in comp.model_description.modelVariables
+            if v.causality == "output" and v.type in ("Real", "Float64")
+            and v.name not in MAY_BE_INFINITE}
+
+
 def _play(fmu, unzip_dir, ops):
     from fmpy.fmi1 import FMICallException
 
     comp = FmuComponent("fuzz", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
     n_vars = len(comp.model_description.modelVariables)
+    outputs = _outputs(comp)
+    all_outputs = {v.valueReference for v in comp.model_description.modelVariables
+                   if v.causality == "output"}
     t = 0.0
     try:
         for op in ops:
@@ -91,8 +104,10 @@ def _play(fmu, unzip_dir, ops):
                     s.setBoolean([op[1]], [op[2]])
                 elif kind == "get_boolean":
                     s.getBoolean([op[1]])
-                elif kind == "get_real":
-                    s.getReal(op[1])
+                elif kind == "get_real":  # an output returned with OK is a number
+                    for vr, x in zip(op[1], s.getReal(op[1])):
+                        assert vr not in outputs or math.isfinite(x), (op, x)
+                        assert not math.isnan(x) or vr not in all_outputs, (op, x)
                 elif kind == "get_integer":
                     s.getInteger([op[1]])
                 elif kind == "get_string":
@@ -143,8 +158,8 @@ def test_initialized_guidance_takes_any_inputs_and_gains(unzipped, values, gain,
                                                          update, window):
     """A sequence that gets past initialization: every input, a gain, the averaging window
     and the step size from the abusive set, in either indexing, with or without the range
-    update. Either the step is taken (finite outputs or NaN, as the Python guidance gives),
-    or it is refused with the cause."""
+    update. Either the outputs are finite numbers and the step is taken, or the call is
+    refused with the cause (a NaN or infinite output is never returned with OK)."""
     from entry_cosim.fmu_src import interface
 
     vr = {v.name: i for i, v in enumerate(interface.GUIDANCE_VARIABLES)}
@@ -185,10 +200,16 @@ def test_steps_after_an_error_are_refused_with_the_reason(unzipped):
         s.exitInitializationMode()
         s.setReal([vr["bank_cmd_deg"]], [50.0])
         s.doStep(0.0, 0.1)
+        before = s.getFMUstate()
         with pytest.raises(FMICallException):  # a step of 1e9 s: 1e10 substeps, refused
             s.doStep(0.1, 1e9)
         assert "RK4 substeps" in comp.messages[-1][1]
-        s.doStep(0.1, 0.1)  # a discarded step changed nothing
+        with pytest.raises(FMICallException):  # the step-failed state: no further step
+            s.doStep(0.1, 0.1)
+        assert "not allowed in the step-failed state" in comp.messages[-1][1]
+        s.setFMUstate(before)  # a discarded step changed nothing: the state before it
+        s.doStep(0.1, 0.1)
+        s.freeFMUstate(before)
     finally:
         comp.close()
 
@@ -249,6 +270,10 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
         fmu, folder = unzipped[name]
         comp = FmuComponent("cycle", fmu, unzip_dir=folder)
         s: FMU2Slave = comp._fmu
+        inputs = [v.valueReference for v in comp.model_description.modelVariables
+                  if v.causality == "input"]
+        values = [50.0] if name == "EntryPlantC" else [0.05, 0.01] + [None] * 5  # D, L > 0
+        values = [x for x in values if x is not None]
         try:
             s.fmi2FreeInstance(s.component)  # (fmpy's freeInstance unloads the library too)
             before = None
@@ -259,6 +284,7 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
                 s.setupExperiment(startTime=0.0)
                 s.enterInitializationMode()
                 s.exitInitializationMode()
+                s.setReal(inputs[:len(values)], values)
                 s.doStep(0.0, 0.1)
                 s.terminate()
                 s.fmi2FreeInstance(s.component)
@@ -277,6 +303,9 @@ def _play3(fmu, unzip_dir, ops):
 
     comp = FmuComponent("fuzz3", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
+    outputs = _outputs(comp)
+    all_outputs = {v.valueReference for v in comp.model_description.modelVariables
+                   if v.causality == "output"}
     t = 0.0
     try:
         for op in ops:
@@ -302,8 +331,10 @@ def _play3(fmu, unzip_dir, ops):
                     s.setString([op[1]], [op[2]])
                 elif kind == "set_integer":
                     s.setInt32([op[1]], [op[2]])
-                elif kind == "get_real":
-                    s.getFloat64(op[1])
+                elif kind == "get_real":  # an output returned with OK is a number
+                    for vr, x in zip(op[1], s.getFloat64(op[1])):
+                        assert vr not in outputs or math.isfinite(x), (op, x)
+                        assert not math.isnan(x) or vr not in all_outputs, (op, x)
                 elif kind == "get_integer":
                     s.getInt32([op[1]])
                 elif kind == "get_string":
@@ -344,3 +375,33 @@ def unzipped3(native_fmi3, tmp_path_factory):
 
     return {role: (fmu, extract(str(fmu), str(tmp_path_factory.mktemp(f"fmi3_{role}"))))
             for role, fmu in native_fmi3.items()}
+
+
+def test_the_plant_never_returns_an_infinite_output_with_ok(unzipped):
+    """A finite but absurd parameter (surface density 1e308): the drag comes out infinite at
+    the entry state. The get is refused (discard) with the outputs and the state named; the
+    first step then fails with the state non-finite (error)."""
+    from fmpy.fmi1 import FMICallException
+
+    fmu, folder = unzipped["EntryPlantC"]
+    comp = FmuComponent("p", fmu, unzip_dir=folder)
+    s = comp._fmu
+    vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
+    try:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.setReal([vr["density_surface"]], [1e308])
+        s.exitInitializationMode()
+        assert s.getReal([vr["speed"]]) == [6750.0]  # a finite output still reads
+        with pytest.raises(FMICallException) as info:
+            s.getReal([vr["speed"], vr["drag_acc"]])
+        assert info.value.status == 2
+        text = comp.messages[-1][1]
+        assert text.startswith("fmi2GetReal: non-finite output at t = 0.0 s: drag_acc = inf")
+        assert "at the state r = 3523100.0" in text and "speed = 6750.0" in text
+        s.setReal([vr["bank_cmd_deg"]], [50.0])
+        with pytest.raises(FMICallException) as info:
+            s.doStep(0.0, 0.1)
+        assert info.value.status == 3 and "became non-finite" in comp.messages[-1][1]
+    finally:
+        comp.close()
