@@ -107,7 +107,7 @@ def test_cli_exit_code_is_true_three_times_in_a_row(fmu_dir, tmp_path):
         assert "velocity-trigger" in proc.stdout
     bad = subprocess.run([sys.executable, "-m", "entry_cosim.cli", "run", "--comm-step", "0"],
                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
-    assert bad.returncode == 2 and "comm_step" in bad.stderr
+    assert bad.returncode == 2 and "--comm-step" in bad.stderr
 
 
 def test_build_command_writes_both_fmus(tmp_path, capsys):

@@ -165,6 +165,8 @@ def test_campaign_of_the_native_pair_gives_the_python_pairs_rows(tmp_path, fmu_d
     for a, b in zip(rows["python"], rows["native"]):
         assert a.keys() == b.keys()
         for k in a:
+            if k == "row_crc32":  # of each campaign's own configuration (the pair differs)
+                continue
             try:
                 x, y = float(a[k]), float(b[k])
             except ValueError:
