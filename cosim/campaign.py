@@ -287,7 +287,8 @@ _MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
 
 def _master_for(exp: ex.EntryExperiment):
     key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None,
-           repr(exp.plant_mapping), repr(exp.controller_mapping), repr(exp.solver()))
+           repr(exp.plant_mapping), repr(exp.controller_mapping), repr(exp.solver()),
+           exp.plant_interface)
     master = _MASTERS.get(key)
     if master is None:
         master = ex.open_master(exp)
@@ -321,12 +322,13 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     return row
 
 
-_FLOORS: dict = {}  # per process: plant path -> open FloorFlyer
+_FLOORS: dict = {}  # per process: (plant path, solver, interface) -> open FloorFlyer
 
 
 def _floor_of(exp: ex.EntryExperiment) -> dict:
     """The floor columns of this draw (its plant parameters), flown with the same plant."""
-    key = (str(exp.fmu_path("plant")), repr(exp.solver()))  # (a Model Exchange plant's)
+    key = (str(exp.fmu_path("plant")), repr(exp.solver()),  # (a Model Exchange plant's)
+           exp.plant_interface)
     try:
         if key not in _FLOORS:
             _FLOORS[key] = _open_floor_flyer(exp)

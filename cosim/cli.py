@@ -45,6 +45,7 @@ def _add_me_arguments(p) -> None:
     p.add_argument("--me-method", default=DEFAULT_SOLVER.method, choices=METHODS,
                    help="a Model Exchange plant: scipy's Runge-Kutta method (default "
                         f"{DEFAULT_SOLVER.method})")
+    interop_cli.add_plant_interface_argument(p)
 
 
 def _add_fmus_argument(p) -> None:
@@ -221,7 +222,8 @@ def _experiment(args):
 
 
 def _me_options(args) -> dict:
-    return {k: getattr(args, k) for k in ("me_rtol", "me_method") if hasattr(args, k)}
+    return {k: getattr(args, k) for k in ("me_rtol", "me_method", "plant_interface")
+            if hasattr(args, k)}
 
 
 def _mappings(args) -> dict:

@@ -83,6 +83,15 @@ def kind(var_type: str) -> str:
 FMI3_COMPONENT: list = []
 ME_COMPONENT: list = []
 
+# Which interface of an FMU the master runs (FmuComponent's interface=): auto is
+# co-simulation where the FMU has it, else model exchange.
+INTERFACES = ("auto", "co-simulation", "model-exchange")
+
+
+def _interface_words(interfaces) -> str:
+    words = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange"}
+    return " and ".join(words[i] for i in sorted(interfaces)) or "neither"
+
 _LOG_SINKS: dict[int, list] = {}
 _LOG_IDS = itertools.count(1)
 _LOGGER = []
@@ -108,10 +117,19 @@ class FmuComponent(Component):
     the FMU logs are kept (status, text); errors carry those at warning level and above.
     """
 
-    def __new__(cls, name=None, path=None, unzip_dir=None, solver=None):
+    def __new__(cls, name=None, path=None, unzip_dir=None, solver=None, interface="auto"):
         if cls is FmuComponent and path is not None:
             version, interfaces = _fmi_interfaces(path)
-            if "CoSimulation" not in interfaces and "ModelExchange" in interfaces:
+            if interface not in INTERFACES:
+                raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
+                                         + ", ".join(INTERFACES))
+            wanted = {"co-simulation": "CoSimulation", "model-exchange": "ModelExchange"}.get(
+                interface)
+            if wanted is not None and interfaces and wanted not in interfaces:
+                raise FmuLoadError(f"{name}: {Path(path)} has no {_interface_words({wanted})} "
+                                   f"interface (it has {_interface_words(interfaces)})")
+            if (wanted == "ModelExchange"
+                    or ("CoSimulation" not in interfaces and "ModelExchange" in interfaces)):
                 return super().__new__(ME_COMPONENT[0])  # integrated by the master's solver
             if version == "3.0":
                 return super().__new__(FMI3_COMPONENT[0])
@@ -150,7 +168,7 @@ class FmuComponent(Component):
         return md
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver=None):
+                 solver=None, interface="auto"):
         md = self._open(name, path, unzip_dir, "2.0")  # (solver: for Model Exchange only)
 
         # Outputs grouped by type (Real, Integer, Boolean), so one C call per type fills

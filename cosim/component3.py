@@ -39,7 +39,7 @@ class Fmu3Component(FmuComponent):
     """An FMI 3.0 co-simulation FMU through fmpy's FMU3Slave (see FmuComponent)."""
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver=None):
+                 solver=None, interface="auto"):
         from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference  # noqa
 
         md = self._open(name, path, unzip_dir, "3.0")

@@ -1,10 +1,11 @@
 """Model Exchange FMUs (FMI 2.0 and 3.0) as master components: the master integrates them.
 
 `FmuComponent(name, path)` returns an FmuMEComponent when the FMU offers Model Exchange and
-no Co-Simulation, so a plant exported as ME only goes wherever a co-simulation plant goes
-(run, mc, sweep, floor flights, SSPs). The same Component interface and call order (see
-component.py). do_step(t, h) integrates the FMU's continuous states from t to t + h with the
-inputs held at their values set at t:
+no Co-Simulation, or when its Model Exchange interface is asked for (interface=
+"model-exchange": an FMU with both, such as EntryPlantC), so a plant exported as ME only goes
+wherever a co-simulation plant goes (run, mc, sweep, floor flights, SSPs). The same
+Component interface and call order (see component.py). do_step(t, h) integrates the FMU's
+continuous states from t to t + h with the inputs held at their values set at t:
 
 * the integrator is scipy's RK45 (Dormand-Prince 5(4); DOP853 on request: the classes
   solve_ivp drives, stepped here one step at a time) on the FMU's derivatives, restarted at
@@ -84,7 +85,7 @@ class FmuMEComponent(FmuComponent):
     """A Model Exchange FMU (FMI 2.0 or 3.0) whose states the master integrates."""
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver: SolverOptions | None = None):
+                 solver: SolverOptions | None = None, interface: str = "auto"):
         self.solver = solver or DEFAULT_SOLVER
         bad = self.solver.problems()
         if bad:

@@ -96,6 +96,9 @@ class SystemDescription:
     notes: list[str] = field(default_factory=list)
     # inputs left unconnected, {(component, input): why}; a study that needs them refuses
     unfed: dict = field(default_factory=dict)
+    # {component: "co-simulation" | "model-exchange"}: the interface the master runs of an
+    # FMU that has both (absent: co-simulation where it has it); an SSP's implementation=
+    interfaces: dict = field(default_factory=dict)
 
     def fmu(self, component: str) -> Path:
         return dict(self.components)[component]
@@ -138,11 +141,12 @@ def open_system(system: SystemDescription, overrides=None, solver=None) -> Maste
     """Load every component of the system and wire it; parameters are checked against each
     FMU's modelDescription (overrides: {component: {variable: value}} on top of the system's,
     by contract or FMU names). solver: component_me.SolverOptions for a Model Exchange FMU
-    (None: the defaults)."""
+    (None: the defaults); each FMU's interface: system.interfaces."""
     comps = []
     try:
         for name, path in system.components:
-            comps.append(FmuComponent(name, path, solver=solver))
+            comps.append(FmuComponent(name, path, solver=solver,
+                                      interface=system.interfaces.get(name, "auto")))
         have = {c.name: set(c.variables) for c in comps}
         params = {k: dict(v) for k, v in system.parameters.items()}
         for comp, values in translate_parameters(system, overrides, have).items():

@@ -25,7 +25,7 @@ import numpy as np
 
 from .controller import GuidanceGains, ReferenceProfile
 from .controller.observer import DISCRETIZATIONS
-from .component import kind
+from .component import INTERFACES, kind
 from .component_me import DEFAULT_SOLVER, SolverOptions
 from .fmu_src import interface
 from .plant import PlantParameters, Termination
@@ -86,6 +86,9 @@ class EntryExperiment:
     # (cosim/component_me.py): relative tolerance, and scipy method RK45 or DOP853
     me_rtol: float = DEFAULT_SOLVER.rtol
     me_method: str = DEFAULT_SOLVER.method
+    # Which interface of a plant FMU with both the master runs: auto (co-simulation where
+    # the FMU has it), co-simulation, or model-exchange (integrated as above)
+    plant_interface: str = "auto"
 
     _PATHS = ("plant_fmu", "controller_fmu", "fmu_dir", "ssp")
     _MAPPINGS = ("plant_mapping", "controller_mapping")
@@ -273,6 +276,9 @@ def check(exp: EntryExperiment) -> None:
             safe[name] = None if name == "controller_period" else 0.0
     problems += replace(exp, **safe).settings().problems()
     problems += exp.solver().problems()
+    if exp.plant_interface not in INTERFACES:
+        problems.append(f"plant_interface = {exp.plant_interface!r}: must be one of "
+                        + ", ".join(INTERFACES))
     problems += _size_problems(exp, safe)
     if exp.fmus not in ("python", "native"):
         problems.append(f"fmus = {exp.fmus!r}: must be python or native")

@@ -153,7 +153,8 @@ class SystemFloorFlyer(FloorFlyer):
             else None,
             stop_condition=stop if stop is not None and stop.component == "plant" else None)
         self.plant = FmuComponent("plant", system.fmu("plant"),
-                                  solver=exp.solver() if hasattr(exp, "solver") else None)
+                                  solver=exp.solver() if hasattr(exp, "solver") else None,
+                                  interface=system.interfaces.get("plant", "auto"))
         self.source = ConstantSource("controller", {conn.output: 0.0})
         self.master = Master([self.source, self.plant], [replace(conn)])
         self.master.system = self.system

@@ -33,6 +33,17 @@ def add_swap_arguments(r, ssp: bool = True) -> None:
                         "signal feeds each of its inputs, its names and units)")
 
 
+def add_plant_interface_argument(p) -> None:
+    """--plant-interface (run, mc, sweep, export-ssp): which interface of a plant FMU that
+    has both the master runs (an SSP records the choice as the plant's implementation)."""
+    from .component import INTERFACES  # noqa: PLC0415
+
+    p.add_argument("--plant-interface", default="auto", choices=INTERFACES,
+                   help="a plant FMU with both interfaces (e.g. EntryPlantC): which one the "
+                        "master runs; auto (default): co-simulation where the FMU has it; "
+                        "model-exchange: the master integrates it (--me-rtol, --me-method)")
+
+
 def add_run_arguments(r) -> None:
     add_swap_arguments(r)
 
@@ -55,6 +66,7 @@ def add_parsers(sub) -> None:
     e.add_argument("--fmus", default="python", choices=("python", "native"),
                    help="the project's pair to pack: python (default) or native (C: "
                         "EntryPlantC through its mapping, DragGuidanceC)")
+    add_plant_interface_argument(e)
 
     c = sub.add_parser("check", help="check an FMU against the interface contract "
                                      "(docs/interface.md)")
@@ -94,7 +106,8 @@ def cmd_export_ssp(args) -> int:
                           controller_parameters=params["controller"],
                           plant_mapping=args.plant_mapping,
                           controller_mapping=args.controller_mapping,
-                          fmus=getattr(args, "fmus", "python"))
+                          fmus=getattr(args, "fmus", "python"),
+                          plant_interface=getattr(args, "plant_interface", "auto"))
     check(exp)  # the parameters' names and types, before anything is built or written
     system = describe(exp)
     try:
@@ -115,10 +128,16 @@ def _warn_model_exchange(system) -> None:
     from .component import _fmi_interfaces  # noqa: PLC0415
 
     for name, fmu in system.components:
-        if "CoSimulation" not in _fmi_interfaces(fmu)[1]:
+        has = _fmi_interfaces(fmu)[1]
+        if "CoSimulation" not in has:
             print(f"warning: {name} FMU {Path(fmu).name} is Model Exchange only "
                   "(implementation=\"ModelExchange\" in the SSD): `entry-cosim run --ssp` "
                   "integrates it; libcosim takes co-simulation FMUs only", file=sys.stderr)
+        elif system.interfaces.get(name) == "model-exchange":
+            print(f"warning: {name} FMU {Path(fmu).name}: its Model Exchange interface chosen "
+                  "(implementation=\"ModelExchange\" in the SSD): `entry-cosim run --ssp` "
+                  "integrates it; a master that takes co-simulation FMUs only runs its "
+                  "co-simulation interface or refuses it", file=sys.stderr)
 
 
 def _role_mapping(args):

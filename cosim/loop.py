@@ -234,7 +234,16 @@ def _variables(system: SystemDescription) -> dict[str, set]:
 
 def describe(exp) -> SystemDescription:
     """The system of an EntryExperiment: its SSP, or the loop of its two FMUs (the
-    project's own built first when missing or stale), with its parameters bound."""
+    project's own built first when missing or stale), with its parameters bound and the
+    plant's interface the experiment chose (plant_interface; auto keeps an SSP's)."""
+    system = _describe(exp)
+    chosen = getattr(exp, "plant_interface", "auto")
+    if chosen != "auto":
+        system.interfaces["plant"] = chosen
+    return system
+
+
+def _describe(exp) -> SystemDescription:
     if exp.ssp is not None:
         from .ssp import read_ssp  # noqa: PLC0415
 

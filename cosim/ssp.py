@@ -119,8 +119,9 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
         arc = f"resources/{name}_{Path(fmu).name}"
         files[arc] = Path(fmu)
         md = read_model_description(str(fmu), validate=False)
-        # a Model Exchange only plant: the importing master integrates it
-        impl = "CoSimulation" if md.coSimulation is not None else "ModelExchange"
+        # a Model Exchange plant (only ME, or ME chosen): the importing master integrates it
+        impl = ("CoSimulation" if md.coSimulation is not None
+                and system.interfaces.get(name) != "model-exchange" else "ModelExchange")
         comp = ET.SubElement(elements, _q(SSD, "Component"), name=name, type=FMU_TYPE,
                              source=arc, implementation=impl)
         conns = ET.SubElement(comp, _q(SSD, "Connectors"))
@@ -450,6 +451,8 @@ def _read_component(system: SystemDescription, comp: ET.Element, base: Path, whe
     if name in (n for n, _ in system.components):
         raise ConfigurationError(f"{cwhere}: two components have this name")
     system.components.append((name, fmu))
+    if impl == "ModelExchange":  # an FMU with both interfaces is then integrated
+        system.interfaces[name] = "model-exchange"
     for child in comp:
         if child.tag == _q(SSD, "ParameterBindings"):
             system.parameters.setdefault(name, {}).update(_read_bindings(cwhere, child, base))
