@@ -140,9 +140,21 @@ def test_mc_keeps_the_interface_per_master_and_floor(native_pairs, tmp_path):
     assert mc._MASTERS and len({k[-1] for k in mc._MASTERS}) >= 2
 
 
-def test_ssp_export_records_the_choice_and_flies_it(native_pairs, tmp_path):
+def test_ssp_export_records_the_choice_and_flies_it(native_pairs, tmp_path, capsys):
     """export with plant_interface model-exchange: implementation="ModelExchange" for the
-    plant; read back, our master integrates it (the same flight as the loop's, to 1e-12 km)."""
+    plant; read back, our master integrates it (the same flight as the loop's, to 1e-12 km).
+    The CLI's export-ssp takes the option and warns that it was chosen."""
+    capsys.readouterr()
+    cli_ssp = tmp_path / "cli.ssp"
+    assert run_cli(["export-ssp", str(cli_ssp), "--plant", str(native_pairs["2.0"][0]),
+                    "--controller", str(native_pairs["2.0"][1]), "--fmus", "native",
+                    "--plant-interface", "model-exchange"]) == EXIT_OK
+    assert "its Model Exchange interface chosen" in capsys.readouterr().err
+    cli_back = read_ssp(cli_ssp)
+    try:
+        assert cli_back.interfaces == {"plant": "model-exchange"}
+    finally:
+        cli_back.cleanup()
     pair = native_pairs["2.0"]
     exp = _exp(pair, 1.0, "model-exchange")
     system = describe(exp)
