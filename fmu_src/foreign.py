@@ -376,24 +376,8 @@ def me_plant_model_description() -> str:
 
 def build_me_plant(out_dir: str | Path) -> Path:
     """Compile and package SupplierMEPlant.fmu (FMI 2.0 Model Exchange only) into out_dir."""
-    source = "supplier_me_plant.c"
-    target = Path(out_dir) / ME_PLANT_FMU
-    with tempfile.TemporaryDirectory(prefix=f"stage_{ME_PLANT_ID}_") as tmp:
-        lib = Path(tmp) / f"{ME_PLANT_ID}.so"
-        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
-               f"-I{fmi_headers()}", f"-I{HERE}", str(HERE / source), "-o", str(lib), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"compiling {source} failed:\n{' '.join(cmd)}\n{proc.stderr}")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        part = target.with_suffix(".part")
-        with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml", me_plant_model_description())
-            z.write(lib, f"binaries/linux64/{ME_PLANT_ID}.so")
-            z.write(HERE / source, f"sources/{source}")
-            z.write(HERE / "supplier_me_model.h", "sources/supplier_me_model.h")
-        part.replace(target)
-    return target
+    return _build("supplier_me_plant.c", ME_PLANT_ID, me_plant_model_description(),
+                  Path(out_dir) / ME_PLANT_FMU, glue="supplier_me_model.h")
 
 
 
@@ -468,24 +452,9 @@ def me_plant3_model_description() -> str:
 
 def build_me_plant3(out_dir: str | Path) -> Path:
     """Compile and package SupplierMEPlant3.fmu (FMI 3.0 Model Exchange only) into out_dir."""
-    source = "supplier_me_plant3.c"
-    target = Path(out_dir) / ME_PLANT3_FMU
-    with tempfile.TemporaryDirectory(prefix=f"stage_{ME_PLANT3_ID}_") as tmp:
-        lib = Path(tmp) / f"{ME_PLANT3_ID}.so"
-        cmd = [compiler(), "-O2", "-std=c99", "-Wall", "-Werror", "-shared", "-fPIC",
-               f"-I{fmi_headers()}", f"-I{HERE}", str(HERE / source), "-o", str(lib), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"compiling {source} failed:\n{' '.join(cmd)}\n{proc.stderr}")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        part = target.with_suffix(".part")
-        with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml", me_plant3_model_description())
-            z.write(lib, f"binaries/x86_64-linux/{ME_PLANT3_ID}.so")
-            z.write(HERE / source, f"sources/{source}")
-            z.write(HERE / "supplier_me_model.h", "sources/supplier_me_model.h")
-        part.replace(target)
-    return target
+    return _build("supplier_me_plant3.c", ME_PLANT3_ID, me_plant3_model_description(),
+                  Path(out_dir) / ME_PLANT3_FMU, platform="x86_64-linux",
+                  glue="supplier_me_model.h")
 
 
 if __name__ == "__main__":
