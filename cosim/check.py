@@ -46,7 +46,6 @@ from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable,
 # paper's state-feedback case): a plant without a drag rate flies it with the observer.
 GUIDANCE_READS = tuple(v.name for v in interface.GUIDANCE_VARIABLES
                        if v.causality == "input" and v.name != "drag_rate")
-SEVERITIES = ("error", "warning", "note")
 
 
 @dataclass(frozen=True)

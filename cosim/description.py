@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .comparisons import OPERATORS
 from .component import FmuComponent
 from .errors import ConfigurationError
 from .master import Connection, Master, Result, Settings
@@ -62,8 +63,6 @@ class StopCondition:
         return (self.parameter, float(self.scale[0]), float(self.scale[1]))
 
     def holds(self, value: float) -> bool:
-        from .mapping import OPERATORS  # noqa: PLC0415
-
         return OPERATORS[self.op](value, self.threshold)
 
     def __str__(self) -> str:

@@ -2,7 +2,7 @@
 recording in C (fmu_src/csrc/loop/fastloop.c), calling the FMI functions of FMUs that fmpy
 loaded, instantiated and initialized, through the function pointers fmpy resolved.
 
-Master.run calls run_compiled(master, settings, Result) once its components are
+Master.run calls run_compiled(master, settings, Result, when_x) once its components are
 initialized; it returns the Result (or raises CosimulationError, with the partial result,
 as the Python loop does), or None when this run is not for the compiled loop, and the
 Python loop runs it. Covered: FMI 2.0 and 3.0
@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .comparisons import CODES
 from .errors import ComponentError, CosimulationError
 
 LOG = logging.getLogger("entry_cosim.fastloop")
@@ -43,7 +44,6 @@ _ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
 _KIND = {"Float64": "Real", "Int32": "Integer"}
 _FIELDS = {"Real": ("n_real", "vr_real"), "Integer": ("n_int", "vr_int"),
            "Boolean": ("n_bool", "vr_bool")}
-_OPS = {"<=": 0, "<": 1, ">=": 2, ">": 3}
 
 
 class _Comp(ctypes.Structure):
@@ -297,7 +297,7 @@ def _run(master, prep, run_loop, settings, Result, when_x):  # noqa: N803 (maste
     r.when_col, r.when_op = -1, 0
     if settings.stop_when is not None:
         comp, out, op, _x = settings.stop_when
-        r.when_col, r.when_op, r.when_x = column(comp, out), _OPS[op], float(when_x)
+        r.when_col, r.when_op, r.when_x = column(comp, out), CODES[op], float(when_x)
     r.jitter_seed = int(settings.jitter_seed) & ((1 << 64) - 1)
     rates, latency, jitter = dict(settings.rates), dict(settings.latency), dict(settings.jitter)
     general = False

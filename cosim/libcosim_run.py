@@ -146,7 +146,6 @@ def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str
         print(f"libcosim failed while stepping: {get_last_error_message()}", file=sys.stderr)
         return 1
     columns, times = {}, None
-    n = steps + 1
     for full, si, vr, kind in wanted:
         get = (observer.time_series_real_samples if kind == CosimVariableType.REAL
                else observer.time_series_integer_samples)

@@ -27,14 +27,14 @@ from .check import errors, refusal, resolve
 from .component import kind
 from .description import Alias, StopCondition, SystemDescription, translate_parameters
 from .errors import ConfigurationError, FmuLoadError
-from .mapping import FLIP, Mapping, load_mapping, parse_mapping
+from .comparisons import FLIP
+from .mapping import Mapping, load_mapping, parse_mapping
 from .master import Connection
 
 DEFAULT_FMU_DIR = Path("build") / "fmu"
 PLANT_FMU_NAME = "EntryPlant.fmu"
 CONTROLLER_FMU_NAME = "DragGuidance.fmu"
 COMPONENTS = ("plant", "controller")
-_GUIDANCE_NAMES = {v.name for v in interface.GUIDANCE_VARIABLES}
 
 __all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current", "mapping_of",
            "mapping_to_dict"]

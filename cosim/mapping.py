@@ -49,9 +49,6 @@ ROLES = ("plant", "controller")
 TABLES = {"plant": interface.PLANT_VARIABLES, "controller": interface.GUIDANCE_VARIABLES}
 _PLANT = {v.name: v for v in interface.PLANT_VARIABLES}
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-OPERATORS = {"<=": lambda a, b: a <= b, "<": lambda a, b: a < b,
-             ">=": lambda a, b: a >= b, ">": lambda a, b: a > b}
-FLIP = {"<=": ">=", "<": ">", ">=": "<=", ">": "<"}
 
 
 @dataclass(frozen=True)
@@ -406,7 +403,7 @@ def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = "",
     return Mapped(m.name, conv[0], conv[1], explicit=False), None, None
 
 
-__all__ = ["FLIP", "SYNONYMS", "Mapped", "Mapping", "StopWhen", "close_names",
+__all__ = ["SYNONYMS", "Mapped", "Mapping", "StopWhen", "close_names",
            "contract_variable", "did_you_mean", "dump_mapping", "fmu_unit", "identity",
            "load_mapping", "parse_mapping", "parse_stop_when", "resolve_entry", "type_name",
            "unit_conversion", "unit_of", "words"]

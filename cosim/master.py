@@ -65,19 +65,18 @@ recorded so far travels with the error.
 from __future__ import annotations
 
 import math
-import zlib
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
 import numpy as np
 
+from .comparisons import OPERATORS
 from .component import Component
 from .errors import ComponentError, ConfigurationError, CosimulationError
+from .recorder import Recorder
+from .schedules import PlainSchedule, TimedSchedule
 
 SCHEMES = ("gauss-seidel", "jacobi")
-_OPS = {"<=": lambda a, b: a <= b, "<": lambda a, b: a < b,
-        ">=": lambda a, b: a >= b, ">": lambda a, b: a > b}
 
 
 @dataclass(frozen=True)
@@ -137,10 +136,10 @@ class Settings:
             x = sw[3] if len(sw) == 4 else None
             if isinstance(x, tuple) and len(x) == 3 and isinstance(x[0], str):
                 x = x[1] + x[2]  # (parameter, a, b): its numbers must be finite
-            if len(sw) != 4 or sw[2] not in _OPS or not (
+            if len(sw) != 4 or sw[2] not in OPERATORS or not (
                     isinstance(x, (int, float)) and math.isfinite(x)):
                 out.append(f"stop_when = {self.stop_when!r}: must be (component, output, op, "
-                           "finite threshold) with op one of " + ", ".join(_OPS))
+                           "finite threshold) with op one of " + ", ".join(OPERATORS))
         rates = dict(self.rates)
         for name, n in rates.items():
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
@@ -205,70 +204,6 @@ class Result:
 
     def final(self, key: str) -> float:
         return float(self[key][-1])
-
-
-_MASK64 = (1 << 64) - 1
-
-
-def _splitmix64(x: int) -> int:
-    x = (x + 0x9E3779B97F4A7C15) & _MASK64
-    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
-    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _MASK64
-    return x ^ (x >> 31)
-
-
-def jitter_draw(seed: int, component: str, j: int) -> float:
-    """u_j in [-1, 1], uniform: a pure function of (seed, component name, sample j)."""
-    key = zlib.crc32(component.encode())
-    x = _splitmix64((seed * 0x632BE59BD9B4E019 + key * 0x8CB92BA72F3D8DD7 + j) & _MASK64)
-    return ((x >> 11) / 9007199254740991.0) * 2.0 - 1.0  # (x >> 11) / (2**53 - 1)
-
-
-def jitter_offset(seed: int, component: str, j: int, jitter: float, h: float) -> int:
-    """Whole base steps by which sample j moves (0 for sample 0)."""
-    if j == 0 or jitter == 0.0:
-        return 0
-    x = jitter_draw(seed, component, j) * jitter / h
-    return int(math.floor(x + 0.5)) if x >= 0.0 else -int(math.floor(-x + 0.5))
-
-
-class _Schedule:
-    """The base steps at which one component samples: s_j = j N + m_j (m_j: jitter).
-    at(k), called with k = 0, 1, 2, ... in order, says whether k is a sample; length is
-    the number of base steps from the current sample to the next."""
-
-    __slots__ = ("n", "offset", "j", "current", "next")
-
-    def __init__(self, n: int, offset=None):
-        self.n, self.offset = n, offset
-        self.j, self.current = 0, 0
-        self.next = self._s(1)
-
-    def _s(self, j: int) -> int:
-        return j * self.n + (self.offset(j) if self.offset is not None else 0)
-
-    def at(self, k: int) -> bool:
-        if k == self.next:
-            self.j += 1
-            self.current, self.next = self.next, self._s(self.j + 1)
-        return k == self.current
-
-    @property
-    def length(self) -> int:
-        return self.next - self.current
-
-
-class _Recorder:
-    """Rows of floats, kept as Python lists while running (appending a list is cheaper than
-    writing a numpy row) and turned into one array at the end."""
-
-    def __init__(self, width: int):
-        self.width = width
-        self.data: list[list[float]] = []
-        self.add = self.data.append
-
-    def rows(self) -> np.ndarray:
-        return np.array(self.data, dtype=float).reshape(len(self.data), self.width)
 
 
 class Master:
@@ -338,15 +273,11 @@ class Master:
             plan.append((c, *groups[0], *groups[1]))
         return plan
 
-    def run(self, settings: Settings = Settings(),
-            parameters: Mapping[str, Mapping[str, object]] | None = None) -> Result:
-        """Initialize every component, run to the stop signal or stop time, return the record.
-
-        parameters, when given, replace the master's parameters for this run only.
-        """
-        params = self.parameters if parameters is None else parameters
+    def check(self, settings: Settings, parameters: Mapping[str, Mapping[str, object]]) -> None:
+        """ConfigurationError naming every problem of this run's settings and parameters
+        with this system (stop outputs, threshold parameter, rates' components)."""
         problems = settings.problems()
-        problems += [f"parameters for unknown component {n!r}" for n in params
+        problems += [f"parameters for unknown component {n!r}" for n in parameters
                      if n not in self.by_name]
         if settings.stop_signal is not None:
             comp, out = settings.stop_signal
@@ -357,7 +288,7 @@ class Master:
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
                 problems.append(f"stop_when {comp}.{out}: no such output")
             x = settings.stop_when[3]
-            if isinstance(x, tuple) and comp in self.by_name and x[0] not in params.get(
+            if isinstance(x, tuple) and comp in self.by_name and x[0] not in parameters.get(
                     comp, {}) and x[0] not in getattr(self.by_name[comp], "variables", {}):
                 problems.append(f"stop_when {comp}.{out}: its threshold parameter {x[0]!r} is "
                                 "neither set nor a variable of the component")
@@ -365,6 +296,41 @@ class Master:
                      if n not in self.by_name]
         if problems:
             raise ConfigurationError("; ".join(problems))
+
+    def _threshold(self, settings: Settings, parameters) -> float | None:
+        """The stop condition's threshold as a number (a (parameter, a, b) threshold: a times
+        that parameter's value in this run, its start value when not set, plus b)."""
+        if settings.stop_when is None:
+            return None
+        comp, _out, _op, when_x = settings.stop_when
+        if isinstance(when_x, tuple):
+            pname, a, b = when_x
+            value = parameters.get(comp, {}).get(pname)
+            if value is None:
+                value = getattr(self.by_name[comp], "variables", {})[pname].start
+            when_x = a * float(value) + b
+        return when_x
+
+    def _schedule(self, settings: Settings, outputs):
+        """The algorithm of this run: TimedSchedule when any component has a rate, a latency
+        or a jitter, else PlainSchedule (cosim/schedules.py)."""
+        h = float(settings.comm_step)
+        rates = [int(dict(settings.rates).get(c.name, 1)) for c in self.components]
+        delays = [int(dict(settings.latency).get(c.name, 0)) for c in self.components]
+        jitters = [float(dict(settings.jitter).get(c.name, 0.0)) for c in self.components]
+        if any(n != 1 for n in rates) or any(delays) or any(jitters):
+            return TimedSchedule(self._plan, outputs, settings.scheme, h, rates, delays,
+                                 jitters, settings.jitter_seed)
+        return PlainSchedule(self._plan, outputs, settings.scheme, h)
+
+    def run(self, settings: Settings = Settings(),
+            parameters: Mapping[str, Mapping[str, object]] | None = None) -> Result:
+        """Initialize every component, run to the stop signal or stop time, return the record.
+
+        parameters, when given, replace the master's parameters for this run only.
+        """
+        params = self.parameters if parameters is None else parameters
+        self.check(settings, params)
         if self._runs:
             for c in self.components:
                 c.reset()
@@ -373,15 +339,7 @@ class Master:
         t0, h = float(settings.start_time), float(settings.comm_step)
         for c in self.components:
             c.initialize(t0, params.get(c.name, {}))
-        when_x = None
-        if settings.stop_when is not None:
-            comp, _out, _op, when_x = settings.stop_when
-            if isinstance(when_x, tuple):  # (parameter, a, b): this run's parameter value
-                pname, a, b = when_x
-                value = params.get(comp, {}).get(pname)
-                if value is None:
-                    value = getattr(self.by_name[comp], "variables", {})[pname].start
-                when_x = a * float(value) + b
+        when_x = self._threshold(settings, params)
         from .fastloop import run_compiled  # noqa: PLC0415
 
         # this run's loop in C, if it covers it
@@ -391,100 +349,32 @@ class Master:
                 compiled.metadata["stop_threshold"] = when_x
             return compiled
 
-        names = [f"{c.name}.{n}" for c in self.components for n in c.output_names]
-        offsets = np.cumsum([0] + [len(c.output_names) for c in self.components])
-        stop_col = None
+        rec = Recorder(self.components)
+        stop_col = when_col = when_op = None
         if settings.stop_signal is not None:
-            comp, out = settings.stop_signal
-            ci = self.components.index(self.by_name[comp])
-            stop_col = offsets[ci] + self.by_name[comp].output_names.index(out)
-        when_col = when_op = None
+            stop_col = rec.column(*settings.stop_signal)
         if settings.stop_when is not None:
             comp, out, op, _x = settings.stop_when
-            ci = self.components.index(self.by_name[comp])
-            when_col = offsets[ci] + self.by_name[comp].output_names.index(out) + 1
-            when_op = _OPS[op]
-        rec = _Recorder(len(names) + 1)
-        plan = self._plan
+            when_col, when_op = rec.column(comp, out), OPERATORS[op]
         n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
-        outputs = [None] * len(plan)
+        outputs = [None] * len(self._plan)
+        schedule = self._schedule(settings, outputs)
+        exchange, step = schedule.exchange, schedule.step
 
-        def values(sources, transform):
-            if transform is None:
-                return [outputs[j][p] for j, p in sources]
-            return [outputs[j][p] * g + o for (j, p), (g, o) in zip(sources, transform)]
-
-        # bound methods looked up once: this runs every communication step
-        forward = [(i, c.set_inputs, h1, s1, t1, c.get_outputs)
-                   for i, (c, h1, s1, t1, _h2, _s2, _t2) in enumerate(plan)]
-        backward = [(c.set_inputs, h2, s2, t2) for c, _h1, _s1, _t1, h2, s2, t2 in plan
-                    if h2 is not None]
-
-        def gauss_seidel():
-            for i, set_inputs, handles, sources, tf, get_outputs in forward:
-                if handles is not None:
-                    set_inputs(handles, values(sources, tf))
-                outputs[i] = get_outputs()
-            for set_inputs, handles, sources, tf in backward:
-                set_inputs(handles, values(sources, tf))
-
-        def jacobi():
-            for i, entry in enumerate(plan):
-                outputs[i] = entry[0].get_outputs()
-            for c, h1, s1, t1, h2, s2, t2 in plan:
-                for handles, sources, tf in ((h1, s1, t1), (h2, s2, t2)):
-                    if handles is not None:
-                        c.set_inputs(handles, values(sources, tf))
-
-        exchange = gauss_seidel if settings.scheme == "gauss-seidel" else jacobi
-        rates = [int(dict(settings.rates).get(c.name, 1)) for c in self.components]
-        delays = [int(dict(settings.latency).get(c.name, 0)) for c in self.components]
-        jitters = [float(dict(settings.jitter).get(c.name, 0.0)) for c in self.components]
-        general = any(n != 1 for n in rates) or any(delays) or any(jitters)
-        schedules = []
-        for c, n, jit in zip(self.components, rates, jitters):
-            offset = None
-            if jit > 0.0:
-                def offset(j, name=c.name, jit=jit, seed=settings.jitter_seed):
-                    return jitter_offset(seed, name, j, jit, h)
-            schedules.append(_Schedule(n, offset))
-        if general:
-            seen = list(outputs)  # what each component's consumers see (delayed outputs)
-            exchange = self._timed_exchange(settings.scheme, outputs, seen, delays)
-            values = exchange.values
-            first_exchange = exchange.first
-        else:
-            first_exchange = gauss_seidel
+        def result(ended_by):
+            time, columns, samples = rec.record_so_far(schedule.sampled)
+            return Result(time, columns, settings, ended_by, k, samples=samples)
 
         k, t, ended_by = 0, t0, "stop-time"
-        active = [True] * len(plan)
-        do_steps = [c.do_step for c in self.components]
-        names_c = [c.name for c in self.components]
         terminated: dict[str, float] = {}  # component -> the time its state reached
-        sampled = {c.name: [0] for c, s in zip(self.components, schedules)
-                   if s.n != 1 or s.offset is not None}
-        sampled_index = [(i, sampled[c.name]) for i, c in enumerate(self.components)
-                         if c.name in sampled]
         try:
-            first_exchange()  # consistent inputs at t0, whatever the scheme
-            for s in schedules:
-                s.at(0)
+            schedule.first()  # consistent inputs at t0, whatever the scheme
             while True:
                 t = t0 + k * h
                 if k > 0:
-                    if general:
-                        active = [s.at(k) for s in schedules]
-                        exchange(k, active)
-                        for i, ks in sampled_index:
-                            if active[i]:
-                                ks.append(k)
-                    else:
-                        exchange()
-                row = [t]
-                for o in outputs:
-                    row += o
-                rec.add(row)
-                if stop_col is not None and row[stop_col + 1] != 0.0:
+                    exchange(k)
+                row = rec.record(t, outputs)
+                if stop_col is not None and row[stop_col] != 0.0:
                     ended_by = "stop-signal"
                     break
                 if when_col is not None and when_op(row[when_col], when_x):
@@ -495,99 +385,18 @@ class Master:
                     break
                 if k >= n_max:
                     break
-                errors = []
-                if general:
-                    for c, s, on in zip(self.components, schedules, active):
-                        if not on:
-                            continue  # inside its sample period: still stepping
-                        try:
-                            reached = c.do_step(t, s.length * h)
-                            if reached is not None:
-                                terminated[c.name] = reached
-                        except ComponentError as exc:
-                            errors.append(exc)
-                else:  # every component steps every h: the hot path of a plain loop
-                    for i, do_step in enumerate(do_steps):
-                        try:
-                            if (reached := do_step(t, h)) is not None:
-                                terminated[names_c[i]] = reached
-                        except ComponentError as exc:
-                            errors.append(exc)
+                errors = step(t, terminated)
                 if errors:
-                    raise CosimulationError(t, errors, self._result(rec, names, settings,
-                                                                    "error", k, sampled))
+                    raise CosimulationError(t, errors, result("error"))
                 k += 1
         except ComponentError as exc:
-            raise CosimulationError(t, [exc], self._result(rec, names, settings, "error", k,
-                                                           sampled)) from None
-        result = self._result(rec, names, settings, ended_by, k, sampled)
+            raise CosimulationError(t, [exc], result("error")) from None
+        out = result(ended_by)
         if when_x is not None:
-            result.metadata["stop_threshold"] = when_x
+            out.metadata["stop_threshold"] = when_x
         if terminated:
-            result.metadata["terminated"] = dict(terminated)
-        return result
-
-    def _timed_exchange(self, scheme, outputs, seen, delays):
-        """The exchange at base step k when components sample at their own instants
-        (multi-rate, jitter) or their outputs arrive late (latency): only the components at
-        a sample instant (active[i]) have inputs set and outputs read; the others' outputs
-        and inputs stay as they were (held). Consumers read `seen`: a component's outputs as
-        they arrive after its latency. Gauss-Seidel and Jacobi keep their meaning among the
-        components that take part."""
-        plan = self._plan
-        queues = [deque() if d else None for d in delays]
-
-        def values(sources, transform):
-            if transform is None:
-                return [seen[j][p] for j, p in sources]
-            return [seen[j][p] * g + o for (j, p), (g, o) in zip(sources, transform)]
-
-        def read(i, k, now):
-            outputs[i] = fresh = plan[i][0].get_outputs()
-            if queues[i] is None or now:
-                seen[i] = fresh
-            else:
-                queues[i].append((k + delays[i], fresh))
-
-        def arrive(k):
-            for i, q in enumerate(queues):
-                while q and q[0][0] <= k:
-                    seen[i] = q.popleft()[1]
-
-        def exchange(k, active, scheme=scheme, now=False):
-            arrive(k)
-            if scheme == "gauss-seidel":
-                for i, (c, handles, sources, tf, _bh, _bs, _bt) in enumerate(plan):
-                    if active[i]:
-                        if handles is not None:
-                            c.set_inputs(handles, values(sources, tf))
-                        read(i, k, now)
-                groups = [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
-            else:
-                for i in range(len(plan)):
-                    if active[i]:
-                        read(i, k, now)
-                groups = [(i, p[1], p[2], p[3]) for i, p in enumerate(plan)]
-                groups += [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
-            for i, handles, sources, tf in groups:
-                if active[i] and handles is not None:
-                    plan[i][0].set_inputs(handles, values(sources, tf))
-
-        def first():
-            """Gauss-Seidel at t0, whatever the scheme; the outputs read there count as
-            arrived at once (the initial command, applied until the first one arrives)."""
-            exchange(0, [True] * len(plan), "gauss-seidel", True)
-
-        exchange.values, exchange.first = values, first
-        return exchange
-
-    @staticmethod
-    def _result(rec, names, settings, ended_by, k, sampled=None) -> Result:
-        rows = rec.rows()
-        columns = {n: rows[:, i + 1] for i, n in enumerate(names)}
-        samples = {c: np.array([i for i in ks if i < len(rows)], dtype=int)
-                   for c, ks in (sampled or {}).items()}
-        return Result(rows[:, 0], columns, settings, ended_by, k, samples=samples)
+            out.metadata["terminated"] = dict(terminated)
+        return out
 
     def close(self) -> None:
         """Free every component (collects and re-raises the first failure at the end)."""

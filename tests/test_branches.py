@@ -16,7 +16,7 @@ from entry_cosim.experiment import EntryExperiment, run
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
 from entry_cosim.mapping import parse_mapping
 from entry_cosim.ssp import SSC, SSD, SSD_NAME, read_ssp, write_ssp
-from entry_cosim.system import entry_loop_system
+from entry_cosim.loop import entry_loop_system
 
 pytestmark = pytest.mark.fmu
 

@@ -213,7 +213,7 @@ def test_modes_travel_through_an_ssp(fmu_dir, tmp_path):
     """indexing and range_update bound in an SSP (String and Boolean bindings) give the
     flight of the same parameters set directly (the same FMUs: within 1 mm)."""
     from entry_cosim.ssp import write_ssp  # noqa: PLC0415
-    from entry_cosim.system import entry_loop_system  # noqa: PLC0415
+    from entry_cosim.loop import entry_loop_system  # noqa: PLC0415
 
     modes = {"indexing": "energy", "range_update": True, "range_update_time_constant": 4.0}
     system = entry_loop_system(fmu_dir / "EntryPlant.fmu", fmu_dir / "DragGuidance.fmu",

@@ -227,7 +227,7 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
     # the condition travels in an SSP, and our master evaluates it there too
     from entry_cosim.loop import entry_loop_system
     from entry_cosim.ssp import read_ssp, write_ssp
-    from entry_cosim.system import run_system
+    from entry_cosim.description import run_system
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", cond,
                                       parameters={"plant": {"trigger_velocity": 300.0}}),
@@ -313,7 +313,7 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
     downrange, 1e-9 m altitude, 1.1e-10 m/s, 1.2e-13 deg)."""
     from entry_cosim.libcosim_run import run_libcosim
     from entry_cosim.ssp import read_ssp
-    from entry_cosim.system import run_system
+    from entry_cosim.description import run_system
 
     ssp = tmp_path / "supplier.ssp"
     args = ["--plant", str(supplier[0]), "--plant-mapping", str(PLANT_MAP),

@@ -14,10 +14,11 @@ LAYERS = {
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
     "analysis": 5, "campaign_store": 5,
     "libcosim_run": 5, "ecos_run": 5, "loop_fmu": 5,
-    "system": 4, "loop": 4, "ssp": 4, "suggest": 4,
+    "loop": 4, "ssp": 4, "suggest": 4,
     "check": 3,
     "description": 2, "mapping": 2, "native_pair": 2,
     "master": 1, "fastloop": 1,
+    "recorder": 0, "schedules": 0, "comparisons": 0,
     "component": 0, "component3": 0, "component_me": 0, "errors": 0, "platforms": 0,
 }
 

@@ -18,7 +18,8 @@ import pytest
 from entry_cosim.libcosim_run import run_libcosim
 from entry_cosim.mapping import load_mapping
 from entry_cosim.ssp import read_ssp, write_ssp
-from entry_cosim.system import entry_loop_system, run_system
+from entry_cosim.description import run_system
+from entry_cosim.loop import entry_loop_system
 from tests.test_ssp import C_MAPPING, DISPERSED
 
 pytestmark = pytest.mark.fmu

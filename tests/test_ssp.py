@@ -15,7 +15,8 @@ from entry_cosim.errors import ConfigurationError
 from entry_cosim.mapping import load_mapping
 from entry_cosim.master import Connection, Master, Settings
 from entry_cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
-from entry_cosim.system import entry_loop_system, run_system
+from entry_cosim.description import run_system
+from entry_cosim.loop import entry_loop_system
 from entry_cosim.fmu_src.native import MAPPING_DESCRIPTION, native_mapping
 from tests.test_master import make_controller, make_plant
 

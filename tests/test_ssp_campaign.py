@@ -11,7 +11,7 @@ from entry_cosim import campaign as mc
 from entry_cosim import experiment as ex
 from entry_cosim import sweep as sw
 from entry_cosim.ssp import write_ssp
-from entry_cosim.system import entry_loop_system
+from entry_cosim.loop import entry_loop_system
 
 pytestmark = pytest.mark.fmu
 

@@ -23,7 +23,7 @@ from entry_cosim.cli import run_cli
 from entry_cosim.ecos_run import run_ecos, tbb_library_dir
 from entry_cosim.libcosim_run import LibcosimError, run_libcosim
 from entry_cosim.ssp import PARAMETER_SET, SSV, read_ssp
-from entry_cosim.system import run_system
+from entry_cosim.description import run_system
 
 pytestmark = pytest.mark.fmu
 ROOT = Path(__file__).resolve().parent.parent

@@ -1,0 +1,53 @@
+"""The master's observer: what a run records, one row per communication point.
+
+The master hands the recorder the outputs after each exchange (record) and asks it for the
+record at the end, or at a failure (record_so_far); the recorder steps nothing and decides nothing.
+A row is [t_k, every output of every component in the system's order]; column(component,
+output) is an output's place in it, which the master's stop checks read.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class Recorder:
+    """Rows of floats, kept as Python lists while running (appending a list is cheaper than
+    writing a numpy row) and turned into one array at the end."""
+
+    def __init__(self, components):
+        self.names = [f"{c.name}.{n}" for c in components for n in c.output_names]
+        self._first = {}
+        col = 1
+        for c in components:
+            self._first[c.name] = col
+            col += len(c.output_names)
+        self._index = {c.name: c for c in components}
+        self.width = len(self.names) + 1
+        self.data: list[list[float]] = []
+
+    def column(self, component: str, output: str) -> int:
+        """The row position of component.output."""
+        c = self._index[component]
+        return self._first[component] + c.output_names.index(output)
+
+    def record(self, t: float, outputs) -> list[float]:
+        """Add the row of time t from every component's outputs (lists, in order)."""
+        row = [t]
+        for o in outputs:
+            row += o
+        self.data.append(row)
+        return row
+
+    def record_so_far(self, sampled=None):
+        """(time, {"component.output": values}, samples) of the rows so far, as arrays;
+        sampled: {component: base steps at which it sampled}, of which those inside the
+        record are kept."""
+        rows = np.array(self.data, dtype=float).reshape(len(self.data), self.width)
+        columns = {n: rows[:, i + 1] for i, n in enumerate(self.names)}
+        samples = {c: np.array([i for i in ks if i < len(rows)], dtype=int)
+                   for c, ks in (sampled or {}).items()}
+        return rows[:, 0], columns, samples
+
+
+__all__ = ["Recorder"]
