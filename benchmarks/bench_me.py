@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim.component import FmuComponent  # noqa: E402
+from entry_cosim.factory import open_component  # noqa: E402
 from entry_cosim.component_me import SolverOptions  # noqa: E402
 from entry_cosim.floor import ConstantSource  # noqa: E402
 from entry_cosim.fmu_src.build import build_all  # noqa: E402
@@ -49,7 +49,7 @@ def cvode_open_loop(fmu, bank, h, rtol=1e-8):
     """fmpy's CVodeSolver on the FMU's equations, restarted every h: (s, end time, lon)."""
     from fmpy.sundials import CVodeSolver
 
-    c = FmuComponent("plant", fmu)
+    c = open_component("plant", fmu)
     c.initialize(0.0, {})
     c._fmu.setReal([6], [bank])
     raw, cc = c._raw, c._c_comp
@@ -131,7 +131,7 @@ def main() -> None:
             ex.close_master(me_m)
             # 4. open loop: CVODE against the component's RK45
             ol = pr.open_loop(pr.Vehicle(), 0.9, h=h)
-            c = FmuComponent("plant", me_fmu)
+            c = open_component("plant", me_fmu)
             m = Master([ConstantSource("command", {"bank_angle": 0.9}), c],
                        [Connection("command", "bank_angle", "plant", "bankCmd")])
             t0 = time.perf_counter()

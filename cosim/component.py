@@ -61,11 +61,6 @@ class Component(ABC):
 
 _TYPES = ("Real", "Integer", "Boolean", "String")
 
-# FMU log messages reach one process-wide callback that files them by the
-# componentEnvironment each instance was given. (fmpy's printf-formatting proxy keeps a
-# single static pointer to "the" Python logger: with one callback per instance, every
-# message went to the newest instance's callback, and once that instance was freed the
-# next message from an older one called freed memory and crashed the process.)
 # FMI 3.0 type -> the FMI 2.0 kind the project's tables and checks speak
 KINDS = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer",
          "Int16": "Integer", "Int8": "Integer", "UInt32": "Integer", "UInt64": "Integer",
@@ -77,21 +72,15 @@ def kind(var_type: str) -> str:
     return KINDS.get(var_type, var_type)
 
 
-# The FMI 3.0 and Model Exchange component classes: component3 and component_me register
-# them here when imported (the package imports both), so this module does not import the
-# ones that build on it.
-FMI3_COMPONENT: list = []
-ME_COMPONENT: list = []
-
-# Which interface of an FMU the master runs (FmuComponent's interface=): auto is
-# co-simulation where the FMU has it, else model exchange.
+# Which interface of an FMU the master runs (open_component's interface=, cosim/factory.py):
+# auto is co-simulation where the FMU has it, else model exchange.
 INTERFACES = ("auto", "co-simulation", "model-exchange")
 
-
-def _interface_words(interfaces) -> str:
-    words = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange"}
-    return " and ".join(words[i] for i in sorted(interfaces)) or "neither"
-
+# FMU log messages reach one process-wide callback that files them by the
+# componentEnvironment each instance was given. (fmpy's printf-formatting proxy keeps a
+# single static pointer to "the" Python logger: with one callback per instance, every
+# message went to the newest instance's callback, and once that instance was freed the
+# next message from an older one called freed memory and crashed the process.)
 _LOG_SINKS: dict[int, list] = {}
 _LOG_IDS = itertools.count(1)
 _LOGGER = []
@@ -111,29 +100,12 @@ def _process_logger():
 
 
 class FmuComponent(Component):
-    """An FMI 2.0 co-simulation FMU through fmpy's FMU2Slave.
+    """An FMI 2.0 co-simulation FMU through fmpy's FMU2Slave (open_component in
+    cosim/factory.py chooses this class, Fmu3Component or FmuMEComponent for an FMU).
 
     The FMU is extracted once; reset() reuses the same instance for the next run. Messages
     the FMU logs are kept (status, text); errors carry those at warning level and above.
     """
-
-    def __new__(cls, name=None, path=None, unzip_dir=None, solver=None, interface="auto"):
-        if cls is FmuComponent and path is not None:
-            version, interfaces = _fmi_interfaces(path)
-            if interface not in INTERFACES:
-                raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
-                                         + ", ".join(INTERFACES))
-            wanted = {"co-simulation": "CoSimulation", "model-exchange": "ModelExchange"}.get(
-                interface)
-            if wanted is not None and interfaces and wanted not in interfaces:
-                raise FmuLoadError(f"{name}: {Path(path)} has no {_interface_words({wanted})} "
-                                   f"interface (it has {_interface_words(interfaces)})")
-            if (wanted == "ModelExchange"
-                    or ("CoSimulation" not in interfaces and "ModelExchange" in interfaces)):
-                return super().__new__(ME_COMPONENT[0])  # integrated by the master's solver
-            if version == "3.0":
-                return super().__new__(FMI3_COMPONENT[0])
-        return super().__new__(cls)
 
     def _open(self, name: str, path, unzip_dir, fmi_version: str,
               model_exchange: bool = False):
@@ -167,9 +139,10 @@ class FmuComponent(Component):
         self._make_instance()
         return md
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver=None, interface="auto"):
-        md = self._open(name, path, unzip_dir, "2.0")  # (solver: for Model Exchange only)
+    api = "fmi2"  # the prefix of its FMI functions, for messages
+
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
+        md = self._open(name, path, unzip_dir, "2.0")
 
         # Outputs grouped by type (Real, Integer, Boolean), so one C call per type fills
         # one contiguous slice of the output list.
@@ -389,7 +362,7 @@ class FmuComponent(Component):
             try:
                 self._fmu.reset()
             except Exception as exc:
-                raise self._fail("fmi2Reset", exc) from None
+                raise self._fail(f"{self.api}Reset", exc) from None
             self.messages.clear()
             self._initialized = False
             self._stopped = False

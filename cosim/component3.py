@@ -1,8 +1,7 @@
 """FMI 3.0 co-simulation FMUs as master components, through fmpy's FMU3Slave.
 
-`FmuComponent(name, path)` returns an Fmu3Component when the FMU is FMI 3.0, so every
-caller (the entry experiment, SSP systems, campaigns, sweeps) takes either version and mixed
-2.0/3.0 loops. The same Component interface and call order (see component.py); FMI 3.0
+open_component(name, path) (cosim/factory.py) returns an Fmu3Component when the FMU is
+FMI 3.0 co-simulation, so every caller takes either version and mixed 2.0/3.0 loops. The same Component interface and call order (see component.py); FMI 3.0
 names: Float64 for Real, Int32 for Integer. Co-simulation without event mode: after
 fmi3ExitInitializationMode the instance is in step mode.
 """
@@ -10,13 +9,11 @@ fmi3ExitInitializationMode the instance is in step mode.
 from __future__ import annotations
 
 import ctypes
-import itertools
 from pathlib import Path
 from typing import Mapping
 
-from .component import (FMI3_COMPONENT, KINDS, FmuComponent, _LOG_IDS, _LOG_SINKS,  # noqa: F401
-                        kind)
-from .errors import ComponentError, FmuLoadError
+from .component import _LOG_IDS, _LOG_SINKS, FmuComponent, kind
+from .errors import ComponentError, ConfigurationError, FmuLoadError
 
 _LOGGER3 = []
 
@@ -38,8 +35,9 @@ def _process_logger3():
 class Fmu3Component(FmuComponent):
     """An FMI 3.0 co-simulation FMU through fmpy's FMU3Slave (see FmuComponent)."""
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver=None, interface="auto"):
+    api = "fmi3"
+
+    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
         from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference  # noqa
 
         md = self._open(name, path, unzip_dir, "3.0")
@@ -123,8 +121,6 @@ class Fmu3Component(FmuComponent):
                                  [f"{var.name}: type {var.type} is not supported by the master"])
 
     def input_handles(self, names):
-        from .errors import ConfigurationError  # noqa: PLC0415
-
         vrs = []
         for n in names:
             var = self.variables.get(n)
@@ -172,18 +168,6 @@ class Fmu3Component(FmuComponent):
                                   "this master does not do"])
         return None
 
-    def reset(self) -> None:
-        if self._initialized:
-            try:
-                self._fmu.reset()
-            except Exception as exc:
-                raise self._fail("fmi3Reset", exc) from None
-            self.messages.clear()
-            self._initialized = False
-            self._stopped = False
 
 
-_ = itertools  # (the log ids come from component.py's counter)
-FMI3_COMPONENT[:] = [Fmu3Component]
-
-__all__ = ["Fmu3Component", "kind"]
+__all__ = ["Fmu3Component"]

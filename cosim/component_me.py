@@ -1,6 +1,6 @@
 """Model Exchange FMUs (FMI 2.0 and 3.0) as master components: the master integrates them.
 
-`FmuComponent(name, path)` returns an FmuMEComponent when the FMU offers Model Exchange and
+open_component(name, path) (cosim/factory.py) returns an FmuMEComponent when the FMU offers Model Exchange and
 no Co-Simulation, or when its Model Exchange interface is asked for (interface=
 "model-exchange": an FMU with both, such as EntryPlantC), so a plant exported as ME only goes
 wherever a co-simulation plant goes (run, mc, sweep, floor flights, SSPs). The same
@@ -41,8 +41,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .component import _TYPES, FmuComponent, ME_COMPONENT, _LOG_IDS, _LOG_SINKS, kind
-from .component import _fmi_version, _process_logger
+from .component import _LOG_IDS, _LOG_SINKS, FmuComponent, _fmi_version, _process_logger
 from .errors import ComponentError, ConfigurationError, FmuLoadError
 
 __all__ = ["FmuMEComponent", "SolverOptions", "DEFAULT_SOLVER"]
@@ -85,12 +84,13 @@ class FmuMEComponent(FmuComponent):
     """A Model Exchange FMU (FMI 2.0 or 3.0) whose states the master integrates."""
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver: SolverOptions | None = None, interface: str = "auto"):
+                 solver: SolverOptions | None = None):
         self.solver = solver or DEFAULT_SOLVER
         bad = self.solver.problems()
         if bad:
             raise ConfigurationError("; ".join(bad))
         self.fmi3 = _fmi_version(path) == "3.0"
+        self.api = "fmi3" if self.fmi3 else "fmi2"
         md = self._open(name, path, unzip_dir, "3.0" if self.fmi3 else "2.0",
                         model_exchange=True)
         self.nx = md.numberOfContinuousStates
@@ -174,7 +174,7 @@ class FmuMEComponent(FmuComponent):
         """The four functions of the right-hand side, called directly (ctypes, GIL kept):
         they run a few hundred times per flight-second."""
         lib = ctypes.PyDLL(self._fmu.dll._name, handle=self._fmu.dll._handle)
-        p = "fmi3" if self.fmi3 else "fmi2"
+        p = self.api
         dbl, vp, sz = ctypes.c_double, ctypes.c_void_p, ctypes.c_size_t
         pd = ctypes.POINTER(dbl)
         names = {"time": f"{p}SetTime", "set_x": f"{p}SetContinuousStates",
@@ -250,7 +250,7 @@ class FmuMEComponent(FmuComponent):
     def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
         self.check_parameters(parameters)
         fmu = self._fmu
-        p = "fmi3" if self.fmi3 else "fmi2"
+        p = self.api
         step = f"{p}EnterInitializationMode"
         try:
             if self.fmi3:
@@ -293,7 +293,7 @@ class FmuMEComponent(FmuComponent):
         """In event mode at t: iterate the discrete states; then continuous-time mode, or
         stopped when the FMU asks to terminate."""
         fmu = self._fmu
-        p = "fmi3" if self.fmi3 else "fmi2"
+        p = self.api
         for _ in range(1000):
             try:
                 if self.fmi3:
@@ -329,8 +329,7 @@ class FmuMEComponent(FmuComponent):
         try:
             self._fmu.enterEventMode()
         except Exception as exc:
-            raise self._fail(f"{'fmi3' if self.fmi3 else 'fmi2'}EnterEventMode (t={t:g})",
-                             exc) from None
+            raise self._fail(f"{self.api}EnterEventMode (t={t:g})", exc) from None
         self._event_iteration(t)
 
     def input_handles(self, names: Sequence[str]):
@@ -467,35 +466,9 @@ class FmuMEComponent(FmuComponent):
                 ta = tm
         return tb, xb
 
-    def reset(self) -> None:
-        if self._initialized:
-            try:
-                self._fmu.reset()
-            except Exception as exc:
-                raise self._fail("Reset", exc) from None
-            self.messages.clear()
-            self._initialized = False
-            self._stopped = False
-
-    def close(self) -> None:
-        fmu, self._fmu = getattr(self, "_fmu", None), None
-        if fmu is not None:
-            import shutil  # noqa: PLC0415
-
-            try:
-                if self._initialized:
-                    fmu.terminate()
-            finally:
-                fmu.freeInstance()
-                _LOG_SINKS.pop(getattr(self, "_log_id", None), None)
-                if self._owns_unzip_dir:
-                    shutil.rmtree(self._unzip_dir, ignore_errors=True)
 
 
 def _crossed(z0, z1) -> bool:
     """Has any event indicator changed domain ((z > 0) turned, FMI's definition)?"""
     return len(z0) == len(z1) and any((a > 0.0) != (b > 0.0) for a, b in zip(z0, z1))
 
-
-_ = (_TYPES, kind)
-ME_COMPONENT[:] = [FmuMEComponent]

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .comparisons import OPERATORS
-from .component import FmuComponent
 from .errors import ConfigurationError
+from .factory import open_component
 from .master import Connection, Master, Result, Settings
 
 __all__ = ["Alias", "StopCondition", "SystemDescription", "apply_aliases", "open_system",
@@ -144,8 +144,8 @@ def open_system(system: SystemDescription, overrides=None, solver=None) -> Maste
     comps = []
     try:
         for name, path in system.components:
-            comps.append(FmuComponent(name, path, solver=solver,
-                                      interface=system.interfaces.get(name, "auto")))
+            comps.append(open_component(name, path, solver=solver,
+                                        interface=system.interfaces.get(name, "auto")))
         have = {c.name: set(c.variables) for c in comps}
         params = {k: dict(v) for k, v in system.parameters.items()}
         for comp, values in translate_parameters(system, overrides, have).items():

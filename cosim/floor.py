@@ -40,8 +40,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from .component import Component, FmuComponent
+from .component import Component
 from .errors import ConfigurationError, CosimulationError
+from .factory import open_component
 from .master import Connection, Master, Settings
 
 FULL_UP = 0.0
@@ -99,7 +100,7 @@ class FloorFlyer:
 
     def __init__(self, plant_fmu: str | Path, comm_step: float = FLOOR_COMM_STEP,
                  stop_time: float = 1000.0):
-        self.plant = FmuComponent("plant", plant_fmu)
+        self.plant = open_component("plant", plant_fmu)
         self.source = ConstantSource("command", {"bank_angle": 0.0})
         self.master = Master([self.source, self.plant],
                              [Connection("command", "bank_angle", "plant", "bank_angle")])
@@ -152,9 +153,9 @@ class SystemFloorFlyer(FloorFlyer):
             stop_signal=system.stop_signal if (system.stop_signal or ("",))[0] == "plant"
             else None,
             stop_condition=stop if stop is not None and stop.component == "plant" else None)
-        self.plant = FmuComponent("plant", system.fmu("plant"),
-                                  solver=exp.solver() if hasattr(exp, "solver") else None,
-                                  interface=system.interfaces.get("plant", "auto"))
+        self.plant = open_component("plant", system.fmu("plant"),
+                                    solver=exp.solver() if hasattr(exp, "solver") else None,
+                                    interface=system.interfaces.get("plant", "auto"))
         self.source = ConstantSource("controller", {conn.output: 0.0})
         self.master = Master([self.source, self.plant], [replace(conn)])
         self.master.system = self.system

@@ -11,7 +11,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.master import Connection, Master, Settings
 from entry_cosim.fmu_src import interface
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_is_current
@@ -32,7 +32,7 @@ def c_loop_connections():
 
 def fly(plant_fmu, controller_fmu, comm_step, connections, stop, scheme="gauss-seidel",
         plant_parameters=None):
-    comps = [FmuComponent("plant", plant_fmu), FmuComponent("controller", controller_fmu)]
+    comps = [open_component("plant", plant_fmu), open_component("controller", controller_fmu)]
     try:
         master = Master(comps, connections, {"plant": dict(plant_parameters or {})})
         return master.run(Settings(comm_step=comm_step, scheme=scheme,
@@ -77,7 +77,7 @@ TOL = {"downrange": 1e-6, "crossrange": 1e-6, "altitude": 1e-6, "latitude": 1e-1
 
 
 def open_loop(fmu, bank_input, bank, params, comm_step, stop):
-    comp = FmuComponent("plant", fmu)
+    comp = open_component("plant", fmu)
     try:
         return Master([comp], [], {"plant": {**params, bank_input: bank}}).run(
             Settings(comm_step=comm_step, stop_signal=("plant", stop)))
@@ -153,7 +153,7 @@ def test_native_plant_dispersed_case_matches(native_plant_fmu, plant_fmu, contro
 def test_native_plant_refuses_bad_parameters_with_its_message(native_plant_fmu):
     from entry_cosim.errors import ComponentError
 
-    comp = FmuComponent("plant", native_plant_fmu)
+    comp = open_component("plant", native_plant_fmu)
     try:
         with pytest.raises(ComponentError) as info:
             comp.initialize(0.0, {"trigger_velocity": 9000.0})
@@ -165,7 +165,7 @@ def test_native_plant_refuses_bad_parameters_with_its_message(native_plant_fmu):
 def test_native_plant_discards_a_non_finite_input(native_plant_fmu):
     from entry_cosim.errors import ComponentError
 
-    comp = FmuComponent("plant", native_plant_fmu)
+    comp = open_component("plant", native_plant_fmu)
     try:
         comp.initialize(0.0, {})
         h = comp.input_handles(["bank_cmd_deg"])
@@ -223,7 +223,7 @@ def test_c_plant_integrating_accelerometer_equals_the_python_plant_closed_loop(
             ("py", plant_fmu, [Connection(*x) for x in interface.LOOP_CONNECTIONS],
              "termination"),
             ("c", native_plant_fmu, c_loop_connections(), "flight_end")):
-        fmus = [FmuComponent("plant", plant), FmuComponent("controller", controller_fmu)]
+        fmus = [open_component("plant", plant), open_component("controller", controller_fmu)]
         try:
             master = Master(fmus, conns, {"plant": {"accel_average_period": 1.0},
                                           "controller": {"drag_average_period": 1.0}})

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from entry_cosim import experiment as ex
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.master import Master, Settings
 from entry_cosim.monolithic import sampled_data_loop
 from entry_cosim.plant import PlantParameters
@@ -103,7 +103,7 @@ def test_gauss_seidel_command_uses_plant_outputs_of_the_same_instant(loop, fmu_d
 
 
 def _open_loop_plant(plant_fmu, comm_step, bank):
-    comp = FmuComponent("plant", plant_fmu)
+    comp = open_component("plant", plant_fmu)
     try:
         master = Master([comp], [])
         # no controller: drive the bank input through the parameters-free input start value

@@ -8,7 +8,7 @@ import math
 import pytest
 
 from entry_cosim.cli import EXIT_FAILED, EXIT_USAGE, run_cli
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.errors import ComponentError, ConfigurationError, FmuLoadError
 
 
@@ -56,14 +56,14 @@ def test_missing_and_wrong_fmu_paths_say_which_and_why(tmp_path, capsys):
     bogus = tmp_path / "bogus.fmu"
     bogus.write_text("not a zip")
     with pytest.raises(FmuLoadError, match="bogus.fmu.*not a readable FMU"):
-        FmuComponent("plant", bogus)
+        open_component("plant", bogus)
 
 
 @pytest.mark.fmu
 def test_fmu_reports_invalid_parameter_through_its_log(plant_fmu):
     """Bypassing the CLI's checks (mass = 0 is inside the declared min of 0, so only the
     FMU's own check catches it): the FMU itself refuses, naming the parameter."""
-    comp = FmuComponent("plant", plant_fmu)
+    comp = open_component("plant", plant_fmu)
     try:
         with pytest.raises(ComponentError) as info:
             comp.initialize(0.0, {"mass": 0.0})
@@ -75,7 +75,7 @@ def test_fmu_reports_invalid_parameter_through_its_log(plant_fmu):
 
 @pytest.mark.fmu
 def test_guidance_fmu_rejects_unknown_drag_rate_source(controller_fmu):
-    comp = FmuComponent("controller", controller_fmu)
+    comp = open_component("controller", controller_fmu)
     try:
         with pytest.raises(ComponentError, match="drag_rate_source = 'psychic'"):
             comp.initialize(0.0, {"drag_rate_source": "psychic"})
@@ -85,7 +85,7 @@ def test_guidance_fmu_rejects_unknown_drag_rate_source(controller_fmu):
 
 @pytest.mark.fmu
 def test_declared_ranges_are_checked_against_the_model_description(plant_fmu):
-    comp = FmuComponent("plant", plant_fmu)
+    comp = open_component("plant", plant_fmu)
     try:
         with pytest.raises(ConfigurationError, match=r"plant.mass = -3: outside \[0, inf\]"):
             comp.check_parameters({"mass": -3.0})
@@ -99,7 +99,7 @@ def test_declared_ranges_are_checked_against_the_model_description(plant_fmu):
 @pytest.mark.parametrize("which,name", [("plant", "bank_angle"), ("controller", "drag_accel")])
 def test_nan_input_is_an_error_not_a_nan_flight(plant_fmu, controller_fmu, which, name):
     path = plant_fmu if which == "plant" else controller_fmu
-    comp = FmuComponent(which, path)
+    comp = open_component(which, path)
     try:
         comp.initialize(0.0, {})
         comp.set_inputs(comp.input_handles([name]), [math.nan])
@@ -113,7 +113,7 @@ def test_nan_input_is_an_error_not_a_nan_flight(plant_fmu, controller_fmu, which
 
 
 def test_nan_parameter_is_refused_before_the_fmu_sees_it(plant_fmu):
-    comp = FmuComponent("plant", plant_fmu)
+    comp = open_component("plant", plant_fmu)
     try:
         with pytest.raises(ConfigurationError, match="plant.mass = nan: not a number"):
             comp.initialize(0.0, {"mass": math.nan})
@@ -143,8 +143,8 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
     """Each instance's log messages go to that instance, also after a newer instance has
     been freed (fmpy's logger proxy keeps one static pointer; a freed per-instance callback
     there used to crash the process on the next message)."""
-    old = FmuComponent("old", plant_fmu)
-    new = FmuComponent("new", plant_fmu)
+    old = open_component("old", plant_fmu)
+    new = open_component("new", plant_fmu)
     new.close()
     try:
         old.initialize(0.0, {})

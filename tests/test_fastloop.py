@@ -16,7 +16,7 @@ import pytest
 
 from entry_cosim import experiment as ex
 from entry_cosim import fastloop as fl
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.errors import CosimulationError
 from entry_cosim.floor import ConstantSource, SystemFloorFlyer, floor_row
 from entry_cosim.master import Connection, Master, Result, Settings
@@ -155,7 +155,7 @@ def test_floor_flights_same_row(fmu_dir, native_plant_fmu):
 def test_failing_fmu_same_error_and_partial_result(native_plant_fmu):
     """A bank command that the gain makes infinite: the plant's doStep fails; both loops
     raise the same error (the FMU's message) with the same partial record."""
-    plant = FmuComponent("plant", native_plant_fmu)
+    plant = open_component("plant", native_plant_fmu)
     master = Master([ConstantSource("command", {"bank": 1e308}), plant],
                     [Connection("command", "bank", "plant", "bank_cmd_deg", gain=10.0)])
     try:

@@ -13,13 +13,13 @@ LAYERS = {
     "cli": 6, "interop_cli": 6, "cli_args": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
     "analysis": 5, "campaign_store": 5,
-    "libcosim_run": 5, "ecos_run": 5, "loop_fmu": 5,
+    "libcosim_run": 5, "ecos_run": 5, "external": 5, "loop_fmu": 5,
     "loop": 4, "ssp": 4, "suggest": 4,
-    "check": 3,
+    "check": 3, "ssp_schema": 0,
     "description": 2, "mapping": 2, "native_pair": 2,
     "master": 1, "fastloop": 1,
     "recorder": 0, "schedules": 0, "comparisons": 0,
-    "component": 0, "component3": 0, "component_me": 0, "errors": 0, "platforms": 0,
+    "factory": 0, "component": 0, "component3": 0, "component_me": 0, "errors": 0, "platforms": 0,
 }
 
 
@@ -56,3 +56,10 @@ def test_imports_go_down_and_never_round():
 
     cycles = sorted(m for m in graph if m in reach(m))
     assert cycles == [], f"modules on an import cycle: {cycles}"
+
+
+def test_the_package_init_imports_nothing():
+    """Importing entry_cosim has no side effects: components are chosen by
+    factory.open_component, not registered by importing their modules."""
+    tree = ast.parse((PACKAGE / "__init__.py").read_text())
+    assert not [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]

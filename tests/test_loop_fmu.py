@@ -25,7 +25,7 @@ from fmpy import read_csv  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 from entry_cosim.cli import run_cli
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.experiment import EntryExperiment, run
 from entry_cosim.master import Master, Settings
 
@@ -69,7 +69,7 @@ def test_loop_fmu_flies_like_our_master_with_the_two_fmus(fmus, tmp_path, fmu_di
     assert abs(dr - want_dr) < 0.05 and abs(alt - want_alt) < 0.01  # measured 14 mm, 0.6 mm
     assert abs(jacobi.result.final("plant.downrange") - want_dr) > 100  # what a delay costs
 
-    comp = FmuComponent("loop", loop)
+    comp = open_component("loop", loop)
     try:
         res = Master([comp], [], {}).run(Settings(comm_step=0.1,
                                                   stop_signal=("loop", "plant.termination")))

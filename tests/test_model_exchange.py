@@ -20,7 +20,7 @@ from entry_cosim import campaign as mc
 from entry_cosim import experiment as ex
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.component_me import FmuMEComponent, SolverOptions
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.floor import ConstantSource
@@ -53,7 +53,7 @@ def me_plants(me_plant, fmu_dir):
 
 
 def _open_loop(me_plant, bank, h):
-    comp = FmuComponent("plant", me_plant)
+    comp = open_component("plant", me_plant)
     master = Master([ConstantSource("command", {"bank_angle": bank}), comp],
                     [Connection("command", "bank_angle", "plant", "bankCmd")])
     return master, comp
@@ -67,7 +67,7 @@ def test_it_validates_and_comes_out_of_the_factory_as_model_exchange(me_plants, 
         md = z.read("modelDescription.xml").decode()
     assert "<ModelExchange" in md and "<CoSimulation" not in md
     assert f'fmiVersion="{version}"' in md
-    comp = FmuComponent("plant", fmu)
+    comp = open_component("plant", fmu)
     try:
         assert isinstance(comp, FmuMEComponent) and comp.nx == 6 and comp.nz == 2
         assert comp.input_names == ("bankCmd",) and comp.fmi3 == (version == "3.0")
@@ -198,7 +198,7 @@ def test_check_suggest_ssp_and_solver_options(me_plant, fmu_dir, tmp_path, capsy
     with pytest.raises(ConfigurationError, match="me_rtol = 0.5"):
         ex.check(ex.EntryExperiment(me_rtol=0.5))
     with pytest.raises(ConfigurationError, match="me_method"):
-        FmuComponent("plant", me_plant, solver=SolverOptions(method="Euler"))
+        open_component("plant", me_plant, solver=SolverOptions(method="Euler"))
     run_out = tmp_path / "run"
     assert run_cli(["run", "--plant", str(me_plant), "--plant-mapping", str(ME_MAP),
                     "--fmu-dir", str(fmu_dir), "--comm-step", "1", "--me-rtol", "1e-6",

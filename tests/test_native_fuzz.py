@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 
 pytestmark = pytest.mark.fmu
 
@@ -70,7 +70,7 @@ def _outputs(comp):
 def _play(fmu, unzip_dir, ops):
     from fmpy.fmi1 import FMICallException
 
-    comp = FmuComponent("fuzz", fmu, unzip_dir=unzip_dir)
+    comp = open_component("fuzz", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
     n_vars = len(comp.model_description.modelVariables)
     outputs = _outputs(comp)
@@ -179,7 +179,7 @@ def test_steps_after_an_error_are_refused_with_the_reason(unzipped):
     from fmpy.fmi1 import FMICallException
 
     fmu, folder = unzipped["EntryPlantC"]
-    comp = FmuComponent("p", fmu, unzip_dir=folder)
+    comp = open_component("p", fmu, unzip_dir=folder)
     s = comp._fmu
     vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
     try:
@@ -229,7 +229,7 @@ def _fly_steps(comp, density, n):
 def test_many_instances_at_once_keep_their_own_state(unzipped):
     fmu, folder = unzipped["EntryPlantC"]
     densities = np.linspace(0.8, 1.2, 48)
-    comps = [FmuComponent(f"p{i}", fmu, unzip_dir=folder) for i in range(len(densities))]
+    comps = [open_component(f"p{i}", fmu, unzip_dir=folder) for i in range(len(densities))]
     try:
         slaves = [_fly_steps(c, d, 0) for c, d in zip(comps, densities)]
         for k in range(300):  # interleaved
@@ -241,7 +241,7 @@ def test_many_instances_at_once_keep_their_own_state(unzipped):
             c.close()
     alone = []
     for d in densities[[0, 17, 47]]:
-        c = FmuComponent("solo", fmu, unzip_dir=folder)
+        c = open_component("solo", fmu, unzip_dir=folder)
         try:
             s, vr = _fly_steps(c, d, 0)
             for k in range(300):
@@ -268,7 +268,7 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
 
     for name in ("EntryPlantC", "DragGuidanceC"):
         fmu, folder = unzipped[name]
-        comp = FmuComponent("cycle", fmu, unzip_dir=folder)
+        comp = open_component("cycle", fmu, unzip_dir=folder)
         s: FMU2Slave = comp._fmu
         inputs = [v.valueReference for v in comp.model_description.modelVariables
                   if v.causality == "input"]
@@ -301,7 +301,7 @@ def _play3(fmu, unzip_dir, ops):
     """The FMI 3.0 build under the same abuse (fmpy's FMU3Slave)."""
     from fmpy.fmi1 import FMICallException
 
-    comp = FmuComponent("fuzz3", fmu, unzip_dir=unzip_dir)
+    comp = open_component("fuzz3", fmu, unzip_dir=unzip_dir)
     s, msgs = comp._fmu, comp.messages
     outputs = _outputs(comp)
     all_outputs = {v.valueReference for v in comp.model_description.modelVariables
@@ -384,7 +384,7 @@ def test_the_plant_never_returns_an_infinite_output_with_ok(unzipped):
     from fmpy.fmi1 import FMICallException
 
     fmu, folder = unzipped["EntryPlantC"]
-    comp = FmuComponent("p", fmu, unzip_dir=folder)
+    comp = open_component("p", fmu, unzip_dir=folder)
     s = comp._fmu
     vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
     try:

@@ -17,7 +17,7 @@ from fmpy.validation import validate_fmu
 from scipy.linalg import expm
 
 from entry_cosim.check import check_fmu
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.errors import ComponentError, CosimulationError
 from entry_cosim.experiment import EntryExperiment, run
 from entry_cosim.fmu_src import interface
@@ -199,7 +199,7 @@ def _fly(exp):
 def _messages(fmu, parameters, steps=(), unchecked=False):
     """Initialize a guidance FMU and step it; the messages of the first failure. unchecked:
     the values go to the FMU without the master's own check of min/max first."""
-    comp = FmuComponent("controller", fmu)
+    comp = open_component("controller", fmu)
     if unchecked:
         comp.check_parameters = lambda values: None
     try:
@@ -338,9 +338,9 @@ def test_no_control_authority_saturates_with_an_infinite_unsaturated_cosine(
 
 
 def _slave(fmu):
-    """(model description, fmpy slave, the list its log messages go to): an FmuComponent's
+    """(model description, fmpy slave, the list its log messages go to): an open_component's
     instance, called directly."""
-    comp = FmuComponent("g", fmu)
+    comp = open_component("g", fmu)
     return comp.model_description, comp, comp.messages
 
 
@@ -416,7 +416,7 @@ def test_reference_table_with_more_columns_loads_and_a_broken_one_is_refused(
     outs = []
     for folder in (extract(str(native_guidance_fmu), str(tmp_path / "plain")),
                    with_table(wider, "wider")):
-        comp = FmuComponent("controller", native_guidance_fmu, unzip_dir=folder)
+        comp = open_component("controller", native_guidance_fmu, unzip_dir=folder)
         try:
             comp.initialize(0.0, {})
             handles = comp.input_handles([v.name for v in interface.GUIDANCE_VARIABLES
@@ -430,4 +430,4 @@ def test_reference_table_with_more_columns_loads_and_a_broken_one_is_refused(
     assert outs[0] == outs[1]
     broken = lines[:20] + [lines[20].replace(",", ";", 1)]
     with pytest.raises(FmuLoadError, match=r"reference_trajectory.csv, line 21"):
-        FmuComponent("controller", native_guidance_fmu, unzip_dir=with_table(broken, "broken"))
+        open_component("controller", native_guidance_fmu, unzip_dir=with_table(broken, "broken"))

@@ -15,7 +15,7 @@ import pytest
 from entry_cosim import campaign as mc
 from entry_cosim import experiment as ex
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.component_me import FmuMEComponent
 from entry_cosim.errors import ConfigurationError, FmuLoadError
 from entry_cosim.loop import describe
@@ -77,7 +77,7 @@ def test_c_plant_flies_as_model_exchange_like_its_co_simulation_and_the_paper(
 def test_auto_is_co_simulation_and_bad_choices_are_refused(native_pairs, plant_fmu, fmu_dir,
                                                            tmp_path, capsys):
     c_plant = native_pairs["2.0"][0]
-    auto = FmuComponent("plant", c_plant)
+    auto = open_component("plant", c_plant)
     try:
         assert not isinstance(auto, FmuMEComponent)  # both interfaces: co-simulation
     finally:
@@ -85,10 +85,10 @@ def test_auto_is_co_simulation_and_bad_choices_are_refused(native_pairs, plant_f
     with pytest.raises(ConfigurationError, match="plant_interface = 'me'"):
         ex.check(ex.EntryExperiment(plant_interface="me"))
     with pytest.raises(ConfigurationError, match="interface 'me'"):
-        FmuComponent("plant", c_plant, interface="me")
+        open_component("plant", c_plant, interface="me")
     # the pythonfmu plant is co-simulation only
     with pytest.raises(FmuLoadError, match=r"EntryPlant\.fmu has no model exchange interface"):
-        FmuComponent("plant", plant_fmu, interface="model-exchange")
+        open_component("plant", plant_fmu, interface="model-exchange")
     # the CLI: one line naming the FMU, exit 2, nothing written
     capsys.readouterr()
     out = tmp_path / "run"
@@ -109,7 +109,7 @@ def test_co_simulation_refused_of_a_model_exchange_only_fmu(fmu_dir):
     me_only = build_me_plant(fmu_dir / "me")
     with pytest.raises(FmuLoadError, match=r"SupplierMEPlant\.fmu has no co-simulation "
                                            r"interface \(it has model exchange\)"):
-        FmuComponent("plant", me_only, interface="co-simulation")
+        open_component("plant", me_only, interface="co-simulation")
 
 
 def test_mc_keeps_the_interface_per_master_and_floor(native_pairs, tmp_path):

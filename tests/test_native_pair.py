@@ -15,6 +15,8 @@ from entry_cosim import campaign as mc
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, run_cli
 from entry_cosim.component import FmuComponent
+from entry_cosim.errors import FmuLoadError
+from entry_cosim.factory import open_component
 from entry_cosim.component3 import Fmu3Component
 from entry_cosim.experiment import EntryExperiment, run
 from entry_cosim.fmu_src.native import native_mapping
@@ -64,7 +66,14 @@ def test_master_flies_fmi3_and_mixed_loops_with_the_same_results(
     assert ref.summary["downrange_error_km"] == pytest.approx(-1.607, abs=1e-3)
     for name, x in ref.result.columns.items():
         assert np.array_equal(x, got.result.columns[name]), name
-    assert isinstance(FmuComponent("c", native_fmi3["controller"]), Fmu3Component)
+    three = open_component("c", native_fmi3["controller"])
+    try:
+        assert type(three) is Fmu3Component
+    finally:
+        three.close()
+    # each class opens its own version only: the factory is the one that chooses
+    with pytest.raises(FmuLoadError, match=r"is FMI 3\.0; FMI 2\.0 is needed"):
+        FmuComponent("c", native_fmi3["controller"])
 
 
 def test_native_pair_equals_the_python_pair(fmu_dir, native_plant_fmu, native_guidance_fmu):

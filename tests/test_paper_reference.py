@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.master import Master, Settings
 
 from . import paper_reference as pr
@@ -78,7 +78,7 @@ def test_plant_fmu_open_loop_on_an_inclined_entry_matches_the_papers_equations(p
     """Bank held at 60 deg from longitude -35, latitude 20, heading 60 deg. Measured against
     the reference: 0.33 um downrange, 0.12 um crossrange, 1e-13 rad in the angles, 0.2 ns
     in the trigger time (the plant's RK4 at 0.1 s)."""
-    comp = FmuComponent("plant", plant_fmu)
+    comp = open_component("plant", plant_fmu)
     try:
         res = Master([comp], [], {"plant": {**INCLINED, "bank_angle": math.radians(60.0)}}).run(
             Settings(comm_step=comm_step, stop_signal=("plant", "termination")))

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from entry_cosim import experiment as ex
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.errors import ComponentError
 from entry_cosim.mapping import load_mapping, parse_mapping
 from entry_cosim.master import Master, Settings
@@ -86,7 +86,7 @@ def test_fmi3_terminate_simulation_ends_the_run_at_that_point(stopper3):
     """t_stop = 1.6 s, h = 0.25 s: the step from 1.5 s asks to stop; the master records the
     point t = 1.75 s (y frozen at 1.6 s, where the FMU says it got) and ends. Reused after
     reset, with another t_stop: the same."""
-    comp = FmuComponent("s", stopper3)
+    comp = open_component("s", stopper3)
     with Master([comp], []) as m:
         for t_stop, last in ((1.6, 1.75), (0.3, 0.5)):
             r = m.run(Settings(comm_step=0.25, stop_time=10.0), {"s": {"t_stop": t_stop}})
@@ -133,7 +133,7 @@ def test_fmi2_discard_with_terminated_is_a_stop_and_without_it_an_error(supplier
     assert s["final_time_s"] == pytest.approx(ref.time, abs=1e-8)
     assert r.result.time[-1] > s["final_time_s"] > r.result.time[-2]
     # a discard the FMU does not call a termination is still a failure (NaN input)
-    comp = FmuComponent("plant", terminating_plant)
+    comp = open_component("plant", terminating_plant)
     try:
         comp.initialize(0.0, {})
         comp.set_inputs(comp.input_handles(["sigma_deg"]), [math.nan])
@@ -172,7 +172,7 @@ def test_compiled_loop_ends_as_the_python_loop_on_the_fmus_own_stop(stopper3,
     guidance, under both schemes, and a stop_when on a parameter that holds first."""
     from .test_fastloop import assert_same, both_loops
 
-    with Master([FmuComponent("s", stopper3)], []) as m:
+    with Master([open_component("s", stopper3)], []) as m:
         for t_stop in (1.6, 0.3):
             slow, fast = both_loops(m, Settings(comm_step=0.25, stop_time=10.0),
                                     {"s": {"t_stop": t_stop}})

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from entry_cosim.component import FmuComponent
+from entry_cosim.factory import open_component
 from entry_cosim.experiment import EntryExperiment, run
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_mapping
 from entry_cosim.mapping import Mapped, Mapping
@@ -111,7 +111,7 @@ def test_a_run_from_a_non_zero_start_time(timing):
 # -- the plant FMUs: start time and substeps -----------------------------------------------
 
 def _open_loop(fmu, bank_input, bank, stop, h, t0=0.0, **params):
-    comp = FmuComponent("plant", fmu)
+    comp = open_component("plant", fmu)
     try:
         return Master([comp], [], {"plant": {bank_input: bank, **params}}).run(
             Settings(comm_step=h, start_time=t0, stop_time=t0 + 1000.0,

@@ -1,0 +1,53 @@
+"""open_component: the master's component for an FMU file, chosen from its modelDescription.
+
+FMI 2.0 co-simulation: FmuComponent (cosim/component.py); FMI 3.0 co-simulation:
+Fmu3Component (cosim/component3.py); Model Exchange of either version, when the FMU has no
+co-simulation or when interface="model-exchange" asks for it: FmuMEComponent
+(cosim/component_me.py), which the master integrates with `solver`. Every caller (the entry
+experiment, SSP systems, campaigns, sweeps, floor flights) opens FMUs through it, so each
+takes either version and either interface, and loops mix them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .component import INTERFACES, FmuComponent, _fmi_interfaces
+from .component3 import Fmu3Component
+from .component_me import FmuMEComponent, SolverOptions
+from .errors import ConfigurationError, FmuLoadError
+
+_WORDS = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange"}
+_WANTED = {"co-simulation": "CoSimulation", "model-exchange": "ModelExchange"}
+
+
+def _interface_words(interfaces) -> str:
+    return " and ".join(_WORDS[i] for i in sorted(interfaces)) or "neither"
+
+
+def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = None,
+                   solver: SolverOptions | None = None,
+                   interface: str = "auto") -> FmuComponent:
+    """The component for the FMU at path, named `name` in the system.
+
+    interface: "auto" (co-simulation where the FMU has it, else model exchange),
+    "co-simulation" or "model-exchange" (FmuLoadError when the FMU lacks it). solver: how
+    a Model Exchange FMU is integrated (default: component_me.DEFAULT_SOLVER); unzip_dir:
+    an extracted copy of the FMU to use (kept at close)."""
+    if interface not in INTERFACES:
+        raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
+                                 + ", ".join(INTERFACES))
+    version, interfaces = _fmi_interfaces(path)
+    wanted = _WANTED.get(interface)
+    if wanted is not None and interfaces and wanted not in interfaces:
+        raise FmuLoadError(f"{name}: {Path(path)} has no {_interface_words({wanted})} "
+                           f"interface (it has {_interface_words(interfaces)})")
+    if wanted == "ModelExchange" or ("CoSimulation" not in interfaces
+                                     and "ModelExchange" in interfaces):
+        return FmuMEComponent(name, path, unzip_dir, solver)  # integrated by the master
+    if version == "3.0":
+        return Fmu3Component(name, path, unzip_dir)
+    return FmuComponent(name, path, unzip_dir)
+
+
+__all__ = ["open_component"]
