@@ -1,9 +1,9 @@
 """Run an SSP in Ecos (the `ecospy` package: a C++ co-simulation master, FMI 1.0/2.0/3.0).
 
 Like cosim/libcosim_run.py, Ecos runs in a child process (`python -m
-entry_cosim.ecos_run`): its library needs `libtbb.so.12` (the `tbb` package puts it in the
-environment's lib/ folder, which is not on the loader's path), so the child gets that
-folder on LD_LIBRARY_PATH; and a process that loaded a pythonfmu FMU must end with os._exit.
+entry_cosim.ecos_run`, through cosim/external.py): besides the reasons given there, its
+library needs `libtbb.so.12` (the `tbb` package puts it in the environment's lib/ folder,
+which is not on the loader's path), so the child gets that folder on LD_LIBRARY_PATH.
 
 The child does what the ecospy documentation does: `EcosSimulation(ssp_path=..., step_size=h)`,
 `init(parameter_set=NAME)` (Ecos applies an SSP's parameter values only as the named set
@@ -17,16 +17,13 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
 import sys
 import sysconfig
-import tempfile
 from pathlib import Path
 
-import numpy as np
-
 from .errors import ConfigurationError, EntryCosimError
-from .libcosim_run import LibcosimResult as EcosResult
+from .external import (ExternalResult, child_environment, child_main, existing_ssp, run_child,
+                       write_samples)
 from .ssp import PARAMETER_SET
 
 
@@ -46,44 +43,32 @@ def tbb_library_dir() -> Path | None:
 
 
 def ecos_environment() -> dict[str, str]:
-    """os.environ with the tbb folder first on LD_LIBRARY_PATH."""
-    env = dict(os.environ)
+    """os.environ with the tbb folder first on LD_LIBRARY_PATH (and this package first on
+    PYTHONPATH)."""
+    env = child_environment()
     tbb = tbb_library_dir()
     if tbb is not None:
         env["LD_LIBRARY_PATH"] = os.pathsep.join(
             [str(tbb)] + [p for p in env.get("LD_LIBRARY_PATH", "").split(os.pathsep) if p])
-    root = Path(__file__).resolve().parent.parent
-    env["PYTHONPATH"] = os.pathsep.join(
-        [str(root)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     return env
 
 
 def run_ecos(ssp: str | Path, comm_step: float, steps: int, variables: list[str],
              stop: str | None = None, parameter_set: str | None = PARAMETER_SET,
-             timeout: float = 600.0) -> EcosResult:
+             timeout: float = 600.0) -> ExternalResult:
     """Run ssp in Ecos for up to `steps` communication steps of comm_step [s], ending at the
     first communication point where the Integer `stop` ("component.variable") is nonzero;
     returns the values of variables ("component.variable", Real or Integer) at t_0 .. t_n."""
-    ssp = Path(ssp).resolve()
-    if not ssp.exists():
-        raise ConfigurationError(f"{ssp}: no such SSP")
+    ssp = existing_ssp(ssp)
     if not comm_step > 0:
         raise ConfigurationError(f"comm_step = {comm_step}: must be > 0")
-    with tempfile.TemporaryDirectory(prefix="ecos_") as tmp:
-        out = Path(tmp) / "result.json"
-        spec = json.dumps({"ssp": str(ssp), "comm_step": comm_step, "steps": int(steps),
-                           "variables": list(variables), "stop": stop,
-                           "parameter_set": parameter_set, "out": str(out)})
-        proc = subprocess.run([sys.executable, "-m", "entry_cosim.ecos_run", spec], check=False,
-                              capture_output=True, text=True, timeout=timeout,
-                              env=ecos_environment(), cwd=tmp)
-        if proc.returncode != 0 or not out.is_file():
-            raise EcosError(f"Ecos run of {ssp.name} failed (exit {proc.returncode}):\n"
-                            + (proc.stderr.strip() or proc.stdout.strip()))
-        data = json.loads(out.read_text())
-    return EcosResult(np.array(data["time"]), {k: np.array(v) for k, v in
-                                               data["columns"].items()},
-                      data["wall_time"], data["load_time"])
+
+    def args(out):
+        return [json.dumps({"ssp": str(ssp), "comm_step": comm_step, "steps": int(steps),
+                            "variables": list(variables), "stop": stop,
+                            "parameter_set": parameter_set, "out": str(out)})]
+    return run_child("ecos_run", args, ssp, "Ecos", EcosError, timeout, env=ecos_environment(),
+                     in_folder=True)
 
 
 def _child(spec: dict) -> int:
@@ -131,24 +116,12 @@ def _child(spec: dict) -> int:
         record()
     wall = time.perf_counter() - t_run
     sim.terminate()
-    with open(spec["out"], "w") as fh:
-        json.dump({"time": times, "columns": columns, "wall_time": wall,
-                   "load_time": load_time}, fh)
+    write_samples(spec["out"], times, columns, wall, load_time)
     return 0
 
 
 def _main() -> None:
-    try:
-        code = _child(json.loads(sys.argv[1]))
-    except Exception as exc:  # report, then end without the interpreter's finalization
-        import traceback  # noqa: PLC0415
-
-        traceback.print_exc()
-        print(f"Ecos run failed: {exc}", file=sys.stderr)
-        code = 1
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+    child_main(lambda: _child(json.loads(sys.argv[1])), "Ecos")
 
 
 if __name__ == "__main__":

@@ -1,8 +1,7 @@
 """Run an SSP in libcosim (the Open Simulation Platform's C++ master, via libcosimpy).
 
-libcosim runs in a child process (`python -m entry_cosim.libcosim_run`): it and fmpy would
-otherwise both load the same pythonfmu FMUs into one interpreter, and a process that loaded
-a pythonfmu FMU must end with os._exit (see the README). The child loads the SSP with
+libcosim runs in a child process (`python -m entry_cosim.libcosim_run`; cosim/external.py
+says why and does the part Ecos shares). The child loads the SSP with
 `CosimExecution.from_ssp_file` (which applies its ParameterBindings and
 LinearTransformations; by default each component's first parameter set, which is every value
 our SSPs bind), records the requested outputs with a time-series observer, runs a fixed
@@ -15,35 +14,19 @@ Time in libcosim is int64 nanoseconds; the step must be a whole number of nanose
 
 from __future__ import annotations
 
-import json
 import os
-import subprocess
 import sys
-import tempfile
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .errors import ConfigurationError, EntryCosimError
+from .external import ExternalResult, child_main, existing_ssp, run_child, write_samples
 
 NS = 1_000_000_000
 
 
 class LibcosimError(EntryCosimError, RuntimeError):
     """libcosim could not load or run the system; the message carries its own."""
-
-
-@dataclass
-class LibcosimResult:
-    time: np.ndarray  # [s] communication points t_0 .. t_n
-    columns: dict[str, np.ndarray]  # "component.variable" -> values at those points
-    wall_time: float  # [s] of the run itself (loading excluded)
-    load_time: float  # [s] of from_ssp_file + observer setup
-
-    def __getitem__(self, key):
-        return self.columns[key]
 
 
 def step_ns(comm_step: float) -> int:
@@ -55,30 +38,18 @@ def step_ns(comm_step: float) -> int:
 
 
 def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[str],
-                 timeout: float = 600.0, stop: str | None = None) -> LibcosimResult:
+                 timeout: float = 600.0, stop: str | None = None) -> ExternalResult:
     """Run ssp for `steps` communication steps of comm_step [s] in libcosim and return the
     values of variables ("component.variable", Real or Integer outputs) at t_0 .. t_steps;
     with stop ("component.variable", an Integer output), end at the first communication
     point where it is nonzero (at most `steps` steps)."""
-    ssp = Path(ssp).resolve()
-    if not ssp.exists():
-        raise ConfigurationError(f"{ssp}: no such SSP")
+    ssp = existing_ssp(ssp)
     step_ns(comm_step)
-    with tempfile.TemporaryDirectory(prefix="libcosim_") as tmp:
-        out = Path(tmp) / "result.json"
-        args = [sys.executable, "-m", "entry_cosim.libcosim_run", str(ssp), repr(comm_step),
-                str(int(steps)), str(out), *variables] + ([f"--stop={stop}"] if stop else [])
-        root = Path(__file__).resolve().parent.parent
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [str(root)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
-        proc = subprocess.run(args, capture_output=True, text=True, timeout=timeout, env=env)
-        if proc.returncode != 0 or not out.is_file():
-            raise LibcosimError(f"libcosim run of {ssp.name} failed (exit {proc.returncode}):\n"
-                                + (proc.stderr.strip() or proc.stdout.strip()))
-        data = json.loads(out.read_text())
-    return LibcosimResult(np.array(data["time"]), {k: np.array(v) for k, v in
-                                                   data["columns"].items()},
-                          data["wall_time"], data["load_time"])
+
+    def args(out):
+        return [str(ssp), repr(comm_step), str(int(steps)), str(out), *variables] + (
+            [f"--stop={stop}"] if stop else [])
+    return run_child("libcosim_run", args, ssp, "libcosim", LibcosimError, timeout)
 
 
 def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str],
@@ -155,9 +126,7 @@ def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str
         t_ns, _s, values = get(si, vr, from_step=1, sample_count=steps)
         columns[full] = [float(v) for v in list(v0[:1]) + list(values)]
         times = [t / NS for t in list(t0_ns[:1]) + list(t_ns)] if times is None else times
-    with open(out, "w") as fh:
-        json.dump({"time": times or [], "columns": columns, "wall_time": wall,
-                   "load_time": load_time}, fh)
+    write_samples(out, times or [], columns, wall, load_time)
     return 0
 
 
@@ -165,17 +134,8 @@ def _main() -> None:
     argv = sys.argv[1:]
     stop = next((a.partition("=")[2] for a in argv if a.startswith("--stop=")), None)
     argv = [a for a in argv if not a.startswith("--stop=")]
-    try:
-        code = _child(argv[0], float(argv[1]), int(argv[2]), argv[3], argv[4:], stop)
-    except Exception as exc:  # report, then end without the interpreter's finalization
-        import traceback  # noqa: PLC0415
-
-        traceback.print_exc()
-        print(f"libcosim run failed: {exc}", file=sys.stderr)
-        code = 1
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+    child_main(lambda: _child(argv[0], float(argv[1]), int(argv[2]), argv[3], argv[4:], stop),
+               "libcosim")
 
 
 if __name__ == "__main__":
