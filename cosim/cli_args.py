@@ -20,6 +20,8 @@ import tempfile
 import tomllib
 from pathlib import Path
 
+from .platforms import binary_problem
+
 MAX_WORKERS = 256
 
 
@@ -99,54 +101,11 @@ def input_file(kind: str = "", folder_ok: bool = False, loads: bool = False):
         elif kind in ("fmu", "ssp") and not data.startswith(b"PK"):
             raise argparse.ArgumentTypeError(
                 f"{text}: is not an {kind.upper()} (an {kind.upper()} is a zip archive)")
-        if loads:
-            _loadable(text, path)
+        if loads and (problem := binary_problem(path)) is not None:
+            raise argparse.ArgumentTypeError(f"{text}: {problem}")
         return path
 
     return parse
-
-
-# This machine's binary folders in an FMU (FMI 2.0, FMI 3.0) and its ELF machine number.
-_PLATFORMS = {"x86_64": (("linux64", "x86_64-linux"), 62),
-              "aarch64": (("aarch64-linux",), 183)}
-
-
-def _loadable(text: str, path: Path) -> None:
-    """An FMU this machine can load: if it ships binaries, one for this platform, and that
-    one a shared library of this machine (a source-only FMU is left to its loader)."""
-    import platform  # noqa: PLC0415
-    import zipfile  # noqa: PLC0415
-
-    known = _PLATFORMS.get(platform.machine())
-    if not sys.platform.startswith("linux") or known is None:
-        return
-    folders, machine = known
-    try:
-        with zipfile.ZipFile(path) as z:
-            names = z.namelist()
-            binaries = sorted({n.split("/")[1] for n in names
-                               if n.startswith("binaries/") and n.count("/") >= 2
-                               and n.split("/")[2]})
-            if not binaries:
-                return
-            ours = [n for n in names if n.split("/")[:2] in (["binaries", f] for f in folders)
-                    and n.endswith(".so")]
-            if not ours:
-                raise argparse.ArgumentTypeError(
-                    f"{text}: has binaries for {', '.join(binaries)} only, none for this "
-                    f"machine ({' or '.join(folders)})")
-            for n in ours:
-                with z.open(n) as fh:
-                    head = fh.read(20)
-                if head[:4] != b"\x7fELF" or len(head) < 20:
-                    raise argparse.ArgumentTypeError(f"{text}: its {n} is not a shared library")
-                if int.from_bytes(head[18:20], "little") != machine:
-                    raise argparse.ArgumentTypeError(
-                        f"{text}: its {n} is built for another processor than this machine's "
-                        f"({platform.machine()})")
-    except zipfile.BadZipFile as exc:
-        raise argparse.ArgumentTypeError(f"{text}: is not a readable zip archive ({exc})"
-                                         ) from None
 
 
 def _first_existing(path: Path) -> Path:

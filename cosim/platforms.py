@@ -2,19 +2,67 @@
 
 fmpy loads an FMI 2.0 binary from binaries/<platform>/ (linux64, win64, darwin64) and an
 FMI 3.0 one from binaries/<arch>-<os>/ (x86_64-linux, ...): `fmpy.platform` and
-`fmpy.platform_tuple`. require_platform() refuses, in one line, an FMU that offers neither
-co-simulation nor model exchange with a binary there; which interfaces the master accepts
-is checked apart from this (cosim/check.py, cosim/component.py).
+`fmpy.platform_tuple`. binary_problem() says why this machine cannot load the binaries an
+FMU ships (none for this platform, or one that is not a shared library of this processor);
+the command line checks it as it parses an FMU's path (cosim/cli_args.py). require_platform()
+refuses, in one line, an FMU that offers neither co-simulation nor model exchange with a
+binary there, or one binary_problem() finds; which interfaces the master accepts is checked
+apart from this (cosim/check.py, cosim/factory.py).
 """
 
 from __future__ import annotations
 
+import sys
 import zipfile
 from pathlib import Path
 
 from .errors import FmuLoadError
 
-__all__ = ["loadable_interfaces", "require_platform"]
+__all__ = ["binary_problem", "loadable_interfaces", "require_platform"]
+
+# This machine's binary folders in an FMU (FMI 2.0, FMI 3.0) and its ELF machine number.
+_PLATFORMS = {"x86_64": (("linux64", "x86_64-linux"), 62),
+              "aarch64": (("aarch64-linux",), 183)}
+
+
+def _binary_folders(names) -> list[str]:
+    """The platform folders under binaries/ that hold a file."""
+    return sorted({n.split("/")[1] for n in names
+                   if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[2]})
+
+
+def binary_problem(path: str | Path) -> str | None:
+    """Why this machine cannot load the FMU at path, or None: if it ships binaries, one for
+    this platform, and that one a shared library of this machine (a source-only FMU, or a
+    machine other than Linux on x86-64 or AArch64, is left to its loader)."""
+    import platform  # noqa: PLC0415
+
+    known = _PLATFORMS.get(platform.machine())
+    if not sys.platform.startswith("linux") or known is None:
+        return None
+    folders, machine = known
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+            binaries = _binary_folders(names)
+            if not binaries:
+                return None
+            ours = [n for n in names if n.split("/")[:2] in (["binaries", f] for f in folders)
+                    and n.endswith(".so")]
+            if not ours:
+                return (f"has binaries for {', '.join(binaries)} only, none for this machine "
+                        f"({' or '.join(folders)})")
+            for n in ours:
+                with z.open(n) as fh:
+                    head = fh.read(20)
+                if head[:4] != b"\x7fELF" or len(head) < 20:
+                    return f"its {n} is not a shared library"
+                if int.from_bytes(head[18:20], "little") != machine:
+                    return (f"its {n} is built for another processor than this machine's "
+                            f"({platform.machine()})")
+    except zipfile.BadZipFile as exc:
+        return f"is not a readable zip archive ({exc})"
+    return None
 
 
 def loadable_interfaces(path: str | Path, md) -> list[str]:
@@ -38,11 +86,14 @@ def loadable_interfaces(path: str | Path, md) -> list[str]:
 
 def require_platform(path: str | Path, md) -> None:
     """FmuLoadError in one line unless the FMU offers co-simulation or model exchange with a
-    binary for this machine's platform (which interfaces the master then accepts is
-    checked apart from this)."""
+    binary for this machine's platform, and binary_problem() finds nothing (which interfaces
+    the master then accepts is checked apart from this)."""
     from fmpy import platform, platform_tuple  # noqa: PLC0415
 
     if loadable_interfaces(path, md):
+        problem = binary_problem(path)
+        if problem is not None:
+            raise FmuLoadError(f"{Path(path).name}: {problem}")
         return
     here = platform_tuple if md.fmiVersion == "3.0" else platform
     try:
@@ -50,8 +101,7 @@ def require_platform(path: str | Path, md) -> None:
             names = z.namelist()
     except (OSError, zipfile.BadZipFile):
         names = []
-    folders = sorted({n.split("/")[1] for n in names
-                      if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[2]})
+    folders = _binary_folders(names)
     sources = any(n.startswith("sources/") and n.endswith(".c") for n in names)
     raise FmuLoadError(
         f"{Path(path).name}: no co-simulation or model-exchange binary for this platform "
