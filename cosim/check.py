@@ -10,7 +10,7 @@ and what is missing is judged by its tier (interface.tier_of):
           a guidance, an input that no plant signal feeds); wrong causality or type of a
           variable the loop or the summary needs; a unit of another dimension, or a unit the
           FMU does not declare for a variable mapped by name only (see mapping.resolve_entry);
-          not FMI 2.0 or 3.0 co-simulation;
+          not FMI 2.0 or 3.0 co-simulation (or, for a plant, model exchange);
 * warning a summary output that is missing and cannot be derived; an explicit gain/offset
           that overrides the units' conversion;
 * note    a missing diagnostic or parameter; a summary output that will be derived; a Real
@@ -20,8 +20,9 @@ and what is missing is judged by its tier (interface.tier_of):
 Types compare by kind (component.kind: FMI 3.0 Float64/Float32 are Real, IntN/UIntN Integer);
 messages name the FMU's own types. Units: mapping.unit_of (the variable's, else its
 declaredType's). Refused in one line before any finding (ConfigurationError/FmuLoadError,
-by check and run alike): an FMU with no co-simulation binary for this machine's platform
-(require_platform), and a mapping whose role does not match the FMU (require_role).
+by check and run alike): an FMU with no co-simulation or model-exchange binary for this
+machine's platform, or one built for another processor (platforms.require_platform), and a
+mapping whose role does not match the FMU (require_role).
 
 resolve() also returns the mapping with every gain and offset in numbers (the units'
 conversions filled in): what the system description is built from. Every run with a swapped
@@ -36,7 +37,7 @@ from pathlib import Path
 from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
-from .component3 import kind
+from .component import kind
 from .errors import ConfigurationError, FmuLoadError
 from .platforms import loadable_interfaces, require_platform
 from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable,

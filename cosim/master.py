@@ -6,6 +6,14 @@ Communication points are t_k = t0 + k h, computed from the integer k (never accu
 At each t_k the master exchanges values, records every output, checks the stop signal,
 and then steps every component from t_k to t_k + h.
 
+The parts, as libcosim separates algorithm, observer and slave: Master.check validates a
+run's settings against the system and _make_plan wires it (once per master); the schedule
+(cosim/schedules.py: PlainSchedule, TimedSchedule) exchanges and steps; the Recorder
+(cosim/recorder.py) keeps the rows; the components (cosim/component.py) are the FMUs.
+Master.run drives them in this order: check, reset (after the first run), initialize, the
+compiled loop when it covers the run (cosim/fastloop.py), else first(), then at each t_k
+exchange(k) (k > 0), record, stop checks, step.
+
 Coupling schemes (what each means for a plant -> controller -> plant loop, with a
 controller whose command is a direct feedthrough of its inputs, like DragGuidance):
 

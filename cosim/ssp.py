@@ -1,9 +1,11 @@
-"""SSP 1.0 system files: write the closed loop as an .ssp archive, read one back, run it.
+"""SSP 1.0 system files: write the closed loop as an .ssp archive and read one back (a run of
+it: description.open_system or run_system).
 
 What is supported (everything else in an SSD is refused with an error that names it):
 
 * one ssd:System whose ssd:Elements are ssd:Component of type application/x-fmu-sharedlibrary
-  (FMI 2.0 co-simulation), their source inside the archive or beside the .ssd;
+  (FMI 2.0 or 3.0; implementation CoSimulation, ModelExchange or any), their source inside
+  the archive or beside the .ssd;
 * ssd:Connection between component connectors, optionally with ssc:LinearTransformation
   (factor, offset): the input is set to factor * output + offset;
 * ssd:ParameterBinding on a component, inline (ssd:ParameterValues) or from an .ssv file
@@ -17,8 +19,8 @@ What is supported (everything else in an SSD is refused with an error that names
   an entry summary can be made and parameters set by contract name. Other tools ignore it.
 
 Every file written validates against the SSP 1.0 schemas (fmpy/ssp/schema/, tested);
-schema_problems() lists a foreign file's schema errors with line numbers (read_ssp keeps
-them as the description's warnings; lxml is needed for it, and said when missing).
+read_ssp keeps a foreign file's schema errors, with line numbers, as the description's
+warnings (cosim/ssp_schema.py; lxml is needed for it, and said when missing).
 Geometry and foreign annotations are ignored, as SSP allows.
 
 Not supported, and refused by name: sub-systems (ssd:System inside ssd:Elements), system-level
@@ -39,10 +41,11 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from .component3 import kind
+from .component import kind
 from .description import Alias, StopCondition, SystemDescription
 from .errors import ConfigurationError
 from .master import Connection
+from .ssp_schema import schema_problems
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -487,50 +490,5 @@ def _read_connection(conn: ET.Element, where: str) -> Connection:
                       gain, offset)
 
 
-# -- the SSP 1.0 schemas ----------------------------------------------------------------
-
-SCHEMAS = {"SystemStructureDescription": "SystemStructureDescription.xsd",
-           "ParameterSet": "SystemStructureParameterValues.xsd"}
-
-
-def schema_dir() -> Path:
-    import fmpy  # noqa: PLC0415
-
-    return Path(fmpy.__file__).parent / "ssp" / "schema"
-
-
-def schema_problems(path: str | Path) -> list[str]:
-    """The SSP 1.0 schema errors of an .ssd or .ssv file ('FILE:LINE: message'), [] when it
-    is valid; a one-line note when lxml (the validator) is not installed."""
-    try:
-        from lxml import etree  # noqa: PLC0415
-    except ImportError:
-        return [f"{Path(path).name}: not checked against the SSP 1.0 schema (install lxml)"]
-    path = Path(path)
-    try:
-        doc = etree.parse(str(path))
-    except etree.XMLSyntaxError as exc:
-        return [f"{path.name}: not well-formed XML: {exc}"]
-    local = etree.QName(doc.getroot()).localname
-    xsd = SCHEMAS.get(local)
-    if xsd is None:
-        return [f"{path.name}: root element {local} is not an SSP 1.0 document"]
-    schema = _schema(xsd)
-    if schema.validate(doc):
-        return []
-    return [f"{path.name}:{e.line}: {e.message}" for e in schema.error_log]
-
-
-_SCHEMA_CACHE: dict = {}
-
-
-def _schema(xsd: str):
-    from lxml import etree  # noqa: PLC0415
-
-    if xsd not in _SCHEMA_CACHE:
-        _SCHEMA_CACHE[xsd] = etree.XMLSchema(etree.parse(str(schema_dir() / xsd)))
-    return _SCHEMA_CACHE[xsd]
-
-
 __all__ = ["ANNOTATION_TYPE", "LIBCOSIM_FMI3", "PARAMETER_SET", "Alias", "StopCondition",
-           "SystemDescription", "fmi3_components", "read_ssp", "schema_problems", "write_ssp"]
+           "SystemDescription", "fmi3_components", "read_ssp", "write_ssp"]
