@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import math
+import platform
+import sys
 
 import pytest
 
@@ -57,6 +59,33 @@ def test_missing_and_wrong_fmu_paths_say_which_and_why(tmp_path, capsys):
     bogus.write_text("not a zip")
     with pytest.raises(FmuLoadError, match="bogus.fmu.*not a readable FMU"):
         open_component("plant", bogus)
+
+
+@pytest.mark.fmu
+@pytest.mark.skipif(platform.machine() != "x86_64" or not sys.platform.startswith("linux"),
+                    reason="edits a linux64 binary into an AArch64 one")
+def test_a_binary_for_another_processor_is_refused_in_one_line(tmp_path, native_plant_fmu):
+    """The check the command line makes as it parses an FMU's path (platforms.binary_problem)
+    also guards opening the FMU from Python: an FMU whose linux64 binary is an AArch64 ELF
+    (e_machine 183) is refused naming the binary, before fmpy tries to load it."""
+    import zipfile  # noqa: PLC0415
+
+    from entry_cosim.check import check_fmu  # noqa: PLC0415
+    from entry_cosim.fmu_src.native import native_mapping  # noqa: PLC0415
+
+    arm = tmp_path / "arm.fmu"
+    with zipfile.ZipFile(native_plant_fmu) as zi, zipfile.ZipFile(arm, "w") as zo:
+        for n in zi.namelist():
+            d = zi.read(n)
+            zo.writestr(n, d[:18] + (183).to_bytes(2, "little") + d[20:] if n.endswith(".so")
+                        else d)
+    needle = r"arm\.fmu: its binaries/linux64/EntryPlantC\.so is built for another processor"
+    with pytest.raises(FmuLoadError, match=needle):
+        open_component("plant", arm)
+    with pytest.raises(FmuLoadError, match=needle):
+        check_fmu(arm, "plant", native_mapping())
+    comp = open_component("plant", native_plant_fmu)  # the unedited one opens
+    comp.close()
 
 
 @pytest.mark.fmu
