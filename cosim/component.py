@@ -10,8 +10,9 @@ Call order for one run (the master keeps to it; an implementation may rely on it
   reset()                              back to the state before initialize (next run)
   close()                              free everything (once, at the end)
 
-Outputs are addressed by position in `output_names` (every output variable, of any type,
-read as floats), inputs by the handles that input_handles() returns.
+Outputs are addressed by position in `output_names` (every Real, Integer and Boolean output
+variable, in that order of types, read as floats; String outputs are not exchanged), inputs
+(Real only) by the handles that input_handles() returns.
 """
 
 from __future__ import annotations
