@@ -6,7 +6,7 @@ second, and the scaling ratio t(1 worker) / t(2 workers). Targets: 1000 runs in 
 120 s with 2 workers, and a ratio of at least 1.8. Also checks that both campaigns wrote
 identical rows (the results must not depend on the number of workers).
 
-    python benchmarks/bench_campaign.py [--runs 1000] [--update-readme]
+    python benchmarks/bench_campaign.py [--runs 1000] [--update-docs]
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from readme_block import update_readme  # noqa: E402
+from readme_block import render_campaign, update_doc  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 
@@ -35,7 +35,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
-    ap.add_argument("--update-readme", action="store_true")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="write the table into docs/speed.md")
     args = ap.parse_args()
     ex.ensure_fmus(args.fmu_dir)
     # the guided runs only (floor=False): the numbers stay comparable with earlier ones
@@ -59,13 +60,9 @@ def main() -> int:
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
                       f"Python {platform.python_version()}"}
     (ROOT / "benchmarks" / "results_campaign.json").write_text(json.dumps(out, indent=2) + "\n")
-    table = (
-        f"| workers | wall time, {args.runs} runs | runs/s |\n|---|---|---|\n"
-        f"| 1 | {times[1]:.1f} s | {args.runs / times[1]:.2f} |\n"
-        f"| 2 | {times[2]:.1f} s | {args.runs / times[2]:.2f} |\n"
-        f"| **scaling 1 → 2** | **{ratio:.2f}×** | rows identical: {identical} |\n")
+    table = render_campaign(out)
     print(table)
-    if args.update_readme and not update_readme(MARK, table):
+    if args.update_docs and not update_doc(MARK, table):
         return 1
     sys.stdout.flush()
     os._exit(0 if identical else 1)

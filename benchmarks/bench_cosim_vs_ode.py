@@ -3,11 +3,11 @@ FMUs through fmpy) against one solve_ivp (RK45, rtol 1e-6) of the same closed lo
 as a single continuous-time ODE (plant + observer + guidance law), in one process.
 
 Both are timed alternately, `--repeats` times each after one warm-up, and compared by their
-medians: the ratio co-simulation / ODE is what the README reports (target: <= 1). Loading
+medians: the ratio co-simulation / ODE is what docs/speed.md reports (target: <= 1). Loading
 and building FMUs is not timed (a campaign pays it once); the co-simulation's time includes
 everything from fmi2SetupExperiment to the last doStep.
 
-    python benchmarks/bench_cosim_vs_ode.py [--repeats 7] [--update-readme]
+    python benchmarks/bench_cosim_vs_ode.py [--repeats 7] [--update-docs]
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
-from readme_block import update_readme  # noqa: E402
+from readme_block import render_cosim_vs_ode, update_doc  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
@@ -36,7 +36,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
-    ap.add_argument("--update-readme", action="store_true")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="write the table into docs/speed.md")
     args = ap.parse_args()
 
     ex.ensure_fmus(args.fmu_dir)
@@ -75,16 +76,9 @@ def main() -> int:
                    f"Python {platform.python_version()}",
     }
     (ROOT / "benchmarks" / "results_cosim_vs_ode.json").write_text(json.dumps(out, indent=2) + "\n")
-    table = (
-        "| run | wall time (median of {r}) | steps | downrange error |\n"
-        "|---|---|---|---|\n"
-        "| co-simulation, 2 FMUs, h = 0.1 s | {c:.3f} s | {cs} communication steps | {ce:.3f} m |\n"
-        "| solve_ivp RK45 rtol 1e-6, one ODE | {o:.3f} s | {os_} RK45 steps | {oe:.3f} m |\n"
-        "| **ratio co-simulation / ODE** | **{ratio:.2f}** | | |\n"
-    ).format(r=args.repeats, c=med_c, cs=res.steps, ce=out["cosim_downrange_error_m"], o=med_o,
-             os_=out["ode_steps"], oe=out["ode_downrange_error_m"], ratio=med_c / med_o)
+    table = render_cosim_vs_ode(out)
     print(table)
-    if args.update_readme and not update_readme(MARK, table):
+    if args.update_docs and not update_doc(MARK, table):
         return 1
     sys.stdout.flush()
     os._exit(0)  # pythonfmu's interpreter finalizer can abort at exit

@@ -6,7 +6,7 @@ Loading is not timed: our master's time is Master.run (fmi2SetupExperiment to th
 doStep); libcosim's is its execution.step() over the same number of steps, measured inside
 its child process. Medians of --repeats runs (libcosim: of --repeats child processes).
 
-    python benchmarks/bench_interop.py [--repeats 5] [--json FILE]
+    python benchmarks/bench_interop.py [--repeats 5] [--json FILE] [--update-docs]
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from readme_block import render_interop, update_doc  # noqa: E402
 from entry_cosim.experiment import ensure_fmus  # noqa: E402
 from entry_cosim.libcosim_run import run_libcosim  # noqa: E402
 from entry_cosim.mapping import load_mapping  # noqa: E402
@@ -64,6 +65,8 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--json", type=Path, default=ROOT / "benchmarks" / "results_interop.json")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="write the table into docs/speed.md")
     args = ap.parse_args()
     plant, ctrl = ensure_fmus(args.fmu_dir)
     cplant = ensure_native_plant(args.fmu_dir)
@@ -92,7 +95,12 @@ def main() -> int:
     for k, v in out.items():
         if k.startswith("ratio"):
             print(f"{k}: {v:.3f}")
+    out["repeats"] = args.repeats
     args.json.write_text(json.dumps(out, indent=2) + "\n")
+    table = render_interop(out)
+    print(table)
+    if args.update_docs and not update_doc("bench:interop", table):
+        return 1
     sys.stdout.flush()
     os._exit(0)
 

@@ -19,8 +19,8 @@ monolithic solve_ivp closed loop; every ratio measured in one run of this script
 3. a profile (cProfile) of native-pair flights through our master: where the time goes.
 
     python benchmarks/bench_native.py [--repeats 7] [--flights 200] [--runs 1000]
-                                      [--no-python-campaign] [--update-readme]
-    python benchmarks/bench_native.py --from-results   # README block from the JSON
+                                      [--no-python-campaign] [--update-docs]
+    python benchmarks/readme_block.py --from-results   # docs/speed.md from the JSON
 
 Ecos needs `pip install entry-cosim[benchmark]` (ecospy, tbb); without it its rows are blank.
 """
@@ -45,7 +45,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from readme_block import update_readme  # noqa: E402
+from readme_block import render_native as render, update_doc  # noqa: E402
 
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
@@ -230,57 +230,6 @@ def campaigns(args):
     return walls, same
 
 
-def render(out: dict) -> str:
-    f = out["flight_s"]
-    c, e = out["c_program_s_per_flight"], out["ecos_s_per_flight"]
-    w = out["campaign_s"]
-    runs, n3 = out["mc_runs"], 3 * out["mc_runs"]
-    cw, ew = out["c_program_campaign_s"], out["ecos_campaign_s"]
-    nat = f["native"]
-
-    def ms(x):
-        return f"{x * 1e3:.2f} ms"
-
-    def ratio(a, b, digits=2):
-        return "" if math.isnan(a) or math.isnan(b) else f"{a / b:.{digits}f}"
-
-    table = (
-        "| per flight (native pair unless said, h = 0.1 s) | wall time | ratio | target |\n"
-        "|---|---|---|---|\n"
-        f"| C master (fly_loop.c), Gauss-Seidel | {ms(c)} | 1 | |\n"
-        f"| **our master, compiled loop**, Gauss-Seidel | {ms(nat)} | "
-        f"**{ratio(nat, c)} × C** | ≤ 2 |\n"
-        f"| our master, Python loop, Gauss-Seidel | {ms(f['native_python_loop'])} | "
-        f"{ratio(f['native_python_loop'], c, 1)} × C | |\n"
-        f"| Ecos (ecospy), the exported SSP, one step({out['ssp_steps']}), Jacobi | {ms(e)} | "
-        f"{ratio(e, c)} × C | |\n"
-        f"| **our master, compiled loop, the same SSP, Jacobi** | {ms(f['ssp_jacobi'])} | "
-        f"**{ratio(f['ssp_jacobi'], e)} × Ecos** | ≤ 0.5 |\n"
-        f"| our master, Python pair | {ms(f['python'])} | {ratio(f['python'], c, 0)} × C | |\n"
-        f"| solve_ivp RK45 rtol 1e-6, one ODE (nominal) | {ms(f['ode'])} | "
-        f"native {ratio(nat, f['ode'], 3)} × ODE | ≤ 0.2 |\n"
-        f"\n| {runs}-run campaign with the floor ({n3} flights), cluster start included; "
-        f"compiled loop: fastest of {out.get('campaign_repeats', 1)} "
-        "| wall time | ratio | target |\n|---|---|---|---|\n"
-        f"| C master, {n3} flights over 2 processes | {cw:.2f} s | 1 | |\n"
-        f"| Ecos, {n3} flights over 2 processes | {ew:.2f} s | {ratio(ew, cw, 1)} × C | |\n"
-        f"| **our master, compiled loop, 2 workers** | {w['native_2w']:.1f} s | "
-        f"**{ratio(w['native_2w'], cw, 1)} × C** | ≤ 4 |\n"
-        f"| our master, compiled loop, 1 worker | {w['native_1w']:.1f} s | **scaling 1 → 2: "
-        f"{ratio(w['native_1w'], w['native_2w'])}×** | ≥ 1.8 |\n"
-        f"| our master, Python loop, 2 workers | {w['native_2w_python_loop']:.1f} s | "
-        f"{ratio(w['native_2w_python_loop'], cw, 1)} × C | |\n")
-    if "python_2w" in w:
-        table += (f"| our master, Python pair, 2 workers | {w['python_2w']:.1f} s | native "
-                  f"{ratio(w['native_2w'], w['python_2w'], 3)} × Python | ≤ 0.25 |\n")
-    table += (f"\nRows of the native campaigns identical (1 or 2 workers, compiled or Python "
-              f"loop): {out['campaign_rows_identical']}. Load average during the run: "
-              f"{out['load_average']}. Where a compiled-loop flight's time goes (cProfile, own "
-              "time): " + ", ".join(f"{name} {share:.0%}" for name, share
-                                    in out["profile_native_master"][:4]) + ".\n")
-    return table
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
@@ -290,17 +239,11 @@ def main() -> int:
     ap.add_argument("--no-python-campaign", dest="python_campaign", action="store_false",
                     help="leave out the Python pair's campaign (the longest part)")
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
-    ap.add_argument("--update-readme", action="store_true")
-    ap.add_argument("--from-results", action="store_true",
-                    help="measure nothing: write the README block from results_native.json")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="write the table into docs/speed.md")
     args = ap.parse_args()
     args.fmu_dir = args.fmu_dir.resolve()
     results = ROOT / "benchmarks" / "results_native.json"
-    if args.from_results:
-        table = render(json.loads(results.read_text()))
-        print(table)
-        return 0 if update_readme(MARK, table) else 1
-
     ex.ensure_fmus(args.fmu_dir)
     ex.ensure_fmus(args.fmu_dir, fmus="native")
     load0 = f"{os.getloadavg()[0]:.1f}"
@@ -336,7 +279,7 @@ def main() -> int:
     results.write_text(json.dumps(out, indent=2) + "\n")
     table = render(out)
     print(table)
-    if args.update_readme and not update_readme(MARK, table):
+    if args.update_docs and not update_doc(MARK, table):
         return 1
     sys.stdout.flush()
     os._exit(0)  # pythonfmu's interpreter finalizer can abort at exit

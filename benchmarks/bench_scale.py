@@ -2,9 +2,9 @@
 loop, Table 2 dispersions, with the floor flights): wall time, runs per second, peak memory
 of the client process (which also hosts the LocalCluster's scheduler) and of each worker,
 the size of runs.csv, and the number of Dask tasks; written to results_scale.json and the
-README block `bench:scale`.
+block `bench:scale` of docs/speed.md.
 
-    python benchmarks/bench_scale.py [--runs 10000] [--update-readme]
+    python benchmarks/bench_scale.py [--runs 10000] [--update-docs]
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from readme_block import update_readme  # noqa: E402
+from readme_block import render_scale as render, update_doc  # noqa: E402
 
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
@@ -34,24 +34,12 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
 
 
-def render(out: dict) -> str:
-    workers = ", ".join(f"{m:.0f} MB" for m in out["worker_peak_rss_mb"])
-    return (
-        f"| {out['runs']} runs, 2 workers, floor on | |\n|---|---|\n"
-        f"| wall time (cluster start included) | {out['wall_s']:.1f} s |\n"
-        f"| runs per second | {out['runs_per_s']:.1f} |\n"
-        f"| Dask tasks ({out['batch']} runs each) | {out['tasks']} |\n"
-        f"| peak memory, client (and scheduler) | {out['client_peak_rss_mb']:.0f} MB |\n"
-        f"| peak memory, each worker | {workers} |\n"
-        f"| runs.csv | {out['runs_csv_mb']:.2f} MB ({out['bytes_per_row']:.0f} bytes a row) |\n"
-        f"| load average (1 min) at the start, at the end | {out['load_average']} |\n")
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=10_000)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
-    ap.add_argument("--update-readme", action="store_true")
+    ap.add_argument("--update-docs", action="store_true",
+                    help="write the table into docs/speed.md")
     args = ap.parse_args()
     from distributed import Client, LocalCluster  # noqa: PLC0415
 
@@ -85,7 +73,7 @@ def main() -> int:
     (ROOT / "benchmarks" / "results_scale.json").write_text(json.dumps(out, indent=2) + "\n")
     table = render(out)
     print(table)
-    if args.update_readme and not update_readme(MARK, table):
+    if args.update_docs and not update_doc(MARK, table):
         return 1
     sys.stdout.flush()
     os._exit(0)

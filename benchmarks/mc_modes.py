@@ -3,12 +3,12 @@
     python benchmarks/mc_modes.py --out docs/figures/mc_modes \
         time=results/mc_time energy=results/mc_energy \
         "time + range update=results/mc_time_ru" \
-        "energy + range update=results/mc_energy_ru" [--update-readme]
+        "energy + range update=results/mc_energy_ru" [--update-docs]
 
 Each LABEL=FOLDER is a campaign folder written by `entry-cosim mc` (same --runs and --seed,
 with the floor columns). Writes OUT/floor_errors.png (each mode's error per run against its
 floor), OUT/modes.json, prints the Markdown table of modes vs floor and, with
---update-readme, writes it into README.md between <!-- table:modes --> markers, and the
+--update-docs, writes it into docs/results.md between <!-- table:modes --> markers, and the
 regression of each campaign's errors (cosim/analysis.py) between <!-- table:cause -->.
 """
 
@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from readme_block import update_readme  # noqa: E402
+from readme_block import RESULTS, update_doc  # noqa: E402
 
 from entry_cosim.analysis import explain, read_rows  # noqa: E402
 from entry_cosim.campaign import floor_summary  # noqa: E402
@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("campaigns", nargs="+", metavar="LABEL=FOLDER")
     p.add_argument("--out", type=Path, default=Path("results/mc_modes"))
-    p.add_argument("--update-readme", action="store_true")
+    p.add_argument("--update-docs", action="store_true")
     p.add_argument("--figure-modes", type=int, default=None, metavar="N",
                    help="only the first N modes in the figure (default: all)")
     args = p.parse_args(argv)
@@ -108,9 +108,9 @@ def main(argv=None) -> int:
     floor_figure({k: modes[k] for k in shown}, args.out / "floor_errors.png")
     print(table)
     print(cause)
-    if args.update_readme:
-        update_readme("table:modes", table)
-        update_readme("table:cause", cause)
+    if args.update_docs:
+        update_doc("table:modes", table, RESULTS)
+        update_doc("table:cause", cause, RESULTS)
     return 0
 
 

@@ -1,20 +1,182 @@
-"""Write a benchmark's table into README.md between <!-- MARK --> and <!-- /MARK -->."""
+"""The benchmarks' tables: each results_*.json rendered as Markdown, written into docs/speed.md
+between <!-- MARK --> and <!-- /MARK --> (the Monte Carlo tables of mc_modes.py into
+docs/results.md).
+
+Each benchmark measures, writes its results_*.json and, with --update-docs, its block. To
+rewrite every block of docs/speed.md from the committed results without measuring anything:
+
+    python benchmarks/readme_block.py --from-results
+    python benchmarks/readme_block.py --check          # exit 1 if a block differs from its JSON
+"""
 
 from __future__ import annotations
 
+import argparse
+import json
+import math
 import re
 import sys
 from pathlib import Path
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+HERE = Path(__file__).resolve().parent
+DOCS = HERE.parent / "docs"
+SPEED = DOCS / "speed.md"
+RESULTS = DOCS / "results.md"
 
 
-def update_readme(mark: str, table: str) -> bool:
-    """Replace the block; False (with a message) when the README has no such block."""
-    text = README.read_text()
-    pattern = re.compile(rf"(<!-- {re.escape(mark)} -->\n).*?(<!-- /{re.escape(mark)} -->)", re.S)
+def _pattern(mark: str) -> re.Pattern:
+    return re.compile(rf"(<!-- {re.escape(mark)} -->\n).*?(<!-- /{re.escape(mark)} -->)", re.S)
+
+
+def update_doc(mark: str, table: str, doc: Path = SPEED) -> bool:
+    """Replace the block; False (with a message) when the page has no such block."""
+    text = doc.read_text()
+    pattern = _pattern(mark)
     if not pattern.search(text):
-        print(f"README.md has no <!-- {mark} --> block", file=sys.stderr)
+        print(f"{doc.name} has no <!-- {mark} --> block", file=sys.stderr)
         return False
-    README.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
+    doc.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
     return True
+
+
+def render_cosim_vs_ode(out: dict) -> str:
+    return (
+        "| run | wall time (median of {r}) | steps | downrange error |\n"
+        "|---|---|---|---|\n"
+        "| co-simulation, 2 FMUs, h = 0.1 s | {c:.3f} s | {cs} communication steps | {ce:.3f} m |\n"
+        "| solve_ivp RK45 rtol 1e-6, one ODE | {o:.3f} s | {os_} RK45 steps | {oe:.3f} m |\n"
+        "| **ratio co-simulation / ODE** | **{ratio:.2f}** | | |\n"
+    ).format(r=out["repeats"], c=out["cosim_median_s"], cs=out["cosim_steps"],
+             ce=out["cosim_downrange_error_m"], o=out["ode_median_s"], os_=out["ode_steps"],
+             oe=out["ode_downrange_error_m"], ratio=out["ratio_cosim_over_ode"])
+
+
+def render_campaign(out: dict) -> str:
+    runs, t1, t2 = out["runs"], out["wall_time_1_worker_s"], out["wall_time_2_workers_s"]
+    return (
+        f"| workers | wall time, {runs} runs | runs/s |\n|---|---|---|\n"
+        f"| 1 | {t1:.1f} s | {runs / t1:.2f} |\n"
+        f"| 2 | {t2:.1f} s | {runs / t2:.2f} |\n"
+        f"| **scaling 1 → 2** | **{out['scaling_ratio']:.2f}×** | "
+        f"rows identical: {out['identical_rows']} |\n")
+
+
+def render_scale(out: dict) -> str:
+    workers = ", ".join(f"{m:.0f} MB" for m in out["worker_peak_rss_mb"])
+    return (
+        f"| {out['runs']} runs, 2 workers, floor on | |\n|---|---|\n"
+        f"| wall time (cluster start included) | {out['wall_s']:.1f} s |\n"
+        f"| runs per second | {out['runs_per_s']:.1f} |\n"
+        f"| Dask tasks ({out['batch']} runs each) | {out['tasks']} |\n"
+        f"| peak memory, client (and scheduler) | {out['client_peak_rss_mb']:.0f} MB |\n"
+        f"| peak memory, each worker | {workers} |\n"
+        f"| runs.csv | {out['runs_csv_mb']:.2f} MB ({out['bytes_per_row']:.0f} bytes a row) |\n"
+        f"| load average (1 min) at the start, at the end | {out['load_average']} |\n")
+
+
+def render_interop(out: dict) -> str:
+    def row(key):
+        return f"{out[key]['wall_s']:.3f} s"
+    return (
+        "| run | wall time | ratio |\n|---|---|---|\n"
+        f"| our master, Gauss–Seidel, Python plant | {row('ours_gauss-seidel_python_plant')} | |\n"
+        f"| our master, Gauss–Seidel, C plant | {row('ours_gauss-seidel_c_plant')} | "
+        f"**C / Python plant: {out['ratio_c_over_python_plant_ours_gs']:.2f}** |\n"
+        f"| our master, Jacobi, Python plant SSP | {row('ours_jacobi_python_plant')} | "
+        f"**ours / libcosim: {out['ratio_ours_over_libcosim_python_plant']:.2f}** |\n"
+        f"| libcosim, same SSP and step | {row('libcosim_jacobi_python_plant')} | |\n"
+        f"| our master, Jacobi, C plant SSP | {row('ours_jacobi_c_plant')} | "
+        f"**ours / libcosim: {out['ratio_ours_over_libcosim_c_plant']:.2f}** |\n"
+        f"| libcosim, same SSP and step | {row('libcosim_jacobi_c_plant')} | |\n")
+
+
+def render_native(out: dict) -> str:
+    f = out["flight_s"]
+    c, e = out["c_program_s_per_flight"], out["ecos_s_per_flight"]
+    w = out["campaign_s"]
+    runs, n3 = out["mc_runs"], 3 * out["mc_runs"]
+    cw, ew = out["c_program_campaign_s"], out["ecos_campaign_s"]
+    nat = f["native"]
+
+    def ms(x):
+        return f"{x * 1e3:.2f} ms"
+
+    def ratio(a, b, digits=2):
+        return "" if math.isnan(a) or math.isnan(b) else f"{a / b:.{digits}f}"
+
+    table = (
+        "| per flight (native pair unless said, h = 0.1 s) | wall time | ratio | target |\n"
+        "|---|---|---|---|\n"
+        f"| C master (fly_loop.c), Gauss-Seidel | {ms(c)} | 1 | |\n"
+        f"| **our master, compiled loop**, Gauss-Seidel | {ms(nat)} | "
+        f"**{ratio(nat, c)} × C** | ≤ 2 |\n"
+        f"| our master, Python loop, Gauss-Seidel | {ms(f['native_python_loop'])} | "
+        f"{ratio(f['native_python_loop'], c, 1)} × C | |\n"
+        f"| Ecos (ecospy), the exported SSP, one step({out['ssp_steps']}), Jacobi | {ms(e)} | "
+        f"{ratio(e, c)} × C | |\n"
+        f"| **our master, compiled loop, the same SSP, Jacobi** | {ms(f['ssp_jacobi'])} | "
+        f"**{ratio(f['ssp_jacobi'], e)} × Ecos** | ≤ 0.5 |\n"
+        f"| our master, Python pair | {ms(f['python'])} | {ratio(f['python'], c, 0)} × C | |\n"
+        f"| solve_ivp RK45 rtol 1e-6, one ODE (nominal) | {ms(f['ode'])} | "
+        f"native {ratio(nat, f['ode'], 3)} × ODE | ≤ 0.2 |\n"
+        f"\n| {runs}-run campaign with the floor ({n3} flights), cluster start included; "
+        f"compiled loop: fastest of {out.get('campaign_repeats', 1)} "
+        "| wall time | ratio | target |\n|---|---|---|---|\n"
+        f"| C master, {n3} flights over 2 processes | {cw:.2f} s | 1 | |\n"
+        f"| Ecos, {n3} flights over 2 processes | {ew:.2f} s | {ratio(ew, cw, 1)} × C | |\n"
+        f"| **our master, compiled loop, 2 workers** | {w['native_2w']:.1f} s | "
+        f"**{ratio(w['native_2w'], cw, 1)} × C** | ≤ 4 |\n"
+        f"| our master, compiled loop, 1 worker | {w['native_1w']:.1f} s | **scaling 1 → 2: "
+        f"{ratio(w['native_1w'], w['native_2w'])}×** | ≥ 1.8 |\n"
+        f"| our master, Python loop, 2 workers | {w['native_2w_python_loop']:.1f} s | "
+        f"{ratio(w['native_2w_python_loop'], cw, 1)} × C | |\n")
+    if "python_2w" in w:
+        table += (f"| our master, Python pair, 2 workers | {w['python_2w']:.1f} s | native "
+                  f"{ratio(w['native_2w'], w['python_2w'], 3)} × Python | ≤ 0.25 |\n")
+    table += (f"\nRows of the native campaigns identical (1 or 2 workers, compiled or Python "
+              f"loop): {out['campaign_rows_identical']}. Load average during the run: "
+              f"{out['load_average']}. Where a compiled-loop flight's time goes (cProfile, own "
+              "time): " + ", ".join(f"{name} {share:.0%}" for name, share
+                                    in out["profile_native_master"][:4]) + ".\n")
+    return table
+
+
+# block in docs/speed.md -> (results file, renderer)
+BLOCKS = {
+    "bench:cosim-vs-ode": ("results_cosim_vs_ode.json", render_cosim_vs_ode),
+    "bench:campaign": ("results_campaign.json", render_campaign),
+    "bench:native": ("results_native.json", render_native),
+    "bench:scale": ("results_scale.json", render_scale),
+    "bench:interop": ("results_interop.json", render_interop),
+}
+
+
+def render(mark: str) -> str:
+    name, fn = BLOCKS[mark]
+    return fn(json.loads((HERE / name).read_text()))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    mode = ap.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--from-results", action="store_true",
+                      help="write every block of docs/speed.md from benchmarks/results_*.json")
+    mode.add_argument("--check", action="store_true",
+                      help="exit 1 if a block of docs/speed.md differs from its results file")
+    args = ap.parse_args(argv)
+    if args.from_results:
+        written = [update_doc(mark, render(mark)) for mark in BLOCKS]  # every one, then the code
+        return 0 if all(written) else 1
+    text, stale = SPEED.read_text(), []
+    for mark in BLOCKS:
+        m = _pattern(mark).search(text)
+        if not m or m.group(0) != m.group(1) + render(mark) + m.group(2):
+            stale.append(mark)
+    if stale:
+        print(f"docs/speed.md: stale or missing block(s) {', '.join(stale)}: run python "
+              "benchmarks/readme_block.py --from-results", file=sys.stderr)
+    return 1 if stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
