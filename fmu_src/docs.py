@@ -26,8 +26,9 @@ atmosphere and its sensors) and **DragGuidance** (the guidance law and the high-
 observer). Either can be replaced by an FMU from another tool that meets this contract:
 the variables below with these names, causalities, types and units (SI throughout; angles in
 radians), and the timing semantics that follow. An FMU with other names or units connects
-through a mapping file (`--plant-mapping`, `--controller-mapping`; see the README,
-"Bringing your own FMU"): its names, and units converted from its own unit definitions.
+through a mapping file (`--plant-mapping`, `--controller-mapping`; see
+[Bringing your own FMU](own-fmu.md)): its names, and units converted from its own unit
+definitions.
 
 FMI 3.0 FMUs meet the same contract: its Real is a Float64 (or Float32), its Integer an
 Int32 (or any IntN/UIntN), compared by kind; `entry-cosim check` names the FMU's own types.
