@@ -42,10 +42,12 @@ The bank sign s (+1 turns right) is reversed at a sample when all hold:
     logic, so noise or a bank transient cannot chatter it);
   * the range update is not frozen, and V > `reversal_min_velocity` (no reversal so late
     that its transient is still on at the trigger);
-  * the law is not saturated, unless |delta| > `saturated_corridor_factor` d(V): a
-    reversal while the drag law asks for full lift up or down costs the most range
-    (the rate-limited bank leaves lift there during the turn), so it waits for an
-    unsaturated sample while the crossrange is not critical.
+  * the swing is cheap, unless the crossrange is critical: a reversal turns the bank by
+    2 min(|sigma|, pi - |sigma|) (through lift up or lift down, the shorter way), which
+    at the actuator's limits takes seconds of the wrong vertical lift; it waits while
+    that swing exceeds `reversal_max_swing` [rad], unless |delta| >
+    `critical_corridor_factor` d(V). Near full lift up or down (the drag law saturated,
+    |sigma| at the bank margin) the swing is 2 m and the vertical lift barely changes.
 The first sample takes s = -sign(delta) (+1 when delta = 0), with no reversal counted.
 
 4. What the vertical channel knows about the actuator
@@ -113,25 +115,30 @@ PARAMETERS = (
     ("corridor_exponent", "-", 0.1, 10.0, "shape p of the corridor in velocity (1: linear)"),
     ("reversal_min_interval", "s", 0.0, 1.0e3, "least time between two reversals"),
     ("reversal_min_velocity", "m/s", 0.0, 1.0e4, "no reversal at or below this velocity"),
-    ("saturated_corridor_factor", "-", 1.0, 100.0,
-     "while the law saturates, reverse only beyond this multiple of the corridor"),
+    ("reversal_max_swing", "rad", 0.0, math.pi,
+     "a reversal needing a larger bank swing waits (unless the crossrange is critical)"),
+    ("critical_corridor_factor", "-", 1.0, 100.0,
+     "beyond this multiple of the corridor a reversal no longer waits for a cheap swing"),
     ("bank_margin", "rad", 0.0, 0.5 * math.pi, "|sigma| kept in [m, pi - m]"),
 )
 
 
 @dataclass(frozen=True)
 class LateralSettings:
-    """The lateral logic's parameters (see PARAMETERS for units and ranges)."""
+    """The lateral logic's parameters (see PARAMETERS for units and ranges). The defaults
+    are the design tuned on the paper's 1000 draws with a 20 deg/s, 5 deg/s^2 actuator
+    (benchmarks/lateral_study.py, docs/lateral.md)."""
 
     corridor_low: float = 250.0
     corridor_high: float = 7000.0
     corridor_velocity_low: float = 503.0
     corridor_velocity_high: float = 6750.0
     corridor_exponent: float = 1.0
-    reversal_min_interval: float = 10.0
+    reversal_min_interval: float = 20.0
     reversal_min_velocity: float = 0.0
-    saturated_corridor_factor: float = 1.0
-    bank_margin: float = 0.0
+    reversal_max_swing: float = math.radians(30.0)
+    critical_corridor_factor: float = 2.0
+    bank_margin: float = math.radians(10.0)
 
     def problems(self) -> list[str]:
         out = []
@@ -175,10 +182,10 @@ class LateralLogic:
         self.reversals = 0
 
     def sample(self, t: float, magnitude: float, offset: float, velocity: float,
-               frozen: bool = False, saturated: bool = False) -> float:
+               frozen: bool = False) -> float:
         """The signed bank command [rad] at time t [s], from the drag law's magnitude
-        [rad] (in [0, pi]), the target offset delta [m] (target_offset), V [m/s], whether
-        the range update is frozen and whether the law is saturated. The magnitude is
+        [rad] (in [0, pi]), the target offset delta [m] (target_offset), V [m/s] and
+        whether the range update is frozen. The magnitude is
         returned with the sign (and clipped to the bank margin)."""
         p = self.settings
         m = p.bank_margin
@@ -190,7 +197,8 @@ class LateralLogic:
         outside = offset > d if self.sign > 0.0 else offset < -d
         if (outside and not frozen and velocity > p.reversal_min_velocity
                 and t - self.last_reversal >= p.reversal_min_interval
-                and (not saturated or abs(offset) > p.saturated_corridor_factor * d)):
+                and (2.0 * min(magnitude, math.pi - magnitude) <= p.reversal_max_swing
+                     or abs(offset) > p.critical_corridor_factor * d)):
             self.sign = -self.sign
             self.last_reversal = t
             self.reversals += 1

@@ -156,7 +156,8 @@ def test_first_sample_turns_towards_the_target_and_keeps_the_magnitude():
 
 
 def test_reversal_when_the_corridor_is_crossed_and_never_twice_within_the_interval():
-    s = LateralSettings(corridor_low=1000.0, corridor_high=1000.0, reversal_min_interval=10.0)
+    s = LateralSettings(corridor_low=1000.0, corridor_high=1000.0, reversal_min_interval=10.0,
+                        reversal_max_swing=math.pi)
     logic = LateralLogic(s)
     logic.sample(0.0, 0.5, offset=-10.0, velocity=3000.0)  # turning right (+)
     assert logic.sample(1.0, 0.5, offset=999.0, velocity=3000.0) > 0  # inside: no reversal
@@ -177,11 +178,16 @@ def test_corridor_schedule_frozen_and_saturated():
     logic = LateralLogic(s)
     logic.sample(0.0, 1.0, offset=-1.0, velocity=1000.0)
     assert logic.sample(50.0, 1.0, offset=5e3, velocity=1000.0, frozen=True) > 0
-    s2 = LateralSettings(saturated_corridor_factor=3.0)
+    # a swing of 2 x 60 deg waits (max 40 deg) until the offset is critical (3 x 250 m),
+    # a swing of 2 x 15 deg (near lift up) goes at once
+    s2 = LateralSettings(reversal_max_swing=40 * DEG, critical_corridor_factor=3.0)
     logic = LateralLogic(s2)
-    logic.sample(0.0, 1.0, offset=-1.0, velocity=503.0)
-    assert logic.sample(50.0, 1.0, offset=600.0, velocity=503.0, saturated=True) > 0
-    assert logic.sample(51.0, 1.0, offset=800.0, velocity=503.0, saturated=True) < 0
+    logic.sample(0.0, 60 * DEG, offset=-1.0, velocity=503.0)
+    assert logic.sample(50.0, 60 * DEG, offset=600.0, velocity=503.0) > 0
+    assert logic.sample(51.0, 60 * DEG, offset=800.0, velocity=503.0) < 0
+    logic = LateralLogic(s2)
+    logic.sample(0.0, 165 * DEG, offset=-1.0, velocity=503.0)
+    assert logic.sample(50.0, 165 * DEG, offset=300.0, velocity=503.0) < 0
 
 
 def test_bank_margin_and_the_parameter_table():
