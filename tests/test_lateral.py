@@ -6,14 +6,17 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pytest
 from entry_cosim.controller.lateral import (
     LateralLogic,
     LateralSettings,
     margin_cos,
+    observer_mismatch_gain,
     parameter_table,
     target_offset,
 )
+from entry_cosim.controller.observer import observer_matrices
 from entry_cosim.plant.actuator import (
     BankActuator,
     BankProfile,
@@ -22,6 +25,7 @@ from entry_cosim.plant.actuator import (
 )
 from entry_cosim.plant.flight import EntryFlight
 from entry_cosim.plant.parameters import PlantParameters
+from scipy.integrate import solve_ivp
 
 from . import lateral_reference as ref
 
@@ -203,3 +207,12 @@ def test_bank_margin_and_the_parameter_table():
     bad = LateralSettings(corridor_low=-1.0, corridor_velocity_high=100.0)
     assert any(p.startswith("corridor_low = -1.0") for p in bad.problems())
     assert LateralSettings(corridor_velocity_high=400.0).problems()
+
+
+def test_observer_mismatch_gain_is_the_held_disturbance_response():
+    m, _n = observer_matrices(20.0, 5.0, 20.0, 2.0, 1.0, 0.45)
+    sol = solve_ivp(lambda _t, x: m @ x + np.array([0.0, 1.0]), (0.0, 0.1), [0.0, 0.0],
+                    method="DOP853", rtol=1e-12, atol=1e-15)
+    # measured agreement 1e-17 on entries of order 1e-3 .. 1e-1
+    np.testing.assert_allclose(observer_mismatch_gain(m, 0.1), sol.y[:, -1], rtol=1e-9,
+                               atol=1e-14)
