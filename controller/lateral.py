@@ -180,13 +180,24 @@ class LateralLogic:
         self.sign = 0.0  # 0: not yet sampled
         self.last_reversal = -math.inf
         self.reversals = 0
+        self._t = None  # time of the last sample and the state before it
+        self._before = None
 
     def sample(self, t: float, magnitude: float, offset: float, velocity: float,
                frozen: bool = False) -> float:
         """The signed bank command [rad] at time t [s], from the drag law's magnitude
         [rad] (in [0, pi]), the target offset delta [m] (target_offset), V [m/s] and
         whether the range update is frozen. The magnitude is
-        returned with the sign (and clipped to the bank margin)."""
+        returned with the sign (and clipped to the bank margin).
+
+        Sampling again at the same t re-decides from the state before that sample (an FMU
+        evaluates its outputs again when an input is set anew before the step): the
+        last call at a given t is the one that counts."""
+        if t == self._t:
+            self.sign, self.last_reversal, self.reversals = self._before
+        else:
+            self._t = t
+            self._before = (self.sign, self.last_reversal, self.reversals)
         p = self.settings
         m = p.bank_margin
         magnitude = m if magnitude < m else min(magnitude, math.pi - m)

@@ -174,6 +174,17 @@ def test_reversal_when_the_corridor_is_crossed_and_never_twice_within_the_interv
     assert logic.reversals == 2
 
 
+def test_sampling_again_at_the_same_time_re_decides():
+    s = LateralSettings(reversal_max_swing=math.pi, corridor_low=100.0, corridor_high=100.0)
+    logic = LateralLogic(s)
+    logic.sample(0.0, 1.0, offset=-1.0, velocity=3000.0)
+    assert logic.sample(30.0, 1.0, offset=500.0, velocity=3000.0) < 0  # reversed
+    assert logic.sample(30.0, 1.0, offset=50.0, velocity=3000.0) > 0   # inputs set anew
+    assert logic.reversals == 0
+    assert logic.sample(30.0, 1.0, offset=500.0, velocity=3000.0) < 0
+    assert logic.reversals == 1 and logic.last_reversal == 30.0
+
+
 def test_corridor_schedule_frozen_and_saturated():
     s = LateralSettings()
     assert s.corridor(503.0) == pytest.approx(250.0)
