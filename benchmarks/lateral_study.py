@@ -37,7 +37,11 @@ from pathlib import Path
 import numpy as np
 from entry_cosim.campaign import PAPER_MC_GAINS, TABLE_2
 from entry_cosim.controller.guidance import GuidanceModel
-from entry_cosim.controller.lateral import LateralSettings, observer_mismatch_gain
+from entry_cosim.controller.lateral import (
+    LateralLogic,
+    LateralSettings,
+    observer_mismatch_gain,
+)
 from entry_cosim.controller.modes import K_MAX, K_MIN, RangeUpdateSettings
 from entry_cosim.controller.observer import discretize, observer_matrices
 from entry_cosim.controller.reference import ReferenceProfile, quintic_coefficients
@@ -173,7 +177,10 @@ def derivs(x, sigma, k_drag, k_lift, rho0, p):
 def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: float = 0.0,
         accel: float = 0.0, constant_bank: float | None = None, flown_observer: bool = False,
         stop_time: float = 1000.0, record: bool = False) -> dict:
-    """All draws at once; returns the trigger states and counters (arrays over the draws)."""
+    """All draws at once; returns the trigger states and counters (arrays over the draws).
+    With lateral logic, draw 0 is also sampled by controller/lateral.LateralLogic with the
+    same inputs, and its sign must equal the arrays' at every step (the rewrite is checked
+    against the module, not trusted)."""
     p = PlantParameters()
     n = len(factors)
     mass_f, dens_f, cl_f, cd_f = factors.T
@@ -210,6 +217,7 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
     tx, ty = math.cos(target_lon), math.sin(target_lon)  # target on the equator
     smooth = rate > 0.0 and accel > 0.0
     hist = [] if record else None
+    twin = LateralLogic(lateral) if lateral is not None else None
     for step in range(round(stop_time / H)):
         t = step * H
         r, lon, lat, v, gamma, chi = x
@@ -273,6 +281,12 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
                 last_rev = np.where(rev, t, last_rev)
                 reversals += rev
                 cmd = sign * mag
+                if active[0]:
+                    scalar = twin.sample(t, float(mag[0]), float(offset[0]), float(v[0]),
+                                         bool(frozen[0]))
+                    if scalar != cmd[0] and abs(scalar - cmd[0]) > 1e-12:
+                        raise AssertionError(f"lateral logic: arrays {cmd[0]} != "
+                                             f"LateralLogic {scalar} at t = {t} s")
             # observer and range update over [t, t + H] with the sample held
             dist = np.zeros(n)
             if flown_observer:
