@@ -86,7 +86,7 @@ def _as_dict(m):
 
 def test_suggested_mappings_are_the_shipped_ones(supplier, native_plant_fmu, tmp_path):
     """The draft names exactly the pairs the examples use (and the C plant's)."""
-    from entry_cosim.fmu_src.native import native_mapping
+    from entry_cosim.native_pair import native_mapping
     from entry_cosim.suggest import render
 
     for fmu, role, shipped in ((supplier[0], "plant", load_mapping(PLANT_MAP)),

@@ -1,15 +1,26 @@
-"""The house reads top-down: CLI -> studies -> system description -> master -> components.
-Every import inside the package (module level and inside functions) goes to the same layer
-or below, and no two modules import each other, directly or round a loop."""
+"""The house reads top-down, in each of its four packages and between them.
+
+Between the packages: plant/ (the vehicle) and controller/ (the guidance) are pure numerics;
+fmu_src/ turns them into FMUs; cosim/ (the top-level package, entry_cosim) is the master, the
+studies and the CLI. A package imports only packages of PACKAGES below it: plant and
+controller never import fmpy, pythonfmu, fmu_src or a cosim module; fmu_src never imports a
+cosim module.
+
+Inside a package: every import of a sibling module (module level and inside functions) goes
+to the same layer of that package's table or below, and no two modules import each other,
+directly or round a loop. Inside cosim/ the house reads CLI -> studies -> system description
+-> master -> components."""
 
 from __future__ import annotations
 
 import ast
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent.parent / "cosim"
+import pytest
 
-LAYERS = {
+ROOT = Path(__file__).resolve().parent.parent
+
+LAYERS = {  # cosim/
     "cli": 6, "interop_cli": 6, "cli_args": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
     "analysis": 5, "campaign_store": 5,
@@ -20,29 +31,93 @@ LAYERS = {
     "master": 1, "fastloop": 1,
     "component": 0, "component3": 0, "component_me": 0, "errors": 0, "platforms": 0,
 }
+PLANT_LAYERS = {
+    "flight": 2,
+    "dynamics": 1,
+    "parameters": 0, "geometry": 0, "sensors": 0,
+}
+CONTROLLER_LAYERS = {
+    "reference_design": 2,  # the offline design of the reference profile (not shipped)
+    "modes": 1, "timing": 1,
+    "guidance": 0, "observer": 0, "reference": 0,
+}
+FMU_SRC_LAYERS = {
+    "entry_plant": 3, "drag_guidance": 3,  # the pythonfmu slaves (shipped)
+    "native": 2, "foreign": 2, "build": 2, "docs": 2,  # what builds or documents the FMUs
+    "model_description": 1, "binaries": 1,  # modelDescription.xml; compiling and packing
+    "interface": 0, "support": 0,  # the variable tables; the slaves' plumbing
+}
+# package folder -> (its import name under entry_cosim, its rank, its layer table)
+PACKAGES = {
+    "plant": ("plant", 0, PLANT_LAYERS),
+    "controller": ("controller", 1, CONTROLLER_LAYERS),
+    "fmu_src": ("fmu_src", 2, FMU_SRC_LAYERS),
+    "cosim": ("", 3, LAYERS),
+}
+SUBPACKAGES = {name for name, _, _ in PACKAGES.values() if name}
+NUMERICS_MAY_NOT_IMPORT = ("fmpy", "pythonfmu", "libcosimpy", "ecospy")
 
 
-def imports(path: Path) -> set[str]:
-    """Sibling modules of the package that this one imports ('from .x import', 'from . import x')."""
-    out = set()
+def _classify(parts: list[str]) -> tuple[str, str]:
+    """(package folder, its module) of a module path under entry_cosim, e.g.
+    ['fmu_src', 'native'] -> ('fmu_src', 'native'), ['mapping'] -> ('cosim', 'mapping')."""
+    if parts and parts[0] in SUBPACKAGES:
+        folder = next(f for f, (name, _, _) in PACKAGES.items() if name == parts[0])
+        return folder, parts[1] if len(parts) > 1 else ""
+    return "cosim", parts[0] if parts else ""
+
+
+def _imports(path: Path, folder: str) -> tuple[set[str], set[str], set[str]]:
+    """(sibling modules, other packages of the project, third-party top-level modules) that the
+    module at path imports, at module level or inside functions."""
+    siblings, packages, external = set(), set(), set()
+    here = [PACKAGES[folder][0]] if PACKAGES[folder][0] else []  # its path under entry_cosim
+    targets = []
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            if node.module:
-                out.add(node.module.split(".")[0])
+        if isinstance(node, ast.Import):
+            names = [a.name.split(".") for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            module = node.module.split(".") if node.module else []
+            if node.level == 0:
+                names = [module]
+            else:  # relative: from this package's place under entry_cosim
+                base = here[:len(here) - (node.level - 1)] if node.level > 1 else here
+                names = ([base + module] if module else
+                         [base + [a.name] for a in node.names])
+                names = [["entry_cosim", *n] for n in names]
+        else:
+            continue
+        for n in names:
+            if n[0] == "entry_cosim":
+                targets.append(n[1:])
             else:
-                out.update(a.name for a in node.names)
-    return {m for m in out if (PACKAGE / f"{m}.py").exists()}
+                external.add(n[0])
+    for parts in targets:
+        pkg, module = _classify(parts)
+        if pkg != folder:
+            packages.add(pkg)
+        elif module and (path.parent / f"{module}.py").exists():
+            siblings.add(module)
+    return siblings, packages, external
 
 
-def test_every_module_has_a_layer():
-    mods = {p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
-    assert mods <= set(LAYERS), sorted(mods - set(LAYERS))
+def _modules(folder: str) -> list[Path]:
+    return [p for p in sorted((ROOT / folder).glob("*.py")) if p.stem != "__init__"]
 
 
-def test_imports_go_down_and_never_round():
-    graph = {p.stem: imports(p) for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
-    up = [(a, b) for a, deps in graph.items() for b in deps if LAYERS[b] > LAYERS[a]]
-    assert up == [], f"imports that go up a layer: {up}"
+@pytest.mark.parametrize("folder", PACKAGES)
+def test_every_module_has_a_layer(folder):
+    table = PACKAGES[folder][2]
+    mods = {p.stem for p in _modules(folder)}
+    assert mods <= set(table), sorted(mods - set(table))
+
+
+@pytest.mark.parametrize("folder", PACKAGES)
+def test_imports_go_down_and_never_round(folder):
+    table = PACKAGES[folder][2]
+    graph = {p.stem: _imports(p, folder)[0] for p in _modules(folder)}
+    up = [(a, b) for a, deps in graph.items() for b in deps if table[b] > table[a]]
+    assert up == [], f"imports that go up a layer of {folder}/: {up}"
 
     def reach(start):
         seen, todo = set(), [start]
@@ -54,4 +129,35 @@ def test_imports_go_down_and_never_round():
         return seen
 
     cycles = sorted(m for m in graph if m in reach(m))
-    assert cycles == [], f"modules on an import cycle: {cycles}"
+    assert cycles == [], f"modules of {folder}/ on an import cycle: {cycles}"
+
+
+@pytest.mark.parametrize("folder", PACKAGES)
+def test_packages_import_only_packages_below(folder):
+    rank = PACKAGES[folder][1]
+    up = []
+    for p in [*_modules(folder), ROOT / folder / "__init__.py"]:
+        _, packages, external = _imports(p, folder)
+        up += [(f"{folder}/{p.name}", other) for other in sorted(packages)
+               if PACKAGES[other][1] >= rank]
+        if folder in ("plant", "controller"):
+            up += [(f"{folder}/{p.name}", x) for x in sorted(external)
+                   if x in NUMERICS_MAY_NOT_IMPORT]
+    assert up == [], f"imports of a package at or above {folder}/'s rank: {up}"
+
+
+def test_the_import_scanner_sees_every_kind_of_import(tmp_path):
+    """The rules above see what they guard: relative imports from entry_cosim (a cosim module
+    or another package), absolute entry_cosim imports, imports inside functions."""
+    src = tmp_path / "fmu_src"
+    src.mkdir()
+    (src / "interface.py").write_text("")
+    mod = src / "m.py"
+    mod.write_text("from . import interface\n"
+                   "def f():\n    from ..mapping import Mapping\n"
+                   "    from ..plant import flight\n    import entry_cosim.controller.guidance\n"
+                   "    import fmpy\n")
+    siblings, packages, external = _imports(mod, "fmu_src")
+    assert siblings == {"interface"}
+    assert packages == {"cosim", "plant", "controller"}
+    assert external == {"fmpy"}

@@ -16,7 +16,7 @@ from entry_cosim.mapping import load_mapping
 from entry_cosim.master import Connection, Master, Settings
 from entry_cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
 from entry_cosim.system import entry_loop_system, run_system
-from entry_cosim.fmu_src.native import MAPPING_DESCRIPTION, native_mapping
+from entry_cosim.native_pair import MAPPING_DESCRIPTION, native_mapping
 from tests.test_master import make_controller, make_plant
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 from entry_cosim.component import FmuComponent
 from entry_cosim.experiment import EntryExperiment, run
-from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_mapping
+from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
 from entry_cosim.mapping import Mapped, Mapping
 from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.native_pair import native_mapping
 
 from tests.test_master import FunctionComponent, clock
 
