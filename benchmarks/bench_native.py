@@ -51,7 +51,7 @@ from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from entry_cosim.fastloop import _Prepared  # noqa: E402
-from entry_cosim.fmu_src.native import compiler, fmi_headers  # noqa: E402
+from entry_cosim.fmu_src.binaries import compiler, fmi_headers  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:native"

@@ -298,8 +298,9 @@ def cmd_build(args) -> int:
     from .experiment import ensure_fmus  # noqa: PLC0415
 
     prepare_out_folder(args.out)
-    from .fmu_src.native import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
-                                 cross_compiler, ensure_all_native)
+    from .fmu_src.binaries import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
+                                   cross_compiler)
+    from .fmu_src.native import ensure_all_native  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
         print(path)

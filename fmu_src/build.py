@@ -25,11 +25,11 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from . import interface
 from .interface import UNITS
+from .model_description import DEFAULT_EXPERIMENT, pretty, unit_definitions
 
 ROOT = Path(__file__).resolve().parent.parent
 HERE = Path(__file__).resolve().parent
@@ -51,8 +51,6 @@ SPECS = (
             "GUIDANCE_VARIABLES", True),
 )
 
-DEFAULT_EXPERIMENT = {"startTime": "0.0", "stopTime": "1000.0", "stepSize": "0.1"}
-_BASE_UNITS = ("kg", "m", "s", "rad")
 
 
 def _bundle_files(spec: FmuSpec) -> list[tuple[Path, str]]:
@@ -94,14 +92,8 @@ def _stage(spec: FmuSpec, stage: Path) -> Path:
 def _complete_model_description(xml: bytes, table, feedthrough: bool) -> bytes:
     root = ET.fromstring(xml)
     by_name = {v.name: v for v in table}
-    used_units = sorted({v.unit for v in table if v.kind == "Real" and v.unit})
-
-    units = ET.Element("UnitDefinitions")
-    for u in used_units:
-        unit = ET.SubElement(units, "Unit", name=u)
-        exps = UNITS[u]
-        if exps:
-            ET.SubElement(unit, "BaseUnit", {k: str(exps[k]) for k in _BASE_UNITS if k in exps})
+    units = unit_definitions({v.unit: UNITS[v.unit] for v in table
+                              if v.kind == "Real" and v.unit})
     children = list(root)
     cosim_index = next(i for i, c in enumerate(children) if c.tag == "CoSimulation")
     root.insert(cosim_index + 1, units)
@@ -135,8 +127,7 @@ def _complete_model_description(xml: bytes, table, feedthrough: bool) -> bytes:
     initial = ET.SubElement(structure, "InitialUnknowns")
     for unknown in outputs:
         ET.SubElement(initial, "Unknown", index=unknown.get("index"))
-    text = ET.tostring(root, encoding="unicode")
-    return minidom.parseString(text).toprettyxml(indent="  ", encoding="UTF-8")
+    return pretty(root)
 
 
 def _rewrite_zip(path: Path, member: str, data: bytes) -> None:

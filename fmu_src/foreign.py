@@ -15,10 +15,11 @@
   terminateSimulation at the trigger, a beacon counter on time events; the importer
   integrates it.
 
-Their modelDescription.xml files are written here by hand, as a supplier ships them (unit
-definitions with BaseUnit factors, ModelStructure with the feedthrough declared). Neither
-knows the project's contract: they connect through mappings (`entry-cosim check
---suggest-mapping` drafts them).
+Their modelDescription.xml files are generated from the variable tables below by the
+project's writer (fmu_src/model_description.py), with what a supplier's tool puts in them:
+its own names and units (unit definitions with BaseUnit factors), ModelStructure with the
+feedthrough declared. None knows the project's contract: they connect through mappings
+(`entry-cosim check --suggest-mapping` drafts them).
 
 * SupplierPlant3.fmu (native C, FMI 3.0, fmu_src/foreign/supplier_plant3.c): the same
   vehicle as a Modelica tool exports it: structured names (bank.phi [deg], pos.h [km],
@@ -38,66 +39,48 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from .native import compiler, fmi_headers
+from . import model_description as md
+from .binaries import compiler, fmi_headers
 
 HERE = Path(__file__).resolve().parent / "foreign"
 PLANT_ID, GUIDANCE_ID = "SupplierEntryPlant", "SupplierGuidance"
 PLANT_FMU, GUIDANCE_FMU = "SupplierPlant.fmu", "SupplierGuidance.fmu"
 
+# the units of their unit definitions: base-unit exponents and factor
 _UNITS = {
-    "m": '<BaseUnit m="1"/>', "km": '<BaseUnit m="1" factor="1000.0"/>',
-    "m/s": '<BaseUnit m="1" s="-1"/>', "km/s": '<BaseUnit m="1" s="-1" factor="1000.0"/>',
-    "m/s2": '<BaseUnit m="1" s="-2"/>', "m/s3": '<BaseUnit m="1" s="-3"/>',
-    "deg": '<BaseUnit rad="1" factor="0.017453292519943295"/>',
-    "deg/km": '<BaseUnit rad="1" m="-1" factor="1.7453292519943296e-05"/>',
-    "1": "",
+    "m": {"m": 1}, "km": {"m": 1, "factor": 1000.0},
+    "m/s": {"m": 1, "s": -1}, "km/s": {"m": 1, "s": -1, "factor": 1000.0},
+    "m/s2": {"m": 1, "s": -2}, "m/s3": {"m": 1, "s": -3},
+    "deg": {"rad": 1, "factor": 0.017453292519943295},
+    "deg/km": {"rad": 1, "m": -1, "factor": 1.7453292519943296e-05},
+    "1": {},
 }
 
 
 def _md(model_id, guid, description, reals, others, outputs_dep) -> str:
     """reals: (name, causality, unit, start, description); others: (type, name, causality,
     description); outputs_dep: {output name: dependency names}."""
-    units = sorted({u for _, _, u, _, _ in reals if u})
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<fmiModelDescription fmiVersion="2.0" modelName="{model_id}" guid="{guid}"',
-             f'  description="{description}" generationTool="Supplier hand-written C"',
-             '  variableNamingConvention="flat" numberOfEventIndicators="0">',
-             f'  <CoSimulation modelIdentifier="{model_id}" '
-             'canHandleVariableCommunicationStepSize="true" '
-             'canNotUseMemoryManagementFunctions="true"/>', "  <UnitDefinitions>"]
-    for u in units:
-        lines.append(f'    <Unit name="{u}">{_UNITS[u]}</Unit>' if _UNITS[u]
-                     else f'    <Unit name="{u}"/>')
-    lines += ["  </UnitDefinitions>",
-              '  <DefaultExperiment startTime="0.0" stopTime="600.0" stepSize="0.1"/>',
-              "  <ModelVariables>"]
-    index, k = {}, 0
+    variables = []
     for vr, (name, caus, unit, start, desc) in enumerate(reals):
-        k += 1
-        index[name] = k
-        var = {"parameter": 'variability="fixed" initial="exact"', "input": "",
-               "output": 'initial="calculated"'}[caus]
-        attrs = [f'unit="{unit}"'] if unit else []
-        if start is not None:
-            attrs.append(f'start="{start!r}"')
-        lines.append(f'    <ScalarVariable name="{name}" valueReference="{vr}" '
-                     f'causality="{caus}" {var} description="{desc}">'.replace("  ", " ")
-                     + f'<Real {" ".join(attrs)}/></ScalarVariable>')
+        variability, initial = {"parameter": ("fixed", "exact"), "input": (None, None),
+                                "output": (None, "calculated")}[caus]
+        variables.append(md.Var(name, vr, "Real", caus, variability, initial, desc,
+                                unit or None, start=start))
     for vr, (kind, name, caus, desc) in enumerate(others):
-        k += 1
-        index[name] = k
-        lines.append(f'    <ScalarVariable name="{name}" valueReference="{vr}" causality="{caus}" '
-                     f'variability="discrete" initial="calculated" description="{desc}">'
-                     f'<{kind}/></ScalarVariable>')
-    lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
-    for name, deps in outputs_dep.items():
-        d = " ".join(str(index[x]) for x in deps)
-        lines.append(f'      <Unknown index="{index[name]}" dependencies="{d}"/>')
-    lines += ["    </Outputs>", "    <InitialUnknowns>"]
-    for name, deps in outputs_dep.items():
-        lines.append(f'      <Unknown index="{index[name]}"/>')
-    lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
-    return "\n".join(lines)
+        variables.append(md.Var(name, vr, kind, caus, "discrete", "calculated", desc))
+    return _text(md.Description(
+        "2.0", model_id, guid, description, "Supplier hand-written C",
+        (("CoSimulation", {"modelIdentifier": model_id,
+                           "canHandleVariableCommunicationStepSize": "true",
+                           "canNotUseMemoryManagementFunctions": "true"}, ()),),
+        {u: _UNITS[u] for _, _, u, _, _ in reals if u},
+        {"startTime": "0.0", "stopTime": "600.0", "stepSize": "0.1"}, tuple(variables),
+        outputs=tuple(md.Unknown(n, tuple(d)) for n, d in outputs_dep.items()),
+        initial_unknowns=tuple(md.Unknown(n) for n in outputs_dep)))
+
+
+def _text(d: md.Description) -> str:
+    return md.write(d).decode()
 
 
 def _guid(source: Path) -> str:
@@ -201,51 +184,33 @@ PLANT3_VARIABLES = (
      "Time derivative of the drag acceleration"),
     ("atm.rho", 8, "output", "kg/m3", None, None, "Atmospheric density"),
 )
-_UNITS3 = {"rad": '<BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/>',
-           "kg/m3": '<BaseUnit kg="1" m="-3"/>'}
+_UNITS3 = {"rad": {"rad": 1, "display": ("deg", 57.29577951308232)},
+           "kg/m3": {"kg": 1, "m": -3}, "s": {"s": 1}}
 
 
 def plant3_model_description() -> str:
     """SupplierPlant3.fmu's modelDescription, as a Modelica tool writes an FMI 3.0 one."""
-    guid = _guid(HERE / "supplier_plant3.c")
-    units = sorted({u for _, _, _, u, _, _, _ in PLANT3_VARIABLES if u} | {"rad", "s"})
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<fmiModelDescription fmiVersion="3.0" modelName="EntryVehicle.Plant" '
-             f'instantiationToken="{guid}"',
-             '  description="Mars entry vehicle, point mass; terminates at event.v_stop"',
-             '  generationTool="Supplier Modelica tool (hand-written C)" '
-             'variableNamingConvention="structured">',
-             f'  <CoSimulation modelIdentifier="{PLANT3_ID}" '
-             'canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>',
-             "  <UnitDefinitions>"]
-    for u in units:
-        body = _UNITS3.get(u) or _UNITS.get(u) or {"s": '<BaseUnit s="1"/>'}.get(u, "")
-        lines.append(f'    <Unit name="{u}">{body}</Unit>' if body else f'    <Unit name="{u}"/>')
-    lines += ["  </UnitDefinitions>", "  <TypeDefinitions>",
-              f'    <Float64Type name="{ANGLE}" quantity="Angle" unit="rad" displayUnit="deg"/>',
-              "  </TypeDefinitions>",
-              '  <DefaultExperiment startTime="0.0" stopTime="600.0" stepSize="0.05"/>',
-              "  <ModelVariables>",
-              '    <Float64 name="time" valueReference="0" causality="independent" '
-              'variability="continuous" unit="s" description="Simulation time"/>']
+    units = {u for _, _, _, u, _, _, _ in PLANT3_VARIABLES if u} | {"rad", "s"}
+    variables = [md.Var("time", 0, "Real", "independent", "continuous",
+                        description="Simulation time", unit="s")]
     for name, vr, caus, unit, declared, start, desc in PLANT3_VARIABLES:
-        attrs = [f'name="{name}"', f'valueReference="{vr}"', f'causality="{caus}"',
-                 {"parameter": 'variability="fixed"', "input": 'variability="continuous"',
-                  "output": 'variability="continuous" initial="calculated"'}[caus]]
-        if declared:
-            attrs.append(f'declaredType="{declared}"')
-        if unit and unit != "1":
-            attrs.append(f'unit="{unit}"')
-        if start is not None:
-            attrs.append(f'start="{start!r}"')
-        attrs.append(f'description="{desc}"')
-        lines.append(f'    <Float64 {" ".join(attrs)}/>')
-    lines += ["  </ModelVariables>", "  <ModelStructure>"]
-    outs = [vr for _, vr, caus, *_ in PLANT3_VARIABLES if caus == "output"]
-    lines += [f'    <Output valueReference="{vr}"/>' for vr in outs]
-    lines += [f'    <InitialUnknown valueReference="{vr}"/>' for vr in outs]
-    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
-    return "\n".join(lines)
+        variability = "fixed" if caus == "parameter" else "continuous"
+        variables.append(md.Var(name, vr, "Real", caus, variability,
+                                "calculated" if caus == "output" else None, desc,
+                                unit if unit and unit != "1" else None, declared, start))
+    outs = tuple(md.Unknown(name) for name, _, caus, *_ in PLANT3_VARIABLES if caus == "output")
+    return _text(md.Description(
+        "3.0", "EntryVehicle.Plant", _guid(HERE / "supplier_plant3.c"),
+        "Mars entry vehicle, point mass; terminates at event.v_stop",
+        "Supplier Modelica tool (hand-written C)",
+        (("CoSimulation", {"modelIdentifier": PLANT3_ID,
+                           "canHandleVariableCommunicationStepSize": "true",
+                           "hasEventMode": "false"}, ()),),
+        {u: _UNITS3.get(u, _UNITS.get(u)) for u in units},
+        {"startTime": "0.0", "stopTime": "600.0", "stepSize": "0.05"}, tuple(variables),
+        outputs=outs, initial_unknowns=outs, naming="structured",
+        type_definitions=(("Float64Type", {"name": ANGLE, "quantity": "Angle", "unit": "rad",
+                                           "displayUnit": "deg"}),)))
 
 
 def build_plant3(out_dir: str | Path) -> Path:
@@ -301,77 +266,64 @@ _ME_OUTPUTS = (
     ("rangeKm", 23, "km", "Distance flown along the entry great circle"),
 )
 _ME_UNITS = {
-    "1": "", "m": '<BaseUnit m="1"/>', "km": '<BaseUnit m="1" factor="1000.0"/>',
-    "s": '<BaseUnit s="1"/>', "rad": '<BaseUnit rad="1"/>', "rad/s": '<BaseUnit rad="1" s="-1"/>',
-    "m/s": '<BaseUnit m="1" s="-1"/>', "m/s2": '<BaseUnit m="1" s="-2"/>',
-    "m/s3": '<BaseUnit m="1" s="-3"/>',
+    "1": {}, "m": {"m": 1}, "km": {"m": 1, "factor": 1000.0}, "s": {"s": 1}, "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
+    "m/s3": {"m": 1, "s": -3},
 }
+
+
+def _me_description(fmi_version: str) -> md.Description:
+    """SupplierMEPlant (FMI 2.0) or SupplierMEPlant3 (FMI 3.0): Model Exchange only, six
+    states with nominals, the event indicators, an Integer discrete state `phase`."""
+    v2 = fmi_version == "2.0"
+    token = (HERE / "supplier_me_model.h").read_text().split('#define GUID "', 1)[1]
+    token = token.split('"', 1)[0]
+    params = tuple(md.Var(name, vr, "Real", "parameter", "fixed", "exact" if v2 else None,
+                          desc, unit, start=start) for name, vr, unit, start, desc in _ME_PARAMS)
+    bank = md.Var("bankCmd", 6, "Real", "input", description="Bank angle", unit="rad",
+                  start=0.0)
+    states = tuple(md.Var(name, 7 + i, "Real", "output", "continuous", "exact", desc, unit,
+                          start=start, nominal=nominal)
+                   for i, (name, unit, start, nominal, desc) in enumerate(_ME_STATES))
+    ders = tuple(md.Var(f"der({s.name})", 13 + i, "Real", "local", "continuous", "calculated",
+                        unit=_ME_DERIVATIVE_UNITS[i], derivative=s.name)
+                 for i, s in enumerate(states))
+    outputs = tuple(md.Var(name, vr, "Real", "output", "continuous", "calculated", desc, unit)
+                    for name, vr, unit, desc in _ME_OUTPUTS)
+    indicators = () if v2 else tuple(
+        md.Var(name, 24 + i, "Real", "local", "continuous", "calculated", desc)
+        for i, (name, desc) in enumerate((("zTrigger", "speed - vTrigger"),
+                                          ("zGround", "radius - planet radius"))))
+    discrete = (
+        md.Var("phase", 0 if v2 else 100, "Integer", "output", "discrete", "exact",
+               "0 in flight, 1 parachute trigger (speed), 2 ground", start=0),
+        md.Var("beacon", 1 if v2 else 101, "Integer", "output", "discrete", "exact",
+               "Telemetry beacons sent (one every beaconPeriod)", start=0))
+    time = () if v2 else (md.Var("time", 999, "Real", "independent", "continuous",
+                                 description="Simulation time", unit="s"),)
+    x = tuple(s.name for s in states)
+    me = ({"modelIdentifier": ME_PLANT_ID, "completedIntegratorStepNotNeeded": "true",
+           "canNotUseMemoryManagementFunctions": "true"} if v2 else
+          {"modelIdentifier": ME_PLANT3_ID, "needsCompletedIntegratorStep": "false"})
+    return md.Description(
+        fmi_version, ME_PLANT_ID if v2 else ME_PLANT3_ID, token,
+        "Mars entry vehicle, point mass; the importer integrates it",
+        "Supplier hand-written C (Model Exchange)", (("ModelExchange", me, ()),), _ME_UNITS,
+        {"startTime": "0.0", "stopTime": "600.0", "tolerance": "1e-08"},
+        time + params + (bank,) + states + ders + outputs + indicators + discrete,
+        outputs=(tuple(md.Unknown(n, ()) for n in x)  # states: their own values
+                 + tuple(md.Unknown(v.name, x) for v in outputs)  # functions of the states
+                 + tuple(md.Unknown(v.name, ()) for v in discrete)),
+        derivatives=tuple(md.Unknown(v.name, x + ("bankCmd",)) for v in ders),
+        initial_unknowns=tuple(md.Unknown(v.name) for v in ders + outputs),
+        event_indicators=tuple(md.Unknown(v.name) for v in indicators),
+        number_of_event_indicators=2)
 
 
 def me_plant_model_description() -> str:
     """SupplierMEPlant's modelDescription.xml: FMI 2.0, Model Exchange only, six states with
     nominals, two event indicators, an Integer discrete state `phase` (1 trigger, 2 ground)."""
-    guid = (HERE / "supplier_me_model.h").read_text().split('#define GUID "', 1)[1]
-    guid = guid.split('"', 1)[0]
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<fmiModelDescription fmiVersion="2.0" modelName="{ME_PLANT_ID}" guid="{guid}"',
-             '  description="Mars entry vehicle, point mass; the importer integrates it"',
-             '  generationTool="Supplier hand-written C (Model Exchange)"',
-             '  variableNamingConvention="flat" numberOfEventIndicators="2">',
-             f'  <ModelExchange modelIdentifier="{ME_PLANT_ID}" '
-             'completedIntegratorStepNotNeeded="true" canNotUseMemoryManagementFunctions="true"/>',
-             "  <UnitDefinitions>"]
-    for u, base in sorted(_ME_UNITS.items()):
-        lines.append(f'    <Unit name="{u}">{base}</Unit>' if base else f'    <Unit name="{u}"/>')
-    lines += ["  </UnitDefinitions>",
-              '  <DefaultExperiment startTime="0.0" stopTime="600.0" tolerance="1e-08"/>',
-              "  <ModelVariables>"]
-    index = {}
-
-    def var(name, vr, attrs, real):
-        index[name] = len(index) + 1
-        lines.append(f'    <ScalarVariable name="{name}" valueReference="{vr}" {attrs}>'
-                     f"{real}</ScalarVariable>")
-
-    for name, vr, unit, start, desc in _ME_PARAMS:
-        var(name, vr, f'causality="parameter" variability="fixed" initial="exact" '
-            f'description="{desc}"', f'<Real unit="{unit}" start="{start!r}"/>')
-    var("bankCmd", 6, 'causality="input" description="Bank angle"',
-        '<Real unit="rad" start="0.0"/>')
-    for i, (name, unit, start, nominal, desc) in enumerate(_ME_STATES):
-        var(name, 7 + i, f'causality="output" variability="continuous" initial="exact" '
-            f'description="{desc}"', f'<Real unit="{unit}" start="{start!r}" '
-            f'nominal="{nominal!r}"/>')
-    for i, (name, *_rest) in enumerate(_ME_STATES):
-        var(f"der({name})", 13 + i, 'causality="local" variability="continuous" '
-            'initial="calculated"', f'<Real unit="{_ME_DERIVATIVE_UNITS[i]}" '
-            f'derivative="{index[name]}"/>')
-    for name, vr, unit, desc in _ME_OUTPUTS:
-        var(name, vr, f'causality="output" variability="continuous" initial="calculated" '
-            f'description="{desc}"', f'<Real unit="{unit}"/>')
-    var("phase", 0, 'causality="output" variability="discrete" initial="exact" '
-        'description="0 in flight, 1 parachute trigger (speed), 2 ground"',
-        '<Integer start="0"/>')
-    var("beacon", 1, 'causality="output" variability="discrete" initial="exact" '
-        'description="Telemetry beacons sent (one every beaconPeriod)"', '<Integer start="0"/>')
-    states = [index[n] for n, *_ in _ME_STATES]
-    lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
-    for name in [n for n, *_ in _ME_STATES]:  # states: their own values
-        lines.append(f'      <Unknown index="{index[name]}" dependencies=""/>')
-    for name in [n for n, *_ in _ME_OUTPUTS]:  # functions of the states alone
-        lines.append(f'      <Unknown index="{index[name]}" dependencies="'
-                     f'{" ".join(map(str, states))}"/>')
-    for name in ("phase", "beacon"):
-        lines.append(f'      <Unknown index="{index[name]}" dependencies=""/>')
-    lines += ["    </Outputs>", "    <Derivatives>"]
-    for name, *_ in _ME_STATES:
-        lines.append(f'      <Unknown index="{index["der(" + name + ")"]}" dependencies="'
-                     f'{" ".join(map(str, states + [index["bankCmd"]]))}"/>')
-    lines += ["    </Derivatives>", "    <InitialUnknowns>"]
-    for name in [f"der({n})" for n, *_ in _ME_STATES] + [n for n, *_ in _ME_OUTPUTS]:
-        lines.append(f'      <Unknown index="{index[name]}"/>')
-    lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
-    return "\n".join(lines)
+    return _text(_me_description("2.0"))
 
 
 def build_me_plant(out_dir: str | Path) -> Path:
@@ -387,67 +339,7 @@ ME_PLANT3_ID, ME_PLANT3_FMU = "SupplierMEPlant3", "SupplierMEPlant3.fmu"
 def me_plant3_model_description() -> str:
     """SupplierMEPlant3's modelDescription.xml: the same model as FMI 3.0 Model Exchange only
     (Float64 / Int32, derivatives by value reference, event indicators in ModelStructure)."""
-    token = (HERE / "supplier_me_model.h").read_text().split('#define GUID "', 1)[1]
-    token = token.split('"', 1)[0]
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<fmiModelDescription fmiVersion="3.0" modelName="{ME_PLANT3_ID}" '
-             f'instantiationToken="{token}"',
-             '  description="Mars entry vehicle, point mass; the importer integrates it"',
-             '  generationTool="Supplier hand-written C (Model Exchange)"',
-             '  variableNamingConvention="flat">',
-             f'  <ModelExchange modelIdentifier="{ME_PLANT3_ID}" '
-             'needsCompletedIntegratorStep="false"/>', "  <UnitDefinitions>"]
-    for u, base in sorted(_ME_UNITS.items()):
-        lines.append(f'    <Unit name="{u}">{base}</Unit>' if base else f'    <Unit name="{u}"/>')
-    lines += ["  </UnitDefinitions>",
-              '  <DefaultExperiment startTime="0.0" stopTime="600.0" tolerance="1e-08"/>',
-              "  <ModelVariables>",
-              '    <Float64 name="time" valueReference="999" causality="independent" '
-              'variability="continuous" unit="s" description="Simulation time"/>']
-    for name, vr, unit, start, desc in _ME_PARAMS:
-        lines.append(f'    <Float64 name="{name}" valueReference="{vr}" causality="parameter" '
-                     f'variability="fixed" unit="{unit}" start="{start!r}" description="{desc}"/>')
-    lines.append('    <Float64 name="bankCmd" valueReference="6" causality="input" unit="rad" '
-                 'start="0.0" description="Bank angle"/>')
-    for i, (name, unit, start, nominal, desc) in enumerate(_ME_STATES):
-        lines.append(f'    <Float64 name="{name}" valueReference="{7 + i}" causality="output" '
-                     f'variability="continuous" initial="exact" unit="{unit}" start="{start!r}" '
-                     f'nominal="{nominal!r}" description="{desc}"/>')
-    for i, (name, *_rest) in enumerate(_ME_STATES):
-        lines.append(f'    <Float64 name="der({name})" valueReference="{13 + i}" '
-                     f'causality="local" variability="continuous" initial="calculated" '
-                     f'unit="{_ME_DERIVATIVE_UNITS[i]}" derivative="{7 + i}"/>')
-    for name, vr, unit, desc in _ME_OUTPUTS:
-        lines.append(f'    <Float64 name="{name}" valueReference="{vr}" causality="output" '
-                     f'variability="continuous" initial="calculated" unit="{unit}" '
-                     f'description="{desc}"/>')
-    for vr, (name, desc) in enumerate((("zTrigger", "speed - vTrigger"),
-                                       ("zGround", "radius - planet radius"))):
-        lines.append(f'    <Float64 name="{name}" valueReference="{24 + vr}" causality="local" '
-                     f'variability="continuous" initial="calculated" description="{desc}"/>')
-    lines.append('    <Int32 name="phase" valueReference="100" causality="output" '
-                 'variability="discrete" initial="exact" start="0" '
-                 'description="0 in flight, 1 parachute trigger (speed), 2 ground"/>')
-    lines.append('    <Int32 name="beacon" valueReference="101" causality="output" '
-                 'variability="discrete" initial="exact" start="0" '
-                 'description="Telemetry beacons sent (one every beaconPeriod)"/>')
-    lines += ["  </ModelVariables>", "  <ModelStructure>"]
-    states = " ".join(str(7 + i) for i in range(len(_ME_STATES)))
-    for i in range(len(_ME_STATES)):
-        lines.append(f'    <Output valueReference="{7 + i}" dependencies=""/>')
-    for _name, vr, *_ in _ME_OUTPUTS:
-        lines.append(f'    <Output valueReference="{vr}" dependencies="{states}"/>')
-    lines += ['    <Output valueReference="100" dependencies=""/>',
-              '    <Output valueReference="101" dependencies=""/>']
-    for i in range(len(_ME_STATES)):
-        lines.append(f'    <ContinuousStateDerivative valueReference="{13 + i}" '
-                     f'dependencies="{states} 6"/>')
-    for vr in [13 + i for i in range(len(_ME_STATES))] + [vr for _, vr, *_ in _ME_OUTPUTS]:
-        lines.append(f'    <InitialUnknown valueReference="{vr}"/>')
-    lines += ['    <EventIndicator valueReference="24"/>',
-              '    <EventIndicator valueReference="25"/>',
-              "  </ModelStructure>", "</fmiModelDescription>", ""]
-    return "\n".join(lines)
+    return _text(_me_description("3.0"))
 
 
 def build_me_plant3(out_dir: str | Path) -> Path:

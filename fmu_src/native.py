@@ -5,23 +5,23 @@ the system C compiler against the FMI headers fmpy ships.
 Laid out like modelica/Reference-FMUs (fmu_src/csrc/):
 
   glue.h, instance.c        what the glue and a model share (instance, logging)
-  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions (the standard's state machine on
-                            every call), shared by every model
+  fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions (each call checked against the
+                            modes the standard's state machine allows it in), shared by
+                            every model
   entry_plant/model.[ch]    the plant's physics (Eqs. 1a-1f, RK4, located events)
   drag_guidance/model.[ch]  the law, the observer (expm3.c: exp of the 3x3 augmented
                             matrix for the exact discretization), the reference profile
 
 For each model and FMI version the build generates model_vars.h (value references, names,
-kinds, start values, the GUID) and modelDescription.xml from one variable table, compiles
-this machine's binary (linux64 / x86_64-linux) with the system C compiler and, with
-platforms="all" (`entry-cosim build`), every other platform of PLATFORMS with zig's C
-compiler (the `ziglang` package: one compiler for Windows, macOS and Linux arm64, no SDK),
-and packs the sources (and for FMI 3.0 a sources/buildDescription.xml; for FMI 2.0 the
+kinds, start values, the GUID) and modelDescription.xml (written by model_description.py)
+from one variable table, compiles this machine's binary (linux64 / x86_64-linux) with the
+system C compiler and, with platforms="all" (`entry-cosim build`), every other platform of
+binaries.PLATFORMS with zig's C compiler (binaries.py), and packs the sources (and for FMI 3.0 a sources/buildDescription.xml; for FMI 2.0 the
 <SourceFiles> list) so a tool elsewhere can compile them.
 
 EntryPlantC stands in for a third-party plant: its bank input is in degrees and named
 `bank_cmd_deg`, and several outputs carry other names (CPLANT_RENAMED), so it connects to
-the guidance only through a mapping (cosim/mapping.py). DragGuidanceC has the contract's
+the guidance only through a mapping (native_mapping in cosim/native_pair.py). DragGuidanceC has the contract's
 own names (interface.GUIDANCE_VARIABLES): it replaces DragGuidance.fmu as it is.
 """
 
@@ -30,22 +30,21 @@ from __future__ import annotations
 import hashlib
 import math
 import shutil
-import subprocess
-import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
-from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from . import interface
+from . import model_description as md
+from . import binaries
+from .binaries import PLATFORMS, compile_sources, local_platform, shared_library_suffix
 from .interface import UNITS
 
 HERE = Path(__file__).resolve().parent
 CSRC = HERE / "csrc"
 REFERENCE_CSV = HERE.parent / "controller" / "data" / "reference_trajectory.csv"
-DEFAULT_EXPERIMENT = {"startTime": "0.0", "stopTime": "1000.0", "stepSize": "0.1"}
 FMI_VERSIONS = ("2.0", "3.0")
 
 # contract name -> the C plant's name (every other plant variable keeps its contract name)
@@ -258,211 +257,78 @@ def c_header(spec: NativeSpec = PLANT) -> str:
     return "\n".join(lines)
 
 
-def _pretty(root) -> bytes:
-    text = ET.tostring(root, encoding="unicode")
-    return minidom.parseString(text).toprettyxml(indent="  ", encoding="UTF-8")
-
-
-def _unit_definitions(root, table) -> None:
-    used = sorted({v.unit for v in table if v.kind == "Real" and v.unit})
-    if not used:
-        return
-    units = ET.SubElement(root, "UnitDefinitions")
-    for u in used:
-        unit = ET.SubElement(units, "Unit", name=u)
-        exps = dict(NATIVE_UNITS[u])
-        if exps:
-            factor = exps.pop("factor", None)
-            attrs = {k: str(exps[k]) for k in ("kg", "m", "s", "rad") if k in exps}
-            if factor is not None:
-                attrs["factor"] = repr(factor)
-            ET.SubElement(unit, "BaseUnit", attrs)
-
-
 def _source_names(spec: NativeSpec, fmi_version: str) -> list[str]:
     return [f.name for f in source_files(spec, fmi_version)] + ["model_vars.h"]
 
 
-def _start_text(v) -> str:
-    return (repr(float(v.start)) if v.kind == "Real" else
-            str(v.start).lower() if v.kind == "Boolean" else str(v.start))
+def _var(spec: NativeSpec, vr: int, v: interface.Variable, fmi_version: str) -> md.Var:
+    """A table variable as the native FMUs declare it: parameters fixed (FMI 2.0: initial
+    exact), Real inputs and outputs continuous, others discrete (FMI 2.0: outputs and locals
+    initial calculated)."""
+    v2 = fmi_version == "2.0"
+    variability = ("fixed" if v.causality == "parameter" else
+                   "continuous" if v.kind == "Real" else "discrete")
+    initial = (("exact" if v.causality == "parameter" else
+                None if v.causality == "input" else "calculated") if v2 else None)
+    state = spec.derivative_of(vr)
+    return md.Var(v.name, vr, v.kind, v.causality, variability, initial, v.description,
+                  v.unit if v.kind == "Real" and v.unit else None, None, v.start, v.min, v.max,
+                  derivative=None if state is None else spec.variables[state].name)
 
 
-def _state_vrs(spec: NativeSpec) -> list[int]:
-    return [spec.vr(name) for name, _ in spec.states]
+def description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> md.Description:
+    """What the modelDescription of a native FMU says, FMI 2.0 or 3.0, from its table."""
+    v2 = fmi_version == "2.0"
+    table = spec.variables
+    variables = tuple(_var(spec, vr, v, fmi_version) for vr, v in enumerate(table))
+    names = lambda causality: tuple(v.name for v in table if v.causality == causality)  # noqa
+    outputs, inputs = names("output"), names("input")
+    derivatives = tuple(v.name for v in variables if v.derivative is not None)
+    states = tuple(name for name, _ in spec.states)
+    deps = (inputs if spec.feedthrough else ()) + states
+    sources = tuple(n for n in _source_names(spec, "2.0") if n.endswith(".c")) if v2 else ()
+    common = {"modelIdentifier": spec.identifier, "needsExecutionTool": "false"}
+    if v2:
+        me = {**common, "completedIntegratorStepNotNeeded": "true",
+              "canBeInstantiatedOnlyOncePerProcess": "false",
+              "canNotUseMemoryManagementFunctions": "true",
+              "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
+              "providesDirectionalDerivative": "false"}
+        cs = {**common, "canHandleVariableCommunicationStepSize": "true",
+              "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0",
+              "canRunAsynchronuously": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+              "canNotUseMemoryManagementFunctions": "true",
+              "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
+              "providesDirectionalDerivative": "false"}
+    else:
+        both = {**common, "canBeInstantiatedOnlyOncePerProcess": "false",
+                "canGetAndSetFMUState": "true", "canSerializeFMUState": "false",
+                "providesDirectionalDerivatives": "false",
+                "providesAdjointDerivatives": "false"}
+        me = {**both, "needsCompletedIntegratorStep": "false"}
+        cs = {**both, "canHandleVariableCommunicationStepSize": "true",
+              "canReturnEarlyAfterIntermediateUpdate": "false",
+              "hasEventMode": "false", "providesIntermediateUpdate": "false"}
+        variables = (md.Var("time", len(table), "Real", "independent", "continuous",
+                            description="Simulation time", unit="s"),) + variables
+    interfaces = ((("ModelExchange", me, sources),) if spec.model_exchange else ()) + (
+        ("CoSimulation", cs, sources),)
+    units = {v.unit: NATIVE_UNITS[v.unit] for v in table if v.kind == "Real" and v.unit}
+    indicators = tuple(name for name, _ in spec.indicators)
+    initial = [v.name for v in variables if v.name in outputs or v.derivative is not None]
+    return md.Description(
+        fmi_version, spec.identifier, guid(spec), spec.description,
+        f"entry-cosim native build (C, FMI {fmi_version} headers)", interfaces, units,
+        md.DEFAULT_EXPERIMENT, variables,
+        outputs=tuple(md.Unknown(n, deps) for n in outputs),
+        derivatives=tuple(md.Unknown(n, inputs + states) for n in derivatives),
+        initial_unknowns=tuple(md.Unknown(n) for n in initial),
+        event_indicators=() if v2 else tuple(md.Unknown(n, states) for n in indicators),
+        number_of_event_indicators=len(indicators), dependencies_kind=True)
 
 
 def model_description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> bytes:
-    if fmi_version == "3.0":
-        return _model_description3(spec)
-    table = spec.variables
-    root = ET.Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": spec.identifier, "guid": guid(spec),
-        "description": spec.description,
-        "generationTool": "entry-cosim native build (C, FMI 2.0 headers)",
-        "variableNamingConvention": "flat",
-        "numberOfEventIndicators": str(len(spec.indicators))})
-    if spec.model_exchange:
-        me = ET.SubElement(root, "ModelExchange", {
-            "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
-            "completedIntegratorStepNotNeeded": "true",
-            "canBeInstantiatedOnlyOncePerProcess": "false",
-            "canNotUseMemoryManagementFunctions": "true",
-            "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
-            "providesDirectionalDerivative": "false"})
-        _source_files2(me, spec)
-    cs = ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
-        "canHandleVariableCommunicationStepSize": "true",
-        "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0",
-        "canRunAsynchronuously": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false",
-        "canNotUseMemoryManagementFunctions": "true",
-        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "false",
-        "providesDirectionalDerivative": "false"})
-    _source_files2(cs, spec)
-    _unit_definitions(root, table)
-    ET.SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT)
-    mv = ET.SubElement(root, "ModelVariables")
-    outputs, inputs, derivatives = [], [], []
-    index = {}  # value reference -> 1-based index in ModelVariables
-    for vr, v in enumerate(table):
-        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
-                 "causality": v.causality}
-        if v.causality == "parameter":
-            attrs.update(variability="fixed", initial="exact")
-        elif v.causality == "input":
-            attrs["variability"] = "continuous" if v.kind == "Real" else "discrete"
-        else:
-            attrs.update(variability="continuous" if v.kind == "Real" else "discrete",
-                         initial="calculated")
-        sv = ET.SubElement(mv, "ScalarVariable", attrs)
-        index[vr] = len(mv)
-        if v.causality == "output":
-            outputs.append(len(mv))
-        elif v.causality == "input":
-            inputs.append(len(mv))
-        t = {}
-        state = spec.derivative_of(vr)
-        if state is not None:
-            t["derivative"] = str(index[state])
-            derivatives.append(len(mv))
-        if v.kind == "Real" and v.unit:
-            t["unit"] = v.unit
-        if v.start is not None:
-            t["start"] = _start_text(v)
-        if v.min is not None:
-            t["min"] = repr(float(v.min)) if v.kind == "Real" else str(int(v.min))
-        if v.max is not None:
-            t["max"] = repr(float(v.max)) if v.kind == "Real" else str(int(v.max))
-        ET.SubElement(sv, v.kind, t)
-    ms = ET.SubElement(root, "ModelStructure")
-    outs = ET.SubElement(ms, "Outputs")
-    states = [index[vr] for vr in _state_vrs(spec)]
-    deps = (inputs if spec.feedthrough else []) + states
-    for i in outputs:
-        _unknown2(outs, i, deps)
-    if derivatives:
-        ders = ET.SubElement(ms, "Derivatives")
-        for i in derivatives:
-            _unknown2(ders, i, inputs + states)
-    init = ET.SubElement(ms, "InitialUnknowns")
-    for i in sorted(outputs + derivatives):
-        ET.SubElement(init, "Unknown", index=str(i))
-    return _pretty(root)
-
-
-def _source_files2(parent, spec: NativeSpec) -> None:
-    files = ET.SubElement(parent, "SourceFiles")
-    for name in _source_names(spec, "2.0"):
-        if name.endswith(".c"):
-            ET.SubElement(files, "File", name=name)
-
-
-def _unknown2(parent, i: int, deps: list[int]) -> None:
-    attrs = {"index": str(i), "dependencies": " ".join(map(str, deps))}
-    if deps:
-        attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
-    ET.SubElement(parent, "Unknown", attrs)
-
-
-def _model_description3(spec: NativeSpec) -> bytes:
-    table = spec.variables
-    root = ET.Element("fmiModelDescription", {
-        "fmiVersion": "3.0", "modelName": spec.identifier, "instantiationToken": guid(spec),
-        "description": spec.description,
-        "generationTool": "entry-cosim native build (C, FMI 3.0 headers)",
-        "variableNamingConvention": "flat"})
-    if spec.model_exchange:
-        ET.SubElement(root, "ModelExchange", {
-            "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
-            "canBeInstantiatedOnlyOncePerProcess": "false",
-            "canGetAndSetFMUState": "true", "canSerializeFMUState": "false",
-            "providesDirectionalDerivatives": "false", "providesAdjointDerivatives": "false",
-            "needsCompletedIntegratorStep": "false"})
-    ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": spec.identifier, "needsExecutionTool": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false",
-        "canGetAndSetFMUState": "true", "canSerializeFMUState": "false",
-        "providesDirectionalDerivatives": "false", "providesAdjointDerivatives": "false",
-        "canHandleVariableCommunicationStepSize": "true",
-        "canReturnEarlyAfterIntermediateUpdate": "false",
-        "hasEventMode": "false", "providesIntermediateUpdate": "false"})
-    _unit_definitions(root, table)
-    ET.SubElement(root, "DefaultExperiment", DEFAULT_EXPERIMENT)
-    mv = ET.SubElement(root, "ModelVariables")
-    ET.SubElement(mv, "Float64", {"name": "time", "valueReference": str(len(table)),
-                                  "causality": "independent", "variability": "continuous",
-                                  "description": "Simulation time", "unit": "s"})
-    outputs, inputs, derivatives, indicators = [], [], [], []
-    for vr, v in enumerate(table):
-        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
-                 "causality": v.causality}
-        if v.causality == "parameter":
-            attrs.update(variability="fixed")
-        elif v.causality == "input":
-            attrs["variability"] = "continuous" if v.kind == "Real" else "discrete"
-            inputs.append(vr)
-        else:
-            attrs["variability"] = "continuous" if v.kind == "Real" else "discrete"
-            if v.causality == "output":
-                outputs.append(vr)
-        state = spec.derivative_of(vr)
-        if state is not None:
-            attrs["derivative"] = str(state)
-            derivatives.append(vr)
-        elif v.causality == "local":
-            indicators.append(vr)
-        if v.kind == "Real" and v.unit:
-            attrs["unit"] = v.unit
-        if v.min is not None:
-            attrs["min"] = repr(float(v.min)) if v.kind == "Real" else str(int(v.min))
-        if v.max is not None:
-            attrs["max"] = repr(float(v.max)) if v.kind == "Real" else str(int(v.max))
-        if v.start is not None and v.kind != "String":
-            attrs["start"] = _start_text(v)
-        sv = ET.SubElement(mv, _FMI3_TYPE[v.kind], attrs)
-        if v.kind == "String" and v.start is not None:
-            ET.SubElement(sv, "Start", value=str(v.start))
-    ms = ET.SubElement(root, "ModelStructure")
-    states = _state_vrs(spec)
-    deps = (inputs if spec.feedthrough else []) + states
-    for vr in outputs:
-        _unknown3(ms, "Output", vr, deps)
-    for vr in derivatives:
-        _unknown3(ms, "ContinuousStateDerivative", vr, inputs + states)
-    for vr in sorted(outputs + derivatives):
-        ET.SubElement(ms, "InitialUnknown", valueReference=str(vr))
-    for vr in indicators:
-        _unknown3(ms, "EventIndicator", vr, states)
-    return _pretty(root)
-
-
-def _unknown3(parent, tag: str, vr: int, deps: list[int]) -> None:
-    attrs = {"valueReference": str(vr), "dependencies": " ".join(map(str, deps))}
-    if deps:
-        attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
-    ET.SubElement(parent, tag, attrs)
+    return md.write(description(spec, fmi_version))
 
 
 def build_description(spec: NativeSpec) -> bytes:
@@ -480,91 +346,7 @@ def build_description(spec: NativeSpec) -> bytes:
     ET.SubElement(files, "PreprocessorDefinition", name="_POSIX_C_SOURCE", value="200809L")
     ET.SubElement(files, "IncludeDirectory", name=".")
     ET.SubElement(cfg, "Library", name="m")
-    return _pretty(root)
-
-
-def fmi_headers() -> Path:
-    import fmpy  # noqa: PLC0415
-
-    return Path(fmpy.__file__).parent / "c-code"
-
-
-def compiler() -> str:
-    for cc in ("cc", "gcc", "clang"):
-        if shutil.which(cc):
-            return cc
-    raise RuntimeError("no C compiler (cc, gcc or clang) on PATH: the native FMUs need one "
-                       "(e.g. apt-get install gcc)")
-
-
-COMPILE_FLAGS = ("-O2", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-ffp-contract=off", "-Wall",
-                 "-Werror", "-shared", "-fPIC", "-fvisibility=hidden")
-
-# Every platform the native FMUs carry a binary for: the folder under binaries/ (FMI 2.0 and
-# FMI 3.0 names) -> the target of zig's C compiler. The local platform's binary is compiled
-# by the system compiler (compiler()); the others by `python -m ziglang cc -target T`.
-# The macOS targets name their oldest macOS (11.0: the first on Apple silicon; 10.15 for
-# Intel), else zig would mark the libraries for the newest one.
-PLATFORMS = {
-    "2.0": {"linux64": "x86_64-linux-gnu", "win64": "x86_64-windows-gnu",
-            "darwin64": "x86_64-macos.10.15"},
-    "3.0": {"x86_64-linux": "x86_64-linux-gnu", "aarch64-linux": "aarch64-linux-gnu",
-            "x86_64-windows": "x86_64-windows-gnu", "x86_64-darwin": "x86_64-macos.10.15",
-            "aarch64-darwin": "aarch64-macos.11.0"},
-}
-CROSS_FLAGS = ("-g0", "-s")  # no debug information or local symbols in the libraries
-
-
-def shared_library_suffix(platform: str) -> str:
-    """.dll, .dylib or .so for a binaries/ folder name (FMI 2.0 or 3.0)."""
-    if platform.startswith("win") or platform.endswith("windows"):
-        return ".dll"
-    return ".dylib" if "darwin" in platform else ".so"
-
-
-def local_platform(fmi_version: str) -> str:
-    """This machine's binaries/ folder for the FMI version (fmpy's names for it)."""
-    import fmpy  # noqa: PLC0415
-
-    return fmpy.platform if fmi_version == "2.0" else fmpy.platform_tuple
-
-
-def cross_compiler() -> list[str] | None:
-    """The command of zig's C compiler from the ziglang package, None if not installed."""
-    import importlib.util  # noqa: PLC0415
-
-    if importlib.util.find_spec("ziglang") is None:
-        return None
-    return [sys.executable, "-m", "ziglang", "cc"]
-
-
-NO_CROSS_COMPILER = ("no cross compiler (pip install 'entry-cosim[platforms]' for ziglang): "
-                     "the native FMUs carry this platform's binary only")
-
-
-def _run_compiler(cmd: list[str], out: Path) -> None:
-    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, cwd=out.parent)
-    if proc.returncode != 0:
-        raise RuntimeError(f"compiling {out.name} failed:\n{' '.join(cmd)}\n"
-                           f"{proc.stdout}{proc.stderr}")
-
-
-def compile_sources(sources_dir: Path, sources: list[str], out: Path, extra_flags=(),
-                    target: str | None = None) -> None:
-    """Compile the named .c files of sources_dir into the shared library out: with the system
-    compiler, or with zig's for another platform (target, e.g. x86_64-windows-gnu)."""
-    if target is None:
-        head = [compiler()]
-    else:
-        zig = cross_compiler()
-        if zig is None:
-            raise RuntimeError(f"{out.name} for {target}: {NO_CROSS_COMPILER}")
-        head = [*zig, "-target", target, *CROSS_FLAGS]
-        if "macos" in target:  # the library's own name, not the path it was built at
-            head.append(f"-Wl,-install_name,@rpath/{out.name}")
-    cmd = [*head, *COMPILE_FLAGS, *extra_flags, f"-I{fmi_headers()}", f"-I{sources_dir}",
-           *[str(sources_dir / s) for s in sources if s.endswith(".c")], "-o", str(out), "-lm"]
-    _run_compiler(cmd, out)
+    return md.pretty(root)
 
 
 def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0",
@@ -573,7 +355,7 @@ def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0"
 
     platforms: "local" (this machine's binary, by the system compiler) or "all" (also every
     other platform of PLATFORMS, by zig's compiler; only the local one when ziglang is not
-    installed: `cross_compiler()` tells)."""
+    installed: `binaries.cross_compiler()` tells)."""
     if fmi_version not in FMI_VERSIONS:
         raise ValueError(f"FMI version {fmi_version!r}: must be one of {', '.join(FMI_VERSIONS)}")
     if platforms not in ("local", "all"):
@@ -589,20 +371,20 @@ def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0"
         (src / "model_vars.h").write_text(c_header(spec))
         names = _source_names(spec, fmi_version)
         local = local_platform(fmi_version)
-        binaries = {}
+        libs = {}
         wanted = [local]
-        if platforms == "all" and cross_compiler() is not None:
+        if platforms == "all" and binaries.cross_compiler() is not None:
             wanted += [p for p in PLATFORMS[fmi_version] if p != local]
         for plat in wanted:
             lib = Path(tmp) / "bin" / plat / (spec.identifier + shared_library_suffix(plat))
             lib.parent.mkdir(parents=True)
             compile_sources(src, names, lib,
                             target=None if plat == local else PLATFORMS[fmi_version][plat])
-            binaries[plat] = lib
+            libs[plat] = lib
         tmp_fmu = target.with_name(target.name + ".tmp")
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", model_description(spec, fmi_version))
-            for plat, lib in binaries.items():
+            for plat, lib in libs.items():
                 z.write(lib, f"binaries/{plat}/{lib.name}")
             for name in names:
                 z.write(src / name, f"sources/{name}")
@@ -622,13 +404,6 @@ def build_native_plant(out_dir: str | Path) -> Path:
 def build_native_guidance(out_dir: str | Path) -> Path:
     """Compile the C guidance and package it as out_dir/DragGuidanceC.fmu (FMI 2.0)."""
     return build_native(GUIDANCE, out_dir)
-
-
-def binary_platforms(path: str | Path) -> list[str]:
-    """The binaries/ folders of the FMU at path, sorted."""
-    with zipfile.ZipFile(path) as z:
-        return sorted({n.split("/")[1] for n in z.namelist()
-                       if n.startswith("binaries/") and n.count("/") == 2 and not n.endswith("/")})
 
 
 def native_is_current(path: str | Path, spec: NativeSpec | None = None,

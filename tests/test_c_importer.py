@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from entry_cosim.experiment import EntryExperiment, run
-from entry_cosim.fmu_src.native import compile_sources, compiler, fmi_headers
+from entry_cosim.fmu_src.binaries import compile_sources, compiler, fmi_headers
 
 pytestmark = pytest.mark.fmu
 

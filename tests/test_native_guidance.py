@@ -21,7 +21,8 @@ from entry_cosim.component import FmuComponent
 from entry_cosim.errors import ComponentError, CosimulationError
 from entry_cosim.experiment import EntryExperiment, run
 from entry_cosim.fmu_src import interface
-from entry_cosim.fmu_src.native import CSRC, REFERENCE_CSV, compiler
+from entry_cosim.fmu_src.binaries import compiler
+from entry_cosim.fmu_src.native import CSRC, REFERENCE_CSV
 
 pytestmark = pytest.mark.fmu
 

@@ -1,4 +1,4 @@
-"""The native FMUs' binaries for every platform (fmu_src/native.py PLATFORMS): each one's
+"""The native FMUs' binaries for every platform (fmu_src/binaries.py PLATFORMS): each one's
 file format and architecture read back with lief, and the functions it exports against the
 FMI headers fmpy ships (parsed here, not listed); the Linux arm64 pair flown under
 qemu-aarch64 by a C importer cross-compiled for arm64, against the x86-64 pair.
@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim.fmu_src.native import (GUIDANCE, PLANT, PLATFORMS, build_native,
-                                        cross_compiler, fmi_headers, local_platform,
-                                        shared_library_suffix)
+from entry_cosim.fmu_src.binaries import (PLATFORMS, cross_compiler, fmi_headers,
+                                          local_platform, shared_library_suffix)
+from entry_cosim.fmu_src.native import GUIDANCE, PLANT, build_native
 
 lief = pytest.importorskip("lief")
 lief.logging.disable()
@@ -243,9 +243,9 @@ def test_linux_arm64_binaries_fly_the_loop_under_qemu(all_platforms, tmp_path):
 def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatch, capsys):
     """`entry-cosim build` where ziglang is missing: one line, this machine's binaries only."""
     from entry_cosim import cli, experiment
-    from entry_cosim.fmu_src import native
+    from entry_cosim.fmu_src import binaries
 
-    monkeypatch.setattr(native, "cross_compiler", lambda: None)
+    monkeypatch.setattr(binaries, "cross_compiler", lambda: None)
     # the pythonfmu pair is built as ever (the session's fixtures cover it): not rebuilt here
     monkeypatch.setattr(experiment, "ensure_fmus", lambda out, force=False: [])
     assert cli.run_cli(["build", "--out", str(tmp_path)]) == 0

@@ -1,0 +1,258 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{4d9ce3ec-9f8c-6d52-580f-3828241bab0c}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
+  <ModelExchange modelIdentifier="EntryPlantC" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false">
+    <SourceFiles>
+      <File name="instance.c"/>
+      <File name="fmi2_glue.c"/>
+      <File name="model.c"/>
+    </SourceFiles>
+  </ModelExchange>
+  <CoSimulation modelIdentifier="EntryPlantC" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false">
+    <SourceFiles>
+      <File name="instance.c"/>
+      <File name="fmi2_glue.c"/>
+      <File name="model.c"/>
+    </SourceFiles>
+  </CoSimulation>
+  <UnitDefinitions>
+    <Unit name="1"/>
+    <Unit name="deg">
+      <BaseUnit rad="1" factor="0.017453292519943295"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/m2">
+      <BaseUnit kg="1" m="-2"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="m/s3">
+      <BaseUnit m="1" s="-3"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="m3/s2">
+      <BaseUnit m="3" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <DefaultExperiment startTime="0.0" stopTime="1000.0" stepSize="0.1"/>
+  <ModelVariables>
+    <ScalarVariable name="planet_radius" valueReference="0" description="Reference radius r0 of Mars; altitude h = r - r0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="3397000.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="1" description="Gravitational parameter of Mars, g = mu / r^2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3/s2" start="42828000000000.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="density_surface" valueReference="2" description="Atmospheric density rho0 at r0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" start="0.0158" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="scale_height" valueReference="3" description="Scale height h_s of the exponential atmosphere" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="9354.5" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mass" valueReference="4" description="Nominal vehicle mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="992.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="reference_area" valueReference="5" description="Aerodynamic reference area S" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m2" start="16.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="lift_to_drag" valueReference="6" description="Nominal lift-to-drag ratio C_L / C_D" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="0.18" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ballistic_coefficient" valueReference="7" description="Nominal ballistic coefficient m / (C_D S)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m2" start="115.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mass_factor" valueReference="8" description="Dispersion: flown mass = mass * mass_factor" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="1.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="density_factor" valueReference="9" description="Dispersion: density = density_factor * rho0 exp(-h / h_s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="1.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="cl_factor" valueReference="10" description="Dispersion: C_L = cl_factor * nominal C_L" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="1.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="cd_factor" valueReference="11" description="Dispersion: C_D = cd_factor * nominal C_D" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="1.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_altitude" valueReference="12" description="Entry altitude h0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="126100.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_velocity" valueReference="13" description="Entry velocity V0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="6750.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_flight_path_angle" valueReference="14" description="Entry flight-path angle gamma0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="-0.25132741228718347"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_longitude" valueReference="15" description="Entry longitude" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_latitude" valueReference="16" description="Entry latitude" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="initial_heading" valueReference="17" description="Entry heading chi0, from north towards east (east = pi/2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="trigger_velocity" valueReference="18" description="The flight ends when the velocity falls to this value" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="503.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="skip_out_altitude" valueReference="19" description="The flight ends as a skip-out above this altitude" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="150000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_step" valueReference="20" description="Largest internal RK4 step (each communication step is split into equal substeps no longer than this)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="accel_average_period" valueReference="21" description="Integrating accelerometer: 0 gives the instantaneous drag and lift; P &gt; 0 gives their mean over the last completed window [t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bank_cmd_deg" valueReference="22" description="Commanded bank angle sigma in degrees, held over the step" causality="input" variability="continuous">
+      <Real unit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="t_state" valueReference="23" description="Time of the state the outputs describe: the communication time, or the event time once the flight has ended" causality="output" variability="continuous" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="altitude" valueReference="24" description="Altitude h = r - r0" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="r" valueReference="25" description="Radial distance r from the centre of Mars" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="speed" valueReference="26" description="Speed V relative to the (non-rotating) planet" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gamma" valueReference="27" description="Flight-path angle gamma" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="chi" valueReference="28" description="Heading angle chi, from north towards east" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="longitude" valueReference="29" description="Longitude phi" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="latitude" valueReference="30" description="Latitude theta" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="downrange" valueReference="31" description="Arc length from the entry point along the entry great circle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crossrange" valueReference="32" description="Arc length off the entry great circle, positive to the left" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="density" valueReference="33" description="Atmospheric density rho" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="drag_acc" valueReference="34" description="Drag acceleration D as the accelerometers measure it" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="lift_acc" valueReference="35" description="Lift acceleration L as the accelerometers measure it" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="drag_acc_rate" valueReference="36" description="True drag rate dD/dt (the 'measured' drag-rate source)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="gravity" valueReference="37" description="Gravitational acceleration g = mu / r^2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="flight_end" valueReference="38" description="0 in flight; once the flight has ended (at the event inside the step): 1 velocity trigger, 2 ground impact, 3 skip-out" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="der(r)" valueReference="39" description="Time derivative of the continuous state r" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="26" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(longitude)" valueReference="40" description="Time derivative of the continuous state longitude" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="30" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(latitude)" valueReference="41" description="Time derivative of the continuous state latitude" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="31" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(speed)" valueReference="42" description="Time derivative of the continuous state speed" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="27" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(gamma)" valueReference="43" description="Time derivative of the continuous state gamma" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="28" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(chi)" valueReference="44" description="Time derivative of the continuous state chi" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="29" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="trigger_indicator" valueReference="45" description="speed - trigger_velocity [m/s]: the velocity trigger when it falls through 0" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="impact_indicator" valueReference="46" description="r - planet_radius [m]: ground impact when it falls through 0" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="skip_out_indicator" valueReference="47" description="planet_radius + skip_out_altitude - r [m]: skip-out when it falls through 0" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="24" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="25" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="26" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="27" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="28" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="29" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="30" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="31" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="32" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="33" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="34" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="35" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="36" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="37" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="38" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="39" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    </Outputs>
+    <Derivatives>
+      <Unknown index="40" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="41" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="42" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="43" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    </Derivatives>
+    <InitialUnknowns>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
