@@ -7,7 +7,8 @@ For each FMU the build stages a folder with
     `<fmu>_<hash of its content>`, unique to the FMU and to the version of its code, because
     every pythonfmu FMU in a process shares one sys.modules;
 then runs pythonfmu's builder and completes modelDescription.xml with what pythonfmu 0.7
-does not write: units (UnitDefinitions and unit attributes), min values, a DefaultExperiment,
+does not write: units (UnitDefinitions and unit attributes), min and max values, a
+DefaultExperiment (model_description.DEFAULT_EXPERIMENT, as the native FMUs'),
 InitialUnknowns, and the output dependencies (plant outputs: none, i.e. no direct
 feedthrough; guidance outputs: every input).
 

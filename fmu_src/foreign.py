@@ -236,10 +236,10 @@ def build_terminating_plant(out_dir: str | Path) -> Path:
                   defines=("STOP_BY_TERMINATE",))
 
 
-# -- SupplierMEPlant: Model Exchange only (FMI 2.0) -------------------------------------------
+# -- SupplierMEPlant, SupplierMEPlant3: Model Exchange only (FMI 2.0, FMI 3.0) --------------
 
 ME_PLANT_ID, ME_PLANT_FMU = "SupplierMEPlant", "SupplierMEPlant.fmu"
-# (name, value reference, causality, variability, initial, unit, start, description)
+# its parameters: (name, value reference, unit, start, description)
 _ME_PARAMS = (
     ("rhoScale", 0, "1", 1.0, "Atmospheric density scale"),
     ("cdScale", 1, "1", 1.0, "Drag coefficient scale"),
@@ -248,7 +248,8 @@ _ME_PARAMS = (
     ("vTrigger", 4, "m/s", 503.0, "Speed at which the parachute is triggered"),
     ("beaconPeriod", 5, "s", 2.5, "Period of the telemetry beacon"),
 )
-# states (value reference 7 + i) with their derivatives (13 + i): name, unit, start, nominal
+# states (value reference 7 + i) with their derivatives (13 + i): name, unit, start, nominal,
+# description
 _ME_STATES = (
     ("posRadius", "m", 3397.0e3 + 126.1e3, 3.4e6, "Distance from the planet centre"),
     ("posLongitude", "rad", 0.0, 0.1, "Longitude"),
@@ -330,7 +331,6 @@ def build_me_plant(out_dir: str | Path) -> Path:
     """Compile and package SupplierMEPlant.fmu (FMI 2.0 Model Exchange only) into out_dir."""
     return _build("supplier_me_plant.c", ME_PLANT_ID, me_plant_model_description(),
                   Path(out_dir) / ME_PLANT_FMU, glue="supplier_me_model.h")
-
 
 
 ME_PLANT3_ID, ME_PLANT3_FMU = "SupplierMEPlant3", "SupplierMEPlant3.fmu"

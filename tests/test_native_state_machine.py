@@ -311,3 +311,47 @@ def test_a_discarded_step_allows_only_rollback_terminate_or_reset(builds):
         f.freeFMUstate(good)
     finally:
         p.free()
+
+
+def test_every_getter_is_checked_against_the_mode(builds):
+    """Every getter of the glue, each variable type, FMI 2.0 and 3.0, co-simulation and Model
+    Exchange (states, derivatives, event indicators): refused before initialization with Error
+    and a logged "not allowed in the instantiated state" (the standard's tables allow no get
+    there), and answered in the terminated state (where they allow every get)."""
+    from fmpy.fmi1 import FMICallException
+
+    checked = Counter()
+    for version, fmu, folder in builds:
+        for me in ((False, True) if fmu.stem == "EntryPlantC" else (False,)):
+            p = _Player(fmu, folder, version, me)
+            f, v2 = p.fmu, version == "2.0"
+            first = {}
+            for v in p.md.modelVariables:
+                if v.causality != "independent":
+                    first.setdefault(v.type, v.valueReference)
+            getters = {"Real": f.getReal if v2 else None, "Float64": None if v2 else f.getFloat64,
+                       "Integer": f.getInteger if v2 else None,
+                       "Int32": None if v2 else f.getInt32,
+                       "Boolean": f.getBoolean, "String": f.getString}
+            calls = [(f"get {kind}", lambda g=getters[kind], vr=vr: g([vr]))
+                     for kind, vr in first.items() if getters.get(kind)]
+            if me:
+                calls += [(kind, lambda kind=kind: p._call((kind,)))
+                          for kind in ("get_states", "get_derivatives", "get_indicators")]
+            try:
+                for name, call in calls:
+                    p.messages.clear()
+                    with pytest.raises(FMICallException) as info:
+                        call()
+                    assert info.value.status == 3, (fmu.stem, version, me, name)
+                    assert "not allowed in the instantiated state" in p.messages[-1][1], name
+                for op in ((("setup",),) if v2 else ()) + (("enter",), ("exit",), ("terminate",)):
+                    p._call(op)
+                for name, call in calls:
+                    call()  # raises if refused
+                    checked[name] += 1
+            finally:
+                p.free()
+    # every type the native FMUs have, and the Model Exchange getters, were checked
+    assert {"get Real", "get Float64", "get Integer", "get Int32", "get Boolean",
+            "get String", "get_states", "get_derivatives", "get_indicators"} <= set(checked)

@@ -2,9 +2,16 @@
  * FMI 2.0 glue, shared by every model of fmu_src/csrc/ (compiled with the model's model.c
  * and model_vars.h; the logic common to FMI 2.0 and 3.0 is in instance.c): co-simulation,
  * and Model Exchange for a model with continuous states (N_STATES > 0).
- * Every call is checked against the state machine of the standard (the modes each function
- * is allowed in, as the FMI 2.0 state tables give them) and the variable table; a refused
- * call returns fmi2Error with a log message naming the call, the variable and the reason.
+ * Every function that takes an instance (fmi2FreeInstance aside: allowed in every state)
+ * first checks the instance's mode against the modes the FMI 2.0 state tables allow it in:
+ * the getters too (fmi2GetReal/Integer/Boolean/String, the status getters and Model
+ * Exchange's getters of states, derivatives, event indicators and nominals: no get before
+ * initialization), the setters and every mode transition. Then its arguments: NULL arrays,
+ * each value reference against the variable table (its kind), a set against the variable's
+ * causality and the mode (outputs and locals never; parameters until initialization ends;
+ * in continuous-time mode continuous inputs only). A refused call returns fmi2Error with a
+ * log message naming the call, the variable and the reason; a get of a Real output that is
+ * not a number it may take returns fmi2Discard, logged.
  */
 #include <math.h>
 #include <stdio.h>

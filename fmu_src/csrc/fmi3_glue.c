@@ -3,8 +3,11 @@
  * as fmi2_glue.c): co-simulation, and Model Exchange for a model with continuous states
  * (N_STATES > 0). Real = Float64, Integer = Int32; the independent variable `time` has value
  * reference VR_TIME. Co-simulation has no event mode, no intermediate update, no clocks;
- * every function the FMU does not support returns fmi3Error with a message saying so. Every
- * call is checked against the modes the FMI 3.0 state machine allows it in.
+ * every function the FMU does not support returns fmi3Error, in every mode, with a message
+ * saying so. Every other function that takes an instance (fmi3FreeInstance aside) is checked
+ * against the modes the FMI 3.0 state machine allows it in, the getters of every type
+ * included (no get before initialization), then its arguments against the variable table,
+ * as in fmi2_glue.c.
  */
 #include <math.h>
 #include <stdio.h>
