@@ -28,7 +28,7 @@ from entry_cosim.libcosim_run import run_libcosim  # noqa: E402
 from entry_cosim.mapping import load_mapping  # noqa: E402
 from entry_cosim.ssp import read_ssp, write_ssp  # noqa: E402
 from entry_cosim.system import entry_loop_system, open_system, settings_for  # noqa: E402
-from entry_cosim.fmu_src.native import ensure_native_plant  # noqa: E402
+from entry_cosim.fmu_src.native_build import ensure_native_plant  # noqa: E402
 
 PARAMS = {"controller": {"drag_rate_source": "observer"}}
 

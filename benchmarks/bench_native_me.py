@@ -32,7 +32,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim.fmu_src.native import GUIDANCE, PLANT, build_native  # noqa: E402
+from entry_cosim.fmu_src.native import GUIDANCE, PLANT  # noqa: E402
+from entry_cosim.fmu_src.native_build import build_native  # noqa: E402
 
 from tests import paper_reference as pr  # noqa: E402
 

@@ -300,7 +300,7 @@ def cmd_build(args) -> int:
     prepare_out_folder(args.out)
     from .fmu_src.binaries import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
                                    cross_compiler)
-    from .fmu_src.native import ensure_all_native  # noqa: PLC0415
+    from .fmu_src.native_build import ensure_all_native  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
         print(path)

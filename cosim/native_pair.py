@@ -2,10 +2,10 @@
 pythonfmu FMUs, chosen with `--fmus native` (EntryExperiment.fmus = "native").
 
 DragGuidanceC has the contract's names. EntryPlantC is built like a third-party plant (bank
-input in degrees, outputs with other names), so the entry loop takes it through its own
-mapping (`native_mapping`, from `fmu_src.native.CPLANT_RENAMED`), as any swapped FMU: the bank connection gets the
-degrees' gain and the contract names of its outputs become aliases, so the results carry the
-contract's column names (plant.velocity, plant.termination, ...) whichever pair flew.
+input in degrees, outputs with other names: fmu_src.native.CPLANT_RENAMED), so the entry
+loop takes it through its own mapping (`native_mapping` below), as any swapped FMU: the bank
+connection gets the degrees' gain and the contract names of its outputs become aliases, so
+the results carry the contract's column names (plant.velocity, plant.termination, ...) whichever pair flew.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ NATIVE_CONTROLLER = "DragGuidanceC.fmu"
 def ensure_native_fmus(fmu_dir: str | Path, force: bool = False) -> list[Path]:
     """EntryPlantC.fmu and DragGuidanceC.fmu (FMI 2.0) in fmu_dir, FMI 3.0 in fmu_dir/fmi3,
     compiled when missing or stale."""
-    from .fmu_src.native import ensure_all_native  # noqa: PLC0415
+    from .fmu_src.native_build import ensure_all_native  # noqa: PLC0415
 
     return ensure_all_native(fmu_dir, force)[:2]
 

@@ -106,6 +106,6 @@ def binary_platforms(path: str | Path) -> list[str]:
                        if n.startswith("binaries/") and n.count("/") == 2 and not n.endswith("/")})
 
 
-__all__ = ["COMPILE_FLAGS", "NO_CROSS_COMPILER", "PLATFORMS", "binary_platforms", "compile_sources",
-           "compiler", "cross_compiler", "fmi_headers", "local_platform",
+__all__ = ["COMPILE_FLAGS", "NO_CROSS_COMPILER", "PLATFORMS", "binary_platforms",
+           "compile_sources", "compiler", "cross_compiler", "fmi_headers", "local_platform",
            "shared_library_suffix"]

@@ -11,9 +11,9 @@ from pathlib import Path
 
 from .interface import (DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_SIGNALS,
                         PLANT_VARIABLES, tier_of)
+from .model_description import FMI3_TYPE
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
-FMI3_TYPE = {"Real": "Float64", "Integer": "Int32"}  # the FMI 3.0 names of the contract's kinds
 
 INTRO = """\
 # FMU interface contract

@@ -112,7 +112,7 @@ def test_the_new_modes_are_clean_under_asan_and_ubsan_and_fly_as_our_master(
     identical in every printed %.17g digit)."""
     from dataclasses import replace
 
-    from entry_cosim.fmu_src import native
+    from entry_cosim.fmu_src import native, native_build
 
     starts = {"EntryPlantC": {"accel_average_period": 1.0},
               "DragGuidanceC": {"indexing": "energy", "range_update": True,
@@ -124,7 +124,7 @@ def test_the_new_modes_are_clean_under_asan_and_ubsan_and_fly_as_our_master(
         sources = folder / "sources"
         table = tuple(replace(v, start=starts[spec.identifier].get(v.name, v.start))
                       for v in spec.table)
-        header = native.c_header(replace(spec, table=table))
+        header = native_build.c_header(replace(spec, table=table))
         lines = [ln if not ln.startswith("#define MODEL_GUID") else
                  f'#define MODEL_GUID "{native.guid(spec)}"' for ln in header.splitlines()]
         (sources / "model_vars.h").write_text("\n".join(lines) + "\n")

@@ -14,7 +14,8 @@ from fmpy.validation import validate_fmu
 from entry_cosim.component import FmuComponent
 from entry_cosim.master import Connection, Master, Settings
 from entry_cosim.fmu_src import interface
-from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_is_current
+from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
+from entry_cosim.fmu_src.native_build import native_is_current
 
 pytestmark = pytest.mark.fmu
 

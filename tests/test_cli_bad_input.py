@@ -434,7 +434,7 @@ if __name__ == "__main__":  # the table, for the docs: python -m tests.test_cli_
     import tempfile
 
     from entry_cosim.fmu_src.build import build_all
-    from entry_cosim.fmu_src.native import build_native_guidance, build_native_plant
+    from entry_cosim.fmu_src.native_build import build_native_guidance, build_native_plant
 
     with tempfile.TemporaryDirectory() as tmp:
         fmus = Path(tmp) / "fmu"

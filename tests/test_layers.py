@@ -42,9 +42,10 @@ CONTROLLER_LAYERS = {
     "guidance": 0, "observer": 0, "reference": 0,
 }
 FMU_SRC_LAYERS = {
-    "entry_plant": 3, "drag_guidance": 3,  # the pythonfmu slaves (shipped)
-    "native": 2, "foreign": 2, "build": 2, "docs": 2,  # what builds or documents the FMUs
-    "model_description": 1, "binaries": 1,  # modelDescription.xml; compiling and packing
+    "entry_plant": 4, "drag_guidance": 4,  # the pythonfmu slaves (shipped)
+    "native_build": 3, "foreign": 3, "build": 3, "docs": 3,  # build or document the FMUs
+    "native": 2,  # the native FMUs' definitions
+    "model_description": 1, "binaries": 1,  # modelDescription.xml; compiling for platforms
     "interface": 0, "support": 0,  # the variable tables; the slaves' plumbing
 }
 # package folder -> (its import name under entry_cosim, its rank, its layer table)

@@ -12,11 +12,11 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from entry_cosim.fmu_src import foreign, native
+from entry_cosim.fmu_src import foreign, native, native_build
 
 SHIPPED = Path(__file__).resolve().parent / "model_descriptions"
 WRITERS = {
-    **{f"{s.identifier}-{v}": (lambda s=s, v=v: native.model_description(s, v).decode())
+    **{f"{s.identifier}-{v}": (lambda s=s, v=v: native_build.model_description(s, v).decode())
        for s in (native.PLANT, native.GUIDANCE, native.LINEAR) for v in ("2.0", "3.0")},
     "SupplierEntryPlant": foreign.plant_model_description,
     "SupplierGuidance": foreign.guidance_model_description,
@@ -44,7 +44,7 @@ def test_the_native_fmi2_descriptions_are_byte_identical_but_the_guid():
     """FMI 2.0 native descriptions: the same bytes (the 3.0 ones differ in the attribute
     order of `time` only, which the canonical comparison above leaves aside)."""
     for s in (native.PLANT, native.GUIDANCE, native.LINEAR):
-        new = native.model_description(s, "2.0").decode()
+        new = native_build.model_description(s, "2.0").decode()
         old = (SHIPPED / f"{s.identifier}-2.0.xml").read_text()
         blank = lambda t: re.sub(r'guid="[^"]*"', 'guid=""', t)  # noqa: E731
         assert blank(new) == blank(old), s.identifier

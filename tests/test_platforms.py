@@ -20,7 +20,8 @@ import pytest
 
 from entry_cosim.fmu_src.binaries import (PLATFORMS, cross_compiler, fmi_headers,
                                           local_platform, shared_library_suffix)
-from entry_cosim.fmu_src.native import GUIDANCE, PLANT, build_native
+from entry_cosim.fmu_src.native import GUIDANCE, PLANT
+from entry_cosim.fmu_src.native_build import build_native
 
 lief = pytest.importorskip("lief")
 lief.logging.disable()
