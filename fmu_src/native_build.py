@@ -137,7 +137,7 @@ def description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> md.Descri
                             description="Simulation time", unit="s"),) + variables
     interfaces = ((("ModelExchange", me, sources),) if spec.model_exchange else ()) + (
         ("CoSimulation", cs, sources),)
-    units = {v.unit: NATIVE_UNITS[v.unit] for v in table if v.kind == "Real" and v.unit}
+    units = {v.unit: NATIVE_UNITS[v.unit] for v in variables if v.unit}  # FMI 3.0: time's s
     indicators = tuple(name for name, _ in spec.indicators)
     initial = [v.name for v in variables if v.name in outputs or v.derivative is not None]
     return md.Description(

@@ -2,7 +2,9 @@
 supplier-style FMU, what these FMUs shipped before it existed: tests/model_descriptions/ holds
 those files (written by the former per-module writers of native.py and foreign.py). Compared
 as canonical XML (C14N 2.0: attribute order and indentation aside), the GUID blanked (it is a
-hash of the C sources, which change on their own)."""
+hash of the C sources, which change on their own). One file differs from what shipped, on
+purpose: LinearTransformation-3.0.xml now defines the unit "s" of its `time` (fmpy validate
+refused it before)."""
 
 from __future__ import annotations
 
@@ -48,3 +50,18 @@ def test_the_native_fmi2_descriptions_are_byte_identical_but_the_guid():
         old = (SHIPPED / f"{s.identifier}-2.0.xml").read_text()
         blank = lambda t: re.sub(r'guid="[^"]*"', 'guid=""', t)  # noqa: E731
         assert blank(new) == blank(old), s.identifier
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_linear_transformation_is_a_valid_fmu(tmp_path, version):
+    """The smallest native FMU, both standards, through fmpy's validation (its FMI 3.0
+    description once lacked the unit of `time`); the plant's and the guidance's are
+    validated where they are built (test_platforms, test_native_*)."""
+    import subprocess
+    import sys
+
+    fmu = native_build.build_native(native.LINEAR, tmp_path, version)
+    proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(fmu)], check=False,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0 and "No problems found" in proc.stdout, proc.stdout
