@@ -48,12 +48,12 @@ PLANT_FMU, GUIDANCE_FMU = "SupplierPlant.fmu", "SupplierGuidance.fmu"
 
 # the units of their unit definitions: base-unit exponents and factor
 _UNITS = {
-    "m": {"m": 1}, "km": {"m": 1, "factor": 1000.0},
+    "1": {}, "s": {"s": 1}, "m": {"m": 1}, "km": {"m": 1, "factor": 1000.0},
     "m/s": {"m": 1, "s": -1}, "km/s": {"m": 1, "s": -1, "factor": 1000.0},
-    "m/s2": {"m": 1, "s": -2}, "m/s3": {"m": 1, "s": -3},
+    "m/s2": {"m": 1, "s": -2}, "m/s3": {"m": 1, "s": -3}, "kg/m3": {"kg": 1, "m": -3},
+    "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1},
     "deg": {"rad": 1, "factor": 0.017453292519943295},
     "deg/km": {"rad": 1, "m": -1, "factor": 1.7453292519943296e-05},
-    "1": {},
 }
 
 
@@ -83,9 +83,10 @@ def _text(d: md.Description) -> str:
     return md.write(d).decode()
 
 
-def _guid(source: Path) -> str:
+def _guid(source: Path, macro: str = "MODEL_GUID") -> str:
+    """The GUID a C source defines (#define <macro> "...")."""
     text = source.read_text()
-    return text.split('#define MODEL_GUID "', 1)[1].split('"', 1)[0]
+    return text.split(f'#define {macro} "', 1)[1].split('"', 1)[0]
 
 
 PLANT_REALS = (
@@ -184,15 +185,13 @@ PLANT3_VARIABLES = (
      "Time derivative of the drag acceleration"),
     ("atm.rho", 8, "output", "kg/m3", None, None, "Atmospheric density"),
 )
-_UNITS3 = {"rad": {"rad": 1, "display": ("deg", 57.29577951308232)},
-           "kg/m3": {"kg": 1, "m": -3}, "s": {"s": 1}}
+_RAD_SHOWN_IN_DEG = {"rad": 1, "display": ("deg", 57.29577951308232)}
 
 
 def plant3_model_description() -> str:
     """SupplierPlant3.fmu's modelDescription, as a Modelica tool writes an FMI 3.0 one."""
     units = {u for _, _, _, u, _, _, _ in PLANT3_VARIABLES if u} | {"rad", "s"}
-    variables = [md.Var("time", 0, "Real", "independent", "continuous",
-                        description="Simulation time", unit="s")]
+    variables = [md.time_variable(0)]
     for name, vr, caus, unit, declared, start, desc in PLANT3_VARIABLES:
         variability = "fixed" if caus == "parameter" else "continuous"
         variables.append(md.Var(name, vr, "Real", caus, variability,
@@ -206,7 +205,7 @@ def plant3_model_description() -> str:
         (("CoSimulation", {"modelIdentifier": PLANT3_ID,
                            "canHandleVariableCommunicationStepSize": "true",
                            "hasEventMode": "false"}, ()),),
-        {u: _UNITS3.get(u, _UNITS.get(u)) for u in units},
+        {**{u: _UNITS[u] for u in units}, "rad": _RAD_SHOWN_IN_DEG},
         {"startTime": "0.0", "stopTime": "600.0", "stepSize": "0.05"}, tuple(variables),
         outputs=outs, initial_unknowns=outs, naming="structured",
         type_definitions=(("Float64Type", {"name": ANGLE, "quantity": "Angle", "unit": "rad",
@@ -266,19 +265,14 @@ _ME_OUTPUTS = (
     ("dragDot", 22, "m/s3", "Time derivative of the drag acceleration"),
     ("rangeKm", 23, "km", "Distance flown along the entry great circle"),
 )
-_ME_UNITS = {
-    "1": {}, "m": {"m": 1}, "km": {"m": 1, "factor": 1000.0}, "s": {"s": 1}, "rad": {"rad": 1},
-    "rad/s": {"rad": 1, "s": -1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
-    "m/s3": {"m": 1, "s": -3},
-}
+_ME_UNITS = ("1", "m", "km", "s", "rad", "rad/s", "m/s", "m/s2", "m/s3")  # all defined
 
 
 def _me_description(fmi_version: str) -> md.Description:
     """SupplierMEPlant (FMI 2.0) or SupplierMEPlant3 (FMI 3.0): Model Exchange only, six
     states with nominals, the event indicators, an Integer discrete state `phase`."""
     v2 = fmi_version == "2.0"
-    token = (HERE / "supplier_me_model.h").read_text().split('#define GUID "', 1)[1]
-    token = token.split('"', 1)[0]
+    token = _guid(HERE / "supplier_me_model.h", "GUID")
     params = tuple(md.Var(name, vr, "Real", "parameter", "fixed", "exact" if v2 else None,
                           desc, unit, start=start) for name, vr, unit, start, desc in _ME_PARAMS)
     bank = md.Var("bankCmd", 6, "Real", "input", description="Bank angle", unit="rad",
@@ -300,8 +294,7 @@ def _me_description(fmi_version: str) -> md.Description:
                "0 in flight, 1 parachute trigger (speed), 2 ground", start=0),
         md.Var("beacon", 1 if v2 else 101, "Integer", "output", "discrete", "exact",
                "Telemetry beacons sent (one every beaconPeriod)", start=0))
-    time = () if v2 else (md.Var("time", 999, "Real", "independent", "continuous",
-                                 description="Simulation time", unit="s"),)
+    time = () if v2 else (md.time_variable(999),)
     x = tuple(s.name for s in states)
     me = ({"modelIdentifier": ME_PLANT_ID, "completedIntegratorStepNotNeeded": "true",
            "canNotUseMemoryManagementFunctions": "true"} if v2 else
@@ -309,7 +302,8 @@ def _me_description(fmi_version: str) -> md.Description:
     return md.Description(
         fmi_version, ME_PLANT_ID if v2 else ME_PLANT3_ID, token,
         "Mars entry vehicle, point mass; the importer integrates it",
-        "Supplier hand-written C (Model Exchange)", (("ModelExchange", me, ()),), _ME_UNITS,
+        "Supplier hand-written C (Model Exchange)", (("ModelExchange", me, ()),),
+        {u: _UNITS[u] for u in _ME_UNITS},
         {"startTime": "0.0", "stopTime": "600.0", "tolerance": "1e-08"},
         time + params + (bank,) + states + ders + outputs + indicators + discrete,
         outputs=(tuple(md.Unknown(n, ()) for n in x)  # states: their own values

@@ -43,6 +43,12 @@ class Var:
     derivative: str | None = None
 
 
+def time_variable(vr: int) -> Var:
+    """FMI 3.0's independent variable, `time` in seconds."""
+    return Var("time", vr, "Real", "independent", "continuous", description="Simulation time",
+               unit="s")
+
+
 @dataclass(frozen=True)
 class Unknown:
     """An entry of ModelStructure: a variable by name and what it depends on (None: the
@@ -208,5 +214,5 @@ def write(d: Description) -> bytes:
     return pretty(root)
 
 
-__all__ = ["DEFAULT_EXPERIMENT", "Description", "Unknown", "Var", "pretty", "unit_definitions",
-           "write"]
+__all__ = ["DEFAULT_EXPERIMENT", "Description", "Unknown", "Var", "pretty", "time_variable",
+           "unit_definitions", "write"]

@@ -133,8 +133,7 @@ def description(spec: NativeSpec = PLANT, fmi_version: str = "2.0") -> md.Descri
         cs = {**both, "canHandleVariableCommunicationStepSize": "true",
               "canReturnEarlyAfterIntermediateUpdate": "false",
               "hasEventMode": "false", "providesIntermediateUpdate": "false"}
-        variables = (md.Var("time", len(table), "Real", "independent", "continuous",
-                            description="Simulation time", unit="s"),) + variables
+        variables = (md.time_variable(len(table)),) + variables
     interfaces = ((("ModelExchange", me, sources),) if spec.model_exchange else ()) + (
         ("CoSimulation", cs, sources),)
     units = {v.unit: NATIVE_UNITS[v.unit] for v in variables if v.unit}  # FMI 3.0: time's s
