@@ -19,7 +19,7 @@ from entry_cosim.errors import FmuLoadError
 from entry_cosim.factory import open_component
 from entry_cosim.component3 import Fmu3Component
 from entry_cosim.experiment import EntryExperiment, run
-from entry_cosim.fmu_src.native import native_mapping
+from entry_cosim.native_pair import native_mapping
 from entry_cosim.sweep import parse_axis, run_sweep
 
 pytestmark = pytest.mark.fmu

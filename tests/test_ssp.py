@@ -17,7 +17,7 @@ from entry_cosim.master import Connection, Master, Settings
 from entry_cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
 from entry_cosim.description import run_system
 from entry_cosim.loop import entry_loop_system
-from entry_cosim.fmu_src.native import MAPPING_DESCRIPTION, native_mapping
+from entry_cosim.native_pair import MAPPING_DESCRIPTION, native_mapping
 from tests.test_master import make_controller, make_plant
 
 ROOT = Path(__file__).resolve().parent.parent
