@@ -282,13 +282,19 @@ class CampaignConfig:
 
 # -- one run, on whichever process flies it -------------------------------------------------
 
-_MASTERS: dict = {}  # per process: (plant path, controller path) -> open Master
+_MASTERS: dict = {}  # per process: system_key(exp) -> open Master
+
+
+def system_key(exp: ex.EntryExperiment) -> tuple:
+    """What makes two experiments' systems differ: the FMU (or SSP) files, the mappings,
+    the Model Exchange solver and the plant's interface (parameters are set at each run)."""
+    return (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None,
+            repr(exp.plant_mapping), repr(exp.controller_mapping), repr(exp.solver()),
+            exp.plant_interface)
 
 
 def _master_for(exp: ex.EntryExperiment):
-    key = (str(exp.fmu_path("plant")), str(exp.fmu_path("controller")), exp.ssp is not None,
-           repr(exp.plant_mapping), repr(exp.controller_mapping), repr(exp.solver()),
-           exp.plant_interface)
+    key = system_key(exp)
     master = _MASTERS.get(key)
     if master is None:
         master = ex.open_master(exp)
@@ -322,22 +328,18 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     return row
 
 
-_FLOORS: dict = {}  # per process: (plant path, solver, interface) -> open FloorFlyer
+_FLOORS: dict = {}  # per process: system_key(exp) -> open floor flyer
 
 
 def _floor_of(exp: ex.EntryExperiment) -> dict:
     """The floor columns of this draw (its plant parameters), flown with the same plant."""
-    key = (str(exp.fmu_path("plant")), repr(exp.solver()),  # (a Model Exchange plant's)
-           exp.plant_interface)
+    key = system_key(exp)  # the plant's wiring depends on both mappings
     try:
         if key not in _FLOORS:
             _FLOORS[key] = _open_floor_flyer(exp)
-        flyer, bound = _FLOORS[key]
-        if flyer is None:
-            return {k: "" for k in FLOOR_COLUMNS}
-        ctrl = {**bound.get("controller", {}), **exp.parameters()["controller"]}
-        plant = {**bound.get("plant", {}), **exp.plant_parameters}
-        return floor_row(flyer, plant, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE,
+        flyer = _FLOORS[key].use(exp)
+        ctrl = exp.parameters()["controller"]
+        return floor_row(flyer, exp.plant_parameters, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE,
                          ex.reference().final_drag,
                          float(ctrl.get("scale_height", DEFAULT_SCALE_HEIGHT)))
     except EntryCosimError as err:
@@ -359,13 +361,16 @@ class _OwnedFloorFlyer(SystemFloorFlyer):
 
 
 def _open_floor_flyer(exp: ex.EntryExperiment):
-    """(flyer, bindings) for the experiment's plant: its own, swapped through a mapping, or
-    an SSP's (the flyer reads the system's names, units and stop; the bindings are in it)."""
+    """The floor flyer of the experiment's plant: its own, swapped through a mapping, or an
+    SSP's (the flyer reads the system's names, units, stop and an SSP's bindings)."""
     from .loop import describe  # noqa: PLC0415
 
     system = describe(exp)
+    if exp.ssp is None:
+        # A loop's parameters are each draw's, which each flight sets (as open_master's)
+        system.parameters = {}
     try:
-        return _OwnedFloorFlyer(system, exp), {}
+        return _OwnedFloorFlyer(system, exp)
     except Exception:
         system.cleanup()
         raise
@@ -459,10 +464,9 @@ class EntryFmuPlugin(_WorkerPlugin):
             except Exception:
                 pass
         _MASTERS.clear()
-        for flyer, _bound in list(_FLOORS.values()):
+        for flyer in list(_FLOORS.values()):
             try:
-                if flyer is not None:
-                    flyer.close()
+                flyer.close()
             except Exception:
                 pass
         _FLOORS.clear()

@@ -131,7 +131,7 @@ class SystemFloorFlyer(FloorFlyer):
     def __init__(self, system, exp, comm_step: float = FLOOR_COMM_STEP):
         from dataclasses import replace  # noqa: PLC0415
 
-        from .description import SystemDescription, settings_for  # noqa: PLC0415
+        from .description import SystemDescription  # noqa: PLC0415
 
         bank = [c for c in system.connections
                 if c.destination == "plant" and c.source == "controller"]
@@ -158,7 +158,17 @@ class SystemFloorFlyer(FloorFlyer):
         self.source = ConstantSource("controller", {conn.output: 0.0})
         self.master = Master([self.source, self.plant], [replace(conn)])
         self.master.system = self.system
-        self.settings = settings_for(self.system, comm_step, stop_time=exp.stop_time)
+        self.comm_step = comm_step
+        self.use(exp)
+
+    def use(self, exp) -> "SystemFloorFlyer":
+        """Fly the next draws as this experiment says: its stop time, and the parameters the
+        end's derivation and termination read (e.g. the draw's trigger velocity)."""
+        from .description import settings_for  # noqa: PLC0415
+
+        self.exp = exp
+        self.settings = settings_for(self.system, self.comm_step, stop_time=exp.stop_time)
+        return self
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
         from . import experiment as ex  # noqa: PLC0415
