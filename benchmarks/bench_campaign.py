@@ -26,6 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from readme_block import update_readme  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
+from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 
 MARK = "bench:campaign"
@@ -39,7 +40,7 @@ def main() -> int:
     args = ap.parse_args()
     ex.ensure_fmus(args.fmu_dir)
     # the guided runs only (floor=False): the numbers stay comparable with earlier ones
-    config = mc.CampaignConfig(runs=args.runs, seed=0, floor=False,
+    config = CampaignConfig(runs=args.runs, seed=0, floor=False,
                                base=ex.EntryExperiment(fmu_dir=args.fmu_dir))
     times, rows = {}, {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -48,6 +48,8 @@ sys.path.insert(0, str(ROOT))
 from readme_block import update_readme  # noqa: E402
 
 from entry_cosim import campaign as mc  # noqa: E402
+from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
+from entry_cosim.dispersions import TABLE_2  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from entry_cosim.fastloop import _Prepared  # noqa: E402
@@ -199,7 +201,7 @@ def campaign(args, fmus, workers, loop="auto"):
         os.environ["ENTRY_COSIM_LOOP"] = "python"  # the workers inherit it
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            cfg = mc.CampaignConfig(runs=args.runs, seed=0, dispersions=mc.TABLE_2,
+            cfg = CampaignConfig(runs=args.runs, seed=0, dispersions=TABLE_2,
                                     base=ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus=fmus))
             t = time.perf_counter()
             res = mc.run_campaign(cfg, tmp, workers=workers, progress=False, plots=False)

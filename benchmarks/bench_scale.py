@@ -25,6 +25,8 @@ sys.path.insert(0, str(ROOT))
 from readme_block import update_readme  # noqa: E402
 
 from entry_cosim import campaign as mc  # noqa: E402
+from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
+from entry_cosim.dispersions import TABLE_2  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 
 MARK = "bench:scale"
@@ -57,7 +59,7 @@ def main() -> int:
 
     fmu_dir = args.fmu_dir.resolve()
     ex.ensure_fmus(fmu_dir, fmus="native")
-    config = mc.CampaignConfig(runs=args.runs, seed=0, dispersions=mc.TABLE_2,
+    config = CampaignConfig(runs=args.runs, seed=0, dispersions=TABLE_2,
                                base=ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:

@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from readme_block import update_readme  # noqa: E402
 
 from entry_cosim.analysis import explain, read_rows  # noqa: E402
-from entry_cosim.campaign import floor_summary  # noqa: E402
+from entry_cosim.campaign_stats import floor_summary  # noqa: E402
 from entry_cosim.plots import floor_figure  # noqa: E402
 
 PAPER_STD_KM = 6.7809

@@ -33,10 +33,15 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import ConfigurationError
+from .errors import ConfigurationError, EntryCosimError
 
 LOCK_NAME = "campaign.lock"
 CRC_COLUMN = "row_crc32"
+
+
+class CampaignWriteError(EntryCosimError, OSError):
+    """runs.csv (or another file of the campaign) could not be written mid-campaign; the
+    rows already on disk are kept and --resume completes the campaign."""
 
 
 def campaign_key(description: dict) -> str:

@@ -374,10 +374,12 @@ def _remove_if_empty(folder, created: list) -> None:
 
 def cmd_mc(args) -> int:
     from . import campaign as mc  # noqa: PLC0415
+    from .campaign_config import CampaignConfig  # noqa: PLC0415
+    from .dispersions import TABLE_2, load_dispersions  # noqa: PLC0415
 
     base = _experiment(args)
-    dispersions = mc.load_dispersions(args.dispersions) if args.dispersions else mc.TABLE_2
-    config = mc.CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
+    dispersions = load_dispersions(args.dispersions) if args.dispersions else TABLE_2
+    config = CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
                                base=base, floor=not args.no_floor)
     _require_fmu_files(base)
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,

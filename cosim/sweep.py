@@ -33,10 +33,10 @@ from .controller import GuidanceGains
 
 from . import experiment as ex
 from .experiment import coerce_value, parse_value
-from .campaign import (CampaignWriteError, _Bar, _master_for, check_scheduler, on_worker,
-                       prepare_out_folder, run_tasks)
-from .campaign_store import atomic_write_text
+from .campaign_store import CampaignWriteError, atomic_write_text, prepare_out_folder
+from .engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
+from .worker_cache import master_for
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
             "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int,
@@ -135,7 +135,7 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
     """Fly one point; never raises for a failing flight."""
     row = {"point": index, **point}
     try:
-        s = ex.run(exp, master=_master_for(exp)).summary
+        s = ex.run(exp, master=master_for(exp)).summary
         status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination")
     except CosimulationError as err:
         part = getattr(err, "partial_run", None)
@@ -232,7 +232,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
     except OSError as exc:
         raise ConfigurationError(f"{path}: cannot be written ({exc.strerror})") from None
     with fh:
-        bar = _Bar(len(points), 0, progress)
+        bar = ProgressBar(len(points), 0, progress)
 
         def record(row):
             try:  # as each point ends (a sweep interrupted keeps what it flew)

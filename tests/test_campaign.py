@@ -17,6 +17,11 @@ import numpy as np
 import pytest
 
 from entry_cosim import campaign as mc
+from entry_cosim import campaign_config
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.campaign_resume import resume_plan
+from entry_cosim.campaign_stats import summarize_runs
+from entry_cosim.dispersions import Dispersion, TABLE_2, load_dispersions
 from entry_cosim import campaign_store as store
 from entry_cosim import experiment as ex
 from entry_cosim.cli import EXIT_USAGE, run_cli
@@ -27,8 +32,8 @@ from . import paper_reference as pr
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def small_config(fmu_dir, runs=6, seed=7, dispersions=mc.TABLE_2, comm_step=0.5):
-    return mc.CampaignConfig(runs=runs, seed=seed, dispersions=dispersions,
+def small_config(fmu_dir, runs=6, seed=7, dispersions=TABLE_2, comm_step=0.5):
+    return CampaignConfig(runs=runs, seed=seed, dispersions=dispersions,
                              base=ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=comm_step))
 
 
@@ -40,12 +45,12 @@ def read_rows(path):
 # -- draws ------------------------------------------------------------------------------------
 
 def test_draws_depend_only_on_seed_and_run_index():
-    a = mc.CampaignConfig(runs=50, seed=3)
+    a = CampaignConfig(runs=50, seed=3)
     forward = [a.draw(i) for i in range(50)]
     backward = [a.draw(i) for i in reversed(range(50))][::-1]
     assert forward == backward
-    assert mc.CampaignConfig(runs=10, seed=3).draw(4) == forward[4]  # not on the run count
-    assert mc.CampaignConfig(seed=4).draw(4) != forward[4]
+    assert CampaignConfig(runs=10, seed=3).draw(4) == forward[4]  # not on the run count
+    assert CampaignConfig(seed=4).draw(4) != forward[4]
     assert len({tuple(d.values()) for d in forward}) == 50
 
 
@@ -58,16 +63,16 @@ PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps"
 
 
 def test_table_2_is_the_papers():
-    assert {d.variable: (d.distribution, d.low, d.high) for d in mc.TABLE_2} == {
+    assert {d.variable: (d.distribution, d.low, d.high) for d in TABLE_2} == {
         k: ("uniform", 1.0 + lo, 1.0 + hi) for k, (lo, hi) in PAPER_TABLE_2.items()}
-    assert mc.CampaignConfig().dispersions == mc.TABLE_2  # the default campaign
-    assert mc.PAPER_MC_GAINS == PAPER_MC_GAINS
-    assert mc.CampaignConfig().experiment().controller_parameters == PAPER_MC_GAINS
+    assert CampaignConfig().dispersions == TABLE_2  # the default campaign
+    assert campaign_config.PAPER_MC_GAINS == PAPER_MC_GAINS
+    assert CampaignConfig().experiment().controller_parameters == PAPER_MC_GAINS
 
 
 def test_table_2_draws_stay_in_range_and_fill_it():
     """The draws against the paper's bounds (not the project's table)."""
-    cfg = mc.CampaignConfig(seed=1)
+    cfg = CampaignConfig(seed=1)
     names = list(cfg.draw(0))
     assert names == list(PAPER_TABLE_2)
     draws = np.array([list(cfg.draw(i).values()) for i in range(2000)])
@@ -88,9 +93,9 @@ def test_dispersion_file_with_bounded_normal(tmp_path):
     f.write_text('[[dispersion]]\nvariable = "plant.density_factor"\ndistribution = "normal"\n'
                  'mean = 1.0\nstd = 0.2\nlow = 0.9\nhigh = 1.1\n\n'
                  '[[dispersion]]\nvariable = "controller.eps"\nlow = 0.3\nhigh = 0.6\n')
-    disp = mc.load_dispersions(f)
+    disp = load_dispersions(f)
     assert [d.variable for d in disp] == ["plant.density_factor", "controller.eps"]
-    cfg = mc.CampaignConfig(seed=2, dispersions=disp)
+    cfg = CampaignConfig(seed=2, dispersions=disp)
     x = np.array([cfg.draw(i)["plant.density_factor"] for i in range(2000)])
     assert x.min() >= 0.9 and x.max() <= 1.1
     assert x.std() > 0.05  # truncated, not collapsed to the mean
@@ -111,7 +116,7 @@ def test_bad_dispersion_files_are_named(tmp_path, text, needle):
     f = tmp_path / "bad.toml"
     f.write_text(text)
     with pytest.raises(ConfigurationError, match="bad.toml") as info:
-        mc.load_dispersions(f)
+        load_dispersions(f)
     assert needle in str(info.value)
 
 
@@ -131,7 +136,7 @@ def test_summary_is_table_3_of_the_rows():
             for i, x in enumerate([3.0, -1.5, 0.25, 8.0])]
     rows.append({"run": 4, "status": "failed", "termination": "", "downrange_error_km": "",
                  "altitude_error_km": ""})
-    s = mc.summarize_runs(rows, mc.CampaignConfig(runs=5))
+    s = summarize_runs(rows, CampaignConfig(runs=5))
     d = s["table_3"]["downrange_error_km"]
     x = np.array([3.0, -1.5, 0.25, 8.0])
     assert (d["minimum"], d["maximum"], d["smallest_absolute"]) == (-1.5, 8.0, 0.25)
@@ -198,7 +203,7 @@ def test_failed_run_is_recorded_and_the_rest_are_right(fmu_dir, tmp_path, serial
     """A dispersion that sometimes gives an invalid (negative) mass factor: those runs are
     recorded as failed with the reason, the campaign finishes, the others are unaffected."""
     rows_ref, _ = serial_reference
-    disp = (mc.Dispersion("plant.mass_factor", "uniform", -1.0, 1.05),) + mc.TABLE_2[1:]
+    disp = (Dispersion("plant.mass_factor", "uniform", -1.0, 1.05),) + TABLE_2[1:]
     cfg = small_config(fmu_dir, runs=8, dispersions=disp)
     res = mc.run_campaign(cfg, tmp_path / "f", workers=0, progress=False, plots=False)
     rows = {r["run"]: r for r in read_rows(tmp_path / "f" / "runs.csv")}
@@ -279,12 +284,12 @@ def test_existing_campaign_is_not_overwritten_without_resume(tmp_path, fmu_dir):
 
 
 def test_torn_last_line_is_dropped_on_resume(tmp_path):
-    cfg = mc.CampaignConfig(runs=3)
+    cfg = CampaignConfig(runs=3)
     cols = cfg.columns()
     path = tmp_path / "runs.csv"
     good = store.format_row(_row(cols, 0), cols, "k")
     path.write_bytes((store.header(cols) + good + "1,0.9,1.0").encode())
-    disk = mc._read_rows(path, cols, "k")
+    disk = store.read_rows(path, cols, "k")
     assert [r["run"] for r in disk.rows] == ["0"] and disk.damaged == 1 and disk.rewrite
     assert replace(cfg, runs=4).columns() == cols
 
@@ -304,31 +309,31 @@ def _write(path, cols, rows, tail="", key="k"):
 
 
 def test_resume_plan_keeps_each_run_once_and_flies_the_missing():
-    cols = mc.CampaignConfig(runs=6).columns()
+    cols = CampaignConfig(runs=6).columns()
     rows = [_row(cols, 0), _row(cols, 2, "failed"), _row(cols, 3), _row(cols, 3, value="2"),
             _row(cols, 2), _row(cols, 5, "failed"), _row(cols, 5, "failed", value="3")]
-    kept, todo = mc.resume_plan(rows, 6)
+    kept, todo = resume_plan(rows, 6)
     # run 3 twice: the first; run 2 failed then ok: the ok one; run 5 failed twice: the first
     assert [(r["run"], r["status"], r[cols[1]]) for r in kept] == [
         ("0", "ok", "1"), ("3", "ok", "1"), ("2", "ok", "1"), ("5", "failed", "1")]
     assert todo == [1, 4]
-    kept, todo = mc.resume_plan(rows, 6, retry_failed=True)
+    kept, todo = resume_plan(rows, 6, retry_failed=True)
     assert [r["run"] for r in kept] == ["0", "3", "2"] and todo == [1, 4, 5]
-    assert mc.resume_plan([], 3) == ([], [0, 1, 2])
-    assert mc.resume_plan([_row(cols, i) for i in range(3)], 3)[1] == []
+    assert resume_plan([], 3) == ([], [0, 1, 2])
+    assert resume_plan([_row(cols, i) for i in range(3)], 3)[1] == []
 
 
 def test_rows_on_disk_drop_a_torn_line_and_incomplete_rows(tmp_path):
-    cols = mc.CampaignConfig(runs=4).columns()
+    cols = CampaignConfig(runs=4).columns()
     path = tmp_path / "runs.csv"
     good = [_row(cols, 0), _row(cols, 1, "failed"), _row(cols, 0)]
     other = store.format_row(_row(cols, 2), cols, "other")  # another campaign's row
     _write(path, cols, good, tail=other + "3,0.97,1.0")
-    disk = mc._read_rows(path, cols, "k")
+    disk = store.read_rows(path, cols, "k")
     assert [(r["run"], r["status"]) for r in disk.rows] == [("0", "ok"), ("1", "failed"),
                                                            ("0", "ok")]
     assert disk.damaged == 2  # the other campaign's row and the torn tail
-    kept, todo = mc.resume_plan(disk.rows, 4, retry_failed=True)
+    kept, todo = resume_plan(disk.rows, 4, retry_failed=True)
     assert [r["run"] for r in kept] == ["0"] and todo == [1, 2, 3]
 
 
@@ -348,7 +353,7 @@ def test_resume_of_a_complete_campaign_with_duplicates_flies_nothing(fmu_dir, tm
 
 @pytest.mark.fmu
 def test_run_without_termination_before_stop_time_is_failed(fmu_dir, tmp_path):
-    cfg = mc.CampaignConfig(runs=2, seed=1, base=ex.EntryExperiment(
+    cfg = CampaignConfig(runs=2, seed=1, base=ex.EntryExperiment(
         fmu_dir=fmu_dir, comm_step=1.0, stop_time=20.0))
     res = mc.run_campaign(cfg, tmp_path, workers=0, progress=False, plots=False)
     rows = read_rows(tmp_path / "runs.csv")

@@ -25,6 +25,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import campaign_store as store
 from entry_cosim import experiment as ex
 from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
@@ -40,7 +41,7 @@ def native_dir(fmu_dir, native_plant_fmu, native_guidance_fmu):
 
 
 def config(fmu_dir, runs=RUNS, seed=SEED, **base):
-    return mc.CampaignConfig(runs=runs, seed=seed, floor=False, base=ex.EntryExperiment(
+    return CampaignConfig(runs=runs, seed=seed, floor=False, base=ex.EntryExperiment(
         fmu_dir=fmu_dir, fmus="native", comm_step=0.5, **base))
 
 
@@ -292,6 +293,7 @@ def test_some_failed_runs_are_counted_in_the_last_line(native_dir, tmp_path, cap
 FSIZE_SCRIPT = """
 import resource, sys
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.cli import main
 fly, path = mc.fly, sys.argv[1]
 def fly_then_fill_the_disk(config, i, *rest):
@@ -370,5 +372,5 @@ def test_rows_prove_their_campaign():
     key = store.campaign_key({"runs": 5, "seed": 1})
     assert key == store.campaign_key({"runs": 9, "seed": 1}) != store.campaign_key(
         {"runs": 5, "seed": 2})
-    assert replace(mc.CampaignConfig(runs=3), runs=4).columns() == mc.CampaignConfig(
+    assert replace(CampaignConfig(runs=3), runs=4).columns() == CampaignConfig(
         runs=3).columns()

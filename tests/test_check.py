@@ -167,12 +167,13 @@ def test_cli_runs_c_plant_through_mapping_and_ssp(tmp_path, native_plant_fmu, fm
 
 def test_campaigns_and_sweeps_refuse_a_wrong_fmu_before_flying(tmp_path, plant_fmu, fmu_dir):
     from entry_cosim import campaign as mc
+    from entry_cosim.campaign_config import CampaignConfig
     from entry_cosim import sweep as sw
 
     bad = _broken_plant(plant_fmu, tmp_path / "Broken.fmu")
     base = ex.EntryExperiment(plant_fmu=bad, fmu_dir=fmu_dir)
     with pytest.raises(ConfigurationError, match="does not meet the interface contract"):
-        mc.run_campaign(mc.CampaignConfig(runs=2, base=base), tmp_path / "mc", workers=0,
+        mc.run_campaign(CampaignConfig(runs=2, base=base), tmp_path / "mc", workers=0,
                         progress=False)
     with pytest.raises(ConfigurationError, match="does not meet the interface contract"):
         sw.run_sweep(base, [sw.parse_axis("controller_period", "0.1,0.2")], tmp_path / "sw",

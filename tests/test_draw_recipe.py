@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.dispersions import TABLE_2, load_dispersions
 
 
 def recipe(seed, i, dispersions):
@@ -33,11 +34,11 @@ def recipe(seed, i, dispersions):
 
 @pytest.mark.parametrize("seed", [0, 1, 12345])
 def test_table_2_draws_follow_the_documented_recipe(seed):
-    config = mc.CampaignConfig(runs=50, seed=seed)
+    config = CampaignConfig(runs=50, seed=seed)
     for i in (0, 1, 2, 7, 49, 999):
         got = config.draw(i)
-        assert list(got) == [d.variable for d in mc.TABLE_2]
-        assert got == recipe(seed, i, mc.TABLE_2), i
+        assert list(got) == [d.variable for d in TABLE_2]
+        assert got == recipe(seed, i, TABLE_2), i
 
 
 def test_table_2_bounds_and_first_draw_by_hand():
@@ -47,7 +48,7 @@ def test_table_2_bounds_and_first_draw_by_hand():
     u = [g.random() for _ in range(4)]
     want = [0.95 + (1.05 - 0.95) * u[0], 0.8 + (1.2 - 0.8) * u[1], 0.7 + (1.3 - 0.7) * u[2],
             0.7 + (1.3 - 0.7) * u[3]]
-    assert list(mc.CampaignConfig().draw(0).values()) == want
+    assert list(CampaignConfig().draw(0).values()) == want
 
 
 def test_normal_and_truncated_draws_and_the_order_listed(tmp_path):
@@ -81,10 +82,10 @@ distribution = "uniform"
 low = 0.9
 high = 1.1
 """)
-    ds = mc.load_dispersions(path)
+    ds = load_dispersions(path)
     assert [d.variable for d in ds] == ["plant.density_factor", "plant.cd_factor",
                                         "plant.cl_factor", "plant.mass_factor"]
-    config = mc.CampaignConfig(runs=40, seed=3, dispersions=ds)
+    config = CampaignConfig(runs=40, seed=3, dispersions=ds)
     rejected = 0
     for i in range(40):
         got = config.draw(i)

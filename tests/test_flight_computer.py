@@ -153,12 +153,13 @@ def test_campaign_flies_with_latency_and_jitter(fmu_dir, tmp_path):
     """mc takes the timing options as run does: every draw flown with the delayed command
     (and jittered samples) ends where a single run of the same draw ends."""
     from entry_cosim import campaign as mc
+    from entry_cosim.campaign_config import CampaignConfig
 
     base = ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5, controller_period=1.0,
                               latency=0.5, jitter=0.2, jitter_seed=3)
-    cfg = mc.CampaignConfig(runs=2, seed=5, base=base, floor=False)
+    cfg = CampaignConfig(runs=2, seed=5, base=base, floor=False)
     res = mc.run_campaign(cfg, tmp_path / "mc", workers=0, progress=False, plots=False)
-    plain = mc.run_campaign(mc.CampaignConfig(runs=2, seed=5, floor=False, base=ex.EntryExperiment(
+    plain = mc.run_campaign(CampaignConfig(runs=2, seed=5, floor=False, base=ex.EntryExperiment(
         fmu_dir=fmu_dir, comm_step=0.5, controller_period=1.0)), tmp_path / "plain", workers=0,
         progress=False, plots=False)
     for row, other in zip(sorted(res.rows, key=lambda r: int(r["run"])),

@@ -12,25 +12,23 @@ from pathlib import Path
 import pytest
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.dispersions import Dispersion, TABLE_2
 from entry_cosim import experiment as ex
 from entry_cosim.floor import FLOOR_COLUMNS
 from entry_cosim.mapping import load_mapping, parse_mapping
+from entry_cosim.worker_cache import close_all
 
 pytestmark = pytest.mark.fmu
 
 ROOT = Path(__file__).resolve().parent.parent
 PLANT_MAP = ROOT / "examples" / "SupplierPlant.mapping.toml"
-TRIGGER = mc.Dispersion("plant.trigger_velocity", "uniform", 470.0, 540.0)
+TRIGGER = Dispersion("plant.trigger_velocity", "uniform", 470.0, 540.0)
 
 
 def fresh() -> None:
     """Close and forget everything this process holds open for campaign runs."""
-    for master in mc._MASTERS.values():
-        ex.close_master(master)
-    mc._MASTERS.clear()
-    for flyer in mc._FLOORS.values():
-        flyer.close()
-    mc._FLOORS.clear()
+    close_all()
 
 
 def floor_of(row: dict) -> dict:
@@ -51,10 +49,10 @@ def test_each_draw_gets_its_own_floor_through_a_boolean_stop(supplier, fmu_dir):
     plant's floor of the same draw (an Integer termination code, nothing read from the
     experiment: measured 1e-9 km), flown after the other draws or alone."""
     base = dict(fmu_dir=fmu_dir, fmus="native", comm_step=1.0)
-    disp = mc.TABLE_2 + (TRIGGER,)
-    theirs = mc.CampaignConfig(runs=4, seed=2, dispersions=disp, base=ex.EntryExperiment(
+    disp = TABLE_2 + (TRIGGER,)
+    theirs = CampaignConfig(runs=4, seed=2, dispersions=disp, base=ex.EntryExperiment(
         **base, plant_fmu=supplier[0], plant_mapping=PLANT_MAP))
-    ours = mc.CampaignConfig(runs=4, seed=2, dispersions=disp, base=ex.EntryExperiment(**base))
+    ours = CampaignConfig(runs=4, seed=2, dispersions=disp, base=ex.EntryExperiment(**base))
     triggers = [theirs.draw(i)["plant.trigger_velocity"] for i in range(4)]
     assert max(triggers[1:]) > triggers[0]  # a later draw ends at a higher velocity
     fresh()
@@ -90,7 +88,7 @@ def test_a_campaign_after_another_gets_its_own_floor(supplier, fmu_dir, differs)
     else:  # B stops before full lift up reaches the trigger
         a = {}
         b = dict(stop_time=300.0)
-    config_a, config_b = (mc.CampaignConfig(runs=2, seed=7, base=ex.EntryExperiment(**base, **x))
+    config_a, config_b = (CampaignConfig(runs=2, seed=7, base=ex.EntryExperiment(**base, **x))
                           for x in (a, b))
     fresh()
     alone = [floor_of(mc.fly(config_b, i)) for i in range(2)]

@@ -14,7 +14,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from entry_cosim import experiment as ex
-from entry_cosim.campaign import PAPER_MC_GAINS, CampaignConfig, run_campaign
+from entry_cosim.campaign import run_campaign
+from entry_cosim.campaign_config import PAPER_MC_GAINS, CampaignConfig
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.floor import (FLOOR_COLUMNS, FULL_DOWN, FULL_UP, FloorFlyer, downrange_floor,
                                floor_row)

@@ -19,6 +19,8 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.dispersions import Dispersion
 from entry_cosim import experiment as ex
 from entry_cosim import sweep as sw
 from entry_cosim.check import check_fmu, errors, resolve
@@ -226,8 +228,8 @@ def test_stop_when_follows_the_parameter_set_for_the_run(supplier3, fmu_dir, tmp
             "trigger_velocity": row["plant.trigger_velocity"]})).summary
         assert row["final_time_s"] == one["final_time_s"]
     assert len({row["final_time_s"] for row in res.rows}) == 2
-    cfg = mc.CampaignConfig(runs=2, seed=5, floor=False, dispersions=(
-        mc.Dispersion("plant.trigger_velocity", "uniform", 460.0, 500.0),),
+    cfg = CampaignConfig(runs=2, seed=5, floor=False, dispersions=(
+        Dispersion("plant.trigger_velocity", "uniform", 460.0, 500.0),),
         base=ex.EntryExperiment(**base, comm_step=1.0))
     out = mc.run_campaign(cfg, tmp_path / "mc", workers=0, progress=False, plots=False)
     with open(tmp_path / "mc" / "runs.csv") as fh:

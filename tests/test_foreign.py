@@ -15,6 +15,8 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.dispersions import Dispersion
 from entry_cosim import experiment as ex
 from entry_cosim import sweep as sw
 from entry_cosim.check import check_fmu, errors
@@ -252,8 +254,8 @@ def test_campaign_of_the_supplier_plant_disperses_by_contract_names(supplier, fm
     """mc with the supplier plant: Table 2's plant.density_factor etc. reach k_rho, k_cd,
     k_cl, k_m through the mapping: every run agrees with our plant's within 1 m."""
     base = dict(fmu_dir=fmu_dir, comm_step=1.0)
-    ours = mc.CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(**base))
-    theirs = mc.CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
+    ours = CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(**base))
+    theirs = CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
         **base, plant_fmu=supplier[0], plant_mapping=PLANT_MAP))
     a = mc.run_campaign(ours, tmp_path / "a", workers=0, progress=False, plots=False)
     b = mc.run_campaign(theirs, tmp_path / "b", workers=0, progress=False, plots=False)
@@ -277,7 +279,7 @@ def test_campaign_of_the_supplier_plant_disperses_by_contract_names(supplier, fm
 def test_campaign_of_both_supplier_fmus_on_dask(supplier, fmu_dir, tmp_path):
     """Both swapped, on two Dask workers: the mappings travel with the experiment; the rows
     equal the serial ones."""
-    cfg = mc.CampaignConfig(runs=4, seed=1, base=ex.EntryExperiment(
+    cfg = CampaignConfig(runs=4, seed=1, base=ex.EntryExperiment(
         fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
         controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP))
     s = mc.run_campaign(cfg, tmp_path / "s", workers=0, progress=False, plots=False)
@@ -402,10 +404,10 @@ def test_unknown_parameter_of_a_swapped_fmu_is_refused_before_flying(supplier, f
                                                                      tmp_path):
     base = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
                               controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP)
-    bad = (mc.Dispersion("plant.density_factr", "uniform", 0.9, 1.1),)
+    bad = (Dispersion("plant.density_factr", "uniform", 0.9, 1.1),)
     with pytest.raises(ConfigurationError, match="plant.density_factr: not a Real parameter "
                        "of the plant FMU SupplierPlant.fmu"):
-        mc.run_campaign(mc.CampaignConfig(runs=2, dispersions=bad, base=base), tmp_path / "mc",
+        mc.run_campaign(CampaignConfig(runs=2, dispersions=bad, base=base), tmp_path / "mc",
                         workers=0, progress=False)
     with pytest.raises(ConfigurationError, match="controller.k_altt: not a parameter"):
         sw.run_sweep(base, [sw.parse_axis("controller.k_altt", "0,1")], tmp_path / "sw",

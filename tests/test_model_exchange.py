@@ -17,6 +17,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import experiment as ex
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
@@ -138,10 +139,10 @@ def test_campaign_with_floor_flights_resets_and_agrees_with_the_cs_plant(me_plan
     (measured: about 2 um in the runs' downrange at h = 1 s, 0.3 mm in the full-lift-up
     downrange, which SupplierPlant's RK4 integrates at its own 0.1 s)."""
     base = dict(fmu_dir=fmu_dir, comm_step=1.0)
-    a = mc.run_campaign(mc.CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
+    a = mc.run_campaign(CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
         **base, plant_fmu=supplier[0], plant_mapping=CS_MAP)), tmp_path / "cs", workers=0,
         progress=False, plots=False)
-    b = mc.run_campaign(mc.CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
+    b = mc.run_campaign(CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
         **base, plant_fmu=me_plant, plant_mapping=ME_MAP)), tmp_path / "me", workers=0,
         progress=False, plots=False)
     rows_a = sorted(a.rows, key=lambda r: r["run"])

@@ -12,8 +12,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 
 import pytest
-from entry_cosim import campaign as mc
 from entry_cosim import experiment as ex
+from entry_cosim import worker_cache
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.component import FmuComponent
 from entry_cosim.component_me import FmuMEComponent
@@ -137,7 +137,7 @@ def test_mc_keeps_the_interface_per_master_and_floor(native_pairs, tmp_path):
         assert a["full_up_error_km"] != b["full_up_error_km"]  # the floor flyer's ME
         for col in ("full_up_error_km", "floor_km"):
             assert abs(float(a[col]) - float(b[col])) < 1e-6, col
-    assert mc._MASTERS and len({k[-1] for k in mc._MASTERS}) >= 2
+    assert worker_cache._MASTERS and len({k[-1] for k in worker_cache._MASTERS}) >= 2
 
 
 def test_ssp_export_records_the_choice_and_flies_it(native_pairs, tmp_path, capsys):

@@ -12,6 +12,8 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.dispersions import TABLE_2
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, run_cli
 from entry_cosim.component import FmuComponent
@@ -140,7 +142,7 @@ def test_cli_runs_checks_and_exports_the_native_and_fmi3_fmus(tmp_path, fmu_dir,
 
 def test_campaign_and_sweep_take_fmi3_fmus(tmp_path, fmu_dir, native_fmi3, plant_fmu):
     base = EntryExperiment(plant_fmu=plant_fmu, controller_fmu=native_fmi3["controller"])
-    res = mc.run_campaign(mc.CampaignConfig(runs=3, seed=0, dispersions=mc.TABLE_2, base=base),
+    res = mc.run_campaign(CampaignConfig(runs=3, seed=0, dispersions=TABLE_2, base=base),
                           tmp_path / "mc", workers=0, progress=False, plots=False)
     assert [r["status"] for r in res.rows] == ["ok"] * 3
     sw = run_sweep(base, [parse_axis("controller.observer_discretization", "exact,rk4")],
@@ -156,7 +158,7 @@ def test_campaign_of_the_native_pair_gives_the_python_pairs_rows(tmp_path, fmu_d
     1e-9 (km, s, m/s; measured: 2.8e-12 s, 2.0e-12 km), the same terminations and statuses."""
     rows = {}
     for fmus in ("python", "native"):
-        cfg = mc.CampaignConfig(runs=50, seed=0, dispersions=mc.TABLE_2,
+        cfg = CampaignConfig(runs=50, seed=0, dispersions=TABLE_2,
                                 base=EntryExperiment(fmu_dir=fmu_dir, fmus=fmus))
         mc.run_campaign(cfg, tmp_path / fmus, workers=0, progress=False, plots=False)
         with open(tmp_path / fmus / "runs.csv") as fh:
@@ -188,7 +190,7 @@ def test_native_campaign_in_batches_equals_serial_and_a_killer_run_takes_no_othe
     the serial rows; a run that kills its worker (in a batch of others) is recorded failed
     and every other run of its batch is flown again, run by run, and is right."""
     def config():
-        return mc.CampaignConfig(runs=12, seed=0, dispersions=mc.TABLE_2,
+        return CampaignConfig(runs=12, seed=0, dispersions=TABLE_2,
                                  base=EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
 
     mc.run_campaign(config(), tmp_path / "serial", workers=0, progress=False, plots=False)

@@ -8,6 +8,7 @@ import csv
 import pytest
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import experiment as ex
 from entry_cosim import sweep as sw
 from entry_cosim.ssp import write_ssp
@@ -31,8 +32,8 @@ def rows_of(path):
 
 def test_campaign_of_an_ssp_equals_the_campaign_of_its_fmus(fmu_dir, loop_ssp, tmp_path):
     base = ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0)
-    a = mc.CampaignConfig(runs=3, seed=5, base=base)
-    b = mc.CampaignConfig(runs=3, seed=5, base=ex.EntryExperiment(ssp=loop_ssp, comm_step=1.0))
+    a = CampaignConfig(runs=3, seed=5, base=base)
+    b = CampaignConfig(runs=3, seed=5, base=ex.EntryExperiment(ssp=loop_ssp, comm_step=1.0))
     mc.run_campaign(a, tmp_path / "a", workers=0, progress=False, plots=False)
     res = mc.run_campaign(b, tmp_path / "b", workers=0, progress=False, plots=False)
     assert rows_of(tmp_path / "a" / "runs.csv") == rows_of(tmp_path / "b" / "runs.csv")
@@ -42,7 +43,7 @@ def test_campaign_of_an_ssp_equals_the_campaign_of_its_fmus(fmu_dir, loop_ssp, t
 
 @pytest.mark.slow
 def test_ssp_campaign_on_dask_equals_serial(loop_ssp, tmp_path):
-    cfg = mc.CampaignConfig(runs=4, seed=5, base=ex.EntryExperiment(ssp=loop_ssp, comm_step=1.0))
+    cfg = CampaignConfig(runs=4, seed=5, base=ex.EntryExperiment(ssp=loop_ssp, comm_step=1.0))
     mc.run_campaign(cfg, tmp_path / "s", workers=0, progress=False, plots=False)
     mc.run_campaign(cfg, tmp_path / "d", workers=2, progress=False, plots=False)
     assert rows_of(tmp_path / "s" / "runs.csv") == rows_of(tmp_path / "d" / "runs.csv")
@@ -70,9 +71,9 @@ def test_campaign_of_the_c_plant_through_its_mapping(fmu_dir, native_plant_fmu, 
 
     system = entry_loop_system(native_plant_fmu, fmu_dir / "DragGuidance.fmu", native_mapping())
     c_ssp = write_ssp(system, tmp_path / "cplant.ssp")
-    py = mc.CampaignConfig(runs=2, seed=9, base=ex.EntryExperiment(fmu_dir=fmu_dir,
+    py = CampaignConfig(runs=2, seed=9, base=ex.EntryExperiment(fmu_dir=fmu_dir,
                                                                     comm_step=1.0))
-    c = mc.CampaignConfig(runs=2, seed=9, base=ex.EntryExperiment(ssp=c_ssp, comm_step=1.0))
+    c = CampaignConfig(runs=2, seed=9, base=ex.EntryExperiment(ssp=c_ssp, comm_step=1.0))
     mc.run_campaign(py, tmp_path / "py", workers=0, progress=False, plots=False)
     mc.run_campaign(c, tmp_path / "c", workers=0, progress=False, plots=False)
     a, b = rows_of(tmp_path / "py" / "runs.csv"), rows_of(tmp_path / "c" / "runs.csv")

@@ -8,7 +8,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.campaign_stats import floor_summary, mode_label, summarize_runs
 from entry_cosim.floor import floor_statistics
 
 # run: downrange error, altitude error, floor, altitude floor (km); status; termination
@@ -35,7 +36,7 @@ def _std(x):
 
 
 def test_counts_by_status_and_termination():
-    s = mc.summarize_runs(_rows(), mc.CampaignConfig(runs=9, floor=False))
+    s = summarize_runs(_rows(), CampaignConfig(runs=9, floor=False))
     assert (s["runs"], s["runs_requested"], s["ok"], s["failed"]) == (7, 9, 6, 1)
     assert s["terminations"] == {"ground-impact": 1, "none": 1, "stop-time": 1,
                                  "velocity-trigger": 4}
@@ -47,7 +48,7 @@ def test_counts_by_status_and_termination():
 def test_table_3_of_both_errors_over_the_runs_that_reached_the_trigger():
     """Runs 0-3 only (ok and velocity-trigger): downrange 1, -3, 2, 6; altitude 0.5, -1,
     1.5, 0. By hand: means 1.5 and 0.25, std (ddof 1) sqrt(13.667..) and sqrt(1.0833..)."""
-    s = mc.summarize_runs(_rows(), mc.CampaignConfig(runs=7, floor=False))
+    s = summarize_runs(_rows(), CampaignConfig(runs=7, floor=False))
     d, a = s["table_3"]["downrange_error_km"], s["table_3"]["altitude_error_km"]
     assert d == pytest.approx({"count": 4, "minimum": -3.0, "maximum": 6.0, "mean": 1.5,
                                "standard_deviation": math.sqrt(41.0 / 3.0),
@@ -55,9 +56,9 @@ def test_table_3_of_both_errors_over_the_runs_that_reached_the_trigger():
     assert a == pytest.approx({"count": 4, "minimum": -1.0, "maximum": 1.5, "mean": 0.25,
                                "standard_deviation": math.sqrt(3.25 / 3.0),
                                "smallest_absolute": 0.0}, rel=1e-15)
-    one = mc.summarize_runs(_rows()[:1], mc.CampaignConfig(runs=1, floor=False))
+    one = summarize_runs(_rows()[:1], CampaignConfig(runs=1, floor=False))
     assert one["table_3"]["downrange_error_km"]["standard_deviation"] == 0.0
-    none = mc.summarize_runs(_rows()[5:6], mc.CampaignConfig(runs=1, floor=False))
+    none = summarize_runs(_rows()[5:6], CampaignConfig(runs=1, floor=False))
     assert none["table_3"]["downrange_error_km"] == {"count": 0}
 
 
@@ -78,7 +79,7 @@ def test_floor_summary_the_mode_against_its_floor():
     """Over the trigger runs 0-3: errors 1, -3, 2, 6 and floors 0, -2, 0, 4; reachable
     (floor 0): runs 0 and 2, errors 1 and 2; with an altitude floor: runs 0, 1, 3, altitude
     minus floor 0.25, -0.5, -1."""
-    s = mc.summarize_runs(_rows(), mc.CampaignConfig(runs=7))
+    s = summarize_runs(_rows(), CampaignConfig(runs=7))
     f = s["floor"]
     err, fl = [1.0, -3.0, 2.0, 6.0], [0.0, -2.0, 0.0, 4.0]
     d_alt = [0.25, -0.5, -1.0]
@@ -99,7 +100,7 @@ def test_floor_summary_the_mode_against_its_floor():
     assert f == pytest.approx(want, rel=1e-14)
     assert s["mode"] == "time"
     # one reachable draw: no spread to give, its |error| still the maximum
-    f1 = mc.floor_summary(_rows()[:2])
+    f1 = floor_summary(_rows()[:2])
     assert f1["reachable_count"] == 1 and f1["reachable_downrange_std_km"] is None
     assert f1["reachable_downrange_max_abs_km"] == 1.0
 
@@ -109,4 +110,4 @@ def test_floor_summary_the_mode_against_its_floor():
                                            "energy + range update"),
                                           ({"range_update": False}, "time")])
 def test_mode_label(params, label):
-    assert mc.mode_label(params) == label
+    assert mode_label(params) == label

@@ -1,0 +1,94 @@
+"""A campaign's statistics for summary.json: the paper's Table 3 over the runs that
+reached the velocity trigger, the counts, and the floor statistics next to the mode's."""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+import numpy as np
+
+from .campaign_config import CampaignConfig
+from .floor import floor_statistics
+
+
+def _stats(values: Iterable[float]) -> dict:
+    x = np.array([float(v) for v in values], dtype=float)
+    if len(x) == 0:
+        return {"count": 0}
+    return {
+        "count": int(len(x)),
+        "minimum": float(x.min()),
+        "maximum": float(x.max()),
+        "mean": float(x.mean()),
+        "standard_deviation": float(x.std(ddof=1)) if len(x) > 1 else 0.0,
+        "smallest_absolute": float(np.abs(x).min()),
+    }
+
+
+def summarize_runs(rows: list[dict], config: CampaignConfig) -> dict:
+    """Table 3 (over the runs that reached the velocity trigger) and the counts."""
+    ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
+    by_reason: dict[str, int] = {}
+    for r in rows:
+        reason = r["termination"] or "none"
+        by_reason[reason] = by_reason.get(reason, 0) + 1
+    return {
+        "table_3": {
+            "downrange_error_km": _stats(r["downrange_error_km"] for r in ok),
+            "altitude_error_km": _stats(r["altitude_error_km"] for r in ok),
+        },
+        "paper_table_3": {
+            "downrange_error_km": {"minimum": 0.0028, "maximum": 24.3249, "mean": 2.3957,
+                                   "standard_deviation": 6.7809},
+            "altitude_error_km": {"minimum": -0.0013, "maximum": 3.9263, "mean": 0.6369,
+                                  "standard_deviation": 0.8584},
+        },
+        "runs": len(rows),
+        "runs_requested": config.runs,
+        "ok": sum(r["status"] == "ok" for r in rows),
+        "failed": sum(r["status"] == "failed" for r in rows),
+        "terminations": dict(sorted(by_reason.items())),
+        "statistics_over": "runs with status ok that ended at the velocity trigger",
+        **({"floor": floor_summary(ok),
+            "mode": mode_label(config.experiment().parameters()["controller"])}
+           if config.floor else {}),
+        "campaign": config.describe(),
+    }
+
+
+def mode_label(controller_parameters: dict) -> str:
+    """'time', 'energy', 'energy + range update', ... from the guidance parameters."""
+    label = str(controller_parameters.get("indexing", "time"))
+    return label + (" + range update" if controller_parameters.get("range_update") else "")
+
+
+def floor_summary(rows: list[dict]) -> dict:
+    """The campaign's floor statistics and how close this mode comes to them, over the same
+    draws: std of the error against std of the floor, and the std of the errors of the
+    draws that can reach the target (floor 0)."""
+    out = floor_statistics(rows)
+    both = [r for r in rows if r.get("floor_km", "") != ""]
+    if not both:
+        return out
+    err = np.array([float(r["downrange_error_km"]) for r in both])
+    fl = np.array([float(r["floor_km"]) for r in both])
+    reach = err[fl == 0.0]
+    with_alt = [r for r in both if r.get("altitude_floor_km", "") != ""]
+    alt = np.array([float(r["altitude_error_km"]) for r in with_alt])
+    alt_fl = np.array([float(r["altitude_floor_km"]) for r in with_alt])
+    out.update(
+        downrange_std_km=float(err.std(ddof=1)) if len(err) > 1 else 0.0,
+        downrange_std_over_floor_std=(float(err.std(ddof=1) / out["downrange_floor_std_km"])
+                                      if len(err) > 1 and out["downrange_floor_std_km"] > 0
+                                      else None),
+        reachable_count=int(len(reach)),
+        reachable_downrange_std_km=float(reach.std(ddof=1)) if len(reach) > 1 else None,
+        reachable_downrange_max_abs_km=float(np.abs(reach).max()) if len(reach) else None,
+        excess_over_floor_rms_km=float(np.sqrt(np.mean((err - fl) ** 2))),
+        altitude_minus_floor_std_km=float((alt - alt_fl).std(ddof=1)) if len(alt) > 1 else None,
+        altitude_minus_floor_mean_km=float((alt - alt_fl).mean()) if len(alt) else None,
+    )
+    return out
+
+
+__all__ = ["floor_summary", "mode_label", "summarize_runs"]
