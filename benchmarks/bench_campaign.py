@@ -28,6 +28,7 @@ from readme_block import update_readme  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim.loop import ensure_fmus  # noqa: E402
 
 MARK = "bench:campaign"
 
@@ -38,7 +39,7 @@ def main() -> int:
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--update-readme", action="store_true")
     args = ap.parse_args()
-    ex.ensure_fmus(args.fmu_dir)
+    ensure_fmus(args.fmu_dir)
     # the guided runs only (floor=False): the numbers stay comparable with earlier ones
     config = CampaignConfig(runs=args.runs, seed=0, floor=False,
                                base=ex.EntryExperiment(fmu_dir=args.fmu_dir))

@@ -27,6 +27,9 @@ sys.path.insert(0, str(ROOT))
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from readme_block import update_readme  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim import flight  # noqa: E402
+from entry_cosim.flight_summary import TARGET_DOWNRANGE  # noqa: E402
+from entry_cosim.loop import ensure_fmus  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:cosim-vs-ode"
@@ -39,9 +42,9 @@ def main() -> int:
     ap.add_argument("--update-readme", action="store_true")
     args = ap.parse_args()
 
-    ex.ensure_fmus(args.fmu_dir)
+    ensure_fmus(args.fmu_dir)
     exp = ex.EntryExperiment(fmu_dir=args.fmu_dir, comm_step=0.1)
-    master = ex.open_master(exp)
+    master = flight.open_master(exp)
     ref = ReferenceProfile.load()
     settings, params = exp.settings(), exp.parameters()
 
@@ -68,8 +71,8 @@ def main() -> int:
         "ratio_cosim_over_ode": med_c / med_o,
         "cosim_steps": res.steps,
         "ode_steps": len(sol.time) - 1,
-        "cosim_downrange_error_m": res.final("plant.downrange") - ex.TARGET_DOWNRANGE,
-        "ode_downrange_error_m": sol.downrange - ex.TARGET_DOWNRANGE,
+        "cosim_downrange_error_m": res.final("plant.downrange") - TARGET_DOWNRANGE,
+        "ode_downrange_error_m": sol.downrange - TARGET_DOWNRANGE,
         "repeats": args.repeats,
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                    f"Python {platform.python_version()}",

@@ -23,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from entry_cosim.experiment import ensure_fmus  # noqa: E402
+from entry_cosim.loop import ensure_fmus  # noqa: E402
 from entry_cosim.libcosim_run import run_libcosim  # noqa: E402
 from entry_cosim.mapping import load_mapping  # noqa: E402
 from entry_cosim.ssp import read_ssp, write_ssp  # noqa: E402

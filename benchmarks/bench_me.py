@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim import flight  # noqa: E402
 from entry_cosim.component import FmuComponent  # noqa: E402
 from entry_cosim.component_me import SolverOptions  # noqa: E402
 from entry_cosim.floor import ConstantSource  # noqa: E402
@@ -102,14 +103,14 @@ def main() -> None:
                                         plant_mapping=CS_MAP, plant_parameters=DISPERSED)
             me_exp = ex.EntryExperiment(fmu_dir=d, comm_step=h, plant_fmu=me_fmu,
                                         plant_mapping=ME_MAP, plant_parameters=DISPERSED)
-            cs_m, me_m = ex.open_master(cs_exp), ex.open_master(me_exp)
-            cs = ex.run(cs_exp, master=cs_m).summary
+            cs_m, me_m = flight.open_master(cs_exp), flight.open_master(me_exp)
+            cs = flight.run(cs_exp, master=cs_m).summary
             row["cs_error_m"] = cs["final_downrange_km"] * 1e3 - ref.downrange
             comp = me_m.by_name["plant"]
             for method in ("RK45", "DOP853"):
                 for rtol in (1e-6, 1e-8, 1e-10):
                     comp.solver = SolverOptions(rtol=rtol, method=method)
-                    me = ex.run(me_exp, master=me_m).summary
+                    me = flight.run(me_exp, master=me_m).summary
                     row[f"{method}_rtol_{rtol:g}"] = {
                         "error_m": me["final_downrange_km"] * 1e3 - ref.downrange,
                         "vs_cs_m": (me["final_downrange_km"] - cs["final_downrange_km"]) * 1e3,
@@ -119,16 +120,16 @@ def main() -> None:
             t_cs, t_me = [], []
             for _ in range(args.repeats):
                 t0 = time.perf_counter()
-                ex.run(cs_exp, master=cs_m)
+                flight.run(cs_exp, master=cs_m)
                 t_cs.append(time.perf_counter() - t0)
                 t0 = time.perf_counter()
-                ex.run(me_exp, master=me_m)
+                flight.run(me_exp, master=me_m)
                 t_me.append(time.perf_counter() - t0)
             row["cs_s_per_flight"] = statistics.median(t_cs)
             row["me_s_per_flight"] = statistics.median(t_me)
             row["me_over_cs"] = row["me_s_per_flight"] / row["cs_s_per_flight"]
-            ex.close_master(cs_m)
-            ex.close_master(me_m)
+            flight.close_master(cs_m)
+            flight.close_master(me_m)
             # 4. open loop: CVODE against the component's RK45
             ol = pr.open_loop(pr.Vehicle(), 0.9, h=h)
             c = FmuComponent("plant", me_fmu)

@@ -51,6 +51,8 @@ from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim.dispersions import TABLE_2  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim import flight  # noqa: E402
+from entry_cosim.loop import ensure_fmus  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from entry_cosim.fastloop import _Prepared  # noqa: E402
 from entry_cosim.fmu_src.native import compiler, fmi_headers  # noqa: E402
@@ -64,13 +66,13 @@ def flights(args, ssp):
     py_exp = ex.EntryExperiment(fmu_dir=args.fmu_dir)
     nat_exp = ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus="native")
     ssp_exp = ex.EntryExperiment(ssp=ssp, scheme="jacobi")
-    py, nat, slow, on_ssp = (ex.open_master(e) for e in (py_exp, nat_exp, nat_exp, ssp_exp))
+    py, nat, slow, on_ssp = (flight.open_master(e) for e in (py_exp, nat_exp, nat_exp, ssp_exp))
     slow.loop = "python"
     # each master with its system's stop signal and its FMUs' parameter names
-    py_settings, py_params = ex.run_settings(py_exp, py.system), ex.run_parameters(py_exp, py)
-    settings, params = ex.run_settings(nat_exp, nat.system), ex.run_parameters(nat_exp, nat)
-    ssp_settings = ex.run_settings(ssp_exp, on_ssp.system)
-    ssp_params = ex.run_parameters(ssp_exp, on_ssp)
+    py_settings, py_params = flight.run_settings(py_exp, py.system), flight.run_parameters(py_exp, py)
+    settings, params = flight.run_settings(nat_exp, nat.system), flight.run_parameters(nat_exp, nat)
+    ssp_settings = flight.run_settings(ssp_exp, on_ssp.system)
+    ssp_params = flight.run_parameters(ssp_exp, on_ssp)
     ref = ReferenceProfile.load()
     jobs = {"native": lambda: nat.run(settings, params),
             "native_python_loop": lambda: slow.run(settings, params),
@@ -93,7 +95,7 @@ def flights(args, ssp):
         res = nat.run(settings, params)
     prof.disable()
     for m in (py, nat, slow, on_ssp):
-        ex.close_master(m)
+        flight.close_master(m)
     return {k: statistics.median(v) for k, v in times.items()}, res, prof, ssp_steps
 
 
@@ -303,8 +305,8 @@ def main() -> int:
         print(table)
         return 0 if update_readme(MARK, table) else 1
 
-    ex.ensure_fmus(args.fmu_dir)
-    ex.ensure_fmus(args.fmu_dir, fmus="native")
+    ensure_fmus(args.fmu_dir)
+    ensure_fmus(args.fmu_dir, fmus="native")
     load0 = f"{os.getloadavg()[0]:.1f}"
     with tempfile.TemporaryDirectory() as tmp:
         ssp = Path(tmp) / "native.ssp"

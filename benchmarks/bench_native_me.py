@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim import flight  # noqa: E402
 from entry_cosim.fmu_src.native import GUIDANCE, PLANT, build_native  # noqa: E402
 
 from tests import paper_reference as pr  # noqa: E402
@@ -61,10 +62,10 @@ def main() -> None:
                                              fmus="native", comm_step=h,
                                              plant_parameters=DISPERSED,
                                              plant_interface=interface, me_method=method)
-                    m = ex.open_master(exp)
+                    m = flight.open_master(exp)
                     m.loop = loop
                     masters[label] = (exp, m)
-                    s = ex.run(exp, master=m).summary
+                    s = flight.run(exp, master=m).summary
                     row[f"{label}_downrange_error_m"] = (s["final_downrange_km"] * 1e3
                                                          - ref.downrange)
                     row[f"{label}_time_error_s"] = s["final_time_s"] - ref.time
@@ -73,7 +74,7 @@ def main() -> None:
                 for _ in range(args.repeats):
                     for label, (exp, m) in masters.items():
                         t0 = time.perf_counter()
-                        ex.run(exp, master=m)
+                        flight.run(exp, master=m)
                         times[label].append(time.perf_counter() - t0)
                 for label, ts in times.items():
                     row[f"{label}_s_per_flight"] = statistics.median(ts)
@@ -81,7 +82,7 @@ def main() -> None:
                 row["me_over_cs_python_loop"] = (row["me_s_per_flight"]
                                                  / row["cs_python_loop_s_per_flight"])
                 for _exp, m in masters.values():
-                    ex.close_master(m)
+                    flight.close_master(m)
                 out[f"FMI {version}, h={h:g}"] = row
                 print(version, h, json.dumps(row, indent=1), flush=True)
     (ROOT / "benchmarks" / "results_native_me.json").write_text(json.dumps(out, indent=2) + "\n")

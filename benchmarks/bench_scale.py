@@ -28,6 +28,7 @@ from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim.dispersions import TABLE_2  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim.loop import ensure_fmus  # noqa: E402
 
 MARK = "bench:scale"
 
@@ -58,7 +59,7 @@ def main() -> int:
     from distributed import Client, LocalCluster  # noqa: PLC0415
 
     fmu_dir = args.fmu_dir.resolve()
-    ex.ensure_fmus(fmu_dir, fmus="native")
+    ensure_fmus(fmu_dir, fmus="native")
     config = CampaignConfig(runs=args.runs, seed=0, dispersions=TABLE_2,
                                base=ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
     load0 = os.getloadavg()[0]

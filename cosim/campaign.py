@@ -34,6 +34,10 @@ from typing import Callable
 
 from . import campaign_store as store
 from . import experiment as ex
+from .experiment_check import check, check_dispersed_names, require_swapped_contracts
+from . import flight
+from .loop import ensure_fmus
+from .outputs import jsonable
 from .campaign_config import RESULT_COLUMNS, CampaignConfig, config_from_json, config_to_json
 from .campaign_resume import plan_resume
 from .campaign_stats import mode_label, summarize_runs
@@ -57,7 +61,7 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     row = {"run": i, **values}
     exp = exp_override or config.run_experiment(values)
     try:
-        result = ex.run(exp, master=master_for(exp))
+        result = flight.run(exp, master=master_for(exp))
         s = result.summary
         status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination "
                                                                   f"before {exp.stop_time:g} s")
@@ -146,9 +150,9 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     if problems:
         raise ConfigurationError("; ".join(problems))
     base = config.experiment()
-    ex.check(base)  # every fixed name and value, before anything runs
-    ex.check_dispersed_names(base, [d.variable for d in config.dispersions])
-    ex.require_swapped_contracts(base)
+    check(base)  # every fixed name and value, before anything runs
+    check_dispersed_names(base, [d.variable for d in config.dispersions])
+    require_swapped_contracts(base)
     if scheduler and client is None:
         check_scheduler(scheduler)
     out = prepare_out_folder(out_dir)
@@ -163,7 +167,7 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
 def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, on_row, client,
                 retry_failed, warn) -> CampaignResult:
     description = config.describe()
-    key = store.campaign_key(ex._jsonable(description))
+    key = store.campaign_key(jsonable(description))
     runs_csv = out / "runs.csv"
     columns = config.columns()
     warnings: list[str] = []
@@ -176,7 +180,7 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
             raise ConfigurationError(f"{runs_csv} exists: pass --resume to continue that "
                                      "campaign, or choose another --out")
         done, todo, lines = [], list(range(config.runs)), []
-    stored = {**ex._jsonable(description), "campaign_key": key}
+    stored = {**jsonable(description), "campaign_key": key}
     try:  # campaign.json first: rows on disk always have their campaign beside them
         store.atomic_write_text(out / "campaign.json", json.dumps(stored, indent=2) + "\n")
         if lines is not None:
@@ -184,7 +188,7 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
     except OSError as exc:
         raise ConfigurationError(f"--out {out}: cannot be written ({exc.strerror})") from None
     if base.own_fmu("plant") or base.own_fmu("controller"):
-        ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
+        ensure_fmus(base.fmu_dir, fmus=base.fmus)
 
     t_start = time.perf_counter()
     new_rows: list[dict] = []
@@ -234,7 +238,7 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
     files = [runs_csv, out / "campaign.json", out / "summary.json"]
     try:
         store.atomic_write_text(out / "summary.json",
-                                json.dumps(ex._jsonable(summary), indent=2) + "\n")
+                                json.dumps(jsonable(summary), indent=2) + "\n")
     except OSError as exc:
         raise CampaignWriteError(f"{out / 'summary.json'}: cannot be written ({exc.strerror}); "
                                  "every run is in runs.csv: --resume writes it") from None

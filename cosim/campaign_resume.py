@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from . import campaign_store as store
-from . import experiment as ex
+from .outputs import jsonable
 from .campaign_config import CampaignConfig
 from .errors import ConfigurationError
 
@@ -55,7 +55,7 @@ def _check_resume(out: Path, description: dict, before: dict | None) -> None:
     """Refuse to resume a folder that holds another campaign, or fewer runs than it has."""
     if before is None:
         return
-    now = json.loads(json.dumps(ex._jsonable(description)))
+    now = json.loads(json.dumps(jsonable(description)))
     skip = ("runs", "campaign_key")
     diff = sorted(k for k in (set(before) | set(now)) - set(skip)
                   if before.get(k) != now.get(k))

@@ -205,7 +205,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _experiment(args):
-    from .experiment import EntryExperiment, parse_assignments  # noqa: PLC0415
+    from .assignments import parse_assignments  # noqa: PLC0415
+    from .experiment import EntryExperiment  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     if "drag_rate_source" in params["controller"]:
@@ -295,7 +296,7 @@ def _print_summary(summary: dict) -> None:
 
 def cmd_build(args) -> int:
     from .campaign_store import prepare_out_folder  # noqa: PLC0415
-    from .experiment import ensure_fmus  # noqa: PLC0415
+    from .loop import ensure_fmus  # noqa: PLC0415
 
     prepare_out_folder(args.out)
     from .fmu_src.native import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
@@ -318,20 +319,22 @@ def cmd_build(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from . import experiment as ex  # noqa: PLC0415
+    from .experiment_check import check  # noqa: PLC0415
+    from . import flight  # noqa: PLC0415
+    from .outputs import write_outputs  # noqa: PLC0415
 
     if args.ssp is not None and Path(args.ssp).exists() and not (
             args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
         return interop_cli.cmd_run_generic_ssp(args, _print_summary)
     exp = _experiment(args)
-    ex.check(exp)  # before anything is built or loaded
+    check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
     from .campaign_store import missing_parents, prepare_out_folder  # noqa: PLC0415
 
     created = missing_parents(args.out)
     prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
     try:
-        run_ = ex.run(exp)
+        run_ = flight.run(exp)
         status = EXIT_OK
     except CosimulationError as err:
         run_ = getattr(err, "partial_run", None)
@@ -346,7 +349,7 @@ def cmd_run(args) -> int:
     for w in run_.warnings:
         print(f"warning: {w}", file=sys.stderr)
     try:
-        files = ex.write_outputs(run_, args.out)
+        files = write_outputs(run_, args.out)
     except OSError as exc:
         raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
                                  ) from None
@@ -425,7 +428,8 @@ def cmd_mc(args) -> int:
 
 def cmd_sweep(args) -> int:
     from . import sweep as sw  # noqa: PLC0415
-    from .experiment import COMPONENTS, EntryExperiment  # noqa: PLC0415
+    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .loop import COMPONENTS  # noqa: PLC0415
 
     axes = []
     for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency",

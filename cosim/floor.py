@@ -171,16 +171,17 @@ class SystemFloorFlyer(FloorFlyer):
         return self
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
-        from . import experiment as ex  # noqa: PLC0415
+        from . import flight  # noqa: PLC0415
+        from .flight_summary import derive, termination_label  # noqa: PLC0415
         from .description import translate_parameters  # noqa: PLC0415
 
         have = {"plant": set(self.plant.variables)}
         given = translate_parameters(self.system, {"plant": dict(plant_parameters)}, have)
         params = {"controller": {self._command: self._to_command(bank_angle)},
                   "plant": {**self.bindings, **given.get("plant", {})}}
-        result = ex.finish(self.master.run(self.settings, params), self.master)
-        ex.derive(result, self.exp, self.master)
-        label = ex.termination_label(result, self.exp, self.master,
+        result = flight.finish(self.master.run(self.settings, params), self.master)
+        derive(result, self.exp, self.master)
+        label = termination_label(result, self.exp, self.master,
                                      result.metadata.get("stop", {}))
         code = {"velocity-trigger": 1, "ground-impact": 2, "skip-out": 3}.get(label, 0)
         col = result.columns

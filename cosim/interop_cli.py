@@ -84,7 +84,7 @@ def add_parsers(sub) -> None:
 
 
 def _parameters(sets, drag_rate):
-    from .experiment import parse_assignments  # noqa: PLC0415
+    from .assignments import parse_assignments  # noqa: PLC0415
 
     params = parse_assignments(sets)
     if drag_rate != "observer":
@@ -93,7 +93,8 @@ def _parameters(sets, drag_rate):
 
 
 def cmd_export_ssp(args) -> int:
-    from .experiment import EntryExperiment, check  # noqa: PLC0415
+    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .experiment_check import check  # noqa: PLC0415
     from .loop import describe  # noqa: PLC0415
     from .ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
 
@@ -204,6 +205,9 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
     """`entry-cosim run --ssp FILE` of a system that is not an entry loop (no components
     named plant and controller): run it, record every output, a generic summary."""
     from . import experiment as ex  # noqa: PLC0415
+    from .assignments import parse_assignments  # noqa: PLC0415
+    from . import flight  # noqa: PLC0415
+    from .outputs import write_outputs  # noqa: PLC0415
     from .description import apply_aliases, run_system  # noqa: PLC0415
     from .ssp import read_ssp  # noqa: PLC0415
 
@@ -211,7 +215,7 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
     try:
         for w in system.warnings:
             print(f"warning: {w}", file=sys.stderr)
-        overrides = {c: v for c, v in ex.parse_assignments(args.set).items() if v}
+        overrides = {c: v for c, v in parse_assignments(args.set).items() if v}
         status = EXIT_OK
         try:
             result = run_system(system, comm_step=args.comm_step, scheme=args.scheme,
@@ -225,7 +229,7 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
                    "termination": result.ended_by, "final_time_s": float(result.time[-1]),
                    "communication_steps": result.steps, "ssp": str(args.ssp)}
         exp = ex.EntryExperiment(comm_step=args.comm_step, scheme=args.scheme)
-        files = ex.write_outputs(ex.EntryRun(exp, result, summary, _units(system)), args.out)
+        files = write_outputs(flight.EntryRun(exp, result, summary, _units(system)), args.out)
     finally:
         system.cleanup()
     print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'} ({args.ssp})")

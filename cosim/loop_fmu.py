@@ -48,7 +48,7 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
     from fmpy.model_description import (CoSimulation, DefaultExperiment,  # noqa: PLC0415
                                         ModelDescription, ModelVariable, Unknown)
 
-    from .experiment import ensure_fmus  # noqa: PLC0415
+    from .loop import ensure_fmus  # noqa: PLC0415
 
     if not (isinstance(comm_step, (int, float)) and math.isfinite(comm_step) and comm_step > 0):
         raise ConfigurationError(f"comm_step = {comm_step!r}: must be a number > 0")
@@ -173,7 +173,9 @@ def add_parser(sub) -> None:
 
 
 def cmd_export_fmu(args) -> int:
-    from .experiment import EntryExperiment, check, parse_assignments  # noqa: PLC0415
+    from .assignments import parse_assignments  # noqa: PLC0415
+    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .experiment_check import check  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     params["controller"].setdefault("drag_rate_source", args.drag_rate)

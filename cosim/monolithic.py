@@ -15,7 +15,6 @@ Both share only the physics (plant.dynamics) and the guidance law's formulas wit
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,6 +92,7 @@ def sampled_data_loop(
     times, states, banks = [], [], []
     k, ended_by, t = 0, "stop-time", 0.0
     x_seen = x[:6].copy()  # the plant state the command is computed from
+    delayed = None  # command_delay: the command computed at the step before
     while t < stop_time:
         t = k * comm_step
         if not measurement_delay:
@@ -102,7 +102,7 @@ def sampled_data_loop(
         x_seen = x[:6].copy()
         sigma = cmd.bank_angle
         if command_delay:
-            sigma, previous = (previous if k else sigma), sigma
+            sigma, delayed = (delayed if k else sigma), sigma
         times.append(t)
         states.append(x[:6].copy())
         banks.append(sigma)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .experiment import at_communication_time, reference
+from .flight_summary import at_communication_time, reference
 
 
 def _pyplot():

@@ -32,7 +32,11 @@ from pathlib import Path
 from .controller import GuidanceGains
 
 from . import experiment as ex
-from .experiment import coerce_value, parse_value
+from .experiment_check import check, check_dispersed_names, require_swapped_contracts
+from .flight import run
+from .loop import ensure_fmus
+from .outputs import jsonable
+from .assignments import coerce_value, parse_value
 from .campaign_store import CampaignWriteError, atomic_write_text, prepare_out_folder
 from .engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError
@@ -135,7 +139,7 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
     """Fly one point; never raises for a failing flight."""
     row = {"point": index, **point}
     try:
-        s = ex.run(exp, master=master_for(exp)).summary
+        s = run(exp, master=master_for(exp)).summary
         status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination")
     except CosimulationError as err:
         part = getattr(err, "partial_run", None)
@@ -205,21 +209,21 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
     problems = []
     for i, (p, e) in enumerate(zip(points, experiments)):
         try:
-            ex.check(e)
+            check(e)
         except ConfigurationError as err:
             problems.append(f"point {i} {p}: {err}")
     if problems:
         raise ConfigurationError("sweep: " + "; ".join(problems[:10])
                                  + (f"; and {len(problems) - 10} more" if len(problems) > 10
                                     else ""))
-    ex.require_swapped_contracts(base)
-    ex.check_dispersed_names(base, [a.name for a in axes if not a.is_setting
+    require_swapped_contracts(base)
+    check_dispersed_names(base, [a.name for a in axes if not a.is_setting
                                     and not a.name.endswith(".drag_rate_source")], real=False)
     if scheduler:
         check_scheduler(scheduler)
     out = prepare_out_folder(out_dir)
     if base.own_fmu("plant") or base.own_fmu("controller"):
-        ex.ensure_fmus(base.fmu_dir, fmus=base.fmus)
+        ensure_fmus(base.fmu_dir, fmus=base.fmus)
     cols = columns(axes)
     path = out / "sweep.csv"
     rows: list[dict] = []
@@ -278,7 +282,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
             "base": json.loads(_to_json(base))}
     try:
         atomic_write_text(path, buf.getvalue())
-        atomic_write_text(out / "sweep.json", json.dumps(ex._jsonable(meta), indent=2) + "\n")
+        atomic_write_text(out / "sweep.json", json.dumps(jsonable(meta), indent=2) + "\n")
     except OSError as exc:
         raise CampaignWriteError(f"{out}: cannot be written ({exc.strerror})") from None
     files = [path, out / "sweep.json"]

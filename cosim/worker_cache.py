@@ -5,6 +5,8 @@ makes two experiments' systems differ and reset between runs."""
 from __future__ import annotations
 
 from . import experiment as ex
+from . import flight
+from .flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from .errors import EntryCosimError
 from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row
 from .mapping import TABLES
@@ -30,7 +32,7 @@ def master_for(exp: ex.EntryExperiment):
     key = system_key(exp)
     master = _MASTERS.get(key)
     if master is None:
-        master = ex.open_master(exp)
+        master = flight.open_master(exp)
         _MASTERS[key] = master
     return master
 
@@ -43,8 +45,8 @@ def floor_of(exp: ex.EntryExperiment) -> dict:
             _FLOORS[key] = _open_floor_flyer(exp)
         flyer = _FLOORS[key].use(exp)
         ctrl = exp.parameters()["controller"]
-        return floor_row(flyer, exp.plant_parameters, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE,
-                         ex.reference().final_drag,
+        return floor_row(flyer, exp.plant_parameters, TARGET_DOWNRANGE, TARGET_ALTITUDE,
+                         reference().final_drag,
                          float(ctrl.get("scale_height", DEFAULT_SCALE_HEIGHT)))
     except EntryCosimError as err:
         return {k: "" for k in FLOOR_COLUMNS} | {"floor_reachable": f"failed: {err}"[:200]}
@@ -85,7 +87,7 @@ def close_all() -> None:
     """Close every master and floor flyer this process holds, and forget them."""
     for master in list(_MASTERS.values()):
         try:
-            ex.close_master(master)
+            flight.close_master(master)
         except Exception:
             pass
     _MASTERS.clear()

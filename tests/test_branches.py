@@ -12,7 +12,8 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 from entry_cosim.description import SystemDescription, run_system
-from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.experiment import EntryExperiment
+from entry_cosim.flight import run
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
 from entry_cosim.mapping import parse_mapping
 from entry_cosim.ssp import SSC, SSD, SSD_NAME, read_ssp, write_ssp

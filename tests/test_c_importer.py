@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.experiment import EntryExperiment
+from entry_cosim.flight import run
 from entry_cosim.fmu_src.native import compile_sources, compiler, fmi_headers
 
 pytestmark = pytest.mark.fmu

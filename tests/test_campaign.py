@@ -24,6 +24,8 @@ from entry_cosim.campaign_stats import summarize_runs
 from entry_cosim.dispersions import Dispersion, TABLE_2, load_dispersions
 from entry_cosim import campaign_store as store
 from entry_cosim import experiment as ex
+from entry_cosim import flight
+from entry_cosim.outputs import jsonable
 from entry_cosim.cli import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 
@@ -218,7 +220,7 @@ def test_failed_run_is_recorded_and_the_rest_are_right(fmu_dir, tmp_path, serial
     assert res.summary["failed"] == len(bad)
     # a good run equals the same parameters flown alone
     r = good[0]
-    alone = ex.run(cfg.run_experiment(cfg.draw(int(r["run"]))))
+    alone = flight.run(cfg.run_experiment(cfg.draw(int(r["run"]))))
     assert float(r["downrange_error_km"]) == alone.summary["downrange_error_km"]
 
 
@@ -341,9 +343,9 @@ def test_resume_of_a_complete_campaign_with_duplicates_flies_nothing(fmu_dir, tm
     """The file is rewritten with each run once; nothing is flown."""
     cfg = small_config(fmu_dir, runs=3)
     cols = cfg.columns()
-    (tmp_path / "campaign.json").write_text(json.dumps(ex._jsonable(cfg.describe())))
+    (tmp_path / "campaign.json").write_text(json.dumps(jsonable(cfg.describe())))
     rows = [_row(cols, 0), _row(cols, 1), _row(cols, 2), _row(cols, 1, value="2")]
-    key = store.campaign_key(ex._jsonable(cfg.describe()))
+    key = store.campaign_key(jsonable(cfg.describe()))
     _write(tmp_path / "runs.csv", cols, rows, key=key)
     res = mc.run_campaign(cfg, tmp_path, workers=0, resume=True, progress=False, plots=False)
     assert res.summary["runs_flown_now"] == 0 and res.summary["ok"] == 3

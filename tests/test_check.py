@@ -11,6 +11,7 @@ from xml.etree import ElementTree as ET
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
@@ -83,7 +84,7 @@ def test_wrong_fmu_gets_the_whole_list(tmp_path, plant_fmu):
 def test_master_refuses_a_wrong_fmu_with_the_whole_list(tmp_path, plant_fmu, fmu_dir):
     bad = _broken_plant(plant_fmu, tmp_path / "Broken.fmu")
     with pytest.raises(ConfigurationError) as info:
-        ex.run(ex.EntryExperiment(plant_fmu=bad, fmu_dir=fmu_dir))
+        flight.run(ex.EntryExperiment(plant_fmu=bad, fmu_dir=fmu_dir))
     text = str(info.value)
     assert "Broken.fmu does not meet the interface contract" in text
     for var, message in EXPECTED.items():

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
+from entry_cosim.flight_summary import at_communication_time
 from entry_cosim.component import FmuComponent
 from entry_cosim.master import Master, Settings
 from entry_cosim.monolithic import sampled_data_loop
@@ -22,7 +24,7 @@ DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 
 def fly(loop, fmu_dir, **kw):
     plant = kw.pop("plant", {})
-    return ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant, **kw), master=loop)
+    return flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant, **kw), master=loop)
 
 
 @pytest.mark.parametrize("drag_rate,paper_km", [("measured", 0.00475), ("observer", 0.0722)])
@@ -95,7 +97,7 @@ def test_gauss_seidel_command_uses_plant_outputs_of_the_same_instant(loop, fmu_d
     """Zero delay: the controller's recorded error at t_k is D(t_k) - D*(t_k)."""
     run = fly(loop, fmu_dir, comm_step=0.5)
     col = run.result.columns
-    synced = ex.at_communication_time(col["plant.state_time"], run.result.time)
+    synced = at_communication_time(col["plant.state_time"], run.result.time)
     assert synced.sum() == len(synced) - 1  # all but the trigger row
     x1 = (col["plant.drag_accel"] - col["controller.drag_ref"])[synced]
     assert np.allclose(col["controller.drag_error"][synced], x1, rtol=0, atol=1e-12)

@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
+from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from entry_cosim import fastloop as fl
 from entry_cosim.component import FmuComponent
 from entry_cosim.errors import CosimulationError
@@ -66,7 +68,7 @@ def native_masters(fmu_dir, native_plant_fmu, native_guidance_fmu, native_fmi3):
         exp = ex.EntryExperiment(plant_fmu=fmus["plant"], controller_fmu=fmus["controller"],
                                  fmus="native", plant_parameters={"density_factor": 1.1,
                                                                   "cd_factor": 0.9})
-        master = ex.open_master(exp)
+        master = flight.open_master(exp)
         out[version] = (exp, master)
     yield out
     for _exp, master in out.values():
@@ -79,8 +81,8 @@ def test_native_pair_same_bits_as_the_python_loop(native_masters, version, timin
     """The native pair through EntryPlantC's mapping (bank in degrees: gain 180/pi)."""
     exp, master = native_masters[version]
     assert {c.model_description.fmiVersion for c in master.components} == {version}
-    settings = replace(ex.run_settings(exp, master.system), **TIMINGS[timing])
-    slow, fast = both_loops(master, settings, ex.run_parameters(exp, master))
+    settings = replace(flight.run_settings(exp, master.system), **TIMINGS[timing])
+    slow, fast = both_loops(master, settings, flight.run_parameters(exp, master))
     assert_same(slow, fast)
     assert fast.ended_by == "stop-signal" and fast.steps > 2000
     if "rates" in TIMINGS[timing]:
@@ -88,11 +90,11 @@ def test_native_pair_same_bits_as_the_python_loop(native_masters, version, timin
 
 
 def test_native_pair_summary_through_the_experiment(native_masters, monkeypatch):
-    """ex.run (aliases, derived columns, summary) equal whichever loop flew it."""
+    """flight.run (aliases, derived columns, summary) equal whichever loop flew it."""
     exp, master = native_masters["2.0"]
-    fast = ex.run(exp, master=master).summary
+    fast = flight.run(exp, master=master).summary
     monkeypatch.setenv("ENTRY_COSIM_LOOP", "python")
-    slow = ex.run(exp, master=master).summary
+    slow = flight.run(exp, master=master).summary
     assert slow == fast
 
 
@@ -113,17 +115,17 @@ def test_supplier_pair_gains_offsets_and_stop_condition(supplier, fmu_dir, schem
                                  controller_fmu=supplier[1], scheme=scheme,
                                  controller_mapping=ROOT / "examples"
                                  / "SupplierGuidance.mapping.toml", plant_parameters=params)
-        master = ex.open_master(exp)
+        master = flight.open_master(exp)
         try:
             assert any(not c.is_identity for c in master.connections)
-            settings = ex.run_settings(exp, master.system)
-            slow, fast = both_loops(master, settings, ex.run_parameters(exp, master))
+            settings = flight.run_settings(exp, master.system)
+            slow, fast = both_loops(master, settings, flight.run_parameters(exp, master))
             assert_same(slow, fast)
             want = "stop-condition" if mapping is cond else "stop-signal"
             assert fast.ended_by == want
-            summary = ex.run(exp, master=master).summary
+            summary = flight.run(exp, master=master).summary
             master.loop = "python"
-            assert ex.run(exp, master=master).summary == summary
+            assert flight.run(exp, master=master).summary == summary
             if mapping is cond:
                 assert summary["end_located_by"] == "communication-point"
                 assert summary["final_velocity_mps"] == pytest.approx(503.0, abs=1e-9)
@@ -140,7 +142,7 @@ def test_floor_flights_same_row(fmu_dir, native_plant_fmu):
     flyer = SystemFloorFlyer(system, exp)
     try:
         draw = {"density_factor": 0.85, "cd_factor": 1.2, "mass_factor": 1.03}
-        args = (draw, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE, ex.reference().final_drag,
+        args = (draw, TARGET_DOWNRANGE, TARGET_ALTITUDE, reference().final_drag,
                 9354.5)
         fast = floor_row(flyer, *args)
         assert isinstance(flyer.master._compiled, fl._Prepared)

@@ -10,6 +10,8 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 from entry_cosim import experiment as ex
+from entry_cosim.experiment_check import check
+from entry_cosim import flight
 from entry_cosim.controller.timing import spectral_radius
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.plant import Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives
@@ -46,9 +48,9 @@ def test_latency_must_be_a_multiple_of_the_step_within_the_period(fmu_dir):
                        (dict(latency=0.3, controller_period=0.2), "T_c = 0.2 s"),
                        (dict(latency=-0.1), "0 <= L")):
         with pytest.raises(ConfigurationError, match=needle):
-            ex.check(ex.EntryExperiment(fmu_dir=fmu_dir, **kw))
+            check(ex.EntryExperiment(fmu_dir=fmu_dir, **kw))
     with pytest.raises(ConfigurationError, match="half its sample period"):
-        ex.check(ex.EntryExperiment(fmu_dir=fmu_dir, controller_period=0.5, jitter=0.3))
+        check(ex.EntryExperiment(fmu_dir=fmu_dir, controller_period=0.5, jitter=0.3))
 
 
 @pytest.mark.fmu
@@ -77,9 +79,9 @@ def test_average_accelerometer_is_the_window_mean_of_the_true_drag(period, step)
     several end inside one step (step 1, P = 0.25). Measured: 1.2e-10 relative."""
     sigma = 1.0
     p = PlantParameters(accel_average_period=period)
-    flight, plain = EntryFlight(p), EntryFlight(PlantParameters())
+    averaged, plain = EntryFlight(p), EntryFlight(PlantParameters())
     c = Coefficients(p)
-    sol = solve_ivp(lambda t, x: derivatives(t, x, sigma, c), (0, 150), list(flight.x),
+    sol = solve_ivp(lambda t, x: derivatives(t, x, sigma, c), (0, 150), list(averaged.x),
                     method="DOP853", rtol=1e-12, atol=1e-9, dense_output=True)
 
     def drag(t):
@@ -89,10 +91,10 @@ def test_average_accelerometer_is_the_window_mean_of_the_true_drag(period, step)
     worst = 0.0
     for k in range(1, int(140 / step)):
         t = k * step
-        flight.advance(t, sigma)
+        averaged.advance(t, sigma)
         plain.advance(t, sigma)
-        assert flight.x == plain.x  # the averaging does not touch the integration
-        out = flight.outputs()
+        assert averaged.x == plain.x  # the averaging does not touch the integration
+        out = averaged.outputs()
         j = math.floor(t / period + 1e-9)
         if j == 0:
             assert out["drag_accel"] == pytest.approx(drag(0.0), rel=1e-12)
@@ -165,7 +167,7 @@ def test_campaign_flies_with_latency_and_jitter(fmu_dir, tmp_path):
     for row, other in zip(sorted(res.rows, key=lambda r: int(r["run"])),
                           sorted(plain.rows, key=lambda r: int(r["run"]))):
         assert row["status"] == "ok"
-        single = ex.run(cfg.run_experiment(cfg.draw(int(row["run"])))).summary
+        single = flight.run(cfg.run_experiment(cfg.draw(int(row["run"])))).summary
         assert float(row["downrange_error_km"]) == pytest.approx(single["downrange_error_km"],
                                                                  abs=1e-9)
         assert float(row["downrange_error_km"]) != float(other["downrange_error_km"])

@@ -14,6 +14,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from entry_cosim import experiment as ex
+from entry_cosim.assignments import parse_assignment
+from entry_cosim.experiment_check import check
+from entry_cosim import flight
+from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from entry_cosim.campaign import run_campaign
 from entry_cosim.campaign_config import PAPER_MC_GAINS, CampaignConfig
 from entry_cosim.errors import ConfigurationError
@@ -76,11 +80,11 @@ def test_floor_flights_match_an_independent_constant_bank_solve(flyer):
 
 
 def test_floor_row_of_a_draw_that_cannot_reach_the_target(flyer):
-    ref = ex.reference()
-    row = floor_row(flyer, SHORT, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE, ref.final_drag, 9354.5)
+    ref = reference()
+    row = floor_row(flyer, SHORT, TARGET_DOWNRANGE, TARGET_ALTITUDE, ref.final_drag, 9354.5)
     _, up, _, _ = constant_bank_end(SHORT, FULL_UP)
-    assert up < ex.TARGET_DOWNRANGE  # the premise: full lift up falls short
-    assert row["floor_km"] == pytest.approx((up - ex.TARGET_DOWNRANGE) / 1e3, abs=1e-3)
+    assert up < TARGET_DOWNRANGE  # the premise: full lift up falls short
+    assert row["floor_km"] == pytest.approx((up - TARGET_DOWNRANGE) / 1e3, abs=1e-3)
     assert row["floor_reachable"] == 0
     # altitude floor: for an exponential atmosphere, h_s ln(rho C_D / m ratio) off the
     # reference's end (10 km, within the design's 1 mm); within 1 m
@@ -94,8 +98,8 @@ def test_a_draw_that_glides_on_at_full_lift_up_can_reach_the_target(flyer):
     thousands of km downrange; the upper end is open and the floor is 0."""
     draw = {"mass_factor": 0.9552347536447684, "density_factor": 1.089625937073721,
             "cl_factor": 1.290592349574832, "cd_factor": 0.7062879888658639}
-    row = floor_row(flyer, draw, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE,
-                    ex.reference().final_drag, 9354.5)
+    row = floor_row(flyer, draw, TARGET_DOWNRANGE, TARGET_ALTITUDE,
+                    reference().final_drag, 9354.5)
     assert row["full_up_error_km"] == "stop-time" and row["full_down_error_km"] == "ground"
     assert row["floor_km"] == 0.0 and row["floor_reachable"] == 1
     assert row["altitude_floor_km"] == ""  # neither flight reached the trigger
@@ -113,7 +117,7 @@ def test_downrange_floor_is_the_distance_to_the_reachable_interval():
 def _fly(loop, fmu_dir, plant, **ctrl):
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant,
                              controller_parameters={**PAPER_MC_GAINS, **ctrl})
-    return ex.run(exp, master=loop)
+    return flight.run(exp, master=loop)
 
 
 def test_energy_indexing_and_range_update_reach_the_floor_where_time_indexing_does_not(
@@ -125,8 +129,8 @@ def test_energy_indexing_and_range_update_reach_the_floor_where_time_indexing_do
     whose range to go is taken to this vehicle's trigger, on target (measured: +23.17,
     +12.74, -0.12 km). The altitude error of a drag tracker is set by the vehicle: its floor is
     h_s ln(0.733) = -2.90 km."""
-    ref = ex.reference()
-    row = floor_row(flyer, REACHABLE, ex.TARGET_DOWNRANGE, ex.TARGET_ALTITUDE, ref.final_drag,
+    ref = reference()
+    row = floor_row(flyer, REACHABLE, TARGET_DOWNRANGE, TARGET_ALTITUDE, ref.final_drag,
                     9354.5)
     assert row["floor_km"] == 0.0
     time_ = _fly(loop, fmu_dir, REACHABLE).summary
@@ -151,30 +155,30 @@ def test_modes_keep_the_nominal_flight_on_target(loop, fmu_dir):
     (measured: time -2.3 m, energy -1 m, energy + range update -1 m)."""
     for ctrl in ({}, {"indexing": "energy"}, {"indexing": "energy", "range_update": True},
                  {"range_update": True}):
-        s = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, controller_parameters=ctrl),
+        s = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, controller_parameters=ctrl),
                    master=loop).summary
         assert abs(s["downrange_error_km"]) < 0.010, ctrl
         assert abs(s["altitude_error_km"]) < 0.010, ctrl
 
 
 def test_booleans_and_words_typed_on_the_command_line():
-    assert ex.parse_assignment("controller.range_update=true")[2] is True
-    assert ex.parse_assignment("controller.range_update=FALSE")[2] is False
-    assert ex.parse_assignment("controller.range_update=1")[2] is True
-    assert ex.parse_assignment("controller.range_update=0")[2] is False
-    assert ex.parse_assignment("controller.indexing=energy")[2] == "energy"
-    assert ex.parse_assignment("plant.cd_factor=1")[2] == 1.0  # a Real stays a number
+    assert parse_assignment("controller.range_update=true")[2] is True
+    assert parse_assignment("controller.range_update=FALSE")[2] is False
+    assert parse_assignment("controller.range_update=1")[2] is True
+    assert parse_assignment("controller.range_update=0")[2] is False
+    assert parse_assignment("controller.indexing=energy")[2] == "energy"
+    assert parse_assignment("plant.cd_factor=1")[2] == 1.0  # a Real stays a number
     from entry_cosim.sweep import parse_axis  # noqa: PLC0415
 
     assert parse_axis("controller.range_update", "true,false").values == (True, False)
     assert parse_axis("controller.range_update", "1,0").values == (True, False)
     bad = ex.EntryExperiment(controller_parameters={"range_update": 2.0, "indexing": "mass"})
     with pytest.raises(ConfigurationError) as err:
-        ex.check(bad)
+        check(bad)
     assert "controller.range_update = 2.0: must be true or false" in str(err.value)
     assert "controller.indexing = 'mass': must be one of time, energy" in str(err.value)
     with pytest.raises(ConfigurationError, match="range_update_time_constant = 0: outside"):
-        ex.check(ex.EntryExperiment(controller_parameters={"range_update_time_constant": 0.0}))
+        check(ex.EntryExperiment(controller_parameters={"range_update_time_constant": 0.0}))
 
 
 def test_cli_rejects_a_bad_boolean_with_exit_code_2(tmp_path, capsys):
@@ -220,8 +224,8 @@ def test_modes_travel_through_an_ssp(fmu_dir, tmp_path):
     system = entry_loop_system(fmu_dir / "EntryPlant.fmu", fmu_dir / "DragGuidance.fmu",
                                parameters={"controller": {**PAPER_MC_GAINS, **modes}})
     ssp = write_ssp(system, tmp_path / "modes.ssp")
-    via_ssp = ex.run(ex.EntryExperiment(ssp=ssp, plant_parameters=REACHABLE)).summary
-    direct = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=REACHABLE,
+    via_ssp = flight.run(ex.EntryExperiment(ssp=ssp, plant_parameters=REACHABLE)).summary
+    direct = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=REACHABLE,
                                        controller_parameters={**PAPER_MC_GAINS, **modes})).summary
     assert via_ssp["downrange_error_km"] == pytest.approx(direct["downrange_error_km"], abs=1e-6)
     assert abs(direct["downrange_error_km"]) < 0.5

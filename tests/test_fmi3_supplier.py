@@ -22,6 +22,7 @@ from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.dispersions import Dispersion
 from entry_cosim import experiment as ex
+from entry_cosim import flight
 from entry_cosim import sweep as sw
 from entry_cosim.check import check_fmu, errors, resolve
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
@@ -182,7 +183,7 @@ def test_dispersed_case_against_the_papers_equations_units_only_from_definitions
     tests/paper_reference.py (DOP853 at rtol 1e-12, the crossing located exactly). Measured:
     1.03 mm downrange, 1.43 mm altitude, 6 us in time: the master's linear interpolation of
     the end within one communication step; the FMU's RK4 at 0.05 s adds nanometres."""
-    r = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.1, plant_fmu=supplier3,
+    r = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.1, plant_fmu=supplier3,
                                   plant_mapping=MAP3, plant_parameters=DISPERSED))
     s = r.summary
     ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=0.1)
@@ -210,21 +211,21 @@ def test_stop_when_follows_the_parameter_set_for_the_run(supplier3, fmu_dir, tmp
     equations with a 480 m/s trigger (measured 1.4 mm downrange); the same through a sweep
     and a campaign dispersing it."""
     base = dict(fmu_dir=fmu_dir, plant_fmu=supplier3, plant_mapping=MAP3)
-    r = ex.run(ex.EntryExperiment(**base, comm_step=0.1,
+    r = flight.run(ex.EntryExperiment(**base, comm_step=0.1,
                                   plant_parameters={**DISPERSED, "trigger_velocity": 480.0}))
     ref = pr.closed_loop(pr.Vehicle(**DISPERSED, trigger_velocity=480.0), h=0.1)
     assert r.summary["final_velocity_mps"] == pytest.approx(480.0, abs=1e-9)
     assert abs(r.summary["final_downrange_km"] * 1e3 - ref.downrange) < 2e-3
     assert r.warnings == []
     # by its FMU name too (FMU units: m/s)
-    r2 = ex.run(ex.EntryExperiment(**base, comm_step=0.1, plant_parameters={
+    r2 = flight.run(ex.EntryExperiment(**base, comm_step=0.1, plant_parameters={
         **DISPERSED, "event.v_stop": 480.0}))
     assert r2.summary["final_downrange_km"] == r.summary["final_downrange_km"]
     res = sw.run_sweep(ex.EntryExperiment(**base, comm_step=1.0),
                        [sw.parse_axis("plant.trigger_velocity", "470,503")], tmp_path / "sw",
                        workers=0, progress=False, plots=False)
     for row in res.rows:
-        one = ex.run(ex.EntryExperiment(**base, comm_step=1.0, plant_parameters={
+        one = flight.run(ex.EntryExperiment(**base, comm_step=1.0, plant_parameters={
             "trigger_velocity": row["plant.trigger_velocity"]})).summary
         assert row["final_time_s"] == one["final_time_s"]
     assert len({row["final_time_s"] for row in res.rows}) == 2
@@ -243,14 +244,14 @@ def test_stop_when_follows_the_parameter_set_for_the_run(supplier3, fmu_dir, tmp
 def test_a_fixed_stop_when_against_a_set_trigger_is_one_warning(supplier3, fmu_dir):
     fixed = parse_mapping({**tomllib.loads(MAP3.read_text()),
                            "stop_when": "velocity <= 503"}, "fixed")
-    r = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=supplier3,
+    r = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=supplier3,
                                   plant_mapping=fixed,
                                   plant_parameters={"trigger_velocity": 480.0}))
     (w,) = r.warnings
     assert "\n" not in w and "fixed 503 m/s" in w and "trigger_velocity is set to 480" in w
     assert 'stop_when = "velocity <= trigger_velocity"' in w
     assert r.summary["final_velocity_mps"] == pytest.approx(503.0, abs=1e-9)
-    same = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=supplier3,
+    same = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=supplier3,
                                      plant_mapping=fixed,
                                      plant_parameters={"trigger_velocity": 503.0}))
     assert same.warnings == []

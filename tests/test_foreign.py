@@ -18,6 +18,8 @@ from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.dispersions import Dispersion
 from entry_cosim import experiment as ex
+from entry_cosim.experiment_check import check_dispersed_names
+from entry_cosim import flight
 from entry_cosim import sweep as sw
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
@@ -112,11 +114,11 @@ def test_supplier_plant_flies_our_guidance_like_our_plant(supplier, fmu_dir, loo
     """Same equations, its own RK4 and trigger location: the downrange at the trigger agrees
     with our plant's within 1 m (measured: 8e-7 m at 0.1 s, 5e-7 m at 1 s). Its Boolean `done` ends
     the flight, the plant located the end, and units come from its definitions (km, deg)."""
-    ours = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h,
+    ours = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h,
                                      plant_parameters=DISPERSED), master=loop).summary
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=supplier[0],
                              plant_mapping=PLANT_MAP, plant_parameters=DISPERSED)
-    r = ex.run(exp)
+    r = flight.run(exp)
     s = r.summary
     assert s["termination"] == "velocity-trigger" and s["end_located_by"] == "plant"
     assert s["stop"] == "plant.done"
@@ -140,7 +142,7 @@ def test_supplier_guidance_matches_its_law_on_our_plant_numerics(supplier, fmu_d
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, controller_fmu=supplier[1],
                              controller_mapping=GUIDANCE_MAP,
                              controller_parameters={"k_alt": k_alt} if k_alt else {})
-    s = ex.run(exp).summary
+    s = flight.run(exp).summary
     down, alt, v = reference_flight(0.1, k_alt)
     assert s["termination"] == "velocity-trigger"
     assert abs(s["final_downrange_km"] * 1e3 - down) < 1e-3
@@ -183,7 +185,7 @@ def test_guidance_needing_a_signal_the_plant_lacks_is_refused_naming_both(
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
                              controller_fmu=supplier[1], controller_mapping=m)
     with pytest.raises(ConfigurationError) as info:
-        ex.run(exp)
+        flight.run(exp)
     assert ("controller FMU SupplierGuidance.fmu: its input 'alt_nav_km' needs the plant's "
             "crossrange, which plant FMU SupplierPlant.fmu does not provide") in str(info.value)
     code = run_cli(["run", "--plant", str(supplier[0]), "--plant-mapping", str(PLANT_MAP),
@@ -209,13 +211,13 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
     # V_stop lowered, so the plant flies on past 503 m/s and the master must find it
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=cond,
                              plant_parameters={"trigger_velocity": 300.0})
-    r = ex.run(exp)
+    r = flight.run(exp)
     s = r.summary
     assert s["end_located_by"] == "communication-point"
     assert s["stop"] == "plant.velocity <= 503" and s["termination"] == "velocity-trigger"
     assert s["final_velocity_mps"] == pytest.approx(503.0, abs=1e-9)
     # by hand: the raw rows at the last two points (a second, uninterpolated run)
-    raw = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
+    raw = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
                                     plant_mapping=PLANT_MAP,
                                     plant_parameters={"trigger_velocity": 300.0},
                                     stop_time=r.result.time[-1]))
@@ -244,7 +246,7 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
     assert res.final("plant.s_down") == pytest.approx(r.result.final("plant.s_down"), rel=1e-12)
     # and close to where the plant itself locates 503 m/s (linear over one 0.1 s step:
     # measured 0.17 mm downrange, 0.27 mm altitude)
-    located = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
+    located = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
                                         plant_mapping=PLANT_MAP)).summary
     assert abs(s["downrange_error_km"] - located["downrange_error_km"]) * 1e3 < 0.5
 
@@ -301,7 +303,7 @@ def test_sweep_of_both_supplier_fmus(supplier, fmu_dir, tmp_path):
             sw.parse_axis("controller.k_alt", "0,0.2")]
     res = sw.run_sweep(base, axes, tmp_path / "sw", workers=0, progress=False, plots=False)
     assert [r["status"] for r in res.rows] == ["ok"] * 4
-    one = ex.run(sw.point_experiment(base, {"plant.density_factor": 1.1,
+    one = flight.run(sw.point_experiment(base, {"plant.density_factor": 1.1,
                                             "controller.k_alt": 0.2})).summary
     (row,) = [r for r in res.rows if r["plant.density_factor"] == 1.1
               and r["controller.k_alt"] == 0.2]
@@ -331,12 +333,12 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
         ours = run_system(sysd, comm_step=0.1, scheme="jacobi")
     finally:
         sysd.cleanup()
-    direct = ex.run(ex.EntryExperiment(
+    direct = flight.run(ex.EntryExperiment(
         fmu_dir=fmu_dir, scheme="jacobi", plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
         controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP,
         plant_parameters={"density_factor": 1.1}))
     assert ours.final("plant.s_down") == direct.result.final("plant.s_down")
-    via = ex.run(ex.EntryExperiment(ssp=ssp, scheme="jacobi"))
+    via = flight.run(ex.EntryExperiment(ssp=ssp, scheme="jacobi"))
     assert via.summary["downrange_error_km"] == direct.summary["downrange_error_km"]
     lc = run_libcosim(ssp, 0.1, ours.steps, ["plant.s_down", "plant.h", "plant.V",
                                              "controller.bank_cmd_deg"])
@@ -382,20 +384,20 @@ def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_pat
     no_rate = parse_mapping({"role": "plant", "variables": {
         k: v.name for k, v in m.variables.items() if k != "drag_rate"}}, "no-rate")
     base = dict(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0])
-    a = ex.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
-    b = ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate)).summary
+    a = flight.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
+    b = flight.run(ex.EntryExperiment(**base, plant_mapping=no_rate)).summary
     assert b["downrange_error_km"] == a["downrange_error_km"]
     assert "plant.drag_rate" in b["not_given"] and b["drag_rate_estimate_error_rms"] is None
     with pytest.raises(ConfigurationError, match="drag_rate_source = 'measured' needs the "
                        "plant's drag_rate, which plant FMU SupplierPlant.fmu does not"):
-        ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
+        flight.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
     from entry_cosim.loop import entry_loop_system
     from entry_cosim.ssp import write_ssp
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", no_rate),
                     tmp_path / "no_rate.ssp")
     with pytest.raises(ConfigurationError, match="needs the plant's drag_rate"):
-        ex.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
+        flight.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
             "drag_rate_source": "measured"}))
     assert not errors(check_fmu(supplier[0], "plant", no_rate))
 
@@ -414,4 +416,4 @@ def test_unknown_parameter_of_a_swapped_fmu_is_refused_before_flying(supplier, f
                      workers=0, progress=False)
     assert not (tmp_path / "mc" / "runs.csv").exists() and not (tmp_path / "sw").exists()
     # by contract name (through the mapping) and by the FMU's own name, both accepted
-    ex.check_dispersed_names(base, ["plant.density_factor", "plant.k_cd", "controller.k_alt"])
+    check_dispersed_names(base, ["plant.density_factor", "plant.k_cd", "controller.k_alt"])

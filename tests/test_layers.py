@@ -12,8 +12,10 @@ PACKAGE = Path(__file__).resolve().parent.parent / "cosim"
 LAYERS = {
     "cli": 6, "interop_cli": 6, "cli_args": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
-    "analysis": 5, "campaign_store": 5, "campaign_config": 5, "campaign_resume": 5,
-    "campaign_stats": 5, "dispersions": 5, "engine": 5, "worker_cache": 5,
+    "analysis": 5, "campaign_store": 5,
+    "assignments": 5, "experiment_check": 5, "flight": 5, "flight_summary": 5, "outputs": 5,
+    "campaign_config": 5, "campaign_resume": 5, "campaign_stats": 5, "dispersions": 5,
+    "engine": 5, "worker_cache": 5,
     "libcosim_run": 5, "ecos_run": 5, "loop_fmu": 5,
     "system": 4, "loop": 4, "ssp": 4, "suggest": 4,
     "check": 3,

@@ -26,7 +26,8 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 from entry_cosim.cli import run_cli
 from entry_cosim.component import FmuComponent
-from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.experiment import EntryExperiment
+from entry_cosim.flight import run
 from entry_cosim.master import Master, Settings
 
 pytestmark = pytest.mark.fmu

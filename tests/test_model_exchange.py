@@ -19,6 +19,8 @@ from fmpy.validation import validate_fmu
 from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import experiment as ex
+from entry_cosim import experiment_check
+from entry_cosim import flight
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.component import FmuComponent
@@ -115,9 +117,9 @@ def test_dispersed_closed_loop_matches_the_papers_equations_and_the_cs_plant(me_
     (co-simulation, RK4). Measured (RK45, rtol 1e-8): 4e-8 m at h = 0.1 s and 6.2e-5 m at
     h = 1 s in downrange from the reference, far below the communication step's own error
     (3.2 m and 33.5 m against h = 0.01 s); 2 um from SupplierPlant (its RK4)."""
-    me = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=me_plants[version],
+    me = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=me_plants[version],
                                    plant_mapping=ME_MAP, plant_parameters=DISPERSED)).summary
-    cs = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=supplier[0],
+    cs = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=supplier[0],
                                    plant_mapping=CS_MAP, plant_parameters=DISPERSED)).summary
     ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=h)
     assert me["termination"] == "velocity-trigger" and me["status"] == "ok"
@@ -185,19 +187,19 @@ def test_check_suggest_ssp_and_solver_options(me_plant, fmu_dir, tmp_path, capsy
     with zipfile.ZipFile(ssp) as z:
         ssd = z.read("SystemStructure.ssd").decode()
     assert 'implementation="ModelExchange"' in ssd
-    via_ssp = ex.run(ex.EntryExperiment(ssp=ssp, comm_step=1.0)).summary
-    direct = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
+    via_ssp = flight.run(ex.EntryExperiment(ssp=ssp, comm_step=1.0)).summary
+    direct = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
                                        plant_mapping=ME_MAP)).summary
     assert via_ssp["downrange_error_km"] == pytest.approx(direct["downrange_error_km"],
                                                           abs=1e-12)
     # solver options: the Python API and the CLI; bad values refused in one line
-    dop = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
+    dop = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
                                     plant_mapping=ME_MAP, me_method="DOP853",
                                     me_rtol=1e-10)).summary
     assert dop["downrange_error_km"] == pytest.approx(direct["downrange_error_km"], abs=1e-6)
     assert dop["downrange_error_km"] != direct["downrange_error_km"]  # it was used
     with pytest.raises(ConfigurationError, match="me_rtol = 0.5"):
-        ex.check(ex.EntryExperiment(me_rtol=0.5))
+        experiment_check.check(ex.EntryExperiment(me_rtol=0.5))
     with pytest.raises(ConfigurationError, match="me_method"):
         FmuComponent("plant", me_plant, solver=SolverOptions(method="Euler"))
     run_out = tmp_path / "run"
@@ -225,7 +227,7 @@ def test_sweep_of_the_me_plant_by_contract_names(me_plant, fmu_dir, tmp_path):
     assert len(rows) == 2
     for row in rows:
         k = float(row["plant.density_factor"])
-        alone = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
+        alone = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
                                           plant_mapping=ME_MAP, me_method="DOP853",
                                           plant_parameters={"density_factor": k})).summary
         assert float(row["downrange_error_km"]) == pytest.approx(alone["downrange_error_km"],

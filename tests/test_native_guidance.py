@@ -19,7 +19,8 @@ from scipy.linalg import expm
 from entry_cosim.check import check_fmu
 from entry_cosim.component import FmuComponent
 from entry_cosim.errors import ComponentError, CosimulationError
-from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.experiment import EntryExperiment
+from entry_cosim.flight import run
 from entry_cosim.fmu_src import interface
 from entry_cosim.fmu_src.native import CSRC, REFERENCE_CSV, compiler
 

@@ -13,6 +13,8 @@ import zipfile
 
 import pytest
 from entry_cosim import experiment as ex
+from entry_cosim.experiment_check import check
+from entry_cosim import flight
 from entry_cosim import worker_cache
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.component import FmuComponent
@@ -51,15 +53,15 @@ def test_c_plant_flies_as_model_exchange_like_its_co_simulation_and_the_paper(
     3.2e-10 m/s, its time within 5.9e-8 s of the reference's."""
     pair = native_pairs[version]
     me_exp = _exp(pair, h, "model-exchange")
-    master = ex.open_master(me_exp)
+    master = flight.open_master(me_exp)
     try:
         plant = master.by_name["plant"]
         assert isinstance(plant, FmuMEComponent) and plant.fmi3 == (version == "3.0")
-        me = ex.run(me_exp, master=master).summary
+        me = flight.run(me_exp, master=master).summary
         assert plant.statistics["state_events"] == 1  # the trigger, as an event indicator
     finally:
-        ex.close_master(master)
-    cs = ex.run(_exp(pair, h, "co-simulation")).summary
+        flight.close_master(master)
+    cs = flight.run(_exp(pair, h, "co-simulation")).summary
     ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=h)
     for s in (me, cs):
         assert s["status"] == "ok" and s["termination"] == "velocity-trigger"
@@ -83,7 +85,7 @@ def test_auto_is_co_simulation_and_bad_choices_are_refused(native_pairs, plant_f
     finally:
         auto.close()
     with pytest.raises(ConfigurationError, match="plant_interface = 'me'"):
-        ex.check(ex.EntryExperiment(plant_interface="me"))
+        check(ex.EntryExperiment(plant_interface="me"))
     with pytest.raises(ConfigurationError, match="interface 'me'"):
         FmuComponent("plant", c_plant, interface="me")
     # the pythonfmu plant is co-simulation only
@@ -172,9 +174,9 @@ def test_ssp_export_records_the_choice_and_flies_it(native_pairs, tmp_path, caps
         assert back.interfaces == {"plant": "model-exchange"}
     finally:
         back.cleanup()
-    via_ssp = ex.run(ex.EntryExperiment(ssp=ssp, comm_step=1.0)).summary
-    direct = ex.run(exp).summary
+    via_ssp = flight.run(ex.EntryExperiment(ssp=ssp, comm_step=1.0)).summary
+    direct = flight.run(exp).summary
     assert via_ssp["final_downrange_km"] == pytest.approx(direct["final_downrange_km"],
                                                           abs=1e-12)
-    cs = ex.run(_exp(pair, 1.0, "co-simulation")).summary
+    cs = flight.run(_exp(pair, 1.0, "co-simulation")).summary
     assert via_ssp["final_downrange_km"] != cs["final_downrange_km"]

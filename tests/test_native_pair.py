@@ -18,7 +18,8 @@ from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, run_cli
 from entry_cosim.component import FmuComponent
 from entry_cosim.component3 import Fmu3Component
-from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.experiment import EntryExperiment
+from entry_cosim.flight import run
 from entry_cosim.fmu_src.native import native_mapping
 from entry_cosim.sweep import parse_axis, run_sweep
 

@@ -242,12 +242,12 @@ def test_linux_arm64_binaries_fly_the_loop_under_qemu(all_platforms, tmp_path):
 
 def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatch, capsys):
     """`entry-cosim build` where ziglang is missing: one line, this machine's binaries only."""
-    from entry_cosim import cli, experiment
+    from entry_cosim import cli, loop
     from entry_cosim.fmu_src import native
 
     monkeypatch.setattr(native, "cross_compiler", lambda: None)
     # the pythonfmu pair is built as ever (the session's fixtures cover it): not rebuilt here
-    monkeypatch.setattr(experiment, "ensure_fmus", lambda out, force=False: [])
+    monkeypatch.setattr(loop, "ensure_fmus", lambda out, force=False: [])
     assert cli.run_cli(["build", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no cross compiler" in err[0] and "ziglang" in err[0], err

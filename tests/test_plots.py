@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
 from entry_cosim import plots
 from entry_cosim.controller import discretize, observer_matrices, stability_limit
 
@@ -18,7 +19,7 @@ from . import paper_reference as pr
 
 @pytest.fixture(scope="module")
 def observer_run(loop, fmu_dir):
-    return ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5), master=loop)
+    return flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5), master=loop)
 
 
 @pytest.mark.fmu

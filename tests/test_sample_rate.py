@@ -8,6 +8,8 @@ import pytest
 
 from entry_cosim.controller import GuidanceGains, discretize, observer_matrices, stability_limit
 from entry_cosim import experiment as ex
+from entry_cosim.experiment_check import check
+from entry_cosim import flight
 from entry_cosim.errors import ConfigurationError, CosimulationError
 from entry_cosim.plant.sensors import standard_normal
 
@@ -22,7 +24,7 @@ G = GuidanceGains()
 def fly(loop, fmu_dir, **kw):
     plant = kw.pop("plant", {})
     ctrl = kw.pop("controller", {})
-    return ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant,
+    return flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=plant,
                                      controller_parameters=ctrl, **kw), master=loop)
 
 
@@ -51,7 +53,7 @@ def test_multi_rate_dispersed_case_matches_monolithic_held_command(loop, fmu_dir
 
 def test_controller_period_must_be_a_whole_multiple(fmu_dir):
     with pytest.raises(ConfigurationError, match="whole multiple"):
-        ex.check(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.1, controller_period=0.25))
+        check(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.1, controller_period=0.25))
 
 
 def test_euler_stability_limit_is_where_the_spectral_radius_crosses_one():

@@ -11,6 +11,7 @@ from xml.etree import ElementTree as ET
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.mapping import load_mapping
 from entry_cosim.master import Connection, Master, Settings
@@ -94,7 +95,7 @@ def test_exported_ssp_is_complete(exported):
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
 def test_master_runs_exported_ssp_like_the_experiment(exported, loop, fmu_dir, scheme):
     """The SSP (parameters bound inline) on our master gives the experiment's flight exactly."""
-    direct = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=DISPERSED, scheme=scheme),
+    direct = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_parameters=DISPERSED, scheme=scheme),
                     master=loop)
     sysd = read_ssp(exported)
     try:

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
 from entry_cosim.component import FmuComponent
 from entry_cosim.errors import ComponentError
 from entry_cosim.mapping import load_mapping, parse_mapping
@@ -118,9 +119,9 @@ def test_fmi2_discard_with_terminated_is_a_stop_and_without_it_an_error(supplier
     measured 2.2e-9 s at h = 1 s: the flight ends at the point t = 230 s, the state and end
     time those of the crossing at 229.272 s)."""
     base = dict(fmu_dir=fmu_dir, plant_parameters=DISPERSED, comm_step=1.0)
-    theirs = ex.run(ex.EntryExperiment(plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
+    theirs = flight.run(ex.EntryExperiment(plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
                                        **base)).summary
-    r = ex.run(ex.EntryExperiment(plant_fmu=terminating_plant,
+    r = flight.run(ex.EntryExperiment(plant_fmu=terminating_plant,
                                   plant_mapping=_without_stop(PLANT_MAP), **base))
     s = r.summary
     assert r.result.ended_by == "terminate-simulation"
@@ -149,7 +150,7 @@ def test_model_exchange_terminate_simulation_ends_the_flight(me_plant, fmu_dir):
     the trigger event ends the flight at the next communication point; the end time is the
     event's (measured 4.8e-8 s from the paper's equations' crossing at h = 1 s: the RK45
     loop at rtol 1e-8, 0.06 mm of downrange)."""
-    r = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
+    r = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=me_plant,
                                   plant_mapping=_without_stop(ME_MAP),
                                   plant_parameters=DISPERSED))
     s = r.summary
@@ -185,10 +186,10 @@ def test_compiled_loop_ends_as_the_python_loop_on_the_fmus_own_stop(stopper3,
         exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=terminating_plant, scheme=scheme,
                                  plant_mapping=_without_stop(PLANT_MAP),
                                  plant_parameters=DISPERSED, comm_step=0.5, **guidance)
-        master = ex.open_master(exp)
+        master = flight.open_master(exp)
         try:
-            slow, fast = both_loops(master, ex.run_settings(exp, master.system),
-                                    ex.run_parameters(exp, master))
+            slow, fast = both_loops(master, flight.run_settings(exp, master.system),
+                                    flight.run_parameters(exp, master))
             assert_same(slow, fast)
             assert fast.ended_by == "terminate-simulation"
             assert fast.metadata["terminated"] == slow.metadata["terminated"]

@@ -13,6 +13,7 @@ from xml.etree import ElementTree as ET
 import pytest
 
 from entry_cosim import experiment as ex
+from entry_cosim import flight
 from entry_cosim.check import check_fmu, errors, resolve
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.loop import entry_loop_system
@@ -86,11 +87,11 @@ def test_non_zero_offset_shifts_what_the_guidance_sees(supplier, fmu_dir):
     shifted = Mapping("controller", {**cm.variables,
                                      "altitude": Mapped("alt_nav_km", 0.001, -10.0)}, "c")
     base = dict(fmu_dir=fmu_dir, controller_fmu=supplier[1], comm_step=0.5)
-    a = ex.run(ex.EntryExperiment(**base, controller_mapping=GUIDANCE_MAP,
+    a = flight.run(ex.EntryExperiment(**base, controller_mapping=GUIDANCE_MAP,
                                   controller_parameters={"k_alt": 0.2}))
-    b = ex.run(ex.EntryExperiment(**base, controller_mapping=shifted, controller_parameters={
+    b = flight.run(ex.EntryExperiment(**base, controller_mapping=shifted, controller_parameters={
         "k_alt": 0.2, "alt0_km": 116.1, "altf_km": 0.0}))
-    c = ex.run(ex.EntryExperiment(**base, controller_mapping=shifted,
+    c = flight.run(ex.EntryExperiment(**base, controller_mapping=shifted,
                                   controller_parameters={"k_alt": 0.2}))
     # measured: identical (0 m); the tolerance allows for rounding of the two forms
     assert abs(a.summary["final_downrange_km"] - b.summary["final_downrange_km"]) * 1e3 < 1e-6
@@ -125,9 +126,9 @@ def test_offset_in_a_unit_definition(supplier, fmu_dir, tmp_path):
     assert c.offset == pytest.approx(-10.0, rel=1e-15)
     # flown: the same as the km guidance with its reference altitudes 10 km lower
     base = dict(fmu_dir=fmu_dir, comm_step=0.5, controller_mapping=GUIDANCE_MAP)
-    a = ex.run(ex.EntryExperiment(**base, controller_fmu=supplier[1],
+    a = flight.run(ex.EntryExperiment(**base, controller_fmu=supplier[1],
                                   controller_parameters={"k_alt": 0.2}))
-    b = ex.run(ex.EntryExperiment(**base, controller_fmu=g, controller_parameters={
+    b = flight.run(ex.EntryExperiment(**base, controller_fmu=g, controller_parameters={
         "k_alt": 0.2, "alt0_km": 116.1, "altf_km": 0.0}))
     assert abs(a.summary["final_downrange_km"] - b.summary["final_downrange_km"]) * 1e3 < 1e-6
 
@@ -162,7 +163,7 @@ def test_parameters_by_contract_name_through_units(supplier, fmu_dir):
     """--set plant.trigger_velocity is in m/s by the contract; a plant that declared V_stop
     in km/s would get 0.3: here V_stop is m/s, so the value passes as it is, and the flight
     ends at it (the hand check: the final speed is the value set)."""
-    r = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0],
+    r = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0],
                                   plant_mapping=PLANT_MAP,
                                   plant_parameters={"trigger_velocity": 600.0}))
     assert r.summary["final_velocity_mps"] == pytest.approx(600.0, abs=1e-6)

@@ -13,7 +13,8 @@ import math
 import numpy as np
 import pytest
 from entry_cosim.component import FmuComponent
-from entry_cosim.experiment import EntryExperiment, run
+from entry_cosim.experiment import EntryExperiment
+from entry_cosim.flight import run
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD, native_mapping
 from entry_cosim.mapping import Mapped, Mapping
 from entry_cosim.master import Connection, Master, Settings

@@ -1,0 +1,186 @@
+"""Flying an experiment: its system opened as a Master (reused by a study's runs, reset
+between them), the run with the experiment's settings and parameters, the result in
+contract names with the end located, and its summary (flight_summary.py)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from .component import kind
+from .description import (SystemDescription, apply_aliases, locate_end, open_system,
+                          translate_parameters)
+from .errors import ConfigurationError, CosimulationError
+from .experiment import EntryExperiment
+from .experiment_check import check
+from .flight_summary import summarize
+from .loop import describe
+from .mapping import TABLES, unit_of
+from .master import Master, Result, Settings
+
+
+def open_master(exp: EntryExperiment) -> Master:
+    """The Master of the experiment's system (loop.describe: built, checked, wired); the
+    description travels with it as master.system."""
+    system = describe(exp)
+    if exp.ssp is None:
+        # The bindings of an SSP stay; a loop's are this experiment's, which each run sets
+        # (run_parameters), so a reused master carries none from an earlier run.
+        system.parameters = {}
+    try:
+        return open_system(system, solver=exp.solver())  # parameters: at each run
+    except Exception:
+        system.cleanup()
+        raise
+
+
+
+@dataclass
+class EntryRun:
+    experiment: EntryExperiment
+    result: Result
+    summary: dict
+    units: dict[str, str]
+    warnings: list[str] = field(default_factory=list)  # e.g. a foreign SSP's schema errors
+
+
+def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
+    """Check, describe (build, check the contract, wire), load, fly and summarize one
+    experiment. master: an open Master of the same system (open_master), reused with its
+    components reset. A failure in flight raises CosimulationError with the partial EntryRun
+    in .partial_run."""
+    check(exp)
+    own = master is None
+    master = master or open_master(exp)
+    try:
+        system = master.system or SystemDescription("loop", [(c.name, None)
+                                                           for c in master.components], [])
+        settings, params = run_settings(exp, system), run_parameters(exp, master)
+        units = _units(master)
+        try:
+            result = master.run(settings, params)
+        except CosimulationError as err:
+            if err.partial is not None and len(err.partial.time):  # (a failure at the first
+                finish(err.partial, master)  # get has recorded nothing: no partial run)
+                summary = summarize(err.partial, exp, master)
+                summary.update(status="failed", error=str(err))
+                err.partial_run = EntryRun(exp, err.partial, summary, units,
+                                           list(system.warnings))
+            raise
+        finish(result, master)
+        summary = summarize(result, exp, master)
+        plant_table = {v.name: v for v in TABLES["plant"]}
+        for name in result.metadata.get("derived", {}):  # contract units for derived columns
+            var = plant_table.get(name.partition(".")[2])
+            if var is not None and var.unit:
+                units[name] = var.unit
+        if exp.ssp is not None:  # its bindings under ours, by the FMUs' names
+            summary.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
+                params.get("controller", {}).get("drag_rate_source", "observer")))
+        return EntryRun(exp, result, summary, units,
+                        list(system.warnings) + mapping_warnings(system))
+    finally:
+        if own:
+            close_master(master)
+
+
+
+def mapping_warnings(system: SystemDescription) -> list[str]:
+    """The interface check's warnings on a swapped FMU's mapping (e.g. an explicit gain that
+    overrides the units' conversion), as `check` prints them."""
+    out = []
+    for note in system.notes:
+        role, _, finding = note.partition(": ")
+        if finding.startswith("warning: "):
+            out.append(f"{role}: {finding[len('warning: '):]}")
+    return out
+
+
+def run_settings(exp: EntryExperiment, system: SystemDescription) -> Settings:
+    """The experiment's master settings with the system's stop (signal or condition)."""
+    sc = system.stop_condition
+    return replace(exp.settings(), stop_signal=system.stop_signal,
+                   stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
+                                                      sc.master_threshold()))
+
+
+def run_parameters(exp: EntryExperiment, master: Master) -> dict:
+    """The system's bindings, under the experiment's parameters (contract or FMU names,
+    translated through the system's aliases). drag_rate_source is left out for a guidance
+    that has no such parameter unless it was asked for."""
+    system = master.system
+    have = {c.name: set(getattr(c, "variables", ())) for c in master.components}
+    optional = {"plant": set(), "controller": set()}
+    for key in exp.optional_parameters:
+        comp, _, name = key.partition(".")
+        optional.setdefault(comp, set()).add(name)
+    if "drag_rate_source" not in exp.controller_parameters and exp.drag_rate == "observer":
+        optional["controller"].add("drag_rate_source")
+    if system is None:
+        return exp.parameters()
+    mine = translate_parameters(system, exp.parameters(), have, optional)
+    params = {c: {**system.parameters.get(c, {}), **mine.get(c, {})}
+              for c in set(system.parameters) | set(mine)}
+    unfed = getattr(system, "unfed", {})
+    if unfed and params.get("controller", {}).get("drag_rate_source") == "measured":
+        raise ConfigurationError("; ".join(unfed.values()))
+    return params
+
+
+def finish(result: Result, master: Master) -> Result:
+    """Contract names for the mapped columns, the end located by a stop condition
+    (interpolated to the crossing), and result.metadata['stop'] saying what ended the run."""
+    system = master.system
+    if system is None:
+        return result
+    real = {f"{c.name}.{n}" for c in master.components for n, v in
+            getattr(c, "variables", {}).items() if v.causality == "output"
+            and kind(v.type) == "Real"}
+    t_end = locate_end(result, system, real)
+    apply_aliases(result, system)
+    reached = result.metadata.get("terminated", {}).get("plant")
+    if t_end is None and reached is not None:
+        result.metadata["end_time"] = reached  # its state: where the plant FMU stopped
+    if t_end is not None:
+        result.metadata["end_time"] = t_end
+        result.metadata["stop"] = {"condition": str(system.stop_condition)}
+    elif result.ended_by == "terminate-simulation":
+        # the FMU's own stop (FMI terminateSimulation): its state is where it stopped
+        comp = next(iter(result.metadata["terminated"]))
+        result.metadata["stop"] = {"terminate": f"{comp}.terminateSimulation"}
+    elif system.stop_signal is not None:
+        comp, name = system.stop_signal
+        var = getattr(master.by_name.get(comp), "variables", {}).get(name)
+        result.metadata["stop"] = {"signal": f"{comp}.{name}",
+                                   "type": getattr(var, "type", "Integer")}
+    return result
+
+
+def close_master(master: Master) -> None:
+    """Free the master's components, and the SSP's unpacked files if it came from one."""
+    try:
+        master.close()
+    finally:
+        system = getattr(master, "system", None)
+        if system is not None:
+            system.cleanup()
+
+
+def _units(master: Master) -> dict[str, str]:
+    """Column -> unit: the FMUs' declared units, the contract's for contract-named columns."""
+    units = {}
+    for c in master.components:
+        variables = getattr(c, "variables", {})
+        for name in c.output_names:
+            var = variables.get(name)
+            units[f"{c.name}.{name}"] = unit_of(var) if var else ""  # (or its declaredType's)
+    system = master.system
+    for a in (system.aliases if system is not None else ()):
+        var = {v.name: v for v in TABLES.get(a.component, ())}.get(a.name)
+        if var is not None and var.causality == "output":
+            units[f"{a.component}.{a.name}"] = var.unit if var.unit != "1" else ""
+    return units
+
+
+
+__all__ = ["EntryRun", "close_master", "finish", "mapping_warnings", "open_master", "run",
+           "run_parameters", "run_settings"]

@@ -1,0 +1,48 @@
+"""A run's files: trajectory.csv (one row per communication point, units in the header)
+and summary.json, and the JSON form of a summary (paths as strings, no NaN)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .flight import EntryRun
+
+
+def write_outputs(run_: EntryRun, out_dir: str | Path) -> list[Path]:
+    """trajectory.csv (one row per communication point, units in the header) and
+    summary.json in out_dir."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    traj = out / "trajectory.csv"
+    names = list(run_.result.columns)
+    with open(traj, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time [s]"] + [f"{n} [{run_.units.get(n, '')}]" if run_.units.get(n)
+                                   else n for n in names])
+        data = np.column_stack([run_.result.time] + [run_.result.columns[n] for n in names])
+        for row in data:
+            w.writerow([repr(float(x)) for x in row])
+    summ = out / "summary.json"
+    summ.write_text(json.dumps(jsonable(run_.summary), indent=2) + "\n")
+    return [traj, summ]
+
+
+def jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+
+__all__ = ["jsonable", "write_outputs"]
