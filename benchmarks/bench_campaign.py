@@ -26,7 +26,9 @@ sys.path.insert(0, str(ROOT))
 
 from readme_block import render_campaign, update_doc  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
+from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
+from entry_cosim.loop import ensure_fmus  # noqa: E402
 
 MARK = "bench:campaign"
 
@@ -38,9 +40,9 @@ def main() -> int:
     ap.add_argument("--update-docs", action="store_true",
                     help="write the table into docs/speed.md")
     args = ap.parse_args()
-    ex.ensure_fmus(args.fmu_dir)
+    ensure_fmus(args.fmu_dir)
     # the guided runs only (floor=False): the numbers stay comparable with earlier ones
-    config = mc.CampaignConfig(runs=args.runs, seed=0, floor=False,
+    config = CampaignConfig(runs=args.runs, seed=0, floor=False,
                                base=ex.EntryExperiment(fmu_dir=args.fmu_dir))
     times, rows = {}, {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -205,7 +205,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _experiment(args):
-    from .experiment import EntryExperiment, parse_assignments  # noqa: PLC0415
+    from .assignments import parse_assignments  # noqa: PLC0415
+    from .experiment import EntryExperiment  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     if "drag_rate_source" in params["controller"]:
@@ -295,7 +296,7 @@ def _print_summary(summary: dict) -> None:
 
 def cmd_build(args) -> int:
     from .campaign_store import prepare_out_folder  # noqa: PLC0415
-    from .experiment import ensure_fmus  # noqa: PLC0415
+    from .loop import ensure_fmus  # noqa: PLC0415
 
     prepare_out_folder(args.out)
     from .fmu_src.binaries import (NO_CROSS_COMPILER, binary_platforms,  # noqa: PLC0415
@@ -319,20 +320,22 @@ def cmd_build(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from . import experiment as ex  # noqa: PLC0415
+    from .experiment_check import check  # noqa: PLC0415
+    from . import flight  # noqa: PLC0415
+    from .outputs import write_outputs  # noqa: PLC0415
 
     if args.ssp is not None and Path(args.ssp).exists() and not (
             args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
         return interop_cli.cmd_run_generic_ssp(args, _print_summary)
     exp = _experiment(args)
-    ex.check(exp)  # before anything is built or loaded
+    check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
     from .campaign_store import missing_parents, prepare_out_folder  # noqa: PLC0415
 
     created = missing_parents(args.out)
     prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
     try:
-        run_ = ex.run(exp)
+        run_ = flight.run(exp)
         status = EXIT_OK
     except CosimulationError as err:
         run_ = getattr(err, "partial_run", None)
@@ -347,7 +350,7 @@ def cmd_run(args) -> int:
     for w in run_.warnings:
         print(f"warning: {w}", file=sys.stderr)
     try:
-        files = ex.write_outputs(run_, args.out)
+        files = write_outputs(run_, args.out)
     except OSError as exc:
         raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
                                  ) from None
@@ -375,10 +378,12 @@ def _remove_if_empty(folder, created: list) -> None:
 
 def cmd_mc(args) -> int:
     from . import campaign as mc  # noqa: PLC0415
+    from .campaign_config import CampaignConfig  # noqa: PLC0415
+    from .dispersions import TABLE_2, load_dispersions  # noqa: PLC0415
 
     base = _experiment(args)
-    dispersions = mc.load_dispersions(args.dispersions) if args.dispersions else mc.TABLE_2
-    config = mc.CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
+    dispersions = load_dispersions(args.dispersions) if args.dispersions else TABLE_2
+    config = CampaignConfig(runs=args.runs, seed=args.seed, dispersions=dispersions,
                                base=base, floor=not args.no_floor)
     _require_fmu_files(base)
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
@@ -424,7 +429,8 @@ def cmd_mc(args) -> int:
 
 def cmd_sweep(args) -> int:
     from . import sweep as sw  # noqa: PLC0415
-    from .experiment import COMPONENTS, EntryExperiment  # noqa: PLC0415
+    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .loop import COMPONENTS  # noqa: PLC0415
 
     axes = []
     for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency",

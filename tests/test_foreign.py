@@ -15,7 +15,11 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from entry_cosim import campaign as mc
+from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.dispersions import Dispersion
 from entry_cosim import experiment as ex
+from entry_cosim.experiment_check import check_dispersed_names
+from entry_cosim import flight
 from entry_cosim import sweep as sw
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
@@ -110,11 +114,11 @@ def test_supplier_plant_flies_our_guidance_like_our_plant(supplier, fmu_dir, loo
     """Same equations, its own RK4 and trigger location: the downrange at the trigger agrees
     with our plant's within 1 m (measured: 8e-7 m at 0.1 s, 5e-7 m at 1 s). Its Boolean `done` ends
     the flight, the plant located the end, and units come from its definitions (km, deg)."""
-    ours = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h,
+    ours = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h,
                                      plant_parameters=DISPERSED), master=loop).summary
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=supplier[0],
                              plant_mapping=PLANT_MAP, plant_parameters=DISPERSED)
-    r = ex.run(exp)
+    r = flight.run(exp)
     s = r.summary
     assert s["termination"] == "velocity-trigger" and s["end_located_by"] == "plant"
     assert s["stop"] == "plant.done"
@@ -138,7 +142,7 @@ def test_supplier_guidance_matches_its_law_on_our_plant_numerics(supplier, fmu_d
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, controller_fmu=supplier[1],
                              controller_mapping=GUIDANCE_MAP,
                              controller_parameters={"k_alt": k_alt} if k_alt else {})
-    s = ex.run(exp).summary
+    s = flight.run(exp).summary
     down, alt, v = reference_flight(0.1, k_alt)
     assert s["termination"] == "velocity-trigger"
     assert abs(s["final_downrange_km"] * 1e3 - down) < 1e-3
@@ -181,7 +185,7 @@ def test_guidance_needing_a_signal_the_plant_lacks_is_refused_naming_both(
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
                              controller_fmu=supplier[1], controller_mapping=m)
     with pytest.raises(ConfigurationError) as info:
-        ex.run(exp)
+        flight.run(exp)
     assert ("controller FMU SupplierGuidance.fmu: its input 'alt_nav_km' needs the plant's "
             "crossrange, which plant FMU SupplierPlant.fmu does not provide") in str(info.value)
     code = run_cli(["run", "--plant", str(supplier[0]), "--plant-mapping", str(PLANT_MAP),
@@ -207,13 +211,13 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
     # V_stop lowered, so the plant flies on past 503 m/s and the master must find it
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=cond,
                              plant_parameters={"trigger_velocity": 300.0})
-    r = ex.run(exp)
+    r = flight.run(exp)
     s = r.summary
     assert s["end_located_by"] == "communication-point"
     assert s["stop"] == "plant.velocity <= 503" and s["termination"] == "velocity-trigger"
     assert s["final_velocity_mps"] == pytest.approx(503.0, abs=1e-9)
     # by hand: the raw rows at the last two points (a second, uninterpolated run)
-    raw = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
+    raw = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
                                     plant_mapping=PLANT_MAP,
                                     plant_parameters={"trigger_velocity": 300.0},
                                     stop_time=r.result.time[-1]))
@@ -242,7 +246,7 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
     assert res.final("plant.s_down") == pytest.approx(r.result.final("plant.s_down"), rel=1e-12)
     # and close to where the plant itself locates 503 m/s (linear over one 0.1 s step:
     # measured 0.17 mm downrange, 0.27 mm altitude)
-    located = ex.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
+    located = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0],
                                         plant_mapping=PLANT_MAP)).summary
     assert abs(s["downrange_error_km"] - located["downrange_error_km"]) * 1e3 < 0.5
 
@@ -252,8 +256,8 @@ def test_campaign_of_the_supplier_plant_disperses_by_contract_names(supplier, fm
     """mc with the supplier plant: Table 2's plant.density_factor etc. reach k_rho, k_cd,
     k_cl, k_m through the mapping: every run agrees with our plant's within 1 m."""
     base = dict(fmu_dir=fmu_dir, comm_step=1.0)
-    ours = mc.CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(**base))
-    theirs = mc.CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
+    ours = CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(**base))
+    theirs = CampaignConfig(runs=3, seed=4, base=ex.EntryExperiment(
         **base, plant_fmu=supplier[0], plant_mapping=PLANT_MAP))
     a = mc.run_campaign(ours, tmp_path / "a", workers=0, progress=False, plots=False)
     b = mc.run_campaign(theirs, tmp_path / "b", workers=0, progress=False, plots=False)
@@ -277,7 +281,7 @@ def test_campaign_of_the_supplier_plant_disperses_by_contract_names(supplier, fm
 def test_campaign_of_both_supplier_fmus_on_dask(supplier, fmu_dir, tmp_path):
     """Both swapped, on two Dask workers: the mappings travel with the experiment; the rows
     equal the serial ones."""
-    cfg = mc.CampaignConfig(runs=4, seed=1, base=ex.EntryExperiment(
+    cfg = CampaignConfig(runs=4, seed=1, base=ex.EntryExperiment(
         fmu_dir=fmu_dir, comm_step=1.0, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
         controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP))
     s = mc.run_campaign(cfg, tmp_path / "s", workers=0, progress=False, plots=False)
@@ -299,7 +303,7 @@ def test_sweep_of_both_supplier_fmus(supplier, fmu_dir, tmp_path):
             sw.parse_axis("controller.k_alt", "0,0.2")]
     res = sw.run_sweep(base, axes, tmp_path / "sw", workers=0, progress=False, plots=False)
     assert [r["status"] for r in res.rows] == ["ok"] * 4
-    one = ex.run(sw.point_experiment(base, {"plant.density_factor": 1.1,
+    one = flight.run(sw.point_experiment(base, {"plant.density_factor": 1.1,
                                             "controller.k_alt": 0.2})).summary
     (row,) = [r for r in res.rows if r["plant.density_factor"] == 1.1
               and r["controller.k_alt"] == 0.2]
@@ -329,12 +333,12 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
         ours = run_system(sysd, comm_step=0.1, scheme="jacobi")
     finally:
         sysd.cleanup()
-    direct = ex.run(ex.EntryExperiment(
+    direct = flight.run(ex.EntryExperiment(
         fmu_dir=fmu_dir, scheme="jacobi", plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
         controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP,
         plant_parameters={"density_factor": 1.1}))
     assert ours.final("plant.s_down") == direct.result.final("plant.s_down")
-    via = ex.run(ex.EntryExperiment(ssp=ssp, scheme="jacobi"))
+    via = flight.run(ex.EntryExperiment(ssp=ssp, scheme="jacobi"))
     assert via.summary["downrange_error_km"] == direct.summary["downrange_error_km"]
     lc = run_libcosim(ssp, 0.1, ours.steps, ["plant.s_down", "plant.h", "plant.V",
                                              "controller.bank_cmd_deg"])
@@ -380,20 +384,20 @@ def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_pat
     no_rate = parse_mapping({"role": "plant", "variables": {
         k: v.name for k, v in m.variables.items() if k != "drag_rate"}}, "no-rate")
     base = dict(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0])
-    a = ex.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
-    b = ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate)).summary
+    a = flight.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
+    b = flight.run(ex.EntryExperiment(**base, plant_mapping=no_rate)).summary
     assert b["downrange_error_km"] == a["downrange_error_km"]
     assert "plant.drag_rate" in b["not_given"] and b["drag_rate_estimate_error_rms"] is None
     with pytest.raises(ConfigurationError, match="drag_rate_source = 'measured' needs the "
                        "plant's drag_rate, which plant FMU SupplierPlant.fmu does not"):
-        ex.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
+        flight.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
     from entry_cosim.loop import entry_loop_system
     from entry_cosim.ssp import write_ssp
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", no_rate),
                     tmp_path / "no_rate.ssp")
     with pytest.raises(ConfigurationError, match="needs the plant's drag_rate"):
-        ex.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
+        flight.run(ex.EntryExperiment(ssp=ssp, controller_parameters={
             "drag_rate_source": "measured"}))
     assert not errors(check_fmu(supplier[0], "plant", no_rate))
 
@@ -402,14 +406,14 @@ def test_unknown_parameter_of_a_swapped_fmu_is_refused_before_flying(supplier, f
                                                                      tmp_path):
     base = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,
                               controller_fmu=supplier[1], controller_mapping=GUIDANCE_MAP)
-    bad = (mc.Dispersion("plant.density_factr", "uniform", 0.9, 1.1),)
+    bad = (Dispersion("plant.density_factr", "uniform", 0.9, 1.1),)
     with pytest.raises(ConfigurationError, match="plant.density_factr: not a Real parameter "
                        "of the plant FMU SupplierPlant.fmu"):
-        mc.run_campaign(mc.CampaignConfig(runs=2, dispersions=bad, base=base), tmp_path / "mc",
+        mc.run_campaign(CampaignConfig(runs=2, dispersions=bad, base=base), tmp_path / "mc",
                         workers=0, progress=False)
     with pytest.raises(ConfigurationError, match="controller.k_altt: not a parameter"):
         sw.run_sweep(base, [sw.parse_axis("controller.k_altt", "0,1")], tmp_path / "sw",
                      workers=0, progress=False)
     assert not (tmp_path / "mc" / "runs.csv").exists() and not (tmp_path / "sw").exists()
     # by contract name (through the mapping) and by the FMU's own name, both accepted
-    ex.check_dispersed_names(base, ["plant.density_factor", "plant.k_cd", "controller.k_alt"])
+    check_dispersed_names(base, ["plant.density_factor", "plant.k_cd", "controller.k_alt"])

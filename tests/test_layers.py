@@ -24,6 +24,9 @@ LAYERS = {  # cosim/
     "cli": 6, "interop_cli": 6, "cli_args": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
     "analysis": 5, "campaign_store": 5,
+    "assignments": 5, "experiment_check": 5, "flight": 5, "flight_summary": 5, "outputs": 5,
+    "campaign_config": 5, "campaign_resume": 5, "campaign_stats": 5, "dispersions": 5,
+    "engine": 5, "worker_cache": 5,
     "libcosim_run": 5, "ecos_run": 5, "external": 5, "loop_fmu": 5,
     "loop": 4, "ssp": 4, "suggest": 4,
     "check": 3, "ssp_schema": 0,
@@ -168,5 +171,5 @@ def test_the_import_scanner_sees_every_kind_of_import(tmp_path):
 def test_the_package_init_imports_nothing():
     """Importing entry_cosim has no side effects: components are chosen by
     factory.open_component, not registered by importing their modules."""
-    tree = ast.parse((PACKAGE / "__init__.py").read_text())
+    tree = ast.parse((ROOT / "cosim" / "__init__.py").read_text())
     assert not [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
