@@ -38,12 +38,12 @@ LAYERS = {  # cosim/
 PLANT_LAYERS = {
     "flight": 2,
     "dynamics": 1,
-    "parameters": 0, "geometry": 0, "sensors": 0,
+    "parameters": 0, "geometry": 0, "sensors": 0, "actuator": 0,
 }
 CONTROLLER_LAYERS = {
     "reference_design": 2,  # the offline design of the reference profile (not shipped)
     "modes": 1, "timing": 1,
-    "guidance": 0, "observer": 0, "reference": 0,
+    "guidance": 0, "observer": 0, "reference": 0, "lateral": 0,
 }
 FMU_SRC_LAYERS = {
     "entry_plant": 4, "drag_guidance": 4,  # the pythonfmu slaves (shipped)
