@@ -79,7 +79,7 @@ class GuidanceGains:
 
     eps0 [s], a [-], b [-]: the closed loop x1'' = -(a / eps0^2) x1 - (b / eps0) x1'.
     l1 [-], l2 [-], eps [s]: the observer (Eq. 16); its poles are the roots of
-    s^2 + (l1 / eps) s + l2 / eps^2.
+    s^2 + (l1 / eps) s + l2 / eps^2. What each accepts: controller/parameters.py.
     """
 
     eps0: float = 5.0
@@ -88,14 +88,6 @@ class GuidanceGains:
     l1: float = 2.0
     l2: float = 1.0
     eps: float = 0.481
-
-    def problems(self) -> list[str]:
-        out = []
-        for name in ("eps0", "a", "b", "l1", "l2", "eps"):
-            value = getattr(self, name)
-            if not math.isfinite(value) or value <= 0.0:
-                out.append(f"{name} = {value}: must be a finite number > 0")
-        return out
 
 
 class Command(NamedTuple):

@@ -212,20 +212,11 @@ def time_range_to_go(profile: ReferenceProfile, t: float) -> float:
 @dataclass(frozen=True)
 class RangeUpdateSettings:
     """tau [s]: time constant of the filtered scale; freeze_range [m]: the scale is held
-    once the vehicle's range to go falls below it."""
+    once the vehicle's range to go falls below it (what each accepts:
+    controller/parameters.py)."""
 
     time_constant: float = 2.0
     freeze_range: float = 3.0e3
-
-    def problems(self) -> list[str]:
-        out = []
-        if not (math.isfinite(self.time_constant) and self.time_constant > 0.0):
-            out.append(f"range_update_time_constant = {self.time_constant}: must be a finite "
-                       "number > 0 s")
-        if not (math.isfinite(self.freeze_range) and self.freeze_range >= 0.0):
-            out.append(f"range_update_freeze_range = {self.freeze_range}: must be a finite "
-                       "number >= 0 m")
-        return out
 
 
 def raw_scale(reference_range_to_go: float, range_to_go: float) -> float:

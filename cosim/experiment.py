@@ -23,8 +23,8 @@ from typing import Mapping
 
 import numpy as np
 
-from .controller import GuidanceGains, ReferenceProfile
-from .controller.observer import DISCRETIZATIONS
+from .controller import ReferenceProfile
+from .controller import parameters as guidance_parameters
 from .component import INTERFACES, kind
 from .component_me import DEFAULT_SOLVER, SolverOptions
 from .fmu_src import interface
@@ -312,26 +312,10 @@ def check(exp: EntryExperiment) -> None:
                 typed[comp][name] = value
     if exp.own_fmu("plant"):
         problems += [f"plant.{p}" for p in replace(PlantParameters(), **typed["plant"]).problems()]
-    if exp.own_fmu("controller"):
-        ctrl = typed["controller"]
-        gains = GuidanceGains(**{k: v for k, v in ctrl.items() if hasattr(GuidanceGains, k)})
-        problems += [f"controller.{p}" for p in gains.problems()]
-        for name in ("scale_height", "mu"):
-            if name in ctrl and not (math.isfinite(ctrl[name]) and ctrl[name] > 0):
-                problems.append(f"controller.{name} = {ctrl[name]}: must be a finite number > 0")
-        indexing = ctrl.get("indexing", "time")
-        if indexing not in interface.INDEXINGS:
-            problems.append(f"controller.indexing = {indexing!r}: must be one of "
-                            + ", ".join(interface.INDEXINGS))
-        for name in ("range_update_time_constant", "range_update_freeze_range"):
-            var = table_var("controller", name)
-            if name in ctrl and not (var.min <= ctrl[name] <= var.max):
-                problems.append(f"controller.{name} = {ctrl[name]:g}: outside "
-                                f"[{var.min:g}, {var.max:g}] {var.unit}")
-        disc = ctrl.get("observer_discretization", "exact")
-        if disc not in DISCRETIZATIONS:
-            problems.append(f"controller.observer_discretization = {disc!r}: must be one of "
-                            + ", ".join(DISCRETIZATIONS))
+    if exp.own_fmu("controller"):  # (its drag_rate_source, when exp.drag_rate, is said above)
+        ctrl = {k: v for k, v in typed["controller"].items()
+                if not (k == "drag_rate_source" and v == exp.drag_rate)}
+        problems += [f"controller.{p}" for p in guidance_parameters.problems(ctrl, True)]
     if problems:
         raise ConfigurationError("; ".join(problems))
 

@@ -12,6 +12,7 @@ from the inputs of the previous step.
 
 import math
 from importlib import import_module
+from operator import attrgetter
 from pathlib import Path
 
 from pythonfmu import Fmi2Slave
@@ -20,6 +21,7 @@ _PACKAGE = "@BUNDLE@"
 numerics = import_module(_PACKAGE)
 support = import_module(_PACKAGE + ".support")
 modes = import_module(_PACKAGE + ".modes")
+parameters = import_module(_PACKAGE + ".parameters")
 interface = import_module(_PACKAGE + ".interface")
 
 _INPUTS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
@@ -27,6 +29,9 @@ _OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "outp
 _REAL_OUTPUTS = [v.name for v in interface.GUIDANCE_VARIABLES
                  if v.causality == "output" and v.kind == "Real"]
 _STARTS = {v.name: v.start for v in interface.GUIDANCE_VARIABLES}
+_PARAMETERS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "parameter"]
+_READ_INPUTS = attrgetter(*numerics.GuidanceInputs._fields)
+_OUTPUT_NAMES = numerics.GuidanceOutputs._fields
 # may be -inf/+inf (never NaN): the cosine before saturation when the law has no control
 # authority (no drag and lift measured), the command then saturated (fmu_src/native.py)
 _MAY_BE_INFINITE = {"bank_cos_unsaturated"}
@@ -34,7 +39,8 @@ _MAY_BE_INFINITE = {"bank_cos_unsaturated"}
 
 def _number_ok(name, x):
     return math.isfinite(x) or (math.isinf(x) and name in _MAY_BE_INFINITE)
-_GAINS = ("eps0", "a", "b", "l1", "l2", "eps")
+
+
 _REFERENCES = {}  # (time profile, energy profile) by file, loaded once per process
 
 
@@ -72,42 +78,16 @@ class DragGuidance(Fmi2Slave):
 
     def exit_initialization_mode(self):
         try:
-            problems = []
-            gains = numerics.GuidanceGains(**{n: float(getattr(self, n)) for n in _GAINS})
-            problems += gains.problems()
-            for name in ("scale_height", "mu"):
-                value = float(getattr(self, name))
-                if not (math.isfinite(value) and value > 0.0):
-                    problems.append(f"{name} = {value}: must be a finite number > 0")
-            window = float(self.drag_average_period)
-            if not (math.isfinite(window) and window >= 0.0):
-                problems.append(f"drag_average_period = {window}: must be a finite number >= 0")
-            if self.drag_rate_source not in interface.DRAG_RATE_SOURCES:
-                problems.append(f"drag_rate_source = {self.drag_rate_source!r}: must be one of "
-                                + ", ".join(interface.DRAG_RATE_SOURCES))
-            if self.observer_discretization not in numerics.DISCRETIZATIONS:
-                problems.append(f"observer_discretization = {self.observer_discretization!r}: "
-                                "must be one of " + ", ".join(numerics.DISCRETIZATIONS))
-            if self.indexing not in modes.INDEXINGS:
-                problems.append(f"indexing = {self.indexing!r}: must be one of "
-                                + ", ".join(modes.INDEXINGS))
-            update = modes.RangeUpdateSettings(float(self.range_update_time_constant),
-                                               float(self.range_update_freeze_range))
-            problems += update.problems()
+            values = {n: getattr(self, n) for n in _PARAMETERS}
+            problems = parameters.problems(
+                {n: float(x) if isinstance(x, (int, float)) else x for n, x in values.items()
+                 if n in parameters.NAMES})
             if problems:
                 self._error = "invalid parameters: " + "; ".join(problems)
                 support.report(self, self._error)
                 return
-            self._gains = gains
-            self._model = numerics.GuidanceModel(float(self.scale_height), float(self.mu))
-            self._measured = self.drag_rate_source == "measured"
-            self._window = float(self.drag_average_period)
-            self._observer = numerics.HighGainObserver(
-                gains.a, gains.b, gains.eps0, gains.l1, gains.l2, gains.eps,
-                self.observer_discretization)
-            self._ref, self._ref_energy = _reference(self.resources)
-            self._energy = self.indexing == "energy"
-            self._update = modes.RangeUpdate(update) if self.range_update else None
+            self._computer = numerics.GuidanceComputer(
+                numerics.GuidanceSettings.from_parameters(values), *_reference(self.resources))
             self._ready = True
             self._dirty = True
         except Exception:
@@ -164,60 +144,11 @@ class DragGuidance(Fmi2Slave):
                 + " out of the guidance's range")
 
     def _update_outputs(self):
-        """Evaluate the guidance law at the current time and inputs (direct feedthrough)."""
+        """The guidance sample at the current time and inputs (direct feedthrough)."""
         self._dirty = False
-        obs = self._observer
-        d_ref = dd_ref = ddd_ref = x1 = rate = energy = math.nan
-        k = self._update.scale if self._update is not None else 1.0
-        drag, lift = self.drag_accel, self.lift_accel
-        try:
-            energy = modes.specific_energy(self.velocity, self.radius, self._model.mu)
-            if self._window:  # an integrating accelerometer's mean, brought forward to t_k
-                if self._energy:  # the nominal drag-rate model (Eq. 9)
-                    now_rate, now_ddot = numerics.drag_rate_model(
-                        drag, self.velocity, self.flight_path_angle, self.radius,
-                        self._model), 0.0
-                else:  # the guidance's own estimate D*' + xh2, and D*''
-                    _d, dd_t, ddd_t = self._ref.drag(self._time)
-                    now_rate, now_ddot = k * dd_t + obs.x2_hat, k * ddd_t
-                drag, lift = numerics.window_mean_to_now(drag, lift, now_rate, now_ddot,
-                                                         self._window)
-            if self._energy:
-                d_e = self._ref_energy.drag(energy)
-                d_ref, dd_ref, _ = modes.energy_reference_terms(
-                    d_e, drag, 0.0, self.velocity, self.flight_path_angle,
-                    self.radius, self._model.mu)
-            else:
-                d_ref, dd_ref, ddd_ref = self._ref.drag(self._time)
-            d_ref, dd_ref = k * d_ref, k * dd_ref
-            x1 = drag - d_ref
-            rate = self.drag_rate if self._measured else dd_ref + obs.x2_hat
-            if self._energy:  # D*_eff'' needs the drag rate the law uses (modes.py, E5)
-                ddd_ref = k * modes.energy_reference_terms(
-                    d_e, drag, rate, self.velocity, self.flight_path_angle,
-                    self.radius, self._model.mu)[2]
-            elif k != 1.0:
-                ddd_ref = k * ddd_ref
-            f, g0 = numerics.drag_dynamics(drag, lift, self.velocity,
-                                           self.flight_path_angle, self.radius, self._model)
-            cmd = numerics.guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
-            u_raw, u, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
-        except (ZeroDivisionError, ValueError):
-            u_raw = u = sigma = math.nan
-        self._energy_now = energy
-        self.bank_angle = sigma
-        self.bank_cos = u
-        self.bank_cos_unsaturated = u_raw
-        self.drag_ref = d_ref
-        self.drag_rate_ref = dd_ref
-        self.drag_ddot_ref = ddd_ref
-        self.drag_error = x1
-        self.drag_rate_estimate = dd_ref + obs.x2_hat
-        self.drag_error_estimate = obs.x1_hat
-        self.drag_rate_error_estimate = obs.x2_hat
-        self.drag_rate_used = rate
-        self.range_scale = k
-        self.specific_energy = energy
+        out = self._computer.sample(self._time, numerics.GuidanceInputs._make(_READ_INPUTS(self)))
+        for name, value in zip(_OUTPUT_NAMES, out):
+            setattr(self, name, value)
 
     def do_step(self, current_time, step_size):
         if self._error is not None:
@@ -239,14 +170,8 @@ class DragGuidance(Fmi2Slave):
             if fault:
                 support.report(self, fault)
                 return False
-            self._observer.step(self.drag_error, step_size)
-            if self._update is not None:
-                ref_togo = (self._ref_energy.range_to_trigger(self._energy_now, self.radius,
-                                                              self._model.mu)
-                            if self._energy else modes.time_range_to_go(self._ref, self._time))
-                self._update.step(ref_togo, float(self.target_downrange) - self.downrange,
-                                  step_size)
-            if self._observer.diverged:
+            self._computer.step(step_size)
+            if self._computer.diverged:
                 support.report(self, f"observer diverged at t = {current_time} s "
                                      f"(step {step_size} s, {self.observer_discretization})")
                 return False

@@ -13,7 +13,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from entry_cosim.analysis import regress
-from entry_cosim.controller import GuidanceModel, ReferenceProfile, drag_dynamics
+from entry_cosim.controller import GuidanceModel, ReferenceProfile, drag_dynamics, parameters
 from entry_cosim.controller.modes import (K_MAX, K_MIN, EnergyReference, RangeUpdate,
                                           RangeUpdateSettings, energy_reference_terms,
                                           raw_scale, specific_energy, time_range_to_go)
@@ -157,8 +157,8 @@ def test_range_update_freezes_and_clips():
     assert upd.scale == held
     assert raw_scale(1e3, 1e6) == K_MIN and raw_scale(5e5, 1e3) == K_MAX
     assert raw_scale(1e3, -5.0) == K_MAX and raw_scale(3e5, 4e5) == 0.75
-    assert RangeUpdateSettings(time_constant=0.0).problems()
-    assert RangeUpdateSettings(freeze_range=-1.0).problems()
+    assert parameters.problems({"range_update_time_constant": 0.0})
+    assert parameters.problems({"range_update_freeze_range": -1.0})
 
 
 # -- the regression ---------------------------------------------------------------------

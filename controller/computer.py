@@ -1,0 +1,166 @@
+"""The guidance computer: one guidance sample and the state held between samples.
+
+A sampled-data computer with period h. At each sample t_k, `sample(t_k, inputs)` gives the
+command and the diagnostics from the inputs at t_k, the observer state xh(t_k) and the
+range-update scale k (a direct feedthrough); `step(h)` then advances the observer over
+[t_k, t_k + h] with the sample's drag error x1(t_k) held, and the range-update scale with
+the sample's ranges held. The numeric spec of the modes is controller/modes.py section 3.
+
+This is the guidance's one specification: the Python FMU (fmu_src/drag_guidance.py) copies
+its variables into GuidanceInputs, calls sample / step and copies GuidanceOutputs back;
+the C FMU (fmu_src/csrc/drag_guidance/model.c) has a twin of each function here, operation
+for operation (tests/test_guidance_spec.py walks both over the same inputs).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from .guidance import (GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model,
+                       guidance_law, window_mean_to_now)
+from .modes import (EnergyReference, RangeUpdate, RangeUpdateSettings,
+                    energy_reference_terms, specific_energy, time_range_to_go)
+from .observer import HighGainObserver
+from .reference import ReferenceProfile
+
+
+class GuidanceInputs(NamedTuple):
+    """One sample's inputs (the FMU's input variables, in their order; SI units)."""
+
+    drag_accel: float  # D [m/s^2] (its window mean when drag_average_period > 0)
+    lift_accel: float  # L [m/s^2] (likewise)
+    velocity: float  # V [m/s]
+    flight_path_angle: float  # gamma [rad]
+    radius: float  # r [m]
+    drag_rate: float  # measured D' [m/s^3] (used with drag_rate_source = measured)
+    downrange: float  # S [m] (used with range_update)
+
+
+class GuidanceOutputs(NamedTuple):
+    """One sample's outputs (the FMU's output variables, in their order; SI units)."""
+
+    bank_angle: float  # sigma = arccos(u) [rad]
+    bank_cos: float  # u, saturated to [-1, 1]
+    bank_cos_unsaturated: float  # the law's u before saturation (may be -inf/+inf)
+    drag_ref: float  # k D* [m/s^2]
+    drag_rate_ref: float  # k D*' [m/s^3]
+    drag_ddot_ref: float  # k D*'' [m/s^4]
+    drag_error: float  # x1 = D - k D* [m/s^2]
+    drag_rate_estimate: float  # k D*' + xh2 [m/s^3]
+    drag_error_estimate: float  # xh1 [m/s^2]
+    drag_rate_error_estimate: float  # xh2 [m/s^3]
+    drag_rate_used: float  # the D' the law used [m/s^3]
+    range_scale: float  # k
+    specific_energy: float  # E = V^2/2 - mu/r [m^2/s^2]
+
+
+@dataclass(frozen=True)
+class GuidanceSettings:
+    """The computer's parameters (controller/parameters.py says what each accepts)."""
+
+    gains: GuidanceGains
+    model: GuidanceModel
+    drag_average_period: float  # P [s]; 0: the drag and lift inputs are instantaneous
+    drag_rate_source: str  # observer | measured
+    observer_discretization: str  # exact | euler | rk4
+    indexing: str  # time | energy
+    range_update: bool
+    range_update_settings: RangeUpdateSettings
+    target_downrange: float  # [m]
+
+    @classmethod
+    def from_parameters(cls, p) -> "GuidanceSettings":
+        """From a mapping of the FMU's parameter names to values (checked before)."""
+        return cls(
+            GuidanceGains(*(float(p[n]) for n in ("eps0", "a", "b", "l1", "l2", "eps"))),
+            GuidanceModel(float(p["scale_height"]), float(p["mu"])),
+            float(p["drag_average_period"]), p["drag_rate_source"],
+            p["observer_discretization"], p["indexing"], bool(p["range_update"]),
+            RangeUpdateSettings(float(p["range_update_time_constant"]),
+                                float(p["range_update_freeze_range"])),
+            float(p["target_downrange"]))
+
+
+class GuidanceComputer:
+    """The guidance's state between samples: the observer, the range-update scale and the
+    sample held for the next step. reference, energy_reference: the reference profile in
+    time and in energy (controller/reference.py, modes.EnergyReference)."""
+
+    def __init__(self, settings: GuidanceSettings, reference: ReferenceProfile,
+                 energy_reference: EnergyReference):
+        s = settings
+        g = s.gains
+        self.settings = s
+        self._gains = g
+        self._model = s.model
+        self._measured = s.drag_rate_source == "measured"
+        self._window = s.drag_average_period
+        self._energy = s.indexing == "energy"
+        self._ref = reference
+        self._ref_energy = energy_reference
+        self._target = s.target_downrange
+        self.observer = HighGainObserver(g.a, g.b, g.eps0, g.l1, g.l2, g.eps,
+                                         s.observer_discretization)
+        self.range_update = RangeUpdate(s.range_update_settings) if s.range_update else None
+        # the last sample, held over the next step: (t, x1, E, r, S_target - S)
+        self._held = (0.0, 0.0, math.nan, math.nan, math.nan)
+
+    def sample(self, t: float, u: GuidanceInputs) -> GuidanceOutputs:
+        """The outputs at time t [s] from the inputs at t. Where the law cannot compute
+        (a division by zero, the sine of an infinite angle) the values not yet computed are
+        NaN: the caller refuses them (the FMUs name the input at fault)."""
+        obs = self.observer
+        d_ref = dd_ref = ddd_ref = x1 = rate = energy = math.nan
+        k = self.range_update.scale if self.range_update is not None else 1.0
+        drag, lift = u.drag_accel, u.lift_accel
+        v, gamma, r = u.velocity, u.flight_path_angle, u.radius
+        try:
+            energy = specific_energy(v, r, self._model.mu)
+            if self._window:  # an integrating accelerometer's mean, brought forward to t_k
+                if self._energy:  # the nominal drag-rate model (Eq. 9)
+                    now_rate, now_ddot = drag_rate_model(drag, v, gamma, r, self._model), 0.0
+                else:  # the guidance's own estimate D*' + xh2, and D*''
+                    _d, dd_t, ddd_t = self._ref.drag(t)
+                    now_rate, now_ddot = k * dd_t + obs.x2_hat, k * ddd_t
+                drag, lift = window_mean_to_now(drag, lift, now_rate, now_ddot, self._window)
+            if self._energy:
+                d_e = self._ref_energy.drag(energy)
+                d_ref, dd_ref, _ = energy_reference_terms(d_e, drag, 0.0, v, gamma, r,
+                                                          self._model.mu)
+            else:
+                d_ref, dd_ref, ddd_ref = self._ref.drag(t)
+            d_ref, dd_ref = k * d_ref, k * dd_ref
+            x1 = drag - d_ref
+            rate = u.drag_rate if self._measured else dd_ref + obs.x2_hat
+            if self._energy:  # D*_eff'' needs the drag rate the law uses (modes.py, E5)
+                ddd_ref = k * energy_reference_terms(d_e, drag, rate, v, gamma, r,
+                                                     self._model.mu)[2]
+            elif k != 1.0:
+                ddd_ref = k * ddd_ref
+            f, g0 = drag_dynamics(drag, lift, v, gamma, r, self._model)
+            cmd = guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
+            u_raw, cos_sigma, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
+        except (ZeroDivisionError, ValueError):
+            u_raw = cos_sigma = sigma = math.nan
+        self._held = (t, x1, energy, r, self._target - u.downrange)
+        return GuidanceOutputs(sigma, cos_sigma, u_raw, d_ref, dd_ref, ddd_ref, x1,
+                               dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy)
+
+    def step(self, h: float) -> None:
+        """Advance over [t, t + h] from the last sample (its x1 and ranges held)."""
+        t, x1, energy, r, range_to_go = self._held
+        self.observer.step(x1, h)
+        if self.range_update is not None:
+            ref_togo = (self._ref_energy.range_to_trigger(energy, r, self._model.mu)
+                        if self._energy else time_range_to_go(self._ref, t))
+            self.range_update.step(ref_togo, range_to_go, h)
+
+    @property
+    def diverged(self) -> bool:
+        """True once the observer's state is beyond what estimation can give."""
+        return self.observer.diverged
+
+
+__all__ = ["GuidanceComputer", "GuidanceInputs", "GuidanceOutputs", "GuidanceSettings"]
