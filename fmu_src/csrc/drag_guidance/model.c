@@ -1,7 +1,12 @@
 /*
  * DragGuidanceC: the ISS drag-tracking guidance law with the high-gain observer of the
- * drag rate (Yan & He, Eqs. 9-16), the same law as controller/ and fmu_src/drag_guidance.py
- * (the executable specification), operation for operation where the arithmetic allows.
+ * drag rate (Yan & He, Eqs. 9-16). The specification is controller/ (its guidance computer,
+ * controller/computer.py, and the functions it calls): each function here is the twin of
+ * one there, named after it (the comment at each says which), operation for operation, so
+ * both give the same IEEE results where the arithmetic allows (tests/test_guidance_spec.py
+ * walks both over the same inputs). The parameter checks are controller/parameters.py's
+ * table, written into model.h. The FMI glue (model_*) only copies values, as the Python
+ * FMU fmu_src/drag_guidance.py does.
  *
  *   D'' = f + g0 u (Eq. 10, f with the sign correction of controller/guidance.py)
  *   u   = g0^-1 (-f + D*'' - (a/eps0^2) x1 - (b/eps0) x2), saturated to [-1, 1]
@@ -14,7 +19,7 @@
  * The reference drag D*(t), D*', D*'' is the quintic Hermite interpolant of the table in
  * resources/reference_trajectory.csv (controller/reference.py), read at instantiation.
  *
- * Guidance modes (controller/modes.py, its section 3 is the numeric spec followed here):
+ * Guidance modes (controller/modes.py, its section 3 is the numeric spec):
  *   indexing = energy: D*(E), D*_E, D*_EE from the table's energy columns (quintic Hermite
  *     in E), E = V^2/2 - mu/r, the law given D*, D*_eff' = -D*_E D V and
  *     D*_eff'' = D*_EE D^2 V^2 - D*_E (D' V - D (D + g sin gamma));
@@ -48,12 +53,12 @@
 #define K_MAX 2.0
 #define REFERENCE_FILE "reference_trajectory.csv"
 
-static const char *const METHODS[] = {"exact", "euler", "rk4"};
 static const int INPUTS[] = {VR_DRAG_ACCEL, VR_LIFT_ACCEL, VR_VELOCITY, VR_FLIGHT_PATH_ANGLE,
                              VR_RADIUS, VR_DRAG_RATE, VR_DOWNRANGE};
 
 /* ---- the reference profile (controller/reference.py) ------------------------------- */
 
+/* ReferenceProfile.load with ReferenceProfile.__init__ and EnergyReference.__init__ */
 static int load_reference(Instance *inst, ModelStatic *ref) {
     char path[4200], line[4096];
     FILE *fh;
@@ -209,6 +214,7 @@ fail:
     return -1;
 }
 
+/* ReferenceProfile.drag: (D*, D*', D*'') at time t */
 static void reference_drag(const ModelStatic *ref, double t, double out[3]) {
     double x = (t - ref->t0) / ref->dt, s, h = ref->dt;
     const double *c;
@@ -293,7 +299,15 @@ static double energy_range_to_trigger(const ModelStatic *ref, double energy, dou
 
 /* ---- the law (controller/guidance.py) ---------------------------------------------- */
 
-/* f, g0 of D'' = f + g0 u; returns 0 where Python divides by zero (the outputs are NaN) */
+/* drag_rate_model: D' from the nominal drag dynamics (Eq. 9) */
+static double drag_rate_model(double drag, double v, double gamma, double r, double hs,
+                              double mu) {
+    double g = mu / (r * r), s = sin(gamma);
+    return drag * (-v * s / hs - 2.0 * drag / v - 2.0 * g * s / v);
+}
+
+/* drag_dynamics: f, g0 of D'' = f + g0 u; returns 0 where Python divides by zero (the
+   outputs are NaN) */
 static int drag_dynamics(double drag, double lift, double v, double gamma, double r, double hs,
                          double mu, double *f_out, double *g0_out) {
     double g, s, c, a_, drag_dot, v_dot, g_dot, gamma_dot0, a_dot0;
@@ -315,7 +329,8 @@ static int drag_dynamics(double drag, double lift, double v, double gamma, doubl
     return 1;
 }
 
-/* Eq. 14: u_raw, u (saturated), sigma; returns 0 where Python divides by zero */
+/* guidance_law (Eq. 14): u_raw, u (saturated), sigma; returns 0 where Python divides by
+   zero */
 static int guidance_law(const ModelState *m, double f, double g0, double ddot_ref, double x1,
                         double x2, double out[3]) {
     double e0 = m->eps0, nu, u_raw, u;
@@ -329,8 +344,50 @@ static int guidance_law(const ModelState *m, double f, double g0, double ddot_re
     return 1;
 }
 
+/* window_mean_to_now: (D, L) at t from their means over [t - P, t] */
+static void window_mean_to_now(double *drag, double *lift, double rate, double ddot,
+                               double window) {
+    double mean = *drag, d = mean + rate * window / 2.0 - ddot * window * window / 6.0;
+    *lift = mean != 0.0 ? *lift * (d / mean) : *lift;
+    *drag = d;
+}
+
+/* ---- the modes (controller/modes.py) ----------------------------------------------- */
+
+/* specific_energy: E = V^2/2 - mu/r */
+static double specific_energy(double v, double r, double mu) { return 0.5 * v * v - mu / r; }
+
+/* energy_reference_terms (with energy_derivatives): (D*, D*_eff', D*_eff'') of the
+   energy-indexed law (E4, E5) from d_e = (D*(E), D*_E, D*_EE); rate: the D' the law uses */
+static void energy_reference_terms(const double d_e[3], double drag, double rate, double v,
+                                   double gamma, double r, double mu, double out[3]) {
+    double g = mu / (r * r);
+    double e_dot = -drag * v;
+    double e_ddot = -(rate * v - drag * (drag + g * sin(gamma)));
+    out[0] = d_e[0];
+    out[1] = d_e[1] * e_dot;
+    out[2] = d_e[2] * e_dot * e_dot + d_e[1] * e_ddot;
+}
+
+/* RangeUpdate.step (with raw_scale): the filtered, frozen scale k over one sample period */
+static void range_update_step(ModelState *m, double ref_togo, double togo, double period) {
+    double alpha, raw;
+    if (m->frozen) return;
+    if (togo < m->freeze) { m->frozen = 1; return; }
+    alpha = 1.0 - exp(-period / m->tau);
+    if (togo <= 0.0) raw = K_MAX;
+    else {
+        double q = ref_togo / togo;
+        q = q > K_MIN ? q : K_MIN; /* Python's max(K_MIN, q), min(K_MAX, .) */
+        raw = q < K_MAX ? q : K_MAX;
+    }
+    m->k += alpha * (raw - m->k);
+}
+
 /* ---- the observer (controller/observer.py) ----------------------------------------- */
 
+/* discretize: (Phi, Gamma) of one sample period; m->method is the position of the method
+   in controller/observer.py DISCRETIZATIONS (0 exact, 1 euler, 2 rk4) */
 static void discretize(ModelState *m, double period) {
     double mt[2][2], *o = m->coef;
     int i, j;
@@ -367,7 +424,174 @@ static void discretize(ModelState *m, double period) {
     m->have_period = 1;
 }
 
-/* ---- the model interface ----------------------------------------------------------- */
+/* HighGainObserver.step: one sample period with the measurement x1 held */
+static void observer_step(ModelState *m, double x1, double period) {
+    double z1, z2;
+    if (!m->have_period || period != m->period) discretize(m, period);
+    z1 = m->x1_hat;
+    z2 = m->x2_hat;
+    m->x1_hat = m->coef[0] * z1 + m->coef[1] * z2 + m->coef[4] * x1;
+    m->x2_hat = m->coef[2] * z1 + m->coef[3] * z2 + m->coef[5] * x1;
+}
+
+/* HighGainObserver.diverged */
+static int observer_diverged(const ModelState *m) {
+    return !(fabs(m->x1_hat) <= DIVERGENCE_LIMIT && fabs(m->x2_hat) <= DIVERGENCE_LIMIT);
+}
+
+/* ---- the parameters (controller/parameters.py; the table is in model.h) ------------ */
+
+/* the position of s among words (NULL-terminated), -1 if none */
+static int word_index(const char *s, const char *const *words) {
+    int i;
+    for (i = 0; words[i]; i++) if (s && strcmp(s, words[i]) == 0) return i;
+    return -1;
+}
+
+static void problem(char *buf, size_t n, const char *name, double value, const char *what) {
+    char num[40];
+    size_t len = strlen(buf);
+    snprintf(buf + len, n - len, "%s%s = %s: %s", len ? "; " : "", name,
+             py_repr(value, num, sizeof num), what);
+}
+
+/* problems: 'name = value: rule' for each parameter the table refuses, in its order,
+   joined by "; " into buf */
+static void parameter_problems(const Instance *inst, char *buf, size_t n) {
+    int i;
+    for (i = 0; i < N_PARAMETER_RULES; i++) {
+        const ParameterRule *p = &PARAMETER_RULES[i];
+        if (p->is_word) {
+            const char *s = inst->string[p->vr];
+            if (word_index(s, p->words) < 0) {
+                size_t len = strlen(buf);
+                snprintf(buf + len, n - len, "%s%s = '%.200s': %s", len ? "; " : "",
+                         VAR_NAMES[p->vr], s ? s : "", p->rule);
+            }
+        } else {
+            double x = inst->real[p->vr];
+            if (!(isfinite(x) && (p->closed ? x >= p->lower : x > p->lower)))
+                problem(buf, n, VAR_NAMES[p->vr], x, p->rule);
+        }
+    }
+}
+
+/* ---- the guidance computer (controller/computer.py) -------------------------------- */
+
+/* GuidanceSettings.from_parameters and GuidanceComputer.__init__: the settings from the
+   parameters (checked before), the observer at zero, the scale at 1 */
+static void guidance_start(ModelState *m, const Instance *inst) {
+    const double *v = inst->real;
+    memset(m, 0, sizeof *m);
+    m->eps0 = v[VR_EPS0]; m->a = v[VR_A]; m->b = v[VR_B];
+    m->l1 = v[VR_L1]; m->l2 = v[VR_L2]; m->eps = v[VR_EPS];
+    m->hs = v[VR_SCALE_HEIGHT]; m->mu = v[VR_MU];
+    m->measured = strcmp(inst->string[VR_DRAG_RATE_SOURCE], "measured") == 0;
+    m->method = word_index(inst->string[VR_OBSERVER_DISCRETIZATION],
+                           WORDS_OBSERVER_DISCRETIZATION);
+    m->window = v[VR_DRAG_AVERAGE_PERIOD];
+    m->energy = strcmp(inst->string[VR_INDEXING], "energy") == 0;
+    m->update = inst->boolean[VR_RANGE_UPDATE] != 0;
+    m->tau = v[VR_RANGE_UPDATE_TIME_CONSTANT];
+    m->freeze = v[VR_RANGE_UPDATE_FREEZE_RANGE];
+    m->target = v[VR_TARGET_DOWNRANGE];
+    m->k = 1.0;
+    m->frozen = 0;
+    m->held_t = 0.0;
+    m->held_x1 = 0.0;
+    m->held_energy = m->held_r = m->held_range_to_go = NAN;
+    m->m[0][0] = -m->l1 / m->eps;
+    m->m[0][1] = 1.0;
+    m->m[1][0] = -m->l2 / pow(m->eps, 2.0);
+    m->m[1][1] = -m->b / m->eps0;
+    m->n[0] = m->l1 / m->eps;
+    m->n[1] = m->l2 / pow(m->eps, 2.0) - m->a / pow(m->eps0, 2.0);
+    m->ready = 1;
+}
+
+/* GuidanceComputer.sample: the outputs at time t from the inputs at t. Where Python raises
+   (a division by zero, the sine of an infinite angle) the values not yet computed stay NaN
+   (goto done). */
+static void guidance_sample(ModelState *m, const ModelStatic *fixed, double t,
+                            const GuidanceInputs *u, GuidanceOutputs *out) {
+    double ref[3] = {NAN, NAN, NAN}, d_e[3], cmd[3] = {NAN, NAN, NAN}, terms[3];
+    double x1 = NAN, rate = NAN, energy = NAN, f, g0, k;
+    double drag = u->drag_accel, lift = u->lift_accel, vel = u->velocity;
+    double gamma = u->flight_path_angle, r = u->radius;
+    k = m->update ? m->k : 1.0;
+    if (r == 0.0) goto done;
+    energy = specific_energy(vel, r, m->mu);
+    if (m->window != 0.0) { /* an integrating accelerometer's mean, brought forward to t_k */
+        double now_rate, now_ddot;
+        if (m->energy) { /* the nominal drag-rate model (Eq. 9) */
+            if (r * r == 0.0 || vel == 0.0 || isinf(gamma)) goto done;
+            now_rate = drag_rate_model(drag, vel, gamma, r, m->hs, m->mu);
+            now_ddot = 0.0;
+        } else { /* the guidance's own estimate D*' + xh2, and D*'' */
+            double t3[3];
+            reference_drag(fixed, t, t3);
+            now_rate = k * t3[1] + m->x2_hat;
+            now_ddot = k * t3[2];
+        }
+        window_mean_to_now(&drag, &lift, now_rate, now_ddot, m->window);
+    }
+    if (m->energy) {
+        if (r * r == 0.0 || isinf(gamma)) goto done;
+        energy_drag(fixed, energy, d_e);
+        energy_reference_terms(d_e, drag, 0.0, vel, gamma, r, m->mu, terms);
+        ref[0] = terms[0];
+        ref[1] = terms[1];
+    } else {
+        reference_drag(fixed, t, ref);
+    }
+    ref[0] = k * ref[0];
+    ref[1] = k * ref[1];
+    x1 = drag - ref[0];
+    rate = m->measured ? u->drag_rate : ref[1] + m->x2_hat;
+    if (m->energy) { /* D*_eff'' needs the drag rate the law uses (modes.py, E5) */
+        energy_reference_terms(d_e, drag, rate, vel, gamma, r, m->mu, terms);
+        ref[2] = k * terms[2];
+    } else if (k != 1.0) {
+        ref[2] = k * ref[2];
+    }
+    if (!drag_dynamics(drag, lift, vel, gamma, r, m->hs, m->mu, &f, &g0)
+        || !guidance_law(m, f, g0, ref[2], x1, rate - ref[1], cmd))
+        cmd[0] = cmd[1] = cmd[2] = NAN;
+done:
+    m->held_t = t;
+    m->held_x1 = x1;
+    m->held_energy = energy;
+    m->held_r = r;
+    m->held_range_to_go = m->target - u->downrange;
+    out->bank_angle = cmd[2];
+    out->bank_cos = cmd[1];
+    out->bank_cos_unsaturated = cmd[0];
+    out->drag_ref = ref[0];
+    out->drag_rate_ref = ref[1];
+    out->drag_ddot_ref = ref[2];
+    out->drag_error = x1;
+    out->drag_rate_estimate = ref[1] + m->x2_hat;
+    out->drag_error_estimate = m->x1_hat;
+    out->drag_rate_error_estimate = m->x2_hat;
+    out->drag_rate_used = rate;
+    out->range_scale = k;
+    out->specific_energy = energy;
+}
+
+/* GuidanceComputer.step: advance over [t, t + h] from the last sample (its x1 and ranges
+   held) */
+static void guidance_step(ModelState *m, const ModelStatic *fixed, double h) {
+    observer_step(m, m->held_x1, h);
+    if (m->update) {
+        double ref_togo = m->energy
+            ? energy_range_to_trigger(fixed, m->held_energy, m->held_r, m->mu)
+            : time_range_to_go(fixed, m->held_t);
+        range_update_step(m, ref_togo, m->held_range_to_go, h);
+    }
+}
+
+/* ---- the model interface (the glue's calls; fmu_src/drag_guidance.py is the Python
+   FMU's twin: values copied into and out of the guidance computer) ------------------- */
 
 int model_instantiate(Instance *inst) {
     ModelStatic *ref = (ModelStatic *)calloc(1, sizeof(ModelStatic));
@@ -392,190 +616,53 @@ void model_reset(Instance *inst) { memset(&inst->state, 0, sizeof inst->state); 
 
 void model_initial_outputs(Instance *inst) { (void)inst; }
 
-static void problem(char *buf, size_t n, const char *name, double value, const char *what) {
-    char num[40];
-    size_t len = strlen(buf);
-    snprintf(buf + len, n - len, "%s%s = %s: %s", len ? "; " : "", name,
-             py_repr(value, num, sizeof num), what);
-}
-
-static int method_of(const char *s) {
-    int i;
-    for (i = 0; i < 3; i++) if (s && strcmp(s, METHODS[i]) == 0) return i;
-    return -1;
-}
-
+/* DragGuidance.exit_initialization_mode */
 int model_exit_initialization(Instance *inst) {
-    static const int gains[] = {VR_EPS0, VR_A, VR_B, VR_L1, VR_L2, VR_EPS, VR_SCALE_HEIGHT, VR_MU};
-    ModelState *m = &inst->state;
-    const double *v = inst->real;
-    const char *src = inst->string[VR_DRAG_RATE_SOURCE];
-    const char *disc = inst->string[VR_OBSERVER_DISCRETIZATION];
-    const char *idx = inst->string[VR_INDEXING];
     char problems[900] = "";
-    size_t i;
-    for (i = 0; i < sizeof gains / sizeof gains[0]; i++) {
-        double x = v[gains[i]];
-        if (!isfinite(x) || x <= 0.0)
-            problem(problems, sizeof problems, VAR_NAMES[gains[i]], x,
-                    "must be a finite number > 0");
-    }
-    {
-        double x = v[VR_DRAG_AVERAGE_PERIOD];
-        if (!isfinite(x) || x < 0.0)
-            problem(problems, sizeof problems, "drag_average_period", x,
-                    "must be a finite number >= 0");
-    }
-    if (!src || (strcmp(src, "observer") != 0 && strcmp(src, "measured") != 0)) {
-        size_t len = strlen(problems);
-        snprintf(problems + len, sizeof problems - len, "%sdrag_rate_source = '%.200s': must be "
-                 "one of observer, measured", len ? "; " : "", src ? src : "");
-    }
-    if (method_of(disc) < 0) {
-        size_t len = strlen(problems);
-        snprintf(problems + len, sizeof problems - len, "%sobserver_discretization = '%.200s': "
-                 "must be one of exact, euler, rk4", len ? "; " : "", disc ? disc : "");
-    }
-    if (!idx || (strcmp(idx, "time") != 0 && strcmp(idx, "energy") != 0)) {
-        size_t len = strlen(problems);
-        snprintf(problems + len, sizeof problems - len, "%sindexing = '%.200s': must be one "
-                 "of time, energy", len ? "; " : "", idx ? idx : "");
-    }
-    {
-        double tau = v[VR_RANGE_UPDATE_TIME_CONSTANT], freeze = v[VR_RANGE_UPDATE_FREEZE_RANGE];
-        if (!isfinite(tau) || tau <= 0.0)
-            problem(problems, sizeof problems, "range_update_time_constant", tau,
-                    "must be a finite number > 0 s");
-        if (!isfinite(freeze) || freeze < 0.0)
-            problem(problems, sizeof problems, "range_update_freeze_range", freeze,
-                    "must be a finite number >= 0 m");
-    }
+    parameter_problems(inst, problems, sizeof problems);
     if (problems[0]) {
         snprintf(inst->error, sizeof inst->error, "invalid parameters: %s", problems);
         log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
         return -1;
     }
-    memset(m, 0, sizeof *m);
-    m->eps0 = v[VR_EPS0]; m->a = v[VR_A]; m->b = v[VR_B];
-    m->l1 = v[VR_L1]; m->l2 = v[VR_L2]; m->eps = v[VR_EPS];
-    m->hs = v[VR_SCALE_HEIGHT]; m->mu = v[VR_MU];
-    m->measured = strcmp(src, "measured") == 0;
-    m->method = method_of(disc);
-    m->window = v[VR_DRAG_AVERAGE_PERIOD];
-    m->energy = strcmp(idx, "energy") == 0;
-    m->update = inst->boolean[VR_RANGE_UPDATE] != 0;
-    m->tau = v[VR_RANGE_UPDATE_TIME_CONSTANT];
-    m->freeze = v[VR_RANGE_UPDATE_FREEZE_RANGE];
-    m->k = 1.0;
-    m->frozen = 0;
-    m->energy_now = NAN;
-    m->m[0][0] = -m->l1 / m->eps;
-    m->m[0][1] = 1.0;
-    m->m[1][0] = -m->l2 / pow(m->eps, 2.0);
-    m->m[1][1] = -m->b / m->eps0;
-    m->n[0] = m->l1 / m->eps;
-    m->n[1] = m->l2 / pow(m->eps, 2.0) - m->a / pow(m->eps0, 2.0);
-    m->ready = 1;
+    guidance_start(&inst->state, inst);
     return 0;
 }
 
-/* (D, L) at t from their means over [t - P, t] (guidance.window_mean_to_now) */
-static void window_mean_to_now(double *drag, double *lift, double rate, double ddot,
-                               double window) {
-    double mean = *drag, d = mean + rate * window / 2.0 - ddot * window * window / 6.0;
-    *lift = mean != 0.0 ? *lift * (d / mean) : *lift;
-    *drag = d;
-}
-
-/* The outputs at the current time and inputs, as fmu_src/drag_guidance.py::_update_outputs:
-   where Python divides by zero (or takes the sine of an infinite angle) the values not yet
-   computed stay NaN. */
+/* DragGuidance._update_outputs: the guidance sample at the current time and inputs */
 void model_update(Instance *inst) {
-    ModelState *m = &inst->state;
-    double *v = inst->real, ref[3] = {NAN, NAN, NAN}, d_e[3], cmd[3] = {NAN, NAN, NAN};
-    double x1 = NAN, rate = NAN, energy = NAN, f, g0, k;
-    double drag = v[VR_DRAG_ACCEL], lift = v[VR_LIFT_ACCEL], vel = v[VR_VELOCITY];
-    double gamma = v[VR_FLIGHT_PATH_ANGLE], r = v[VR_RADIUS];
-    if (!m->ready) return;
-    k = m->update ? m->k : 1.0;
-    if (r == 0.0) goto done;
-    energy = 0.5 * vel * vel - m->mu / r;
-    if (m->window != 0.0) { /* an integrating accelerometer's mean, brought forward to t_k */
-        double now_rate, now_ddot;
-        if (m->energy) { /* the nominal drag-rate model (Eq. 9) */
-            double g, sg;
-            if (r * r == 0.0 || vel == 0.0 || isinf(gamma)) goto done;
-            g = m->mu / (r * r);
-            sg = sin(gamma);
-            now_rate = drag * (-vel * sg / m->hs - 2.0 * drag / vel - 2.0 * g * sg / vel);
-            now_ddot = 0.0;
-        } else { /* the guidance's own estimate D*' + xh2, and D*'' */
-            double t3[3];
-            reference_drag(inst->fixed, inst->time, t3);
-            now_rate = k * t3[1] + m->x2_hat;
-            now_ddot = k * t3[2];
-        }
-        window_mean_to_now(&drag, &lift, now_rate, now_ddot, m->window);
-    }
-    if (m->energy) { /* (D*, D*_eff', D*_eff'') of the energy-indexed law (modes.py E4, E5) */
-        if (r * r == 0.0 || isinf(gamma)) goto done;
-        energy_drag(inst->fixed, energy, d_e);
-        ref[0] = d_e[0];
-        ref[1] = d_e[1] * (-drag * vel);
-    } else {
-        reference_drag(inst->fixed, inst->time, ref);
-    }
-    ref[0] = k * ref[0];
-    ref[1] = k * ref[1];
-    x1 = drag - ref[0];
-    rate = m->measured ? v[VR_DRAG_RATE] : ref[1] + m->x2_hat;
-    if (m->energy) { /* D*_eff'' needs the drag rate the law uses */
-        double g = m->mu / (r * r), e_dot = -drag * vel;
-        double e_ddot = -(rate * vel - drag * (drag + g * sin(gamma)));
-        ref[2] = k * (d_e[2] * e_dot * e_dot + d_e[1] * e_ddot);
-    } else if (k != 1.0) {
-        ref[2] = k * ref[2];
-    }
-    if (!drag_dynamics(drag, lift, vel, gamma, r, m->hs, m->mu, &f, &g0)
-        || !guidance_law(m, f, g0, ref[2], x1, rate - ref[1], cmd))
-        cmd[0] = cmd[1] = cmd[2] = NAN;
-done:
-    m->energy_now = energy;
-    v[VR_BANK_ANGLE] = cmd[2];
-    v[VR_BANK_COS] = cmd[1];
-    v[VR_BANK_COS_UNSATURATED] = cmd[0];
-    v[VR_DRAG_REF] = ref[0];
-    v[VR_DRAG_RATE_REF] = ref[1];
-    v[VR_DRAG_DDOT_REF] = ref[2];
-    v[VR_DRAG_ERROR] = x1;
-    v[VR_DRAG_RATE_ESTIMATE] = ref[1] + m->x2_hat;
-    v[VR_DRAG_ERROR_ESTIMATE] = m->x1_hat;
-    v[VR_DRAG_RATE_ERROR_ESTIMATE] = m->x2_hat;
-    v[VR_DRAG_RATE_USED] = rate;
-    v[VR_RANGE_SCALE] = k;
-    v[VR_SPECIFIC_ENERGY] = energy;
+    double *v = inst->real;
+    GuidanceInputs u;
+    GuidanceOutputs o;
+    if (!inst->state.ready) return;
+    u.drag_accel = v[VR_DRAG_ACCEL];
+    u.lift_accel = v[VR_LIFT_ACCEL];
+    u.velocity = v[VR_VELOCITY];
+    u.flight_path_angle = v[VR_FLIGHT_PATH_ANGLE];
+    u.radius = v[VR_RADIUS];
+    u.drag_rate = v[VR_DRAG_RATE];
+    u.downrange = v[VR_DOWNRANGE];
+    guidance_sample(&inst->state, inst->fixed, inst->time, &u, &o);
+    v[VR_BANK_ANGLE] = o.bank_angle;
+    v[VR_BANK_COS] = o.bank_cos;
+    v[VR_BANK_COS_UNSATURATED] = o.bank_cos_unsaturated;
+    v[VR_DRAG_REF] = o.drag_ref;
+    v[VR_DRAG_RATE_REF] = o.drag_rate_ref;
+    v[VR_DRAG_DDOT_REF] = o.drag_ddot_ref;
+    v[VR_DRAG_ERROR] = o.drag_error;
+    v[VR_DRAG_RATE_ESTIMATE] = o.drag_rate_estimate;
+    v[VR_DRAG_ERROR_ESTIMATE] = o.drag_error_estimate;
+    v[VR_DRAG_RATE_ERROR_ESTIMATE] = o.drag_rate_error_estimate;
+    v[VR_DRAG_RATE_USED] = o.drag_rate_used;
+    v[VR_RANGE_SCALE] = o.range_scale;
+    v[VR_SPECIFIC_ENERGY] = o.specific_energy;
 }
 
-/* the filtered, frozen scale k over one sample period (modes.RangeUpdate.step) */
-static void range_update_step(ModelState *m, double ref_togo, double togo, double period) {
-    double alpha, raw;
-    if (m->frozen) return;
-    if (togo < m->freeze) { m->frozen = 1; return; }
-    alpha = 1.0 - exp(-period / m->tau);
-    if (togo <= 0.0) raw = K_MAX;
-    else {
-        double q = ref_togo / togo;
-        q = q > K_MIN ? q : K_MIN; /* Python's max(K_MIN, q), min(K_MAX, .) */
-        raw = q < K_MAX ? q : K_MAX;
-    }
-    m->k += alpha * (raw - m->k);
-}
-
+/* DragGuidance.do_step: the inputs checked, the sample's outputs checked, then the step */
 int model_do_step(Instance *inst, double t, double h) {
     ModelState *m = &inst->state;
     const double *v = inst->real;
     char bad[600] = "", a[40], b[40];
-    double z1, z2, x1;
     size_t i;
     for (i = 0; i < sizeof INPUTS / sizeof INPUTS[0]; i++) {
         if (!isfinite(v[INPUTS[i]])) {
@@ -603,21 +690,11 @@ int model_do_step(Instance *inst, double t, double h) {
             return ST_DISCARD;
         }
     }
-    if (!m->have_period || h != m->period) discretize(m, h);
-    x1 = inst->real[VR_DRAG_ERROR];
-    z1 = m->x1_hat;
-    z2 = m->x2_hat;
-    m->x1_hat = m->coef[0] * z1 + m->coef[1] * z2 + m->coef[4] * x1;
-    m->x2_hat = m->coef[2] * z1 + m->coef[3] * z2 + m->coef[5] * x1;
-    if (m->update) {
-        double ref_togo = m->energy
-            ? energy_range_to_trigger(inst->fixed, m->energy_now, v[VR_RADIUS], m->mu)
-            : time_range_to_go(inst->fixed, inst->time);
-        range_update_step(m, ref_togo, v[VR_TARGET_DOWNRANGE] - v[VR_DOWNRANGE], h);
-    }
-    if (!(fabs(m->x1_hat) <= DIVERGENCE_LIMIT && fabs(m->x2_hat) <= DIVERGENCE_LIMIT)) {
+    guidance_step(m, inst->fixed, h);
+    if (observer_diverged(m)) {
         snprintf(inst->error, sizeof inst->error, "observer diverged at t = %s s (step %s s, "
-                 "%s)", py_repr(t, b, sizeof b), py_repr(h, a, sizeof a), METHODS[m->method]);
+                 "%s)", py_repr(t, b, sizeof b), py_repr(h, a, sizeof a),
+                 WORDS_OBSERVER_DISCRETIZATION[m->method]);
         log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
         return ST_DISCARD; /* as the Python guidance: the step is refused */
     }
@@ -631,7 +708,8 @@ static int outputs_finite(const Instance *inst) {
     return 1;
 }
 
-/* Non-finite outputs (out names them): a non-finite input is named as fmi2DoStep names it;
+/* DragGuidance._non_finite_outputs. Non-finite outputs (out names them): a non-finite
+   input is named as fmi2DoStep names it;
    finite inputs out of the law's range are found by putting each back to its start value
    (the nominal entry state) alone: those that alone make the outputs finite are at fault
    (all of them if none does). The outputs are then computed again as they were. */

@@ -1,19 +1,35 @@
-/* DragGuidanceC: the state the glue copies (FMU-state functions) and the data read once. */
+/* DragGuidanceC: the state the glue copies (FMU-state functions), the data read once, one
+   sample's inputs and outputs (controller/computer.py) and the parameter table
+   (controller/parameters.py). */
 #ifndef DRAG_GUIDANCE_MODEL_H
 #define DRAG_GUIDANCE_MODEL_H
 
+/* controller/computer.py GuidanceInputs, field for field */
+typedef struct {
+    double drag_accel, lift_accel, velocity, flight_path_angle, radius, drag_rate, downrange;
+} GuidanceInputs;
+
+/* controller/computer.py GuidanceOutputs, field for field */
+typedef struct {
+    double bank_angle, bank_cos, bank_cos_unsaturated, drag_ref, drag_rate_ref, drag_ddot_ref,
+        drag_error, drag_rate_estimate, drag_error_estimate, drag_rate_error_estimate,
+        drag_rate_used, range_scale, specific_energy;
+} GuidanceOutputs;
+
+/* controller/computer.py GuidanceComputer: its settings and its state between samples */
 typedef struct {
     int ready;          /* parameters accepted at exit of initialization */
     int measured;       /* drag_rate_source == measured */
     int method;         /* 0 exact, 1 euler, 2 rk4 */
     int energy;         /* indexing == energy */
     int update;         /* range_update */
-    double eps0, a, b, l1, l2, eps, hs, mu, window, tau, freeze;
+    double eps0, a, b, l1, l2, eps, hs, mu, window, tau, freeze, target;
     double m[2][2], n[2]; /* continuous observer xh' = M xh + N x1 */
     double x1_hat, x2_hat;
     double k;           /* range-update scale (1 without the update) */
     int frozen;         /* the scale is held for the rest of the flight */
-    double energy_now;  /* specific energy of the last output evaluation */
+    /* the last sample, held over the next step (GuidanceComputer._held) */
+    double held_t, held_x1, held_energy, held_r, held_range_to_go;
     int have_period;
     double period, coef[6]; /* Phi (row major) and Gamma of the last period */
 } ModelState;
@@ -27,5 +43,51 @@ typedef struct {
     double *e, *eh, *ecoef, *range_to_go, *velocity;
     double efirst[3], mu_over_rf;
 } ModelStatic;
+
+/* BEGIN parameter table: written by controller/parameters.py c_table(), do not edit */
+typedef struct {
+    int vr;             /* value reference (model_vars.h) */
+    int is_word;        /* a String parameter: one of words */
+    double lower;       /* a Real one: finite and > lower (>= with closed) */
+    int closed;
+    const char *const *words;
+    const char *rule;   /* what the messages say */
+} ParameterRule;
+
+static const char *const WORDS_DRAG_RATE_SOURCE[] MAYBE_UNUSED = {"observer", "measured", NULL};
+static const char *const WORDS_OBSERVER_DISCRETIZATION[] MAYBE_UNUSED = {"exact", "euler", "rk4", NULL};
+static const char *const WORDS_INDEXING[] MAYBE_UNUSED = {"time", "energy", NULL};
+#define N_PARAMETER_RULES 14
+static const ParameterRule PARAMETER_RULES[N_PARAMETER_RULES] MAYBE_UNUSED = {
+    {VR_EPS0, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_A, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_B, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_L1, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_L2, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_EPS, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_SCALE_HEIGHT, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_MU, 0, 0.0, 0, NULL,
+     "must be a finite number > 0"},
+    {VR_DRAG_AVERAGE_PERIOD, 0, 0.0, 1, NULL,
+     "must be a finite number >= 0"},
+    {VR_DRAG_RATE_SOURCE, 1, 0.0, 0, WORDS_DRAG_RATE_SOURCE,
+     "must be one of observer, measured"},
+    {VR_OBSERVER_DISCRETIZATION, 1, 0.0, 0, WORDS_OBSERVER_DISCRETIZATION,
+     "must be one of exact, euler, rk4"},
+    {VR_INDEXING, 1, 0.0, 0, WORDS_INDEXING,
+     "must be one of time, energy"},
+    {VR_RANGE_UPDATE_TIME_CONSTANT, 0, 0.0, 0, NULL,
+     "must be a finite number > 0 s"},
+    {VR_RANGE_UPDATE_FREEZE_RANGE, 0, 0.0, 1, NULL,
+     "must be a finite number >= 0 m"},
+};
+/* END parameter table */
 
 #endif
