@@ -1,0 +1,236 @@
+"""controller/ is the guidance's one specification: the C guidance (DragGuidanceC.fmu, built
+from fmu_src/csrc/drag_guidance/model.c) walked over the same inputs as the Python guidance
+computer (controller/computer.py) gives the same outputs at every sample, and refuses the
+same parameters with the same messages, from the one parameter table
+(controller/parameters.py)."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from entry_cosim.component import FmuComponent
+from entry_cosim.controller import (DATA_FILE, GuidanceComputer, GuidanceInputs,
+                                    GuidanceOutputs, GuidanceSettings, ReferenceProfile,
+                                    parameters)
+from entry_cosim.controller.modes import INDEXINGS, EnergyReference
+from entry_cosim.controller.observer import DISCRETIZATIONS
+from entry_cosim.errors import ComponentError
+from entry_cosim.fmu_src import interface
+from entry_cosim.fmu_src.native import CSRC
+
+pytestmark = pytest.mark.fmu
+
+MODEL_H = CSRC / "drag_guidance" / "model.h"
+STARTS = {v.name: v.start for v in interface.GUIDANCE_VARIABLES if v.causality == "parameter"}
+
+
+# -- the parameter table ----------------------------------------------------------------
+
+def test_the_c_parameter_table_is_the_one_written_from_controller():
+    """model.h holds c_table() between its markers; ENTRY_COSIM_REGENERATE=1 rewrites it."""
+    text = MODEL_H.read_text()
+    head, _, rest = text.partition(parameters.BEGIN_C)
+    _, _, tail = rest.partition(parameters.END_C)
+    current = head + parameters.c_table() + tail
+    if os.environ.get("ENTRY_COSIM_REGENERATE") == "1" and current != text:
+        MODEL_H.write_text(current)
+    assert parameters.BEGIN_C in text and parameters.END_C in text
+    assert text == current, "model.h is out of date: ENTRY_COSIM_REGENERATE=1 pytest " + __file__
+
+
+def test_the_parameter_table_agrees_with_the_variable_table():
+    """Every table row is a guidance parameter of the same kind and unit; its limits are the
+    variable's declared min/max; the allowed words are the contract's. The variable table's
+    other parameters are the Boolean range_update and target_downrange (any value)."""
+    var = {v.name: v for v in interface.GUIDANCE_VARIABLES}
+    for p in parameters.PARAMETERS:
+        v = var[p.name]
+        assert v.causality == "parameter" and v.kind == p.kind, p.name
+        assert (v.unit if v.kind == "Real" else "") == p.unit, p.name
+        if p.limits is not None:
+            assert p.limits == (v.min, v.max), p.name
+        elif p.kind == "Real":
+            assert (v.min, v.max) == (p.lower, None), p.name
+        assert p.accepts(v.start), p.name  # the start values pass
+    assert set(STARTS) - set(parameters.NAMES) == {"range_update", "target_downrange"}
+    assert parameters.DRAG_RATE_SOURCES == interface.DRAG_RATE_SOURCES
+    assert INDEXINGS == interface.INDEXINGS
+    assert [p.words for p in parameters.PARAMETERS if p.kind == "String"] == [
+        parameters.DRAG_RATE_SOURCES, DISCRETIZATIONS, INDEXINGS]
+
+
+def _refused(fmu, values):
+    """The C guidance's messages at exit of initialization with these parameter values sent
+    as they are (the master's own min/max check off), [] if it accepts them."""
+    comp = FmuComponent("controller", fmu)
+    comp.check_parameters = lambda values: None
+    try:
+        comp.initialize(0.0, values)
+    except ComponentError as err:
+        return [m for m in err.messages if "invalid parameters" in m]
+    finally:
+        comp.close()
+    return []
+
+
+def _bad_values(p):
+    if p.kind == "String":
+        return ["nonsense", ""]
+    edge = p.lower - 1.0 if p.closed else p.lower
+    return [edge, math.nan, math.inf, -math.inf]
+
+
+def test_every_rule_refuses_in_c_what_the_table_refuses_with_its_message(native_guidance_fmu):
+    """Each row: its refused values (the edge of the rule, non-finite numbers, an unknown
+    word) give the C guidance's "invalid parameters: <problems()>" message; its edge values
+    that the rule accepts pass; all rows wrong at once are said in the table's order."""
+    everything = {}
+    for p in parameters.PARAMETERS:
+        for x in _bad_values(p):
+            said = _refused(native_guidance_fmu, {p.name: x})
+            want = parameters.problems({p.name: x})
+            assert len(want) == 1 and said == [f"[controller] invalid parameters: {want[0]}"]
+        everything[p.name] = _bad_values(p)[0]
+        if p.kind == "Real":  # the accepted edge: the bound itself when closed, else just above
+            ok = p.lower if p.closed else math.nextafter(p.lower, math.inf)
+            assert parameters.problems({p.name: ok}) == []
+            assert _refused(native_guidance_fmu, {p.name: ok}) == [], p.name
+    want = parameters.problems(everything)
+    assert len(want) == len(parameters.PARAMETERS)
+    assert _refused(native_guidance_fmu, everything) == [
+        "[controller] invalid parameters: " + "; ".join(want)]
+
+
+def test_a_configuration_is_held_to_the_declared_range_else_to_the_rule():
+    assert parameters.problems({"range_update_time_constant": 0}, configuration=True) == [
+        "range_update_time_constant = 0: outside [0.001, 10000] s"]
+    assert parameters.problems({"range_update_time_constant": 0}) == [
+        "range_update_time_constant = 0: must be a finite number > 0 s"]
+    assert parameters.problems({"range_update_freeze_range": 2e6, "eps": -1},
+                               configuration=True) == [
+        "eps = -1: must be a finite number > 0",
+        "range_update_freeze_range = 2e+06: outside [0, 1e+06] m"]
+
+
+# -- the walk ---------------------------------------------------------------------------
+
+PROFILE = ReferenceProfile.load(DATA_FILE)
+INPUT_NAMES = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
+OUTPUT_NAMES = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"]
+
+
+def test_the_computer_speaks_the_fmu_variables():
+    """The Python FMU copies by these names, the C one by field: the same lists, in order."""
+    assert list(GuidanceInputs._fields) == INPUT_NAMES
+    assert list(GuidanceOutputs._fields) == OUTPUT_NAMES
+
+
+def _inputs(h: float, n: int) -> np.ndarray:
+    """n samples t_k = k h along the reference flight, with the drag off its reference by up
+    to 4 % (the law, open loop here, saturates often but not always), the lift at L/D = 0.18,
+    the drag rate that of the perturbed drag, the downrange 3 % short of the reference's (so
+    a range update moves the scale). Columns in INPUT_NAMES order."""
+    t = np.arange(n) * h
+    w = 2.0 * math.pi / 40.0
+    factor = 1.0 + 0.04 * np.sin(w * t)
+    d_ref = PROFILE.drag_values(t)
+    d_rate = np.array([PROFILE.drag(x)[1] for x in t])
+    drag = d_ref * factor
+    rate = d_rate * factor + d_ref * 0.04 * w * np.cos(w * t)
+    radius = PROFILE.state("altitude", t) + 3397.0e3
+    return np.column_stack([drag, 0.18 * drag, PROFILE.state("velocity", t),
+                            PROFILE.state("flight_path_angle", t), radius, rate,
+                            0.97 * PROFILE.state("downrange", t)])
+
+
+def _walk_python(params: dict, h: float, u: np.ndarray) -> np.ndarray:
+    computer = GuidanceComputer(GuidanceSettings.from_parameters({**STARTS, **params}),
+                                PROFILE, EnergyReference(PROFILE))
+    out, t = [], 0.0
+    for k, row in enumerate(u):
+        out.append(computer.sample(t, GuidanceInputs(*row.tolist())))
+        computer.step(h)
+        assert not computer.diverged
+        t = k * h + h  # the time both FMUs keep after doStep(t_k = k h, h)
+    return np.array(out)
+
+
+def _walk_c(fmu, params: dict, h: float, u: np.ndarray) -> np.ndarray:
+    """The C guidance through fmpy: set the inputs at t_k, read the outputs, step."""
+    comp = FmuComponent("controller", fmu)
+    try:
+        comp.initialize(0.0, params)
+        s = comp._fmu
+        vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
+        ins, outs = [vr[n] for n in INPUT_NAMES], [vr[n] for n in OUTPUT_NAMES]
+        out = []
+        for k, row in enumerate(u):
+            s.setReal(ins, row.tolist())
+            out.append(s.getReal(outs))
+            s.doStep(k * h, h)
+    finally:
+        comp.close()
+    return np.array(out)
+
+
+# (parameters, sample period h [s])
+WALKS = {
+    "time": ({}, 0.1),
+    "time,measured": ({"drag_rate_source": "measured"}, 0.1),
+    "time,update": ({"range_update": True}, 0.1),
+    "time,update,euler": ({"range_update": True, "observer_discretization": "euler"}, 0.2),
+    "time,window,rk4": ({"drag_average_period": 0.5, "observer_discretization": "rk4"}, 0.5),
+    "energy": ({"indexing": "energy"}, 0.1),
+    "energy,update,measured": ({"indexing": "energy", "range_update": True,
+                                "drag_rate_source": "measured"}, 0.1),
+    "energy,window,euler": ({"indexing": "energy", "drag_average_period": 0.5,
+                             "observer_discretization": "euler"}, 0.5),
+    "energy,update,rk4": ({"indexing": "energy", "range_update": True,
+                           "observer_discretization": "rk4"}, 0.5),
+}
+
+
+@pytest.mark.parametrize("case", list(WALKS))
+def test_the_c_guidance_walks_as_the_python_computer(native_guidance_fmu, case):
+    """Every output at every sample of a 200 s walk. Euler's observer is the same IEEE
+    sequence in both (no matrix products): bit for bit. With `exact` and `rk4` the observer's
+    (Phi, Gamma) come from scipy's expm / numpy's BLAS 2x2 products in Python and expm3.c /
+    plain loops in C, which differ in the last bits; everything else is the same operation
+    sequence, so what the observer does not feed is bit for bit: the first sample (observer
+    at zero), and with the measured drag rate every output but the observer's own three.
+    Measured, worst difference relative to the output's peak: the observer's outputs 2e-14
+    (drag_rate_error_estimate), the command 5e-13 (bank_cos, time and energy indexing with
+    the observer: u = nu / g0 with g0 near 0 early in the walk amplifies the observer's
+    last bits); the range-update scale bit for bit in every case."""
+    params, h = WALKS[case]
+    u = _inputs(h, int(round(200.0 / h)))
+    py = _walk_python(params, h, u)
+    c = _walk_c(native_guidance_fmu, params, h, u)
+    assert np.isfinite(py).all() and py.shape == c.shape
+    assert np.array_equal(py[0], c[0])
+    observer = [OUTPUT_NAMES.index(n) for n in ("drag_rate_estimate", "drag_error_estimate",
+                                                "drag_rate_error_estimate")]
+    if "euler" in case:
+        assert np.array_equal(py, c)
+    if "measured" in case:
+        rest = [i for i in range(len(OUTPUT_NAMES)) if i not in observer]
+        assert np.array_equal(py[:, rest], c[:, rest])
+    i_scale = OUTPUT_NAMES.index("range_scale")
+    assert np.array_equal(py[:, i_scale], c[:, i_scale])
+    rel = np.max(np.abs(py - c), axis=0) / np.maximum(np.max(np.abs(py), axis=0), 1e-300)
+    assert max(rel[observer]) <= 5e-14, rel
+    assert max(rel) <= 1e-12, rel
+    col = {n: py[:, i] for i, n in enumerate(OUTPUT_NAMES)}
+    # what the walk covers: saturated and unsaturated commands, a moving scale with the update
+    assert (np.abs(col["bank_cos_unsaturated"]) > 1.0).any()
+    assert (np.abs(col["bank_cos_unsaturated"]) < 1.0).any()
+    moved = np.max(np.abs(col["range_scale"] - 1.0))
+    assert (moved > 1e-3) if "update" in case else (moved == 0.0)
+    if "measured" in case:
+        assert np.array_equal(col["drag_rate_used"], u[:, INPUT_NAMES.index("drag_rate")])
+    else:
+        assert np.array_equal(col["drag_rate_used"], col["drag_rate_estimate"])
