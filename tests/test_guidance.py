@@ -490,3 +490,53 @@ def test_reference_design_that_cannot_converge_names_targets_and_errors():
     text = str(info.value)
     assert "downrange 5000000.000 m" in text and "altitude 10000.000 m" in text
     assert "last end errors" in text and "3 Newton iterations" in text
+
+
+# --------------------------------------------------------------------------------------
+# 5. The guidance computer (controller/computer.py): one sample and one step
+# --------------------------------------------------------------------------------------
+
+def test_guidance_computer_samples_the_papers_law_and_steps_its_observer():
+    """Walked open loop along the reference flight (drag 3 % off its reference), the
+    computer's command and observer against Eq. 14-16 written again (tests/paper_reference:
+    its own quintic reference, f and g0 as printed with the sign correction, the observer
+    integrated by scipy's expm): u = (-f + D*'' - (a/eps0^2) x1 - (b/eps0) xh2) / g0, then
+    xh <- Phi xh + Gamma x1 with the sample's x1 held. Measured, relative to each one's peak:
+    u 5.4e-14, D* 3.6e-16, x1 1.2e-14 (D - D*: the two interpolants' last bits of D*), xh1
+    4.7e-15, xh2 6.1e-14."""
+    from entry_cosim.controller import GuidanceComputer, GuidanceInputs, GuidanceSettings
+    from entry_cosim.controller.modes import EnergyReference
+    from entry_cosim.fmu_src import interface
+
+    profile = ReferenceProfile.load(DATA_FILE)
+    starts = {v.name: v.start for v in interface.GUIDANCE_VARIABLES
+              if v.causality == "parameter"}
+    computer = GuidanceComputer(GuidanceSettings.from_parameters(starts), profile,
+                                EnergyReference(profile))
+    ref = pr.QuinticReference()
+    h = 0.1
+    phi, gam = pr.observer_zoh(pr.PAPER_GAINS, h)
+    a, b, e0 = (pr.PAPER_GAINS[k] for k in ("a", "b", "eps0"))
+    xh = np.zeros(2)
+    got, want = [], []
+    for k in range(2000):
+        t = k * h
+        r = float(profile.state("altitude", t)) + 3397.0e3
+        v = float(profile.state("velocity", t))
+        gmm = float(profile.state("flight_path_angle", t))
+        d_ref, dd_ref, ddd_ref = ref(t)
+        drag = d_ref * (1.0 + 0.03 * math.sin(0.1 * t))
+        out = computer.sample(t, GuidanceInputs(drag, 0.18 * drag, v, gmm, r, 0.0, 0.0))
+        computer.step(h)
+        x1 = drag - d_ref
+        f, g0 = pr.paper_f_g0(drag, 0.18 * drag, v, gmm, r)
+        u = (-f + ddd_ref - a / e0**2 * x1 - b / e0 * xh[1]) / g0
+        got.append((out.bank_cos_unsaturated, out.drag_ref, out.drag_error,
+                    out.drag_error_estimate, out.drag_rate_error_estimate))
+        want.append((u, d_ref, x1, xh[0], xh[1]))
+        assert out.bank_cos == min(1.0, max(-1.0, out.bank_cos_unsaturated))
+        xh = phi @ xh + gam * x1
+    got, want = np.array(got), np.array(want)
+    rel = np.max(np.abs(got - want), axis=0) / np.max(np.abs(want), axis=0)
+    assert (np.abs(want[:, 0]) < 1.0).any() and (np.abs(want[:, 0]) > 1.0).any()
+    assert rel[0] <= 2e-13 and rel[1] <= 2e-15 and rel[2] <= 5e-14 and max(rel[3:]) <= 2e-13, rel
