@@ -56,6 +56,28 @@ class GuidanceOutputs(NamedTuple):
     specific_energy: float  # E = V^2/2 - mu/r [m^2/s^2]
 
 
+# may be -inf/+inf (never NaN): the cosine before saturation when the law has no control
+# authority (no drag and lift measured); the command is then saturated and finite
+MAY_BE_INFINITE = ("bank_cos_unsaturated",)
+
+
+def number_ok(name: str, x: float) -> bool:
+    """Is x a value the output `name` may take (finite, or infinite where allowed)?"""
+    return math.isfinite(x) or (math.isinf(x) and name in MAY_BE_INFINITE)
+
+
+def input_problem(t: float, u: GuidanceInputs) -> str | None:
+    """Why the computer cannot step from the inputs u at t [s] (a non-finite input, a
+    velocity or radius not above 0), None if it can."""
+    bad = [f"{n} = {x}" for n, x in zip(u._fields, u) if not math.isfinite(x)]
+    if bad:
+        return f"non-finite input at t = {t} s: {', '.join(bad)}"
+    for name in ("velocity", "radius"):
+        if getattr(u, name) <= 0.0:
+            return f"input {name} = {getattr(u, name)} at t = {t} s: must be > 0"
+    return None
+
+
 @dataclass(frozen=True)
 class GuidanceSettings:
     """The computer's parameters (controller/parameters.py says what each accepts)."""
@@ -148,6 +170,29 @@ class GuidanceComputer:
         return GuidanceOutputs(sigma, cos_sigma, u_raw, d_ref, dd_ref, ddd_ref, x1,
                                dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy)
 
+    def explain(self, t: float, u: GuidanceInputs, out: GuidanceOutputs,
+                starts: GuidanceInputs, names=GuidanceOutputs._fields) -> str | None:
+        """None if the outputs `out` of the sample (t, u) among names are numbers they may
+        be, else the message that names the input at fault: each input put back alone to
+        its value in starts (the FMU's start values: the nominal entry state); those that
+        alone make every output a number are at fault (all inputs are named if none does)."""
+        if all(number_ok(n, getattr(out, n)) for n in names if n in GuidanceOutputs._fields):
+            return None
+        bad = [f"{n} = {x}" for n, x in zip(out._fields, out) if not number_ok(n, x)]
+        nan_in = [f"{n} = {x}" for n, x in zip(u._fields, u) if not math.isfinite(x)]
+        if nan_in:
+            return f"non-finite input at t = {t} s: {', '.join(nan_in)}"
+        fault = []
+        for name in u._fields:
+            trial = self.sample(t, u._replace(**{name: getattr(starts, name)}))
+            if all(number_ok(n, x) for n, x in zip(trial._fields, trial)):
+                fault.append(f"{name} = {getattr(u, name)}")
+        self.sample(t, u)  # the sample held for the step, as it was
+        named = ", ".join(fault or [f"{n} = {x}" for n, x in zip(u._fields, u)])
+        return (f"non-finite output at t = {t} s: {', '.join(bad)}: "
+                + ("input " + named + " is" if len(fault) == 1 else "inputs " + named + " are")
+                + " out of the guidance's range")
+
     def step(self, h: float) -> None:
         """Advance over [t, t + h] from the last sample (its x1 and ranges held)."""
         t, x1, energy, r, range_to_go = self._held
@@ -163,4 +208,5 @@ class GuidanceComputer:
         return self.observer.diverged
 
 
-__all__ = ["GuidanceComputer", "GuidanceInputs", "GuidanceOutputs", "GuidanceSettings"]
+__all__ = ["GuidanceComputer", "GuidanceInputs", "GuidanceOutputs", "GuidanceSettings",
+           "MAY_BE_INFINITE", "input_problem", "number_ok"]

@@ -22,24 +22,16 @@ numerics = import_module(_PACKAGE)
 support = import_module(_PACKAGE + ".support")
 modes = import_module(_PACKAGE + ".modes")
 parameters = import_module(_PACKAGE + ".parameters")
+computer = import_module(_PACKAGE + ".computer")
 interface = import_module(_PACKAGE + ".interface")
 
-_INPUTS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
-_OUTPUTS = {v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"}
-_REAL_OUTPUTS = [v.name for v in interface.GUIDANCE_VARIABLES
-                 if v.causality == "output" and v.kind == "Real"]
-_STARTS = {v.name: v.start for v in interface.GUIDANCE_VARIABLES}
+# the guidance computer's inputs and outputs are the FMU's (tests/test_guidance_spec.py)
+_READ_INPUTS = attrgetter(*computer.GuidanceInputs._fields)
+_READ_OUTPUTS = attrgetter(*computer.GuidanceOutputs._fields)
+_OUTPUT_NAMES = computer.GuidanceOutputs._fields
+_START = {v.name: v.start for v in interface.GUIDANCE_VARIABLES}
+_STARTS = computer.GuidanceInputs._make(_START[n] for n in computer.GuidanceInputs._fields)
 _PARAMETERS = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "parameter"]
-_READ_INPUTS = attrgetter(*numerics.GuidanceInputs._fields)
-_OUTPUT_NAMES = numerics.GuidanceOutputs._fields
-# may be -inf/+inf (never NaN): the cosine before saturation when the law has no control
-# authority (no drag and lift measured), the command then saturated (fmu_src/native.py)
-_MAY_BE_INFINITE = {"bank_cos_unsaturated"}
-
-
-def _number_ok(name, x):
-    return math.isfinite(x) or (math.isinf(x) and name in _MAY_BE_INFINITE)
-
 
 _REFERENCES = {}  # (time profile, energy profile) by file, loaded once per process
 
@@ -63,7 +55,7 @@ class DragGuidance(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         support.register_table(self, interface.GUIDANCE_VARIABLES)
-        self._output_vrs = {vr for vr, v in self.vars.items() if v.name in _OUTPUTS}
+        self._output_vrs = {vr for vr, v in self.vars.items() if v.name in _OUTPUT_NAMES}
         self._asks_outputs = {}  # value-reference request -> does it include an output?
         support.install_fast_access(self)
         self._get_real, self._set_real = self.get_real, self.set_real
@@ -86,8 +78,8 @@ class DragGuidance(Fmi2Slave):
                 self._error = "invalid parameters: " + "; ".join(problems)
                 support.report(self, self._error)
                 return
-            self._computer = numerics.GuidanceComputer(
-                numerics.GuidanceSettings.from_parameters(values), *_reference(self.resources))
+            self._computer = computer.GuidanceComputer(
+                computer.GuidanceSettings.from_parameters(values), *_reference(self.resources))
             self._ready = True
             self._dirty = True
         except Exception:
@@ -118,35 +110,17 @@ class DragGuidance(Fmi2Slave):
                 support.report(self, fault)
         return values
 
-    def _non_finite_outputs(self, names=_REAL_OUTPUTS):
-        """None if the outputs among names are finite, else the message that names the input
-        at fault (the C guidance's model_explain_outputs): each finite input is put back to
-        its start value alone; those that alone make the outputs finite are at fault."""
-        if all(n not in _OUTPUTS or _number_ok(n, getattr(self, n)) for n in names):
-            return None
-        bad = [f"{n} = {getattr(self, n)}" for n in _REAL_OUTPUTS
-               if not _number_ok(n, getattr(self, n))]
-        nan_in = support.non_finite(self, _INPUTS)
-        if nan_in:
-            return f"non-finite input at t = {self._time} s: {', '.join(nan_in)}"
-        fault = []
-        for name in _INPUTS:
-            keep = getattr(self, name)
-            setattr(self, name, _STARTS[name])
-            self._update_outputs()
-            setattr(self, name, keep)
-            if all(_number_ok(n, getattr(self, n)) for n in _REAL_OUTPUTS):
-                fault.append(f"{name} = {keep}")
-        self._update_outputs()
-        named = ", ".join(fault or [f"{n} = {getattr(self, n)}" for n in _INPUTS])
-        return (f"non-finite output at t = {self._time} s: {', '.join(bad)}: "
-                + ("input " + named + " is" if len(fault) == 1 else "inputs " + named + " are")
-                + " out of the guidance's range")
+    def _non_finite_outputs(self, names=_OUTPUT_NAMES):
+        """None if the outputs among names are numbers, else why (GuidanceComputer.explain:
+        the message names the input at fault, as the C guidance's model_explain_outputs)."""
+        return self._computer.explain(self._time, computer.GuidanceInputs._make(_READ_INPUTS(self)),
+                                      computer.GuidanceOutputs._make(_READ_OUTPUTS(self)),
+                                      _STARTS, names)
 
     def _update_outputs(self):
         """The guidance sample at the current time and inputs (direct feedthrough)."""
         self._dirty = False
-        out = self._computer.sample(self._time, numerics.GuidanceInputs._make(_READ_INPUTS(self)))
+        out = self._computer.sample(self._time, computer.GuidanceInputs._make(_READ_INPUTS(self)))
         for name, value in zip(_OUTPUT_NAMES, out):
             setattr(self, name, value)
 
@@ -155,15 +129,11 @@ class DragGuidance(Fmi2Slave):
             support.report(self, f"cannot step: {self._error}")
             return False
         try:
-            bad = support.non_finite(self, _INPUTS)
-            if bad:
-                support.report(self, f"non-finite input at t = {current_time} s: {', '.join(bad)}")
+            problem = computer.input_problem(
+                current_time, computer.GuidanceInputs._make(_READ_INPUTS(self)))
+            if problem:
+                support.report(self, problem)
                 return False
-            for name in ("velocity", "radius"):
-                if getattr(self, name) <= 0.0:
-                    support.report(self, f"input {name} = {getattr(self, name)} at "
-                                         f"t = {current_time} s: must be > 0")
-                    return False
             if self._dirty:
                 self._update_outputs()
             fault = self._non_finite_outputs()

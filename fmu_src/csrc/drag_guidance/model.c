@@ -658,7 +658,8 @@ void model_update(Instance *inst) {
     v[VR_SPECIFIC_ENERGY] = o.specific_energy;
 }
 
-/* DragGuidance.do_step: the inputs checked, the sample's outputs checked, then the step */
+/* DragGuidance.do_step: the inputs checked (computer.input_problem), the sample's outputs
+   checked (GuidanceComputer.explain, through the glue), then GuidanceComputer.step */
 int model_do_step(Instance *inst, double t, double h) {
     ModelState *m = &inst->state;
     const double *v = inst->real;
@@ -708,8 +709,8 @@ static int outputs_finite(const Instance *inst) {
     return 1;
 }
 
-/* DragGuidance._non_finite_outputs. Non-finite outputs (out names them): a non-finite
-   input is named as fmi2DoStep names it;
+/* GuidanceComputer.explain (called by the glue). Non-finite outputs (out names them): a
+   non-finite input is named as fmi2DoStep names it;
    finite inputs out of the law's range are found by putting each back to its start value
    (the nominal entry state) alone: those that alone make the outputs finite are at fault
    (all of them if none does). The outputs are then computed again as they were. */
