@@ -69,9 +69,10 @@ def number_ok(name: str, x: float) -> bool:
 def input_problem(t: float, u: GuidanceInputs) -> str | None:
     """Why the computer cannot step from the inputs u at t [s] (a non-finite input, a
     velocity or radius not above 0), None if it can."""
-    bad = [f"{n} = {x}" for n, x in zip(u._fields, u) if not math.isfinite(x)]
-    if bad:
-        return f"non-finite input at t = {t} s: {', '.join(bad)}"
+    if not math.isfinite(sum(u)):  # (one pass for the common case: all finite)
+        bad = [f"{n} = {x}" for n, x in zip(u._fields, u) if not math.isfinite(x)]
+        if bad:  # (else only the sum overflowed)
+            return f"non-finite input at t = {t} s: {', '.join(bad)}"
     for name in ("velocity", "radius"):
         if getattr(u, name) <= 0.0:
             return f"input {name} = {getattr(u, name)} at t = {t} s: must be > 0"
@@ -176,6 +177,8 @@ class GuidanceComputer:
         be, else the message that names the input at fault: each input put back alone to
         its value in starts (the FMU's start values: the nominal entry state); those that
         alone make every output a number are at fault (all inputs are named if none does)."""
+        if names is GuidanceOutputs._fields and math.isfinite(sum(out)):
+            return None  # (one pass for the common case: all finite)
         if all(number_ok(n, getattr(out, n)) for n in names if n in GuidanceOutputs._fields):
             return None
         bad = [f"{n} = {x}" for n, x in zip(out._fields, out) if not number_ok(n, x)]

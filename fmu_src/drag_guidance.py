@@ -110,10 +110,12 @@ class DragGuidance(Fmi2Slave):
                 support.report(self, fault)
         return values
 
-    def _non_finite_outputs(self, names=_OUTPUT_NAMES):
+    def _non_finite_outputs(self, names=_OUTPUT_NAMES, inputs=None):
         """None if the outputs among names are numbers, else why (GuidanceComputer.explain:
         the message names the input at fault, as the C guidance's model_explain_outputs)."""
-        return self._computer.explain(self._time, computer.GuidanceInputs._make(_READ_INPUTS(self)),
+        if inputs is None:
+            inputs = computer.GuidanceInputs._make(_READ_INPUTS(self))
+        return self._computer.explain(self._time, inputs,
                                       computer.GuidanceOutputs._make(_READ_OUTPUTS(self)),
                                       _STARTS, names)
 
@@ -129,14 +131,14 @@ class DragGuidance(Fmi2Slave):
             support.report(self, f"cannot step: {self._error}")
             return False
         try:
-            problem = computer.input_problem(
-                current_time, computer.GuidanceInputs._make(_READ_INPUTS(self)))
+            inputs = computer.GuidanceInputs._make(_READ_INPUTS(self))
+            problem = computer.input_problem(current_time, inputs)
             if problem:
                 support.report(self, problem)
                 return False
             if self._dirty:
                 self._update_outputs()
-            fault = self._non_finite_outputs()
+            fault = self._non_finite_outputs(inputs=inputs)
             if fault:
                 support.report(self, fault)
                 return False

@@ -234,3 +234,15 @@ def test_the_c_guidance_walks_as_the_python_computer(native_guidance_fmu, case):
         assert np.array_equal(col["drag_rate_used"], u[:, INPUT_NAMES.index("drag_rate")])
     else:
         assert np.array_equal(col["drag_rate_used"], col["drag_rate_estimate"])
+
+
+def test_inputs_the_computer_cannot_step_from_are_named():
+    from entry_cosim.controller.computer import input_problem
+
+    good = GuidanceInputs(0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5)
+    assert input_problem(0.0, good) is None
+    assert input_problem(0.0, good._replace(drag_accel=1e308, lift_accel=1e308)) is None
+    assert input_problem(0.5, good._replace(drag_accel=math.nan, downrange=math.inf)) == (
+        "non-finite input at t = 0.5 s: drag_accel = nan, downrange = inf")
+    assert input_problem(1.0, good._replace(radius=0.0)) == (
+        "input radius = 0.0 at t = 1.0 s: must be > 0")
