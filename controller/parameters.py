@@ -4,10 +4,11 @@ The table drives every check of these parameters:
   * the Python guidance FMU (fmu_src/drag_guidance.py), at exit of initialization:
     `problems(values)`;
   * the C guidance FMU: fmu_src/csrc/drag_guidance/model.h holds the C table `c_table()`
-    writes from this one (generated and committed, so the native build needs no generator;
-    tests/test_guidance_spec.py fails when it is not current and rewrites it with
-    ENTRY_COSIM_REGENERATE=1), and model.c's parameter_problems() walks it as `problems`
-    does;
+    writes from this one, and model.c's parameter_problems() walks it as `problems` does.
+    It is written once and committed rather than generated at each build: the FMU's
+    sources/ then compile anywhere as they are, and the build ships model.h with no step of
+    its own; tests/test_guidance_spec.py fails when it is not current (and rewrites it with
+    ENTRY_COSIM_REGENERATE=1);
   * an experiment's configuration (cosim/experiment.py, check()): `problems(values,
     configuration=True)`, where a parameter's declared range (`limits`, the min/max of its
     variable in fmu_src/interface.py; a test checks they agree) replaces its rule.
