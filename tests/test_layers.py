@@ -42,6 +42,8 @@ PLANT_LAYERS = {
 }
 CONTROLLER_LAYERS = {
     "reference_design": 2,  # the offline design of the reference profile (not shipped)
+    "computer": 2,  # one guidance step: sample() and step(), the specification of the FMUs
+    "parameters": 2,  # the guidance parameters' one table of checks
     "modes": 1, "timing": 1,
     "guidance": 0, "observer": 0, "reference": 0, "lateral": 0,
 }
