@@ -251,7 +251,7 @@ class EntryFlight:
 
         avg = self._avg
         period, t_start = avg[0], avg[1]
-        lo, f_lo = 0.0, 0.0
+        f_lo = 0.0
         while True:
             s = (t_start + avg[2] * period - t) / h  # where the current window ends
             if s > 1.0 + 1e-9:  # beyond this substep
@@ -263,7 +263,7 @@ class EntryFlight:
             avg[4] = avg[3] / period  # the window is complete: its mean is the output
             avg[2] += 1
             avg[3] = 0.0
-            lo, f_lo = s, f
+            f_lo = f
             if s >= 1.0:
                 return
 
