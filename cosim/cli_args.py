@@ -1,5 +1,5 @@
-"""The type and range of every command-line option, in one table, and a parser whose errors
-are one line.
+"""The type and range of the command-line options, in one table (NUMBERS, PATHS), the CLI's
+exit codes, and a parser whose errors are one line.
 
 Each option is checked when it is parsed (argparse type= functions raising
 ArgumentTypeError): a number's type and range, a file a command reads (it exists, is a
@@ -7,7 +7,8 @@ file, is UTF-8 and valid TOML where it must be), a path it writes (not a folder 
 file goes, not a file where a folder goes, no file among its parents). A bad value is then
 one line, `entry-cosim COMMAND: error: argument --OPTION: ...`, exit 2, before anything
 runs or is written. What needs more than one option (a step count, a whole multiple) is
-checked by cosim/experiment.py's check() after parsing, still before anything runs.
+checked by cosim/experiment.py's check() after parsing, still before anything runs; so is
+--me-rtol's range (a float here, its bounds are the solver options').
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130  # cosim/cli.py's docstring
 MAX_WORKERS = 256
 
 
@@ -28,7 +30,7 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message: str):
         sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-        sys.exit(2)
+        sys.exit(EXIT_USAGE)
 
 
 def number(low: float | None = None, high: float | None = None, *, low_open: bool = False,

@@ -1,5 +1,6 @@
-"""The CLI's interoperability commands (export-ssp, check) and the options every command that
-flies shares for swapping a component (--ssp, --plant-mapping, --controller-mapping).
+"""The CLI's interoperability commands: export-ssp (the loop as an SSP archive), check (an FMU
+against the interface contract), export-fmu (the loop as one container FMU), and the run of
+an SSP that is not an entry loop (`entry-cosim run --ssp`).
 
 A run, a campaign or a sweep of swapped FMUs or of an SSP takes the same path as the
 project's own loop (cosim/experiment.py: one system description, then the master); only an
@@ -13,74 +14,55 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .cli_args import EXIT_FAILED, EXIT_OK
+from .cli_options import FMU_DIR_HELP, opt, own, plant_interface, swap
 from .errors import ConfigurationError, CosimulationError
 
-EXIT_OK, EXIT_FAILED = 0, 1
 
-
-def add_swap_arguments(r, ssp: bool = True) -> None:
-    """--plant-mapping / --controller-mapping (and --ssp) for run, mc, sweep."""
-    if ssp:
-        r.add_argument("--ssp", type=Path, metavar="FILE.ssp",
-                       help="fly this SSP system (components, connections with "
-                            "LinearTransformations, parameter bindings) instead of the "
-                            "built-in loop; --set overrides its parameters")
-    r.add_argument("--plant-mapping", type=Path, metavar="FILE.toml",
-                   help="connect the --plant FMU through this mapping (its names and units "
-                        "for the contract's, e.g. examples/EntryPlantC.mapping.toml)")
-    r.add_argument("--controller-mapping", type=Path, metavar="FILE.toml",
-                   help="connect the --controller FMU through this mapping (which plant "
-                        "signal feeds each of its inputs, its names and units)")
-
-
-def add_plant_interface_argument(p) -> None:
-    """--plant-interface (run, mc, sweep, export-ssp): which interface of a plant FMU that
-    has both the master runs (an SSP records the choice as the plant's implementation)."""
-    from .component import INTERFACES  # noqa: PLC0415
-
-    p.add_argument("--plant-interface", default="auto", choices=INTERFACES,
-                   help="a plant FMU with both interfaces (e.g. EntryPlantC): which one the "
-                        "master runs; auto (default): co-simulation where the FMU has it; "
-                        "model-exchange: the master integrates it (--me-rtol, --me-method)")
-
-
-def add_run_arguments(r) -> None:
-    add_swap_arguments(r)
-
-
-def add_parsers(sub) -> None:
-    e = sub.add_parser("export-ssp", help="write the closed loop as an SSP 1.0 archive")
+def add_export_ssp(sub) -> None:
+    e = sub.add_parser("export-ssp", help="write the closed loop as an SSP 1.0 archive",
+                       parents=[opt("--plant", "plant FMU (default: ours)"),
+                                opt("--controller", "guidance FMU (default: ours)"),
+                                *swap(ssp=False), opt("--drag-rate"),
+                                opt("--set", "a parameter binding written into the SSP, by "
+                                    "contract or FMU name (repeatable)"),
+                                own("--ssv", action="store_true", help="write parameter "
+                                    "bindings as .ssv files instead of inline"),
+                                opt("--fmu-dir", FMU_DIR_HELP),
+                                opt("--fmus", "the project's pair to pack: python (default) or "
+                                    "native (C: EntryPlantC through its mapping, "
+                                    "DragGuidanceC)"),
+                                plant_interface()])
     e.add_argument("out", type=Path, metavar="OUT.ssp")
-    e.add_argument("--plant", type=Path, metavar="PATH.fmu", help="plant FMU (default: ours)")
-    e.add_argument("--controller", type=Path, metavar="PATH.fmu",
-                   help="guidance FMU (default: ours)")
-    add_swap_arguments(e, ssp=False)
-    e.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
-    e.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
-                   help="a parameter binding written into the SSP, by contract or FMU name "
-                        "(repeatable)")
-    e.add_argument("--ssv", action="store_true",
-                   help="write parameter bindings as .ssv files instead of inline")
-    e.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
-                   help="where the project's FMUs are (built there if missing)")
-    e.add_argument("--fmus", default="python", choices=("python", "native"),
-                   help="the project's pair to pack: python (default) or native (C: "
-                        "EntryPlantC through its mapping, DragGuidanceC)")
-    add_plant_interface_argument(e)
 
+
+def add_check(sub) -> None:
     c = sub.add_parser("check", help="check an FMU against the interface contract "
-                                     "(docs/interface.md)")
+                                     "(docs/interface.md)",
+                       parents=[own("--role", required=True, choices=("plant", "controller")),
+                                own("--mapping", type=Path, metavar="FILE.toml",
+                                    help="check through this mapping (names, units, "
+                                         "gain/offset)"),
+                                opt("--plant-mapping", "the same as --mapping, for --role "
+                                    "plant"),
+                                opt("--controller-mapping", "the same as --mapping, for --role "
+                                    "controller")])
     c.add_argument("fmu", type=Path, metavar="FMU")
-    c.add_argument("--role", required=True, choices=("plant", "controller"))
-    c.add_argument("--mapping", type=Path, metavar="FILE.toml",
-                   help="check through this mapping (names, units, gain/offset)")
-    c.add_argument("--plant-mapping", type=Path, metavar="FILE.toml",
-                   help="the same as --mapping, for --role plant")
-    c.add_argument("--controller-mapping", type=Path, metavar="FILE.toml",
-                   help="the same as --mapping, for --role controller")
     c.add_argument("--suggest-mapping", type=Path, metavar="OUT.toml",
                    help="write a draft mapping for this FMU (matched by names, units and "
                         "descriptions; every guess is marked) to OUT.toml")
+
+
+def add_export_fmu(sub) -> None:
+    f = sub.add_parser("export-fmu", help="write the whole closed loop as one co-simulation "
+                                          "FMU (fmpy's container FMU)",
+                       parents=[opt("--fmus", "the pair inside: python (needs a host Python "
+                                    "with numpy and scipy) or native (C: needs nothing)"),
+                                opt("--set", "a parameter value of the loop FMU (repeatable)"),
+                                opt("--comm-step", "the container's fixed step [s] (default "
+                                    "0.1)"),
+                                opt("--drag-rate"), opt("--fmu-dir", FMU_DIR_HELP)])
+    f.add_argument("out", type=Path, metavar="OUT.fmu")
 
 
 def _parameters(sets, drag_rate):
@@ -186,6 +168,20 @@ def cmd_check(args) -> int:
     return EXIT_FAILED if bad else EXIT_OK
 
 
+def cmd_export_fmu(args) -> int:
+    from .experiment import EntryExperiment, check, parse_assignments  # noqa: PLC0415
+    from .loop_fmu import export_loop_fmu  # noqa: PLC0415
+
+    params = parse_assignments(args.set)
+    params["controller"].setdefault("drag_rate_source", args.drag_rate)
+    ctrl = {k: v for k, v in params["controller"].items() if k != "drag_rate_source"}
+    check(EntryExperiment(fmu_dir=args.fmu_dir, fmus=args.fmus, comm_step=args.comm_step,
+                          drag_rate=params["controller"]["drag_rate_source"],
+                          plant_parameters=params["plant"], controller_parameters=ctrl))
+    print(export_loop_fmu(args.out, args.fmus, params, args.fmu_dir, args.comm_step))
+    return EXIT_OK
+
+
 def _units(system) -> dict[str, str]:
     from fmpy import read_model_description  # noqa: PLC0415
 
@@ -245,5 +241,5 @@ def is_entry_ssp(path) -> bool:
         system.cleanup()
 
 
-__all__ = ["add_parsers", "add_run_arguments", "add_swap_arguments", "cmd_check",
-           "cmd_export_ssp", "cmd_run_generic_ssp", "is_entry_ssp"]
+__all__ = ["add_check", "add_export_fmu", "add_export_ssp", "cmd_check", "cmd_export_fmu", "cmd_export_ssp", "cmd_run_generic_ssp",
+           "is_entry_ssp"]

@@ -154,32 +154,3 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
 
 
 __all__ = ["OUTPUTS", "export_loop_fmu"]
-
-
-def add_parser(sub) -> None:
-    e = sub.add_parser("export-fmu", help="write the whole closed loop as one co-simulation "
-                                          "FMU (fmpy's container FMU)")
-    e.add_argument("out", type=Path, metavar="OUT.fmu")
-    e.add_argument("--fmus", default="python", choices=("python", "native"),
-                   help="the pair inside: python (needs a host Python with numpy and scipy) "
-                        "or native (C: needs nothing)")
-    e.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
-                   help="a parameter value of the loop FMU (repeatable)")
-    e.add_argument("--comm-step", type=float, default=0.1, metavar="H",
-                   help="the container's fixed step [s] (default 0.1)")
-    e.add_argument("--drag-rate", default="observer", choices=("observer", "measured"))
-    e.add_argument("--fmu-dir", type=Path, default=Path("build/fmu"),
-                   help="where the project's FMUs are (built there if missing)")
-
-
-def cmd_export_fmu(args) -> int:
-    from .experiment import EntryExperiment, check, parse_assignments  # noqa: PLC0415
-
-    params = parse_assignments(args.set)
-    params["controller"].setdefault("drag_rate_source", args.drag_rate)
-    ctrl = {k: v for k, v in params["controller"].items() if k != "drag_rate_source"}
-    check(EntryExperiment(fmu_dir=args.fmu_dir, fmus=args.fmus, comm_step=args.comm_step,
-                          drag_rate=params["controller"]["drag_rate_source"],
-                          plant_parameters=params["plant"], controller_parameters=ctrl))
-    print(export_loop_fmu(args.out, args.fmus, params, args.fmu_dir, args.comm_step))
-    return 0

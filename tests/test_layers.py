@@ -10,7 +10,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "cosim"
 
 LAYERS = {
-    "cli": 6, "interop_cli": 6, "cli_args": 6,
+    "cli": 6, "cli_build": 6, "cli_fly": 6, "interop_cli": 6, "cli_options": 6, "cli_args": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
     "analysis": 5, "campaign_store": 5,
     "libcosim_run": 5, "ecos_run": 5, "loop_fmu": 5,
