@@ -1,7 +1,9 @@
 """Every option that more than one command takes, defined once, and the parent parsers the
 commands are made of (argparse's parents=[...]).
 
-OPTIONS says what each option is: its action, default, choices and metavar. Its type and range
+OPTIONS says what each option is: its action, default, choices and metavar (model_exchange()
+and plant_interface() define the three whose choices and defaults come from the solver's and
+the component's modules). Its type and range
 come from cosim/cli_args.py's table (the type= here only says "a number" or "a path"). A
 command gives an option its own help text where it says something of its own; sweep takes the
 flight's options as comma-separated lists (axis=METAVAR: no default, cosim/sweep.py parses
@@ -77,7 +79,8 @@ def opt(flag: str, help=_TABLE, *, axis: str | None = None, **override):
 
 
 def own(*flags, **spec):
-    """A parent parser with one option of one command, to keep its place in --help."""
+    """A parent parser with an option defined by its caller: one command's own, in its place
+    among that command's parents (so in --help), or one whose choices come from its module."""
     p = _parent()
     p.add_argument(*flags, **spec)
     return p
@@ -114,8 +117,10 @@ def plant_interface():
 
 
 def swap(ssp: bool = True):
-    """--ssp (run, mc, sweep), --plant-mapping and --controller-mapping (and export-ssp)."""
-    return [opt("--ssp")] * ssp + [opt("--plant-mapping"), opt("--controller-mapping")]
+    """Swapping a component: --ssp (run, mc, sweep), --plant-mapping and --controller-mapping
+    (those and export-ssp)."""
+    mappings = [opt("--plant-mapping"), opt("--controller-mapping")]
+    return [opt("--ssp"), *mappings] if ssp else mappings
 
 
 __all__ = ["ASSIGNMENT", "FMU_DIR_HELP", "OPTIONS", "model_exchange", "opt", "own",

@@ -163,3 +163,24 @@ def test_export_fmu_without_fmpys_container_says_what_it_needs(tmp_path, capsys,
     err = capsys.readouterr().err
     assert "fmpy >= 0.3.28" in err and "Traceback" not in err
     assert not (tmp_path / "loop.fmu").exists()
+
+
+def test_every_option_is_defined_once():
+    """Each flag has one definition across the CLI's modules: an OPTIONS entry or one
+    add_argument/own call. A command that defines --scheme or --set again fails this."""
+    import ast  # noqa: PLC0415
+
+    from entry_cosim.cli_options import OPTIONS  # noqa: PLC0415
+
+    defined = list(OPTIONS)
+    for name in ("cli", "cli_build", "cli_fly", "cli_options", "interop_cli", "loop_fmu"):
+        for node in ast.walk(ast.parse((ROOT / "cosim" / f"{name}.py").read_text())):
+            func = getattr(node, "func", None)
+            if isinstance(node, ast.Call) and getattr(func, "attr", getattr(func, "id", "")) in (
+                    "add_argument", "own"):
+                defined += [a.value for a in node.args if isinstance(a, ast.Constant)
+                            and str(a.value).startswith("--")]
+    twice = sorted({f for f in defined if defined.count(f) > 1})
+    assert twice == [], twice
+    assert {"--scheme", "--stop-time", "--plant", "--set", "--plant-interface",
+            "--me-rtol", "--plot"} <= set(defined)  # the walk sees every kind of definition
