@@ -112,29 +112,25 @@ def _experiment(args):
         plant_fmu=args.plant, controller_fmu=args.controller, fmu_dir=args.fmu_dir,
         comm_step=args.comm_step, scheme=args.scheme, drag_rate=args.drag_rate,
         plant_parameters=params["plant"], controller_parameters=params["controller"],
-        stop_time=args.stop_time, controller_period=getattr(args, "controller_period", None),
-        latency=getattr(args, "latency", 0.0), jitter=getattr(args, "jitter", 0.0),
-        jitter_seed=getattr(args, "jitter_seed", 0),
-        ssp=_ssp_argument(args), fmus=getattr(args, "fmus", "python"),
-        **_me_options(args), **_mappings(args))
+        stop_time=args.stop_time, controller_period=args.controller_period,
+        latency=args.latency, jitter=args.jitter, jitter_seed=args.jitter_seed,
+        ssp=_ssp_argument(args), fmus=args.fmus, **_me_options(args), **_mappings(args))
 
 
 def _me_options(args) -> dict:
-    return {k: getattr(args, k) for k in ("me_rtol", "me_method", "plant_interface")
-            if hasattr(args, k)}
+    return {k: getattr(args, k) for k in ("me_rtol", "me_method", "plant_interface")}
 
 
 def _mappings(args) -> dict:
     """--plant-mapping / --controller-mapping: each needs the FMU it maps."""
     out = {}
     for role in ("plant", "controller"):
-        path = getattr(args, f"{role}_mapping", None)
+        path = getattr(args, f"{role}_mapping")
         if path is None:
             continue
-        if getattr(args, role, None) is None:
+        if getattr(args, role) is None:
             raise ConfigurationError(f"--{role}-mapping needs --{role} (the FMU it maps)"
-                                     + ("; an SSP carries its own" if getattr(args, "ssp", None)
-                                        else ""))
+                                     + ("; an SSP carries its own" if args.ssp else ""))
         if not Path(path).is_file():
             raise ConfigurationError(f"--{role}-mapping {path}: no such file")
         out[f"{role}_mapping"] = Path(path)
@@ -149,7 +145,7 @@ def _require_fmu_files(exp) -> None:
 
 
 def _ssp_argument(args):
-    ssp = getattr(args, "ssp", None)
+    ssp = args.ssp
     if ssp is not None and (args.plant or args.controller):
         raise ConfigurationError("--ssp describes the whole system: give it without --plant "
                                  "or --controller")

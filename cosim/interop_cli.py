@@ -88,8 +88,7 @@ def cmd_export_ssp(args) -> int:
                           controller_parameters=params["controller"],
                           plant_mapping=args.plant_mapping,
                           controller_mapping=args.controller_mapping,
-                          fmus=getattr(args, "fmus", "python"),
-                          plant_interface=getattr(args, "plant_interface", "auto"))
+                          fmus=args.fmus, plant_interface=args.plant_interface)
     check(exp)  # the parameters' names and types, before anything is built or written
     system = describe(exp)
     try:

@@ -10,9 +10,10 @@ first, then the guidance's (direct-feedthrough) command to the plant. So the com
 over [t_k, t_k + h] is computed from the plant's outputs at t_k: the zero-delay
 sampled-data loop of our master's Gauss-Seidel scheme, one communication step h.
 
-The container exposes the plant's outputs and the command under "plant.<name>" and
-"controller.<name>" (contract names), and every parameter of both as a container parameter
-with the value given by --set (or the FMU's default).
+The container exposes the plant's outputs under "plant.<name>" and the guidance's command,
+drag reference and drag-rate estimate under "controller.<name>" (contract names), and every
+parameter of its components (for the native pair bank_to_deg's too) as a container parameter
+"<component>.<name>" with the value given by --set (or the FMU's default).
 """
 
 from __future__ import annotations
