@@ -25,7 +25,7 @@ continuous states from t to t + h with the inputs held at their values set at t:
 
 Why a one-step Runge-Kutta method and not CVODE (fmpy.sundials, BDF, a multistep method
 that restarts at low order after every communication point): benchmarks/bench_me.py,
-measured on SupplierMEPlant (the README's "Bringing your own FMU"). On the dispersed case
+measured on SupplierMEPlant (docs/own-fmu.md). On the dispersed case
 RK45 at rtol 1e-8 is 4e-8 m (h = 0.1 s) and 6e-5 m (h = 1 s) from the paper's equations in
 downrange, 5-8 orders below the communication step's own error; CVODE at the same rtol was
 metres off at about the same cost.

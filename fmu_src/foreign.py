@@ -1,4 +1,4 @@
-"""FMUs that look like other tools' exports, to swap in for ours (tests, README walk).
+"""FMUs that look like other tools' exports, to swap in for ours (tests, the walk in docs/own-fmu.md).
 
 * SupplierPlant.fmu (native C, fmu_src/foreign/supplier_plant.c): bank input sigma_deg [deg];
   outputs h [km], r, V, gamma [deg], lon, lat, psi [deg], drag, lift, Ddot, s_down [km] and a

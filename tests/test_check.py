@@ -143,7 +143,7 @@ def test_check_command(tmp_path, plant_fmu, native_plant_fmu, capsys):
 
 
 def test_cli_runs_c_plant_through_mapping_and_ssp(tmp_path, native_plant_fmu, fmu_dir, capsys):
-    """The README's worked example: the C plant through its mapping, then as an SSP."""
+    """The worked example of docs/own-fmu.md: the C plant through its mapping, then as an SSP."""
     import json
 
     args = ["--plant", str(native_plant_fmu), "--plant-mapping", str(C_MAPPING),

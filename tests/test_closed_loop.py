@@ -63,7 +63,7 @@ def test_dispersed_case_matches_the_papers_equations(loop, fmu_dir, comm_step, s
     assert abs(s["final_altitude_km"] * 1e3 - ref.altitude) < 5e-7
     assert abs(s["final_time_s"] - ref.time) < 1.5e-8
     assert abs(s["downrange_error_km"] - (ref.downrange - pr.TARGET_DOWNRANGE_M) / 1e3) < 1.5e-8
-    if (comm_step, scheme) == (0.1, "gauss-seidel"):  # README: 1.607 km short, 93 m low
+    if (comm_step, scheme) == (0.1, "gauss-seidel"):  # docs/results.md: 1.607 km short, 93 m low
         assert s["downrange_error_km"] == pytest.approx(-1.607, abs=5e-4)
         assert s["altitude_error_km"] == pytest.approx(-0.093, abs=5e-4)
     # The dispersion is real: it moves the end point by far more than the tolerance.
@@ -89,7 +89,7 @@ def test_jacobi_is_the_loop_with_one_step_of_measurement_delay(loop, fmu_dir):
     assert abs(run.summary["final_downrange_km"] * 1e3 - ref.downrange) < 1.5e-5
     assert abs(run.summary["final_altitude_km"] * 1e3 - ref.altitude) < 5e-7
     gs = pr.closed_loop(pr.Vehicle(), h=0.1, observer=False)
-    # README: -597 m (Jacobi) against -1.43 m (Gauss-Seidel) at h = 0.1 s
+    # docs/results.md: -597 m (Jacobi) against -1.43 m (Gauss-Seidel) at h = 0.1 s
     assert abs(gs.downrange - ref.downrange) > 500.0
 
 

@@ -1,4 +1,4 @@
-"""The campaign's draws against the recipe the README documents, written again here:
+"""The campaign's draws against the recipe docs/results.md documents, written again here:
 run i's dispersions come from numpy's default generator seeded with SeedSequence([seed, i])
 (PCG64), drawn in the order listed; uniform: low + (high - low) u with u the generator's
 next double; normal: mean + std z with z its next standard normal, redrawn until inside

@@ -164,7 +164,7 @@ def test_fmi2_simple_type_units_convert_with_factor_and_offset(tmp_path):
     m, problem, _ = resolve_entry("plant", "radius", Mapped("rr"), md, v["rr"])
     assert problem is None and not m.is_explicit
     assert (m.gain, m.offset) == pytest.approx((1e-3, -3397.0), rel=1e-15)
-    # no unit at all: a mapping entry by name is refused (README), even under the contract's
+    # no unit at all: a mapping entry by name is refused (docs/own-fmu.md), even under the contract's
     # own name; a contract name the mapping leaves alone keeps the contract's unit
     _, problem, _ = resolve_entry("plant", "heading", Mapped("heading"), md, v["heading"])
     assert "contract heading [rad] and heading [no unit]: the FMU declares no unit" in problem

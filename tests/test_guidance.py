@@ -392,7 +392,7 @@ def test_reference_beyond_final_time_holds_last_value(reference):
 
 def test_reference_table_meets_paper_design_targets(reference):
     meta = reference.meta
-    # the README's design: (sigma0, sigmaf) = (54.045, 47.720) deg, t_f = 229.30 s
+    # the design in docs/results.md: (sigma0, sigmaf) = (54.045, 47.720) deg, t_f = 229.30 s
     assert float(meta["sigma0_deg"]) == pytest.approx(54.045, abs=5e-4)
     assert float(meta["sigmaf_deg"]) == pytest.approx(47.720, abs=5e-4)
     assert reference.t_final == pytest.approx(229.30, abs=5e-3)

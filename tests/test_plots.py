@@ -95,7 +95,7 @@ def test_monte_carlo_figure_points_are_the_rows_errors(tmp_path):
 
 
 def test_stability_map_boundary_is_the_predicted_limit():
-    """Euler, complex observer roots: the limit is alpha / beta in closed form (README),
+    """Euler, complex observer roots: the limit is alpha / beta in closed form (docs/studies.md),
     alpha = l1/eps + b/eps0, beta = l1 b / (eps eps0) + l2 / eps^2; RK4: where the spectral
     radius of one RK4 step crosses 1."""
     g = pr.PAPER_GAINS
@@ -112,7 +112,7 @@ def test_stability_map_boundary_is_the_predicted_limit():
         for factor, stable in ((0.999, True), (1.001, False)):
             phi, _ = discretize(m, n, factor * t_max, "rk4")
             assert (max(abs(np.linalg.eigvals(phi))) < 1.0) == stable
-    # the paper's gains: Euler 0.698 s, RK4 1.093 s (README)
+    # the paper's gains: Euler 0.698 s, RK4 1.093 s (docs/studies.md)
     m = observer_matrices(g["a"], g["b"], g["eps0"], g["l1"], g["l2"], g["eps"])[0]
     assert stability_limit("euler", m) == pytest.approx(0.698, abs=5e-4)
     assert stability_limit("rk4", m) == pytest.approx(1.093, abs=5e-4)

@@ -77,7 +77,7 @@ def test_euler_observer_goes_unstable_in_flight_past_its_limit(loop, fmu_dir):
     stable at 0.8 s."""
     m, _ = observer_matrices(G.a, G.b, G.eps0, G.l1, G.l2, G.eps)
     t_max = stability_limit("euler", m)
-    assert t_max == pytest.approx(0.698, abs=5e-4)  # alpha / beta (README)
+    assert t_max == pytest.approx(0.698, abs=5e-4)  # alpha / beta (docs/studies.md)
     below = fly(loop, fmu_dir, comm_step=0.1, controller_period=0.6,
                 controller={"observer_discretization": "euler"})
     assert below.summary["observer_stable"] and below.summary["termination"] == "velocity-trigger"

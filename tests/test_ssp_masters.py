@@ -94,7 +94,7 @@ def test_ecos_flies_the_exported_dispersed_case(exported):
     assert len(past.time) == len(ours.time) + 201
     for col in PLANT_COLUMNS:
         assert past[col][-1] == theirs[col][-1], col
-    # Ecos's plain init() applies no parameter set: it flies the nominal case (so the README
+    # Ecos's plain init() applies no parameter set: it flies the nominal case (so docs/interop.md
     # gives the set's name)
     plain = run_ecos(exported, 0.1, 20000, cols, stop="plant.flight_end", parameter_set=None)
     assert abs(plain["plant.downrange"][-1] - nominal.final("plant.downrange")) < 1e-6
