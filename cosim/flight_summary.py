@@ -20,8 +20,17 @@ PAPER_DOWNRANGE_ERROR_KM = {"measured": 0.00475, "observer": 0.0722}
 
 
 def _rms(x: np.ndarray) -> float | None:
+    """The RMS of the finite values; huge ones (a flight that diverged) are scaled by the
+    largest first, so that they give their RMS instead of overflowing to inf."""
     x = x[np.isfinite(x)]
-    return float(np.sqrt(np.mean(x * x))) if len(x) else None
+    if not len(x):
+        return None
+    with np.errstate(over="ignore"):
+        rms = float(np.sqrt(np.mean(x * x)))
+    if math.isinf(rms):
+        scale = float(np.max(np.abs(x)))
+        rms = scale * float(np.sqrt(np.mean((x / scale) ** 2)))
+    return rms
 
 
 _REFERENCE: list[ReferenceProfile] = []

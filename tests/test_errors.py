@@ -71,7 +71,7 @@ def test_a_binary_for_another_processor_is_refused_in_one_line(tmp_path, native_
     import zipfile  # noqa: PLC0415
 
     from entry_cosim.check import check_fmu  # noqa: PLC0415
-    from entry_cosim.fmu_src.native import native_mapping  # noqa: PLC0415
+    from entry_cosim.native_pair import native_mapping  # noqa: PLC0415
 
     arm = tmp_path / "arm.fmu"
     with zipfile.ZipFile(native_plant_fmu) as zi, zipfile.ZipFile(arm, "w") as zo:
@@ -190,6 +190,7 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
     ("1e308", "non-finite output at t = 0.0 s: drag_acc = inf"),
     ("1e150", "the state became non-finite in the step from t = 0.0 s"),
 ], ids=["first-get", "error-state"])
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # the partial run's summary of huge values
 def test_a_native_plant_failure_says_why_without_a_traceback(
         fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys, density, reason):
     """A surface density so absurd that the native plant's first outputs are infinite (its
