@@ -51,8 +51,10 @@ CPLANT_RENAMED = {
     "termination": "flight_end",
 }
 DEG_PER_RAD = 180.0 / math.pi
-# the contract's optional variables the C plant has: an integrating accelerometer
-CPLANT_OPTIONAL = ("accel_average_period",)
+# the contract's optional variables the C plant has: an integrating accelerometer, the bank
+# actuator (co-simulation only: its Model Exchange refuses non-zero limits)
+CPLANT_OPTIONAL = ("accel_average_period", "bank_rate_limit", "bank_acceleration_limit",
+                   "bank_angle_flown")
 
 
 def _native_plant_table() -> tuple[interface.Variable, ...]:

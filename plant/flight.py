@@ -6,6 +6,16 @@ trajectory does not depend on H beyond the (tiny) RK4 truncation error, and the 
 is held over the whole communication step (zero-order hold, as a sampled-data guidance
 computer holds its command).
 
+Bank-angle actuator (plant.actuator; bank_rate_limit, bank_acceleration_limit, 0 = no
+limit): with a limit set, the bank held over the step is the command, and the bank flown
+follows it time-optimally. The actuator starts at rest on the first command (the one held
+over the first step: the vehicle enters at its commanded attitude; a master sets the inputs
+only before the first step, so at initialization the input is still its start value). Each
+communication step builds the step's BankProfile from the actuator's state and the held
+command; every RK4 stage (and the event refinement) evaluates the flown bank at its own
+instant, so the flight does not depend on the communication step beyond the integrator's
+error. Both limits 0 (the default): the bank is the command, held, the code path as before.
+
 Events end the flight inside a substep, located to ~1e-9 s:
   velocity trigger  v = trigger_velocity, v decreasing   -> Termination.VELOCITY_TRIGGER
   ground impact     r = r0 (altitude 0), r decreasing    -> Termination.GROUND_IMPACT
@@ -21,6 +31,7 @@ from __future__ import annotations
 import enum
 import math
 
+from .actuator import BankActuator, wrap_angle
 from .dynamics import Coefficients, aerodynamics, derivatives, drag_rate_at
 from .geometry import EntryFrame
 from .parameters import PlantParameters
@@ -40,12 +51,17 @@ class Termination(enum.IntEnum):
         return self.name.lower().replace("_", "-")
 
 
-def rk4_step(t: float, x: tuple, sigma: float, h: float, c: Coefficients, k1=None) -> tuple:
-    """One RK4 step of length h from (t, x) with the bank angle sigma held.
+def rk4_step(t: float, x: tuple, sigma: float, h: float, c: Coefficients, k1=None,
+             sigma_mid: float | None = None, sigma_end: float | None = None) -> tuple:
+    """One RK4 step of length h from (t, x) with the bank angle sigma held, or, with
+    sigma_mid and sigma_end given, the bank sigma at t, sigma_mid at t + h/2 and sigma_end
+    at t + h (the actuator's flown bank at the stages' instants).
 
     Written out component by component: generator expressions over 6-tuples cost more
     than the right-hand side itself.
     """
+    if sigma_mid is None:
+        sigma_mid = sigma_end = sigma
     x0, x1, x2, x3, x4, x5 = x
     if k1 is None:
         k1 = derivatives(t, x, sigma, c)
@@ -53,13 +69,13 @@ def rk4_step(t: float, x: tuple, sigma: float, h: float, c: Coefficients, k1=Non
     hh = 0.5 * h
     b0, b1, b2, b3, b4, b5 = derivatives(
         t + hh, (x0 + hh * a0, x1 + hh * a1, x2 + hh * a2, x3 + hh * a3, x4 + hh * a4,
-                 x5 + hh * a5), sigma, c)
+                 x5 + hh * a5), sigma_mid, c)
     c0, c1, c2, c3, c4, c5 = derivatives(
         t + hh, (x0 + hh * b0, x1 + hh * b1, x2 + hh * b2, x3 + hh * b3, x4 + hh * b4,
-                 x5 + hh * b5), sigma, c)
+                 x5 + hh * b5), sigma_mid, c)
     d0, d1, d2, d3, d4, d5 = derivatives(
         t + h, (x0 + h * c0, x1 + h * c1, x2 + h * c2, x3 + h * c3, x4 + h * c4, x5 + h * c5),
-        sigma, c)
+        sigma_end, c)
     h6 = h / 6.0
     return (
         x0 + h6 * (a0 + 2.0 * (b0 + c0) + d0),
@@ -137,6 +153,12 @@ class EntryFlight:
             p.initial_heading,
         )
         self.termination = Termination.IN_FLIGHT
+        # the bank actuator (None: instantaneous, the bank flown is the command held)
+        self._actuator = None
+        if p.bank_rate_limit > 0.0 or p.bank_acceleration_limit > 0.0:
+            self._actuator = BankActuator(p.bank_rate_limit, p.bank_acceleration_limit)
+        self._actuator_started = False
+        self.bank_flown = 0.0  # [rad] in [-pi, pi): the bank_angle input's start value
         ideal = p.accel_noise_std == 0.0 and p.accel_bias == 0.0 and p.accel_quantization == 0.0
         self._sensor = None if ideal else (p.accel_noise_std, p.accel_bias, p.accel_quantization,
                                            p.sensor_period, int(p.noise_seed))
@@ -161,7 +183,8 @@ class EntryFlight:
         return self.termination != Termination.IN_FLIGHT
 
     def advance(self, t_end: float, sigma: float) -> None:
-        """Integrate from self.t to t_end with the bank angle sigma [rad] held; stop at an event."""
+        """Integrate from self.t to t_end with the bank angle command sigma [rad] held (the
+        bank flown: sigma, or the actuator's profile towards it); stop at an event."""
         if self.ended:
             return
         span = t_end - self.t
@@ -172,10 +195,24 @@ class EntryFlight:
         t0 = self.t
         c = self.c
         x = self.x
+        prof = None
+        if self._actuator is not None:
+            act = self._actuator
+            if not self._actuator_started:  # at rest on the first command
+                act.angle, act.rate = wrap_angle(sigma), 0.0
+                self._actuator_started = True
+            prof = act.profile(sigma)
         for i in range(n):
             t = t0 + i * h
-            k1 = derivatives(t, x, sigma, c)
-            x_new = rk4_step(t, x, sigma, h, c, k1)
+            if prof is None:
+                k1 = derivatives(t, x, sigma, c)
+                x_new = rk4_step(t, x, sigma, h, c, k1)
+            else:
+                u = i * h
+                s0 = prof.state(u)[0]
+                k1 = derivatives(t, x, s0, c)
+                x_new = rk4_step(t, x, s0, h, c, k1, prof.state(u + 0.5 * h)[0],
+                                 prof.state(u + h)[0])
             # The state before the substep is strictly inside every event's level (or the
             # flight would have ended), so a crossing needs the new state at or past one.
             if x_new[_V] > self._v_trigger and self._r_ground < x_new[_R] < self._r_skip:
@@ -183,23 +220,50 @@ class EntryFlight:
                     self._accumulate(t, h, x, x_new)
                 x = x_new
                 continue
-            hit = self._first_event(t, x, k1, x_new, sigma, h)
+            u = i * h
+            hit = self._first_event(t, x, k1, x_new, sigma, h, prof, u)
             if hit is not None:
                 tau, reason = hit
-                self.x = rk4_step(t, x, sigma, tau, c, k1) if tau > 0.0 else x
+                self.x = self._rk4(t, x, sigma, tau, k1, prof, u) if tau > 0.0 else x
                 if self._avg is not None and tau > 0.0:
                     self._accumulate(t, tau, x, self.x)
                 self.t = t + tau
                 self.termination = reason
+                self._end_bank(sigma, prof, u + tau)
                 return
             if self._avg is not None:
                 self._accumulate(t, h, x, x_new)
             x = x_new
         self.x = x
         self.t = t_end
+        self._end_bank(sigma, prof, span)
 
-    def _first_event(self, t, x, k1, x_new, sigma, h):
-        """(tau, reason) of the earliest event inside the substep [t, t + h], or None."""
+    def _end_bank(self, sigma, prof, u):
+        """The actuator's state (and bank_flown) u [s] into the communication step."""
+        if prof is None:
+            self.bank_flown = wrap_angle(sigma)
+            return
+        act = self._actuator
+        angle, act.rate = prof.state(u)
+        act.angle = wrap_angle(angle)
+        self.bank_flown = act.angle
+
+    @staticmethod
+    def _bank(sigma, prof, u):
+        """The bank flown u [s] into the communication step: sigma held, or the profile."""
+        return sigma if prof is None else prof.state(u)[0]
+
+    def _rk4(self, t, x, sigma, tau, k1, prof, u):
+        """One RK4 step of length tau from the substep's start (t, x), u [s] into the
+        communication step, with the bank flown at the stages' instants."""
+        if prof is None:
+            return rk4_step(t, x, sigma, tau, self.c, k1)
+        return rk4_step(t, x, prof.state(u)[0], tau, self.c, k1, prof.state(u + 0.5 * tau)[0],
+                        prof.state(u + tau)[0])
+
+    def _first_event(self, t, x, k1, x_new, sigma, h, prof=None, u=0.0):
+        """(tau, reason) of the earliest event inside the substep [t, t + h] (u [s] into the
+        communication step), or None."""
         best = None
         k_new = None
         for idx, level, direction, reason in self._events:
@@ -209,19 +273,19 @@ class EntryFlight:
             if not (y0 < 0.0 <= y1):
                 continue
             if k_new is None:
-                k_new = derivatives(t + h, x_new, sigma, self.c)
+                k_new = derivatives(t + h, x_new, self._bank(sigma, prof, u + h), self.c)
             s = _hermite_root(y0, direction * k1[idx], y1, direction * k_new[idx], h)
-            tau = self._refine(t, x, k1, sigma, idx, level, s * h)
+            tau = self._refine(t, x, k1, sigma, idx, level, s * h, prof, u)
             if best is None or tau < best[0]:
                 best = (tau, reason)
         return best
 
-    def _refine(self, t, x, k1, sigma, idx, level, tau):
+    def _refine(self, t, x, k1, sigma, idx, level, tau, prof=None, u=0.0):
         """Newton on the RK4 step length tau so that component idx reaches level exactly."""
         for _ in range(8):
-            xt = rk4_step(t, x, sigma, tau, self.c, k1)
+            xt = self._rk4(t, x, sigma, tau, k1, prof, u)
             err = xt[idx] - level
-            rate = derivatives(t + tau, xt, sigma, self.c)[idx]
+            rate = derivatives(t + tau, xt, self._bank(sigma, prof, u + tau), self.c)[idx]
             if rate == 0.0:
                 break
             dtau = -err / rate
@@ -302,5 +366,6 @@ class EntryFlight:
             "lift_accel_true": lift,
             "gravity": g,
             "drag_rate": drag_rate_at(drag, g, v, gamma, self.c.hs),
+            "bank_angle_flown": self.bank_flown,
             "termination": int(self.termination),
         }

@@ -11,7 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from .actuator import limits_problems
+
 DEG = math.pi / 180.0
+_ACTUATOR = ("bank_rate_limit", "bank_acceleration_limit")
 
 
 @dataclass(frozen=True)
@@ -47,6 +50,9 @@ class PlantParameters:
                                velocity increments): the mean over the last completed
                                window [t0 + jP, t0 + (j+1)P], held until the next completes
                                (so it lags the true value by about P/2)
+    Bank-angle actuator (plant.actuator; 0 = no limit, both 0 = the flown bank is the command):
+      bank_rate_limit [rad/s]          |sigma'| bound of the flown bank
+      bank_acceleration_limit [rad/s^2] |sigma''| bound of the flown bank
     """
 
     planet_radius: float = 3397.0e3
@@ -76,6 +82,8 @@ class PlantParameters:
     sensor_period: float = 0.01
     noise_seed: int = 0
     accel_average_period: float = 0.0
+    bank_rate_limit: float = 0.0
+    bank_acceleration_limit: float = 0.0
 
     @property
     def drag_coefficient(self) -> float:
@@ -108,8 +116,11 @@ class PlantParameters:
         seed = self.noise_seed
         if isinstance(seed, bool) or not float(seed).is_integer() or seed < 0:
             out.append(f"noise_seed = {seed}: must be a whole number >= 0")
+        out += limits_problems(self.bank_rate_limit, self.bank_acceleration_limit)
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name in _ACTUATOR:  # said by limits_problems
+                continue
             if not math.isfinite(value):
                 out.append(f"{f.name} = {value}: must be a finite number")
             elif f.name in positive and value <= 0.0:

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{4d9ce3ec-9f8c-6d52-580f-3828241bab0c}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
+<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{216824d6-f161-df70-c477-7b71b603bfcf}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
   <ModelExchange modelIdentifier="EntryPlantC" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false">
     <SourceFiles>
       <File name="instance.c"/>
@@ -51,6 +51,9 @@
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -124,115 +127,123 @@
     <ScalarVariable name="accel_average_period" valueReference="21" description="Integrating accelerometer: 0 gives the instantaneous drag and lift; P &gt; 0 gives their mean over the last completed window [t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.0" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bank_cmd_deg" valueReference="22" description="Commanded bank angle sigma in degrees, held over the step" causality="input" variability="continuous">
+    <ScalarVariable name="bank_rate_limit" valueReference="22" description="Bank actuator: |rate| bound of the flown bank (0: no limit; both limits 0: the flown bank is the command)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bank_acceleration_limit" valueReference="23" description="Bank actuator: |acceleration| bound of the flown bank (0: no limit); the bank moves time-optimally to the held command, the shorter way round, starting at rest on the first command" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s2" start="0.0" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bank_cmd_deg" valueReference="24" description="Commanded bank angle sigma in degrees, held over the step" causality="input" variability="continuous">
       <Real unit="deg" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="t_state" valueReference="23" description="Time of the state the outputs describe: the communication time, or the event time once the flight has ended" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="t_state" valueReference="25" description="Time of the state the outputs describe: the communication time, or the event time once the flight has ended" causality="output" variability="continuous" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="altitude" valueReference="24" description="Altitude h = r - r0" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="altitude" valueReference="26" description="Altitude h = r - r0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="r" valueReference="25" description="Radial distance r from the centre of Mars" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="r" valueReference="27" description="Radial distance r from the centre of Mars" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="speed" valueReference="26" description="Speed V relative to the (non-rotating) planet" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="speed" valueReference="28" description="Speed V relative to the (non-rotating) planet" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gamma" valueReference="27" description="Flight-path angle gamma" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gamma" valueReference="29" description="Flight-path angle gamma" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="chi" valueReference="28" description="Heading angle chi, from north towards east" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="chi" valueReference="30" description="Heading angle chi, from north towards east" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="longitude" valueReference="29" description="Longitude phi" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="longitude" valueReference="31" description="Longitude phi" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="latitude" valueReference="30" description="Latitude theta" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="latitude" valueReference="32" description="Latitude theta" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="downrange" valueReference="31" description="Arc length from the entry point along the entry great circle" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="downrange" valueReference="33" description="Arc length from the entry point along the entry great circle" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="crossrange" valueReference="32" description="Arc length off the entry great circle, positive to the left" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="crossrange" valueReference="34" description="Arc length off the entry great circle, positive to the left" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="density" valueReference="33" description="Atmospheric density rho" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="density" valueReference="35" description="Atmospheric density rho" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg/m3"/>
     </ScalarVariable>
-    <ScalarVariable name="drag_acc" valueReference="34" description="Drag acceleration D as the accelerometers measure it" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="drag_acc" valueReference="36" description="Drag acceleration D as the accelerometers measure it" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="lift_acc" valueReference="35" description="Lift acceleration L as the accelerometers measure it" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="lift_acc" valueReference="37" description="Lift acceleration L as the accelerometers measure it" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="drag_acc_rate" valueReference="36" description="True drag rate dD/dt (the 'measured' drag-rate source)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="drag_acc_rate" valueReference="38" description="True drag rate dD/dt (the 'measured' drag-rate source)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="gravity" valueReference="37" description="Gravitational acceleration g = mu / r^2" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gravity" valueReference="39" description="Gravitational acceleration g = mu / r^2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="flight_end" valueReference="38" description="0 in flight; once the flight has ended (at the event inside the step): 1 velocity trigger, 2 ground impact, 3 skip-out" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="bank_angle_flown" valueReference="40" description="Bank angle actually flown (the actuator's), in [-pi, pi): the command itself when both bank limits are 0" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="flight_end" valueReference="41" description="0 in flight; once the flight has ended (at the event inside the step): 1 velocity trigger, 2 ground impact, 3 skip-out" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="der(r)" valueReference="39" description="Time derivative of the continuous state r" causality="local" variability="continuous" initial="calculated">
-      <Real derivative="26" unit="m/s"/>
+    <ScalarVariable name="der(r)" valueReference="42" description="Time derivative of the continuous state r" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="28" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="der(longitude)" valueReference="40" description="Time derivative of the continuous state longitude" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(longitude)" valueReference="43" description="Time derivative of the continuous state longitude" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="32" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(latitude)" valueReference="44" description="Time derivative of the continuous state latitude" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="33" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(speed)" valueReference="45" description="Time derivative of the continuous state speed" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="29" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(gamma)" valueReference="46" description="Time derivative of the continuous state gamma" causality="local" variability="continuous" initial="calculated">
       <Real derivative="30" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="der(latitude)" valueReference="41" description="Time derivative of the continuous state latitude" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(chi)" valueReference="47" description="Time derivative of the continuous state chi" causality="local" variability="continuous" initial="calculated">
       <Real derivative="31" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="der(speed)" valueReference="42" description="Time derivative of the continuous state speed" causality="local" variability="continuous" initial="calculated">
-      <Real derivative="27" unit="m/s2"/>
-    </ScalarVariable>
-    <ScalarVariable name="der(gamma)" valueReference="43" description="Time derivative of the continuous state gamma" causality="local" variability="continuous" initial="calculated">
-      <Real derivative="28" unit="rad/s"/>
-    </ScalarVariable>
-    <ScalarVariable name="der(chi)" valueReference="44" description="Time derivative of the continuous state chi" causality="local" variability="continuous" initial="calculated">
-      <Real derivative="29" unit="rad/s"/>
-    </ScalarVariable>
-    <ScalarVariable name="trigger_indicator" valueReference="45" description="speed - trigger_velocity [m/s]: the velocity trigger when it falls through 0" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="trigger_indicator" valueReference="48" description="speed - trigger_velocity [m/s]: the velocity trigger when it falls through 0" causality="local" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="impact_indicator" valueReference="46" description="r - planet_radius [m]: ground impact when it falls through 0" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="impact_indicator" valueReference="49" description="r - planet_radius [m]: ground impact when it falls through 0" causality="local" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="skip_out_indicator" valueReference="47" description="planet_radius + skip_out_altitude - r [m]: skip-out when it falls through 0" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="skip_out_indicator" valueReference="50" description="planet_radius + skip_out_altitude - r [m]: skip-out when it falls through 0" causality="local" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="24" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="25" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="26" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="27" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="28" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="29" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="30" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="31" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="32" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="33" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="34" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="35" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="36" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="37" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="38" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="39" dependencies="26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="26" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="27" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="28" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="29" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="30" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="31" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="32" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="33" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="34" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="35" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="36" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="37" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="38" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="39" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="40" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="41" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="42" dependencies="28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="40" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="41" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="42" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="43" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="44" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="45" dependencies="23 26 30 31 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="43" dependencies="25 28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="25 28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="25 28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="46" dependencies="25 28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="47" dependencies="25 28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="25 28 32 33 29 30 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
       <Unknown index="28"/>
@@ -253,6 +264,9 @@
       <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

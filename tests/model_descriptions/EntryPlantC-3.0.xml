@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EntryPlantC" instantiationToken="{4d9ce3ec-9f8c-6d52-580f-3828241bab0c}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 3.0 headers)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EntryPlantC" instantiationToken="{216824d6-f161-df70-c477-7b71b603bfcf}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 3.0 headers)" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="EntryPlantC" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="EntryPlantC" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesIntermediateUpdate="false"/>
   <UnitDefinitions>
@@ -40,13 +40,16 @@
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
     </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
   <DefaultExperiment startTime="0.0" stopTime="1000.0" stepSize="0.1"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="48" causality="independent" variability="continuous" description="Simulation time" unit="s"/>
+    <Float64 name="time" valueReference="51" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="planet_radius" valueReference="0" description="Reference radius r0 of Mars; altitude h = r - r0" causality="parameter" variability="fixed" unit="m" min="0.0" start="3397000.0"/>
     <Float64 name="mu" valueReference="1" description="Gravitational parameter of Mars, g = mu / r^2" causality="parameter" variability="fixed" unit="m3/s2" min="0.0" start="42828000000000.0"/>
     <Float64 name="density_surface" valueReference="2" description="Atmospheric density rho0 at r0" causality="parameter" variability="fixed" unit="kg/m3" min="0.0" start="0.0158"/>
@@ -69,58 +72,60 @@
     <Float64 name="skip_out_altitude" valueReference="19" description="The flight ends as a skip-out above this altitude" causality="parameter" variability="fixed" unit="m" start="150000.0"/>
     <Float64 name="max_step" valueReference="20" description="Largest internal RK4 step (each communication step is split into equal substeps no longer than this)" causality="parameter" variability="fixed" unit="s" min="0.0" start="0.1"/>
     <Float64 name="accel_average_period" valueReference="21" description="Integrating accelerometer: 0 gives the instantaneous drag and lift; P &gt; 0 gives their mean over the last completed window [t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes" causality="parameter" variability="fixed" unit="s" min="0.0" start="0.0"/>
-    <Float64 name="bank_cmd_deg" valueReference="22" description="Commanded bank angle sigma in degrees, held over the step" causality="input" variability="continuous" unit="deg" start="0.0"/>
-    <Float64 name="t_state" valueReference="23" description="Time of the state the outputs describe: the communication time, or the event time once the flight has ended" causality="output" variability="continuous" unit="s"/>
-    <Float64 name="altitude" valueReference="24" description="Altitude h = r - r0" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="r" valueReference="25" description="Radial distance r from the centre of Mars" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="speed" valueReference="26" description="Speed V relative to the (non-rotating) planet" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="gamma" valueReference="27" description="Flight-path angle gamma" causality="output" variability="continuous" unit="rad"/>
-    <Float64 name="chi" valueReference="28" description="Heading angle chi, from north towards east" causality="output" variability="continuous" unit="rad"/>
-    <Float64 name="longitude" valueReference="29" description="Longitude phi" causality="output" variability="continuous" unit="rad"/>
-    <Float64 name="latitude" valueReference="30" description="Latitude theta" causality="output" variability="continuous" unit="rad"/>
-    <Float64 name="downrange" valueReference="31" description="Arc length from the entry point along the entry great circle" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="crossrange" valueReference="32" description="Arc length off the entry great circle, positive to the left" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="density" valueReference="33" description="Atmospheric density rho" causality="output" variability="continuous" unit="kg/m3"/>
-    <Float64 name="drag_acc" valueReference="34" description="Drag acceleration D as the accelerometers measure it" causality="output" variability="continuous" unit="m/s2"/>
-    <Float64 name="lift_acc" valueReference="35" description="Lift acceleration L as the accelerometers measure it" causality="output" variability="continuous" unit="m/s2"/>
-    <Float64 name="drag_acc_rate" valueReference="36" description="True drag rate dD/dt (the 'measured' drag-rate source)" causality="output" variability="continuous" unit="m/s3"/>
-    <Float64 name="gravity" valueReference="37" description="Gravitational acceleration g = mu / r^2" causality="output" variability="continuous" unit="m/s2"/>
-    <Int32 name="flight_end" valueReference="38" description="0 in flight; once the flight has ended (at the event inside the step): 1 velocity trigger, 2 ground impact, 3 skip-out" causality="output" variability="discrete"/>
-    <Float64 name="der(r)" valueReference="39" description="Time derivative of the continuous state r" causality="local" variability="continuous" derivative="25" unit="m/s"/>
-    <Float64 name="der(longitude)" valueReference="40" description="Time derivative of the continuous state longitude" causality="local" variability="continuous" derivative="29" unit="rad/s"/>
-    <Float64 name="der(latitude)" valueReference="41" description="Time derivative of the continuous state latitude" causality="local" variability="continuous" derivative="30" unit="rad/s"/>
-    <Float64 name="der(speed)" valueReference="42" description="Time derivative of the continuous state speed" causality="local" variability="continuous" derivative="26" unit="m/s2"/>
-    <Float64 name="der(gamma)" valueReference="43" description="Time derivative of the continuous state gamma" causality="local" variability="continuous" derivative="27" unit="rad/s"/>
-    <Float64 name="der(chi)" valueReference="44" description="Time derivative of the continuous state chi" causality="local" variability="continuous" derivative="28" unit="rad/s"/>
-    <Float64 name="trigger_indicator" valueReference="45" description="speed - trigger_velocity [m/s]: the velocity trigger when it falls through 0" causality="local" variability="continuous"/>
-    <Float64 name="impact_indicator" valueReference="46" description="r - planet_radius [m]: ground impact when it falls through 0" causality="local" variability="continuous"/>
-    <Float64 name="skip_out_indicator" valueReference="47" description="planet_radius + skip_out_altitude - r [m]: skip-out when it falls through 0" causality="local" variability="continuous"/>
+    <Float64 name="bank_rate_limit" valueReference="22" description="Bank actuator: |rate| bound of the flown bank (0: no limit; both limits 0: the flown bank is the command)" causality="parameter" variability="fixed" unit="rad/s" min="0.0" start="0.0"/>
+    <Float64 name="bank_acceleration_limit" valueReference="23" description="Bank actuator: |acceleration| bound of the flown bank (0: no limit); the bank moves time-optimally to the held command, the shorter way round, starting at rest on the first command" causality="parameter" variability="fixed" unit="rad/s2" min="0.0" start="0.0"/>
+    <Float64 name="bank_cmd_deg" valueReference="24" description="Commanded bank angle sigma in degrees, held over the step" causality="input" variability="continuous" unit="deg" start="0.0"/>
+    <Float64 name="t_state" valueReference="25" description="Time of the state the outputs describe: the communication time, or the event time once the flight has ended" causality="output" variability="continuous" unit="s"/>
+    <Float64 name="altitude" valueReference="26" description="Altitude h = r - r0" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="r" valueReference="27" description="Radial distance r from the centre of Mars" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="speed" valueReference="28" description="Speed V relative to the (non-rotating) planet" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="gamma" valueReference="29" description="Flight-path angle gamma" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="chi" valueReference="30" description="Heading angle chi, from north towards east" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="longitude" valueReference="31" description="Longitude phi" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="latitude" valueReference="32" description="Latitude theta" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="downrange" valueReference="33" description="Arc length from the entry point along the entry great circle" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="crossrange" valueReference="34" description="Arc length off the entry great circle, positive to the left" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="density" valueReference="35" description="Atmospheric density rho" causality="output" variability="continuous" unit="kg/m3"/>
+    <Float64 name="drag_acc" valueReference="36" description="Drag acceleration D as the accelerometers measure it" causality="output" variability="continuous" unit="m/s2"/>
+    <Float64 name="lift_acc" valueReference="37" description="Lift acceleration L as the accelerometers measure it" causality="output" variability="continuous" unit="m/s2"/>
+    <Float64 name="drag_acc_rate" valueReference="38" description="True drag rate dD/dt (the 'measured' drag-rate source)" causality="output" variability="continuous" unit="m/s3"/>
+    <Float64 name="gravity" valueReference="39" description="Gravitational acceleration g = mu / r^2" causality="output" variability="continuous" unit="m/s2"/>
+    <Float64 name="bank_angle_flown" valueReference="40" description="Bank angle actually flown (the actuator's), in [-pi, pi): the command itself when both bank limits are 0" causality="output" variability="continuous" unit="rad"/>
+    <Int32 name="flight_end" valueReference="41" description="0 in flight; once the flight has ended (at the event inside the step): 1 velocity trigger, 2 ground impact, 3 skip-out" causality="output" variability="discrete"/>
+    <Float64 name="der(r)" valueReference="42" description="Time derivative of the continuous state r" causality="local" variability="continuous" derivative="27" unit="m/s"/>
+    <Float64 name="der(longitude)" valueReference="43" description="Time derivative of the continuous state longitude" causality="local" variability="continuous" derivative="31" unit="rad/s"/>
+    <Float64 name="der(latitude)" valueReference="44" description="Time derivative of the continuous state latitude" causality="local" variability="continuous" derivative="32" unit="rad/s"/>
+    <Float64 name="der(speed)" valueReference="45" description="Time derivative of the continuous state speed" causality="local" variability="continuous" derivative="28" unit="m/s2"/>
+    <Float64 name="der(gamma)" valueReference="46" description="Time derivative of the continuous state gamma" causality="local" variability="continuous" derivative="29" unit="rad/s"/>
+    <Float64 name="der(chi)" valueReference="47" description="Time derivative of the continuous state chi" causality="local" variability="continuous" derivative="30" unit="rad/s"/>
+    <Float64 name="trigger_indicator" valueReference="48" description="speed - trigger_velocity [m/s]: the velocity trigger when it falls through 0" causality="local" variability="continuous"/>
+    <Float64 name="impact_indicator" valueReference="49" description="r - planet_radius [m]: ground impact when it falls through 0" causality="local" variability="continuous"/>
+    <Float64 name="skip_out_indicator" valueReference="50" description="planet_radius + skip_out_altitude - r [m]: skip-out when it falls through 0" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="23" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="24" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="25" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="26" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="27" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="28" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="29" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="30" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="31" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="32" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="33" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="34" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="35" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="36" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="37" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="38" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="39" dependencies="22 25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="40" dependencies="22 25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="41" dependencies="22 25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="42" dependencies="22 25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="43" dependencies="22 25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="44" dependencies="22 25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
-    <InitialUnknown valueReference="23"/>
-    <InitialUnknown valueReference="24"/>
+    <Output valueReference="25" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="26" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="27" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="28" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="29" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="30" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="31" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="32" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="33" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="34" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="35" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="36" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="37" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="38" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="39" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="40" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="41" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="42" dependencies="24 27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="43" dependencies="24 27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="44" dependencies="24 27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="45" dependencies="24 27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="46" dependencies="24 27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="47" dependencies="24 27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="25"/>
     <InitialUnknown valueReference="26"/>
     <InitialUnknown valueReference="27"/>
@@ -141,8 +146,11 @@
     <InitialUnknown valueReference="42"/>
     <InitialUnknown valueReference="43"/>
     <InitialUnknown valueReference="44"/>
-    <EventIndicator valueReference="45" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <EventIndicator valueReference="46" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <EventIndicator valueReference="47" dependencies="25 29 30 26 27 28" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
+    <EventIndicator valueReference="48" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="49" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="50" dependencies="27 31 32 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
   </ModelStructure>
 </fmiModelDescription>

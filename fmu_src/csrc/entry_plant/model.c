@@ -23,6 +23,13 @@
  * drag at t0 before the first completes), from the exact integral of the cubic Hermite
  * interpolant of D, D' over each RK4 substep; lift_acc = drag_acc k_lift / k_drag.
  *
+ * Bank-angle actuator (bank_rate_limit [rad/s], bank_acceleration_limit [rad/s^2], 0 = no
+ * limit; plant/actuator.py, plant/flight.py): the flown bank follows the command held over
+ * the step time-optimally (bang-coast-bang, the shorter way round), starting at rest on the
+ * first command; each step builds its BankProfile and every RK4 stage evaluates the flown
+ * bank at its own instant. Co-simulation only: Model Exchange refuses non-zero limits (the
+ * profile is built per communication step from the held command; ME has no step).
+ *
  * Interface differences from the project's contract (on purpose): the bank input is
  * bank_cmd_deg [deg]; several outputs have other names (see fmu_src/native.py).
  */
@@ -35,8 +42,103 @@
 
 #define PI 3.14159265358979323846
 #define MAX_SUBSTEPS 1.0e7 /* RK4 substeps in one communication step: beyond, refused */
+#define TWO_PI (2.0 * PI)
+#define CURVE_TOL 1e-12 /* [rad] distance to the switching curve treated as on it (rounding) */
 
 enum { X_R, X_PHI, X_THETA, X_V, X_GAMMA, X_CHI };
+
+/* ---- the bank actuator (mirrors plant/actuator.py, function for function) ------------ */
+
+/* x wrapped to [-pi, pi) [rad] (actuator.py wrap_angle) */
+static double wrap_angle(double x) {
+    double y = fmod(x + PI, TWO_PI);
+    if (y < 0.0) y += TWO_PI;
+    return y - PI;
+}
+
+/* The flown bank over one step with the command held: up to three constant-acceleration
+   phases from (sigma0, w0), then at rest on the command (actuator.py BankProfile). */
+typedef struct {
+    double sigma0, w0, command, duration;
+    int n;                               /* number of phases */
+    double dt[3], acc[3], w_start[3];    /* duration [s], acceleration, start rate */
+} BankProfile;
+
+static void profile_phase(BankProfile *p, double dt, double acc, double w_start) {
+    p->dt[p->n] = dt;
+    p->acc[p->n] = acc;
+    p->w_start[p->n] = w_start;
+    p->n++;
+}
+
+/* actuator.py BankProfile.__init__ */
+static void bank_profile(BankProfile *p, double sigma0, double w0, double command, double wm,
+                         double am) {
+    double e = wrap_angle(command - sigma0), margin, s, big_e, big_w0, wp, t1, t2, t3;
+    p->sigma0 = sigma0;
+    p->command = command;
+    p->n = 0;
+    p->duration = 0.0;
+    if (am <= 0.0) { /* infinite acceleration: the rate jumps */
+        p->w0 = 0.0;
+        if (wm <= 0.0 || e == 0.0) { p->sigma0 = sigma0 + e; return; }
+        profile_phase(p, fabs(e) / wm, 0.0, copysign(wm, e));
+        p->duration = fabs(e) / wm;
+        return;
+    }
+    if (wm > 0.0) w0 = w0 > wm ? wm : (w0 < -wm ? -wm : w0);
+    p->w0 = w0;
+    margin = e - w0 * fabs(w0) / (2.0 * am);
+    if (fabs(margin) <= CURVE_TOL) { /* on the switching curve: brake */
+        if (w0 == 0.0) { p->sigma0 = sigma0 + e; p->w0 = 0.0; return; }
+        t3 = fabs(w0) / am;
+        profile_phase(p, t3, -copysign(am, w0), w0);
+        p->duration = t3;
+        return;
+    }
+    s = margin > 0.0 ? 1.0 : -1.0;
+    big_e = s * e;
+    big_w0 = s * w0;
+    wp = (2.0 * am * big_e + big_w0 * big_w0) / 2.0;
+    wp = sqrt(wp > 0.0 ? wp : 0.0);
+    if (wm > 0.0 && wp > wm) wp = wm;
+    t1 = (wp - big_w0) / am;
+    if (!(t1 > 0.0)) t1 = 0.0;
+    t2 = 0.0;
+    if (wp > 0.0) {
+        t2 = (big_e - (2.0 * wp * wp - big_w0 * big_w0) / (2.0 * am)) / wp;
+        if (!(t2 > 0.0)) t2 = 0.0;
+    }
+    t3 = wp / am;
+    profile_phase(p, t1, s * am, w0);
+    profile_phase(p, t2, 0.0, s * wp);
+    profile_phase(p, t3, -s * am, s * wp);
+    p->duration = t1 + t2 + t3;
+}
+
+/* (flown bank [rad], unwrapped; its rate [rad/s] in *rate unless NULL) at tau [s] into the
+   step (actuator.py BankProfile.state) */
+static double profile_state(const BankProfile *p, double tau, double *rate) {
+    double sigma = p->sigma0, w = p->w0, left = tau;
+    int i;
+    for (i = 0; i < p->n; i++) {
+        w = p->w_start[i];
+        if (left <= p->dt[i]) {
+            if (rate) *rate = w + p->acc[i] * left;
+            return sigma + w * left + 0.5 * p->acc[i] * left * left;
+        }
+        sigma += w * p->dt[i] + 0.5 * p->acc[i] * p->dt[i] * p->dt[i];
+        left -= p->dt[i];
+    }
+    if (rate) *rate = 0.0; /* at rest on the command (exactly) */
+    return p->sigma0 + wrap_angle(p->command - p->sigma0);
+}
+
+/* The bank flown u [s] into the communication step: sigma held (prof NULL), or the profile
+   (flight.py EntryFlight._bank). */
+static double bank_at(const BankProfile *prof, double sigma, double u) {
+    return prof ? profile_state(prof, u, NULL) : sigma;
+}
 
 /* ---- numerics (mirrors plant/dynamics.py and plant/flight.py) ---------------------- */
 
@@ -55,16 +157,19 @@ static void derivatives(const double *x, double sigma, const Coefficients *c, do
     dx[5] = lift * sin(sigma) / (v * cg) + vcg_r * sc * tan(theta);
 }
 
-static void rk4_step(const double *x, double sigma, double h, const Coefficients *c,
-                     const double *k1, double *out) {
+/* One RK4 step with the bank sigma_mid at the middle stages and sigma_end at the last (k1
+   given, at the step's start): all three the held bank, or the actuator's flown bank at the
+   stages' instants (flight.py rk4_step). */
+static void rk4_step(const double *x, double sigma_mid, double sigma_end, double h,
+                     const Coefficients *c, const double *k1, double *out) {
     double k2[6], k3[6], k4[6], y[6], hh = 0.5 * h, h6 = h / 6.0;
     int i;
     for (i = 0; i < 6; i++) y[i] = x[i] + hh * k1[i];
-    derivatives(y, sigma, c, k2);
+    derivatives(y, sigma_mid, c, k2);
     for (i = 0; i < 6; i++) y[i] = x[i] + hh * k2[i];
-    derivatives(y, sigma, c, k3);
+    derivatives(y, sigma_mid, c, k3);
     for (i = 0; i < 6; i++) y[i] = x[i] + h * k3[i];
-    derivatives(y, sigma, c, k4);
+    derivatives(y, sigma_end, c, k4);
     for (i = 0; i < 6; i++) out[i] = x[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
 }
 
@@ -97,14 +202,22 @@ static double hermite_root(double y0, double d0, double y1, double d1, double h)
     return hi;
 }
 
+/* One RK4 step of length tau from the substep's start, u [s] into the communication step,
+   with the bank flown at the stages' instants (flight.py EntryFlight._rk4). */
+static void rk4_from(const ModelState *p, const double *x, double sigma, double tau,
+                     const double *k1, const BankProfile *prof, double u, double *out) {
+    rk4_step(x, bank_at(prof, sigma, u + 0.5 * tau), bank_at(prof, sigma, u + tau), tau, &p->c,
+             k1, out);
+}
+
 /* Newton on the RK4 step length tau so that component idx reaches level. */
 static double refine(const ModelState *p, const double *x, const double *k1, double sigma, int idx,
-                     double level, double tau) {
+                     double level, double tau, const BankProfile *prof, double u) {
     double xt[6], rate[6], dtau;
     int i;
     for (i = 0; i < 8; i++) {
-        rk4_step(x, sigma, tau, &p->c, k1, xt);
-        derivatives(xt, sigma, &p->c, rate);
+        rk4_from(p, x, sigma, tau, k1, prof, u, xt);
+        derivatives(xt, bank_at(prof, sigma, u + tau), &p->c, rate);
         if (rate[idx] == 0.0) break;
         dtau = -(xt[idx] - level) / rate[idx];
         tau += dtau;
@@ -115,7 +228,8 @@ static double refine(const ModelState *p, const double *x, const double *k1, dou
 
 /* Earliest event inside the substep [t, t + h]: returns its code (0: none) and tau. */
 static int first_event(const ModelState *p, const double *x, const double *k1, const double *x_new,
-                       double sigma, double h, double *tau_out) {
+                       double sigma, double h, const BankProfile *prof, double u,
+                       double *tau_out) {
     double k_new[6], y0, y1, s, tau, best_tau = 0.0;
     int e, idx, dir, have_k_new = 0, best = 0;
     for (e = 0; e < 3; e++) {
@@ -124,9 +238,12 @@ static int first_event(const ModelState *p, const double *x, const double *k1, c
         y0 = dir * (x[idx] - p->ev_level[e]);
         y1 = dir * (x_new[idx] - p->ev_level[e]);
         if (!(y0 < 0.0 && 0.0 <= y1)) continue;
-        if (!have_k_new) { derivatives(x_new, sigma, &p->c, k_new); have_k_new = 1; }
+        if (!have_k_new) {
+            derivatives(x_new, bank_at(prof, sigma, u + h), &p->c, k_new);
+            have_k_new = 1;
+        }
         s = hermite_root(y0, dir * k1[idx], y1, dir * k_new[idx], h);
-        tau = refine(p, x, k1, sigma, idx, p->ev_level[e], s * h);
+        tau = refine(p, x, k1, sigma, idx, p->ev_level[e], s * h, prof, u);
         if (!best || tau < best_tau) { best = e + 1; best_tau = tau; }
     }
     *tau_out = best_tau;
@@ -178,9 +295,20 @@ static void accumulate(ModelState *p, double t, double h, const double *x0, cons
     }
 }
 
+/* The actuator's state (and bank_flown) u [s] into the communication step
+   (flight.py EntryFlight._end_bank). */
+static void end_bank(ModelState *p, double sigma, const BankProfile *prof, double u) {
+    double angle;
+    if (!prof) { p->bank_flown = wrap_angle(sigma); return; }
+    angle = profile_state(prof, u, &p->act_rate);
+    p->act_angle = wrap_angle(angle);
+    p->bank_flown = p->act_angle;
+}
+
 static void advance(Instance *inst, double t_end, double sigma) {
     ModelState *p = &inst->state;
-    double span, h, t0, k1[6], x[6], x_new[6], tau;
+    double span, h, t0, u, k1[6], x[6], x_new[6], tau;
+    BankProfile profile, *prof = NULL;
     int n, i, hit;
     if (inst->integer[VR_FLIGHT_END]) return;
     span = t_end - p->t;
@@ -190,16 +318,28 @@ static void advance(Instance *inst, double t_end, double sigma) {
     h = span / n;
     t0 = p->t;
     memcpy(x, p->x, sizeof x);
+    if (p->act_on) {
+        if (!p->act_started) { /* at rest on the first command */
+            p->act_angle = wrap_angle(sigma);
+            p->act_rate = 0.0;
+            p->act_started = 1;
+        }
+        bank_profile(&profile, p->act_angle, p->act_rate, sigma, p->act_rate_limit,
+                     p->act_acc_limit);
+        prof = &profile;
+    }
     for (i = 0; i < n; i++) {
-        derivatives(x, sigma, &p->c, k1);
-        rk4_step(x, sigma, h, &p->c, k1, x_new);
-        hit = first_event(p, x, k1, x_new, sigma, h, &tau);
+        u = i * h;
+        derivatives(x, bank_at(prof, sigma, u), &p->c, k1);
+        rk4_from(p, x, sigma, h, k1, prof, u, x_new);
+        hit = first_event(p, x, k1, x_new, sigma, h, prof, u, &tau);
         if (hit) {
-            if (tau > 0.0) rk4_step(x, sigma, tau, &p->c, k1, p->x);
+            if (tau > 0.0) rk4_from(p, x, sigma, tau, k1, prof, u, p->x);
             else memcpy(p->x, x, sizeof x);
             if (p->averaging && tau > 0.0) accumulate(p, t0 + i * h, tau, x, p->x);
             p->t = (t0 + i * h) + tau;
             inst->integer[VR_FLIGHT_END] = hit;
+            end_bank(p, sigma, prof, u + tau);
             return;
         }
         if (p->averaging) accumulate(p, t0 + i * h, h, x, x_new);
@@ -207,6 +347,7 @@ static void advance(Instance *inst, double t_end, double sigma) {
     }
     memcpy(p->x, x, sizeof x);
     p->t = t_end;
+    end_bank(p, sigma, prof, span);
 }
 
 static void publish(Instance *inst) {
@@ -243,6 +384,9 @@ static void publish(Instance *inst) {
     }
     v[VR_GRAVITY] = g;
     v[VR_DRAG_ACC_RATE] = drag * (-vel * sg / p->c.hs + 2.0 * (-drag - g * sg) / vel);
+    /* Model Exchange has no actuator (refused): the bank flown is the input itself */
+    v[VR_BANK_ANGLE_FLOWN] = inst->me ? wrap_angle(v[VR_BANK_CMD_DEG] * (PI / 180.0))
+                                      : p->bank_flown;
 }
 
 /* The Model Exchange locals at the state: der(x) with the bank input held, the event
@@ -296,6 +440,14 @@ static int check_parameters(Instance *inst) {
         log_message(inst, ST_ERROR, "invalid parameter trigger_velocity = %g: must be below initial_velocity = %g",
               v[VR_TRIGGER_VELOCITY], v[VR_INITIAL_VELOCITY]);
         bad++;
+    }
+    for (i = 0; i < 2; i++) { /* actuator.py limits_problems */
+        int vr = i ? VR_BANK_ACCELERATION_LIMIT : VR_BANK_RATE_LIMIT;
+        if (v[vr] < 0.0) {
+            log_message(inst, ST_ERROR, "invalid parameter %s = %g: must be a finite number "
+                        ">= 0 (0: no limit)", VAR_NAMES[vr], v[vr]);
+            bad++;
+        }
     }
     if (v[VR_ACCEL_AVERAGE_PERIOD] < 0.0) {
         log_message(inst, ST_ERROR, "invalid parameter accel_average_period = %g: must be >= 0",
@@ -358,6 +510,12 @@ static void start_flight(Instance *inst) {
         p->avg_integral = 0.0;
         p->avg_mean = drag_at(p, p->x, &unused);
     }
+    p->act_rate_limit = v[VR_BANK_RATE_LIMIT];
+    p->act_acc_limit = v[VR_BANK_ACCELERATION_LIMIT];
+    p->act_on = !inst->me && (p->act_rate_limit > 0.0 || p->act_acc_limit > 0.0);
+    p->act_started = 0;
+    p->act_angle = p->act_rate = 0.0;
+    p->bank_flown = 0.0; /* the bank input's start value, until the first step */
     publish(inst);
     publish_locals(inst);
 }
@@ -391,6 +549,19 @@ int model_exit_initialization(Instance *inst) {
                     "integrating accelerometer is co-simulation only (Model Exchange needs 0)",
                     inst->real[VR_ACCEL_AVERAGE_PERIOD]);
         bad = 1;
+    }
+    if (!bad && inst->me) {
+        int k;
+        for (k = 0; k < 2; k++) {
+            int vr = k ? VR_BANK_ACCELERATION_LIMIT : VR_BANK_RATE_LIMIT;
+            if (inst->real[vr] > 0.0) {
+                /* the profile is built per communication step from the held command */
+                log_message(inst, ST_ERROR, "invalid parameter %s = %g: the bank actuator is "
+                            "co-simulation only (Model Exchange needs 0)", VAR_NAMES[vr],
+                            inst->real[vr]);
+                bad++;
+            }
+        }
     }
     if (bad) {
         snprintf(inst->error, sizeof inst->error, "%d invalid parameter%s (see the log)", bad,

@@ -16,6 +16,10 @@ typedef struct {
        ending at t0 + j P), the drag integral of the current window, the last mean */
     int averaging;
     double avg_period, avg_t0, avg_j, avg_integral, avg_mean;
+    /* bank actuator (bank_rate_limit, bank_acceleration_limit; off when both are 0): the
+       flown bank and its rate, at rest on the first command (plant/flight.py) */
+    int act_on, act_started;
+    double act_rate_limit, act_acc_limit, act_angle, act_rate, bank_flown;
 } ModelState;
 
 typedef struct { int unused; } ModelStatic;
