@@ -6,6 +6,8 @@ modules, renamed so that no other FMU in the same interpreter can shadow it).
 
 Timing: the bank_angle input is held over each step [t, t + h]; the outputs after a step
 describe the state at t + h, or at the event once the flight has ended inside the step.
+Before the first step, bank_angle_flown is the bank_angle input as set (the actuator starts
+at rest on the first command).
 """
 
 import math
@@ -35,6 +37,17 @@ class EntryPlant(Fmi2Slave):
         self._error = None
         self._fast_get_real = self.get_real
 
+    @property
+    def bank_angle(self):
+        return self._bank_command
+
+    @bank_angle.setter
+    def bank_angle(self, value):
+        self._bank_command = value
+        flight = self.__dict__.get("_flight")
+        if flight is not None and flight.hold_bank(value):
+            self.bank_angle_flown = flight.bank_flown
+
     def _get_real_initializing(self, vrs):
         self._publish_entry_state()
         return self._fast_get_real(vrs)
@@ -53,6 +66,7 @@ class EntryPlant(Fmi2Slave):
             params = self._parameters()
             if not params.problems():
                 self._flight = numerics.EntryFlight(params, self._start_time)
+                self._flight.hold_bank(self.bank_angle)
                 self._publish()
         except Exception:  # checked and reported at fmi2ExitInitializationMode
             pass
@@ -70,6 +84,7 @@ class EntryPlant(Fmi2Slave):
                 support.report(self, self._error)
                 return
             self._flight = numerics.EntryFlight(params, self._start_time)
+            self._flight.hold_bank(self.bank_angle)
             self._publish()
         except Exception:
             self._error = "initialization failed"

@@ -157,8 +157,8 @@ class EntryFlight:
         self._actuator = None
         if p.bank_rate_limit > 0.0 or p.bank_acceleration_limit > 0.0:
             self._actuator = BankActuator(p.bank_rate_limit, p.bank_acceleration_limit)
-        self._actuator_started = False
-        self.bank_flown = 0.0  # [rad] in [-pi, pi): the bank_angle input's start value
+        self._started = False  # stepped at least once
+        self.bank_flown = 0.0  # [rad] in [-pi, pi); before the first step: the bank input
         ideal = p.accel_noise_std == 0.0 and p.accel_bias == 0.0 and p.accel_quantization == 0.0
         self._sensor = None if ideal else (p.accel_noise_std, p.accel_bias, p.accel_quantization,
                                            p.sensor_period, int(p.noise_seed))
@@ -198,10 +198,10 @@ class EntryFlight:
         prof = None
         if self._actuator is not None:
             act = self._actuator
-            if not self._actuator_started:  # at rest on the first command
+            if not self._started:  # at rest on the first command
                 act.angle, act.rate = wrap_angle(sigma), 0.0
-                self._actuator_started = True
             prof = act.profile(sigma)
+        self._started = True
         for i in range(n):
             t = t0 + i * h
             if prof is None:
@@ -237,6 +237,14 @@ class EntryFlight:
         self.x = x
         self.t = t_end
         self._end_bank(sigma, prof, span)
+
+    def hold_bank(self, sigma: float) -> bool:
+        """The bank input set before the first step: the actuator will start at rest on it,
+        so it is the bank flown until then (bank_flown follows it). False once stepped."""
+        if self._started:
+            return False
+        self.bank_flown = wrap_angle(sigma)
+        return True
 
     def _end_bank(self, sigma, prof, u):
         """The actuator's state (and bank_flown) u [s] into the communication step."""

@@ -112,6 +112,11 @@ CASES = [
     ("set", RUN + ["--set", "plant.masss=1"], 2, "did you mean mass"),
     ("set", RUN + ["--set", "controller.range_update=maybe"], 2, "must be true or false"),
     ("set", RUN + ["--set", "plant.density_factor=inf"], 2, "density_factor"),
+    ("set", RUN + ["--set", "plant.bank_rate_limit=-1"], 2,
+     "plant.bank_rate_limit = -1.0: must be a finite number >= 0 (0: no limit)"),
+    ("set", RUN[:-2] + ["--set", "plant.bank_acceleration_limit=inf"], 2,
+     "plant.bank_acceleration_limit = inf: must be a finite number >= 0"),
+    ("set", MC + ["--set", "plant.bank_rate_limit=nan"], 2, "plant.bank_rate_limit = nan"),
     ("set", RUN + ["--set", "controller.eps=small"], 2, "controller.eps = 'small': must be a "
                                                          "number"),
     ("set", MC + ["--set", "plant.mass_factor=1", "--set", "plant.mass_factor=1"], 2,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{216824d6-f161-df70-c477-7b71b603bfcf}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
+<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{eb8056b0-09f6-9ae2-870a-25162f80b041}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
   <ModelExchange modelIdentifier="EntryPlantC" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false">
     <SourceFiles>
       <File name="instance.c"/>

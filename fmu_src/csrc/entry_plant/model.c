@@ -319,15 +319,15 @@ static void advance(Instance *inst, double t_end, double sigma) {
     t0 = p->t;
     memcpy(x, p->x, sizeof x);
     if (p->act_on) {
-        if (!p->act_started) { /* at rest on the first command */
+        if (!p->started) { /* at rest on the first command */
             p->act_angle = wrap_angle(sigma);
             p->act_rate = 0.0;
-            p->act_started = 1;
         }
         bank_profile(&profile, p->act_angle, p->act_rate, sigma, p->act_rate_limit,
                      p->act_acc_limit);
         prof = &profile;
     }
+    p->started = 1;
     for (i = 0; i < n; i++) {
         u = i * h;
         derivatives(x, bank_at(prof, sigma, u), &p->c, k1);
@@ -513,9 +513,10 @@ static void start_flight(Instance *inst) {
     p->act_rate_limit = v[VR_BANK_RATE_LIMIT];
     p->act_acc_limit = v[VR_BANK_ACCELERATION_LIMIT];
     p->act_on = !inst->me && (p->act_rate_limit > 0.0 || p->act_acc_limit > 0.0);
-    p->act_started = 0;
+    p->started = 0;
     p->act_angle = p->act_rate = 0.0;
-    p->bank_flown = 0.0; /* the bank input's start value, until the first step */
+    p->bank_flown = wrap_angle(v[VR_BANK_CMD_DEG] * (PI / 180.0)); /* the input, until the
+                                                                      first step */
     publish(inst);
     publish_locals(inst);
 }
@@ -575,7 +576,14 @@ int model_exit_initialization(Instance *inst) {
 /* No direct feedthrough in co-simulation; in Model Exchange the outputs at the time and
    states the importer set. */
 void model_update(Instance *inst) {
-    if (!inst->me) return;
+    if (!inst->me) { /* before the first step the bank flown is the input (flight.py hold_bank) */
+        ModelState *p = &inst->state;
+        if (!p->started) {
+            p->bank_flown = wrap_angle(inst->real[VR_BANK_CMD_DEG] * (PI / 180.0));
+            inst->real[VR_BANK_ANGLE_FLOWN] = p->bank_flown;
+        }
+        return;
+    }
     inst->state.t = inst->time;
     publish(inst);
     publish_locals(inst);

@@ -18,7 +18,7 @@ typedef struct {
     double avg_period, avg_t0, avg_j, avg_integral, avg_mean;
     /* bank actuator (bank_rate_limit, bank_acceleration_limit; off when both are 0): the
        flown bank and its rate, at rest on the first command (plant/flight.py) */
-    int act_on, act_started;
+    int act_on, started; /* started: stepped at least once */
     double act_rate_limit, act_acc_limit, act_angle, act_rate, bank_flown;
 } ModelState;
 
