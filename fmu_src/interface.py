@@ -88,12 +88,13 @@ PLANT_VARIABLES = (
        "drag and lift; P > 0 gives their mean over the last completed window "
        "[t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes", 0.0,
        min=0.0, optional=True),
-    _p("bank_rate_limit", "rad/s", "Bank actuator: |rate| bound of the flown bank (0: no "
-       "limit; both limits 0: the flown bank is the command)", 0.0, min=0.0, optional=True),
-    _p("bank_acceleration_limit", "rad/s2", "Bank actuator: |acceleration| bound of the "
-       "flown bank (0: no limit); the bank moves time-optimally to the held command, the "
-       "shorter way round, starting at rest on the first command", 0.0, min=0.0,
-       optional=True),
+    _p("bank_rate_limit", "rad/s", "Bank actuator: bound on the magnitude of the flown "
+       "bank's rate (0: no limit; both limits 0: the flown bank is the command)", 0.0,
+       min=0.0, optional=True),
+    _p("bank_acceleration_limit", "rad/s2", "Bank actuator: bound on the magnitude of the "
+       "flown bank's acceleration (0: no limit); the bank moves time-optimally to the held "
+       "command, the shorter way round, starting at rest on the first command", 0.0,
+       min=0.0, optional=True),
     _o("state_time", "s", "Time of the state the outputs describe: the communication time, or "
        "the event time once the flight has ended"),
     _o("altitude", "m", "Altitude h = r - r0"),
@@ -115,8 +116,9 @@ PLANT_VARIABLES = (
     _o("drag_rate", "m/s3", "True drag rate dD/dt (the 'measured' drag-rate source)"),
     _o("gravity", "m/s2", "Gravitational acceleration g = mu / r^2"),
     Variable("bank_angle_flown", "output", "Real", "rad", "Bank angle actually flown (the "
-             "actuator's), in [-pi, pi): the command itself when both bank limits are 0",
-             optional=True),
+             "actuator's), in [-pi, pi): the bank input until the first step (the actuator "
+             "starts at rest on the first command), then the actuator's bank; with both bank "
+             "limits 0 the command held over the last step", optional=True),
     _o("termination", "", "0 in flight; once the flight has ended (at the event inside the "
        "step): 1 velocity trigger, 2 ground impact, 3 skip-out", kind="Integer"),
 )

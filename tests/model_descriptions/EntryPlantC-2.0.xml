@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{eb8056b0-09f6-9ae2-870a-25162f80b041}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
+<fmiModelDescription fmiVersion="2.0" modelName="EntryPlantC" guid="{7a03df02-54b6-e78e-3b8a-0aebefb7a775}" description="Point-mass Mars entry vehicle (native C): exponential atmosphere, multiplicative dispersions, RK4 with located events; bank input in degrees. Co-simulation and Model Exchange" generationTool="entry-cosim native build (C, FMI 2.0 headers)" variableNamingConvention="flat" numberOfEventIndicators="3">
   <ModelExchange modelIdentifier="EntryPlantC" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false">
     <SourceFiles>
       <File name="instance.c"/>
@@ -127,10 +127,10 @@
     <ScalarVariable name="accel_average_period" valueReference="21" description="Integrating accelerometer: 0 gives the instantaneous drag and lift; P &gt; 0 gives their mean over the last completed window [t0 + jP, t0 + (j+1)P] (velocity increments / P), held until the next completes" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.0" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bank_rate_limit" valueReference="22" description="Bank actuator: |rate| bound of the flown bank (0: no limit; both limits 0: the flown bank is the command)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="bank_rate_limit" valueReference="22" description="Bank actuator: bound on the magnitude of the flown bank's rate (0: no limit; both limits 0: the flown bank is the command)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="0.0" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bank_acceleration_limit" valueReference="23" description="Bank actuator: |acceleration| bound of the flown bank (0: no limit); the bank moves time-optimally to the held command, the shorter way round, starting at rest on the first command" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="bank_acceleration_limit" valueReference="23" description="Bank actuator: bound on the magnitude of the flown bank's acceleration (0: no limit); the bank moves time-optimally to the held command, the shorter way round, starting at rest on the first command" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s2" start="0.0" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="bank_cmd_deg" valueReference="24" description="Commanded bank angle sigma in degrees, held over the step" causality="input" variability="continuous">
@@ -181,7 +181,7 @@
     <ScalarVariable name="gravity" valueReference="39" description="Gravitational acceleration g = mu / r^2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="bank_angle_flown" valueReference="40" description="Bank angle actually flown (the actuator's), in [-pi, pi): the command itself when both bank limits are 0" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="bank_angle_flown" valueReference="40" description="Bank angle actually flown (the actuator's), in [-pi, pi): the bank input until the first step (the actuator starts at rest on the first command), then the actuator's bank; with both bank limits 0 the command held over the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="flight_end" valueReference="41" description="0 in flight; once the flight has ended (at the event inside the step): 1 velocity trigger, 2 ground impact, 3 skip-out" causality="output" variability="discrete" initial="calculated">
