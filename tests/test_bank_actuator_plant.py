@@ -114,7 +114,7 @@ def test_python_plant_fmu_flies_a_bank_step_as_the_independent_reference(plant_f
     20 deg/s, 3 deg/s^2: a triangle (2 x 6.32 s, corners inside RK4 steps). Measured
     against the reference: latitude within 1.3e-11 rad, longitude 7e-12 rad, heading 1.1e-10
     rad, radius 2.1e-6 m, speed 1.9e-7 m/s; the flown bank at the communication points
-    within 1e-14 rad of the closed form."""
+    within 3.6e-15 rad of the closed form."""
     wm, am = limits[0] * D, limits[1] * D
     bank = (50.0, 60.0 * D, -60.0 * D, wm, am)
     comp = open_component("plant", plant_fmu)
