@@ -14,9 +14,9 @@ from .dispersions import TABLE_2, Dispersion
 from .floor import FLOOR_COLUMNS
 
 PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps": 0.45}
-RESULT_COLUMNS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "final_time_s",
-                  "final_velocity_mps", "drag_error_rms", "saturated_fraction", "termination",
-                  "status", "error")
+RESULT_COLUMNS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "miss_km",
+                  "bank_reversals", "final_time_s", "final_velocity_mps", "drag_error_rms",
+                  "saturated_fraction", "termination", "status", "error")
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
 """A campaign's statistics for summary.json: the paper's Table 3 over the runs that
-reached the velocity trigger, the counts, and the floor statistics next to the mode's."""
+reached the velocity trigger, the counts, the floor statistics next to the mode's, and the
+lateral channel's (crossrange, miss distance, bank reversals)."""
 
 from __future__ import annotations
 
@@ -49,10 +50,53 @@ def summarize_runs(rows: list[dict], config: CampaignConfig) -> dict:
         "failed": sum(r["status"] == "failed" for r in rows),
         "terminations": dict(sorted(by_reason.items())),
         "statistics_over": "runs with status ok that ended at the velocity trigger",
+        "lateral": lateral_summary(ok),
         **({"floor": floor_summary(ok),
             "mode": mode_label(config.experiment().parameters()["controller"])}
            if config.floor else {}),
         "campaign": config.describe(),
+    }
+
+
+def _number(value) -> float | None:
+    if value is None or value == "":
+        return None
+    return float(value)
+
+
+def _lateral_stats(rows: list[dict], key: str) -> dict:
+    """mean, std (ddof 1), max |x| over the rows that give key; the 99th percentile of |x|
+    (numpy's linear interpolation) over those whose floor is 0 (the draws that can reach the
+    target), None without floor columns."""
+    have = [(x, _number(r.get("floor_km"))) for r in rows
+            if (x := _number(r.get(key))) is not None]
+    if not have:
+        return {"count": 0}
+    x = np.array([v for v, _ in have])
+    reach = np.array([v for v, fl in have if fl == 0.0])
+    with_floor = any(fl is not None for _, fl in have)
+    return {
+        "count": int(len(x)),
+        "mean": float(x.mean()),
+        "standard_deviation": float(x.std(ddof=1)) if len(x) > 1 else 0.0,
+        "max_abs": float(np.abs(x).max()),
+        "reachable_count": int(len(reach)) if with_floor else None,
+        "reachable_abs_p99": (float(np.percentile(np.abs(reach), 99)) if len(reach)
+                              else None),
+    }
+
+
+def lateral_summary(rows: list[dict]) -> dict:
+    """The lateral channel over rows (those of Table 3): crossrange_km (from the entry great
+    circle, which passes through the target) and miss_km (the great-circle distance to the
+    target at the trigger) as _lateral_stats, and bank_reversals' max and mean over the runs
+    whose guidance gives it (count 0: a guidance without that output)."""
+    rev = np.array([v for r in rows if (v := _number(r.get("bank_reversals"))) is not None])
+    return {
+        "crossrange_km": _lateral_stats(rows, "crossrange_km"),
+        "miss_km": _lateral_stats(rows, "miss_km"),
+        "bank_reversals": ({"count": int(len(rev)), "maximum": int(rev.max()),
+                            "mean": float(rev.mean())} if len(rev) else {"count": 0}),
     }
 
 
@@ -91,4 +135,4 @@ def floor_summary(rows: list[dict]) -> dict:
     return out
 
 
-__all__ = ["floor_summary", "mode_label", "summarize_runs"]
+__all__ = ["floor_summary", "lateral_summary", "mode_label", "summarize_runs"]

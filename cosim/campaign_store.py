@@ -229,8 +229,10 @@ def read_rows(path: Path, columns: list[str], key: str) -> OnDisk:
         out.rewrite = True
         return out
     if lines[0].rstrip(b"\r") != head:
-        raise ConfigurationError(f"{path}: its columns do not match this campaign's; use "
-                                 "another --out folder")
+        raise ConfigurationError(f"{path}: its columns do not match this campaign's"
+                                 f"{_column_difference(lines[0], columns)}; use another "
+                                 "--out folder (a runs.csv of another version or campaign "
+                                 "is not continued)")
     n = len(columns)
     for raw in lines[1:]:
         out.complete_lines += 1
@@ -244,6 +246,20 @@ def read_rows(path: Path, columns: list[str], key: str) -> OnDisk:
         out.damaged += 1
     out.rewrite = out.damaged > 0
     return out
+
+
+def _column_difference(line: bytes, columns: list[str]) -> str:
+    """' (missing: a, b; not expected: c)' of a header line against the columns, or ''."""
+    try:
+        have = next(csv.reader([line.rstrip(b"\r").decode("utf-8")]))
+    except (UnicodeDecodeError, csv.Error, StopIteration):
+        return ""
+    want = list(columns) + [CRC_COLUMN]
+    missing = [c for c in want if c not in have]
+    extra = [c for c in have if c not in want]
+    parts = ([f"missing: {', '.join(missing)}"] if missing else []) + (
+        [f"not expected: {', '.join(extra)}"] if extra else [])
+    return f" ({'; '.join(parts)})" if parts else " (same columns in another order)"
 
 
 def _parse(raw: bytes, columns: list[str], n: int, key: str) -> dict | None:

@@ -156,8 +156,9 @@ def _ssp_argument(args):
 
 
 def _print_summary(summary: dict) -> None:
+    lateral = ("bank_reversals",) if summary.get("bank_reversals") is not None else ()
     keys = ("termination", "downrange_error_km", "altitude_error_km", "crossrange_km",
-            "final_time_s", "final_velocity_mps", "drag_error_rms",
+            "miss_km", *lateral, "final_time_s", "final_velocity_mps", "drag_error_rms",
             "drag_rate_estimate_error_rms", "comm_step_s", "controller_period_s", "scheme",
             "drag_rate_source")
     keys += tuple(k for k in ("latency_s", "jitter_s", "jitter_seed") if summary.get(k))
@@ -224,11 +225,13 @@ def cmd_run(args) -> int:
         raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
                                  ) from None
     if args.plot and run_.result.time.size > 1:
-        from .plots import left_out, make_figures  # noqa: PLC0415
+        from .plots import left_out, make_figures, not_drawn  # noqa: PLC0415
 
         files += make_figures(run_, args.out)
         for name, cols in left_out(run_).items():
             print(f"  figure {name} left out: the FMUs do not give {', '.join(cols)}")
+        for name, cols in not_drawn(run_).items():
+            print(f"  figure {name} drawn without {', '.join(cols)}: the FMUs do not give it")
     print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}"
           + (f" ({exp.ssp})" if exp.ssp else ""))
     _print_summary(run_.summary)

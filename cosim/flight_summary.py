@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from .controller import ReferenceProfile
+from .controller.lateral import great_circle_distance
 from .experiment import EntryExperiment
 from .fmu_src import interface
 from .mapping import TABLES
@@ -66,6 +67,16 @@ def contract_parameter(exp: EntryExperiment, master: Master | None, name: str) -
         except (TypeError, ValueError):
             pass
     return float(_PLANT_TABLE[name].start)
+
+
+def miss_distance(downrange: float, crossrange: float, radius: float,
+                  target_downrange: float = TARGET_DOWNRANGE) -> float:
+    """The great-circle distance [m] from the point at (downrange, crossrange) [m] of the
+    entry frame (plant/geometry.py) to the target, at target_downrange on the entry great
+    circle. In the frame whose equator is that great circle, the point sits at longitude
+    downrange / R0 and latitude crossrange / R0, and the target at (target_downrange / R0, 0)."""
+    return great_circle_distance(downrange / radius, crossrange / radius,
+                                 target_downrange / radius, 0.0, radius)
 
 
 def derive(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
@@ -172,6 +183,12 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
     alt, down = final("altitude"), final("downrange")
     fpa = final("flight_path_angle")
     cross = final("crossrange", 1e3)
+    miss = None
+    if down is not None and cross is not None:
+        r0 = contract_parameter(exp, master, "planet_radius")
+        miss = miss_distance(down, cross * 1e3, r0) / 1e3
+    reversals = (int(round(result.final("controller.bank_reversals")))
+                 if "controller.bank_reversals" in col else None)
     if result.ended_by == "stop-condition":
         located = "communication-point"
     elif result.ended_by == "stop-signal":
@@ -190,6 +207,8 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         "downrange_error_km": None if down is None else (down - TARGET_DOWNRANGE) / 1e3,
         "altitude_error_km": None if alt is None else (alt - TARGET_ALTITUDE) / 1e3,
         "crossrange_km": cross,
+        "miss_km": miss,
+        "bank_reversals": reversals,
         "final_time_s": float(t_state[-1]),
         "final_velocity_mps": final("velocity"),
         "final_altitude_km": None if alt is None else alt / 1e3,
@@ -248,5 +267,6 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
 
 
 __all__ = ["PAPER_DOWNRANGE_ERROR_KM", "TARGET_ALTITUDE", "TARGET_DOWNRANGE",
-           "at_communication_time", "contract_parameter", "derive", "reference", "summarize",
+           "at_communication_time", "contract_parameter", "derive", "miss_distance",
+           "reference", "summarize",
            "termination_label"]

@@ -7,6 +7,12 @@ Each figure is a PNG in the output folder:
   bank_fpa.png       bank angle sigma and flight-path angle gamma
   downrange.png      downrange error against the reference (and its end value vs the target)
   drag_rate.png      true drag rate and the observer's estimate; estimation error
+  ground_track.png   crossrange against downrange, the target, and the lateral logic's
+                     corridor +-d(V) along the flight (when the guidance gives
+                     lateral_corridor)
+  lateral.png        crossrange and the target offset delta (when the guidance gives
+                     target_offset) against velocity, the corridor, the bank reversals
+                     (sign changes of the commanded bank) marked
 Time is the plant's state time (the last point is the velocity trigger).
 """
 
@@ -16,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .flight_summary import at_communication_time, reference
+from .flight_summary import TARGET_DOWNRANGE, at_communication_time, reference
 
 
 def _pyplot():
@@ -54,7 +60,36 @@ NEEDS = {
     "bank_fpa.png": ("plant.flight_path_angle",),
     "downrange.png": ("plant.downrange",),
     "drag_rate.png": ("controller.drag_rate_estimate", "plant.drag_rate"),
+    "ground_track.png": ("plant.downrange", "plant.crossrange"),
+    "lateral.png": ("plant.velocity", "plant.crossrange", "controller.bank_angle"),
 }
+# What a figure draws when the guidance gives it (a guidance without lateral logic does not):
+# the figure is drawn without it (not_drawn() says what was left out).
+OPTIONAL = {
+    "ground_track.png": ("controller.lateral_corridor",),
+    "lateral.png": ("controller.target_offset", "controller.lateral_corridor"),
+}
+
+
+def not_drawn(run_) -> dict[str, list[str]]:
+    """{figure: the optional columns it draws that the run does not have} (figures that are
+    drawn at all)."""
+    col = run_.result.columns
+    skip = left_out(run_)
+    return {name: [c for c in cols if c not in col] for name, cols in OPTIONAL.items()
+            if name not in skip and any(c not in col for c in cols)}
+
+
+def reversal_indices(bank_angle) -> np.ndarray:
+    """Indices k where the sign of the bank angle differs from that of the last sample
+    before k with a nonzero bank (a bank reversal; a zero bank, full lift up, carries the
+    previous sign and is no reversal, so a magnitude-only law in [0, pi] has none)."""
+    s = np.sign(np.asarray(bank_angle, dtype=float))
+    nz = np.nonzero(s)[0]
+    if len(nz) < 2:
+        return np.array([], dtype=int)
+    flips = np.nonzero(s[nz[1:]] != s[nz[:-1]])[0] + 1
+    return nz[flips]
 
 
 def left_out(run_) -> dict[str, list[str]]:
@@ -107,6 +142,27 @@ def figure_data(run_) -> dict[str, dict[str, np.ndarray]]:
         true = col["plant.drag_rate"][synced]
         data["drag_rate.png"] = {"time": t[synced], "drag_rate": true, "estimate": est,
                                  "estimate_error": est - true}
+    corridor = col.get("controller.lateral_corridor")
+    if "ground_track.png" not in skip:
+        g = {"downrange_km": col["plant.downrange"] / 1e3,
+             "crossrange_km": col["plant.crossrange"] / 1e3,
+             "target_downrange_km": np.array(TARGET_DOWNRANGE / 1e3)}
+        if corridor is not None:
+            g["corridor_downrange_km"] = col["plant.downrange"][synced] / 1e3
+            g["corridor_km"] = corridor[synced] / 1e3
+        data["ground_track.png"] = g
+    if "lateral.png" not in skip:
+        sigma = col["controller.bank_angle"][synced]
+        v_s = col["plant.velocity"][synced]
+        rev = reversal_indices(sigma)
+        lat = {"velocity": col["plant.velocity"], "crossrange_km": col["plant.crossrange"] / 1e3,
+               "sample_velocity": v_s, "reversal_velocity": v_s[rev],
+               "reversal_time": t[synced][rev]}
+        if "controller.target_offset" in col:
+            lat["target_offset_km"] = col["controller.target_offset"][synced] / 1e3
+        if corridor is not None:
+            lat["corridor_km"] = corridor[synced] / 1e3
+        data["lateral.png"] = lat
     return data
 
 
@@ -146,6 +202,10 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
         figs["drag_rate.png"] = _pair(plt, f"Drag rate ({case})", e["time"], e["drag_rate"],
                                       e["estimate"], "dD/dt [m/s³]", e["estimate_error"],
                                       "estimate − true [m/s³]", ("true", "observer estimate"))
+    if "ground_track.png" in data:
+        figs["ground_track.png"] = _ground_track(plt, data["ground_track.png"], case)
+    if "lateral.png" in data:
+        figs["lateral.png"] = _lateral(plt, data["lateral.png"], case)
     paths = []
     for name, fig in figs.items():
         path = out / name
@@ -174,6 +234,45 @@ def _bank_fpa(plt, b, case):
     return fig
 
 
+def _ground_track(plt, g, case):
+    fig, ax = plt.subplots(figsize=(9, 4))
+    if "corridor_km" in g:
+        ax.fill_between(g["corridor_downrange_km"], -g["corridor_km"], g["corridor_km"],
+                        color="C2", alpha=0.2, label="corridor ±d(V) on the target offset")
+    ax.plot(g["downrange_km"], g["crossrange_km"], label="crossrange")
+    ax.plot([float(g["target_downrange_km"])], [0.0], "k*", ms=12, label="target")
+    ax.set_xlabel("downrange [km]")
+    ax.set_ylabel("crossrange [km] (+ left of the entry great circle)")
+    note = "" if "corridor_km" in g else "\n(no corridor: the guidance gives no lateral_corridor)"
+    ax.set_title(f"Ground track ({case}){note}", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _lateral(plt, d, case):
+    fig, ax = plt.subplots(figsize=(9, 4))
+    if "corridor_km" in d:
+        ax.fill_between(d["sample_velocity"], -d["corridor_km"], d["corridor_km"], color="C2",
+                        alpha=0.2, label="corridor ±d(V)")
+    ax.plot(d["velocity"], d["crossrange_km"], label="crossrange")
+    if "target_offset_km" in d:
+        ax.plot(d["sample_velocity"], d["target_offset_km"], color="C1",
+                label="target offset δ (guidance)")
+    for k, v in enumerate(d["reversal_velocity"]):
+        ax.axvline(v, color="C3", ls=":", lw=1, label="bank reversal" if k == 0 else None)
+    ax.invert_xaxis()  # the flight goes from entry (left) to the trigger (right)
+    ax.set_xlabel("velocity [m/s]")
+    ax.set_ylabel("[km] (+ left)")
+    ax.set_title(f"Crossrange and target offset against velocity ({case}): "
+                 f"{len(d['reversal_velocity'])} reversals", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 def _downrange(plt, r, s, case):
     fig, ax = plt.subplots(figsize=(6.5, 4))
     ax.plot(r["time"], r["downrange_error"], color="C3")
@@ -195,11 +294,15 @@ def campaign_figure_data(rows) -> dict[str, np.ndarray] | None:
     return {"run": np.array([int(r["run"]) for r in ok]),
             "downrange_error_km": np.array([float(r["downrange_error_km"]) for r in ok]),
             "altitude_error_km": np.array([float(r["altitude_error_km"]) for r in ok]),
+            "crossrange_km": np.array([_f(r.get("crossrange_km")) for r in ok]),
+            "miss_km": np.array([_f(r.get("miss_km")) for r in ok]),
             "others": np.array(len(rows) - len(ok))}
 
 
 def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
-    """Fig. 11 (downrange and altitude error of every run) and their histograms."""
+    """Fig. 11 (downrange and altitude error of every run) and their histograms; the
+    crossrange and miss-distance histograms (lateral_histograms.png) when the rows have
+    them (a plant without crossrange leaves them blank)."""
     plt = _pyplot()
     out = Path(out_dir)
     data = campaign_figure_data(rows)
@@ -234,7 +337,24 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
     hist = out / "histograms.png"
     fig.savefig(hist, dpi=110)
     plt.close(fig)
-    return [fig11, hist]
+    paths = [fig11, hist]
+    cr, miss = data["crossrange_km"], data["miss_km"]
+    if np.isfinite(cr).any() or np.isfinite(miss).any():
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+        a1.hist(cr[np.isfinite(cr)], bins=40, color="C2")
+        a1.set_xlabel("crossrange at the trigger [km] (+ left)")
+        a2.hist(miss[np.isfinite(miss)], bins=40, color="C4")
+        a2.set_xlabel("miss distance to the target [km]")
+        for a in (a1, a2):
+            a.set_ylabel("runs")
+            a.grid(True, alpha=0.3)
+        fig.suptitle(f"Monte Carlo lateral distributions: {note}")
+        fig.tight_layout()
+        lat = out / "lateral_histograms.png"
+        fig.savefig(lat, dpi=110)
+        plt.close(fig)
+        paths.append(lat)
+    return paths
 
 
 def _f(x):

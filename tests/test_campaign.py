@@ -185,6 +185,58 @@ def test_serial_campaign_writes_everything(serial_reference):
 
 
 @pytest.mark.fmu
+def test_rows_and_summary_carry_the_lateral_channel(serial_reference):
+    """miss_km is the arc to the target: with the target on the entry great circle, the
+    spherical Pythagoras of the row's downrange error and crossrange; bank_reversals is
+    blank (or 0) for a guidance without lateral logic; summary.json has their statistics."""
+    rows, res = serial_reference
+    r0 = 3397.0e3
+    for r in rows.values():
+        m, dx, c = (float(r[k]) * 1e3 / r0 for k in ("miss_km", "downrange_error_km",
+                                                   "crossrange_km"))
+        assert math.cos(m) == pytest.approx(math.cos(dx) * math.cos(c), rel=1e-13)
+        assert abs(c) > 1e-3  # the magnitude-only law turns to one side
+        assert r["bank_reversals"] in ("", "0")
+    lateral = json.loads((res.out_dir / "summary.json").read_text())["lateral"]
+    cr = [float(r["crossrange_km"]) for r in rows.values()]
+    assert lateral["crossrange_km"]["count"] == 6
+    assert lateral["crossrange_km"]["mean"] == pytest.approx(sum(cr) / 6, rel=1e-12)
+    assert lateral["crossrange_km"]["max_abs"] == max(map(abs, cr))
+    assert lateral["miss_km"]["max_abs"] == max(float(r["miss_km"]) for r in rows.values())
+
+
+@pytest.mark.fmu
+def test_resume_refuses_an_old_runs_csv_without_the_new_columns(serial_reference, fmu_dir,
+                                                                  tmp_path, capsys):
+    """A runs.csv written before miss_km and bank_reversals existed is not continued (its
+    rows cannot be completed): refused in one line naming the missing columns, nothing
+    written."""
+    _, res = serial_reference
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "campaign.json").write_bytes((res.out_dir / "campaign.json").read_bytes())
+    lines = (res.out_dir / "runs.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    drop = [head.index("miss_km"), head.index("bank_reversals")]
+    old = "".join(",".join(f for k, f in enumerate(line.split(",")) if k not in drop) + "\r\n"
+                  for line in lines[:4])
+    (out / "runs.csv").write_bytes(old.encode())
+    with pytest.raises(ConfigurationError,
+                       match=r"columns do not match.*missing: miss_km, bank_reversals\)"):
+        mc.run_campaign(small_config(fmu_dir), out, workers=0, progress=False, plots=False,
+                        resume=True)
+    assert (out / "runs.csv").read_bytes() == old.encode()
+    assert sorted(p.name for p in out.iterdir()) == ["campaign.json", "runs.csv"]
+    code = run_cli(["mc", "--runs", "6", "--seed", "7", "--comm-step", "0.5", "--workers", "0",
+                    "--fmu-dir", str(fmu_dir), "--out", str(out), "--resume", "--no-progress",
+                    "--no-plot"])
+    err = capsys.readouterr().err.strip()
+    assert code == EXIT_USAGE
+    assert len(err.splitlines()) == 1 and "missing: miss_km, bank_reversals" in err, err
+    assert (out / "runs.csv").read_bytes() == old.encode()
+
+
+@pytest.mark.fmu
 @pytest.mark.slow
 def test_local_cluster_with_two_workers_equals_serial(fmu_dir, tmp_path, serial_reference):
     rows, _ = serial_reference

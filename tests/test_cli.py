@@ -20,7 +20,7 @@ SUMMARY_KEYS = ("downrange_error_km", "altitude_error_km", "final_time_s", "fina
                 "termination", "comm_step_s", "scheme", "drag_error_rms",
                 "drag_rate_estimate_error_rms")
 FIGURES = ("drag.png", "altitude.png", "velocity.png", "bank_fpa.png", "downrange.png",
-           "drag_rate.png")
+           "drag_rate.png", "ground_track.png", "lateral.png")
 
 pytestmark = pytest.mark.fmu
 
@@ -43,6 +43,12 @@ def test_run_writes_trajectory_summary_and_figures(fmu_dir, tmp_path, capsys):
     assert header[0] == "time [s]"
     assert "plant.altitude [m]" in header and "controller.bank_angle [rad]" in header
     assert "plant.drag_accel [m/s2]" in header
+    # the lateral figures say what they were drawn without (a guidance without lateral logic)
+    absent = [c for c in ("controller.target_offset", "controller.lateral_corridor")
+              if not any(h.startswith(c + " ") for h in header)]
+    note = f"figure lateral.png drawn without {', '.join(absent)}: the FMUs do not give it"
+    assert (note in printed) == bool(absent)
+    assert "miss_km" in printed
     assert len(rows) - 1 == summary["communication_steps"] + 1  # one row per point
     times = [float(r[0]) for r in rows[1:]]
     assert times[:3] == [0.0, 0.5, 1.0]

@@ -3,6 +3,7 @@ checked here against answers computed another way."""
 
 from __future__ import annotations
 
+import copy
 import csv
 import math
 
@@ -116,3 +117,122 @@ def test_stability_map_boundary_is_the_predicted_limit():
     m = observer_matrices(g["a"], g["b"], g["eps0"], g["l1"], g["l2"], g["eps"])[0]
     assert stability_limit("euler", m) == pytest.approx(0.698, abs=5e-4)
     assert stability_limit("rk4", m) == pytest.approx(1.093, abs=5e-4)
+
+
+# -- the lateral figures ----------------------------------------------------------------------
+
+R0 = 3397.0e3
+
+
+def test_reversals_are_the_sign_changes_of_the_bank():
+    sigma = np.array([0.5, 0.4, -0.3, -0.2, 0.0, -0.1, 0.2, 0.0, 0.0, 0.3, -1.0])
+    # a zero bank (full lift up) carries the sign before it: 2 (+ -> -), 6 (- -> +), 10
+    np.testing.assert_array_equal(plots.reversal_indices(sigma), [2, 6, 10])
+    assert len(plots.reversal_indices(np.abs(sigma))) == 0  # a magnitude-only law: none
+    assert len(plots.reversal_indices([0.0, 0.0])) == 0
+
+
+def _offset(lon, lat, heading, target_lon):
+    """delta = R0 asin(t . (r x v)), written again here (the target on the equator)."""
+    r = np.stack([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)])
+    north = np.stack([-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)])
+    east = np.stack([-np.sin(lon), np.cos(lon), np.zeros_like(lon)])
+    v = np.cos(heading) * north + np.sin(heading) * east
+    n = np.cross(r.T, v.T).T
+    return R0 * np.arcsin(n[0] * math.cos(target_lon) + n[1] * math.sin(target_lon))
+
+
+@pytest.mark.fmu
+def test_lateral_figures_draw_the_guidance_outputs(observer_run, tmp_path):
+    """With the lateral outputs given (here written into the run's columns as a guidance
+    with lateral logic gives them), the ground track carries the corridor and the
+    velocity figure the target offset and the reversals at the bank's sign changes."""
+    run = copy.copy(observer_run)
+    run.result = copy.copy(observer_run.result)
+    col = run.result.columns = dict(observer_run.result.columns)
+    t = col["plant.state_time"]
+    v = col["plant.velocity"]
+    delta = _offset(col["plant.longitude"], col["plant.latitude"], col["plant.heading"],
+                    pr.TARGET_DOWNRANGE_M / R0)
+    col["controller.target_offset"] = delta
+    col["controller.lateral_corridor"] = np.interp(v, [503.0, 6750.0], [250.0, 7000.0])
+    col["controller.bank_angle"] = observer_run.result.columns["controller.bank_angle"] * \
+        np.where((t >= 50.0) & (t < 120.0), -1.0, 1.0)
+    data = plots.figure_data(run)
+    g, lat = data["ground_track.png"], data["lateral.png"]
+    np.testing.assert_array_equal(g["crossrange_km"], col["plant.crossrange"] / 1e3)
+    np.testing.assert_array_equal(g["downrange_km"], col["plant.downrange"] / 1e3)
+    assert float(g["target_downrange_km"]) == pytest.approx(pr.TARGET_DOWNRANGE_M / 1e3)
+    synced = slice(0, len(t) - 1)  # every row but the trigger's (one sample per 0.5 s step)
+    np.testing.assert_allclose(g["corridor_km"], col["controller.lateral_corridor"][synced]
+                               / 1e3)
+    np.testing.assert_allclose(lat["target_offset_km"], delta[synced] / 1e3)
+    # the bank never crosses 0 (it stays within (0, pi)): the reversals are the two flips
+    assert np.all(observer_run.result.columns["controller.bank_angle"][synced] > 0)
+    np.testing.assert_array_equal(lat["reversal_time"], [50.0, 120.0])
+    np.testing.assert_allclose(lat["reversal_velocity"], v[[100, 240]])
+    # near the target the offset tends to minus the crossrange (a vehicle right of the
+    # target's great circle has the target on its left); measured 39.7 against 42.5 km at
+    # the trigger, the velocity plane still turning
+    assert delta[-1] == pytest.approx(-col["plant.crossrange"][-1], rel=0.1)
+    assert plots.not_drawn(run) == {}
+    paths = {p.name: p for p in plots.make_figures(run, tmp_path)}
+    for name in ("ground_track.png", "lateral.png"):
+        assert paths[name].stat().st_size > 10_000, name
+        assert paths[name].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.fmu
+def test_lateral_figures_without_the_lateral_outputs(observer_run, tmp_path):
+    """A guidance without lateral logic: both figures drawn without the corridor and the
+    offset (not_drawn names them); a plant without crossrange: both left out."""
+    col = observer_run.result.columns
+    data = plots.figure_data(observer_run)
+    missing = [c for c in ("controller.target_offset", "controller.lateral_corridor")
+               if c not in col]
+    if missing:  # the guidance of this tree gives no lateral outputs
+        assert plots.not_drawn(observer_run)["lateral.png"] == missing
+        assert "corridor_km" not in data["ground_track.png"]
+        assert "target_offset_km" not in data["lateral.png"]
+    assert len(data["lateral.png"]["reversal_time"]) == 0  # magnitude only: no reversal
+    run = copy.copy(observer_run)
+    run.result = copy.copy(observer_run.result)
+    run.result.columns = {k: x for k, x in col.items() if k != "plant.crossrange"}
+    out = plots.left_out(run)
+    assert out["ground_track.png"] == ["plant.crossrange"] == out["lateral.png"]
+    assert "ground_track.png" not in plots.not_drawn(run)
+    names = {p.name for p in plots.make_figures(run, tmp_path)}
+    assert "drag.png" in names and not names & {"ground_track.png", "lateral.png"}
+
+
+@pytest.mark.fmu
+def test_summary_miss_distance_and_reversals(observer_run):
+    """miss_km against the spherical Pythagoras of the flight's downrange error and
+    crossrange (the target on the entry great circle); bank_reversals is the guidance's
+    final output, None when it has none."""
+    s = observer_run.summary
+    m, dx, c = (s[k] * 1e3 / R0 for k in ("miss_km", "downrange_error_km", "crossrange_km"))
+    assert abs(c) > 0.01  # the magnitude-only law turns to one side (~40 km)
+    assert math.cos(m) == pytest.approx(math.cos(dx) * math.cos(c), rel=1e-14)
+    assert s["miss_km"] >= abs(s["crossrange_km"])
+    col = observer_run.result.columns
+    if "controller.bank_reversals" in col:
+        assert s["bank_reversals"] == int(col["controller.bank_reversals"][-1])
+    else:
+        assert s["bank_reversals"] is None
+
+
+def test_campaign_lateral_histograms_when_the_rows_have_them(tmp_path):
+    rows = [{"run": str(i), "status": "ok", "termination": "velocity-trigger",
+             "downrange_error_km": "0.1", "altitude_error_km": "0.2",
+             "crossrange_km": repr(0.1 * i - 0.5), "miss_km": repr(0.2 * i)} for i in range(10)]
+    data = plots.campaign_figure_data(rows)
+    np.testing.assert_array_equal(data["crossrange_km"], [0.1 * i - 0.5 for i in range(10)])
+    np.testing.assert_array_equal(data["miss_km"], [0.2 * i for i in range(10)])
+    paths = plots.campaign_figures(rows, tmp_path)
+    assert [p.name for p in paths] == ["fig11_errors.png", "histograms.png",
+                                       "lateral_histograms.png"]
+    assert paths[2].stat().st_size > 10_000
+    for r in rows:
+        r["crossrange_km"] = r["miss_km"] = ""  # a plant without crossrange
+    assert len(plots.campaign_figures(rows, tmp_path / "..")) == 2

@@ -9,7 +9,9 @@ import math
 
 import pytest
 from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.campaign_stats import floor_summary, mode_label, summarize_runs
+from entry_cosim.campaign_stats import (floor_summary, lateral_summary, mode_label,
+                                        summarize_runs)
+from entry_cosim.flight_summary import TARGET_DOWNRANGE, miss_distance
 from entry_cosim.floor import floor_statistics
 
 # run: downrange error, altitude error, floor, altitude floor (km); status; termination
@@ -111,3 +113,75 @@ def test_floor_summary_the_mode_against_its_floor():
                                           ({"range_update": False}, "time")])
 def test_mode_label(params, label):
     assert mode_label(params) == label
+
+
+# -- the lateral channel ----------------------------------------------------------------------
+
+# run: crossrange, miss (km), bank reversals, floor (km)
+LATERAL = [(0, 1.0, 2.0, 3, 0.0), (1, -3.0, 4.0, 5, -2.0), (2, 2.0, 2.5, "", 0.0),
+           (3, "", "", 1, 0.0)]
+
+
+def _lateral_rows(floor=True):
+    keys = ("run", "crossrange_km", "miss_km", "bank_reversals", "floor_km")
+    rows = [dict(zip(keys, (r[0],) + tuple(str(x) for x in r[1:]))) for r in LATERAL]
+    for r in rows:
+        r.update(status="ok", termination="velocity-trigger")
+        if not floor:
+            del r["floor_km"]
+    return rows
+
+
+def test_lateral_statistics_field_by_field():
+    """Crossrange of runs 0-2: 1, -3, 2 (mean 0, std sqrt(14/2)); reachable (floor 0): runs
+    0 and 2, |x| = 1, 2, whose 99th percentile (linear) is 1 + 0.99 = 1.99. Miss 2, 4, 2.5:
+    std sqrt(13/12), reachable 2, 2.5 -> 2.495. Reversals of runs 0, 1, 3: 3, 5, 1."""
+    s = lateral_summary(_lateral_rows())
+    assert s["crossrange_km"] == pytest.approx({
+        "count": 3, "mean": 0.0, "standard_deviation": math.sqrt(7.0), "max_abs": 3.0,
+        "reachable_count": 2, "reachable_abs_p99": 1.99}, rel=1e-14, abs=1e-15)
+    assert s["miss_km"] == pytest.approx({
+        "count": 3, "mean": 8.5 / 3, "standard_deviation": math.sqrt(13.0 / 12.0),
+        "max_abs": 4.0, "reachable_count": 2, "reachable_abs_p99": 2.495}, rel=1e-14)
+    assert s["bank_reversals"] == {"count": 3, "maximum": 5, "mean": 3.0}
+    # no floor columns: no reachable set; a guidance without bank_reversals: count 0
+    rows = _lateral_rows(floor=False)
+    for r in rows:
+        r["bank_reversals"] = ""
+    s = lateral_summary(rows)
+    assert s["crossrange_km"]["reachable_count"] is None
+    assert s["crossrange_km"]["reachable_abs_p99"] is None
+    assert s["bank_reversals"] == {"count": 0}
+    assert lateral_summary([])["miss_km"] == {"count": 0}
+
+
+def test_summary_json_has_the_lateral_statistics_of_the_trigger_runs_only():
+    rows = _lateral_rows()
+    rows.append({"run": "4", "crossrange_km": "90.0", "miss_km": "95.0", "bank_reversals": "9",
+                 "floor_km": "0.0", "status": "ok", "termination": "ground-impact"})
+    for r in rows:
+        r.update(downrange_error_km="0.0", altitude_error_km="0.0")
+    s = summarize_runs(rows, CampaignConfig(runs=5, floor=False))
+    assert s["lateral"] == lateral_summary(rows[:4])
+    assert s["lateral"]["crossrange_km"]["max_abs"] == 3.0
+
+
+def test_miss_distance_is_the_great_circle_arc_to_the_target():
+    """In the entry frame the target is at (target_downrange, 0): along the great circle the
+    miss is the downrange difference, at the target's downrange it is the crossrange, and in
+    general the spherical Pythagoras cos(m/R) = cos(dx/R) cos(c/R) holds (a right spherical
+    triangle: the crossrange arc meets the great circle at a right angle)."""
+    r0 = 3397.0e3
+    t = TARGET_DOWNRANGE
+    assert miss_distance(t + 1234.5, 0.0, r0) == pytest.approx(1234.5, rel=1e-12)
+    assert miss_distance(t - 50.0e3, 0.0, r0) == pytest.approx(50.0e3, rel=1e-12)
+    assert miss_distance(t, -4321.0, r0) == pytest.approx(4321.0, rel=1e-12)
+    for dx, c in ((300.0e3, 200.0e3), (-40.0e3, 75.0e3), (1.0e6, -1.5e6)):
+        m = miss_distance(t + dx, c, r0)
+        assert math.cos(m / r0) == pytest.approx(math.cos(dx / r0) * math.cos(c / r0),
+                                                 rel=1e-13)
+    # small misses keep their digits (haversine; the law of cosines would lose them): a
+    # 0.3-0.4-0.5 m triangle 723 km from the entry point, measured 2e-12 relative
+    assert miss_distance(t + 0.3, 0.4, r0) == pytest.approx(0.5, rel=1e-10)
+    assert miss_distance(t + math.pi * r0, 0.0, r0) == pytest.approx(math.pi * r0, rel=1e-12)
+    assert miss_distance(t, 0.0, r0) == 0.0
