@@ -22,6 +22,9 @@ Cases (each on the same draws): no lateral logic; lateral + instantaneous bank; 
 the 20 deg/s, 5 deg/s^2 actuator; the issue's quick prototype (no bank margin, reversals
 10 s apart at any swing) against the design (controller/lateral.py's defaults), and the
 observer fed the command or the flown bank. One 1000-draw case takes about 15-25 s.
+fly() also takes a guidance period (a whole number of plant steps) and other observer gains,
+and records the observer's drag-rate estimate error near reversals and away from them
+(benchmarks/lateral_timing.py sweeps them).
 """
 
 from __future__ import annotations
@@ -35,7 +38,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from entry_cosim.campaign import PAPER_MC_GAINS, TABLE_2
+from entry_cosim.campaign_config import PAPER_MC_GAINS
+from entry_cosim.dispersions import TABLE_2
 from entry_cosim.controller.guidance import GuidanceModel
 from entry_cosim.controller.lateral import (
     LateralLogic,
@@ -45,7 +49,7 @@ from entry_cosim.controller.lateral import (
 from entry_cosim.controller.modes import K_MAX, K_MIN, RangeUpdateSettings
 from entry_cosim.controller.observer import discretize, observer_matrices
 from entry_cosim.controller.reference import ReferenceProfile, quintic_coefficients
-from entry_cosim.experiment import TARGET_ALTITUDE, TARGET_DOWNRANGE
+from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
 from entry_cosim.plant.actuator import BankProfile
 from entry_cosim.plant.parameters import PlantParameters
 
@@ -176,8 +180,14 @@ def derivs(x, sigma, k_drag, k_lift, rho0, p):
 
 def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: float = 0.0,
         accel: float = 0.0, constant_bank: float | None = None, flown_observer: bool = False,
-        stop_time: float = 1000.0, record: bool = False) -> dict:
+        stop_time: float = 1000.0, record: bool = False, period: float = H,
+        gains: dict | None = None, window: float = 15.0) -> dict:
     """All draws at once; returns the trigger states and counters (arrays over the draws).
+    period: the guidance period T (a whole number of plant steps H; the observer
+    discretized, the range update filtered and the command held over T); gains: the
+    guidance gains (default the Monte Carlo gains). The observer's drag-rate estimate error
+    (estimate minus the true drag rate at each sample) is split into the samples less than
+    `window` [s] after a reversal and the others ("obs_*" arrays).
     With lateral logic, draw 0 is also sampled by controller/lateral.LateralLogic with the
     same inputs, and its sign must equal the arrays' at every step (the rewrite is checked
     against the module, not trusted)."""
@@ -192,14 +202,24 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
                   np.full(n, p.initial_velocity), np.full(n, p.initial_flight_path_angle),
                   np.full(n, p.initial_heading)])
     gm = GuidanceModel()
-    gains = PAPER_MC_GAINS
+    gains = dict(PAPER_MC_GAINS, **(gains or {}))
+    n_per = round(period / H)
+    if n_per < 1 or abs(n_per * H - period) > 1e-9:
+        raise ValueError(f"period = {period} s: must be a whole number of {H} s steps")
     e0, a_, b_ = gains["eps0"], gains["a"], gains["b"]
     m_obs, n_obs = observer_matrices(a_, b_, e0, gains["l1"], gains["l2"], gains["eps"])
-    phi, gam = discretize(m_obs, n_obs, H, "exact")
-    gam_d = observer_mismatch_gain(m_obs, H)
+    phi, gam = discretize(m_obs, n_obs, period, "exact")
+    gam_d = observer_mismatch_gain(m_obs, period)
     table = EnergyTable(ReferenceProfile.load())
     ru = RangeUpdateSettings()
-    alpha = 1.0 - math.exp(-H / ru.time_constant)
+    alpha = 1.0 - math.exp(-period / ru.time_constant)
+    obs = {f"obs_{k}": np.zeros(n) for k in ("sq_in", "n_in", "max_in", "sq_out", "n_out",
+                                                "max_out", "peak_rate", "x1_sq",
+                                                "samples", "full_swings", "step_sum",
+                                                "step_n")}
+    u_prev = np.zeros(n)
+    mag_prev = np.zeros(n)
+    cmd = np.zeros(n)
     xh1, xh2 = np.zeros(n), np.zeros(n)
     k = np.ones(n)
     frozen = np.zeros(n, bool)
@@ -225,7 +245,7 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
         drag, lift = k_drag * q, k_lift * q
         if constant_bank is not None:
             cmd = np.full(n, constant_bank)
-        else:
+        elif step % n_per == 0:
             energy = 0.5 * v * v - gm.mu / r
             d, d_e, d_ee = table.drag(energy)
             g = gm.mu / (r * r)
@@ -233,6 +253,26 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
             d_ref, dd_ref = k * d, k * d_e * e_dot
             x1 = drag - d_ref
             rate_used = dd_ref + xh2
+            # the true drag rate (the plant's scale height and gravity) and the estimate error
+            sg_ = np.sin(gamma)
+            true_rate = drag * (-v * sg_ / p.scale_height - 2 * drag / v
+                                - 2 * (p.mu / (r * r)) * sg_ / v)
+            est_err = np.abs(rate_used - true_rate)
+            near = (t - last_rev < window) & active
+            far = ~(t - last_rev < window) & active
+            obs["obs_sq_in"] += np.where(near, est_err ** 2, 0.0)
+            obs["obs_n_in"] += near
+            obs["obs_max_in"] = np.where(near, np.maximum(obs["obs_max_in"], est_err),
+                                         obs["obs_max_in"])
+            obs["obs_sq_out"] += np.where(far, est_err ** 2, 0.0)
+            obs["obs_n_out"] += far
+            obs["obs_max_out"] = np.where(far, np.maximum(obs["obs_max_out"], est_err),
+                                          obs["obs_max_out"])
+            obs["obs_x1_sq"] += np.where(active, x1 ** 2, 0.0)
+            obs["obs_samples"] += active
+            obs["obs_peak_rate"] = np.where(active, np.maximum(obs["obs_peak_rate"],
+                                                               np.abs(true_rate)),
+                                            obs["obs_peak_rate"])
             e_ddot = -(rate_used * v - drag * (drag + g * np.sin(gamma)))
             ddd_ref = k * (d_ee * e_dot * e_dot + d_e * e_ddot)
             # drag_dynamics (controller/guidance.py) for arrays
@@ -252,8 +292,17 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
             cmax = math.cos(lateral.bank_margin) if lateral is not None else 1.0
             u = np.clip(u_raw, -cmax, cmax)
             saturated = u != u_raw
-            sat_count += saturated & active
+            # the law's command swinging from one limit to the other between two samples
+            # (a bang-bang limit cycle of the sampled loop)
+            obs["obs_full_swings"] += active & (np.abs(u - u_prev) >= 2 * cmax - 1e-12)
+            u_prev = u
+            sat_count += saturated & active  # counted per guidance sample
             mag = np.arccos(u)
+            # the command's step between samples away from reversals
+            steady = active & (step > 0) & (t - last_rev >= window)
+            obs["obs_step_sum"] += np.where(steady, np.abs(mag - mag_prev), 0.0)
+            obs["obs_step_n"] += steady
+            mag_prev = mag
             if lateral is None:
                 cmd = mag
             else:
@@ -350,7 +399,7 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
            "crossrange_km": p.planet_radius * lat / 1e3,
            "altitude_error_km": (r - p.planet_radius - TARGET_ALTITUDE) / 1e3,
            "termination": term, "reversals": reversals, "time": t_final,
-           "saturated_fraction": sat_count / np.maximum(steps, 1)}
+           "saturated_fraction": sat_count / np.maximum(np.ceil(steps / n_per), 1), **obs}
     tl = TARGET_DOWNRANGE / p.planet_radius
     hv = np.sin(0.5 * lat) ** 2 + np.cos(lat) * np.sin(0.5 * (lon - tl)) ** 2
     out["miss_km"] = 2 * p.planet_radius * np.arcsin(np.sqrt(np.clip(hv, 0, 1))) / 1e3
