@@ -187,8 +187,13 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
     if down is not None and cross is not None:
         r0 = contract_parameter(exp, master, "planet_radius")
         miss = miss_distance(down, cross * 1e3, r0) / 1e3
-    reversals = (int(round(result.final("controller.bank_reversals")))
-                 if "controller.bank_reversals" in col else None)
+    reversals = None
+    if "controller.bank_reversals" in col:
+        # the count at the last sample the flight flew (a flight that ended inside a step
+        # has, in its last row, the guidance's values of the next sample: left out)
+        counts = col["controller.bank_reversals"][synced]
+        reversals = int(round(counts[-1] if len(counts) else result.final(
+            "controller.bank_reversals")))
     if result.ended_by == "stop-condition":
         located = "communication-point"
     elif result.ended_by == "stop-signal":
