@@ -20,6 +20,8 @@ from typing import NamedTuple
 
 from .guidance import (GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model,
                        guidance_law, window_mean_to_now)
+from .lateral import PARAMETERS as LATERAL_PARAMETERS
+from .lateral import LateralLogic, LateralSettings, margin_cos, target_offset
 from .modes import (EnergyReference, RangeUpdate, RangeUpdateSettings,
                     energy_reference_terms, specific_energy, time_range_to_go)
 from .observer import HighGainObserver
@@ -36,13 +38,17 @@ class GuidanceInputs(NamedTuple):
     radius: float  # r [m]
     drag_rate: float  # measured D' [m/s^3] (used with drag_rate_source = measured)
     downrange: float  # S [m] (used with range_update)
+    # (used with lateral; the defaults are the FMU's start values, the entry point heading east)
+    longitude: float = 0.0  # [rad]
+    latitude: float = 0.0  # [rad]
+    heading: float = 0.5 * math.pi  # chi [rad], from north towards east
 
 
 class GuidanceOutputs(NamedTuple):
     """One sample's outputs (the FMU's output variables, in their order; SI units)."""
 
-    bank_angle: float  # sigma = arccos(u) [rad]
-    bank_cos: float  # u, saturated to [-1, 1]
+    bank_angle: float  # sigma = arccos(u) [rad]; signed by the lateral logic with lateral
+    bank_cos: float  # u, saturated to [-1, 1] ([-cos m, cos m] with lateral: the bank margin)
     bank_cos_unsaturated: float  # the law's u before saturation (may be -inf/+inf)
     drag_ref: float  # k D* [m/s^2]
     drag_rate_ref: float  # k D*' [m/s^3]
@@ -54,6 +60,9 @@ class GuidanceOutputs(NamedTuple):
     drag_rate_used: float  # the D' the law used [m/s^3]
     range_scale: float  # k
     specific_energy: float  # E = V^2/2 - mu/r [m^2/s^2]
+    target_offset: float  # delta [m], the target's distance left of the velocity plane
+    lateral_corridor: float  # d(V) [m], the lateral logic's corridor half-width
+    bank_reversals: int  # the lateral logic's reversals so far (0 without it)
 
 
 # may be -inf/+inf (never NaN): the cosine before saturation when the law has no control
@@ -92,6 +101,11 @@ class GuidanceSettings:
     range_update: bool
     range_update_settings: RangeUpdateSettings
     target_downrange: float  # [m]
+    lateral: bool = False
+    lateral_settings: LateralSettings = LateralSettings()
+    target_longitude: float = 0.0  # [rad]
+    target_latitude: float = 0.0  # [rad]
+    planet_radius: float = 3397.0e3  # r0 [m] of the target offset
 
     @classmethod
     def from_parameters(cls, p) -> "GuidanceSettings":
@@ -103,7 +117,10 @@ class GuidanceSettings:
             p["observer_discretization"], p["indexing"], bool(p["range_update"]),
             RangeUpdateSettings(float(p["range_update_time_constant"]),
                                 float(p["range_update_freeze_range"])),
-            float(p["target_downrange"]))
+            float(p["target_downrange"]), bool(p["lateral"]),
+            LateralSettings(**{n: float(p["lateral_" + n]) for n, *_ in LATERAL_PARAMETERS}),
+            float(p["target_longitude"]), float(p["target_latitude"]),
+            float(p["planet_radius"]))
 
 
 class GuidanceComputer:
@@ -127,6 +144,10 @@ class GuidanceComputer:
         self.observer = HighGainObserver(g.a, g.b, g.eps0, g.l1, g.l2, g.eps,
                                          s.observer_discretization)
         self.range_update = RangeUpdate(s.range_update_settings) if s.range_update else None
+        self.lateral = LateralLogic(s.lateral_settings) if s.lateral else None
+        self._corridor = s.lateral_settings.corridor
+        self._bank_margin = s.lateral_settings.bank_margin
+        self._target_place = (s.target_longitude, s.target_latitude, s.planet_radius)
         # the last sample, held over the next step: (t, x1, E, r, S_target - S)
         self._held = (0.0, 0.0, math.nan, math.nan, math.nan)
 
@@ -167,9 +188,21 @@ class GuidanceComputer:
             u_raw, cos_sigma, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
         except (ZeroDivisionError, ValueError):
             u_raw = cos_sigma = sigma = math.nan
+        try:
+            offset = target_offset(u.longitude, u.latitude, u.heading, *self._target_place)
+        except ValueError:  # the cosine of an infinite angle
+            offset = math.nan
+        corridor = self._corridor(v)
+        reversals = 0
+        if self.lateral is not None:  # the sign from the lateral logic, the bank margin
+            cos_sigma = margin_cos(u_raw, self._bank_margin)
+            frozen = self.range_update is not None and self.range_update.frozen
+            sigma = self.lateral.sample(t, math.acos(cos_sigma), offset, v, frozen)
+            reversals = self.lateral.reversals
         self._held = (t, x1, energy, r, self._target - u.downrange)
         return GuidanceOutputs(sigma, cos_sigma, u_raw, d_ref, dd_ref, ddd_ref, x1,
-                               dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy)
+                               dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy,
+                               offset, corridor, reversals)
 
     def explain(self, t: float, u: GuidanceInputs, out: GuidanceOutputs,
                 starts: GuidanceInputs, names=GuidanceOutputs._fields) -> str | None:

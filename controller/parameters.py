@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .lateral import PARAMETERS as LATERAL_PARAMETERS
+from .lateral import LateralSettings
 from .modes import INDEXINGS
 from .observer import DISCRETIZATIONS
 
@@ -28,9 +30,9 @@ DRAG_RATE_SOURCES = ("observer", "measured")
 
 @dataclass(frozen=True)
 class Parameter:
-    """kind: Real (a finite number above `lower`, or from it with `closed`) or String (one
-    of `words`); unit: its SI unit, named in the message when `said_unit`; limits: the
-    narrower range (min, max) a configuration is held to, or None."""
+    """kind: Real (a finite number above `lower`, or from it with `closed`, and at most
+    `upper`) or String (one of `words`); unit: its SI unit, named in the message when
+    `said_unit`; limits: the narrower range (min, max) a configuration is held to, or None."""
 
     name: str
     kind: str
@@ -40,6 +42,7 @@ class Parameter:
     words: tuple = ()
     said_unit: bool = False
     limits: tuple | None = None
+    upper: float = math.inf
 
     @property
     def rule(self) -> str:
@@ -47,18 +50,26 @@ class Parameter:
         if self.kind == "String":
             return "must be one of " + ", ".join(self.words)
         unit = f" {self.unit}" if self.said_unit else ""
+        if self.upper < math.inf:
+            return f"must be a finite number in [{self.lower:g}, {self.upper:g}]{unit}"
         return f"must be a finite number {'>=' if self.closed else '>'} {self.lower:g}{unit}"
 
     def accepts(self, value) -> bool:
         if self.kind == "String":
             return value in self.words
-        if not math.isfinite(value):
+        if not math.isfinite(value) or value > self.upper:
             return False
         return value >= self.lower if self.closed else value > self.lower
 
 
 def _positive(name, unit, **kw):
     return Parameter(name, "Real", unit, **kw)
+
+
+def _ranged(name, unit, low, high):
+    """A Real in [low, high] (a configuration held to the same range)."""
+    return Parameter(name, "Real", unit, low, closed=True, said_unit=unit != "1",
+                     limits=(low, high), upper=high)
 
 
 PARAMETERS = (
@@ -77,8 +88,17 @@ PARAMETERS = (
     _positive("range_update_time_constant", "s", said_unit=True, limits=(1.0e-3, 1.0e4)),
     _positive("range_update_freeze_range", "m", closed=True, said_unit=True,
               limits=(0.0, 1.0e6)),
+    *(_ranged("lateral_" + name, "1" if unit == "-" else unit, low, high)
+      for name, unit, low, high, _ in LATERAL_PARAMETERS),
+    _ranged("target_longitude", "rad", -2.0 * math.pi, 2.0 * math.pi),
+    _ranged("target_latitude", "rad", -0.5 * math.pi, 0.5 * math.pi),
+    _positive("planet_radius", "m"),
 )
 NAMES = tuple(p.name for p in PARAMETERS)
+# the one rule between two parameters: the corridor's wide end above its narrow end
+CORRIDOR_LOW, CORRIDOR_HIGH = "lateral_corridor_velocity_low", "lateral_corridor_velocity_high"
+_DEFAULTS = {CORRIDOR_LOW: LateralSettings.corridor_velocity_low,
+             CORRIDOR_HIGH: LateralSettings.corridor_velocity_high}
 
 
 def problems(values, configuration: bool = False) -> list[str]:
@@ -97,6 +117,11 @@ def problems(values, configuration: bool = False) -> list[str]:
         elif not p.accepts(x):
             out.append(f"{p.name} = {x!r}: {p.rule}" if p.kind == "String"
                        else f"{p.name} = {x}: {p.rule}")
+    if (CORRIDOR_LOW in values or CORRIDOR_HIGH in values) and not any(
+            n.startswith((CORRIDOR_LOW, CORRIDOR_HIGH)) for n in out):
+        lo, hi = (values.get(n, _DEFAULTS[n]) for n in (CORRIDOR_LOW, CORRIDOR_HIGH))
+        if not hi > lo:  # (a value left out keeps its start value, LateralSettings')
+            out.append(f"{CORRIDOR_HIGH} = {hi}: must be above {CORRIDOR_LOW} = {lo}")
     return out
 
 
@@ -114,6 +139,7 @@ def c_table() -> str:
              "    int is_word;        /* a String parameter: one of words */",
              "    double lower;       /* a Real one: finite and > lower (>= with closed) */",
              "    int closed;",
+             "    double upper;       /* and <= upper */",
              "    const char *const *words;",
              "    const char *rule;   /* what the messages say */",
              "} ParameterRule;", ""]
@@ -126,10 +152,11 @@ def c_table() -> str:
                  "= {")
     for p in PARAMETERS:
         words = f"WORDS_{p.name.upper()}" if p.kind == "String" else "NULL"
+        upper = "INFINITY" if p.upper == math.inf else repr(p.upper)
         lines.append(f"    {{VR_{p.name.upper()}, {int(p.kind == 'String')}, {p.lower!r}, "
-                     f"{int(p.closed)}, {words},\n     \"{p.rule}\"}},")
+                     f"{int(p.closed)}, {upper}, {words},\n     \"{p.rule}\"}},")
     lines += ["};", END_C]
     return "\n".join(lines)
 
 
-__all__ = ["DRAG_RATE_SOURCES", "NAMES", "PARAMETERS", "Parameter", "c_table", "problems"]
+__all__ = ["CORRIDOR_HIGH", "CORRIDOR_LOW", "DRAG_RATE_SOURCES", "NAMES", "PARAMETERS", "Parameter", "c_table", "problems"]

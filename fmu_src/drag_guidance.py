@@ -50,7 +50,7 @@ def _reference(resources):
 class DragGuidance(Fmi2Slave):
     author = "entry-cosim"
     description = ("ISS drag-tracking entry guidance (bank-angle magnitude) with a high-gain "
-                   "observer of the drag rate")
+                   "observer of the drag rate, and optional lateral logic (bank reversals)")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -59,7 +59,8 @@ class DragGuidance(Fmi2Slave):
         self._asks_outputs = {}  # value-reference request -> does it include an output?
         support.install_fast_access(self)
         self._get_real, self._set_real = self.get_real, self.set_real
-        del self.get_real, self.set_real  # the methods below wrap them
+        self._get_integer = self.get_integer
+        del self.get_real, self.set_real, self.get_integer  # the methods below wrap them
         self._time = 0.0
         self._ready = False
         self._dirty = True
@@ -109,6 +110,11 @@ class DragGuidance(Fmi2Slave):
             if fault:
                 support.report(self, fault)
         return values
+
+    def get_integer(self, vrs):
+        if self._dirty and self._ready:  # bank_reversals: computed with the other outputs
+            self._update_outputs()
+        return self._get_integer(vrs)
 
     def _non_finite_outputs(self, names=_OUTPUT_NAMES, inputs=None):
         """None if the outputs among names are numbers, else why (GuidanceComputer.explain:

@@ -16,6 +16,28 @@ from dataclasses import dataclass
 
 DEG = math.pi / 180.0
 
+# The lateral logic's parameters, as controller/lateral.py PARAMETERS and LateralSettings
+# (name, unit, low, high, description, default; a test checks they agree): the guidance's
+# parameters lateral_<name>.
+LATERAL_PARAMETERS = (
+    ("corridor_low", "m", 0.0, 1.0e5, "corridor half-width at V <= corridor_velocity_low",
+     250.0),
+    ("corridor_high", "m", 0.0, 1.0e6, "corridor half-width at V >= corridor_velocity_high",
+     7000.0),
+    ("corridor_velocity_low", "m/s", 0.0, 1.0e4, "velocity of the narrow end", 503.0),
+    ("corridor_velocity_high", "m/s", 0.0, 1.0e4, "velocity of the wide end", 6750.0),
+    ("corridor_exponent", "-", 0.1, 10.0, "shape p of the corridor in velocity (1: linear)",
+     1.0),
+    ("reversal_min_interval", "s", 0.0, 1.0e3, "least time between two reversals", 20.0),
+    ("reversal_min_velocity", "m/s", 0.0, 1.0e4, "no reversal at or below this velocity", 0.0),
+    ("reversal_max_swing", "rad", 0.0, math.pi,
+     "a reversal needing a larger bank swing waits (unless the crossrange is critical)",
+     30.0 * DEG),
+    ("critical_corridor_factor", "-", 1.0, 100.0,
+     "beyond this multiple of the corridor a reversal no longer waits for a cheap swing", 2.0),
+    ("bank_margin", "rad", 0.0, 0.5 * math.pi, "|sigma| kept in [m, pi - m]", 10.0 * DEG),
+)
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -122,6 +144,12 @@ GUIDANCE_VARIABLES = (
        "'measured'", 0.0),
     Variable("downrange", "input", "Real", "m", "Navigated downrange S along the entry great "
              "circle; used only when range_update is on", 0.0, optional=True),
+    Variable("longitude", "input", "Real", "rad", "Navigated longitude; used only when lateral "
+             "is on", 0.0, optional=True),
+    Variable("latitude", "input", "Real", "rad", "Navigated latitude; used only when lateral "
+             "is on", 0.0, optional=True),
+    Variable("heading", "input", "Real", "rad", "Navigated heading chi, from north towards "
+             "east; used only when lateral is on", 90.0 * DEG, optional=True),
     _p("eps0", "s", "Guidance gain epsilon_0 (closed loop x1'' = -(a/eps0^2) x1 - (b/eps0) x1')",
        5.0, min=0.0),
     _p("a", "1", "Guidance gain a", 1.982, min=0.0),
@@ -157,7 +185,23 @@ GUIDANCE_VARIABLES = (
        "falls below this", 3.0e3, min=0.0, max=1.0e6),
     _p("target_downrange", "m", "Downrange of the target (range update: range to go = "
        "target_downrange - downrange)", 3397.0e3 * 12.2 * DEG, min=0.0),
-    _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]"),
+    Variable("lateral", "parameter", "Boolean", "",
+             "Lateral logic: the bank's sign chosen by bank reversals that keep the target "
+             "offset inside a velocity-scheduled corridor, the bank magnitude kept in "
+             "[lateral_bank_margin, pi - lateral_bank_margin] (docs/lateral.md); off: the "
+             "paper's law, bank magnitude only", False),
+    *(_p("lateral_" + name, "1" if unit == "-" else unit, text[0].upper() + text[1:]
+         + " (lateral logic)", start, min=low, max=high)
+      for name, unit, low, high, text, start in LATERAL_PARAMETERS),
+    _p("target_longitude", "rad", "Longitude of the target (lateral logic); the default is "
+       "the range update's target, 12.2 deg downrange of the entry along the equator",
+       12.2 * DEG, min=-2.0 * math.pi, max=2.0 * math.pi),
+    _p("target_latitude", "rad", "Latitude of the target (lateral logic)", 0.0,
+       min=-0.5 * math.pi, max=0.5 * math.pi),
+    _p("planet_radius", "m", "Reference radius r0 of the guidance's target geometry: the "
+       "target offset is r0 asin(t . n)", 3397.0e3, min=0.0),
+    _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]; with lateral "
+       "on, signed (+ turns right, towards east from north) by the lateral logic, in [-pi, pi]"),
     _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1]"),
     _o("bank_cos_unsaturated", "1", "Guidance law output before saturation (the command is "
        "saturated when its magnitude exceeds 1)"),
@@ -171,6 +215,13 @@ GUIDANCE_VARIABLES = (
     _o("drag_rate_used", "m/s3", "Drag rate the law used: the estimate or the measurement"),
     _o("range_scale", "1", "Range-update scale k of the reference drag (1 without the update)"),
     _o("specific_energy", "m2/s2", "Specific energy E = V^2/2 - mu/r of the navigated state"),
+    _o("target_offset", "m", "Lateral error delta = r0 asin(t . n): the target's distance from "
+       "the velocity plane, positive to the left (from the longitude, latitude and heading "
+       "inputs; about 0 when they are left at their start values)"),
+    _o("lateral_corridor", "m", "Half-width d(V) of the lateral logic's corridor at this "
+       "sample's velocity"),
+    _o("bank_reversals", "", "Bank reversals of the lateral logic so far (0 with lateral off)",
+       kind="Integer"),
 )
 
 # What needs each variable (docs/interface.md says it for every one). A replacement FMU must
@@ -221,8 +272,21 @@ LOOP_CONNECTIONS = (
     ("plant", "radius", "controller", "radius"),
     ("plant", "drag_rate", "controller", "drag_rate"),
     ("plant", "downrange", "controller", "downrange"),  # optional input (range_update)
+    ("plant", "longitude", "controller", "longitude"),  # optional inputs (lateral)
+    ("plant", "latitude", "controller", "latitude"),
+    ("plant", "heading", "controller", "heading"),
     ("controller", "bank_angle", "plant", "bank_angle"),
 )
+
+# Guidance inputs DragGuidance reads only in a mode: input -> (its parameter, the value that
+# turns the mode on). A plant that lacks one is refused only when the mode is on.
+READ_WHEN = {
+    "drag_rate": ("drag_rate_source", "measured"),
+    "downrange": ("range_update", True),
+    "longitude": ("lateral", True),
+    "latitude": ("lateral", True),
+    "heading": ("lateral", True),
+}
 
 # Plant outputs a guidance input may be fed by (any of them, through a controller mapping).
 PLANT_SIGNALS = tuple(v.name for v in PLANT_VARIABLES if v.causality == "output")

@@ -16,6 +16,8 @@ from entry_cosim.component import FmuComponent
 from entry_cosim.controller import (DATA_FILE, GuidanceComputer, GuidanceInputs,
                                     GuidanceOutputs, GuidanceSettings, ReferenceProfile,
                                     parameters)
+from entry_cosim.controller.lateral import PARAMETERS as LATERAL_PARAMETERS
+from entry_cosim.controller.lateral import LateralSettings
 from entry_cosim.controller.modes import INDEXINGS, EnergyReference
 from entry_cosim.controller.observer import DISCRETIZATIONS
 from entry_cosim.errors import ComponentError
@@ -25,6 +27,7 @@ from entry_cosim.fmu_src.native import CSRC
 pytestmark = pytest.mark.fmu
 
 MODEL_H = CSRC / "drag_guidance" / "model.h"
+DEG = math.pi / 180.0
 STARTS = {v.name: v.start for v in interface.GUIDANCE_VARIABLES if v.causality == "parameter"}
 
 
@@ -45,7 +48,8 @@ def test_the_c_parameter_table_is_the_one_written_from_controller():
 def test_the_parameter_table_agrees_with_the_variable_table():
     """Every table row is a guidance parameter of the same kind and unit; its limits are the
     variable's declared min/max; the allowed words are the contract's. The variable table's
-    other parameters are the Boolean range_update and target_downrange (any value)."""
+    other parameters are the Booleans range_update and lateral and target_downrange (any
+    value). The lateral_* rows are controller/lateral.py's table, defaults included."""
     var = {v.name: v for v in interface.GUIDANCE_VARIABLES}
     for p in parameters.PARAMETERS:
         v = var[p.name]
@@ -56,7 +60,17 @@ def test_the_parameter_table_agrees_with_the_variable_table():
         elif p.kind == "Real":
             assert (v.min, v.max) == (p.lower, None), p.name
         assert p.accepts(v.start), p.name  # the start values pass
-    assert set(STARTS) - set(parameters.NAMES) == {"range_update", "target_downrange"}
+    assert set(STARTS) - set(parameters.NAMES) == {"range_update", "lateral",
+                                                   "target_downrange"}
+    defaults = LateralSettings()
+    assert len(interface.LATERAL_PARAMETERS) == len(LATERAL_PARAMETERS)
+    for (name, unit, low, high, text), row in zip(LATERAL_PARAMETERS,
+                                                  interface.LATERAL_PARAMETERS):
+        assert row == (name, unit, low, high, text, getattr(defaults, name)), name
+        v, p = var["lateral_" + name], parameters.PARAMETERS[parameters.NAMES.index(
+            "lateral_" + name)]
+        assert (v.start, v.min, v.max, p.lower, p.upper) == (
+            getattr(defaults, name), low, high, low, high), name
     assert parameters.DRAG_RATE_SOURCES == interface.DRAG_RATE_SOURCES
     assert INDEXINGS == interface.INDEXINGS
     assert [p.words for p in parameters.PARAMETERS if p.kind == "String"] == [
@@ -81,7 +95,8 @@ def _bad_values(p):
     if p.kind == "String":
         return ["nonsense", ""]
     edge = p.lower - 1.0 if p.closed else p.lower
-    return [edge, math.nan, math.inf, -math.inf]
+    above = [math.nextafter(p.upper, math.inf)] if p.upper < math.inf else []
+    return [edge, math.nan, math.inf, -math.inf] + above
 
 
 def test_every_rule_refuses_in_c_what_the_table_refuses_with_its_message(native_guidance_fmu):
@@ -96,13 +111,28 @@ def test_every_rule_refuses_in_c_what_the_table_refuses_with_its_message(native_
             assert len(want) == 1 and said == [f"[controller] invalid parameters: {want[0]}"]
         everything[p.name] = _bad_values(p)[0]
         if p.kind == "Real":  # the accepted edge: the bound itself when closed, else just above
-            ok = p.lower if p.closed else math.nextafter(p.lower, math.inf)
-            assert parameters.problems({p.name: ok}) == []
-            assert _refused(native_guidance_fmu, {p.name: ok}) == [], p.name
+            ok = [p.lower if p.closed else math.nextafter(p.lower, math.inf)]
+            ok += [p.upper] if p.upper < math.inf else []
+            for x in ok:
+                if p.name in (parameters.CORRIDOR_LOW, parameters.CORRIDOR_HIGH):
+                    continue  # (their edges meet the rule between the two: below)
+                assert parameters.problems({p.name: x}) == []
+                assert _refused(native_guidance_fmu, {p.name: x}) == [], p.name
     want = parameters.problems(everything)
     assert len(want) == len(parameters.PARAMETERS)
     assert _refused(native_guidance_fmu, everything) == [
         "[controller] invalid parameters: " + "; ".join(want)]
+    # the corridor's wide end must be above its narrow end (each alone in its range)
+    for values in ({parameters.CORRIDOR_HIGH: 400.0},
+                   {parameters.CORRIDOR_LOW: 7000.0, parameters.CORRIDOR_HIGH: 7000.0}):
+        want = parameters.problems(values)
+        assert want == [f"lateral_corridor_velocity_high = {values[parameters.CORRIDOR_HIGH]}: "
+                        "must be above lateral_corridor_velocity_low = "
+                        f"{values.get(parameters.CORRIDOR_LOW, 503.0)}"]
+        assert _refused(native_guidance_fmu, values) == [
+            f"[controller] invalid parameters: {want[0]}"]
+    assert _refused(native_guidance_fmu, {parameters.CORRIDOR_LOW: 0.0,
+                                          parameters.CORRIDOR_HIGH: 1.0e4}) == []
 
 
 def test_a_configuration_is_held_to_the_declared_range_else_to_the_rule():
@@ -121,6 +151,10 @@ def test_a_configuration_is_held_to_the_declared_range_else_to_the_rule():
 PROFILE = ReferenceProfile.load(DATA_FILE)
 INPUT_NAMES = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
 OUTPUT_NAMES = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "output"]
+REAL_OUTPUTS = [v.name for v in interface.GUIDANCE_VARIABLES
+                if v.causality == "output" and v.kind == "Real"]
+INTEGER_OUTPUTS = [v.name for v in interface.GUIDANCE_VARIABLES
+                   if v.causality == "output" and v.kind == "Integer"]
 
 
 def test_the_computer_speaks_the_fmu_variables():
@@ -133,7 +167,9 @@ def _inputs(h: float, n: int) -> np.ndarray:
     """n samples t_k = k h along the reference flight, with the drag off its reference by up
     to 4 % (the law, open loop here, saturates often but not always), the lift at L/D = 0.18,
     the drag rate that of the perturbed drag, the downrange 3 % short of the reference's (so
-    a range update moves the scale). Columns in INPUT_NAMES order."""
+    a range update moves the scale), the vehicle on the equator at the reference's
+    downrange with its heading swinging 1.5 deg either side of east every 50 s (the target
+    offset crosses the lateral corridor both ways). Columns in INPUT_NAMES order."""
     t = np.arange(n) * h
     w = 2.0 * math.pi / 40.0
     factor = 1.0 + 0.04 * np.sin(w * t)
@@ -144,7 +180,9 @@ def _inputs(h: float, n: int) -> np.ndarray:
     radius = PROFILE.state("altitude", t) + 3397.0e3
     return np.column_stack([drag, 0.18 * drag, PROFILE.state("velocity", t),
                             PROFILE.state("flight_path_angle", t), radius, rate,
-                            0.97 * PROFILE.state("downrange", t)])
+                            0.97 * PROFILE.state("downrange", t),
+                            PROFILE.state("downrange", t) / 3397.0e3, 0.0 * t,
+                            0.5 * math.pi + 1.5 * DEG * np.sin(2.0 * math.pi * t / 50.0)])
 
 
 def _walk_python(params: dict, h: float, u: np.ndarray) -> np.ndarray:
@@ -166,11 +204,14 @@ def _walk_c(fmu, params: dict, h: float, u: np.ndarray) -> np.ndarray:
         comp.initialize(0.0, params)
         s = comp._fmu
         vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
-        ins, outs = [vr[n] for n in INPUT_NAMES], [vr[n] for n in OUTPUT_NAMES]
+        ins, outs = [vr[n] for n in INPUT_NAMES], [vr[n] for n in REAL_OUTPUTS]
+        ints = [vr[n] for n in INTEGER_OUTPUTS]
         out = []
         for k, row in enumerate(u):
             s.setReal(ins, row.tolist())
-            out.append(s.getReal(outs))
+            got = dict(zip(REAL_OUTPUTS, s.getReal(outs)))
+            got.update(zip(INTEGER_OUTPUTS, s.getInteger(ints)))
+            out.append([got[n] for n in OUTPUT_NAMES])
             s.doStep(k * h, h)
     finally:
         comp.close()
@@ -191,6 +232,17 @@ WALKS = {
                              "observer_discretization": "euler"}, 0.5),
     "energy,update,rk4": ({"indexing": "energy", "range_update": True,
                            "observer_discretization": "rk4"}, 0.5),
+    # the lateral logic: its defaults; reversals at any swing 5 s apart with a 1 rad margin
+    # and the range update frozen at 500 km (target_downrange short of the walk's end);
+    # Euler's observer and the measured drag rate (bit for bit)
+    "time,lateral": ({"lateral": True}, 0.1),
+    "energy,update,lateral,swing,frozen": ({
+        "indexing": "energy", "range_update": True, "lateral": True,
+        "target_downrange": 500.0e3, "lateral_reversal_min_interval": 5.0,
+        "lateral_reversal_max_swing": math.pi, "lateral_bank_margin": 1.0}, 0.1),
+    "time,lateral,euler,measured": ({"lateral": True, "observer_discretization": "euler",
+                                     "drag_rate_source": "measured",
+                                     "lateral_corridor_exponent": 2.0}, 0.2),
 }
 
 
@@ -205,7 +257,10 @@ def test_the_c_guidance_walks_as_the_python_computer(native_guidance_fmu, case):
     Measured, worst difference relative to the output's peak: the observer's outputs 2e-14
     (drag_rate_error_estimate), the command 5e-13 (bank_cos, time and energy indexing with
     the observer: u = nu / g0 with g0 near 0 early in the walk amplifies the observer's
-    last bits); the range-update scale bit for bit in every case."""
+    last bits); the range-update scale bit for bit in every case. The lateral logic: the
+    target offset and the corridor bit for bit in every case, the reversals at the same
+    samples, the bank's sign the same at every sample (measured: 8, 3 and 8 reversals; the
+    bank 2e-13 of its peak with the observer, bit for bit with Euler's)."""
     params, h = WALKS[case]
     u = _inputs(h, int(round(200.0 / h)))
     py = _walk_python(params, h, u)
@@ -234,6 +289,32 @@ def test_the_c_guidance_walks_as_the_python_computer(native_guidance_fmu, case):
         assert np.array_equal(col["drag_rate_used"], u[:, INPUT_NAMES.index("drag_rate")])
     else:
         assert np.array_equal(col["drag_rate_used"], col["drag_rate_estimate"])
+    for name in ("target_offset", "lateral_corridor", "bank_reversals"):
+        assert np.array_equal(col[name], c[:, OUTPUT_NAMES.index(name)]), name
+    rev, bank = col["bank_reversals"], col["bank_angle"]
+    if "lateral" not in case:
+        assert (rev == 0).all() and (bank >= 0.0).all()
+        return
+    assert np.array_equal(np.sign(bank), np.sign(c[:, OUTPUT_NAMES.index("bank_angle")]))
+    lat = LateralSettings(**{n[len("lateral_"):]: x for n, x in params.items()
+                             if n.startswith("lateral_")})
+    # the margin holds, and is reached (the law saturated), the cosine is the bank's
+    mag = np.abs(bank)
+    assert mag.min() >= lat.bank_margin and mag.max() <= math.pi - lat.bank_margin
+    assert ((mag - lat.bank_margin < 1e-12) | (math.pi - lat.bank_margin - mag < 1e-12)).any()
+    np.testing.assert_allclose(np.cos(bank), col["bank_cos"], rtol=0, atol=1e-15)
+    # reversals happen, never closer than the least interval, each where the target left
+    # the corridor on the side the bank turned away from
+    k = np.flatnonzero(np.diff(rev)) + 1
+    assert len(k) >= 3 and (np.diff(rev) >= 0).all()
+    assert (np.diff(k * h) >= lat.reversal_min_interval - 1e-9).all()
+    off, d = col["target_offset"], col["lateral_corridor"]
+    assert (np.abs(off[k]) > d[k]).all()
+    assert (np.sign(bank[k]) == -np.sign(bank[k - 1])).all()
+    assert (np.sign(bank[k]) == -np.sign(off[k])).all()  # now turning towards the target
+    if "frozen" in case:  # no reversal once the scale is held, though the target leaves
+        frozen = np.flatnonzero(np.diff(col["range_scale"]))[-1] + 1
+        assert k[-1] < frozen and (np.abs(off[frozen:]) > d[frozen:]).any()
 
 
 def test_inputs_the_computer_cannot_step_from_are_named():

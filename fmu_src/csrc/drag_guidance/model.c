@@ -30,6 +30,11 @@
  *     to t (guidance.window_mean_to_now) with D' = k D*'(t) + xh2 and D'' = k D*''(t) in
  *     time indexing, the nominal Eq. 9 rate and D'' = 0 in energy indexing.
  *
+ * Lateral logic (controller/lateral.py; lateral = true): the bank's sign chosen by
+ *   LateralLogic.sample from the target offset delta = r0 asin(t . n) (n the velocity
+ *   plane's normal, from the longitude, latitude and heading inputs) against the corridor
+ *   d(V), the magnitude from the law with its cos saturated at +-cos(bank_margin).
+ *
  * Timing: the outputs at t_k are a direct feedthrough of the inputs at t_k; fmi2DoStep(t, h)
  * advances the observer over [t, t + h] with the sample x1(t) held.
  */
@@ -53,8 +58,11 @@
 #define K_MAX 2.0
 #define REFERENCE_FILE "reference_trajectory.csv"
 
+#define PI 3.141592653589793 /* Python's math.pi */
+
 static const int INPUTS[] = {VR_DRAG_ACCEL, VR_LIFT_ACCEL, VR_VELOCITY, VR_FLIGHT_PATH_ANGLE,
-                             VR_RADIUS, VR_DRAG_RATE, VR_DOWNRANGE};
+                             VR_RADIUS, VR_DRAG_RATE, VR_DOWNRANGE, VR_LONGITUDE,
+                             VR_LATITUDE, VR_HEADING};
 
 /* ---- the reference profile (controller/reference.py) ------------------------------- */
 
@@ -384,6 +392,82 @@ static void range_update_step(ModelState *m, double ref_togo, double togo, doubl
     m->k += alpha * (raw - m->k);
 }
 
+/* ---- the lateral logic (controller/lateral.py) ------------------------------------- */
+
+/* target_offset (with velocity_plane_normal and unit_position): delta [m], the target's
+   distance from the velocity plane, positive to the left; NaN where Python raises (the
+   cosine of an infinite angle) */
+static double target_offset(double lon, double lat, double heading, double target_lon,
+                            double target_lat, double radius) {
+    double cp, sp, ct, st, ch, sh, r[3], v[3], n[3], tc, t[3], s;
+    if (isinf(lon) || isinf(lat) || isinf(heading) || isinf(target_lon) || isinf(target_lat))
+        return NAN;
+    cp = cos(lon); sp = sin(lon);
+    ct = cos(lat); st = sin(lat);
+    ch = cos(heading); sh = sin(heading);
+    r[0] = ct * cp; r[1] = ct * sp; r[2] = st;
+    v[0] = -ch * st * cp - sh * sp; v[1] = -ch * st * sp + sh * cp; v[2] = ch * ct;
+    n[0] = r[1] * v[2] - r[2] * v[1];
+    n[1] = r[2] * v[0] - r[0] * v[2];
+    n[2] = r[0] * v[1] - r[1] * v[0];
+    tc = cos(target_lat);
+    t[0] = tc * cos(target_lon); t[1] = tc * sin(target_lon); t[2] = sin(target_lat);
+    s = n[0] * t[0] + n[1] * t[1] + n[2] * t[2];
+    s = s < 1.0 ? s : 1.0;   /* Python's max(-1.0, min(1.0, s)) */
+    s = s > -1.0 ? s : -1.0;
+    return radius * asin(s);
+}
+
+/* LateralSettings.corridor: d(V) [m] */
+static double lateral_corridor(const ModelState *m, double velocity) {
+    double x = (velocity - m->cor_vlow) / (m->cor_vhigh - m->cor_vlow);
+    x = x < 0.0 ? 0.0 : (1.0 < x ? 1.0 : x); /* 0.0 if x < 0.0 else min(x, 1.0) */
+    return m->cor_low + (m->cor_high - m->cor_low) * pow(x, m->cor_p);
+}
+
+/* margin_cos: the law's cos clipped to [-cos m, cos m] */
+static double margin_cos(double u, double margin) {
+    double c = cos(margin);
+    return u > c ? c : (-c > u ? -c : u); /* c if u > c else max(u, -c) */
+}
+
+/* LateralLogic.sample: the signed bank command [rad] at t from the law's magnitude, the
+   target offset, V and whether the range update is frozen; sampled again at the same t it
+   re-decides from the state before that sample */
+static double lateral_sample(ModelState *m, double t, double magnitude, double offset,
+                             double velocity, int frozen) {
+    double mg = m->margin, d;
+    int outside;
+    if (m->have_t && t == m->lat_t) {
+        m->sign = m->before_sign;
+        m->last_reversal = m->before_last;
+        m->reversals = m->before_reversals;
+    } else {
+        m->have_t = 1;
+        m->lat_t = t;
+        m->before_sign = m->sign;
+        m->before_last = m->last_reversal;
+        m->before_reversals = m->reversals;
+    }
+    /* m if magnitude < m else min(magnitude, pi - m) */
+    magnitude = magnitude < mg ? mg : (PI - mg < magnitude ? PI - mg : magnitude);
+    if (m->sign == 0.0) {
+        m->sign = offset > 0.0 ? -1.0 : 1.0;
+        return m->sign * magnitude;
+    }
+    d = lateral_corridor(m, velocity);
+    outside = m->sign > 0.0 ? offset > d : offset < -d;
+    if (outside && !frozen && velocity > m->rev_vmin
+        && t - m->last_reversal >= m->rev_interval
+        && (2.0 * (PI - magnitude < magnitude ? PI - magnitude : magnitude) <= m->rev_swing
+            || fabs(offset) > m->critical * d)) {
+        m->sign = -m->sign;
+        m->last_reversal = t;
+        m->reversals += 1;
+    }
+    return m->sign * magnitude;
+}
+
 /* ---- the observer (controller/observer.py) ----------------------------------------- */
 
 /* discretize: (Phi, Gamma) of one sample period; m->method is the position of the method
@@ -456,9 +540,11 @@ static void problem(char *buf, size_t n, const char *name, double value, const c
 }
 
 /* problems: 'name = value: rule' for each parameter the table refuses, in its order,
-   joined by "; " into buf */
+   joined by "; " into buf; then the corridor's wide end above its narrow end */
 static void parameter_problems(const Instance *inst, char *buf, size_t n) {
-    int i;
+    int i, corridor_ok = 1;
+    double lo = inst->real[VR_LATERAL_CORRIDOR_VELOCITY_LOW];
+    double hi = inst->real[VR_LATERAL_CORRIDOR_VELOCITY_HIGH];
     for (i = 0; i < N_PARAMETER_RULES; i++) {
         const ParameterRule *p = &PARAMETER_RULES[i];
         if (p->is_word) {
@@ -470,9 +556,20 @@ static void parameter_problems(const Instance *inst, char *buf, size_t n) {
             }
         } else {
             double x = inst->real[p->vr];
-            if (!(isfinite(x) && (p->closed ? x >= p->lower : x > p->lower)))
+            if (!(isfinite(x) && x <= p->upper && (p->closed ? x >= p->lower : x > p->lower))) {
                 problem(buf, n, VAR_NAMES[p->vr], x, p->rule);
+                if (p->vr == VR_LATERAL_CORRIDOR_VELOCITY_LOW
+                    || p->vr == VR_LATERAL_CORRIDOR_VELOCITY_HIGH)
+                    corridor_ok = 0;
+            }
         }
+    }
+    if (corridor_ok && !(hi > lo)) {
+        char a[40], b[40];
+        size_t len = strlen(buf);
+        snprintf(buf + len, n - len, "%s%s = %s: must be above %s = %s", len ? "; " : "",
+                 VAR_NAMES[VR_LATERAL_CORRIDOR_VELOCITY_HIGH], py_repr(hi, a, sizeof a),
+                 VAR_NAMES[VR_LATERAL_CORRIDOR_VELOCITY_LOW], py_repr(lo, b, sizeof b));
     }
 }
 
@@ -500,6 +597,24 @@ static void guidance_start(ModelState *m, const Instance *inst) {
     m->held_t = 0.0;
     m->held_x1 = 0.0;
     m->held_energy = m->held_r = m->held_range_to_go = NAN;
+    m->lateral = inst->boolean[VR_LATERAL] != 0;
+    m->cor_low = v[VR_LATERAL_CORRIDOR_LOW];
+    m->cor_high = v[VR_LATERAL_CORRIDOR_HIGH];
+    m->cor_vlow = v[VR_LATERAL_CORRIDOR_VELOCITY_LOW];
+    m->cor_vhigh = v[VR_LATERAL_CORRIDOR_VELOCITY_HIGH];
+    m->cor_p = v[VR_LATERAL_CORRIDOR_EXPONENT];
+    m->rev_interval = v[VR_LATERAL_REVERSAL_MIN_INTERVAL];
+    m->rev_vmin = v[VR_LATERAL_REVERSAL_MIN_VELOCITY];
+    m->rev_swing = v[VR_LATERAL_REVERSAL_MAX_SWING];
+    m->critical = v[VR_LATERAL_CRITICAL_CORRIDOR_FACTOR];
+    m->margin = v[VR_LATERAL_BANK_MARGIN];
+    m->target_lon = v[VR_TARGET_LONGITUDE];
+    m->target_lat = v[VR_TARGET_LATITUDE];
+    m->r0 = v[VR_PLANET_RADIUS];
+    m->sign = 0.0; /* LateralLogic.__init__ */
+    m->last_reversal = -INFINITY;
+    m->reversals = 0;
+    m->have_t = 0;
     m->m[0][0] = -m->l1 / m->eps;
     m->m[0][1] = 1.0;
     m->m[1][0] = -m->l2 / pow(m->eps, 2.0);
@@ -515,7 +630,8 @@ static void guidance_start(ModelState *m, const Instance *inst) {
 static void guidance_sample(ModelState *m, const ModelStatic *fixed, double t,
                             const GuidanceInputs *u, GuidanceOutputs *out) {
     double ref[3] = {NAN, NAN, NAN}, d_e[3], cmd[3] = {NAN, NAN, NAN}, terms[3];
-    double x1 = NAN, rate = NAN, energy = NAN, f, g0, k;
+    double x1 = NAN, rate = NAN, energy = NAN, f, g0, k, offset, corridor;
+    int reversals = 0;
     double drag = u->drag_accel, lift = u->lift_accel, vel = u->velocity;
     double gamma = u->flight_path_angle, r = u->radius;
     k = m->update ? m->k : 1.0;
@@ -558,6 +674,14 @@ static void guidance_sample(ModelState *m, const ModelStatic *fixed, double t,
         || !guidance_law(m, f, g0, ref[2], x1, rate - ref[1], cmd))
         cmd[0] = cmd[1] = cmd[2] = NAN;
 done:
+    offset = target_offset(u->longitude, u->latitude, u->heading, m->target_lon,
+                           m->target_lat, m->r0);
+    corridor = lateral_corridor(m, vel);
+    if (m->lateral) { /* the sign from the lateral logic, the bank margin */
+        cmd[1] = margin_cos(cmd[0], m->margin);
+        cmd[2] = lateral_sample(m, t, acos(cmd[1]), offset, vel, m->update && m->frozen);
+        reversals = m->reversals;
+    }
     m->held_t = t;
     m->held_x1 = x1;
     m->held_energy = energy;
@@ -576,6 +700,9 @@ done:
     out->drag_rate_used = rate;
     out->range_scale = k;
     out->specific_energy = energy;
+    out->target_offset = offset;
+    out->lateral_corridor = corridor;
+    out->bank_reversals = reversals;
 }
 
 /* GuidanceComputer.step: advance over [t, t + h] from the last sample (its x1 and ranges
@@ -618,11 +745,11 @@ void model_initial_outputs(Instance *inst) { (void)inst; }
 
 /* DragGuidance.exit_initialization_mode */
 int model_exit_initialization(Instance *inst) {
-    char problems[900] = "";
+    char problems[1900] = ""; /* every rule wrong at once: about 1700 characters */
     parameter_problems(inst, problems, sizeof problems);
     if (problems[0]) {
         snprintf(inst->error, sizeof inst->error, "invalid parameters: %s", problems);
-        log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
+        log_message(inst, ST_ERROR, "[%s] invalid parameters: %s", inst->name, problems);
         return -1;
     }
     guidance_start(&inst->state, inst);
@@ -642,6 +769,9 @@ void model_update(Instance *inst) {
     u.radius = v[VR_RADIUS];
     u.drag_rate = v[VR_DRAG_RATE];
     u.downrange = v[VR_DOWNRANGE];
+    u.longitude = v[VR_LONGITUDE];
+    u.latitude = v[VR_LATITUDE];
+    u.heading = v[VR_HEADING];
     guidance_sample(&inst->state, inst->fixed, inst->time, &u, &o);
     v[VR_BANK_ANGLE] = o.bank_angle;
     v[VR_BANK_COS] = o.bank_cos;
@@ -656,6 +786,9 @@ void model_update(Instance *inst) {
     v[VR_DRAG_RATE_USED] = o.drag_rate_used;
     v[VR_RANGE_SCALE] = o.range_scale;
     v[VR_SPECIFIC_ENERGY] = o.specific_energy;
+    v[VR_TARGET_OFFSET] = o.target_offset;
+    v[VR_LATERAL_CORRIDOR] = o.lateral_corridor;
+    inst->integer[VR_BANK_REVERSALS] = o.bank_reversals;
 }
 
 /* DragGuidance.do_step: the inputs checked (computer.input_problem), the sample's outputs

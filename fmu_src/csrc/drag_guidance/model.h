@@ -6,14 +6,16 @@
 
 /* controller/computer.py GuidanceInputs, field for field */
 typedef struct {
-    double drag_accel, lift_accel, velocity, flight_path_angle, radius, drag_rate, downrange;
+    double drag_accel, lift_accel, velocity, flight_path_angle, radius, drag_rate, downrange,
+        longitude, latitude, heading;
 } GuidanceInputs;
 
 /* controller/computer.py GuidanceOutputs, field for field */
 typedef struct {
     double bank_angle, bank_cos, bank_cos_unsaturated, drag_ref, drag_rate_ref, drag_ddot_ref,
         drag_error, drag_rate_estimate, drag_error_estimate, drag_rate_error_estimate,
-        drag_rate_used, range_scale, specific_energy;
+        drag_rate_used, range_scale, specific_energy, target_offset, lateral_corridor;
+    int bank_reversals;
 } GuidanceOutputs;
 
 /* controller/computer.py GuidanceComputer: its settings and its state between samples */
@@ -32,6 +34,18 @@ typedef struct {
     double held_t, held_x1, held_energy, held_r, held_range_to_go;
     int have_period;
     double period, coef[6]; /* Phi (row major) and Gamma of the last period */
+    /* the lateral logic (controller/lateral.py LateralSettings, LateralLogic) */
+    int lateral;        /* lateral: a LateralLogic samples the bank's sign */
+    double cor_low, cor_high, cor_vlow, cor_vhigh, cor_p; /* the corridor d(V) */
+    double rev_interval, rev_vmin, rev_swing, critical, margin;
+    double target_lon, target_lat, r0; /* the target and the radius of target_offset */
+    double sign;        /* LateralLogic.sign: +1 right, -1 left, 0 not yet sampled */
+    double last_reversal;
+    int reversals;
+    int have_t;         /* LateralLogic._t is not None */
+    double lat_t;       /* LateralLogic._t and _before: the state before the sample at _t */
+    double before_sign, before_last;
+    int before_reversals;
 } ModelState;
 
 typedef struct {
@@ -50,6 +64,7 @@ typedef struct {
     int is_word;        /* a String parameter: one of words */
     double lower;       /* a Real one: finite and > lower (>= with closed) */
     int closed;
+    double upper;       /* and <= upper */
     const char *const *words;
     const char *rule;   /* what the messages say */
 } ParameterRule;
@@ -57,36 +72,62 @@ typedef struct {
 static const char *const WORDS_DRAG_RATE_SOURCE[] MAYBE_UNUSED = {"observer", "measured", NULL};
 static const char *const WORDS_OBSERVER_DISCRETIZATION[] MAYBE_UNUSED = {"exact", "euler", "rk4", NULL};
 static const char *const WORDS_INDEXING[] MAYBE_UNUSED = {"time", "energy", NULL};
-#define N_PARAMETER_RULES 14
+#define N_PARAMETER_RULES 27
 static const ParameterRule PARAMETER_RULES[N_PARAMETER_RULES] MAYBE_UNUSED = {
-    {VR_EPS0, 0, 0.0, 0, NULL,
+    {VR_EPS0, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_A, 0, 0.0, 0, NULL,
+    {VR_A, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_B, 0, 0.0, 0, NULL,
+    {VR_B, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_L1, 0, 0.0, 0, NULL,
+    {VR_L1, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_L2, 0, 0.0, 0, NULL,
+    {VR_L2, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_EPS, 0, 0.0, 0, NULL,
+    {VR_EPS, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_SCALE_HEIGHT, 0, 0.0, 0, NULL,
+    {VR_SCALE_HEIGHT, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_MU, 0, 0.0, 0, NULL,
+    {VR_MU, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
-    {VR_DRAG_AVERAGE_PERIOD, 0, 0.0, 1, NULL,
+    {VR_DRAG_AVERAGE_PERIOD, 0, 0.0, 1, INFINITY, NULL,
      "must be a finite number >= 0"},
-    {VR_DRAG_RATE_SOURCE, 1, 0.0, 0, WORDS_DRAG_RATE_SOURCE,
+    {VR_DRAG_RATE_SOURCE, 1, 0.0, 0, INFINITY, WORDS_DRAG_RATE_SOURCE,
      "must be one of observer, measured"},
-    {VR_OBSERVER_DISCRETIZATION, 1, 0.0, 0, WORDS_OBSERVER_DISCRETIZATION,
+    {VR_OBSERVER_DISCRETIZATION, 1, 0.0, 0, INFINITY, WORDS_OBSERVER_DISCRETIZATION,
      "must be one of exact, euler, rk4"},
-    {VR_INDEXING, 1, 0.0, 0, WORDS_INDEXING,
+    {VR_INDEXING, 1, 0.0, 0, INFINITY, WORDS_INDEXING,
      "must be one of time, energy"},
-    {VR_RANGE_UPDATE_TIME_CONSTANT, 0, 0.0, 0, NULL,
+    {VR_RANGE_UPDATE_TIME_CONSTANT, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0 s"},
-    {VR_RANGE_UPDATE_FREEZE_RANGE, 0, 0.0, 1, NULL,
+    {VR_RANGE_UPDATE_FREEZE_RANGE, 0, 0.0, 1, INFINITY, NULL,
      "must be a finite number >= 0 m"},
+    {VR_LATERAL_CORRIDOR_LOW, 0, 0.0, 1, 100000.0, NULL,
+     "must be a finite number in [0, 100000] m"},
+    {VR_LATERAL_CORRIDOR_HIGH, 0, 0.0, 1, 1000000.0, NULL,
+     "must be a finite number in [0, 1e+06] m"},
+    {VR_LATERAL_CORRIDOR_VELOCITY_LOW, 0, 0.0, 1, 10000.0, NULL,
+     "must be a finite number in [0, 10000] m/s"},
+    {VR_LATERAL_CORRIDOR_VELOCITY_HIGH, 0, 0.0, 1, 10000.0, NULL,
+     "must be a finite number in [0, 10000] m/s"},
+    {VR_LATERAL_CORRIDOR_EXPONENT, 0, 0.1, 1, 10.0, NULL,
+     "must be a finite number in [0.1, 10]"},
+    {VR_LATERAL_REVERSAL_MIN_INTERVAL, 0, 0.0, 1, 1000.0, NULL,
+     "must be a finite number in [0, 1000] s"},
+    {VR_LATERAL_REVERSAL_MIN_VELOCITY, 0, 0.0, 1, 10000.0, NULL,
+     "must be a finite number in [0, 10000] m/s"},
+    {VR_LATERAL_REVERSAL_MAX_SWING, 0, 0.0, 1, 3.141592653589793, NULL,
+     "must be a finite number in [0, 3.14159] rad"},
+    {VR_LATERAL_CRITICAL_CORRIDOR_FACTOR, 0, 1.0, 1, 100.0, NULL,
+     "must be a finite number in [1, 100]"},
+    {VR_LATERAL_BANK_MARGIN, 0, 0.0, 1, 1.5707963267948966, NULL,
+     "must be a finite number in [0, 1.5708] rad"},
+    {VR_TARGET_LONGITUDE, 0, -6.283185307179586, 1, 6.283185307179586, NULL,
+     "must be a finite number in [-6.28319, 6.28319] rad"},
+    {VR_TARGET_LATITUDE, 0, -1.5707963267948966, 1, 1.5707963267948966, NULL,
+     "must be a finite number in [-1.5708, 1.5708] rad"},
+    {VR_PLANET_RADIUS, 0, 0.0, 0, INFINITY, NULL,
+     "must be a finite number > 0"},
 };
 /* END parameter table */
 
