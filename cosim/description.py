@@ -21,7 +21,7 @@ from .errors import ConfigurationError
 from .factory import open_component
 from .master import Connection, Master, Result, Settings
 
-__all__ = ["Alias", "StopCondition", "SystemDescription", "apply_aliases", "open_system",
+__all__ = ["Alias", "StopCondition", "SystemDescription", "Unfed", "apply_aliases", "open_system",
            "run_system", "settings_for", "translate_parameters"]
 
 
@@ -37,6 +37,21 @@ class Alias:
 
     def to_fmu(self, value: float) -> float:
         return (value - self.offset) / self.factor
+
+
+@dataclass(frozen=True)
+class Unfed:
+    """An input left unconnected that its component reads only in one mode: while its
+    parameter `parameter` (the FMU's name) is `value` (e.g. range_update = true). reason:
+    the one-line refusal of a run with the mode on."""
+
+    parameter: str
+    value: object
+    reason: str
+
+    def needed(self, params) -> bool:
+        """Do the component's parameters params ({FMU name: value}) turn the mode on?"""
+        return self.parameter in params and params[self.parameter] == self.value
 
 
 @dataclass(frozen=True)
@@ -93,7 +108,7 @@ class SystemDescription:
     stop_condition: StopCondition | None = None
     warnings: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
-    # inputs left unconnected, {(component, input): why}; a study that needs them refuses
+    # inputs left unconnected, {(component, input): Unfed}; a run in their mode refuses
     unfed: dict = field(default_factory=dict)
     # {component: "co-simulation" | "model-exchange"}: the interface the master runs of an
     # FMU that has both (absent: co-simulation where it has it); an SSP's implementation=

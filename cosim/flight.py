@@ -120,9 +120,10 @@ def run_parameters(exp: EntryExperiment, master: Master) -> dict:
     mine = translate_parameters(system, exp.parameters(), have, optional)
     params = {c: {**system.parameters.get(c, {}), **mine.get(c, {})}
               for c in set(system.parameters) | set(mine)}
-    unfed = getattr(system, "unfed", {})
-    if unfed and params.get("controller", {}).get("drag_rate_source") == "measured":
-        raise ConfigurationError("; ".join(unfed.values()))
+    needed = [u.reason for (comp, _), u in getattr(system, "unfed", {}).items()
+              if u.needed(params.get(comp, {}))]
+    if needed:
+        raise ConfigurationError("; ".join(needed))
     return params
 
 

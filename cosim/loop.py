@@ -25,7 +25,7 @@ from .fmu_src import interface
 
 from .check import errors, refusal, resolve
 from .component import kind
-from .description import Alias, StopCondition, SystemDescription, translate_parameters
+from .description import Alias, StopCondition, SystemDescription, Unfed, translate_parameters
 from .errors import ConfigurationError, FmuLoadError
 from .comparisons import FLIP
 from .mapping import Mapping, load_mapping, parse_mapping
@@ -130,19 +130,25 @@ def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
         problems.append(str(refusal(plant_fmu, "plant", pm, errors(pfind))))
     missing = [(key, inp) for key, inp, _ in feeds if key not in pres.variables]
     unfed = {}
-    rate = [m for m in missing if m[0] == "drag_rate"]
-    if rate and "drag_rate_source" in cres.variables:
-        # DragGuidance reads its drag_rate input only in the measured mode: with the
-        # observer (the paper's case, no drag rate measurement) it flies without one
-        missing.remove(rate[0])
-        feeds = [f for f in feeds if f[0] != "drag_rate"]
-        unfed[("controller", cres.variables["drag_rate"].name)] = (
-            f"drag_rate_source = 'measured' needs the plant's drag_rate, which plant FMU "
-            f"{Path(plant_fmu).name} does not provide (no output {pm.fmu_name('drag_rate')!r}); "
-            "fly it with the observer")
-    asked = dict((parameters or {}).get("controller", {})).get("drag_rate_source")
-    if unfed and asked == "measured":
-        problems += list(unfed.values())
+    given = dict((parameters or {}).get("controller", {}))
+    for key, inp in list(missing):
+        # DragGuidance reads some inputs only in one mode (interface.READ_WHEN: drag_rate
+        # with drag_rate_source = 'measured', downrange with range_update, longitude,
+        # latitude and heading with lateral): without the signal it flies with the mode off
+        param, value = interface.READ_WHEN.get(key, (None, None))
+        if param not in cres.variables:
+            continue
+        missing.remove((key, inp))
+        feeds = [f for f in feeds if f[0] != key]
+        said = ("true" if value else "false") if isinstance(value, bool) else repr(value)
+        other = "the observer" if param == "drag_rate_source" else f"{param} = false"
+        fmu_param = cres.variables[param].name
+        u = unfed[("controller", inp)] = Unfed(
+            fmu_param, value,
+            f"{param} = {said} needs the plant's {key}, which plant FMU {Path(plant_fmu).name} "
+            f"does not provide (no output {pm.fmu_name(key)!r}); fly it with {other}")
+        if given.get(param, given.get(fmu_param)) == value:
+            problems.append(u.reason)
     for key, inp in missing:
         problems.append(f"controller FMU {Path(controller_fmu).name}: its input {inp!r} needs the "
                         f"plant's {key}, which plant FMU {Path(plant_fmu).name} does not provide "

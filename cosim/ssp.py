@@ -42,7 +42,7 @@ from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from .component import kind
-from .description import Alias, StopCondition, SystemDescription
+from .description import Alias, StopCondition, SystemDescription, Unfed
 from .errors import ConfigurationError
 from .master import Connection
 from .ssp_schema import schema_problems
@@ -168,8 +168,10 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
             ET.SubElement(ann, _q(EC, "StopCondition"), component=sc.component,
                           variable=sc.variable, op=sc.op, threshold=repr(float(sc.threshold)),
                           label=sc.label)
-        for (comp, inp), why in system.unfed.items():
-            ET.SubElement(ann, _q(EC, "Unfed"), component=comp, variable=inp, reason=why)
+        for (comp, inp), u in system.unfed.items():
+            value = ("true" if u.value else "false") if isinstance(u.value, bool) else str(u.value)
+            ET.SubElement(ann, _q(EC, "Unfed"), component=comp, variable=inp,
+                          parameter=u.parameter, value=value, reason=u.reason)
         for a in system.aliases:
             ET.SubElement(ann, _q(EC, "Alias"), component=a.component, name=a.name,
                           variable=a.variable, factor=repr(float(a.factor)),
@@ -328,7 +330,11 @@ def _read_annotation(system: SystemDescription, ann: ET.Element) -> None:
                                                   op, _number(where, el, "threshold"),
                                                   el.get("label", ""))
         elif el.tag == _q(EC, "Unfed"):
-            system.unfed[(el.get("component", ""), el.get("variable", ""))] = el.get("reason", "")
+            # (an SSP written before the attribute parameter: only drag_rate could be unfed)
+            value = el.get("value", "measured")
+            system.unfed[(el.get("component", ""), el.get("variable", ""))] = Unfed(
+                el.get("parameter", "drag_rate_source"),
+                {"true": True, "false": False}.get(value, value), el.get("reason", ""))
         elif el.tag == _q(EC, "Alias"):
             system.aliases.append(Alias(el.get("component", ""), el.get("name", ""),
                                         el.get("variable", ""), _number(where, el, "factor", 1.0),

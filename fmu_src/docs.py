@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from .interface import (DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_SIGNALS,
-                        PLANT_VARIABLES, tier_of)
+                        PLANT_VARIABLES, READ_WHEN, tier_of)
 from .model_description import FMI3_TYPE
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
@@ -123,6 +123,10 @@ def _need(v, role: str) -> str:
     if role == "plant" and tier == "loop" and v.causality == "output":
         return "the loop, when the guidance reads it"
     if role == "controller" and v.causality == "input":
+        if v.name in READ_WHEN:  # read only in one mode: a plant without it flies the mode off
+            param, value = READ_WHEN[v.name]
+            said = ("true" if value else "false") if isinstance(value, bool) else repr(value)
+            return f"the loop, when the guidance has it and {param} = {said}"
         return "the loop, when the guidance has it"
     return {"loop": "the loop", "summary": "the summary (derived when absent)",
             "diagnostic": "diagnostics", "parameter": "a study that sets it"}[tier]

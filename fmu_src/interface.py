@@ -17,8 +17,8 @@ from dataclasses import dataclass
 DEG = math.pi / 180.0
 
 # The lateral logic's parameters, as controller/lateral.py PARAMETERS and LateralSettings
-# (name, unit, low, high, description, default; a test checks they agree): the guidance's
-# parameters lateral_<name>.
+# (name, unit, low, high, description, default; a test checks they agree but for the
+# descriptions): the guidance's parameters lateral_<name>.
 LATERAL_PARAMETERS = (
     ("corridor_low", "m", 0.0, 1.0e5, "corridor half-width at V <= corridor_velocity_low",
      250.0),
@@ -35,7 +35,8 @@ LATERAL_PARAMETERS = (
      30.0 * DEG),
     ("critical_corridor_factor", "-", 1.0, 100.0,
      "beyond this multiple of the corridor a reversal no longer waits for a cheap swing", 2.0),
-    ("bank_margin", "rad", 0.0, 0.5 * math.pi, "|sigma| kept in [m, pi - m]", 10.0 * DEG),
+    ("bank_margin", "rad", 0.0, 0.5 * math.pi, "bank magnitude kept in [m, pi - m]",
+     10.0 * DEG),
 )
 
 
@@ -202,7 +203,8 @@ GUIDANCE_VARIABLES = (
        "target offset is r0 asin(t . n)", 3397.0e3, min=0.0),
     _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]; with lateral "
        "on, signed (+ turns right, towards east from north) by the lateral logic, in [-pi, pi]"),
-    _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1]"),
+    _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1] (to [-cos m, cos m] "
+       "with lateral on, m = lateral_bank_margin)"),
     _o("bank_cos_unsaturated", "1", "Guidance law output before saturation (the command is "
        "saturated when its magnitude exceeds 1)"),
     _o("drag_ref", "m/s2", "Reference drag D*(t)"),

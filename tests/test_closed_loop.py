@@ -183,3 +183,47 @@ def test_jittered_samples_reach_each_observer_discretization(loop, fmu_dir, meth
                                                         / (1e-3 + np.abs(z[:, j + 1])))))
     assert worst < 1e-9, worst
     assert nominal_worst > 1e-3  # the nominal period would not reproduce them
+
+
+def test_lateral_logic_lands_on_the_target_plane_in_both_pairs(fmu_dir, native_plant_fmu,
+                                                              native_guidance_fmu):
+    """The paper's nominal flight turns to one side: it ends 42.5 km off the entry plane (the
+    target lies on it, 12.2 deg east along the equator). With the lateral logic (its
+    defaults) it ends 0.145 km off after 4 reversals (measured; energy indexing and the
+    range update: 0.52 km, 5 reversals), the bank signed and its magnitude in the margin.
+    The Python pair and the native pair fly the same flight: reversals at the same samples,
+    downrange and altitude equal to the bit, crossrange within 8e-14 km, the bank within
+    2.3e-12 rad (measured; the observer's last bits, tests/test_guidance_spec.py)."""
+    runs = {}
+    for fmus, extra in (("python", {}), ("native", {"plant_fmu": native_plant_fmu,
+                                                  "controller_fmu": native_guidance_fmu})):
+        for lateral in (False, True):
+            runs[fmus, lateral] = flight.run(ex.EntryExperiment(
+                fmu_dir=fmu_dir, fmus=fmus, controller_parameters={"lateral": lateral},
+                **extra))
+    for fmus in ("python", "native"):
+        off, on = runs[fmus, False], runs[fmus, True]
+        assert off.summary["termination"] == on.summary["termination"] == "velocity-trigger"
+        assert abs(off.summary["crossrange_km"]) > 40.0
+        assert abs(on.summary["crossrange_km"]) < 0.5
+        bank = off.result.columns["controller.bank_angle"]
+        assert (bank >= 0.0).all() and not off.result.columns["controller.bank_reversals"].any()
+        col = on.result.columns
+        reversals = col["controller.bank_reversals"]
+        assert 1 <= reversals[-1] <= 6
+        bank = col["controller.bank_angle"]
+        assert (bank < 0).any() and (bank > 0).any()
+        margin = math.radians(10.0)
+        assert (np.abs(bank) >= margin).all() and (np.abs(bank) <= math.pi - margin).all()
+        # the target offset near the trigger is about the crossrange (measured: 0.085 km
+        # apart: the offset is the crossrange abeam of the target, the other the trigger's)
+        assert abs(col["controller.target_offset"][-1] / 1e3
+                   - on.summary["crossrange_km"]) < 0.15
+    py, c = runs["python", True], runs["native", True]
+    assert np.array_equal(py.result.columns["controller.bank_reversals"],
+                          c.result.columns["controller.bank_reversals"])
+    for key in ("downrange_error_km", "altitude_error_km"):
+        assert py.summary[key] == c.summary[key], key
+    assert abs(py.summary["crossrange_km"] - c.summary["crossrange_km"]) < 1e-12
+    assert np.max(np.abs(py.result.columns["controller.bank_angle"]
+                         - c.result.columns["controller.bank_angle"])) < 1e-10

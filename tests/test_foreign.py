@@ -402,6 +402,51 @@ def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_pat
     assert not errors(check_fmu(supplier[0], "plant", no_rate))
 
 
+def test_a_plant_without_heading_or_downrange_flies_with_lateral_and_range_update_off(
+        supplier, fmu_dir, tmp_path):
+    """DragGuidance reads longitude, latitude and heading only with lateral = true, downrange
+    only with range_update = true: with the supplier plant's heading and downrange left out
+    of the mapping, those inputs stay unconnected and the paper's flight is the same bit for
+    bit; each mode is refused naming its signal, before anything runs (also from the loop's
+    SSP and through the CLI: exit 2, nothing written); with the signals mapped, lateral flies
+    and lands on the entry plane."""
+    m = load_mapping(PLANT_MAP)
+    lacking = parse_mapping({"role": "plant", "variables": {
+        k: v.name for k, v in m.variables.items() if k not in ("heading", "downrange")}},
+        "lacking")
+    base = dict(fmu_dir=fmu_dir, comm_step=0.5, plant_fmu=supplier[0])
+    a = flight.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP)).summary
+    b = flight.run(ex.EntryExperiment(**base, plant_mapping=lacking)).summary
+    assert b["downrange_error_km"] == a["downrange_error_km"]
+    assert b["crossrange_km"] == a["crossrange_km"] and abs(a["crossrange_km"]) > 40.0
+    for param, signal in (("lateral", "heading"), ("range_update", "downrange")):
+        with pytest.raises(ConfigurationError, match=f"{param} = true needs the plant's "
+                           f"{signal}, which plant FMU SupplierPlant.fmu does not provide"):
+            flight.run(ex.EntryExperiment(**base, plant_mapping=lacking,
+                                          controller_parameters={param: True}))
+    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.ssp import write_ssp
+
+    ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", lacking),
+                    tmp_path / "lacking.ssp")
+    with pytest.raises(ConfigurationError, match="lateral = true needs the plant's heading"):
+        flight.run(ex.EntryExperiment(ssp=ssp, controller_parameters={"lateral": True}))
+    with pytest.raises(ConfigurationError, match="needs the plant's downrange"):
+        flight.run(ex.EntryExperiment(ssp=ssp, controller_parameters={"range_update": True}))
+    out = tmp_path / "never"
+    lacking_file = tmp_path / "lacking.toml"
+    lacking_file.write_text('role = "plant"\n[variables]\n' + "".join(
+        f'{k} = "{v.name}"\n' for k, v in lacking.variables.items()))
+    assert run_cli(["run", "--plant", str(supplier[0]), "--plant-mapping", str(lacking_file),
+                    "--set", "controller.lateral=true", "--fmu-dir", str(fmu_dir),
+                    "--out", str(out)]) == EXIT_USAGE and not out.exists()
+    # the supplier plant's heading and position, in degrees, converted: lateral lands on
+    # the entry plane (measured 0.026 km after 4 reversals, against 42.5 km without)
+    on = flight.run(ex.EntryExperiment(**base, plant_mapping=PLANT_MAP,
+                                       controller_parameters={"lateral": True})).summary
+    assert abs(on["crossrange_km"]) < 0.2
+
+
 def test_unknown_parameter_of_a_swapped_fmu_is_refused_before_flying(supplier, fmu_dir,
                                                                      tmp_path):
     base = ex.EntryExperiment(fmu_dir=fmu_dir, plant_fmu=supplier[0], plant_mapping=PLANT_MAP,

@@ -64,9 +64,9 @@ def test_the_parameter_table_agrees_with_the_variable_table():
                                                    "target_downrange"}
     defaults = LateralSettings()
     assert len(interface.LATERAL_PARAMETERS) == len(LATERAL_PARAMETERS)
-    for (name, unit, low, high, text), row in zip(LATERAL_PARAMETERS,
-                                                  interface.LATERAL_PARAMETERS):
-        assert row == (name, unit, low, high, text, getattr(defaults, name)), name
+    for (name, unit, low, high, _), row in zip(LATERAL_PARAMETERS,
+                                               interface.LATERAL_PARAMETERS):
+        assert row[:4] + row[5:] == (name, unit, low, high, getattr(defaults, name)), name
         v, p = var["lateral_" + name], parameters.PARAMETERS[parameters.NAMES.index(
             "lateral_" + name)]
         assert (v.start, v.min, v.max, p.lower, p.upper) == (

@@ -222,25 +222,29 @@ def _messages(fmu, parameters, steps=(), unchecked=False):
     return None, ()
 
 
-GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5]  # ..., drag_rate, downrange
+# the inputs longitude, latitude, heading at their start values (the entry point, east)
+TAIL = [0.0, 0.0, 0.5 * math.pi]
+GOOD = [0.05, 0.01, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5, *TAIL]  # ..., drag_rate, downrange, ...
 
 
 @pytest.mark.parametrize("parameters,steps", [
     ({"eps": 0.0, "mu": 0.0, "observer_discretization": "trapezoid"}, []),
     ({"drag_rate_source": "guess"}, []),
     ({"indexing": "altitude", "range_update": True, "eps0": 0.0}, []),
-    ({}, [(GOOD, 0.1), ([math.nan, 0.01, 6000.0, math.inf, 3.52e6, 0.0, math.nan], 0.1)]),
-    ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
+    ({}, [(GOOD, 0.1), ([math.nan, 0.01, 6000.0, math.inf, 3.52e6, 0.0, math.nan, *TAIL], 0.1)]),
+    ({}, [(GOOD, 0.1), ([0.05, 0.01, -3.0, -0.2, 3.52e6, 0.0, 1.0e5, *TAIL], 0.1)]),
     ({"observer_discretization": "euler"}, [(GOOD, 1.0)] * 40),
-    ({}, [(GOOD, 0.1), ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5], 0.1)]),
+    ({}, [(GOOD, 0.1), ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5, *TAIL], 0.1)]),
+    ({"lateral": True}, [(GOOD, 0.1), (GOOD[:7] + [0.1, math.nan, math.inf], 0.1)]),
+    ({"lateral": True, "lateral_corridor_velocity_high": 100.0}, []),  # (below its low end)
 ], ids=["bad-parameters", "bad-source", "bad-modes", "non-finite-input", "negative-velocity",
-        "divergence", "absurd-input"])
+        "divergence", "absurd-input", "non-finite-lateral-input", "bad-lateral"])
 def test_error_messages_are_the_python_guidance_messages(controller_fmu, native_guidance_fmu,
                                                          parameters, steps, request):
     where_py, msgs_py = _messages(controller_fmu, parameters, steps)
     where_c, msgs_c = _messages(native_guidance_fmu, parameters, steps)
     assert msgs_py and msgs_c
-    if request.node.callspec.id in ("non-finite-input", "absurd-input"):
+    if request.node.callspec.id in ("non-finite-input", "absurd-input", "non-finite-lateral-input"):
         # non-finite outputs: the C guidance refuses the get, the Python one (which cannot
         # refuse a get through pythonfmu) logs the same message there and refuses the step
         assert (where_c, where_py) == ("Get", "DoStep")
@@ -267,11 +271,14 @@ def test_mode_parameter_messages_are_the_python_guidance_messages(
 
 
 @pytest.mark.parametrize("values,output,named", [
-    ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5], "bank_angle", "input velocity = 1e+200 is"),
-    ([0.05, 0.01, 6000.0, -0.2, 1e-160, 0.0, 1.0e5], "bank_angle", "input radius = 1e-160 is"),
-    ([0.05, 0.01, 1e200, -0.2, 1e-160, 0.0, 1.0e5], "bank_angle",  # neither alone: all
+    ([0.05, 0.01, 1e200, -0.2, 3.52e6, 0.0, 1.0e5, *TAIL], "bank_angle",
+     "input velocity = 1e+200 is"),
+    ([0.05, 0.01, 6000.0, -0.2, 1e-160, 0.0, 1.0e5, *TAIL], "bank_angle",
+     "input radius = 1e-160 is"),
+    ([0.05, 0.01, 1e200, -0.2, 1e-160, 0.0, 1.0e5, *TAIL], "bank_angle",  # neither alone: all
      "inputs drag_accel = 0.05, lift_accel = 0.01, velocity = 1e+200, flight_path_angle = "
-     "-0.2, radius = 1e-160, drag_rate = 0.0, downrange = 100000.0 are"),
+     "-0.2, radius = 1e-160, drag_rate = 0.0, downrange = 100000.0, longitude = 0.0, "
+     "latitude = 0.0, heading = 1.5707963267948966 are"),
 ], ids=["huge-velocity", "tiny-radius", "two-at-fault"])
 def test_a_finite_absurd_input_never_gives_an_ok_nan(controller_fmu, native_guidance_fmu,
                                                      values, output, named):
@@ -330,7 +337,7 @@ def test_no_control_authority_saturates_with_an_infinite_unsaturated_cosine(
             s.setupExperiment(startTime=0.0)
             s.enterInitializationMode()
             s.exitInitializationMode()
-            s.setReal([vr[n] for n in ins], [0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5])
+            s.setReal([vr[n] for n in ins], [0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5, *TAIL])
             assert s.getReal([vr["bank_angle"], vr["bank_cos_unsaturated"]]) == [
                 math.pi, -math.inf]
             s.doStep(0.0, 0.1)
@@ -346,17 +353,17 @@ def _slave(fmu):
     return comp.model_description, comp, comp.messages
 
 
-@pytest.mark.parametrize("modes", [False, True], ids=["time", "energy+update"])
+@pytest.mark.parametrize("modes", [False, True], ids=["time", "energy+update+lateral"])
 def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_fmu, modes):
-    """The FMU state holds the observer and, with the modes, the range-update scale."""
+    """The FMU state holds the observer and, with the modes, the range-update scale and the
+    lateral logic's state."""
     from fmpy.fmi1 import FMICallException
 
     md, comp, messages = _slave(native_guidance_fmu)
     s = comp._fmu
     log = _Texts(messages)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    ins = [vr[n] for n in ("drag_accel", "lift_accel", "velocity", "flight_path_angle",
-                           "radius", "drag_rate", "downrange")]
+    ins = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
     outs = [vr["bank_angle"], vr["drag_error_estimate"], vr["drag_rate_error_estimate"],
             vr["range_scale"]]
     try:
@@ -364,7 +371,7 @@ def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_f
         s.enterInitializationMode()
         if modes:
             s.setString([vr["indexing"]], ["energy"])
-            s.setBoolean([vr["range_update"]], [True])
+            s.setBoolean([vr["range_update"], vr["lateral"]], [True, True])
         s.exitInitializationMode()
         s.setReal(ins, GOOD)
         s.doStep(0.0, 0.1)

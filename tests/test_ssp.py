@@ -77,7 +77,8 @@ def test_exported_ssp_is_complete(exported):
     comps = root.findall("ssd:System/ssd:Elements/ssd:Component", ns)
     assert [c.get("name") for c in comps] == ["plant", "controller"]
     conns = root.findall("ssd:System/ssd:Connections/ssd:Connection", ns)
-    assert len(conns) == 8  # the 7 of the paper's loop and downrange (range update)
+    assert len(conns) == 11  # the paper's 7, downrange (range update), longitude, latitude,
+    # heading (lateral logic)
     plant_connectors = {c.get("name"): c.get("kind") for c in
                         comps[0].findall("ssd:Connectors/ssd:Connector", ns)}
     assert plant_connectors["bank_angle"] == "input"
