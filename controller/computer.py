@@ -103,7 +103,7 @@ class GuidanceSettings:
     target_downrange: float  # [m]
     lateral: bool = False
     lateral_settings: LateralSettings = LateralSettings()
-    target_longitude: float = 0.0  # [rad]
+    target_longitude: float = 12.2 * (math.pi / 180.0)  # [rad] (the range update's target)
     target_latitude: float = 0.0  # [rad]
     planet_radius: float = 3397.0e3  # r0 [m] of the target offset
 

@@ -355,7 +355,7 @@ def test_a_mapping_or_fmu_of_the_other_role_is_refused_in_one_line(
     guidance = fmu_dir / "DragGuidance.fmu"
     cases = [
         (["check", str(guidance), "--role", "plant"], "looks like a guidance (controller), "
-         "not a plant: 8 of the 8 inputs and outputs named by the plant contract have the "
+         "not a plant: 11 of the 11 inputs and outputs named by the plant contract have the "
          "other causality (bank_angle = 'bank_angle' is its output)"),
         (["check", str(supplier[1]), "--role", "plant", "--plant-mapping",
           str(ROOT / "examples" / "SupplierPlant.mapping.toml")],

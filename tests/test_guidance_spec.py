@@ -6,6 +6,7 @@ same parameters with the same messages, from the one parameter table
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -71,6 +72,11 @@ def test_the_parameter_table_agrees_with_the_variable_table():
             "lateral_" + name)]
         assert (v.start, v.min, v.max, p.lower, p.upper) == (
             getattr(defaults, name), low, high, low, high), name
+    # the computer's own defaults of the lateral settings are the FMU's start values
+    settings = GuidanceSettings.from_parameters(STARTS)
+    for f in dataclasses.fields(GuidanceSettings):
+        if f.default is not dataclasses.MISSING:
+            assert getattr(settings, f.name) == f.default, f.name
     assert parameters.DRAG_RATE_SOURCES == interface.DRAG_RATE_SOURCES
     assert INDEXINGS == interface.INDEXINGS
     assert [p.words for p in parameters.PARAMETERS if p.kind == "String"] == [

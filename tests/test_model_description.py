@@ -4,7 +4,8 @@ those files (written by the former per-module writers of native.py and foreign.p
 as canonical XML (C14N 2.0: attribute order and indentation aside), the GUID blanked (it is a
 hash of the C sources, which change on their own). One file differs from what shipped, on
 purpose: LinearTransformation-3.0.xml now defines the unit "s" of its `time` (fmpy validate
-refused it before)."""
+refused it before). DragGuidanceC-*.xml are the writer's since the guidance gained the
+lateral logic's variables (docs/lateral.md)."""
 
 from __future__ import annotations
 

@@ -151,24 +151,27 @@ def test_random_call_sequences_never_crash_and_always_say_why(unzipped, data):
 
 @settings(max_examples=60, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-@given(values=st.lists(FLOATS, min_size=7, max_size=7), gain=FLOATS, h=FLOATS,
+@given(values=st.lists(FLOATS, min_size=10, max_size=10), gain=FLOATS, h=FLOATS,
        indexing=st.sampled_from(["time", "energy"]), update=st.booleans(),
-       window=st.one_of(st.just(0.0), FLOATS))
+       window=st.one_of(st.just(0.0), FLOATS), lateral=st.booleans())
 def test_initialized_guidance_takes_any_inputs_and_gains(unzipped, values, gain, h, indexing,
-                                                         update, window):
+                                                         update, window, lateral):
     """A sequence that gets past initialization: every input, a gain, the averaging window
     and the step size from the abusive set, in either indexing, with or without the range
-    update. Either the outputs are finite numbers and the step is taken, or the call is
-    refused with the cause (a NaN or infinite output is never returned with OK)."""
+    update and the lateral logic. Either the outputs are finite numbers and the step is
+    taken, or the call is refused with the cause (a NaN or infinite output is never returned
+    with OK)."""
     from entry_cosim.fmu_src import interface
 
     vr = {v.name: i for i, v in enumerate(interface.GUIDANCE_VARIABLES)}
     inputs = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
-    outputs = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "output"]
+    outputs = [vr[v.name] for v in interface.GUIDANCE_VARIABLES
+               if v.causality == "output" and v.kind == "Real"]
     ops = [("setup", 0.0), ("enter",), ("set_real", vr["l1"], gain),
            ("set_real", vr["drag_average_period"], window),
            ("set_string", vr["indexing"], indexing),
-           ("set_boolean", vr["range_update"], update), ("exit",)]
+           ("set_boolean", vr["range_update"], update),
+           ("set_boolean", vr["lateral"], lateral), ("exit",)]
     ops += [("set_real", i, v) for i, v in zip(inputs, values)]
     ops += [("get_real", outputs), ("step", True, h), ("step", True, 0.1)]
     fmu, folder = unzipped["DragGuidanceC"]
