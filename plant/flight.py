@@ -241,7 +241,7 @@ class EntryFlight:
     def hold_bank(self, sigma: float) -> bool:
         """The bank input set before the first step: the actuator will start at rest on it,
         so it is the bank flown until then (bank_flown follows it). False once stepped."""
-        if self._started:
+        if self._started or not math.isfinite(sigma):  # a bad input: the step says
             return False
         self.bank_flown = wrap_angle(sigma)
         return True

@@ -515,8 +515,8 @@ static void start_flight(Instance *inst) {
     p->act_on = !inst->me && (p->act_rate_limit > 0.0 || p->act_acc_limit > 0.0);
     p->started = 0;
     p->act_angle = p->act_rate = 0.0;
-    p->bank_flown = wrap_angle(v[VR_BANK_CMD_DEG] * (PI / 180.0)); /* the input, until the
-                                                                      first step */
+    p->bank_flown = 0.0; /* the (finite) input, until the first step */
+    if (isfinite(v[VR_BANK_CMD_DEG])) p->bank_flown = wrap_angle(v[VR_BANK_CMD_DEG] * (PI / 180.0));
     publish(inst);
     publish_locals(inst);
 }
@@ -578,7 +578,7 @@ int model_exit_initialization(Instance *inst) {
 void model_update(Instance *inst) {
     if (!inst->me) { /* before the first step the bank flown is the input (flight.py hold_bank) */
         ModelState *p = &inst->state;
-        if (!p->started) {
+        if (!p->started && isfinite(inst->real[VR_BANK_CMD_DEG])) { /* else do_step says */
             p->bank_flown = wrap_angle(inst->real[VR_BANK_CMD_DEG] * (PI / 180.0));
             inst->real[VR_BANK_ANGLE_FLOWN] = p->bank_flown;
         }
