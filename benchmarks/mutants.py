@@ -10,7 +10,8 @@ since, and a mutant the groups do not catch is run on those alone, so one pass g
 rates (without and with them). C mutants rebuild the FMUs: the session fixtures of
 tests/conftest.py build them afresh for every pytest run.
 
-    python benchmarks/mutants.py [--only ID...] [--new tests/test_x.py ...] [--check]
+    python benchmarks/mutants.py [--set first|fresh|all] [--only ID...] [--timeout S]
+                                 [--new tests/test_x.py ...] [--check]
 
 --check only verifies that every `old` occurs exactly once. Run it on a clean tree (it
 refuses otherwise) and on nothing else at the same time: the files are changed in place.
@@ -31,20 +32,25 @@ ROOT = Path(__file__).resolve().parent.parent
 GROUPS = {
     "master": ["tests/test_master.py", "tests/test_master_multirate.py",
                "tests/test_master_timing.py", "tests/test_transformations.py",
-               "tests/test_sample_rate.py", "tests/test_timing.py",
-               "tests/test_flight_computer.py"],
-    "plant": ["tests/test_plant.py", "tests/test_c_plant.py", "tests/test_fmus.py",
-              "tests/test_paper_reference.py"],
-    "guidance": ["tests/test_guidance.py", "tests/test_fmus.py", "tests/test_closed_loop.py",
-                 "tests/test_native_pair.py"],
-    "native": ["tests/test_c_plant.py", "tests/test_native_pair.py"],
-    "glue": ["tests/test_native_pair.py", "tests/test_c_plant.py",
-             "tests/test_fmi3_supplier.py"],
+               "tests/test_twins.py", "tests/test_branches.py", "tests/test_flight_computer.py"],
+    "plant": ["tests/test_plant.py", "tests/test_c_plant.py", "tests/test_twins.py",
+              "tests/test_paper_reference.py", "tests/test_sample_rate.py",
+              "tests/test_lateral.py"],
+    "guidance": ["tests/test_guidance.py", "tests/test_guidance_spec.py", "tests/test_modes.py",
+                 "tests/test_flight_computer.py", "tests/test_fmus.py"],
+    "native": ["tests/test_c_plant.py", "tests/test_twins.py", "tests/test_native_pair.py",
+               "tests/test_guidance_spec.py", "tests/test_native_guidance.py"],
+    "glue": ["tests/test_native_pair.py", "tests/test_c_plant.py", "tests/test_twins.py",
+             "tests/test_fmi3_supplier.py", "tests/test_native_state_machine.py"],
+    "fastloop": ["tests/test_fastloop.py", "tests/test_twins.py", "tests/test_terminate.py",
+                 "tests/test_flight_computer.py"],
     "mapping": ["tests/test_transformations.py", "tests/test_foreign.py",
-                "tests/test_check.py"],
-    "campaign": ["tests/test_campaign.py", "tests/test_floor_modes.py"],
+                "tests/test_check.py", "tests/test_branches.py"],
+    "campaign": ["tests/test_campaign.py", "tests/test_summary_fields.py",
+                 "tests/test_draw_recipe.py", "tests/test_floor_cache.py",
+                 "tests/test_campaign_store.py", "tests/test_floor_modes.py"],
     "ssp": ["tests/test_ssp.py", "tests/test_ssp_schema.py", "tests/test_ssp_campaign.py",
-            "tests/test_libcosim.py"],
+            "tests/test_branches.py"],
 }
 
 PLANT_C = "fmu_src/csrc/entry_plant/model.c"
@@ -127,21 +133,21 @@ MUTANTS = [
      'explicit="gain" in value or "offset" in value)', 'explicit="gain" in value)',
      "mapping"),
     # the campaign: draws and statistics
-    ("campaign-seed-order", "cosim/campaign.py", "SeedSequence([self.seed, i])",
+    ("campaign-seed-order", "cosim/campaign_config.py", "SeedSequence([self.seed, i])",
      "SeedSequence([i, self.seed])", "campaign"),
-    ("campaign-draw-sorted", "cosim/campaign.py",
+    ("campaign-draw-sorted", "cosim/campaign_config.py",
      "return {d.variable: d.sample(rng) for d in self.dispersions}",
      ("return {d.variable: d.sample(rng) for d in sorted(self.dispersions, "
       "key=lambda d: d.variable)}"), "campaign"),
-    ("campaign-std-ddof0", "cosim/campaign.py",
+    ("campaign-std-ddof0", "cosim/campaign_stats.py",
      '"standard_deviation": float(x.std(ddof=1)) if len(x) > 1 else 0.0,',
      '"standard_deviation": float(x.std()) if len(x) > 1 else 0.0,', "campaign"),
-    ("campaign-stats-all-ok-runs", "cosim/campaign.py",
+    ("campaign-stats-all-ok-runs", "cosim/campaign_stats.py",
      'ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]',
      'ok = [r for r in rows if r["status"] == "ok"]', "campaign"),
-    ("campaign-reachable-includes-short", "cosim/campaign.py", "reach = err[fl == 0.0]",
+    ("campaign-reachable-includes-short", "cosim/campaign_stats.py", "reach = err[fl == 0.0]",
      "reach = err[fl <= 0.0]", "campaign"),
-    ("campaign-excess-sign", "cosim/campaign.py",
+    ("campaign-excess-sign", "cosim/campaign_stats.py",
      "excess_over_floor_rms_km=float(np.sqrt(np.mean((err - fl) ** 2))),",
      "excess_over_floor_rms_km=float(np.sqrt(np.mean((err + fl) ** 2))),", "campaign"),
     ("floor-short-includes-zero", "cosim/floor.py",
@@ -169,6 +175,178 @@ MUTANTS = [
 ]
 
 
+# A second, fresh set (written after the refactor into one-job modules): `--set fresh`.
+FASTLOOP_C = "fmu_src/csrc/loop/fastloop.c"
+FRESH = [
+    # the plant (Python)
+    ("f-plant-gamma-centrifugal-sign", "plant/dynamics.py",
+     "lift * math.cos(sigma) / v - (g / v - v / r) * cg,",
+     "lift * math.cos(sigma) / v - (g / v + v / r) * cg,", "plant"),
+    ("f-plant-longitude-rate-cos", "plant/dynamics.py",
+     "vcg_r * sc / math.cos(theta),", "vcg_r * sc * math.cos(theta),", "plant"),
+    ("f-plant-kdrag-half-dropped", "plant/dynamics.py",
+     "self.k_drag = p.reference_area * p.drag_coefficient / (2.0 * p.flown_mass)",
+     "self.k_drag = p.reference_area * p.drag_coefficient / p.flown_mass", "plant"),
+    ("f-plant-crossrange-normal-sign", "plant/geometry.py",
+     "dn = px * n0 + py * n1 + pz * n2", "dn = px * n0 + py * n1 - pz * n2", "plant"),
+    ("f-plant-sensor-index-no-guard", "plant/sensors.py",
+     "return math.floor(t / period + 1e-9)", "return math.floor(t / period)", "plant"),
+    ("f-plant-sensor-bias-sign", "plant/sensors.py", "x = true + bias", "x = true - bias",
+     "plant"),
+    ("f-plant-skip-out-direction", "plant/flight.py",
+     "(_R, p.planet_radius + p.skip_out_altitude, +1, Termination.SKIP_OUT),",
+     "(_R, p.planet_radius + p.skip_out_altitude, -1, Termination.SKIP_OUT),", "plant"),
+    ("f-plant-average-window-index0", "plant/flight.py",
+     "self._avg = [p.accel_average_period, t0, 1, 0.0, drag0]",
+     "self._avg = [p.accel_average_period, t0, 0, 0.0, drag0]", "plant"),
+    ("f-plant-wrap-minus-pi", "plant/actuator.py", "    if y < 0.0:\n        y += TWO_PI",
+     "    if y <= 0.0:\n        y += TWO_PI", "plant"),
+    # the plant (C)
+    ("f-cplant-longitude-rate-cos", PLANT_C, "dx[1] = vcg_r * sc / cos(theta);",
+     "dx[1] = vcg_r * sc;", "native"),
+    ("f-cplant-cl-factor-dropped", PLANT_C,
+     "double cl = v[VR_LIFT_TO_DRAG] * nominal_cd * v[VR_CL_FACTOR];",
+     "double cl = v[VR_LIFT_TO_DRAG] * nominal_cd;", "native"),
+    ("f-cplant-skip-level-altitude", PLANT_C,
+     "p->ev_level[2] = v[VR_PLANET_RADIUS] + v[VR_SKIP_OUT_ALTITUDE];",
+     "p->ev_level[2] = v[VR_SKIP_OUT_ALTITUDE];", "native"),
+    ("f-cplant-average-lift-unscaled", PLANT_C,
+     "v[VR_LIFT_ACC] = p->avg_mean * (p->c.k_lift / p->c.k_drag);",
+     "v[VR_LIFT_ACC] = p->avg_mean;", "native"),
+    # the guidance (Python)
+    ("f-guidance-rate-model-gravity", "controller/guidance.py",
+     "return drag * (-v * s / m.scale_height - 2.0 * drag / v - 2.0 * g * s / v)",
+     "return drag * (-v * s / m.scale_height - 2.0 * drag / v - g * s / v)", "guidance"),
+    ("f-guidance-window-lift-unscaled", "controller/guidance.py",
+     "lift = lift_mean * (drag / drag_mean) if drag_mean != 0.0 else lift_mean",
+     "lift = lift_mean", "guidance"),
+    ("f-observer-rk4-gamma-term", "controller/observer.py",
+     "gamma = period * (eye + mt / 2.0 + mt2 / 6.0 + mt3 / 24.0) @ n",
+     "gamma = period * (eye + mt / 2.0 + mt2 / 6.0 + mt3 / 6.0) @ n", "guidance"),
+    ("f-observer-period-change-ignored", "controller/observer.py",
+     "if period != self._period:", "if self._period is None:", "guidance"),
+    ("f-modes-raw-scale-at-target", "controller/modes.py",
+     "    if range_to_go <= 0.0:\n        return K_MAX",
+     "    if range_to_go < 0.0:\n        return K_MAX", "guidance"),
+    ("f-modes-filter-euler", "controller/modes.py",
+     "alpha = 1.0 - math.exp(-period / self.settings.time_constant)",
+     "alpha = period / self.settings.time_constant", "guidance"),
+    ("f-modes-e-ddot-gravity-sign", "controller/modes.py",
+     "e_ddot = -(drag_rate * v - drag * (drag + g * math.sin(gamma)))",
+     "e_ddot = -(drag_rate * v - drag * (drag - g * math.sin(gamma)))", "guidance"),
+    ("f-modes-trigger-correction-sign", "controller/modes.py",
+     "return self.range_to_go(energy) - g_f * dr / self._last",
+     "return self.range_to_go(energy) + g_f * dr / self._last", "guidance"),
+    ("f-computer-window-rate-unscaled", "controller/computer.py",
+     "now_rate, now_ddot = k * dd_t + obs.x2_hat, k * ddd_t",
+     "now_rate, now_ddot = dd_t + obs.x2_hat, k * ddd_t", "guidance"),
+    ("f-parameters-closed-open-swapped", "controller/parameters.py",
+     "return value >= self.lower if self.closed else value > self.lower",
+     "return value > self.lower if self.closed else value >= self.lower", "guidance"),
+    # the guidance (C)
+    ("f-cguidance-m11-eps", GUID_C, "m->m[1][1] = -m->b / m->eps0;",
+     "m->m[1][1] = -m->b / m->eps;", "native"),
+    ("f-cguidance-freeze-still-updates", GUID_C,
+     "if (togo < m->freeze) { m->frozen = 1; return; }",
+     "if (togo < m->freeze) { m->frozen = 1; }", "native"),
+    ("f-cguidance-eff-ddot-edot-once", GUID_C,
+     "out[2] = d_e[2] * e_dot * e_dot + d_e[1] * e_ddot;",
+     "out[2] = d_e[2] * e_dot + d_e[1] * e_ddot;", "native"),
+    # the master: schedules, recorder, thresholds, compiled loop
+    ("f-master-jitter-negative-rounding", "cosim/schedules.py",
+     "return int(math.floor(x + 0.5)) if x >= 0.0 else -int(math.floor(-x + 0.5))",
+     "return int(math.floor(x + 0.5))", "master"),
+    ("f-master-arrive-one-late", "cosim/schedules.py", "while q and q[0][0] <= k:",
+     "while q and q[0][0] < k:", "master"),
+    ("f-master-jitter-only-samples-unrecorded", "cosim/schedules.py",
+     "if s.n != 1 or s.offset is not None}", "if s.n != 1}", "master"),
+    ("f-master-threshold-offset-sign", "cosim/master.py", "when_x = a * float(value) + b",
+     "when_x = a * float(value) - b", "master"),
+    ("f-recorder-first-column", "cosim/recorder.py", "        col = 1\n", "        col = 0\n",
+     "master"),
+    ("f-fastloop-jitter-only-unsampled", "cosim/fastloop.py",
+     "s.sampled = int(s.rate != 1 or s.jitter > 0.0)", "s.sampled = int(s.rate != 1)",
+     "fastloop"),
+    ("f-cloop-jitter-negative-rounding", FASTLOOP_C,
+     "return y >= 0.0 ? (int64_t)floor(y + 0.5) : -(int64_t)floor(-y + 0.5);",
+     "return (int64_t)floor(y + 0.5);", "fastloop"),
+    ("f-cloop-latency-one-short", FASTLOOP_C, "q->at[slot] = k + c->delay;",
+     "q->at[slot] = k + c->delay - 1;", "fastloop"),
+    ("f-cloop-offset-dropped", FASTLOOP_C,
+     "for (int p = 0; p < n; p++) buf[p] = src[s[p]] * gain[p] + off[p];",
+     "for (int p = 0; p < n; p++) buf[p] = src[s[p]] * gain[p];", "fastloop"),
+    ("f-cloop-jitter-step-nominal", FASTLOOP_C,
+     "double hi = r->general ? (double)(sched[i].next - sched[i].current) * h : h;",
+     "double hi = r->general ? (double)comps[i].rate * h : h;", "fastloop"),
+    # the mappings
+    ("f-mapping-base-unit-offset-default", "cosim/mapping.py",
+     "return exps, float(b.factor or 1.0), float(b.offset or 0.0)",
+     "return exps, float(b.factor or 1.0), float(b.offset or 1.0)", "mapping"),
+    # the campaign
+    ("f-dispersion-std-zero-refused", "cosim/dispersions.py",
+     "if self.mean is None or self.std is None or self.std < 0:",
+     "if self.mean is None or self.std is None or self.std <= 0:", "campaign"),
+    ("f-stats-smallest-absolute", "cosim/campaign_stats.py",
+     '"smallest_absolute": float(np.abs(x).min()),', '"smallest_absolute": float(abs(x.min())),',
+     "campaign"),
+    ("f-stats-reachable-max-abs", "cosim/campaign_stats.py",
+     "reachable_downrange_max_abs_km=float(np.abs(reach).max())",
+     "reachable_downrange_max_abs_km=float(reach.max())", "campaign"),
+    ("f-stats-empty-termination-key", "cosim/campaign_stats.py",
+     'reason = r["termination"] or "none"', 'reason = r["termination"]', "campaign"),
+    ("f-resume-last-ok-wins", "cosim/campaign_resume.py",
+     'if i not in chosen or (rows[chosen[i]]["status"] != "ok" and r["status"] == "ok"):',
+     'if i not in chosen or r["status"] == "ok":', "campaign"),
+    ("f-resume-beyond-off-by-one", "cosim/campaign_resume.py",
+     'if int(r["run"]) >= config.runs})', 'if int(r["run"]) > config.runs})', "campaign"),
+    ("f-cache-key-controller-mapping-dropped", "cosim/worker_cache.py",
+     "repr(exp.plant_mapping), repr(exp.controller_mapping), repr(exp.solver()),",
+     "repr(exp.plant_mapping), repr(exp.solver()),", "campaign"),
+    ("f-cache-floor-default-scale-height", "cosim/worker_cache.py",
+     'float(ctrl.get("scale_height", DEFAULT_SCALE_HEIGHT)))', "DEFAULT_SCALE_HEIGHT)",
+     "campaign"),
+    ("f-summary-sync-exact-equality", "cosim/flight_summary.py",
+     "return np.abs(state_time - time) <= 1e-9 * np.maximum(1.0, np.abs(time))",
+     "return state_time == time", "campaign"),
+    ("f-summary-contract-offset-dropped", "cosim/flight_summary.py",
+     "return x * a.factor + a.offset if a is not None else x",
+     "return x * a.factor if a is not None else x", "campaign"),
+    ("f-summary-latency-in-steps", "cosim/flight_summary.py",
+     '"latency_s": exp.comm_step * exp.latency_steps(),', '"latency_s": exp.latency_steps(),',
+     "campaign"),
+    # the SSP code
+    ("f-ssp-alias-offset-default", "cosim/ssp.py", '_number(where, el, "offset", 0.0)',
+     '_number(where, el, "offset", 1.0)', "ssp"),
+    ("f-ssp-alias-factor-inverted", "cosim/ssp.py",
+     "variable=a.variable, factor=repr(float(a.factor)),",
+     "variable=a.variable, factor=repr(1.0 / float(a.factor)),", "ssp"),
+    ("f-description-to-fmu-order", "cosim/description.py",
+     "return (value - self.offset) / self.factor", "return value / self.factor - self.offset",
+     "ssp"),
+    ("f-description-offset-only-alias-unapplied", "cosim/description.py",
+     "and (a.factor, a.offset) != (1.0, 0.0)):", "and a.factor != 1.0):", "ssp"),
+    ("f-description-locate-end-sign", "cosim/description.py",
+     "min(1.0, max(0.0, (x - y0) / (y1 - y0)))", "min(1.0, max(0.0, (y0 - x) / (y1 - y0)))",
+     "ssp"),
+    # the FMI glue
+    ("f-glue-parameter-refused-in-init", "fmu_src/csrc/instance.c",
+     "inst->mode != MODE_INSTANTIATED &&\n        inst->mode != MODE_INIT) {",
+     "inst->mode != MODE_INSTANTIATED) {", "glue"),
+    ("f-glue-set-state-clean", "fmu_src/csrc/instance.c", "inst->dirty = s->dirty;",
+     "inst->dirty = 0;", "glue"),
+    ("f-glue-reset-keeps-values", "fmu_src/csrc/instance.c",
+     "void glue_reset(Instance *inst) {\n    set_defaults(inst);\n",
+     "void glue_reset(Instance *inst) {\n", "glue"),
+    ("f-glue2-last-successful-start", "fmu_src/csrc/fmi2_glue.c",
+     "{ *value = INST(c)->time; return fmi2OK; }",
+     "{ *value = INST(c)->start_time; return fmi2OK; }", "glue"),
+    ("f-glue3-time-variable-start", "fmu_src/csrc/fmi3_glue.c",
+     "if (vr[i] == VR_TIME) value[i] = inst->time;",
+     "if (vr[i] == VR_TIME) value[i] = inst->start_time;", "glue"),
+]
+SETS = {"first": MUTANTS, "fresh": FRESH}
+
+
 def run_pytest(files, timeout):
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p",
            "no:cacheprovider", "-rfE", *files]
@@ -186,25 +364,32 @@ def run_pytest(files, timeout):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--set", choices=("first", "fresh", "all"), default="first",
+                    help="the first set (MUTANTS), the fresh one (FRESH), or both")
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--new", nargs="*", default=[])
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--timeout", type=float, default=900.0)
     args = ap.parse_args(argv)
-    for mid, path, old, new, group in MUTANTS:
+    mutants = MUTANTS + FRESH if args.set == "all" else SETS[args.set]
+    ids = [m[0] for m in MUTANTS + FRESH]
+    if len(set(ids)) != len(ids):
+        print("mutant ids are not unique")
+        return 2
+    for mid, path, old, new, group in mutants:
         n = (ROOT / path).read_text().count(old)
         if n != 1 or group not in GROUPS:
             print(f"{mid}: {path}: {n} occurrences of the old text (or group {group!r})")
             return 2
     if args.check:
-        print(f"{len(MUTANTS)} mutants, each old text found once")
+        print(f"{len(mutants)} mutants, each old text found once")
         return 0
     if subprocess.run(["git", "diff", "--quiet", "--", "."], check=False,
                       cwd=ROOT).returncode != 0:
         print("the tree has changes: commit or stash them first")
         return 2
     before = after = total = 0
-    for mid, path, old, new, group in MUTANTS:
+    for mid, path, old, new, group in mutants:
         if args.only and mid not in args.only:
             continue
         total += 1
