@@ -1,0 +1,55 @@
+"""SSP and system-description branches the other tests do not enter: an alias with both a
+factor and an offset (and one with an offset only) turning contract values into the FMU's,
+aliases written and read back, and an ec:Alias written by hand without an offset."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from entry_cosim.description import Alias, SystemDescription, run_system, translate_parameters
+from entry_cosim.ssp import EC
+
+from tests.test_branches import _export
+
+pytestmark = pytest.mark.fmu
+
+
+def test_contract_values_go_through_factor_and_offset_to_the_fmu():
+    """contract = factor * fmu + offset, so fmu = (contract - offset) / factor: 11 with
+    factor 2, offset 3 is 4; 10 with an offset of -5 alone is 15; 7 with neither stays 7."""
+    system = SystemDescription(name="s", components=[], connections=[], aliases=[
+        Alias("plant", "a", "a_fmu", 2.0, 3.0), Alias("plant", "b", "b_fmu", 1.0, -5.0),
+        Alias("plant", "c", "c_fmu")])
+    got = translate_parameters(system, {"plant": {"a": 11.0, "b": 10.0, "c": 7.0, "d": 1.5}})
+    assert got == {"plant": {"a_fmu": 4.0, "b_fmu": 15.0, "c_fmu": 7.0, "d": 1.5}}
+    assert Alias("p", "x", "y", 1000.0, 2.0).to_fmu(3002.0) == 3.0
+
+
+def _altitude_km_system(plant_fmu, alias):
+    return SystemDescription(name="km", components=[("plant", plant_fmu)], connections=[],
+                             parameters={"plant": {"bank_angle": math.radians(60.0)}},
+                             aliases=[alias], stop_signal=("plant", "termination"),
+                             stop_time=400.0)
+
+
+def test_aliases_are_written_and_read_back_and_give_their_columns(tmp_path, plant_fmu):
+    """altitude_km = 1e-3 altitude - 10 (km above a 10 km datum), through an SSP: the alias
+    read back is the one written, and its column is 1e-3 altitude - 10 row by row."""
+    alias = Alias("plant", "altitude_km", "altitude", 1e-3, -10.0)
+    system = _export(_altitude_km_system(plant_fmu, alias), tmp_path)
+    assert system.aliases == [alias]
+    r = run_system(system, comm_step=1.0)
+    assert (r["plant.altitude_km"] == 1e-3 * r["plant.altitude"] - 10.0).all()
+
+
+def test_an_alias_written_without_an_offset_has_offset_0(tmp_path, plant_fmu):
+    """An ec:Alias edited by hand to factor="0.001" and no offset attribute: offset 0."""
+    def edit(root):
+        el = next(root.iter(f"{{{EC}}}Alias"))
+        del el.attrib["offset"]
+        el.set("factor", "0.001")
+
+    alias = Alias("plant", "altitude_km", "altitude", 2.0, 5.0)
+    system = _export(_altitude_km_system(plant_fmu, alias), tmp_path, edit)
+    assert system.aliases == [Alias("plant", "altitude_km", "altitude", 0.001, 0.0)]
