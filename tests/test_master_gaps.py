@@ -82,3 +82,39 @@ def test_the_timed_exchange_at_t0_is_gauss_seidel_under_jacobi():
         r = Master([src, dst], [Connection("src", "y", "dst", "u")]).run(
             Settings(comm_step=1.0, stop_time=4.0, scheme="jacobi", **timing))
         assert r["dst.u"][0] == 7.0, timing
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_the_compiled_loop_applies_connection_offsets(native_plant_fmu, native_guidance_fmu,
+                                                      scheme):
+    """The C pair wired by hand with an offset on the bank command (+2 deg on top of the
+    rad -> deg gain) and on the velocity the guidance sees (-1 m/s): the compiled loop gives
+    the Python loop's bits, and the offsets change the flight."""
+    from entry_cosim.factory import open_component  # noqa: PLC0415
+
+    from tests.test_c_plant import c_loop_connections  # noqa: PLC0415
+
+    def wired(offsets):
+        out = []
+        for c in c_loop_connections():
+            off = offsets.get(c.input, 0.0)
+            out.append(Connection(c.source, c.output, c.destination, c.input, c.gain, off))
+        return out
+
+    def flown(offsets, both=False):
+        comps = [open_component("plant", native_plant_fmu),
+                 open_component("controller", native_guidance_fmu)]
+        try:
+            master = Master(comps, wired(offsets))
+            settings = Settings(comm_step=0.5, scheme=scheme,
+                                stop_signal=("plant", "flight_end"))
+            return both_loops(master, settings, {}) if both else master.run(settings)
+        finally:
+            for c in comps:
+                c.close()
+
+    slow, fast = flown({"bank_cmd_deg": 2.0, "velocity": -1.0}, both=True)
+    assert_same(slow, fast)
+    plain = flown({})
+    assert abs(plain.final("plant.downrange") - fast.final("plant.downrange")) > 100.0
