@@ -7,7 +7,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from entry_cosim.description import Alias, SystemDescription, run_system, translate_parameters
+from entry_cosim.description import (Alias, StopCondition, SystemDescription, run_system,
+                                     translate_parameters)
 from entry_cosim.ssp import EC
 
 from tests.test_branches import _export
@@ -53,3 +54,25 @@ def test_an_alias_written_without_an_offset_has_offset_0(tmp_path, plant_fmu):
     alias = Alias("plant", "altitude_km", "altitude", 2.0, 5.0)
     system = _export(_altitude_km_system(plant_fmu, alias), tmp_path, edit)
     assert system.aliases == [Alias("plant", "altitude_km", "altitude", 0.001, 0.0)]
+
+
+def test_a_stop_condition_end_is_interpolated_to_the_crossing(plant_fmu):
+    """velocity <= 3000 m/s (bank held at 60 deg, the plant alone, h = 1 s): the last row is
+    moved back to the crossing inside the last step, so the velocity there is 3000 m/s and
+    the state time between the last two communication points; the crossing time agrees with
+    a run at h = 0.05 s (measured: 4e-5 s, the linear interpolation's error over 1 s)."""
+    def ended(h):
+        system = SystemDescription(
+            name="sc", components=[("plant", plant_fmu)], connections=[],
+            parameters={"plant": {"bank_angle": math.radians(60.0)}},
+            stop_condition=StopCondition("plant", "velocity", "<=", 3000.0), stop_time=600.0)
+        return run_system(system, comm_step=h)
+
+    r, fine = ended(1.0), ended(0.05)
+    assert r.ended_by == fine.ended_by == "stop-condition"
+    f = r.metadata["end_fraction"]
+    assert 0.0 < f < 1.0
+    assert r["plant.velocity"][-1] == pytest.approx(3000.0, abs=1e-9)
+    t = r["plant.state_time"]
+    assert r.time[-2] < t[-1] < r.time[-1]
+    assert t[-1] == pytest.approx(fine["plant.state_time"][-1], abs=1e-3)
