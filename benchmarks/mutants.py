@@ -142,8 +142,9 @@ MUTANTS = [
      ("return {d.variable: d.sample(rng) for d in sorted(self.dispersions, "
       "key=lambda d: d.variable)}"), "campaign"),
     ("campaign-std-ddof0", "cosim/campaign_stats.py",
-     '"standard_deviation": float(x.std(ddof=1)) if len(x) > 1 else 0.0,',
-     '"standard_deviation": float(x.std()) if len(x) > 1 else 0.0,', "campaign"),
+     '"standard_deviation": float(x.std(ddof=1)) if len(x) > 1 else 0.0,\n        "smallest',
+     '"standard_deviation": float(x.std()) if len(x) > 1 else 0.0,\n        "smallest',
+     "campaign"),
     ("campaign-stats-all-ok-runs", "cosim/campaign_stats.py",
      'ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]',
      'ok = [r for r in rows if r["status"] == "ok"]', "campaign"),
