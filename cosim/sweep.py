@@ -287,7 +287,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         raise CampaignWriteError(f"{out}: cannot be written ({exc.strerror})") from None
     files = [path, out / "sweep.json"]
     if plots:
-        from .plots import sweep_figures  # noqa: PLC0415
+        from .sweep_plots import sweep_figures  # noqa: PLC0415
 
         gains = {**{k: v for k, v in asdict(GuidanceGains()).items()},
                  **{k: float(v) for k, v in base.controller_parameters.items()
@@ -295,7 +295,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         files += sweep_figures(rows, axes, out, gains)
         names = {a.name for a in axes}
         if "controller_period" in names and names & {"latency", "latency_fraction"}:
-            from .plots import latency_map_figure  # noqa: PLC0415
+            from .sweep_plots import latency_map_figure  # noqa: PLC0415
 
             window = float(base.plant_parameters.get("accel_average_period", 0.0))
             files += latency_map_figure(

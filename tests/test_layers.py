@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 LAYERS = {  # cosim/
     "cli": 6, "cli_build": 6, "cli_fly": 6, "interop_cli": 6, "cli_options": 6, "cli_args": 6,
     "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
+    "sweep_plots": 5,
     "analysis": 5, "campaign_store": 5,
     "assignments": 5, "experiment_check": 5, "flight": 5, "flight_summary": 5, "outputs": 5,
     "campaign_config": 5, "campaign_resume": 5, "campaign_stats": 5, "dispersions": 5,

@@ -12,7 +12,7 @@ import pytest
 
 from entry_cosim import experiment as ex
 from entry_cosim import flight
-from entry_cosim import plots
+from entry_cosim import plots, sweep_plots
 from entry_cosim.controller import discretize, observer_matrices, stability_limit
 
 from . import paper_reference as pr
@@ -100,13 +100,13 @@ def test_stability_map_boundary_is_the_predicted_limit():
     alpha = l1/eps + b/eps0, beta = l1 b / (eps eps0) + l2 / eps^2; RK4: where the spectral
     radius of one RK4 step crosses 1."""
     g = pr.PAPER_GAINS
-    eps, lim = plots.stability_boundary("euler", g, [0.3, 0.6])
+    eps, lim = sweep_plots.stability_boundary("euler", g, [0.3, 0.6])
     np.testing.assert_allclose(eps, np.linspace(0.24, 0.72, 200))
     alpha = g["l1"] / eps + g["b"] / g["eps0"]
     beta = g["l1"] * g["b"] / (eps * g["eps0"]) + g["l2"] / eps**2
     assert np.all(alpha**2 < 4 * beta)
     np.testing.assert_allclose(lim, alpha / beta, rtol=1e-12)
-    eps, lim = plots.stability_boundary("rk4", g, [0.481])
+    eps, lim = sweep_plots.stability_boundary("rk4", g, [0.481])
     for e, t_max in zip(eps[::50], lim[::50]):
         m, n = observer_matrices(g["a"], g["b"], g["eps0"], g["l1"], g["l2"], e)
         assert t_max == stability_limit("rk4", m)
