@@ -209,9 +209,7 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
         figs["lateral.png"] = _lateral(plt, data["lateral.png"], case)
     paths = []
     for name, fig in figs.items():
-        path = out / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        path = save(fig, out / name)
         paths.append(path)
     return paths
 
@@ -322,9 +320,7 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
         a.grid(True, alpha=0.3)
     fig.suptitle(f"Monte Carlo study (Fig. 11): {note}")
     fig.tight_layout()
-    fig11 = out / "fig11_errors.png"
-    fig.savefig(fig11, dpi=110)
-    plt.close(fig)
+    fig11 = save(fig, out / "fig11_errors.png")
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     a1.hist(dr, bins=40)
     a1.set_xlabel("downrange error [km]")
@@ -335,9 +331,7 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
         a.grid(True, alpha=0.3)
     fig.suptitle(f"Monte Carlo error distributions: {note}")
     fig.tight_layout()
-    hist = out / "histograms.png"
-    fig.savefig(hist, dpi=110)
-    plt.close(fig)
+    hist = save(fig, out / "histograms.png")
     paths = [fig11, hist]
     cr, miss = data["crossrange_km"], data["miss_km"]
     if np.isfinite(cr).any() or np.isfinite(miss).any():
@@ -351,11 +345,17 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
             a.grid(True, alpha=0.3)
         fig.suptitle(f"Monte Carlo lateral distributions: {note}")
         fig.tight_layout()
-        lat = out / "lateral_histograms.png"
-        fig.savefig(lat, dpi=110)
-        plt.close(fig)
+        lat = save(fig, out / "lateral_histograms.png")
         paths.append(lat)
     return paths
+
+
+def save(fig, path, dpi: int = 110) -> Path:
+    """Write a figure as a PNG and close it; the path written."""
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path
 
 
 def as_float(x) -> float:
@@ -405,7 +405,4 @@ def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) ->
         a.legend(fontsize=8, markerscale=3)
     fig.suptitle(title or "Error of each run against its physical floor (same draws)")
     fig.tight_layout()
-    path = Path(out_path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save(fig, out_path, dpi=100)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import as_float, pyplot
+from .plots import as_float, pyplot, save
 
 
 def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, np.ndarray]:
@@ -68,9 +68,7 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
     a1.legend(fontsize=8)
     fig.suptitle(f"Sweep: errors against {xname} (dotted: unstable or failed)")
     fig.tight_layout()
-    p = out / "sweep_errors.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
+    p = save(fig, out / "sweep_errors.png")
     paths.append(p)
 
     if "controller_period" in numeric and "controller.eps" in numeric:
@@ -95,9 +93,7 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
             ax.grid(True, alpha=0.3)
             ax.legend(fontsize=8)
         fig.tight_layout()
-        p = out / "stability_map.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
+        p = save(fig, out / "stability_map.png")
         paths.append(p)
     return paths
 
@@ -113,8 +109,6 @@ def latency_map_data(rows, gains: dict, drag_rate: str = "observer", averaging=F
                      method: str = "exact") -> dict:
     """What latency_map.png draws: the flown points (T_c, L, stable in flight) and the
     predicted boundary L_max(T_c) of controller.timing.latency_limit on a fine grid."""
-    import numpy as np  # noqa: PLC0415
-
     from .controller import GuidanceGains  # noqa: PLC0415
     from .controller.timing import latency_limit  # noqa: PLC0415
 
@@ -137,7 +131,6 @@ def latency_map_figure(rows, out_dir: str | Path, gains: dict, **kw) -> list[Pat
     """latency_map.png: flown points over (T_c, L), stable or not in flight, against the
     predicted largest tolerable latency (the loop is predicted unstable above the curve
     and to the right of where it ends)."""
-    import numpy as np  # noqa: PLC0415
 
     plt = pyplot()
     d = latency_map_data(rows, gains, **kw)
@@ -160,9 +153,7 @@ def latency_map_figure(rows, out_dir: str | Path, gains: dict, **kw) -> list[Pat
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
-    p = Path(out_dir) / "latency_map.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
+    p = save(fig, Path(out_dir) / "latency_map.png")
     paths = [p]
 
     # errors against latency, one line per period
@@ -187,8 +178,6 @@ def latency_map_figure(rows, out_dir: str | Path, gains: dict, **kw) -> list[Pat
     a1.legend(fontsize=8)
     fig.suptitle("Errors against latency (o: stable in flight, x: bank limit cycle)")
     fig.tight_layout()
-    p = Path(out_dir) / "latency_errors.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
+    p = save(fig, Path(out_dir) / "latency_errors.png")
     paths.append(p)
     return paths
