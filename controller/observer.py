@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 DISCRETIZATIONS = ("exact", "euler", "rk4")
 
@@ -45,6 +44,8 @@ def discretize(m: np.ndarray, n: np.ndarray, period: float, method: str):
         aug = np.zeros((3, 3))
         aug[:2, :2] = m * period
         aug[:2, 2] = n * period
+        from scipy.linalg import expm  # noqa: PLC0415 (scipy.linalg costs 0.2 s to import)
+
         e = expm(aug)
         return e[:2, :2], e[:2, 2]
     mt = m * period

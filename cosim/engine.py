@@ -98,44 +98,59 @@ def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: 
     workers: processes of a LocalCluster on this machine (default: one per core);
     scheduler: the address of an existing cluster; client: an existing Client.
     """
-    import dask  # noqa: PLC0415
-    from distributed import Client, LocalCluster, as_completed  # noqa: PLC0415
+    from distributed import Client, as_completed  # noqa: PLC0415
 
     plugin = EntryFmuPlugin(Path(plant_fmu), Path(controller_fmu))
     cluster = own_client = None
-    # allowed-failures 1: a task that kills its worker is rescheduled once, then reported
-    # as KilledWorker. worker-saturation 1.0: a worker holds only the task it is running,
-    # so when it dies no innocent task queued behind it is counted as a suspect.
+    try:
+        if client is None:
+            if scheduler:
+                try:
+                    client = own_client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+                except OSError as exc:
+                    raise ConfigurationError(f"--scheduler {scheduler}: cannot connect "
+                                             f"({exc})") from None
+            else:
+                cluster, client = local_cluster(workers)
+                own_client = client
+        client.register_plugin(plugin)
+        futures = {client.submit(fn, *args, key=f"{key}-{i}", pure=False): i
+                   for i, args in tasks.items()}
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                row = fut.result()
+            except Exception as exc:  # KilledWorker or an unexpected task failure
+                row = failed(i, exc)
+            record(row)
+    finally:
+        if own_client is not None:
+            own_client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def local_cluster(workers: int | None = None):
+    """(cluster, client) of a Dask LocalCluster on this machine as campaigns start it:
+    `workers` single-threaded worker processes (default: one per core).
+
+    Its scheduler is configured for campaigns: allowed-failures 1 (a task that kills its
+    worker is rescheduled once, then reported as KilledWorker) and worker-saturation 1.0
+    (a worker holds only the task it is running, so when it dies no innocent task queued
+    behind it is counted as a suspect). A scheduler given by address keeps its own."""
+    import dask  # noqa: PLC0415
+    from distributed import Client, LocalCluster  # noqa: PLC0415
+
+    n = workers if workers else (os.cpu_count() or 1)
     with dask.config.set({"distributed.scheduler.allowed-failures": 1,
                           "distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
         try:
-            if client is None:
-                if scheduler:
-                    try:
-                        client = own_client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
-                    except OSError as exc:
-                        raise ConfigurationError(f"--scheduler {scheduler}: cannot connect "
-                                                 f"({exc})") from None
-                else:
-                    n = workers if workers else (os.cpu_count() or 1)
-                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                           dashboard_address=None)
-                    client = own_client = Client(cluster)
-            client.register_plugin(plugin)
-            futures = {client.submit(fn, *args, key=f"{key}-{i}", pure=False): i
-                       for i, args in tasks.items()}
-            for fut in as_completed(futures):
-                i = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # KilledWorker or an unexpected task failure
-                    row = failed(i, exc)
-                record(row)
-        finally:
-            if own_client is not None:
-                own_client.close()
-            if cluster is not None:
-                cluster.close()
+            return cluster, Client(cluster)
+        except BaseException:
+            cluster.close()
+            raise
 
 
 class ProgressBar:
@@ -166,4 +181,4 @@ class ProgressBar:
 
 
 __all__ = ["EntryFmuPlugin", "ProgressBar", "SCHEDULER_TIMEOUT_S", "check_scheduler",
-           "on_worker", "run_tasks"]
+           "local_cluster", "on_worker", "run_tasks"]
