@@ -117,11 +117,14 @@ def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: 
         futures = {client.submit(fn, *args, key=f"{key}-{i}", pure=False): i
                    for i, args in tasks.items()}
         for fut in as_completed(futures):
-            i = futures[fut]
+            # popped: the last reference to a recorded task goes, so its worker frees the
+            # result (kept, the workers would hold every row until the campaign ends)
+            i = futures.pop(fut)
             try:
                 row = fut.result()
             except Exception as exc:  # KilledWorker or an unexpected task failure
                 row = failed(i, exc)
+            del fut
             record(row)
     finally:
         if own_client is not None:
