@@ -207,8 +207,8 @@ int glue_check_outputs(Instance *inst, const char *fn, const unsigned *vr, size_
     char out[600] = "", a[40];
     size_t i, len;
     int bad = 0;
-    for (i = 0; i < n; i++)
-        if (!glue_number_ok(inst, vr[i])) bad = 1;
+    for (i = 0; i < n; i++) /* isfinite first: the common case without a call */
+        if (!isfinite(inst->real[vr[i]]) && !glue_number_ok(inst, vr[i])) bad = 1;
     if (!bad || inst->mode == MODE_ERROR || inst->mode == MODE_TERMINATED) return ST_OK;
     for (i = 0; i < N_VARS; i++) { /* every output that is not a number it may take */
         if (VAR_KIND[i] != K_REAL || glue_number_ok(inst, (unsigned)i)) continue;

@@ -818,7 +818,7 @@ int model_do_step(Instance *inst, double t, double h) {
     }
     if (inst->dirty) { model_update(inst); inst->dirty = 0; }
     for (i = 0; i < N_VARS; i++) {
-        if (VAR_KIND[i] == K_REAL && !glue_number_ok(inst, (unsigned)i)) {
+        if (VAR_KIND[i] == K_REAL && !isfinite(v[i]) && !glue_number_ok(inst, (unsigned)i)) {
             unsigned vr = (unsigned)i;
             glue_check_outputs(inst, "fmi2DoStep", &vr, 1); /* logs the input at fault */
             return ST_DISCARD;
@@ -838,7 +838,8 @@ int model_do_step(Instance *inst, double t, double h) {
 static int outputs_finite(const Instance *inst) {
     int i;
     for (i = 0; i < N_VARS; i++)
-        if (VAR_KIND[i] == K_REAL && !glue_number_ok(inst, (unsigned)i)) return 0;
+        if (VAR_KIND[i] == K_REAL && !isfinite(inst->real[i])
+            && !glue_number_ok(inst, (unsigned)i)) return 0;
     return 1;
 }
 
