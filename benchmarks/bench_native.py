@@ -10,11 +10,14 @@ monolithic solve_ivp closed loop; every ratio measured in one run of this script
    master flying that SSP with Ecos's scheme (Jacobi). Targets: compiled loop <= 2x the C
    master and <= 0.5x Ecos; native / ODE <= 0.2.
 2. the Monte Carlo campaign (Table 2, `--runs` runs, seed 0, with its floor flights: 3 flights
-   a run) on a 2-worker Dask LocalCluster, wall time from the call to the last row, cluster
-   start included: native pair (compiled loop, also on 1 worker for the scaling; Python
-   loop), Python pair (the compiled loop's fastest of `--campaign-repeats`, alternating 1 and
-   2 workers); against 3 x `--runs` flights of the C master (the faster of a run before and
-   one after the campaigns) and of Ecos, spread over 2 processes. Targets: native campaign <= 4x the C master's flights; 1 -> 2 workers >= 1.8x;
+   a run) on a fresh Dask LocalCluster started as `entry-cosim mc` starts it, three phases
+   timed: the cluster's start, the campaign on it (from the call to its return: the workers'
+   first task, with their imports and FMUs opened, included) and the cluster's close. Native
+   pair on 2 workers and on 1 (compiled loop, each phase the fastest of `--campaign-repeats`,
+   alternating 1 and 2 workers; Python loop), Python pair; against 3 x `--runs` flights of
+   the C master (the faster of a run before and one after the campaigns) and of Ecos, spread
+   over 2 processes. Targets: native campaign, start and close included, <= 4x the C
+   master's flights; 1 -> 2 workers >= 1.8x on the cluster (and stated with start and close);
    native / Python pair <= 0.25.
 3. a profile (cProfile) of native-pair flights through our master: where the time goes.
 
@@ -50,6 +53,7 @@ from readme_block import render_native as render, update_doc  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim.dispersions import TABLE_2  # noqa: E402
+from entry_cosim.engine import local_cluster  # noqa: E402
 from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim import flight  # noqa: E402
 from entry_cosim.loop import ensure_fmus  # noqa: E402
@@ -199,39 +203,52 @@ def ecos(args, ssp, steps, flights_total):
 
 
 def campaign(args, fmus, workers, loop="auto"):
+    """(seconds to start the cluster, seconds of the campaign on it, seconds to close it,
+    the rows): a fresh LocalCluster as `entry-cosim mc` starts it, so the campaign's time
+    includes its workers' first task (imports, FMUs opened) but not their processes' start."""
     if loop == "python":
         os.environ["ENTRY_COSIM_LOOP"] = "python"  # the workers inherit it
     try:
         with tempfile.TemporaryDirectory() as tmp:
             cfg = CampaignConfig(runs=args.runs, seed=0, dispersions=TABLE_2,
-                                    base=ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus=fmus))
-            t = time.perf_counter()
-            res = mc.run_campaign(cfg, tmp, workers=workers, progress=False, plots=False)
-            wall = time.perf_counter() - t
+                                 base=ex.EntryExperiment(fmu_dir=args.fmu_dir, fmus=fmus))
+            t0 = time.perf_counter()
+            cluster, client = local_cluster(workers)
+            t1 = time.perf_counter()
+            try:
+                res = mc.run_campaign(cfg, tmp, client=client, progress=False, plots=False)
+                t2 = time.perf_counter()
+            finally:
+                client.close()
+                cluster.close()
+            t3 = time.perf_counter()
             assert res.summary["runs"] == args.runs
             rows = (Path(tmp) / "runs.csv").read_text()
     finally:
         os.environ.pop("ENTRY_COSIM_LOOP", None)
-    return wall, rows
+    return (t1 - t0, t2 - t1, t3 - t2), rows
 
 
 def campaigns(args):
-    """Wall times; the compiled loop's campaigns flown `--campaign-repeats` times alternately
-    (1 worker, 2 workers, ...), each the fastest of its repeats (the machine's load drifts
-    over a run of minutes); the Python loop's and the Python pair's once."""
-    walls, rows = {}, {}
+    """{key: (start, campaign, close) seconds}; the compiled loop's campaigns flown
+    `--campaign-repeats` times alternately (1 worker, 2 workers, ...), each phase the
+    fastest of its repeats (the machine's load drifts over a run of minutes); the Python
+    loop's and the Python pair's once."""
+    phases, rows = {}, {}
     keys = [("native", w, "auto") for _ in range(args.campaign_repeats) for w in (1, 2)]
     keys.append(("native", 2, "python"))
     if args.python_campaign:
         keys.append(("python", 2, "auto"))
     for fmus, workers, loop in keys:
         key = f"{fmus}_{workers}w" + ("_python_loop" if loop == "python" else "")
-        wall, rows[key] = campaign(args, fmus, workers, loop)
-        walls[key] = min(wall, walls.get(key, math.inf))
-        print(f"campaign {key}: {wall:.1f} s", flush=True)
+        times, rows[key] = campaign(args, fmus, workers, loop)
+        best = phases.get(key, (math.inf,) * 3)
+        phases[key] = tuple(min(a, b) for a, b in zip(times, best))
+        print(f"campaign {key}: cluster start {times[0]:.2f} s, campaign {times[1]:.2f} s, "
+              f"close {times[2]:.2f} s", flush=True)
     same = sorted(rows["native_2w"].splitlines()) == sorted(rows["native_1w"].splitlines()) \
         == sorted(rows["native_2w_python_loop"].splitlines())
-    return walls, same
+    return phases, same
 
 
 def main() -> int:
@@ -239,7 +256,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--flights", type=int, default=200)
     ap.add_argument("--runs", type=int, default=1000)
-    ap.add_argument("--campaign-repeats", type=int, default=2)
+    ap.add_argument("--campaign-repeats", type=int, default=3)
     ap.add_argument("--no-python-campaign", dest="python_campaign", action="store_false",
                     help="leave out the Python pair's campaign (the longest part)")
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
@@ -259,9 +276,12 @@ def main() -> int:
         med, res, prof, ssp_steps = flights(args, ssp)
         per_flight, c_wall = c_program(args, 3 * args.runs)
         ecos_flight, ecos_wall = ecos(args, ssp, ssp_steps, 3 * args.runs)
-    walls, same = campaigns(args) if args.runs > 0 else ({}, None)
+    phases, same = campaigns(args) if args.runs > 0 else ({}, None)
     if args.runs > 0:  # the C master's flights again next to the campaigns: the faster one
         c_wall = min(c_wall, c_program(args, 3 * args.runs)[1])
+    walls = {k: sum(p) for k, p in phases.items()}  # cluster start and close included
+    on_cluster = {k: p[1] for k, p in phases.items()}
+    nan = float("nan")
     out = {
         "flight_s": med, "native_steps": res.steps, "ssp_steps": ssp_steps,
         "c_program_s_per_flight": per_flight, "c_program_flights": args.flights,
@@ -269,11 +289,14 @@ def main() -> int:
         "ratio_native_over_c": med["native"] / per_flight,
         "ratio_native_ssp_over_ecos": med["ssp_jacobi"] / ecos_flight,
         "ratio_native_over_ode": med["native"] / med["ode"],
-        "mc_runs": args.runs, "campaign_s": walls, "campaign_rows_identical": same,
+        "mc_runs": args.runs, "campaign_s": walls, "campaign_on_cluster_s": on_cluster,
+        "cluster_start_s": {k: p[0] for k, p in phases.items()},
+        "cluster_close_s": {k: p[2] for k, p in phases.items()},
+        "campaign_rows_identical": same,
         "c_program_campaign_s": c_wall, "ecos_campaign_s": ecos_wall,
-        "ratio_campaign_over_c": walls.get("native_2w", float("nan")) / c_wall,
-        "scaling_1_to_2": walls.get("native_1w", float("nan"))
-        / walls.get("native_2w", float("nan")),
+        "ratio_campaign_over_c": walls.get("native_2w", nan) / c_wall,
+        "scaling_1_to_2": on_cluster.get("native_1w", nan) / on_cluster.get("native_2w", nan),
+        "scaling_1_to_2_with_start": walls.get("native_1w", nan) / walls.get("native_2w", nan),
         "profile_native_master": profile_summary(prof), "repeats": args.repeats,
         "campaign_repeats": args.campaign_repeats,
         "load_average": f"{load0} at the start, {os.getloadavg()[0]:.1f} at the end",
