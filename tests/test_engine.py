@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from entry_cosim.engine import local_cluster, run_tasks
 
 
-def _held_results(dask_worker) -> int:
-    return len(dask_worker.data)
+def _held_keys(dask_worker) -> list[str]:
+    return [str(k) for k in dask_worker.data]
 
 
 @pytest.mark.slow
@@ -24,7 +26,9 @@ def test_workers_free_each_result_once_it_is_recorded(tmp_path):
 
     def record(row):
         rows.append(row)
-        held.append(sum(client.run(_held_results).values()))
+        time.sleep(0.2)  # a release reaches the worker a moment after the client lets go
+        keys = {k for ks in client.run(_held_keys).values() for k in ks}
+        held.append(sorted(i for i in rows if f"engine-test-{i}" in keys))
 
     try:
         run_tasks(abs, {i: (-i,) for i in range(12)}, record, lambda i, exc: None, plant,
@@ -33,6 +37,6 @@ def test_workers_free_each_result_once_it_is_recorded(tmp_path):
         client.close()
         cluster.close()
     assert sorted(rows) == list(range(12))
-    # a release reaches the worker a moment after its record (measured: 1 to 3 results
-    # held at any record with the futures let go; 12 at the end when they were kept)
-    assert max(held[len(held) // 2:]) <= 4, held
+    # the results of the tasks already recorded: none left on the worker (kept, they were
+    # all there: [0], [0, 1], ... [0, ..., 11])
+    assert held == [[]] * 12, held
