@@ -37,6 +37,12 @@ def _ok(rows):
     return [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
 
 
+def _num(x, fmt=".2f") -> str:
+    """x formatted, or n/a where the statistic is undefined (e.g. a ratio to a floor of 0,
+    which a small campaign whose draws all reach the target has)."""
+    return "n/a" if x is None else format(x, fmt)
+
+
 def mode_table(modes: dict[str, list[dict]]) -> tuple[str, dict]:
     stats = {}
     lines = ["| mode | downrange std (km) | max \\|·\\| (km) | std / floor std | reachable "
@@ -54,14 +60,15 @@ def mode_table(modes: dict[str, list[dict]]) -> tuple[str, dict]:
         stats[label] = st
         if floor_row is None:
             floor_row = (f"| **floor** (full lift up/down; {fs['unreachable']} of {fs['count']} "
-                         f"draws cannot reach the target) | **{fs['downrange_floor_std_km']:.2f}** "
-                         f"| **{fs['downrange_floor_max_abs_km']:.2f}** | 1 | 0 | "
-                         f"{fs['altitude_floor_std_km']:.2f} (drag tracker) | 0 |")
-        lines.append(f"| {label} | {st['downrange_std_km']:.2f} | {st['downrange_max_abs_km']:.2f}"
-                     f" | {st['downrange_std_over_floor_std']:.2f} | "
-                     f"{st['reachable_downrange_std_km']:.2f} | {st['altitude_std_km']:.2f} | "
-                     f"{st['altitude_minus_floor_mean_km']:+.2f}, "
-                     f"{st['altitude_minus_floor_std_km']:.2f} |")
+                         f"draws cannot reach the target) | **{_num(fs['downrange_floor_std_km'])}"
+                         f"** | **{_num(fs['downrange_floor_max_abs_km'])}** | 1 | 0 | "
+                         f"{_num(fs['altitude_floor_std_km'])} (drag tracker) | 0 |")
+        lines.append(f"| {label} | {_num(st['downrange_std_km'])} | "
+                     f"{_num(st['downrange_max_abs_km'])} | "
+                     f"{_num(st['downrange_std_over_floor_std'])} | "
+                     f"{_num(st['reachable_downrange_std_km'])} | {_num(st['altitude_std_km'])} | "
+                     f"{_num(st['altitude_minus_floor_mean_km'], '+.2f')}, "
+                     f"{_num(st['altitude_minus_floor_std_km'])} |")
     lines.insert(2, floor_row)
     lines.append(f"| paper's Table 3 | {PAPER_STD_KM} | {PAPER_MAX_KM} | | | 0.8584 | |")
     return "\n".join(lines) + "\n", stats
