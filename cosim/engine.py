@@ -50,6 +50,10 @@ class EntryFmuPlugin(_WorkerPlugin):
         self.name = f"entry-cosim-fmus-{digest[:12]}"
 
     def setup(self, worker):
+        if any(_is_pythonfmu(blob) for blob in self.blobs.values()):
+            import atexit  # noqa: PLC0415
+
+            atexit.register(_exit_without_finalizers)
         folder = Path(worker.local_directory) / self.name
         paths = []
         for comp in ("plant", "controller"):
@@ -64,6 +68,36 @@ class EntryFmuPlugin(_WorkerPlugin):
 
     def teardown(self, worker):
         close_all()
+
+
+def _is_pythonfmu(blob: bytes) -> bool:
+    """Whether the FMU (its bytes) was built by pythonfmu (resources/slavemodule.txt)."""
+    import io  # noqa: PLC0415
+    import zipfile  # noqa: PLC0415
+
+    try:
+        with zipfile.ZipFile(io.BytesIO(blob)) as z:
+            return "resources/slavemodule.txt" in z.namelist()
+    except zipfile.BadZipFile:
+        return False
+
+
+def _exit_without_finalizers() -> None:
+    """A worker that loaded a pythonfmu FMU ends here, first of its exit handlers: pythonfmu's
+    interpreter finalizer can abort a process at exit after correct results (glibc printed
+    'free(): corrupted unsorted chunks' at the end of 1 of 4 two-worker campaigns of the
+    pythonfmu pair), so the worker flushes its output and logs and leaves with os._exit, as
+    the command line does. Its work is done: every FMU was freed at the plugin's teardown."""
+    import logging  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:
+            pass
+    logging.shutdown()
+    os._exit(0)
 
 
 def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:

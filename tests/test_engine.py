@@ -40,3 +40,35 @@ def test_workers_free_each_result_once_it_is_recorded(tmp_path):
     # the results of the tasks already recorded: none left on the worker (kept, they were
     # all there: [0], [0, 1], ... [0, ..., 11])
     assert held == [[]] * 12, held
+
+
+CHILD = r"""
+import atexit, sys, types
+from pathlib import Path
+atexit.register(print, "finalizers ran")  # registered first: runs after the plugin's hook
+from entry_cosim.engine import EntryFmuPlugin
+plugin = EntryFmuPlugin(Path(sys.argv[1]), Path(sys.argv[2]))
+plugin.setup(types.SimpleNamespace(local_directory=sys.argv[3]))
+print("set up", flush=True)
+"""
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("pair", ["python", "native"])
+def test_a_worker_with_pythonfmu_fmus_ends_without_finalizers(pair, plant_fmu, controller_fmu,
+                                                               native_plant_fmu, tmp_path):
+    """pythonfmu's interpreter finalizer can abort a process at exit (glibc's 'free():
+    corrupted unsorted chunks' closed 1 of 4 two-worker campaigns of the pythonfmu pair):
+    the worker plugin makes a worker that holds pythonfmu FMUs end with os._exit, first of
+    its exit handlers, so none registered before it runs; a worker with native FMUs exits
+    as Python does."""
+    import subprocess
+    import sys
+
+    plant = plant_fmu if pair == "python" else native_plant_fmu
+    out = subprocess.run([sys.executable, "-c", CHILD, str(plant), str(controller_fmu if
+                          pair == "python" else native_plant_fmu), str(tmp_path)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "set up" in out.stdout
+    assert ("finalizers ran" in out.stdout) is (pair == "native"), out.stdout
