@@ -64,7 +64,10 @@ communication point and ends there (ended_by 'terminate-simulation', unless the 
 or the stop condition holds at that point: those are checked first, as at any point).
 
 Both schemes start with one Gauss-Seidel exchange at t0 after initialization, so that every
-input has a consistent value before the first step. A component that fails (an FMI call
+input has a consistent value before the first step; the components whose inputs it set after
+reading their outputs are read again for the row at t0 (an output that follows an input
+directly, as the plant's bank_angle_flown before the first step, shows the value set; the
+consumers keep what they received). A component that fails (an FMI call
 returns discard, error or fatal) stops the run; the master first finishes the step for the
 other components so that every failure at that point is reported together, and the result
 recorded so far travels with the error.

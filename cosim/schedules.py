@@ -116,7 +116,17 @@ class PlainSchedule:
                     if handles is not None:
                         c.set_inputs(handles, values(sources, tf))
 
-        self.first = gauss_seidel
+        # read again after the exchange at t0: the outputs of those whose inputs were set
+        # after their outputs were read (for the row at t0 only; see Master.run)
+        late = [(i, entry[0].get_outputs) for i, entry in enumerate(plan)
+                if entry[4] is not None]
+
+        def first():
+            gauss_seidel()
+            for i, get_outputs in late:
+                outputs[i] = get_outputs()
+
+        self.first = first
         self.exchange = gauss_seidel if scheme == "gauss-seidel" else jacobi
         self._h = h
         self._do_steps = [entry[0].do_step for entry in plan]
@@ -194,8 +204,13 @@ class TimedSchedule:
 
     def first(self):
         """Gauss-Seidel at t0, whatever the scheme; the outputs read there count as arrived
-        at once (the initial command, applied until the first one arrives)."""
+        at once (the initial command, applied until the first one arrives). The outputs of
+        those whose inputs were set after their outputs were read are read again for the
+        row at t0 (what the consumers received is unchanged)."""
         self._exchange(0, [True] * len(self._plan), "gauss-seidel", True)
+        for i, entry in enumerate(self._plan):
+            if entry[4] is not None:
+                self._outputs[i] = entry[0].get_outputs()
         for s in self.clocks:
             s.at(0)
 

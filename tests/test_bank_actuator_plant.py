@@ -262,8 +262,10 @@ SET = ["--set", f"plant.bank_rate_limit={ISSUE['bank_rate_limit']!r}",
 def test_run_takes_the_limits_on_the_python_and_the_native_plant(fmu_dir, tmp_path):
     """`entry-cosim run --set plant.bank_rate_limit=... --set plant.bank_acceleration_limit=...`
     with the Python FMUs and with --fmus native: the flown bank is recorded, moves no faster
-    than 20 deg/s between communication points, lags the command, and both pairs end at
-    the same downrange (measured: equal to the bit at h = 0.1 s; 1e-6 m allowed)."""
+    than 20 deg/s between communication points, starts at the first command in the row at
+    t0 (Python loop for the Python pair, compiled loop for the native), lags the command, and
+    both pairs end at the same downrange (measured: equal to the bit at h = 0.1 s; 1e-6 m
+    allowed)."""
     from entry_cosim.cli import EXIT_OK, run_cli
 
     summaries = {}
@@ -278,9 +280,12 @@ def test_run_takes_the_limits_on_the_python_and_the_native_plant(fmu_dir, tmp_pa
             rows = list(csv.DictReader(fh))
         flown = np.array([float(r["plant.bank_angle_flown [rad]"]) for r in rows])
         cmd = np.array([float(r["controller.bank_angle [rad]"]) for r in rows])
-        # row 0 is read before the first command reached the plant (its input's start value)
-        assert flown[0] == 0.0 and flown[1] == pytest.approx(cmd[0], abs=1e-15)
-        step = np.abs(_wrapped(np.diff(flown[1:])))
+        # the actuator starts at rest on the first command: the row at t0 shows it (the
+        # plant is read again after the exchange at t0 set its input; it read 0 before)
+        # and holds it until the first step ends
+        assert flown[0] == pytest.approx(cmd[0], abs=1e-15)
+        assert flown[1] == pytest.approx(cmd[0], abs=1e-15)
+        step = np.abs(_wrapped(np.diff(flown)))
         assert np.max(step) <= ISSUE["bank_rate_limit"] * 0.5 * (1 + 1e-12)
         assert np.max(np.abs(_wrapped(flown - cmd))) > 5.0 * D  # it does lag the command
         summaries[fmus] = summary

@@ -245,7 +245,9 @@ def test_gauss_seidel_call_order():
     steps = [("plant", "step"), ("controller", "step")]
     expected = ([("plant", "reset"), ("controller", "reset"),
                  ("plant", "init"), ("controller", "init")]
-                + per_point + steps   # initial exchange at t0
+                + per_point           # initial exchange at t0
+                + [("plant", "get")]  # read again: its input was set after its outputs
+                + steps
                 + per_point + steps   # t = 0.5
                 + per_point)          # t = 1.0: recorded, no step
     assert seq == expected

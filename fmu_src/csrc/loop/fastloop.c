@@ -227,6 +227,11 @@ static int set_group(ctx *x, int i, int g, const double *src) {
         }                                                     \
     } while (0)
 
+static int reread(ctx *x, int i) {
+    READ(i, x->cur + x->c[i].out_offset);
+    return 0;
+}
+
 static int gauss_seidel(ctx *x) {
     int n = x->r->n_comp;
     for (int i = 0; i < n; i++) {
@@ -391,6 +396,10 @@ int efl_run_loop(efl_run *r, efl_comp *comps) {
     r->t_err = t0;
     /* consistent inputs at t0, whatever the scheme */
     int st = r->general ? timed_exchange(&x, 0, active, 0, 1) : gauss_seidel(&x);
+    /* the row at t0 after the exchange: those whose inputs were set after their outputs
+       were read are read again, for the record only (Schedule.first) */
+    for (int i = 0; !st && i < n; i++)
+        if (comps[i].n_in[1]) st = reread(&x, i);
     if (st) {
         r->ended = END_ERROR;
         goto out;
