@@ -48,9 +48,11 @@ class EntryFmuPlugin(_WorkerPlugin):
         self.names = {"plant": plant.name, "controller": controller.name}
         digest = hashlib.sha256(self.blobs["plant"] + self.blobs["controller"]).hexdigest()
         self.name = f"entry-cosim-fmus-{digest[:12]}"
+        # decided once here, not by every worker: it ends without finalizers if so
+        self.pythonfmu = any(_is_pythonfmu(blob) for blob in self.blobs.values())
 
     def setup(self, worker):
-        if any(_is_pythonfmu(blob) for blob in self.blobs.values()):
+        if self.pythonfmu:
             import atexit  # noqa: PLC0415
 
             atexit.register(_exit_without_finalizers)

@@ -56,7 +56,8 @@ print("set up", flush=True)
 @pytest.mark.fmu
 @pytest.mark.parametrize("pair", ["python", "native"])
 def test_a_worker_with_pythonfmu_fmus_ends_without_finalizers(pair, plant_fmu, controller_fmu,
-                                                               native_plant_fmu, tmp_path):
+                                                               native_plant_fmu,
+                                                               native_guidance_fmu, tmp_path):
     """pythonfmu's interpreter finalizer can abort a process at exit (glibc's 'free():
     corrupted unsorted chunks' closed 1 of 4 two-worker campaigns of the pythonfmu pair):
     the worker plugin makes a worker that holds pythonfmu FMUs end with os._exit, first of
@@ -65,9 +66,9 @@ def test_a_worker_with_pythonfmu_fmus_ends_without_finalizers(pair, plant_fmu, c
     import subprocess
     import sys
 
-    plant = plant_fmu if pair == "python" else native_plant_fmu
-    out = subprocess.run([sys.executable, "-c", CHILD, str(plant), str(controller_fmu if
-                          pair == "python" else native_plant_fmu), str(tmp_path)],
+    fmus = (plant_fmu, controller_fmu) if pair == "python" else (native_plant_fmu,
+                                                                  native_guidance_fmu)
+    out = subprocess.run([sys.executable, "-c", CHILD, *map(str, fmus), str(tmp_path)],
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "set up" in out.stdout
