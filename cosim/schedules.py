@@ -88,6 +88,13 @@ def _reader(outputs):
     return values
 
 
+def _set_after_read(plan):
+    """(index, get_outputs) of the components whose inputs the Gauss-Seidel exchange sets
+    after reading their outputs (a backward group): after the exchange at t0 they are read
+    again, for the row at t0 only (Master.run)."""
+    return [(i, entry[0].get_outputs) for i, entry in enumerate(plan) if entry[4] is not None]
+
+
 class PlainSchedule:
     """Every component exchanges and steps every base step h."""
 
@@ -116,10 +123,7 @@ class PlainSchedule:
                     if handles is not None:
                         c.set_inputs(handles, values(sources, tf))
 
-        # read again after the exchange at t0: the outputs of those whose inputs were set
-        # after their outputs were read (for the row at t0 only; see Master.run)
-        late = [(i, entry[0].get_outputs) for i, entry in enumerate(plan)
-                if entry[4] is not None]
+        late = _set_after_read(plan)
 
         def first():
             gauss_seidel()
@@ -208,9 +212,8 @@ class TimedSchedule:
         those whose inputs were set after their outputs were read are read again for the
         row at t0 (what the consumers received is unchanged)."""
         self._exchange(0, [True] * len(self._plan), "gauss-seidel", True)
-        for i, entry in enumerate(self._plan):
-            if entry[4] is not None:
-                self._outputs[i] = entry[0].get_outputs()
+        for i, get_outputs in _set_after_read(self._plan):
+            self._outputs[i] = get_outputs()
         for s in self.clocks:
             s.at(0)
 
