@@ -189,6 +189,29 @@ def test_pythonfmu_pair_keeps_the_python_loop_and_says_so_once(loop, caplog, mon
     assert loop._compiled is False
 
 
+def test_without_a_compiler_the_python_loop_flies_and_says_so_once(native_masters, tmp_path,
+                                                                   monkeypatch, caplog):
+    """A machine with no C compiler: the native pair falls back to the Python loop (the same
+    summary), and the log says once, in one line, what is missing."""
+    from entry_cosim.fmu_src import binaries
+
+    exp, master = native_masters["2.0"]
+    fast = flight.run(exp, master=master).summary
+    monkeypatch.setenv("ENTRY_COSIM_CACHE", str(tmp_path))  # no library built there yet
+    monkeypatch.setattr(binaries, "compiler", lambda: str(tmp_path / "no-such-cc"))
+    monkeypatch.setattr(fl, "_LIB", [])
+    monkeypatch.setattr(fl, "_SAID", set())
+    monkeypatch.setattr(master, "_compiled", None)
+    with caplog.at_level(logging.INFO, logger="entry_cosim.fastloop"):
+        runs = [flight.run(exp, master=master).summary for _ in range(2)]
+    assert runs == [fast, fast]
+    said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.fastloop"]
+    assert len(said) == 1 and "\n" not in said[0], said
+    assert "needs a C compiler" in said[0]
+    assert master._compiled is None  # nothing prepared for the C loop
+    assert not list(tmp_path.glob("*.so"))
+
+
 def test_library_is_cached_by_its_source(tmp_path, monkeypatch):
     monkeypatch.setenv("ENTRY_COSIM_CACHE", str(tmp_path))
     path = fl.build_library()
