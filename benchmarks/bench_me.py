@@ -33,8 +33,8 @@ sys.path.insert(0, str(ROOT))
 
 from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim import flight  # noqa: E402
-from entry_cosim.factory import open_component  # noqa: E402
-from entry_cosim.component_me import SolverOptions  # noqa: E402
+from entry_cosim.components.factory import open_component  # noqa: E402
+from entry_cosim.components.model_exchange import SolverOptions  # noqa: E402
 from entry_cosim.floor import ConstantSource  # noqa: E402
 from entry_cosim.fmu_src.build import build_all  # noqa: E402
 from entry_cosim.fmu_src.foreign import build_foreign, build_me_plant  # noqa: E402

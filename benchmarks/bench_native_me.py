@@ -1,5 +1,5 @@
 """Benchmark: our C plant EntryPlantC (FMI 2.0 and 3.0) flown through its Model Exchange
-interface (the master integrates it: cosim/component_me.py, RK45 at --me-rtol 1e-8) against
+interface (the master integrates it: cosim/components/model_exchange.py, RK45 at --me-rtol 1e-8) against
 its own Co-Simulation interface (its internal integrator), in the same process, on the
 dispersed case (density x1.1, C_D x0.9, observer, the C guidance DragGuidanceC of the same
 FMI version), h = 0.1 s and 1 s:

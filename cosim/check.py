@@ -37,9 +37,9 @@ from pathlib import Path
 from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
-from .component import kind
+from .components.fmi2 import kind
 from .errors import ConfigurationError, FmuLoadError
-from .platforms import loadable_interfaces, require_platform
+from .components.platforms import loadable_interfaces, require_platform
 from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable,
                       did_you_mean, identity, resolve_entry, type_name, words)
 

@@ -21,7 +21,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
-from .platforms import binary_problem
+from .components.platforms import binary_problem
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130  # cosim/cli.py's docstring
 MAX_WORKERS = 256

@@ -93,7 +93,7 @@ def timing():
 
 def model_exchange():
     """How the master integrates a Model Exchange plant (run, mc, sweep)."""
-    from .component_me import DEFAULT_SOLVER, METHODS  # noqa: PLC0415
+    from .components.model_exchange import DEFAULT_SOLVER, METHODS  # noqa: PLC0415
 
     me = _parent()
     me.add_argument("--me-rtol", type=float, default=DEFAULT_SOLVER.rtol, metavar="TOL",
@@ -108,7 +108,7 @@ def model_exchange():
 def plant_interface():
     """--plant-interface (run, mc, sweep, export-ssp): which interface of a plant FMU that
     has both the master runs (an SSP records the choice as the plant's implementation)."""
-    from .component import INTERFACES  # noqa: PLC0415
+    from .components.fmi2 import INTERFACES  # noqa: PLC0415
 
     return own("--plant-interface", default="auto", choices=INTERFACES,
                help="a plant FMU with both interfaces (e.g. EntryPlantC): which one the "

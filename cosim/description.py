@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .comparisons import OPERATORS
 from .errors import ConfigurationError
-from .factory import open_component
+from .components.factory import open_component
 from .master import Connection, Master, Result, Settings
 
 __all__ = ["Alias", "StopCondition", "SystemDescription", "Unfed", "apply_aliases", "open_system",

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Mapping
 
-from .component_me import DEFAULT_SOLVER, SolverOptions
+from .components.model_exchange import DEFAULT_SOLVER, SolverOptions
 from .errors import ConfigurationError
 from .loop import (CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, mapping_of,
                    mapping_to_dict)
@@ -64,7 +64,7 @@ class EntryExperiment:
     # "native" (EntryPlantC, DragGuidanceC: C, see native_pair.py). Only for FMUs not given.
     fmus: str = "python"
     # A Model Exchange plant: the master's integrator between communication points
-    # (cosim/component_me.py): relative tolerance, and scipy method RK45 or DOP853
+    # (cosim/components/model_exchange.py): relative tolerance, and scipy method RK45 or DOP853
     me_rtol: float = DEFAULT_SOLVER.rtol
     me_method: str = DEFAULT_SOLVER.method
     # Which interface of a plant FMU with both the master runs: auto (co-simulation where

@@ -233,8 +233,8 @@ class _Prepared:
 def _kinds(master):
     """Per component 0 (constant source), 2 or 3 (native FMU), or a reason it is not for the
     compiled loop."""
-    from .component import FmuComponent  # noqa: PLC0415
-    from .component3 import Fmu3Component  # noqa: PLC0415
+    from .components.fmi2 import FmuComponent  # noqa: PLC0415
+    from .components.fmi3 import Fmu3Component  # noqa: PLC0415
     kinds = []
     for c in master.components:
         if type(c).__dict__.get("compiled_kind") == "constant":  # floor.ConstantSource

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from .component import kind
+from .components.fmi2 import kind
 from .description import (SystemDescription, apply_aliases, locate_end, open_system,
                           translate_parameters)
 from .errors import ConfigurationError, CosimulationError

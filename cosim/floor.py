@@ -40,9 +40,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from .component import Component
+from .components.fmi2 import Component
 from .errors import ConfigurationError, CosimulationError
-from .factory import open_component
+from .components.factory import open_component
 from .master import Connection, Master, Settings
 
 FULL_UP = 0.0

@@ -107,7 +107,7 @@ def cmd_export_ssp(args) -> int:
 
 def _warn_model_exchange(system) -> None:
     """An SSP with a Model Exchange only FMU: say which masters can run it."""
-    from .component import _fmi_interfaces  # noqa: PLC0415
+    from .components.fmi2 import _fmi_interfaces  # noqa: PLC0415
 
     for name, fmu in system.components:
         has = _fmi_interfaces(fmu)[1]

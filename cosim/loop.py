@@ -24,7 +24,7 @@ from pathlib import Path
 from .fmu_src import interface
 
 from .check import errors, refusal, resolve
-from .component import kind
+from .components.fmi2 import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed, translate_parameters
 from .errors import ConfigurationError, FmuLoadError
 from .comparisons import FLIP

@@ -42,7 +42,7 @@ from pathlib import Path
 
 from .fmu_src import interface
 
-from .component import kind
+from .components.fmi2 import kind
 from .errors import ConfigurationError
 
 ROLES = ("plant", "controller")

@@ -9,7 +9,7 @@ and then steps every component from t_k to t_k + h.
 The parts, as libcosim separates algorithm, observer and slave: Master.check validates a
 run's settings against the system and _make_plan wires it (once per master); the schedule
 (cosim/schedules.py: PlainSchedule, TimedSchedule) exchanges and steps; the Recorder
-(cosim/recorder.py) keeps the rows; the components (cosim/component.py) are the FMUs.
+(cosim/recorder.py) keeps the rows; the components (cosim/components/fmi2.py) are the FMUs.
 Master.run drives them in this order: check, reset (after the first run), initialize, the
 compiled loop when it covers the run (cosim/fastloop.py), else first(), then at each t_k
 exchange(k) (k > 0), record, stop checks, step.
@@ -82,7 +82,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .comparisons import OPERATORS
-from .component import Component
+from .components.fmi2 import Component
 from .errors import ComponentError, ConfigurationError, CosimulationError
 from .recorder import Recorder
 from .schedules import PlainSchedule, TimedSchedule

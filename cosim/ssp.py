@@ -41,7 +41,7 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from .component import kind
+from .components.fmi2 import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed
 from .errors import ConfigurationError
 from .master import Connection

@@ -27,7 +27,7 @@ from .fmu_src import interface
 from .fmu_src.interface import tier_of
 
 from .check import read_md
-from .component import kind
+from .components.fmi2 import kind
 from .mapping import SYNONYMS, TABLES, contract_unit, fmu_unit, unit_of, words
 
 _STOP = {"the", "a", "of", "and", "in", "from", "to", "at", "as", "it", "by", "is", "on", "its",

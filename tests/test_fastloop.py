@@ -18,7 +18,7 @@ from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from entry_cosim import fastloop as fl
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 from entry_cosim.errors import CosimulationError
 from entry_cosim.floor import ConstantSource, SystemFloorFlyer, floor_row
 from entry_cosim.master import Connection, Master, Result, Settings

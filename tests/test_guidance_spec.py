@@ -13,7 +13,7 @@ import os
 import numpy as np
 import pytest
 
-from entry_cosim.component import FmuComponent
+from entry_cosim.components.fmi2 import FmuComponent
 from entry_cosim.controller import (DATA_FILE, GuidanceComputer, GuidanceInputs,
                                     GuidanceOutputs, GuidanceSettings, ReferenceProfile,
                                     parameters)

@@ -25,7 +25,7 @@ from fmpy import read_csv  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 from entry_cosim.cli import run_cli
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 from entry_cosim.experiment import EntryExperiment
 from entry_cosim.flight import run
 from entry_cosim.master import Master, Settings

@@ -1,6 +1,6 @@
 """A Model Exchange only plant (SupplierMEPlant, FMI 2.0 ME, C, written apart from our plant)
 wherever a co-simulation plant goes: the master integrates it between communication points
-(cosim/component_me.py). Open loop against the paper's equations, the trigger event's
+(cosim/components/model_exchange.py). Open loop against the paper's equations, the trigger event's
 location, time events, the closed loop of the dispersed case against the paper's equations
 and the co-simulation supplier plant, a campaign (with its floor flights), check, suggest,
 SSP, and the solver options."""
@@ -23,8 +23,8 @@ from entry_cosim import experiment_check
 from entry_cosim import flight
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
-from entry_cosim.factory import open_component
-from entry_cosim.component_me import FmuMEComponent, SolverOptions
+from entry_cosim.components.factory import open_component
+from entry_cosim.components.model_exchange import FmuMEComponent, SolverOptions
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.floor import ConstantSource
 from entry_cosim.mapping import load_mapping, parse_mapping

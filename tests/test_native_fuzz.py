@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 
 pytestmark = pytest.mark.fmu
 

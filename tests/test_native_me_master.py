@@ -1,6 +1,6 @@
 """Our C plant EntryPlantC (FMI 2.0 and 3.0, Co-Simulation and Model Exchange in the same
 FMU) flown through its Model Exchange interface by our master (plant_interface /
---plant-interface model-exchange: cosim/component_me.py integrates it), against its own
+--plant-interface model-exchange: cosim/components/model_exchange.py integrates it), against its own
 co-simulation flight and the paper's equations written again (tests/paper_reference.py);
 the choice refused where the FMU lacks the interface; kept by the campaign's caches and the
 SSP export."""
@@ -17,8 +17,8 @@ from entry_cosim.experiment_check import check
 from entry_cosim import flight
 from entry_cosim import worker_cache
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
-from entry_cosim.factory import open_component
-from entry_cosim.component_me import FmuMEComponent
+from entry_cosim.components.factory import open_component
+from entry_cosim.components.model_exchange import FmuMEComponent
 from entry_cosim.errors import ConfigurationError, FmuLoadError
 from entry_cosim.loop import describe
 from entry_cosim.ssp import read_ssp, write_ssp

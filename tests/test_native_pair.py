@@ -16,10 +16,10 @@ from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.dispersions import TABLE_2
 from entry_cosim.check import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, run_cli
-from entry_cosim.component import FmuComponent
+from entry_cosim.components.fmi2 import FmuComponent
 from entry_cosim.errors import FmuLoadError
-from entry_cosim.factory import open_component
-from entry_cosim.component3 import Fmu3Component
+from entry_cosim.components.factory import open_component
+from entry_cosim.components.fmi3 import Fmu3Component
 from entry_cosim.experiment import EntryExperiment
 from entry_cosim.flight import run
 from entry_cosim.native_pair import native_mapping

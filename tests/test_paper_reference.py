@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 from entry_cosim.master import Master, Settings
 
 from . import paper_reference as pr

@@ -16,7 +16,7 @@ import pytest
 
 from entry_cosim import experiment as ex
 from entry_cosim import flight
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError
 from entry_cosim.mapping import load_mapping, parse_mapping
 from entry_cosim.master import Master, Settings

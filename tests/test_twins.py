@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 from entry_cosim.experiment import EntryExperiment
 from entry_cosim.flight import run
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD

@@ -1,9 +1,9 @@
 """open_component: the master's component for an FMU file, chosen from its modelDescription.
 
-FMI 2.0 co-simulation: FmuComponent (cosim/component.py); FMI 3.0 co-simulation:
-Fmu3Component (cosim/component3.py); Model Exchange of either version, when the FMU has no
+FMI 2.0 co-simulation: FmuComponent (cosim/components/fmi2.py); FMI 3.0 co-simulation:
+Fmu3Component (cosim/components/fmi3.py); Model Exchange of either version, when the FMU has no
 co-simulation or when interface="model-exchange" asks for it: FmuMEComponent
-(cosim/component_me.py), which the master integrates with `solver`. Every caller (the entry
+(cosim/components/model_exchange.py), which the master integrates with `solver`. Every caller (the entry
 experiment, SSP systems, campaigns, sweeps, floor flights) opens FMUs through it, so each
 takes either version and either interface, and loops mix them.
 """
@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .component import INTERFACES, FmuComponent, _fmi_interfaces
-from .component3 import Fmu3Component
-from .component_me import FmuMEComponent, SolverOptions
-from .errors import ConfigurationError, FmuLoadError
+from .fmi2 import INTERFACES, FmuComponent, _fmi_interfaces
+from .fmi3 import Fmu3Component
+from .model_exchange import FmuMEComponent, SolverOptions
+from ..errors import ConfigurationError, FmuLoadError
 
 _WORDS = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange"}
 _WANTED = {"co-simulation": "CoSimulation", "model-exchange": "ModelExchange"}

@@ -1,6 +1,6 @@
 """Model Exchange FMUs (FMI 2.0 and 3.0) as master components: the master integrates them.
 
-open_component(name, path) (cosim/factory.py) returns an FmuMEComponent when the FMU offers Model Exchange and
+open_component(name, path) (cosim/components/factory.py) returns an FmuMEComponent when the FMU offers Model Exchange and
 no Co-Simulation, or when its Model Exchange interface is asked for (interface=
 "model-exchange": an FMU with both, such as EntryPlantC), so a plant exported as ME only goes
 wherever a co-simulation plant goes (run, mc, sweep, floor flights, SSPs). The same
@@ -41,8 +41,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .component import _LOG_IDS, _LOG_SINKS, FmuComponent, _fmi_version, _process_logger
-from .errors import ComponentError, ConfigurationError, FmuLoadError
+from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _fmi_version, _process_logger
+from ..errors import ComponentError, ConfigurationError, FmuLoadError
 
 __all__ = ["FmuMEComponent", "SolverOptions", "DEFAULT_SOLVER"]
 
@@ -130,7 +130,7 @@ class FmuMEComponent(FmuComponent):
         if self.fmi3:
             from fmpy.fmi3 import FMU3Model, fmi3Boolean  # noqa: PLC0415
 
-            from .component3 import _process_logger3  # noqa: PLC0415
+            from .fmi3 import _process_logger3  # noqa: PLC0415
 
             self._fmu = fmu = FMU3Model(guid=md.guid, unzipDirectory=self._unzip_dir,
                                         modelIdentifier=ident, instanceName=self.name)
@@ -264,7 +264,7 @@ class FmuMEComponent(FmuComponent):
                 var = self.variables[key]
                 step = f"{p}Set{var.type} ({key})"
                 if self.fmi3:
-                    from .component3 import Fmu3Component  # noqa: PLC0415
+                    from .fmi3 import Fmu3Component  # noqa: PLC0415
 
                     Fmu3Component._set_value(self, var, value)
                 else:

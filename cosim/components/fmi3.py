@@ -1,6 +1,6 @@
 """FMI 3.0 co-simulation FMUs as master components, through fmpy's FMU3Slave.
 
-open_component(name, path) (cosim/factory.py) returns an Fmu3Component when the FMU is
+open_component(name, path) (cosim/components/factory.py) returns an Fmu3Component when the FMU is
 FMI 3.0 co-simulation, so every caller takes either version and mixed 2.0/3.0 loops. The same Component interface and call order (see component.py); FMI 3.0
 names: Float64 for Real, Int32 for Integer. Co-simulation without event mode: after
 fmi3ExitInitializationMode the instance is in step mode.
@@ -12,8 +12,8 @@ import ctypes
 from pathlib import Path
 from typing import Mapping
 
-from .component import _LOG_IDS, _LOG_SINKS, FmuComponent, kind
-from .errors import ComponentError, ConfigurationError, FmuLoadError
+from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, kind
+from ..errors import ComponentError, ConfigurationError, FmuLoadError
 
 _LOGGER3 = []
 

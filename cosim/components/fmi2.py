@@ -25,7 +25,7 @@ from ctypes import byref
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from .errors import ComponentError, ConfigurationError, FmuLoadError
+from ..errors import ComponentError, ConfigurationError, FmuLoadError
 
 
 class Component(ABC):
@@ -73,7 +73,7 @@ def kind(var_type: str) -> str:
     return KINDS.get(var_type, var_type)
 
 
-# Which interface of an FMU the master runs (open_component's interface=, cosim/factory.py):
+# Which interface of an FMU the master runs (open_component's interface=, cosim/components/factory.py):
 # auto is co-simulation where the FMU has it, else model exchange.
 INTERFACES = ("auto", "co-simulation", "model-exchange")
 
@@ -102,7 +102,7 @@ def _process_logger():
 
 class FmuComponent(Component):
     """An FMI 2.0 co-simulation FMU through fmpy's FMU2Slave (open_component in
-    cosim/factory.py chooses this class, Fmu3Component or FmuMEComponent for an FMU).
+    cosim/components/factory.py chooses this class, Fmu3Component or FmuMEComponent for an FMU).
 
     The FMU is extracted once; reset() reuses the same instance for the next run. Messages
     the FMU logs are kept (status, text); errors carry those at warning level and above.
