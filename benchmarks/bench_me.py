@@ -38,7 +38,7 @@ from entry_cosim.components.model_exchange import SolverOptions  # noqa: E402
 from entry_cosim.floor import ConstantSource  # noqa: E402
 from entry_cosim.fmu_src.build import build_all  # noqa: E402
 from entry_cosim.fmu_src.foreign import build_foreign, build_me_plant  # noqa: E402
-from entry_cosim.master import Connection, Master, Settings  # noqa: E402
+from entry_cosim.master.algorithm import Connection, Master, Settings  # noqa: E402
 from tests import paper_reference as pr  # noqa: E402
 
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}

@@ -58,7 +58,7 @@ from entry_cosim import experiment as ex  # noqa: E402
 from entry_cosim import flight  # noqa: E402
 from entry_cosim.loop import ensure_fmus  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
-from entry_cosim.fastloop import _Prepared  # noqa: E402
+from entry_cosim.master.compiled import _Prepared  # noqa: E402
 from entry_cosim.fmu_src.binaries import compiler, fmi_headers  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 

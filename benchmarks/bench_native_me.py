@@ -8,7 +8,7 @@ FMI version), h = 0.1 s and 1 s:
    equations written again, DOP853 at rtol 1e-12): final downrange and time;
 2. cost per flight, warm masters (opened once, reset between flights), the interfaces timed
    alternately (`--repeats`, medians). Co-simulation goes through the compiled exchange
-   loop (cosim/fastloop.py), Model Exchange through the Python loop (the compiled loop
+   loop (cosim/master/compiled.py), Model Exchange through the Python loop (the compiled loop
    covers co-simulation FMUs only); co-simulation through the Python loop
    (Master.loop = "python") is timed too, to separate the loop's share from the solver's;
    and ME with DOP853 (--me-method) beside the default RK45.

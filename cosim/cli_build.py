@@ -49,7 +49,7 @@ def cmd_build(args) -> int:
     try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0), every platform
         for path in ensure_all_native(args.out, force=True, platforms="all"):
             print(f"{path} ({', '.join(binary_platforms(path))})")
-        from .fastloop import build_library  # noqa: PLC0415
+        from .master.compiled import build_library  # noqa: PLC0415
 
         print(build_library(force=True))  # the master's compiled exchange loop
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs

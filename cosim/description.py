@@ -16,10 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .comparisons import OPERATORS
+from .master.comparisons import OPERATORS
 from .errors import ConfigurationError
 from .components.factory import open_component
-from .master import Connection, Master, Result, Settings
+from .master.algorithm import Connection, Master, Result, Settings
 
 __all__ = ["Alias", "StopCondition", "SystemDescription", "Unfed", "apply_aliases", "open_system",
            "run_system", "settings_for", "translate_parameters"]

@@ -23,7 +23,7 @@ from .components.model_exchange import DEFAULT_SOLVER, SolverOptions
 from .errors import ConfigurationError
 from .loop import (CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, mapping_of,
                    mapping_to_dict)
-from .master import Settings
+from .master.algorithm import Settings
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from .experiment_check import check
 from .flight_summary import summarize
 from .loop import describe
 from .mapping import TABLES, unit_of
-from .master import Master, Result, Settings
+from .master.algorithm import Master, Result, Settings
 
 
 def open_master(exp: EntryExperiment) -> Master:

@@ -12,7 +12,7 @@ from .controller.lateral import great_circle_distance
 from .experiment import EntryExperiment
 from .fmu_src import interface
 from .mapping import TABLES
-from .master import Master, Result
+from .master.algorithm import Master, Result
 from .plant import Termination
 
 TARGET_ALTITUDE = 10.0e3  # [m] Table 1

@@ -43,7 +43,7 @@ from typing import Mapping, Sequence
 from .components.fmi2 import Component
 from .errors import ConfigurationError, CosimulationError
 from .components.factory import open_component
-from .master import Connection, Master, Settings
+from .master.algorithm import Connection, Master, Settings
 
 FULL_UP = 0.0
 FULL_DOWN = math.pi

@@ -27,9 +27,9 @@ from .check import errors, refusal, resolve
 from .components.fmi2 import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed, translate_parameters
 from .errors import ConfigurationError, FmuLoadError
-from .comparisons import FLIP
+from .master.comparisons import FLIP
 from .mapping import Mapping, load_mapping, parse_mapping
-from .master import Connection
+from .master.algorithm import Connection
 
 DEFAULT_FMU_DIR = Path("build") / "fmu"
 PLANT_FMU_NAME = "EntryPlant.fmu"

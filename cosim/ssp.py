@@ -44,7 +44,7 @@ from xml.etree import ElementTree as ET
 from .components.fmi2 import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed
 from .errors import ConfigurationError
-from .master import Connection
+from .master.algorithm import Connection
 from .ssp_schema import schema_problems
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"

@@ -11,7 +11,7 @@ from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim.flight_summary import at_communication_time
 from entry_cosim.components.factory import open_component
-from entry_cosim.master import Master, Settings
+from entry_cosim.master.algorithm import Master, Settings
 from entry_cosim.monolithic import sampled_data_loop
 from entry_cosim.plant import PlantParameters
 

@@ -1,4 +1,4 @@
-"""The compiled exchange loop (cosim/fastloop.py, fmu_src/csrc/loop/fastloop.c) against the
+"""The compiled exchange loop (cosim/master/compiled.py, cosim/master/compiled_loop.c) against the
 Python loop of Master.run on the same master: every recorded row, the end, the steps and
 the sample indices equal bit for bit (the same arithmetic in the same order), across
 schemes and timing features, FMI 2.0 and 3.0, mapped FMUs with gains and offsets, the
@@ -17,11 +17,11 @@ import pytest
 from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
-from entry_cosim import fastloop as fl
+from entry_cosim.master import compiled as fl
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import CosimulationError
 from entry_cosim.floor import ConstantSource, SystemFloorFlyer, floor_row
-from entry_cosim.master import Connection, Master, Result, Settings
+from entry_cosim.master.algorithm import Connection, Master, Result, Settings
 
 pytestmark = pytest.mark.fmu
 
@@ -180,11 +180,11 @@ def test_pythonfmu_pair_keeps_the_python_loop_and_says_so_once(loop, caplog, mon
     monkeypatch.setattr(fl, "_SAID", set())
     loop._compiled = None
     settings = Settings(comm_step=0.5, stop_time=2.0)
-    with caplog.at_level(logging.INFO, logger="entry_cosim.fastloop"):
+    with caplog.at_level(logging.INFO, logger="entry_cosim.master.compiled"):
         loop.run(settings)
         loop._compiled = None
         loop.run(settings)
-    said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.fastloop"]
+    said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.master.compiled"]
     assert len(said) == 1 and "pythonfmu" in said[0]
     assert loop._compiled is False
 
@@ -202,10 +202,10 @@ def test_without_a_compiler_the_python_loop_flies_and_says_so_once(native_master
     monkeypatch.setattr(fl, "_LIB", [])
     monkeypatch.setattr(fl, "_SAID", set())
     monkeypatch.setattr(master, "_compiled", None)
-    with caplog.at_level(logging.INFO, logger="entry_cosim.fastloop"):
+    with caplog.at_level(logging.INFO, logger="entry_cosim.master.compiled"):
         runs = [flight.run(exp, master=master).summary for _ in range(2)]
     assert runs == [fast, fast]
-    said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.fastloop"]
+    said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.master.compiled"]
     assert len(said) == 1 and "\n" not in said[0], said
     assert "needs a C compiler" in said[0]
     assert master._compiled is None  # nothing prepared for the C loop

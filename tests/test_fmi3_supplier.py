@@ -422,7 +422,7 @@ def test_the_fmu_asks_to_terminate_at_its_stop_velocity(supplier3):
 def test_master_takes_the_stop_threshold_from_the_runs_parameter():
     """The master alone (mock components): stop_when's threshold (parameter, a, b) is
     a * value + b with the value set for that run; one left unset and unknown is refused."""
-    from entry_cosim.master import Master, Settings
+    from entry_cosim.master.algorithm import Master, Settings
 
     from .test_master import clock
 

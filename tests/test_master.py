@@ -10,7 +10,7 @@ import pytest
 
 import entry_cosim.components.fmi2
 from entry_cosim.errors import ComponentError, ConfigurationError, CosimulationError
-from entry_cosim.master import Connection, Master, Result, Settings
+from entry_cosim.master.algorithm import Connection, Master, Result, Settings
 
 
 # -- mock component ------------------------------------------------------------------------

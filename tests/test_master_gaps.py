@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from entry_cosim import experiment as ex
 from entry_cosim import flight
-from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.master.algorithm import Connection, Master, Settings
 
 from tests.test_fastloop import assert_same, both_loops
 from tests.test_master import FunctionComponent, clock

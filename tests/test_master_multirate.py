@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.master import Settings
+from entry_cosim.master.algorithm import Settings
 from tests.test_master import input_before_each_step, loop
 
 

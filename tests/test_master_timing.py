@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.master import Settings
-from entry_cosim.schedules import jitter_draw, jitter_offset
+from entry_cosim.master.algorithm import Settings
+from entry_cosim.master.schedules import jitter_draw, jitter_offset
 from tests.test_master import input_before_each_step, loop
 
 

@@ -28,7 +28,7 @@ from entry_cosim.components.model_exchange import FmuMEComponent, SolverOptions
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.floor import ConstantSource
 from entry_cosim.mapping import load_mapping, parse_mapping
-from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.master.algorithm import Connection, Master, Settings
 
 from . import paper_reference as pr
 

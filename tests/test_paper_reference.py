@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from entry_cosim.components.factory import open_component
-from entry_cosim.master import Master, Settings
+from entry_cosim.master.algorithm import Master, Settings
 
 from . import paper_reference as pr
 

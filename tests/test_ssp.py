@@ -14,7 +14,7 @@ from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.mapping import load_mapping
-from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.master.algorithm import Connection, Master, Settings
 from entry_cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
 from entry_cosim.description import run_system
 from entry_cosim.loop import entry_loop_system

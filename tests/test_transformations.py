@@ -18,7 +18,7 @@ from entry_cosim.check import check_fmu, errors, resolve
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.loop import entry_loop_system
 from entry_cosim.mapping import Mapped, Mapping, fmu_unit, load_mapping
-from entry_cosim.master import Master, Settings
+from entry_cosim.master.algorithm import Master, Settings
 from tests.test_foreign import GUIDANCE_MAP, PLANT_MAP
 from tests.test_master import make_plant
 

@@ -4,7 +4,7 @@
  * It loads the native plant (EntryPlantC) and guidance (DragGuidanceC) FMI 2.0 FMUs from
  * their unpacked folders with dlopen, reads the GUIDs and value references from their
  * modelDescription.xml, and flies the closed loop with a fixed communication step h,
- * Gauss-Seidel (the master of cosim/master.py, call for call): at t_k = k h read the plant's
+ * Gauss-Seidel (the master of cosim/master/algorithm.py, call for call): at t_k = k h read the plant's
  * outputs, set them as the guidance's inputs, read the command, set the plant's bank input
  * (degrees), record, stop once flight_end != 0, else step both from t_k to t_k + h.
  *

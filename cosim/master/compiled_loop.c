@@ -1,7 +1,7 @@
-/* The master's exchange loop in C: the step loop of cosim/master.py (Master.run), call for
+/* The master's exchange loop in C: the step loop of cosim/master/algorithm.py (Master.run), call for
  * call, for FMI 2.0 and 3.0 co-simulation FMUs that fmpy has loaded, instantiated and
  * initialized. Python passes the FMI function pointers fmpy resolved, the instances, the
- * value references and the wiring (cosim/fastloop.py); this file knows no FMU.
+ * value references and the wiring (cosim/master/compiled.py); this file knows no FMU.
  *
  * Same arithmetic as the Python loop, so the same bits: t = t0 + k h, inputs gain x + offset
  * (every input of a group transformed when any connection of the group is), integers and
@@ -31,7 +31,7 @@ typedef int (*f3_get_i32)(void *, const uint32_t *, size_t, int32_t *, size_t);
 typedef int (*f3_get_bool)(void *, const uint32_t *, size_t, bool *, size_t);
 typedef int (*f3_set_f64)(void *, const uint32_t *, size_t, const double *, size_t);
 typedef int (*f3_do_step)(void *, double, double, bool, bool *, bool *, bool *, double *);
-/* the master's word on an FMU's own stop (cosim/fastloop.py), called with the component's
+/* the master's word on an FMU's own stop (cosim/master/compiled.py), called with the component's
    index: FMI 2.0, on a doStep's discard: 1 when it is the FMU's request to terminate
    (*reached set to the time its state reached), 0 when it is a failure; FMI 3.0, when
    terminateSimulation is set (*reached holds the time it reached): 1 */

@@ -8,10 +8,10 @@ and then steps every component from t_k to t_k + h.
 
 The parts, as libcosim separates algorithm, observer and slave: Master.check validates a
 run's settings against the system and _make_plan wires it (once per master); the schedule
-(cosim/schedules.py: PlainSchedule, TimedSchedule) exchanges and steps; the Recorder
-(cosim/recorder.py) keeps the rows; the components (cosim/components/fmi2.py) are the FMUs.
+(cosim/master/schedules.py: PlainSchedule, TimedSchedule) exchanges and steps; the Recorder
+(cosim/master/recorder.py) keeps the rows; the components (cosim/components/fmi2.py) are the FMUs.
 Master.run drives them in this order: check, reset (after the first run), initialize, the
-compiled loop when it covers the run (cosim/fastloop.py), else first(), then at each t_k
+compiled loop when it covers the run (cosim/master/compiled.py), else first(), then at each t_k
 exchange(k) (k > 0), record, stop checks, step.
 
 Coupling schemes (what each means for a plant -> controller -> plant loop, with a
@@ -82,8 +82,8 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .comparisons import OPERATORS
-from .components.fmi2 import Component
-from .errors import ComponentError, ConfigurationError, CosimulationError
+from ..components.fmi2 import Component
+from ..errors import ComponentError, ConfigurationError, CosimulationError
 from .recorder import Recorder
 from .schedules import PlainSchedule, TimedSchedule
 
@@ -225,7 +225,7 @@ class Master:
     """
 
     system = None  # the SystemDescription it was opened from, if any
-    loop = "auto"  # "python": never the compiled exchange loop (cosim/fastloop.py)
+    loop = "auto"  # "python": never the compiled exchange loop (cosim/master/compiled.py)
 
     def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
                  parameters: Mapping[str, Mapping[str, object]] | None = None):
@@ -324,7 +324,7 @@ class Master:
 
     def _schedule(self, settings: Settings, outputs):
         """The algorithm of this run: TimedSchedule when any component has a rate, a latency
-        or a jitter, else PlainSchedule (cosim/schedules.py)."""
+        or a jitter, else PlainSchedule (cosim/master/schedules.py)."""
         h = float(settings.comm_step)
         rates = [int(dict(settings.rates).get(c.name, 1)) for c in self.components]
         delays = [int(dict(settings.latency).get(c.name, 0)) for c in self.components]
@@ -351,7 +351,7 @@ class Master:
         for c in self.components:
             c.initialize(t0, params.get(c.name, {}))
         when_x = self._threshold(settings, params)
-        from .fastloop import run_compiled  # noqa: PLC0415
+        from .compiled import run_compiled  # noqa: PLC0415
 
         # this run's loop in C, if it covers it
         compiled = run_compiled(self, settings, Result, when_x)

@@ -1,6 +1,6 @@
 """The master's algorithm: how values are exchanged and components stepped at each base step.
 
-Two schedules share one interface (Master.run drives them, cosim/master.py describes what
+Two schedules share one interface (Master.run drives them, cosim/master/algorithm.py describes what
 each scheme, rate, latency and jitter means):
 
   first()               the Gauss-Seidel exchange at t0 after initialization (any scheme)
@@ -26,7 +26,7 @@ import math
 import zlib
 from collections import deque
 
-from .errors import ComponentError
+from ..errors import ComponentError
 
 _MASK64 = (1 << 64) - 1
 

@@ -1,5 +1,5 @@
 """The master's step loop compiled: Master.run's exchange, stepping, stop checks and
-recording in C (fmu_src/csrc/loop/fastloop.c), calling the FMI functions of FMUs that fmpy
+recording in C (cosim/master/compiled_loop.c), calling the FMI functions of FMUs that fmpy
 loaded, instantiated and initialized, through the function pointers fmpy resolved.
 
 Master.run calls run_compiled(master, settings, Result, when_x) once its components are
@@ -9,7 +9,7 @@ Python loop runs it. Covered: FMI 2.0 and 3.0
 co-simulation FMUs with a native binary, constant sources (the floor flights' command),
 Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
 and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
-once per reason in the log `entry_cosim.fastloop`): pythonfmu FMUs (their time is spent
+once per reason in the log `entry_cosim.master.compiled`): pythonfmu FMUs (their time is spent
 inside the FMU), any other component class (Model Exchange, user components), and a
 machine without a C compiler.
 
@@ -35,9 +35,9 @@ from pathlib import Path
 import numpy as np
 
 from .comparisons import CODES
-from .errors import ComponentError, CosimulationError
+from ..errors import ComponentError, CosimulationError
 
-LOG = logging.getLogger("entry_cosim.fastloop")
+LOG = logging.getLogger("entry_cosim.master.compiled")
 FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-shared", "-fPIC")
 TERMINATED = "terminate-simulation"  # ended_by when an FMU asked to end it (as Master.run)
 _ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
@@ -113,7 +113,7 @@ def cache_dir() -> Path:
 
 def source() -> Path:
     """fastloop.c, package data of entry_cosim.fmu_src (installed or in the repository)."""
-    from . import fmu_src  # noqa: PLC0415
+    from .. import fmu_src  # noqa: PLC0415
 
     return Path(fmu_src.__file__).resolve().parent / "csrc" / "loop" / "fastloop.c"
 
@@ -125,7 +125,7 @@ def library_path() -> Path:
 
 def build_library(force: bool = False) -> Path:
     """Compile the loop into the cache (atomically: workers may do it at the same time)."""
-    from .fmu_src.binaries import compiler  # noqa: PLC0415
+    from ..fmu_src.binaries import compiler  # noqa: PLC0415
 
     out = library_path()
     if out.exists() and not force:
@@ -233,8 +233,8 @@ class _Prepared:
 def _kinds(master):
     """Per component 0 (constant source), 2 or 3 (native FMU), or a reason it is not for the
     compiled loop."""
-    from .components.fmi2 import FmuComponent  # noqa: PLC0415
-    from .components.fmi3 import Fmu3Component  # noqa: PLC0415
+    from ..components.fmi2 import FmuComponent  # noqa: PLC0415
+    from ..components.fmi3 import Fmu3Component  # noqa: PLC0415
     kinds = []
     for c in master.components:
         if type(c).__dict__.get("compiled_kind") == "constant":  # floor.ConstantSource

@@ -2,7 +2,7 @@
 
 OPERATORS is the table every user reads: the master's Settings.stop_when, a mapping's
 stop_when, a system description's StopCondition. CODES numbers them for the compiled loop
-(fmu_src/csrc/loop/fastloop.c's when_op: 0 <=, 1 <, 2 >=, 3 >). FLIP is each one's mirror
+(cosim/master/compiled_loop.c's when_op: 0 <=, 1 <, 2 >=, 3 >). FLIP is each one's mirror
 (a < b is b > a), for a stop condition read through a negative gain.
 """
 
