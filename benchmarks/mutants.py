@@ -129,9 +129,9 @@ MUTANTS = [
      'conns.append(Connection("controller", co.name, "plant", pi.name, pi.gain / co.gain,',
      'conns.append(Connection("controller", co.name, "plant", pi.name, abs(pi.gain) / co.gain,',
      "mapping"),
-    ("mapping-unit-offset-unscaled", "cosim/mapping.py",
+    ("mapping-unit-offset-unscaled", "cosim/system/mapping.py",
      "return 1.0 / factor, -offset / factor", "return 1.0 / factor, -offset", "mapping"),
-    ("mapping-offset-only-not-explicit", "cosim/mapping.py",
+    ("mapping-offset-only-not-explicit", "cosim/system/mapping.py",
      'explicit="gain" in value or "offset" in value)', 'explicit="gain" in value)',
      "mapping"),
     # the campaign: draws and statistics
@@ -157,10 +157,10 @@ MUTANTS = [
      '"unreachable_short": int(np.sum(fl < 0.0)),',
      '"unreachable_short": int(np.sum(fl <= 0.0)),', "campaign"),
     # the SSP code
-    ("ssp-read-offset-default", "cosim/ssp.py",
+    ("ssp-read-offset-default", "cosim/system/ssp.py",
      'offset = _number(label, child, "offset", 0.0)',
      'offset = _number(label, child, "offset", 1.0)', "ssp"),
-    ("ssp-start-time-ignored", "cosim/ssp.py",
+    ("ssp-start-time-ignored", "cosim/system/ssp.py",
      'system.start_time = _number("ssd:DefaultExperiment", el, "startTime", 0.0)',
      'system.start_time = 0.0', "ssp"),
     # the C glue
@@ -286,7 +286,7 @@ FRESH = [
      "double hi = r->general ? (double)(sched[i].next - sched[i].current) * h : h;",
      "double hi = r->general ? (double)comps[i].rate * h : h;", "fastloop"),
     # the mappings
-    ("f-mapping-base-unit-offset-default", "cosim/mapping.py",
+    ("f-mapping-base-unit-offset-default", "cosim/system/mapping.py",
      "return exps, float(b.factor or 1.0), float(b.offset or 0.0)",
      "return exps, float(b.factor or 1.0), float(b.offset or 1.0)", "mapping"),
     # the campaign
@@ -322,17 +322,17 @@ FRESH = [
      '"latency_s": exp.comm_step * exp.latency_steps(),', '"latency_s": exp.latency_steps(),',
      "campaign"),
     # the SSP code
-    ("f-ssp-alias-offset-default", "cosim/ssp.py", '_number(where, el, "offset", 0.0)',
+    ("f-ssp-alias-offset-default", "cosim/system/ssp.py", '_number(where, el, "offset", 0.0)',
      '_number(where, el, "offset", 1.0)', "ssp"),
-    ("f-ssp-alias-factor-inverted", "cosim/ssp.py",
+    ("f-ssp-alias-factor-inverted", "cosim/system/ssp.py",
      "variable=a.variable, factor=repr(float(a.factor)),",
      "variable=a.variable, factor=repr(1.0 / float(a.factor)),", "ssp"),
-    ("f-description-to-fmu-order", "cosim/description.py",
+    ("f-description-to-fmu-order", "cosim/system/description.py",
      "return (value - self.offset) / self.factor", "return value / self.factor - self.offset",
      "ssp"),
-    ("f-description-offset-only-alias-unapplied", "cosim/description.py",
+    ("f-description-offset-only-alias-unapplied", "cosim/system/description.py",
      "and (a.factor, a.offset) != (1.0, 0.0)):", "and a.factor != 1.0):", "ssp"),
-    ("f-description-locate-end-sign", "cosim/description.py",
+    ("f-description-locate-end-sign", "cosim/system/description.py",
      "min(1.0, max(0.0, (x - y0) / (y1 - y0)))", "min(1.0, max(0.0, (y0 - x) / (y1 - y0)))",
      "ssp"),
     # the FMI glue

@@ -103,7 +103,7 @@ def add_sweep(sub) -> None:
 
 
 def _experiment(args):
-    from .assignments import parse_assignments  # noqa: PLC0415
+    from .system.assignments import parse_assignments  # noqa: PLC0415
     from .experiment import EntryExperiment  # noqa: PLC0415
 
     params = parse_assignments(args.set)

@@ -53,7 +53,7 @@ class EntryExperiment:
     # or through the SSP's aliases). Parameters given here override its bindings, by the
     # FMUs' own variable names; drag_rate is then the SSP's unless set as a parameter.
     ssp: Path | None = None
-    # How a swapped FMU meets the contract (cosim/mapping.py): a mapping file (Path), or a
+    # How a swapped FMU meets the contract (cosim/system/mapping.py): a mapping file (Path), or a
     # Mapping, or its dict form; parameters above are then still by contract names.
     plant_mapping: object = None
     controller_mapping: object = None
@@ -153,7 +153,7 @@ class EntryExperiment:
         if given is not None:
             return Path(given)
         if self.fmus == "native":
-            from .native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
+            from .system.native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
 
             return Path(self.fmu_dir) / (NATIVE_PLANT if component == "plant"
                                          else NATIVE_CONTROLLER)

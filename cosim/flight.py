@@ -7,14 +7,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from .components.fmi2 import kind
-from .description import (SystemDescription, apply_aliases, locate_end, open_system,
-                          translate_parameters)
+from .system.description import SystemDescription, apply_aliases, locate_end, open_system, translate_parameters
 from .errors import ConfigurationError, CosimulationError
 from .experiment import EntryExperiment
 from .experiment_check import check
 from .flight_summary import summarize
 from .loop import describe
-from .mapping import TABLES, unit_of
+from .system.mapping import TABLES, unit_of
 from .master.algorithm import Master, Result, Settings
 
 

@@ -11,7 +11,7 @@ from .controller import ReferenceProfile
 from .controller.lateral import great_circle_distance
 from .experiment import EntryExperiment
 from .fmu_src import interface
-from .mapping import TABLES
+from .system.mapping import TABLES
 from .master.algorithm import Master, Result
 from .plant import Termination
 

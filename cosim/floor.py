@@ -132,7 +132,7 @@ class SystemFloorFlyer(FloorFlyer):
     def __init__(self, system, exp, comm_step: float = FLOOR_COMM_STEP):
         from dataclasses import replace  # noqa: PLC0415
 
-        from .description import SystemDescription  # noqa: PLC0415
+        from .system.description import SystemDescription  # noqa: PLC0415
 
         bank = [c for c in system.connections
                 if c.destination == "plant" and c.source == "controller"]
@@ -165,7 +165,7 @@ class SystemFloorFlyer(FloorFlyer):
     def use(self, exp) -> "SystemFloorFlyer":
         """Fly the next draws as this experiment says: its stop time, and the parameters the
         end's derivation and termination read (e.g. the draw's trigger velocity)."""
-        from .description import settings_for  # noqa: PLC0415
+        from .system.description import settings_for  # noqa: PLC0415
 
         self.exp = exp
         self.settings = settings_for(self.system, self.comm_step, stop_time=exp.stop_time)
@@ -174,7 +174,7 @@ class SystemFloorFlyer(FloorFlyer):
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
         from . import flight  # noqa: PLC0415
         from .flight_summary import derive, termination_label  # noqa: PLC0415
-        from .description import translate_parameters  # noqa: PLC0415
+        from .system.description import translate_parameters  # noqa: PLC0415
 
         have = {"plant": set(self.plant.variables)}
         given = translate_parameters(self.system, {"plant": dict(plant_parameters)}, have)

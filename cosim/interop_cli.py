@@ -66,7 +66,7 @@ def add_export_fmu(sub) -> None:
 
 
 def _parameters(sets, drag_rate):
-    from .assignments import parse_assignments  # noqa: PLC0415
+    from .system.assignments import parse_assignments  # noqa: PLC0415
 
     params = parse_assignments(sets)
     if drag_rate != "observer":
@@ -78,7 +78,7 @@ def cmd_export_ssp(args) -> int:
     from .experiment import EntryExperiment  # noqa: PLC0415
     from .experiment_check import check  # noqa: PLC0415
     from .loop import describe  # noqa: PLC0415
-    from .ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
+    from .system.ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
 
     for role in ("plant", "controller"):
         if getattr(args, f"{role}_mapping") is not None and getattr(args, role) is None:
@@ -137,13 +137,13 @@ def _role_mapping(args):
 
 
 def cmd_check(args) -> int:
-    from .check import check_fmu, errors  # noqa: PLC0415
-    from .mapping import load_mapping  # noqa: PLC0415
+    from .system.contract import check_fmu, errors  # noqa: PLC0415
+    from .system.mapping import load_mapping  # noqa: PLC0415
 
     path = _role_mapping(args)
     mapping = load_mapping(path, args.role) if path else None
     if args.suggest_mapping is not None:
-        from .suggest import write_suggestion  # noqa: PLC0415
+        from .system.suggest import write_suggestion  # noqa: PLC0415
 
         out, n_guess = write_suggestion(args.fmu, args.role, args.suggest_mapping)
         print(f"wrote {out}: a draft {args.role} mapping, {n_guess} line(s) marked as guesses; "
@@ -169,7 +169,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_export_fmu(args) -> int:
-    from .assignments import parse_assignments  # noqa: PLC0415
+    from .system.assignments import parse_assignments  # noqa: PLC0415
     from .experiment import EntryExperiment  # noqa: PLC0415
     from .experiment_check import check  # noqa: PLC0415
     from .loop_fmu import export_loop_fmu  # noqa: PLC0415
@@ -187,7 +187,7 @@ def cmd_export_fmu(args) -> int:
 def _units(system) -> dict[str, str]:
     from fmpy import read_model_description  # noqa: PLC0415
 
-    from .mapping import unit_of  # noqa: PLC0415
+    from .system.mapping import unit_of  # noqa: PLC0415
 
     units = {}
     for name, path in system.components:
@@ -201,12 +201,12 @@ def _units(system) -> dict[str, str]:
 def cmd_run_generic_ssp(args, print_summary) -> int:
     """`entry-cosim run --ssp FILE` of a system that is not an entry loop (no components
     named plant and controller): run it, record every output, a generic summary."""
-    from .assignments import parse_assignments  # noqa: PLC0415
+    from .system.assignments import parse_assignments  # noqa: PLC0415
     from . import flight  # noqa: PLC0415
     from .outputs import write_outputs  # noqa: PLC0415
-    from .description import apply_aliases, run_system  # noqa: PLC0415
+    from .system.description import apply_aliases, run_system  # noqa: PLC0415
     from .experiment import EntryExperiment  # noqa: PLC0415
-    from .ssp import read_ssp  # noqa: PLC0415
+    from .system.ssp import read_ssp  # noqa: PLC0415
 
     system = read_ssp(args.ssp)
     try:
@@ -237,7 +237,7 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
 
 def is_entry_ssp(path) -> bool:
     """Has the SSP components named plant and controller (an entry loop)?"""
-    from .ssp import read_ssp  # noqa: PLC0415
+    from .system.ssp import read_ssp  # noqa: PLC0415
 
     system = read_ssp(path)
     try:

@@ -59,7 +59,7 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
     if fmus == "native":
         from .fmu_src.native import DEG_PER_RAD, LINEAR  # noqa: PLC0415
         from .fmu_src.native_build import ensure_native  # noqa: PLC0415
-        from .native_pair import native_mapping  # noqa: PLC0415
+        from .system.native_pair import native_mapping  # noqa: PLC0415
 
         comps["bank_to_deg"] = ensure_native(LINEAR, fmu_dir)
         parameters.setdefault("bank_to_deg", {})["factor"] = DEG_PER_RAD

@@ -36,7 +36,7 @@ from .experiment_check import check, check_dispersed_names, require_swapped_cont
 from .flight import run
 from .loop import ensure_fmus
 from .outputs import jsonable
-from .assignments import coerce_value, parse_value
+from .system.assignments import coerce_value, parse_value
 from .campaign_store import CampaignWriteError, atomic_write_text, prepare_out_folder
 from .engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from .errors import ConfigurationError, CosimulationError, EntryCosimError

@@ -9,7 +9,7 @@ from . import flight
 from .flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from .errors import EntryCosimError
 from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row
-from .mapping import TABLES
+from .system.mapping import TABLES
 
 # [m] the guidance's h_s unless set: the contract's start value
 DEFAULT_SCALE_HEIGHT = float(next(v.start for v in TABLES["controller"]

@@ -17,7 +17,7 @@ The C sources are laid out like modelica/Reference-FMUs (fmu_src/csrc/):
 
 EntryPlantC stands in for a third-party plant: its bank input is in degrees and named
 `bank_cmd_deg`, and several outputs carry other names (CPLANT_RENAMED), so it connects to
-the guidance only through a mapping (native_mapping in cosim/native_pair.py). DragGuidanceC
+the guidance only through a mapping (native_mapping in cosim/system/native_pair.py). DragGuidanceC
 has the contract's own names (interface.GUIDANCE_VARIABLES): it replaces DragGuidance.fmu
 as it is.
 """

@@ -12,10 +12,10 @@ import pytest
 
 from entry_cosim import experiment as ex
 from entry_cosim import flight
-from entry_cosim.check import check_fmu, errors
+from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.mapping import Mapped, Mapping, load_mapping
+from entry_cosim.system.mapping import Mapped, Mapping, load_mapping
 from tests.test_ssp import C_MAPPING
 
 pytestmark = pytest.mark.fmu
@@ -74,7 +74,7 @@ def test_wrong_fmu_gets_the_whole_list(tmp_path, plant_fmu):
     # the refusal names both sides and both units
     (dim,) = [f for f in found if f.variable == "drag_accel"]
     assert "contract drag_accel [m/s2]" in dim.message and "drag_accel [m/s]" in dim.message
-    from entry_cosim.check import resolve
+    from entry_cosim.system.contract import resolve
 
     mapping, _ = resolve(bad, "plant")
     assert mapping.get("altitude").gain == pytest.approx(1e-3, rel=1e-15)  # m -> km
@@ -112,7 +112,7 @@ def test_c_plant_is_refused_without_mapping_and_accepted_with_it(native_plant_fm
     assert stop.severity == "warning" and "terminateSimulation" in stop.message
     assert errors(check_fmu(native_plant_fmu, "plant", load_mapping(C_MAPPING))) == []
     # a mapping that gives only the name converts through the declared units (deg)
-    from entry_cosim.check import resolve
+    from entry_cosim.system.contract import resolve
 
     m = load_mapping(C_MAPPING)
     by_name = Mapping("plant", {**m.variables, "bank_angle": Mapped("bank_cmd_deg")})

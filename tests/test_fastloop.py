@@ -103,7 +103,7 @@ def test_supplier_pair_gains_offsets_and_stop_condition(supplier, fmu_dir, schem
     """Both supplier FMUs through their mappings (km/s, km, degrees: gains on every
     connection), first with their Boolean stop signal, then with a stop condition the master
     evaluates and an end the experiment interpolates to the crossing."""
-    from entry_cosim.mapping import load_mapping, parse_mapping
+    from entry_cosim.system.mapping import load_mapping, parse_mapping
 
     plant_map = ROOT / "examples" / "SupplierPlant.mapping.toml"
     m = load_mapping(plant_map)

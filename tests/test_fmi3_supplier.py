@@ -24,10 +24,10 @@ from entry_cosim.dispersions import Dispersion
 from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim import sweep as sw
-from entry_cosim.check import check_fmu, errors, resolve
+from entry_cosim.system.contract import check_fmu, errors, resolve
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError, FmuLoadError
-from entry_cosim.mapping import load_mapping, parse_mapping, resolve_entry, unit_of
+from entry_cosim.system.mapping import load_mapping, parse_mapping, resolve_entry, unit_of
 
 from . import paper_reference as pr
 
@@ -72,7 +72,7 @@ def test_suggest_maps_every_line_of_the_fmi3_supplier(supplier3, tmp_path):
     three angles drafted with a gain to fill in); with declaredType units too: 17 (disp.mass
     taken for the contract's mass [kg]); with a unitless variable a weaker candidate for a
     dimensional contract variable: 18."""
-    from entry_cosim.suggest import render
+    from entry_cosim.system.suggest import render
 
     text, guesses = render(supplier3, "plant")
     draft = tomllib.loads(text)["variables"]
@@ -94,7 +94,7 @@ def test_suggest_maps_every_line_of_the_fmi3_supplier(supplier3, tmp_path):
 def test_suggest_on_fmi3_maps_what_it_maps_on_fmi2(native_plant_fmu, native_fmi3,
                                                    native_guidance_fmu):
     """Our C FMUs built as FMI 2.0 and 3.0 (Real/Float64, Integer/Int32): the same drafts."""
-    from entry_cosim.suggest import render
+    from entry_cosim.system.suggest import render
 
     for fmi2, fmi3, role in ((native_plant_fmu, native_fmi3["plant"], "plant"),
                              (native_guidance_fmu, native_fmi3["controller"], "controller")):
@@ -151,7 +151,7 @@ def test_fmi2_simple_type_units_convert_with_factor_and_offset(tmp_path):
     like the variable's own, BaseUnit factor and offset (deg: gain 180/pi; a radius in km
     above r0 = 3397 km: SI = 1000 x + 3397000, so x = 1e-3 SI - 3397). A variable's own unit
     wins over its type's (gam in km is another dimension than an angle)."""
-    from entry_cosim.mapping import Mapped
+    from entry_cosim.system.mapping import Mapped
 
     xml = tmp_path / "modelDescription.xml"
     xml.write_text(FMI2_MD)

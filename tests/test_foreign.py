@@ -21,10 +21,10 @@ from entry_cosim import experiment as ex
 from entry_cosim.experiment_check import check_dispersed_names
 from entry_cosim import flight
 from entry_cosim import sweep as sw
-from entry_cosim.check import check_fmu, errors
+from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.mapping import load_mapping, parse_mapping
+from entry_cosim.system.mapping import load_mapping, parse_mapping
 
 pytestmark = pytest.mark.fmu
 
@@ -90,8 +90,8 @@ def _as_dict(m):
 
 def test_suggested_mappings_are_the_shipped_ones(supplier, native_plant_fmu, tmp_path):
     """The draft names exactly the pairs the examples use (and the C plant's)."""
-    from entry_cosim.native_pair import native_mapping
-    from entry_cosim.suggest import render
+    from entry_cosim.system.native_pair import native_mapping
+    from entry_cosim.system.suggest import render
 
     for fmu, role, shipped in ((supplier[0], "plant", load_mapping(PLANT_MAP)),
                                (supplier[1], "controller", load_mapping(GUIDANCE_MAP))):
@@ -230,8 +230,8 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
     assert s["final_time_s"] == pytest.approx(r.result.time[k - 1] + f * 0.1, abs=1e-12)
     # the condition travels in an SSP, and our master evaluates it there too
     from entry_cosim.loop import entry_loop_system
-    from entry_cosim.ssp import read_ssp, write_ssp
-    from entry_cosim.description import run_system
+    from entry_cosim.system.ssp import read_ssp, write_ssp
+    from entry_cosim.system.description import run_system
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", cond,
                                       parameters={"plant": {"trigger_velocity": 300.0}}),
@@ -315,9 +315,9 @@ def test_export_ssp_of_both_runs_the_same_in_libcosim(supplier, fmu_dir, tmp_pat
     """export-ssp of the swapped loop: schema-valid; our master runs it like the mapped
     run; libcosim (Jacobi) gives our Jacobi trajectories within 1e-6 m (measured: 1.3e-8 m
     downrange, 1e-9 m altitude, 1.1e-10 m/s, 1.2e-13 deg)."""
-    from entry_cosim.libcosim_run import run_libcosim
-    from entry_cosim.ssp import read_ssp
-    from entry_cosim.description import run_system
+    from entry_cosim.system.libcosim import run_libcosim
+    from entry_cosim.system.ssp import read_ssp
+    from entry_cosim.system.description import run_system
 
     ssp = tmp_path / "supplier.ssp"
     args = ["--plant", str(supplier[0]), "--plant-mapping", str(PLANT_MAP),
@@ -392,7 +392,7 @@ def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_pat
                        "plant's drag_rate, which plant FMU SupplierPlant.fmu does not"):
         flight.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
     from entry_cosim.loop import entry_loop_system
-    from entry_cosim.ssp import write_ssp
+    from entry_cosim.system.ssp import write_ssp
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", no_rate),
                     tmp_path / "no_rate.ssp")
@@ -425,7 +425,7 @@ def test_a_plant_without_heading_or_downrange_flies_with_lateral_and_range_updat
             flight.run(ex.EntryExperiment(**base, plant_mapping=lacking,
                                           controller_parameters={param: True}))
     from entry_cosim.loop import entry_loop_system
-    from entry_cosim.ssp import write_ssp
+    from entry_cosim.system.ssp import write_ssp
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", lacking),
                     tmp_path / "lacking.ssp")

@@ -15,10 +15,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from entry_cosim.libcosim_run import run_libcosim
-from entry_cosim.mapping import load_mapping
-from entry_cosim.ssp import read_ssp, write_ssp
-from entry_cosim.description import run_system
+from entry_cosim.system.libcosim import run_libcosim
+from entry_cosim.system.mapping import load_mapping
+from entry_cosim.system.ssp import read_ssp, write_ssp
+from entry_cosim.system.description import run_system
 from entry_cosim.loop import entry_loop_system
 from tests.test_ssp import C_MAPPING, DISPERSED
 

@@ -21,13 +21,13 @@ from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import experiment as ex
 from entry_cosim import experiment_check
 from entry_cosim import flight
-from entry_cosim.check import check_fmu, errors
+from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.model_exchange import FmuMEComponent, SolverOptions
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.floor import ConstantSource
-from entry_cosim.mapping import load_mapping, parse_mapping
+from entry_cosim.system.mapping import load_mapping, parse_mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
 
 from . import paper_reference as pr

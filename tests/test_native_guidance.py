@@ -16,7 +16,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 from scipy.linalg import expm
 
-from entry_cosim.check import check_fmu
+from entry_cosim.system.contract import check_fmu
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError, CosimulationError
 from entry_cosim.experiment import EntryExperiment

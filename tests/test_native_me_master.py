@@ -21,7 +21,7 @@ from entry_cosim.components.factory import open_component
 from entry_cosim.components.model_exchange import FmuMEComponent
 from entry_cosim.errors import ConfigurationError, FmuLoadError
 from entry_cosim.loop import describe
-from entry_cosim.ssp import read_ssp, write_ssp
+from entry_cosim.system.ssp import read_ssp, write_ssp
 
 from . import paper_reference as pr
 

@@ -14,7 +14,7 @@ from fmpy.validation import validate_fmu
 from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.dispersions import TABLE_2
-from entry_cosim.check import check_fmu, errors
+from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, run_cli
 from entry_cosim.components.fmi2 import FmuComponent
 from entry_cosim.errors import FmuLoadError
@@ -22,7 +22,7 @@ from entry_cosim.components.factory import open_component
 from entry_cosim.components.fmi3 import Fmu3Component
 from entry_cosim.experiment import EntryExperiment
 from entry_cosim.flight import run
-from entry_cosim.native_pair import native_mapping
+from entry_cosim.system.native_pair import native_mapping
 from entry_cosim.sweep import parse_axis, run_sweep
 
 pytestmark = pytest.mark.fmu

@@ -13,12 +13,12 @@ import pytest
 from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.mapping import load_mapping
+from entry_cosim.system.mapping import load_mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
-from entry_cosim.ssp import SSD, SSD_NAME, read_ssp, write_ssp
-from entry_cosim.description import run_system
+from entry_cosim.system.ssp import SSD, SSD_NAME, read_ssp, write_ssp
+from entry_cosim.system.description import run_system
 from entry_cosim.loop import entry_loop_system
-from entry_cosim.native_pair import MAPPING_DESCRIPTION, native_mapping
+from entry_cosim.system.native_pair import MAPPING_DESCRIPTION, native_mapping
 from tests.test_master import make_controller, make_plant
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -50,7 +50,7 @@ def test_non_finite_gain_is_refused():
 
 
 def test_shipped_c_plant_mapping_is_current():
-    from entry_cosim.mapping import dump_mapping
+    from entry_cosim.system.mapping import dump_mapping
 
     assert C_MAPPING.read_text() == dump_mapping(native_mapping(), MAPPING_DESCRIPTION)
     m = load_mapping(C_MAPPING, "plant")

@@ -11,7 +11,7 @@ from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import experiment as ex
 from entry_cosim import sweep as sw
-from entry_cosim.ssp import write_ssp
+from entry_cosim.system.ssp import write_ssp
 from entry_cosim.loop import entry_loop_system
 
 pytestmark = pytest.mark.fmu
@@ -67,7 +67,7 @@ def test_sweep_of_an_ssp(fmu_dir, loop_ssp, tmp_path):
 def test_campaign_of_the_c_plant_through_its_mapping(fmu_dir, native_plant_fmu, tmp_path):
     """The native C plant, connected through its mapping (degrees, other names) in an SSP,
     flies the same campaign as the Python plant: same downrange within 1 um."""
-    from entry_cosim.native_pair import native_mapping
+    from entry_cosim.system.native_pair import native_mapping
 
     system = entry_loop_system(native_plant_fmu, fmu_dir / "DragGuidance.fmu", native_mapping())
     c_ssp = write_ssp(system, tmp_path / "cplant.ssp")

@@ -7,9 +7,9 @@ from __future__ import annotations
 import math
 
 import pytest
-from entry_cosim.description import (Alias, StopCondition, SystemDescription, run_system,
+from entry_cosim.system.description import (Alias, StopCondition, SystemDescription, run_system,
                                      translate_parameters)
-from entry_cosim.ssp import EC
+from entry_cosim.system.ssp import EC
 
 from tests.test_branches import _export
 

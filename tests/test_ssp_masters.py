@@ -5,7 +5,7 @@ component's first parameter set) and Ecos (`EcosSimulation(ssp_path=...)`,
 plant's termination output is set (our stop annotation is ours alone). Both must fly the
 dispersed case, not the nominal one, and give our `--scheme jacobi` trajectory.
 
-Ecos needs libtbb.so.12 on LD_LIBRARY_PATH: cosim/ecos_run.py runs it in a child process
+Ecos needs libtbb.so.12 on LD_LIBRARY_PATH: cosim/system/ecos.py runs it in a child process
 with the tbb package's folder there.
 """
 
@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 
 from entry_cosim.cli import run_cli
-from entry_cosim.ecos_run import run_ecos, tbb_library_dir
-from entry_cosim.libcosim_run import LibcosimError, run_libcosim
-from entry_cosim.ssp import PARAMETER_SET, SSV, read_ssp
-from entry_cosim.description import run_system
+from entry_cosim.system.ecos import run_ecos, tbb_library_dir
+from entry_cosim.system.libcosim import LibcosimError, run_libcosim
+from entry_cosim.system.ssp import PARAMETER_SET, SSV, read_ssp
+from entry_cosim.system.description import run_system
 
 pytestmark = pytest.mark.fmu
 ROOT = Path(__file__).resolve().parent.parent

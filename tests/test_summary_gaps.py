@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from entry_cosim import experiment as ex
 from entry_cosim import flight
-from entry_cosim.description import Alias, SystemDescription
+from entry_cosim.system.description import Alias, SystemDescription
 from entry_cosim.flight_summary import at_communication_time, contract_parameter
 
 

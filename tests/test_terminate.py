@@ -18,7 +18,7 @@ from entry_cosim import experiment as ex
 from entry_cosim import flight
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError
-from entry_cosim.mapping import load_mapping, parse_mapping
+from entry_cosim.system.mapping import load_mapping, parse_mapping
 from entry_cosim.master.algorithm import Master, Settings
 
 from . import paper_reference as pr

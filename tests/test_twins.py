@@ -16,9 +16,9 @@ from entry_cosim.components.factory import open_component
 from entry_cosim.experiment import EntryExperiment
 from entry_cosim.flight import run
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
-from entry_cosim.mapping import Mapped, Mapping
+from entry_cosim.system.mapping import Mapped, Mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
-from entry_cosim.native_pair import native_mapping
+from entry_cosim.system.native_pair import native_mapping
 
 from tests.test_master import FunctionComponent, clock
 

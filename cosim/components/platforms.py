@@ -7,7 +7,7 @@ FMU ships (none for this platform, or one that is not a shared library of this p
 the command line checks it as it parses an FMU's path (cosim/cli_args.py). require_platform()
 refuses, in one line, an FMU that offers neither co-simulation nor model exchange with a
 binary there, or one binary_problem() finds; which interfaces the master accepts is checked
-apart from this (cosim/check.py, cosim/components/factory.py).
+apart from this (cosim/system/contract.py, cosim/components/factory.py).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Run an SSP in libcosim (the Open Simulation Platform's C++ master, via libcosimpy).
 
-libcosim runs in a child process (`python -m entry_cosim.libcosim_run`; cosim/external.py
+libcosim runs in a child process (`python -m entry_cosim.system.libcosim`; cosim/system/external.py
 says why and does the part Ecos shares). The child loads the SSP with
 `CosimExecution.from_ssp_file` (which applies its ParameterBindings and
 LinearTransformations; by default each component's first parameter set, which is every value
@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from .errors import ConfigurationError, EntryCosimError
+from ..errors import ConfigurationError, EntryCosimError
 from .external import ExternalResult, child_main, existing_ssp, run_child, write_samples
 
 NS = 1_000_000_000

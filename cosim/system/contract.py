@@ -34,14 +34,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .fmu_src import interface
-from .fmu_src.interface import tier_of
+from ..fmu_src import interface
+from ..fmu_src.interface import tier_of
 
-from .components.fmi2 import kind
-from .errors import ConfigurationError, FmuLoadError
-from .components.platforms import loadable_interfaces, require_platform
-from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable,
-                      did_you_mean, identity, resolve_entry, type_name, words)
+from ..components.fmi2 import kind
+from ..errors import ConfigurationError, FmuLoadError
+from ..components.platforms import loadable_interfaces, require_platform
+from .mapping import SYNONYMS, TABLES, Mapped, Mapping, contract_variable, did_you_mean, identity, resolve_entry, type_name, words
 
 # What DragGuidance reads; its drag_rate input only with drag_rate_source = 'measured' (the
 # paper's state-feedback case): a plant without a drag rate flies it with the observer.

@@ -20,7 +20,7 @@ What is supported (everything else in an SSD is refused with an error that names
 
 Every file written validates against the SSP 1.0 schemas (fmpy/ssp/schema/, tested);
 read_ssp keeps a foreign file's schema errors, with line numbers, as the description's
-warnings (cosim/ssp_schema.py; lxml is needed for it, and said when missing).
+warnings (cosim/system/ssp_schema.py; lxml is needed for it, and said when missing).
 Geometry and foreign annotations are ignored, as SSP allows.
 
 Not supported, and refused by name: sub-systems (ssd:System inside ssd:Elements), system-level
@@ -41,10 +41,10 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from .components.fmi2 import kind
+from ..components.fmi2 import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed
-from .errors import ConfigurationError
-from .master.algorithm import Connection
+from ..errors import ConfigurationError
+from ..master.algorithm import Connection
 from .ssp_schema import schema_problems
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"

@@ -40,10 +40,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .fmu_src import interface
+from ..fmu_src import interface
 
-from .components.fmi2 import kind
-from .errors import ConfigurationError
+from ..components.fmi2 import kind
+from ..errors import ConfigurationError
 
 ROLES = ("plant", "controller")
 TABLES = {"plant": interface.PLANT_VARIABLES, "controller": interface.GUIDANCE_VARIABLES}

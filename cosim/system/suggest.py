@@ -23,11 +23,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .fmu_src import interface
-from .fmu_src.interface import tier_of
+from ..fmu_src import interface
+from ..fmu_src.interface import tier_of
 
-from .check import read_md
-from .components.fmi2 import kind
+from .contract import read_md
+from ..components.fmi2 import kind
 from .mapping import SYNONYMS, TABLES, contract_unit, fmu_unit, unit_of, words
 
 _STOP = {"the", "a", "of", "and", "in", "from", "to", "at", "as", "it", "by", "is", "on", "its",

@@ -5,7 +5,7 @@ with their linear transformations, parameter values by each FMU's own names, the
 (a signal, or a condition the master evaluates), and aliases: contract names for the FMUs'
 own variables (contract value = factor * FMU value + offset), through which the studies set
 parameters and the summary reads outputs by contract name. The entry loop (cosim/loop.py)
-makes one from two FMUs and their mappings, cosim/ssp.py reads and writes one as an .ssp;
+makes one from two FMUs and their mappings, cosim/system/ssp.py reads and writes one as an .ssp;
 open_system() turns any into a Master.
 
 Layering: studies (experiment, campaign, sweep) -> loop / ssp -> this -> master -> components.
@@ -16,10 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .master.comparisons import OPERATORS
-from .errors import ConfigurationError
-from .components.factory import open_component
-from .master.algorithm import Connection, Master, Result, Settings
+from ..master.comparisons import OPERATORS
+from ..errors import ConfigurationError
+from ..components.factory import open_component
+from ..master.algorithm import Connection, Master, Result, Settings
 
 __all__ = ["Alias", "StopCondition", "SystemDescription", "Unfed", "apply_aliases", "open_system",
            "run_system", "settings_for", "translate_parameters"]

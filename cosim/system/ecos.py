@@ -1,7 +1,7 @@
 """Run an SSP in Ecos (the `ecospy` package: a C++ co-simulation master, FMI 1.0/2.0/3.0).
 
-Like cosim/libcosim_run.py, Ecos runs in a child process (`python -m
-entry_cosim.ecos_run`, through cosim/external.py): besides the reasons given there, its
+Like cosim/system/libcosim.py, Ecos runs in a child process (`python -m
+entry_cosim.system.ecos`, through cosim/system/external.py): besides the reasons given there, its
 library needs `libtbb.so.12` (the `tbb` package puts it in the environment's lib/ folder,
 which is not on the loader's path), so the child gets that folder on LD_LIBRARY_PATH.
 
@@ -21,9 +21,8 @@ import sys
 import sysconfig
 from pathlib import Path
 
-from .errors import ConfigurationError, EntryCosimError
-from .external import (ExternalResult, child_environment, child_main, existing_ssp, run_child,
-                       write_samples)
+from ..errors import ConfigurationError, EntryCosimError
+from .external import ExternalResult, child_environment, child_main, existing_ssp, run_child, write_samples
 from .ssp import PARAMETER_SET
 
 

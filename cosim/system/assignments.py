@@ -3,8 +3,8 @@
 
 from __future__ import annotations
 
-from .errors import ConfigurationError
-from .loop import COMPONENTS
+from ..errors import ConfigurationError
+from ..loop import COMPONENTS
 from .mapping import TABLES
 
 
