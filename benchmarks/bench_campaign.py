@@ -27,8 +27,8 @@ sys.path.insert(0, str(ROOT))
 from readme_block import render_campaign, update_doc  # noqa: E402
 from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
-from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim.loop import ensure_fmus  # noqa: E402
+from entry_cosim.entry import experiment as ex  # noqa: E402
+from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 
 MARK = "bench:campaign"
 

@@ -26,10 +26,10 @@ sys.path.insert(0, str(ROOT))
 
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from readme_block import render_cosim_vs_ode, update_doc  # noqa: E402
-from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim import flight  # noqa: E402
-from entry_cosim.flight_summary import TARGET_DOWNRANGE  # noqa: E402
-from entry_cosim.loop import ensure_fmus  # noqa: E402
+from entry_cosim.entry import experiment as ex  # noqa: E402
+from entry_cosim.entry import fly as flight  # noqa: E402
+from entry_cosim.entry.summary import TARGET_DOWNRANGE  # noqa: E402
+from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:cosim-vs-ode"

@@ -24,12 +24,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from readme_block import render_interop, update_doc  # noqa: E402
-from entry_cosim.loop import ensure_fmus  # noqa: E402
+from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from entry_cosim.system.libcosim import run_libcosim  # noqa: E402
 from entry_cosim.system.mapping import load_mapping  # noqa: E402
 from entry_cosim.system.ssp import read_ssp, write_ssp  # noqa: E402
 from entry_cosim.system.description import open_system, settings_for  # noqa: E402
-from entry_cosim.loop import entry_loop_system  # noqa: E402
+from entry_cosim.entry.system import entry_loop_system  # noqa: E402
 from entry_cosim.fmu_src.native_build import ensure_native_plant  # noqa: E402
 
 PARAMS = {"controller": {"drag_rate_source": "observer"}}

@@ -31,8 +31,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim import flight  # noqa: E402
+from entry_cosim.entry import experiment as ex  # noqa: E402
+from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.components.factory import open_component  # noqa: E402
 from entry_cosim.components.model_exchange import SolverOptions  # noqa: E402
 from entry_cosim.floor import ConstantSource  # noqa: E402

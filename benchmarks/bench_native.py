@@ -54,9 +54,9 @@ from entry_cosim import campaign as mc  # noqa: E402
 from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
 from entry_cosim.dispersions import TABLE_2  # noqa: E402
 from entry_cosim.engine import local_cluster  # noqa: E402
-from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim import flight  # noqa: E402
-from entry_cosim.loop import ensure_fmus  # noqa: E402
+from entry_cosim.entry import experiment as ex  # noqa: E402
+from entry_cosim.entry import fly as flight  # noqa: E402
+from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from entry_cosim.master.compiled import _Prepared  # noqa: E402
 from entry_cosim.fmu_src.binaries import compiler, fmi_headers  # noqa: E402

@@ -31,8 +31,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from entry_cosim import experiment as ex  # noqa: E402
-from entry_cosim import flight  # noqa: E402
+from entry_cosim.entry import experiment as ex  # noqa: E402
+from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.fmu_src.native import GUIDANCE, PLANT  # noqa: E402
 from entry_cosim.fmu_src.native_build import build_native  # noqa: E402
 

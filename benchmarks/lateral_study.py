@@ -49,7 +49,7 @@ from entry_cosim.controller.lateral import (
 from entry_cosim.controller.modes import K_MAX, K_MIN, RangeUpdateSettings
 from entry_cosim.controller.observer import discretize, observer_matrices
 from entry_cosim.controller.reference import ReferenceProfile, quintic_coefficients
-from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
+from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
 from entry_cosim.plant.actuator import BankProfile
 from entry_cosim.plant.parameters import PlantParameters
 

@@ -27,7 +27,7 @@ from readme_block import RESULTS, update_doc  # noqa: E402
 
 from entry_cosim.analysis import explain, read_rows  # noqa: E402
 from entry_cosim.campaign_stats import floor_summary  # noqa: E402
-from entry_cosim.plots import floor_figure  # noqa: E402
+from entry_cosim.entry.plots import floor_figure  # noqa: E402
 
 PAPER_STD_KM = 6.7809
 PAPER_MAX_KM = 24.3249

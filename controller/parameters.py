@@ -9,7 +9,7 @@ The table drives every check of these parameters:
     sources/ then compile anywhere as they are, and the build ships model.h with no step of
     its own; tests/test_guidance_spec.py fails when it is not current (and rewrites it with
     ENTRY_COSIM_REGENERATE=1);
-  * an experiment's configuration (cosim/experiment.py, check()): `problems(values,
+  * an experiment's configuration (cosim/entry/experiment.py, check()): `problems(values,
     configuration=True)`, where a parameter's declared range (`limits`, the min/max of its
     variable in fmu_src/interface.py; a test checks they agree) replaces its rule.
 Only the values given are checked: a parameter left out keeps its start value, which passes.

@@ -33,11 +33,11 @@ from pathlib import Path
 from typing import Callable
 
 from . import campaign_store as store
-from . import experiment as ex
-from .experiment_check import check, check_dispersed_names, require_swapped_contracts
-from . import flight
-from .loop import ensure_fmus
-from .outputs import jsonable
+from .entry import experiment as ex
+from .entry.checks import check, check_dispersed_names, require_swapped_contracts
+from .entry import fly as flight
+from .entry.system import ensure_fmus
+from .entry.outputs import jsonable
 from .campaign_config import RESULT_COLUMNS, CampaignConfig, config_from_json, config_to_json
 from .campaign_resume import plan_resume
 from .campaign_stats import mode_label, summarize_runs
@@ -243,11 +243,11 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
         raise CampaignWriteError(f"{out / 'summary.json'}: cannot be written ({exc.strerror}); "
                                  "every run is in runs.csv: --resume writes it") from None
     if plots:
-        from .plots import campaign_figures  # noqa: PLC0415
+        from .entry.plots import campaign_figures  # noqa: PLC0415
 
         files += campaign_figures(rows, out)
         if config.floor:
-            from .plots import floor_figure  # noqa: PLC0415
+            from .entry.plots import floor_figure  # noqa: PLC0415
 
             label = mode_label(base.parameters()["controller"])
             fig = floor_figure({label: rows}, out / "floor_errors.png")

@@ -9,7 +9,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from . import experiment as ex
+from .entry import experiment as ex
 from .dispersions import TABLE_2, Dispersion
 from .floor import FLOOR_COLUMNS
 

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from . import campaign_store as store
-from .outputs import jsonable
+from .entry.outputs import jsonable
 from .campaign_config import CampaignConfig
 from .errors import ConfigurationError
 

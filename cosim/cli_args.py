@@ -7,7 +7,7 @@ file, is UTF-8 and valid TOML where it must be), a path it writes (not a folder 
 file goes, not a file where a folder goes, no file among its parents). A bad value is then
 one line, `entry-cosim COMMAND: error: argument --OPTION: ...`, exit 2, before anything
 runs or is written. What needs more than one option (a step count, a whole multiple) is
-checked by cosim/experiment.py's check() after parsing, still before anything runs; so is
+checked by cosim/entry/experiment.py's check() after parsing, still before anything runs; so is
 --me-rtol's range (a float here, its bounds are the solver options').
 """
 

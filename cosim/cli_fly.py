@@ -104,7 +104,7 @@ def add_sweep(sub) -> None:
 
 def _experiment(args):
     from .system.assignments import parse_assignments  # noqa: PLC0415
-    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .entry.experiment import EntryExperiment  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     if "drag_rate_source" in params["controller"]:
@@ -190,9 +190,9 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_run(args) -> int:
-    from . import flight  # noqa: PLC0415
-    from .experiment_check import check  # noqa: PLC0415
-    from .outputs import write_outputs  # noqa: PLC0415
+    from .entry import fly as flight  # noqa: PLC0415
+    from .entry.checks import check  # noqa: PLC0415
+    from .entry.outputs import write_outputs  # noqa: PLC0415
 
     if args.ssp is not None and Path(args.ssp).exists() and not (
             args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
@@ -225,7 +225,7 @@ def cmd_run(args) -> int:
         raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
                                  ) from None
     if args.plot and run_.result.time.size > 1:
-        from .plots import left_out, make_figures, not_drawn  # noqa: PLC0415
+        from .entry.plots import left_out, make_figures, not_drawn  # noqa: PLC0415
 
         files += make_figures(run_, args.out)
         for name, cols in left_out(run_).items():
@@ -295,8 +295,8 @@ def cmd_mc(args) -> int:
 
 def cmd_sweep(args) -> int:
     from . import sweep as sw  # noqa: PLC0415
-    from .experiment import EntryExperiment  # noqa: PLC0415
-    from .loop import COMPONENTS  # noqa: PLC0415
+    from .entry.experiment import EntryExperiment  # noqa: PLC0415
+    from .entry.system import COMPONENTS  # noqa: PLC0415
 
     axes = []
     for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency",

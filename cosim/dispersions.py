@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ConfigurationError
-from .loop import COMPONENTS
+from .entry.system import COMPONENTS
 
 DISTRIBUTIONS = ("uniform", "normal")
 

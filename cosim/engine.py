@@ -8,7 +8,7 @@ import os
 from dataclasses import replace
 from pathlib import Path
 
-from . import experiment as ex
+from .entry import experiment as ex
 from .errors import ConfigurationError
 from .worker_cache import close_all
 

@@ -172,8 +172,8 @@ class SystemFloorFlyer(FloorFlyer):
         return self
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
-        from . import flight  # noqa: PLC0415
-        from .flight_summary import derive, termination_label  # noqa: PLC0415
+        from .entry import fly as flight  # noqa: PLC0415
+        from .entry.summary import derive, termination_label  # noqa: PLC0415
         from .system.description import translate_parameters  # noqa: PLC0415
 
         have = {"plant": set(self.plant.variables)}

@@ -3,7 +3,7 @@ against the interface contract), export-fmu (the loop as one container FMU), and
 an SSP that is not an entry loop (`entry-cosim run --ssp`).
 
 A run, a campaign or a sweep of swapped FMUs or of an SSP takes the same path as the
-project's own loop (cosim/experiment.py: one system description, then the master); only an
+project's own loop (cosim/entry/experiment.py: one system description, then the master); only an
 SSP whose components are not an entry loop gets the generic run below.
 
 Exit codes as in cosim/cli.py: 0 success, 1 failed (or: check found errors), 2 bad input.
@@ -75,9 +75,9 @@ def _parameters(sets, drag_rate):
 
 
 def cmd_export_ssp(args) -> int:
-    from .experiment import EntryExperiment  # noqa: PLC0415
-    from .experiment_check import check  # noqa: PLC0415
-    from .loop import describe  # noqa: PLC0415
+    from .entry.experiment import EntryExperiment  # noqa: PLC0415
+    from .entry.checks import check  # noqa: PLC0415
+    from .entry.system import describe  # noqa: PLC0415
     from .system.ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
 
     for role in ("plant", "controller"):
@@ -170,9 +170,9 @@ def cmd_check(args) -> int:
 
 def cmd_export_fmu(args) -> int:
     from .system.assignments import parse_assignments  # noqa: PLC0415
-    from .experiment import EntryExperiment  # noqa: PLC0415
-    from .experiment_check import check  # noqa: PLC0415
-    from .loop_fmu import export_loop_fmu  # noqa: PLC0415
+    from .entry.experiment import EntryExperiment  # noqa: PLC0415
+    from .entry.checks import check  # noqa: PLC0415
+    from .entry.export_fmu import export_loop_fmu  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     params["controller"].setdefault("drag_rate_source", args.drag_rate)
@@ -202,10 +202,10 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
     """`entry-cosim run --ssp FILE` of a system that is not an entry loop (no components
     named plant and controller): run it, record every output, a generic summary."""
     from .system.assignments import parse_assignments  # noqa: PLC0415
-    from . import flight  # noqa: PLC0415
-    from .outputs import write_outputs  # noqa: PLC0415
+    from .entry import fly as flight  # noqa: PLC0415
+    from .entry.outputs import write_outputs  # noqa: PLC0415
     from .system.description import apply_aliases, run_system  # noqa: PLC0415
-    from .experiment import EntryExperiment  # noqa: PLC0415
+    from .entry.experiment import EntryExperiment  # noqa: PLC0415
     from .system.ssp import read_ssp  # noqa: PLC0415
 
     system = read_ssp(args.ssp)

@@ -31,11 +31,11 @@ from pathlib import Path
 
 from .controller import GuidanceGains
 
-from . import experiment as ex
-from .experiment_check import check, check_dispersed_names, require_swapped_contracts
-from .flight import run
-from .loop import ensure_fmus
-from .outputs import jsonable
+from .entry import experiment as ex
+from .entry.checks import check, check_dispersed_names, require_swapped_contracts
+from .entry.fly import run
+from .entry.system import ensure_fmus
+from .entry.outputs import jsonable
 from .system.assignments import coerce_value, parse_value
 from .campaign_store import CampaignWriteError, atomic_write_text, prepare_out_folder
 from .engine import ProgressBar, check_scheduler, on_worker, run_tasks

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import as_float, pyplot, save
+from .entry.plots import as_float, pyplot, save
 
 
 def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, np.ndarray]:

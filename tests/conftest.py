@@ -79,8 +79,8 @@ def native_fmi3(fmu_dir):
 @pytest.fixture(scope="session")
 def loop(fmu_dir):
     """One Master over the closed loop, reused (with reset) by every test that needs it."""
-    from entry_cosim.experiment import EntryExperiment
-    from entry_cosim.flight import open_master
+    from entry_cosim.entry.experiment import EntryExperiment
+    from entry_cosim.entry.fly import open_master
 
     master = open_master(EntryExperiment(fmu_dir=fmu_dir))
     yield master

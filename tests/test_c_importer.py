@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from entry_cosim.experiment import EntryExperiment
-from entry_cosim.flight import run
+from entry_cosim.entry.experiment import EntryExperiment
+from entry_cosim.entry.fly import run
 from entry_cosim.fmu_src.binaries import compile_sources, compiler, fmi_headers
 
 pytestmark = pytest.mark.fmu

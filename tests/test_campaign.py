@@ -23,9 +23,9 @@ from entry_cosim.campaign_resume import resume_plan
 from entry_cosim.campaign_stats import summarize_runs
 from entry_cosim.dispersions import Dispersion, TABLE_2, load_dispersions
 from entry_cosim import campaign_store as store
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim.outputs import jsonable
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.entry.outputs import jsonable
 from entry_cosim.cli import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 

@@ -10,14 +10,14 @@ from pathlib import Path
 
 import pytest
 from entry_cosim import campaign_store as store
-from entry_cosim import experiment as ex
+from entry_cosim.entry import experiment as ex
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.campaign_resume import plan_resume
 from entry_cosim.campaign_stats import floor_summary
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.worker_cache import close_all, floor_of, system_key
 
-from entry_cosim.flight_summary import reference
+from entry_cosim.entry.summary import reference
 from entry_cosim.floor import FULL_UP
 
 from tests.test_floor_modes import SHORT, constant_bank_end

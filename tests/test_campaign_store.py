@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim import campaign_store as store
-from entry_cosim import experiment as ex
+from entry_cosim.entry import experiment as ex
 from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 

@@ -10,8 +10,8 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError

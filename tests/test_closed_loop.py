@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim.flight_summary import at_communication_time
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.entry.summary import at_communication_time
 from entry_cosim.components.factory import open_component
 from entry_cosim.master.algorithm import Master, Settings
 from entry_cosim.monolithic import sampled_data_loop

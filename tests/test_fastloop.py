@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from entry_cosim.master import compiled as fl
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import CosimulationError
@@ -135,7 +135,7 @@ def test_supplier_pair_gains_offsets_and_stop_condition(supplier, fmu_dir, schem
 
 def test_floor_flights_same_row(fmu_dir, native_plant_fmu):
     """The floor flights (a constant source and the plant, 1 s steps) on the compiled loop."""
-    from entry_cosim.loop import describe
+    from entry_cosim.entry.system import describe
 
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native")
     system = describe(exp)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_ivp
 
-from entry_cosim import experiment as ex
-from entry_cosim.experiment_check import check
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry.checks import check
+from entry_cosim.entry import fly as flight
 from entry_cosim.controller.timing import spectral_radius
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.plant import Coefficients, EntryFlight, PlantParameters, aerodynamics, derivatives

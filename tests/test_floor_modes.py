@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from entry_cosim import experiment as ex
+from entry_cosim.entry import experiment as ex
 from entry_cosim.system.assignments import parse_assignment
-from entry_cosim.experiment_check import check
-from entry_cosim import flight
-from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
+from entry_cosim.entry.checks import check
+from entry_cosim.entry import fly as flight
+from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from entry_cosim.campaign import run_campaign
 from entry_cosim.campaign_config import PAPER_MC_GAINS, CampaignConfig
 from entry_cosim.errors import ConfigurationError
@@ -218,7 +218,7 @@ def test_modes_travel_through_an_ssp(fmu_dir, tmp_path):
     """indexing and range_update bound in an SSP (String and Boolean bindings) give the
     flight of the same parameters set directly (the same FMUs: within 1 mm)."""
     from entry_cosim.system.ssp import write_ssp  # noqa: PLC0415
-    from entry_cosim.loop import entry_loop_system  # noqa: PLC0415
+    from entry_cosim.entry.system import entry_loop_system  # noqa: PLC0415
 
     modes = {"indexing": "energy", "range_update": True, "range_update_time_constant": 4.0}
     system = entry_loop_system(fmu_dir / "EntryPlant.fmu", fmu_dir / "DragGuidance.fmu",

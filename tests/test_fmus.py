@@ -131,7 +131,7 @@ def test_bundles_have_names_unique_to_fmu_and_content(fmu_dir):
 
 
 def test_stale_fmu_is_detected(fmu_dir, tmp_path):
-    from entry_cosim.loop import fmu_is_current
+    from entry_cosim.entry.system import fmu_is_current
     from entry_cosim.fmu_src.build import SPECS
 
     plant = SPECS[0]

@@ -17,9 +17,9 @@ from fmpy.validation import validate_fmu
 from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
 from entry_cosim.dispersions import Dispersion
-from entry_cosim import experiment as ex
-from entry_cosim.experiment_check import check_dispersed_names
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry.checks import check_dispersed_names
+from entry_cosim.entry import fly as flight
 from entry_cosim import sweep as sw
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
@@ -229,7 +229,7 @@ def test_stop_condition_evaluated_by_the_master(supplier, fmu_dir):
         assert r.result[col][-1] == pytest.approx(want, rel=1e-12)
     assert s["final_time_s"] == pytest.approx(r.result.time[k - 1] + f * 0.1, abs=1e-12)
     # the condition travels in an SSP, and our master evaluates it there too
-    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.entry.system import entry_loop_system
     from entry_cosim.system.ssp import read_ssp, write_ssp
     from entry_cosim.system.description import run_system
 
@@ -391,7 +391,7 @@ def test_a_plant_without_drag_rate_flies_the_observer(supplier, fmu_dir, tmp_pat
     with pytest.raises(ConfigurationError, match="drag_rate_source = 'measured' needs the "
                        "plant's drag_rate, which plant FMU SupplierPlant.fmu does not"):
         flight.run(ex.EntryExperiment(**base, plant_mapping=no_rate, drag_rate="measured"))
-    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.entry.system import entry_loop_system
     from entry_cosim.system.ssp import write_ssp
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", no_rate),
@@ -424,7 +424,7 @@ def test_a_plant_without_heading_or_downrange_flies_with_lateral_and_range_updat
                            f"{signal}, which plant FMU SupplierPlant.fmu does not provide"):
             flight.run(ex.EntryExperiment(**base, plant_mapping=lacking,
                                           controller_parameters={param: True}))
-    from entry_cosim.loop import entry_loop_system
+    from entry_cosim.entry.system import entry_loop_system
     from entry_cosim.system.ssp import write_ssp
 
     ssp = write_ssp(entry_loop_system(supplier[0], fmu_dir / "DragGuidance.fmu", lacking),

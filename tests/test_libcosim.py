@@ -19,7 +19,7 @@ from entry_cosim.system.libcosim import run_libcosim
 from entry_cosim.system.mapping import load_mapping
 from entry_cosim.system.ssp import read_ssp, write_ssp
 from entry_cosim.system.description import run_system
-from entry_cosim.loop import entry_loop_system
+from entry_cosim.entry.system import entry_loop_system
 from tests.test_ssp import C_MAPPING, DISPERSED
 
 pytestmark = pytest.mark.fmu

@@ -26,8 +26,8 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 from entry_cosim.cli import run_cli
 from entry_cosim.components.factory import open_component
-from entry_cosim.experiment import EntryExperiment
-from entry_cosim.flight import run
+from entry_cosim.entry.experiment import EntryExperiment
+from entry_cosim.entry.fly import run
 from entry_cosim.master.algorithm import Master, Settings
 
 pytestmark = pytest.mark.fmu

@@ -8,8 +8,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from entry_cosim import experiment as ex
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
 from entry_cosim.master.algorithm import Connection, Master, Settings
 
 from tests.test_fastloop import assert_same, both_loops

@@ -19,8 +19,8 @@ from scipy.linalg import expm
 from entry_cosim.system.contract import check_fmu
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError, CosimulationError
-from entry_cosim.experiment import EntryExperiment
-from entry_cosim.flight import run
+from entry_cosim.entry.experiment import EntryExperiment
+from entry_cosim.entry.fly import run
 from entry_cosim.fmu_src import interface
 from entry_cosim.fmu_src.binaries import compiler
 from entry_cosim.fmu_src.native import CSRC, REFERENCE_CSV

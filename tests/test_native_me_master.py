@@ -12,15 +12,15 @@ import xml.etree.ElementTree as ET
 import zipfile
 
 import pytest
-from entry_cosim import experiment as ex
-from entry_cosim.experiment_check import check
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry.checks import check
+from entry_cosim.entry import fly as flight
 from entry_cosim import worker_cache
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.model_exchange import FmuMEComponent
 from entry_cosim.errors import ConfigurationError, FmuLoadError
-from entry_cosim.loop import describe
+from entry_cosim.entry.system import describe
 from entry_cosim.system.ssp import read_ssp, write_ssp
 
 from . import paper_reference as pr

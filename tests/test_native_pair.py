@@ -20,8 +20,8 @@ from entry_cosim.components.fmi2 import FmuComponent
 from entry_cosim.errors import FmuLoadError
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.fmi3 import Fmu3Component
-from entry_cosim.experiment import EntryExperiment
-from entry_cosim.flight import run
+from entry_cosim.entry.experiment import EntryExperiment
+from entry_cosim.entry.fly import run
 from entry_cosim.system.native_pair import native_mapping
 from entry_cosim.sweep import parse_axis, run_sweep
 

@@ -243,7 +243,8 @@ def test_linux_arm64_binaries_fly_the_loop_under_qemu(all_platforms, tmp_path):
 
 def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatch, capsys):
     """`entry-cosim build` where ziglang is missing: one line, this machine's binaries only."""
-    from entry_cosim import cli, loop
+    from entry_cosim import cli
+    from entry_cosim.entry import system as loop
     from entry_cosim.fmu_src import binaries
 
     monkeypatch.setattr(binaries, "cross_compiler", lambda: None)

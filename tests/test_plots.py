@@ -10,9 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim import plots, sweep_plots
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.entry import plots
+from entry_cosim import sweep_plots
 from entry_cosim.controller import discretize, observer_matrices, stability_limit
 
 from . import paper_reference as pr

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from entry_cosim.controller import GuidanceGains, discretize, observer_matrices, stability_limit
-from entry_cosim import experiment as ex
-from entry_cosim.experiment_check import check
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry.checks import check
+from entry_cosim.entry import fly as flight
 from entry_cosim.errors import ConfigurationError, CosimulationError
 from entry_cosim.plant.sensors import standard_normal
 

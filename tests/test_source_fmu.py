@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from entry_cosim.experiment import EntryExperiment
-from entry_cosim.flight import run
+from entry_cosim.entry.experiment import EntryExperiment
+from entry_cosim.entry.fly import run
 
 pytestmark = [pytest.mark.fmu,
               pytest.mark.skipif(shutil.which("cmake") is None, reason="needs cmake")]

@@ -10,14 +10,14 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.system.mapping import load_mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
 from entry_cosim.system.ssp import SSD, SSD_NAME, read_ssp, write_ssp
 from entry_cosim.system.description import run_system
-from entry_cosim.loop import entry_loop_system
+from entry_cosim.entry.system import entry_loop_system
 from entry_cosim.system.native_pair import MAPPING_DESCRIPTION, native_mapping
 from tests.test_master import make_controller, make_plant
 

@@ -9,10 +9,10 @@ import pytest
 
 from entry_cosim import campaign as mc
 from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim import experiment as ex
+from entry_cosim.entry import experiment as ex
 from entry_cosim import sweep as sw
 from entry_cosim.system.ssp import write_ssp
-from entry_cosim.loop import entry_loop_system
+from entry_cosim.entry.system import entry_loop_system
 
 pytestmark = pytest.mark.fmu
 

@@ -15,7 +15,7 @@ from entry_cosim.cli import EXIT_OK, run_cli  # noqa: E402
 from entry_cosim.system.mapping import parse_mapping, load_mapping  # noqa: E402
 from entry_cosim.system.ssp import SSD_NAME, write_ssp  # noqa: E402
 from entry_cosim.system.ssp_schema import schema_dir  # noqa: E402
-from entry_cosim.loop import entry_loop_system  # noqa: E402
+from entry_cosim.entry.system import entry_loop_system  # noqa: E402
 from tests.test_foreign import GUIDANCE_MAP, PLANT_MAP  # noqa: E402
 from tests.test_ssp import C_MAPPING  # noqa: E402
 

@@ -8,10 +8,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from entry_cosim import experiment as ex
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
 from entry_cosim.system.description import Alias, SystemDescription
-from entry_cosim.flight_summary import at_communication_time, contract_parameter
+from entry_cosim.entry.summary import at_communication_time, contract_parameter
 
 
 def test_state_times_a_few_ulps_off_the_communication_times_are_synced():

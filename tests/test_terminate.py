@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError
 from entry_cosim.system.mapping import load_mapping, parse_mapping

@@ -12,11 +12,11 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
 from entry_cosim.system.contract import check_fmu, errors, resolve
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.loop import entry_loop_system
+from entry_cosim.entry.system import entry_loop_system
 from entry_cosim.system.mapping import Mapped, Mapping, fmu_unit, load_mapping
 from entry_cosim.master.algorithm import Master, Settings
 from tests.test_foreign import GUIDANCE_MAP, PLANT_MAP

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from ..errors import ConfigurationError
-from ..loop import COMPONENTS
+from ..entry.system import COMPONENTS
 from .mapping import TABLES
 
 

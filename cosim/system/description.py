@@ -4,7 +4,7 @@ A SystemDescription names the components (FMU files, in Gauss-Seidel order), the
 with their linear transformations, parameter values by each FMU's own names, the stop
 (a signal, or a condition the master evaluates), and aliases: contract names for the FMUs'
 own variables (contract value = factor * FMU value + offset), through which the studies set
-parameters and the summary reads outputs by contract name. The entry loop (cosim/loop.py)
+parameters and the summary reads outputs by contract name. The entry loop (cosim/entry/system.py)
 makes one from two FMUs and their mappings, cosim/system/ssp.py reads and writes one as an .ssp;
 open_system() turns any into a Master.
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .flight_summary import TARGET_DOWNRANGE, at_communication_time, reference
+from .summary import TARGET_DOWNRANGE, at_communication_time, reference
 
 
 def pyplot():

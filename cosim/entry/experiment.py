@@ -19,11 +19,10 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Mapping
 
-from .components.model_exchange import DEFAULT_SOLVER, SolverOptions
-from .errors import ConfigurationError
-from .loop import (CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, mapping_of,
-                   mapping_to_dict)
-from .master.algorithm import Settings
+from ..components.model_exchange import DEFAULT_SOLVER, SolverOptions
+from ..errors import ConfigurationError
+from .system import CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, mapping_of, mapping_to_dict
+from ..master.algorithm import Settings
 
 
 @dataclass(frozen=True)
@@ -153,7 +152,7 @@ class EntryExperiment:
         if given is not None:
             return Path(given)
         if self.fmus == "native":
-            from .system.native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
+            from ..system.native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
 
             return Path(self.fmu_dir) / (NATIVE_PLANT if component == "plant"
                                          else NATIVE_CONTROLLER)

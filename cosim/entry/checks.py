@@ -9,16 +9,16 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from .controller import parameters as guidance_parameters
-from .components.fmi2 import INTERFACES, kind
-from .fmu_src import interface
-from .plant import PlantParameters
+from ..controller import parameters as guidance_parameters
+from ..components.fmi2 import INTERFACES, kind
+from ..fmu_src import interface
+from ..plant import PlantParameters
 
-from .system.description import SystemDescription
-from .errors import ConfigurationError
+from ..system.description import SystemDescription
+from ..errors import ConfigurationError
 from .experiment import EntryExperiment
-from .loop import COMPONENTS, describe
-from .system.mapping import TABLES
+from .system import COMPONENTS, describe
+from ..system.mapping import TABLES
 
 
 def _did_you_mean(comp: str, name: str) -> str:
@@ -150,7 +150,7 @@ def check_dispersed_names(exp: EntryExperiment, variables, real: bool = True) ->
 
 
 def _swapped_parameter(system: SystemDescription, comp: str, name: str, real: bool) -> bool:
-    from .system.contract import read_md  # noqa: PLC0415
+    from ..system.contract import read_md  # noqa: PLC0415
 
     variables = {v.name: v for v in read_md(system.fmu(comp)).modelVariables}
     a = system.alias(comp, name)

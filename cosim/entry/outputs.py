@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .flight import EntryRun
+from .fly import EntryRun
 
 
 def write_outputs(run_: EntryRun, out_dir: str | Path) -> list[Path]:

@@ -23,8 +23,8 @@ import tempfile
 from pathlib import Path
 from typing import Mapping
 
-from .errors import ConfigurationError, EntryCosimError
-from .fmu_src import interface
+from ..errors import ConfigurationError, EntryCosimError
+from ..fmu_src import interface
 
 OUTPUTS = ("state_time", "altitude", "velocity", "flight_path_angle", "downrange",
            "crossrange", "drag_accel", "termination")
@@ -49,7 +49,7 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
     from fmpy.model_description import (CoSimulation, DefaultExperiment,  # noqa: PLC0415
                                         ModelDescription, ModelVariable, Unknown)
 
-    from .loop import ensure_fmus  # noqa: PLC0415
+    from .system import ensure_fmus  # noqa: PLC0415
 
     if not (isinstance(comm_step, (int, float)) and math.isfinite(comm_step) and comm_step > 0):
         raise ConfigurationError(f"comm_step = {comm_step!r}: must be a number > 0")
@@ -57,9 +57,9 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
     plant_fmu, ctrl_fmu = ensure_fmus(Path(fmu_dir), fmus=fmus)
     comps = {"plant": plant_fmu, "controller": ctrl_fmu}
     if fmus == "native":
-        from .fmu_src.native import DEG_PER_RAD, LINEAR  # noqa: PLC0415
-        from .fmu_src.native_build import ensure_native  # noqa: PLC0415
-        from .system.native_pair import native_mapping  # noqa: PLC0415
+        from ..fmu_src.native import DEG_PER_RAD, LINEAR  # noqa: PLC0415
+        from ..fmu_src.native_build import ensure_native  # noqa: PLC0415
+        from ..system.native_pair import native_mapping  # noqa: PLC0415
 
         comps["bank_to_deg"] = ensure_native(LINEAR, fmu_dir)
         parameters.setdefault("bank_to_deg", {})["factor"] = DEG_PER_RAD

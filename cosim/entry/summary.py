@@ -7,13 +7,13 @@ import math
 
 import numpy as np
 
-from .controller import ReferenceProfile
-from .controller.lateral import great_circle_distance
+from ..controller import ReferenceProfile
+from ..controller.lateral import great_circle_distance
 from .experiment import EntryExperiment
-from .fmu_src import interface
-from .system.mapping import TABLES
-from .master.algorithm import Master, Result
-from .plant import Termination
+from ..fmu_src import interface
+from ..system.mapping import TABLES
+from ..master.algorithm import Master, Result
+from ..plant import Termination
 
 TARGET_ALTITUDE = 10.0e3  # [m] Table 1
 TARGET_DOWNRANGE = 3397.0e3 * math.radians(12.2)  # [m] r0 * 12.2 deg = 723.32 km
@@ -91,7 +91,7 @@ def miss_distance(downrange: float, crossrange: float, radius: float,
 def derive(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
     """Add the summary's plant columns the plant does not give, from those it does (the
     derivations of docs/interface.md); returns {column: how} of what it derived."""
-    from .plant.geometry import EntryFrame  # noqa: PLC0415
+    from ..plant.geometry import EntryFrame  # noqa: PLC0415
 
     col = result.columns
     done = {}

@@ -6,15 +6,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from .components.fmi2 import kind
-from .system.description import SystemDescription, apply_aliases, locate_end, open_system, translate_parameters
-from .errors import ConfigurationError, CosimulationError
+from ..components.fmi2 import kind
+from ..system.description import SystemDescription, apply_aliases, locate_end, open_system, translate_parameters
+from ..errors import ConfigurationError, CosimulationError
 from .experiment import EntryExperiment
-from .experiment_check import check
-from .flight_summary import summarize
-from .loop import describe
-from .system.mapping import TABLES, unit_of
-from .master.algorithm import Master, Result, Settings
+from .checks import check
+from .summary import summarize
+from .system import describe
+from ..system.mapping import TABLES, unit_of
+from ..master.algorithm import Master, Result, Settings
 
 
 def open_master(exp: EntryExperiment) -> Master:
