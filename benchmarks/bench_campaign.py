@@ -25,8 +25,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from readme_block import render_campaign, update_doc  # noqa: E402
-from entry_cosim import campaign as mc  # noqa: E402
-from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
+from entry_cosim.studies.campaign import runner as mc  # noqa: E402
+from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
 from entry_cosim.entry import experiment as ex  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 

@@ -26,11 +26,11 @@ sys.path.insert(0, str(ROOT))
 
 from readme_block import render_scale as render, update_doc  # noqa: E402
 
-from entry_cosim import campaign as mc  # noqa: E402
-from entry_cosim.campaign_config import CampaignConfig  # noqa: E402
-from entry_cosim.dispersions import TABLE_2  # noqa: E402
+from entry_cosim.studies.campaign import runner as mc  # noqa: E402
+from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
+from entry_cosim.studies.campaign.dispersions import TABLE_2  # noqa: E402
 from entry_cosim.entry import experiment as ex  # noqa: E402
-from entry_cosim.engine import local_cluster  # noqa: E402
+from entry_cosim.studies.engine import local_cluster  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 
 MARK = "bench:scale"

@@ -38,8 +38,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from entry_cosim.campaign_config import PAPER_MC_GAINS
-from entry_cosim.dispersions import TABLE_2
+from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
+from entry_cosim.studies.campaign.dispersions import TABLE_2
 from entry_cosim.controller.guidance import GuidanceModel
 from entry_cosim.controller.lateral import (
     LateralLogic,
@@ -409,7 +409,7 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
 
 
 def floor(factors: np.ndarray) -> dict:
-    """cosim/floor.py's floor for arrays: full lift up and down flights."""
+    """cosim/studies/floor.py's floor for arrays: full lift up and down flights."""
     up = fly(factors, constant_bank=0.0)
     down = fly(factors, constant_bank=math.pi)
     d_up = np.where(up["termination"] == 1, up["downrange_error_km"], np.inf)

@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from entry_cosim.campaign_config import PAPER_MC_GAINS
+from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
 from entry_cosim.controller.guidance import GuidanceGains
 from entry_cosim.controller.lateral import LateralSettings
 from entry_cosim.controller.timing import spectral_radius

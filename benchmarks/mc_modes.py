@@ -9,7 +9,7 @@ Each LABEL=FOLDER is a campaign folder written by `entry-cosim mc` (same --runs 
 with the floor columns). Writes OUT/floor_errors.png (each mode's error per run against its
 floor), OUT/modes.json, prints the Markdown table of modes vs floor and, with
 --update-docs, writes it into docs/results.md between <!-- table:modes --> markers, and the
-regression of each campaign's errors (cosim/analysis.py) between <!-- table:cause -->.
+regression of each campaign's errors (cosim/studies/campaign/analysis.py) between <!-- table:cause -->.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from readme_block import RESULTS, update_doc  # noqa: E402
 
-from entry_cosim.analysis import explain, read_rows  # noqa: E402
-from entry_cosim.campaign_stats import floor_summary  # noqa: E402
+from entry_cosim.studies.campaign.analysis import explain, read_rows  # noqa: E402
+from entry_cosim.studies.campaign.stats import floor_summary  # noqa: E402
 from entry_cosim.entry.plots import floor_figure  # noqa: E402
 
 PAPER_STD_KM = 6.7809

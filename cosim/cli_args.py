@@ -149,7 +149,7 @@ def _writable_ancestor(text: str, folder: Path) -> None:
 
 
 SECONDS = dict(unit="s")
-# dest -> type, for options parsed as float or int (sweep's take lists: cosim/sweep.py)
+# dest -> type, for options parsed as float or int (sweep's take lists: cosim/studies/sweep/runner.py)
 NUMBERS = {
     "comm_step": number(0.0, low_open=True, what="a communication step", **SECONDS),
     "controller_period": number(0.0, low_open=True, what="a sample period", **SECONDS),

@@ -34,7 +34,7 @@ def add_reference(sub) -> None:
 
 
 def cmd_build(args) -> int:
-    from .campaign_store import prepare_out_folder  # noqa: PLC0415
+    from .studies.campaign.store import prepare_out_folder  # noqa: PLC0415
     from .entry.system import ensure_fmus  # noqa: PLC0415
 
     prepare_out_folder(args.out)

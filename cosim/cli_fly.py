@@ -200,7 +200,7 @@ def cmd_run(args) -> int:
     exp = _experiment(args)
     check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
-    from .campaign_store import missing_parents, prepare_out_folder, remove_empty  # noqa
+    from .studies.campaign.store import missing_parents, prepare_out_folder, remove_empty  # noqa
 
     created = missing_parents(args.out)
     prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
@@ -243,9 +243,9 @@ def cmd_run(args) -> int:
 
 
 def cmd_mc(args) -> int:
-    from . import campaign as mc  # noqa: PLC0415
-    from .campaign_config import CampaignConfig  # noqa: PLC0415
-    from .dispersions import TABLE_2, load_dispersions  # noqa: PLC0415
+    from .studies.campaign import runner as mc  # noqa: PLC0415
+    from .studies.campaign.config import CampaignConfig  # noqa: PLC0415
+    from .studies.campaign.dispersions import TABLE_2, load_dispersions  # noqa: PLC0415
 
     base = _experiment(args)
     dispersions = load_dispersions(args.dispersions) if args.dispersions else TABLE_2
@@ -294,7 +294,7 @@ def cmd_mc(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from . import sweep as sw  # noqa: PLC0415
+    from .studies.sweep import runner as sw  # noqa: PLC0415
     from .entry.experiment import EntryExperiment  # noqa: PLC0415
     from .entry.system import COMPONENTS  # noqa: PLC0415
 

@@ -6,7 +6,7 @@ and plant_interface() define the three whose choices and defaults come from the 
 the component's modules). Its type and range
 come from cosim/cli_args.py's table (the type= here only says "a number" or "a path"). A
 command gives an option its own help text where it says something of its own; sweep takes the
-flight's options as comma-separated lists (axis=METAVAR: no default, cosim/sweep.py parses
+flight's options as comma-separated lists (axis=METAVAR: no default, cosim/studies/sweep/runner.py parses
 them). A command's --help lists its options in the order of its parents.
 """
 

@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from entry_cosim import campaign as mc
-from entry_cosim import campaign_config
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.campaign_resume import resume_plan
-from entry_cosim.campaign_stats import summarize_runs
-from entry_cosim.dispersions import Dispersion, TABLE_2, load_dispersions
-from entry_cosim import campaign_store as store
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign import config as campaign_config
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.resume import resume_plan
+from entry_cosim.studies.campaign.stats import summarize_runs
+from entry_cosim.studies.campaign.dispersions import Dispersion, TABLE_2, load_dispersions
+from entry_cosim.studies.campaign import store
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
 from entry_cosim.entry.outputs import jsonable

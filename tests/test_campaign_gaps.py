@@ -9,16 +9,16 @@ import math
 from pathlib import Path
 
 import pytest
-from entry_cosim import campaign_store as store
+from entry_cosim.studies.campaign import store
 from entry_cosim.entry import experiment as ex
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.campaign_resume import plan_resume
-from entry_cosim.campaign_stats import floor_summary
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.resume import plan_resume
+from entry_cosim.studies.campaign.stats import floor_summary
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.worker_cache import close_all, floor_of, system_key
+from entry_cosim.studies.worker_cache import close_all, floor_of, system_key
 
 from entry_cosim.entry.summary import reference
-from entry_cosim.floor import FULL_UP
+from entry_cosim.studies.floor import FULL_UP
 
 from tests.test_floor_modes import SHORT, constant_bank_end
 

@@ -1,5 +1,5 @@
 """A campaign folder survives anything: --resume completes it to the rows of an uninterrupted
-campaign, or refuses in one line and changes nothing (cosim/campaign_store.py).
+campaign, or refuses in one line and changes nothing (cosim/studies/campaign/store.py).
 
 Each case below is one a user met: a torn header, a lost campaign.json, a second process,
 short, glued and garbled rows, a smaller --runs, a campaign where every run failed, runs.csv
@@ -24,9 +24,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim import campaign_store as store
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign import store
 from entry_cosim.entry import experiment as ex
 from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
@@ -293,7 +293,7 @@ def test_some_failed_runs_are_counted_in_the_last_line(native_dir, tmp_path, cap
 FSIZE_SCRIPT = """
 import resource, sys
 from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.cli import main
 fly, path = mc.fly, sys.argv[1]
 def fly_then_fill_the_disk(config, i, *rest):

@@ -167,9 +167,9 @@ def test_cli_runs_c_plant_through_mapping_and_ssp(tmp_path, native_plant_fmu, fm
 
 
 def test_campaigns_and_sweeps_refuse_a_wrong_fmu_before_flying(tmp_path, plant_fmu, fmu_dir):
-    from entry_cosim import campaign as mc
-    from entry_cosim.campaign_config import CampaignConfig
-    from entry_cosim import sweep as sw
+    from entry_cosim.studies.campaign import runner as mc
+    from entry_cosim.studies.campaign.config import CampaignConfig
+    from entry_cosim.studies.sweep import runner as sw
 
     bad = _broken_plant(plant_fmu, tmp_path / "Broken.fmu")
     base = ex.EntryExperiment(plant_fmu=bad, fmu_dir=fmu_dir)

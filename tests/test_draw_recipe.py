@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.dispersions import TABLE_2, load_dispersions
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.dispersions import TABLE_2, load_dispersions
 
 
 def recipe(seed, i, dispersions):

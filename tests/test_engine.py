@@ -1,4 +1,4 @@
-"""The Dask engine of the campaigns (cosim/engine.py) on a real LocalCluster."""
+"""The Dask engine of the campaigns (cosim/studies/engine.py) on a real LocalCluster."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from entry_cosim.engine import local_cluster, run_tasks
+from entry_cosim.studies.engine import local_cluster, run_tasks
 
 
 def _held_keys(dask_worker) -> list[str]:
@@ -46,7 +46,7 @@ CHILD = r"""
 import atexit, sys, types
 from pathlib import Path
 atexit.register(print, "finalizers ran")  # registered first: runs after the plugin's hook
-from entry_cosim.engine import EntryFmuPlugin
+from entry_cosim.studies.engine import EntryFmuPlugin
 plugin = EntryFmuPlugin(Path(sys.argv[1]), Path(sys.argv[2]))
 plugin.setup(types.SimpleNamespace(local_directory=sys.argv[3]))
 print("set up", flush=True)

@@ -20,7 +20,7 @@ from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, referen
 from entry_cosim.master import compiled as fl
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import CosimulationError
-from entry_cosim.floor import ConstantSource, SystemFloorFlyer, floor_row
+from entry_cosim.studies.floor import ConstantSource, SystemFloorFlyer, floor_row
 from entry_cosim.master.algorithm import Connection, Master, Result, Settings
 
 pytestmark = pytest.mark.fmu

@@ -154,8 +154,8 @@ def test_telling_the_guidance_about_the_averaging_removes_the_lag(loop, fmu_dir)
 def test_campaign_flies_with_latency_and_jitter(fmu_dir, tmp_path):
     """mc takes the timing options as run does: every draw flown with the delayed command
     (and jittered samples) ends where a single run of the same draw ends."""
-    from entry_cosim import campaign as mc
-    from entry_cosim.campaign_config import CampaignConfig
+    from entry_cosim.studies.campaign import runner as mc
+    from entry_cosim.studies.campaign.config import CampaignConfig
 
     base = ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=0.5, controller_period=1.0,
                               latency=0.5, jitter=0.2, jitter_seed=3)

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.dispersions import Dispersion, TABLE_2
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.dispersions import Dispersion, TABLE_2
 from entry_cosim.entry import experiment as ex
-from entry_cosim.floor import FLOOR_COLUMNS
+from entry_cosim.studies.floor import FLOOR_COLUMNS
 from entry_cosim.system.mapping import load_mapping, parse_mapping
-from entry_cosim.worker_cache import close_all
+from entry_cosim.studies.worker_cache import close_all
 
 pytestmark = pytest.mark.fmu
 

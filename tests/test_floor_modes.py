@@ -1,4 +1,4 @@
-"""The physical floor (cosim/floor.py) and the guidance modes (indexing, range_update)
+"""The physical floor (cosim/studies/floor.py) and the guidance modes (indexing, range_update)
 through the real FMUs: the floor against an independent solve_ivp of the constant-bank
 flight, the modes on a dispersed case against its floor, a small campaign's floor columns,
 and Boolean parameters typed as true/false/1/0."""
@@ -18,10 +18,10 @@ from entry_cosim.system.assignments import parse_assignment
 from entry_cosim.entry.checks import check
 from entry_cosim.entry import fly as flight
 from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
-from entry_cosim.campaign import run_campaign
-from entry_cosim.campaign_config import PAPER_MC_GAINS, CampaignConfig
+from entry_cosim.studies.campaign.runner import run_campaign
+from entry_cosim.studies.campaign.config import PAPER_MC_GAINS, CampaignConfig
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.floor import (FLOOR_COLUMNS, FULL_DOWN, FULL_UP, FloorFlyer, downrange_floor,
+from entry_cosim.studies.floor import (FLOOR_COLUMNS, FULL_DOWN, FULL_UP, FloorFlyer, downrange_floor,
                                floor_row)
 from entry_cosim.plant import Coefficients, PlantParameters, derivatives
 
@@ -168,7 +168,7 @@ def test_booleans_and_words_typed_on_the_command_line():
     assert parse_assignment("controller.range_update=0")[2] is False
     assert parse_assignment("controller.indexing=energy")[2] == "energy"
     assert parse_assignment("plant.cd_factor=1")[2] == 1.0  # a Real stays a number
-    from entry_cosim.sweep import parse_axis  # noqa: PLC0415
+    from entry_cosim.studies.sweep.runner import parse_axis  # noqa: PLC0415
 
     assert parse_axis("controller.range_update", "true,false").values == (True, False)
     assert parse_axis("controller.range_update", "1,0").values == (True, False)

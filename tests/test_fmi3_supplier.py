@@ -18,12 +18,12 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.dispersions import Dispersion
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.dispersions import Dispersion
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
-from entry_cosim import sweep as sw
+from entry_cosim.studies.sweep import runner as sw
 from entry_cosim.system.contract import check_fmu, errors, resolve
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError, FmuLoadError

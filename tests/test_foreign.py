@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.dispersions import Dispersion
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.dispersions import Dispersion
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry.checks import check_dispersed_names
 from entry_cosim.entry import fly as flight
-from entry_cosim import sweep as sw
+from entry_cosim.studies.sweep import runner as sw
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError

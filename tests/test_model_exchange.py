@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import checks as experiment_check
 from entry_cosim.entry import fly as flight
@@ -26,7 +26,7 @@ from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.model_exchange import FmuMEComponent, SolverOptions
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.floor import ConstantSource
+from entry_cosim.studies.floor import ConstantSource
 from entry_cosim.system.mapping import load_mapping, parse_mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
 

@@ -1,5 +1,5 @@
 """Tests of the guidance modes' numerics (controller/modes.py) and of the regression
-analysis (cosim/analysis.py): energy-indexed error dynamics against finite differences of
+analysis (cosim/studies/campaign/analysis.py): energy-indexed error dynamics against finite differences of
 the plant along tightly integrated trajectories, the energy-indexed reference against the
 time-indexed one, the range update against its closed form, and the regression against
 synthetic data with a known answer."""
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from entry_cosim.analysis import regress
+from entry_cosim.studies.campaign.analysis import regress
 from entry_cosim.controller import GuidanceModel, ReferenceProfile, drag_dynamics, parameters
 from entry_cosim.controller.modes import (K_MAX, K_MIN, EnergyReference, RangeUpdate,
                                           RangeUpdateSettings, energy_reference_terms,
@@ -202,12 +202,12 @@ def test_range_to_trigger_corrects_for_the_height_offset(profiles):
 
 
 def test_analysis_command_line(tmp_path, capsys):
-    """python -m entry_cosim.analysis RUNS.csv: the regression as JSON; a missing file or a
+    """python -m entry_cosim.studies.campaign.analysis RUNS.csv: the regression as JSON; a missing file or a
     file without the dispersion columns is a one-line error with exit code 2."""
     import csv  # noqa: PLC0415
     import json  # noqa: PLC0415
 
-    from entry_cosim.analysis import main  # noqa: PLC0415
+    from entry_cosim.studies.campaign.analysis import main  # noqa: PLC0415
 
     rng = np.random.default_rng(5)
     path = tmp_path / "runs.csv"

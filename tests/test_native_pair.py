@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.dispersions import TABLE_2
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.dispersions import TABLE_2
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli import EXIT_OK, run_cli
 from entry_cosim.components.fmi2 import FmuComponent
@@ -23,7 +23,7 @@ from entry_cosim.components.fmi3 import Fmu3Component
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
 from entry_cosim.system.native_pair import native_mapping
-from entry_cosim.sweep import parse_axis, run_sweep
+from entry_cosim.studies.sweep.runner import parse_axis, run_sweep
 
 pytestmark = pytest.mark.fmu
 

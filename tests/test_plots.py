@@ -13,7 +13,7 @@ import pytest
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
 from entry_cosim.entry import plots
-from entry_cosim import sweep_plots
+from entry_cosim.studies.sweep import plots as sweep_plots
 from entry_cosim.controller import discretize, observer_matrices, stability_limit
 
 from . import paper_reference as pr

@@ -7,10 +7,10 @@ import csv
 
 import pytest
 
-from entry_cosim import campaign as mc
-from entry_cosim.campaign_config import CampaignConfig
+from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.entry import experiment as ex
-from entry_cosim import sweep as sw
+from entry_cosim.studies.sweep import runner as sw
 from entry_cosim.system.ssp import write_ssp
 from entry_cosim.entry.system import entry_loop_system
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 
 import pytest
-from entry_cosim.campaign_config import CampaignConfig
-from entry_cosim.campaign_stats import (floor_summary, lateral_summary, mode_label,
+from entry_cosim.studies.campaign.config import CampaignConfig
+from entry_cosim.studies.campaign.stats import (floor_summary, lateral_summary, mode_label,
                                         summarize_runs)
 from entry_cosim.entry.summary import TARGET_DOWNRANGE, miss_distance
-from entry_cosim.floor import floor_statistics
+from entry_cosim.studies.floor import floor_statistics
 
 # run: downrange error, altitude error, floor, altitude floor (km); status; termination
 ROWS = [

@@ -8,8 +8,8 @@ from typing import Iterable
 
 import numpy as np
 
-from .campaign_config import CampaignConfig
-from .floor import floor_statistics
+from .config import CampaignConfig
+from ..floor import floor_statistics
 
 
 def _stats(values: Iterable[float]) -> dict:

@@ -40,10 +40,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from .components.fmi2 import Component
-from .errors import ConfigurationError, CosimulationError
-from .components.factory import open_component
-from .master.algorithm import Connection, Master, Settings
+from ..components.fmi2 import Component
+from ..errors import ConfigurationError, CosimulationError
+from ..components.factory import open_component
+from ..master.algorithm import Connection, Master, Settings
 
 FULL_UP = 0.0
 FULL_DOWN = math.pi
@@ -132,7 +132,7 @@ class SystemFloorFlyer(FloorFlyer):
     def __init__(self, system, exp, comm_step: float = FLOOR_COMM_STEP):
         from dataclasses import replace  # noqa: PLC0415
 
-        from .system.description import SystemDescription  # noqa: PLC0415
+        from ..system.description import SystemDescription  # noqa: PLC0415
 
         bank = [c for c in system.connections
                 if c.destination == "plant" and c.source == "controller"]
@@ -165,16 +165,16 @@ class SystemFloorFlyer(FloorFlyer):
     def use(self, exp) -> "SystemFloorFlyer":
         """Fly the next draws as this experiment says: its stop time, and the parameters the
         end's derivation and termination read (e.g. the draw's trigger velocity)."""
-        from .system.description import settings_for  # noqa: PLC0415
+        from ..system.description import settings_for  # noqa: PLC0415
 
         self.exp = exp
         self.settings = settings_for(self.system, self.comm_step, stop_time=exp.stop_time)
         return self
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
-        from .entry import fly as flight  # noqa: PLC0415
-        from .entry.summary import derive, termination_label  # noqa: PLC0415
-        from .system.description import translate_parameters  # noqa: PLC0415
+        from ..entry import fly as flight  # noqa: PLC0415
+        from ..entry.summary import derive, termination_label  # noqa: PLC0415
+        from ..system.description import translate_parameters  # noqa: PLC0415
 
         have = {"plant": set(self.plant.variables)}
         given = translate_parameters(self.system, {"plant": dict(plant_parameters)}, have)

@@ -33,7 +33,7 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import ConfigurationError, EntryCosimError
+from ...errors import ConfigurationError, EntryCosimError
 
 LOCK_NAME = "campaign.lock"
 CRC_COLUMN = "row_crc32"

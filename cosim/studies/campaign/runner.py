@@ -7,7 +7,7 @@ tasks on a Dask cluster (each worker process extracts and instantiates both FMUs
 resets them between runs) -> one CSV row per run, appended and flushed as each finishes ->
 summary.json (the paper's Table 3 and counts) and figures (Fig. 11 and histograms).
 With the floor on (the default), each row also carries the draw's physical floor: its plant
-flown alone at full lift up and down (cosim/floor.py), and summary.json the campaign's floor
+flown alone at full lift up and down (cosim/studies/floor.py), and summary.json the campaign's floor
 statistics next to the mode's errors on the same draws.
 
 Failures are data: a run whose FMU reports an error, or that does not end before the stop
@@ -32,19 +32,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from . import campaign_store as store
-from .entry import experiment as ex
-from .entry.checks import check, check_dispersed_names, require_swapped_contracts
-from .entry import fly as flight
-from .entry.system import ensure_fmus
-from .entry.outputs import jsonable
-from .campaign_config import RESULT_COLUMNS, CampaignConfig, config_from_json, config_to_json
-from .campaign_resume import plan_resume
-from .campaign_stats import mode_label, summarize_runs
-from .campaign_store import CampaignWriteError, prepare_out_folder
-from .engine import ProgressBar, check_scheduler, on_worker, run_tasks
-from .errors import ConfigurationError, CosimulationError, EntryCosimError
-from .worker_cache import floor_of, master_for
+from . import store
+from ...entry import experiment as ex
+from ...entry.checks import check, check_dispersed_names, require_swapped_contracts
+from ...entry import fly as flight
+from ...entry.system import ensure_fmus
+from ...entry.outputs import jsonable
+from .config import RESULT_COLUMNS, CampaignConfig, config_from_json, config_to_json
+from .resume import plan_resume
+from .stats import mode_label, summarize_runs
+from .store import CampaignWriteError, prepare_out_folder
+from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
+from ...errors import ConfigurationError, CosimulationError, EntryCosimError
+from ..worker_cache import floor_of, master_for
 
 # Setting this variable to a run index makes the worker process flying that run die (tests).
 FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
@@ -138,7 +138,7 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     resume: keep the rows already in out_dir/runs.csv and fly only the missing runs;
     retry_failed (with resume): fly the runs recorded as failed again too (their old rows
     are dropped, so every run still appears once). The folder is a small database
-    (cosim/campaign_store.py): a resume completes it to the rows of an uninterrupted
+    (cosim/studies/campaign/store.py): a resume completes it to the rows of an uninterrupted
     campaign, dropping and flying again the damaged rows (warn(text) says how many; default:
     printed to stderr), or refuses with a ConfigurationError and changes nothing.
     """
@@ -243,11 +243,11 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
         raise CampaignWriteError(f"{out / 'summary.json'}: cannot be written ({exc.strerror}); "
                                  "every run is in runs.csv: --resume writes it") from None
     if plots:
-        from .entry.plots import campaign_figures  # noqa: PLC0415
+        from ...entry.plots import campaign_figures  # noqa: PLC0415
 
         files += campaign_figures(rows, out)
         if config.floor:
-            from .entry.plots import floor_figure  # noqa: PLC0415
+            from ...entry.plots import floor_figure  # noqa: PLC0415
 
             label = mode_label(base.parameters()["controller"])
             fig = floor_figure({label: rows}, out / "floor_errors.png")

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigurationError
-from .entry.system import COMPONENTS
+from ...errors import ConfigurationError
+from ...entry.system import COMPONENTS
 
 DISTRIBUTIONS = ("uniform", "normal")
 

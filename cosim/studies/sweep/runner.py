@@ -29,18 +29,18 @@ import json
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
-from .controller import GuidanceGains
+from ...controller import GuidanceGains
 
-from .entry import experiment as ex
-from .entry.checks import check, check_dispersed_names, require_swapped_contracts
-from .entry.fly import run
-from .entry.system import ensure_fmus
-from .entry.outputs import jsonable
-from .system.assignments import coerce_value, parse_value
-from .campaign_store import CampaignWriteError, atomic_write_text, prepare_out_folder
-from .engine import ProgressBar, check_scheduler, on_worker, run_tasks
-from .errors import ConfigurationError, CosimulationError, EntryCosimError
-from .worker_cache import master_for
+from ...entry import experiment as ex
+from ...entry.checks import check, check_dispersed_names, require_swapped_contracts
+from ...entry.fly import run
+from ...entry.system import ensure_fmus
+from ...entry.outputs import jsonable
+from ...system.assignments import coerce_value, parse_value
+from ..campaign.store import CampaignWriteError, atomic_write_text, prepare_out_folder
+from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
+from ...errors import ConfigurationError, CosimulationError, EntryCosimError
+from ..worker_cache import master_for
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
             "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int,
@@ -161,7 +161,7 @@ def predicted_radius(exp: ex.EntryExperiment):
     is not ours (its gains are unknown) or an averaging window other than T_c."""
     if not exp.own_fmu("controller"):
         return ""
-    from .controller.timing import spectral_radius  # noqa: PLC0415
+    from ...controller.timing import spectral_radius  # noqa: PLC0415
 
     ctrl = exp.controller_parameters
     gains = GuidanceGains(**{k: float(v) for k, v in ctrl.items()
@@ -287,7 +287,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         raise CampaignWriteError(f"{out}: cannot be written ({exc.strerror})") from None
     files = [path, out / "sweep.json"]
     if plots:
-        from .sweep_plots import sweep_figures  # noqa: PLC0415
+        from .plots import sweep_figures  # noqa: PLC0415
 
         gains = {**{k: v for k, v in asdict(GuidanceGains()).items()},
                  **{k: float(v) for k, v in base.controller_parameters.items()
@@ -295,7 +295,7 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         files += sweep_figures(rows, axes, out, gains)
         names = {a.name for a in axes}
         if "controller_period" in names and names & {"latency", "latency_fraction"}:
-            from .sweep_plots import latency_map_figure  # noqa: PLC0415
+            from .plots import latency_map_figure  # noqa: PLC0415
 
             window = float(base.plant_parameters.get("accel_average_period", 0.0))
             files += latency_map_figure(

@@ -17,7 +17,7 @@ and r2 of the full fit. The campaign's terms (runs.csv columns):
   ln_lift_drag   ln(cl_factor / cd_factor): the lift-to-drag ratio relative to nominal;
   saturated_fraction  share of guidance samples with |u| > 1.
 
-    python -m entry_cosim.analysis results/mc/runs.csv      # prints the table as JSON
+    python -m entry_cosim.studies.campaign.analysis results/mc/runs.csv      # prints the table as JSON
 """
 
 from __future__ import annotations
@@ -91,13 +91,13 @@ def read_rows(path: str | Path) -> list[dict]:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
-        print("usage: python -m entry_cosim.analysis RUNS.csv", file=sys.stderr)
+        print("usage: python -m entry_cosim.studies.campaign.analysis RUNS.csv", file=sys.stderr)
         return 2
     try:
         rows = read_rows(argv[0])
         print(json.dumps(explain(rows), indent=2))
     except (OSError, KeyError, ValueError) as exc:
-        print(f"entry_cosim.analysis: error: {argv[0]}: {exc}", file=sys.stderr)
+        print(f"entry_cosim.studies.campaign.analysis: error: {argv[0]}: {exc}", file=sys.stderr)
         return 2
     return 0
 

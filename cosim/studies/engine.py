@@ -8,8 +8,8 @@ import os
 from dataclasses import replace
 from pathlib import Path
 
-from .entry import experiment as ex
-from .errors import ConfigurationError
+from ..entry import experiment as ex
+from ..errors import ConfigurationError
 from .worker_cache import close_all
 
 SCHEDULER_TIMEOUT_S = 5.0

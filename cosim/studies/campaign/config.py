@@ -9,9 +9,9 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from .entry import experiment as ex
+from ...entry import experiment as ex
 from .dispersions import TABLE_2, Dispersion
-from .floor import FLOOR_COLUMNS
+from ..floor import FLOOR_COLUMNS
 
 PAPER_MC_GAINS = {"eps0": 20.0, "a": 20.0, "b": 5.0, "l1": 2.0, "l2": 1.0, "eps": 0.45}
 RESULT_COLUMNS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "miss_km",
@@ -32,7 +32,7 @@ class CampaignConfig:
     dispersions: tuple[Dispersion, ...] = TABLE_2
     base: ex.EntryExperiment = field(default_factory=ex.EntryExperiment)
     # Fly each draw's plant alone at full lift up and down too: the floor columns of
-    # runs.csv (cosim/floor.py), through the system's own wiring: our plant, a swapped one
+    # runs.csv (cosim/studies/floor.py), through the system's own wiring: our plant, a swapped one
     # through its mapping, or an SSP's.
     floor: bool = True
 

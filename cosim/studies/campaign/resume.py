@@ -6,10 +6,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from . import campaign_store as store
-from .entry.outputs import jsonable
-from .campaign_config import CampaignConfig
-from .errors import ConfigurationError
+from . import store
+from ...entry.outputs import jsonable
+from .config import CampaignConfig
+from ...errors import ConfigurationError
 
 
 def resume_plan(rows: list[dict], runs: int, retry_failed: bool = False
