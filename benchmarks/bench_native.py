@@ -270,7 +270,7 @@ def main() -> int:
     load0 = f"{os.getloadavg()[0]:.1f}"
     with tempfile.TemporaryDirectory() as tmp:
         ssp = Path(tmp) / "native.ssp"
-        subprocess.run([sys.executable, "-m", "entry_cosim.cli", "export-ssp", str(ssp),
+        subprocess.run([sys.executable, "-m", "entry_cosim.cli.main", "export-ssp", str(ssp),
                         "--fmus", "native", "--fmu-dir", str(args.fmu_dir)], check=True,
                        capture_output=True)
         med, res, prof, ssp_steps = flights(args, ssp)

@@ -266,7 +266,7 @@ def test_run_takes_the_limits_on_the_python_and_the_native_plant(fmu_dir, tmp_pa
     t0 (Python loop for the Python pair, compiled loop for the native), lags the command, and
     both pairs end at the same downrange (measured: equal to the bit at h = 0.1 s; 1e-6 m
     allowed)."""
-    from entry_cosim.cli import EXIT_OK, run_cli
+    from entry_cosim.cli.main import EXIT_OK, run_cli
 
     summaries = {}
     for fmus in ("python", "native"):
@@ -297,7 +297,7 @@ def test_run_takes_the_limits_on_the_python_and_the_native_plant(fmu_dir, tmp_pa
 def test_mc_takes_the_limits(fmu_dir, tmp_path):
     """`entry-cosim mc ... --set ...` with the native pair: every run flown with the limits
     (the campaign records them) and a different end than without them."""
-    from entry_cosim.cli import EXIT_OK, run_cli
+    from entry_cosim.cli.main import EXIT_OK, run_cli
 
     args = ["mc", "--runs", "2", "--workers", "0", "--no-plot", "--no-progress", "--no-floor",
             "--fmu-dir", str(fmu_dir), "--fmus", "native", "--comm-step", "0.5"]

@@ -26,7 +26,7 @@ from entry_cosim.studies.campaign import store
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
 from entry_cosim.entry.outputs import jsonable
-from entry_cosim.cli import EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 
 from . import paper_reference as pr
@@ -300,7 +300,7 @@ def test_interrupted_campaign_resumes_with_every_run_once(fmu_dir, tmp_path, ser
     disk whatever the machine's load."""
     rows_ref, _ = serial_reference
     out = tmp_path / "r"
-    cmd = [sys.executable, "-m", "entry_cosim.cli", "mc", "--runs", "6", "--seed", "7",
+    cmd = [sys.executable, "-m", "entry_cosim.cli.main", "mc", "--runs", "6", "--seed", "7",
            "--comm-step", "0.5", "--workers", "0", "--fmu-dir", str(fmu_dir), "--out", str(out),
            "--no-progress", "--no-plot"]
     env = dict(os.environ, PYTHONPATH=str(ROOT), **{mc.FAULT_HANG_RUN: "3"})

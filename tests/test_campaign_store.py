@@ -28,7 +28,7 @@ from entry_cosim.studies.campaign import runner as mc
 from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.studies.campaign import store
 from entry_cosim.entry import experiment as ex
-from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -149,7 +149,7 @@ def test_second_campaign_into_a_running_folder_is_refused(native_dir, reference,
     is refused and names its PID; once it is killed (SIGKILL) its lock is gone with it and
     the resume completes the campaign."""
     out = tmp_path / "busy"
-    cmd = [sys.executable, "-m", "entry_cosim.cli", "mc", "--runs", str(RUNS), "--seed",
+    cmd = [sys.executable, "-m", "entry_cosim.cli.main", "mc", "--runs", str(RUNS), "--seed",
            str(SEED), "--comm-step", "0.5", "--workers", "0", "--no-floor", "--no-plot",
            "--no-progress", "--fmus", "native", "--fmu-dir", str(native_dir), "--out",
            str(out)]
@@ -294,7 +294,7 @@ FSIZE_SCRIPT = """
 import resource, sys
 from entry_cosim import campaign as mc
 from entry_cosim.studies.campaign.config import CampaignConfig
-from entry_cosim.cli import main
+from entry_cosim.cli.main import main
 fly, path = mc.fly, sys.argv[1]
 def fly_then_fill_the_disk(config, i, *rest):
     row = fly(config, i, *rest)

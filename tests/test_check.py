@@ -13,7 +13,7 @@ import pytest
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
 from entry_cosim.system.contract import check_fmu, errors
-from entry_cosim.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.system.mapping import Mapped, Mapping, load_mapping
 from tests.test_ssp import C_MAPPING

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim.cli import EXIT_OK, run_cli
+from entry_cosim.cli.main import EXIT_OK, run_cli
 
 from . import paper_reference as pr
 
@@ -106,12 +106,12 @@ def test_cli_exit_code_is_true_three_times_in_a_row(fmu_dir, tmp_path):
     must end with its own code every time."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     for i in range(3):
-        proc = subprocess.run([sys.executable, "-m", "entry_cosim.cli", "run", "--fmu-dir",
+        proc = subprocess.run([sys.executable, "-m", "entry_cosim.cli.main", "run", "--fmu-dir",
                                str(fmu_dir), "--out", str(tmp_path / f"r{i}"), "--comm-step", "1"],
                               capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
         assert proc.returncode == 0, proc.stderr
         assert "velocity-trigger" in proc.stdout
-    bad = subprocess.run([sys.executable, "-m", "entry_cosim.cli", "run", "--comm-step", "0"],
+    bad = subprocess.run([sys.executable, "-m", "entry_cosim.cli.main", "run", "--comm-step", "0"],
                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert bad.returncode == 2 and "--comm-step" in bad.stderr
 
@@ -176,7 +176,7 @@ def test_every_option_is_defined_once():
     add_argument/own call. A command that defines --scheme or --set again fails this."""
     import ast  # noqa: PLC0415
 
-    from entry_cosim.cli_options import OPTIONS  # noqa: PLC0415
+    from entry_cosim.cli.options import OPTIONS  # noqa: PLC0415
 
     defined = list(OPTIONS)
     for name in ("cli", "cli_build", "cli_fly", "cli_options", "interop_cli", "loop_fmu"):

@@ -289,9 +289,9 @@ def _env() -> dict:
 
 def run_case(argv, bad: Path, fmu_dir: Path, cwd: Path):
     """One case as its own process, the console entry point's way (python -m
-    entry_cosim.cli, ending in os._exit): (exit code, stdout, stderr, what it left)."""
+    entry_cosim.cli.main, ending in os._exit): (exit code, stdout, stderr, what it left)."""
     before = _prepare(cwd)
-    proc = subprocess.run([sys.executable, "-m", "entry_cosim.cli",
+    proc = subprocess.run([sys.executable, "-m", "entry_cosim.cli.main",
                            *_args(argv, bad, fmu_dir)], cwd=cwd, capture_output=True,
                           text=True, timeout=120, env=_env())
     return proc.returncode, proc.stdout, proc.stderr, _left(cwd, before)
@@ -302,7 +302,7 @@ def run_case(argv, bad: Path, fmu_dir: Path, cwd: Path):
 # stderr captured; a traceback that escapes run_cli is printed into the case's stderr.
 DRIVER = """
 import contextlib, io, json, os, sys, traceback
-from entry_cosim.cli import run_cli
+from entry_cosim.cli.main import run_cli
 out = []
 for argv, cwd in json.loads(sys.stdin.read()):
     os.chdir(cwd)
@@ -413,7 +413,7 @@ def test_bad_input_leaves_the_files_it_reads_alone(outcomes):
 @pytest.mark.fmu
 def test_run_warns_of_a_mapping_gain_that_overrides_the_units_as_check_does(
         fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys):
-    from entry_cosim.cli import run_cli  # noqa: PLC0415
+    from entry_cosim.cli.main import run_cli  # noqa: PLC0415
 
     big = tmp_path / "big.toml"
     big.write_text(MAP.read_text().replace("gain = 57.29577951308232", "gain = 1e308"))
@@ -428,7 +428,7 @@ def test_run_warns_of_a_mapping_gain_that_overrides_the_units_as_check_does(
 
 
 def test_every_command_is_in_the_table():
-    from entry_cosim.cli import _parser  # noqa: PLC0415
+    from entry_cosim.cli.main import _parser  # noqa: PLC0415
 
     sub = next(a for a in _parser()._actions if a.__class__.__name__ == "_SubParsersAction")
     tried = {argv[0] for _c, argv, _code, _n in CASES if argv}

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from entry_cosim.cli import EXIT_FAILED, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_FAILED, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError, ConfigurationError, FmuLoadError
 

@@ -182,7 +182,7 @@ def test_booleans_and_words_typed_on_the_command_line():
 
 
 def test_cli_rejects_a_bad_boolean_with_exit_code_2(tmp_path, capsys):
-    from entry_cosim.cli import run_cli  # noqa: PLC0415
+    from entry_cosim.cli.main import run_cli  # noqa: PLC0415
 
     code = run_cli(["run", "--set", "controller.range_update=maybe", "--out", str(tmp_path)])
     assert code == 2

@@ -25,7 +25,7 @@ from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
 from entry_cosim.studies.sweep import runner as sw
 from entry_cosim.system.contract import check_fmu, errors, resolve
-from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError, FmuLoadError
 from entry_cosim.system.mapping import load_mapping, parse_mapping, resolve_entry, unit_of
 

@@ -22,7 +22,7 @@ from entry_cosim.entry.checks import check_dispersed_names
 from entry_cosim.entry import fly as flight
 from entry_cosim.studies.sweep import runner as sw
 from entry_cosim.system.contract import check_fmu, errors
-from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.system.mapping import load_mapping, parse_mapping
 

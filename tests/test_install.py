@@ -3,7 +3,7 @@
 A fresh virtualenv gets this project installed non-editable (from a copy of the source
 tree, so the checkout stays clean) together with those three packages; the README's main
 job (`entry-cosim run`) then runs in a scratch folder, and a script that runs the same job
-through entry_cosim.cli.run_cli lists every imported module: none may come from them.
+through entry_cosim.cli.main.run_cli lists every imported module: none may come from them.
 Needs PyPI (pip's cache is reused); marked slow.
 """
 
@@ -26,7 +26,7 @@ pytestmark = pytest.mark.slow
 PROBE = r"""
 import json, os, sys
 import entry_cosim
-from entry_cosim.cli import run_cli
+from entry_cosim.cli.main import run_cli
 code = run_cli(["run", "--out", "probe"])
 theirs = sorted(n for n in sys.modules if n.split(".")[0] in THEIRS)
 files = {n: getattr(sys.modules[n], "__file__", None) for n in sys.modules

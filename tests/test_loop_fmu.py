@@ -24,7 +24,7 @@ pytest.importorskip("fmpy.container_fmu", reason="export-fmu needs fmpy >= 0.3.2
 from fmpy import read_csv  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
-from entry_cosim.cli import run_cli
+from entry_cosim.cli.main import run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run

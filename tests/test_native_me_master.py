@@ -16,7 +16,7 @@ from entry_cosim.entry import experiment as ex
 from entry_cosim.entry.checks import check
 from entry_cosim.entry import fly as flight
 from entry_cosim.studies import worker_cache
-from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.model_exchange import FmuMEComponent
 from entry_cosim.errors import ConfigurationError, FmuLoadError

@@ -15,7 +15,7 @@ from entry_cosim.studies.campaign import runner as mc
 from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.studies.campaign.dispersions import TABLE_2
 from entry_cosim.system.contract import check_fmu, errors
-from entry_cosim.cli import EXIT_OK, run_cli
+from entry_cosim.cli.main import EXIT_OK, run_cli
 from entry_cosim.components.fmi2 import FmuComponent
 from entry_cosim.errors import FmuLoadError
 from entry_cosim.components.factory import open_component

@@ -243,7 +243,7 @@ def test_linux_arm64_binaries_fly_the_loop_under_qemu(all_platforms, tmp_path):
 
 def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatch, capsys):
     """`entry-cosim build` where ziglang is missing: one line, this machine's binaries only."""
-    from entry_cosim import cli
+    from entry_cosim.cli import main as cli
     from entry_cosim.entry import system as loop
     from entry_cosim.fmu_src import binaries
 
@@ -262,7 +262,7 @@ def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatc
 
 
 def test_help_names_every_fmu_and_platform_the_build_makes(capsys, monkeypatch):
-    from entry_cosim import cli
+    from entry_cosim.cli import main as cli
 
     monkeypatch.setenv("COLUMNS", "1000")  # argparse wraps at hyphens too
 

@@ -19,7 +19,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 
-from entry_cosim.cli import run_cli
+from entry_cosim.cli.main import run_cli
 from entry_cosim.system.ecos import run_ecos, tbb_library_dir
 from entry_cosim.system.libcosim import LibcosimError, run_libcosim
 from entry_cosim.system.ssp import PARAMETER_SET, SSV, read_ssp

@@ -11,7 +11,7 @@ import pytest
 
 lxml_etree = pytest.importorskip("lxml.etree")
 
-from entry_cosim.cli import EXIT_OK, run_cli  # noqa: E402
+from entry_cosim.cli.main import EXIT_OK, run_cli  # noqa: E402
 from entry_cosim.system.mapping import parse_mapping, load_mapping  # noqa: E402
 from entry_cosim.system.ssp import SSD_NAME, write_ssp  # noqa: E402
 from entry_cosim.system.ssp_schema import schema_dir  # noqa: E402

@@ -10,7 +10,7 @@ import pytest
 from entry_cosim.controller import GuidanceGains, observer_matrices, stability_limit
 from entry_cosim.entry import experiment as ex
 from entry_cosim.studies.sweep import runner as sw
-from entry_cosim.cli import EXIT_USAGE, run_cli
+from entry_cosim.cli.main import EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 
 from . import paper_reference as pr

@@ -4,7 +4,7 @@ fmpy loads an FMI 2.0 binary from binaries/<platform>/ (linux64, win64, darwin64
 FMI 3.0 one from binaries/<arch>-<os>/ (x86_64-linux, ...): `fmpy.platform` and
 `fmpy.platform_tuple`. binary_problem() says why this machine cannot load the binaries an
 FMU ships (none for this platform, or one that is not a shared library of this processor);
-the command line checks it as it parses an FMU's path (cosim/cli_args.py). require_platform()
+the command line checks it as it parses an FMU's path (cosim/cli/args.py). require_platform()
 refuses, in one line, an FMU that offers neither co-simulation nor model exchange with a
 binary there, or one binary_problem() finds; which interfaces the master accepts is checked
 apart from this (cosim/system/contract.py, cosim/components/factory.py).

@@ -4,7 +4,7 @@ commands are made of (argparse's parents=[...]).
 OPTIONS says what each option is: its action, default, choices and metavar (model_exchange()
 and plant_interface() define the three whose choices and defaults come from the solver's and
 the component's modules). Its type and range
-come from cosim/cli_args.py's table (the type= here only says "a number" or "a path"). A
+come from cosim/cli/args.py's table (the type= here only says "a number" or "a path"). A
 command gives an option its own help text where it says something of its own; sweep takes the
 flight's options as comma-separated lists (axis=METAVAR: no default, cosim/studies/sweep/runner.py parses
 them). A command's --help lists its options in the order of its parents.
@@ -93,7 +93,7 @@ def timing():
 
 def model_exchange():
     """How the master integrates a Model Exchange plant (run, mc, sweep)."""
-    from .components.model_exchange import DEFAULT_SOLVER, METHODS  # noqa: PLC0415
+    from ..components.model_exchange import DEFAULT_SOLVER, METHODS  # noqa: PLC0415
 
     me = _parent()
     me.add_argument("--me-rtol", type=float, default=DEFAULT_SOLVER.rtol, metavar="TOL",
@@ -108,7 +108,7 @@ def model_exchange():
 def plant_interface():
     """--plant-interface (run, mc, sweep, export-ssp): which interface of a plant FMU that
     has both the master runs (an SSP records the choice as the plant's implementation)."""
-    from .components.fmi2 import INTERFACES  # noqa: PLC0415
+    from ..components.fmi2 import INTERFACES  # noqa: PLC0415
 
     return own("--plant-interface", default="auto", choices=INTERFACES,
                help="a plant FMU with both interfaces (e.g. EntryPlantC): which one the "

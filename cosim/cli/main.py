@@ -18,10 +18,9 @@ import argparse
 import os
 import sys
 
-from . import cli_build, cli_fly, interop_cli
-from .cli_args import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser,
-                       apply_types)
-from .errors import ConfigurationError, EntryCosimError, FmuLoadError
+from . import build as cli_build, fly as cli_fly, interop as interop_cli
+from .args import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
+from ..errors import ConfigurationError, EntryCosimError, FmuLoadError
 
 # command -> (its parser, its handler), in the order --help lists them
 COMMANDS = {
@@ -49,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for add_parser, _handler in COMMANDS.values():
         add_parser(sub)
-    apply_types(p)  # every option's type and range (cosim/cli_args.py)
+    apply_types(p)  # every option's type and range (cosim/cli/args.py)
     return p
 
 

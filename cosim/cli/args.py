@@ -21,9 +21,9 @@ import tempfile
 import tomllib
 from pathlib import Path
 
-from .components.platforms import binary_problem
+from ..components.platforms import binary_problem
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130  # cosim/cli.py's docstring
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130  # cosim/cli/main.py's docstring
 MAX_WORKERS = 256
 
 
