@@ -11,7 +11,7 @@ The table drives every check of these parameters:
     ENTRY_COSIM_REGENERATE=1);
   * an experiment's configuration (cosim/entry/experiment.py, check()): `problems(values,
     configuration=True)`, where a parameter's declared range (`limits`, the min/max of its
-    variable in fmu_src/interface.py; a test checks they agree) replaces its rule.
+    variable in fmu_src/contract/interface.py; a test checks they agree) replaces its rule.
 Only the values given are checked: a parameter left out keeps its start value, which passes.
 """
 

@@ -16,7 +16,7 @@
   integrates it.
 
 Their modelDescription.xml files are generated from the variable tables below by the
-project's writer (fmu_src/model_description.py), with what a supplier's tool puts in them:
+project's writer (fmu_src/contract/model_description.py), with what a supplier's tool puts in them:
 its own names and units (unit definitions with BaseUnit factors), ModelStructure with the
 feedthrough declared. None knows the project's contract: they connect through mappings
 (`entry-cosim check --suggest-mapping` drafts them).
@@ -39,7 +39,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from . import model_description as md
+from .contract import model_description as md
 from .binaries import compiler, fmi_headers
 
 HERE = Path(__file__).resolve().parent / "foreign"

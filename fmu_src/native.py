@@ -29,8 +29,8 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from . import interface
-from .interface import UNITS
+from .contract import interface
+from .contract.interface import UNITS
 
 HERE = Path(__file__).resolve().parent
 CSRC = HERE / "csrc"

@@ -17,8 +17,9 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from . import binaries, interface
-from . import model_description as md
+from . import binaries
+from .contract import interface
+from .contract import model_description as md
 from .binaries import PLATFORMS, compile_sources, local_platform, shared_library_suffix
 from .native import (FMI_VERSIONS, GUIDANCE, MAY_BE_INFINITE, NATIVE_UNITS, PLANT, SPECS,
                      NativeSpec, guid, source_files, source_names)

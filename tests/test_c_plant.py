@@ -13,7 +13,7 @@ from fmpy.validation import validate_fmu
 
 from entry_cosim.components.factory import open_component
 from entry_cosim.master.algorithm import Connection, Master, Settings
-from entry_cosim.fmu_src import interface
+from entry_cosim.fmu_src.contract import interface
 from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
 from entry_cosim.fmu_src.native_build import native_is_current
 

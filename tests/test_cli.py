@@ -128,9 +128,9 @@ def test_build_command_writes_both_fmus(tmp_path, capsys):
 
 
 def test_interface_doc_is_current():
-    from entry_cosim.fmu_src.docs import main
+    from entry_cosim.fmu_src.contract.docs import main
 
-    assert main(["--check"]) == 0, "docs/interface.md is stale: run python -m entry_cosim.fmu_src.docs"
+    assert main(["--check"]) == 0, "docs/interface.md is stale: run python -m entry_cosim.fmu_src.contract.docs"
 
 
 def test_reference_command_writes_the_table_or_says_why_not(tmp_path, capsys, monkeypatch):

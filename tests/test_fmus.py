@@ -12,7 +12,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from entry_cosim.controller import GuidanceGains
-from entry_cosim.fmu_src import interface
+from entry_cosim.fmu_src.contract import interface
 from entry_cosim.plant import PlantParameters
 
 from . import paper_reference as pr

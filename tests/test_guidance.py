@@ -506,7 +506,7 @@ def test_guidance_computer_samples_the_papers_law_and_steps_its_observer():
     4.7e-15, xh2 6.1e-14."""
     from entry_cosim.controller import GuidanceComputer, GuidanceInputs, GuidanceSettings
     from entry_cosim.controller.modes import EnergyReference
-    from entry_cosim.fmu_src import interface
+    from entry_cosim.fmu_src.contract import interface
 
     profile = ReferenceProfile.load(DATA_FILE)
     starts = {v.name: v.start for v in interface.GUIDANCE_VARIABLES

@@ -22,7 +22,7 @@ from entry_cosim.controller.lateral import LateralSettings
 from entry_cosim.controller.modes import INDEXINGS, EnergyReference
 from entry_cosim.controller.observer import DISCRETIZATIONS
 from entry_cosim.errors import ComponentError
-from entry_cosim.fmu_src import interface
+from entry_cosim.fmu_src.contract import interface
 from entry_cosim.fmu_src.native import CSRC
 
 pytestmark = pytest.mark.fmu

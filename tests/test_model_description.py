@@ -1,4 +1,4 @@
-"""The one modelDescription writer (fmu_src/model_description.py) writes, for every native and
+"""The one modelDescription writer (fmu_src/contract/model_description.py) writes, for every native and
 supplier-style FMU, what these FMUs shipped before it existed: tests/model_descriptions/ holds
 those files (written by the former per-module writers of native.py and foreign.py). Compared
 as canonical XML (C14N 2.0: attribute order and indentation aside), the GUID blanked (it is a

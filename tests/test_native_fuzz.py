@@ -161,7 +161,7 @@ def test_initialized_guidance_takes_any_inputs_and_gains(unzipped, values, gain,
     update and the lateral logic. Either the outputs are finite numbers and the step is
     taken, or the call is refused with the cause (a NaN or infinite output is never returned
     with OK)."""
-    from entry_cosim.fmu_src import interface
+    from entry_cosim.fmu_src.contract import interface
 
     vr = {v.name: i for i, v in enumerate(interface.GUIDANCE_VARIABLES)}
     inputs = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..controller import parameters as guidance_parameters
 from ..components.fmi2 import INTERFACES, kind
-from ..fmu_src import interface
+from ..fmu_src.contract import interface
 from ..plant import PlantParameters
 
 from ..system.description import SystemDescription

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Mapping
 
 from ..errors import ConfigurationError, EntryCosimError
-from ..fmu_src import interface
+from ..fmu_src.contract import interface
 
 OUTPUTS = ("state_time", "altitude", "velocity", "flight_path_angle", "downrange",
            "crossrange", "drag_accel", "termination")

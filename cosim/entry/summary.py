@@ -10,7 +10,7 @@ import numpy as np
 from ..controller import ReferenceProfile
 from ..controller.lateral import great_circle_distance
 from .experiment import EntryExperiment
-from ..fmu_src import interface
+from ..fmu_src.contract import interface
 from ..system.mapping import TABLES
 from ..master.algorithm import Master, Result
 from ..plant import Termination

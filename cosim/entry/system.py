@@ -21,7 +21,7 @@ from __future__ import annotations
 import zipfile
 from pathlib import Path
 
-from ..fmu_src import interface
+from ..fmu_src.contract import interface
 
 from ..system.contract import errors, refusal, resolve
 from ..components.fmi2 import kind

@@ -1,6 +1,6 @@
 """Interface check: does an FMU meet the contract of docs/interface.md for a role?
 
-Against the role's variable table (fmu_src/interface.py), each contract variable is looked
+Against the role's variable table (fmu_src/contract/interface.py), each contract variable is looked
 up in the modelDescription under its contract name, or under the name a mapping gives it,
 and what is missing is judged by its tier (interface.tier_of):
 
@@ -34,8 +34,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..fmu_src import interface
-from ..fmu_src.interface import tier_of
+from ..fmu_src.contract import interface
+from ..fmu_src.contract.interface import tier_of
 
 from ..components.fmi2 import kind
 from ..errors import ConfigurationError, FmuLoadError

@@ -40,7 +40,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..fmu_src import interface
+from ..fmu_src.contract import interface
 
 from ..components.fmi2 import kind
 from ..errors import ConfigurationError

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..fmu_src import interface
-from ..fmu_src.interface import tier_of
+from ..fmu_src.contract import interface
+from ..fmu_src.contract.interface import tier_of
 
 from .contract import read_md
 from ..components.fmi2 import kind

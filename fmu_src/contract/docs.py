@@ -1,7 +1,7 @@
 """Write docs/interface.md, the contract a third-party FMU must meet, from the variable tables.
 
-    python -m entry_cosim.fmu_src.docs            # rewrite docs/interface.md
-    python -m entry_cosim.fmu_src.docs --check    # exit 1 if docs/interface.md is out of date
+    python -m entry_cosim.fmu_src.contract.docs            # rewrite docs/interface.md
+    python -m entry_cosim.fmu_src.contract.docs --check    # exit 1 if docs/interface.md is out of date
 """
 
 from __future__ import annotations
@@ -9,8 +9,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .interface import (DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_SIGNALS,
-                        PLANT_VARIABLES, READ_WHEN, tier_of)
+from .interface import DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_SIGNALS, PLANT_VARIABLES, READ_WHEN, tier_of
 from .model_description import FMI3_TYPE
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
@@ -18,7 +17,7 @@ DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
 INTRO = """\
 # FMU interface contract
 
-This file is generated from `fmu_src/interface.py` by `python -m entry_cosim.fmu_src.docs`; edit the
+This file is generated from `fmu_src/contract/interface.py` by `python -m entry_cosim.fmu_src.contract.docs`; edit the
 tables there, not this file.
 
 Two FMI 2.0 co-simulation FMUs make the closed loop: **EntryPlant** (the vehicle, its
@@ -176,7 +175,7 @@ def main(argv=None) -> int:
     text = render()
     if "--check" in argv:
         if not DOC.is_file() or DOC.read_text() != text:
-            print(f"{DOC} is out of date: run python -m entry_cosim.fmu_src.docs", file=sys.stderr)
+            print(f"{DOC} is out of date: run python -m entry_cosim.fmu_src.contract.docs", file=sys.stderr)
             return 1
         return 0
     DOC.parent.mkdir(exist_ok=True)
