@@ -67,7 +67,7 @@ MUTANTS = [
     ("plant-drag-rate-factor", "plant/dynamics.py",
      "return drag * (-v * sg / hs + 2.0 * (-drag - g * sg) / v)",
      "return drag * (-v * sg / hs + (-drag - g * sg) / v)", "plant"),
-    ("plant-start-time-ignored", "fmu_src/entry_plant.py",
+    ("plant-start-time-ignored", "fmu_src/python_fmus/entry_plant.py",
      "        self._start_time = start_time\n", "        self._start_time = 0.0\n", "plant"),
     ("cplant-substeps-truncated", PLANT_C, "n = (int)ceil(span / p->max_step - 1e-9);",
      "n = (int)(span / p->max_step);", "native"),

@@ -6,7 +6,7 @@ range-update scale k (a direct feedthrough); `step(h)` then advances the observe
 [t_k, t_k + h] with the sample's drag error x1(t_k) held, and the range-update scale with
 the sample's ranges held. The numeric spec of the modes is controller/modes.py section 3.
 
-This is the guidance's one specification: the Python FMU (fmu_src/drag_guidance.py) copies
+This is the guidance's one specification: the Python FMU (fmu_src/python_fmus/drag_guidance.py) copies
 its variables into GuidanceInputs, calls sample / step and copies GuidanceOutputs back;
 the C FMU (fmu_src/csrc/drag_guidance/model.c) has a twin of each function here, operation
 for operation (tests/test_guidance_spec.py walks both over the same inputs).

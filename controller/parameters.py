@@ -1,7 +1,7 @@
 """The guidance computer's parameters and what each accepts: one table.
 
 The table drives every check of these parameters:
-  * the Python guidance FMU (fmu_src/drag_guidance.py), at exit of initialization:
+  * the Python guidance FMU (fmu_src/python_fmus/drag_guidance.py), at exit of initialization:
     `problems(values)`;
   * the C guidance FMU: fmu_src/csrc/drag_guidance/model.h holds the C table `c_table()`
     writes from this one, and model.c's parameter_problems() walks it as `problems` does.

@@ -17,7 +17,7 @@ import pytest
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
     """Folder holding freshly built EntryPlant.fmu and DragGuidance.fmu."""
-    from entry_cosim.fmu_src.build import build_all
+    from entry_cosim.fmu_src.python_fmus.build import build_all
 
     out = tmp_path_factory.mktemp("fmu")
     build_all(out)

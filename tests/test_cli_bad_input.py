@@ -438,7 +438,7 @@ def test_every_command_is_in_the_table():
 if __name__ == "__main__":  # the table, for the docs: python -m tests.test_cli_bad_input
     import tempfile
 
-    from entry_cosim.fmu_src.build import build_all
+    from entry_cosim.fmu_src.python_fmus.build import build_all
     from entry_cosim.fmu_src.native_build import build_native_guidance, build_native_plant
 
     with tempfile.TemporaryDirectory() as tmp:

@@ -113,7 +113,7 @@ def test_every_unit_in_the_tables_is_defined():
 
 def test_bundles_have_names_unique_to_fmu_and_content(fmu_dir):
     """Every pythonfmu FMU shares one sys.modules: the bundled packages must not collide."""
-    from entry_cosim.fmu_src.build import SPECS, bundle_name
+    from entry_cosim.fmu_src.python_fmus.build import SPECS, bundle_name
 
     names = [bundle_name(s) for s in SPECS]
     assert len(set(names)) == 2
@@ -132,7 +132,7 @@ def test_bundles_have_names_unique_to_fmu_and_content(fmu_dir):
 
 def test_stale_fmu_is_detected(fmu_dir, tmp_path):
     from entry_cosim.entry.system import fmu_is_current
-    from entry_cosim.fmu_src.build import SPECS
+    from entry_cosim.fmu_src.python_fmus.build import SPECS
 
     plant = SPECS[0]
     assert fmu_is_current(fmu_dir / "EntryPlant.fmu", plant)

@@ -42,7 +42,7 @@ __all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current", "ma
 
 def fmu_is_current(path: Path, spec) -> bool:
     """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
-    from ..fmu_src.build import bundle_name  # noqa: PLC0415
+    from ..fmu_src.python_fmus.build import bundle_name  # noqa: PLC0415
 
     try:
         with zipfile.ZipFile(path) as z:
@@ -56,7 +56,7 @@ def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False,
                 fmus: str = "python") -> list[Path]:
     """Build the project's FMUs (the pair `fmus`: python, or native C) into fmu_dir unless
     they are there and current; returns [plant, controller]."""
-    from ..fmu_src.build import SPECS, build_all  # noqa: PLC0415
+    from ..fmu_src.python_fmus.build import SPECS, build_all  # noqa: PLC0415
 
     if fmus == "native":
         from ..system.native_pair import ensure_native_fmus  # noqa: PLC0415

@@ -6,7 +6,7 @@
  * both give the same IEEE results where the arithmetic allows (tests/test_guidance_spec.py
  * walks both over the same inputs). The parameter checks are controller/parameters.py's
  * table, written into model.h. The FMI glue (model_*) only copies values, as the Python
- * FMU fmu_src/drag_guidance.py does.
+ * FMU fmu_src/python_fmus/drag_guidance.py does.
  *
  *   D'' = f + g0 u (Eq. 10, f with the sign correction of controller/guidance.py)
  *   u   = g0^-1 (-f + D*'' - (a/eps0^2) x1 - (b/eps0) x2), saturated to [-1, 1]
@@ -717,7 +717,7 @@ static void guidance_step(ModelState *m, const ModelStatic *fixed, double h) {
     }
 }
 
-/* ---- the model interface (the glue's calls; fmu_src/drag_guidance.py is the Python
+/* ---- the model interface (the glue's calls; fmu_src/python_fmus/drag_guidance.py is the Python
    FMU's twin: values copied into and out of the guidance computer) ------------------- */
 
 int model_instantiate(Instance *inst) {

@@ -3,7 +3,7 @@
 For each FMU the build stages a folder with
   * the slave script, its @BUNDLE@ placeholder replaced by the bundle's package name;
   * the bundle package: the numerics package (plant/ or controller/, with its data files)
-    plus fmu_src/contract/interface.py and fmu_src/support.py, under the name
+    plus fmu_src/contract/interface.py and fmu_src/python_fmus/support.py, under the name
     `<fmu>_<hash of its content>`, unique to the FMU and to the version of its code, because
     every pythonfmu FMU in a process shares one sys.modules;
 then runs pythonfmu's builder and completes modelDescription.xml with what pythonfmu 0.7
@@ -28,9 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .contract import interface
-from .contract.interface import UNITS
-from .contract.model_description import DEFAULT_EXPERIMENT, pretty, unit_definitions
+from ..contract import interface
+from ..contract.interface import UNITS
+from ..contract.model_description import DEFAULT_EXPERIMENT, pretty, unit_definitions
 
 ROOT = Path(__file__).resolve().parent.parent
 HERE = Path(__file__).resolve().parent
@@ -163,7 +163,7 @@ def build_all(out_dir: str | Path) -> list[Path]:
     """Build both FMUs into out_dir, in a child Python process; returns their paths."""
     out_dir = Path(out_dir).resolve()
     proc = subprocess.run(
-        [sys.executable, "-m", "entry_cosim.fmu_src.build", str(out_dir)],
+        [sys.executable, "-m", "entry_cosim.fmu_src.python_fmus.build", str(out_dir)],
         cwd=ROOT, capture_output=True, text=True,
     )
     if proc.returncode != 0:

@@ -1,6 +1,6 @@
 """EntryPlant: the Mars entry vehicle as an FMI 2.0 co-simulation slave (template).
 
-The build (fmu_src/build.py) copies this file into the FMU with @BUNDLE@ replaced by the
+The build (fmu_src/python_fmus/build.py) copies this file into the FMU with @BUNDLE@ replaced by the
 name of the FMU's own numerics package (the `plant` package plus interface and support
 modules, renamed so that no other FMU in the same interpreter can shadow it).
 
