@@ -30,7 +30,7 @@ from entry_cosim.system.mapping import load_mapping  # noqa: E402
 from entry_cosim.system.ssp import read_ssp, write_ssp  # noqa: E402
 from entry_cosim.system.description import open_system, settings_for  # noqa: E402
 from entry_cosim.entry.system import entry_loop_system  # noqa: E402
-from entry_cosim.fmu_src.native_build import ensure_native_plant  # noqa: E402
+from entry_cosim.fmu_src.native.build import ensure_native_plant  # noqa: E402
 
 PARAMS = {"controller": {"drag_rate_source": "observer"}}
 

@@ -59,7 +59,7 @@ from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from entry_cosim.master.compiled import _Prepared  # noqa: E402
-from entry_cosim.fmu_src.binaries import compiler, fmi_headers  # noqa: E402
+from entry_cosim.fmu_src.native.binaries import compiler, fmi_headers  # noqa: E402
 from entry_cosim.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:native"

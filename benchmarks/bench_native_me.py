@@ -33,8 +33,8 @@ sys.path.insert(0, str(ROOT))
 
 from entry_cosim.entry import experiment as ex  # noqa: E402
 from entry_cosim.entry import fly as flight  # noqa: E402
-from entry_cosim.fmu_src.native import GUIDANCE, PLANT  # noqa: E402
-from entry_cosim.fmu_src.native_build import build_native  # noqa: E402
+from entry_cosim.fmu_src.native.models import GUIDANCE, PLANT  # noqa: E402
+from entry_cosim.fmu_src.native.build import build_native  # noqa: E402
 
 from tests import paper_reference as pr  # noqa: E402
 

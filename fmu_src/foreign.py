@@ -40,7 +40,7 @@ import zipfile
 from pathlib import Path
 
 from .contract import model_description as md
-from .binaries import compiler, fmi_headers
+from .native.binaries import compiler, fmi_headers
 
 HERE = Path(__file__).resolve().parent / "foreign"
 PLANT_ID, GUIDANCE_ID = "SupplierEntryPlant", "SupplierGuidance"

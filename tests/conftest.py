@@ -37,7 +37,7 @@ def controller_fmu(fmu_dir):
 @pytest.fixture(scope="session")
 def native_plant_fmu(fmu_dir):
     """EntryPlantC.fmu, the C plant, compiled into the same folder."""
-    from entry_cosim.fmu_src.native_build import build_native_plant
+    from entry_cosim.fmu_src.native.build import build_native_plant
 
     return build_native_plant(fmu_dir)
 
@@ -61,7 +61,7 @@ def supplier3(fmu_dir):
 @pytest.fixture(scope="session")
 def native_guidance_fmu(fmu_dir):
     """DragGuidanceC.fmu, the C guidance (FMI 2.0), compiled into the same folder."""
-    from entry_cosim.fmu_src.native_build import build_native_guidance
+    from entry_cosim.fmu_src.native.build import build_native_guidance
 
     return build_native_guidance(fmu_dir)
 
@@ -69,8 +69,8 @@ def native_guidance_fmu(fmu_dir):
 @pytest.fixture(scope="session")
 def native_fmi3(fmu_dir):
     """{"plant": EntryPlantC.fmu, "controller": DragGuidanceC.fmu}, FMI 3.0, in fmu_dir/fmi3."""
-    from entry_cosim.fmu_src.native import GUIDANCE, PLANT
-    from entry_cosim.fmu_src.native_build import build_native
+    from entry_cosim.fmu_src.native.models import GUIDANCE, PLANT
+    from entry_cosim.fmu_src.native.build import build_native
 
     return {"plant": build_native(PLANT, fmu_dir / "fmi3", "3.0"),
             "controller": build_native(GUIDANCE, fmu_dir / "fmi3", "3.0")}

@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 from entry_cosim.components.factory import open_component
-from entry_cosim.fmu_src.native import DEG_PER_RAD
+from entry_cosim.fmu_src.native.models import DEG_PER_RAD
 from entry_cosim.plant.flight import EntryFlight
 from entry_cosim.plant.parameters import PlantParameters
 from fmpy import simulate_fmu

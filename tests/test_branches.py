@@ -14,7 +14,7 @@ import pytest
 from entry_cosim.system.description import SystemDescription, run_system
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
-from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
+from entry_cosim.fmu_src.native.models import CPLANT_RENAMED, DEG_PER_RAD
 from entry_cosim.system.mapping import parse_mapping
 from entry_cosim.system.ssp import SSC, SSD, SSD_NAME, read_ssp, write_ssp
 from entry_cosim.entry.system import entry_loop_system

@@ -15,7 +15,7 @@ import pytest
 
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
-from entry_cosim.fmu_src.binaries import compile_sources, compiler, fmi_headers
+from entry_cosim.fmu_src.native.binaries import compile_sources, compiler, fmi_headers
 
 pytestmark = pytest.mark.fmu
 
@@ -113,7 +113,7 @@ def test_the_new_modes_are_clean_under_asan_and_ubsan_and_fly_as_our_master(
     identical in every printed %.17g digit)."""
     from dataclasses import replace
 
-    from entry_cosim.fmu_src import native, native_build
+    from entry_cosim.fmu_src.native import models as native, build as native_build
 
     starts = {"EntryPlantC": {"accel_average_period": 1.0},
               "DragGuidanceC": {"indexing": "energy", "range_update": True,

@@ -14,8 +14,8 @@ from fmpy.validation import validate_fmu
 from entry_cosim.components.factory import open_component
 from entry_cosim.master.algorithm import Connection, Master, Settings
 from entry_cosim.fmu_src.contract import interface
-from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
-from entry_cosim.fmu_src.native_build import native_is_current
+from entry_cosim.fmu_src.native.models import CPLANT_RENAMED, DEG_PER_RAD
+from entry_cosim.fmu_src.native.build import native_is_current
 
 pytestmark = pytest.mark.fmu
 

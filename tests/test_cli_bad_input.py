@@ -439,7 +439,7 @@ if __name__ == "__main__":  # the table, for the docs: python -m tests.test_cli_
     import tempfile
 
     from entry_cosim.fmu_src.python_fmus.build import build_all
-    from entry_cosim.fmu_src.native_build import build_native_guidance, build_native_plant
+    from entry_cosim.fmu_src.native.build import build_native_guidance, build_native_plant
 
     with tempfile.TemporaryDirectory() as tmp:
         fmus = Path(tmp) / "fmu"

@@ -193,7 +193,7 @@ def test_without_a_compiler_the_python_loop_flies_and_says_so_once(native_master
                                                                    monkeypatch, caplog):
     """A machine with no C compiler: the native pair falls back to the Python loop (the same
     summary), and the log says once, in one line, what is missing."""
-    from entry_cosim.fmu_src import binaries
+    from entry_cosim.fmu_src.native import binaries
 
     exp, master = native_masters["2.0"]
     fast = flight.run(exp, master=master).summary

@@ -23,7 +23,7 @@ from entry_cosim.controller.modes import INDEXINGS, EnergyReference
 from entry_cosim.controller.observer import DISCRETIZATIONS
 from entry_cosim.errors import ComponentError
 from entry_cosim.fmu_src.contract import interface
-from entry_cosim.fmu_src.native import CSRC
+from entry_cosim.fmu_src.native.models import CSRC
 
 pytestmark = pytest.mark.fmu
 

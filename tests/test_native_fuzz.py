@@ -60,7 +60,7 @@ def unzipped(native_plant_fmu, native_guidance_fmu, tmp_path_factory):
 def _outputs(comp):
     """Value references of the Real outputs that must be finite (MAY_BE_INFINITE: never
     NaN, but +-inf allowed)."""
-    from entry_cosim.fmu_src.native import MAY_BE_INFINITE
+    from entry_cosim.fmu_src.native.models import MAY_BE_INFINITE
 
     return {v.valueReference for v in comp.model_description.modelVariables
             if v.causality == "output" and v.type in ("Real", "Float64")

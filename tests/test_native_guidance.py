@@ -22,8 +22,8 @@ from entry_cosim.errors import ComponentError, CosimulationError
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
 from entry_cosim.fmu_src.contract import interface
-from entry_cosim.fmu_src.binaries import compiler
-from entry_cosim.fmu_src.native import CSRC, REFERENCE_CSV
+from entry_cosim.fmu_src.native.binaries import compiler
+from entry_cosim.fmu_src.native.models import CSRC, REFERENCE_CSV
 
 pytestmark = pytest.mark.fmu
 

@@ -1,4 +1,4 @@
-"""The native FMUs' binaries for every platform (fmu_src/binaries.py PLATFORMS): each one's
+"""The native FMUs' binaries for every platform (fmu_src/native/binaries.py PLATFORMS): each one's
 file format and architecture read back with lief, and the functions it exports against the
 FMI headers fmpy ships (parsed here, not listed); the Linux arm64 pair flown under
 qemu-aarch64 by a C importer cross-compiled for arm64, against the x86-64 pair.
@@ -18,10 +18,10 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim.fmu_src.binaries import (PLATFORMS, cross_compiler, fmi_headers,
+from entry_cosim.fmu_src.native.binaries import (PLATFORMS, cross_compiler, fmi_headers,
                                           local_platform, shared_library_suffix)
-from entry_cosim.fmu_src.native import GUIDANCE, PLANT
-from entry_cosim.fmu_src.native_build import build_native
+from entry_cosim.fmu_src.native.models import GUIDANCE, PLANT
+from entry_cosim.fmu_src.native.build import build_native
 
 lief = pytest.importorskip("lief")
 lief.logging.disable()
@@ -245,7 +245,7 @@ def test_build_without_a_cross_compiler_says_so_in_one_line(tmp_path, monkeypatc
     """`entry-cosim build` where ziglang is missing: one line, this machine's binaries only."""
     from entry_cosim.cli import main as cli
     from entry_cosim.entry import system as loop
-    from entry_cosim.fmu_src import binaries
+    from entry_cosim.fmu_src.native import binaries
 
     monkeypatch.setattr(binaries, "cross_compiler", lambda: None)
     # the pythonfmu pair is built as ever (the session's fixtures cover it): not rebuilt here

@@ -48,7 +48,7 @@ STOPPER_MD = """<?xml version="1.0" encoding="UTF-8"?>
 
 @pytest.fixture(scope="module")
 def stopper3(tmp_path_factory):
-    from entry_cosim.fmu_src.binaries import compiler, fmi_headers
+    from entry_cosim.fmu_src.native.binaries import compiler, fmi_headers
 
     out = tmp_path_factory.mktemp("stopper3")
     lib = out / "Stopper3.so"

@@ -15,7 +15,7 @@ import pytest
 from entry_cosim.components.factory import open_component
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
-from entry_cosim.fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
+from entry_cosim.fmu_src.native.models import CPLANT_RENAMED, DEG_PER_RAD
 from entry_cosim.system.mapping import Mapped, Mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
 from entry_cosim.system.native_pair import native_mapping

@@ -38,8 +38,8 @@ def cmd_build(args) -> int:
     from ..entry.system import ensure_fmus  # noqa: PLC0415
 
     prepare_out_folder(args.out)
-    from ..fmu_src.binaries import NO_CROSS_COMPILER, binary_platforms, cross_compiler
-    from ..fmu_src.native_build import ensure_all_native  # noqa: PLC0415
+    from ..fmu_src.native.binaries import NO_CROSS_COMPILER, binary_platforms, cross_compiler
+    from ..fmu_src.native.build import ensure_all_native  # noqa: PLC0415
 
     for path in ensure_fmus(args.out, force=True):
         print(path)

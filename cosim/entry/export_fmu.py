@@ -57,8 +57,8 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
     plant_fmu, ctrl_fmu = ensure_fmus(Path(fmu_dir), fmus=fmus)
     comps = {"plant": plant_fmu, "controller": ctrl_fmu}
     if fmus == "native":
-        from ..fmu_src.native import DEG_PER_RAD, LINEAR  # noqa: PLC0415
-        from ..fmu_src.native_build import ensure_native  # noqa: PLC0415
+        from ..fmu_src.native.models import DEG_PER_RAD, LINEAR  # noqa: PLC0415
+        from ..fmu_src.native.build import ensure_native  # noqa: PLC0415
         from ..system.native_pair import native_mapping  # noqa: PLC0415
 
         comps["bank_to_deg"] = ensure_native(LINEAR, fmu_dir)

@@ -125,7 +125,7 @@ def library_path() -> Path:
 
 def build_library(force: bool = False) -> Path:
     """Compile the loop into the cache (atomically: workers may do it at the same time)."""
-    from ..fmu_src.binaries import compiler  # noqa: PLC0415
+    from ..fmu_src.native.binaries import compiler  # noqa: PLC0415
 
     out = library_path()
     if out.exists() and not force:

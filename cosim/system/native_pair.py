@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..fmu_src.native import CPLANT_RENAMED, DEG_PER_RAD
+from ..fmu_src.native.models import CPLANT_RENAMED, DEG_PER_RAD
 from .mapping import Mapped, Mapping
 
 FMU_SETS = ("python", "native")
@@ -23,7 +23,7 @@ NATIVE_CONTROLLER = "DragGuidanceC.fmu"
 def ensure_native_fmus(fmu_dir: str | Path, force: bool = False) -> list[Path]:
     """EntryPlantC.fmu and DragGuidanceC.fmu (FMI 2.0) in fmu_dir, FMI 3.0 in fmu_dir/fmi3,
     compiled when missing or stale."""
-    from ..fmu_src.native_build import ensure_all_native  # noqa: PLC0415
+    from ..fmu_src.native.build import ensure_all_native  # noqa: PLC0415
 
     return ensure_all_native(fmu_dir, force)[:2]
 

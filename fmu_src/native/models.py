@@ -1,11 +1,11 @@
 """The native C FMUs, defined: EntryPlantC (the plant) and DragGuidanceC (the guidance), FMI
 2.0 and FMI 3.0 co-simulation (and, for the plant, Model Exchange in the same FMU), and
 LinearTransformation (a connection's y = factor * u + offset as a component). Each is a
-NativeSpec: its model folder under fmu_src/csrc/, its variable table (value reference =
+NativeSpec: its model folder under fmu_src/native/csrc/, its variable table (value reference =
 position), its sources and resources, and the GUID that hashes them. native_build.py builds
 them.
 
-The C sources are laid out like modelica/Reference-FMUs (fmu_src/csrc/):
+The C sources are laid out like modelica/Reference-FMUs (fmu_src/native/csrc/):
 
   glue.h, instance.c        what the glue and a model share (instance, logging)
   fmi2_glue.c, fmi3_glue.c  the FMI 2.0 / 3.0 functions (each call checked against the
@@ -29,8 +29,8 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .contract import interface
-from .contract.interface import UNITS
+from ..contract import interface
+from ..contract.interface import UNITS
 
 HERE = Path(__file__).resolve().parent
 CSRC = HERE / "csrc"

@@ -1,5 +1,5 @@
 /*
- * FMI 3.0 glue, shared by every model of fmu_src/csrc/ (the same models and instance logic
+ * FMI 3.0 glue, shared by every model of fmu_src/native/csrc/ (the same models and instance logic
  * as fmi2_glue.c): co-simulation, and Model Exchange for a model with continuous states
  * (N_STATES > 0). Real = Float64, Integer = Int32; the independent variable `time` has value
  * reference VR_TIME. Co-simulation has no event mode, no intermediate update, no clocks;

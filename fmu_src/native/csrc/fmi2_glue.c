@@ -1,5 +1,5 @@
 /*
- * FMI 2.0 glue, shared by every model of fmu_src/csrc/ (compiled with the model's model.c
+ * FMI 2.0 glue, shared by every model of fmu_src/native/csrc/ (compiled with the model's model.c
  * and model_vars.h; the logic common to FMI 2.0 and 3.0 is in instance.c): co-simulation,
  * and Model Exchange for a model with continuous states (N_STATES > 0).
  * Every function that takes an instance (fmi2FreeInstance aside: allowed in every state)

@@ -31,7 +31,7 @@
  * profile is built per communication step from the held command; ME has no step).
  *
  * Interface differences from the project's contract (on purpose): the bank input is
- * bank_cmd_deg [deg]; several outputs have other names (see fmu_src/native.py).
+ * bank_cmd_deg [deg]; several outputs have other names (see fmu_src/native/models.py).
  */
 #include <math.h>
 #include <stdio.h>
