@@ -37,7 +37,7 @@ from entry_cosim.components.factory import open_component  # noqa: E402
 from entry_cosim.components.model_exchange import SolverOptions  # noqa: E402
 from entry_cosim.studies.floor import ConstantSource  # noqa: E402
 from entry_cosim.fmu_src.python_fmus.build import build_all  # noqa: E402
-from entry_cosim.fmu_src.foreign import build_foreign, build_me_plant  # noqa: E402
+from build_suppliers import build_foreign, build_me_plant  # noqa: E402
 from entry_cosim.master.algorithm import Connection, Master, Settings  # noqa: E402
 from tests import paper_reference as pr  # noqa: E402
 

@@ -45,7 +45,7 @@ def native_plant_fmu(fmu_dir):
 @pytest.fixture(scope="session")
 def supplier(fmu_dir):
     """(SupplierPlant.fmu, SupplierGuidance.fmu): FMUs as another tool exports them (C)."""
-    from entry_cosim.fmu_src.foreign import build_foreign
+    from build_suppliers import build_foreign
 
     return build_foreign(fmu_dir)
 
@@ -53,7 +53,7 @@ def supplier(fmu_dir):
 @pytest.fixture(scope="session")
 def supplier3(fmu_dir):
     """SupplierPlant3.fmu: an FMI 3.0 plant as a Modelica tool exports it (C)."""
-    from entry_cosim.fmu_src.foreign import build_plant3
+    from build_suppliers import build_plant3
 
     return build_plant3(fmu_dir)
 

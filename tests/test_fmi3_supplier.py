@@ -38,7 +38,7 @@ MAP3 = ROOT / "examples" / "SupplierPlant3.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 ANGLE = "Modelica.Units.SI.Angle"
 
-# The plant mapping written by hand from the FMU's documentation (fmu_src/foreign.py), not
+# The plant mapping written by hand from the FMU's documentation (examples/suppliers/build_suppliers.py), not
 # from the draft: what every line of --suggest-mapping should say.
 EXPECTED = {
     "bank_angle": "bank.phi", "mass_factor": "disp.mass", "density_factor": "disp.rho",

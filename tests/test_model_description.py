@@ -15,7 +15,7 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from entry_cosim.fmu_src import foreign
+import build_suppliers as foreign
 from entry_cosim.fmu_src.native import models as native, build as native_build
 
 SHIPPED = Path(__file__).resolve().parent / "model_descriptions"

@@ -42,7 +42,7 @@ DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 
 @pytest.fixture(scope="module")
 def me_plant(fmu_dir):
-    from entry_cosim.fmu_src.foreign import build_me_plant
+    from build_suppliers import build_me_plant
 
     return build_me_plant(fmu_dir / "me")
 
@@ -50,7 +50,7 @@ def me_plant(fmu_dir):
 @pytest.fixture(scope="module")
 def me_plants(me_plant, fmu_dir):
     """{"2.0": SupplierMEPlant.fmu, "3.0": SupplierMEPlant3.fmu}: the same model, both ME."""
-    from entry_cosim.fmu_src.foreign import build_me_plant3
+    from build_suppliers import build_me_plant3
 
     return {"2.0": me_plant, "3.0": build_me_plant3(fmu_dir / "me")}
 

@@ -106,7 +106,7 @@ def test_auto_is_co_simulation_and_bad_choices_are_refused(native_pairs, plant_f
 
 
 def test_co_simulation_refused_of_a_model_exchange_only_fmu(fmu_dir):
-    from entry_cosim.fmu_src.foreign import build_me_plant
+    from build_suppliers import build_me_plant
 
     me_only = build_me_plant(fmu_dir / "me")
     with pytest.raises(FmuLoadError, match=r"SupplierMEPlant\.fmu has no co-simulation "

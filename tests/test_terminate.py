@@ -64,14 +64,14 @@ def stopper3(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def terminating_plant(fmu_dir):
-    from entry_cosim.fmu_src.foreign import build_terminating_plant
+    from build_suppliers import build_terminating_plant
 
     return build_terminating_plant(fmu_dir / "terminating")
 
 
 @pytest.fixture(scope="module")
 def me_plant(fmu_dir):
-    from entry_cosim.fmu_src.foreign import build_me_plant
+    from build_suppliers import build_me_plant
 
     return build_me_plant(fmu_dir / "me")
 

@@ -1,5 +1,5 @@
 """modelDescription.xml, FMI 2.0 or 3.0, from a table of variables: the one writer of the
-native FMUs (fmu_src/native/build.py) and the supplier-style FMUs (fmu_src/foreign.py).
+native FMUs (fmu_src/native/build.py) and the supplier-style FMUs (examples/suppliers/build_suppliers.py).
 
 A `Description` holds what the file says: the model's attributes, its interfaces
 (ModelExchange, CoSimulation), units, type definitions, default experiment, the variables

@@ -28,7 +28,7 @@ feedthrough declared. None knows the project's contract: they connect through ma
   references out of list order, calculated outputs, no stop output (fmi3DoStep's
   terminateSimulation instead), DefaultExperiment step 0.05 s.
 
-    python -m entry_cosim.fmu_src.foreign build/fmu     # writes the three FMUs there
+    python -m build_suppliers build/fmu     # writes the three FMUs there
 """
 
 from __future__ import annotations
@@ -39,8 +39,8 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from .contract import model_description as md
-from .native.binaries import compiler, fmi_headers
+from entry_cosim.fmu_src.contract import model_description as md
+from entry_cosim.fmu_src.native.binaries import compiler, fmi_headers
 
 HERE = Path(__file__).resolve().parent / "foreign"
 PLANT_ID, GUIDANCE_ID = "SupplierEntryPlant", "SupplierGuidance"
