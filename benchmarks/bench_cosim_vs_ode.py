@@ -30,7 +30,7 @@ from entry_cosim.entry import experiment as ex  # noqa: E402
 from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.entry.summary import TARGET_DOWNRANGE  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
-from entry_cosim.monolithic import continuous_loop  # noqa: E402
+from tests.oracles.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:cosim-vs-ode"
 

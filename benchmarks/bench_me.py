@@ -2,7 +2,7 @@
 co-simulation supplier plant (SupplierPlant) and the paper's equations. All on the dispersed
 case (density x1.1, C_D x0.9, observer, our guidance DragGuidance), h = 0.1 s and 1 s:
 
-1. the communication step's own error: tests/paper_reference.py's closed loop at h against
+1. the communication step's own error: tests/oracles/paper_reference.py's closed loop at h against
    h = 0.01 s (downrange at the trigger);
 2. the ME loop's error against that reference (DOP853 at rtol 1e-12), for RK45 and DOP853
    at several --me-rtol, and against SupplierPlant;
@@ -39,7 +39,7 @@ from entry_cosim.studies.floor import ConstantSource  # noqa: E402
 from entry_cosim.fmu_src.python_fmus.build import build_all  # noqa: E402
 from build_suppliers import build_foreign, build_me_plant  # noqa: E402
 from entry_cosim.master.algorithm import Connection, Master, Settings  # noqa: E402
-from tests import paper_reference as pr  # noqa: E402
+from tests.oracles import paper_reference as pr  # noqa: E402
 
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 ME_MAP = ROOT / "examples" / "SupplierMEPlant.mapping.toml"

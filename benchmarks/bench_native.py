@@ -60,7 +60,7 @@ from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
 from entry_cosim.master.compiled import _Prepared  # noqa: E402
 from entry_cosim.fmu_src.native.binaries import compiler, fmi_headers  # noqa: E402
-from entry_cosim.monolithic import continuous_loop  # noqa: E402
+from tests.oracles.monolithic import continuous_loop  # noqa: E402
 
 MARK = "bench:native"
 PROGRAM = ROOT / "examples" / "c_importer" / "fly_loop.c"

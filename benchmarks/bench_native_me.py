@@ -4,7 +4,7 @@ its own Co-Simulation interface (its internal integrator), in the same process, 
 dispersed case (density x1.1, C_D x0.9, observer, the C guidance DragGuidanceC of the same
 FMI version), h = 0.1 s and 1 s:
 
-1. each interface's error against tests/paper_reference.py's closed loop (the paper's
+1. each interface's error against tests/oracles/paper_reference.py's closed loop (the paper's
    equations written again, DOP853 at rtol 1e-12): final downrange and time;
 2. cost per flight, warm masters (opened once, reset between flights), the interfaces timed
    alternately (`--repeats`, medians). Co-simulation goes through the compiled exchange
@@ -36,7 +36,7 @@ from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.fmu_src.native.models import GUIDANCE, PLANT  # noqa: E402
 from entry_cosim.fmu_src.native.build import build_native  # noqa: E402
 
-from tests import paper_reference as pr  # noqa: E402
+from tests.oracles import paper_reference as pr  # noqa: E402
 
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 

@@ -7,7 +7,7 @@ The table drives every check of these parameters:
     writes from this one, and model.c's parameter_problems() walks it as `problems` does.
     It is written once and committed rather than generated at each build: the FMU's
     sources/ then compile anywhere as they are, and the build ships model.h with no step of
-    its own; tests/test_guidance_spec.py fails when it is not current (and rewrites it with
+    its own; tests/controller/test_computer_spec.py fails when it is not current (and rewrites it with
     ENTRY_COSIM_REGENERATE=1);
   * an experiment's configuration (cosim/entry/experiment.py, check()): `problems(values,
     configuration=True)`, where a parameter's declared range (`limits`, the min/max of its

@@ -2,7 +2,7 @@
  * fly_loop3: fly_loop.c for the FMI 3.0 FMUs (build/fmu/fmi3/), for any platform it is
  * compiled for: it loads binaries/<arch>-linux/<id>.so of this machine's architecture, so a
  * copy cross-compiled for aarch64-linux flies the aarch64 binaries (under qemu-aarch64 on an
- * x86-64 machine: tests/test_platforms.py).
+ * x86-64 machine: tests/fmu_src/test_platforms.py).
  *
  *   fly_loop3 PLANT_DIR GUIDANCE_DIR [h] [density_factor] [cd_factor]
  *

@@ -25,7 +25,7 @@ parameters = import_module(_PACKAGE + ".parameters")
 computer = import_module(_PACKAGE + ".computer")
 interface = import_module(_PACKAGE + ".interface")
 
-# the guidance computer's inputs and outputs are the FMU's (tests/test_guidance_spec.py)
+# the guidance computer's inputs and outputs are the FMU's (tests/controller/test_computer_spec.py)
 _READ_INPUTS = attrgetter(*computer.GuidanceInputs._fields)
 _READ_OUTPUTS = attrgetter(*computer.GuidanceOutputs._fields)
 _OUTPUT_NAMES = computer.GuidanceOutputs._fields

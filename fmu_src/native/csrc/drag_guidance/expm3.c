@@ -4,7 +4,7 @@
  * the smallest whose backward-error bound theta_m covers ||A||_1; beyond theta_13 the matrix
  * is scaled by 2^-s and the result squared s times. The Pade system (V - U) X = V + U is
  * solved by LU with partial pivoting. (scipy's expm is the 2009 refinement of the same
- * algorithm; tests/test_native_guidance.py measures the agreement.)
+ * algorithm; tests/fmu_src/test_c_guidance.py measures the agreement.)
  */
 #include <math.h>
 #include <string.h>

@@ -3,7 +3,7 @@
  * drag rate (Yan & He, Eqs. 9-16). The specification is controller/ (its guidance computer,
  * controller/computer.py, and the functions it calls): each function here is the twin of
  * one there, named after it (the comment at each says which), operation for operation, so
- * both give the same IEEE results where the arithmetic allows (tests/test_guidance_spec.py
+ * both give the same IEEE results where the arithmetic allows (tests/controller/test_computer_spec.py
  * walks both over the same inputs). The parameter checks are controller/parameters.py's
  * table, written into model.h. The FMI glue (model_*) only copies values, as the Python
  * FMU fmu_src/python_fmus/drag_guidance.py does.
