@@ -30,12 +30,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "examples" / "suppliers"))
 
 from entry_cosim.entry import experiment as ex  # noqa: E402
 from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.components.factory import open_component  # noqa: E402
 from entry_cosim.components.model_exchange import SolverOptions  # noqa: E402
-from entry_cosim.studies.floor import ConstantSource  # noqa: E402
+from entry_cosim.components.constant import ConstantSource  # noqa: E402
 from entry_cosim.fmu_src.python_fmus.build import build_all  # noqa: E402
 from build_suppliers import build_foreign, build_me_plant  # noqa: E402
 from entry_cosim.master.algorithm import Connection, Master, Settings  # noqa: E402

@@ -170,7 +170,7 @@ print("downrange", sim.get_real("plant::downrange"))
 
 def tbb_library() -> str | None:
     """libtbb.so.12 of this environment (the tbb package puts it in the prefix's lib/)."""
-    import sysconfig  # noqa: PLC0415
+    import sysconfig
 
     for d in (Path(sys.prefix) / "lib", Path(sys.base_prefix) / "lib",
               Path(sysconfig.get_config_var("LIBDIR") or "/nonexistent")):
@@ -184,7 +184,7 @@ def ecos(args, ssp, steps, flights_total):
     NaNs without ecospy/tbb."""
     tbb = tbb_library()
     try:
-        import importlib.util  # noqa: PLC0415
+        import importlib.util
 
         have = tbb is not None and importlib.util.find_spec("ecospy") is not None
     except ImportError:

@@ -138,10 +138,10 @@ def derived(table: dict) -> dict:
 
 
 def figure(out: Path, table: dict, limits: dict) -> None:
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
     for k, eps in enumerate(EPSILONS):

@@ -55,8 +55,8 @@ GROUPS = {  # each group's fastest and most specific files first (pytest -x stop
             "tests/system/test_offsets_and_start_times.py", "tests/studies/test_ssp_campaign.py"],
 }
 
-PLANT_C = "fmu_src/csrc/entry_plant/model.c"
-GUID_C = "fmu_src/csrc/drag_guidance/model.c"
+PLANT_C = "fmu_src/native/csrc/entry_plant/model.c"
+GUID_C = "fmu_src/native/csrc/drag_guidance/model.c"
 MUTANTS = [
     # the plant
     ("plant-substeps-truncated", "plant/flight.py",
@@ -164,16 +164,16 @@ MUTANTS = [
      'system.start_time = _number("ssd:DefaultExperiment", el, "startTime", 0.0)',
      'system.start_time = 0.0', "ssp"),
     # the C glue
-    ("glue3-start-time", "fmu_src/csrc/fmi3_glue.c",
+    ("glue3-start-time", "fmu_src/native/csrc/fmi3_glue.c",
      "inst->start_time = inst->time = startTime;",
      "inst->start_time = inst->time = 0.0 * startTime;", "glue"),
-    ("glue2-start-time", "fmu_src/csrc/fmi2_glue.c",
+    ("glue2-start-time", "fmu_src/native/csrc/fmi2_glue.c",
      "inst->start_time = inst->time = startTime;",
      "inst->start_time = inst->time = 0.0 * startTime;", "glue"),
-    ("glue-exit-init-time", "fmu_src/csrc/instance.c",
+    ("glue-exit-init-time", "fmu_src/native/csrc/instance.c",
      "    inst->time = inst->start_time;\n    if (model_exit_initialization(inst) != 0) {",
      "    inst->time = 0.0;\n    if (model_exit_initialization(inst) != 0) {", "glue"),
-    ("glue-step-not-dirty", "fmu_src/csrc/instance.c",
+    ("glue-step-not-dirty", "fmu_src/native/csrc/instance.c",
      "    inst->time = t + h;\n    inst->dirty = 1;\n", "    inst->time = t + h;\n", "glue"),
 ]
 
@@ -336,18 +336,18 @@ FRESH = [
      "min(1.0, max(0.0, (x - y0) / (y1 - y0)))", "min(1.0, max(0.0, (y0 - x) / (y1 - y0)))",
      "ssp"),
     # the FMI glue
-    ("f-glue-parameter-refused-in-init", "fmu_src/csrc/instance.c",
+    ("f-glue-parameter-refused-in-init", "fmu_src/native/csrc/instance.c",
      "inst->mode != MODE_INSTANTIATED &&\n        inst->mode != MODE_INIT) {",
      "inst->mode != MODE_INSTANTIATED) {", "glue"),
-    ("f-glue-set-state-clean", "fmu_src/csrc/instance.c", "inst->dirty = s->dirty;",
+    ("f-glue-set-state-clean", "fmu_src/native/csrc/instance.c", "inst->dirty = s->dirty;",
      "inst->dirty = 0;", "glue"),
-    ("f-glue-reset-keeps-values", "fmu_src/csrc/instance.c",
+    ("f-glue-reset-keeps-values", "fmu_src/native/csrc/instance.c",
      "void glue_reset(Instance *inst) {\n    set_defaults(inst);\n",
      "void glue_reset(Instance *inst) {\n", "glue"),
-    ("f-glue2-last-successful-start", "fmu_src/csrc/fmi2_glue.c",
+    ("f-glue2-last-successful-start", "fmu_src/native/csrc/fmi2_glue.c",
      "{ *value = INST(c)->time; return fmi2OK; }",
      "{ *value = INST(c)->start_time; return fmi2OK; }", "glue"),
-    ("f-glue3-time-variable-start", "fmu_src/csrc/fmi3_glue.c",
+    ("f-glue3-time-variable-start", "fmu_src/native/csrc/fmi3_glue.c",
      "if (vr[i] == VR_TIME) value[i] = inst->time;",
      "if (vr[i] == VR_TIME) value[i] = inst->start_time;", "glue"),
 ]

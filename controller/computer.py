@@ -8,7 +8,7 @@ the sample's ranges held. The numeric spec of the modes is controller/modes.py s
 
 This is the guidance's one specification: the Python FMU (fmu_src/python_fmus/drag_guidance.py) copies
 its variables into GuidanceInputs, calls sample / step and copies GuidanceOutputs back;
-the C FMU (fmu_src/csrc/drag_guidance/model.c) has a twin of each function here, operation
+the C FMU (fmu_src/native/csrc/drag_guidance/model.c) has a twin of each function here, operation
 for operation (tests/controller/test_computer_spec.py walks both over the same inputs).
 """
 

@@ -3,7 +3,7 @@
 The table drives every check of these parameters:
   * the Python guidance FMU (fmu_src/python_fmus/drag_guidance.py), at exit of initialization:
     `problems(values)`;
-  * the C guidance FMU: fmu_src/csrc/drag_guidance/model.h holds the C table `c_table()`
+  * the C guidance FMU: fmu_src/native/csrc/drag_guidance/model.h holds the C table `c_table()`
     writes from this one, and model.c's parameter_problems() walks it as `problems` does.
     It is written once and committed rather than generated at each build: the FMU's
     sources/ then compile anywhere as they are, and the build ships model.h with no step of

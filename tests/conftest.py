@@ -10,8 +10,13 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 import pytest
+
+# The supplier FMUs (FMUs as other tools export them) are examples, not part of the package:
+# their build script is imported from examples/suppliers/ as `build_suppliers`.
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples" / "suppliers"))
 
 
 @pytest.fixture(scope="session")

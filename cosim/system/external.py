@@ -1,5 +1,5 @@
-"""Another co-simulation master run on an SSP in a child process: what libcosim_run.py and
-ecos_run.py share.
+"""Another co-simulation master run on an SSP in a child process: what libcosim.py and
+ecos.py share.
 
 The other master runs in `python -m entry_cosim.<module>`: it and fmpy would otherwise both
 load the same pythonfmu FMUs into one interpreter, and a process that loaded a pythonfmu FMU
@@ -21,6 +21,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ConfigurationError
+import traceback
 
 
 @dataclass
@@ -45,7 +46,7 @@ def existing_ssp(ssp: str | Path) -> Path:
 def child_environment(env: dict[str, str] | None = None) -> dict[str, str]:
     """env (default os.environ) with this package's folder first on PYTHONPATH."""
     env = dict(os.environ if env is None else env)
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     env["PYTHONPATH"] = os.pathsep.join(
         [str(root)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     return env
@@ -57,7 +58,7 @@ def run_child(module: str, args: Callable[[Path], list[str]], ssp: Path, master:
     """Run `python -m entry_cosim.<module> *args(result file)` (in the temporary folder when
     in_folder) and read the samples it wrote; error(message) carrying the child's own
     message when it fails or writes nothing."""
-    with tempfile.TemporaryDirectory(prefix=f"{module.rsplit('_', 1)[0]}_") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"{module.rsplit('.', 1)[-1]}_") as tmp:
         out = Path(tmp) / "result.json"
         proc = subprocess.run([sys.executable, "-m", f"entry_cosim.{module}", *args(out)],
                               check=False, capture_output=True, text=True, timeout=timeout,
@@ -85,7 +86,6 @@ def child_main(child: Callable[[], int], master: str) -> None:
     try:
         code = child()
     except Exception as exc:  # report, then end without the interpreter's finalization
-        import traceback  # noqa: PLC0415
 
         traceback.print_exc()
         print(f"{master} run failed: {exc}", file=sys.stderr)

@@ -49,15 +49,15 @@ def run_libcosim(ssp: str | Path, comm_step: float, steps: int, variables: list[
     def args(out):
         return [str(ssp), repr(comm_step), str(int(steps)), str(out), *variables] + (
             [f"--stop={stop}"] if stop else [])
-    return run_child("libcosim_run", args, ssp, "libcosim", LibcosimError, timeout)
+    return run_child("system.libcosim", args, ssp, "libcosim", LibcosimError, timeout)
 
 
 def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str],
            stop: str | None = None) -> int:
-    from libcosimpy.CosimEnums import CosimVariableType  # noqa: PLC0415
-    from libcosimpy.CosimExecution import CosimExecution  # noqa: PLC0415
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: PLC0415
-    from libcosimpy.CosimObserver import CosimObserver  # noqa: PLC0415
+    from libcosimpy.CosimEnums import CosimVariableType  # start-up: loads libcosim's C++ library, in the child only
+    from libcosimpy.CosimExecution import CosimExecution  # start-up: loads libcosim's C++ library, in the child only
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # start-up: loads libcosim's C++ library, in the child only
+    from libcosimpy.CosimObserver import CosimObserver  # start-up: loads libcosim's C++ library, in the child only
 
     log_output_level(getattr(CosimLogLevel, os.environ.get("ENTRY_COSIM_LIBCOSIM_LOG", "ERROR")))
     t_load = time.perf_counter()
@@ -112,7 +112,7 @@ def _child(ssp: str, comm_step: float, steps: int, out: str, variables: list[str
         steps = done
     wall = time.perf_counter() - t_run
     if not ok:
-        from libcosimpy._internal import get_last_error_message  # noqa: PLC0415
+        from libcosimpy._internal import get_last_error_message  # start-up: loads libcosim's C++ library, in the child only
 
         print(f"libcosim failed while stepping: {get_last_error_message()}", file=sys.stderr)
         return 1

@@ -1,14 +1,14 @@
 """FMUs that look like other tools' exports, to swap in for ours (tests, the walk in docs/own-fmu.md).
 
-* SupplierPlant.fmu (native C, fmu_src/foreign/supplier_plant.c): bank input sigma_deg [deg];
+* SupplierPlant.fmu (native C, examples/suppliers/supplier_plant.c): bank input sigma_deg [deg];
   outputs h [km], r, V, gamma [deg], lon, lat, psi [deg], drag, lift, Ddot, s_down [km] and a
   Boolean `done` (true once V has fallen to V_stop, the state frozen at the crossing);
   parameters k_rho, k_cd, k_cl, k_m, V_stop. No state time, crossrange, density or gravity.
-* SupplierGuidance.fmu (native C, fmu_src/foreign/supplier_guidance.c): inputs v_nav_kms
+* SupplierGuidance.fmu (native C, examples/suppliers/supplier_guidance.c): inputs v_nav_kms
   [km/s] and alt_nav_km [km], output bank_cmd_deg [deg] (direct feedthrough), an Integer
   step counter `steps`; a velocity-scheduled bank angle with altitude feedback.
 
-* SupplierMEPlant.fmu / SupplierMEPlant3.fmu (native C, fmu_src/foreign/supplier_me_model.h
+* SupplierMEPlant.fmu / SupplierMEPlant3.fmu (native C, examples/suppliers/supplier_me_model.h
   with supplier_me_plant.c / supplier_me_plant3.c): the same entry vehicle exported as Model
   Exchange only, FMI 2.0 and FMI 3.0 (build_me_plant, build_me_plant3): six states in rad and
   m, a trigger and a ground event indicator, an Integer `phase` stop code and
@@ -21,14 +21,16 @@ its own names and units (unit definitions with BaseUnit factors), ModelStructure
 feedthrough declared. None knows the project's contract: they connect through mappings
 (`entry-cosim check --suggest-mapping` drafts them).
 
-* SupplierPlant3.fmu (native C, FMI 3.0, fmu_src/foreign/supplier_plant3.c): the same
+* SupplierPlant3.fmu (native C, FMI 3.0, examples/suppliers/supplier_plant3.c): the same
   vehicle as a Modelica tool exports it: structured names (bank.phi [deg], pos.h [km],
   vel.gamma [deg], range.down [km], accel.drag, disp.Cd, event.v_stop, ...), longitude,
   latitude and heading in rad through declaredType="Modelica.Units.SI.Angle" only, value
   references out of list order, calculated outputs, no stop output (fmi3DoStep's
   terminateSimulation instead), DefaultExperiment step 0.05 s.
 
-    python -m build_suppliers build/fmu     # writes the three FMUs there
+    python examples/suppliers/build_suppliers.py build/fmu    # writes all five FMUs there
+
+(with the project installed: it imports entry_cosim's modelDescription writer and compilers).
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from pathlib import Path
 from entry_cosim.fmu_src.contract import model_description as md
 from entry_cosim.fmu_src.native.binaries import compiler, fmi_headers
 
-HERE = Path(__file__).resolve().parent / "foreign"
+HERE = Path(__file__).resolve().parent
 PLANT_ID, GUIDANCE_ID = "SupplierEntryPlant", "SupplierGuidance"
 PLANT_FMU, GUIDANCE_FMU = "SupplierPlant.fmu", "SupplierGuidance.fmu"
 
@@ -343,7 +345,13 @@ def build_me_plant3(out_dir: str | Path) -> Path:
                   glue="supplier_me_model.h")
 
 
+def build_all(out_dir: str | Path) -> list[Path]:
+    """Every supplier FMU into out_dir: the co-simulation plant and guidance (FMI 2.0), the
+    FMI 3.0 plant, and the Model Exchange plants (FMI 2.0 and 3.0)."""
+    return [*build_foreign(out_dir), build_plant3(out_dir), build_me_plant(out_dir),
+            build_me_plant3(out_dir)]
+
+
 if __name__ == "__main__":
-    out = sys.argv[1] if len(sys.argv) > 1 else "build/fmu"
-    for p in (*build_foreign(out), build_plant3(out)):
-        print(p)
+    for path in build_all(sys.argv[1] if len(sys.argv) > 1 else "build/fmu"):
+        print(path)

@@ -12,7 +12,7 @@ from pathlib import Path
 from .interface import DERIVATIONS, GUIDANCE_VARIABLES, LOOP_CONNECTIONS, PLANT_SIGNALS, PLANT_VARIABLES, READ_WHEN, tier_of
 from .model_description import FMI3_TYPE
 
-DOC = Path(__file__).resolve().parent.parent / "docs" / "interface.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "interface.md"
 
 INTRO = """\
 # FMU interface contract

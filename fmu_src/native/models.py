@@ -2,7 +2,7 @@
 2.0 and FMI 3.0 co-simulation (and, for the plant, Model Exchange in the same FMU), and
 LinearTransformation (a connection's y = factor * u + offset as a component). Each is a
 NativeSpec: its model folder under fmu_src/native/csrc/, its variable table (value reference =
-position), its sources and resources, and the GUID that hashes them. native_build.py builds
+position), its sources and resources, and the GUID that hashes them. native/build.py builds
 them.
 
 The C sources are laid out like modelica/Reference-FMUs (fmu_src/native/csrc/):
@@ -34,7 +34,7 @@ from ..contract.interface import UNITS
 
 HERE = Path(__file__).resolve().parent
 CSRC = HERE / "csrc"
-REFERENCE_CSV = HERE.parent / "controller" / "data" / "reference_trajectory.csv"
+REFERENCE_CSV = HERE.parents[1] / "controller" / "data" / "reference_trajectory.csv"
 FMI_VERSIONS = ("2.0", "3.0")
 
 # contract name -> the C plant's name (every other plant variable keeps its contract name)

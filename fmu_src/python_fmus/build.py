@@ -32,7 +32,7 @@ from ..contract import interface
 from ..contract.interface import UNITS
 from ..contract.model_description import DEFAULT_EXPERIMENT, pretty, unit_definitions
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
 
@@ -65,7 +65,8 @@ def _bundle_files(spec: FmuSpec) -> list[tuple[Path, str]]:
         if f.suffix in (".pyc",):
             continue
         files.append((f, rel.as_posix()))
-    files += [(HERE / "interface.py", "interface.py"), (HERE / "support.py", "support.py")]
+    files += [(HERE.parent / "contract" / "interface.py", "interface.py"),
+              (HERE / "support.py", "support.py")]
     return files
 
 
@@ -141,7 +142,7 @@ def _rewrite_zip(path: Path, member: str, data: bytes) -> None:
 
 def build_one(spec: FmuSpec, out_dir: Path) -> Path:
     """Build one FMU into out_dir in this process (see build_all for the isolated way)."""
-    from pythonfmu.builder import FmuBuilder  # noqa: PLC0415 (only a build needs pythonfmu)
+    from pythonfmu.builder import FmuBuilder  # start-up: only a build needs pythonfmu's builder
 
     table = getattr(interface, spec.table)
     out_dir.mkdir(parents=True, exist_ok=True)

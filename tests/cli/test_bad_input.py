@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 MAP = ROOT / "examples" / "EntryPlantC.mapping.toml"
 UNWRITABLE = "/sys/entry-cosim-test"  # EPERM even for root
 N = ["--fmus", "native"]
@@ -413,7 +413,7 @@ def test_bad_input_leaves_the_files_it_reads_alone(outcomes):
 @pytest.mark.fmu
 def test_run_warns_of_a_mapping_gain_that_overrides_the_units_as_check_does(
         fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys):
-    from entry_cosim.cli.main import run_cli  # noqa: PLC0415
+    from entry_cosim.cli.main import run_cli
 
     big = tmp_path / "big.toml"
     big.write_text(MAP.read_text().replace("gain = 57.29577951308232", "gain = 1e308"))
@@ -428,7 +428,7 @@ def test_run_warns_of_a_mapping_gain_that_overrides_the_units_as_check_does(
 
 
 def test_every_command_is_in_the_table():
-    from entry_cosim.cli.main import _parser  # noqa: PLC0415
+    from entry_cosim.cli.main import _parser
 
     sub = next(a for a in _parser()._actions if a.__class__.__name__ == "_SubParsersAction")
     tried = {argv[0] for _c, argv, _code, _n in CASES if argv}

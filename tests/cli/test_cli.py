@@ -15,7 +15,7 @@ from entry_cosim.cli.main import EXIT_OK, run_cli
 
 from ..oracles import paper_reference as pr
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SUMMARY_KEYS = ("downrange_error_km", "altitude_error_km", "final_time_s", "final_velocity_mps",
                 "termination", "comm_step_s", "scheme", "drag_error_rms",
                 "drag_rate_estimate_error_rms")
@@ -174,13 +174,14 @@ def test_export_fmu_without_fmpys_container_says_what_it_needs(tmp_path, capsys,
 def test_every_option_is_defined_once():
     """Each flag has one definition across the CLI's modules: an OPTIONS entry or one
     add_argument/own call. A command that defines --scheme or --set again fails this."""
-    import ast  # noqa: PLC0415
+    import ast
 
-    from entry_cosim.cli.options import OPTIONS  # noqa: PLC0415
+    from entry_cosim.cli.options import OPTIONS
 
     defined = list(OPTIONS)
-    for name in ("cli", "cli_build", "cli_fly", "cli_options", "interop_cli", "loop_fmu"):
-        for node in ast.walk(ast.parse((ROOT / "cosim" / f"{name}.py").read_text())):
+    for path in [*sorted((ROOT / "cosim" / "cli").glob("*.py")),
+                 ROOT / "cosim" / "entry" / "export_fmu.py"]:
+        for node in ast.walk(ast.parse(path.read_text())):
             func = getattr(node, "func", None)
             if isinstance(node, ast.Call) and getattr(func, "attr", getattr(func, "id", "")) in (
                     "add_argument", "own"):

@@ -68,10 +68,10 @@ def test_a_binary_for_another_processor_is_refused_in_one_line(tmp_path, native_
     """The check the command line makes as it parses an FMU's path (platforms.binary_problem)
     also guards opening the FMU from Python: an FMU whose linux64 binary is an AArch64 ELF
     (e_machine 183) is refused naming the binary, before fmpy tries to load it."""
-    import zipfile  # noqa: PLC0415
+    import zipfile
 
-    from entry_cosim.system.contract import check_fmu  # noqa: PLC0415
-    from entry_cosim.system.native_pair import native_mapping  # noqa: PLC0415
+    from entry_cosim.system.contract import check_fmu
+    from entry_cosim.system.native_pair import native_mapping
 
     arm = tmp_path / "arm.fmu"
     with zipfile.ZipFile(native_plant_fmu) as zi, zipfile.ZipFile(arm, "w") as zo:

@@ -2,7 +2,7 @@
 communication point, in each of its three channels (FMI 3.0 fmi3DoStep's
 terminateSimulation; FMI 2.0 fmi2Discard with fmi2Terminated; Model Exchange
 fmi2NewDiscreteStates), with no stop signal and no stop_when; a stop_when still wins where it
-holds. Real FMUs: Stopper3 (tests/fmus/stopper3.c), SupplierPlant compiled to stop the
+holds. Real FMUs: Stopper3 (tests/fixtures/stopper3.c), SupplierPlant compiled to stop the
 FMI 2.0 way, SupplierMEPlant."""
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from ..oracles import paper_reference as pr
 
 pytestmark = pytest.mark.fmu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 PLANT_MAP = ROOT / "examples" / "SupplierPlant.mapping.toml"
 ME_MAP = ROOT / "examples" / "SupplierMEPlant.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
@@ -53,7 +53,7 @@ def stopper3(tmp_path_factory):
     out = tmp_path_factory.mktemp("stopper3")
     lib = out / "Stopper3.so"
     subprocess.run([compiler(), "-O2", "-shared", "-fPIC", f"-I{fmi_headers()}",
-                    str(Path(__file__).parent / "fmus" / "stopper3.c"), "-o", str(lib)],
+                    str(Path(__file__).resolve().parents[1] / "fixtures" / "stopper3.c"), "-o", str(lib)],
                    check=True)
     fmu = out / "Stopper3.fmu"
     with zipfile.ZipFile(fmu, "w") as z:

@@ -26,7 +26,7 @@ from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.model_exchange import FmuMEComponent, SolverOptions
 from entry_cosim.errors import ConfigurationError
-from entry_cosim.studies.floor import ConstantSource
+from entry_cosim.components.constant import ConstantSource
 from entry_cosim.system.mapping import load_mapping, parse_mapping
 from entry_cosim.master.algorithm import Connection, Master, Settings
 
@@ -34,7 +34,7 @@ from ..oracles import paper_reference as pr
 
 pytestmark = pytest.mark.fmu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 ME_MAP = ROOT / "examples" / "SupplierMEPlant.mapping.toml"
 CS_MAP = ROOT / "examples" / "SupplierPlant.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}

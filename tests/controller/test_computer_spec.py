@@ -1,5 +1,5 @@
 """controller/ is the guidance's one specification: the C guidance (DragGuidanceC.fmu, built
-from fmu_src/csrc/drag_guidance/model.c) walked over the same inputs as the Python guidance
+from fmu_src/native/csrc/drag_guidance/model.c) walked over the same inputs as the Python guidance
 computer (controller/computer.py) gives the same outputs at every sample, and refuses the
 same parameters with the same messages, from the one parameter table
 (controller/parameters.py)."""

@@ -204,10 +204,10 @@ def test_range_to_trigger_corrects_for_the_height_offset(profiles):
 def test_analysis_command_line(tmp_path, capsys):
     """python -m entry_cosim.studies.campaign.analysis RUNS.csv: the regression as JSON; a missing file or a
     file without the dispersion columns is a one-line error with exit code 2."""
-    import csv  # noqa: PLC0415
-    import json  # noqa: PLC0415
+    import csv
+    import json
 
-    from entry_cosim.studies.campaign.analysis import main  # noqa: PLC0415
+    from entry_cosim.studies.campaign.analysis import main
 
     rng = np.random.default_rng(5)
     path = tmp_path / "runs.csv"

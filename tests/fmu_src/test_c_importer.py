@@ -19,7 +19,7 @@ from entry_cosim.fmu_src.native.binaries import compile_sources, compiler, fmi_h
 
 pytestmark = pytest.mark.fmu
 
-PROGRAM = Path(__file__).resolve().parent.parent / "examples" / "c_importer" / "fly_loop.c"
+PROGRAM = Path(__file__).resolve().parents[2] / "examples" / "c_importer" / "fly_loop.c"
 SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined",
             "-fno-omit-frame-pointer", "-g")
 

@@ -179,7 +179,7 @@ def test_native_plant_discards_a_non_finite_input(native_plant_fmu):
 
 
 def _trace(result, name):
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
     return np.asarray(result[name], float)
 
@@ -192,7 +192,7 @@ def test_c_plant_integrating_accelerometer_equals_the_python_plant_open_loop(
     P = T_c, windows ending inside substeps (0.37 s) and several per substep (0.03 s with
     substeps of 0.1 s). Measured: the drag and lift traces equal to the bit here (the same
     operations); 1e-12 of the peak allows another compiler or libm."""
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
     params = {**INCLINED, "accel_average_period": period}
     py = open_loop(plant_fmu, "bank_angle", math.radians(60.0), params, comm_step,
@@ -217,7 +217,7 @@ def test_c_plant_integrating_accelerometer_equals_the_python_plant_closed_loop(
     the same flight with either plant. Measured: the drag traces within 1.1e-12 m/s2 (2e-14
     of the peak), downrange within 1.0e-9 m, crossrange 3.5e-9 m: the bank's round trip
     through EntryPlantC's degrees changes its last bit (open loop: equal to the bit)."""
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
     comps = {}
     for key, plant, conns, stop in (

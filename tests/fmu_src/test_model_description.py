@@ -18,7 +18,7 @@ import pytest
 import build_suppliers as foreign
 from entry_cosim.fmu_src.native import models as native, build as native_build
 
-SHIPPED = Path(__file__).resolve().parent / "model_descriptions"
+SHIPPED = Path(__file__).resolve().parents[1] / "fixtures" / "model_descriptions"
 WRITERS = {
     **{f"{s.identifier}-{v}": (lambda s=s, v=v: native_build.model_description(s, v).decode())
        for s in (native.PLANT, native.GUIDANCE, native.LINEAR) for v in ("2.0", "3.0")},

@@ -26,7 +26,7 @@ from entry_cosim.fmu_src.native.build import build_native
 lief = pytest.importorskip("lief")
 lief.logging.disable()
 pytestmark = pytest.mark.fmu
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 AARCH64_SYSROOT = Path("/usr/aarch64-linux-gnu")  # Debian's libc6-arm64-cross
 
 

@@ -91,9 +91,9 @@ def test_the_compiled_loop_applies_connection_offsets(native_plant_fmu, native_g
     """The C pair wired by hand with an offset on the bank command (+2 deg on top of the
     rad -> deg gain) and on the velocity the guidance sees (-1 m/s): the compiled loop gives
     the Python loop's bits, and the offsets change the flight."""
-    from entry_cosim.components.factory import open_component  # noqa: PLC0415
+    from entry_cosim.components.factory import open_component
 
-    from tests.fmu_src.test_c_plant import c_loop_connections  # noqa: PLC0415
+    from tests.fmu_src.test_c_plant import c_loop_connections
 
     def wired(offsets):
         out = []

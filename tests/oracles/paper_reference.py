@@ -44,7 +44,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 DEG = math.pi / 180.0
-REFERENCE_CSV = (Path(__file__).resolve().parent.parent / "controller" / "data"
+REFERENCE_CSV = (Path(__file__).resolve().parents[2] / "controller" / "data"
                  / "reference_trajectory.csv")
 
 # Mars (the paper's source, Wang & Guo 2014)

@@ -1,5 +1,5 @@
 """The bank actuator inside the plant FMUs (plant/flight.py with plant/actuator.py, its C port
-in fmu_src/csrc/entry_plant/model.c): the parameters are checked; a bank step flown through
+in fmu_src/native/csrc/entry_plant/model.c): the parameters are checked; a bank step flown through
 the Python FMU agrees with a tight scipy solve of the point mass written again
 (tests/oracles/lateral_reference.py) fed with the time-optimal profile written again here in closed
 form; the flight does not depend on the communication step; the C plant (FMI 2.0 and 3.0)

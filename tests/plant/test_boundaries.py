@@ -59,9 +59,9 @@ def test_c_and_python_plants_agree_with_every_table_2_factor_off_nominal(native_
     """All four dispersion factors at once (the other comparisons disperse density and C_D
     only): the same end state and lift trace (tolerances of test_c_plant; measured: equal
     to the bit). A factor one plant ignores moves the lift by its own ratio."""
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
-    from tests.fmu_src.test_c_plant import INCLINED, assert_same_end, open_loop  # noqa: PLC0415
+    from tests.fmu_src.test_c_plant import INCLINED, assert_same_end, open_loop
 
     params = {**INCLINED, **TABLE_2_CORNER}
     py = open_loop(plant_fmu, "bank_angle", math.radians(60.0), params, 1.0, "termination")
@@ -82,9 +82,9 @@ def test_a_window_longer_than_the_step_reports_the_first_drag_until_it_completes
     than a step): at t = 0, 1, 2 s no window has completed, so both plants report the
     instantaneous drag at t0; at 3 s the mean over [0, 2.5] s (between the drags at 0 and
     2.5 s, as the drag rises monotonically), the same in both."""
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
-    from tests.fmu_src.test_c_plant import INCLINED, open_loop  # noqa: PLC0415
+    from tests.fmu_src.test_c_plant import INCLINED, open_loop
 
     params = {**INCLINED, "accel_average_period": 2.5}
     py = open_loop(plant_fmu, "bank_angle", math.radians(60.0), params, 1.0, "termination")
@@ -108,7 +108,7 @@ def test_c_plant_ends_at_the_ground_and_at_skip_out_as_the_python_plant(
     """The other two events (test_plant checks them on the Python plant against DOP853; the
     C plant is compared at the velocity trigger only): the same code, end time and state
     (tolerances of test_c_plant; measured: equal to the bit)."""
-    from tests.fmu_src.test_c_plant import assert_same_end, open_loop  # noqa: PLC0415
+    from tests.fmu_src.test_c_plant import assert_same_end, open_loop
 
     py = open_loop(plant_fmu, "bank_angle", math.radians(bank_deg), params, 1.0, "termination")
     c = open_loop(native_plant_fmu, "bank_cmd_deg", bank_deg, params, 1.0, "flight_end")

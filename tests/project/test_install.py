@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 THEIRS = ("plant", "controller", "cosim")  # PyPI packages whose names our folders carry
 
 pytestmark = pytest.mark.slow

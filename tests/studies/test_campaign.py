@@ -31,7 +31,7 @@ from entry_cosim.errors import ConfigurationError
 
 from ..oracles import paper_reference as pr
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def small_config(fmu_dir, runs=6, seed=7, dispersions=TABLE_2, comm_step=0.5):

@@ -31,7 +31,7 @@ from entry_cosim.entry import experiment as ex
 from entry_cosim.cli.main import EXIT_FAILED, EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.errors import ConfigurationError
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 RUNS, SEED = 5, 7
 
 
@@ -292,7 +292,7 @@ def test_some_failed_runs_are_counted_in_the_last_line(native_dir, tmp_path, cap
 
 FSIZE_SCRIPT = """
 import resource, sys
-from entry_cosim import campaign as mc
+from entry_cosim.studies.campaign import runner as mc
 from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.cli.main import main
 fly, path = mc.fly, sys.argv[1]

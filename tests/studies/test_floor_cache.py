@@ -21,7 +21,7 @@ from entry_cosim.studies.worker_cache import close_all
 
 pytestmark = pytest.mark.fmu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 PLANT_MAP = ROOT / "examples" / "SupplierPlant.mapping.toml"
 TRIGGER = Dispersion("plant.trigger_velocity", "uniform", 470.0, 540.0)
 

@@ -53,7 +53,7 @@ def constant_bank_end(params: dict, sigma: float):
                     rtol=1e-12, atol=1e-9, events=(trigger, ground))
     if len(sol.t_events[0]):
         xf = sol.y_events[0][0]
-        from entry_cosim.plant import aerodynamics  # noqa: PLC0415
+        from entry_cosim.plant import aerodynamics
 
         return 1, p.planet_radius * xf[1], xf[0] - p.planet_radius, aerodynamics(xf[0], xf[3], c)[1]
     return 2, math.nan, math.nan, math.nan
@@ -168,7 +168,7 @@ def test_booleans_and_words_typed_on_the_command_line():
     assert parse_assignment("controller.range_update=0")[2] is False
     assert parse_assignment("controller.indexing=energy")[2] == "energy"
     assert parse_assignment("plant.cd_factor=1")[2] == 1.0  # a Real stays a number
-    from entry_cosim.studies.sweep.runner import parse_axis  # noqa: PLC0415
+    from entry_cosim.studies.sweep.runner import parse_axis
 
     assert parse_axis("controller.range_update", "true,false").values == (True, False)
     assert parse_axis("controller.range_update", "1,0").values == (True, False)
@@ -182,7 +182,7 @@ def test_booleans_and_words_typed_on_the_command_line():
 
 
 def test_cli_rejects_a_bad_boolean_with_exit_code_2(tmp_path, capsys):
-    from entry_cosim.cli.main import run_cli  # noqa: PLC0415
+    from entry_cosim.cli.main import run_cli
 
     code = run_cli(["run", "--set", "controller.range_update=maybe", "--out", str(tmp_path)])
     assert code == 2
@@ -217,8 +217,8 @@ def test_small_campaign_has_floor_columns_and_statistics(fmu_dir, tmp_path):
 def test_modes_travel_through_an_ssp(fmu_dir, tmp_path):
     """indexing and range_update bound in an SSP (String and Boolean bindings) give the
     flight of the same parameters set directly (the same FMUs: within 1 mm)."""
-    from entry_cosim.system.ssp import write_ssp  # noqa: PLC0415
-    from entry_cosim.entry.system import entry_loop_system  # noqa: PLC0415
+    from entry_cosim.system.ssp import write_ssp
+    from entry_cosim.entry.system import entry_loop_system
 
     modes = {"indexing": "energy", "range_update": True, "range_update_time_constant": 4.0}
     system = entry_loop_system(fmu_dir / "EntryPlant.fmu", fmu_dir / "DragGuidance.fmu",

@@ -1,4 +1,4 @@
-"""An FMI 3.0 supplier plant as a Modelica tool exports one (fmu_src/foreign/supplier_plant3.c):
+"""An FMI 3.0 supplier plant as a Modelica tool exports one (examples/suppliers/supplier_plant3.c):
 structured names, km and deg through unit definitions, rad only through
 declaredType="Modelica.Units.SI.Angle", value references out of list order, calculated outputs,
 no stop output. Through suggest, check, the mapping's units and stop_when, and a flight against
@@ -33,7 +33,7 @@ from ..oracles import paper_reference as pr
 
 pytestmark = pytest.mark.fmu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 MAP3 = ROOT / "examples" / "SupplierPlant3.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 ANGLE = "Modelica.Units.SI.Angle"

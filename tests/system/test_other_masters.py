@@ -26,7 +26,7 @@ from entry_cosim.system.ssp import PARAMETER_SET, SSV, read_ssp
 from entry_cosim.system.description import run_system
 
 pytestmark = pytest.mark.fmu
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 needs_ecos = pytest.mark.skipif(
     importlib.util.find_spec("ecospy") is None or tbb_library_dir() is None,
     reason="needs ecospy and tbb (pip install -e '.[test]')")

@@ -21,7 +21,7 @@ from entry_cosim.entry.system import entry_loop_system
 from entry_cosim.system.native_pair import MAPPING_DESCRIPTION, native_mapping
 from tests.master.test_master import make_controller, make_plant
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 C_MAPPING = ROOT / "examples" / "EntryPlantC.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 

@@ -28,7 +28,7 @@ from entry_cosim.system.mapping import load_mapping, parse_mapping
 
 pytestmark = pytest.mark.fmu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 PLANT_MAP = ROOT / "examples" / "SupplierPlant.mapping.toml"
 GUIDANCE_MAP = ROOT / "examples" / "SupplierGuidance.mapping.toml"
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}

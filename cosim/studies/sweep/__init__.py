@@ -1,0 +1,1 @@
+"""Parameter sweeps: the grid runner and its figures."""

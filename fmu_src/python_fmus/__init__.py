@@ -1,0 +1,2 @@
+"""The pythonfmu FMUs (EntryPlant.fmu, DragGuidance.fmu): the slave templates, the plumbing they
+ship with, and their build."""
