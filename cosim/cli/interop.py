@@ -14,9 +14,25 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .args import EXIT_FAILED, EXIT_OK
+from .options import EXIT_FAILED, EXIT_OK
 from .options import FMU_DIR_HELP, opt, own, plant_interface, swap
 from ..errors import ConfigurationError, CosimulationError
+from ..master.result import STOP_TIME
+from ..system.assignments import parse_assignments
+from ..entry.experiment import EntryExperiment
+from ..entry.checks import check
+from ..entry.system import describe
+from ..system.ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp
+from ..components.model_description import read as read_model_description, version_and_interfaces
+from ..system.contract import check_fmu, errors
+from ..system.mapping import load_mapping
+from ..system.suggest import write_suggestion
+from ..entry.export_fmu import export_loop_fmu
+from ..system.mapping import unit_of
+from ..entry import fly as flight
+from ..entry.outputs import write_outputs
+from ..system.description import apply_aliases, run_system
+from ..system.ssp import read_ssp
 
 
 def add_export_ssp(sub) -> None:
@@ -66,7 +82,6 @@ def add_export_fmu(sub) -> None:
 
 
 def _parameters(sets, drag_rate):
-    from ..system.assignments import parse_assignments  # noqa: PLC0415
 
     params = parse_assignments(sets)
     if drag_rate != "observer":
@@ -75,10 +90,6 @@ def _parameters(sets, drag_rate):
 
 
 def cmd_export_ssp(args) -> int:
-    from ..entry.experiment import EntryExperiment  # noqa: PLC0415
-    from ..entry.checks import check  # noqa: PLC0415
-    from ..entry.system import describe  # noqa: PLC0415
-    from ..system.ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp  # noqa: PLC0415
 
     for role in ("plant", "controller"):
         if getattr(args, f"{role}_mapping") is not None and getattr(args, role) is None:
@@ -107,10 +118,9 @@ def cmd_export_ssp(args) -> int:
 
 def _warn_model_exchange(system) -> None:
     """An SSP with a Model Exchange only FMU: say which masters can run it."""
-    from ..components.fmi2 import _fmi_interfaces  # noqa: PLC0415
 
     for name, fmu in system.components:
-        has = _fmi_interfaces(fmu)[1]
+        has = version_and_interfaces(fmu)[1]
         if "CoSimulation" not in has:
             print(f"warning: {name} FMU {Path(fmu).name} is Model Exchange only "
                   "(implementation=\"ModelExchange\" in the SSD): `entry-cosim run --ssp` "
@@ -137,13 +147,10 @@ def _role_mapping(args):
 
 
 def cmd_check(args) -> int:
-    from ..system.contract import check_fmu, errors  # noqa: PLC0415
-    from ..system.mapping import load_mapping  # noqa: PLC0415
 
     path = _role_mapping(args)
     mapping = load_mapping(path, args.role) if path else None
     if args.suggest_mapping is not None:
-        from ..system.suggest import write_suggestion  # noqa: PLC0415
 
         out, n_guess = write_suggestion(args.fmu, args.role, args.suggest_mapping)
         print(f"wrote {out}: a draft {args.role} mapping, {n_guess} line(s) marked as guesses; "
@@ -169,10 +176,6 @@ def cmd_check(args) -> int:
 
 
 def cmd_export_fmu(args) -> int:
-    from ..system.assignments import parse_assignments  # noqa: PLC0415
-    from ..entry.experiment import EntryExperiment  # noqa: PLC0415
-    from ..entry.checks import check  # noqa: PLC0415
-    from ..entry.export_fmu import export_loop_fmu  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     params["controller"].setdefault("drag_rate_source", args.drag_rate)
@@ -185,13 +188,11 @@ def cmd_export_fmu(args) -> int:
 
 
 def _units(system) -> dict[str, str]:
-    from fmpy import read_model_description  # noqa: PLC0415
 
-    from ..system.mapping import unit_of  # noqa: PLC0415
 
     units = {}
     for name, path in system.components:
-        md = read_model_description(str(path), validate=False)
+        md = read_model_description(path)
         for v in md.modelVariables:
             if v.causality == "output":
                 units[f"{name}.{v.name}"] = unit_of(v)
@@ -201,12 +202,6 @@ def _units(system) -> dict[str, str]:
 def cmd_run_generic_ssp(args, print_summary) -> int:
     """`entry-cosim run --ssp FILE` of a system that is not an entry loop (no components
     named plant and controller): run it, record every output, a generic summary."""
-    from ..system.assignments import parse_assignments  # noqa: PLC0415
-    from ..entry import fly as flight  # noqa: PLC0415
-    from ..entry.outputs import write_outputs  # noqa: PLC0415
-    from ..system.description import apply_aliases, run_system  # noqa: PLC0415
-    from ..entry.experiment import EntryExperiment  # noqa: PLC0415
-    from ..system.ssp import read_ssp  # noqa: PLC0415
 
     system = read_ssp(args.ssp)
     try:
@@ -222,7 +217,7 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
             if err.partial is None:
                 return EXIT_FAILED
             result, status = apply_aliases(err.partial, system), EXIT_FAILED
-        summary = {"status": "ok" if result.ended_by != "stop-time" else "no-termination",
+        summary = {"status": "ok" if result.ended_by != STOP_TIME else "no-termination",
                    "termination": result.ended_by, "final_time_s": float(result.time[-1]),
                    "communication_steps": result.steps, "ssp": str(args.ssp)}
         exp = EntryExperiment(comm_step=args.comm_step, scheme=args.scheme)
@@ -237,7 +232,6 @@ def cmd_run_generic_ssp(args, print_summary) -> int:
 
 def is_entry_ssp(path) -> bool:
     """Has the SSP components named plant and controller (an entry loop)?"""
-    from ..system.ssp import read_ssp  # noqa: PLC0415
 
     system = read_ssp(path)
     try:

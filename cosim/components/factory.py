@@ -12,12 +12,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .fmi2 import INTERFACES, FmuComponent, _fmi_interfaces
+from .fmi2 import INTERFACES, FmuComponent
 from .fmi3 import Fmu3Component
+from .model_description import version_and_interfaces
 from .model_exchange import FmuMEComponent, SolverOptions
 from ..errors import ConfigurationError, FmuLoadError
 
-_WORDS = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange"}
+_WORDS = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange",
+          "ScheduledExecution": "scheduled execution"}
 _WANTED = {"co-simulation": "CoSimulation", "model-exchange": "ModelExchange"}
 
 
@@ -37,7 +39,7 @@ def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = N
     if interface not in INTERFACES:
         raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
                                  + ", ".join(INTERFACES))
-    version, interfaces = _fmi_interfaces(path)
+    version, interfaces = version_and_interfaces(path)
     wanted = _WANTED.get(interface)
     if wanted is not None and interfaces and wanted not in interfaces:
         raise FmuLoadError(f"{name}: {Path(path)} has no {_interface_words({wanted})} "

@@ -23,9 +23,20 @@ import shutil
 from abc import ABC, abstractmethod
 from ctypes import byref
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
+from . import model_description
+from .platforms import require_platform
+from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+import ctypes
+from fmpy import extract
+from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
+from ctypes import c_size_t, c_void_p
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+from fmpy import calloc, free
+from fmpy.logging import addLoggerProxy
+from ctypes import c_int
 
 
 class Component(ABC):
@@ -89,7 +100,6 @@ _LOGGER = []
 
 def _process_logger():
     if not _LOGGER:
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415
 
         def dispatch(env, instance, status, category, message):
             sink = _LOG_SINKS.get(env or 0)
@@ -98,6 +108,13 @@ def _process_logger():
 
         _LOGGER.append(fmi2CallbackLoggerTYPE(dispatch))  # lives as long as the process
     return _LOGGER[0]
+
+
+class NativeHandle(NamedTuple):
+    """What the compiled exchange loop calls an FMU through."""
+
+    dll: object  # fmpy's ctypes library of the FMU's binary
+    instance: int  # the fmi2Component / fmi3Instance pointer
 
 
 class FmuComponent(Component):
@@ -112,20 +129,13 @@ class FmuComponent(Component):
               model_exchange: bool = False):
         """Read and check the FMU's modelDescription, extract it, instantiate it (the part
         every FMI version and interface shares); returns the model description."""
-        from fmpy import extract, read_model_description  # noqa: PLC0415
 
         self.name = name
         self.path = Path(path)
-        if not self.path.is_file():
-            raise FmuLoadError(f"{name}: FMU file {self.path} does not exist")
-        try:
-            md = read_model_description(str(self.path), validate=False)
-        except Exception as exc:  # fmpy raises zipfile/xml/its own errors
-            raise FmuLoadError(f"{name}: {self.path} is not a readable FMU: {exc}") from None
+        md = model_description.read(self.path, name)
         if md.fmiVersion != fmi_version:
             raise FmuLoadError(f"{name}: {self.path} is FMI {md.fmiVersion}; FMI "
                                f"{fmi_version} is needed")
-        from .platforms import require_platform  # noqa: PLC0415
 
         require_platform(self.path, md)  # one line, not fmpy's "Cannot find shared library"
         if (md.modelExchange if model_exchange else md.coSimulation) is None:
@@ -151,7 +161,6 @@ class FmuComponent(Component):
                    if v.causality == "output" and v.type == kind]
         self.output_names = tuple(v.name for v in outputs)
         self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
-        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference  # noqa
 
         ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
         # The hot path calls the C functions directly (fmpy's checked wrappers cost ~6 us a
@@ -161,7 +170,6 @@ class FmuComponent(Component):
         self._raw_do_step = raw["fmi2DoStep"]
         # Arguments as ready-made ctypes objects for the untyped get/set functions (ctypes
         # converts nothing then: 0.5 us a call instead of 1.2 us)
-        from ctypes import c_size_t, c_void_p  # noqa: PLC0415
 
         self._c_component = c_void_p(self._component)
         self._c_size_t = c_size_t
@@ -206,10 +214,6 @@ class FmuComponent(Component):
         return self.get_outputs
 
     def _make_instance(self) -> None:
-        from fmpy.fmi2 import (  # noqa: PLC0415
-            FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions)
-        from fmpy import calloc, free  # noqa: PLC0415
 
         md = self.model_description
         self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzip_dir,
@@ -224,7 +228,6 @@ class FmuComponent(Component):
         _LOG_SINKS[self._log_id] = self.messages
         cb.componentEnvironment = self._log_id
         try:
-            from fmpy.logging import addLoggerProxy  # noqa: PLC0415
 
             addLoggerProxy(byref(cb))
         except Exception:  # the proxy only formats printf-style messages
@@ -247,6 +250,36 @@ class FmuComponent(Component):
         msgs = [m for s, m in self.messages if s >= 1]
         self.messages.clear()
         return ComponentError(self.name, function, status, msgs)
+
+    # -- The compiled exchange loop's hook (cosim/master/compiled.py) --------------------
+    # What it needs to call this FMU's functions itself and to leave the component as its
+    # own do_step would: nothing else of the component is its business.
+
+    def native_handle(self) -> NativeHandle:
+        """The loaded binary (fmpy's ctypes library) and the FMU instance."""
+        return NativeHandle(self._fmu.dll, self._component)
+
+    @property
+    def closed(self) -> bool:
+        return getattr(self, "_fmu", None) is None
+
+    def is_pythonfmu(self) -> bool:
+        """Is it a pythonfmu FMU (whose time is spent in Python inside the FMU)?"""
+        tool = (getattr(self.model_description, "generationTool", None) or "").lower()
+        return tool.startswith("pythonfmu") or (
+            Path(self._unzip_dir) / "resources" / "slavemodule.txt").exists()
+
+    def fmi_status(self, kind: str, status_kind: int):
+        """fmi2Get<kind>Status(status_kind) (FMI 2.0): its value, or None."""
+        return self._status(kind, status_kind)
+
+    def mark_stopped(self) -> None:
+        """The FMU asked to end the simulation (no more inputs or steps)."""
+        self._stopped = True
+
+    def failure(self, function: str, status: int) -> ComponentError:
+        """The ComponentError of a failed call, with the FMU's logged messages."""
+        return self._fail(function, status)
 
     # -- Component interface ------------------------------------------------------------
 
@@ -345,9 +378,6 @@ class FmuComponent(Component):
 
     def _status(self, kind: str, status_kind: int):
         """fmi2Get<kind>Status(status_kind): its value, or None when the FMU does not say."""
-        from ctypes import c_int  # noqa: PLC0415
-
-        from fmpy.fmi2 import fmi2Boolean, fmi2Real  # noqa: PLC0415
 
         value = (fmi2Boolean if kind == "Boolean" else fmi2Real)()
         f = getattr(self._fmu.dll, f"fmi2Get{kind}Status", None)
@@ -389,7 +419,6 @@ def _hot_functions(fmu) -> dict:
     GIL (ctypes.PyDLL): a pythonfmu FMU takes the GIL straight back on every call, and in a
     process with other threads (a Dask worker's event loop) handing it over seven times a
     step costs more than the call. Same signatures as fmpy's own bindings."""
-    import ctypes  # noqa: PLC0415
 
     lib = ctypes.PyDLL(fmu.dll._name, handle=fmu.dll._handle)
     # recent fmpy keeps its bound functions in _functions; older ones (0.3.20) set the
@@ -405,29 +434,6 @@ def _hot_functions(fmu) -> dict:
         f.restype = src.restype  # get/set: untyped, called with ctypes objects only
         out[name] = f
     return out
-
-
-def _fmi_version(path) -> str | None:
-    """The fmiVersion attribute of an FMU's modelDescription.xml (None if unreadable)."""
-    return _fmi_interfaces(path)[0]
-
-
-def _fmi_interfaces(path) -> tuple[str | None, set[str]]:
-    """(fmiVersion, {"CoSimulation", "ModelExchange"} the modelDescription declares), read
-    from the XML's opening (None, set() if unreadable)."""
-    import re  # noqa: PLC0415
-    import zipfile  # noqa: PLC0415
-
-    try:
-        with zipfile.ZipFile(path) as z:
-            head = z.read("modelDescription.xml")[:20000].decode("utf-8", "replace")
-    except (OSError, KeyError, zipfile.BadZipFile):
-        return None, set()
-    m = re.search(r'fmiVersion\s*=\s*"([^"]+)"', head)
-    found = set(re.findall(r"<(CoSimulation|ModelExchange)[\s/>]", head))
-    if not found and "<ModelVariables" not in head:
-        found = {"CoSimulation", "ModelExchange"}  # past the head: let _open decide
-    return (m.group(1) if m else None), found
 
 
 def _check_value(label: str, var, value) -> list[str]:

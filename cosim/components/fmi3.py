@@ -14,6 +14,9 @@ from typing import Mapping
 
 from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, kind
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
+from fmpy.fmi3 import fmi3LogMessageCallback
+from fmpy.fmi3 import (FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32,
+                       fmi3IntermediateUpdateCallback, fmi3ValueReference)
 
 _LOGGER3 = []
 
@@ -21,7 +24,6 @@ _LOGGER3 = []
 def _process_logger3():
     """One process-wide fmi3LogMessageCallback, filing messages by instanceEnvironment."""
     if not _LOGGER3:
-        from fmpy.fmi3 import fmi3LogMessageCallback  # noqa: PLC0415
 
         def dispatch(env, status, category, message):
             sink = _LOG_SINKS.get(env or 0)
@@ -38,7 +40,6 @@ class Fmu3Component(FmuComponent):
     api = "fmi3"
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
-        from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference  # noqa
 
         md = self._open(name, path, unzip_dir, "3.0")
 
@@ -66,9 +67,6 @@ class Fmu3Component(FmuComponent):
         self._stopped = False
 
     def _make_instance(self) -> None:
-        from fmpy.fmi3 import (FMU3Slave, fmi3Boolean, fmi3IntermediateUpdateCallback,  # noqa
-                               fmi3ValueReference)
-
         md = self.model_description
         self._fmu = fmu = FMU3Slave(guid=md.guid, unzipDirectory=self._unzip_dir,
                                     modelIdentifier=md.coSimulation.modelIdentifier,

@@ -41,8 +41,15 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _fmi_version, _process_logger
+from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _process_logger
+from .model_description import version_and_interfaces
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
+from .fmi3 import _process_logger3
+from .fmi3 import Fmu3Component
+from fmpy.fmi3 import FMU3Model, fmi3Boolean
+from fmpy import calloc, free
+from fmpy.fmi2 import FMU2Model, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+from fmpy.logging import addLoggerProxy
 
 __all__ = ["FmuMEComponent", "SolverOptions", "DEFAULT_SOLVER"]
 
@@ -89,7 +96,7 @@ class FmuMEComponent(FmuComponent):
         bad = self.solver.problems()
         if bad:
             raise ConfigurationError("; ".join(bad))
-        self.fmi3 = _fmi_version(path) == "3.0"
+        self.fmi3 = version_and_interfaces(path)[0] == "3.0"
         self.api = "fmi3" if self.fmi3 else "fmi2"
         md = self._open(name, path, unzip_dir, "3.0" if self.fmi3 else "2.0",
                         model_exchange=True)
@@ -128,9 +135,7 @@ class FmuMEComponent(FmuComponent):
         self._log_id = next(_LOG_IDS)
         _LOG_SINKS[self._log_id] = self.messages
         if self.fmi3:
-            from fmpy.fmi3 import FMU3Model, fmi3Boolean  # noqa: PLC0415
 
-            from .fmi3 import _process_logger3  # noqa: PLC0415
 
             self._fmu = fmu = FMU3Model(guid=md.guid, unzipDirectory=self._unzip_dir,
                                         modelIdentifier=ident, instanceName=self.name)
@@ -141,9 +146,6 @@ class FmuMEComponent(FmuComponent):
                 fmi3Boolean(True), self._log_id, self._logger)
             ok = bool(fmu.component)
         else:
-            from fmpy import calloc, free  # noqa: PLC0415
-            from fmpy.fmi2 import (FMU2Model, fmi2CallbackAllocateMemoryTYPE,  # noqa: PLC0415
-                                   fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions)
 
             self._fmu = fmu = FMU2Model(guid=md.guid, unzipDirectory=self._unzip_dir,
                                         modelIdentifier=ident, instanceName=self.name)
@@ -153,7 +155,6 @@ class FmuMEComponent(FmuComponent):
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             cb.componentEnvironment = self._log_id
             try:
-                from fmpy.logging import addLoggerProxy  # noqa: PLC0415
 
                 addLoggerProxy(ctypes.byref(cb))
             except Exception:  # the proxy only formats printf-style messages
@@ -264,7 +265,6 @@ class FmuMEComponent(FmuComponent):
                 var = self.variables[key]
                 step = f"{p}Set{var.type} ({key})"
                 if self.fmi3:
-                    from .fmi3 import Fmu3Component  # noqa: PLC0415
 
                     Fmu3Component._set_value(self, var, value)
                 else:
@@ -424,7 +424,7 @@ class FmuMEComponent(FmuComponent):
     def _integrate(self, t0: float, x0, t1: float):
         """The solver (RK45 or DOP853) from (t0, x0) towards t1; stops at the first sign change
         of an event indicator: (time reached, state there, whether a state event stopped it)."""
-        import scipy.integrate  # noqa: PLC0415
+        import scipy.integrate  # start-up: scipy.integrate, 0.7 s of a plain import
 
         if t1 <= t0 or self.nx == 0:
             return t1, x0, False

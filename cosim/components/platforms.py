@@ -4,7 +4,7 @@ fmpy loads an FMI 2.0 binary from binaries/<platform>/ (linux64, win64, darwin64
 FMI 3.0 one from binaries/<arch>-<os>/ (x86_64-linux, ...): `fmpy.platform` and
 `fmpy.platform_tuple`. binary_problem() says why this machine cannot load the binaries an
 FMU ships (none for this platform, or one that is not a shared library of this processor);
-the command line checks it as it parses an FMU's path (cosim/cli/args.py). require_platform()
+the command line checks it as it parses an FMU's path (cosim/cli/options.py). require_platform()
 refuses, in one line, an FMU that offers neither co-simulation nor model exchange with a
 binary there, or one binary_problem() finds; which interfaces the master accepts is checked
 apart from this (cosim/system/contract.py, cosim/components/factory.py).
@@ -12,9 +12,12 @@ apart from this (cosim/system/contract.py, cosim/components/factory.py).
 
 from __future__ import annotations
 
+import platform
 import sys
 import zipfile
 from pathlib import Path
+
+import fmpy
 
 from ..errors import FmuLoadError
 
@@ -35,7 +38,6 @@ def binary_problem(path: str | Path) -> str | None:
     """Why this machine cannot load the FMU at path, or None: if it ships binaries, one for
     this platform, and that one a shared library of this machine (a source-only FMU, or a
     machine other than Linux on x86-64 or AArch64, is left to its loader)."""
-    import platform  # noqa: PLC0415
 
     known = _PLATFORMS.get(platform.machine())
     if not sys.platform.startswith("linux") or known is None:
@@ -68,9 +70,7 @@ def binary_problem(path: str | Path) -> str | None:
 def loadable_interfaces(path: str | Path, md) -> list[str]:
     """The interfaces ('CS', 'ME') of the FMU that have a binary for this machine's platform,
     where fmpy loads it from (binaries/<platform>/ in FMI 2.0, binaries/<arch-os>/ in 3.0)."""
-    from fmpy import platform, platform_tuple, sharedLibraryExtension  # noqa: PLC0415
-
-    folder = platform_tuple if md.fmiVersion == "3.0" else platform
+    folder = fmpy.platform_tuple if md.fmiVersion == "3.0" else fmpy.platform
     try:
         with zipfile.ZipFile(path) as z:
             names = set(z.namelist())
@@ -79,7 +79,7 @@ def loadable_interfaces(path: str | Path, md) -> list[str]:
     out = []
     for label, iface in (("CS", md.coSimulation), ("ME", md.modelExchange)):
         if iface is not None and (f"binaries/{folder}/{iface.modelIdentifier}"
-                                  f"{sharedLibraryExtension}") in names:
+                                  f"{fmpy.sharedLibraryExtension}") in names:
             out.append(label)
     return out
 
@@ -88,14 +88,12 @@ def require_platform(path: str | Path, md) -> None:
     """FmuLoadError in one line unless the FMU offers co-simulation or model exchange with a
     binary for this machine's platform, and binary_problem() finds nothing (which interfaces
     the master then accepts is checked apart from this)."""
-    from fmpy import platform, platform_tuple  # noqa: PLC0415
-
     if loadable_interfaces(path, md):
         problem = binary_problem(path)
         if problem is not None:
             raise FmuLoadError(f"{Path(path).name}: {problem}")
         return
-    here = platform_tuple if md.fmiVersion == "3.0" else platform
+    here = fmpy.platform_tuple if md.fmiVersion == "3.0" else fmpy.platform
     try:
         with zipfile.ZipFile(path) as z:
             names = z.namelist()

@@ -18,13 +18,22 @@ parameter of its components (for the native pair bank_to_deg's too) as a contain
 
 from __future__ import annotations
 
-import math
 import tempfile
 from pathlib import Path
 from typing import Mapping
 
+import fmpy
+from ..components.model_description import read as read_model_description
+from fmpy.model_description import (CoSimulation, DefaultExperiment, ModelDescription,
+                                    ModelVariable, Unknown)
+
 from ..errors import ConfigurationError, EntryCosimError
+from ..master.algorithm import comm_step_problem
 from ..fmu_src.contract import interface
+from .system import ensure_fmus
+from ..fmu_src.native.models import DEG_PER_RAD, LINEAR
+from ..fmu_src.native.build import ensure_native
+from ..system.native_pair import native_mapping
 
 OUTPUTS = ("state_time", "altitude", "velocity", "flight_path_angle", "downrange",
            "crossrange", "drag_accel", "termination")
@@ -34,39 +43,31 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
                     parameters: Mapping[str, Mapping[str, object]] | None = None,
                     fmu_dir: str | Path = Path("build") / "fmu", comm_step: float = 0.1) -> Path:
     """Write the loop FMU to out; returns its path."""
-    import fmpy  # noqa: PLC0415
-    from fmpy import read_model_description  # noqa: PLC0415
-
-    try:
-        from fmpy.container_fmu.cli import create_container_fmu  # noqa: PLC0415
+    try:  # start-up: fmpy's container-FMU builder (attrs, jinja2) is for export-fmu only
+        from fmpy.container_fmu.cli import create_container_fmu  # start-up: as above
     except ImportError:
         raise EntryCosimError(
             f"export-fmu needs fmpy's container FMU (fmpy.container_fmu, fmpy >= 0.3.28); "
             f"this environment has fmpy {fmpy.__version__}: pip install 'fmpy>=0.3.28'"
         ) from None
-    from fmpy.container_fmu.config import Component, Configuration, Connection  # noqa
-    from attrs import evolve  # noqa: PLC0415
-    from fmpy.model_description import (CoSimulation, DefaultExperiment,  # noqa: PLC0415
-                                        ModelDescription, ModelVariable, Unknown)
+    from fmpy.container_fmu.config import (  # start-up: as above
+        Component, Configuration, Connection)
+    from attrs import evolve  # start-up: as above (attrs comes with the container builder)
 
-    from .system import ensure_fmus  # noqa: PLC0415
 
-    if not (isinstance(comm_step, (int, float)) and math.isfinite(comm_step) and comm_step > 0):
-        raise ConfigurationError(f"comm_step = {comm_step!r}: must be a number > 0")
+    if comm_step_problem(comm_step) is not None:
+        raise ConfigurationError(comm_step_problem(comm_step))
     parameters = {c: dict(v) for c, v in (parameters or {}).items()}
     plant_fmu, ctrl_fmu = ensure_fmus(Path(fmu_dir), fmus=fmus)
     comps = {"plant": plant_fmu, "controller": ctrl_fmu}
     if fmus == "native":
-        from ..fmu_src.native.models import DEG_PER_RAD, LINEAR  # noqa: PLC0415
-        from ..fmu_src.native.build import ensure_native  # noqa: PLC0415
-        from ..system.native_pair import native_mapping  # noqa: PLC0415
 
         comps["bank_to_deg"] = ensure_native(LINEAR, fmu_dir)
         parameters.setdefault("bank_to_deg", {})["factor"] = DEG_PER_RAD
         mapping = native_mapping()
     else:
         mapping = None
-    mds = {n: read_model_description(str(p)) for n, p in comps.items()}
+    mds = {n: read_model_description(p) for n, p in comps.items()}
     var = {n: {v.name: v for v in md.modelVariables} for n, md in mds.items()}
     components = {n: Component(name=n, filename=Path(p), modelDescription=mds[n])
                   for n, p in comps.items()}

@@ -1,6 +1,6 @@
 """Flying an experiment: its system opened as a Master (reused by a study's runs, reset
 between them), the run with the experiment's settings and parameters, the result in
-contract names with the end located, and its summary (flight_summary.py)."""
+contract names with the end located, and its summary (summary.py)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from .checks import check
 from .summary import summarize
 from .system import describe
 from ..system.mapping import TABLES, unit_of
-from ..master.algorithm import Master, Result, Settings
+from ..master.algorithm import Master, Settings
+from ..master.result import TERMINATE_SIMULATION, Result
 
 
 def open_master(exp: EntryExperiment) -> Master:
@@ -143,7 +144,7 @@ def finish(result: Result, master: Master) -> Result:
     if t_end is not None:
         result.metadata["end_time"] = t_end
         result.metadata["stop"] = {"condition": str(system.stop_condition)}
-    elif result.ended_by == "terminate-simulation":
+    elif result.ended_by == TERMINATE_SIMULATION:
         # the FMU's own stop (FMI terminateSimulation): its state is where it stopped
         comp = next(iter(result.metadata["terminated"]))
         result.metadata["stop"] = {"terminate": f"{comp}.terminateSimulation"}

@@ -12,8 +12,11 @@ from ..controller.lateral import great_circle_distance
 from .experiment import EntryExperiment
 from ..fmu_src.contract import interface
 from ..system.mapping import TABLES
-from ..master.algorithm import Master, Result
+from ..master.algorithm import Master
+from ..master.result import (ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION,
+                             Result)
 from ..plant import Termination
+from ..plant.geometry import EntryFrame
 
 TARGET_ALTITUDE = 10.0e3  # [m] Table 1
 TARGET_DOWNRANGE = 3397.0e3 * math.radians(12.2)  # [m] r0 * 12.2 deg = 723.32 km
@@ -91,7 +94,6 @@ def miss_distance(downrange: float, crossrange: float, radius: float,
 def derive(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
     """Add the summary's plant columns the plant does not give, from those it does (the
     derivations of docs/interface.md); returns {column: how} of what it derived."""
-    from ..plant.geometry import EntryFrame  # noqa: PLC0415
 
     col = result.columns
     done = {}
@@ -129,10 +131,8 @@ def derive(result: Result, exp: EntryExperiment, master: Master | None = None) -
 def termination_label(result: Result, exp: EntryExperiment, master, stop: dict) -> str:
     """Why the flight ended, from the stop signal's code or, for a Boolean/Real signal or a
     condition, from the end state."""
-    if result.ended_by == "stop-time":
-        return "stop-time"
-    if result.ended_by == "error":
-        return "error"
+    if result.ended_by in (STOP_TIME, ERROR):
+        return result.ended_by
     col = result.columns
     if stop.get("type", "Integer") == "Integer" and "plant.termination" in col:
         code = int(result.final("plant.termination"))
@@ -151,8 +151,8 @@ def termination_label(result: Result, exp: EntryExperiment, master, stop: dict) 
         if result.final("plant.velocity") <= v_trig * (1 + 1e-6) + 1e-6:
             return "velocity-trigger"
     if "terminate" in stop:
-        return "terminate-simulation"
-    return "stop-condition" if "condition" in stop else "stop-signal"
+        return TERMINATE_SIMULATION
+    return STOP_CONDITION if "condition" in stop else STOP_SIGNAL
 
 
 def summarize(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
@@ -203,17 +203,17 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         counts = col["controller.bank_reversals"][synced]
         reversals = int(round(counts[-1] if len(counts) else result.final(
             "controller.bank_reversals")))
-    if result.ended_by == "stop-condition":
+    if result.ended_by == STOP_CONDITION:
         located = "communication-point"
-    elif result.ended_by == "stop-signal":
+    elif result.ended_by == STOP_SIGNAL:
         located = "plant"
-    elif result.ended_by == "terminate-simulation":
-        located = "terminate-simulation"  # the FMU's request, at that communication point
+    elif result.ended_by == TERMINATE_SIMULATION:
+        located = TERMINATE_SIMULATION  # the FMU's request, at that communication point
     else:
         located = None
     summary = {
-        "status": "ok" if result.ended_by in ("stop-signal", "stop-condition",
-                                              "terminate-simulation")
+        "status": "ok" if result.ended_by in (STOP_SIGNAL, STOP_CONDITION,
+                                              TERMINATE_SIMULATION)
         else "no-termination",
         "termination": termination,
         "end_located_by": located,

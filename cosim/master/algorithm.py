@@ -79,13 +79,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
-import numpy as np
 
 from .comparisons import OPERATORS
 from ..components.fmi2 import Component
 from ..errors import ComponentError, ConfigurationError, CosimulationError
+from .compiled import run_compiled
 from .recorder import Recorder
-from .schedules import PlainSchedule, TimedSchedule
+from .result import ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION, Result
+from .schedules import InputGroup, PlainSchedule, PlanEntry, TimedSchedule
 
 SCHEMES = ("gauss-seidel", "jacobi")
 
@@ -111,6 +112,15 @@ class Connection:
         if not self.is_identity:
             text += f" (x {self.gain:g} + {self.offset:g})"
         return text
+
+
+def comm_step_problem(h) -> str | None:
+    """Why h is not a communication step (a finite number of seconds > 0), or None: the one
+    check of a step, wherever one enters (Settings, export-fmu, another master's run)."""
+    if isinstance(h, bool) or not isinstance(h, (int, float)) or not math.isfinite(h) \
+            or h <= 0.0:
+        return f"comm_step = {h!r}: must be a finite number > 0 s"
+    return None
 
 
 @dataclass(frozen=True)
@@ -156,7 +166,8 @@ class Settings:
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
                 out.append(f"rates[{name!r}] = {n!r}: must be a whole number of base steps >= 1")
         h = self.comm_step
-        h_ok = isinstance(h, (int, float)) and math.isfinite(h) and h > 0.0
+        h_problem = comm_step_problem(h)
+        h_ok = h_problem is None
         for name, d in dict(self.latency).items():
             n = rates.get(name, 1)
             n = n if isinstance(n, int) and n >= 1 else 1
@@ -175,9 +186,8 @@ class Settings:
         seed = self.jitter_seed
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             out.append(f"jitter_seed = {seed!r}: must be a whole number >= 0")
-        if not (isinstance(self.comm_step, (int, float)) and math.isfinite(self.comm_step)
-                and self.comm_step > 0.0):
-            out.append(f"comm_step = {self.comm_step}: must be a finite number > 0 s")
+        if h_problem is not None:
+            out.append(h_problem)
         if self.scheme not in SCHEMES:
             out.append(f"scheme = {self.scheme!r}: must be one of {', '.join(SCHEMES)}")
         if not (math.isfinite(self.start_time) and math.isfinite(self.stop_time)
@@ -187,36 +197,6 @@ class Settings:
         return out
 
 
-@dataclass
-class Result:
-    """What a run recorded: one row per communication point.
-
-    time[k] = t0 + k h; columns["component.output"][k] is that output at t_k (after the
-    exchange at t_k). `ended_by` is 'stop-signal', 'stop-condition', 'terminate-simulation'
-    (a component's FMU asked to end: metadata['terminated'] = {component: the time its state
-    reached}) or 'stop-time'.
-    """
-
-    time: np.ndarray
-    columns: dict[str, np.ndarray]
-    settings: Settings
-    ended_by: str
-    steps: int
-    metadata: dict = field(default_factory=dict)
-    # base-step indices at which each component sampled (exchanged and stepped), for the
-    # components whose samples are not every row (multi-rate, jitter)
-    samples: dict[str, np.ndarray] = field(default_factory=dict)
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        try:
-            return self.columns[key]
-        except KeyError:
-            raise KeyError(f"no recorded output {key!r}; have {', '.join(self.columns)}") from None
-
-    def final(self, key: str) -> float:
-        return float(self[key][-1])
-
-
 class Master:
     """Runs a system of components with fixed communication steps.
 
@@ -224,18 +204,23 @@ class Master:
     each input fed at most once. parameters: {component: {variable: value}}.
     """
 
-    system = None  # the SystemDescription it was opened from, if any
-    loop = "auto"  # "python": never the compiled exchange loop (cosim/master/compiled.py)
-
     def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
-                 parameters: Mapping[str, Mapping[str, object]] | None = None):
+                 parameters: Mapping[str, Mapping[str, object]] | None = None, *,
+                 system=None, loop: str = "auto"):
+        """system: the SystemDescription it was opened from, if any (read by the studies);
+        loop: "python" never flies the compiled exchange loop (cosim/master/compiled.py),
+        "auto" flies it where it covers the run (a master's loop may be changed between runs)."""
+        if loop not in ("auto", "python"):
+            raise ConfigurationError(f"loop = {loop!r}: must be 'auto' or 'python'")
+        self.system = system
+        self.loop = loop
         self.components = list(components)
         self.by_name = {c.name: c for c in self.components}
         if len(self.by_name) != len(self.components):
             raise ConfigurationError("component names must be unique")
         self.connections = list(connections)
         self.parameters = {k: dict(v) for k, v in (parameters or {}).items()}
-        self._plan = self._make_plan()
+        self.plan = self._make_plan()
         self._runs = 0
 
     def _make_plan(self):
@@ -280,8 +265,8 @@ class Master:
                 # so that untransformed loops pay nothing for the feature.
                 transform = (None if all(x.is_identity for x in conns)
                              else [(x.gain, x.offset) for x in conns])
-                groups.append((handles, sources, transform))
-            plan.append((c, *groups[0], *groups[1]))
+                groups.append(InputGroup(handles, sources, transform))
+            plan.append(PlanEntry(c, *groups))
         return plan
 
     def check(self, settings: Settings, parameters: Mapping[str, Mapping[str, object]]) -> None:
@@ -330,9 +315,9 @@ class Master:
         delays = [int(dict(settings.latency).get(c.name, 0)) for c in self.components]
         jitters = [float(dict(settings.jitter).get(c.name, 0.0)) for c in self.components]
         if any(n != 1 for n in rates) or any(delays) or any(jitters):
-            return TimedSchedule(self._plan, outputs, settings.scheme, h, rates, delays,
+            return TimedSchedule(self.plan, outputs, settings.scheme, h, rates, delays,
                                  jitters, settings.jitter_seed)
-        return PlainSchedule(self._plan, outputs, settings.scheme, h)
+        return PlainSchedule(self.plan, outputs, settings.scheme, h)
 
     def run(self, settings: Settings = Settings(),
             parameters: Mapping[str, Mapping[str, object]] | None = None) -> Result:
@@ -351,10 +336,9 @@ class Master:
         for c in self.components:
             c.initialize(t0, params.get(c.name, {}))
         when_x = self._threshold(settings, params)
-        from .compiled import run_compiled  # noqa: PLC0415
 
         # this run's loop in C, if it covers it
-        compiled = run_compiled(self, settings, Result, when_x)
+        compiled = run_compiled(self, settings, when_x)
         if compiled is not None:
             if when_x is not None:
                 compiled.metadata["stop_threshold"] = when_x
@@ -368,7 +352,7 @@ class Master:
             comp, out, op, _x = settings.stop_when
             when_col, when_op = rec.column(comp, out), OPERATORS[op]
         n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
-        outputs = [None] * len(self._plan)
+        outputs = [None] * len(self.plan)
         schedule = self._schedule(settings, outputs)
         exchange, step = schedule.exchange, schedule.step
 
@@ -376,7 +360,7 @@ class Master:
             time, columns, samples = rec.record_so_far(schedule.sampled)
             return Result(time, columns, settings, ended_by, k, samples=samples)
 
-        k, t, ended_by = 0, t0, "stop-time"
+        k, t, ended_by = 0, t0, STOP_TIME
         terminated: dict[str, float] = {}  # component -> the time its state reached
         try:
             schedule.first()  # consistent inputs at t0, whatever the scheme
@@ -386,22 +370,22 @@ class Master:
                     exchange(k)
                 row = rec.record(t, outputs)
                 if stop_col is not None and row[stop_col] != 0.0:
-                    ended_by = "stop-signal"
+                    ended_by = STOP_SIGNAL
                     break
                 if when_col is not None and when_op(row[when_col], when_x):
-                    ended_by = "stop-condition"
+                    ended_by = STOP_CONDITION
                     break
                 if terminated:
-                    ended_by = "terminate-simulation"
+                    ended_by = TERMINATE_SIMULATION
                     break
                 if k >= n_max:
                     break
                 errors = step(t, terminated)
                 if errors:
-                    raise CosimulationError(t, errors, result("error"))
+                    raise CosimulationError(t, errors, result(ERROR))
                 k += 1
         except ComponentError as exc:
-            raise CosimulationError(t, [exc], result("error")) from None
+            raise CosimulationError(t, [exc], result(ERROR)) from None
         out = result(ended_by)
         if when_x is not None:
             out.metadata["stop_threshold"] = when_x

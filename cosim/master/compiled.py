@@ -2,7 +2,7 @@
 recording in C (cosim/master/compiled_loop.c), calling the FMI functions of FMUs that fmpy
 loaded, instantiated and initialized, through the function pointers fmpy resolved.
 
-Master.run calls run_compiled(master, settings, Result, when_x) once its components are
+Master.run calls run_compiled(master, settings, when_x) once its components are
 initialized; it returns the Result (or raises CosimulationError, with the partial result,
 as the Python loop does), or None when this run is not for the compiled loop, and the
 Python loop runs it. Covered: FMI 2.0 and 3.0
@@ -28,19 +28,25 @@ import math
 import os
 import subprocess
 import tempfile
+import weakref
 import zlib
 from ctypes import POINTER, c_double, c_int32, c_int64, c_uint32, c_uint64, c_void_p
 from pathlib import Path
 
 import numpy as np
 
-from .comparisons import CODES
+from ..components.constant import ConstantSource
+from ..components.fmi2 import FmuComponent
+from ..components.fmi3 import Fmu3Component
 from ..errors import ComponentError, CosimulationError
+from .comparisons import CODES
+from .result import ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION, Result
+from ..fmu_src.native import binaries
 
 LOG = logging.getLogger("entry_cosim.master.compiled")
 FLAGS = ("-O2", "-std=c99", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-shared", "-fPIC")
-TERMINATED = "terminate-simulation"  # ended_by when an FMU asked to end it (as Master.run)
-_ENDED = {0: "stop-time", 1: "stop-signal", 2: "stop-condition", 3: TERMINATED}
+TERMINATED = TERMINATE_SIMULATION  # ended_by when an FMU asked to end it (as Master.run)
+_ENDED = {0: STOP_TIME, 1: STOP_SIGNAL, 2: STOP_CONDITION, 3: TERMINATED}
 _KIND = {"Float64": "Real", "Int32": "Integer"}
 _FIELDS = {"Real": ("n_real", "vr_real"), "Integer": ("n_int", "vr_int"),
            "Boolean": ("n_bool", "vr_bool")}
@@ -62,11 +68,14 @@ class _Comp(ctypes.Structure):
                 ("on_stop", c_void_p), ("reached", c_double), ("stopped", c_int32)]
 
 
+# per master, what it prepared for the compiled loop (False: the Python loop flies it)
+_PREPARED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
 _STOP_CB = ctypes.CFUNCTYPE(c_int32, c_int32, c_double, c_double, POINTER(c_double))
 
 
 def _stop_callback(comps, kinds):
-    """fastloop.c's stop_cb for these components: the FMU's own stop decided, and the
+    """compiled_loop.c's stop_cb for these components: the FMU's own stop decided, and the
     component left, as its do_step leaves it (FmuComponent / Fmu3Component)."""
     def on_stop(i, t, h, reached):
         try:
@@ -74,11 +83,11 @@ def _stop_callback(comps, kinds):
             if kinds[i] == 2:
                 # FMI 2.0: a discard is the FMU's stop when it logged no error and says
                 # fmi2Terminated; the time reached is its fmi2LastSuccessfulTime
-                if any(level >= 3 for level, _ in c.messages) or not c._status("Boolean", 3):
+                if any(level >= 3 for level, _ in c.messages) or not c.fmi_status("Boolean", 3):
                     return 0
-                last = c._status("Real", 2)
+                last = c.fmi_status("Real", 2)
                 reached[0] = float(last) if last is not None else t + h
-            c._stopped = True
+            c.mark_stopped()
             c.messages.clear()
             return 1
         except Exception:  # noqa: BLE001 (a callback must not raise into C)
@@ -112,10 +121,8 @@ def cache_dir() -> Path:
 
 
 def source() -> Path:
-    """fastloop.c, package data of entry_cosim.fmu_src (installed or in the repository)."""
-    from .. import fmu_src  # noqa: PLC0415
-
-    return Path(fmu_src.__file__).resolve().parent / "csrc" / "loop" / "fastloop.c"
+    """compiled_loop.c, package data beside this module (installed or in the repository)."""
+    return Path(__file__).resolve().parent / "compiled_loop.c"
 
 
 def library_path() -> Path:
@@ -125,7 +132,6 @@ def library_path() -> Path:
 
 def build_library(force: bool = False) -> Path:
     """Compile the loop into the cache (atomically: workers may do it at the same time)."""
-    from ..fmu_src.native.binaries import compiler  # noqa: PLC0415
 
     out = library_path()
     if out.exists() and not force:
@@ -134,7 +140,7 @@ def build_library(force: bool = False) -> Path:
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=out.parent)
     os.close(fd)
     try:
-        proc = subprocess.run([compiler(), *FLAGS, str(source()), "-o", tmp, "-lm"],
+        proc = subprocess.run([binaries.compiler(), *FLAGS, str(source()), "-o", tmp, "-lm"],
                               check=False, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"compiling {source().name} failed: {proc.stderr.strip()[:400]}")
@@ -160,12 +166,6 @@ def _library():
     return _LIB[0]
 
 
-def _pythonfmu(c) -> bool:
-    tool = (getattr(c.model_description, "generationTool", None) or "").lower()
-    return tool.startswith("pythonfmu") or (
-        Path(c._unzip_dir) / "resources" / "slavemodule.txt").exists()
-
-
 class _Prepared:
     """What the C loop needs of one master's components and plan (kept for its life)."""
 
@@ -189,8 +189,8 @@ class _Prepared:
                 self.keep.append(buf)
             else:
                 self._fmu(s, c, kind)
-        for i, (_c, h1, s1, t1, h2, s2, t2) in enumerate(master._plan):
-            for g, (handles, sources, tf) in enumerate(((h1, s1, t1), (h2, s2, t2))):
+        for i, entry in enumerate(master.plan):
+            for g, (handles, sources, tf) in enumerate((entry.forward, entry.backward)):
                 if handles is None:
                     continue
                 vrs = handles[0]
@@ -211,8 +211,7 @@ class _Prepared:
             self.array[i].on_stop = ctypes.cast(self.on_stop, c_void_p).value
 
     def _fmu(self, s, c, kind):
-        dll = c._fmu.dll
-        s.instance = c._component
+        dll, s.instance = c.native_handle()
         names = (("fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetReal",
                   "fmi2DoStep") if kind == 2 else
                  ("fmi3GetFloat64", "fmi3GetInt32", "fmi3GetBoolean", "fmi3SetFloat64",
@@ -233,14 +232,12 @@ class _Prepared:
 def _kinds(master):
     """Per component 0 (constant source), 2 or 3 (native FMU), or a reason it is not for the
     compiled loop."""
-    from ..components.fmi2 import FmuComponent  # noqa: PLC0415
-    from ..components.fmi3 import Fmu3Component  # noqa: PLC0415
     kinds = []
     for c in master.components:
-        if type(c).__dict__.get("compiled_kind") == "constant":  # floor.ConstantSource
+        if type(c) is ConstantSource:
             kinds.append(0)
         elif type(c) in (FmuComponent, Fmu3Component):
-            if _pythonfmu(c):
+            if c.is_pythonfmu():
                 return f"{c.name} is a pythonfmu FMU"
             kinds.append(2 if type(c) is FmuComponent else 3)
         else:
@@ -248,36 +245,47 @@ def _kinds(master):
     return kinds
 
 
-def run_compiled(master, settings, result_type, when_x=None):
+def prepared(master):
+    """What the compiled loop prepared for master: a _Prepared, False (the Python loop flies
+    it) or None (not decided yet)."""
+    return _PREPARED.get(master)
+
+
+def forget(master) -> None:
+    """Decide again, at master's next run, which loop flies it."""
+    _PREPARED.pop(master, None)
+
+
+def run_compiled(master, settings, when_x=None):
     """Master.run's loop for this run in C, after its components' initialization: the
     Result, or None for the Python loop (see the module's docstring). when_x: the stop
     condition's threshold as a number (Master.run resolves one that names a parameter)."""
     if master.loop == "python" or os.environ.get("ENTRY_COSIM_LOOP") == "python":
         return None
-    prep = getattr(master, "_compiled", None)
+    prep = _PREPARED.get(master)
     if prep is None:
         kinds = _kinds(master)
         if isinstance(kinds, str):
             _say_once(kinds)
-            master._compiled = False
+            _PREPARED[master] = False
             return None
         if _library() is None:
             return None
-        prep = master._compiled = _Prepared(master, kinds)
+        prep = _PREPARED[master] = _Prepared(master, kinds)
     elif prep is False:
         return None
-    elif any(getattr(c, "_fmu", True) is None for c in master.components):
+    elif any(getattr(c, "closed", False) for c in master.components):
         return None  # a component was closed: the Python loop reports it as it does
-    elif any(prep.array[i].instance != c._component for i, c in prep.fmus):
-        prep = master._compiled = _Prepared(master, [prep.array[i].kind
+    elif any(prep.array[i].instance != c.native_handle().instance for i, c in prep.fmus):
+        prep = _PREPARED[master] = _Prepared(master, [prep.array[i].kind
                                                      for i in range(len(master.components))])
     run_loop = _library()
     if run_loop is None:
         return None
-    return _run(master, prep, run_loop, settings, result_type, when_x)
+    return _run(master, prep, run_loop, settings, when_x)
 
 
-def _run(master, prep, run_loop, settings, Result, when_x):  # noqa: N803 (master.Result)
+def _run(master, prep, run_loop, settings, when_x):
     comps = master.components
     for i, c, buf in prep.constants:  # a constant source's outputs for this run
         buf[:len(c.output_names)] = [float(v) for v in c.get_outputs()]
@@ -339,17 +347,17 @@ def _run(master, prep, run_loop, settings, Result, when_x):  # noqa: N803 (maste
         return result
     failures = [(comps[int(err[0][q])], int(err[1][q]), int(err[2][q]), float(err[3][q]))
                 for q in range(int(r.n_err))]
-    partial = Result(data[:, 0], columns, settings, "error", int(r.k), samples=sampled)
+    partial = Result(data[:, 0], columns, settings, ERROR, int(r.k), samples=sampled)
     errors = []
     t = float(r.t_err)
     for c, func, status, hq in failures:
         v = "fmi2" if prep.array[index[c.name]].kind == 2 else "fmi3"
         if func == 1:
-            errors.append(c._fail(f"{v}Get", status))
+            errors.append(c.failure(f"{v}Get", status))
         elif func == 2:
-            errors.append(c._fail(f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
+            errors.append(c.failure(f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
         elif func == 3:
-            errors.append(c._fail(f"{v}DoStep(t={t:g}, h={hq:g})", status))
+            errors.append(c.failure(f"{v}DoStep(t={t:g}, h={hq:g})", status))
         else:
             errors.append(ComponentError(
                 c.name, f"fmi3DoStep(t={t:g}, h={hq:g})", 3,
@@ -358,4 +366,4 @@ def _run(master, prep, run_loop, settings, Result, when_x):  # noqa: N803 (maste
     raise CosimulationError(t, errors, partial)
 
 
-__all__ = ["TERMINATED", "build_library", "library_path", "run_compiled"]
+__all__ = ["TERMINATED", "build_library", "forget", "library_path", "prepared", "run_compiled"]

@@ -14,10 +14,9 @@ PlainSchedule: every component exchanges and steps every base step h (Gauss-Seid
 Jacobi). TimedSchedule: multi-rate, latency and jitter; N = 1, no latency and no jitter
 everywhere is exactly PlainSchedule.
 
-A plan entry, one per component in the system's order (Master._make_plan):
-(component, handles, sources, transform) of the inputs fed by components earlier in the
-order (forward), then the same of those fed by itself or later ones (backward). sources are
-(component index, output position); transform is [(gain, offset)] or None for identities.
+A plan is one PlanEntry per component in the system's order (Master.plan): the component,
+the InputGroup of its inputs fed by components earlier in the order (forward) and that of
+those fed by itself or later ones (backward).
 """
 
 from __future__ import annotations
@@ -25,8 +24,25 @@ from __future__ import annotations
 import math
 import zlib
 from collections import deque
+from typing import NamedTuple
 
 from ..errors import ComponentError
+
+
+class InputGroup(NamedTuple):
+    """Some inputs of one component and what feeds them."""
+
+    handles: object  # the component's handles for these inputs, None when there are none
+    sources: list  # (component index, output position) feeding each input
+    transform: list | None  # (gain, offset) per input, None when every one is the identity
+
+
+class PlanEntry(NamedTuple):
+    """One component of the plan with its forward and backward input groups."""
+
+    component: object
+    forward: InputGroup  # fed by components earlier in the order
+    backward: InputGroup  # fed by itself or components later in the order
 
 _MASK64 = (1 << 64) - 1
 
@@ -92,7 +108,8 @@ def _set_after_read(plan):
     """(index, get_outputs) of the components whose inputs the Gauss-Seidel exchange sets
     after reading their outputs (a backward group): after the exchange at t0 they are read
     again, for the row at t0 only (Master.run)."""
-    return [(i, entry[0].get_outputs) for i, entry in enumerate(plan) if entry[4] is not None]
+    return [(i, entry.component.get_outputs) for i, entry in enumerate(plan)
+            if entry.backward.handles is not None]
 
 
 class PlainSchedule:
@@ -103,8 +120,8 @@ class PlainSchedule:
         values = _reader(outputs)
         # bound methods looked up once: this runs every communication step
         forward = [(i, c.set_inputs, h1, s1, t1, c.get_outputs)
-                   for i, (c, h1, s1, t1, _h2, _s2, _t2) in enumerate(plan)]
-        backward = [(c.set_inputs, h2, s2, t2) for c, _h1, _s1, _t1, h2, s2, t2 in plan
+                   for i, (c, (h1, s1, t1), _back) in enumerate(plan)]
+        backward = [(c.set_inputs, h2, s2, t2) for c, _fwd, (h2, s2, t2) in plan
                     if h2 is not None]
 
         def gauss_seidel(k=0):
@@ -117,9 +134,9 @@ class PlainSchedule:
 
         def jacobi(k=0):
             for i, entry in enumerate(plan):
-                outputs[i] = entry[0].get_outputs()
-            for c, h1, s1, t1, h2, s2, t2 in plan:
-                for handles, sources, tf in ((h1, s1, t1), (h2, s2, t2)):
+                outputs[i] = entry.component.get_outputs()
+            for c, fwd, back in plan:
+                for handles, sources, tf in (fwd, back):
                     if handles is not None:
                         c.set_inputs(handles, values(sources, tf))
 
@@ -133,8 +150,8 @@ class PlainSchedule:
         self.first = first
         self.exchange = gauss_seidel if scheme == "gauss-seidel" else jacobi
         self._h = h
-        self._do_steps = [entry[0].do_step for entry in plan]
-        self._names = [entry[0].name for entry in plan]
+        self._do_steps = [entry.component.do_step for entry in plan]
+        self._names = [entry.component.name for entry in plan]
 
     def step(self, t: float, terminated: dict) -> list:
         h, names, errors = self._h, self._names, []
@@ -168,14 +185,14 @@ class TimedSchedule:
                 def offset(j, name=c.name, jit=jit, seed=jitter_seed):
                     return jitter_offset(seed, name, j, jit, h)
             self.clocks.append(SampleClock(n, offset))
-        self.sampled = {entry[0].name: [0] for entry, s in zip(plan, self.clocks)
+        self.sampled = {entry.component.name: [0] for entry, s in zip(plan, self.clocks)
                         if s.n != 1 or s.offset is not None}
-        self._sampled_index = [(i, self.sampled[entry[0].name]) for i, entry in enumerate(plan)
-                               if entry[0].name in self.sampled]
+        self._sampled_index = [(i, self.sampled[entry.component.name]) for i, entry in enumerate(plan)
+                               if entry.component.name in self.sampled]
         self.active = [True] * len(plan)
 
     def _read(self, i, k, now):
-        self._outputs[i] = fresh = self._plan[i][0].get_outputs()
+        self._outputs[i] = fresh = self._plan[i].component.get_outputs()
         if self._queues[i] is None or now:
             self._seen[i] = fresh
         else:
@@ -190,21 +207,21 @@ class TimedSchedule:
         plan, values = self._plan, self._values
         self._arrive(k)
         if scheme == "gauss-seidel":
-            for i, (c, handles, sources, tf, _bh, _bs, _bt) in enumerate(plan):
+            for i, (c, (handles, sources, tf), _back) in enumerate(plan):
                 if active[i]:
                     if handles is not None:
                         c.set_inputs(handles, values(sources, tf))
                     self._read(i, k, now)
-            groups = [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
+            groups = [(i, *p.backward) for i, p in enumerate(plan)]
         else:
             for i in range(len(plan)):
                 if active[i]:
                     self._read(i, k, now)
-            groups = [(i, p[1], p[2], p[3]) for i, p in enumerate(plan)]
-            groups += [(i, p[4], p[5], p[6]) for i, p in enumerate(plan)]
+            groups = [(i, *p.forward) for i, p in enumerate(plan)]
+            groups += [(i, *p.backward) for i, p in enumerate(plan)]
         for i, handles, sources, tf in groups:
             if active[i] and handles is not None:
-                plan[i][0].set_inputs(handles, values(sources, tf))
+                plan[i].component.set_inputs(handles, values(sources, tf))
 
     def first(self):
         """Gauss-Seidel at t0, whatever the scheme; the outputs read there count as arrived

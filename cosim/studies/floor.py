@@ -40,10 +40,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from ..components.fmi2 import Component
+from ..components.constant import ConstantSource
 from ..errors import ConfigurationError, CosimulationError
 from ..components.factory import open_component
 from ..master.algorithm import Connection, Master, Settings
+from ..system.description import SystemDescription
+from ..system.description import settings_for
+from ..entry import fly as flight
+from ..entry.summary import derive, termination_label
+from ..system.description import translate_parameters
+import numpy as np
+from dataclasses import replace
 
 FULL_UP = 0.0
 FULL_DOWN = math.pi
@@ -53,34 +60,6 @@ FULL_DOWN = math.pi
 FLOOR_COMM_STEP = 1.0  # [s]
 FLOOR_COLUMNS = ("floor_km", "floor_reachable", "full_up_error_km", "full_down_error_km",
                  "altitude_floor_km")
-
-
-class ConstantSource(Component):
-    """A component with constant outputs and no inputs (a held command)."""
-
-    input_names: tuple[str, ...] = ()
-    compiled_kind = "constant"  # the compiled exchange loop holds its outputs (fastloop.py)
-
-    def __init__(self, name: str, outputs: Mapping[str, float]):
-        self.name = name
-        self.output_names = tuple(outputs)
-        self._values = [float(v) for v in outputs.values()]
-
-    def initialize(self, start_time, parameters) -> None:
-        for key, value in dict(parameters).items():
-            self._values[self.output_names.index(key)] = float(value)
-
-    def input_handles(self, names: Sequence[str]):
-        return None
-
-    def set_inputs(self, handles, values) -> None:
-        pass
-
-    def get_outputs(self) -> list[float]:
-        return list(self._values)
-
-    def do_step(self, t: float, h: float) -> None:
-        pass
 
 
 @dataclass(frozen=True)
@@ -130,9 +109,7 @@ class SystemFloorFlyer(FloorFlyer):
     condition says. Our own loop is the identity case."""
 
     def __init__(self, system, exp, comm_step: float = FLOOR_COMM_STEP):
-        from dataclasses import replace  # noqa: PLC0415
 
-        from ..system.description import SystemDescription  # noqa: PLC0415
 
         bank = [c for c in system.connections
                 if c.destination == "plant" and c.source == "controller"]
@@ -157,24 +134,19 @@ class SystemFloorFlyer(FloorFlyer):
                                     solver=exp.solver() if hasattr(exp, "solver") else None,
                                     interface=system.interfaces.get("plant", "auto"))
         self.source = ConstantSource("controller", {conn.output: 0.0})
-        self.master = Master([self.source, self.plant], [replace(conn)])
-        self.master.system = self.system
+        self.master = Master([self.source, self.plant], [replace(conn)], system=self.system)
         self.comm_step = comm_step
         self.use(exp)
 
     def use(self, exp) -> "SystemFloorFlyer":
         """Fly the next draws as this experiment says: its stop time, and the parameters the
         end's derivation and termination read (e.g. the draw's trigger velocity)."""
-        from ..system.description import settings_for  # noqa: PLC0415
 
         self.exp = exp
         self.settings = settings_for(self.system, self.comm_step, stop_time=exp.stop_time)
         return self
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
-        from ..entry import fly as flight  # noqa: PLC0415
-        from ..entry.summary import derive, termination_label  # noqa: PLC0415
-        from ..system.description import translate_parameters  # noqa: PLC0415
 
         have = {"plant": set(self.plant.variables)}
         given = translate_parameters(self.system, {"plant": dict(plant_parameters)}, have)
@@ -241,7 +213,6 @@ def floor_row(flyer: FloorFlyer, plant_parameters: Mapping[str, object], target_
 def floor_statistics(rows: Sequence[Mapping[str, object]]) -> dict:
     """The campaign's floor: std and max |.| of the downrange floor [km], how many draws
     cannot reach the target, and the altitude floor's std / max |.| [km]."""
-    import numpy as np  # noqa: PLC0415
 
     fl = np.array([float(r["floor_km"]) for r in rows if r.get("floor_km", "") != ""])
     alt = np.array([float(r["altitude_floor_km"]) for r in rows

@@ -38,9 +38,10 @@ from ..fmu_src.contract import interface
 from ..fmu_src.contract.interface import tier_of
 
 from ..components.fmi2 import kind
-from ..errors import ConfigurationError, FmuLoadError
+from ..errors import ConfigurationError
 from ..components.platforms import loadable_interfaces, require_platform
 from .mapping import SYNONYMS, TABLES, Mapped, Mapping, contract_variable, did_you_mean, identity, resolve_entry, type_name, words
+from ..components import model_description
 
 # What DragGuidance reads; its drag_rate input only with drag_rate_source = 'measured' (the
 # paper's state-feedback case): a plant without a drag rate flies it with the observer.
@@ -59,15 +60,9 @@ class Finding:
 
 
 def read_md(path: str | Path):
-    from fmpy import read_model_description  # noqa: PLC0415
-
-    path = Path(path)
-    if not path.is_file():
-        raise FmuLoadError(f"{path}: no such FMU")
-    try:
-        return read_model_description(str(path), validate=False)
-    except Exception as exc:
-        raise FmuLoadError(f"{path}: not a readable FMU: {exc}") from None
+    """The FMU's model description (components/model_description.py: one reader, one
+    error text)."""
+    return model_description.read(path)
 
 
 def _derivable(name: str, present) -> str | None:

@@ -19,7 +19,8 @@ from pathlib import Path
 from ..master.comparisons import OPERATORS
 from ..errors import ConfigurationError
 from ..components.factory import open_component
-from ..master.algorithm import Connection, Master, Result, Settings
+from ..master.algorithm import Connection, Master, Settings
+from ..master.result import STOP_CONDITION, Result
 
 __all__ = ["Alias", "StopCondition", "SystemDescription", "Unfed", "apply_aliases", "open_system",
            "run_system", "settings_for", "translate_parameters"]
@@ -176,9 +177,7 @@ def open_system(system: SystemDescription, overrides=None, solver=None) -> Maste
                 problems.append(str(exc))
         if problems:
             raise ConfigurationError("; ".join(problems))
-        master = Master(comps, system.connections, params)
-        master.system = system
-        return master
+        return Master(comps, system.connections, params, system=system)
     except Exception:
         for c in comps:
             c.close()
@@ -208,7 +207,7 @@ def locate_end(result: Result, system: SystemDescription, real_columns=None) -> 
     component's Real outputs by their linear interpolation to the crossing between the last
     two communication points, and return the crossing time (None otherwise)."""
     sc = system.stop_condition
-    if sc is None or result.ended_by != "stop-condition" or len(result.time) < 2:
+    if sc is None or result.ended_by != STOP_CONDITION or len(result.time) < 2:
         return None
     y = result.columns[f"{sc.component}.{sc.variable}"]
     y0, y1 = float(y[-2]), float(y[-1])

@@ -21,9 +21,11 @@ import sys
 import sysconfig
 from pathlib import Path
 
+from ..master.algorithm import comm_step_problem
 from ..errors import ConfigurationError, EntryCosimError
 from .external import ExternalResult, child_environment, child_main, existing_ssp, run_child, write_samples
 from .ssp import PARAMETER_SET
+import time
 
 
 class EcosError(EntryCosimError, RuntimeError):
@@ -59,21 +61,20 @@ def run_ecos(ssp: str | Path, comm_step: float, steps: int, variables: list[str]
     first communication point where the Integer `stop` ("component.variable") is nonzero;
     returns the values of variables ("component.variable", Real or Integer) at t_0 .. t_n."""
     ssp = existing_ssp(ssp)
-    if not comm_step > 0:
-        raise ConfigurationError(f"comm_step = {comm_step}: must be > 0")
+    if comm_step_problem(comm_step) is not None:
+        raise ConfigurationError(comm_step_problem(comm_step))
 
     def args(out):
         return [json.dumps({"ssp": str(ssp), "comm_step": comm_step, "steps": int(steps),
                             "variables": list(variables), "stop": stop,
                             "parameter_set": parameter_set, "out": str(out)})]
-    return run_child("ecos_run", args, ssp, "Ecos", EcosError, timeout, env=ecos_environment(),
+    return run_child("system.ecos", args, ssp, "Ecos", EcosError, timeout, env=ecos_environment(),
                      in_folder=True)
 
 
 def _child(spec: dict) -> int:
-    import time  # noqa: PLC0415
 
-    from ecospy import EcosLib, EcosSimulation  # noqa: PLC0415
+    from ecospy import EcosLib, EcosSimulation  # optional: ecospy (the benchmark extra)
 
     EcosLib.set_log_level(os.environ.get("ENTRY_COSIM_ECOS_LOG", "err"))
     t_load = time.perf_counter()

@@ -14,6 +14,8 @@ from pathlib import Path
 
 from ..fmu_src.native.models import CPLANT_RENAMED, DEG_PER_RAD
 from .mapping import Mapped, Mapping
+from ..fmu_src.native.build import ensure_all_native
+from ..components.model_description import read as read_model_description
 
 FMU_SETS = ("python", "native")
 NATIVE_PLANT = "EntryPlantC.fmu"
@@ -23,7 +25,6 @@ NATIVE_CONTROLLER = "DragGuidanceC.fmu"
 def ensure_native_fmus(fmu_dir: str | Path, force: bool = False) -> list[Path]:
     """EntryPlantC.fmu and DragGuidanceC.fmu (FMI 2.0) in fmu_dir, FMI 3.0 in fmu_dir/fmi3,
     compiled when missing or stale."""
-    from ..fmu_src.native.build import ensure_all_native  # noqa: PLC0415
 
     return ensure_all_native(fmu_dir, force)[:2]
 
@@ -42,10 +43,9 @@ def native_mapping() -> Mapping:
 
 def plant_mapping_for(path):
     """native_mapping() if the FMU at path is EntryPlantC, else None."""
-    from fmpy import read_model_description  # noqa: PLC0415
 
     try:
-        name = read_model_description(str(path), validate=False).modelName
+        name = read_model_description(path).modelName
     except Exception:  # unreadable: the contract check says so
         return None
     return native_mapping() if name == "EntryPlantC" else None

@@ -46,6 +46,7 @@ from .description import Alias, StopCondition, SystemDescription, Unfed
 from ..errors import ConfigurationError
 from ..master.algorithm import Connection
 from .ssp_schema import schema_problems
+from ..components.model_description import read as read_model_description
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -111,7 +112,6 @@ def _pretty(root: ET.Element) -> bytes:
 def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: bool = False) -> Path:
     """Write system as an SSP archive at out: SystemStructure.ssd plus resources/<fmu> and,
     with parameters_in_ssv, one resources/<component>.ssv per component with parameters."""
-    from fmpy import read_model_description  # noqa: PLC0415
 
     out = Path(out)
     root = ET.Element(_q(SSD, "SystemStructureDescription"), version="1.0", name=system.name)
@@ -121,7 +121,7 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
     for name, fmu in system.components:
         arc = f"resources/{name}_{Path(fmu).name}"
         files[arc] = Path(fmu)
-        md = read_model_description(str(fmu), validate=False)
+        md = read_model_description(fmu)
         # a Model Exchange plant (only ME, or ME chosen): the importing master integrates it
         impl = ("CoSimulation" if md.coSimulation is not None
                 and system.interfaces.get(name) != "model-exchange" else "ModelExchange")

@@ -8,6 +8,7 @@ keep the Python loop."""
 from __future__ import annotations
 
 import logging
+import weakref
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,12 +21,13 @@ from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, referen
 from entry_cosim.master import compiled as fl
 from entry_cosim.components.factory import open_component
 from entry_cosim.errors import CosimulationError
-from entry_cosim.studies.floor import ConstantSource, SystemFloorFlyer, floor_row
-from entry_cosim.master.algorithm import Connection, Master, Result, Settings
+from entry_cosim.components.constant import ConstantSource
+from entry_cosim.studies.floor import SystemFloorFlyer, floor_row
+from entry_cosim.master.algorithm import Connection, Master, Settings
 
 pytestmark = pytest.mark.fmu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 TIMINGS = {
     "gauss-seidel": {},
     "jacobi": {"scheme": "jacobi"},
@@ -46,7 +48,7 @@ def both_loops(master, settings, params):
     finally:
         master.loop = "auto"
     fast = master.run(settings, params)
-    assert isinstance(master._compiled, fl._Prepared)  # the compiled loop ran it
+    assert isinstance(fl.prepared(master), fl._Prepared)  # the compiled loop ran it
     return slow, fast
 
 
@@ -145,7 +147,7 @@ def test_floor_flights_same_row(fmu_dir, native_plant_fmu):
         args = (draw, TARGET_DOWNRANGE, TARGET_ALTITUDE, reference().final_drag,
                 9354.5)
         fast = floor_row(flyer, *args)
-        assert isinstance(flyer.master._compiled, fl._Prepared)
+        assert isinstance(fl.prepared(flyer.master), fl._Prepared)
         flyer.master.loop = "python"
         slow = floor_row(flyer, *args)
         assert fast == slow and isinstance(fast["floor_km"], float)
@@ -167,7 +169,7 @@ def test_failing_fmu_same_error_and_partial_result(native_plant_fmu):
             with pytest.raises(CosimulationError) as info:
                 master.run(Settings(comm_step=0.5, stop_time=100.0))
             errs.append(info.value)
-        assert isinstance(master._compiled, fl._Prepared)
+        assert isinstance(fl.prepared(master), fl._Prepared)
         slow, fast = errs
         assert str(slow) == str(fast) and "non-finite input" in str(fast)
         assert_same(slow.partial, fast.partial)
@@ -178,15 +180,15 @@ def test_failing_fmu_same_error_and_partial_result(native_plant_fmu):
 
 def test_pythonfmu_pair_keeps_the_python_loop_and_says_so_once(loop, caplog, monkeypatch):
     monkeypatch.setattr(fl, "_SAID", set())
-    loop._compiled = None
+    fl.forget(loop)
     settings = Settings(comm_step=0.5, stop_time=2.0)
     with caplog.at_level(logging.INFO, logger="entry_cosim.master.compiled"):
         loop.run(settings)
-        loop._compiled = None
+        fl.forget(loop)
         loop.run(settings)
     said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.master.compiled"]
     assert len(said) == 1 and "pythonfmu" in said[0]
-    assert loop._compiled is False
+    assert fl.prepared(loop) is False
 
 
 def test_without_a_compiler_the_python_loop_flies_and_says_so_once(native_masters, tmp_path,
@@ -201,14 +203,14 @@ def test_without_a_compiler_the_python_loop_flies_and_says_so_once(native_master
     monkeypatch.setattr(binaries, "compiler", lambda: str(tmp_path / "no-such-cc"))
     monkeypatch.setattr(fl, "_LIB", [])
     monkeypatch.setattr(fl, "_SAID", set())
-    monkeypatch.setattr(master, "_compiled", None)
+    monkeypatch.setattr(fl, "_PREPARED", weakref.WeakKeyDictionary())
     with caplog.at_level(logging.INFO, logger="entry_cosim.master.compiled"):
         runs = [flight.run(exp, master=master).summary for _ in range(2)]
     assert runs == [fast, fast]
     said = [r.getMessage() for r in caplog.records if r.name == "entry_cosim.master.compiled"]
     assert len(said) == 1 and "\n" not in said[0], said
     assert "needs a C compiler" in said[0]
-    assert master._compiled is None  # nothing prepared for the C loop
+    assert fl.prepared(master) is None  # nothing prepared for the C loop
     assert not list(tmp_path.glob("*.so"))
 
 
@@ -259,10 +261,11 @@ def _fake_fmu(version: int, terminated: bool):
     s.get_real = ctypes.cast(getter, p).value
     s.do_step = ctypes.cast(stepper, p).value
     # fmi2GetBooleanStatus(fmi2Terminated = 3) says `terminated`; no fmi2LastSuccessfulTime
-    comp = SimpleNamespace(name="fake", output_names=("y",), messages=[], _component=1,
-                           _fail=lambda f, st: RuntimeError(f"fake {f} {st}"),
-                           _status=lambda kind, which: (terminated and which == 3
-                                                        if kind == "Boolean" else None))
+    comp = SimpleNamespace(name="fake", output_names=("y",), messages=[], stopped=False,
+                           failure=lambda f, st: RuntimeError(f"fake {f} {st}"),
+                           fmi_status=lambda kind, which: (terminated and which == 3
+                                                           if kind == "Boolean" else None))
+    comp.mark_stopped = lambda: setattr(comp, "stopped", True)
     on_stop = fl._stop_callback([comp], [version])
     s.on_stop = ctypes.cast(on_stop, p).value
     prep = SimpleNamespace(array=array, offsets=[0, 1], n_cols=1, names=["fake.y"],
@@ -273,7 +276,7 @@ def _fake_fmu(version: int, terminated: bool):
 @pytest.mark.parametrize("version", [2, 3])
 def test_an_fmu_asking_to_terminate_ends_the_run_after_that_step(version):
     master, prep = _fake_fmu(version, terminated=True)
-    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result,
+    res = fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0),
                   None)
     assert res.ended_by == fl.TERMINATED == "terminate-simulation"
     assert res.metadata["terminated"] == {"fake": pytest.approx(1.0)}
@@ -281,11 +284,13 @@ def test_an_fmu_asking_to_terminate_ends_the_run_after_that_step(version):
     # with its row (as Master.run's Python loop), and steps it no more
     assert res.steps == 10 and res.time.tolist() == [k * 0.1 for k in range(11)]
     assert res["fake.y"][-1] == pytest.approx(1.0)
+    assert master.components[0].stopped  # left as its own do_step leaves it
 
 
 def test_an_fmi2_discard_that_is_not_termination_stays_a_failure():
     master, prep = _fake_fmu(2, terminated=False)
     with pytest.raises(CosimulationError, match="fmi2DoStep") as info:
-        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0), Result,
+        fl._run(master, prep, fl._library(), Settings(comm_step=0.1, stop_time=5.0),
                 None)
     assert len(info.value.partial.time) == 10 and info.value.time == pytest.approx(0.9)
+    assert not master.components[0].stopped

@@ -1,0 +1,57 @@
+"""What a run of the master recorded (Result), and the one table of how a run can end.
+
+ENDED_BY names every value of Result.ended_by with its meaning; the master, the compiled
+loop and every reader of a result use these names, never string literals of their own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .algorithm import Settings
+
+STOP_TIME = "stop-time"
+STOP_SIGNAL = "stop-signal"
+STOP_CONDITION = "stop-condition"
+TERMINATE_SIMULATION = "terminate-simulation"
+ERROR = "error"
+ENDED_BY = {
+    STOP_TIME: "the stop time was reached",
+    STOP_SIGNAL: "the stop signal (a component output) became non-zero",
+    STOP_CONDITION: "the stop condition `output op threshold` held",
+    TERMINATE_SIMULATION: "a component's FMU asked to end the simulation",
+    ERROR: "a component failed (the partial result of a CosimulationError)",
+}
+
+
+@dataclass
+class Result:
+    """What a run recorded: one row per communication point.
+
+    time[k] = t0 + k h; columns["component.output"][k] is that output at t_k (after the
+    exchange at t_k). `ended_by` is one of ENDED_BY (a component's FMU asked to end:
+    metadata['terminated'] = {component: the time its state reached}).
+    """
+
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    settings: Settings
+    ended_by: str
+    steps: int
+    metadata: dict = field(default_factory=dict)
+    # base-step indices at which each component sampled (exchanged and stepped), for the
+    # components whose samples are not every row (multi-rate, jitter)
+    samples: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        try:
+            return self.columns[key]
+        except KeyError:
+            raise KeyError(f"no recorded output {key!r}; have {', '.join(self.columns)}") from None
+
+    def final(self, key: str) -> float:
+        return float(self[key][-1])
