@@ -220,7 +220,7 @@ def observer_mismatch_gain(m: np.ndarray, period: float) -> np.ndarray:
     """Gamma_d [2]: the zero-order-hold gain of a disturbance d held over the period
     entering the observer's x2 channel, xh' = M xh + N x1 + (0, 1) d, so
     xh(k+1) = Phi xh(k) + Gamma x1(k) + Gamma_d d(k); d = g0 (cos(sigma_flown) - u)."""
-    from scipy.linalg import expm
+    from scipy.linalg import expm  # start-up: scipy.linalg, 0.5 s of a plain import
 
     aug = np.zeros((3, 3))
     aug[:2, :2] = m * period

@@ -44,7 +44,7 @@ def discretize(m: np.ndarray, n: np.ndarray, period: float, method: str):
         aug = np.zeros((3, 3))
         aug[:2, :2] = m * period
         aug[:2, 2] = n * period
-        from scipy.linalg import expm  # noqa: PLC0415 (scipy.linalg costs 0.2 s to import)
+        from scipy.linalg import expm  # start-up: scipy.linalg, 0.5 s of a plain import
 
         e = expm(aug)
         return e[:2, :2], e[:2, 2]

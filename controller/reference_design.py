@@ -21,7 +21,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..plant import Coefficients, EntryFrame, PlantParameters, aerodynamics, derivatives, drag_rate
 
@@ -62,6 +61,8 @@ def fly_linear_bank(sigma0: float, sigmaf: float, p: PlantParameters, rtol: floa
 
     trigger.terminal = ground.terminal = True
     trigger.direction = ground.direction = -1
+    from scipy.integrate import solve_ivp  # start-up: scipy.integrate is 0.4 s of the CLI's
+
     sol = solve_ivp(rhs, (0.0, 2000.0), x0, method="DOP853", rtol=rtol, atol=1e-9,
                     events=(trigger, ground), dense_output=True)
     if sol.status != 1 or len(sol.t_events[0]) != 1:

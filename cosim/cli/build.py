@@ -7,9 +7,17 @@ import json
 import sys
 from pathlib import Path
 
-from .args import EXIT_FAILED, EXIT_OK
+from .options import EXIT_FAILED, EXIT_OK
 from .options import opt
 from ..errors import ConfigurationError
+from ..studies.campaign.store import prepare_out_folder
+from ..entry import system as entry_system
+from ..fmu_src.native import binaries
+from ..fmu_src.native.binaries import NO_CROSS_COMPILER, binary_platforms
+from ..fmu_src.native.build import ensure_all_native
+from ..master.compiled import build_library
+from ..controller.reference_design import ReferenceDesignError, make_reference
+from ..controller.reference import DATA_FILE
 
 
 def add_build(sub) -> None:
@@ -34,21 +42,16 @@ def add_reference(sub) -> None:
 
 
 def cmd_build(args) -> int:
-    from ..studies.campaign.store import prepare_out_folder  # noqa: PLC0415
-    from ..entry.system import ensure_fmus  # noqa: PLC0415
 
     prepare_out_folder(args.out)
-    from ..fmu_src.native.binaries import NO_CROSS_COMPILER, binary_platforms, cross_compiler
-    from ..fmu_src.native.build import ensure_all_native  # noqa: PLC0415
 
-    for path in ensure_fmus(args.out, force=True):
+    for path in entry_system.ensure_fmus(args.out, force=True):
         print(path)
-    if cross_compiler() is None:
+    if binaries.cross_compiler() is None:
         print(f"entry-cosim build: note: {NO_CROSS_COMPILER}", file=sys.stderr)
     try:  # EntryPlantC, DragGuidanceC (FMI 2.0) and fmi3/ (FMI 3.0), every platform
         for path in ensure_all_native(args.out, force=True, platforms="all"):
             print(f"{path} ({', '.join(binary_platforms(path))})")
-        from ..master.compiled import build_library  # noqa: PLC0415
 
         print(build_library(force=True))  # the master's compiled exchange loop
     except RuntimeError as exc:  # no C compiler, or it failed: say so, keep the Python FMUs
@@ -58,8 +61,6 @@ def cmd_build(args) -> int:
 
 
 def cmd_reference(args) -> int:
-    from ..controller.reference_design import ReferenceDesignError, make_reference  # noqa
-    from ..controller.reference import DATA_FILE  # noqa: PLC0415
 
     out = args.out or DATA_FILE
     if out.is_dir():

@@ -7,9 +7,19 @@ import sys
 from pathlib import Path
 
 from . import interop as interop_cli
-from .args import EXIT_FAILED, EXIT_OK
+from .options import EXIT_FAILED, EXIT_OK
 from .options import FMU_DIR_HELP, model_exchange, opt, own, swap, timing
 from ..errors import ConfigurationError, CosimulationError, FmuLoadError
+from ..system.assignments import parse_assignments
+from ..entry.experiment import EntryExperiment
+from ..entry import fly as flight
+from ..entry.checks import check
+from ..entry.outputs import write_outputs
+from ..studies.campaign.store import missing_parents, prepare_out_folder, remove_empty
+from ..entry.plots import left_out, make_figures, not_drawn
+from ..studies.campaign.config import CampaignConfig
+from ..studies.campaign.dispersions import TABLE_2, load_dispersions
+from ..entry.system import COMPONENTS
 
 
 def add_run(sub) -> None:
@@ -103,8 +113,6 @@ def add_sweep(sub) -> None:
 
 
 def _experiment(args):
-    from ..system.assignments import parse_assignments  # noqa: PLC0415
-    from ..entry.experiment import EntryExperiment  # noqa: PLC0415
 
     params = parse_assignments(args.set)
     if "drag_rate_source" in params["controller"]:
@@ -190,9 +198,6 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_run(args) -> int:
-    from ..entry import fly as flight  # noqa: PLC0415
-    from ..entry.checks import check  # noqa: PLC0415
-    from ..entry.outputs import write_outputs  # noqa: PLC0415
 
     if args.ssp is not None and Path(args.ssp).exists() and not (
             args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
@@ -200,7 +205,6 @@ def cmd_run(args) -> int:
     exp = _experiment(args)
     check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)
-    from ..studies.campaign.store import missing_parents, prepare_out_folder, remove_empty  # noqa
 
     created = missing_parents(args.out)
     prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
@@ -225,7 +229,6 @@ def cmd_run(args) -> int:
         raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
                                  ) from None
     if args.plot and run_.result.time.size > 1:
-        from ..entry.plots import left_out, make_figures, not_drawn  # noqa: PLC0415
 
         files += make_figures(run_, args.out)
         for name, cols in left_out(run_).items():
@@ -243,9 +246,8 @@ def cmd_run(args) -> int:
 
 
 def cmd_mc(args) -> int:
-    from ..studies.campaign import runner as mc  # noqa: PLC0415
-    from ..studies.campaign.config import CampaignConfig  # noqa: PLC0415
-    from ..studies.campaign.dispersions import TABLE_2, load_dispersions  # noqa: PLC0415
+    from ..studies.campaign import runner as mc  # start-up: Dask, 0.3-1 s of every command's
+
 
     base = _experiment(args)
     dispersions = load_dispersions(args.dispersions) if args.dispersions else TABLE_2
@@ -294,9 +296,8 @@ def cmd_mc(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from ..studies.sweep import runner as sw  # noqa: PLC0415
-    from ..entry.experiment import EntryExperiment  # noqa: PLC0415
-    from ..entry.system import COMPONENTS  # noqa: PLC0415
+    from ..studies.sweep import runner as sw  # start-up: Dask, as cmd_mc's
+
 
     axes = []
     for name in ("controller_period", "comm_step", "scheme", "drag_rate", "latency",

@@ -7,9 +7,9 @@ it; nothing was run or written), 130 interrupted. The process ends with os._exit
 flushing its output, because a process that loaded a pythonfmu FMU can abort during
 interpreter shutdown after correct results; the exit code is therefore always the true one.
 
-The commands live in cli_build.py (build, reference), cli_fly.py (run, mc, sweep) and
-interop_cli.py (export-ssp, check, export-fmu); the options they share in cli_options.py,
-every option's type and range in cli_args.py.
+The commands live in cli/build.py (build, reference), cli/fly.py (run, mc, sweep) and
+cli/interop.py (export-ssp, check, export-fmu); the options they share in cli/options.py,
+every option's type and range in cli/options.py.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import os
 import sys
 
 from . import build as cli_build, fly as cli_fly, interop as interop_cli
-from .args import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
+from .options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
 from ..errors import ConfigurationError, EntryCosimError, FmuLoadError
 
 # command -> (its parser, its handler), in the order --help lists them
@@ -48,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for add_parser, _handler in COMMANDS.values():
         add_parser(sub)
-    apply_types(p)  # every option's type and range (cosim/cli/args.py)
+    apply_types(p)  # every option's type and range (cosim/cli/options.py)
     return p
 
 

@@ -19,6 +19,7 @@ from ..errors import ConfigurationError
 from .experiment import EntryExperiment
 from .system import COMPONENTS, describe
 from ..system.mapping import TABLES
+from ..system.contract import read_md
 
 
 def _did_you_mean(comp: str, name: str) -> str:
@@ -150,7 +151,6 @@ def check_dispersed_names(exp: EntryExperiment, variables, real: bool = True) ->
 
 
 def _swapped_parameter(system: SystemDescription, comp: str, name: str, real: bool) -> bool:
-    from ..system.contract import read_md  # noqa: PLC0415
 
     variables = {v.name: v for v in read_md(system.fmu(comp)).modelVariables}
     a = system.alias(comp, name)

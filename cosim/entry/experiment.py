@@ -4,11 +4,11 @@ This layer knows the entry problem (what the mission targets are, what to report
 system description below it knows how the loop is wired, the master nothing of either.
 
 Data flow, the same for every run, campaign and sweep: EntryExperiment (this frozen config)
--> check() before anything runs (experiment_check.py) -> loop.describe(): one
+-> check() before anything runs (checks.py) -> loop.describe(): one
 SystemDescription (the project's own loop, a loop of swapped FMUs through their mappings, or
 an SSP) -> open_master(): the Master -> Result -> finish(): contract names (aliases), the end
 located (flight.py) -> summarize(): what can be derived, errors against the mission targets,
-saying what it derived and what was not given (flight_summary.py) -> trajectory.csv,
+saying what it derived and what was not given (summary.py) -> trajectory.csv,
 summary.json (outputs.py), figures. A user's --set values are read by assignments.py.
 """
 
@@ -23,6 +23,7 @@ from ..components.model_exchange import DEFAULT_SOLVER, SolverOptions
 from ..errors import ConfigurationError
 from .system import CONTROLLER_FMU_NAME, DEFAULT_FMU_DIR, PLANT_FMU_NAME, mapping_of, mapping_to_dict
 from ..master.algorithm import Settings
+from ..system.native_pair import NATIVE_CONTROLLER, NATIVE_PLANT
 
 
 @dataclass(frozen=True)
@@ -152,7 +153,6 @@ class EntryExperiment:
         if given is not None:
             return Path(given)
         if self.fmus == "native":
-            from ..system.native_pair import NATIVE_CONTROLLER, NATIVE_PLANT  # noqa: PLC0415
 
             return Path(self.fmu_dir) / (NATIVE_PLANT if component == "plant"
                                          else NATIVE_CONTROLLER)

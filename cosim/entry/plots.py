@@ -27,10 +27,10 @@ from .summary import TARGET_DOWNRANGE, at_communication_time, reference
 
 def pyplot():
     """matplotlib.pyplot on the Agg backend (figures are files, never windows)."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib  # start-up: matplotlib, 1.5 s with pyplot
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt  # start-up: as above
 
     return plt
 

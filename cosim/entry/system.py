@@ -28,13 +28,19 @@ from ..components.fmi2 import kind
 from ..system.description import Alias, StopCondition, SystemDescription, Unfed, translate_parameters
 from ..errors import ConfigurationError, FmuLoadError
 from ..master.comparisons import FLIP
-from ..system.mapping import Mapping, load_mapping, parse_mapping
+from ..system.mapping import ROLES, Mapping, load_mapping, parse_mapping
 from ..master.algorithm import Connection
+from ..fmu_src.python_fmus.build import bundle_name
+from ..fmu_src.python_fmus.build import SPECS, build_all
+from ..system.native_pair import ensure_native_fmus
+from ..system.contract import read_md
+from ..system.ssp import read_ssp
+from ..system.native_pair import plant_mapping_for
 
 DEFAULT_FMU_DIR = Path("build") / "fmu"
 PLANT_FMU_NAME = "EntryPlant.fmu"
 CONTROLLER_FMU_NAME = "DragGuidance.fmu"
-COMPONENTS = ("plant", "controller")
+COMPONENTS = ROLES  # the entry loop's two components are the two roles of a mapping
 
 __all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current", "mapping_of",
            "mapping_to_dict"]
@@ -42,7 +48,6 @@ __all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current", "ma
 
 def fmu_is_current(path: Path, spec) -> bool:
     """Was the FMU at path built from the current sources? (its bundle name is a hash)"""
-    from ..fmu_src.python_fmus.build import bundle_name  # noqa: PLC0415
 
     try:
         with zipfile.ZipFile(path) as z:
@@ -56,10 +61,8 @@ def ensure_fmus(fmu_dir: Path = DEFAULT_FMU_DIR, force: bool = False,
                 fmus: str = "python") -> list[Path]:
     """Build the project's FMUs (the pair `fmus`: python, or native C) into fmu_dir unless
     they are there and current; returns [plant, controller]."""
-    from ..fmu_src.python_fmus.build import SPECS, build_all  # noqa: PLC0415
 
     if fmus == "native":
-        from ..system.native_pair import ensure_native_fmus  # noqa: PLC0415
 
         return ensure_native_fmus(fmu_dir, force)
 
@@ -100,7 +103,6 @@ def mapping_to_dict(m: Mapping) -> dict:
 
 def _feeds(path, mapping: Mapping, resolved: Mapping):
     """(contract plant signal, guidance input, resolved Mapped) for every Real input."""
-    from ..system.contract import read_md  # noqa: PLC0415
 
     fed = {m.name: key for key, m in mapping.variables.items()}
     out = []
@@ -198,7 +200,6 @@ def _stop_condition(plant_fmu, sw, pres: Mapping, parameters):
     mapping's stop_when. With a parameter threshold, the condition follows that parameter
     in every run (scale: its FMU value to the variable's FMU units); a fixed number that
     contradicts a trigger_velocity set for the plant gets a warning."""
-    from ..system.contract import read_md  # noqa: PLC0415
 
     m = pres.variables[sw.variable]
     op = sw.op if m.gain > 0 else FLIP[sw.op]
@@ -232,7 +233,6 @@ def _stop_condition(plant_fmu, sw, pres: Mapping, parameters):
 
 
 def _variables(system: SystemDescription) -> dict[str, set]:
-    from ..system.contract import read_md  # noqa: PLC0415
 
     return {name: {v.name for v in read_md(path).modelVariables}
             for name, path in system.components}
@@ -251,7 +251,6 @@ def describe(exp) -> SystemDescription:
 
 def _describe(exp) -> SystemDescription:
     if exp.ssp is not None:
-        from ..system.ssp import read_ssp  # noqa: PLC0415
 
         if not Path(exp.ssp).exists():
             raise FmuLoadError(f"--ssp {exp.ssp}: no such file")
@@ -270,7 +269,6 @@ def _describe(exp) -> SystemDescription:
             raise FmuLoadError(f"--{comp} {exp.fmu_path(comp)}: no such file")
     plant_mapping = getattr(exp, "plant_mapping", None)
     if plant_mapping is None and fmus == "native":  # EntryPlantC: through its own mapping
-        from ..system.native_pair import plant_mapping_for  # noqa: PLC0415
 
         plant_mapping = plant_mapping_for(exp.fmu_path("plant"))
     return entry_loop_system(exp.fmu_path("plant"), exp.fmu_path("controller"),

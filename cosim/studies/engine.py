@@ -8,9 +8,20 @@ import os
 from dataclasses import replace
 from pathlib import Path
 
+import dask
+from distributed import Client, LocalCluster, as_completed, get_worker
+from distributed.diagnostics.plugin import WorkerPlugin
+
 from ..entry import experiment as ex
 from ..errors import ConfigurationError
 from .worker_cache import close_all
+import io
+import zipfile
+import logging
+import sys
+import socket
+import atexit
+from tqdm import tqdm
 
 SCHEDULER_TIMEOUT_S = 5.0
 
@@ -24,21 +35,15 @@ def on_worker(exp: ex.EntryExperiment) -> ex.EntryExperiment:
 
 
 def _worker_fmus() -> tuple[str, str]:
-    from distributed import get_worker  # noqa: PLC0415
-
     paths = getattr(get_worker(), "entry_cosim_fmus", None)
     if paths is None:
         raise RuntimeError("no FMUs on this worker: the campaign's worker plugin did not run")
     return paths
 
 
-try:
-    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPlugin
-except ImportError:  # Dask is only needed for campaigns on a cluster
-    _WorkerPlugin = object
 
 
-class EntryFmuPlugin(_WorkerPlugin):
+class EntryFmuPlugin(WorkerPlugin):
     """Writes both FMUs into each worker's local folder at setup (so a cluster without a
     shared file system works the same as this machine) and frees the worker's FMU
     instances at teardown."""
@@ -53,7 +58,6 @@ class EntryFmuPlugin(_WorkerPlugin):
 
     def setup(self, worker):
         if self.pythonfmu:
-            import atexit  # noqa: PLC0415
 
             atexit.register(_exit_without_finalizers)
         folder = Path(worker.local_directory) / self.name
@@ -74,8 +78,6 @@ class EntryFmuPlugin(_WorkerPlugin):
 
 def _is_pythonfmu(blob: bytes) -> bool:
     """Whether the FMU (its bytes) was built by pythonfmu (resources/slavemodule.txt)."""
-    import io  # noqa: PLC0415
-    import zipfile  # noqa: PLC0415
 
     try:
         with zipfile.ZipFile(io.BytesIO(blob)) as z:
@@ -90,8 +92,6 @@ def _exit_without_finalizers() -> None:
     'free(): corrupted unsorted chunks' at the end of 1 of 4 two-worker campaigns of the
     pythonfmu pair), so the worker flushes its output and logs and leaves with os._exit, as
     the command line does. Its work is done: every FMU was freed at the plugin's teardown."""
-    import logging  # noqa: PLC0415
-    import sys  # noqa: PLC0415
 
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -105,7 +105,6 @@ def _exit_without_finalizers() -> None:
 def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
     """Fail fast (before any file is written) when a tcp:// Dask scheduler cannot be reached
     within timeout seconds; other protocols are left to Dask."""
-    import socket  # noqa: PLC0415
 
     proto, sep, rest = str(address).partition("://")
     if not sep:
@@ -134,8 +133,6 @@ def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: 
     workers: processes of a LocalCluster on this machine (default: one per core);
     scheduler: the address of an existing cluster; client: an existing Client.
     """
-    from distributed import Client, as_completed  # noqa: PLC0415
-
     plugin = EntryFmuPlugin(Path(plant_fmu), Path(controller_fmu))
     cluster = own_client = None
     try:
@@ -177,9 +174,6 @@ def local_cluster(workers: int | None = None):
     worker is rescheduled once, then reported as KilledWorker) and worker-saturation 1.0
     (a worker holds only the task it is running, so when it dies no innocent task queued
     behind it is counted as a suspect). A scheduler given by address keeps its own."""
-    import dask  # noqa: PLC0415
-    from distributed import Client, LocalCluster  # noqa: PLC0415
-
     n = workers if workers else (os.cpu_count() or 1)
     with dask.config.set({"distributed.scheduler.allowed-failures": 1,
                           "distributed.scheduler.worker-saturation": 1.0}):
@@ -199,9 +193,7 @@ class ProgressBar:
         self.failures = 0
         self.bar = None
         if enabled:
-            from tqdm import tqdm  # noqa: PLC0415
 
-            import sys  # noqa: PLC0415
 
             tty = sys.stderr.isatty()
             self.bar = tqdm(total=total + initial, initial=initial, unit="run",

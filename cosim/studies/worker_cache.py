@@ -10,6 +10,7 @@ from ..entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from ..errors import EntryCosimError
 from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row
 from ..system.mapping import TABLES
+from ..entry.system import describe
 
 # [m] the guidance's h_s unless set: the contract's start value
 DEFAULT_SCALE_HEIGHT = float(next(v.start for v in TABLES["controller"]
@@ -69,7 +70,6 @@ class _OwnedFloorFlyer(SystemFloorFlyer):
 def _open_floor_flyer(exp: ex.EntryExperiment):
     """The floor flyer of the experiment's plant: its own, swapped through a mapping, or an
     SSP's (the flyer reads the system's names, units, stop and an SSP's bindings)."""
-    from ..entry.system import describe  # noqa: PLC0415
 
     system = describe(exp)
     if exp.ssp is None:

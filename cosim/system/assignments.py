@@ -4,8 +4,7 @@
 from __future__ import annotations
 
 from ..errors import ConfigurationError
-from ..entry.system import COMPONENTS
-from .mapping import TABLES
+from .mapping import ROLES as COMPONENTS, TABLES
 
 
 def parse_assignment(text: str) -> tuple[str, str, object]:

@@ -6,13 +6,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import fmpy
+
 SCHEMAS = {"SystemStructureDescription": "SystemStructureDescription.xsd",
            "ParameterSet": "SystemStructureParameterValues.xsd"}
 
 
 def schema_dir() -> Path:
-    import fmpy  # noqa: PLC0415
-
     return Path(fmpy.__file__).parent / "ssp" / "schema"
 
 
@@ -20,7 +20,7 @@ def schema_problems(path: str | Path) -> list[str]:
     """The SSP 1.0 schema errors of an .ssd or .ssv file ('FILE:LINE: message'), [] when it
     is valid; a one-line note when lxml (the validator) is not installed."""
     try:
-        from lxml import etree  # noqa: PLC0415
+        from lxml import etree  # optional: lxml (the ssp extra) validates
     except ImportError:
         return [f"{Path(path).name}: not checked against the SSP 1.0 schema (install lxml)"]
     path = Path(path)
@@ -42,7 +42,7 @@ _SCHEMA_CACHE: dict = {}
 
 
 def _schema(xsd: str):
-    from lxml import etree  # noqa: PLC0415
+    from lxml import etree  # optional: lxml (the ssp extra) validates
 
     if xsd not in _SCHEMA_CACHE:
         _SCHEMA_CACHE[xsd] = etree.XMLSchema(etree.parse(str(schema_dir() / xsd)))

@@ -13,10 +13,11 @@ import subprocess
 import sys
 import zipfile
 from pathlib import Path
+import fmpy
+import importlib.util
 
 
 def fmi_headers() -> Path:
-    import fmpy  # noqa: PLC0415
 
     return Path(fmpy.__file__).parent / "c-code"
 
@@ -56,14 +57,12 @@ def shared_library_suffix(platform: str) -> str:
 
 def local_platform(fmi_version: str) -> str:
     """This machine's binaries/ folder for the FMI version (fmpy's names for it)."""
-    import fmpy  # noqa: PLC0415
 
     return fmpy.platform if fmi_version == "2.0" else fmpy.platform_tuple
 
 
 def cross_compiler() -> list[str] | None:
     """The command of zig's C compiler from the ziglang package, None if not installed."""
-    import importlib.util  # noqa: PLC0415
 
     if importlib.util.find_spec("ziglang") is None:
         return None

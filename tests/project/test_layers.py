@@ -1,15 +1,17 @@
-"""The house reads top-down, in each of its four packages and between them.
+"""The house reads top-down: its folders are its layers.
 
 Between the packages: plant/ (the vehicle) and controller/ (the guidance) are pure numerics;
-fmu_src/ turns them into FMUs; cosim/ (the top-level package, entry_cosim) is the master, the
-studies and the CLI. A package imports only packages of PACKAGES below it: plant and
-controller never import fmpy, pythonfmu, fmu_src or a cosim module; fmu_src never imports a
-cosim module.
+fmu_src/ turns them into FMUs; cosim/ (the import package entry_cosim itself) is the master,
+the studies and the CLI. A package imports only packages below it (PACKAGES); plant/ and
+controller/ never import fmpy, pythonfmu or another FMI tool.
 
-Inside a package: every import of a sibling module (module level and inside functions) goes
-to the same layer of that package's table or below, and no two modules import each other,
-directly or round a loop. Inside cosim/ the house reads CLI -> studies -> system description
--> master -> components."""
+Inside cosim/ and fmu_src/ every module lives in a wing, a subpackage, and a wing imports
+only wings below it or itself (WINGS: components < master < system < entry < studies < cli,
+with errors.py under all; contract < native, python_fmus). plant/ and controller/ are flat
+and keep a table of their modules' layers. No module imports another round a loop, and a
+project module is imported at the top of the module that needs it, never inside a function
+(a function-local import of a third-party library is allowed where a comment beside it says
+what it saves at start-up)."""
 
 from __future__ import annotations
 
@@ -18,114 +20,170 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
-LAYERS = {  # cosim/
-    "cli": 6, "cli_build": 6, "cli_fly": 6, "interop_cli": 6, "cli_options": 6, "cli_args": 6,
-    "experiment": 5, "campaign": 5, "sweep": 5, "plots": 5, "monolithic": 5, "floor": 5,
-    "sweep_plots": 5,
-    "analysis": 5, "campaign_store": 5,
-    "assignments": 5, "experiment_check": 5, "flight": 5, "flight_summary": 5, "outputs": 5,
-    "campaign_config": 5, "campaign_resume": 5, "campaign_stats": 5, "dispersions": 5,
-    "engine": 5, "worker_cache": 5,
-    "libcosim_run": 5, "ecos_run": 5, "external": 5, "loop_fmu": 5,
-    "loop": 4, "ssp": 4, "suggest": 4,
-    "check": 3, "ssp_schema": 0,
-    "description": 2, "mapping": 2, "native_pair": 2,
-    "master": 1, "fastloop": 1,
-    "recorder": 0, "schedules": 0, "comparisons": 0,
-    "factory": 0, "component": 0, "component3": 0, "component_me": 0, "errors": 0, "platforms": 0,
+PACKAGES = {"plant": 0, "controller": 1, "fmu_src": 2, "cosim": 3}  # folder -> rank
+WINGS = {  # folder -> {wing: rank}; "" is a module at the package's top
+    "cosim": {"": 0, "components": 1, "master": 2, "system": 3, "entry": 4, "studies": 5,
+              "cli": 6},
+    "fmu_src": {"": 0, "contract": 0, "native": 1, "python_fmus": 1},
 }
-PLANT_LAYERS = {
-    "flight": 2,
-    "dynamics": 1,
-    "parameters": 0, "geometry": 0, "sensors": 0, "actuator": 0,
+TOP_MODULES = {"cosim": {"__init__", "errors"}, "fmu_src": {"__init__"}}
+FLAT_LAYERS = {
+    "plant": {"flight": 2, "dynamics": 1,
+              "parameters": 0, "geometry": 0, "sensors": 0, "actuator": 0},
+    "controller": {
+        "reference_design": 2,  # the offline design of the reference profile (not shipped)
+        "computer": 2,  # one guidance step: sample() and step(), the specification of the FMUs
+        "parameters": 2,  # the guidance parameters' one table of checks
+        "modes": 1, "timing": 1,
+        "guidance": 0, "observer": 0, "reference": 0, "lateral": 0},
 }
-CONTROLLER_LAYERS = {
-    "reference_design": 2,  # the offline design of the reference profile (not shipped)
-    "computer": 2,  # one guidance step: sample() and step(), the specification of the FMUs
-    "parameters": 2,  # the guidance parameters' one table of checks
-    "modes": 1, "timing": 1,
-    "guidance": 0, "observer": 0, "reference": 0, "lateral": 0,
-}
-FMU_SRC_LAYERS = {
-    "entry_plant": 4, "drag_guidance": 4,  # the pythonfmu slaves (shipped)
-    "native_build": 3, "foreign": 3, "build": 3, "docs": 3,  # build or document the FMUs
-    "native": 2,  # the native FMUs' definitions
-    "model_description": 1, "binaries": 1,  # modelDescription.xml; compiling for platforms
-    "interface": 0, "support": 0,  # the variable tables; the slaves' plumbing
-}
-# package folder -> (its import name under entry_cosim, its rank, its layer table)
-PACKAGES = {
-    "plant": ("plant", 0, PLANT_LAYERS),
-    "controller": ("controller", 1, CONTROLLER_LAYERS),
-    "fmu_src": ("fmu_src", 2, FMU_SRC_LAYERS),
-    "cosim": ("", 3, LAYERS),
-}
-SUBPACKAGES = {name for name, _, _ in PACKAGES.values() if name}
 NUMERICS_MAY_NOT_IMPORT = ("fmpy", "pythonfmu", "libcosimpy", "ecospy")
+# the slave templates are run inside their FMU, where they import their bundle by name
+NOT_IMPORTED_HERE = {"fmu_src/python_fmus/entry_plant.py", "fmu_src/python_fmus/drag_guidance.py"}
 
 
-def _classify(parts: list[str]) -> tuple[str, str]:
-    """(package folder, its module) of a module path under entry_cosim, e.g.
-    ['fmu_src', 'native'] -> ('fmu_src', 'native'), ['mapping'] -> ('cosim', 'mapping')."""
-    if parts and parts[0] in SUBPACKAGES:
-        folder = next(f for f, (name, _, _) in PACKAGES.items() if name == parts[0])
-        return folder, parts[1] if len(parts) > 1 else ""
-    return "cosim", parts[0] if parts else ""
+def _dotted(path: Path) -> list[str]:
+    """The module path under entry_cosim of a file of the project, e.g.
+    cosim/master/algorithm.py -> ['master', 'algorithm'], plant/flight.py -> ['plant', 'flight']."""
+    rel = path.relative_to(ROOT).with_suffix("").parts
+    parts = list(rel[1:]) if rel[0] == "cosim" else list(rel)
+    return parts[:-1] if parts and parts[-1] == "__init__" else parts
 
 
-def _imports(path: Path, folder: str) -> tuple[set[str], set[str], set[str]]:
-    """(sibling modules, other packages of the project, third-party top-level modules) that the
-    module at path imports, at module level or inside functions."""
-    siblings, packages, external = set(), set(), set()
-    here = [PACKAGES[folder][0]] if PACKAGES[folder][0] else []  # its path under entry_cosim
-    targets = []
-    for node in ast.walk(ast.parse(path.read_text())):
+def _exists(parts: list[str]) -> bool:
+    base = ROOT / ("cosim" if not parts or parts[0] not in ("plant", "controller", "fmu_src")
+                   else "")
+    p = base.joinpath(*parts)
+    return p.with_suffix(".py").is_file() or (p / "__init__.py").is_file()
+
+
+def _imports(path: Path, text: str | None = None):
+    """(project modules imported, as module paths under entry_cosim; third-party top-level
+    names; function-local imports as (line, target, is project)) of the file at path."""
+    tree = ast.parse(path.read_text() if text is None else text)
+    here = _dotted(path)
+    package = here if path.name == "__init__.py" else here[:-1]
+    project, external, local = [], set(), []
+    parents = {}
+    for node in ast.walk(tree):
+        for child in ast.iter_child_nodes(node):
+            parents[child] = node
+
+    def type_checking_only(node):
+        while node in parents:
+            node = parents[node]
+            if isinstance(node, ast.If) and ast.unparse(node.test).endswith("TYPE_CHECKING"):
+                return True
+        return False
+
+    def in_function(node):
+        while node in parents:
+            node = parents[node]
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                return True
+        return False
+
+    for node in ast.walk(tree):
+        found = []
         if isinstance(node, ast.Import):
-            names = [a.name.split(".") for a in node.names]
+            for a in node.names:
+                parts = a.name.split(".")
+                found.append(parts[1:] if parts[0] == "entry_cosim" else ("ext", parts[0]))
         elif isinstance(node, ast.ImportFrom):
             module = node.module.split(".") if node.module else []
-            if node.level == 0:
-                names = [module]
-            else:  # relative: from this package's place under entry_cosim
-                base = here[:len(here) - (node.level - 1)] if node.level > 1 else here
-                names = ([base + module] if module else
-                         [base + [a.name] for a in node.names])
-                names = [["entry_cosim", *n] for n in names]
+            if node.level == 0 and (not module or module[0] != "entry_cosim"):
+                found.append(("ext", module[0]))
+            else:
+                base = (module[1:] if node.level == 0 else
+                        package[:len(package) - (node.level - 1)] + module)
+                for a in node.names:
+                    found.append(base + [a.name] if _exists(base + [a.name]) else base)
         else:
             continue
-        for n in names:
-            if n[0] == "entry_cosim":
-                targets.append(n[1:])
+        if type_checking_only(node):
+            continue  # an annotation's name, never imported at run time
+        for f in found:
+            if isinstance(f, tuple):
+                external.add(f[1])
             else:
-                external.add(n[0])
-    for parts in targets:
-        pkg, module = _classify(parts)
-        if pkg != folder:
-            packages.add(pkg)
-        elif module and (path.parent / f"{module}.py").exists():
-            siblings.add(module)
-    return siblings, packages, external
+                project.append(f)
+            if in_function(node):
+                local.append((node.lineno, f, not isinstance(f, tuple)))
+    return project, external, local
 
 
-def _modules(folder: str) -> list[Path]:
-    return [p for p in sorted((ROOT / folder).glob("*.py")) if p.stem != "__init__"]
+def _place(parts: list[str]) -> tuple[str, str]:
+    """(package folder, wing) of a module path under entry_cosim."""
+    if parts and parts[0] in ("plant", "controller", "fmu_src"):
+        folder, rest = parts[0], parts[1:]
+    else:
+        folder, rest = "cosim", parts
+    if folder in WINGS:
+        return folder, rest[0] if len(rest) > 1 else ""
+    return folder, rest[0] if rest else ""
 
 
-@pytest.mark.parametrize("folder", PACKAGES)
-def test_every_module_has_a_layer(folder):
-    table = PACKAGES[folder][2]
-    mods = {p.stem for p in _modules(folder)}
-    assert mods <= set(table), sorted(mods - set(table))
+def _files(folder: str) -> list[Path]:
+    return sorted(p for p in (ROOT / folder).rglob("*.py")
+                  if "__pycache__" not in p.parts and p.name != "__main__.py")
 
 
-@pytest.mark.parametrize("folder", PACKAGES)
-def test_imports_go_down_and_never_round(folder):
-    table = PACKAGES[folder][2]
-    graph = {p.stem: _imports(p, folder)[0] for p in _modules(folder)}
-    up = [(a, b) for a, deps in graph.items() for b in deps if table[b] > table[a]]
-    assert up == [], f"imports that go up a layer of {folder}/: {up}"
+ALL = [p for folder in PACKAGES for p in _files(folder)]
+
+
+def _name(p: Path) -> str:
+    return p.relative_to(ROOT).as_posix()
+
+
+@pytest.mark.parametrize("folder", WINGS)
+def test_every_module_lives_in_a_wing(folder):
+    loose = [_name(p) for p in (ROOT / folder).glob("*.py")
+             if p.stem not in TOP_MODULES[folder]]
+    assert loose == [], f"modules of {folder}/ outside a wing: {loose}"
+    wings = {p.parent.relative_to(ROOT / folder).parts[0] for p in _files(folder)
+             if p.parent != ROOT / folder}
+    assert wings <= set(WINGS[folder]), sorted(wings - set(WINGS[folder]))
+
+
+@pytest.mark.parametrize("folder", FLAT_LAYERS)
+def test_every_flat_module_has_a_layer(folder):
+    assert {p.stem for p in _files(folder) if p.stem != "__init__"} <= set(FLAT_LAYERS[folder])
+
+
+def test_imports_go_down_the_packages_and_wings():
+    up = []
+    for p in ALL:
+        if _name(p) in NOT_IMPORTED_HERE:
+            continue
+        src_folder, src_wing = _place(_dotted(p))
+        project, external, _ = _imports(p)
+        for target in project:
+            folder, wing = _place(target)
+            if folder != src_folder:
+                if PACKAGES[folder] >= PACKAGES[src_folder]:
+                    up.append((_name(p), ".".join(target)))
+            elif folder in WINGS:
+                rank = WINGS[folder]
+                if rank[wing] > rank[src_wing] or (
+                        rank[wing] == rank[src_wing] and wing != src_wing and wing):
+                    up.append((_name(p), ".".join(target)))
+            elif src_wing and FLAT_LAYERS[folder][wing] > FLAT_LAYERS[folder][src_wing]:
+                up.append((_name(p), ".".join(target)))
+        if src_folder in ("plant", "controller"):
+            up += [(_name(p), x) for x in sorted(external) if x in NUMERICS_MAY_NOT_IMPORT]
+    assert up == [], f"imports that go up (or sideways between wings): {up}"
+
+
+def test_no_module_imports_itself_round_a_loop():
+    graph = {}
+    for p in ALL:
+        if _name(p) in NOT_IMPORTED_HERE:
+            continue
+        me = ".".join(_dotted(p))
+        graph[me] = {".".join(t) for t in _imports(p)[0]} - {me}
+    # a package's __init__ is imported on the way to any of its modules: not a dependency here
 
     def reach(start):
         seen, todo = set(), [start]
@@ -137,42 +195,53 @@ def test_imports_go_down_and_never_round(folder):
         return seen
 
     cycles = sorted(m for m in graph if m in reach(m))
-    assert cycles == [], f"modules of {folder}/ on an import cycle: {cycles}"
+    assert cycles == [], f"modules on an import cycle: {cycles}"
 
 
-@pytest.mark.parametrize("folder", PACKAGES)
-def test_packages_import_only_packages_below(folder):
-    rank = PACKAGES[folder][1]
-    up = []
-    for p in [*_modules(folder), ROOT / folder / "__init__.py"]:
-        _, packages, external = _imports(p, folder)
-        up += [(f"{folder}/{p.name}", other) for other in sorted(packages)
-               if PACKAGES[other][1] >= rank]
-        if folder in ("plant", "controller"):
-            up += [(f"{folder}/{p.name}", x) for x in sorted(external)
-                   if x in NUMERICS_MAY_NOT_IMPORT]
-    assert up == [], f"imports of a package at or above {folder}/'s rank: {up}"
+def test_imports_wait_only_where_start_up_says_why():
+    """Every import is at the top of its module (function-local ones once hid the layers),
+    except where the comment beside it says what importing it at start-up would cost
+    ("start-up: ...") or that the library is optional ("optional: ..."). A project module
+    waits only in the CLI, for a command that needs Dask."""
+    unexplained, project_elsewhere = [], []
+    for p in ALL:
+        if _name(p) in NOT_IMPORTED_HERE:
+            continue
+        lines = p.read_text().split("\n")
+        for line, _target, is_project in _imports(p)[2]:
+            where = f"{_name(p)}:{line}"
+            text = lines[line - 1]
+            if "# start-up:" not in text and "# optional:" not in text:
+                unexplained.append(where)
+            if is_project and not _name(p).startswith("cosim/cli/"):
+                project_elsewhere.append(where)
+    assert unexplained == [], f"local imports without a reason beside them: {unexplained}"
+    assert project_elsewhere == [], f"project modules imported inside functions: {project_elsewhere}"
 
 
 def test_the_import_scanner_sees_every_kind_of_import(tmp_path):
-    """The rules above see what they guard: relative imports from entry_cosim (a cosim module
-    or another package), absolute entry_cosim imports, imports inside functions."""
-    src = tmp_path / "fmu_src"
-    src.mkdir()
-    (src / "interface.py").write_text("")
-    mod = src / "m.py"
-    mod.write_text("from . import interface\n"
-                   "def f():\n    from ..mapping import Mapping\n"
-                   "    from ..plant import flight\n    import entry_cosim.controller.guidance\n"
-                   "    import fmpy\n")
-    siblings, packages, external = _imports(mod, "fmu_src")
-    assert siblings == {"interface"}
-    assert packages == {"cosim", "plant", "controller"}
+    """The rules above see what they guard: relative imports of a sibling, of a wing above,
+    of another package, absolute entry_cosim imports, imports inside functions."""
+    path = ROOT / "cosim" / "master" / "probe.py"  # never written: the text is given
+    text = ("from . import schedules\nfrom ..system.mapping import Mapping\n"
+            "def f():\n    from ..errors import ConfigurationError\n"
+            "    from ...plant import flight\n    import entry_cosim.controller.guidance\n"
+            "    import fmpy  # start-up: 0.1 s\n")
+    project, external, local = _imports(path, text)
+    assert [".".join(t) for t in project] == ["master.schedules", "system.mapping", "errors",
+                                              "plant.flight", "controller.guidance"]
     assert external == {"fmpy"}
+    assert [(line, is_project) for line, _, is_project in local] == [
+        (4, True), (5, True), (6, True), (7, False)]
+    assert [_place(t) for t in project] == [("cosim", "master"), ("cosim", "system"),
+                                            ("cosim", ""), ("plant", "flight"),
+                                            ("controller", "guidance")]
 
 
-def test_the_package_init_imports_nothing():
-    """Importing entry_cosim has no side effects: components are chosen by
-    factory.open_component, not registered by importing their modules."""
-    tree = ast.parse((ROOT / "cosim" / "__init__.py").read_text())
+@pytest.mark.parametrize("init", sorted(_name(p) for p in ALL if p.name == "__init__.py"
+                                        and p.parent.name not in ("plant", "controller")))
+def test_package_inits_import_nothing(init):
+    """Importing entry_cosim or one of its wings has no side effects: components are chosen
+    by components.factory.open_component, not registered by importing their modules."""
+    tree = ast.parse((ROOT / init).read_text())
     assert not [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]

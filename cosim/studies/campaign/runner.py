@@ -17,9 +17,9 @@ recorded as failed. An interrupted campaign continues with resume=True: the rows
 are kept, a torn last line is dropped, and only the missing runs are flown.
 
 Here: one run (fly) and the campaign (run_campaign). Elsewhere: the dispersions
-(dispersions.py), the configuration (campaign_config.py), what a process keeps open between
-runs (worker_cache.py), the Dask engine (engine.py), resuming (campaign_resume.py), the
-statistics (campaign_stats.py) and the folder (campaign_store.py).
+(dispersions.py), the configuration (config.py), what a process keeps open between
+runs (worker_cache.py), the Dask engine (engine.py), resuming (resume.py), the
+statistics (stats.py) and the folder (store.py).
 """
 
 from __future__ import annotations
@@ -45,6 +45,9 @@ from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..worker_cache import floor_of, master_for
+from ...entry.plots import campaign_figures
+from ...entry.plots import floor_figure
+import sys
 
 # Setting this variable to a run index makes the worker process flying that run die (tests).
 FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
@@ -243,11 +246,9 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
         raise CampaignWriteError(f"{out / 'summary.json'}: cannot be written ({exc.strerror}); "
                                  "every run is in runs.csv: --resume writes it") from None
     if plots:
-        from ...entry.plots import campaign_figures  # noqa: PLC0415
 
         files += campaign_figures(rows, out)
         if config.floor:
-            from ...entry.plots import floor_figure  # noqa: PLC0415
 
             label = mode_label(base.parameters()["controller"])
             fig = floor_figure({label: rows}, out / "floor_errors.png")
@@ -256,7 +257,6 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
 
 
 def _warn(text: str) -> None:
-    import sys  # noqa: PLC0415
 
     print(f"warning: {text}", file=sys.stderr)
 

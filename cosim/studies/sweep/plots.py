@@ -9,12 +9,14 @@ from pathlib import Path
 import numpy as np
 
 from ...entry.plots import as_float, pyplot, save
+from ...controller import observer_matrices, stability_limit
+from ...controller import GuidanceGains
+from ...controller.timing import latency_limit
 
 
 def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, np.ndarray]:
     """The stability map's predicted boundary: (eps, largest stable T_c) over 200 values of
     eps from 0.8 x the smallest to 1.2 x the largest given, for one discretization."""
-    from ...controller import observer_matrices, stability_limit  # noqa: PLC0415
 
     eps = np.linspace(min(eps_values) * 0.8, max(eps_values) * 1.2, 200)
     lim = np.array([stability_limit(disc, observer_matrices(
@@ -109,8 +111,6 @@ def latency_map_data(rows, gains: dict, drag_rate: str = "observer", averaging=F
                      method: str = "exact") -> dict:
     """What latency_map.png draws: the flown points (T_c, L, stable in flight) and the
     predicted boundary L_max(T_c) of controller.timing.latency_limit on a fine grid."""
-    from ...controller import GuidanceGains  # noqa: PLC0415
-    from ...controller.timing import latency_limit  # noqa: PLC0415
 
     tc = np.array([as_float(r["controller_period"]) for r in rows])
     lat = np.array([as_float(r["latency"]) if "latency" in r

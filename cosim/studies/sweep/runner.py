@@ -41,6 +41,10 @@ from ..campaign.store import CampaignWriteError, atomic_write_text, prepare_out_
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..worker_cache import master_for
+from ...controller.timing import spectral_radius
+from .plots import sweep_figures
+from .plots import latency_map_figure
+import time
 
 SETTINGS = {"controller_period": float, "comm_step": float, "scheme": str, "drag_rate": str,
             "latency": float, "latency_fraction": float, "jitter": float, "jitter_seed": int,
@@ -161,7 +165,6 @@ def predicted_radius(exp: ex.EntryExperiment):
     is not ours (its gains are unknown) or an averaging window other than T_c."""
     if not exp.own_fmu("controller"):
         return ""
-    from ...controller.timing import spectral_radius  # noqa: PLC0415
 
     ctrl = exp.controller_parameters
     gains = GuidanceGains(**{k: float(v) for k, v in ctrl.items()
@@ -199,7 +202,6 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
               workers: int | None = None, scheduler: str | None = None, progress: bool = True,
               plots: bool = True) -> SweepResult:
     """Fly every grid point and write sweep.csv, sweep.json and the figures."""
-    import time  # noqa: PLC0415
 
     if not axes:
         raise ConfigurationError("sweep: give at least one axis with a comma-separated list, "
@@ -287,7 +289,6 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         raise CampaignWriteError(f"{out}: cannot be written ({exc.strerror})") from None
     files = [path, out / "sweep.json"]
     if plots:
-        from .plots import sweep_figures  # noqa: PLC0415
 
         gains = {**{k: v for k, v in asdict(GuidanceGains()).items()},
                  **{k: float(v) for k, v in base.controller_parameters.items()
@@ -295,7 +296,6 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
         files += sweep_figures(rows, axes, out, gains)
         names = {a.name for a in axes}
         if "controller_period" in names and names & {"latency", "latency_fraction"}:
-            from .plots import latency_map_figure  # noqa: PLC0415
 
             window = float(base.plant_parameters.get("accel_average_period", 0.0))
             files += latency_map_figure(
