@@ -11,8 +11,9 @@ flight (at least three communication points), from the contract-named columns:
 * lift / drag against the bounds of an entry vehicle, 0 <= L/D <= LD_MAX;
 * the ground track of longitude and latitude: its length against the integral of
   velocity cos(flight_path_angle) r0 / r, its direction at the start against the heading
-  (from north towards east), and the plant's downrange and crossrange against those the
-  entry frame (initial_longitude, initial_latitude, initial_heading) gives from it.
+  (from north towards east), and the changes of the plant's downrange and crossrange against
+  those the entry frame gives from it (the frame at the plant's first point and heading, or
+  at initial_longitude, initial_latitude, initial_heading when it gives no heading).
 
 A quantity that disagrees beyond its tolerance (TOLERANCES, stated in each message) is a
 warning naming both variables (contract name and the FMU's) and the likely mapping fault:
@@ -270,29 +271,34 @@ def _track(c, tw, r0, r, lon_init, lat_init, chi_init, out, said, find):
                      "latitude mapped to other angles")
     given = [name for name in ("downrange", "crossrange") if name in c]
     if given:
-        frame = EntryFrame(lon_init, lat_init, chi_init, r0)
+        # the entry frame at the plant's own first point and heading where it gives one (a
+        # plant may fly its own fixed entry), else at the run's initial_* parameters
+        frame = (EntryFrame(lon[0], lat[0], c["heading"][0], r0) if "heading" in c
+                 else EntryFrame(lon_init, lat_init, chi_init, r0))
         mine = np.array([frame.ranges(a, b) for a, b in zip(lon, lat)])
         rel, ab = TOLERANCES["ranges"]
         tol = rel * length + ab
         for j, name in enumerate(("downrange", "crossrange")):
             if name not in c:
                 continue
-            y = c[name]
+            y = c[name] - c[name][0]  # from the first point: an offset of its own aside
+            mine[:, j] -= mine[0, j]
             i = int(np.argmax(np.abs(y - mine[:, j])))
             if not out.done(f"{name} vs the entry frame", y[i] - mine[i, j], tol):
                 continue
             text = (f"{said(name)} = {y[i] / 1e3:.6g} km at t = {tw[i]:g} s, {both} with the "
-                    f"entry frame (initial_longitude, initial_latitude, initial_heading) give "
+                    f"entry frame give "
                     f"{mine[i, j] / 1e3:.6g} km (tolerance {tol / 1e3:.3g} km)")
             other = np.array([frame.ranges(b, a) for a, b in zip(lon, lat)])
+            other[:, j] -= other[0, j]
             if np.max(np.abs(y - other[:, j])) <= tol:
                 find(("longitude", "latitude"), "swap",
                      f"{swapped_fault}: {text}; exchanged, they give {other[i, j] / 1e3:.6g} km")
             else:
                 find((name, "longitude", "latitude"), f"{name}-frame",
                      f"{text}" + (_ratio_fault(y[i], mine[i, j]) or
-                                  f": {name}'s unit, or an entry point or heading other than "
-                                  "the initial_* parameters say"))
+                                  f": {name}'s unit, or not measured along the entry great "
+                                  "circle"))
 
 
 PARAMETERS = ("planet_radius", "mu", "initial_longitude", "initial_latitude", "initial_heading")
