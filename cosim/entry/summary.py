@@ -13,8 +13,8 @@ from .experiment import EntryExperiment
 from ..fmu_src.contract import interface
 from ..system.mapping import TABLES
 from ..master.algorithm import Master
-from ..master.result import (ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION,
-                             Result)
+from ..master.result import (ERROR, GROUND, STOP_CONDITION, STOP_SIGNAL, STOP_TIME,
+                             TERMINATE_SIMULATION, Result)
 from ..plant import Termination
 from ..plant.geometry import EntryFrame
 
@@ -133,6 +133,8 @@ def termination_label(result: Result, exp: EntryExperiment, master, stop: dict) 
     condition, from the end state."""
     if result.ended_by in (STOP_TIME, ERROR):
         return result.ended_by
+    if result.ended_by == GROUND:  # the master's ground stop (entry/system.ground_limit)
+        return "ground-impact"
     col = result.columns
     if stop.get("type", "Integer") == "Integer" and "plant.termination" in col:
         code = int(result.final("plant.termination"))
@@ -203,8 +205,8 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         counts = col["controller.bank_reversals"][synced]
         reversals = int(round(counts[-1] if len(counts) else result.final(
             "controller.bank_reversals")))
-    if result.ended_by == STOP_CONDITION:
-        located = "communication-point"
+    if result.ended_by in (STOP_CONDITION, GROUND):
+        located = "communication-point"  # interpolated to the crossing
     elif result.ended_by == STOP_SIGNAL:
         located = "plant"
     elif result.ended_by == TERMINATE_SIMULATION:
@@ -213,11 +215,13 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         located = None
     summary = {
         "status": "ok" if result.ended_by in (STOP_SIGNAL, STOP_CONDITION,
-                                              TERMINATE_SIMULATION)
+                                              TERMINATE_SIMULATION, GROUND)
         else "no-termination",
         "termination": termination,
         "end_located_by": located,
-        "stop": stop.get("condition") or stop.get("signal") or stop.get("terminate"),
+        "stop": (stop.get("condition") or stop.get("signal") or stop.get("terminate")
+                 or (f"{stop['ground']} (the master's ground stop)" if "ground" in stop
+                     else None)),
         "downrange_error_km": None if down is None else (down - TARGET_DOWNRANGE) / 1e3,
         "altitude_error_km": None if alt is None else (alt - TARGET_ALTITUDE) / 1e3,
         "crossrange_km": cross,

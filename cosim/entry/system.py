@@ -42,8 +42,8 @@ PLANT_FMU_NAME = "EntryPlant.fmu"
 CONTROLLER_FMU_NAME = "DragGuidance.fmu"
 COMPONENTS = ROLES  # the entry loop's two components are the two roles of a mapping
 
-__all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current", "mapping_of",
-           "mapping_to_dict"]
+__all__ = ["describe", "ensure_fmus", "entry_loop_system", "fmu_is_current",
+           "ground_limit", "mapping_of", "mapping_to_dict"]
 
 
 def fmu_is_current(path: Path, spec) -> bool:
@@ -230,6 +230,49 @@ def _stop_condition(plant_fmu, sw, pres: Mapping, parameters):
         fmu_value = float(var.start)
     return StopCondition("plant", m.name, op, a * fmu_value + b, label=label,
                          parameter=p.name, scale=(a, b)), None
+
+
+def ground_limit(system: SystemDescription, variables) -> tuple | None:
+    """The master's ground stop for the system's plant, Settings.limit: the contract's
+    altitude <= 0 in the FMU's own output and units (its altitude, else radius <=
+    planet_radius, the threshold following the plant's planet_radius parameter when it has
+    one), ended_by GROUND. None when the plant reports the ground itself (its stop signal
+    is an Integer termination: the contract's code 2 is ground impact) or gives neither.
+    variables: the plant FMU's {name: model variable}."""
+    if "plant" not in dict(system.components):
+        return None
+    sig = system.stop_signal
+    if sig is not None and sig[0] == "plant" and sig[1] in variables \
+            and kind(variables[sig[1]].type) == "Integer":
+        return None
+
+    def output(name):
+        a = system.alias("plant", name)
+        fmu, factor, offset = (a.variable, a.factor, a.offset) if a else (name, 1.0, 0.0)
+        v = variables.get(fmu)
+        ok = v is not None and v.causality == "output" and kind(v.type) == "Real" and factor
+        return (fmu, factor, offset) if ok else None
+
+    def below(fmu, factor, level):  # y at or past level, the side factor's sign says
+        return ("plant", fmu, "<=" if factor > 0 else ">=", level)
+
+    alt = output("altitude")
+    if alt is not None:
+        fmu, factor, offset = alt
+        return below(fmu, factor, -offset / factor + 0.0)  # (+0.0: never -0)
+    rad = output("radius")
+    if rad is None:
+        return None
+    fmu, factor, offset = rad
+    a = system.alias("plant", "planet_radius")
+    p_name, p_factor, p_offset = (a.variable, a.factor, a.offset) if a else (
+        "planet_radius", 1.0, 0.0)
+    p = variables.get(p_name)
+    if p is not None and p.causality == "parameter" and kind(p.type) == "Real":
+        # r0 = p_factor * value + p_offset; y <= (r0 - offset) / factor
+        return below(fmu, factor, (p_name, p_factor / factor, (p_offset - offset) / factor))
+    r0 = next(v.start for v in interface.PLANT_VARIABLES if v.name == "planet_radius")
+    return below(fmu, factor, (r0 - offset) / factor)
 
 
 def _variables(system: SystemDescription) -> dict[str, set]:

@@ -79,13 +79,15 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
+import numpy as np
 
 from .comparisons import OPERATORS
 from ..components.fmi2 import Component
 from ..errors import ComponentError, ConfigurationError, CosimulationError
 from .compiled import run_compiled
 from .recorder import Recorder
-from .result import ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION, Result
+from .result import (ERROR, GROUND, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION,
+                     Result)
 from .schedules import InputGroup, PlainSchedule, PlanEntry, TimedSchedule
 
 SCHEMES = ("gauss-seidel", "jacobi")
@@ -137,6 +139,10 @@ class Settings:
     rates: multi-rate co-simulation, {component: N}: that component exchanges values and
     steps only every N base steps, with step N h (its sample period); the others keep
     stepping every h with its outputs held. Components not named step every h.
+    limit: (component, output, op, threshold): a bound the run does not cross, a stop
+    condition of its own (ended_by 'ground': the entry loop's altitude <= 0), checked after
+    stop_signal and stop_when at each point; threshold as stop_when's (the number used is
+    result.metadata['limit_threshold']).
     """
 
     comm_step: float = 0.1
@@ -149,17 +155,20 @@ class Settings:
     latency: Mapping[str, int] = field(default_factory=dict)
     jitter: Mapping[str, float] = field(default_factory=dict)
     jitter_seed: int = 0
+    limit: tuple[str, str, str, float] | None = None
 
     def problems(self) -> list[str]:
         out = []
-        if self.stop_when is not None:
-            sw = tuple(self.stop_when)
+        for label, cond in (("stop_when", self.stop_when), ("limit", self.limit)):
+            if cond is None:
+                continue
+            sw = tuple(cond)
             x = sw[3] if len(sw) == 4 else None
             if isinstance(x, tuple) and len(x) == 3 and isinstance(x[0], str):
                 x = x[1] + x[2]  # (parameter, a, b): its numbers must be finite
             if len(sw) != 4 or sw[2] not in OPERATORS or not (
                     isinstance(x, (int, float)) and math.isfinite(x)):
-                out.append(f"stop_when = {self.stop_when!r}: must be (component, output, op, "
+                out.append(f"{label} = {cond!r}: must be (component, output, op, "
                            "finite threshold) with op one of " + ", ".join(OPERATORS))
         rates = dict(self.rates)
         for name, n in rates.items():
@@ -195,6 +204,35 @@ class Settings:
             out.append(f"stop_time = {self.stop_time}: must be finite and after "
                        f"start_time = {self.start_time}")
         return out
+
+
+def _cut_at_limit(result: Result | None, settings: Settings, limit_x) -> Result | None:
+    """A compiled run's record ended where the Python loop ends it, at the first row before
+    its own end where settings.limit holds (rows depend only on those before them, so the
+    cut record is the Python loop's); None when the limit never held before its end."""
+    if result is None or settings.limit is None or not len(result.time):
+        return None
+    comp, out, op, _x = settings.limit
+    key = f"{comp}.{out}"
+    if key not in result.columns:
+        return None
+    hits = np.flatnonzero(OPERATORS[op](np.asarray(result.columns[key], dtype=float), limit_x))
+    last = len(result.time) - 1
+    j = int(hits[0]) if len(hits) else None
+    # the run's own end at row `last` wins when the limit holds there first (Python order:
+    # stop signal and stop condition are checked before the limit)
+    if j is None or (j == last and result.ended_by in (STOP_SIGNAL, STOP_CONDITION)):
+        return None
+    result.time = result.time[:j + 1]
+    result.columns = {k: v[:j + 1] for k, v in result.columns.items()}
+    result.samples = {k: v[v <= j] for k, v in result.samples.items()}
+    result.ended_by, result.steps = GROUND, j
+    reached = {c: t for c, t in result.metadata.get("terminated", {}).items()
+               if t <= float(result.time[-1]) + 0.5 * settings.comm_step}
+    result.metadata.pop("terminated", None)
+    if reached:
+        result.metadata["terminated"] = reached
+    return result
 
 
 class Master:
@@ -279,26 +317,29 @@ class Master:
             comp, out = settings.stop_signal
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
                 problems.append(f"stop_signal {comp}.{out}: no such output")
-        if settings.stop_when is not None and not settings.problems():
-            comp, out = settings.stop_when[:2]
+        for label, cond in (("stop_when", settings.stop_when), ("limit", settings.limit)):
+            if cond is None or settings.problems():
+                continue
+            comp, out = cond[:2]
             if comp not in self.by_name or out not in self.by_name[comp].output_names:
-                problems.append(f"stop_when {comp}.{out}: no such output")
-            x = settings.stop_when[3]
+                problems.append(f"{label} {comp}.{out}: no such output")
+            x = cond[3]
             if isinstance(x, tuple) and comp in self.by_name and x[0] not in parameters.get(
                     comp, {}) and x[0] not in getattr(self.by_name[comp], "variables", {}):
-                problems.append(f"stop_when {comp}.{out}: its threshold parameter {x[0]!r} is "
+                problems.append(f"{label} {comp}.{out}: its threshold parameter {x[0]!r} is "
                                 "neither set nor a variable of the component")
         problems += [f"rates for unknown component {n!r}" for n in dict(settings.rates)
                      if n not in self.by_name]
         if problems:
             raise ConfigurationError("; ".join(problems))
 
-    def _threshold(self, settings: Settings, parameters) -> float | None:
-        """The stop condition's threshold as a number (a (parameter, a, b) threshold: a times
-        that parameter's value in this run, its start value when not set, plus b)."""
-        if settings.stop_when is None:
+    def _threshold(self, settings: Settings, parameters, cond="stop_when") -> float | None:
+        """The stop condition's (or the limit's) threshold as a number (a (parameter, a, b)
+        threshold: a times that parameter's value in this run, its start value when not set,
+        plus b)."""
+        if getattr(settings, cond) is None:
             return None
-        comp, _out, _op, when_x = settings.stop_when
+        comp, _out, _op, when_x = getattr(settings, cond)[:4]
         if isinstance(when_x, tuple):
             pname, a, b = when_x
             value = parameters.get(comp, {}).get(pname)
@@ -336,12 +377,21 @@ class Master:
         for c in self.components:
             c.initialize(t0, params.get(c.name, {}))
         when_x = self._threshold(settings, params)
+        limit_x = self._threshold(settings, params, "limit")
 
-        # this run's loop in C, if it covers it
-        compiled = run_compiled(self, settings, when_x)
+        # this run's loop in C, if it covers it (the limit: its record cut where it holds)
+        try:
+            compiled = run_compiled(self, settings, when_x)
+        except CosimulationError as err:
+            if _cut_at_limit(err.partial, settings, limit_x) is None:
+                raise
+            compiled = err.partial  # the limit was crossed before the failure
         if compiled is not None:
+            _cut_at_limit(compiled, settings, limit_x)
             if when_x is not None:
                 compiled.metadata["stop_threshold"] = when_x
+            if limit_x is not None:
+                compiled.metadata["limit_threshold"] = limit_x
             return compiled
 
         rec = Recorder(self.components)
@@ -351,6 +401,10 @@ class Master:
         if settings.stop_when is not None:
             comp, out, op, _x = settings.stop_when
             when_col, when_op = rec.column(comp, out), OPERATORS[op]
+        limit_col = limit_op = None
+        if settings.limit is not None:
+            comp, out, op = settings.limit[:3]
+            limit_col, limit_op = rec.column(comp, out), OPERATORS[op]
         n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
         outputs = [None] * len(self.plan)
         schedule = self._schedule(settings, outputs)
@@ -375,6 +429,9 @@ class Master:
                 if when_col is not None and when_op(row[when_col], when_x):
                     ended_by = STOP_CONDITION
                     break
+                if limit_col is not None and limit_op(row[limit_col], limit_x):
+                    ended_by = GROUND
+                    break
                 if terminated:
                     ended_by = TERMINATE_SIMULATION
                     break
@@ -389,6 +446,8 @@ class Master:
         out = result(ended_by)
         if when_x is not None:
             out.metadata["stop_threshold"] = when_x
+        if limit_x is not None:
+            out.metadata["limit_threshold"] = limit_x
         if terminated:
             out.metadata["terminated"] = dict(terminated)
         return out

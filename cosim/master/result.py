@@ -19,12 +19,15 @@ STOP_SIGNAL = "stop-signal"
 STOP_CONDITION = "stop-condition"
 TERMINATE_SIMULATION = "terminate-simulation"
 ERROR = "error"
+GROUND = "ground"
 ENDED_BY = {
     STOP_TIME: "the stop time was reached",
     STOP_SIGNAL: "the stop signal (a component output) became non-zero",
     STOP_CONDITION: "the stop condition `output op threshold` held",
     TERMINATE_SIMULATION: "a component's FMU asked to end the simulation",
     ERROR: "a component failed (the partial result of a CosimulationError)",
+    GROUND: "the bound Settings.limit held (the entry loop's ground: altitude <= 0, for a plant "
+            "that does not report the ground itself)",
 }
 
 

@@ -48,6 +48,7 @@ from ..system.description import SystemDescription
 from ..system.description import settings_for
 from ..entry import fly as flight
 from ..entry.summary import derive, termination_label
+from ..entry.system import ground_limit
 from ..system.description import translate_parameters
 import numpy as np
 from dataclasses import replace
@@ -143,7 +144,10 @@ class SystemFloorFlyer(FloorFlyer):
         end's derivation and termination read (e.g. the draw's trigger velocity)."""
 
         self.exp = exp
-        self.settings = settings_for(self.system, self.comm_step, stop_time=exp.stop_time)
+        # a plant without a ground event of its own ends at the ground all the same
+        self.settings = replace(settings_for(self.system, self.comm_step,
+                                             stop_time=exp.stop_time),
+                                limit=ground_limit(self.system, self.plant.variables))
         return self
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:

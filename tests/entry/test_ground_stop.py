@@ -11,9 +11,11 @@ from pathlib import Path
 import pytest
 
 from entry_cosim.entry import fly as flight
+from entry_cosim.components.factory import open_component
 from entry_cosim.entry.experiment import EntryExperiment
-from entry_cosim.entry.system import GROUND, describe, ground_limit
+from entry_cosim.entry.system import describe, ground_limit
 from entry_cosim.master import compiled as fl
+from entry_cosim.master.result import GROUND
 from entry_cosim.studies.floor import SystemFloorFlyer, floor_row
 
 pytestmark = pytest.mark.fmu
@@ -29,8 +31,6 @@ def _supplier(supplier, fmu_dir, **kw):
 
 def test_the_ground_stop_is_added_only_where_the_plant_does_not_report_the_ground(
         supplier, supplier3, fmu_dir):
-    from entry_cosim.components.factory import open_component
-
     cases = {"SupplierPlant": _supplier(supplier, fmu_dir),
              "SupplierPlant3": EntryExperiment(
                  fmu_dir=fmu_dir, plant_fmu=supplier3,
@@ -46,8 +46,8 @@ def test_the_ground_stop_is_added_only_where_the_plant_does_not_report_the_groun
             plant.close()
             system.cleanup()
     # h [km] <= 0; pos.h [km] <= 0 (it terminates at the ground but cannot say why)
-    assert got["SupplierPlant"] == ("plant", "h", "<=", 0.0, GROUND)
-    assert got["SupplierPlant3"] == ("plant", "pos.h", "<=", 0.0, GROUND)
+    assert got["SupplierPlant"] == ("plant", "h", "<=", 0.0)
+    assert got["SupplierPlant3"] == ("plant", "pos.h", "<=", 0.0)
     assert got["native"] is None  # EntryPlantC's Integer flight_end: 2 is ground impact
 
 
@@ -67,7 +67,7 @@ def test_floor_flights_of_a_plant_without_ground_event_end_at_the_ground(
             for params in ({}, DISPERSED):
                 ends[name, len(params)] = flyer.fly(math.pi, params)
                 if name == "supplier":
-                    assert isinstance(flyer.master._compiled, fl._Prepared)
+                    assert isinstance(fl.prepared(flyer.master), fl._Prepared)
                     flyer.master.loop = "python"
                     assert flyer.fly(math.pi, params) == ends[name, len(params)]
                     flyer.master.loop = "auto"
