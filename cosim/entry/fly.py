@@ -12,10 +12,12 @@ from ..errors import ConfigurationError, CosimulationError
 from .experiment import EntryExperiment
 from .checks import check
 from .summary import summarize
-from .system import describe
+from . import plausibility
+from .plausibility import of_run
+from .system import describe, ground_limit
 from ..system.mapping import TABLES, unit_of
 from ..master.algorithm import Master, Settings
-from ..master.result import TERMINATE_SIMULATION, Result
+from ..master.result import GROUND, TERMINATE_SIMULATION, Result
 
 
 def open_master(exp: EntryExperiment) -> Master:
@@ -54,7 +56,7 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
     try:
         system = master.system or SystemDescription("loop", [(c.name, None)
                                                            for c in master.components], [])
-        settings, params = run_settings(exp, system), run_parameters(exp, master)
+        settings, params = run_settings(exp, system, master), run_parameters(exp, master)
         units = _units(master)
         try:
             result = master.run(settings, params)
@@ -76,11 +78,26 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
         if exp.ssp is not None:  # its bindings under ours, by the FMUs' names
             summary.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
                 params.get("controller", {}).get("drag_rate_source", "observer")))
+        # the plant's outputs against the kinematics the contract ties them by (first 20 s)
+        plausible = of_run(result, exp, master)
         return EntryRun(exp, result, summary, units,
-                        list(system.warnings) + mapping_warnings(system))
+                        list(system.warnings) + mapping_warnings(system) + plausible.warnings())
     finally:
         if own:
             close_master(master)
+
+
+def plausibility_flight(plant_fmu, plant_mapping=None, comm_step: float = 0.1, **kw):
+    """`check --fly`'s plausibility check: the plant (through its mapping) flown by our
+    guidance over the check's window; (the EntryRun, its Plausibility: .note(), .warnings())."""
+    exp = EntryExperiment(plant_fmu=plant_fmu, plant_mapping=plant_mapping,
+                          comm_step=comm_step, stop_time=plausibility.WINDOW + 5.0, **kw)
+    master = open_master(exp)
+    try:
+        entry_run = run(exp, master)
+        return entry_run, of_run(entry_run.result, exp, master)
+    finally:
+        close_master(master)
 
 
 
@@ -95,12 +112,17 @@ def mapping_warnings(system: SystemDescription) -> list[str]:
     return out
 
 
-def run_settings(exp: EntryExperiment, system: SystemDescription) -> Settings:
-    """The experiment's master settings with the system's stop (signal or condition)."""
+def run_settings(exp: EntryExperiment, system: SystemDescription,
+                 master: Master | None = None) -> Settings:
+    """The experiment's master settings with the system's stop (signal or condition), and
+    the ground (system.ground_limit: altitude <= 0) unless the plant reports it itself."""
     sc = system.stop_condition
+    plant = getattr(master, "by_name", {}).get("plant")
+    limit = ground_limit(system, plant.variables) if hasattr(plant, "variables") else None
     return replace(exp.settings(), stop_signal=system.stop_signal,
                    stop_when=None if sc is None else (sc.component, sc.variable, sc.op,
-                                                      sc.master_threshold()))
+                                                      sc.master_threshold()),
+                   limit=limit)
 
 
 def run_parameters(exp: EntryExperiment, master: Master) -> dict:
@@ -137,11 +159,18 @@ def finish(result: Result, master: Master) -> Result:
             getattr(c, "variables", {}).items() if v.causality == "output"
             and kind(v.type) == "Real"}
     t_end = locate_end(result, system, real)
+    if result.ended_by == GROUND:
+        t_end = _locate_ground(result, real)
     apply_aliases(result, system)
     reached = result.metadata.get("terminated", {}).get("plant")
     if t_end is None and reached is not None:
         result.metadata["end_time"] = reached  # its state: where the plant FMU stopped
-    if t_end is not None:
+    if t_end is not None and result.ended_by == GROUND:
+        result.metadata["end_time"] = t_end
+        comp, out, op, _x = result.settings.limit
+        result.metadata["stop"] = {"ground": f"{comp}.{out} {op} "
+                                             f"{result.metadata['limit_threshold']:g}"}
+    elif t_end is not None:
         result.metadata["end_time"] = t_end
         result.metadata["stop"] = {"condition": str(system.stop_condition)}
     elif result.ended_by == TERMINATE_SIMULATION:
@@ -154,6 +183,25 @@ def finish(result: Result, master: Master) -> Result:
         result.metadata["stop"] = {"signal": f"{comp}.{name}",
                                    "type": getattr(var, "type", "Integer")}
     return result
+
+
+def _locate_ground(result: Result, real_columns) -> float | None:
+    """A run the master ended at the ground: the plant's Real outputs of the last row
+    replaced by their linear interpolation to the crossing of the limit's variable between
+    the last two communication points (as locate_end does for a stop condition); the
+    crossing time."""
+    if len(result.time) < 2:
+        return None
+    comp, out = result.settings.limit[:2]
+    y = result.columns[f"{comp}.{out}"]
+    y0, y1, x = float(y[-2]), float(y[-1]), float(result.metadata["limit_threshold"])
+    f = 1.0 if y1 == y0 else min(1.0, max(0.0, (x - y0) / (y1 - y0)))
+    for name, col in result.columns.items():
+        if name.startswith(f"{comp}.") and name in real_columns:
+            col[-1] = col[-2] + f * (col[-1] - col[-2])
+    result.metadata["end_fraction"] = f
+    t0, t1 = float(result.time[-2]), float(result.time[-1])
+    return t0 + f * (t1 - t0)
 
 
 def close_master(master: Master) -> None:

@@ -31,6 +31,7 @@ from typing import Mapping
 import numpy as np
 
 from ..plant.geometry import EntryFrame
+from .summary import contract_parameter
 
 WINDOW = 20.0  # [s] from the first communication point
 LD_MAX = 1.0  # an entry capsule's lift-to-drag ratio stays well below (ours: 0.18 x 1.3/0.7)
@@ -71,8 +72,11 @@ class Plausibility:
         return abs(diff) > tol
 
     def warnings(self) -> list[str]:
-        """One line per fault, the first finding of each (a swap seen by two checks is one)."""
+        """One line per fault, the first finding of each (a swap seen by two checks is one;
+        a swap explains what the angles' other checks found)."""
         seen, out = set(), []
+        if any(f.fault == "swap" for f in self.findings):
+            seen = {"downrange-frame", "crossrange-frame", "track-heading", "track-length"}
         for f in self.findings:
             if f.fault not in seen:
                 seen.add(f.fault)
@@ -262,7 +266,7 @@ def _track(c, tw, r0, r, lon_init, lat_init, chi_init, out, said, find):
             if _angle_diff(exchanged, chi[0]) <= tol:
                 find(("longitude", "latitude"), "swap",
                      f"{swapped_fault}: {text}; exchanged, they head {exchanged * _DEG:.4g} deg")
-            elif _angle_diff(track, chi[0] * _DEG) <= tol:
+            elif _angle_diff(track, chi[0] / _DEG) <= tol:
                 find(("heading",), "heading-unit",
                      f"{text}: heading in degrees, not radians (a gain of 180/pi)?")
             else:
@@ -291,7 +295,9 @@ def _track(c, tw, r0, r, lon_init, lat_init, chi_init, out, said, find):
                     f"{mine[i, j] / 1e3:.6g} km (tolerance {tol / 1e3:.3g} km)")
             other = np.array([frame.ranges(b, a) for a, b in zip(lon, lat)])
             other[:, j] -= other[0, j]
-            if np.max(np.abs(y - other[:, j])) <= tol:
+            # a swap only where the exchanged angles move that way and fit (not a column
+            # near 0 that anything near 0 fits)
+            if np.max(np.abs(y - other[:, j])) <= tol < np.max(np.abs(other[:, j])):
                 find(("longitude", "latitude"), "swap",
                      f"{swapped_fault}: {text}; exchanged, they give {other[i, j] / 1e3:.6g} km")
             else:
@@ -307,8 +313,6 @@ PARAMETERS = ("planet_radius", "mu", "initial_longitude", "initial_latitude", "i
 def of_run(result, exp, master=None) -> Plausibility:
     """The check of a finished flight (fly.finish and summary.derive done): its contract
     columns, this run's contract parameters, the FMU's names from the system's aliases."""
-    from .summary import contract_parameter  # noqa: PLC0415
-
     system = getattr(master, "system", None)
     names = {a.name: a.variable for a in getattr(system, "aliases", ()) if a.component == "plant"}
     kw = {name: contract_parameter(exp, master, name) for name in PARAMETERS}
