@@ -8,7 +8,12 @@ whose declared unit has the contract's dimension, by a score from
   sigma, k_rho, Ddot, done, ...),
 * the description's words against the contract's description,
 * the unit (same dimension; a variable that declares no unit is a weaker candidate for a
-  contract variable with a dimension than for a dimensionless one).
+  contract variable with a dimension than for a dimensionless one),
+* the FMU's own words: a description that names a contract variable ("longitude", "flight
+  path angle", "drag acceleration") outweighs a symbol guess from the name (theta, phi:
+  the paper's are latitude and longitude, another author's may be the other way round).
+  Where the two disagree the draft says so on the line: `conflict: name suggests latitude,
+  description says longitude`.
 
 Types compare by kind (FMI 3.0 Float64 is the contract's Real, Int32 its Integer), and a
 unit is the variable's own or its declaredType's (mapping.unit_of).
@@ -56,11 +61,35 @@ def _dims_ok(md, var, cv) -> tuple[bool, str]:
     return fu[0] == contract_unit(cv.unit or "1"), f"unit {unit}"
 
 
-def _score(key, cv, var) -> tuple[float, list[str]]:
-    name_words = words(var.name)
+_SPELLED = {"accel": "acceleration"}
+DESCRIPTION_WEIGHT = 3.0  # above a name hit (2) plus a unit (0.5): the FMU's words win
+
+
+def _phrase(key: str) -> str:
+    return " ".join(_SPELLED.get(w, w) for w in words(key))
+
+
+def described(var, keys) -> str | None:
+    """The contract key among keys that the variable's description names: the description
+    begins with that name spelled out ("Longitude", "Drag acceleration D as measured",
+    "Flight path angle"; a leading "the" or "a" aside), the longest such name; None when it
+    begins with none ("Time derivative of the drag acceleration" names no variable)."""
+    text = [w for w in words(var.description or "")]
+    while text and text[0] in ("the", "a", "an"):
+        text = text[1:]
+    found = [(len(_phrase(k).split()), k) for k in keys
+             if text[:len(_phrase(k).split())] == _phrase(k).split()]
+    return max(found)[1] if found else None
+
+
+def _name_hits(key, var) -> list[str]:
     keys = set(words(key)) | set(SYNONYMS.get(key, []))
+    return [w for w in words(var.name) if w in keys or w.rstrip("0123456789") in keys]
+
+
+def _score(key, cv, var) -> tuple[float, list[str]]:
     why = []
-    hits = [w for w in name_words if w in keys or w.rstrip("0123456789") in keys]
+    hits = _name_hits(key, var)
     score = 2.0 * len(hits)
     if hits:
         why.append(f"name {'/'.join(hits)}")
@@ -73,12 +102,25 @@ def _score(key, cv, var) -> tuple[float, list[str]]:
     return score, why
 
 
+def _conflict(var, said, keys) -> str:
+    """'name suggests X, description says Y' when the variable's name points only to other
+    contract keys than the one its description names (said), else ''."""
+    if said is None or _name_hits(said, var):
+        return ""
+    by_name = sorted((-len(_name_hits(k, var)), k) for k in keys if _name_hits(k, var))
+    return f"name suggests {by_name[0][1]}, description says {said}" if by_name else ""
+
+
 def suggest(path: str | Path, role: str) -> tuple[list[tuple], list, object]:
     """[(key, FMU variable, score, reasons, exact)] best first, the FMU variables left, md."""
     md = read_md(path)
     variables = [v for v in md.modelVariables if v.causality in ("input", "output", "parameter")]
+    candidates = _candidates(role)
+    keys_of = {c: [k for k, _, cc in candidates if cc == c]
+               for c in ("input", "output", "parameter")}
+    said = {v.name: described(v, keys_of[v.causality]) for v in variables}
     pairs = []
-    for key, cv, causality in _candidates(role):
+    for key, cv, causality in candidates:
         for v in variables:
             if v.causality != causality:
                 continue
@@ -92,6 +134,14 @@ def suggest(path: str | Path, role: str) -> tuple[list[tuple], list, object]:
                 continue
             exact = v.name == key
             score, why = (100.0, []) if exact else _score(key, cv, v)
+            if not exact and said[v.name] is not None:
+                conflict = _conflict(v, said[v.name], keys_of[causality])
+                if said[v.name] == key:
+                    score += DESCRIPTION_WEIGHT
+                    if conflict:
+                        why.insert(0, "conflict: " + conflict + ", the description taken")
+                elif conflict:
+                    score -= DESCRIPTION_WEIGHT  # its own words name another variable
             if key == "termination" and v.type == "Boolean":
                 score += 1.0
             if score < 1.5:
