@@ -165,9 +165,12 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
                           variable=system.stop_signal[1])
         sc = system.stop_condition
         if sc is not None:
-            ET.SubElement(ann, _q(EC, "StopCondition"), component=sc.component,
-                          variable=sc.variable, op=sc.op, threshold=repr(float(sc.threshold)),
-                          label=sc.label)
+            attrs = dict(component=sc.component, variable=sc.variable, op=sc.op,
+                         threshold=repr(float(sc.threshold)), label=sc.label)
+            if sc.parameter is not None:  # threshold = factor * parameter + offset, each run
+                attrs.update(parameter=sc.parameter, factor=repr(float(sc.scale[0])),
+                             offset=repr(float(sc.scale[1])))
+            ET.SubElement(ann, _q(EC, "StopCondition"), attrs)
         for (comp, inp), u in system.unfed.items():
             value = ("true" if u.value else "false") if isinstance(u.value, bool) else str(u.value)
             ET.SubElement(ann, _q(EC, "Unfed"), component=comp, variable=inp,
@@ -326,9 +329,11 @@ def _read_annotation(system: SystemDescription, ann: ET.Element) -> None:
             if op not in ("<=", "<", ">=", ">"):
                 raise ConfigurationError(f"{where}: ec:StopCondition op={op!r} is not one of "
                                          "<=, <, >=, >")
-            system.stop_condition = StopCondition(el.get("component", ""), el.get("variable", ""),
-                                                  op, _number(where, el, "threshold"),
-                                                  el.get("label", ""))
+            parameter = el.get("parameter") or None  # the threshold follows it in each run
+            system.stop_condition = StopCondition(
+                el.get("component", ""), el.get("variable", ""), op,
+                _number(where, el, "threshold"), el.get("label", ""), parameter,
+                (_number(where, el, "factor", 1.0), _number(where, el, "offset", 0.0)))
         elif el.tag == _q(EC, "Unfed"):
             # (an SSP written before the attribute parameter: only drag_rate could be unfed)
             value = el.get("value", "measured")
