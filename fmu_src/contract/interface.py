@@ -6,7 +6,8 @@ of the closed loop. Pure data: no imports from the project, pythonfmu or fmpy, s
 is shipped unchanged inside each FMU.
 
 Start values must equal the defaults of plant.PlantParameters and controller.GuidanceGains
-(a test checks this).
+(a test checks this); the guidance's inputs start at the plant's state at the entry interface
+(ENTRY_INTERFACE), so that another master's first reading of the guidance is a flight's.
 """
 
 from __future__ import annotations
@@ -146,14 +147,35 @@ PLANT_VARIABLES = (
        "step): 1 velocity trigger, 2 ground impact, 3 skip-out", kind="Integer"),
 )
 
+def _entry_interface() -> dict[str, float]:
+    """The plant's outputs at the entry interface (the paper's Table 1: h0 = 126.1 km,
+    V0 = 6.75 km/s, gamma0 = -14.4 deg, the nominal vehicle and atmosphere of the plant's
+    start values), by Eqs. 1: the guidance inputs' start values, so that a master reading the
+    guidance in Initialization Mode before it sets any input gets a flight state's command."""
+    p = {v.name: v.start for v in PLANT_VARIABLES if v.causality == "parameter"}
+    r = p["planet_radius"] + p["initial_altitude"]
+    v, gamma = p["initial_velocity"], p["initial_flight_path_angle"]
+    rho = p["density_surface"] * math.exp(-p["initial_altitude"] / p["scale_height"])
+    drag = rho * v * v / (2.0 * p["ballistic_coefficient"])
+    g = p["mu"] / (r * r)
+    v_dot = -drag - g * math.sin(gamma)
+    h_dot = v * math.sin(gamma)
+    return {"drag_accel": drag, "lift_accel": p["lift_to_drag"] * drag, "velocity": v,
+            "flight_path_angle": gamma, "radius": r,
+            "drag_rate": drag * (-h_dot / p["scale_height"] + 2.0 * v_dot / v)}
+
+
+ENTRY_INTERFACE = _entry_interface()
+
 GUIDANCE_VARIABLES = (
-    _i("drag_accel", "m/s2", "Measured drag acceleration D", 0.0),
-    _i("lift_accel", "m/s2", "Measured lift acceleration L", 0.0),
-    _i("velocity", "m/s", "Navigated speed V", 6750.0),
-    _i("flight_path_angle", "rad", "Navigated flight-path angle gamma", -14.4 * DEG),
-    _i("radius", "m", "Navigated radial distance r", 3397.0e3 + 126.1e3),
+    _i("drag_accel", "m/s2", "Measured drag acceleration D", ENTRY_INTERFACE["drag_accel"]),
+    _i("lift_accel", "m/s2", "Measured lift acceleration L", ENTRY_INTERFACE["lift_accel"]),
+    _i("velocity", "m/s", "Navigated speed V", ENTRY_INTERFACE["velocity"]),
+    _i("flight_path_angle", "rad", "Navigated flight-path angle gamma",
+       ENTRY_INTERFACE["flight_path_angle"]),
+    _i("radius", "m", "Navigated radial distance r", ENTRY_INTERFACE["radius"]),
     _i("drag_rate", "m/s3", "Measured drag rate dD/dt; used only when drag_rate_source is "
-       "'measured'", 0.0),
+       "'measured'", ENTRY_INTERFACE["drag_rate"]),
     Variable("downrange", "input", "Real", "m", "Navigated downrange S along the entry great "
              "circle; used only when range_update is on", 0.0, optional=True),
     Variable("longitude", "input", "Real", "rad", "Navigated longitude; used only when lateral "

@@ -63,13 +63,34 @@ class DragGuidance(Fmi2Slave):
         del self.get_real, self.set_real, self.get_integer  # the methods below wrap them
         self._time = 0.0
         self._ready = False
+        self._initializing = False
+        self._stepped = False
         self._dirty = True
         self._error = None
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._time = start_time
 
+    def enter_initialization_mode(self):
+        self._initializing = True
+
+    def _initial_outputs(self):
+        """In Initialization Mode: the outputs an importer may read before it sets any input,
+        from the inputs' current values (their start values: the entry interface) and the
+        parameters set so far, by a provisional computer (the guidance's own is made at the
+        exit); nothing when a parameter is refused (the exit says why)."""
+        values = {n: getattr(self, n) for n in _PARAMETERS}
+        if parameters.problems({n: float(x) if isinstance(x, (int, float)) else x
+                                for n, x in values.items() if n in parameters.NAMES}):
+            return
+        provisional = computer.GuidanceComputer(
+            computer.GuidanceSettings.from_parameters(values), *_reference(self.resources))
+        out = provisional.sample(self._time, computer.GuidanceInputs._make(_READ_INPUTS(self)))
+        for name, value in zip(_OUTPUT_NAMES, out):
+            setattr(self, name, value)
+
     def exit_initialization_mode(self):
+        self._initializing = False
         try:
             values = {n: getattr(self, n) for n in _PARAMETERS}
             problems = parameters.problems(
@@ -99,6 +120,8 @@ class DragGuidance(Fmi2Slave):
                 wants_outputs = self._asks_outputs[key] = not self._output_vrs.isdisjoint(key)
             if wants_outputs:
                 self._update_outputs()
+        elif self._initializing and not self._output_vrs.isdisjoint(vrs):
+            self._initial_outputs()
         values = self._get_real(vrs)
         if self._ready and not math.isfinite(sum(values)):
             # A get cannot be refused here: pythonfmu 0.7 turns an exception raised in get_real
@@ -114,6 +137,8 @@ class DragGuidance(Fmi2Slave):
     def get_integer(self, vrs):
         if self._dirty and self._ready:  # bank_reversals: computed with the other outputs
             self._update_outputs()
+        elif self._initializing:
+            self._initial_outputs()
         return self._get_integer(vrs)
 
     def _non_finite_outputs(self, names=_OUTPUT_NAMES, inputs=None):
@@ -138,6 +163,17 @@ class DragGuidance(Fmi2Slave):
             return False
         try:
             inputs = computer.GuidanceInputs._make(_READ_INPUTS(self))
+            if not self._stepped and not any(inputs):
+                # every input 0.0 at the first step: a master that has not set them yet
+                # (fmpy's simulate_ssp starts every connector at 0); this sample takes their
+                # start values (as the C guidance's model_do_step)
+                for name, value in zip(computer.GuidanceInputs._fields, _STARTS):
+                    setattr(self, name, value)
+                inputs, self._dirty = _STARTS, True
+                support.report(self, f"every input is 0.0 at the first step (t = "
+                                     f"{current_time} s): not set by the importer; this step "
+                                     "uses their start values (the entry interface)",
+                               support.Fmi2Status.warning)
             problem = computer.input_problem(current_time, inputs)
             if problem:
                 support.report(self, problem)
@@ -154,7 +190,7 @@ class DragGuidance(Fmi2Slave):
                                      f"(step {step_size} s, {self.observer_discretization})")
                 return False
             self._time = current_time + step_size
-            self._dirty = True
+            self._dirty = self._stepped = True
             return True
         except Exception:
             support.report_exception(self, f"do_step at t = {current_time} s")

@@ -741,7 +741,19 @@ void model_free(Instance *inst) {
 
 void model_reset(Instance *inst) { memset(&inst->state, 0, sizeof inst->state); }
 
-void model_initial_outputs(Instance *inst) { (void)inst; }
+/* DragGuidance._initial_outputs: in Initialization Mode, the outputs an importer may read
+   before it sets any input, from the inputs' current values (their start values: the entry
+   interface) and the parameters set so far, by a provisional computer (the guidance's own
+   is made at the exit); nothing when a parameter is refused (the exit says why) */
+void model_initial_outputs(Instance *inst) {
+    char problems[1900] = "";
+    ModelState keep = inst->state;
+    parameter_problems(inst, problems, sizeof problems);
+    if (problems[0]) return;
+    guidance_start(&inst->state, inst);
+    model_update(inst);
+    inst->state = keep;
+}
 
 /* DragGuidance.exit_initialization_mode */
 int model_exit_initialization(Instance *inst) {
@@ -797,8 +809,18 @@ int model_do_step(Instance *inst, double t, double h) {
     ModelState *m = &inst->state;
     const double *v = inst->real;
     char bad[600] = "", a[40], b[40];
-    size_t i;
-    for (i = 0; i < sizeof INPUTS / sizeof INPUTS[0]; i++) {
+    size_t i, n_in = sizeof INPUTS / sizeof INPUTS[0], zeros = 0;
+    for (i = 0; i < n_in; i++) zeros += v[INPUTS[i]] == 0.0;
+    if (!m->stepped && zeros == n_in) {
+        /* every input 0.0 at the first step: a master that has not set them yet (fmpy's
+           simulate_ssp starts every connector at 0); this sample takes their start values */
+        for (i = 0; i < n_in; i++) inst->real[INPUTS[i]] = REAL_STARTS[INPUTS[i]];
+        inst->dirty = 1;
+        log_message(inst, ST_WARNING, "[%s] every input is 0.0 at the first step (t = %s s): "
+                    "not set by the importer; this step uses their start values (the entry "
+                    "interface)", inst->name, py_repr(t, b, sizeof b));
+    }
+    for (i = 0; i < n_in; i++) {
         if (!isfinite(v[INPUTS[i]])) {
             size_t len = strlen(bad);
             snprintf(bad + len, sizeof bad - len, "%s%s = %s", len ? ", " : "",
@@ -832,6 +854,7 @@ int model_do_step(Instance *inst, double t, double h) {
         log_message(inst, ST_ERROR, "[%s] %s", inst->name, inst->error);
         return ST_DISCARD; /* as the Python guidance: the step is refused */
     }
+    m->stepped = 1;
     return ST_OK;
 }
 

@@ -21,6 +21,7 @@ typedef struct {
 /* controller/computer.py GuidanceComputer: its settings and its state between samples */
 typedef struct {
     int ready;          /* parameters accepted at exit of initialization */
+    int stepped;        /* a step done since initialization */
     int measured;       /* drag_rate_source == measured */
     int method;         /* 0 exact, 1 euler, 2 rk4 */
     int energy;         /* indexing == energy */
