@@ -172,6 +172,9 @@ def cmd_check(args) -> int:
     print(f"{args.fmu.name} {verdict} the {args.role} contract (docs/interface.md)"
           + (f" through {path}" if path else "")
           + (f"; {warns} warning(s), {notes} note(s)" if warns or notes else ""))
+    if bad and path is None:  # no mapping yet: the draft is one command away
+        print(f"a draft mapping to start from: entry-cosim check {args.fmu} --role {args.role} "
+              f"--suggest-mapping {Path(args.fmu).stem}.mapping.toml")
     return EXIT_FAILED if bad else EXIT_OK
 
 

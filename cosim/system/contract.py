@@ -40,7 +40,8 @@ from ..fmu_src.contract.interface import tier_of
 from ..components.fmi2 import kind
 from ..errors import ConfigurationError
 from ..components.platforms import loadable_interfaces, require_platform
-from .mapping import SYNONYMS, TABLES, Mapped, Mapping, contract_variable, did_you_mean, identity, resolve_entry, type_name, words
+from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable, did_you_mean,
+                      identity, resolve_entry, type_name, units_read_by_name, words)
 from ..components import model_description
 
 # What DragGuidance reads; its drag_rate input only with drag_rate_source = 'measured' (the
@@ -160,6 +161,11 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
                 x.name for x in md.modelVariables if x.causality == "parameter"]
             out.append(Finding("error", f"stop_when ({sw})", f"the FMU has no {what} "
                                f"{name!r} for {key}{did_you_mean(name, names)}"))
+    by_name = units_read_by_name(md, [variables[r.name] for r in resolved.values()
+                                      if r.name in variables])
+    if by_name:
+        out.append(Finding("note", "(units)", "no UnitDefinitions for " + ", ".join(by_name)
+                           + ": read by name, as the SI units of docs/interface.md"))
     return Mapping(role, resolved, mapping.source, mapping.stop_when), out
 
 

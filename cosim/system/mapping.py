@@ -336,6 +336,14 @@ def fmu_unit(md, name: str):
     return None
 
 
+def units_read_by_name(md, variables) -> list[str]:
+    """The units of these FMU variables that the FMU does not define (no UnitDefinitions
+    entry) and that are taken by name as the contract's SI units (fmu_unit), sorted."""
+    defined = {u.name for u in getattr(md, "unitDefinitions", None) or []}
+    return sorted({u for u in (unit_of(v) for v in variables)
+                   if u and u != "1" and u not in defined and u in interface.UNITS})
+
+
 def unit_of(var) -> str:
     """The unit of an FMU variable: its own `unit` attribute, else its declaredType's (FMI 3.0
     Float64Type/Float32Type, FMI 2.0 SimpleType Real), else ''."""
@@ -406,4 +414,4 @@ def resolve_entry(role: str, key: str, m: Mapped, md, var, where: str = "",
 __all__ = ["SYNONYMS", "Mapped", "Mapping", "StopWhen", "close_names",
            "contract_variable", "did_you_mean", "dump_mapping", "fmu_unit", "identity",
            "load_mapping", "parse_mapping", "parse_stop_when", "resolve_entry", "type_name",
-           "unit_conversion", "unit_of", "words"]
+           "unit_conversion", "unit_of", "units_read_by_name", "words"]
