@@ -10,10 +10,11 @@ import shutil
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import extract
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
+from entry_cosim.components import model_description
 from entry_cosim.controller import computer
 from entry_cosim.entry import fly as flight
 from entry_cosim.entry.experiment import EntryExperiment
@@ -27,7 +28,7 @@ class Slave:
     """One FMU through fmpy's FMI 2.0 or 3.0 co-simulation class, Real values by name."""
 
     def __init__(self, name, path):
-        self.md = read_model_description(str(path), validate=False)
+        self.md = model_description.read(path)
         self.dir = extract(str(path))
         self.v3 = self.md.fmiVersion.startswith("3")
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
