@@ -151,3 +151,16 @@ def test_the_window_and_what_cannot_be_compared():
                              mu=4.2828e13)
     assert rep.checked == [] and "nothing to compare" in rep.note()
     assert math.isclose(plausibility.WINDOW, 20.0)
+
+
+def test_plausibility_flight_for_check_fly(supplier, fmu_dir):
+    """What `check --fly` prints of it: the note with the checks done, and the warnings."""
+    good_run, good = flight.plausibility_flight(
+        supplier[0], EXAMPLES / "SupplierPlant.mapping.toml", fmu_dir=fmu_dir)
+    assert good.warnings() == [] and good.note().endswith("all agree")
+    assert good.note().startswith("plausibility over t = 0 to 20 s: 7 check(s)")
+    _, bad = flight.plausibility_flight(
+        supplier[0], _swapped(EXAMPLES / "SupplierPlant.mapping.toml"), fmu_dir=fmu_dir,
+        comm_step=1.0)
+    assert len(bad.warnings()) == 1 and "look swapped" in bad.warnings()[0]
+    assert bad.note().endswith("1 disagree")
