@@ -90,7 +90,7 @@ class DragGuidance(Fmi2Slave):
             setattr(self, name, value)
 
     def exit_initialization_mode(self):
-        self._initializing = False
+        self._initializing = self._stepped = False  # (a reset run starts here again)
         try:
             values = {n: getattr(self, n) for n in _PARAMETERS}
             problems = parameters.problems(
