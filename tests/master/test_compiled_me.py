@@ -1,0 +1,212 @@
+"""Model Exchange in the compiled loop (cosim/master/me_integrator.c, compiled_me.py).
+
+First without an FMU: the C integrator driven through ctypes on a harness whose FMI
+functions are Python callbacks (a harmonic oscillator x'' = -x, so x = cos t: known
+crossings and a known solution), against scipy's RK45 stepped as the Python ME path steps
+it and against the analytic solution. Then real FMUs (EntryPlantC as ME, the supplier ME
+plants, FMI 2.0 and 3.0) flown by the compiled loop against the Python ME path.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import subprocess
+from ctypes import POINTER, c_double, c_int, c_size_t, c_void_p
+
+import numpy as np
+import pytest
+import scipy.integrate
+
+SRC = __import__("pathlib").Path(__file__).resolve().parents[2] / "cosim" / "master"
+try:
+    from entry_cosim.master.compiled_me import EmePlant, MePlant
+except ImportError:  # phase 1 (before the house moved): master is still a module
+    import importlib.util
+
+    _spec = importlib.util.spec_from_file_location("entry_cosim._m.compiled_me",
+                                                   SRC / "compiled_me.py")
+    _mod = importlib.util.module_from_spec(_spec)
+    _mod.__package__ = "entry_cosim._m"
+    _spec.loader.exec_module(_mod)
+    EmePlant, MePlant = _mod.EmePlant, _mod.MePlant
+
+
+@pytest.fixture(scope="module")
+def eme(tmp_path_factory):
+    """me_integrator.c compiled alone (the loop's library links the same file)."""
+    from entry_cosim.fmu_src.binaries import compiler
+
+    out = tmp_path_factory.mktemp("eme") / "libeme.so"
+    subprocess.run([compiler(), "-O2", "-std=c99", "-ffp-contract=off", "-shared", "-fPIC",
+                    str(SRC / "me_integrator.c"), "-o", str(out), "-lm"], check=True)
+    lib = ctypes.CDLL(str(out))
+    lib.eme_do_step.argtypes = [POINTER(EmePlant), c_double, c_double, POINTER(c_double)]
+    lib.eme_do_step.restype = c_int
+    lib.eme_work_size.argtypes = [ctypes.c_int32, ctypes.c_int32]
+    lib.eme_work_size.restype = ctypes.c_int64
+    return lib
+
+
+class _Info(ctypes.Structure):
+    _fields_ = [("more", c_int), ("terminate", c_int), ("nominals", c_int), ("values", c_int),
+                ("next_defined", c_int), ("next_time", c_double)]
+
+
+SET_TIME = ctypes.CFUNCTYPE(c_int, c_void_p, c_double)
+VEC = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(c_double), c_size_t)
+INST = ctypes.CFUNCTYPE(c_int, c_void_p)
+NEW_DISCRETE = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(_Info))
+COMPLETED = ctypes.CFUNCTYPE(c_int, c_void_p, c_int, POINTER(c_int), POINTER(c_int))
+
+
+class Oscillator:
+    """An FMI 2.0 ME model in Python: x = (cos t, -sin t); indicator x0 - 0.5 when
+    `indicator`; time events at `time_events`; terminate at the `stop_at`-th event."""
+
+    def __init__(self, indicator=False, time_events=(), stop_at=None):
+        self.t, self.x = 0.0, [1.0, 0.0]
+        self.nz = 1 if indicator else 0
+        self.time_events = list(time_events)
+        self.stop_at = stop_at
+        self.events: list[float] = []
+        self.x_at_events: list[list[float]] = []
+        self.completed = 0
+        self.calls: list[str] = []
+
+        def set_time(_c, t):
+            self.t = t
+            return 0
+
+        def set_x(_c, x, n):
+            self.x = [x[i] for i in range(n)]
+            return 0
+
+        def get_dx(_c, dx, _n):
+            dx[0], dx[1] = self.x[1], -self.x[0]
+            return 0
+
+        def get_z(_c, z, _n):
+            z[0] = self.x[0] - 0.5
+            return 0
+
+        def get_x(_c, x, n):
+            for i in range(n):
+                x[i] = self.x[i]
+            return 0
+
+        def nominal(_c, x, n):
+            for i in range(n):
+                x[i] = 1.0
+            return 0
+
+        def enter_event(_c):
+            self.calls.append("event")
+            return 0
+
+        def new_discrete(_c, info):
+            self.events.append(self.t)
+            self.x_at_events.append(list(self.x))
+            info[0].more = 0
+            info[0].terminate = int(self.stop_at is not None and len(self.events) >= self.stop_at)
+            upcoming = [te for te in self.time_events if te > self.t + 1e-12]
+            info[0].next_defined = int(bool(upcoming))
+            info[0].next_time = upcoming[0] if upcoming else 0.0
+            return 0
+
+        def enter_cont(_c):
+            return 0
+
+        def completed(_c, _no_set, enter, terminate):
+            self.completed += 1
+            enter[0], terminate[0] = 0, 0
+            return 0
+
+        self._keep = [SET_TIME(set_time), VEC(set_x), VEC(get_dx), VEC(get_z), VEC(get_x),
+                      VEC(nominal), INST(enter_event), NEW_DISCRETE(new_discrete),
+                      INST(enter_cont), COMPLETED(completed)]
+        self.functions = dict(zip(
+            ("set_time", "set_x", "get_dx", "get_z", "get_x", "get_nominal", "enter_event",
+             "update", "enter_continuous", "completed"),
+            (ctypes.cast(f, c_void_p).value for f in self._keep)))
+
+    def plant(self, eme, rtol=1e-8, event_tol=1e-10):
+        p = MePlant(2, self.nz, 2, 1, self.functions, rtol, event_tol, math.inf, True,
+                    eme.eme_work_size)
+        p.x[:2] = [1.0, 0.0]
+        p.atol[:2] = rtol
+        p.z[:1] = 0.5
+        p.struct.time = 0.0
+        upcoming = [te for te in self.time_events if te > 0.0]
+        p.struct.has_next_event = int(bool(upcoming))
+        p.struct.next_event = upcoming[0] if upcoming else 0.0
+        return p
+
+
+def _fly(eme, p, h, t_stop):
+    """eme_do_step from 0 to t_stop by h: [(t, x0, x1)], the time the FMU stopped or None."""
+    rows, k, reached = [(0.0, 1.0, 0.0)], 0, c_double(0.0)
+    while k * h < t_stop - 1e-9:
+        t = k * h
+        s = eme.eme_do_step(ctypes.byref(p.struct), t, h, ctypes.byref(reached))
+        assert s >= 0, (p.struct.err_where, p.struct.err_status)
+        if s == 1:
+            return rows, reached.value
+        k += 1
+        rows.append((k * h, p.x[0], p.x[1]))
+    return rows, None
+
+
+def _scipy_flight(h, t_stop, rtol=1e-8):
+    """The Python ME path's stepping without events: one RK45 per communication interval,
+    started from the step the last one proposed (FmuMEComponent._integrate)."""
+    def f(_t, x):
+        return np.array([x[1], -x[0]])
+    x, h_try, rows, steps = np.array([1.0, 0.0]), None, [(0.0, 1.0, 0.0)], 0
+    k = 0
+    while k * h < t_stop - 1e-9:
+        t0, t1 = k * h, k * h + h
+        s = scipy.integrate.RK45(f, t0, x, t1, rtol=rtol, atol=rtol * np.ones(2),
+                                 first_step=min(h_try, t1 - t0) if h_try else None)
+        while s.status == "running":
+            s.step()
+            steps += 1
+            h_try = s.h_abs
+        x = s.y
+        k += 1
+        rows.append((k * h, x[0], x[1]))
+    return rows, steps
+
+
+@pytest.mark.parametrize("h", [0.1, 1.0])
+def test_steps_as_scipy_rk45_and_the_analytic_solution(eme, h):
+    model = Oscillator()
+    p = model.plant(eme)
+    rows, stopped = _fly(eme, p, h, 20.0)
+    ref, steps = _scipy_flight(h, 20.0)
+    assert stopped is None
+    assert p.struct.steps == steps  # the same steps, hence the same step sizes
+    assert model.completed == steps  # CompletedIntegratorStep after every accepted step
+    got, want = np.array(rows), np.array(ref)
+    assert np.max(np.abs(got - want)) < 1e-13  # scipy's arithmetic up to BLAS's grouping
+    exact = np.stack([got[:, 0], np.cos(got[:, 0]), -np.sin(got[:, 0])], axis=1)
+    err = np.max(np.abs(got - exact))
+    assert 1e-10 < err < 1e-6  # RK45 at rtol 1e-8 over 20 s: an error, and a small one
+
+
+def test_state_events_located_and_time_events_hit(eme):
+    """cos t = 0.5 at pi/3 and 5 pi/3; time events at 0.25 and 2.05 (inside a step);
+    the FMU asks to terminate at its fourth event (5 pi/3)."""
+    model = Oscillator(indicator=True, time_events=(0.25, 2.05), stop_at=4)
+    p = model.plant(eme, event_tol=1e-10)
+    rows, reached = _fly(eme, p, 0.1, 10.0)
+    # the crossings to RK45's own error at rtol 1e-8 (a few 1e-9 s here), the time events
+    # exactly; at the located instant the indicator has changed sign, by at most the
+    # bracket (event_tol 1e-10 s) times its slope (|x0'| < 1)
+    assert model.events[:2] == [0.25, pytest.approx(math.pi / 3, abs=1e-8)]
+    assert model.events[2] == 2.05
+    assert reached == model.events[3] == pytest.approx(5 * math.pi / 3, abs=1e-8)
+    assert -1e-10 < model.x_at_events[1][0] - 0.5 <= 0.0
+    assert 0.0 < model.x_at_events[3][0] - 0.5 < 1e-10
+    assert (p.struct.state_events, p.struct.time_events) == (2, 2)
+    assert rows[-1][0] == pytest.approx(5.2, abs=1e-12)  # the last full interval [5.1, 5.2]
