@@ -210,3 +210,167 @@ def test_state_events_located_and_time_events_hit(eme):
     assert 0.0 < model.x_at_events[3][0] - 0.5 < 1e-10
     assert (p.struct.state_events, p.struct.time_events) == (2, 2)
     assert rows[-1][0] == pytest.approx(5.2, abs=1e-12)  # the last full interval [5.1, 5.2]
+
+
+def test_a_failing_derivative_is_reported_with_where_and_when(eme):
+    """An FMU whose derivatives fail (status error) past t = 0.5: eme_do_step returns -1
+    with the call (the right-hand side), the status and the time of the failing call."""
+    model = Oscillator()
+    bad = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(c_double), c_size_t)(
+        lambda _c, dx, _n: 3 if model.t > 0.5 else (dx.__setitem__(0, model.x[1]),
+                                                    dx.__setitem__(1, -model.x[0]), 0)[2])
+    model._keep.append(bad)
+    model.functions["get_dx"] = ctypes.cast(bad, c_void_p).value
+    p = model.plant(eme)
+    reached, k = c_double(0.0), 0
+    while (s := eme.eme_do_step(ctypes.byref(p.struct), k * 0.1, 0.1, ctypes.byref(reached))) == 0:
+        k += 1
+    assert s == -1 and k == 5  # the interval [0.5, 0.6]
+    assert (p.struct.err_where, p.struct.err_status) == (1, 3)
+    assert 0.5 < p.struct.err_t <= 0.6
+
+
+# -- real FMUs: the compiled loop against the Python ME path ------------------------------
+
+TIMINGS = {
+    "gauss-seidel": {},
+    "jacobi": {"scheme": "jacobi"},
+    "multi-rate": {"rates": {"controller": 5}},
+    "rate+latency+jitter": {"rates": {"controller": 5}, "latency": {"controller": 3},
+                            "jitter": {"controller": 0.2}, "jitter_seed": 7},
+    "jacobi+rate+latency+jitter": {"scheme": "jacobi", "rates": {"controller": 4},
+                                   "latency": {"controller": 4},
+                                   "jitter": {"controller": 0.1}},
+}
+DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
+# the rows of the two paths: the same steps, the same events, the same sample instants; the
+# values equal to rounding (scipy's sums grouped by BLAS), which the closed loop carries on:
+# measured at most 2.6e-12 of a state's largest magnitude, 1.2e-10 of the bank command's
+# (Jacobi, h = 1 s), under the integrator's rtol 1e-8
+REL = 1e-9
+
+
+def _both(master, settings, params):
+    """(Python ME path's result, compiled loop's result) of one run on the same master,
+    with the plant's integration statistics of each."""
+    from entry_cosim import fastloop as fl
+
+    master.loop = "python"
+    try:
+        slow = master.run(settings, params)
+        slow_stats = dict(master.components[0].statistics)
+    finally:
+        master.loop = "auto"
+    fast = master.run(settings, params)
+    assert isinstance(master._compiled, fl._Prepared) and master._compiled.me  # C flew it
+    return slow, fast, slow_stats, dict(master.components[0].statistics)
+
+
+def _assert_rows(slow, fast):
+    assert (slow.ended_by, slow.steps) == (fast.ended_by, fast.steps)
+    assert slow.time.tobytes() == fast.time.tobytes()
+    assert list(slow.columns) == list(fast.columns)
+    for k in slow.columns:
+        scale = float(np.max(np.abs(slow.columns[k]))) if len(slow.time) else 0.0
+        np.testing.assert_allclose(fast.columns[k], slow.columns[k], rtol=0,
+                                   atol=REL * scale, err_msg=k)
+    assert {k: v.tolist() for k, v in slow.samples.items()} == \
+        {k: v.tolist() for k, v in fast.samples.items()}
+    assert slow.metadata.get("terminated") == fast.metadata.get("terminated")
+
+
+@pytest.fixture(scope="module")
+def me_masters(native_plant_fmu, native_guidance_fmu, native_fmi3):
+    """EntryPlantC through its Model Exchange interface with DragGuidanceC, FMI 2.0 and 3.0,
+    h = 1 s (the Python ME path's flights stay short)."""
+    from entry_cosim import experiment as ex
+    from entry_cosim import flight
+
+    out = {}
+    for version, fmus in (("2.0", {"plant": native_plant_fmu,
+                                   "controller": native_guidance_fmu}), ("3.0", native_fmi3)):
+        exp = ex.EntryExperiment(plant_fmu=fmus["plant"], controller_fmu=fmus["controller"],
+                                 fmus="native", plant_parameters=DISPERSED, comm_step=1.0,
+                                 plant_interface="model-exchange")
+        out[version] = (exp, flight.open_master(exp))
+    yield out
+    for _exp, master in out.values():
+        master.close()
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("timing", list(TIMINGS))
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_entry_plant_c_as_me_rows_of_the_python_me_path(me_masters, version, timing):
+    from dataclasses import replace
+
+    from entry_cosim import flight
+
+    exp, master = me_masters[version]
+    assert type(master.components[0]).__name__ == "FmuMEComponent"
+    settings = replace(flight.run_settings(exp, master.system), **TIMINGS[timing])
+    slow, fast, s_stats, f_stats = _both(master, settings, flight.run_parameters(exp, master))
+    _assert_rows(slow, fast)
+    assert s_stats == f_stats and f_stats["state_events"] == 1  # the trigger, located
+    assert fast.ended_by == "stop-signal" and fast.steps > 100
+
+
+@pytest.fixture(scope="module")
+def supplier_me(fmu_dir, native_guidance_fmu):
+    """SupplierMEPlant (FMI 2.0) and SupplierMEPlant3 (FMI 3.0): time events every 2.5 s,
+    terminateSimulation from the event update at the trigger."""
+    try:
+        from build_suppliers import build_me_plant, build_me_plant3
+    except ImportError:  # phase 1
+        from entry_cosim.fmu_src.foreign import build_me_plant, build_me_plant3
+    return {"2.0": build_me_plant(fmu_dir / "me_c"), "3.0": build_me_plant3(fmu_dir / "me_c")}
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_supplier_me_plants_time_events_and_terminate(supplier_me, native_guidance_fmu,
+                                                      version):
+    from entry_cosim import experiment as ex
+    from entry_cosim import flight
+
+    ROOT = SRC.parents[1]  # noqa: N806
+    exp = ex.EntryExperiment(plant_fmu=supplier_me[version], controller_fmu=native_guidance_fmu,
+                             fmus="native", comm_step=1.0, plant_parameters=DISPERSED,
+                             plant_mapping=ROOT / "examples" / "SupplierMEPlant.mapping.toml")
+    master = flight.open_master(exp)
+    try:
+        settings = flight.run_settings(exp, master.system)
+        slow, fast, s_stats, f_stats = _both(master, settings, flight.run_parameters(exp, master))
+        _assert_rows(slow, fast)
+        assert s_stats == f_stats and f_stats["time_events"] > 50
+        assert fast.ended_by == "stop-signal" and "plant" in fast.metadata["terminated"]
+    finally:
+        master.close()
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("h", [0.1, 1.0])
+def test_dispersed_case_against_the_paper_reference(native_plant_fmu, native_guidance_fmu, h):
+    """The compiled ME flight's downrange and time at the trigger against the paper's
+    equations (DOP853 at rtol 1e-12): RK45 at rtol 1e-8 is 4e-8 m (h = 0.1 s) and 8e-5 m
+    (h = 1 s) off, as the Python ME path (docs/native.md)."""
+    from entry_cosim import experiment as ex
+    from entry_cosim import flight
+
+    try:
+        from tests.oracles import paper_reference as pr
+    except ImportError:  # phase 1
+        from tests import paper_reference as pr
+    exp = ex.EntryExperiment(plant_fmu=native_plant_fmu, controller_fmu=native_guidance_fmu,
+                             fmus="native", comm_step=h, plant_parameters=DISPERSED,
+                             plant_interface="model-exchange")
+    master = flight.open_master(exp)
+    try:
+        s = flight.run(exp, master=master).summary
+        assert master._compiled.me
+    finally:
+        master.close()
+    ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=h)
+    assert s["communication_steps"] == ref.samples
+    assert abs(s["final_downrange_km"] * 1e3 - ref.downrange) < (1e-6 if h < 0.5 else 2e-4)
+    assert abs(s["final_time_s"] - ref.time) < (1e-9 if h < 0.5 else 2e-7)
