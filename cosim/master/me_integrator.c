@@ -17,7 +17,10 @@
  * needs it; the integration stops at the FMU's next time event; in event mode
  * NewDiscreteStates / UpdateDiscreteStates is iterated until the FMU needs no more, the
  * states, nominals and indicators read again; terminateSimulation ends the flight at that
- * instant. Compiled with -ffp-contract=off (no fused multiply-add), as the loop. */
+ * instant. One call fewer where the Python path sets the FMU's time and states to what it
+ * holds already (the same bits: after a step's last stage, before its indicators; at the end
+ * of the interval): nothing the FMU computes changes. Compiled with -ffp-contract=off (no
+ * fused multiply-add), as the loop. */
 
 #include "me_integrator.h"
 
@@ -73,11 +76,13 @@ typedef struct {
     double *K;                 /* (NS + 1) x nx, stages in rows */
     double *y, *f, *y_new, *y_old, *scale, *tmp, *xb, *xm, *dx, *Q; /* Q: nx x 4 */
     double *z0, *z1;           /* nz */
+    double *held_x, held_t;    /* the time and states the FMU holds, when held */
+    int held;
 } work;
 
 int64_t eme_work_size(int32_t nx, int32_t nz) {
     int64_t n = nx > 0 ? nx : 1, m = nz > 0 ? nz : 1;
-    return (NS + 1) * n + 10 * n + 4 * n + 2 * m;
+    return (NS + 1) * n + 11 * n + 4 * n + 2 * m;
 }
 
 static work carve(const eme_plant *p) {
@@ -96,7 +101,10 @@ static work carve(const eme_plant *p) {
     s.dx = w, w += n;
     s.Q = w, w += 4 * n;
     s.z0 = w, w += m;
-    s.z1 = w;
+    s.z1 = w, w += m;
+    s.held_x = w;
+    s.held_t = 0.0;
+    s.held = 0;
     return s;
 }
 
@@ -120,10 +128,27 @@ static double rms(const double *v, int n) {
     return sqrt(s) / sqrt((double)n);
 }
 
+/* does the FMU hold time t and states x already (the same bits)? Setting them again would
+   change nothing: the Python path's calls that the C path leaves out are these only */
+static bool holds(const work *w, int nx, double t, const double *x) {
+    return w->held && w->held_t == t && memcmp(w->held_x, x, sizeof(double) * (size_t)nx) == 0;
+}
+
+static void hold(work *w, int nx, double t, const double *x) {
+    w->held = 1;
+    w->held_t = t;
+    memcpy(w->held_x, x, sizeof(double) * (size_t)nx);
+}
+
 /* the FMU's derivatives at (t, x) into dx (the three calls made whatever they return) */
-static int rhs(eme_plant *p, double t, double *x, double *dx) {
-    int a = ((f_set_time)p->set_time)(p->instance, t);
-    int b = ((f_vec)p->set_x)(p->instance, x, (size_t)p->nx);
+static int rhs(eme_plant *p, work *w, double t, double *x, double *dx) {
+    int a = 0, b = 0;
+    if (!holds(w, p->nx, t, x)) {
+        w->held = 0;
+        a = ((f_set_time)p->set_time)(p->instance, t);
+        b = ((f_vec)p->set_x)(p->instance, x, (size_t)p->nx);
+        if (a <= 1 && b <= 1) hold(w, p->nx, t, x);
+    }
     int c = ((f_vec)p->get_dx)(p->instance, dx, (size_t)p->nx);
     int st = a > b ? a : b;
     st = st > c ? st : c;
@@ -132,9 +157,12 @@ static int rhs(eme_plant *p, double t, double *x, double *dx) {
     return 0;
 }
 
-static int set_state(eme_plant *p, double t, double *x) {
+static int set_state(eme_plant *p, work *w, double t, double *x) {
+    if (holds(w, p->nx, t, x)) return 0;
+    w->held = 0;
     CHECK(((f_set_time)p->set_time)(p->instance, t), EME_ERR_SET_TIME, t);
     if (p->nx) CHECK(((f_vec)p->set_x)(p->instance, x, (size_t)p->nx), EME_ERR_SET_STATES, t);
+    hold(w, p->nx, t, x);
     return 0;
 }
 
@@ -198,8 +226,9 @@ static int event_iteration(eme_plant *p, double t) {
 }
 
 /* the FMU put into event mode at (t, x) and its event iteration */
-static int event(eme_plant *p, double t, double *x) {
-    if (set_state(p, t, x)) return -1;
+static int event(eme_plant *p, work *w, double t, double *x) {
+    if (set_state(p, w, t, x)) return -1;
+    w->held = 0; /* the event iteration may change the states */
     CHECK(((f_inst)p->enter_event)(p->instance), EME_ERR_ENTER_EVENT, t);
     return event_iteration(p, t);
 }
@@ -247,7 +276,7 @@ static int initial_step(eme_plant *p, work *w, double t0, double t1, double *h_o
     double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
     if (interval < h0) h0 = interval;
     for (int i = 0; i < n; i++) w->y_new[i] = w->y[i] + h0 * w->f[i];
-    if (rhs(p, t0 + h0, w->y_new, w->dx)) return -1;
+    if (rhs(p, w, t0 + h0, w->y_new, w->dx)) return -1;
     for (int i = 0; i < n; i++) w->tmp[i] = (w->dx[i] - w->f[i]) / w->scale[i];
     double d2 = rms(w->tmp, n) / h0;
     double h1;
@@ -291,14 +320,14 @@ static int rk45_step(eme_plant *p, work *w, double t, double t_bound, double *h_
                 for (int j = 0; j < s; j++) dy += K[j * n + i] * RK_A[s][j];
                 w->tmp[i] = w->y[i] + dy * h;
             }
-            if (rhs(p, t + RK_C[s] * h, w->tmp, K + s * n)) return -1;
+            if (rhs(p, w, t + RK_C[s] * h, w->tmp, K + s * n)) return -1;
         }
         for (int i = 0; i < n; i++) {
             double v = 0.0;
             for (int j = 0; j < NS; j++) v += K[j * n + i] * RK_B[j];
             w->y_new[i] = w->y[i] + h * v;
         }
-        if (rhs(p, t + h, w->y_new, K + NS * n)) return -1;
+        if (rhs(p, w, t + h, w->y_new, K + NS * n)) return -1;
         for (int i = 0; i < n; i++) {
             double a = fabs(w->y[i]), b = fabs(w->y_new[i]);
             w->scale[i] = p->atol[i] + (a > b ? a : b) * p->rtol;
@@ -337,7 +366,7 @@ static int integrate(eme_plant *p, work *w, double t0, double t1, double *tc) {
         return 0;
     }
     memcpy(w->y, p->x, sizeof(double) * (size_t)n);
-    if (rhs(p, t0, w->y, w->f)) return -1;
+    if (rhs(p, w, t0, w->y, w->f)) return -1;
     double h_abs;
     if (p->h_try > 0) {
         h_abs = p->h_try < t1 - t0 ? p->h_try : t1 - t0;
@@ -353,7 +382,7 @@ static int integrate(eme_plant *p, work *w, double t0, double t1, double *tc) {
         p->h_try = h_abs;
         double t_old = t, hs = t_new - t_old;
         if (m) {
-            if (set_state(p, t_new, w->y_new)) return -1;
+            if (set_state(p, w, t_new, w->y_new)) return -1;
             if (indicators(p, w->z1, t_new)) return -1;
             if (crossed(w->z0, w->z1, m)) {
                 /* _locate: bisect [t_old, t_new] on the dense output, the right end kept */
@@ -368,7 +397,7 @@ static int integrate(eme_plant *p, work *w, double t0, double t1, double *tc) {
                 for (int it = 0; it < 200 && tb - ta > p->event_tol; it++) {
                     double tm = 0.5 * (ta + tb);
                     dense(w, n, t_old, hs, tm, w->xm);
-                    if (set_state(p, tm, w->xm)) return -1;
+                    if (set_state(p, w, tm, w->xm)) return -1;
                     if (indicators(p, w->z1, tm)) return -1;
                     if (crossed(w->z0, w->z1, m)) {
                         tb = tm;
@@ -413,11 +442,11 @@ int eme_do_step(eme_plant *p, double t, double h, double *reached) {
     int m = p->nz;
     double t_end = t + h;
     double slack = 1e-12 * (fabs(t_end) > 1.0 ? fabs(t_end) : 1.0);
-    if (set_state(p, t, p->x)) return -1;
+    if (set_state(p, &w, t, p->x)) return -1;
     if (indicators(p, w.z1, t)) return -1; /* an input jump at t may cross an indicator */
     if (crossed(p->z, w.z1, m)) {
         p->state_events++;
-        if (event(p, t, p->x)) return -1;
+        if (event(p, &w, t, p->x)) return -1;
         if (p->stopped) {
             *reached = t;
             return 1;
@@ -443,7 +472,7 @@ int eme_do_step(eme_plant *p, double t, double h, double *reached) {
         if (state_event || (time_event && tc >= t_stop)) {
             if (state_event) p->state_events++;
             else p->time_events++;
-            if (event(p, tc, p->x)) return -1;
+            if (event(p, &w, tc, p->x)) return -1;
             if (p->stopped) {
                 *reached = tc;
                 return 1;
@@ -451,7 +480,7 @@ int eme_do_step(eme_plant *p, double t, double h, double *reached) {
             if (time_event && !state_event && t_stop >= t_end - slack) break;
         }
     }
-    if (set_state(p, t_end, p->x)) return -1;
+    if (set_state(p, &w, t_end, p->x)) return -1;
     p->time = t_end;
     return indicators(p, p->z, t_end);
 }
