@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import math
-from ctypes import POINTER, c_double, c_int32, c_int64, c_void_p
+from ctypes import POINTER, c_double, c_int32, c_int64, c_uint32, c_void_p
 
 import numpy as np
 
@@ -30,6 +30,10 @@ _WHERE = {1: "derivatives at t = {t:g}", 2: "SetTime", 3: "SetContinuousStates",
           9: "{api}EnterContinuousTimeMode (t={t:g})",
           10: "CompletedIntegratorStep (t={t:g})"}
 STEP_FAILED = "RK45: Required step size is less than spacing between numbers."
+MAX_WATCH = 4  # EME_MAX_WATCH
+# a watched output's type in C (EME_FLOAT64, EME_INT32, EME_BOOL, EME_FLOAT32)
+_WATCH_TYPE = {"Real": 0, "Float64": 0, "Integer": 1, "Int32": 1, "Boolean": 2, "Float32": 3}
+_STOPPED_BY = {1: "terminate", 2: "watch"}
 
 
 class EmePlant(ctypes.Structure):
@@ -49,7 +53,13 @@ class EmePlant(ctypes.Structure):
                 ("rhs", c_int64), ("steps", c_int64), ("state_events", c_int64),
                 ("time_events", c_int64),
                 ("err_where", c_int32), ("err_status", c_int32), ("err_t", c_double),
-                ("work", POINTER(c_double))]
+                ("work", POINTER(c_double)),
+                ("n_watch", c_int32), ("stopped_by", c_int32),
+                ("get_real", c_void_p), ("get_int", c_void_p), ("get_bool", c_void_p),
+                ("get_float32", c_void_p),
+                ("watch_vr", c_uint32 * MAX_WATCH), ("watch_type", c_int32 * MAX_WATCH),
+                ("watch_op", c_int32 * MAX_WATCH), ("watch_x", c_double * MAX_WATCH),
+                ("completed_steps", c_int64), ("step_events", c_int64)]
 
 
 def _names(fmi3: bool) -> dict[str, str]:
@@ -61,7 +71,10 @@ def _names(fmi3: bool) -> dict[str, str]:
             "enter_event": f"{p}EnterEventMode",
             "update": "fmi3UpdateDiscreteStates" if fmi3 else "fmi2NewDiscreteStates",
             "enter_continuous": f"{p}EnterContinuousTimeMode",
-            "completed": f"{p}CompletedIntegratorStep"}
+            "completed": f"{p}CompletedIntegratorStep",
+            "get_real": f"{p}GetFloat64" if fmi3 else "fmi2GetReal",
+            "get_int": "fmi3GetInt32" if fmi3 else "fmi2GetInteger",
+            "get_bool": f"{p}GetBoolean"} | ({"get_float32": "fmi3GetFloat32"} if fmi3 else {})
 
 
 class MePlant:
@@ -87,8 +100,13 @@ class MePlant:
     def bind(cls, c, work_size) -> MePlant:
         """The eme_plant of an FmuMEComponent, its functions from the library fmpy loaded."""
         dll = c._fmu.dll
-        functions = {key: ctypes.cast(dll[name], c_void_p).value
-                     for key, name in _names(c.fmi3).items()}
+        functions = {}
+        for key, name in _names(c.fmi3).items():
+            try:
+                functions[key] = ctypes.cast(dll[name], c_void_p).value
+            except AttributeError:  # an optional getter the FMU does not export
+                if not key.startswith("get_") or key in ("get_x", "get_z", "get_dx"):
+                    raise
         sv = c.solver
         return cls(c.nx, c.nz, 3 if c.fmi3 else 2, c._component, functions, sv.rtol,
                    sv.event_tol, sv.max_step, c._completed_needed, work_size)
@@ -115,6 +133,31 @@ class MePlant:
         s.steps, s.state_events, s.time_events = (st["steps"], st["state_events"],
                                                   st["time_events"])
         s.err_where, s.err_status = 0, 0
+        s.stopped_by = 0
+        s.completed_steps, s.step_events = st.get("completed_steps", 0), st.get("step_events", 0)
+
+    def watch(self, c, settings, when_x) -> None:
+        """The master's stops on this component's outputs for this run, located inside a step
+        as the Python path locates them (FmuMEComponent.watch, which Master.run calls): the
+        stop signal (non-zero) and the stop condition (`output op threshold`). None when
+        this FmuMEComponent does not locate them (it stops at communication points)."""
+        from ..comparisons import CODES  # noqa: PLC0415
+
+        s = self.struct
+        s.n_watch = 0
+        if not hasattr(type(c), "watch"):
+            return
+        stops = []
+        if settings.stop_signal is not None and settings.stop_signal[0] == c.name:
+            stops.append((settings.stop_signal[1], -1, 0.0))
+        if settings.stop_when is not None and settings.stop_when[0] == c.name:
+            _comp, out, op, _x = settings.stop_when
+            stops.append((out, CODES[op], float(when_x)))
+        for q, (name, op, x) in enumerate(stops[:MAX_WATCH]):
+            var = c.variables[name]
+            s.watch_vr[q], s.watch_type[q] = var.valueReference, _WATCH_TYPE[var.type]
+            s.watch_op[q], s.watch_x[q] = op, x
+        s.n_watch = len(stops[:MAX_WATCH])
 
     def store(self, c) -> None:
         """What C did, back into the component (as if its own do_step had run)."""
@@ -130,8 +173,12 @@ class MePlant:
         c._h_try = float(s.h_try) if s.h_try > 0 else None
         c._stopped = bool(s.stopped)
         c._counts[0] = int(s.rhs)
-        c._stats = {"steps": int(s.steps), "state_events": int(s.state_events),
-                    "time_events": int(s.time_events)}
+        counted = {"steps": s.steps, "state_events": s.state_events,
+                   "time_events": s.time_events, "completed_steps": s.completed_steps,
+                   "step_events": s.step_events}
+        c._stats = {key: int(counted[key]) for key in c._stats}  # the counts it keeps
+        if hasattr(c, "stopped_by") and s.stopped_by:
+            c.stopped_by = _STOPPED_BY[int(s.stopped_by)]
 
     def error(self, c) -> ComponentError:
         """The failure C recorded, as the Python path's do_step raises it."""
@@ -146,6 +193,8 @@ class MePlant:
                 "does not move on?)"])
         if where == 13:
             return ComponentError(c.name, f"integration (t={t:g})", 3, [STEP_FAILED])
+        if where == 15:
+            return c._fail("Get (stop output)", int(s.err_status) or 3)
         update = "fmi3UpdateDiscreteStates" if c.fmi3 else "fmi2NewDiscreteStates"
         text = _WHERE.get(where, "integration (t={t:g})").format(t=t, api=c.api, update=update)
         return c._fail(text, int(s.err_status) or 3)

@@ -14,7 +14,11 @@
  * from the step it last proposed; after every accepted step the indicators read (a sign
  * change of (z > 0) is bisected on the dense output to event_tol, keeping the right end,
  * and the FMU put into event mode there) and CompletedIntegratorStep called when the FMU
- * needs it; the integration stops at the FMU's next time event; in event mode
+ * needs it (at the located instant for a step cut back; once at the end for an FMU without
+ * states); the master's stops on the FMU's outputs (the stop signal, the stop condition:
+ * FmuMEComponent.watch) tested after every accepted step and every event, one that holds
+ * inside a step located like a state event, the flight ended there; the integration stops
+ * at the FMU's next time event; in event mode
  * NewDiscreteStates / UpdateDiscreteStates is iterated until the FMU needs no more, the
  * states, nominals and indicators read again; terminateSimulation ends the flight at that
  * instant. One call fewer where the Python path sets the FMU's time and states to what it
@@ -41,6 +45,15 @@ typedef int (*f2_new_discrete)(void *, fmi2_event_info *);
 typedef int (*f3_update_discrete)(void *, bool *, bool *, bool *, bool *, bool *, double *);
 typedef int (*f2_completed)(void *, int, int *, int *);
 typedef int (*f3_completed)(void *, bool, bool *, bool *);
+typedef int (*f2_get_real)(void *, const uint32_t *, size_t, double *);
+typedef int (*f2_get_int)(void *, const uint32_t *, size_t, int *);
+typedef int (*f3_get_f64)(void *, const uint32_t *, size_t, double *, size_t);
+typedef int (*f3_get_f32)(void *, const uint32_t *, size_t, float *, size_t);
+typedef int (*f3_get_i32)(void *, const uint32_t *, size_t, int32_t *, size_t);
+typedef int (*f3_get_bool)(void *, const uint32_t *, size_t, bool *, size_t);
+
+/* what stopped an integration (integrate's return) */
+enum { WHY_NONE = 0, WHY_STATE = 1, WHY_TERMINATE = 2, WHY_STEP = 3, WHY_WATCH = 4 };
 
 /* scipy.integrate.RK45 */
 #define NS 6
@@ -75,14 +88,14 @@ static const double RK_P[NS + 1][4] = {
 typedef struct {
     double *K;                 /* (NS + 1) x nx, stages in rows */
     double *y, *f, *y_new, *y_old, *scale, *tmp, *xb, *xm, *dx, *Q; /* Q: nx x 4 */
-    double *z0, *z1;           /* nz */
+    double *z0, *z1, *zm;      /* nz */
     double *held_x, held_t;    /* the time and states the FMU holds, when held */
     int held;
 } work;
 
 int64_t eme_work_size(int32_t nx, int32_t nz) {
     int64_t n = nx > 0 ? nx : 1, m = nz > 0 ? nz : 1;
-    return (NS + 1) * n + 11 * n + 4 * n + 2 * m;
+    return (NS + 1) * n + 11 * n + 4 * n + 3 * m;
 }
 
 static work carve(const eme_plant *p) {
@@ -102,6 +115,7 @@ static work carve(const eme_plant *p) {
     s.Q = w, w += 4 * n;
     s.z0 = w, w += m;
     s.z1 = w, w += m;
+    s.zm = w, w += m;
     s.held_x = w;
     s.held_t = 0.0;
     s.held = 0;
@@ -177,6 +191,52 @@ static bool crossed(const double *z0, const double *z1, int n) {
     return false;
 }
 
+/* FmuMEComponent._watched: does a watched stop hold at the FMU's current (t, x)? 1, 0, or
+   -1 when reading the output failed */
+static int watched(eme_plant *p, double t) {
+    for (int i = 0; i < p->n_watch; i++) {
+        const uint32_t *vr = &p->watch_vr[i];
+        double v = 0.0;
+        int st;
+        if (p->fmi == 3) {
+            if (p->watch_type[i] == EME_FLOAT64) {
+                st = ((f3_get_f64)p->get_real)(p->instance, vr, 1, &v, 1);
+            } else if (p->watch_type[i] == EME_FLOAT32) {
+                float f = 0.0f;
+                st = ((f3_get_f32)p->get_float32)(p->instance, vr, 1, &f, 1);
+                v = (double)f;
+            } else if (p->watch_type[i] == EME_INT32) {
+                int32_t k = 0;
+                st = ((f3_get_i32)p->get_int)(p->instance, vr, 1, &k, 1);
+                v = (double)k;
+            } else {
+                bool b = false;
+                st = ((f3_get_bool)p->get_bool)(p->instance, vr, 1, &b, 1);
+                v = b ? 1.0 : 0.0;
+            }
+        } else if (p->watch_type[i] == EME_FLOAT64) {
+            st = ((f2_get_real)p->get_real)(p->instance, vr, 1, &v);
+        } else {
+            int k = 0;
+            st = ((f2_get_int)(p->watch_type[i] == EME_INT32 ? p->get_int : p->get_bool))(
+                p->instance, vr, 1, &k);
+            v = (double)k;
+        }
+        if (st > 1) return failed(p, EME_ERR_WATCH, st, t);
+        double x = p->watch_x[i];
+        int hold;
+        switch (p->watch_op[i]) {
+        case -1: hold = v != 0.0; break;
+        case 0: hold = v <= x; break;
+        case 1: hold = v < x; break;
+        case 2: hold = v >= x; break;
+        default: hold = v > x; break;
+        }
+        if (hold) return 1;
+    }
+    return 0;
+}
+
 /* in event mode at t: the discrete states iterated, then continuous-time mode (states,
    nominals when changed, indicators read again), or stopped when the FMU asks */
 static int event_iteration(eme_plant *p, double t) {
@@ -202,6 +262,7 @@ static int event_iteration(eme_plant *p, double t) {
         if (st > 1) return failed(p, EME_ERR_UPDATE, st, t);
         if (terminate) {
             p->stopped = 1;
+            p->stopped_by = EME_BY_TERMINATE;
             p->time = t;
             return 0;
         }
@@ -236,6 +297,7 @@ static int event(eme_plant *p, work *w, double t, double *x) {
 /* CompletedIntegratorStep at the state the FMU holds: 0, 1 enter event mode, 2 terminate */
 static int completed(eme_plant *p, double t) {
     int st;
+    p->completed_steps++;
     bool enter, terminate;
     if (p->fmi == 3) {
         st = ((f3_completed)p->completed)(p->instance, true, &enter, &terminate);
@@ -355,15 +417,25 @@ static int rk45_step(eme_plant *p, work *w, double t, double t_bound, double *h_
     return 0;
 }
 
-/* FmuMEComponent._integrate: from (t0, p->x) towards t1, stopping at the first sign change
-   of an indicator (located) or a step event; *tc the time reached, p->x the state there;
-   returns 0 (reached t1), 1 (an event stopped it: the FMU is to enter event mode there),
-   2 (terminateSimulation from CompletedIntegratorStep), -1 failed */
+/* the stop point's state: p->x = x, *tc = t, and the reason */
+static int reached_at(eme_plant *p, double t, const double *x, double *tc, int why) {
+    memcpy(p->x, x, sizeof(double) * (size_t)p->nx);
+    *tc = t;
+    return why;
+}
+
+/* FmuMEComponent._integrate: from (t0, p->x) towards t1, one accepted step at a time. After
+   each: the event indicators and the watched stops at its end; where one has turned, the
+   step is cut back to the instant located on its dense output; at that accepted point
+   CompletedIntegratorStep (when the FMU needs it). *tc the time reached, p->x the state
+   there; returns WHY_NONE (t1 reached), WHY_STATE, WHY_STEP (CompletedIntegratorStep asked
+   for event mode), WHY_WATCH (a watched stop holds), WHY_TERMINATE (terminateSimulation
+   from CompletedIntegratorStep), or -1 (failed) */
 static int integrate(eme_plant *p, work *w, double t0, double t1, double *tc) {
     int n = p->nx, m = p->nz;
     if (t1 <= t0 || n == 0) {
         *tc = t1;
-        return 0;
+        return WHY_NONE;
     }
     memcpy(w->y, p->x, sizeof(double) * (size_t)n);
     if (rhs(p, w, t0, w->y, w->f)) return -1;
@@ -380,12 +452,17 @@ static int integrate(eme_plant *p, work *w, double t0, double t1, double *tc) {
         if (rk45_step(p, w, t, t1, &h_abs, &t_new)) return -1;
         p->steps++;
         p->h_try = h_abs;
-        double t_old = t, hs = t_new - t_old;
-        if (m) {
-            if (set_state(p, w, t_new, w->y_new)) return -1;
-            if (indicators(p, w->z1, t_new)) return -1;
-            if (crossed(w->z0, w->z1, m)) {
-                /* _locate: bisect [t_old, t_new] on the dense output, the right end kept */
+        double t_old = t, hs = t_new - t_old, ts = t_new;
+        double *xs = w->y_new; /* the accepted point: the step's end, or the located instant */
+        int why = WHY_NONE;
+        if (set_state(p, w, ts, xs)) return -1;
+        if (m || p->n_watch) {
+            if (indicators(p, w->z1, ts)) return -1;
+            int hold = 0;
+            if (!crossed(w->z0, w->z1, m) && p->n_watch && (hold = watched(p, ts)) < 0) return -1;
+            if (hold || crossed(w->z0, w->z1, m)) {
+                /* _locate: bisect [t_old, t_new] on the dense output for the first instant
+                   where an indicator has turned or a watched stop holds, the right end kept */
                 for (int i = 0; i < n; i++)
                     for (int c = 0; c < 4; c++) {
                         double v = 0.0;
@@ -398,38 +475,50 @@ static int integrate(eme_plant *p, work *w, double t0, double t1, double *tc) {
                     double tm = 0.5 * (ta + tb);
                     dense(w, n, t_old, hs, tm, w->xm);
                     if (set_state(p, w, tm, w->xm)) return -1;
-                    if (indicators(p, w->z1, tm)) return -1;
-                    if (crossed(w->z0, w->z1, m)) {
+                    if (m && indicators(p, w->zm, tm)) return -1;
+                    int in = crossed(w->z0, w->zm, m);
+                    if (!in && p->n_watch && (in = watched(p, tm)) < 0) return -1;
+                    if (in) {
                         tb = tm;
                         memcpy(w->xb, w->xm, sizeof(double) * (size_t)n);
                     } else {
                         ta = tm;
                     }
                 }
-                memcpy(p->x, w->xb, sizeof(double) * (size_t)n);
-                *tc = tb;
-                return 1;
+                ts = tb;
+                xs = w->xb;
+                if (set_state(p, w, ts, xs)) return -1;
+                if (m && indicators(p, w->zm, ts)) return -1;
+                why = crossed(w->z0, w->zm, m) ? WHY_STATE : WHY_WATCH;
             }
-            memcpy(w->z0, w->z1, sizeof(double) * (size_t)m);
+            if (m) memcpy(w->z0, w->z1, sizeof(double) * (size_t)m);
         }
+        if (p->completed_needed) {
+            int c = completed(p, ts);
+            if (c < 0) return -1;
+            if (c == 2) {
+                p->stopped = 1;
+                p->stopped_by = EME_BY_TERMINATE;
+                p->time = ts;
+                return reached_at(p, ts, xs, tc, WHY_TERMINATE);
+            }
+            if (c == 1 && why != WHY_STATE) why = WHY_STEP;
+        }
+        if (why) return reached_at(p, ts, xs, tc, why);
         memcpy(w->y, w->y_new, sizeof(double) * (size_t)n);
         t = t_new;
-        if (p->completed_needed) {
-            /* the FMU holds (t_new, y_new): the last stage was f(t_new, y_new), or the
-               indicators were read there */
-            int c = completed(p, t);
-            if (c < 0) return -1;
-            if (c) {
-                memcpy(p->x, w->y, sizeof(double) * (size_t)n);
-                *tc = t;
-                return c;
-            }
-        }
         if (t - t1 >= 0) break;
     }
-    memcpy(p->x, w->y, sizeof(double) * (size_t)n);
-    *tc = t;
-    return 0;
+    return reached_at(p, t, w->y, tc, WHY_NONE);
+}
+
+/* the flight stopped at t (a watched stop) */
+static int stop_watch(eme_plant *p, double t, double *reached) {
+    p->stopped = 1;
+    p->stopped_by = EME_BY_WATCH;
+    p->time = t;
+    *reached = t;
+    return 1;
 }
 
 int eme_do_step(eme_plant *p, double t, double h, double *reached) {
@@ -439,7 +528,7 @@ int eme_do_step(eme_plant *p, double t, double h, double *reached) {
         return 1;
     }
     work w = carve(p);
-    int m = p->nz;
+    int m = p->nz, hold;
     double t_end = t + h;
     double slack = 1e-12 * (fabs(t_end) > 1.0 ? fabs(t_end) : 1.0);
     if (set_state(p, &w, t, p->x)) return -1;
@@ -451,6 +540,7 @@ int eme_do_step(eme_plant *p, double t, double h, double *reached) {
             *reached = t;
             return 1;
         }
+        if (p->n_watch && (hold = watched(p, t)) != 0) return hold < 0 ? -1 : stop_watch(p, t, reached);
     } else if (m) {
         memcpy(p->z, w.z1, sizeof(double) * (size_t)m);
     }
@@ -460,24 +550,45 @@ int eme_do_step(eme_plant *p, double t, double h, double *reached) {
         if (++events > 10000) return failed(p, EME_ERR_EVENTS, 3, tc);
         bool time_event = p->has_next_event && p->next_event <= t_end + slack;
         double t_stop = time_event ? (p->next_event > tc ? p->next_event : tc) : t_end;
-        int s = integrate(p, &w, tc, t_stop, &tc);
-        if (s < 0) return -1;
-        if (s == 2) { /* terminateSimulation from CompletedIntegratorStep */
-            p->stopped = 1;
-            p->time = tc;
-            *reached = tc;
+        int why = integrate(p, &w, tc, t_stop, &tc);
+        if (why < 0) return -1;
+        if (p->stopped) { /* terminateSimulation from CompletedIntegratorStep */
+            *reached = p->time;
             return 1;
         }
-        bool state_event = s == 1;
-        if (state_event || (time_event && tc >= t_stop)) {
-            if (state_event) p->state_events++;
+        if (why == WHY_WATCH) return stop_watch(p, tc, reached);
+        if (why || (time_event && tc >= t_stop)) {
+            if (why == WHY_STATE) p->state_events++;
+            else if (why == WHY_STEP) p->step_events++;
             else p->time_events++;
             if (event(p, &w, tc, p->x)) return -1;
             if (p->stopped) {
                 *reached = tc;
                 return 1;
             }
-            if (time_event && !state_event && t_stop >= t_end - slack) break;
+            if (p->n_watch && (hold = watched(p, tc)) != 0)
+                return hold < 0 ? -1 : stop_watch(p, tc, reached);
+            if (time_event && !why && t_stop >= t_end - slack) break;
+        }
+    }
+    if (p->nx == 0 && p->completed_needed) { /* no integrator steps: one at the end */
+        if (set_state(p, &w, t_end, p->x)) return -1;
+        int c = completed(p, t_end);
+        if (c < 0) return -1;
+        if (c == 2) {
+            p->stopped = 1;
+            p->stopped_by = EME_BY_TERMINATE;
+            p->time = t_end;
+            *reached = t_end;
+            return 1;
+        }
+        if (c == 1) {
+            p->step_events++;
+            if (event(p, &w, t_end, p->x)) return -1;
+            if (p->stopped) {
+                *reached = t_end;
+                return 1;
+            }
         }
     }
     if (set_state(p, &w, t_end, p->x)) return -1;

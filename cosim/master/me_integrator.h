@@ -25,8 +25,17 @@ enum {
     EME_ERR_SETTLE = 11,     /* the discrete states did not settle in 1000 iterations */
     EME_ERR_EVENTS = 12,     /* more than 10000 events in one communication step */
     EME_ERR_STEP = 13,       /* the step size became too small (RK45's failure) */
-    EME_ERR_MEMORY = 14
+    EME_ERR_MEMORY = 14,
+    EME_ERR_WATCH = 15       /* reading a watched output (the master's stop) */
 };
+
+/* why the flight stopped inside the FMU (eme_plant.stopped_by) */
+enum { EME_BY_NONE = 0, EME_BY_TERMINATE = 1, EME_BY_WATCH = 2 };
+
+/* a watched output's type (eme_plant.watch_type) and test (watch_op: -1 non-zero, the stop
+   signal; 0 <=, 1 <, 2 >=, 3 > watch_x, the stop condition, as the loop's when_op) */
+enum { EME_FLOAT64 = 0, EME_INT32 = 1, EME_BOOL = 2, EME_FLOAT32 = 3 };
+#define EME_MAX_WATCH 4
 
 typedef struct {
     int32_t fmi;             /* 2 or 3 */
@@ -48,6 +57,14 @@ typedef struct {
     int32_t err_where, err_status;
     double err_t;
     double *work; /* eme_work_size(nx, nz) doubles */
+    /* the master's stops on this FMU's outputs, located inside a step (FmuMEComponent.watch):
+       n_watch of them, read with get_real / get_int / get_bool / get_float32 */
+    int32_t n_watch, stopped_by;
+    void *get_real, *get_int, *get_bool, *get_float32;
+    uint32_t watch_vr[EME_MAX_WATCH];
+    int32_t watch_type[EME_MAX_WATCH], watch_op[EME_MAX_WATCH];
+    double watch_x[EME_MAX_WATCH];
+    int64_t completed_steps, step_events; /* statistics, out */
 } eme_plant;
 
 int64_t eme_work_size(int32_t nx, int32_t nz);

@@ -58,13 +58,17 @@ VEC = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(c_double), c_size_t)
 INST = ctypes.CFUNCTYPE(c_int, c_void_p)
 NEW_DISCRETE = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(_Info))
 COMPLETED = ctypes.CFUNCTYPE(c_int, c_void_p, c_int, POINTER(c_int), POINTER(c_int))
+GET_REAL = ctypes.CFUNCTYPE(c_int, c_void_p, POINTER(ctypes.c_uint32), c_size_t, POINTER(c_double))
 
 
 class Oscillator:
     """An FMI 2.0 ME model in Python: x = (cos t, -sin t); indicator x0 - 0.5 when
-    `indicator`; time events at `time_events`; terminate at the `stop_at`-th event."""
+    `indicator`; time events at `time_events`; terminate at the `stop_at`-th event;
+    CompletedIntegratorStep asks for event mode at its first call past `step_event_after`
+    (terminateSimulation instead when `completed_terminates`); outputs vr 0, 1: x0, x1."""
 
-    def __init__(self, indicator=False, time_events=(), stop_at=None):
+    def __init__(self, indicator=False, time_events=(), stop_at=None, step_event_after=None,
+                 completed_terminates=False):
         self.t, self.x = 0.0, [1.0, 0.0]
         self.nz = 1 if indicator else 0
         self.time_events = list(time_events)
@@ -72,6 +76,7 @@ class Oscillator:
         self.events: list[float] = []
         self.x_at_events: list[list[float]] = []
         self.completed = 0
+        self.asked = None
         self.calls: list[str] = []
 
         def set_time(_c, t):
@@ -120,14 +125,22 @@ class Oscillator:
         def completed(_c, _no_set, enter, terminate):
             self.completed += 1
             enter[0], terminate[0] = 0, 0
+            if step_event_after is not None and self.t > step_event_after and not self.asked:
+                self.asked = self.t
+                (terminate if completed_terminates else enter)[0] = 1
+            return 0
+
+        def get_real(_c, vr, n, out):
+            for i in range(n):
+                out[i] = self.x[vr[i]]
             return 0
 
         self._keep = [SET_TIME(set_time), VEC(set_x), VEC(get_dx), VEC(get_z), VEC(get_x),
                       VEC(nominal), INST(enter_event), NEW_DISCRETE(new_discrete),
-                      INST(enter_cont), COMPLETED(completed)]
+                      INST(enter_cont), COMPLETED(completed), GET_REAL(get_real)]
         self.functions = dict(zip(
             ("set_time", "set_x", "get_dx", "get_z", "get_x", "get_nominal", "enter_event",
-             "update", "enter_continuous", "completed"),
+             "update", "enter_continuous", "completed", "get_real"),
             (ctypes.cast(f, c_void_p).value for f in self._keep)))
 
     def plant(self, eme, rtol=1e-8, event_tol=1e-10):
@@ -374,3 +387,37 @@ def test_dispersed_case_against_the_paper_reference(native_plant_fmu, native_gui
     assert s["communication_steps"] == ref.samples
     assert abs(s["final_downrange_km"] * 1e3 - ref.downrange) < (1e-6 if h < 0.5 else 2e-4)
     assert abs(s["final_time_s"] - ref.time) < (1e-9 if h < 0.5 else 2e-7)
+
+
+def test_a_watched_stop_condition_is_located_inside_the_step(eme):
+    """The master's stop condition x0 <= 0.5 on the FMU's output (no indicator for it):
+    located at pi/3 like a state event, the flight ended there (stopped by the watch), no
+    event mode entered; then x1 = -sin t >= 0.8 (from pi + asin 0.8 on) likewise."""
+    for op, x, vr, first in ((0, 0.5, 0, math.pi / 3),
+                             (2, 0.8, 1, math.pi + math.asin(0.8))):
+        model = Oscillator()
+        p = model.plant(eme)
+        s = p.struct
+        s.n_watch, s.watch_vr[0], s.watch_type[0], s.watch_op[0], s.watch_x[0] = 1, vr, 0, op, x
+        rows, reached = _fly(eme, p, 0.1, 10.0)
+        assert reached == pytest.approx(first, abs=3e-8)  # RK45's own error over 4 s
+        assert s.stopped_by == 2 and model.events == [] and model.calls == []
+        assert rows[-1][0] == pytest.approx(math.floor(first * 10) / 10, abs=1e-12)
+        value = model.x[vr]  # the FMU holds the located instant: the test holds there ...
+        assert (value <= x) if op == 0 else (value >= x)
+        assert abs(value - x) < 1e-9  # ... to event_tol times the slope
+
+
+@pytest.mark.parametrize("terminates", [False, True])
+def test_completed_integrator_step_asks_for_event_mode_or_to_terminate(eme, terminates):
+    """CompletedIntegratorStep after every accepted step: its enterEventMode starts event
+    mode at that point (a step event), its terminateSimulation ends the flight there."""
+    model = Oscillator(step_event_after=0.3, completed_terminates=terminates)
+    p = model.plant(eme)
+    rows, reached = _fly(eme, p, 0.1, 1.0)
+    assert 0.3 < model.asked <= 0.4 + 1e-12
+    if terminates:
+        assert reached == model.asked and p.struct.stopped_by == 1 and model.events == []
+    else:
+        assert reached is None and model.events == [model.asked]
+        assert p.struct.step_events == 1 and p.struct.completed_steps == model.completed
