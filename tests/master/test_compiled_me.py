@@ -421,3 +421,32 @@ def test_completed_integrator_step_asks_for_event_mode_or_to_terminate(eme, term
     else:
         assert reached is None and model.events == [model.asked]
         assert p.struct.step_events == 1 and p.struct.completed_steps == model.completed
+
+
+@pytest.mark.fmu
+def test_dop853_keeps_the_python_me_path_and_says_so_once(native_plant_fmu,
+                                                         native_guidance_fmu, caplog,
+                                                         monkeypatch):
+    """The compiled loop integrates RK45 only: a plant asked for DOP853 flies the Python ME
+    path (the reference and the fallback), and the log says why, once."""
+    import logging
+
+    from entry_cosim import experiment as ex
+    from entry_cosim import fastloop as fl
+    from entry_cosim import flight
+
+    monkeypatch.setattr(fl, "_SAID", set())
+    exp = ex.EntryExperiment(plant_fmu=native_plant_fmu, controller_fmu=native_guidance_fmu,
+                             fmus="native", comm_step=1.0, plant_parameters=DISPERSED,
+                             plant_interface="model-exchange", me_method="DOP853")
+    master = flight.open_master(exp)
+    try:
+        with caplog.at_level(logging.INFO, logger=fl.LOG.name):
+            for _ in range(2):
+                s = flight.run(exp, master=master).summary
+        assert master._compiled is False and s["termination"] == "velocity-trigger"
+        said = [r.getMessage() for r in caplog.records if "DOP853" in r.getMessage()]
+        assert said == ["the Python exchange loop runs this system: plant is integrated with "
+                        "DOP853, which only the Python loop does"]
+    finally:
+        master.close()
