@@ -450,3 +450,32 @@ def test_dop853_keeps_the_python_me_path_and_says_so_once(native_plant_fmu,
                         "DOP853, which only the Python loop does"]
     finally:
         master.close()
+
+
+@pytest.mark.fmu
+def test_floor_flights_of_an_me_plant(fmu_dir, native_plant_fmu):
+    """The floor flights (a constant source and EntryPlantC as ME, 1 s steps) on the
+    compiled loop: the row the Python ME path gives, to the integrator's rounding."""
+    from entry_cosim import experiment as ex
+    from entry_cosim import fastloop as fl
+    from entry_cosim.floor import SystemFloorFlyer, floor_row
+    from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
+    from entry_cosim.loop import describe
+
+    exp = ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native", plant_interface="model-exchange")
+    system = describe(exp)
+    flyer = SystemFloorFlyer(system, exp)
+    try:
+        draw = {"density_factor": 0.85, "cd_factor": 1.2, "mass_factor": 1.03}
+        args = (draw, TARGET_DOWNRANGE, TARGET_ALTITUDE, reference().final_drag, 9354.5)
+        fast = floor_row(flyer, *args)
+        assert isinstance(flyer.master._compiled, fl._Prepared) and flyer.master._compiled.me
+        flyer.master.loop = "python"
+        slow = floor_row(flyer, *args)
+        assert isinstance(fast["floor_km"], float) and fast.keys() == slow.keys()
+        for k, v in slow.items():
+            assert fast[k] == (pytest.approx(v, rel=1e-9, abs=1e-12)
+                               if isinstance(v, float) else v), k
+    finally:
+        flyer.close()
+        system.cleanup()
