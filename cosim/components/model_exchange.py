@@ -127,6 +127,33 @@ class FmuMEComponent(FmuComponent):
         """This flight's integration: derivative evaluations, solver steps, events."""
         return {"rhs": self._counts[0], **self._stats}
 
+    # -- the compiled loop's hook (master/compiled_me.py integrates it in C) -------------
+
+    @property
+    def completed_needed(self) -> bool:
+        """Does the FMU want CompletedIntegratorStep after its integrator's steps?"""
+        return self._completed_needed
+
+    def integration_state(self) -> dict:
+        """What the integration carries from one communication step to the next: the states
+        x, their absolute tolerances atol, the event indicators z, the time, the next time
+        event (or None), the step the solver proposed (h_try, or None), whether the flight
+        stopped, and the statistics (rhs: derivative evaluations, and the counts)."""
+        return {"x": self._x, "atol": self._atol, "z": self._z, "time": self._time,
+                "next_event": self._next_event, "h_try": self._h_try,
+                "stopped": self._stopped, "rhs": self._counts[0], "stats": dict(self._stats)}
+
+    def set_integration_state(self, state: Mapping[str, object]) -> None:
+        """Take back the state the compiled loop's integrator carried on (the keys of
+        integration_state; statistics it does not count are left as they are)."""
+        self._x, self._atol, self._z = state["x"], state["atol"], state["z"]
+        self._time, self._next_event = state["time"], state["next_event"]
+        self._h_try, self._stopped = state["h_try"], state["stopped"]
+        self._counts[0] = state["rhs"]
+        self._stats = {k: state["stats"].get(k, v) for k, v in self._stats.items()}
+        if "stopped_by" in state and hasattr(self, "stopped_by"):
+            self.stopped_by = state["stopped_by"]
+
     # -- instance ------------------------------------------------------------------------
 
     def _make_instance(self) -> None:

@@ -6,15 +6,18 @@ Master.run calls run_compiled(master, settings, when_x) once its components are
 initialized; it returns the Result (or raises CosimulationError, with the partial result,
 as the Python loop does), or None when this run is not for the compiled loop, and the
 Python loop runs it. Covered: FMI 2.0 and 3.0
-co-simulation FMUs with a native binary, constant sources (the floor flights' command),
+co-simulation FMUs with a native binary, FMI 2.0 and 3.0 Model Exchange FMUs with a native
+binary (integrated in C between communication points: me_integrator.c, compiled_me.py, the
+Python ME path's RK45 steps and events), constant sources (the floor flights' command),
 Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
 and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
 once per reason in the log `entry_cosim.master.compiled`): pythonfmu FMUs (their time is spent
-inside the FMU), any other component class (Model Exchange, user components), and a
-machine without a C compiler.
+inside the FMU), a Model Exchange FMU asked for DOP853, any other component class (user
+components), and a machine without a C compiler.
 
-The library is compiled on first use with the C compiler the native FMUs use, into
-$ENTRY_COSIM_CACHE (default: ~/.cache/entry-cosim), named by a hash of its source and flags
+The library (compiled_loop.c and me_integrator.c) is compiled on first use with the C
+compiler the native FMUs use, into $ENTRY_COSIM_CACHE (default: ~/.cache/entry-cosim), named
+by a hash of its sources and flags
 (`entry-cosim build` compiles it too). ENTRY_COSIM_LOOP=python turns the compiled loop off;
 Master.loop = "python" does the same for one master.
 """
@@ -38,8 +41,10 @@ import numpy as np
 from ..components.constant import ConstantSource
 from ..components.fmi2 import FmuComponent
 from ..components.fmi3 import Fmu3Component
+from ..components.model_exchange import FmuMEComponent
 from ..errors import ComponentError, CosimulationError
 from .comparisons import CODES
+from .compiled_me import MePlant
 from .result import ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION, Result
 from ..fmu_src.native import binaries
 
@@ -65,7 +70,8 @@ class _Comp(ctypes.Structure):
                 ("rate", c_int32), ("delay", c_int32), ("jitter", c_double),
                 ("jitter_key", c_uint64), ("sampled", c_int32),
                 ("samples", c_void_p), ("n_samples", c_int64), ("terminated", c_int32),
-                ("on_stop", c_void_p), ("reached", c_double), ("stopped", c_int32)]
+                ("on_stop", c_void_p), ("reached", c_double), ("stopped", c_int32),
+                ("me", c_void_p)]
 
 
 # per master, what it prepared for the compiled loop (False: the Python loop flies it)
@@ -125,8 +131,15 @@ def source() -> Path:
     return Path(__file__).resolve().parent / "compiled_loop.c"
 
 
+def me_sources() -> tuple[Path, Path]:
+    """me_integrator.c and its header (Model Exchange plants), compiled with the loop."""
+    here = Path(__file__).resolve().parent
+    return here / "me_integrator.c", here / "me_integrator.h"
+
+
 def library_path() -> Path:
-    digest = hashlib.sha256(source().read_bytes() + " ".join(FLAGS).encode()).hexdigest()[:16]
+    text = b"".join(p.read_bytes() for p in (source(), *me_sources()))
+    digest = hashlib.sha256(text + " ".join(FLAGS).encode()).hexdigest()[:16]
     return cache_dir() / f"libentry_fastloop-{digest}.so"
 
 
@@ -140,7 +153,9 @@ def build_library(force: bool = False) -> Path:
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=out.parent)
     os.close(fd)
     try:
-        proc = subprocess.run([binaries.compiler(), *FLAGS, str(source()), "-o", tmp, "-lm"],
+        me_c, me_h = me_sources()
+        proc = subprocess.run([binaries.compiler(), *FLAGS, f"-I{me_h.parent}", str(source()),
+                               str(me_c), "-o", tmp, "-lm"],
                               check=False, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"compiling {source().name} failed: {proc.stderr.strip()[:400]}")
@@ -158,6 +173,9 @@ def _library():
             f = lib.efl_run_loop
             f.argtypes = [POINTER(_Run), POINTER(_Comp)]
             f.restype = ctypes.c_int
+            lib.eme_work_size.argtypes = [c_int32, c_int32]
+            lib.eme_work_size.restype = c_int64
+            f.work_size = lib.eme_work_size
             _LIB.append(f)
         except (RuntimeError, OSError) as exc:
             _LIB.append(None)
@@ -169,8 +187,10 @@ def _library():
 class _Prepared:
     """What the C loop needs of one master's components and plan (kept for its life)."""
 
-    def __init__(self, master, kinds):
+    def __init__(self, master, kinds, work_size):
         self.keep = []  # ctypes and numpy objects the structures point into
+        self.kinds = list(kinds)
+        self.me = {}  # index -> MePlant: the Model Exchange components
         comps = master.components
         self.offsets = [0]
         for c in comps:
@@ -187,6 +207,11 @@ class _Prepared:
                 self.constants.append((i, c, buf))
                 s.constant = ctypes.addressof(buf)
                 self.keep.append(buf)
+            elif kind in (4, 5):  # Model Exchange: the API of FMI 2.0 or 3.0, integrated in C
+                s.kind = kind - 2
+                self._fmu(s, c, s.kind, model_exchange=True)
+                self.me[i] = MePlant.bind(c, work_size)
+                s.me = self.me[i].address()
             else:
                 self._fmu(s, c, kind)
         for i, entry in enumerate(master.plan):
@@ -194,6 +219,8 @@ class _Prepared:
                 if handles is None:
                     continue
                 vrs = handles[0]
+                if i in self.me:  # FmuMEComponent's handles: a list of value references
+                    vrs = (c_uint32 * max(1, len(handles)))(*handles)
                 cols = np.array([self.offsets[j] + p for j, p in sources], dtype=np.int32)
                 self.keep += [vrs, cols]
                 self.array[i].n_in[g] = len(sources)
@@ -210,14 +237,17 @@ class _Prepared:
         for i, _c in self.fmus:
             self.array[i].on_stop = ctypes.cast(self.on_stop, c_void_p).value
 
-    def _fmu(self, s, c, kind):
+    def _fmu(self, s, c, kind, model_exchange=False):
         dll, s.instance = c.native_handle()
         names = (("fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetReal",
                   "fmi2DoStep") if kind == 2 else
                  ("fmi3GetFloat64", "fmi3GetInt32", "fmi3GetBoolean", "fmi3SetFloat64",
                   "fmi3DoStep"))
+        if model_exchange:  # no doStep (an ME-only FMU has none): me_integrator.c steps it
+            names = names[:4]
         addr = [ctypes.cast(dll[n], c_void_p).value for n in names]
-        s.get_real, s.get_int, s.get_bool, s.set_real, s.do_step = addr
+        s.get_real, s.get_int, s.get_bool, s.set_real = addr[:4]
+        s.do_step = addr[4] if len(addr) > 4 else None
         by_kind = {"Real": [], "Integer": [], "Boolean": []}
         for name in c.output_names:  # grouped Real, Integer, Boolean as get_outputs reads them
             var = c.variables[name]
@@ -230,12 +260,17 @@ class _Prepared:
 
 
 def _kinds(master):
-    """Per component 0 (constant source), 2 or 3 (native FMU), or a reason it is not for the
-    compiled loop."""
+    """Per component 0 (constant source), 2 or 3 (native co-simulation FMU), 4 or 5 (native
+    Model Exchange FMU, FMI 2.0 or 3.0), or a reason it is not for the compiled loop."""
     kinds = []
     for c in master.components:
         if type(c) is ConstantSource:
             kinds.append(0)
+        elif type(c) is FmuMEComponent:
+            if c.solver.method != "RK45":
+                return (f"{c.name} is integrated with {c.solver.method}, which only the Python "
+                        "loop does")
+            kinds.append(5 if c.fmi3 else 4)
         elif type(c) in (FmuComponent, Fmu3Component):
             if c.is_pythonfmu():
                 return f"{c.name} is a pythonfmu FMU"
@@ -271,18 +306,31 @@ def run_compiled(master, settings, when_x=None):
             return None
         if _library() is None:
             return None
-        prep = _PREPARED[master] = _Prepared(master, kinds)
+        prep = _PREPARED[master] = _Prepared(master, kinds, _library().work_size)
     elif prep is False:
         return None
     elif any(getattr(c, "closed", False) for c in master.components):
         return None  # a component was closed: the Python loop reports it as it does
     elif any(prep.array[i].instance != c.native_handle().instance for i, c in prep.fmus):
-        prep = _PREPARED[master] = _Prepared(master, [prep.array[i].kind
-                                                     for i in range(len(master.components))])
+        prep = _PREPARED[master] = _Prepared(master, prep.kinds, _library().work_size)
     run_loop = _library()
     if run_loop is None:
         return None
     return _run(master, prep, run_loop, settings, when_x)
+
+
+def _end_event(master, settings, result) -> None:
+    """Result.metadata['end_event'] as Master.run writes it (issue 25): the component whose
+    stop ended the run, when it is a Model Exchange plant that stopped where its integrator
+    located the end (a watched stop, or its terminateSimulation at an event)."""
+    owner = getattr(type(master), "_stop_owner", None)
+    if owner is None:
+        return
+    stopper = owner(settings, result.ended_by)
+    reached = result.metadata["terminated"]
+    if stopper in reached and getattr(master.by_name[stopper], "stopped_by", None) in (
+            "watch", "terminate"):
+        result.metadata["end_event"] = {"component": stopper, "time": reached[stopper]}
 
 
 def _run(master, prep, run_loop, settings, when_x):
@@ -330,8 +378,16 @@ def _run(master, prep, run_loop, settings, when_x):
     n = len(comps)
     err = [np.zeros(n, dtype=np.int32) for _ in range(3)] + [np.zeros(n)]
     r.err_comp, r.err_func, r.err_status, r.err_h = (e.ctypes.data for e in err)
-    if run_loop(ctypes.byref(r), prep.array) != 0:
-        raise MemoryError("the compiled exchange loop could not allocate its buffers")
+    me = getattr(prep, "me", {})  # the Model Exchange plants (MePlant by index)
+    for i, plant in me.items():  # their state after their initialization
+        plant.load(comps[i])
+        plant.watch(comps[i], settings, when_x)
+    try:
+        if run_loop(ctypes.byref(r), prep.array) != 0:
+            raise MemoryError("the compiled exchange loop could not allocate its buffers")
+    finally:
+        for i, plant in me.items():  # what C did, back into the components
+            plant.store(comps[i])
     m = int(r.n_rows)
     data = rows[:m]  # the pages past row m were never touched: they take no memory
     columns = {name: data[:, i + 1] for i, name in enumerate(prep.names)}
@@ -344,6 +400,7 @@ def _run(master, prep, run_loop, settings, when_x):
         if stopped:
             result.metadata["terminated"] = {c.name: float(prep.array[i].reached)
                                              for i, c in stopped}
+            _end_event(master, settings, result)
         return result
     failures = [(comps[int(err[0][q])], int(err[1][q]), int(err[2][q]), float(err[3][q]))
                 for q in range(int(r.n_err))]
@@ -356,6 +413,8 @@ def _run(master, prep, run_loop, settings, when_x):
             errors.append(c.failure(f"{v}Get", status))
         elif func == 2:
             errors.append(c.failure(f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
+        elif func == 5:
+            errors.append(me[index[c.name]].error(c))
         elif func == 3:
             errors.append(c.failure(f"{v}DoStep(t={t:g}, h={hq:g})", status))
         else:

@@ -22,6 +22,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "me_integrator.h"
+
 typedef int (*f2_get_real)(void *, const uint32_t *, size_t, double *);
 typedef int (*f2_get_int)(void *, const uint32_t *, size_t, int *);
 typedef int (*f2_set_real)(void *, const uint32_t *, size_t, const double *);
@@ -38,7 +40,7 @@ typedef int (*f3_do_step)(void *, double, double, bool, bool *, bool *, bool *, 
 typedef int (*stop_cb)(int32_t, double, double, double *);
 
 enum { KIND_CONSTANT = 0, KIND_FMI2 = 2, KIND_FMI3 = 3 };
-enum { FUNC_GET = 1, FUNC_SET = 2, FUNC_STEP = 3, FUNC_EVENT = 4 };
+enum { FUNC_GET = 1, FUNC_SET = 2, FUNC_STEP = 3, FUNC_EVENT = 4, FUNC_ME = 5 };
 enum { END_TIME = 0, END_SIGNAL = 1, END_CONDITION = 2, END_TERMINATED = 3, END_ERROR = 4 };
 
 typedef struct {
@@ -63,6 +65,7 @@ typedef struct {
     void *on_stop;      /* stop_cb, or NULL: a discard is a failure */
     double reached;     /* out: the time its state reached when it asked to terminate */
     int32_t stopped;    /* it asked to terminate: no more inputs or steps */
+    eme_plant *me;      /* a Model Exchange FMU: its doStep integrates it (me_step) */
 } efl_comp;
 
 typedef struct {
@@ -302,9 +305,12 @@ static int timed_exchange(ctx *x, int64_t k, const bool *active, int scheme, int
 
 /* one doStep; 0 ok, 1 asked to terminate (FMI's terminateSimulation: c->reached is the
    time its state reached), -1 failed (recorded); as FmuComponent/Fmu3Component.do_step */
+static int me_step(ctx *x, int i, double t, double h);
+
 static int do_step(ctx *x, int i, double t, double h) {
     efl_comp *c = &x->c[i];
     if (c->kind == KIND_CONSTANT) return 0;
+    if (c->me) return me_step(x, i, t, h);
     if (c->kind == KIND_FMI2) {
         int st = ((f2_do_step)c->do_step)(c->instance, t, h, 1);
         if (st <= 1) return 0;
@@ -333,6 +339,24 @@ static int do_step(ctx *x, int i, double t, double h) {
     }
     if (event || early) {
         fail(x, i, FUNC_EVENT, 3, h);
+        return -1;
+    }
+    return 0;
+}
+
+/* a Model Exchange FMU's doStep: its states integrated from t to t + h (me_integrator.c),
+   the inputs held; 0 ok, 1 it asked to terminate, -1 failed (what failed in c->me) */
+static int me_step(ctx *x, int i, double t, double h) {
+    efl_comp *c = &x->c[i];
+    double reached = t + h;
+    int s = eme_do_step(c->me, t, h, &reached);
+    if (s == 1) {
+        c->reached = reached;
+        c->stopped = 1;
+        return 1;
+    }
+    if (s < 0) {
+        fail(x, i, FUNC_ME, c->me->err_status, h);
         return -1;
     }
     return 0;

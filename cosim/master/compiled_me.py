@@ -9,6 +9,8 @@ functions, load() the integration's state after initialization (states, absolute
 tolerances, indicators, next time event, the step the solver proposed), store() gives it
 back to the component after the run (so its statistics, a later Python step or a reset see
 what C did), and error() turns a failure into the ComponentError the Python path raises.
+The component is reached through its public hook only (native_handle, completed_needed,
+integration_state, set_integration_state, failure).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from ctypes import POINTER, c_double, c_int32, c_int64, c_uint32, c_void_p
 import numpy as np
 
 from ..errors import ComponentError
+from .comparisons import CODES
 
 __all__ = ["EmePlant", "MePlant", "STEP_FAILED"]
 
@@ -99,7 +102,7 @@ class MePlant:
     @classmethod
     def bind(cls, c, work_size) -> MePlant:
         """The eme_plant of an FmuMEComponent, its functions from the library fmpy loaded."""
-        dll = c._fmu.dll
+        dll, instance = c.native_handle()
         functions = {}
         for key, name in _names(c.fmi3).items():
             try:
@@ -108,8 +111,8 @@ class MePlant:
                 if not key.startswith("get_") or key in ("get_x", "get_z", "get_dx"):
                     raise
         sv = c.solver
-        return cls(c.nx, c.nz, 3 if c.fmi3 else 2, c._component, functions, sv.rtol,
-                   sv.event_tol, sv.max_step, c._completed_needed, work_size)
+        return cls(c.nx, c.nz, 3 if c.fmi3 else 2, instance, functions, sv.rtol,
+                   sv.event_tol, sv.max_step, c.completed_needed, work_size)
 
     def address(self) -> int:
         return ctypes.addressof(self.struct)
@@ -117,32 +120,30 @@ class MePlant:
     def load(self, c) -> None:
         """The component's integration state after its initialization, for C."""
         s = self.struct
-        s.instance = c._component
+        s.instance = c.native_handle().instance
+        state = c.integration_state()
         nx, nz = c.nx, c.nz
         if nx:
-            self.x[:nx] = c._x
-            self.atol[:nx] = c._atol
+            self.x[:nx] = state["x"]
+            self.atol[:nx] = state["atol"]
         if nz:
-            self.z[:nz] = c._z
-        s.time = float(c._time)
-        s.has_next_event = int(c._next_event is not None)
-        s.next_event = float(c._next_event) if c._next_event is not None else 0.0
-        s.h_try = float(c._h_try) if c._h_try else 0.0
-        s.stopped = int(bool(c._stopped))
-        s.rhs, st = c._counts[0], c._stats
-        s.steps, s.state_events, s.time_events = (st["steps"], st["state_events"],
-                                                  st["time_events"])
-        s.err_where, s.err_status = 0, 0
-        s.stopped_by = 0
+            self.z[:nz] = state["z"]
+        s.time = float(state["time"])
+        s.has_next_event = int(state["next_event"] is not None)
+        s.next_event = float(state["next_event"]) if state["next_event"] is not None else 0.0
+        s.h_try = float(state["h_try"]) if state["h_try"] else 0.0
+        s.stopped = int(bool(state["stopped"]))
+        st = state["stats"]
+        s.rhs, s.steps = state["rhs"], st.get("steps", 0)
+        s.state_events, s.time_events = st.get("state_events", 0), st.get("time_events", 0)
         s.completed_steps, s.step_events = st.get("completed_steps", 0), st.get("step_events", 0)
+        s.err_where, s.err_status, s.stopped_by = 0, 0, 0
 
     def watch(self, c, settings, when_x) -> None:
         """The master's stops on this component's outputs for this run, located inside a step
         as the Python path locates them (FmuMEComponent.watch, which Master.run calls): the
         stop signal (non-zero) and the stop condition (`output op threshold`). None when
         this FmuMEComponent does not locate them (it stops at communication points)."""
-        from ..comparisons import CODES  # noqa: PLC0415
-
         s = self.struct
         s.n_watch = 0
         if not hasattr(type(c), "watch"):
@@ -163,22 +164,19 @@ class MePlant:
         """What C did, back into the component (as if its own do_step had run)."""
         s = self.struct
         nx, nz = c.nx, c.nz
-        if nx:
-            c._x = self.x[:nx].copy()
-            c._atol = self.atol[:nx].copy()
-        if nz:
-            c._z = self.z[:nz].tolist()
-        c._time = float(s.time)
-        c._next_event = float(s.next_event) if s.has_next_event else None
-        c._h_try = float(s.h_try) if s.h_try > 0 else None
-        c._stopped = bool(s.stopped)
-        c._counts[0] = int(s.rhs)
-        counted = {"steps": s.steps, "state_events": s.state_events,
-                   "time_events": s.time_events, "completed_steps": s.completed_steps,
-                   "step_events": s.step_events}
-        c._stats = {key: int(counted[key]) for key in c._stats}  # the counts it keeps
-        if hasattr(c, "stopped_by") and s.stopped_by:
-            c.stopped_by = _STOPPED_BY[int(s.stopped_by)]
+        state = {"x": self.x[:nx].copy() if nx else np.zeros(0),
+                 "atol": self.atol[:nx].copy() if nx else np.zeros(0),
+                 "z": self.z[:nz].tolist(), "time": float(s.time),
+                 "next_event": float(s.next_event) if s.has_next_event else None,
+                 "h_try": float(s.h_try) if s.h_try > 0 else None,
+                 "stopped": bool(s.stopped), "rhs": int(s.rhs),
+                 "stats": {"steps": int(s.steps), "state_events": int(s.state_events),
+                           "time_events": int(s.time_events),
+                           "completed_steps": int(s.completed_steps),
+                           "step_events": int(s.step_events)}}
+        if s.stopped_by:
+            state["stopped_by"] = _STOPPED_BY[int(s.stopped_by)]
+        c.set_integration_state(state)
 
     def error(self, c) -> ComponentError:
         """The failure C recorded, as the Python path's do_step raises it."""
@@ -194,7 +192,7 @@ class MePlant:
         if where == 13:
             return ComponentError(c.name, f"integration (t={t:g})", 3, [STEP_FAILED])
         if where == 15:
-            return c._fail("Get (stop output)", int(s.err_status) or 3)
+            return c.failure("Get (stop output)", int(s.err_status) or 3)
         update = "fmi3UpdateDiscreteStates" if c.fmi3 else "fmi2NewDiscreteStates"
         text = _WHERE.get(where, "integration (t={t:g})").format(t=t, api=c.api, update=update)
-        return c._fail(text, int(s.err_status) or 3)
+        return c.failure(text, int(s.err_status) or 3)

@@ -6,39 +6,40 @@ crossings and a known solution), against scipy's RK45 stepped as the Python ME p
 it and against the analytic solution. Then real FMUs (EntryPlantC as ME, the supplier ME
 plants, FMI 2.0 and 3.0) flown by the compiled loop against the Python ME path.
 """
-
 from __future__ import annotations
 
 import ctypes
+import logging
 import math
 import subprocess
 from ctypes import POINTER, c_double, c_int, c_size_t, c_void_p
+from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.integrate
 
-SRC = __import__("pathlib").Path(__file__).resolve().parents[2] / "cosim" / "master"
-try:
-    from entry_cosim.master.compiled_me import EmePlant, MePlant
-except ImportError:  # phase 1 (before the house moved): master is still a module
-    import importlib.util
+from build_suppliers import build_me_plant, build_me_plant3
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
+from entry_cosim.entry.system import describe
+from entry_cosim.fmu_src.native import binaries
+from entry_cosim.master import compiled as fl
+from entry_cosim.master.compiled_me import EmePlant, MePlant
+from entry_cosim.studies.floor import SystemFloorFlyer, floor_row
+from tests.oracles import paper_reference as pr
 
-    _spec = importlib.util.spec_from_file_location("entry_cosim._m.compiled_me",
-                                                   SRC / "compiled_me.py")
-    _mod = importlib.util.module_from_spec(_spec)
-    _mod.__package__ = "entry_cosim._m"
-    _spec.loader.exec_module(_mod)
-    EmePlant, MePlant = _mod.EmePlant, _mod.MePlant
+ROOT = Path(__file__).resolve().parents[2]
+SRC = ROOT / "cosim" / "master"
 
 
 @pytest.fixture(scope="module")
 def eme(tmp_path_factory):
     """me_integrator.c compiled alone (the loop's library links the same file)."""
-    from entry_cosim.fmu_src.binaries import compiler
-
     out = tmp_path_factory.mktemp("eme") / "libeme.so"
-    subprocess.run([compiler(), "-O2", "-std=c99", "-ffp-contract=off", "-shared", "-fPIC",
+    subprocess.run([binaries.compiler(), "-O2", "-std=c99", "-ffp-contract=off", "-shared", "-fPIC",
                     str(SRC / "me_integrator.c"), "-o", str(out), "-lm"], check=True)
     lib = ctypes.CDLL(str(out))
     lib.eme_do_step.argtypes = [POINTER(EmePlant), c_double, c_double, POINTER(c_double)]
@@ -66,7 +67,6 @@ class Oscillator:
     `indicator`; time events at `time_events`; terminate at the `stop_at`-th event;
     CompletedIntegratorStep asks for event mode at its first call past `step_event_after`
     (terminateSimulation instead when `completed_terminates`); outputs vr 0, 1: x0, x1."""
-
     def __init__(self, indicator=False, time_events=(), stop_at=None, step_event_after=None,
                  completed_terminates=False):
         self.t, self.x = 0.0, [1.0, 0.0]
@@ -266,8 +266,6 @@ REL = 1e-9
 def _both(master, settings, params):
     """(Python ME path's result, compiled loop's result) of one run on the same master,
     with the plant's integration statistics of each."""
-    from entry_cosim import fastloop as fl
-
     master.loop = "python"
     try:
         slow = master.run(settings, params)
@@ -275,7 +273,8 @@ def _both(master, settings, params):
     finally:
         master.loop = "auto"
     fast = master.run(settings, params)
-    assert isinstance(master._compiled, fl._Prepared) and master._compiled.me  # C flew it
+    prep = fl.prepared(master)
+    assert isinstance(prep, fl._Prepared) and prep.me  # C flew it
     return slow, fast, slow_stats, dict(master.components[0].statistics)
 
 
@@ -296,9 +295,6 @@ def _assert_rows(slow, fast):
 def me_masters(native_plant_fmu, native_guidance_fmu, native_fmi3):
     """EntryPlantC through its Model Exchange interface with DragGuidanceC, FMI 2.0 and 3.0,
     h = 1 s (the Python ME path's flights stay short)."""
-    from entry_cosim import experiment as ex
-    from entry_cosim import flight
-
     out = {}
     for version, fmus in (("2.0", {"plant": native_plant_fmu,
                                    "controller": native_guidance_fmu}), ("3.0", native_fmi3)):
@@ -315,10 +311,6 @@ def me_masters(native_plant_fmu, native_guidance_fmu, native_fmi3):
 @pytest.mark.parametrize("timing", list(TIMINGS))
 @pytest.mark.parametrize("version", ["2.0", "3.0"])
 def test_entry_plant_c_as_me_rows_of_the_python_me_path(me_masters, version, timing):
-    from dataclasses import replace
-
-    from entry_cosim import flight
-
     exp, master = me_masters[version]
     assert type(master.components[0]).__name__ == "FmuMEComponent"
     settings = replace(flight.run_settings(exp, master.system), **TIMINGS[timing])
@@ -332,10 +324,6 @@ def test_entry_plant_c_as_me_rows_of_the_python_me_path(me_masters, version, tim
 def supplier_me(fmu_dir, native_guidance_fmu):
     """SupplierMEPlant (FMI 2.0) and SupplierMEPlant3 (FMI 3.0): time events every 2.5 s,
     terminateSimulation from the event update at the trigger."""
-    try:
-        from build_suppliers import build_me_plant, build_me_plant3
-    except ImportError:  # phase 1
-        from entry_cosim.fmu_src.foreign import build_me_plant, build_me_plant3
     return {"2.0": build_me_plant(fmu_dir / "me_c"), "3.0": build_me_plant3(fmu_dir / "me_c")}
 
 
@@ -343,10 +331,6 @@ def supplier_me(fmu_dir, native_guidance_fmu):
 @pytest.mark.parametrize("version", ["2.0", "3.0"])
 def test_supplier_me_plants_time_events_and_terminate(supplier_me, native_guidance_fmu,
                                                       version):
-    from entry_cosim import experiment as ex
-    from entry_cosim import flight
-
-    ROOT = SRC.parents[1]  # noqa: N806
     exp = ex.EntryExperiment(plant_fmu=supplier_me[version], controller_fmu=native_guidance_fmu,
                              fmus="native", comm_step=1.0, plant_parameters=DISPERSED,
                              plant_mapping=ROOT / "examples" / "SupplierMEPlant.mapping.toml")
@@ -367,20 +351,13 @@ def test_dispersed_case_against_the_paper_reference(native_plant_fmu, native_gui
     """The compiled ME flight's downrange and time at the trigger against the paper's
     equations (DOP853 at rtol 1e-12): RK45 at rtol 1e-8 is 4e-8 m (h = 0.1 s) and 8e-5 m
     (h = 1 s) off, as the Python ME path (docs/native.md)."""
-    from entry_cosim import experiment as ex
-    from entry_cosim import flight
-
-    try:
-        from tests.oracles import paper_reference as pr
-    except ImportError:  # phase 1
-        from tests import paper_reference as pr
     exp = ex.EntryExperiment(plant_fmu=native_plant_fmu, controller_fmu=native_guidance_fmu,
                              fmus="native", comm_step=h, plant_parameters=DISPERSED,
                              plant_interface="model-exchange")
     master = flight.open_master(exp)
     try:
         s = flight.run(exp, master=master).summary
-        assert master._compiled.me
+        assert fl.prepared(master).me
     finally:
         master.close()
     ref = pr.closed_loop(pr.Vehicle(**DISPERSED), h=h)
@@ -429,12 +406,6 @@ def test_dop853_keeps_the_python_me_path_and_says_so_once(native_plant_fmu,
                                                          monkeypatch):
     """The compiled loop integrates RK45 only: a plant asked for DOP853 flies the Python ME
     path (the reference and the fallback), and the log says why, once."""
-    import logging
-
-    from entry_cosim import experiment as ex
-    from entry_cosim import fastloop as fl
-    from entry_cosim import flight
-
     monkeypatch.setattr(fl, "_SAID", set())
     exp = ex.EntryExperiment(plant_fmu=native_plant_fmu, controller_fmu=native_guidance_fmu,
                              fmus="native", comm_step=1.0, plant_parameters=DISPERSED,
@@ -444,7 +415,7 @@ def test_dop853_keeps_the_python_me_path_and_says_so_once(native_plant_fmu,
         with caplog.at_level(logging.INFO, logger=fl.LOG.name):
             for _ in range(2):
                 s = flight.run(exp, master=master).summary
-        assert master._compiled is False and s["termination"] == "velocity-trigger"
+        assert fl.prepared(master) is False and s["termination"] == "velocity-trigger"
         said = [r.getMessage() for r in caplog.records if "DOP853" in r.getMessage()]
         assert said == ["the Python exchange loop runs this system: plant is integrated with "
                         "DOP853, which only the Python loop does"]
@@ -456,12 +427,6 @@ def test_dop853_keeps_the_python_me_path_and_says_so_once(native_plant_fmu,
 def test_floor_flights_of_an_me_plant(fmu_dir, native_plant_fmu):
     """The floor flights (a constant source and EntryPlantC as ME, 1 s steps) on the
     compiled loop: the row the Python ME path gives, to the integrator's rounding."""
-    from entry_cosim import experiment as ex
-    from entry_cosim import fastloop as fl
-    from entry_cosim.floor import SystemFloorFlyer, floor_row
-    from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
-    from entry_cosim.loop import describe
-
     exp = ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native", plant_interface="model-exchange")
     system = describe(exp)
     flyer = SystemFloorFlyer(system, exp)
@@ -469,7 +434,8 @@ def test_floor_flights_of_an_me_plant(fmu_dir, native_plant_fmu):
         draw = {"density_factor": 0.85, "cd_factor": 1.2, "mass_factor": 1.03}
         args = (draw, TARGET_DOWNRANGE, TARGET_ALTITUDE, reference().final_drag, 9354.5)
         fast = floor_row(flyer, *args)
-        assert isinstance(flyer.master._compiled, fl._Prepared) and flyer.master._compiled.me
+        prep = fl.prepared(flyer.master)
+        assert isinstance(prep, fl._Prepared) and prep.me
         flyer.master.loop = "python"
         slow = floor_row(flyer, *args)
         assert isinstance(fast["floor_km"], float) and fast.keys() == slow.keys()
