@@ -380,7 +380,7 @@ int glue_me_derivatives(Instance *inst, const char *fn, double *dx, size_t n) {
     unsigned vr[N_STATES];
     size_t i;
     if (!check_n(inst, fn, dx, n, N_STATES, "state derivatives")) return ST_ERROR;
-    glue_before_get(inst);
+    if (inst->mode != MODE_CONT) glue_before_get(inst); /* the outputs wait for a getter */
     model_derivatives(inst, dx);
     for (i = 0; i < N_STATES; i++) { inst->real[DERIVATIVE_VRS[i]] = dx[i]; vr[i] = DERIVATIVE_VRS[i]; }
     return glue_check_outputs(inst, fn, vr, N_STATES);
