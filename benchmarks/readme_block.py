@@ -1,6 +1,6 @@
 """The benchmarks' tables: each results_*.json rendered as Markdown, written into docs/speed.md
 between <!-- MARK --> and <!-- /MARK --> (the Monte Carlo tables of mc_modes.py into
-docs/results.md).
+docs/results.md; the Model Exchange tables also into docs/native.md and docs/own-fmu.md).
 
 Each benchmark measures, writes its results_*.json and, with --update-docs, its block. To
 rewrite every block of docs/speed.md from the committed results without measuring anything:
@@ -155,6 +155,120 @@ def render_native(out: dict) -> str:
     return table
 
 
+def _ms(x: float) -> str:
+    return f"{x * 1e3:.1f} ms" if x < 1 else f"{x:.2f} s"
+
+
+_CASES = (("2.0", "0.1"), ("2.0", "1"), ("3.0", "0.1"), ("3.0", "1"))
+
+
+def render_native_me_targets(out: dict) -> str:
+    """docs/speed.md: the targets of Model Exchange on the compiled loop, one run."""
+    rows = [out[f"FMI {v}, h={h}"] for v, h in _CASES]
+    head = "| per flight (CPU time), one run | " + " | ".join(f"FMI {v}, h = {h} s" for v, h in _CASES)
+    table = head + " | target |\n|---|" + "---|" * (len(_CASES) + 1) + "\n"
+
+    def line(label, cells, target=""):
+        return f"| {label} | " + " | ".join(cells) + f" | {target} |\n"
+    table += line("native pair, plant in CS, compiled loop",
+                  [_ms(r["cs_s_per_flight"]) for r in rows])
+    table += line("EntryPlantC as ME, compiled loop", [_ms(r["me_s_per_flight"]) for r in rows])
+    table += line("**EntryPlantC ME / CS, both compiled**",
+                  [f"**{r['me_over_cs']:.2f}**" for r in rows], "≤ 2")
+    table += line("supplier ME plant (FMI 2.0: SupplierMEPlant, 3.0: SupplierMEPlant3), compiled",
+                  [_ms(r["supplier_me_s_per_flight"]) for r in rows])
+    table += line("**supplier ME / native pair in CS**",
+                  [f"**{r['supplier_me_over_cs']:.2f}**" for r in rows], "≤ 3")
+    table += line("EntryPlantC as ME, Python loop (the reference, the fallback)",
+                  [_ms(r["me_python_loop_s_per_flight"]) for r in rows])
+    table += line("Python ME path / compiled ME",
+                  [f"{r['me_python_loop_over_me']:.0f}×" for r in rows])
+    if "campaign_s" in out:
+        c = out["campaign_s"]
+        table += (f"\n| {out['campaign_runs']}-run campaign, floor on (3 flights a run), in "
+                  "one process, h = 0.1 s | CPU time | ratio | target |\n|---|---|---|---|\n"
+                  f"| plant in CS (EntryPlantC, DragGuidanceC), compiled loop | {c['cs']:.1f} s "
+                  f"| 1 | |\n| **plant as ME, compiled loop** | {c['me']:.1f} s | "
+                  f"**{out['campaign_me_over_cs']:.2f}** | ≤ 3 |\n"
+                  f"\nRuns ok: CS {out['campaign_cs_runs_ok']}, ME {out['campaign_me_runs_ok']} "
+                  f"of {out['campaign_runs']}. ")
+    else:
+        table += "\n"
+    table += (f"CPU time of a flight (process_time), the least of {out['repeats']} alternated "
+              f"flights ({out['slow_repeats']} for the Python ME path), warm masters; load "
+              f"average {out['load_average'][0]} at the start, {out['load_average'][-1]} at the "
+              "end.\n")
+    return table
+
+
+def _e(x: float) -> str:
+    return f"{x:.1e}"
+
+
+def render_native_me_accuracy(out: dict) -> str:
+    """docs/native.md: EntryPlantC through each interface against the paper's equations, the
+    compiled ME path against the Python one, and the cost per flight."""
+    table = ("| FMI, h | CS (its RK4 substeps) | ME compiled loop (RK45 in C) | ME Python loop "
+             "(scipy RK45) | ME DOP853 (Python loop) | compiled vs Python ME: same steps, "
+             "rows (largest deviation / column's magnitude), downrange | per flight (CPU): CS "
+             "compiled / ME compiled / ME Python / CS Python loop |\n"
+             "|---|---|---|---|---|---|---|\n")
+    for v, h in _CASES:
+        r = out[f"FMI {v}, h={h}"]
+        table += (f"| {v}, {h} s | {_e(r['cs_downrange_error_m'])} m | "
+                  f"{_e(r['me_downrange_error_m'])} m | "
+                  f"{_e(r['me_python_loop_downrange_error_m'])} m | "
+                  f"{_e(r['me_dop853_downrange_error_m'])} m | "
+                  f"{r['me_same_steps_as_python']}, {_e(r['me_vs_python_max_relative'])}, "
+                  f"{_e(r['me_vs_python_downrange_m'])} m | "
+                  f"{_ms(r['cs_s_per_flight'])} / {_ms(r['me_s_per_flight'])} / "
+                  f"{_ms(r['me_python_loop_s_per_flight'])} / "
+                  f"{_ms(r['cs_python_loop_s_per_flight'])} |\n")
+    return table
+
+
+def render_supplier_me(out: dict) -> str:
+    """docs/own-fmu.md: the supplier ME plants on the compiled loop with DragGuidanceC."""
+    table = ("| FMI, h | ME compiled loop vs the paper's equations | ME Python loop vs the "
+             "paper's | compiled vs Python: same steps, rows (largest deviation / column's "
+             "magnitude) | per flight (CPU): compiled / Python loop / native pair in CS |\n"
+             "|---|---|---|---|---|\n")
+    for v, h in _CASES:
+        r = out[f"FMI {v}, h={h}"]
+        table += (f"| {v}, {h} s | {_e(r['supplier_me_downrange_error_m'])} m | "
+                  f"{_e(r['supplier_me_python_loop_downrange_error_m'])} m | "
+                  f"{r['supplier_me_same_steps_as_python']}, "
+                  f"{_e(r['supplier_me_vs_python_max_relative'])} | "
+                  f"{_ms(r['supplier_me_s_per_flight'])} / "
+                  f"{_ms(r['supplier_me_python_loop_s_per_flight'])} / "
+                  f"{_ms(r['cs_s_per_flight'])} |\n")
+    return table
+
+
+def render_me(out: dict) -> str:
+    """docs/own-fmu.md: bench_me.py, SupplierMEPlant with our pythonfmu guidance."""
+    table = ("| h | communication step's own error (vs h = 0.01 s) | ME loop vs the paper's "
+             "equations | ME vs SupplierPlant (CS) | cost per flight, ME / CS |\n"
+             "|---|---|---|---|---|\n")
+    for h in ("0.1", "1"):
+        r = out[f"h={h}"]
+        rk = r["RK45_rtol_1e-08"]
+        table += (f"| {h} s | {abs(r['comm_step_error_m']):.1f} m | {abs(rk['error_m']):.1g} m | "
+                  f"{abs(rk['vs_cs_m']):.2g} m | {r['me_s_per_flight']:.2g} s / "
+                  f"{r['cs_s_per_flight']:.2g} s ({r['me_over_cs']:.1f}x) |\n")
+    return table
+
+
+SPEED_DOC, NATIVE_DOC, OWN_FMU_DOC = SPEED, DOCS / "native.md", DOCS / "own-fmu.md"
+# the Model Exchange blocks: mark -> (results file, renderer, page)
+NATIVE_ME_BLOCKS = {
+    "bench:native-me": ("results_native_me.json", render_native_me_targets, SPEED_DOC),
+    "bench:native-me-accuracy": ("results_native_me.json", render_native_me_accuracy,
+                                 NATIVE_DOC),
+    "bench:supplier-me": ("results_native_me.json", render_supplier_me, OWN_FMU_DOC),
+    "bench:me": ("results_me.json", render_me, OWN_FMU_DOC),
+}
+
 # block in docs/speed.md -> (results file, renderer)
 BLOCKS = {
     "bench:cosim-vs-ode": ("results_cosim_vs_ode.json", render_cosim_vs_ode),
@@ -166,28 +280,37 @@ BLOCKS = {
 
 
 def render(mark: str) -> str:
-    name, fn = BLOCKS[mark]
+    name, fn = ALL_BLOCKS[mark][:2]
     return fn(json.loads((HERE / name).read_text()))
+
+
+def page(mark: str) -> Path:
+    """The page a block is written into."""
+    entry = ALL_BLOCKS[mark]
+    return entry[2] if len(entry) > 2 else SPEED
+
+
+ALL_BLOCKS = {**BLOCKS, **NATIVE_ME_BLOCKS}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     mode = ap.add_mutually_exclusive_group(required=True)
     mode.add_argument("--from-results", action="store_true",
-                      help="write every block of docs/speed.md from benchmarks/results_*.json")
+                      help="write every block of docs/ from benchmarks/results_*.json")
     mode.add_argument("--check", action="store_true",
-                      help="exit 1 if a block of docs/speed.md differs from its results file")
+                      help="exit 1 if a block of docs/ differs from its results file")
     args = ap.parse_args(argv)
-    if args.from_results:
-        written = [update_doc(mark, render(mark)) for mark in BLOCKS]  # every one, then the code
+    if args.from_results:  # every one, then the code
+        written = [update_doc(mark, render(mark), page(mark)) for mark in ALL_BLOCKS]
         return 0 if all(written) else 1
-    text, stale = SPEED.read_text(), []
-    for mark in BLOCKS:
-        m = _pattern(mark).search(text)
+    stale = []
+    for mark in ALL_BLOCKS:
+        m = _pattern(mark).search(page(mark).read_text())
         if not m or m.group(0) != m.group(1) + render(mark) + m.group(2):
-            stale.append(mark)
+            stale.append(f"{page(mark).name} {mark}")
     if stale:
-        print(f"docs/speed.md: stale or missing block(s) {', '.join(stale)}: run python "
+        print(f"docs: stale or missing block(s) {', '.join(stale)}: run python "
               "benchmarks/readme_block.py --from-results", file=sys.stderr)
     return 1 if stale else 0
 

@@ -22,13 +22,16 @@ def _readme_block():
 
 
 def test_speed_page_is_the_committed_measurements():
+    """Every benchmark block of docs/ (speed.md; the Model Exchange ones also in native.md
+    and own-fmu.md) is its results file rendered."""
     rb = _readme_block()
-    text = rb.SPEED.read_text()
-    for mark in rb.BLOCKS:
+    for mark in rb.ALL_BLOCKS:
+        page = rb.page(mark)
+        text = page.read_text()
         m = re.search(rf"<!-- {re.escape(mark)} -->\n(.*?)<!-- /{re.escape(mark)} -->", text, re.S)
-        assert m, f"docs/speed.md has no {mark} block"
+        assert m, f"docs/{page.name} has no {mark} block"
         assert m.group(1) == rb.render(mark), (
-            f"docs/speed.md {mark} differs from its results file: "
+            f"docs/{page.name} {mark} differs from its results file: "
             "run python benchmarks/readme_block.py --from-results")
 
 
@@ -40,6 +43,9 @@ def test_speed_block_follows_its_results_file(tmp_path):
     out = json.loads((ROOT / "benchmarks" / "results_campaign.json").read_text())
     out["wall_time_2_workers_s"] = 12.345
     assert "| 2 | 12.3 s |" in rb.render_campaign(out)
+    me = json.loads((ROOT / "benchmarks" / "results_native_me.json").read_text())
+    me["FMI 2.0, h=0.1"]["me_over_cs"] = 1.234
+    assert "| **1.23** |" in rb.render_native_me_targets(me)
     page = tmp_path / "speed.md"
     page.write_text("a\n<!-- bench:campaign -->\nold\n<!-- /bench:campaign -->\nb\n")
     assert rb.update_doc("bench:campaign", "new\n", page)
