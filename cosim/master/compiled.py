@@ -409,10 +409,12 @@ def _run(master, prep, run_loop, settings, when_x):
     t = float(r.t_err)
     for c, func, status, hq in failures:
         v = "fmi2" if prep.array[index[c.name]].kind == 2 else "fmi3"
+        is_me = index[c.name] in me  # named as FmuMEComponent names them
         if func == 1:
-            errors.append(c.failure(f"{v}Get", status))
+            errors.append(c.failure("Get (outputs)" if is_me else f"{v}Get", status))
         elif func == 2:
-            errors.append(c.failure(f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
+            errors.append(c.failure("SetReal" if is_me and v == "fmi2" else
+                                    f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
         elif func == 5:
             errors.append(me[index[c.name]].error(c))
         elif func == 3:

@@ -21,12 +21,16 @@ import pytest
 import scipy.integrate
 
 from build_suppliers import build_me_plant, build_me_plant3
+from entry_cosim.components.constant import ConstantSource
+from entry_cosim.components.factory import open_component
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
 from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from entry_cosim.entry.system import describe
 from entry_cosim.fmu_src.native import binaries
+from entry_cosim.errors import CosimulationError
 from entry_cosim.master import compiled as fl
+from entry_cosim.master.algorithm import Connection, Master, Settings
 from entry_cosim.master.compiled_me import EmePlant, MePlant
 from entry_cosim.studies.floor import SystemFloorFlyer, floor_row
 from tests.oracles import paper_reference as pr
@@ -445,3 +449,28 @@ def test_floor_flights_of_an_me_plant(fmu_dir, native_plant_fmu):
     finally:
         flyer.close()
         system.cleanup()
+
+
+@pytest.mark.fmu
+def test_a_failing_me_plant_same_error_and_partial_result(native_plant_fmu):
+    """EntryPlantC as ME at 1e200 m/s: its outputs are not finite from the start; both loops
+    raise the same error (the FMU's message, the call named as the Python ME path names it)
+    with the same partial record."""
+    plant = open_component("plant", native_plant_fmu, interface="model-exchange")
+    master = Master([ConstantSource("command", {"bank": 10.0}), plant],
+                    [Connection("command", "bank", "plant", "bank_cmd_deg")])
+    try:
+        errs = []
+        for loop in ("python", "auto"):
+            master.loop = loop
+            with pytest.raises(CosimulationError) as info:
+                master.run(Settings(comm_step=0.5, stop_time=10.0),
+                           {"plant": {"initial_velocity": 1e200}})
+            errs.append(info.value)
+        assert isinstance(fl.prepared(master), fl._Prepared) and fl.prepared(master).me
+        slow, fast = errs
+        assert str(slow) == str(fast) and "Get (outputs) returned discard" in str(fast)
+        assert slow.partial.time.tobytes() == fast.partial.time.tobytes()
+        assert fast.partial.ended_by == "error"
+    finally:
+        master.close()
