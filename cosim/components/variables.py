@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 from ..errors import ComponentError, ConfigurationError
 
-__all__ = ["Access", "Port", "connection_problem", "function_of", "parse_value", "ports_of",
+__all__ = ["Access", "MasterRefusal", "Port", "connection_problem", "function_of", "parse_value", "ports_of",
            "record_kind", "shape_of", "to_fmu"]
 
 FLOATS = ("Real", "Float64", "Float32")
@@ -57,9 +57,13 @@ def function_of(var_type: str, fmi3: bool) -> str | None:
     return (_FMI3 if fmi3 else _FMI2).get(var_type)
 
 
-def record_kind(function: str) -> str:
-    """float | int | text: how a value of this function is recorded."""
-    return "int" if function in WIDE else "text" if function in TEXT else "float"
+def record_kind(port) -> str:
+    """How a port's values are recorded: "float", "Int64" or "UInt64" (ints, no loss) or
+    "text" (an Enumeration, though FMI 3.0 reads it through Int64: float, as FMI 2.0's)."""
+    f = port.function
+    if port.type == "Enumeration":
+        return "float"
+    return f if f in WIDE else "text" if f in TEXT else "float"
 
 
 @dataclass(frozen=True)
@@ -219,8 +223,9 @@ def parse_value(text: str):
     return {"true": True, "false": False}.get(s.lower(), text)
 
 
-def _recorded(function: str):
-    if function in FLOATS:
+def _recorded(port):
+    function = port.function
+    if function in FLOATS or port.type == "Enumeration":
         return float
     if function in WIDE:
         return int
@@ -260,6 +265,16 @@ def connection_problem(src: Port, dst: Port, fmi3_src: bool, fmi3_dst: bool,
 
 # -- the calls ---------------------------------------------------------------------------
 
+class MasterRefusal(ComponentError):
+    """A value the master will not set (an input's type cannot hold it), said as the
+    master's, with the variable, its type and why; never an FMU's status. It ends a run as
+    a component's failure does (exit 1, what was recorded kept)."""
+
+    def __init__(self, component: str, why: str):
+        super().__init__(component, "the master", 3, ())
+        self.args = (f"{component}: refused by the master: {why}",)
+
+
 class Access:
     """Gets and sets ports of one FMU instance through fmpy's checked functions (each raises
     on a status above warning); failures become the component's ComponentError naming the
@@ -287,18 +302,17 @@ class Access:
         total = pos
         for f, members in groups.items():
             vrs = [p.vr for p, _ in members]
-            slots = [q + k for p, q in members for k in range(p.size)]
-            plan.append((f, vrs, len(slots), slots, _recorded(f),
-                         ", ".join(p.name for p, _ in members)))
+            slots = [(q + k, _recorded(p)) for p, q in members for k in range(p.size)]
+            plan.append((f, vrs, len(slots), slots, ", ".join(p.name for p, _ in members)))
 
         def get():
             out = [None] * total
-            for f, vrs, n, slots, conv, names in plan:
+            for f, vrs, n, slots, names in plan:
                 try:
                     values = self._call_get(f, vrs, n)
                 except Exception as exc:  # fmpy's FMICallException, with its status
                     raise self.fail(f"{self.api}Get{f} ({names})", exc) from None
-                for q, v in zip(slots, values):
+                for (q, conv), v in zip(slots, values):
                     out[q] = conv(v)
             return out
         return get

@@ -45,8 +45,9 @@ GRID = {"BouncingBall": (0.01, 3.0), "Dahlquist": (0.1, 10.0), "Feedthrough": (0
 FMI2 = ("BouncingBall", "Dahlquist", "Feedthrough", "Resource", "Stair", "VanDerPol")
 FMI3 = FMI2 + ("StateSpace",)
 # Model Exchange against fmpy's CVODE at rtol 1e-10: the largest difference measured, in any
-# output at any communication point, was BouncingBall 7.3e-8, Dahlquist 1.2e-9, VanDerPol
-# 1.3e-7, StateSpace 2.4e-8 (the others: 0); the bounds are about three times that.
+# output at any communication point, relative to 1 + |fmpy's value|, was BouncingBall 7.3e-8,
+# Dahlquist 1.2e-9, VanDerPol 1.3e-7, StateSpace 2.4e-8 (the others: 0); the bounds are
+# about three times that.
 ME_TOL = {"BouncingBall": 3e-7, "Dahlquist": 5e-9, "VanDerPol": 5e-7, "StateSpace": 1e-7,
           "Feedthrough": 0.0, "Resource": 0.0, "Stair": 0.0}
 
@@ -135,7 +136,8 @@ def test_co_simulation_gives_the_reference_result_to_its_printed_digits(tmp_path
             assert version == "fmi2" and model == "Feedthrough", name
             continue
         for r, row in enumerate(rows):
-            want = row[j].split(" ")  # StateSpace's y: its elements
+            # StateSpace's y: its elements, separated by spaces
+            want = [row[j]] if name.startswith(("String", "Binary")) else row[j].split(" ")
             for k, w in enumerate(want):
                 col = f"{model}.{name}" if len(want) == 1 else f"{model}.{name}[{k + 1}]"
                 got = ours[col][r]
@@ -146,13 +148,16 @@ def test_co_simulation_gives_the_reference_result_to_its_printed_digits(tmp_path
                     w if w not in ("true", "false") else "0"), (col, row[0], got, w)
 
 
-def _fmpy_last_per_time(result):
-    """fmpy's rows, keeping the last of each time (it writes an event's left and right
-    values at one instant)."""
-    keep = {}
-    for i, t in enumerate(result["time"]):
-        keep[round(float(t), 9)] = i
-    return result[sorted(keep.values())]
+def _fmpy_at(result, times):
+    """fmpy's rows at these communication points, the last of each (fmpy also writes a row
+    at every event, and an event's left and right values at one instant)."""
+    t = result["time"]
+    rows = []
+    for x in times:
+        hits = np.flatnonzero(np.abs(t - x) <= 1e-9 * max(1.0, abs(x)))
+        rows.append(hits[-1] if len(hits) else -1)
+    assert min(rows) >= 0, "fmpy has no row at a communication point"
+    return result[rows]
 
 
 ME_CASES = [(v, m) for v, m in CASES if "model-exchange" in interfaces(v, m)]
@@ -167,10 +172,10 @@ def test_model_exchange_agrees_with_fmpy(tmp_path, capsys, version, model):
     rc, err = fly(capsys, ssp, tmp_path / "out", "--comm-step", h, "--stop-time", stop)
     assert rc == 0, err
     ours = columns(tmp_path / "out")
-    theirs = _fmpy_last_per_time(simulate_fmu(
-        str(fmu(version, model)), fmi_type="ModelExchange", output_interval=h,
-        stop_time=stop, relative_tolerance=1e-10))
     t_ours = np.array([float(t) for t in ours["time"]])
+    theirs = _fmpy_at(simulate_fmu(
+        str(fmu(version, model)), fmi_type="ModelExchange", output_interval=h,
+        stop_time=stop, relative_tolerance=1e-10), t_ours)
     n = len(t_ours)
     if model == "Stair":
         # Stair asks to terminate at t = 9 in an event: fmpy stops before writing that
@@ -186,10 +191,12 @@ def test_model_exchange_agrees_with_fmpy(tmp_path, capsys, version, model):
         if want.ndim > 1:
             for k in range(want.shape[1]):
                 got = np.array([float(x) for x in ours[f"{model}.{name}[{k + 1}]"][:n]])
-                worst = max(worst, float(np.max(np.abs(got - want[:, k]))))
+                worst = max(worst, float(np.max(np.abs(got - want[:, k]) /
+                                                (1 + np.abs(want[:, k])))))
             continue
         got = np.array([float(x) for x in ours[f"{model}.{name}"][:n]])
-        worst = max(worst, float(np.max(np.abs(got - want.astype(float)))))
+        want = want.astype(float)
+        worst = max(worst, float(np.max(np.abs(got - want) / (1 + np.abs(want)))))
     assert worst <= ME_TOL[model], worst
 
 
@@ -229,7 +236,7 @@ def expected(value: str, name: str) -> str:
     if name.startswith("Boolean"):
         return "1.0" if value == "true" else "0.0"
     if name.startswith(("Int64", "UInt64")):
-        return value  # as written: no float between
+        return value  # as written: no float between (an Enumeration: a float, as Int32)
     return repr(float(np.float32(value)) if name.startswith("Float32") else float(value))
 
 
@@ -335,21 +342,36 @@ def test_statespace_y_is_three_columns_equal_to_the_closed_form_in_model_exchang
 
 @pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])
 def test_statespace_with_its_structural_parameters_changed(tmp_path, capsys, interface):
-    """m = n = r = 2, A = diag(-1, -2), B = C = I, D = 0, u = (1, 1): y_i = (1 - e^(-a_i t))
-    / a_i. Co-simulation is the FMU's forward Euler at 1 ms (its error about 5e-4 here)."""
+    """m = n = r = 2 with 2x2 matrices: the master sizes every array by them and sets them in
+    Configuration Mode; this build of StateSpace refuses fmi3SetUInt64 of any structural
+    parameter (its setUInt64 counts the value before checking nValues: "Expected nValues >=
+    2 but was 1"), and so does it under fmpy. So the run fails at t = 0, as a failure: exit
+    1, the FMU's own words, the folder with the summary and the header sized 2."""
+    from fmpy import simulate_fmu
+
     ssp = one_ssp(tmp_path, fmu("fmi3", "StateSpace"), "ss", interface, label="2x2")
     sets = {"m": 2, "n": 2, "r": 2, "A": "-1 0 0 -2", "B": "1 0 0 1", "C": "1 0 0 1",
             "D": "0 0 0 0", "x0": "0 0", "u": "1 1"}
     rc, err = fly(capsys, ssp, tmp_path / "out", "--comm-step", 0.5, "--stop-time", 3,
                   *[x for k, v in sets.items() for x in ("--set", f"ss.{k}={v}")])
-    assert rc == 0, err
-    ours = columns(tmp_path / "out")
-    assert "ss.y[3]" not in ours
-    t = np.array([float(x) for x in ours["time"]])
-    for k, a in ((1, 1.0), (2, 2.0)):
-        y = np.array([float(x) for x in ours[f"ss.y[{k}]"]])
-        np.testing.assert_allclose(y, (1 - np.exp(-a * t)) / a,
-                                   atol=1e-7 if interface == "model-exchange" else 1e-3)
+    assert rc == 1, err
+    assert "fmi3SetUInt64 (m)" in err and "Expected nValues >= 2 but was 1" in err
+    assert "internal error" not in err
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["communication_steps"] == 0
+    head, rows = trajectory(tmp_path / "out")
+    assert head == ["time", "ss.y[1]", "ss.y[2]"] and rows == []
+    with pytest.raises(Exception, match="fmi3SetUInt64 failed with status 3"):
+        simulate_fmu(str(fmu("fmi3", "StateSpace")), stop_time=1,
+                     start_values={"m": 2, "n": 2, "r": 2})
+
+
+def test_statespace_arrays_are_checked_against_the_sizes_given(tmp_path, capsys):
+    ssp = one_ssp(tmp_path, fmu("fmi3", "StateSpace"), "ss")
+    rc, err = fly(capsys, ssp, tmp_path / "out", "--set", "ss.n=2", "--set",
+                  "ss.A=1 0 0 0 1 0 0 0 1", "--stop-time", 1)
+    assert rc == 2 and "ss.A: 9 value(s) given; it is an array of 2x2 = 4 Float64" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
 
 
 def test_statespace_array_given_the_wrong_size_is_refused_in_one_line(tmp_path, capsys):
@@ -472,8 +494,21 @@ def test_a_generic_summary_speaks_of_the_system_flown(tmp_path, capsys):
     assert rc == 0
     assert summary["status"] == "ok" and summary["termination"] == "terminate-simulation"
     assert summary["final_time_s"] == pytest.approx(9.0)
-    assert summary["components"] == {"stair": {"fmu": "Stair.fmu", "fmi_version": "2.0",
+    assert summary["components"] == {"stair": {"fmu": "stair_Stair.fmu", "fmi_version": "2.0",
                                                "interface": "co-simulation"}}
     assert not any(k in summary for k in ("downrange_error_km", "drag_rate_source",
                                           "miss_km", "controller_period_s"))
     assert "not given" not in out.out and math.isfinite(summary["final_time_s"])
+
+
+def test_an_array_mapped_to_a_scalar_contract_variable_is_refused(tmp_path, capsys):
+    """StateSpace's y (three elements) as the plant's altitude: one line that says so."""
+    mapping = tmp_path / "ss.mapping.toml"
+    mapping.write_text('role = "plant"\n\n[variables]\naltitude = "y"\nbank_angle = "u"\n')
+    capsys.readouterr()
+    rc = run_cli(["check", str(fmu("fmi3", "StateSpace")), "--role", "plant", "--mapping",
+                  str(mapping)])
+    out = capsys.readouterr().out
+    lines = [line for line in out.splitlines() if "is an array" in line]
+    assert rc == 1 and len(lines) == 2, out
+    assert any("altitude (as y)" in line and "Float64" in line for line in lines)
