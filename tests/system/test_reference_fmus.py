@@ -512,3 +512,23 @@ def test_an_array_mapped_to_a_scalar_contract_variable_is_refused(tmp_path, caps
     lines = [line for line in out.splitlines() if "is an array" in line]
     assert rc == 1 and len(lines) == 2, out
     assert any("altitude (as y)" in line and "Float64" in line for line in lines)
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_the_scheme_is_the_masters_for_any_system(tmp_path, capsys, scheme):
+    """Dahlquist's x into a Feedthrough: Gauss-Seidel hands it over at the same
+    communication point, Jacobi one step later (cosim/master: what each scheme means)."""
+    d, f = fmu("fmi3", "Dahlquist"), fmu("fmi3", "Feedthrough")
+    system = SystemDescription(name="df", components=[("d", d), ("f", f)], connections=[
+        Connection("d", "x", "f", "Float64_continuous_input")])
+    ssp = write_ssp(system, tmp_path / "df.ssp")
+    rc, err = fly(capsys, ssp, tmp_path / "out", "--comm-step", 0.1, "--stop-time", 1,
+                  "--scheme", scheme)
+    assert rc == 0, err
+    ours = columns(tmp_path / "out")
+    x = [float(v) for v in ours["d.x"]]
+    y = [float(v) for v in ours["f.Float64_continuous_output"]]
+    if scheme == "gauss-seidel":
+        assert y == x
+    else:
+        assert y[0] == x[0] and y[1:] == x[:-1] and x[1] != x[0]
