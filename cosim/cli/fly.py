@@ -44,7 +44,7 @@ def add_run(sub) -> None:
             opt("--stop-time", "give up if the flight has not ended by then [s] (default 1000)"),
             opt("--out", "output folder (default results/run)", default=Path("results/run")),
             own("--plot", action="store_true", help="also write the paper's figures as PNG"),
-            opt("--fmu-dir", FMU_DIR_HELP), opt("--fmus"), *swap()])
+            opt("--fmu-dir", FMU_DIR_HELP), opt("--fmus"), *swap(), opt("--interface")])
 
 
 def add_mc(sub) -> None:
@@ -202,6 +202,9 @@ def cmd_run(args) -> int:
     if args.ssp is not None and Path(args.ssp).exists() and not (
             args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
         return interop_cli.cmd_run_generic_ssp(args, _print_summary)
+    if args.interface:
+        raise ConfigurationError("--interface: chooses an interface per component of a generic "
+                                 "SSP; the entry pair's plant takes --plant-interface")
     exp = _experiment(args)
     check(exp)  # before anything is built or loaded
     _require_fmu_files(exp)

@@ -11,13 +11,17 @@ Exit codes as in cosim/cli/main.py: 0 success, 1 failed (or: check found errors)
 
 from __future__ import annotations
 
+import csv
+import json
 import sys
 from pathlib import Path
 
 from .options import EXIT_FAILED, EXIT_OK
 from .options import FMU_DIR_HELP, opt, own, plant_interface, swap
-from ..errors import ConfigurationError, CosimulationError
-from ..master.result import STOP_TIME
+from ..components.fmi2 import INTERFACES
+from ..components.model_exchange import DEFAULT_SOLVER, SolverOptions
+from ..errors import ComponentError, ConfigurationError, CosimulationError
+from ..master.result import ERROR
 from ..system.assignments import parse_assignments
 from ..entry.experiment import EntryExperiment
 from ..entry.checks import check
@@ -29,9 +33,9 @@ from ..system.mapping import load_mapping
 from ..system.suggest import write_suggestion
 from ..entry.export_fmu import export_loop_fmu
 from ..system.mapping import unit_of
-from ..entry import fly as flight
-from ..entry.outputs import write_outputs
-from ..system.description import apply_aliases, run_system
+from ..entry.outputs import jsonable
+from ..system.description import (apply_aliases, locate_end, open_system, resolve_experiment,
+                                  settings_for)
 from ..system.ssp import read_ssp
 
 
@@ -199,33 +203,171 @@ def _units(system) -> dict[str, str]:
     return units
 
 
+# Options of `run` that mean something for the entry pair only: refused for a generic SSP
+# (flag, dest, its default), in one line that says so.
+ENTRY_ONLY = (("--latency", "latency", 0.0), ("--jitter", "jitter", 0.0),
+              ("--jitter-seed", "jitter_seed", 0), ("--controller-period", "controller_period",
+                                                    None),
+              ("--plant-interface", "plant_interface", "auto"),
+              ("--drag-rate", "drag_rate", "observer"), ("--plot", "plot", False),
+              ("--fmus", "fmus", "python"))
+
+
+def _generic_refusals(args) -> None:
+    given = getattr(args, "given_options", set())
+    for flag, dest, default in ENTRY_ONLY:
+        if getattr(args, dest, default) != default or dest in given:
+            hint = (": choose a component's interface with --interface COMPONENT="
+                    "model-exchange" if dest == "plant_interface" else "")
+            raise ConfigurationError(f"{flag}: an option of the entry pair (plant and "
+                                     f"controller); {args.ssp} is a generic system{hint}")
+
+
+def _generic_sets(texts, names) -> dict[str, dict[str, str]]:
+    """--set COMPONENT.VARIABLE=VALUE for a generic system: {component: {variable: text}},
+    the text converted by each variable's own type when it is set (a 64-bit integer without
+    loss, an array as values separated by spaces)."""
+    out: dict[str, dict[str, str]] = {}
+    for text in texts:
+        target, eq, value = text.partition("=")
+        comp, dot, var = target.strip().partition(".")
+        if not eq or not dot or not var:
+            raise ConfigurationError(f"--set {text!r}: give COMPONENT.VARIABLE=VALUE")
+        if comp not in names:
+            raise ConfigurationError(f"--set {text!r}: no component {comp!r} in the system; "
+                                     f"it has {', '.join(names)}")
+        if var in out.get(comp, {}):
+            raise ConfigurationError(f"--set {comp}.{var}: given twice; give it once")
+        out.setdefault(comp, {})[var] = value
+    return out
+
+
+def _generic_interfaces(texts, names) -> dict[str, str]:
+    out = {}
+    for text in texts:
+        comp, eq, iface = text.partition("=")
+        if not eq or iface not in INTERFACES[1:]:
+            raise ConfigurationError(f"--interface {text!r}: give COMPONENT=co-simulation or "
+                                     "COMPONENT=model-exchange")
+        if comp not in names:
+            raise ConfigurationError(f"--interface {text!r}: no component {comp!r} in the "
+                                     f"system; it has {', '.join(names)}")
+        out[comp] = iface
+    return out
+
+
+def _cell(x) -> str:
+    if isinstance(x, float):  # (numpy's float64 is one)
+        return repr(float(x))
+    return str(x)
+
+
+def _write_generic(out: Path, result, units, summary, names) -> list[Path]:
+    """trajectory.csv (floats as repr, Int64/UInt64 as written, String as text, Binary as
+    hex; names: its columns when no result was recorded) and summary.json."""
+    out.mkdir(parents=True, exist_ok=True)
+    traj = out / "trajectory.csv"
+    names = list(result.columns) if result is not None else names
+    with open(traj, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time [s]"] + [f"{n} [{units[n]}]" if units.get(n) else n for n in names])
+        if result is not None:
+            cols = [result.time] + [result.columns[n] for n in names]
+            for k in range(len(result.time)):
+                w.writerow([_cell(c[k]) for c in cols])
+    summ = out / "summary.json"
+    summ.write_text(json.dumps(jsonable(summary), indent=2) + "\n")
+    return [traj, summ]
+
+
+def _print_generic(summary: dict) -> None:
+    keys = ("status", "termination", "final_time_s", "communication_steps", "comm_step_s",
+            "start_time_s", "stop_time_s", "scheme")
+    width = max(map(len, keys))
+    for k in keys:
+        v = summary.get(k)
+        print(f"  {k:<{width}}  {v:.6g}" if isinstance(v, float) else f"  {k:<{width}}  {v}")
+    for name, c in summary["components"].items():
+        print(f"  component {name}: {c['fmu']}, FMI {c['fmi_version']} {c['interface']}")
+
+
 def cmd_run_generic_ssp(args, print_summary) -> int:
     """`entry-cosim run --ssp FILE` of a system that is not an entry loop (no components
-    named plant and controller): run it, record every output, a generic summary."""
+    named plant and controller): run it, record every output, a summary of the system flown.
 
+    Options: --comm-step, --stop-time (each: the command line's, else the SSD's
+    DefaultExperiment, else the FMUs', else built-in: description.resolve_experiment),
+    --scheme, --set COMPONENT.VARIABLE=VALUE (any component), --interface COMPONENT=
+    INTERFACE, --me-rtol/--me-method (each Model Exchange component); the entry pair's own
+    options are refused (ENTRY_ONLY). A failure at any instant, t0 included, writes the
+    folder with what was recorded and a summary that says it failed (exit 1)."""
+
+    _generic_refusals(args)
+    solver = SolverOptions(rtol=getattr(args, "me_rtol", DEFAULT_SOLVER.rtol),
+                           method=getattr(args, "me_method", DEFAULT_SOLVER.method))
+    bad = solver.problems()
+    if bad:
+        raise ConfigurationError("; ".join(bad))
+    given = getattr(args, "given_options", set())
     system = read_ssp(args.ssp)
     try:
+        names = [n for n, _ in system.components]
+        overrides = _generic_sets(args.set, names)
+        interfaces = _generic_interfaces(getattr(args, "interface", []) or [], names)
+        exp = resolve_experiment(system, args.comm_step if "comm_step" in given else None,
+                                 args.stop_time if "stop_time" in given else None)
+        system.start_time = exp["start_time"][0]
+        settings = settings_for(system, exp["comm_step"][0], args.scheme, exp["stop_time"][0])
+        problems = settings.problems()
+        if problems:
+            raise ConfigurationError("; ".join(problems))
         for w in system.warnings:
             print(f"warning: {w}", file=sys.stderr)
-        overrides = {c: v for c, v in parse_assignments(args.set).items() if v}
-        status = EXIT_OK
+        master = open_system(system, overrides, solver=solver, interfaces=interfaces)
         try:
-            result = run_system(system, comm_step=args.comm_step, scheme=args.scheme,
-                                stop_time=args.stop_time, overrides=overrides)
-        except CosimulationError as err:
-            print(f"error: {err}", file=sys.stderr)
-            if err.partial is None:
-                return EXIT_FAILED
-            result, status = apply_aliases(err.partial, system), EXIT_FAILED
-        summary = {"status": "ok" if result.ended_by != STOP_TIME else "no-termination",
-                   "termination": result.ended_by, "final_time_s": float(result.time[-1]),
-                   "communication_steps": result.steps, "ssp": str(args.ssp)}
-        exp = EntryExperiment(comm_step=args.comm_step, scheme=args.scheme)
-        files = write_outputs(flight.EntryRun(exp, result, summary, _units(system)), args.out)
+            components = {c.name: {"fmu": Path(c.path).name,
+                                   "fmi_version": c.model_description.fmiVersion,
+                                   "interface": ("model-exchange" if hasattr(c, "solver")
+                                                 else "co-simulation")}
+                          for c in master.components}
+            columns = [f"{c.name}.{n}" for c in master.components for n in c.output_names]
+            skipped = [f"{c.name}.{n} ({t})" for c in master.components
+                       for n, t in getattr(c, "skipped_outputs", ())]
+            if skipped:
+                print(f"note: not recorded (this master does not exchange clocks): "
+                      f"{', '.join(skipped)}", file=sys.stderr)
+            summary = {"status": "ok", "system": system.name, "ssp": str(args.ssp),
+                       "components": components,
+                       "start_time_s": settings.start_time, "stop_time_s": settings.stop_time,
+                       "comm_step_s": settings.comm_step, "scheme": settings.scheme,
+                       "experiment_from": {k: v[1] for k, v in exp.items()}}
+            status, result = EXIT_OK, None
+            try:
+                result = master.run(settings)
+                locate_end(result, system)
+                result = apply_aliases(result, system)
+            except CosimulationError as err:
+                print(f"error: {err}", file=sys.stderr)
+                status, summary["status"], summary["error"] = EXIT_FAILED, "failed", str(err)
+                result = apply_aliases(err.partial, system) if err.partial is not None else None
+            except ComponentError as err:  # in initialization, before any row
+                err = CosimulationError(settings.start_time, [err])
+                print(f"error: {err}", file=sys.stderr)
+                status, summary["status"], summary["error"] = EXIT_FAILED, "failed", str(err)
+            rows = 0 if result is None else len(result.time)
+            summary.update(
+                termination=result.ended_by if result is not None else ERROR,
+                final_time_s=float(result.time[-1]) if rows else None,
+                communication_steps=result.steps if result is not None else 0)
+            if result is not None and result.metadata.get("terminated"):
+                summary["terminated"] = result.metadata["terminated"]
+        finally:
+            master.close()
+        files = _write_generic(Path(args.out), result, _units(system), summary, columns)
     finally:
         system.cleanup()
     print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'} ({args.ssp})")
-    print_summary(summary)
+    _print_generic(summary)
     print("wrote " + ", ".join(str(f) for f in files))
     return status
 

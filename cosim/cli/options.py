@@ -226,6 +226,9 @@ OPTIONS = {
     "--drag-rate": dict(default="observer", choices=("observer", "measured")),
     "--stop-time": dict(type=float, default=1000.0),
     "--set": dict(action="append", default=[], metavar=ASSIGNMENT),
+    "--interface": dict(action="append", default=[], metavar="COMPONENT=INTERFACE",
+                        help="an SSP component's interface, co-simulation or model-exchange, "
+                             "over its SSD implementation (a generic --ssp run; repeatable)"),
     "--plant": dict(type=Path, metavar="PATH.fmu"),
     "--controller": dict(type=Path, metavar="PATH.fmu"),
     "--ssp": dict(type=Path, metavar="FILE.ssp",
@@ -257,6 +260,17 @@ def _parent() -> argparse.ArgumentParser:
     return argparse.ArgumentParser(add_help=False)
 
 
+class _Given(argparse.Action):
+    """argparse's store, noting that the option was given (args.given_options: the dests),
+    so that a command can tell a value typed from its default (a generic SSP's stop time:
+    the command line's, else the SSD's, cosim/interop_cli.py)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        given = set(getattr(namespace, "given_options", None) or ())
+        namespace.given_options = given | {self.dest}
+
+
 def opt(flag: str, help=_TABLE, *, axis: str | None = None, **override):
     """A parent parser with OPTIONS[flag]: its help the table's unless given (None: none);
     axis: sweep's form, a comma-separated list shown as this metavar; override: a command's
@@ -265,6 +279,7 @@ def opt(flag: str, help=_TABLE, *, axis: str | None = None, **override):
     if help is not _TABLE:
         spec["help"] = help
     spec.update(override)
+    spec.setdefault("action", _Given)
     p = _parent()
     p.add_argument(flag, **spec)
     return p

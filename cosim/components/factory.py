@@ -20,6 +20,7 @@ from ..errors import ConfigurationError, FmuLoadError
 
 _WORDS = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange",
           "ScheduledExecution": "scheduled execution"}
+FLOWN = "co-simulation and model exchange"  # the interfaces this master flies
 _WANTED = {"co-simulation": "CoSimulation", "model-exchange": "ModelExchange"}
 
 
@@ -33,13 +34,17 @@ def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = N
     """The component for the FMU at path, named `name` in the system.
 
     interface: "auto" (co-simulation where the FMU has it, else model exchange),
-    "co-simulation" or "model-exchange" (FmuLoadError when the FMU lacks it). solver: how
+    "co-simulation" or "model-exchange" (FmuLoadError when the FMU lacks it; an FMU that
+    offers neither, e.g. FMI 3.0 Scheduled Execution only, is refused naming what it offers). solver: how
     a Model Exchange FMU is integrated (default: component_me.DEFAULT_SOLVER); unzip_dir:
     an extracted copy of the FMU to use (kept at close)."""
     if interface not in INTERFACES:
         raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
                                  + ", ".join(INTERFACES))
     version, interfaces = version_and_interfaces(path)
+    if interfaces and not interfaces & {"CoSimulation", "ModelExchange"}:
+        raise FmuLoadError(f"{name}: {Path(path).name} offers {_interface_words(interfaces)} "
+                           f"only; this master flies {FLOWN}")
     wanted = _WANTED.get(interface)
     if wanted is not None and interfaces and wanted not in interfaces:
         raise FmuLoadError(f"{name}: {Path(path)} has no {_interface_words({wanted})} "

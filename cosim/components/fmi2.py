@@ -10,9 +10,12 @@ Call order for one run (the master keeps to it; an implementation may rely on it
   reset()                              back to the state before initialize (next run)
   close()                              free everything (once, at the end)
 
-Outputs are addressed by position in `output_names` (every Real, Integer and Boolean output
-variable, in that order of types, read as floats; String outputs are not exchanged), inputs
-(Real only) by the handles that input_handles() returns.
+Outputs are addressed by position in `output_names`: every output variable's columns
+(cosim/components/variables.py: the name of a scalar, name[1], name[2], ... of an array), Real
+then Integer then Boolean (the project's own kinds, in that order, as always), then every other
+type in modelDescription order, recorded as that module says (floats; Int64/UInt64 as ints;
+String and Binary as text); a Clock output is not exchanged and named in
+`skipped_outputs`. Inputs of every type by the handles that input_handles() returns.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ from typing import Mapping, NamedTuple, Sequence
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
 from . import model_description
 from .platforms import require_platform
+from .variables import (Access, MasterRefusal, Port, function_of, ports_of, record_kind,
+                        shape_of, to_fmu)
 from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 import ctypes
 from fmpy import extract
@@ -147,25 +152,68 @@ class FmuComponent(Component):
         self.messages: list[tuple[int, str]] = []
         self._owns_unzip_dir = unzip_dir is None
         self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
+        self.fmi3 = md.fmiVersion.startswith("3")
+        self._structural: dict[str, object] = {}  # the values the ports were sized with
+        self._input_values: dict[str, list] = {}  # arrays' elements as last set (_set_any)
         self._make_instance()
+        self._access = Access(self._fmu, self.fmi3, name, self._fail)
+        self._make_ports()
         return md
+
+    # the functions of the project's own kinds: their outputs go through the fast path
+    _BASIC = ("Real", "Integer", "Boolean")
+
+    def _make_ports(self) -> None:
+        """Ports, output_names, input_names, output_kinds from the modelDescription, arrays
+        sized by the structural parameters' values in self._structural (else their start)."""
+        md = self.model_description
+        self.ports, self.skipped_outputs = ports_of(md.modelVariables, self.fmi3,
+                                                    self._structural)
+        self.output_names = tuple(c for p in self.ports for c in p.columns)
+        self.output_kinds = tuple(record_kind(p) for p in self.ports for _ in p.columns)
+        ins, _ = ports_of(md.modelVariables, self.fmi3, self._structural, "input")
+        self.input_names = tuple(c for p in ins for c in p.columns)
+        self._elements = {c: (p, k) for p in ins for k, c in enumerate(p.columns)}
+        self.basic_outputs = all(p.type in self._BASIC and not p.shape for p in self.ports)
+        odd = sorted({p.type + ("[]" if p.shape else "") for p in self.ports
+                      if p.type not in self._BASIC or p.shape})
+        # why the compiled loop (cosim/master/compiled.py) cannot fly it, or None
+        self.compiled_problem = (f"it has outputs of type {', '.join(odd)}" if odd else None)
+
+    def configure(self, values: Mapping[str, object]) -> None:
+        """Size the arrays by these structural parameter values (the run's; others keep
+        their start) before the system is wired: ports, output and input names follow."""
+        structural = {k: v for k, v in values.items() if k in self.variables
+                      and self.variables[k].causality == "structuralParameter"}
+        if structural != self._structural:
+            self._structural = dict(structural)
+            self._make_ports()
+            self._wire_outputs()
+
+    def _read_all_types(self) -> None:
+        """get_outputs for the current ports through the general reader (each class's
+        _wire_outputs keeps its fast path where the outputs are all of its basic kinds)."""
+        self.get_outputs = self._access.reader(self.ports)
+
+    def _port(self, var, structural=None):
+        """A Port of any variable (a parameter's too), sized as the run's (structural: values
+        of structural parameters over those the ports were sized with)."""
+        by_vr = {v.valueReference: v for v in self.model_description.modelVariables}
+        f = function_of(var.type, self.fmi3)
+        if f is None:
+            raise ConfigurationError(f"{self.name}.{var.name}: type {var.type} is not set by "
+                                     "this master")
+        return Port(var.name, var.type, f, var.valueReference,
+                    shape_of(var, by_vr, {**self._structural, **(structural or {})}))
 
     api = "fmi2"  # the prefix of its FMI functions, for messages
 
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
-        md = self._open(name, path, unzip_dir, "2.0")
-
-        # Outputs grouped by type (Real, Integer, Boolean), so one C call per type fills
-        # one contiguous slice of the output list.
-        outputs = [v for kind in _TYPES[:3] for v in md.modelVariables
-                   if v.causality == "output" and v.type == kind]
-        self.output_names = tuple(v.name for v in outputs)
-        self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
-
-        ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+        self._open(name, path, unzip_dir, "2.0")
         # The hot path calls the C functions directly (fmpy's checked wrappers cost ~6 us a
         # call, more than the call itself) and checks the returned status here.
         raw = _hot_functions(self._fmu)
+        self._raw_get = {k: raw[f"fmi2Get{k}"] for k in self._BASIC}
         self._raw_set_real = raw["fmi2SetReal"]
         self._raw_do_step = raw["fmi2DoStep"]
         # Arguments as ready-made ctypes objects for the untyped get/set functions (ctypes
@@ -173,16 +221,25 @@ class FmuComponent(Component):
 
         self._c_component = c_void_p(self._component)
         self._c_size_t = c_size_t
-        self._groups = []  # (C getter, vr array, value array, count, is_real)
-        for kind in _TYPES[:3]:
-            vrs = [v.valueReference for v in outputs if v.type == kind]
-            if vrs:
-                self._groups.append((raw[f"fmi2Get{kind}"], (fmi2ValueReference * len(vrs))(*vrs),
-                                     (ctype[kind] * len(vrs))(), c_size_t(len(vrs)),
-                                     kind == "Real"))
         self._fmi2ValueReference, self._fmi2Real = fmi2ValueReference, fmi2Real
         self._initialized = False
         self._stopped = False  # it asked to end the simulation (no more inputs or steps)
+        self._wire_outputs()
+
+    def _wire_outputs(self) -> None:
+        self.__dict__.pop("get_outputs", None)
+        if not self.basic_outputs:
+            self._groups = []
+            self._read_all_types()
+            return
+        ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+        self._groups = []  # (C getter, vr array, value array, count, is_real)
+        for kind in self._BASIC:
+            vrs = [p.vr for p in self.ports if p.type == kind]
+            if vrs:
+                self._groups.append((self._raw_get[kind], (fmi2ValueReference * len(vrs))(*vrs),
+                                     (ctype[kind] * len(vrs))(), c_size_t(len(vrs)),
+                                     kind == "Real"))
         self.get_outputs = self._fast_get_outputs()
 
     def _fast_get_outputs(self):
@@ -211,7 +268,7 @@ class FmuComponent(Component):
                 out.append(float(ivals[0]))
                 return out
             return reals_and_one_integer
-        return self.get_outputs
+        return type(self).get_outputs.__get__(self)
 
     def _make_instance(self) -> None:
 
@@ -283,24 +340,71 @@ class FmuComponent(Component):
 
     # -- Component interface ------------------------------------------------------------
 
+    # the causalities a run may set
+    SETTABLE = ("parameter", "input", "structuralParameter")
+
     def check_parameters(self, parameters: Mapping[str, object]) -> None:
         """Raise ConfigurationError for every name that is not a settable variable or a value
-        of the wrong type or outside the declared min/max."""
+        of the wrong type (or size, for an array) or outside the declared min/max or its
+        type's range."""
         problems = []
+        structural = {k: v for k, v in parameters.items() if k in self.variables
+                      and self.variables[k].causality == "structuralParameter"}
         for key, value in parameters.items():
             var = self.variables.get(key)
             if var is None:
                 problems.append(f"{self.name}.{key}: no such variable in {self.path.name}")
                 continue
-            if var.causality not in ("parameter", "input") or var.variability == "constant":
+            if var.causality not in self.SETTABLE or var.variability == "constant":
                 problems.append(f"{self.name}.{key}: is {var.causality}, not a parameter")
                 continue
-            problems += _check_value(f"{self.name}.{key}", var, value)
+            label = f"{self.name}.{key}"
+            try:
+                values = to_fmu(label, self._port(var, structural), value)
+            except (ConfigurationError, ValueError) as exc:
+                problems.append(str(exc))
+                continue
+            if len(values) == 1:
+                problems += _check_value(label, var, values[0])
         if problems:
             raise ConfigurationError("; ".join(problems))
 
+    def _split_structural(self, parameters):
+        """(structural, the rest) of a run's parameters; ConfigurationError for a structural
+        parameter whose value differs from the one the system was wired with (its arrays'
+        sizes are fixed when the master is made)."""
+        structural = {k: v for k, v in parameters.items()
+                      if self.variables[k].causality == "structuralParameter"}
+        for k, v in structural.items():
+            wired = self._structural.get(k, self.variables[k].start)
+            if to_fmu(k, self._port(self.variables[k]), v) != to_fmu(
+                    k, self._port(self.variables[k]), wired):
+                raise ConfigurationError(
+                    f"{self.name}.{k} = {v}: a structural parameter, and the system was wired "
+                    f"with {k} = {wired}; give it in the system's parameters (--set)")
+        return structural, {k: v for k, v in parameters.items() if k not in structural}
+
+    def _configure_instance(self, structural) -> None:
+        """FMI 3.0 Configuration Mode: the structural parameters set before initialization."""
+        if not structural:
+            return
+        if not self.fmi3:
+            raise ConfigurationError(f"{self.name}: structural parameters are FMI 3.0's")
+        step = "fmi3EnterConfigurationMode"
+        try:
+            self._fmu.enterConfigurationMode()
+            for key, value in structural.items():
+                self._set_value(self.variables[key], value)
+            step = "fmi3ExitConfigurationMode"
+            self._fmu.exitConfigurationMode()
+        except ComponentError:
+            raise
+        except Exception as exc:
+            raise self._fail(step, exc) from None
+
     def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
         self.check_parameters(parameters)
+        _, parameters = self._split_structural(parameters)  # (FMI 2.0 has none)
         fmu = self._fmu
         step = "fmi2SetupExperiment"
         try:
@@ -308,10 +412,11 @@ class FmuComponent(Component):
             step = "fmi2EnterInitializationMode"
             fmu.enterInitializationMode()
             for key, value in parameters.items():
-                step = f"fmi2Set{self.variables[key].type} ({key})"
                 self._set_value(self.variables[key], value)
             step = "fmi2ExitInitializationMode"
             fmu.exitInitializationMode()
+        except ComponentError:
+            raise
         except Exception as exc:
             raise self._fail(step, exc) from None
         errors = [m for s, m in self.messages if s >= 3]
@@ -320,31 +425,74 @@ class FmuComponent(Component):
         self.messages.clear()
         self._initialized = True
         self._stopped = False
+        self._input_values = {}
 
     def _set_value(self, var, value) -> None:
-        vr = [var.valueReference]
-        if var.type == "Real":
-            self._fmu.setReal(vr, [float(value)])
-        elif var.type == "Integer":
-            self._fmu.setInteger(vr, [int(value)])
-        elif var.type == "Boolean":
-            self._fmu.setBoolean(vr, [bool(value)])
-        else:
-            self._fmu.setString(vr, [str(value)])
+        """Set a variable of any type (an array whole) through its own function."""
+        port = self._port(var)
+        self._access.set([port], [to_fmu(f"{self.name}.{var.name}", port, value)])
+
+    # the input functions of the fast path (one Real/Float64 scalar per handle)
+    _FAST_INPUT = ("Real", "Float64")
 
     def input_handles(self, names: Sequence[str]):
-        vrs = []
+        """Handles of these inputs (column names: an array's elements are name[i]): the fast
+        path's ctypes arrays where every one is a Real (Float64) scalar, else _Inputs."""
+        elements = []
         for n in names:
-            var = self.variables.get(n)
-            if var is None or var.causality != "input" or var.type != "Real":
-                raise ConfigurationError(f"{self.name}.{n}: not a Real input of {self.path.name}")
-            vrs.append(var.valueReference)
+            e = self._elements.get(n)
+            if e is None:
+                var = self.variables.get(n)
+                why = ("an array: connect its elements, " + ", ".join(self._port(var).columns[:2])
+                       + ", ..." if var is not None and var.causality == "input"
+                       and getattr(var, "dimensions", None) else "not an input")
+                raise ConfigurationError(f"{self.name}.{n}: {why} of {self.path.name}")
+            elements.append(e)
+        if all(p.type in self._FAST_INPUT and not p.shape for p, _ in elements):
+            return self._fast_handles([p.vr for p, _ in elements])
+        odd = sorted({p.type + ("[]" if p.shape else "") for p, _ in elements
+                      if p.type not in self._FAST_INPUT or p.shape})
+        self.compiled_problem = self.compiled_problem or (
+            f"it has inputs of type {', '.join(odd)} connected")
+        return _Inputs(elements)
+
+    def _fast_handles(self, vrs):
         n = len(vrs)
         return (self._fmi2ValueReference * n)(*vrs), self._c_size_t(n), (self._fmi2Real * n)()
+
+    def _set_any(self, handles, values) -> None:
+        """set_inputs of inputs of any type: each value converted for its input (a value
+        the input's type cannot hold is the master's refusal, MasterRefusal), an array set
+        whole with its other elements as last set."""
+        current = self._input_values
+        ports, arrays = [], []
+        for (p, k), v in zip(handles.elements, values):
+            label = f"{self.name}.{p.columns[k]}"
+            if not p.shape:
+                try:
+                    arrays.append(to_fmu(label, p, v))
+                except ConfigurationError as exc:
+                    raise MasterRefusal(self.name, str(exc)) from None
+                ports.append(p)
+                continue
+            if p.name not in current:
+                current[p.name] = self._access.reader([p])()
+            current[p.name][k] = v
+        for name in dict.fromkeys(p.name for p, _ in handles.elements if p.shape):
+            p = next(p for p, _ in handles.elements if p.name == name)
+            try:
+                arrays.append(to_fmu(f"{self.name}.{name}", p, current[name]))
+            except ConfigurationError as exc:
+                raise MasterRefusal(self.name, str(exc)) from None
+            ports.append(p)
+        self._access.set(ports, arrays)
 
     def set_inputs(self, handles, values) -> None:
         if self._stopped:
             return  # after a terminating step only getters are allowed
+        if isinstance(handles, _Inputs):
+            self._set_any(handles, values)
+            return
         vrs, n, buf = handles
         buf[:] = values
         status = self._raw_set_real(self._c_component, vrs, n, buf)
@@ -412,6 +560,15 @@ class FmuComponent(Component):
                 _LOG_SINKS.pop(getattr(self, "_log_id", None), None)
                 if self._owns_unzip_dir:
                     shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+
+class _Inputs:
+    """Handles of inputs of any type: (port, element index) per input, in order."""
+
+    __slots__ = ("elements",)
+
+    def __init__(self, elements):
+        self.elements = list(elements)
 
 
 def _hot_functions(fmu) -> dict:

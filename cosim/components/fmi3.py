@@ -2,7 +2,8 @@
 
 open_component(name, path) (cosim/components/factory.py) returns an Fmu3Component when the FMU is
 FMI 3.0 co-simulation, so every caller takes either version and mixed 2.0/3.0 loops. The same Component interface and call order (see component.py); FMI 3.0
-names: Float64 for Real, Int32 for Integer. Co-simulation without event mode: after
+names: Float64 for Real, Int32 for Integer (every other type through its own functions:
+cosim/components/variables.py). Co-simulation without event mode: after
 fmi3ExitInitializationMode the instance is in step mode.
 """
 
@@ -12,8 +13,8 @@ import ctypes
 from pathlib import Path
 from typing import Mapping
 
-from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, kind
-from ..errors import ComponentError, ConfigurationError, FmuLoadError
+from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _Inputs
+from ..errors import ComponentError, FmuLoadError
 from fmpy.fmi3 import fmi3LogMessageCallback
 from fmpy.fmi3 import (FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32,
                        fmi3IntermediateUpdateCallback, fmi3ValueReference)
@@ -39,32 +40,33 @@ class Fmu3Component(FmuComponent):
 
     api = "fmi3"
 
+    _BASIC = ("Float64", "Int32", "Boolean")  # the fast path's (one raw call per group)
+
     def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
-
-        md = self._open(name, path, unzip_dir, "3.0")
-
-        groups = (("Real", ("Float64",), fmi3Float64, "fmi3GetFloat64"),
-                  ("Integer", ("Int32",), fmi3Int32, "fmi3GetInt32"),
-                  ("Boolean", ("Boolean",), fmi3Boolean, "fmi3GetBoolean"))
-        outputs = [v for _, types, _, _ in groups for v in md.modelVariables
-                   if v.causality == "output" and v.type in types]
-        self.output_names = tuple(v.name for v in outputs)
-        self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
-        raw = {n: getattr(self._fmu, n) for n in ("fmi3GetFloat64", "fmi3GetInt32",
-                                                   "fmi3GetBoolean", "fmi3SetFloat64",
-                                                   "fmi3DoStep")}
-        self._raw = raw
-        self._groups = []
-        for label, types, ctype, getter in groups:
-            vrs = [v.valueReference for v in outputs if v.type in types]
-            if vrs:
-                self._groups.append((raw[getter], (fmi3ValueReference * len(vrs))(*vrs),
-                                     (ctype * len(vrs))(), len(vrs), label == "Real"))
+        self._open(name, path, unzip_dir, "3.0")
+        self._raw = {n: getattr(self._fmu, n) for n in ("fmi3GetFloat64", "fmi3GetInt32",
+                                                        "fmi3GetBoolean", "fmi3SetFloat64",
+                                                        "fmi3DoStep")}
         self._vr_type, self._real_type = fmi3ValueReference, fmi3Float64
         self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
         self._flag_refs = tuple(ctypes.byref(f) for f in self._flags)
         self._initialized = False
         self._stopped = False
+        self._wire_outputs()
+
+    def _wire_outputs(self) -> None:
+        self.__dict__.pop("get_outputs", None)
+        self._groups = []
+        if not self.basic_outputs:
+            self._read_all_types()
+            return
+        ctypes_of = {"Float64": fmi3Float64, "Int32": fmi3Int32, "Boolean": fmi3Boolean}
+        for f in self._BASIC:
+            vrs = [p.vr for p in self.ports if p.type == f]
+            if vrs:
+                self._groups.append((self._raw[f"fmi3Get{f}"],
+                                     (fmi3ValueReference * len(vrs))(*vrs),
+                                     (ctypes_of[f] * len(vrs))(), len(vrs), f == "Float64"))
 
     def _make_instance(self) -> None:
         md = self.model_description
@@ -88,50 +90,35 @@ class Fmu3Component(FmuComponent):
 
     def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
         self.check_parameters(parameters)
+        structural, parameters = self._split_structural(parameters)
+        self._configure_instance(structural)
         fmu = self._fmu
         step = "fmi3EnterInitializationMode"
         try:
             fmu.enterInitializationMode(startTime=start_time)
             for key, value in parameters.items():
-                step = f"fmi3Set{self.variables[key].type} ({key})"
                 self._set_value(self.variables[key], value)
             step = "fmi3ExitInitializationMode"
             fmu.exitInitializationMode()
+        except ComponentError:
+            raise
         except Exception as exc:
             raise self._fail(step, exc) from None
         self.messages.clear()
         self._initialized = True
         self._stopped = False
+        self._input_values = {}
 
-    def _set_value(self, var, value) -> None:
-        vr = [var.valueReference]
-        k = kind(var.type)
-        if var.type == "Float64":
-            self._fmu.setFloat64(vr, [float(value)])
-        elif var.type == "Int32":
-            self._fmu.setInt32(vr, [int(value)])
-        elif k == "Boolean":
-            self._fmu.setBoolean(vr, [bool(value)])
-        elif k == "String":
-            self._fmu.setString(vr, [str(value)])
-        else:
-            raise ComponentError(self.name, f"fmi3Set{var.type}", 3,
-                                 [f"{var.name}: type {var.type} is not supported by the master"])
-
-    def input_handles(self, names):
-        vrs = []
-        for n in names:
-            var = self.variables.get(n)
-            if var is None or var.causality != "input" or var.type != "Float64":
-                raise ConfigurationError(f"{self.name}.{n}: not a Float64 input of "
-                                         f"{self.path.name}")
-            vrs.append(var.valueReference)
+    def _fast_handles(self, vrs):
         n = len(vrs)
         return (self._vr_type * n)(*vrs), n, (self._real_type * n)()
 
     def set_inputs(self, handles, values) -> None:
         if self._stopped:
             return  # it asked to end the simulation: no more inputs or steps
+        if isinstance(handles, _Inputs):
+            self._set_any(handles, values)
+            return
         vrs, n, buf = handles
         buf[:] = values
         status = self._raw["fmi3SetFloat64"](self._component, vrs, n, buf, n)

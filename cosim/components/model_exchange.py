@@ -37,15 +37,14 @@ import ctypes
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
 
-from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _process_logger
+from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _Inputs, _process_logger
 from .model_description import version_and_interfaces
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
 from .fmi3 import _process_logger3
-from .fmi3 import Fmu3Component
 from fmpy.fmi3 import FMU3Model, fmi3Boolean
 from fmpy import calloc, free
 from fmpy.fmi2 import FMU2Model, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
@@ -100,18 +99,8 @@ class FmuMEComponent(FmuComponent):
         self.api = "fmi3" if self.fmi3 else "fmi2"
         md = self._open(name, path, unzip_dir, "3.0" if self.fmi3 else "2.0",
                         model_exchange=True)
-        self.nx = md.numberOfContinuousStates
-        self.nz = md.numberOfEventIndicators
-        real_types = ("Float64", "Float32") if self.fmi3 else ("Real",)
-        int_types = ("Int32",) if self.fmi3 else ("Integer",)
-        self._kinds = (("Real", real_types), ("Integer", int_types), ("Boolean", ("Boolean",)))
-        outputs = [v for _, types in self._kinds for v in md.modelVariables
-                   if v.causality == "output" and v.type in types]
-        self.output_names = tuple(v.name for v in outputs)
-        self.input_names = tuple(v.name for v in md.modelVariables if v.causality == "input")
-        self._out_groups = [(label, [v.valueReference for v in outputs if v.type in types])
-                            for label, types in self._kinds]
-        self._out_groups = [(label, vrs) for label, vrs in self._out_groups if vrs]
+        self._count_states()
+        self._read_all_types()
         self._bind_raw()
         needs = md.modelExchange
         # FMI 2.0: needed unless completedIntegratorStepNotNeeded; FMI 3.0: if it says so
@@ -121,6 +110,20 @@ class FmuMEComponent(FmuComponent):
         self._initialized = False
         self._stopped = False
         self._stats = {"steps": 0, "state_events": 0, "time_events": 0}
+
+    def _count_states(self) -> None:
+        """nx, nz: FMI 2.0's from the modelDescription; FMI 3.0's from the instance (an
+        array state counts its elements, sized by the structural parameters)."""
+        md = self.model_description
+        if self.fmi3:
+            self.nx = self._fmu.getNumberOfContinuousStates()
+            self.nz = self._fmu.getNumberOfEventIndicators()
+        else:
+            self.nx = md.numberOfContinuousStates
+            self.nz = md.numberOfEventIndicators
+
+    def _wire_outputs(self) -> None:
+        self._read_all_types()
 
     @property
     def statistics(self) -> dict:
@@ -250,6 +253,13 @@ class FmuMEComponent(FmuComponent):
 
     def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
         self.check_parameters(parameters)
+        structural, parameters = self._split_structural(parameters)
+        self._configure_instance(structural)
+        if structural:  # the states' number follows the sizes
+            nx, nz = self.nx, self.nz
+            self._count_states()
+            if (nx, nz) != (self.nx, self.nz):
+                self._bind_raw()
         fmu = self._fmu
         p = self.api
         step = f"{p}EnterInitializationMode"
@@ -262,13 +272,7 @@ class FmuMEComponent(FmuComponent):
                 step = "fmi2EnterInitializationMode"
                 fmu.enterInitializationMode()
             for key, value in parameters.items():
-                var = self.variables[key]
-                step = f"{p}Set{var.type} ({key})"
-                if self.fmi3:
-
-                    Fmu3Component._set_value(self, var, value)
-                else:
-                    FmuComponent._set_value(self, var, value)
+                self._set_value(self.variables[key], value)
             step = f"{p}ExitInitializationMode"
             fmu.exitInitializationMode()
         except ComponentError:
@@ -278,6 +282,7 @@ class FmuMEComponent(FmuComponent):
         self.messages.clear()
         self._initialized = True
         self._stopped = False
+        self._input_values = {}
         self._time = float(start_time)
         self._next_event = None
         self._h_try = None
@@ -332,19 +337,14 @@ class FmuMEComponent(FmuComponent):
             raise self._fail(f"{self.api}EnterEventMode (t={t:g})", exc) from None
         self._event_iteration(t)
 
-    def input_handles(self, names: Sequence[str]):
-        vrs = []
-        real = ("Float64",) if self.fmi3 else ("Real",)
-        for n in names:
-            var = self.variables.get(n)
-            if var is None or var.causality != "input" or var.type not in real:
-                raise ConfigurationError(f"{self.name}.{n}: not a {real[0]} input of "
-                                         f"{self.path.name}")
-            vrs.append(var.valueReference)
-        return vrs
+    def _fast_handles(self, vrs):
+        return list(vrs)
 
     def set_inputs(self, handles, values) -> None:
         if self._stopped:
+            return
+        if isinstance(handles, _Inputs):
+            self._set_any(handles, values)
             return
         try:
             if self.fmi3:
@@ -353,21 +353,6 @@ class FmuMEComponent(FmuComponent):
                 self._fmu.setReal(handles, [float(v) for v in values])
         except Exception as exc:
             raise self._fail("SetReal" if not self.fmi3 else "fmi3SetFloat64", exc) from None
-
-    def get_outputs(self) -> list[float]:
-        fmu = self._fmu
-        out: list[float] = []
-        try:
-            for label, vrs in self._out_groups:
-                if label == "Real":
-                    out += (fmu.getFloat64(vrs) if self.fmi3 else fmu.getReal(vrs))
-                elif label == "Integer":
-                    out += map(float, fmu.getInt32(vrs) if self.fmi3 else fmu.getInteger(vrs))
-                else:
-                    out += map(float, fmu.getBoolean(vrs))
-        except Exception as exc:
-            raise self._fail("Get (outputs)", exc) from None
-        return out
 
     def do_step(self, t: float, h: float) -> float | None:
         if self._stopped:

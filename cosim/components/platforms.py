@@ -93,6 +93,11 @@ def require_platform(path: str | Path, md) -> None:
         if problem is not None:
             raise FmuLoadError(f"{Path(path).name}: {problem}")
         return
+    if md.coSimulation is None and md.modelExchange is None:
+        offered = [w for w, x in (("scheduled execution", getattr(md, "scheduledExecution", None)),)
+                   if x is not None]
+        raise FmuLoadError(f"{Path(path).name}: offers {' and '.join(offered) or 'no interface'}"
+                           " only; this master flies co-simulation and model exchange")
     here = fmpy.platform_tuple if md.fmiVersion == "3.0" else fmpy.platform
     try:
         with zipfile.ZipFile(path) as z:

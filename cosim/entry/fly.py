@@ -6,16 +6,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ..components.fmi2 import kind
 from ..system.description import SystemDescription, apply_aliases, locate_end, open_system, translate_parameters
-from ..errors import ConfigurationError, CosimulationError
+from ..errors import ComponentError, ConfigurationError, CosimulationError
 from .experiment import EntryExperiment
 from .checks import check
 from .summary import summarize
 from .system import describe
 from ..system.mapping import TABLES, unit_of
 from ..master.algorithm import Master, Settings
-from ..master.result import TERMINATE_SIMULATION, Result
+from ..master.result import ERROR, TERMINATE_SIMULATION, Result
 
 
 def open_master(exp: EntryExperiment) -> Master:
@@ -57,14 +59,21 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
         settings, params = run_settings(exp, system), run_parameters(exp, master)
         units = _units(master)
         try:
-            result = master.run(settings, params)
+            try:
+                result = master.run(settings, params)
+            except ComponentError as exc:  # in initialization, before any row
+                raise CosimulationError(settings.start_time, [exc], _no_rows(master, settings)
+                                        ) from None
         except CosimulationError as err:
-            if err.partial is not None and len(err.partial.time):  # (a failure at the first
-                finish(err.partial, master)  # get has recorded nothing: no partial run)
-                summary = summarize(err.partial, exp, master)
-                summary.update(status="failed", error=str(err))
-                err.partial_run = EntryRun(exp, err.partial, summary, units,
-                                           list(system.warnings))
+            partial = err.partial if err.partial is not None else _no_rows(master, settings)
+            if len(partial.time):
+                finish(partial, master)
+                summary = summarize(partial, exp, master)
+            else:  # a failure at t0: nothing recorded, nothing to summarize but that
+                summary = {"termination": ERROR, "final_time_s": None,
+                           "communication_steps": 0}
+            summary.update(status="failed", error=str(err))
+            err.partial_run = EntryRun(exp, partial, summary, units, list(system.warnings))
             raise
         finish(result, master)
         summary = summarize(result, exp, master)
@@ -125,6 +134,12 @@ def run_parameters(exp: EntryExperiment, master: Master) -> dict:
     if needed:
         raise ConfigurationError("; ".join(needed))
     return params
+
+
+def _no_rows(master: Master, settings: Settings) -> Result:
+    """The Result of a run that failed before its first row: every column, empty."""
+    columns = {f"{c.name}.{n}": np.zeros(0) for c in master.components for n in c.output_names}
+    return Result(np.zeros(0), columns, settings, ERROR, 0)
 
 
 def finish(result: Result, master: Master) -> Result:

@@ -24,9 +24,14 @@ def write_outputs(run_: EntryRun, out_dir: str | Path) -> list[Path]:
         w = csv.writer(fh)
         w.writerow(["time [s]"] + [f"{n} [{run_.units.get(n, '')}]" if run_.units.get(n)
                                    else n for n in names])
-        data = np.column_stack([run_.result.time] + [run_.result.columns[n] for n in names])
-        for row in data:
-            w.writerow([repr(float(x)) for x in row])
+        cols = [run_.result.time] + [run_.result.columns[n] for n in names]
+        if all(c.dtype.kind == "f" for c in cols):
+            for row in np.column_stack(cols):
+                w.writerow([repr(float(x)) for x in row])
+        else:  # Int64/UInt64 columns as written (no double between), String/Binary as text
+            for k in range(len(cols[0])):
+                w.writerow([repr(float(c[k])) if c.dtype.kind == "f" else str(c[k])
+                            for c in cols])
     summ = out / "summary.json"
     summ.write_text(json.dumps(jsonable(run_.summary), indent=2) + "\n")
     return [traj, summ]

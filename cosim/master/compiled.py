@@ -9,8 +9,10 @@ Python loop runs it. Covered: FMI 2.0 and 3.0
 co-simulation FMUs with a native binary, constant sources (the floor flights' command),
 Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
 and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
-once per reason in the log `entry_cosim.master.compiled`): pythonfmu FMUs (their time is spent
-inside the FMU), any other component class (Model Exchange, user components), and a
+once per reason in the log `entry_cosim.master.compiled`): outputs or connected inputs of
+other types than Real/Float64, Integer/Int32 and Boolean scalars (Float32, 8-, 16- and
+64-bit integers, Enumeration, String, Binary, arrays: a component's compiled_problem),
+pythonfmu FMUs (their time is spent inside the FMU), any other component class (Model Exchange, user components), and a
 machine without a C compiler.
 
 The library is compiled on first use with the C compiler the native FMUs use, into
@@ -239,6 +241,8 @@ def _kinds(master):
         elif type(c) in (FmuComponent, Fmu3Component):
             if c.is_pythonfmu():
                 return f"{c.name} is a pythonfmu FMU"
+            if c.compiled_problem:  # types or arrays beyond Real/Float64, Integer/Int32, Boolean
+                return f"{c.name}: {c.compiled_problem}, which only the Python loop exchanges"
             kinds.append(2 if type(c) is FmuComponent else 3)
         else:
             return f"{c.name} is a {type(c).__name__}, which only the Python loop steps"

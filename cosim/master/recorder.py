@@ -3,7 +3,10 @@
 The master hands the recorder the outputs after each exchange (record) and asks it for the
 record at the end, or at a failure (record_so_far); the recorder steps nothing and decides nothing.
 A row is [t_k, every output of every component in the system's order]; column(component,
-output) is an output's place in it, which the master's stop checks read.
+output) is an output's place in it, which the master's stop checks read. A column is a float
+array, except an Int64/UInt64 output's (int64/uint64: no value is rounded through a double)
+and a String/Binary output's (an object array of str; Binary as hex), as each component's
+output_kinds says (absent: floats).
 """
 
 from __future__ import annotations
@@ -24,6 +27,10 @@ class Recorder:
             col += len(c.output_names)
         self._index = {c.name: c for c in components}
         self.width = len(self.names) + 1
+        self.kinds = [k for c in components
+                      for k in (getattr(c, "output_kinds", None) or ("float",) * len(
+                          c.output_names))]
+        self._plain = all(k == "float" for k in self.kinds)
         self.data: list[list[float]] = []
 
     def column(self, component: str, output: str) -> int:
@@ -43,8 +50,15 @@ class Recorder:
         """(time, {"component.output": values}, samples) of the rows so far, as arrays;
         sampled: {component: base steps at which it sampled}, of which those inside the
         record are kept."""
-        rows = np.array(self.data, dtype=float).reshape(len(self.data), self.width)
-        columns = {n: rows[:, i + 1] for i, n in enumerate(self.names)}
+        if self._plain:
+            rows = np.array(self.data, dtype=float).reshape(len(self.data), self.width)
+            columns = {n: rows[:, i + 1] for i, n in enumerate(self.names)}
+        else:
+            rows = np.array([r[0] for r in self.data], dtype=float).reshape(-1, 1)
+            dtypes = {"Int64": np.int64, "UInt64": np.uint64, "text": object}
+            columns = {n: np.array([r[i + 1] for r in self.data],
+                                   dtype=dtypes.get(k, float))
+                       for i, (n, k) in enumerate(zip(self.names, self.kinds))}
         samples = {c: np.array([i for i in ks if i < len(rows)], dtype=int)
                    for c, ks in (sampled or {}).items()}
         return rows[:, 0], columns, samples

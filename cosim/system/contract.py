@@ -125,6 +125,12 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
                                f"causality is {v.causality}, must be {var.causality}"
                                + ("" if hard else " (left out)")))
             continue
+        if getattr(v, "dimensions", None):  # an FMI 3.0 array: no contract variable is one
+            out.append(Finding("error" if hard else "warning", shown,
+                               f"is an array ({v.type} with {len(v.dimensions)} "
+                               "dimension(s)); the contract's variable is a scalar"
+                               + ("" if hard else " (left out)")))
+            continue
         if var.name == "termination" and role == "plant":
             if kind(v.type) not in ("Integer", "Boolean", "Real"):
                 allowed = ", ".join(type_name(k, md) for k in ("Integer", "Boolean"))

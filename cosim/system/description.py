@@ -18,12 +18,15 @@ from pathlib import Path
 
 from ..master.comparisons import OPERATORS
 from ..errors import ConfigurationError
+from ..components import model_description
 from ..components.factory import open_component
+from ..components.variables import connection_problem
 from ..master.algorithm import Connection, Master, Settings
 from ..master.result import STOP_CONDITION, Result
 
 __all__ = ["Alias", "StopCondition", "SystemDescription", "Unfed", "apply_aliases", "open_system",
-           "run_system", "settings_for", "translate_parameters"]
+           "resolve_experiment", "run_system", "settings_for", "translate_parameters",
+           "wire_connections"]
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,8 @@ class SystemDescription:
     # {component: "co-simulation" | "model-exchange"}: the interface the master runs of an
     # FMU that has both (absent: co-simulation where it has it); an SSP's implementation=
     interfaces: dict = field(default_factory=dict)
+    # what the SSD's ssd:DefaultExperiment gave: {"startTime": s, "stopTime": s} (either)
+    experiment: dict = field(default_factory=dict)
 
     def fmu(self, component: str) -> Path:
         return dict(self.components)[component]
@@ -152,16 +157,21 @@ def translate_parameters(system: SystemDescription, params, variables=None,
     return out
 
 
-def open_system(system: SystemDescription, overrides=None, solver=None) -> Master:
+def open_system(system: SystemDescription, overrides=None, solver=None,
+                interfaces=None) -> Master:
     """Load every component of the system and wire it; parameters are checked against each
     FMU's modelDescription (overrides: {component: {variable: value}} on top of the system's,
     by contract or FMU names). solver: component_me.SolverOptions for a Model Exchange FMU
-    (None: the defaults); each FMU's interface: system.interfaces."""
+    (None: the defaults); each FMU's interface: interfaces ({component: interface}, over
+    system.interfaces). Arrays are sized by the structural parameters' values of the run,
+    connections are checked type against type and array connections made element-wise
+    (wire_connections)."""
     comps = []
+    chosen = {**system.interfaces, **(interfaces or {})}
     try:
         for name, path in system.components:
             comps.append(open_component(name, path, solver=solver,
-                                        interface=system.interfaces.get(name, "auto")))
+                                        interface=chosen.get(name, "auto")))
         have = {c.name: set(c.variables) for c in comps}
         params = {k: dict(v) for k, v in system.parameters.items()}
         for comp, values in translate_parameters(system, overrides, have).items():
@@ -177,11 +187,100 @@ def open_system(system: SystemDescription, overrides=None, solver=None) -> Maste
                 problems.append(str(exc))
         if problems:
             raise ConfigurationError("; ".join(problems))
-        return Master(comps, system.connections, params, system=system)
+        for c in comps:
+            if hasattr(c, "configure"):
+                c.configure(params.get(c.name, {}))
+        return Master(comps, wire_connections(system.connections, comps), params,
+                      system=system)
     except Exception:
         for c in comps:
             c.close()
         raise
+
+
+def _find(comp, name: str, causality: str):
+    """(port, its columns named) of comp's output/input `name` (a variable, or one element
+    name[i] of an array), or (None, [])."""
+    ports = comp.ports if causality == "output" else list(
+        {id(p): p for p, _ in comp._elements.values()}.values())
+    for p in ports:
+        if p.name == name:
+            return p, list(p.columns)
+        if name in p.columns:
+            return p, [name]
+    return None, []
+
+
+def _shape(port, cols) -> str:
+    if len(cols) == 1:
+        return "a scalar" if not port.shape else "one element"
+    return f"an array of {'x'.join(map(str, port.shape))}"
+
+
+def wire_connections(connections, comps) -> list[Connection]:
+    """The connections as the master takes them: each checked type against type (like to
+    like, or a conversion SSP allows: cosim/components/variables.py), an array connection
+    made element-wise between arrays of one shape; ConfigurationError naming every one that
+    cannot be made (both types, or both shapes). A connection to or from a name that is not
+    an output/input, or a component that is not an FMU, is left for the master to judge."""
+    by = {c.name: c for c in comps}
+    out, problems = [], []
+    for conn in connections:
+        src, dst = by.get(conn.source), by.get(conn.destination)
+        if not (hasattr(src, "ports") and hasattr(dst, "_elements")):
+            out.append(conn)
+            continue
+        sp, scols = _find(src, conn.output, "output")
+        dp, dcols = _find(dst, conn.input, "input")
+        if sp is None or dp is None:
+            out.append(conn)
+            continue
+        why = connection_problem(sp, dp, src.fmi3, dst.fmi3, not conn.is_identity)
+        if why is None and len(scols) != len(dcols):
+            why = (f"{conn.source}.{conn.output} is {_shape(sp, scols)} and "
+                   f"{conn.destination}.{conn.input} {_shape(dp, dcols)}: arrays connect "
+                   "element by element between equal shapes")
+        if why is not None:
+            problems.append(f"connection {conn}: {why}")
+            continue
+        out += [Connection(conn.source, a, conn.destination, b, conn.gain, conn.offset)
+                for a, b in zip(scols, dcols)]
+    if problems:
+        raise ConfigurationError("; ".join(problems))
+    return out
+
+
+def resolve_experiment(system: SystemDescription, comm_step=None, stop_time=None,
+                       start_time=None) -> dict:
+    """{"start_time", "stop_time", "comm_step"}: (value, where from) each, in this order of
+    precedence: the command line (the arguments given, None: not), the SSD's
+    DefaultExperiment, the FMUs' own DefaultExperiment (the latest stop time, the smallest
+    step size of those that give one; a start time only if they all agree), then the
+    built-in defaults (start 0 s, stop 1000 s, step 0.1 s)."""
+    fmu = {"startTime": [], "stopTime": [], "stepSize": []}
+    for name, path in system.components:
+        de = model_description.read(path, name).defaultExperiment
+        for key in fmu:
+            raw = getattr(de, key, None) if de is not None else None
+            if raw not in (None, ""):
+                fmu[key].append(float(raw))
+    ssd = system.experiment
+    built_in = {"start_time": 0.0, "stop_time": 1000.0, "comm_step": 0.1}
+    given = {"start_time": start_time, "stop_time": stop_time, "comm_step": comm_step}
+    from_ssd = {"start_time": ssd.get("startTime"), "stop_time": ssd.get("stopTime"),
+                "comm_step": None}
+    from_fmu = {"start_time": fmu["startTime"][0] if fmu["startTime"] and len(
+                    set(fmu["startTime"])) == 1 else None,
+                "stop_time": max(fmu["stopTime"]) if fmu["stopTime"] else None,
+                "comm_step": min(fmu["stepSize"]) if fmu["stepSize"] else None}
+    out = {}
+    for key in built_in:
+        for value, where in ((given[key], "command line"), (from_ssd[key], "SSD"),
+                             (from_fmu[key], "FMU"), (built_in[key], "built-in")):
+            if value is not None:
+                out[key] = (float(value), where)
+                break
+    return out
 
 
 def apply_aliases(result: Result, system: SystemDescription) -> Result:
@@ -216,6 +315,8 @@ def locate_end(result: Result, system: SystemDescription, real_columns=None) -> 
     t0, t1 = float(result.time[-2]), float(result.time[-1])
     prefix = f"{sc.component}."
     for name, col in result.columns.items():
+        if col.dtype.kind != "f":  # integers of 64 bits and text are not interpolated
+            continue
         if name.startswith(prefix) and (real_columns is None or name in real_columns):
             col[-1] = col[-2] + f * (col[-1] - col[-2])
     result.metadata["end_fraction"] = f

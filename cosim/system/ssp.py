@@ -9,7 +9,8 @@ What is supported (everything else in an SSD is refused with an error that names
 * ssd:Connection between component connectors, optionally with ssc:LinearTransformation
   (factor, offset): the input is set to factor * output + offset;
 * ssd:ParameterBinding on a component, inline (ssd:ParameterValues) or from an .ssv file
-  (source=...), with an optional prefix; Real, Integer, Boolean and String values (written as
+  (source=...), with an optional prefix; Real, Integer (any size: read without loss),
+  Boolean, String and Binary (hex) values, Enumeration by its value (written as
   one ssv:ParameterSet per component, all named PARAMETER_SET, so that libcosim's default
   and Ecos's named set both apply every component's values);
 * ssd:DefaultExperiment (startTime, stopTime);
@@ -91,6 +92,8 @@ def _value_element(parent: ET.Element, ns: str, value) -> None:
         ET.SubElement(parent, _q(ns, "Integer"), value=str(value))
     elif isinstance(value, float):
         ET.SubElement(parent, _q(ns, "Real"), value=repr(value))
+    elif isinstance(value, (bytes, bytearray)):
+        ET.SubElement(parent, _q(ns, "Binary"), value=bytes(value).hex())
     else:
         ET.SubElement(parent, _q(ns, "String"), value=str(value))
 
@@ -130,9 +133,11 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
         conns = ET.SubElement(comp, _q(SSD, "Connectors"))
         for v in md.modelVariables:
             if v.causality in ("input", "output", "parameter") and kind(v.type) in (
-                    "Real", "Integer", "Boolean", "String"):
+                    "Real", "Integer", "Boolean", "String", "Enumeration", "Binary"):
                 c = ET.SubElement(conns, _q(SSD, "Connector"), name=v.name, kind=v.causality)
-                ET.SubElement(c, _q(SSC, kind(v.type)))
+                t = ET.SubElement(c, _q(SSC, kind(v.type)))
+                if v.type == "Enumeration" and getattr(v, "declaredType", None) is not None:
+                    t.set("name", v.declaredType.name)
         values = system.parameters.get(name) or {}
         if values:
             bindings = ET.SubElement(comp, _q(SSD, "ParameterBindings"))
@@ -144,7 +149,8 @@ def write_ssp(system: SystemDescription, out: str | Path, parameters_in_ssv: boo
                 binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
                 pv = ET.SubElement(binding, _q(SSD, "ParameterValues"))
                 pv.append(_parameter_set(PARAMETER_SET, values))
-    connections = ET.SubElement(sys_el, _q(SSD, "Connections"))
+    connections = (ET.SubElement(sys_el, _q(SSD, "Connections")) if system.connections
+                   else None)  # (the schema wants at least one in it)
     for c in system.connections:
         attrs = dict(startElement=c.source, startConnector=c.output, endElement=c.destination,
                      endConnector=c.input)
@@ -266,6 +272,14 @@ def _read_value(where: str, el: ET.Element):
             raise ConfigurationError(f"{where}: ssv:Boolean value={raw!r} is not true/false")
         return raw in ("true", "1")
     if kind == "String":
+        return raw
+    if kind == "Binary":
+        try:
+            return bytes.fromhex(raw)
+        except ValueError:
+            raise ConfigurationError(f"{where}: ssv:Binary value={raw!r} is not hexadecimal "
+                                     "bytes") from None
+    if kind == "Enumeration":  # an item's name: the FMU's type definition turns it into a value
         return raw
     raise _unsupported(where, v)
 
@@ -393,8 +407,11 @@ def _read_ssd(ssd_path: Path, source: Path, tmp) -> SystemDescription:
             sys_el = el
         elif el.tag == _q(SSD, "DefaultExperiment"):
             system.start_time = _number("ssd:DefaultExperiment", el, "startTime", 0.0)
+            if el.get("startTime") is not None:
+                system.experiment["startTime"] = system.start_time
             if el.get("stopTime") is not None:
                 system.stop_time = _number("ssd:DefaultExperiment", el, "stopTime")
+                system.experiment["stopTime"] = system.stop_time
         elif el.tag in _IGNORED or el.tag in (_q(SSC, "Annotations"), _q(SSD, "Annotations")):
             continue
         else:
