@@ -263,7 +263,7 @@ def _parent() -> argparse.ArgumentParser:
 class _Given(argparse.Action):
     """argparse's store, noting that the option was given (args.given_options: the dests),
     so that a command can tell a value typed from its default (a generic SSP's stop time:
-    the command line's, else the SSD's, cosim/interop_cli.py)."""
+    the command line's, else the SSD's: cosim/cli/interop.py)."""
 
     def __call__(self, parser, namespace, values, option_string=None):
         setattr(namespace, self.dest, values)

@@ -31,8 +31,8 @@ from typing import Mapping, NamedTuple, Sequence
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
 from . import model_description
 from .platforms import require_platform
-from .variables import (Access, MasterRefusal, Port, function_of, ports_of, record_kind,
-                        shape_of, to_fmu)
+from .variables import (Access, MasterRefusal, Port, function_of, items_of, ports_of,
+                        record_kind, shape_of, to_fmu)
 from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 import ctypes
 from fmpy import extract
@@ -204,7 +204,8 @@ class FmuComponent(Component):
             raise ConfigurationError(f"{self.name}.{var.name}: type {var.type} is not set by "
                                      "this master")
         return Port(var.name, var.type, f, var.valueReference,
-                    shape_of(var, by_vr, {**self._structural, **(structural or {})}))
+                    shape_of(var, by_vr, {**self._structural, **(structural or {})}),
+                    items_of(var))
 
     api = "fmi2"  # the prefix of its FMI functions, for messages
 

@@ -283,6 +283,7 @@ class FmuMEComponent(FmuComponent):
         self._initialized = True
         self._stopped = False
         self._input_values = {}
+        self._discrete = {}  # the discrete inputs' values as last set (in event mode)
         self._time = float(start_time)
         self._next_event = None
         self._h_try = None
@@ -340,11 +341,43 @@ class FmuMEComponent(FmuComponent):
     def _fast_handles(self, vrs):
         return list(vrs)
 
+    def input_handles(self, names):
+        """As FmuComponent's; inputs of discrete variability always as _Inputs, which
+        set_inputs sets in event mode (the standard allows them nowhere else after
+        initialization)."""
+        handles = FmuComponent.input_handles(self, names)
+        if not isinstance(handles, _Inputs) and any(
+                self.variables[self._elements[n][0].name].variability == "discrete"
+                for n in names):
+            handles = _Inputs(self._elements[n] for n in names)
+        return handles
+
+    def _set_discrete(self, handles, values) -> bool:
+        """Set the inputs in event mode when a discrete one changes (True: done)."""
+        changed = [(p.columns[k], v) for (p, k), v in zip(handles.elements, values)
+                   if self.variables[p.name].variability == "discrete"
+                   and self._discrete.get(p.columns[k], object()) != v]
+        if not changed:
+            return False
+        self._set_state(self._time, self._x)
+        try:
+            self._fmu.enterEventMode()
+        except Exception as exc:
+            raise self._fail(f"{self.api}EnterEventMode (t={self._time:g})", exc) from None
+        self._set_any(handles, values)
+        self._discrete.update(changed)
+        self._event_iteration(self._time)
+        return True
+
     def set_inputs(self, handles, values) -> None:
         if self._stopped:
             return
         if isinstance(handles, _Inputs):
-            self._set_any(handles, values)
+            if not self._set_discrete(handles, values):  # the continuous ones only
+                keep = [(e, v) for e, v in zip(handles.elements, values)
+                        if self.variables[e[0].name].variability != "discrete"]
+                if keep:
+                    self._set_any(_Inputs(e for e, _ in keep), [v for _, v in keep])
             return
         try:
             if self.fmi3:

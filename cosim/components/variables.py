@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 from ..errors import ComponentError, ConfigurationError
 
-__all__ = ["Access", "MasterRefusal", "Port", "connection_problem", "function_of", "parse_value", "ports_of",
-           "record_kind", "shape_of", "to_fmu"]
+__all__ = ["Access", "MasterRefusal", "Port", "connection_problem", "function_of", "items_of",
+           "parse_value", "ports_of", "record_kind", "shape_of", "to_fmu"]
 
 FLOATS = ("Real", "Float64", "Float32")
 # (lowest, highest) of each integer function's type
@@ -77,6 +77,7 @@ class Port:
     function: str
     vr: int
     shape: tuple[int, ...] = ()
+    items: tuple[tuple[str, int], ...] = ()  # an Enumeration's (item name, value)
 
     @property
     def size(self) -> int:
@@ -114,6 +115,14 @@ def shape_of(var, by_vr, values=None) -> tuple[int, ...]:
     return tuple(shape)
 
 
+def items_of(var) -> tuple[tuple[str, int], ...]:
+    """An Enumeration's items as (name, value), from its declared type (else ())."""
+    declared = getattr(var, "declaredType", None)
+    if var.type != "Enumeration" or declared is None:
+        return ()
+    return tuple((i.name, int(i.value)) for i in getattr(declared, "items", ()) or ())
+
+
 def ports_of(variables, fmi3: bool, values=None, causality="output"):
     """(ports, skipped) of the variables of this causality: ports in the master's order (the
     kinds the project always exchanged first, Real/Float64, then Integer/Int32, then Boolean,
@@ -130,7 +139,7 @@ def ports_of(variables, fmi3: bool, values=None, causality="output"):
             skipped.append((v.name, v.type))
             continue
         chosen.append((rank.get(v.type, 3), i, Port(v.name, v.type, f, v.valueReference,
-                                                     shape_of(v, by_vr, values))))
+                                                     shape_of(v, by_vr, values), items_of(v))))
     return [p for _, _, p in sorted(chosen, key=lambda x: x[:2])], skipped
 
 
@@ -151,6 +160,8 @@ def _one(label: str, port: Port, value):
     if f in RANGES:
         if isinstance(value, bool):
             value = int(value)
+        if port.items and isinstance(value, str) and value.strip() in dict(port.items):
+            value = dict(port.items)[value.strip()]  # an item given by its name (SSP's way)
         if isinstance(value, float):
             if not value.is_integer():
                 raise ConfigurationError(f"{label} = {value!r}: not an integer ({port.type})")

@@ -279,7 +279,7 @@ def _read_value(where: str, el: ET.Element):
         except ValueError:
             raise ConfigurationError(f"{where}: ssv:Binary value={raw!r} is not hexadecimal "
                                      "bytes") from None
-    if kind == "Enumeration":  # an item's name: the FMU's type definition turns it into a value
+    if kind == "Enumeration":  # an item's name (or value): the variable's items turn it into one
         return raw
     raise _unsupported(where, v)
 

@@ -258,25 +258,29 @@ def test_feedthrough_every_input_type_set_as_a_start_value_comes_back(tmp_path, 
         assert col == [expected(values[f"{n}_input"], n)] * 3, n
 
 
-def _two_feedthroughs(tmp_path, version, values, pairs, label=""):
+def _two_feedthroughs(tmp_path, version, values, pairs, label="", interface="auto"):
     """a (inputs set to values) -> b, output to input by the pairs given."""
     path = fmu(version, "Feedthrough")
     conns = [Connection("a", f"{o}_output", "b", f"{i}_input") for o, i in pairs]
     system = SystemDescription(name="ft2", components=[("a", path), ("b", path)],
-                               connections=conns, parameters={"a": values})
+                               connections=conns, parameters={"a": values},
+                               interfaces={} if interface == "auto" else {"a": interface,
+                                                                          "b": interface})
     return write_ssp(system, tmp_path / f"ft2{label}.ssp")
 
 
+@pytest.mark.parametrize("interface", ["co-simulation", "model-exchange"])
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
 def test_feedthrough_every_type_passes_through_a_connection_from_t0(tmp_path, capsys,
-                                                                    version):
+                                                                    version, interface):
     from entry_cosim.components.variables import parse_value
 
     names = INPUTS_FMI3 if version == "fmi3" else INPUTS_FMI2
     row = extremes()[1]
     values = {f"{n}_input": parse_value(row[f"{n}_input"]) if not n.startswith(
         ("String", "Binary")) else row[f"{n}_input"] for n in names}
-    ssp = _two_feedthroughs(tmp_path, version, values, [(n, n) for n in names])
+    ssp = _two_feedthroughs(tmp_path, version, values, [(n, n) for n in names],
+                            interface=interface)
     rc, err = fly(capsys, ssp, tmp_path / "out", "--comm-step", 0.5, "--stop-time", 1)
     assert rc == 0, err
     ours = columns(tmp_path / "out")
@@ -313,6 +317,36 @@ def test_a_float32_input_refuses_a_value_outside_its_range_at_t0_as_a_failed_run
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["communication_steps"] == 0
     assert trajectory(tmp_path / "out")[1] == []  # no rows: it failed before the first
+
+
+@pytest.mark.parametrize("version", ["fmi2", "fmi3"])
+def test_an_enumeration_is_set_by_its_item_name_or_value(tmp_path, capsys, version):
+    ssp = one_ssp(tmp_path, fmu(version, "Feedthrough"), "ft")
+    for label, value in (("name", "Option 2"), ("value", "2")):
+        rc, err = fly(capsys, ssp, tmp_path / label, "--comm-step", 1, "--stop-time", 1,
+                      "--set", f"ft.Enumeration_input={value}")
+        assert rc == 0, err
+        assert columns(tmp_path / label)["ft.Enumeration_output"] == ["2.0", "2.0"]
+    rc, err = fly(capsys, ssp, tmp_path / "bad", "--set", "ft.Enumeration_input=Option 3")
+    assert rc == 2 and "ft.Enumeration_input" in err and "Enumeration" in err
+
+
+def test_the_compiled_loop_leaves_other_types_to_the_python_loop_saying_so_once(
+        tmp_path, capsys, caplog):
+    """The C loop exchanges Real/Float64, Integer/Int32 and Boolean scalars only."""
+    import logging
+
+    from entry_cosim.master import compiled
+
+    compiled._SAID.clear()
+    ssp = _two_feedthroughs(tmp_path, "fmi3", {}, [("Float32_continuous",
+                                                   "Float32_continuous")])
+    with caplog.at_level(logging.INFO, logger="entry_cosim.master.compiled"):
+        for out in ("one", "two"):
+            rc, err = fly(capsys, ssp, tmp_path / out, "--stop-time", 1)
+            assert rc == 0, err
+    said = [r.getMessage() for r in caplog.records if "Python exchange loop" in r.getMessage()]
+    assert len(said) == 1 and "Float32" in said[0] and "a:" in said[0], said
 
 
 def test_an_ssp_binary_parameter_binding_reaches_the_fmu(tmp_path, capsys):
