@@ -45,10 +45,10 @@ GRID = {"BouncingBall": (0.01, 3.0), "Dahlquist": (0.1, 10.0), "Feedthrough": (0
 FMI2 = ("BouncingBall", "Dahlquist", "Feedthrough", "Resource", "Stair", "VanDerPol")
 FMI3 = FMI2 + ("StateSpace",)
 # Model Exchange against fmpy's CVODE at rtol 1e-10: the largest difference measured, in any
-# output at any communication point, relative to 1 + |fmpy's value|, was BouncingBall 7.3e-8,
-# Dahlquist 1.2e-9, VanDerPol 1.3e-7, StateSpace 2.4e-8 (the others: 0); the bounds are
-# about three times that.
-ME_TOL = {"BouncingBall": 3e-7, "Dahlquist": 5e-9, "VanDerPol": 5e-7, "StateSpace": 1e-7,
+# output at any communication point, relative to 1 + |fmpy's value|, was BouncingBall 7.0e-8,
+# Dahlquist 7.4e-10, VanDerPol 6.6e-8, StateSpace 8.6e-10 (the others: 0), the same in FMI 2.0
+# and 3.0; the bounds are about three times that.
+ME_TOL = {"BouncingBall": 2e-7, "Dahlquist": 2.5e-9, "VanDerPol": 2e-7, "StateSpace": 3e-9,
           "Feedthrough": 0.0, "Resource": 0.0, "Stair": 0.0}
 
 
