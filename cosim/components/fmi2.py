@@ -153,6 +153,7 @@ class FmuComponent(Component):
         self._owns_unzip_dir = unzip_dir is None
         self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
         self.fmi3 = md.fmiVersion.startswith("3")
+        self._by_vr = {v.valueReference: v for v in md.modelVariables}
         self._structural: dict[str, object] = {}  # the values the ports were sized with
         self._input_values: dict[str, list] = {}  # arrays' elements as last set (_set_any)
         self._make_instance()
@@ -198,7 +199,7 @@ class FmuComponent(Component):
     def _port(self, var, structural=None):
         """A Port of any variable (a parameter's too), sized as the run's (structural: values
         of structural parameters over those the ports were sized with)."""
-        by_vr = {v.valueReference: v for v in self.model_description.modelVariables}
+        by_vr = self._by_vr
         f = function_of(var.type, self.fmi3)
         if f is None:
             raise ConfigurationError(f"{self.name}.{var.name}: type {var.type} is not set by "
