@@ -11,9 +11,11 @@ binary (integrated in C between communication points: me_integrator.c, compiled_
 Python ME path's RK45 steps and events), constant sources (the floor flights' command),
 Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
 and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
-once per reason in the log `entry_cosim.master.compiled`): pythonfmu FMUs (their time is spent
-inside the FMU), a Model Exchange FMU asked for DOP853, any other component class (user
-components), and a machine without a C compiler.
+once per reason in the log `entry_cosim.master.compiled`): outputs or connected inputs of
+other types than Real/Float64, Integer/Int32 and Boolean scalars (Float32, 8-, 16- and
+64-bit integers, Enumeration, String, Binary, arrays: a component's compiled_problem),
+pythonfmu FMUs (their time is spent inside the FMU), a Model Exchange FMU asked for DOP853,
+any other component class (user components), and a machine without a C compiler.
 
 The library (compiled_loop.c and me_integrator.c) is compiled on first use with the C
 compiler the native FMUs use, into $ENTRY_COSIM_CACHE (default: ~/.cache/entry-cosim), named
@@ -270,10 +272,14 @@ def _kinds(master):
             if c.solver.method != "RK45":
                 return (f"{c.name} is integrated with {c.solver.method}, which only the Python "
                         "loop does")
+            if getattr(c, "compiled_problem", None):  # types or arrays beyond the scalars
+                return f"{c.name}: {c.compiled_problem}, which only the Python loop exchanges"
             kinds.append(5 if c.fmi3 else 4)
         elif type(c) in (FmuComponent, Fmu3Component):
             if c.is_pythonfmu():
                 return f"{c.name} is a pythonfmu FMU"
+            if c.compiled_problem:  # types or arrays beyond Real/Float64, Integer/Int32, Boolean
+                return f"{c.name}: {c.compiled_problem}, which only the Python loop exchanges"
             kinds.append(2 if type(c) is FmuComponent else 3)
         else:
             return f"{c.name} is a {type(c).__name__}, which only the Python loop steps"
