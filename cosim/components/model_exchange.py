@@ -96,6 +96,8 @@ class FmuMEComponent(FmuComponent):
         if bad:
             raise ConfigurationError("; ".join(bad))
         self.fmi3 = version_and_interfaces(path)[0] == "3.0"
+        if self.fmi3:  # the scalar types the fast paths (and the compiled loop) exchange
+            self._BASIC = ("Float64", "Int32", "Boolean")
         self.api = "fmi3" if self.fmi3 else "fmi2"
         md = self._open(name, path, unzip_dir, "3.0" if self.fmi3 else "2.0",
                         model_exchange=True)

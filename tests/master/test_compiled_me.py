@@ -469,7 +469,14 @@ def test_a_failing_me_plant_same_error_and_partial_result(native_plant_fmu):
             errs.append(info.value)
         assert isinstance(fl.prepared(master), fl._Prepared) and fl.prepared(master).me
         slow, fast = errs
-        assert str(slow) == str(fast) and "Get (outputs) returned discard" in str(fast)
+        # the same failure: time, component, status and the FMU's own message; the Python
+        # path names the getter and its variables (fmi2GetReal (...)), the compiled loop
+        # only that a get of the outputs failed
+        assert slow.time == fast.time
+        assert [(e.component, e.status, e.messages) for e in slow.errors] == \
+            [(e.component, e.status, e.messages) for e in fast.errors]
+        assert slow.errors[0].function.startswith("fmi2GetReal (")
+        assert fast.errors[0].function == "Get (outputs)" and "returned discard" in str(fast)
         assert slow.partial.time.tobytes() == fast.partial.time.tobytes()
         assert fast.partial.ended_by == "error"
     finally:
