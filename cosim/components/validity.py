@@ -147,17 +147,52 @@ def _key(path: Path) -> tuple:
 
 def validation_problems(path: str | Path) -> list[str]:
     """fmpy's validation of the FMU's modelDescription.xml (schema, then the rules behind
-    it: units defined, names legal, ...), the first line of each problem (cached)."""
-    from fmpy.validation import validate_fmu  # noqa: PLC0415
+    it: units defined, names legal, ...), the first sentence of each problem.
+
+    Cached in the process and on disk ($ENTRY_COSIM_CACHE/validation/, default
+    ~/.cache/entry-cosim), by a hash of the modelDescription and fmpy's version: fmpy's check
+    of structured names takes about 20 ms a variable (0.4-1 s for a pythonfmu FMU)."""
+    import hashlib  # noqa: PLC0415
+    import json  # noqa: PLC0415
+    import os  # noqa: PLC0415
+    import zipfile  # noqa: PLC0415
+
+    import fmpy  # noqa: PLC0415
 
     path = Path(path)
     key = _key(path)
-    if key not in _VALIDATED:
+    if key in _VALIDATED:
+        return _VALIDATED[key]
+    try:
+        with zipfile.ZipFile(path) as z:
+            text = z.read("modelDescription.xml")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        text = None
+    stored = None
+    if text is not None:
+        digest = hashlib.sha256(text + fmpy.__version__.encode()).hexdigest()[:32]
+        stored = (Path(os.environ.get("ENTRY_COSIM_CACHE") or Path.home() / ".cache"
+                       / "entry-cosim") / "validation" / f"{digest}.json")
         try:
-            found = validate_fmu(str(path))
-        except Exception as exc:  # a validator that cannot read it: say so, as a problem
-            found = [f"the validator failed: {exc}"]
-        _VALIDATED[key] = [_sentence(p) for p in found if p.strip()]
+            _VALIDATED[key] = json.loads(stored.read_text())
+            return _VALIDATED[key]
+        except (OSError, ValueError):
+            pass
+    from fmpy.validation import validate_fmu  # noqa: PLC0415 (0.3 s to import: lark)
+
+    try:
+        found = validate_fmu(str(path))
+    except Exception as exc:  # a validator that cannot read it: say so, as a problem
+        found = [f"the validator failed: {exc}"]
+    _VALIDATED[key] = [_sentence(p) for p in found if p.strip()]
+    if stored is not None:
+        try:
+            stored.parent.mkdir(parents=True, exist_ok=True)
+            tmp = stored.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps(_VALIDATED[key]))
+            tmp.replace(stored)
+        except OSError:
+            pass  # a cache that cannot be written costs only the time
     return _VALIDATED[key]
 
 
