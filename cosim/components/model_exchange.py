@@ -14,14 +14,29 @@ continuous states from t to t + h with the inputs held at their values set at t:
 * state events: after every accepted solver step the event indicators are read; where one
   changes sign ((z > 0) turns), the crossing is bracketed on the step's dense output and
   bisected to `event_tol` seconds, keeping the right end of the bracket (where the sign has
-  changed, as CVODE does), and the FMU is put into event mode there;
+  changed, as CVODE does); the step is cut back to that instant and the FMU is put into
+  event mode there;
 * time events: the integration stops at the FMU's nextEventTime;
-* step events: fmi2CompletedIntegratorStep / fmi3CompletedIntegratorStep after each
-  communication interval (unless the FMU says it needs none);
+* step events: fmi2CompletedIntegratorStep / fmi3CompletedIntegratorStep at the end of every
+  accepted solver step (the located event's instant for a step cut back), with the state set
+  there, unless the FMU says it needs none (FMI 2.0 completedIntegratorStepNotNeeded, FMI 3.0
+  without needsCompletedIntegratorStep); its enterEventMode starts event mode at that point,
+  its terminateSimulation ends the flight there; an FMU without states gets one call at the
+  communication point;
 * in event mode, fmi2NewDiscreteStates / fmi3UpdateDiscreteStates are iterated until the
-  FMU needs no more; a changed state vector is read back; terminateSimulation there (or
-  from the completed-integrator-step call) ends the flight at that instant: do_step returns
-  the time reached, and the master ends the run at the next communication point.
+  FMU needs no more; a changed state vector is read back; terminateSimulation there ends
+  the flight at that instant;
+* the master's own stops on this FMU's outputs (watch(): the stop signal, non-zero; the stop
+  condition `output op threshold`) are tested after every accepted step and after every
+  event: one that holds inside a step is located like a state event (the first instant it
+  holds, to event_tol, on the dense output), one that turns in event mode (a stop flag set
+  at the FMU's event) ends the flight at that event.
+
+Wherever the flight ends (stopped_by "terminate": the FMU asked; "watch": a master's stop),
+do_step returns the time reached and the state stays there: the master steps the others to
+the next communication point, records this FMU's outputs at that instant, and ends the run
+(Result.metadata['end_event'] says the end was located here, nothing is interpolated). This
+is the semantics the compiled loop mirrors for Model Exchange.
 
 Why a one-step Runge-Kutta method and not CVODE (fmpy.sundials, BDF, a multistep method
 that restarts at low order after every communication point): benchmarks/bench_me.py,
@@ -55,6 +70,8 @@ __all__ = ["FmuMEComponent", "SolverOptions", "DEFAULT_SOLVER"]
 
 
 METHODS = ("DOP853", "RK45")
+# what FmuMEComponent.statistics counts besides the derivative evaluations
+_STATS = ("steps", "completed_steps", "state_events", "step_events", "time_events")
 
 
 @dataclass(frozen=True)
@@ -113,14 +130,14 @@ class FmuMEComponent(FmuComponent):
                             for label, types in self._kinds]
         self._out_groups = [(label, vrs) for label, vrs in self._out_groups if vrs]
         self._bind_raw()
-        needs = md.modelExchange
-        # FMI 2.0: needed unless completedIntegratorStepNotNeeded; FMI 3.0: if it says so
-        self._completed_needed = (bool(getattr(needs, "needsCompletedIntegratorStep", False))
-                                  if self.fmi3 else
-                                  not getattr(needs, "completedIntegratorStepNotNeeded", False))
+        # FMI 2.0: needed unless completedIntegratorStepNotNeeded; FMI 3.0: if it says
+        # needsCompletedIntegratorStep. fmpy reads both into needsCompletedIntegratorStep.
+        self._completed_needed = bool(md.modelExchange.needsCompletedIntegratorStep)
         self._initialized = False
         self._stopped = False
-        self._stats = {"steps": 0, "state_events": 0, "time_events": 0}
+        self.stopped_by = None  # "terminate" (the FMU asked) or "watch" (a master's stop)
+        self._watch = []
+        self._stats = dict.fromkeys(_STATS, 0)
 
     @property
     def statistics(self) -> dict:
@@ -305,10 +322,11 @@ class FmuMEComponent(FmuComponent):
         self.messages.clear()
         self._initialized = True
         self._stopped = False
+        self.stopped_by = None
         self._time = float(start_time)
         self._next_event = None
         self._h_try = None
-        self._stats = {"steps": 0, "state_events": 0, "time_events": 0}
+        self._stats = dict.fromkeys(_STATS, 0)
         self._counts[0] = 0
         self._event_iteration(self._time)  # initialization ends in event mode
         if not self._stopped:
@@ -333,8 +351,7 @@ class FmuMEComponent(FmuComponent):
                 update = "fmi3UpdateDiscreteStates" if self.fmi3 else "fmi2NewDiscreteStates"
                 raise self._fail(f"{update} (t={t:g})", exc) from None
             if terminate:
-                self._stopped = True
-                self._time = t
+                self._stop_at(t, "terminate")
                 return
             if not more:
                 break
@@ -396,7 +413,47 @@ class FmuMEComponent(FmuComponent):
             raise self._fail("Get (outputs)", exc) from None
         return out
 
+    # -- the master's stops, located by the integrator ------------------------------------
+
+    def watch(self, stops: Sequence[tuple[str, object]]) -> None:
+        """The master's stops on this component's outputs, for the next run: (output name,
+        test(value) -> bool) pairs (the stop signal: non-zero; the stop condition: `output op
+        threshold`). do_step ends where one first holds: inside a step, the instant is
+        located as a state event to event_tol (on the step's dense output, keeping the end
+        of the bracket where it holds), or it is the event at which it turned (a stop flag set
+        in event mode); the state stays there, and do_step returns that time."""
+        self._watch = []
+        for name, test in stops:
+            var = self.variables[name]
+            label = next(lab for lab, types in self._kinds if var.type in types)
+            self._watch.append((label, [var.valueReference], test))
+
+    def _watched(self) -> bool:
+        """Does any watched stop hold at the FMU's current (t, x)?"""
+        fmu = self._fmu
+        for label, vr, test in self._watch:
+            try:
+                if label == "Real":
+                    value = (fmu.getFloat64(vr) if self.fmi3 else fmu.getReal(vr))[0]
+                elif label == "Integer":
+                    value = float((fmu.getInt32(vr) if self.fmi3 else fmu.getInteger(vr))[0])
+                else:
+                    value = float(fmu.getBoolean(vr)[0])
+            except Exception as exc:
+                raise self._fail("Get (stop output)", exc) from None
+            if test(value):
+                return True
+        return False
+
+    def _stop_at(self, t: float, by: str) -> float:
+        self._stopped, self._time, self.stopped_by = True, t, by
+        return t
+
+    # -- one communication step ----------------------------------------------------------
+
     def do_step(self, t: float, h: float) -> float | None:
+        """Integrate from t to t + h; None, or the time where the flight stopped (the FMU's
+        terminateSimulation, or a watched stop): the state stays there."""
         if self._stopped:
             return self._time
         t_end = t + h
@@ -408,6 +465,8 @@ class FmuMEComponent(FmuComponent):
             self._event(t, x)
             if self._stopped:
                 return t
+            if self._watch and self._watched():
+                return self._stop_at(t, "watch")
             x, z = self._x, self._z
         self._z = z
         tc, events = t, 0
@@ -420,46 +479,67 @@ class FmuMEComponent(FmuComponent):
             te = self._next_event
             time_event = te is not None and te <= t_end + 1e-12 * max(1.0, abs(t_end))
             t_stop = max(te, tc) if time_event else t_end
-            tc, x, state_event = self._integrate(tc, x, t_stop)
+            tc, x, why = self._integrate(tc, x, t_stop)
             self._x = x
-            if state_event or (time_event and tc >= t_stop):
-                self._stats["state_events" if state_event else "time_events"] += 1
+            if self._stopped:  # terminateSimulation from CompletedIntegratorStep
+                return self._time
+            if why == "watch":  # a stop condition located inside the step
+                return self._stop_at(tc, "watch")
+            if why or (time_event and tc >= t_stop):
+                self._stats[f"{why}_events" if why else "time_events"] += 1
                 self._event(tc, x)
                 if self._stopped:
                     return tc
                 x = self._x
+                if self._watch and self._watched():  # a stop flag set at the event
+                    return self._stop_at(tc, "watch")
                 at_end = t_stop >= t_end - 1e-12 * max(1.0, abs(t_end))
-                if time_event and not state_event and at_end:
+                if time_event and not why and at_end:
                     break  # the time event was at the communication point itself
-        self._set_state(t_end, x)
-        self._time = t_end
-        if self._completed_needed:
-            try:
-                enter, terminate = self._fmu.completedIntegratorStep()
-            except Exception as exc:
-                raise self._fail(f"CompletedIntegratorStep (t={t_end:g})", exc) from None
+        if self.nx == 0 and self._completed_needed:  # no integrator steps: one at the end
+            self._set_state(t_end, x)
+            enter, terminate = self._completed(t_end)
             if terminate:
-                self._stopped = True
-                return t_end
+                return self._stop_at(t_end, "terminate")
             if enter:
+                self._stats["step_events"] += 1
                 self._event(t_end, x)
                 if self._stopped:
                     return t_end
+        self._set_state(t_end, self._x)
+        self._time = t_end
         self._z = self._indicators()
         return None
 
+    def _completed(self, t: float) -> tuple[bool, bool]:
+        """fmi2/fmi3CompletedIntegratorStep at the accepted point t (the state set there):
+        (enterEventMode, terminateSimulation)."""
+        self._stats["completed_steps"] += 1
+        try:
+            enter, terminate = self._fmu.completedIntegratorStep()
+        except Exception as exc:
+            raise self._fail(f"CompletedIntegratorStep (t={t:g})", exc) from None
+        return bool(enter), bool(terminate)
+
     def _integrate(self, t0: float, x0, t1: float):
-        """The solver (RK45 or DOP853) from (t0, x0) towards t1; stops at the first sign change
-        of an event indicator: (time reached, state there, whether a state event stopped it)."""
+        """The solver (RK45 or DOP853) from (t0, x0) towards t1, one accepted step at a time.
+        After each: the event indicators and the watched stops at its end; where one has
+        turned, the step is cut back to the instant located on its dense output; at that
+        accepted point CompletedIntegratorStep is called (when the FMU needs it). Returns
+        (time reached, state there, why it stopped there): "state" (a state event), "step"
+        (CompletedIntegratorStep asked for event mode), "watch" (a watched stop holds), or
+        None (t1 reached); terminateSimulation from CompletedIntegratorStep sets
+        self._stopped."""
         import scipy.integrate  # start-up: scipy.integrate, 0.7 s of a plain import
 
         if t1 <= t0 or self.nx == 0:
-            return t1, x0, False
+            return t1, x0, None
         method = getattr(scipy.integrate, self.solver.method)
         solver = method(self._rhs, t0, np.asarray(x0, dtype=float), t1,
                         max_step=self.solver.max_step, rtol=self.solver.rtol, atol=self._atol,
                         first_step=min(self._h_try, t1 - t0) if self._h_try else None)
         z0 = self._z
+        watch = bool(self._watch)
         while solver.status == "running":
             msg = solver.step()
             if solver.status == "failed":
@@ -467,18 +547,30 @@ class FmuMEComponent(FmuComponent):
                                      [f"{self.solver.method}: {msg}"])
             self._stats["steps"] += 1
             self._h_try = solver.h_abs  # the step it proposes next: where the next starts
-            if self.nz:
-                self._set_state(solver.t, solver.y)
+            t, x, why = solver.t, solver.y, None
+            self._set_state(t, x)
+            if self.nz or watch:
                 z1 = self._indicators()
-                if _crossed(z0, z1):
-                    return (*self._locate(solver.dense_output(), solver.t_old, solver.t, z0),
-                            True)
+                if _crossed(z0, z1) or (watch and self._watched()):
+                    t, x = self._locate(solver.dense_output(), solver.t_old, t, z0)
+                    self._set_state(t, x)
+                    why = "state" if _crossed(z0, self._indicators()) else "watch"
                 z0 = z1
-        return solver.t, solver.y, False
+            if self._completed_needed:
+                enter, terminate = self._completed(t)
+                if terminate:
+                    self._stop_at(t, "terminate")
+                    return t, x, why
+                if enter and why != "state":
+                    why = "step"
+            if why:
+                return t, x, why
+        return solver.t, solver.y, None
 
     def _locate(self, dense, ta: float, tb: float, z0):
-        """Bisect [ta, tb] on the step's dense output to event_tol, keeping the right end
-        (where an indicator has changed sign): (t, x) of the event."""
+        """Bisect [ta, tb] on the step's dense output to event_tol for the first instant where
+        an indicator has changed sign or a watched stop holds, keeping the right end (where
+        it has): (t, x) there."""
         tol = self.solver.event_tol
         xb = dense(tb)
         for _ in range(200):
@@ -487,12 +579,11 @@ class FmuMEComponent(FmuComponent):
             tm = 0.5 * (ta + tb)
             xm = dense(tm)
             self._set_state(tm, xm)
-            if _crossed(z0, self._indicators()):
+            if _crossed(z0, self._indicators()) or (self._watch and self._watched()):
                 tb, xb = tm, xm
             else:
                 ta = tm
         return tb, xb
-
 
 
 def _crossed(z0, z1) -> bool:

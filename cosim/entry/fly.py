@@ -17,7 +17,7 @@ from .plausibility import of_run
 from .system import describe, ground_limit
 from ..system.mapping import TABLES, unit_of
 from ..master.algorithm import Master, Settings
-from ..master.result import GROUND, TERMINATE_SIMULATION, Result
+from ..master.result import GROUND, STOP_CONDITION, TERMINATE_SIMULATION, Result
 
 
 def open_master(exp: EntryExperiment) -> Master:
@@ -165,13 +165,15 @@ def finish(result: Result, master: Master) -> Result:
     reached = result.metadata.get("terminated", {}).get("plant")
     if t_end is None and reached is not None:
         result.metadata["end_time"] = reached  # its state: where the plant FMU stopped
-    if t_end is not None and result.ended_by == GROUND:
+    ground = t_end is not None and result.ended_by == GROUND
+    if t_end is not None:
         result.metadata["end_time"] = t_end
+    if ground:
         comp, out, op, _x = result.settings.limit
         result.metadata["stop"] = {"ground": f"{comp}.{out} {op} "
                                              f"{result.metadata['limit_threshold']:g}"}
-    elif t_end is not None:
-        result.metadata["end_time"] = t_end
+    elif result.ended_by == STOP_CONDITION and system.stop_condition is not None:
+        # (located by the interpolation above, or by a Model Exchange plant's integrator)
         result.metadata["stop"] = {"condition": str(system.stop_condition)}
     elif result.ended_by == TERMINATE_SIMULATION:
         # the FMU's own stop (FMI terminateSimulation): its state is where it stopped

@@ -205,7 +205,9 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         counts = col["controller.bank_reversals"][synced]
         reversals = int(round(counts[-1] if len(counts) else result.final(
             "controller.bank_reversals")))
-    if result.ended_by in (STOP_CONDITION, GROUND):
+    if "end_event" in result.metadata and result.ended_by in (STOP_SIGNAL, STOP_CONDITION):
+        located = "state-event"  # a Model Exchange plant: the master's integrator found it
+    elif result.ended_by in (STOP_CONDITION, GROUND):
         located = "communication-point"  # interpolated to the crossing
     elif result.ended_by == STOP_SIGNAL:
         located = "plant"

@@ -8,7 +8,8 @@ their mappings). entry_loop_system() wires the loop from what the guidance actua
   (or the plant output of the same contract name), through both sides' transformations:
   contract x = (y - o_p) / g_p from the plant's output, g_c x + o_c into the guidance;
 * the guidance's bank_angle drives the plant's bank_angle the same way;
-* the stop is the plant's termination (any type) or its mapping's stop_when;
+* the stop is the plant's termination (any type) and/or its mapping's stop_when
+  (both given: the flight ends where either first holds, and check warns);
 * aliases record the contract name of every mapped output and parameter, so that studies set
   parameters and the summary reads outputs by contract names.
 
@@ -178,9 +179,11 @@ def entry_loop_system(plant_fmu: Path, controller_fmu: Path,
                 aliases.append(Alias(role, contract, m.name, 1.0 / m.gain, -m.offset / m.gain))
     stop_signal = stop_condition = None
     warnings = []
+    # Both a stop signal and a stop_when: both stop the flight, whichever holds first
+    # (check warns: Finding on stop_when)
     if "termination" in pres.variables:
         stop_signal = ("plant", pres.variables["termination"].name)
-    elif pm.stop_when is not None:
+    if pm.stop_when is not None:
         stop_condition, warning = _stop_condition(plant_fmu, pm.stop_when, pres, parameters)
         warnings += [warning] if warning else []
     system = SystemDescription(

@@ -63,6 +63,14 @@ no more: the master finishes that step for the others, exchanges and records at 
 communication point and ends there (ended_by 'terminate-simulation', unless the stop signal
 or the stop condition holds at that point: those are checked first, as at any point).
 
+A component that integrates its own states for the master (a Model Exchange FMU:
+components/model_exchange.py, watch) is handed this run's stop signal and stop condition on its outputs
+before the first step; it locates where one first holds inside a step (a state event, to
+its event tolerance) and stops there, as it stops at its FMU's terminateSimulation: the
+run then ends at the next communication point with that component's outputs of that
+instant, ended_by 'stop-signal' or 'stop-condition', and result.metadata['end_event'] =
+{component, time} says the end was located there (nothing to interpolate).
+
 Both schemes start with one Gauss-Seidel exchange at t0 after initialization, so that every
 input has a consistent value before the first step; the components whose inputs it set after
 reading their outputs are read again for the row at t0 (an output that follows an input
@@ -91,6 +99,10 @@ from .result import (ERROR, GROUND, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERM
 from .schedules import InputGroup, PlainSchedule, PlanEntry, TimedSchedule
 
 SCHEMES = ("gauss-seidel", "jacobi")
+
+
+def _nonzero(value: float) -> bool:
+    return value != 0.0
 
 
 @dataclass(frozen=True)
@@ -378,6 +390,7 @@ class Master:
             c.initialize(t0, params.get(c.name, {}))
         when_x = self._threshold(settings, params)
         limit_x = self._threshold(settings, params, "limit")
+        self._watch_stops(settings, when_x)
 
         # this run's loop in C, if it covers it (the limit: its record cut where it holds)
         try:
@@ -450,7 +463,39 @@ class Master:
             out.metadata["limit_threshold"] = limit_x
         if terminated:
             out.metadata["terminated"] = dict(terminated)
+            stopper = self._stop_owner(settings, ended_by)
+            if stopper in terminated and getattr(self.by_name[stopper], "stopped_by",
+                                                 None) in ("watch", "terminate"):
+                # a Model Exchange component stopped where the master's integrator located
+                # the end (a watched stop, or the FMU's terminate at an event there): its
+                # state is there, no interpolation after it
+                out.metadata["end_event"] = {"component": stopper,
+                                             "time": terminated[stopper]}
         return out
+
+    @staticmethod
+    def _stop_owner(settings: Settings, ended_by: str) -> str | None:
+        if ended_by == STOP_SIGNAL and settings.stop_signal is not None:
+            return settings.stop_signal[0]
+        if ended_by == STOP_CONDITION and settings.stop_when is not None:
+            return settings.stop_when[0]
+        return None
+
+    def _watch_stops(self, settings: Settings, when_x) -> None:
+        """Hand this run's stops to the components that locate them inside a step (a Model
+        Exchange FMU, whose states the master integrates: FmuMEComponent.watch); the others
+        are stopped at communication points as before."""
+        stops: dict[str, list] = {}
+        if settings.stop_signal is not None:
+            comp, out = settings.stop_signal
+            stops.setdefault(comp, []).append((out, _nonzero))
+        if settings.stop_when is not None:
+            comp, out, op, _x = settings.stop_when
+            test = OPERATORS[op]
+            stops.setdefault(comp, []).append((out, lambda v, t=test, x=when_x: t(v, x)))
+        for c in self.components:
+            if hasattr(c, "watch"):
+                c.watch(stops.get(c.name, []))
 
     def close(self) -> None:
         """Free every component (collects and re-raises the first failure at the end)."""

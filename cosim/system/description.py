@@ -205,10 +205,15 @@ def apply_aliases(result: Result, system: SystemDescription) -> Result:
 def locate_end(result: Result, system: SystemDescription, real_columns=None) -> float | None:
     """For a run ended by the system's stop condition: replace the last row of the stopping
     component's Real outputs by their linear interpolation to the crossing between the last
-    two communication points, and return the crossing time (None otherwise)."""
+    two communication points, and return the crossing time (None otherwise, and None for a
+    component that located the crossing itself: a Model Exchange FMU, whose states the
+    master integrates, result.metadata['end_event'])."""
     sc = system.stop_condition
     if sc is None or result.ended_by != STOP_CONDITION or len(result.time) < 2:
         return None
+    event = result.metadata.get("end_event")
+    if event is not None and event["component"] == sc.component:
+        return None  # located by the master's integrator as a state event: the state is there
     y = result.columns[f"{sc.component}.{sc.variable}"]
     y0, y1 = float(y[-2]), float(y[-1])
     x = float(result.metadata.get("stop_threshold", sc.threshold))
