@@ -14,8 +14,10 @@ from pathlib import Path
 
 from .fmi2 import INTERFACES, FmuComponent
 from .fmi3 import Fmu3Component
+from . import model_description
 from .model_description import version_and_interfaces
 from .model_exchange import FmuMEComponent, SolverOptions
+from .validity import require_functions
 from ..errors import ConfigurationError, FmuLoadError
 
 _WORDS = {"CoSimulation": "co-simulation", "ModelExchange": "model exchange",
@@ -40,6 +42,7 @@ def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = N
         raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
                                  + ", ".join(INTERFACES))
     version, interfaces = version_and_interfaces(path)
+    _require_functions(path)
     wanted = _WANTED.get(interface)
     if wanted is not None and interfaces and wanted not in interfaces:
         raise FmuLoadError(f"{name}: {Path(path)} has no {_interface_words({wanted})} "
@@ -50,6 +53,16 @@ def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = N
     if version == "3.0":
         return Fmu3Component(name, path, unzip_dir)
     return FmuComponent(name, path, unzip_dir)
+
+
+def _require_functions(path) -> None:
+    """FmuLoadError naming the functions a binary lacks (components/validity.py), before fmpy
+    would meet the first one missing in the middle of a run."""
+    try:
+        md = model_description.read(path)
+    except FmuLoadError:
+        return  # unreadable: the component's own loading says so
+    require_functions(path, md)
 
 
 __all__ = ["open_component"]

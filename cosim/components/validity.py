@@ -21,7 +21,18 @@ their count): fmpy.simulate_fmu refuses such an FMU, this master flies what it c
 from __future__ import annotations
 
 import ctypes
+import hashlib
+import json
+import os
+import re
+import tempfile
+import zipfile
 from pathlib import Path
+
+import fmpy
+from fmpy import platform, platform_tuple, sharedLibraryExtension
+
+from ..errors import FmuLoadError
 
 __all__ = ["FMI2_COMMON", "FMI2_CS", "FMI2_ME", "FMI3_FUNCTIONS", "binary_problems",
            "missing_functions", "non_numeric_starts", "require_functions",
@@ -93,11 +104,6 @@ def binary_problems(path: str | Path, md) -> list[str]:
     """For each interface binary of the FMU at path for this machine (loadable_interfaces),
     one line per binary that lacks functions its FMI version and interfaces require (cached
     per file, size and modification time)."""
-    import tempfile  # noqa: PLC0415
-    import zipfile  # noqa: PLC0415
-
-    from fmpy import platform, platform_tuple, sharedLibraryExtension  # noqa: PLC0415
-
     path = Path(path)
     key = _key(path)
     if key in _CHECKED:
@@ -130,8 +136,6 @@ def binary_problems(path: str | Path, md) -> list[str]:
 
 def require_functions(path: str | Path, md) -> None:
     """FmuLoadError in one line when a binary of the FMU lacks a required function."""
-    from ..errors import FmuLoadError  # noqa: PLC0415
-
     problems = binary_problems(path, md)
     if problems:
         raise FmuLoadError(f"{Path(path).name}: " + "; ".join(problems))
@@ -152,13 +156,6 @@ def validation_problems(path: str | Path) -> list[str]:
     Cached in the process and on disk ($ENTRY_COSIM_CACHE/validation/, default
     ~/.cache/entry-cosim), by a hash of the modelDescription and fmpy's version: fmpy's check
     of structured names takes about 20 ms a variable (0.4-1 s for a pythonfmu FMU)."""
-    import hashlib  # noqa: PLC0415
-    import json  # noqa: PLC0415
-    import os  # noqa: PLC0415
-    import zipfile  # noqa: PLC0415
-
-    import fmpy  # noqa: PLC0415
-
     path = Path(path)
     key = _key(path)
     if key in _VALIDATED:
@@ -178,7 +175,7 @@ def validation_problems(path: str | Path) -> list[str]:
             return _VALIDATED[key]
         except (OSError, ValueError):
             pass
-    from fmpy.validation import validate_fmu  # noqa: PLC0415 (0.3 s to import: lark)
+    from fmpy.validation import validate_fmu  # start-up: lark and lxml's schemas, 0.3 s
 
     try:
         found = validate_fmu(str(path))
@@ -199,8 +196,6 @@ def validation_problems(path: str | Path) -> list[str]:
 def summarize_problems(problems: list[str], shown: int = 3) -> str:
     """'N problem(s): k x <first of a kind>; ...': problems grouped by their text with the
     quoted names and the numbers taken out, most frequent first, `shown` kinds."""
-    import re  # noqa: PLC0415
-
     kinds: dict[str, list[str]] = {}
     for p in problems:
         kinds.setdefault(re.sub(r'"[^"]*"|\'[^\']*\'|\d+', "_", p), []).append(p)

@@ -21,8 +21,11 @@ Types compare by kind (component.kind: FMI 3.0 Float64/Float32 are Real, IntN/UI
 messages name the FMU's own types. Units: mapping.unit_of (the variable's, else its
 declaredType's). Refused in one line before any finding (ConfigurationError/FmuLoadError,
 by check and run alike): an FMU with no co-simulation or model-exchange binary for this
-machine's platform, or one built for another processor (platforms.require_platform), and a
-mapping whose role does not match the FMU (require_role).
+machine's platform, or one built for another processor (platforms.require_platform), one
+whose binary lacks a function its FMI version and interfaces require (loaded and looked up:
+components/validity.require_functions), and a mapping whose role does not match the FMU
+(require_role). The modelDescription's validation problems (fmpy's) and start values that
+are not numbers are warnings.
 
 resolve() also returns the mapping with every gain and offset in numbers (the units'
 conversions filled in): what the system description is built from. Every run with a swapped
@@ -40,6 +43,8 @@ from ..fmu_src.contract.interface import tier_of
 from ..components.fmi2 import kind
 from ..errors import ConfigurationError
 from ..components.platforms import loadable_interfaces, require_platform
+from ..components.validity import (non_numeric_starts, require_functions, summarize_problems,
+                                   validation_problems)
 from .mapping import (SYNONYMS, TABLES, Mapped, Mapping, contract_variable, did_you_mean,
                       identity, resolve_entry, type_name, units_read_by_name, words)
 from ..components import model_description
@@ -64,6 +69,25 @@ def read_md(path: str | Path):
     """The FMU's model description (components/model_description.py: one reader, one
     error text)."""
     return model_description.read(path)
+
+
+def _validity(path, md) -> list[Finding]:
+    """Warnings: fmpy's validation problems of the modelDescription (their count and kinds),
+    and the start values that are not numbers, by name."""
+    out = []
+    problems = validation_problems(path)
+    if problems:
+        out.append(Finding("warning", "(model)", "fmpy's validation of its modelDescription.xml "
+                           f"finds {summarize_problems(problems)} (an importer that validates, "
+                           "as fmpy.simulate_fmu does, refuses it; all of them: fmpy validate "
+                           f"{Path(path).name})"))
+    bad = non_numeric_starts(md)
+    if bad:
+        out.append(Finding("warning", "(model)", f"{len(bad)} start value(s) are not numbers: "
+                           + ", ".join(f"{n} = {s!r}" for n, s in bad)
+                           + " (an expression is the exporting tool's, not FMI's: the FMU "
+                           "computes its own; set them to fly other values)"))
+    return out
 
 
 def _derivable(name: str, present) -> str | None:
@@ -96,6 +120,8 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
                            "model exchange)"))
     else:
         require_platform(path, md)
+        require_functions(path, md)
+        out += _validity(path, md)
         if md.coSimulation is None:
             out.append(Finding("note", "(model)", "model exchange only: the master integrates it "
                                "between communication points (--me-rtol, --me-method)"))
@@ -161,6 +187,10 @@ def resolve(path: str | Path, role: str, mapping: Mapping | None = None,
                 x.name for x in md.modelVariables if x.causality == "parameter"]
             out.append(Finding("error", f"stop_when ({sw})", f"the FMU has no {what} "
                                f"{name!r} for {key}{did_you_mean(name, names)}"))
+        if "termination" in resolved:
+            out.append(Finding("warning", f"stop_when ({sw})", "the mapping also names a stop "
+                               f"signal (termination = {resolved['termination'].name!r}): "
+                               "both stop the flight, whichever holds first"))
     by_name = units_read_by_name(md, [variables[r.name] for r in resolved.values()
                                       if r.name in variables])
     if by_name:
