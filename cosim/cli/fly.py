@@ -20,6 +20,7 @@ from ..entry.plots import left_out, make_figures, not_drawn
 from ..studies.campaign.config import CampaignConfig
 from ..studies.campaign.dispersions import TABLE_2, load_dispersions
 from ..entry.system import COMPONENTS
+from ..entry.step_check import run_warning
 
 
 def add_run(sub) -> None:
@@ -178,6 +179,9 @@ def _print_summary(summary: dict) -> None:
     if summary.get("end_located_by") == "communication-point":
         print(f"  the end was located by the master at a communication point ({summary['stop']})"
               ", the final state interpolated to the crossing")
+    elif summary.get("end_located_by") == "state-event":
+        print(f"  the end was located by the master's integrator as a state event of the Model "
+              f"Exchange plant ({summary['stop']}), the final state the event's")
     elif summary.get("end_located_by") == "terminate-simulation":
         print(f"  the FMU asked to end the simulation ({summary['stop']}); the flight ended at "
               "that communication point")
@@ -223,6 +227,9 @@ def cmd_run(args) -> int:
         raise
     for w in run_.warnings:
         print(f"warning: {w}", file=sys.stderr)
+    step_warning = run_warning(exp)  # a plant whose answer moves with its interface or h
+    if step_warning:
+        print(f"warning: {step_warning}", file=sys.stderr)
     try:
         files = write_outputs(run_, args.out)
     except OSError as exc:

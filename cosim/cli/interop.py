@@ -24,7 +24,9 @@ from ..entry.checks import check
 from ..entry.system import describe
 from ..system.ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp
 from ..components.model_description import read as read_model_description, version_and_interfaces
-from ..system.contract import check_fmu, errors
+from ..system.contract import Finding, check_fmu, errors, resolve
+from ..entry.step_check import check_plant
+from ..master.algorithm import comm_step_problem
 from ..system.mapping import load_mapping
 from ..system.suggest import write_suggestion
 from ..entry.export_fmu import export_loop_fmu
@@ -62,8 +64,14 @@ def add_check(sub) -> None:
                                 opt("--plant-mapping", "the same as --mapping, for --role "
                                     "plant"),
                                 opt("--controller-mapping", "the same as --mapping, for --role "
-                                    "controller")])
+                                    "controller"),
+                                opt("--comm-step", "with --fly: the communication step to "
+                                    "check [s] (default 0.1)")])
     c.add_argument("fmu", type=Path, metavar="FMU")
+    c.add_argument("--fly", action="store_true",
+                   help="also fly the plant's open loop for its first seconds: its "
+                        "co-simulation against its own Model Exchange (an FMU with both), "
+                        "or the step against a finer one (co-simulation only)")
     c.add_argument("--suggest-mapping", type=Path, metavar="OUT.toml",
                    help="write a draft mapping for this FMU (matched by names, units and "
                         "descriptions; every guess is marked) to OUT.toml")
@@ -157,6 +165,8 @@ def cmd_check(args) -> int:
               f"edit it, then: entry-cosim check {args.fmu} --role {args.role} --mapping {out}")
         return EXIT_OK
     found = check_fmu(args.fmu, args.role, mapping)
+    if args.fly and args.role == "plant" and not errors(found):
+        found.append(_fly_check(args, mapping))
     order = {"error": 0, "warning": 1, "note": 2}
     params = [f for f in found if f.severity == "note" and "missing parameter" in f.message]
     for f in sorted(found, key=lambda f: order.get(f.severity, 3)):
@@ -176,6 +186,20 @@ def cmd_check(args) -> int:
         print(f"a draft mapping to start from: entry-cosim check {args.fmu} --role {args.role} "
               f"--suggest-mapping {Path(args.fmu).stem}.mapping.toml")
     return EXIT_FAILED if bad else EXIT_OK
+
+
+def _fly_check(args, mapping):
+    """check --fly: the plant's interface or step check (cosim/entry/step_check.py) as a
+    finding: a warning when its answer depends on them, else a note with the figures."""
+    problem = comm_step_problem(args.comm_step)
+    if problem:
+        raise ConfigurationError(f"--comm-step: {problem}")
+    resolved, _ = resolve(args.fmu, "plant", mapping)
+    c = check_plant(args.fmu, resolved, args.comm_step)
+    if c is None:
+        return Finding("note", "(model)", "--fly: Model Exchange only: the master integrates "
+                       "it (its answer does not move with the communication step)")
+    return Finding("warning" if c.depends or c.problem else "note", "(model)", c.line())
 
 
 def cmd_export_fmu(args) -> int:

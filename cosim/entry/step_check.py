@@ -27,6 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..components.constant import ConstantSource
+from ..components.factory import open_component
+from ..components.model_description import version_and_interfaces
+from ..errors import EntryCosimError
+from ..master.algorithm import Connection, Master, Settings
+from ..system.contract import resolve
+from .system import mapping_of
+
 WINDOW = 60.0  # [s] the first seconds of the open loop (through the drag's rise)
 OPEN_LOOP_BANK = math.radians(50.0)  # [rad] held (the reference's bank: 54.0 to 47.7 deg)
 REFINE = 10  # a co-simulation-only plant's finer step: h / REFINE
@@ -88,10 +96,6 @@ class StepCheck:
 
 def _fly(path, interface, h, mapping, parameters, solver):
     """The open loop of one interface at step h: {quantity: values}, time."""
-    from ..floor import ConstantSource  # noqa: PLC0415
-    from ..factory import open_component  # noqa: PLC0415
-    from ..master import Connection, Master, Settings  # noqa: PLC0415
-
     bank = mapping.variables["bank_angle"]
     comp = open_component("plant", path, solver=solver, interface=interface)
     master = Master([ConstantSource("command", {"bank": bank.gain * OPEN_LOOP_BANK
@@ -139,11 +143,8 @@ def check_plant(path, mapping, comm_step: float, parameters=None, solver=None) -
     only) of the plant at path through its resolved mapping (contract.resolve), at the run's
     communication step; None for a Model Exchange only plant. parameters: the plant's, by the
     FMU's names."""
-    from ..component import _fmi_interfaces as fmi_interfaces  # noqa: PLC0415
-    from ..errors import EntryCosimError  # noqa: PLC0415
-
     name = Path(path).name
-    has = fmi_interfaces(path)[1]
+    has = version_and_interfaces(path)[1]
     if "CoSimulation" not in has:
         return None
     h = float(comm_step)
@@ -177,9 +178,6 @@ def run_warning(exp) -> str | None:
     or on the step (or could not be compared), else None. Not for the project's own plants
     (tested against the paper's equations at every step, tests/), an SSP, or a plant whose
     Model Exchange interface was chosen."""
-    from ..check import resolve  # noqa: PLC0415
-    from ..loop import mapping_of  # noqa: PLC0415
-
     if exp.ssp is not None or exp.own_fmu("plant") or exp.plant_interface == "model-exchange":
         return None
     path = exp.fmu_path("plant")
