@@ -45,9 +45,12 @@ The column "needed by" of every table says which tier needs the variable:
   The stop signal may be an Integer, a Boolean or a Real output (the flight ends when it is
   non-zero or true) or, for a plant without one, a condition on a plant output named in the
   plant's mapping (`stop_when = "velocity <= 503"`), which the master evaluates at
-  communication points, interpolating the end state linearly to the crossing. The threshold
+  communication points, interpolating the end state linearly to the crossing (on a Model
+  Exchange plant: located by the master's integrator as a state event). The threshold
   may be a plant parameter (`stop_when = "velocity <= trigger_velocity"`): the master
   compares with the value that parameter has in each run (`--set`, sweeps, dispersions).
+  A mapping that gives both a stop signal and `stop_when` keeps both: the flight ends where
+  either first holds (`check` and `run` warn).
 * **the summary**: altitude and downrange at the end. When absent they are derived:
 {derivations}  The summary says what it derived (`derived`) and what was not given (`not_given`).
 * **diagnostics**: everything else (`state_time`, crossrange, density, gravity, the true
@@ -67,7 +70,8 @@ gives the FMU's names).
   the step: then `termination` is non-zero and says why, and every output describes
   the state *at the event*, whose time is `state_time`. The plant has no direct feedthrough:
   no output depends on `bank_angle` at the same instant (ModelStructure declares
-  `dependencies=""`). Its results must not depend on h beyond its integrator's accuracy.
+  `dependencies=""`). Its results must not depend on h beyond its integrator's accuracy
+  (`run` and `check --fly` measure it on the plant's first seconds: own-fmu.md).
 * **Guidance**: a sampled-data computer with period h. Its outputs at t_k are a direct
   feedthrough of its inputs at t_k (after `fmi2SetReal` on the inputs, `fmi2GetReal` returns
   the command for those inputs); `fmi2DoStep(t_k, h)` advances the observer over
@@ -106,7 +110,12 @@ gives the FMU's names).
 * **Model Exchange plants**: a plant FMU that offers Model Exchange and no Co-Simulation is
   integrated by the master between communication points with `bank_angle` held (scipy RK45,
   `--me-rtol`, default 1e-8; `--me-method DOP853`), its state events located from its event
-  indicators to 1e-10 s, its time events and event iterations handled.
+  indicators to 1e-10 s, its time events and event iterations handled, its
+  completed-integrator-step call made after every accepted integrator step (unless the FMU
+  says it needs none) and its answer acted on there. Its stop signal (turning at an event
+  or inside a step) and its `stop_when` are located by the integrator as state events: the
+  flight ends at the event's instant, the outputs of that instant recorded at the next
+  communication point (`end_located_by = "state-event"`).
 * **Errors**: an FMU that cannot go on (non-finite input, invalid parameter, divergence)
   returns `fmi2Discard` or `fmi2Error` and logs why with status error; a pythonfmu FMU logs
   invalid parameters at `fmi2ExitInitializationMode` (which it cannot fail) and refuses every
