@@ -13,14 +13,14 @@ import fmpy
 import numpy as np
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim.factory import open_component
-from entry_cosim.floor import ConstantSource
-from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.components.factory import open_component
+from entry_cosim.components.constant import ConstantSource
+from entry_cosim.master.algorithm import Connection, Master, Settings
 
-from tests import paper_reference as pr
-from tests.fixtures.odd_fmus import build_relations_plant
+from tests.oracles import paper_reference as pr
+from tests.fixtures.odd_fmus import _suppliers, build_relations_plant
 
 pytestmark = pytest.mark.fmu
 
@@ -75,8 +75,6 @@ def test_called_after_every_accepted_step_and_the_when_fires(relations_plant):
 
 def test_not_called_when_the_fmu_says_it_is_not_needed(fmu_dir):
     """SupplierMEPlant declares completedIntegratorStepNotNeeded: never called."""
-    from tests.fixtures.odd_fmus import _suppliers  # noqa: PLC0415
-
     fmu = _suppliers().build_me_plant(fmu_dir / "me_cis")
     master, comp = _open_loop(fmu)
     with master:

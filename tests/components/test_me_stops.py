@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from entry_cosim.factory import open_component
-from entry_cosim.floor import ConstantSource
-from entry_cosim.master import Connection, Master, Settings
+from entry_cosim.components.factory import open_component
+from entry_cosim.components.constant import ConstantSource
+from entry_cosim.master.algorithm import Connection, Master, Settings
 
-from tests import paper_reference as pr
+from tests.oracles import paper_reference as pr
 from tests.fixtures.odd_fmus import _suppliers
 
 pytestmark = pytest.mark.fmu

@@ -15,15 +15,16 @@ import pytest
 from fmpy.validation import validate_fmu
 from scipy.integrate import solve_ivp
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim.check import check_fmu, errors
-from entry_cosim.factory import open_component
-from entry_cosim.floor import ConstantSource
-from entry_cosim.master import Connection, Master, Settings
-from entry_cosim.suggest import write_suggestion
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.system.contract import check_fmu, errors
+from entry_cosim.components.factory import open_component
+from entry_cosim.components.constant import ConstantSource
+from entry_cosim.master.algorithm import Connection, Master, Settings
+from entry_cosim.system.mapping import load_mapping
+from entry_cosim.system.suggest import write_suggestion
 
-from tests import paper_reference as pr
+from tests.oracles import paper_reference as pr
 from tests.fixtures.casadi_plant import build_casadi_plant
 
 pytestmark = pytest.mark.fmu
@@ -74,9 +75,8 @@ def test_the_export_is_what_casadi_writes(casadi_plant):
 def test_open_loop_matches_the_papers_equations(casadi_plant):
     """Bank 0.9 rad held, h = 1 s, the stop flag as the stop signal: every communication point
     against a DOP853 solve of Eqs. 1-4 at rtol 1e-12, and the end at the flag's event against
-    the reference's own trigger event (tests/paper_reference.py). Measured: 2e-9 relative in
-    the states at the communication points; the event 1e-9 s and 5 um downrange from the
-    reference's."""
+    the reference's own trigger event (tests/paper_reference.py). Measured: the event 3.6e-9 s
+    and 13 um in downrange from the reference's."""
     comp = open_component("plant", casadi_plant)
     master = Master([ConstantSource("command", {"bank_angle": 0.9}), comp],
                     [Connection("command", "bank_angle", "plant", "sigma")])
@@ -110,8 +110,6 @@ def test_the_draft_mapping_is_right_line_by_line(casadi_plant, casadi_draft):
 
 
 def _mapping(path):
-    from entry_cosim.mapping import load_mapping  # noqa: PLC0415
-
     return load_mapping(path, "plant")
 
 

@@ -13,14 +13,14 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim import experiment as ex
-from entry_cosim import flight
-from entry_cosim.check import resolve
-from entry_cosim.cli import EXIT_OK, run_cli
+from entry_cosim.entry import experiment as ex
+from entry_cosim.entry import fly as flight
+from entry_cosim.system.contract import resolve
+from entry_cosim.cli.main import EXIT_OK, run_cli
 from entry_cosim.entry.step_check import TOLERANCE, check_plant
-from entry_cosim.mapping import load_mapping
+from entry_cosim.system.mapping import load_mapping
 
-from tests import paper_reference as pr
+from tests.oracles import paper_reference as pr
 from tests.fixtures.odd_fmus import build_euler_cs_plant
 
 pytestmark = pytest.mark.fmu

@@ -9,15 +9,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import fmpy
 import pytest
-from fmpy import read_model_description
+from entry_cosim.components.model_description import read as read_model_description
 from fmpy.validation import validate_fmu
 
-from entry_cosim.check import check_fmu
-from entry_cosim.cli import EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.system.contract import check_fmu
+from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.validity import FMI3_FUNCTIONS, binary_problems
 from entry_cosim.errors import FmuLoadError
-from entry_cosim.factory import open_component
+from entry_cosim.components.factory import open_component
 
 from tests.fixtures.casadi_plant import build_casadi_plant
 from tests.fixtures.odd_fmus import (EXPRESSION_STARTS, MISSING_FMI3,
@@ -58,8 +59,6 @@ def test_a_binary_without_required_functions_is_refused_by_check_and_run(odd, fm
 
 def test_every_fmi3_function_of_the_header_is_required():
     """The list is fmi3Functions.h's (fmpy's copy of the standard's header)."""
-    import fmpy  # noqa: PLC0415
-
     header = (Path(fmpy.__file__).parent / "c-code" / "fmi3Functions.h").read_text()
     declared = {line.split()[1] for line in header.splitlines()
                 if line.startswith("#define fmi3") and "fmi3FullName" in line}
@@ -96,7 +95,7 @@ def test_no_false_alarm_on_our_own_fmus(plant_fmu, controller_fmu, native_plant_
     fmus = [plant_fmu, controller_fmu, native_plant_fmu, native_guidance_fmu,
             *native_fmi3.values(), *supplier, supplier3]
     for fmu in fmus:
-        md = read_model_description(str(fmu), validate=False)
+        md = read_model_description(fmu)
         assert binary_problems(fmu, md) == [], fmu
         role = "controller" if "Guidance" in Path(fmu).name else "plant"
         assert not [f for f in check_fmu(fmu, role) if f.variable == "(model)"
