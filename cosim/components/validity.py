@@ -33,6 +33,7 @@ import fmpy
 from fmpy import platform, platform_tuple, sharedLibraryExtension
 
 from ..errors import FmuLoadError
+from .platforms import binary_problem
 
 __all__ = ["FMI2_COMMON", "FMI2_CS", "FMI2_ME", "FMI3_FUNCTIONS", "binary_problems",
            "missing_functions", "non_numeric_starts", "require_functions",
@@ -108,6 +109,8 @@ def binary_problems(path: str | Path, md) -> list[str]:
     key = _key(path)
     if key in _CHECKED:
         return _CHECKED[key]
+    if binary_problem(path) is not None:
+        return []  # not loadable here at all: platforms.require_platform says why
     folder = platform_tuple if md.fmiVersion == "3.0" else platform
     binaries: dict[str, set] = {}  # archive name -> the interfaces it serves
     for label, iface in (("ME", md.modelExchange), ("CS", md.coSimulation)):
