@@ -64,6 +64,15 @@ def supplier3(fmu_dir):
 
 
 @pytest.fixture(scope="session")
+def casadi_plant(tmp_path_factory):
+    """MarsEntryCasadi.fmu: a plant written in CasADi's DaeBuilder and exported by CasADi's
+    own export (tests/fixtures/casadi_plant.py), FMI 3.0 Model Exchange."""
+    from tests.fixtures.casadi_plant import build_casadi_plant
+
+    return build_casadi_plant(tmp_path_factory.mktemp("casadi"))
+
+
+@pytest.fixture(scope="session")
 def native_guidance_fmu(fmu_dir):
     """DragGuidanceC.fmu, the C guidance (FMI 2.0), compiled into the same folder."""
     from entry_cosim.fmu_src.native.build import build_native_guidance

@@ -3,7 +3,7 @@ Exchange FMU, cosim/components/model_exchange.py), on a supplier-style FMU whose
 its relation only as that call last updated it (tests/fixtures/relations_me_plant.c).
 
 References: fmpy's own ME driver (simulate_fmu, which calls it after every step) and the
-paper's equations written again (tests/paper_reference.py)."""
+paper's equations written again (tests/oracles/paper_reference.py)."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 model_exchange.py, watch()): a stop condition where the FMU has no event of its own, located
 as a state event to the event tolerance, not interpolated; the end's state the event's.
 
-Reference: the paper's equations written again (tests/paper_reference.py), with their own
+Reference: the paper's equations written again (tests/oracles/paper_reference.py), with their own
 event at the same velocity."""
 
 from __future__ import annotations

@@ -1,9 +1,10 @@
 """A plant from CasADi: written in DaeBuilder from the paper's equations and exported by
-CasADi's own FMU export (tests/fixtures/casadi_plant.py), flown as a user would: the draft
-mapping of `check --suggest-mapping` as it comes, our guidance, the master's integrator.
+CasADi's own FMU export (tests/fixtures/casadi_plant.py; the casadi_plant fixture of
+tests/conftest.py), flown as a user would: the draft mapping of `check --suggest-mapping` as
+it comes, our guidance, the master's integrator.
 
-References: the paper's equations written again (tests/paper_reference.py, DOP853 at rtol
-1e-12, nothing of entry_cosim), for the open loop and the dispersed closed loop."""
+References: the paper's equations written again (tests/oracles/paper_reference.py, DOP853 at
+rtol 1e-12, nothing of entry_cosim), for the open loop and the dispersed closed loop."""
 
 from __future__ import annotations
 
@@ -25,7 +26,6 @@ from entry_cosim.system.mapping import load_mapping
 from entry_cosim.system.suggest import write_suggestion
 
 from tests.oracles import paper_reference as pr
-from tests.fixtures.casadi_plant import build_casadi_plant
 
 pytestmark = pytest.mark.fmu
 
@@ -39,12 +39,6 @@ RIGHT = {"bank_angle": "sigma", "planet_radius": "r0", "mu": "mu", "density_surf
          "flight_path_angle": "gamma", "heading": "chi", "longitude": "phi",
          "latitude": "theta", "density": "rho", "drag_accel": "D", "lift_accel": "L",
          "gravity": "g", "termination": "stop"}
-
-
-@pytest.fixture(scope="session")
-def casadi_plant(tmp_path_factory):
-    """MarsEntryCasadi.fmu, exported by CasADi into a temporary folder."""
-    return build_casadi_plant(tmp_path_factory.mktemp("casadi"))
 
 
 @pytest.fixture(scope="session")
@@ -75,8 +69,8 @@ def test_the_export_is_what_casadi_writes(casadi_plant):
 def test_open_loop_matches_the_papers_equations(casadi_plant):
     """Bank 0.9 rad held, h = 1 s, the stop flag as the stop signal: every communication point
     against a DOP853 solve of Eqs. 1-4 at rtol 1e-12, and the end at the flag's event against
-    the reference's own trigger event (tests/paper_reference.py). Measured: the event 3.6e-9 s
-    and 13 um in downrange from the reference's."""
+    the reference's own trigger event (tests/oracles/paper_reference.py). Measured: the event
+    3.6e-9 s and 13 um in downrange from the reference's."""
     comp = open_component("plant", casadi_plant)
     master = Master([ConstantSource("command", {"bank_angle": 0.9}), comp],
                     [Connection("command", "bank_angle", "plant", "sigma")])
@@ -130,8 +124,8 @@ def test_dispersed_closed_loop_through_the_draft(casadi_plant, casadi_draft, fmu
                                                  h, stop):
     """Our guidance (C) flying the CasADi plant through the draft mapping as it comes (its
     stop: the flag the draft maps as termination) or with stop_when instead: density x1.1,
-    C_D x0.9, observer, against the paper's equations (tests/paper_reference.py). Both end at
-    the event, located by the master's integrator (end_located_by: state-event). Measured
+    C_D x0.9, observer, against the paper's equations (tests/oracles/paper_reference.py). Both
+    end at the event, located by the master's integrator (end_located_by: state-event). Measured
     (RK45, rtol 1e-8): 4e-8 m (h = 0.1 s) and 7.7e-5 m (h = 1 s) in downrange, either stop."""
     mapping = casadi_draft if stop == "flag" else _with_stop_when(casadi_draft, tmp_path)
     run = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native", comm_step=h,

@@ -20,7 +20,6 @@ from entry_cosim.components.validity import FMI3_FUNCTIONS, binary_problems
 from entry_cosim.errors import FmuLoadError
 from entry_cosim.components.factory import open_component
 
-from tests.fixtures.casadi_plant import build_casadi_plant
 from tests.fixtures.odd_fmus import (EXPRESSION_STARTS, MISSING_FMI3,
                                      build_expression_start_plant, build_partial_fmi3_plant)
 
@@ -32,10 +31,10 @@ CS_MAP = ROOT / "examples" / "SupplierPlant.mapping.toml"
 
 
 @pytest.fixture(scope="module")
-def odd(tmp_path_factory):
+def odd(tmp_path_factory, casadi_plant):
     out = tmp_path_factory.mktemp("odd")
     return {"partial": build_partial_fmi3_plant(out), "expr": build_expression_start_plant(out),
-            "casadi": build_casadi_plant(out)}
+            "casadi": casadi_plant}
 
 
 def test_a_binary_without_required_functions_is_refused_by_check_and_run(odd, fmu_dir,
