@@ -21,6 +21,7 @@ from entry_cosim.entry import fly as flight
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.constant import ConstantSource
+from entry_cosim.master import compiled
 from entry_cosim.master.algorithm import Connection, Master, Settings
 from entry_cosim.system.mapping import load_mapping
 from entry_cosim.system.suggest import write_suggestion
@@ -162,3 +163,25 @@ def test_both_a_stop_flag_and_stop_when_whichever_holds_first(casadi_plant, casa
     assert run.summary["end_located_by"] == "state-event"
     assert run.summary["final_velocity_mps"] == pytest.approx(600.0, abs=1e-6)
     assert sum("whichever holds first" in w for w in run.warnings) == 1
+
+
+def test_the_compiled_and_the_python_loop_end_it_alike(casadi_plant, casadi_draft, fmu_dir,
+                                                       monkeypatch):
+    """The stop flag's event located by the compiled loop's integrator (master/
+    me_integrator.c) as by the Python path's (components/model_exchange.py): the same end,
+    h = 1 s (measured: equal to the last bit here)."""
+    ends = []
+    exp = ex.EntryExperiment(fmu_dir=fmu_dir, fmus="native", comm_step=1.0,
+                             plant_fmu=casadi_plant, plant_mapping=casadi_draft,
+                             plant_parameters=DISPERSED)
+    for loop in ("auto", "python"):
+        monkeypatch.setenv("ENTRY_COSIM_LOOP", loop)
+        master = flight.open_master(exp)
+        try:
+            s = flight.run(exp, master).summary
+            assert bool(compiled.prepared(master)) == (loop == "auto")  # which loop flew it
+        finally:
+            flight.close_master(master)
+        assert s["end_located_by"] == "state-event"
+        ends.append((s["final_time_s"], s["final_downrange_km"], s["final_altitude_km"]))
+    assert ends[0] == pytest.approx(ends[1], rel=1e-12, abs=1e-12)
