@@ -66,10 +66,15 @@ def add_check(sub) -> None:
                                 opt("--controller-mapping", "the same as --mapping, for --role "
                                     "controller"),
                                 opt("--comm-step", "with --fly: the communication step to "
-                                    "check [s] (default 0.1)")])
+                                    "check [s] (default 0.1)"),
+                                opt("--fmu-dir", "with --fly: where our guidance FMU is (built "
+                                    "when missing or stale; default build/fmu)"),
+                                opt("--fmus", "with --fly: our guidance flown, python "
+                                    "(default) or native")])
     c.add_argument("fmu", type=Path, metavar="FMU")
     c.add_argument("--fly", action="store_true",
-                   help="also fly the plant's open loop for its first seconds: its "
+                   help="also fly the plant for its first seconds: with our guidance, the "
+                        "plausibility of its mapped outputs; on the contract's open loop, its "
                         "co-simulation against its own Model Exchange (an FMU with both), "
                         "or the step against a finer one (co-simulation only)")
     c.add_argument("--suggest-mapping", type=Path, metavar="OUT.toml",
@@ -166,7 +171,7 @@ def cmd_check(args) -> int:
         return EXIT_OK
     found = check_fmu(args.fmu, args.role, mapping)
     if args.fly and args.role == "plant" and not errors(found):
-        found.append(_fly_check(args, mapping))
+        found += _fly_checks(args, mapping)
     order = {"error": 0, "warning": 1, "note": 2}
     params = [f for f in found if f.severity == "note" and "missing parameter" in f.message]
     for f in sorted(found, key=lambda f: order.get(f.severity, 3)):
@@ -188,18 +193,32 @@ def cmd_check(args) -> int:
     return EXIT_FAILED if bad else EXIT_OK
 
 
-def _fly_check(args, mapping):
-    """check --fly: the plant's interface or step check (cosim/entry/step_check.py) as a
-    finding: a warning when its answer depends on them, else a note with the figures."""
+def _fly_checks(args, mapping) -> list:
+    """check --fly, as findings: the plausibility of the plant's first seconds flown by our
+    guidance (cosim/entry/plausibility.py: a note, and a warning per fault), and its
+    interface or step check (cosim/entry/step_check.py: a warning when its answer depends
+    on them, else a note with the figures)."""
     problem = comm_step_problem(args.comm_step)
     if problem:
         raise ConfigurationError(f"--comm-step: {problem}")
+    out = []
+    try:
+        _run, report = flight.plausibility_flight(args.fmu, mapping, args.comm_step,
+                                                  fmu_dir=args.fmu_dir, fmus=args.fmus)
+        out.append(Finding("note", "(plausibility)", report.note()))
+        out += [Finding("warning", "(plausibility)", w) for w in report.warnings()]
+    except CosimulationError as err:
+        out.append(Finding("warning", "(plausibility)", f"the flight failed: {err}"))
     resolved, _ = resolve(args.fmu, "plant", mapping)
     c = check_plant(args.fmu, resolved, args.comm_step)
     if c is None:
-        return Finding("note", "(model)", "--fly: Model Exchange only: the master integrates "
-                       "it (its answer does not move with the communication step)")
-    return Finding("warning" if c.depends or c.problem else "note", "(model)", c.line())
+        out.append(Finding("note", "(model)", "--fly: Model Exchange only: the master "
+                           "integrates it (its answer does not move with the communication "
+                           "step)"))
+    else:
+        out.append(Finding("warning" if c.depends or c.problem else "note", "(model)",
+                           c.line()))
+    return out
 
 
 def cmd_export_fmu(args) -> int:

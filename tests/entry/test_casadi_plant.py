@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry import fly as flight
+from entry_cosim.cli.main import EXIT_OK, run_cli
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.components.factory import open_component
 from entry_cosim.components.constant import ConstantSource
@@ -185,3 +186,27 @@ def test_the_compiled_and_the_python_loop_end_it_alike(casadi_plant, casadi_draf
         assert s["end_located_by"] == "state-event"
         ends.append((s["final_time_s"], s["final_downrange_km"], s["final_altitude_km"]))
     assert ends[0] == pytest.approx(ends[1], rel=1e-12, abs=1e-12)
+
+
+def test_check_fly_on_the_draft_and_on_longitude_and_latitude_swapped(casadi_plant,
+                                                                      casadi_draft, fmu_dir,
+                                                                      tmp_path, capsys):
+    """check --fly: the draft as it comes, plausible (no plausibility warning; a Model
+    Exchange plant has no interface or step to compare); phi and theta exchanged in it, one
+    warning naming both and the swap."""
+    swapped = tmp_path / "swapped.toml"
+    text = casadi_draft.read_text()
+    swapped.write_text(text.replace('longitude = "phi"', 'longitude = "@@"')
+                       .replace('latitude = "theta"', 'latitude = "phi"')
+                       .replace('longitude = "@@"', 'longitude = "theta"'))
+    said = {}
+    for label, mapping in (("draft", casadi_draft), ("swapped", swapped)):
+        assert run_cli(["check", str(casadi_plant), "--role", "plant", "--mapping",
+                        str(mapping), "--fly", "--fmus", "native", "--fmu-dir",
+                        str(fmu_dir)]) == EXIT_OK
+        said[label] = [line for line in capsys.readouterr().out.splitlines()
+                       if "(plausibility)" in line or "--fly" in line]
+    assert not [line for line in said["draft"] if "warning" in line]
+    assert any("Model Exchange only" in line for line in said["draft"])
+    warned = [line for line in said["swapped"] if line.startswith("  warning")]
+    assert len(warned) == 1 and "look swapped" in warned[0] and "'theta'" in warned[0]
