@@ -25,10 +25,13 @@ from ..master.result import ERROR
 from ..system.assignments import parse_assignments
 from ..entry.experiment import EntryExperiment
 from ..entry.checks import check
+from ..entry import fly as flight
 from ..entry.system import describe
 from ..system.ssp import LIBCOSIM_FMI3, fmi3_components, write_ssp
 from ..components.model_description import read as read_model_description, version_and_interfaces
-from ..system.contract import check_fmu, errors
+from ..system.contract import Finding, check_fmu, errors, resolve
+from ..entry.step_check import check_plant
+from ..master.algorithm import comm_step_problem
 from ..system.mapping import load_mapping
 from ..system.suggest import write_suggestion
 from ..entry.export_fmu import export_loop_fmu
@@ -66,8 +69,19 @@ def add_check(sub) -> None:
                                 opt("--plant-mapping", "the same as --mapping, for --role "
                                     "plant"),
                                 opt("--controller-mapping", "the same as --mapping, for --role "
-                                    "controller")])
+                                    "controller"),
+                                opt("--comm-step", "with --fly: the communication step to "
+                                    "check [s] (default 0.1)"),
+                                opt("--fmu-dir", "with --fly: where our guidance FMU is (built "
+                                    "when missing or stale; default build/fmu)"),
+                                opt("--fmus", "with --fly: our guidance flown, python "
+                                    "(default) or native")])
     c.add_argument("fmu", type=Path, metavar="FMU")
+    c.add_argument("--fly", action="store_true",
+                   help="also fly the plant for its first seconds: with our guidance, the "
+                        "plausibility of its mapped outputs; on the contract's open loop, its "
+                        "co-simulation against its own Model Exchange (an FMU with both), "
+                        "or the step against a finer one (co-simulation only)")
     c.add_argument("--suggest-mapping", type=Path, metavar="OUT.toml",
                    help="write a draft mapping for this FMU (matched by names, units and "
                         "descriptions; every guess is marked) to OUT.toml")
@@ -161,6 +175,8 @@ def cmd_check(args) -> int:
               f"edit it, then: entry-cosim check {args.fmu} --role {args.role} --mapping {out}")
         return EXIT_OK
     found = check_fmu(args.fmu, args.role, mapping)
+    if args.fly and args.role == "plant" and not errors(found):
+        found += _fly_checks(args, mapping)
     order = {"error": 0, "warning": 1, "note": 2}
     params = [f for f in found if f.severity == "note" and "missing parameter" in f.message]
     for f in sorted(found, key=lambda f: order.get(f.severity, 3)):
@@ -180,6 +196,34 @@ def cmd_check(args) -> int:
         print(f"a draft mapping to start from: entry-cosim check {args.fmu} --role {args.role} "
               f"--suggest-mapping {Path(args.fmu).stem}.mapping.toml")
     return EXIT_FAILED if bad else EXIT_OK
+
+
+def _fly_checks(args, mapping) -> list:
+    """check --fly, as findings: the plausibility of the plant's first seconds flown by our
+    guidance (cosim/entry/plausibility.py: a note, and a warning per fault), and its
+    interface or step check (cosim/entry/step_check.py: a warning when its answer depends
+    on them, else a note with the figures)."""
+    problem = comm_step_problem(args.comm_step)
+    if problem:
+        raise ConfigurationError(f"--comm-step: {problem}")
+    out = []
+    try:
+        _run, report = flight.plausibility_flight(args.fmu, mapping, args.comm_step,
+                                                  fmu_dir=args.fmu_dir, fmus=args.fmus)
+        out.append(Finding("note", "(plausibility)", report.note()))
+        out += [Finding("warning", "(plausibility)", w) for w in report.warnings()]
+    except CosimulationError as err:
+        out.append(Finding("warning", "(plausibility)", f"the flight failed: {err}"))
+    resolved, _ = resolve(args.fmu, "plant", mapping)
+    c = check_plant(args.fmu, resolved, args.comm_step)
+    if c is None:
+        out.append(Finding("note", "(model)", "--fly: Model Exchange only: the master "
+                           "integrates it (its answer does not move with the communication "
+                           "step)"))
+    else:
+        out.append(Finding("warning" if c.depends or c.problem else "note", "(model)",
+                           c.line()))
+    return out
 
 
 def cmd_export_fmu(args) -> int:
