@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 import platform
 import sys
@@ -29,6 +28,7 @@ from entry_cosim.studies.campaign import runner as mc  # noqa: E402
 from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
 from entry_cosim.entry import experiment as ex  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, write_results  # noqa: E402
 
 MARK = "bench:campaign"
 
@@ -38,7 +38,7 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--update-docs", action="store_true",
-                    help="write the table into docs/speed.md")
+                    help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
     ensure_fmus(args.fmu_dir)
     # the guided runs only (floor=False): the numbers stay comparable with earlier ones
@@ -61,7 +61,7 @@ def main() -> int:
            "scaling_ratio": ratio, "identical_rows": identical,
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
                       f"Python {platform.python_version()}"}
-    (ROOT / "benchmarks" / "results_campaign.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_results("campaign", out, args.update_docs)
     table = render_campaign(out)
     print(table)
     if args.update_docs and not update_doc(MARK, table):

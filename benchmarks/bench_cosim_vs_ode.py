@@ -13,7 +13,6 @@ everything from fmi2SetupExperiment to the last doStep.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import statistics
@@ -31,6 +30,7 @@ from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.entry.summary import TARGET_DOWNRANGE  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from tests.oracles.monolithic import continuous_loop  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, write_results  # noqa: E402
 
 MARK = "bench:cosim-vs-ode"
 
@@ -40,7 +40,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--update-docs", action="store_true",
-                    help="write the table into docs/speed.md")
+                    help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
 
     ensure_fmus(args.fmu_dir)
@@ -78,7 +78,7 @@ def main() -> int:
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                    f"Python {platform.python_version()}",
     }
-    (ROOT / "benchmarks" / "results_cosim_vs_ode.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_results("cosim_vs_ode", out, args.update_docs)
     table = render_cosim_vs_ode(out)
     print(table)
     if args.update_docs and not update_doc(MARK, table):

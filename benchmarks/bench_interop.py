@@ -31,6 +31,7 @@ from entry_cosim.system.ssp import read_ssp, write_ssp  # noqa: E402
 from entry_cosim.system.description import open_system, settings_for  # noqa: E402
 from entry_cosim.entry.system import entry_loop_system  # noqa: E402
 from entry_cosim.fmu_src.native.build import ensure_native_plant  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, results_path  # noqa: E402
 
 PARAMS = {"controller": {"drag_rate_source": "observer"}}
 
@@ -65,9 +66,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
-    ap.add_argument("--json", type=Path, default=ROOT / "benchmarks" / "results_interop.json")
+    ap.add_argument("--json", type=Path, default=None,
+                    help="write the results here (default: see --update-docs)")
     ap.add_argument("--update-docs", action="store_true",
-                    help="write the table into docs/speed.md")
+                    help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
     plant, ctrl = ensure_fmus(args.fmu_dir)
     cplant = ensure_native_plant(args.fmu_dir)
@@ -97,7 +99,10 @@ def main() -> int:
         if k.startswith("ratio"):
             print(f"{k}: {v:.3f}")
     out["repeats"] = args.repeats
-    args.json.write_text(json.dumps(out, indent=2) + "\n")
+    path = args.json or results_path("interop", args.update_docs)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=2) + "\n")
+    print(f"wrote {path}")
     table = render_interop(out)
     print(table)
     if args.update_docs and not update_doc("bench:interop", table):

@@ -12,7 +12,7 @@ case (density x1.1, C_D x0.9, observer, our guidance DragGuidance), h = 0.1 s an
    0.9 rad), restarted at every communication point as the held input requires, against
    the same component's RK45, both against paper_reference's open loop.
 
-    python benchmarks/bench_me.py [--repeats 3]      # writes benchmarks/results_me.json
+    python benchmarks/bench_me.py [--repeats 3] [--update-docs]  # --update-docs: benchmarks/results_me.json
 """
 
 from __future__ import annotations
@@ -41,6 +41,7 @@ from entry_cosim.fmu_src.python_fmus.build import build_all  # noqa: E402
 from build_suppliers import build_foreign, build_me_plant  # noqa: E402
 from entry_cosim.master.algorithm import Connection, Master, Settings  # noqa: E402
 from tests.oracles import paper_reference as pr  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, write_results  # noqa: E402
 
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 ME_MAP = ROOT / "examples" / "SupplierMEPlant.mapping.toml"
@@ -87,6 +88,7 @@ def cvode_open_loop(fmu, bank, h, rtol=1e-8):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--update-docs", action="store_true", help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
     out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python "
                       f"{platform.python_version()}", "load_average": os.getloadavg()[0]}
@@ -149,7 +151,7 @@ def main() -> None:
                 "cvode_end_time_error_s": cv_end - ol.time}
             out[f"h={h:g}"] = row
             print(h, json.dumps(row, indent=1))
-    (ROOT / "benchmarks" / "results_me.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_results("me", out, args.update_docs)
 
 
 if __name__ == "__main__":

@@ -49,6 +49,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from readme_block import render_native as render, update_doc  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, results_path  # noqa: E402
 
 from entry_cosim.studies.campaign import runner as mc  # noqa: E402
 from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
@@ -261,10 +262,11 @@ def main() -> int:
                     help="leave out the Python pair's campaign (the longest part)")
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--update-docs", action="store_true",
-                    help="write the table into docs/speed.md")
+                    help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
     args.fmu_dir = args.fmu_dir.resolve()
-    results = ROOT / "benchmarks" / "results_native.json"
+    results = results_path("native", args.update_docs)
+    results.parent.mkdir(parents=True, exist_ok=True)
     ensure_fmus(args.fmu_dir)
     ensure_fmus(args.fmu_dir, fmus="native")
     load0 = f"{os.getloadavg()[0]:.1f}"

@@ -26,14 +26,14 @@ the supplier ME plants <= 3x the native pair; the ME campaign <= 3x the CS campa
 
     python benchmarks/bench_native_me.py [--repeats 5] [--runs 1000] [--update-docs]
 
-writes benchmarks/results_native_me.json; --update-docs writes its tables into
+writes results/benchmarks/results_native_me.json (a scratch copy); --update-docs writes
+benchmarks/results_native_me.json and its tables into
 docs/speed.md, docs/native.md and docs/own-fmu.md (benchmarks/readme_block.py).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import platform
@@ -63,10 +63,10 @@ from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
 from entry_cosim.studies.campaign.dispersions import TABLE_2  # noqa: E402
 
 from tests.oracles import paper_reference as pr  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, write_results  # noqa: E402
 
 DISPERSED = {"density_factor": 1.1, "cd_factor": 0.9}
 ME_MAP = ROOT / "examples" / "SupplierMEPlant.mapping.toml"
-RESULTS = ROOT / "benchmarks" / "results_native_me.json"
 
 
 def _deviation(a, b) -> float:
@@ -166,7 +166,7 @@ def main() -> None:
     ap.add_argument("--slow-repeats", type=int, default=3,
                     help="flights of the Python ME path (the slow ones) among the repeats")
     ap.add_argument("--runs", type=int, default=1000)
-    ap.add_argument("--update-docs", action="store_true")
+    ap.add_argument("--update-docs", action="store_true", help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
     out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python "
                       f"{platform.python_version()}", "repeats": args.repeats,
@@ -199,7 +199,7 @@ def main() -> None:
             out["campaign_wall_s"] = walls
             out["campaign_me_over_cs"] = cpus["me"] / cpus["cs"]
     out["load_average"].append(round(os.getloadavg()[0], 1))
-    RESULTS.write_text(json.dumps(out, indent=2) + "\n")
+    write_results("native_me", out, args.update_docs)  # committed only with --update-docs
     if args.update_docs:
         for mark, (_name, _fn, page) in NATIVE_ME_BLOCKS.items():
             update_doc(mark, render(mark), page)

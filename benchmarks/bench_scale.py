@@ -12,7 +12,6 @@ of docs/speed.md.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import resource
@@ -25,6 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from readme_block import render_scale as render, update_doc  # noqa: E402
+from results_files import UPDATE_DOCS_HELP, write_results  # noqa: E402
 
 from entry_cosim.studies.campaign import runner as mc  # noqa: E402
 from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
@@ -64,7 +64,7 @@ def main() -> int:
                     help="runs of the 1- and 2-worker campaigns (0: no scaling measured)")
     ap.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     ap.add_argument("--update-docs", action="store_true",
-                    help="write the table into docs/speed.md")
+                    help=UPDATE_DOCS_HELP)
     args = ap.parse_args()
     fmu_dir = args.fmu_dir.resolve()
     ensure_fmus(fmu_dir, fmus="native")
@@ -93,7 +93,7 @@ def main() -> int:
            "load_average": f"{load0:.1f}, {os.getloadavg()[0]:.1f}",
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
                       f"Python {platform.python_version()}"}
-    (ROOT / "benchmarks" / "results_scale.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_results("scale", out, args.update_docs)
     table = render(out)
     print(table)
     if args.update_docs and not update_doc(MARK, table):

@@ -170,9 +170,16 @@ def figure(out: Path, table: dict, limits: dict) -> None:
     a2.set_xscale("log")
     a2.axhline(1.0, color="k", lw=0.6)
     a2.set_xlabel("guidance period T [s]")
-    a2.set_ylabel("RMS drag-rate estimate error: reversal windows / elsewhere")
+    a2.set_ylabel("RMS drag-rate estimate error,\nreversal windows / elsewhere")
     a2.set_title("do reversals excite the observer? (actuator on)", fontsize=9)
     a2.legend(fontsize=7)
+    from matplotlib.ticker import FormatStrFormatter, NullLocator
+
+    for a in (a1, a2):  # ticks as numbers ("0.5"), not powers of ten ("5x10^-1")
+        a.set_xticks(PERIODS, [f"{t:g}" for t in PERIODS])
+        a.xaxis.set_minor_locator(NullLocator())
+    a1.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    a1.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
@@ -182,9 +189,17 @@ def figure(out: Path, table: dict, limits: dict) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=200)
-    ap.add_argument("--json", type=Path)
+    ap.add_argument("--json", type=Path, help="write the results here")
     ap.add_argument("--out", type=Path, help="folder of the figure timing.png")
+    ap.add_argument("--replot", type=Path, metavar="RESULTS.json",
+                    help="draw timing.png (into --out) from a results file this script wrote, "
+                         "flying nothing")
     args = ap.parse_args(argv)
+    if args.replot:
+        saved = json.loads(args.replot.read_text())
+        figure((args.out or Path(".")) / "timing.png", saved["cases"],
+               saved["predicted_period_limit_s"])
+        return 0
     f = draws(args.runs)
     fl = floor(f)
     limits = {f"eps={eps:g}": period_limit(eps) for eps in EPSILONS}

@@ -49,13 +49,15 @@ def add_export_ssp(sub) -> None:
                                     "native (C: EntryPlantC through its mapping, "
                                     "DragGuidanceC)"),
                                 plant_interface()])
-    e.add_argument("out", type=Path, metavar="OUT.ssp")
+    e.add_argument("out", type=Path, metavar="OUT.ssp", help="the SSP file to write")
 
 
 def add_check(sub) -> None:
     c = sub.add_parser("check", help="check an FMU against the interface contract "
                                      "(docs/interface.md)",
-                       parents=[own("--role", required=True, choices=("plant", "controller")),
+                       parents=[own("--role", required=True, choices=("plant", "controller"),
+                                    help="the contract to check against: plant or "
+                                         "controller (docs/interface.md)"),
                                 own("--mapping", type=Path, metavar="FILE.toml",
                                     help="check through this mapping (names, units, "
                                          "gain/offset)"),
@@ -63,7 +65,7 @@ def add_check(sub) -> None:
                                     "plant"),
                                 opt("--controller-mapping", "the same as --mapping, for --role "
                                     "controller")])
-    c.add_argument("fmu", type=Path, metavar="FMU")
+    c.add_argument("fmu", type=Path, metavar="FMU", help="the FMU to check")
     c.add_argument("--suggest-mapping", type=Path, metavar="OUT.toml",
                    help="write a draft mapping for this FMU (matched by names, units and "
                         "descriptions; every guess is marked) to OUT.toml")
@@ -78,7 +80,7 @@ def add_export_fmu(sub) -> None:
                                 opt("--comm-step", "the container's fixed step [s] (default "
                                     "0.1)"),
                                 opt("--drag-rate"), opt("--fmu-dir", FMU_DIR_HELP)])
-    f.add_argument("out", type=Path, metavar="OUT.fmu")
+    f.add_argument("out", type=Path, metavar="OUT.fmu", help="the FMU file to write")
 
 
 def _parameters(sets, drag_rate):

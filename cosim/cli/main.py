@@ -3,7 +3,10 @@ as an SSP or one FMU, check an FMU against the contract, regenerate the referenc
 
 Exit codes: 0 success, 1 the co-simulation failed (partial results are still written; a
 campaign: no run succeeded, or runs.csv could not be written), 2 bad input (one line naming
-it; nothing was run or written), 130 interrupted. The process ends with os._exit after
+it; nothing was run or written), 130 interrupted. One input with several faults (a swapped
+FMU against the contract: each difference its mapping must cover) is that line, then one
+indented line per fault: the list is what the user acts on, and joined into one line it ran
+to 900 characters. The process ends with os._exit after
 flushing its output, because a process that loaded a pythonfmu FMU can abort during
 interpreter shutdown after correct results; the exit code is therefore always the true one.
 
@@ -21,6 +24,7 @@ import sys
 from . import build as cli_build, fly as cli_fly, interop as interop_cli
 from .options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
 from ..errors import ConfigurationError, EntryCosimError, FmuLoadError
+from ..fmu_src import progress
 
 # command -> (its parser, its handler), in the order --help lists them
 COMMANDS = {
@@ -41,7 +45,8 @@ def _parser() -> argparse.ArgumentParser:
         epilog="exit codes: 0 done (mc: every run on disk, at least one succeeded; its last "
                "line counts the\nfailed ones); 1 it ran and failed (a flight, every run of a "
                "campaign, runs.csv unwritable\nmid-campaign: --resume completes it); 2 bad "
-               "input, one line naming it, nothing run or written;\n130 interrupted",
+               "input, one line naming it (several faults of one input: one indented line\neach "
+               "after it), nothing run or written; 130 interrupted",
         description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
                     "co-simulation FMUs (pythonfmu FMI 2.0; native C FMI 2.0 and 3.0): an "
                     "entry-plant FMU, a guidance FMU and an fmpy master.")
@@ -60,13 +65,17 @@ def run_cli(argv=None) -> int:
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_USAGE if exc.code else EXIT_OK
     handler = COMMANDS[args.command][1]
+    # what a long build does, as it goes: `build` on stdout (what it makes is its output),
+    # the others on stderr when they build the FMUs they fly (fmu_src/progress.py)
+    stream = sys.stdout if args.command == "build" else sys.stderr
     try:
-        return handler(args)
+        with progress.reporting(stream, f"entry-cosim {args.command}"):
+            return handler(args)
     except (ConfigurationError, FmuLoadError) as exc:
-        print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
+        print(f"entry-cosim {args.command}: error: {_lines(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except EntryCosimError as exc:
-        print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
+        print(f"entry-cosim {args.command}: error: {_lines(exc)}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
@@ -83,6 +92,13 @@ def run_cli(argv=None) -> int:
         print(f"entry-cosim {args.command}: internal error: {type(exc).__name__}: {text} "
               "(please report it; ENTRY_COSIM_DEBUG=1 shows the traceback)", file=sys.stderr)
         return EXIT_FAILED
+
+
+def _lines(exc: Exception) -> str:
+    """The message's first line as it is; each further line (a fault of the thing the first
+    names) indented by two spaces, blank ones dropped."""
+    first, *rest = str(exc).splitlines() or [""]
+    return "\n".join([first, *("  " + line.strip() for line in rest if line.strip())])
 
 
 def main(argv=None) -> None:

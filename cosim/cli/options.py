@@ -211,7 +211,9 @@ FMU_DIR_HELP = "where the project's FMUs are (built there if missing)"
 ASSIGNMENT = "COMPONENT.VARIABLE=VALUE"
 
 OPTIONS = {
-    "--controller-period": dict(type=float, default=None, metavar="T"),
+    "--controller-period": dict(type=float, default=None, metavar="T",
+                                help="guidance sample period T_c [s], a whole multiple of "
+                                     "--comm-step (default: the communication step)"),
     "--comm-step": dict(type=float, default=0.1, metavar="H",
                         help="communication step [s] (default 0.1)"),
     "--latency": dict(type=float, default=0.0, metavar="L",
@@ -222,12 +224,22 @@ OPTIONS = {
                      help="sample-time jitter [s]: each guidance sample moves by whole plant "
                           "steps drawn uniformly within +-J (default 0)"),
     "--jitter-seed": dict(type=int, default=0, metavar="S", help="seed of the jitter (default 0)"),
-    "--scheme": dict(default="gauss-seidel", choices=("gauss-seidel", "jacobi")),
-    "--drag-rate": dict(default="observer", choices=("observer", "measured")),
-    "--stop-time": dict(type=float, default=1000.0),
-    "--set": dict(action="append", default=[], metavar=ASSIGNMENT),
-    "--plant": dict(type=Path, metavar="PATH.fmu"),
-    "--controller": dict(type=Path, metavar="PATH.fmu"),
+    "--scheme": dict(default="gauss-seidel", choices=("gauss-seidel", "jacobi"),
+                     help="coupling: gauss-seidel (zero-delay loop, default) or jacobi (the "
+                          "command one step late)"),
+    "--drag-rate": dict(default="observer", choices=("observer", "measured"),
+                        help="drag rate fed to the law: the observer's estimate (default) or "
+                             "the plant's measured one"),
+    "--stop-time": dict(type=float, default=1000.0, metavar="S",
+                        help="give up a flight that has not ended by then [s] (default 1000)"),
+    "--set": dict(action="append", default=[], metavar=ASSIGNMENT,
+                  help="set an FMU parameter, e.g. plant.density_factor=1.1 (repeatable)"),
+    "--plant": dict(type=Path, metavar="PATH.fmu",
+                    help="fly this plant FMU instead of the project's (with --plant-mapping "
+                         "where its names or units differ from the contract's)"),
+    "--controller": dict(type=Path, metavar="PATH.fmu",
+                         help="fly this guidance FMU instead of the project's (with "
+                              "--controller-mapping where it differs from the contract)"),
     "--ssp": dict(type=Path, metavar="FILE.ssp",
                   help="fly this SSP system (components, connections with "
                        "LinearTransformations, parameter bindings) instead of the built-in "
@@ -240,15 +252,20 @@ OPTIONS = {
                                  help="connect the --controller FMU through this mapping (which "
                                       "plant signal feeds each of its inputs, its names and "
                                       "units)"),
-    "--fmu-dir": dict(type=Path, default=Path("build/fmu")),
+    "--fmu-dir": dict(type=Path, default=Path("build/fmu"), metavar="DIR",
+                      help="where the project's FMUs are, built there if missing or stale "
+                           "(default build/fmu)"),
     "--fmus": dict(default="python", choices=("python", "native"),
                    help="the project's pair to fly: python (pythonfmu EntryPlant, DragGuidance; "
                         "default) or native (C: EntryPlantC, DragGuidanceC)"),
-    "--out": dict(type=Path),
-    "--workers": dict(type=int, default=None),
-    "--scheduler": dict(metavar="ADDRESS"),
-    "--no-progress": dict(action="store_true"),
-    "--no-plot": dict(action="store_true"),
+    "--out": dict(type=Path, help="output folder"),
+    "--workers": dict(type=int, default=None, metavar="N",
+                      help="Dask worker processes on this machine (default: the number of "
+                           "cores; 0: in this process)"),
+    "--scheduler": dict(metavar="ADDRESS",
+                        help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786"),
+    "--no-progress": dict(action="store_true", help="no progress bar"),
+    "--no-plot": dict(action="store_true", help="no figures"),
 }
 _TABLE = object()  # help: the table's
 
@@ -293,17 +310,23 @@ def model_exchange():
     me.add_argument("--me-method", default=DEFAULT_SOLVER.method, choices=METHODS,
                     help="a Model Exchange plant: scipy's Runge-Kutta method (default "
                          f"{DEFAULT_SOLVER.method})")
-    return [me, plant_interface()]
+    return [me, plant_interface(runs=True)]
 
 
-def plant_interface():
-    """--plant-interface (run, mc, sweep, export-ssp): which interface of a plant FMU that
-    has both the master runs (an SSP records the choice as the plant's implementation)."""
-
-    return own("--plant-interface", default="auto", choices=INTERFACES,
-               help="a plant FMU with both interfaces (e.g. EntryPlantC): which one the "
-                    "master runs; auto (default): co-simulation where the FMU has it; "
-                    "model-exchange: the master integrates it (--me-rtol, --me-method)")
+def plant_interface(runs: bool = False):
+    """--plant-interface: which interface of a plant FMU that has both the master runs
+    (runs=True: run, mc, sweep, which take --me-rtol and --me-method), or the SSP records as
+    the plant's implementation (export-ssp)."""
+    if runs:
+        text = ("a plant FMU with both interfaces (e.g. EntryPlantC): which one the master "
+                "runs; auto (default): co-simulation where the FMU has it; model-exchange: "
+                "the master integrates it (--me-rtol, --me-method)")
+    else:
+        text = ("a plant FMU with both interfaces (e.g. EntryPlantC): which one the SSP "
+                "records as the plant's implementation, for the master that flies it; auto "
+                "(default): co-simulation where the FMU has it; model-exchange: the master "
+                "that flies the SSP integrates it")
+    return own("--plant-interface", default="auto", choices=INTERFACES, help=text)
 
 
 def swap(ssp: bool = True):

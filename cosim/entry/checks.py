@@ -30,7 +30,18 @@ def _did_you_mean(comp: str, name: str) -> str:
 
 
 def check(exp: EntryExperiment) -> None:
-    """Every problem with the experiment that can be seen without loading an FMU, at once."""
+    """ConfigurationError naming every problem of problems(exp) in one message ("; "
+    between them), if there is any: what every command and run() call before anything is
+    built or run."""
+    found = problems(exp)
+    if found:
+        raise ConfigurationError("; ".join(found))
+
+
+def problems(exp: EntryExperiment) -> list[str]:
+    """Every problem with the experiment that can be seen without loading an FMU, as a list
+    of one-line messages, each naming its thing ([] when there is none); nothing is built,
+    loaded or raised."""
     problems, safe = [], {}  # the controller period, latency and jitter, each said once
     for name, method in (("controller_period", exp.controller_rate),
                          ("latency", exp.latency_steps), ("jitter", exp.jitter_seconds)):
@@ -84,8 +95,7 @@ def check(exp: EntryExperiment) -> None:
         ctrl = {k: v for k, v in typed["controller"].items()
                 if not (k == "drag_rate_source" and v == exp.drag_rate)}
         problems += [f"controller.{p}" for p in guidance_parameters.problems(ctrl, True)]
-    if problems:
-        raise ConfigurationError("; ".join(problems))
+    return problems
 
 
 MAX_STEPS = 10_000_000  # communication steps of one flight: ~3 h of the Python pair
@@ -172,5 +182,5 @@ def require_swapped_contracts(exp: EntryExperiment) -> None:
 
 
 
-__all__ = ["MAX_STEPS", "check", "check_dispersed_names", "require_swapped_contracts",
+__all__ = ["MAX_STEPS", "check", "check_dispersed_names", "problems", "require_swapped_contracts",
            "table_var"]

@@ -13,7 +13,13 @@ Each figure is a PNG in the output folder:
   lateral.png        crossrange and the target offset delta (when the guidance gives
                      target_offset) against velocity, the corridor, the bank reversals
                      (sign changes of the commanded bank) marked
-Time is the plant's state time (the last point is the velocity trigger).
+Time is the plant's state time (the last point is the velocity trigger). Each title names
+the case and the modes that are on (lateral logic, bank actuator, energy indexing); the
+error curves are against the reference at the same time, the titles also give the summary's
+end errors (against the target at the trigger), which differ. The corridor is drawn only
+when the lateral logic is on. A figure family owns its names in the output folder: a run
+(or campaign, sweep) removes its figures that a previous one wrote and this one does not,
+and says so when reporting (fmu_src/progress.py: the command line).
 """
 
 from __future__ import annotations
@@ -22,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..fmu_src import progress
+from ..fmu_src.contract import interface
 from .summary import TARGET_DOWNRANGE, at_communication_time, reference
 
 
@@ -70,6 +78,59 @@ OPTIONAL = {
     "ground_track.png": ("controller.lateral_corridor",),
     "lateral.png": ("controller.target_offset", "controller.lateral_corridor"),
 }
+
+
+RUN_FIGURES = tuple(NEEDS)
+CAMPAIGN_FIGURES = ("fig11_errors.png", "histograms.png", "lateral_histograms.png",
+                    "floor_errors.png")
+
+
+def remove_stale(out_dir: str | Path, family, written) -> list[Path]:
+    """Remove the figures of this family (names) in out_dir that this call did not write:
+    a previous run's, which would otherwise pass for this one's. Says which when reporting;
+    returns them."""
+    out = Path(out_dir)
+    keep = {Path(p).name for p in written}
+    gone = []
+    for name in family:
+        path = out / name
+        if name not in keep and path.is_file():
+            path.unlink()
+            gone.append(path)
+    if gone:
+        progress.say(f"removed {', '.join(p.name for p in gone)} from {out}: a previous "
+                     "run's figures, which this one does not draw")
+    return gone
+
+
+def _default(table, name):
+    return next(v.start for v in table if v.name == name)
+
+
+def modes(run_) -> dict[str, object]:
+    """{"lateral": bool, "actuator": bool, "indexing": str} of a flight of the project's
+    own FMUs (the parameters set, else the FMUs' defaults); {} when another FMU or an SSP
+    decides them (not known here)."""
+    exp = run_.experiment
+    if getattr(exp, "ssp", None) is not None or not (exp.own_fmu("plant")
+                                                      and exp.own_fmu("controller")):
+        return {}
+    params = exp.parameters()
+    ctrl, plant = params["controller"], params["plant"]
+    g, p = interface.GUIDANCE_VARIABLES, interface.PLANT_VARIABLES
+    get = lambda d, t, n: d.get(n, _default(t, n))  # noqa: E731
+    return {"lateral": bool(get(ctrl, g, "lateral")),
+            "indexing": str(get(ctrl, g, "indexing")),
+            "actuator": any(float(get(plant, p, n)) > 0 for n in ("bank_rate_limit",
+                                                                  "bank_acceleration_limit"))}
+
+
+def modes_text(m: dict) -> str:
+    """'lateral logic on, bank actuator on, energy indexing' (what is on), or ''."""
+    on = (["lateral logic on"] if m.get("lateral") else []) + (
+        ["bank actuator on"] if m.get("actuator") else []) + (
+        [f"{m['indexing']} indexing"] if m.get("indexing", "time") != "time" else [])
+    return ", ".join(on)
 
 
 def not_drawn(run_) -> dict[str, list[str]]:
@@ -144,6 +205,8 @@ def figure_data(run_) -> dict[str, dict[str, np.ndarray]]:
         data["drag_rate.png"] = {"time": t[synced], "drag_rate": true, "estimate": est,
                                  "estimate_error": est - true}
     corridor = col.get("controller.lateral_corridor")
+    if modes(run_).get("lateral") is False:
+        corridor = None  # the guidance outputs one, but steers by no corridor
     if "ground_track.png" not in skip:
         g = {"downrange_km": col["plant.downrange"] / 1e3,
              "crossrange_km": col["plant.crossrange"] / 1e3,
@@ -176,6 +239,8 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
     s = run_.summary
     case = title or (f"{'observer' if s['drag_rate_source'] == 'observer' else 'state feedback'}"
                      f", h = {s['comm_step_s']:g} s, {s['scheme']}")
+    if title is None and (on := modes_text(modes(run_))):
+        case += f"; {on}"
     data = figure_data(run_)
     figs = {}
     if "drag.png" in data:
@@ -185,7 +250,11 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
                                  ("D", "D*"))
     if "altitude.png" in data:
         a = data["altitude.png"]
-        figs["altitude.png"] = _pair(plt, f"Altitude ({case})", a["time"], a["altitude_km"],
+        end = (f"\ncurve: against the reference at the same time (end {a['altitude_error'][-1]:.3f}"
+               " m); at the trigger against the target altitude: "
+               + (f"{s['altitude_error_km'] * 1e3:.3f} m" if s.get("altitude_error_km")
+                  is not None else "not given"))
+        figs["altitude.png"] = _pair(plt, f"Altitude ({case}){end}", a["time"], a["altitude_km"],
                                      a["altitude_ref_km"], "altitude [km]", a["altitude_error"],
                                      "altitude − reference [m]", ("flown", "reference"))
     if "velocity.png" in data:
@@ -204,13 +273,15 @@ def make_figures(run_, out_dir: str | Path, title: str | None = None) -> list[Pa
                                       e["estimate"], "dD/dt [m/s³]", e["estimate_error"],
                                       "estimate − true [m/s³]", ("true", "observer estimate"))
     if "ground_track.png" in data:
-        figs["ground_track.png"] = _ground_track(plt, data["ground_track.png"], case)
+        figs["ground_track.png"] = _ground_track(plt, data["ground_track.png"], case,
+                                                 modes(run_).get("lateral"))
     if "lateral.png" in data:
         figs["lateral.png"] = _lateral(plt, data["lateral.png"], case)
     paths = []
     for name, fig in figs.items():
         path = save(fig, out / name)
         paths.append(path)
+    remove_stale(out, RUN_FIGURES, paths)
     return paths
 
 
@@ -233,7 +304,7 @@ def _bank_fpa(plt, b, case):
     return fig
 
 
-def _ground_track(plt, g, case):
+def _ground_track(plt, g, case, lateral=None):
     fig, ax = plt.subplots(figsize=(9, 4))
     if "corridor_km" in g:
         ax.fill_between(g["corridor_downrange_km"], -g["corridor_km"], g["corridor_km"],
@@ -242,7 +313,8 @@ def _ground_track(plt, g, case):
     ax.plot([float(g["target_downrange_km"])], [0.0], "k*", ms=12, label="target")
     ax.set_xlabel("downrange [km]")
     ax.set_ylabel("crossrange [km] (+ left of the entry great circle)")
-    note = "" if "corridor_km" in g else "\n(no corridor: the guidance gives no lateral_corridor)"
+    note = ("" if "corridor_km" in g else "\n(no corridor: the lateral logic is off)"
+            if lateral is False else "\n(no corridor: the guidance gives no lateral_corridor)")
     ax.set_title(f"Ground track ({case}){note}", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
@@ -263,7 +335,7 @@ def _lateral(plt, d, case):
         ax.axvline(v, color="C3", ls=":", lw=1, label="bank reversal" if k == 0 else None)
     ax.invert_xaxis()  # the flight goes from entry (left) to the trigger (right)
     ax.set_xlabel("velocity [m/s]")
-    ax.set_ylabel("[km] (+ left)")
+    ax.set_ylabel("crossrange, target offset δ [km]\n(+ left of the entry great circle)")
     ax.set_title(f"Crossrange and target offset against velocity ({case}): "
                  f"{len(d['reversal_velocity'])} reversals", fontsize=10)
     ax.grid(True, alpha=0.3)
@@ -277,8 +349,11 @@ def _downrange(plt, r, s, case):
     ax.plot(r["time"], r["downrange_error"], color="C3")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("downrange − reference [m]")
-    ax.set_title(f"Downrange error ({case})\nat the trigger: "
-                 f"{s['downrange_error_km'] * 1e3:.3f} m vs the 723.32 km target")
+    at_trigger = ("not given" if s.get("downrange_error_km") is None else
+                  f"{s['downrange_error_km'] * 1e3:.3f} m")
+    ax.set_title(f"Downrange error ({case})\ncurve: against the reference at the same time "
+                 f"(end {r['downrange_error'][-1]:.3f} m)\nat the trigger, against the "
+                 f"{TARGET_DOWNRANGE / 1e3:.2f} km target: {at_trigger}", fontsize=9)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
@@ -347,6 +422,7 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
         fig.tight_layout()
         lat = save(fig, out / "lateral_histograms.png")
         paths.append(lat)
+    remove_stale(out, CAMPAIGN_FIGURES, paths)  # (floor_errors.png: drawn after, if at all)
     return paths
 
 
@@ -364,6 +440,15 @@ def as_float(x) -> float:
         return float(x)
     except (TypeError, ValueError):
         return float("nan")
+
+
+def indexing_label(label: str) -> str:
+    """'time' -> 'time indexing', 'energy + range update' -> 'energy indexing + range
+    update' (a mode label of campaign_stats.mode_label, as a legend says it)."""
+    head, _, rest = label.partition(" ")
+    if head in ("time", "energy") and "indexing" not in label:
+        return f"{head} indexing" + (f" {rest}" if rest else "")
+    return label
 
 
 def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) -> Path | None:
@@ -390,6 +475,7 @@ def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) ->
                     label="floor (full lift up/down)", zorder=5)
             a2.plot(hf, hf, "k-", lw=1, label="altitude floor", zorder=5)
             floor_drawn = True
+        label = indexing_label(label)
         a1.plot(ld, dr, ".", ms=2.5, color=f"C{k}", label=f"{label} (std {dr.std(ddof=1):.2f} km)")
         a2.plot(hf, dh, ".", ms=2.5, color=f"C{k}", label=label)
         drawn = True

@@ -12,17 +12,17 @@
  *
  * prints the end state (one "name value" line each, %.17g) and, with flights > 1, the
  * mean wall time per flight (the instances are reset between flights, as our master does).
- * Needs nothing but the C library, libm and libdl: it runs with an empty environment.
+ * Needs nothing but the C library, libm and libdl: it runs with an empty environment. Built
+ * for Windows (zig cc -target x86_64-windows-gnu; dynlib.h) it loads binaries/win64/<id>.dll.
  */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "fmi2Functions.h"
+#include "dynlib.h"
 
 typedef struct {
     void *lib;
@@ -116,7 +116,7 @@ static void load(Fmu *f, const char *dir, const char *instance, fmi2CallbackFunc
     if (!root || !attribute(root, "guid", guid, sizeof guid)) die("%s: no guid", path);
     if (!attribute(strstr(f->xml, "<CoSimulation"), "modelIdentifier", id, sizeof id))
         die("%s: no co-simulation model identifier", path);
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
+    snprintf(path, sizeof path, "%s/binaries/" BINARIES_FMI2 "/%s" LIB_SUFFIX, dir, id);
     f->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!f->lib) die("dlopen %s: %s", path, dlerror());
     f->instantiate = (fmi2InstantiateTYPE *)sym(f, "fmi2Instantiate");
@@ -181,9 +181,9 @@ int main(int argc, char **argv) {
     p_cd = vr_of(&plant, "cd_factor");
     p_end = vr_of(&plant, "flight_end");
     for (n = 0; n < flights; n++) {
-        struct timespec t0, t1;
+        double t0;
         fmi2Integer flight_end = 0;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
+        t0 = monotonic_seconds();
         if (n > 0) {
             CHECK(plant.reset(plant.c), "plant fmi2Reset");
             CHECK(guid.reset(guid.c), "guidance fmi2Reset");
@@ -213,8 +213,7 @@ int main(int argc, char **argv) {
         end = flight_end;
         CHECK(plant.terminate(plant.c), "plant fmi2Terminate");
         CHECK(guid.terminate(guid.c), "guidance fmi2Terminate");
-        clock_gettime(CLOCK_MONOTONIC, &t1);
-        total += (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+        total += monotonic_seconds() - t0;
     }
     for (i = 0; i < 6; i++) printf("%s %.17g\n", SHOW[i], shown[i]);
     printf("flight_end %d\nsteps %d\n", end, k);

@@ -2,7 +2,8 @@
  * fly_loop3: fly_loop.c for the FMI 3.0 FMUs (build/fmu/fmi3/), for any platform it is
  * compiled for: it loads binaries/<arch>-linux/<id>.so of this machine's architecture, so a
  * copy cross-compiled for aarch64-linux flies the aarch64 binaries (under qemu-aarch64 on an
- * x86-64 machine: tests/fmu_src/test_platforms.py).
+ * x86-64 machine: tests/fmu_src/test_platforms.py), and a copy built for Windows (zig cc
+ * -target x86_64-windows-gnu; dynlib.h) loads binaries/x86_64-windows/<id>.dll.
  *
  *   fly_loop3 PLANT_DIR GUIDANCE_DIR [h] [density_factor] [cd_factor]
  *
@@ -11,20 +12,16 @@
  * (degrees), stop once flight_end != 0, else step both from t_k to t_k + h. Prints the end
  * state, one "name value" line each (%.17g).
  */
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3Functions.h"
+#include "dynlib.h"
 
-#if defined(__aarch64__)
-#define PLATFORM "aarch64-linux"
-#elif defined(__x86_64__)
-#define PLATFORM "x86_64-linux"
-#else
-#error "fly_loop3: x86_64 or aarch64 Linux only"
+#if !defined(__aarch64__) && !defined(__x86_64__)
+#error "fly_loop3: x86_64 or aarch64 only"
 #endif
 
 typedef struct {
@@ -118,7 +115,7 @@ static void load(Fmu *f, const char *dir, const char *instance) {
         die("%s: no instantiationToken", path);
     if (!attribute(strstr(f->xml, "<CoSimulation"), "modelIdentifier", id, sizeof id))
         die("%s: no co-simulation model identifier", path);
-    snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/%s.so", dir, id);
+    snprintf(path, sizeof path, "%s/binaries/" BINARIES_FMI3 "/%s" LIB_SUFFIX, dir, id);
     f->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!f->lib) die("dlopen %s: %s", path, dlerror());
     instantiate = (fmi3InstantiateCoSimulationTYPE *)sym(f, "fmi3InstantiateCoSimulation");
@@ -203,7 +200,7 @@ int main(int argc, char **argv) {
     }
     CHECK(plant.get_real(plant.c, p_show, 6, shown, 6), "plant fmi3GetFloat64");
     for (i = 0; i < 6; i++) printf("%s %.17g\n", SHOW[i], shown[i]);
-    printf("flight_end %d\nsteps %d\nplatform %s\n", (int)flight_end, k, PLATFORM);
+    printf("flight_end %d\nsteps %d\nplatform %s\n", (int)flight_end, k, BINARIES_FMI3);
     CHECK(plant.terminate(plant.c), "plant fmi3Terminate");
     CHECK(guid.terminate(guid.c), "guidance fmi3Terminate");
     plant.free_instance(plant.c);

@@ -6,7 +6,8 @@ table, compiles this machine's binary (linux64 / x86_64-linux) with the system C
 and, with platforms="all" (`entry-cosim build`), every other platform of binaries.PLATFORMS
 with zig's C compiler (binaries.py), and packs the sources (and for FMI 3.0 a
 sources/buildDescription.xml; for FMI 2.0 the <SourceFiles> list) so a tool elsewhere can
-compile them. `ensure_native` rebuilds an FMU only when its GUID is not the sources'.
+compile them. `ensure_native` rebuilds an FMU only when its GUID is not the sources'. Each
+binary is one line of progress.py's report (when a caller asked for one: the command line).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from . import binaries
+from .. import progress
 from ..contract import interface
 from ..contract import model_description as md
 from .binaries import PLATFORMS, compile_sources, local_platform, shared_library_suffix
@@ -201,8 +203,9 @@ def build_native(spec: NativeSpec, out_dir: str | Path, fmi_version: str = "2.0"
         for plat in wanted:
             lib = Path(tmp) / "bin" / plat / (spec.identifier + shared_library_suffix(plat))
             lib.parent.mkdir(parents=True)
-            compile_sources(src, names, lib,
-                            target=None if plat == local else PLATFORMS[fmi_version][plat])
+            with progress.step(f"{spec.fmu_name} (C, FMI {fmi_version}) for {plat}"):
+                compile_sources(src, names, lib,
+                                target=None if plat == local else PLATFORMS[fmi_version][plat])
             libs[plat] = lib
         tmp_fmu = target.with_name(target.name + ".tmp")
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:

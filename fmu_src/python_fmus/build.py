@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from .. import progress
 from ..contract import interface
 from ..contract.interface import UNITS
 from ..contract.model_description import DEFAULT_EXPERIMENT, pretty, unit_definitions
@@ -160,23 +161,42 @@ def build_one(spec: FmuSpec, out_dir: Path) -> Path:
     return target
 
 
+BUILT = "built:"  # the child's line for each FMU it has built
+
+
 def build_all(out_dir: str | Path) -> list[Path]:
-    """Build both FMUs into out_dir, in a child Python process; returns their paths."""
+    """Build both FMUs into out_dir, in a child Python process; returns their paths. The
+    child names each FMU as it finishes: one line of progress.py's report each (when a caller
+    asked for one)."""
     out_dir = Path(out_dir).resolve()
-    proc = subprocess.run(
-        [sys.executable, "-m", "entry_cosim.fmu_src.python_fmus.build", str(out_dir)],
-        cwd=ROOT, capture_output=True, text=True,
-    )
-    if proc.returncode != 0:
-        raise RuntimeError(f"FMU build failed:\n{proc.stdout}\n{proc.stderr}")
+    with tempfile.TemporaryFile("w+") as err:  # read after the child ends: no pipe to fill
+        proc = subprocess.Popen(
+            [sys.executable, "-u", "-m", "entry_cosim.fmu_src.python_fmus.build", str(out_dir)],
+            cwd=ROOT, stdout=subprocess.PIPE, stderr=err, text=True)
+        lines = []
+        for spec in SPECS:
+            with progress.step(f"{spec.name}.fmu (pythonfmu, FMI 2.0)"):
+                while not (line := proc.stdout.readline()).startswith(BUILT):
+                    lines.append(line)  # anything the builder itself prints
+                    if not line:  # it failed: the step says so, the error below says why
+                        proc.wait()
+                        raise _failed(lines, err)
+        lines += proc.stdout.readlines()
+        if proc.wait() != 0:
+            raise _failed(lines, err)
     return [out_dir / f"{s.name}.fmu" for s in SPECS]
+
+
+def _failed(lines, err) -> RuntimeError:
+    err.seek(0)
+    return RuntimeError(f"FMU build failed:\n{''.join(lines)}\n{err.read()}")
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     out_dir = Path(argv[0] if argv else ROOT / "build" / "fmu")
     for spec in SPECS:
-        print(build_one(spec, out_dir))
+        print(BUILT, build_one(spec, out_dir), flush=True)
     return 0
 
 

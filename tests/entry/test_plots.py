@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import csv
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -149,6 +150,8 @@ def test_lateral_figures_draw_the_guidance_outputs(observer_run, tmp_path):
     with lateral logic gives them), the ground track carries the corridor and the
     velocity figure the target offset and the reversals at the bank's sign changes."""
     run = copy.copy(observer_run)
+    run.experiment = replace(observer_run.experiment, controller_parameters={
+        **observer_run.experiment.controller_parameters, "lateral": True})
     run.result = copy.copy(observer_run.result)
     col = run.result.columns = dict(observer_run.result.columns)
     t = col["plant.state_time"]

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import pytest
 
-from entry_cosim.fmu_src.binaries import PLATFORMS, compile_sources, compiler, cross_compiler
-from entry_cosim.fmu_src.binaries import fmi_headers
+from entry_cosim.fmu_src.native.binaries import PLATFORMS, compile_sources, compiler, cross_compiler
+from entry_cosim.fmu_src.native.binaries import fmi_headers
 
 ROOT = Path(__file__).resolve().parents[2]
 C_IMPORTER = ROOT / "examples" / "c_importer"

@@ -28,7 +28,8 @@ WINGS = {  # folder -> {wing: rank}; "" is a module at the package's top
               "cli": 6},
     "fmu_src": {"": 0, "contract": 0, "native": 1, "python_fmus": 1},
 }
-TOP_MODULES = {"cosim": {"__init__", "errors"}, "fmu_src": {"__init__"}}
+# fmu_src/progress.py: what both build wings report as they go (under them, like errors.py)
+TOP_MODULES = {"cosim": {"__init__", "errors"}, "fmu_src": {"__init__", "progress"}}
 FLAT_LAYERS = {
     "plant": {"flight": 2, "dynamics": 1,
               "parameters": 0, "geometry": 0, "sensors": 0, "actuator": 0},

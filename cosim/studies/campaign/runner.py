@@ -129,7 +129,7 @@ class CampaignResult:
 
 
 def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | None = None,
-                 scheduler: str | None = None, resume: bool = False, progress: bool = True,
+                 scheduler: str | None = None, resume: bool = False, progress: bool = False,
                  plots: bool = True, on_row: Callable[[dict], None] | None = None,
                  client=None, retry_failed: bool = False,
                  warn: Callable[[str], None] | None = None) -> CampaignResult:
@@ -144,6 +144,8 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     (cosim/studies/campaign/store.py): a resume completes it to the rows of an uninterrupted
     campaign, dropping and flying again the damaged rows (warn(text) says how many; default:
     printed to stderr), or refuses with a ConfigurationError and changes nothing.
+    progress: a progress bar on stderr (off by default: a library call is quiet; `mc` turns
+    it on unless --no-progress).
     """
     problems = config.problems()
     if retry_failed and not resume:

@@ -8,10 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ...entry.plots import as_float, pyplot, save
+from ...entry.plots import as_float, pyplot, remove_stale, save
 from ...controller import observer_matrices, stability_limit
 from ...controller import GuidanceGains
 from ...controller.timing import latency_limit
+from ...fmu_src.contract import interface
+
+SWEEP_FIGURES = ("sweep_errors.png", "stability_map.png")
 
 
 def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, np.ndarray]:
@@ -22,6 +25,37 @@ def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, 
     lim = np.array([stability_limit(disc, observer_matrices(
         gains["a"], gains["b"], gains["eps0"], gains["l1"], gains["l2"], e)[0]) for e in eps])
     return eps, lim
+
+
+# a swept name -> what an axis calls it, with its unit
+AXIS_LABELS = {"controller_period": "controller period T_c [s]",
+               "comm_step": "communication step h [s]", "latency": "command latency L [s]",
+               "jitter": "sample-time jitter J [s]", "controller.eps": "observer ε [s]"}
+
+
+def axis_label(name: str) -> str:
+    """The label of a swept quantity's axis: its meaning and unit where known (a parameter
+    of the FMUs: its unit from the contract's table), else its name."""
+    if name in AXIS_LABELS:
+        return AXIS_LABELS[name]
+    comp, _, var = name.partition(".")
+    table = {"plant": interface.PLANT_VARIABLES, "controller": interface.GUIDANCE_VARIABLES}
+    v = next((v for v in table.get(comp, ()) if v.name == var), None)
+    return f"{name} [{v.unit}]" if v is not None and v.unit else name
+
+
+def plain_ticks(ax, values) -> None:
+    """Ticks at the swept values, written as numbers ("0.5", "60"), not as powers of ten
+    (a log axis's default "6×10¹"), when there are few enough to read."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator  # start-up: matplotlib, as pyplot()
+
+    values = [v for v in values if np.isfinite(v)]
+    if not values or len(values) > 12:
+        return
+    ax.xaxis.set_major_locator(FixedLocator(values))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xticks(values, [f"{v:g}" for v in values])
 
 
 def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) -> list[Path]:
@@ -38,6 +72,7 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
     xname = next((n for n in ("controller_period", "comm_step") if n in numeric),
                  numeric[0] if numeric else None)
     if xname is None:
+        remove_stale(out, SWEEP_FIGURES, [])
         return []
     others = [n for n in names if n != xname]
     groups: dict[tuple, list] = {}
@@ -61,14 +96,16 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
                 a.axvline(as_float(r[xname]), color=line.get_color(), ls=":", alpha=0.6)
     a1.set_ylabel("|downrange error| [m]")
     a2.set_ylabel("RMS drag-rate estimation error [m/s³]")
+    xs = sorted({as_float(r[xname]) for r in rows})
     for a in (a1, a2):
-        a.set_xlabel(xname)
+        a.set_xlabel(axis_label(xname))
         a.set_yscale("log")
         if xname in ("controller_period", "comm_step", "controller.eps"):
             a.set_xscale("log")
+        plain_ticks(a, xs)
         a.grid(True, which="both", alpha=0.3)
     a1.legend(fontsize=8)
-    fig.suptitle(f"Sweep: errors against {xname} (dotted: unstable or failed)")
+    fig.suptitle(f"Sweep: errors against the {axis_label(xname)} (dotted: unstable or failed)")
     fig.tight_layout()
     p = save(fig, out / "sweep_errors.png")
     paths.append(p)
@@ -97,6 +134,7 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
         fig.tight_layout()
         p = save(fig, out / "stability_map.png")
         paths.append(p)
+    remove_stale(out, SWEEP_FIGURES, paths)
     return paths
 
 

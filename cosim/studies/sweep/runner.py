@@ -199,9 +199,10 @@ class SweepResult:
 
 
 def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *,
-              workers: int | None = None, scheduler: str | None = None, progress: bool = True,
+              workers: int | None = None, scheduler: str | None = None, progress: bool = False,
               plots: bool = True) -> SweepResult:
-    """Fly every grid point and write sweep.csv, sweep.json and the figures."""
+    """Fly every grid point and write sweep.csv, sweep.json and the figures. progress: a
+    progress bar on stderr (off by default: a library call is quiet; `sweep` turns it on)."""
 
     if not axes:
         raise ConfigurationError("sweep: give at least one axis with a comma-separated list, "
