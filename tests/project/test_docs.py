@@ -94,5 +94,7 @@ def test_readme_is_a_front_door_with_the_commands_ci_runs():
     assert len(readme.splitlines()) <= 250
     ci = (ROOT / ".ci" / "run").read_text()
     test_command = 'pip install -e ".[test]" && python -m pytest'
-    assert test_command in ci and f"```bash\n{test_command}\n```" in readme
+    # (the README's line may carry the docs runner's "# not run here: ..." after it)
+    assert test_command in ci and re.search(rf"```bash\n{re.escape(test_command)}( +#[^\n]*)?\n```",
+                                            readme)
     assert "```bash\npip install -e . && entry-cosim run --plot\n```" in readme

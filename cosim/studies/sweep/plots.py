@@ -100,7 +100,8 @@ def sweep_figures(rows, axes, out_dir: str | Path, gains: dict | None = None) ->
     for a in (a1, a2):
         a.set_xlabel(axis_label(xname))
         a.set_yscale("log")
-        if xname in ("controller_period", "comm_step", "controller.eps"):
+        if xname in ("controller_period", "comm_step", "controller.eps") or (
+                xs and xs[0] > 0 and xs[-1] / xs[0] >= 20):  # a wide positive range: log
             a.set_xscale("log")
         plain_ticks(a, xs)
         a.grid(True, which="both", alpha=0.3)
