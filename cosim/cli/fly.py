@@ -16,7 +16,7 @@ from ..entry import fly as flight
 from ..entry.checks import check
 from ..entry.outputs import write_outputs
 from ..studies.campaign.store import missing_parents, prepare_out_folder, remove_empty
-from ..entry.plots import left_out, make_figures, not_drawn
+from ..entry.plots import RUN_FIGURES, left_out, make_figures, not_drawn, remove_stale
 from ..studies.campaign.config import CampaignConfig
 from ..studies.campaign.dispersions import TABLE_2, load_dispersions
 from ..entry.system import COMPONENTS
@@ -235,6 +235,8 @@ def cmd_run(args) -> int:
             print(f"  figure {name} left out: the FMUs do not give {', '.join(cols)}")
         for name, cols in not_drawn(run_).items():
             print(f"  figure {name} drawn without {', '.join(cols)}: the FMUs do not give it")
+    else:  # no figures of this run: none of an earlier one's may pass for them
+        remove_stale(args.out, RUN_FIGURES, [])
     print(f"entry-cosim run: {'finished' if status == EXIT_OK else 'FAILED'}"
           + (f" ({exp.ssp})" if exp.ssp else ""))
     _print_summary(run_.summary)

@@ -45,3 +45,26 @@ def test_documented_defaults_write_under_results_or_build(command):
     for a in sub.choices[command]._actions:
         if a.dest in ("out", "fmu_dir") and a.default is not None:
             assert str(a.default).split("/")[0] in ("results", "build"), (a.dest, a.default)
+
+
+@pytest.mark.fmu
+def test_a_run_or_campaign_without_figures_removes_an_earlier_ones(tmp_path, capsys, fmu_dir,
+                                                                   native_plant_fmu,
+                                                                   native_guidance_fmu):
+    """`run` without --plot, `mc --no-plot`: the figures an earlier flight left in the folder
+    would pass for this one's; they go, and the command says so (a user's own file stays)."""
+    run_out, mc_out = tmp_path / "run", tmp_path / "mc"
+    for folder, names in ((run_out, ("drag.png", "lateral.png")),
+                          (mc_out, ("fig11_errors.png", "floor_errors.png"))):
+        folder.mkdir()
+        for name in (*names, "mine.png"):
+            (folder / name).write_bytes(b"old")
+    assert run_cli(["run", "--fmus", "native", "--fmu-dir", str(fmu_dir), "--out",
+                    str(run_out)]) == 0
+    err = capsys.readouterr().err
+    assert f"entry-cosim run: removed drag.png, lateral.png from {run_out}" in err
+    assert sorted(p.name for p in run_out.glob("*.png")) == ["mine.png"]
+    assert run_cli(["mc", "--runs", "2", "--workers", "0", "--no-plot", "--no-progress",
+                    "--fmus", "native", "--fmu-dir", str(fmu_dir), "--out", str(mc_out)]) == 0
+    assert "entry-cosim mc: removed fig11_errors.png, floor_errors.png" in capsys.readouterr().err
+    assert sorted(p.name for p in mc_out.glob("*.png")) == ["mine.png"]

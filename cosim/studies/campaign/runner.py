@@ -45,7 +45,7 @@ from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..worker_cache import floor_of, master_for
-from ...entry.plots import campaign_figures
+from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, remove_stale
 from ...entry.plots import floor_figure
 import sys
 
@@ -255,6 +255,8 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
             label = mode_label(base.parameters()["controller"])
             fig = floor_figure({label: rows}, out / "floor_errors.png")
             files += [fig] if fig is not None else []
+    else:  # no figures of this campaign: none of an earlier one's may pass for them
+        remove_stale(out, CAMPAIGN_FIGURES, [])
     return CampaignResult(out, rows, summary, files, summary["wall_time_s"], warnings)
 
 

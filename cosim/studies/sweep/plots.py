@@ -15,6 +15,7 @@ from ...controller.timing import latency_limit
 from ...fmu_src.contract import interface
 
 SWEEP_FIGURES = ("sweep_errors.png", "stability_map.png")
+LATENCY_FIGURES = ("latency_map.png", "latency_errors.png")
 
 
 def stability_boundary(disc: str, gains: dict, eps_values) -> tuple[np.ndarray, np.ndarray]:

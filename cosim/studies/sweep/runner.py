@@ -42,7 +42,7 @@ from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..worker_cache import master_for
 from ...controller.timing import spectral_radius
-from .plots import sweep_figures
+from .plots import LATENCY_FIGURES, SWEEP_FIGURES, remove_stale, sweep_figures
 from .plots import latency_map_figure
 import time
 
@@ -302,4 +302,6 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
             files += latency_map_figure(
                 rows, out, gains, drag_rate=base.drag_rate, averaging=bool(window),
                 method=str(base.controller_parameters.get("observer_discretization", "exact")))
+    # figures of an earlier sweep in this folder that this one did not draw go
+    remove_stale(out, SWEEP_FIGURES + LATENCY_FIGURES, files)
     return SweepResult(rows, files, wall)
