@@ -276,3 +276,30 @@ def test_readme_campaign_times_are_the_benchmarks():
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert f"{t['native_2w']:.1f} s on 2 workers, {t['native_1w']:.1f} s on 1" in readme
     assert f"({t['python_2w']:.0f} s on 2 workers in the same benchmark" in readme
+
+
+@pytest.mark.fmu
+def test_the_plant_alone_rows_are_the_csv_the_command_writes(tmp_path, plant_fmu):
+    """interop.md's `fmpy simulate` of the plant alone: its output is not printed but
+    written to results/plant.csv; the rows the page shows are that file's, to their digits."""
+    import numpy as np
+
+    block = next(b for b in BLOCKS if b.page == "docs/interop.md" and any(
+        "fmpy simulate" in c for c in b.commands))
+    text = (ROOT / block.page).read_text().splitlines()[block.line:]
+    rows = [x for x in text[:20] if re.match(r"^\s+\d+ \|", x)]
+    assert len(rows) >= 4
+    (tmp_path / "build" / "fmu").mkdir(parents=True)
+    shutil.copy(plant_fmu, tmp_path / "build" / "fmu" / plant_fmu.name)
+    (tmp_path / "results").mkdir()
+    cmd = NOT_COMPARED.sub("", block.commands[0])
+    proc = _run(cmd, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    csv = np.genfromtxt(tmp_path / "results" / "plant.csv", delimiter=",", names=True)
+    for row in rows:
+        cells = [c.split("(")[0].strip() for c in row.split("|")]
+        t = float(cells[0])
+        k = int(np.flatnonzero(csv["time"] == t)[0])
+        for name, shown in zip(("altitude", "velocity", "downrange", "termination"), cells[1:]):
+            digits = len(shown.replace(".", "").lstrip("0")) or 1
+            assert float(f"{csv[name][k]:.{digits}g}") == float(shown), (t, name, shown)
