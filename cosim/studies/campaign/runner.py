@@ -45,7 +45,7 @@ from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..worker_cache import floor_of, master_for
-from ...entry.plots import campaign_figures
+from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, remove_stale
 from ...entry.plots import floor_figure
 import sys
 
@@ -129,7 +129,7 @@ class CampaignResult:
 
 
 def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | None = None,
-                 scheduler: str | None = None, resume: bool = False, progress: bool = True,
+                 scheduler: str | None = None, resume: bool = False, progress: bool = False,
                  plots: bool = True, on_row: Callable[[dict], None] | None = None,
                  client=None, retry_failed: bool = False,
                  warn: Callable[[str], None] | None = None) -> CampaignResult:
@@ -144,6 +144,8 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     (cosim/studies/campaign/store.py): a resume completes it to the rows of an uninterrupted
     campaign, dropping and flying again the damaged rows (warn(text) says how many; default:
     printed to stderr), or refuses with a ConfigurationError and changes nothing.
+    progress: a progress bar on stderr (off by default: a library call is quiet; `mc` turns
+    it on unless --no-progress).
     """
     problems = config.problems()
     if retry_failed and not resume:
@@ -253,6 +255,8 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
             label = mode_label(base.parameters()["controller"])
             fig = floor_figure({label: rows}, out / "floor_errors.png")
             files += [fig] if fig is not None else []
+    else:  # no figures of this campaign: none of an earlier one's may pass for them
+        remove_stale(out, CAMPAIGN_FIGURES, [])
     return CampaignResult(out, rows, summary, files, summary["wall_time_s"], warnings)
 
 
