@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from .bank_model import BankModel
 from .guidance import (GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model,
                        guidance_law, window_mean_to_now)
 from .lateral import PARAMETERS as LATERAL_PARAMETERS
@@ -106,6 +107,11 @@ class GuidanceSettings:
     target_longitude: float = 12.2 * (math.pi / 180.0)  # [rad] (the range update's target)
     target_latitude: float = 0.0  # [rad]
     planet_radius: float = 3397.0e3  # r0 [m] of the target offset
+    # the actuator the guidance is told of (controller/bank_model.py; both 0: instantaneous,
+    # the computer as without a model, operation for operation)
+    bank_rate_limit: float = 0.0  # [rad/s]
+    bank_acceleration_limit: float = 0.0  # [rad/s^2]
+    bank_model_feed: float = 0.0  # [-] share of the model's lift shortfall fed to the observer
 
     @classmethod
     def from_parameters(cls, p) -> "GuidanceSettings":
@@ -120,7 +126,9 @@ class GuidanceSettings:
             float(p["target_downrange"]), bool(p["lateral"]),
             LateralSettings(**{n: float(p["lateral_" + n]) for n, *_ in LATERAL_PARAMETERS}),
             float(p["target_longitude"]), float(p["target_latitude"]),
-            float(p["planet_radius"]))
+            float(p["planet_radius"]),
+            *(float(p.get(n, 0.0)) for n in ("bank_rate_limit", "bank_acceleration_limit",
+                                             "bank_model_feed")))
 
 
 class GuidanceComputer:
@@ -150,6 +158,14 @@ class GuidanceComputer:
         self._target_place = (s.target_longitude, s.target_latitude, s.planet_radius)
         # the last sample, held over the next step: (t, x1, E, r, S_target - S)
         self._held = (0.0, 0.0, math.nan, math.nan, math.nan)
+        self.bank_model = (BankModel(s.bank_rate_limit, s.bank_acceleration_limit)
+                           if s.bank_rate_limit > 0.0 or s.bank_acceleration_limit > 0.0
+                           else None)
+        self._max_swing = s.lateral_settings.reversal_max_swing
+        self._feed = s.bank_model_feed
+        # with the model, the sample's (command, way round) and (g0, u, nu) for the step
+        self._bank_held = (math.nan, 0.0)
+        self._law_held = (0.0, 0.0, 0.0)
 
     def sample(self, t: float, u: GuidanceInputs) -> GuidanceOutputs:
         """The outputs at time t [s] from the inputs at t. Where the law cannot compute
@@ -184,21 +200,46 @@ class GuidanceComputer:
             elif k != 1.0:
                 ddd_ref = k * ddd_ref
             f, g0 = drag_dynamics(drag, lift, v, gamma, r, self._model)
-            cmd = guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
+            x1_law, x2_law = x1, rate - dd_ref
+            model = self.bank_model
+            if model is not None:  # the error the actuator's lag will meet (bank_model.py, 1.)
+                c = model.predicted_cos()
+                if c is not None:
+                    tau = model.horizon
+                    acc = f + g0 * c - ddd_ref
+                    x1_law = x1 + x2_law * tau + 0.5 * acc * tau * tau
+                    x2_law = x2_law + acc * tau
+            cmd = guidance_law(f, g0, ddd_ref, x1_law, x2_law, self._gains)
             u_raw, cos_sigma, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
+            if model is not None:  # the law's nu = g0 u_raw (guidance_law's expression)
+                e0 = self._gains.eps0
+                nu = (-f + ddd_ref - self._gains.a / (e0 * e0) * x1_law
+                      - self._gains.b / e0 * x2_law)
         except (ZeroDivisionError, ValueError):
-            u_raw = cos_sigma = sigma = math.nan
+            u_raw = cos_sigma = sigma = nu = g0 = math.nan
         try:
             offset = target_offset(u.longitude, u.latitude, u.heading, *self._target_place)
         except ValueError:  # the cosine of an infinite angle
             offset = math.nan
         corridor = self._corridor(v)
         reversals = 0
+        model = self.bank_model
+        sign, reversed_now = 0.0, False
         if self.lateral is not None:  # the sign from the lateral logic, the bank margin
             cos_sigma = margin_cos(u_raw, self._bank_margin)
             frozen = self.range_update is not None and self.range_update.frozen
-            sigma = self.lateral.sample(t, math.acos(cos_sigma), offset, v, frozen)
+            cheap = None
+            if model is not None and model.started:  # the swing's cost from the model
+                def cheap(reversed_bank):
+                    return model.cheap_reversal(reversed_bank, self._max_swing)
+            sigma = self.lateral.sample(t, math.acos(cos_sigma), offset, v, frozen, cheap)
             reversals = self.lateral.reversals
+            sign = self.lateral.sign
+            reversed_now = self.lateral.last_reversal == t and reversals > 0
+        if model is not None:  # the way round, within what the actuator turns (2.)
+            sigma, _e, direction = model.plan(sigma, cos_sigma, reversed_now, sign)
+            self._bank_held = (sigma, direction)
+            self._law_held = (g0, cos_sigma, nu)
         self._held = (t, x1, energy, r, self._target - u.downrange)
         return GuidanceOutputs(sigma, cos_sigma, u_raw, d_ref, dd_ref, ddd_ref, x1,
                                dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy,
@@ -232,7 +273,17 @@ class GuidanceComputer:
     def step(self, h: float) -> None:
         """Advance over [t, t + h] from the last sample (its x1 and ranges held)."""
         t, x1, energy, r, range_to_go = self._held
-        self.observer.step(x1, h)
+        model = self.bank_model
+        if model is None:
+            self.observer.step(x1, h)
+        else:  # the model over the step; the observer told the saturation (4.)
+            model.hold(*self._bank_held)
+            mean = model.step(h)
+            g0, u, nu = self._law_held
+            d = g0 * u - nu
+            if self._feed:
+                d += self._feed * g0 * (mean - u)
+            self.observer.step(x1, h, d)
         if self.range_update is not None:
             ref_togo = (self._ref_energy.range_to_trigger(energy, r, self._model.mu)
                         if self._energy else time_range_to_go(self._ref, t))

@@ -184,7 +184,7 @@ class LateralLogic:
         self._before = None
 
     def sample(self, t: float, magnitude: float, offset: float, velocity: float,
-               frozen: bool = False) -> float:
+               frozen: bool = False, cheap=None) -> float:
         """The signed bank command [rad] at time t [s], from the drag law's magnitude
         [rad] (in [0, pi]), the target offset delta [m] (target_offset), V [m/s] and
         whether the range update is frozen. The magnitude is
@@ -192,7 +192,11 @@ class LateralLogic:
 
         Sampling again at the same t re-decides from the state before that sample (an FMU
         evaluates its outputs again when an input is set anew before the step): the
-        last call at a given t is the one that counts."""
+        last call at a given t is the one that counts.
+
+        cheap: None, the cheap-swing rule on the magnitude (2 min(|sigma|, pi - |sigma|) <=
+        reversal_max_swing); or a function of the reversed bank [rad] saying whether its
+        swing is cheap (the guidance's actuator model, controller/bank_model.py)."""
         if t == self._t:
             self.sign, self.last_reversal, self.reversals = self._before
         else:
@@ -208,7 +212,8 @@ class LateralLogic:
         outside = offset > d if self.sign > 0.0 else offset < -d
         if (outside and not frozen and velocity > p.reversal_min_velocity
                 and t - self.last_reversal >= p.reversal_min_interval
-                and (2.0 * min(magnitude, math.pi - magnitude) <= p.reversal_max_swing
+                and ((2.0 * min(magnitude, math.pi - magnitude) <= p.reversal_max_swing
+                      if cheap is None else cheap(-self.sign * magnitude))
                      or abs(offset) > p.critical_corridor_factor * d)):
             self.sign = -self.sign
             self.last_reversal = t

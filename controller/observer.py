@@ -63,6 +63,14 @@ def discretize(m: np.ndarray, n: np.ndarray, period: float, method: str):
     )
 
 
+def disturbance_gain(m: np.ndarray, period: float, method: str) -> np.ndarray:
+    """Gamma_d [2]: the gain of a disturbance d held over the period on the x2 channel,
+    xh' = M xh + N x1 + (0, 1) d, in the given discretization: exact (zero-order hold,
+    as lateral.observer_mismatch_gain), euler T (0, 1), rk4 T sum_{k<=3} (M T)^k/(k+1)! (0, 1)."""
+    e2 = np.array([0.0, 1.0])
+    return discretize(m, e2, period, method)[1]
+
+
 def stability_limit(method: str, m: np.ndarray) -> float:
     """Largest sample period T [s] for which the discretized observer is stable (spectral
     radius of Phi below 1); inf when it is stable for every T.
@@ -110,11 +118,15 @@ class HighGainObserver:
         self._period = None
         self._coef = None
         self._cache = {}
+        self._dcache = {}
 
-    def step(self, x1: float, period: float) -> None:
+    def step(self, x1: float, period: float, disturbance: float | None = None) -> None:
         """Advance one sample period with the measurement x1 held. The period may change
         from sample to sample (a jittered flight computer): each discretization uses the
-        actual one (its matrices are kept for the periods seen, up to _CACHE of them)."""
+        actual one (its matrices are kept for the periods seen, up to _CACHE of them).
+        disturbance: d [m/s^3] held over the period on the x2 channel (the part of x1'' the
+        observer's model leaves out: the guidance's anti-windup); None: none (the paper's
+        observer, operation for operation)."""
         if period != self._period:
             coef = self._cache.get(period)
             if coef is None:
@@ -129,6 +141,15 @@ class HighGainObserver:
         z1, z2 = self.x1_hat, self.x2_hat
         self.x1_hat = p00 * z1 + p01 * z2 + g0 * x1
         self.x2_hat = p10 * z1 + p11 * z2 + g1 * x1
+        if disturbance is not None:
+            gd = self._dcache.get(period)
+            if gd is None:
+                gd = tuple(float(x) for x in disturbance_gain(self.m, period, self.method))
+                if len(self._dcache) >= self._CACHE:
+                    self._dcache.clear()
+                self._dcache[period] = gd
+            self.x1_hat += gd[0] * disturbance
+            self.x2_hat += gd[1] * disturbance
 
     @property
     def diverged(self) -> bool:
