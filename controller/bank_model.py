@@ -158,7 +158,8 @@ class BankModel:
         c = 0.0
         for i in range(QUADRATURE):
             turned = slew_state(phases, w0, e, d * (i + 0.5) / QUADRATURE)[0]
-            c += (math.cos(self.angle + turned) - u) ** 2
+            dc = math.cos(self.angle + turned) - u
+            c += dc * dc
         return c * d / QUADRATURE
 
     def cheap_reversal(self, reversed_bank: float, max_swing: float) -> bool:
