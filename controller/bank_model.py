@@ -10,13 +10,21 @@ the plant's actuator does (plant/actuator.py: time-optimal to the held command u
 1. The law commands what the actuator can reach (a prediction over the actuator's lag).
    The drag error is predicted over the horizon tau = w_max / a_max (the time the actuator
    needs to reach its full rate: 4 s at 20 deg/s, 5 deg/s^2) with the bank the model says
-   is flown over it under the command already sent,
+   is flown over it,
      x1'' = f + g0 cos(sigma_model(t)) - D*'',  c = mean of cos(sigma_model) over [t, t + tau],
      x1(t + tau) = x1 + x2 tau + (f + g0 c - D*'') tau^2 / 2,
      x2(t + tau) = x2 + (f + g0 c - D*'') tau,
-   and the law (Eq. 15) acts on the predicted error: what it commands now is what the
-   actuator can have reached when it matters, not a bank it sees only after the lag. With
-   one limit only (tau undefined) the law acts on the error now.
+   and the law (Eq. 15) acts on the predicted error. The command sent now changes c
+   itself: c = c_p + w (u - u_p) to first order (c_p, u_p: under the command held, w =
+   command_weight, below 1 by the actuator's delay), so the law is solved for the command
+   that is consistent with its own slew, one Newton step from the held one:
+     nu (1 - B w) = nu_0 + B (f + g0 c_p - D*'' - g0 w u_p),   B = -(a/eps0^2) tau^2/2 - (b/eps0) tau,
+   nu_0 the law on (x1 + x2 tau, x2). (Explicitly, with c under the held command only, the
+   command alternates sample to sample: nu_j depends on nu_(j-1) with the factor B = -1.4
+   at the Monte Carlo gains; measured: 4.3 deg per sample at T = 0.1 s, 0.23 deg solved.)
+   What it commands now is what the actuator can have flown when it matters, not a bank
+   it sees only after the lag. With one limit only (tau undefined) the law acts on the
+   error now.
 2. The command the actuator is sent is the bank the law wants, reached the way round the
    guidance chooses: the displacement from the model's bank is kept within +-LEAD
    (150 deg) so the actuator, which turns the shorter way, cannot take the other. A reversal
@@ -43,6 +51,7 @@ LEAD = 150.0 * (math.pi / 180.0)  # [rad] the largest displacement sent in one c
 QUADRATURE = 8  # midpoints of the lift-error integral of a slew
 SIMPSON_PANEL = 0.5  # [s] the longest Simpson panel pair of a mean cos over an interval
 _CURVE_TOL = 1e-12  # [rad] as plant/actuator.py
+_ONE_DEG = math.pi / 180.0
 
 
 def wrap_angle(x: float) -> float:
@@ -150,6 +159,20 @@ class BankModel:
         e = wrap_angle(self.held - self.angle)
         phases, w0 = self._slew(e)
         return self.mean_cos(phases, w0, e, self.horizon)
+
+    def command_weight(self, c: float) -> float:
+        """w in [0, 1]: how much of a change of the held command's cos the mean cos over the
+        horizon takes (c: its value under the held command), by a 1 deg move of the held
+        command towards 90 deg (the actuator's own delay makes it below 1)."""
+        held = self.held
+        d = _ONE_DEG if abs(held) < 0.5 * math.pi else -_ONE_DEG
+        if held < 0.0:
+            d = -d
+        e = wrap_angle(held + d - self.angle)
+        phases, w0 = self._slew(e)
+        w = (self.mean_cos(phases, w0, e, self.horizon) - c) / (math.cos(held + d)
+                                                                - math.cos(held))
+        return 0.0 if w < 0.0 else (1.0 if w > 1.0 else w)
 
     def lift_cost(self, e: float, u: float) -> float:
         """integral over the slew by e of (cos sigma_model - u)^2 dt (midpoint rule)."""

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from .bank_model import BankModel
-from .guidance import (GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model,
-                       guidance_law, window_mean_to_now)
+from .guidance import (GuidanceGains, GuidanceModel, command_from_nu, drag_dynamics,
+                       drag_rate_model, guidance_law, window_mean_to_now)
 from .lateral import PARAMETERS as LATERAL_PARAMETERS
 from .lateral import LateralLogic, LateralSettings, margin_cos, target_offset
 from .modes import (EnergyReference, RangeUpdate, RangeUpdateSettings,
@@ -200,21 +200,26 @@ class GuidanceComputer:
             elif k != 1.0:
                 ddd_ref = k * ddd_ref
             f, g0 = drag_dynamics(drag, lift, v, gamma, r, self._model)
-            x1_law, x2_law = x1, rate - dd_ref
+            x2 = rate - dd_ref
             model = self.bank_model
-            if model is not None:  # the error the actuator's lag will meet (bank_model.py, 1.)
-                c = model.predicted_cos()
-                if c is not None:
+            c = model.predicted_cos() if model is not None else None
+            if model is None:
+                cmd = guidance_law(f, g0, ddd_ref, x1, x2, self._gains)
+            else:  # the error the actuator's lag will meet, the law solved (bank_model.py, 1.)
+                gn = self._gains
+                e0 = gn.eps0
+                ka, kb = -gn.a / (e0 * e0), -gn.b / e0
+                if c is None:  # (the first sample: nothing sent yet)
+                    nu = -f + ddd_ref + ka * x1 + kb * x2
+                else:
                     tau = model.horizon
-                    acc = f + g0 * c - ddd_ref
-                    x1_law = x1 + x2_law * tau + 0.5 * acc * tau * tau
-                    x2_law = x2_law + acc * tau
-            cmd = guidance_law(f, g0, ddd_ref, x1_law, x2_law, self._gains)
+                    w = model.command_weight(c)
+                    big_b = ka * tau * tau / 2.0 + kb * tau
+                    nu0 = -f + ddd_ref + ka * (x1 + x2 * tau) + kb * x2
+                    nu = (nu0 + big_b * (f + g0 * c - ddd_ref - g0 * w * math.cos(model.held))
+                          ) / (1.0 - big_b * w)
+                cmd = command_from_nu(nu, g0)
             u_raw, cos_sigma, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
-            if model is not None:  # the law's nu = g0 u_raw (guidance_law's expression)
-                e0 = self._gains.eps0
-                nu = (-f + ddd_ref - self._gains.a / (e0 * e0) * x1_law
-                      - self._gains.b / e0 * x2_law)
         except (ZeroDivisionError, ValueError):
             u_raw = cos_sigma = sigma = nu = g0 = math.nan
         try:

@@ -105,6 +105,11 @@ def guidance_law(
     """The paper's Eq. 14 (Eq. 15 when x2 is the observer's estimate)."""
     e0 = gains.eps0
     nu = -f + drag_ddot_ref - gains.a / (e0 * e0) * x1 - gains.b / e0 * x2
+    return command_from_nu(nu, g0)
+
+
+def command_from_nu(nu: float, g0: float) -> Command:
+    """The command for the drag acceleration nu = g0 u [m/s^4] (guidance_law's end)."""
     if g0 != 0.0:
         u_raw = nu / g0
     else:  # no lift or no drag: no authority; g0 -> 0- so u -> -sign(nu) * inf

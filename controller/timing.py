@@ -108,3 +108,90 @@ def latency_limit(gains: GuidanceGains, period: float, **kw) -> float:
 
 
 __all__ = ["latency_limit", "sampled_loop_matrix", "spectral_radius"]
+
+
+# ---- the loop with the bank actuator ---------------------------------------------------
+#
+# The actuator is taken in linearised at the amplitude the command takes per sample: the law's
+# command moves by about A = Omega T per period (Omega [rad/s]: the bank rate the law asks
+# for, measured in flight), and the actuator (plant/actuator.py) follows each such step
+# from rest in the time-optimal triangle (or trapezoid) profile, whose mean delay is
+#   L(A) = sqrt(A / a_max)                    (A <= w_max^2 / a_max),
+#          (A / w_max + w_max / a_max) / 2    (above the knee), A / (2 w_max) rate only.
+# The delay can exceed the period (the actuator still turning to the last command when the
+# next comes): the applied virtual control over [t_j, t_(j+1)) is nu_(j-K-1) for the first r
+# seconds and nu_(j-K) after, L = K T + r. The actuator-aware law (controller/bank_model.py)
+# acts on the error predicted over tau with the acceleration of the command already sent,
+# nu_j = -(a/eps0^2)(y + z tau + nu_(j-1) tau^2/2) - (b/eps0)(z + nu_(j-1) tau).
+
+
+def actuator_latency(step: float, rate_limit: float, acceleration_limit: float) -> float:
+    """The mean delay [s] of the actuator's response from rest to a command step [rad]."""
+    a, w = acceleration_limit, rate_limit
+    if a <= 0.0:
+        return step / (2.0 * w) if w > 0.0 else 0.0
+    if w <= 0.0 or step <= w * w / a:
+        return math.sqrt(step / a)
+    return 0.5 * (step / w + w / a)
+
+
+def delayed_loop_matrix(gains: GuidanceGains, period: float, latency: float,
+                        horizon: float = 0.0) -> np.ndarray:
+    """F of the sampled loop (observer, exact discretization) with a command delay of any
+    length (latency may exceed the period) and, with horizon tau > 0, the actuator-aware law
+    (see above). xi = (x1, x2, xh1, xh2, nu_(j-1), ..., nu_(j-K-1))."""
+    g = gains
+    m, n = observer_matrices(g.a, g.b, g.eps0, g.l1, g.l2, g.eps)
+    phi, gam = discretize(m, n, period, "exact")
+    k_lag = int(latency // period)
+    r = latency - k_lag * period
+    hist = k_lag + 1  # nu_(j-1) ... nu_(j-K-1)
+    size = 4 + hist
+    ka, kb = -g.a / g.eps0 ** 2, -g.b / g.eps0
+    law = np.zeros(size)  # nu_j = law . xi
+    law[0] = ka
+    law[3] = kb
+    if horizon > 0.0:
+        law[3] += ka * horizon
+        law[4] += ka * 0.5 * horizon * horizon + kb * horizon
+    a1, b1, _c1, _e1 = _hold(r)
+    a2, b2, _c2, _e2 = _hold(period - r)
+    f = np.zeros((size, size))
+    # nu applied over [t_j, t_j + r): nu_(j-K-1) (index 4 + K); after: nu_(j-K) (the new
+    # command when K = 0, else index 4 + K - 1)
+    first = np.zeros(size)
+    first[4 + k_lag] = 1.0
+    second = law.copy() if k_lag == 0 else np.eye(size)[4 + k_lag - 1]
+    mid = np.zeros((2, size))
+    mid[:, :2] = a1
+    mid += np.outer(b1, first)
+    f[:2] = a2 @ mid + np.outer(b2, second)
+    f[2:4, 2:4] = phi
+    f[2:4, 0] += gam
+    f[4] = law
+    for i in range(1, hist):
+        f[4 + i, 4 + i - 1] = 1.0
+    return f
+
+
+def actuator_period_limit(gains: GuidanceGains, rate_limit: float, acceleration_limit: float,
+                          slew_rate: float, horizon: float = 0.0, t_max: float = 4.0,
+                          grid: float = 0.01) -> float:
+    """T* [s]: the shortest period at which the loop with the actuator linearised at the step
+    slew_rate T [rad] (delayed_loop_matrix) has a spectral radius >= 1; inf if none up to
+    t_max. Both limits 0: the instantaneous bank (latency 0)."""
+    def rho(t):
+        lat = actuator_latency(slew_rate * t, rate_limit, acceleration_limit)
+        return float(np.max(np.abs(np.linalg.eigvals(
+            delayed_loop_matrix(gains, t, lat, horizon)))))
+    ts = np.arange(grid, t_max + grid / 2, grid)
+    prev = ts[0]
+    for t in ts:
+        if rho(t) >= 1.0:
+            lo, hi = prev, t
+            for _ in range(30):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if rho(mid) < 1.0 else (lo, mid)
+            return hi
+        prev = t
+    return math.inf
