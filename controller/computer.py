@@ -127,8 +127,8 @@ class GuidanceSettings:
             LateralSettings(**{n: float(p["lateral_" + n]) for n, *_ in LATERAL_PARAMETERS}),
             float(p["target_longitude"]), float(p["target_latitude"]),
             float(p["planet_radius"]),
-            *(float(p.get(n, 0.0)) for n in ("bank_rate_limit", "bank_acceleration_limit",
-                                             "bank_model_feed")))
+            float(p["bank_rate_limit"]), float(p["bank_acceleration_limit"]),
+            float(p["bank_model_feed"]))
 
 
 class GuidanceComputer:

@@ -93,6 +93,9 @@ PARAMETERS = (
     _ranged("target_longitude", "rad", -2.0 * math.pi, 2.0 * math.pi),
     _ranged("target_latitude", "rad", -0.5 * math.pi, 0.5 * math.pi),
     _positive("planet_radius", "m"),
+    _positive("bank_rate_limit", "rad/s", closed=True, said_unit=True),
+    _positive("bank_acceleration_limit", "rad/s2", closed=True, said_unit=True),
+    _ranged("bank_model_feed", "1", 0.0, 1.0),
 )
 NAMES = tuple(p.name for p in PARAMETERS)
 # the one rule between two parameters: the corridor's wide end above its narrow end

@@ -212,6 +212,17 @@ GUIDANCE_VARIABLES = (
        min=-0.5 * math.pi, max=0.5 * math.pi),
     _p("planet_radius", "m", "Reference radius r0 of the guidance's target geometry: the "
        "target offset is r0 asin(t . n)", 3397.0e3, min=0.0),
+    _p("bank_rate_limit", "rad/s", "The bank actuator's rate limit the guidance is told "
+       "(its actuator model, controller/bank_model.py: the law on the drag error predicted "
+       "over the actuator's lag, a reversal's way round by its lift cost, the observer told "
+       "the saturation); both limits 0: an instantaneous bank, the paper's law", 0.0,
+       min=0.0, optional=True),
+    _p("bank_acceleration_limit", "rad/s2", "The bank actuator's acceleration limit the "
+       "guidance is told (0: none; the prediction horizon is bank_rate_limit / this)", 0.0,
+       min=0.0, optional=True),
+    _p("bank_model_feed", "1", "Share of the actuator model's lift shortfall g0 (cos "
+       "sigma_model - u) fed to the observer (0: the command; 1: the bank the model says is "
+       "flown)", 0.0, min=0.0, max=1.0, optional=True),
     _o("bank_angle", "rad", "Commanded bank angle sigma = arccos(u), in [0, pi]; with lateral "
        "on, signed (+ turns right, towards east from north) by the lateral logic, in [-pi, pi]"),
     _o("bank_cos", "1", "Command u = cos(sigma), saturated to [-1, 1] (to [-cos m, cos m] "

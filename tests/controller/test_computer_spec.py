@@ -249,6 +249,22 @@ WALKS = {
     "time,lateral,euler,measured": ({"lateral": True, "observer_discretization": "euler",
                                      "drag_rate_source": "measured",
                                      "lateral_corridor_exponent": 2.0}, 0.2),
+    # the guidance told its actuator (controller/bank_model.py): the limits with the
+    # lateral logic (reversals the way the lift cost picks, the swing's cost from the
+    # model), a slower one fed to the observer with Euler's (bit for bit), rate only, and
+    # without the lateral logic at a long period
+    "energy,update,lateral,actuator": ({"indexing": "energy", "range_update": True,
+                                        "lateral": True, "bank_rate_limit": 20.0 * DEG,
+                                        "bank_acceleration_limit": 5.0 * DEG}, 0.1),
+    "time,lateral,actuator,feed,euler": ({"lateral": True, "observer_discretization": "euler",
+                                          "bank_rate_limit": 10.0 * DEG,
+                                          "bank_acceleration_limit": 2.0 * DEG,
+                                          "bank_model_feed": 1.0,
+                                          "lateral_reversal_min_interval": 5.0}, 0.2),
+    "time,lateral,actuator,rate-only": ({"lateral": True, "bank_rate_limit": 20.0 * DEG}, 0.1),
+    "energy,actuator,rk4": ({"indexing": "energy", "observer_discretization": "rk4",
+                             "bank_rate_limit": 20.0 * DEG,
+                             "bank_acceleration_limit": 5.0 * DEG}, 0.5),
 }
 
 
@@ -283,7 +299,9 @@ def test_the_c_guidance_walks_as_the_python_computer(native_guidance_fmu, case):
     i_scale = OUTPUT_NAMES.index("range_scale")
     assert np.array_equal(py[:, i_scale], c[:, i_scale])
     rel = np.max(np.abs(py - c), axis=0) / np.maximum(np.max(np.abs(py), axis=0), 1e-300)
-    assert max(rel[observer]) <= 5e-14, rel
+    # (told its actuator, the observer's disturbance gain adds an expm/BLAS difference of
+    # its own: measured 5.9e-14 with rk4 at 0.5 s)
+    assert max(rel[observer]) <= (1e-13 if "actuator" in case else 5e-14), rel
     assert max(rel) <= 1e-12, rel
     col = {n: py[:, i] for i, n in enumerate(OUTPUT_NAMES)}
     # what the walk covers: saturated and unsaturated commands, a moving scale with the update
@@ -298,6 +316,14 @@ def test_the_c_guidance_walks_as_the_python_computer(native_guidance_fmu, case):
     for name in ("target_offset", "lateral_corridor", "bank_reversals"):
         assert np.array_equal(col[name], c[:, OUTPUT_NAMES.index(name)]), name
     rev, bank = col["bank_reversals"], col["bank_angle"]
+    if "actuator" in case:  # the command is the way to the law's bank the model plans
+        law = np.arccos(col["bank_cos"])
+        slewing = np.abs(np.abs(bank) - law) > 1e-3
+        assert slewing.any() and (~slewing).any()
+        assert (rev[-1] >= 2) if "lateral" in case else (rev == 0).all()
+        if "lateral" in case:
+            assert np.array_equal(np.sign(bank), np.sign(c[:, OUTPUT_NAMES.index("bank_angle")]))
+        return
     if "lateral" not in case:
         assert (rev == 0).all() and (bank >= 0.0).all()
         return

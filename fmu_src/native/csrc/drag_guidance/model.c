@@ -339,17 +339,23 @@ static int drag_dynamics(double drag, double lift, double v, double gamma, doubl
 
 /* guidance_law (Eq. 14): u_raw, u (saturated), sigma; returns 0 where Python divides by
    zero */
-static int guidance_law(const ModelState *m, double f, double g0, double ddot_ref, double x1,
-                        double x2, double out[3]) {
-    double e0 = m->eps0, nu, u_raw, u;
-    if (e0 * e0 == 0.0) return 0;
-    nu = -f + ddot_ref - m->a / (e0 * e0) * x1 - m->b / e0 * x2;
+/* command_from_nu: the command for nu = g0 u (guidance_law's end) */
+static int command_from_nu(double nu, double g0, double out[3]) {
+    double u_raw, u;
     if (g0 != 0.0) u_raw = nu / g0;
     else u_raw = nu != 0.0 ? -copysign(INFINITY, nu) : 0.0;
     if (u_raw != u_raw) { out[0] = out[1] = out[2] = u_raw; return 1; }
     u = u_raw > 1.0 ? 1.0 : u_raw < -1.0 ? -1.0 : u_raw;
     out[0] = u_raw; out[1] = u; out[2] = acos(u);
     return 1;
+}
+
+static int guidance_law(const ModelState *m, double f, double g0, double ddot_ref, double x1,
+                        double x2, double out[3]) {
+    double e0 = m->eps0, nu;
+    if (e0 * e0 == 0.0) return 0;
+    nu = -f + ddot_ref - m->a / (e0 * e0) * x1 - m->b / e0 * x2;
+    return command_from_nu(nu, g0, out);
 }
 
 /* window_mean_to_now: (D, L) at t from their means over [t - P, t] */
@@ -434,8 +440,10 @@ static double margin_cos(double u, double margin) {
 /* LateralLogic.sample: the signed bank command [rad] at t from the law's magnitude, the
    target offset, V and whether the range update is frozen; sampled again at the same t it
    re-decides from the state before that sample */
+static int bm_cheap_reversal(const ModelState *m, double reversed_bank);
+
 static double lateral_sample(ModelState *m, double t, double magnitude, double offset,
-                             double velocity, int frozen) {
+                             double velocity, int frozen, int cheap_from_model) {
     double mg = m->margin, d;
     int outside;
     if (m->have_t && t == m->lat_t) {
@@ -459,13 +467,212 @@ static double lateral_sample(ModelState *m, double t, double magnitude, double o
     outside = m->sign > 0.0 ? offset > d : offset < -d;
     if (outside && !frozen && velocity > m->rev_vmin
         && t - m->last_reversal >= m->rev_interval
-        && (2.0 * (PI - magnitude < magnitude ? PI - magnitude : magnitude) <= m->rev_swing
+        && ((cheap_from_model ? bm_cheap_reversal(m, -m->sign * magnitude)
+             : 2.0 * (PI - magnitude < magnitude ? PI - magnitude : magnitude) <= m->rev_swing)
             || fabs(offset) > m->critical * d)) {
         m->sign = -m->sign;
         m->last_reversal = t;
         m->reversals += 1;
     }
     return m->sign * magnitude;
+}
+
+/* ---- the guidance's actuator model (controller/bank_model.py) ----------------------- */
+
+#define TWO_PI (2.0 * PI)
+#define BM_LEAD (150.0 * (PI / 180.0))
+#define BM_QUADRATURE 8
+#define BM_SIMPSON_PANEL 0.5
+#define BM_CURVE_TOL 1e-12
+
+/* slew(): up to three constant-acceleration phases and the start rate they use */
+typedef struct {
+    int n;
+    double dt[3], acc[3], w[3], w0;
+} Slew;
+
+/* wrap_angle: x wrapped to [-pi, pi) */
+static double wrap_angle(double x) {
+    double y = fmod(x + PI, TWO_PI);
+    if (y < 0.0) y += TWO_PI;
+    return y - PI;
+}
+
+/* reversal_time: rest to rest over |delta| */
+static double reversal_time(double delta, double wm, double am) {
+    double d = fabs(delta);
+    if (am <= 0.0) return wm > 0.0 ? d / wm : 0.0;
+    if (wm <= 0.0 || d <= wm * wm / am) return 2.0 * sqrt(d / am);
+    return d / wm + wm / am;
+}
+
+/* slew: the time-optimal turn by e (not wrapped) from rate w0 to rest */
+static void slew(double e, double w0, double wm, double am, Slew *s) {
+    double margin, sg, big_e, big_w0, wp, t1, t2;
+    s->n = 0;
+    s->w0 = 0.0;
+    if (am <= 0.0) { /* the rate jumps */
+        if (wm <= 0.0 || e == 0.0) return;
+        s->n = 1;
+        s->dt[0] = fabs(e) / wm; s->acc[0] = 0.0; s->w[0] = copysign(wm, e);
+        return;
+    }
+    if (wm > 0.0) w0 = -wm > (wm < w0 ? wm : w0) ? -wm : (wm < w0 ? wm : w0);
+    margin = e - w0 * fabs(w0) / (2.0 * am);
+    if (fabs(margin) <= BM_CURVE_TOL) {
+        if (w0 == 0.0) return;
+        s->n = 1;
+        s->w0 = w0;
+        s->dt[0] = fabs(w0) / am; s->acc[0] = -copysign(am, w0); s->w[0] = w0;
+        return;
+    }
+    s->w0 = w0;
+    sg = margin > 0.0 ? 1.0 : -1.0;
+    big_e = sg * e;
+    big_w0 = sg * w0;
+    wp = (2.0 * am * big_e + big_w0 * big_w0) / 2.0;
+    wp = sqrt(wp > 0.0 ? wp : 0.0);
+    if (wm > 0.0 && wp > wm) wp = wm;
+    t1 = (wp - big_w0) / am;
+    t1 = t1 > 0.0 ? t1 : 0.0;
+    t2 = 0.0;
+    if (wp > 0.0) {
+        t2 = (big_e - (2.0 * wp * wp - big_w0 * big_w0) / (2.0 * am)) / wp;
+        t2 = t2 > 0.0 ? t2 : 0.0;
+    }
+    s->n = 3;
+    s->dt[0] = t1; s->acc[0] = sg * am; s->w[0] = w0;
+    s->dt[1] = t2; s->acc[1] = 0.0; s->w[1] = sg * wp;
+    s->dt[2] = wp / am; s->acc[2] = -sg * am; s->w[2] = sg * wp;
+}
+
+/* slew_state: the bank turned at tau of a slew by e (and its rate, if asked) */
+static double slew_state(const Slew *s, double e, double tau, double *rate) {
+    double turned = 0.0, w = s->w0, left = tau;
+    int i;
+    for (i = 0; i < s->n; i++) {
+        w = s->w[i];
+        if (left <= s->dt[i]) {
+            if (rate) *rate = w + s->acc[i] * left;
+            return turned + w * left + 0.5 * s->acc[i] * left * left;
+        }
+        turned += w * s->dt[i] + 0.5 * s->acc[i] * s->dt[i] * s->dt[i];
+        left -= s->dt[i];
+    }
+    if (rate) *rate = 0.0;
+    return e;
+}
+
+static double slew_duration(const Slew *s) {
+    double d = 0.0;
+    int i;
+    for (i = 0; i < s->n; i++) d += s->dt[i];
+    return d;
+}
+
+/* BankModel.mean_cos: the mean cos of the model's bank over [0, interval] of a slew */
+static double bm_mean_cos(const ModelState *m, const Slew *s, double e, double interval) {
+    int k, j;
+    double h, acc = 0.0;
+    if (interval <= 0.0) return cos(m->bm_angle);
+    k = (int)ceil(interval / BM_SIMPSON_PANEL);
+    if (k < 1) k = 1;
+    h = interval / (2 * k);
+    for (j = 0; j <= 2 * k; j++) {
+        double w = (j == 0 || j == 2 * k) ? 1.0 : (j % 2 ? 4.0 : 2.0);
+        acc += w * cos(m->bm_angle + slew_state(s, e, j * h, NULL));
+    }
+    return acc * h / 3.0 / interval;
+}
+
+/* BankModel.predicted_cos; returns 0 where Python returns None */
+static int bm_predicted_cos(const ModelState *m, double *c) {
+    double e;
+    Slew s;
+    if (!m->bm_have_held || m->bm_horizon <= 0.0) return 0;
+    e = wrap_angle(m->bm_held - m->bm_angle);
+    slew(e, m->bm_rate, m->bank_rate_limit, m->bank_accel_limit, &s);
+    *c = bm_mean_cos(m, &s, e, m->bm_horizon);
+    return 1;
+}
+
+/* BankModel.command_weight */
+static double bm_command_weight(const ModelState *m, double c) {
+    double held = m->bm_held, d = fabs(held) < 0.5 * PI ? PI / 180.0 : -(PI / 180.0), e, w;
+    Slew s;
+    if (held < 0.0) d = -d;
+    e = wrap_angle(held + d - m->bm_angle);
+    slew(e, m->bm_rate, m->bank_rate_limit, m->bank_accel_limit, &s);
+    w = (bm_mean_cos(m, &s, e, m->bm_horizon) - c) / (cos(held + d) - cos(held));
+    return w < 0.0 ? 0.0 : (w > 1.0 ? 1.0 : w);
+}
+
+/* BankModel.lift_cost */
+static double bm_lift_cost(const ModelState *m, double e, double u) {
+    Slew s;
+    double d, c = 0.0;
+    int i;
+    slew(e, m->bm_rate, m->bank_rate_limit, m->bank_accel_limit, &s);
+    d = slew_duration(&s);
+    for (i = 0; i < BM_QUADRATURE; i++) {
+        double turned = slew_state(&s, e, d * (i + 0.5) / BM_QUADRATURE, NULL);
+        double dc = cos(m->bm_angle + turned) - u;
+        c += dc * dc;
+    }
+    return c * d / BM_QUADRATURE;
+}
+
+/* BankModel.cheap_reversal */
+static int bm_cheap_reversal(const ModelState *m, double reversed_bank) {
+    double e1 = wrap_angle(reversed_bank - m->bm_angle), e2, d1, d2;
+    Slew s;
+    e2 = e1 >= 0.0 ? e1 - TWO_PI : e1 + TWO_PI;
+    slew(e1, m->bm_rate, m->bank_rate_limit, m->bank_accel_limit, &s);
+    d1 = slew_duration(&s);
+    slew(e2, m->bm_rate, m->bank_rate_limit, m->bank_accel_limit, &s);
+    d2 = slew_duration(&s);
+    return (d2 < d1 ? d2 : d1)
+        <= reversal_time(m->rev_swing, m->bank_rate_limit, m->bank_accel_limit);
+}
+
+/* BankModel.plan: the command toward target and its way round */
+static double bm_plan(const ModelState *m, double target, double u, int reversed_now,
+                      double sign, double *direction) {
+    double e1, e;
+    *direction = m->bm_direction;
+    if (!m->bm_started) { *direction = 0.0; return target; }
+    e1 = wrap_angle(target - m->bm_angle);
+    if (reversed_now) {
+        double e2 = e1 >= 0.0 ? e1 - TWO_PI : e1 + TWO_PI;
+        *direction = copysign(1.0, bm_lift_cost(m, e2, u) < bm_lift_cost(m, e1, u) ? e2 : e1);
+    }
+    if (m->bm_angle * sign > 0.0) *direction = 0.0;
+    e = e1;
+    if (*direction != 0.0 && (e1 > 0.0) != (*direction > 0.0) && e1 != 0.0)
+        e = e1 + *direction * TWO_PI;
+    e = e > BM_LEAD ? BM_LEAD : (-BM_LEAD > e ? -BM_LEAD : e);
+    return wrap_angle(m->bm_angle + e);
+}
+
+/* BankModel.hold and BankModel.step: the mean cos of the model's bank over the step */
+static double bm_step(ModelState *m, double h) {
+    double e, mean, turned, rate;
+    Slew s;
+    if (!m->bm_started) {
+        m->bm_angle = wrap_angle(m->pend_bank);
+        m->bm_rate = 0.0;
+        m->bm_started = 1;
+    }
+    m->bm_direction = m->pend_direction;
+    m->bm_held = m->pend_bank;
+    m->bm_have_held = 1;
+    e = wrap_angle(m->bm_held - m->bm_angle);
+    slew(e, m->bm_rate, m->bank_rate_limit, m->bank_accel_limit, &s);
+    mean = bm_mean_cos(m, &s, e, h);
+    turned = slew_state(&s, e, h, &rate);
+    m->bm_rate = rate;
+    m->bm_angle = wrap_angle(m->bm_angle + turned);
+    return mean;
 }
 
 /* ---- the observer (controller/observer.py) ----------------------------------------- */
@@ -516,6 +723,45 @@ static void observer_step(ModelState *m, double x1, double period) {
     z2 = m->x2_hat;
     m->x1_hat = m->coef[0] * z1 + m->coef[1] * z2 + m->coef[4] * x1;
     m->x2_hat = m->coef[2] * z1 + m->coef[3] * z2 + m->coef[5] * x1;
+}
+
+/* disturbance_gain: Gamma_d of a disturbance on the x2 channel held over the period */
+static void disturbance_gain(ModelState *m, double period) {
+    double mt[2][2], *o = m->dcoef;
+    int i, j;
+    for (i = 0; i < 2; i++) for (j = 0; j < 2; j++) mt[i][j] = m->m[i][j] * period;
+    if (m->method == 0) {
+        double aug[3][3] = {{mt[0][0], mt[0][1], 0.0 * period},
+                            {mt[1][0], mt[1][1], 1.0 * period},
+                            {0.0, 0.0, 0.0}}, e[3][3];
+        expm3(aug, e);
+        o[0] = e[0][2]; o[1] = e[1][2];
+    } else if (m->method == 1) {
+        o[0] = 0.0 * period; o[1] = 1.0 * period;
+    } else {
+        double m2[2][2], m3[2][2], sg[2][2];
+        for (i = 0; i < 2; i++)
+            for (j = 0; j < 2; j++) m2[i][j] = mt[i][0] * mt[0][j] + mt[i][1] * mt[1][j];
+        for (i = 0; i < 2; i++)
+            for (j = 0; j < 2; j++) m3[i][j] = m2[i][0] * mt[0][j] + m2[i][1] * mt[1][j];
+        for (i = 0; i < 2; i++)
+            for (j = 0; j < 2; j++) {
+                double eye = i == j ? 1.0 : 0.0;
+                sg[i][j] = period * (eye + mt[i][j] / 2.0 + m2[i][j] / 6.0 + m3[i][j] / 24.0);
+            }
+        o[0] = sg[0][0] * 0.0 + sg[0][1] * 1.0;
+        o[1] = sg[1][0] * 0.0 + sg[1][1] * 1.0;
+    }
+    m->dperiod = period;
+    m->have_dperiod = 1;
+}
+
+/* HighGainObserver.step with a disturbance d on the x2 channel */
+static void observer_step_disturbed(ModelState *m, double x1, double period, double d) {
+    observer_step(m, x1, period);
+    if (!m->have_dperiod || period != m->dperiod) disturbance_gain(m, period);
+    m->x1_hat += m->dcoef[0] * d;
+    m->x2_hat += m->dcoef[1] * d;
 }
 
 /* HighGainObserver.diverged */
@@ -615,6 +861,18 @@ static void guidance_start(ModelState *m, const Instance *inst) {
     m->last_reversal = -INFINITY;
     m->reversals = 0;
     m->have_t = 0;
+    m->bank_rate_limit = v[VR_BANK_RATE_LIMIT];
+    m->bank_accel_limit = v[VR_BANK_ACCELERATION_LIMIT];
+    m->feed = v[VR_BANK_MODEL_FEED];
+    m->aware = m->bank_rate_limit > 0.0 || m->bank_accel_limit > 0.0;
+    m->bm_horizon = m->bank_rate_limit > 0.0 && m->bank_accel_limit > 0.0
+        ? m->bank_rate_limit / m->bank_accel_limit : 0.0;
+    m->bm_angle = m->bm_rate = m->bm_direction = m->bm_held = 0.0;
+    m->bm_started = m->bm_have_held = 0;
+    m->pend_bank = NAN;
+    m->pend_direction = 0.0;
+    m->law_g0 = m->law_u = m->law_nu = 0.0;
+    m->have_dperiod = 0;
     m->m[0][0] = -m->l1 / m->eps;
     m->m[0][1] = 1.0;
     m->m[1][0] = -m->l2 / pow(m->eps, 2.0);
@@ -630,8 +888,9 @@ static void guidance_start(ModelState *m, const Instance *inst) {
 static void guidance_sample(ModelState *m, const ModelStatic *fixed, double t,
                             const GuidanceInputs *u, GuidanceOutputs *out) {
     double ref[3] = {NAN, NAN, NAN}, d_e[3], cmd[3] = {NAN, NAN, NAN}, terms[3];
-    double x1 = NAN, rate = NAN, energy = NAN, f, g0, k, offset, corridor;
-    int reversals = 0;
+    double x1 = NAN, rate = NAN, energy = NAN, f, g0 = NAN, nu = NAN, k, offset, corridor;
+    double sign = 0.0;
+    int reversals = 0, reversed_now = 0;
     double drag = u->drag_accel, lift = u->lift_accel, vel = u->velocity;
     double gamma = u->flight_path_angle, r = u->radius;
     k = m->update ? m->k : 1.0;
@@ -670,17 +929,48 @@ static void guidance_sample(ModelState *m, const ModelStatic *fixed, double t,
     } else if (k != 1.0) {
         ref[2] = k * ref[2];
     }
-    if (!drag_dynamics(drag, lift, vel, gamma, r, m->hs, m->mu, &f, &g0)
-        || !guidance_law(m, f, g0, ref[2], x1, rate - ref[1], cmd))
+    if (!drag_dynamics(drag, lift, vel, gamma, r, m->hs, m->mu, &f, &g0)) {
         cmd[0] = cmd[1] = cmd[2] = NAN;
+        g0 = NAN;
+    } else if (!m->aware) {
+        if (!guidance_law(m, f, g0, ref[2], x1, rate - ref[1], cmd))
+            cmd[0] = cmd[1] = cmd[2] = NAN;
+    } else { /* the error the actuator's lag will meet, the law solved (bank_model.py, 1.) */
+        double e0 = m->eps0, x2 = rate - ref[1], ka, kb, c;
+        if (e0 * e0 == 0.0) { g0 = NAN; goto done; }
+        ka = -m->a / (e0 * e0);
+        kb = -m->b / e0;
+        if (!bm_predicted_cos(m, &c)) {
+            nu = -f + ref[2] + ka * x1 + kb * x2;
+        } else {
+            double tau = m->bm_horizon, w = bm_command_weight(m, c);
+            double big_b = ka * tau * tau / 2.0 + kb * tau;
+            double nu0 = -f + ref[2] + ka * (x1 + x2 * tau) + kb * x2;
+            nu = (nu0 + big_b * (f + g0 * c - ref[2] - g0 * w * cos(m->bm_held)))
+                / (1.0 - big_b * w);
+        }
+        command_from_nu(nu, g0, cmd);
+    }
 done:
     offset = target_offset(u->longitude, u->latitude, u->heading, m->target_lon,
                            m->target_lat, m->r0);
     corridor = lateral_corridor(m, vel);
     if (m->lateral) { /* the sign from the lateral logic, the bank margin */
         cmd[1] = margin_cos(cmd[0], m->margin);
-        cmd[2] = lateral_sample(m, t, acos(cmd[1]), offset, vel, m->update && m->frozen);
+        cmd[2] = lateral_sample(m, t, acos(cmd[1]), offset, vel, m->update && m->frozen,
+                                m->aware && m->bm_started);
         reversals = m->reversals;
+        sign = m->sign;
+        reversed_now = m->last_reversal == t && reversals > 0;
+    }
+    if (m->aware) { /* the way round, within what the actuator turns (2.) */
+        double direction;
+        cmd[2] = bm_plan(m, cmd[2], cmd[1], reversed_now, sign, &direction);
+        m->pend_bank = cmd[2];
+        m->pend_direction = direction;
+        m->law_g0 = g0;
+        m->law_u = cmd[1];
+        m->law_nu = nu;
     }
     m->held_t = t;
     m->held_x1 = x1;
@@ -708,7 +998,13 @@ done:
 /* GuidanceComputer.step: advance over [t, t + h] from the last sample (its x1 and ranges
    held) */
 static void guidance_step(ModelState *m, const ModelStatic *fixed, double h) {
-    observer_step(m, m->held_x1, h);
+    if (!m->aware) {
+        observer_step(m, m->held_x1, h);
+    } else { /* the model over the step; the observer told the saturation (4.) */
+        double mean = bm_step(m, h), d = m->law_g0 * m->law_u - m->law_nu;
+        if (m->feed != 0.0) d += m->feed * m->law_g0 * (mean - m->law_u);
+        observer_step_disturbed(m, m->held_x1, h, d);
+    }
     if (m->update) {
         double ref_togo = m->energy
             ? energy_range_to_trigger(fixed, m->held_energy, m->held_r, m->mu)

@@ -46,6 +46,15 @@ typedef struct {
     double lat_t;       /* LateralLogic._t and _before: the state before the sample at _t */
     double before_sign, before_last;
     int before_reversals;
+    /* the actuator model (controller/bank_model.py BankModel; GuidanceComputer.bank_model) */
+    int aware;          /* a limit told: bank_rate_limit > 0 or bank_acceleration_limit > 0 */
+    double bank_rate_limit, bank_accel_limit, feed, bm_horizon;
+    double bm_angle, bm_rate, bm_direction, bm_held;
+    int bm_started, bm_have_held;
+    /* the sample's command and way round, and its (g0, u, nu), held for the step */
+    double pend_bank, pend_direction, law_g0, law_u, law_nu;
+    int have_dperiod;
+    double dperiod, dcoef[2]; /* the observer's disturbance gain of the last period */
 } ModelState;
 
 typedef struct {
@@ -72,7 +81,7 @@ typedef struct {
 static const char *const WORDS_DRAG_RATE_SOURCE[] MAYBE_UNUSED = {"observer", "measured", NULL};
 static const char *const WORDS_OBSERVER_DISCRETIZATION[] MAYBE_UNUSED = {"exact", "euler", "rk4", NULL};
 static const char *const WORDS_INDEXING[] MAYBE_UNUSED = {"time", "energy", NULL};
-#define N_PARAMETER_RULES 27
+#define N_PARAMETER_RULES 30
 static const ParameterRule PARAMETER_RULES[N_PARAMETER_RULES] MAYBE_UNUSED = {
     {VR_EPS0, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
@@ -128,6 +137,12 @@ static const ParameterRule PARAMETER_RULES[N_PARAMETER_RULES] MAYBE_UNUSED = {
      "must be a finite number in [-1.5708, 1.5708] rad"},
     {VR_PLANET_RADIUS, 0, 0.0, 0, INFINITY, NULL,
      "must be a finite number > 0"},
+    {VR_BANK_RATE_LIMIT, 0, 0.0, 1, INFINITY, NULL,
+     "must be a finite number >= 0 rad/s"},
+    {VR_BANK_ACCELERATION_LIMIT, 0, 0.0, 1, INFINITY, NULL,
+     "must be a finite number >= 0 rad/s2"},
+    {VR_BANK_MODEL_FEED, 0, 0.0, 1, 1.0, NULL,
+     "must be a finite number in [0, 1]"},
 };
 /* END parameter table */
 
