@@ -35,20 +35,23 @@ import time
 from pathlib import Path
 
 import numpy as np
-from entry_cosim.campaign_config import PAPER_MC_GAINS
+from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
 from entry_cosim.controller.bank_model import LEAD, QUADRATURE, SIMPSON_PANEL
+from entry_cosim.controller.guidance import GuidanceGains as Gains
 from entry_cosim.controller.guidance import GuidanceModel
 from entry_cosim.controller.lateral import LateralSettings, observer_mismatch_gain
 from entry_cosim.controller.modes import K_MAX, K_MIN, RangeUpdateSettings
 from entry_cosim.controller.observer import discretize, observer_matrices
 from entry_cosim.controller.reference import ReferenceProfile
-from entry_cosim.flight_summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
+from entry_cosim.controller.timing import actuator_period_limit
+from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
 from entry_cosim.plant.actuator import reversal_time
 from entry_cosim.plant.parameters import PlantParameters
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from lateral_study import (ACCEL_5, RATE_20, EnergyTable, actuator_state,  # noqa: E402
                            actuator_vec, derivs, draws, floor, stats)
+from lateral_timing import case_stats, degradation_period  # noqa: E402
 
 H = 0.1
 TWO_PI = 2.0 * math.pi
@@ -59,7 +62,7 @@ AWARE = {"rate": RATE_20, "accel": ACCEL_5, "direction": "commit", "horizon": No
 # twice as fast
 TIMING_ACTUATORS = {"20deg/s,5deg/s2": (RATE_20, ACCEL_5),
                     "40deg/s,10deg/s2": (2 * RATE_20, 2 * ACCEL_5)}
-PERIODS = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0)
+PERIODS = (0.1, 0.3, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0)
 EPSILONS = (0.3, 0.481, 1.0, 2.0)
 
 
@@ -304,13 +307,13 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
                         sm, rdir = cmd.copy(), np.zeros(n)
                         flown = cmd.copy()
                     e1 = wrap(cmd - sm)
-                    if aw['direction'] == 'commit':
+                    if aw['direction'] == 'commit' and rev.any():
                         e2 = e1 - np.where(e1 >= 0, TWO_PI, -TWO_PI)
                         c1 = lift_cost(profile_e(e1, wm, g_rate, g_accel), sm, u, g_accel)
                         c2 = lift_cost(profile_e(e2, wm, g_rate, g_accel), sm, u, g_accel)
                         pick = np.where(c2 < c1, np.sign(e2), np.sign(e1))
                         rdir = np.where(rev, pick, rdir)
-                        rdir = np.where(sm * sign > 0, 0.0, rdir)
+                    rdir = np.where(sm * sign > 0, 0.0, rdir)
                     e = np.where((rdir != 0) & (np.sign(e1) != rdir), e1 + rdir * TWO_PI, e1)
                     e_sent = np.clip(e, -LEAD, LEAD)
                     cmd = wrap(sm + e_sent)
@@ -463,25 +466,69 @@ def target_cases() -> dict:
 
 
 def timing(runs: int) -> dict:
-    """The drag-tracking RMS and the outcome per (actuator, eps, T) of the aware guidance."""
-    from lateral_timing import case_stats  # noqa: PLC0415
-
+    """The drag-tracking RMS and the outcome per (guidance, actuator, eps, T): today's
+    guidance (observer fed the flown bank, as lateral_timing.py) and the aware one, each with
+    the actuators of TIMING_ACTUATORS (plant and guidance told the same), and the
+    instantaneous bank (where both guidances are the same)."""
     f = draws(runs)
     fl = floor(f)
     table: dict = {}
+    cases = []  # (today's guidance at the issue's actuator and instantaneous: lateral_timing.py)
     for name, (rate, accel) in TIMING_ACTUATORS.items():
+        cases += [("aware", name, rate, accel)]
+        if name != "20deg/s,5deg/s2":
+            cases += [("today", name, rate, accel)]
+    for guidance, name, rate, accel in cases:
         for eps in EPSILONS:
-            row = table.setdefault(name, {}).setdefault(f"eps={eps:g}", {})
+            row = table.setdefault(guidance, {}).setdefault(name, {}).setdefault(
+                f"eps={eps:g}", {})
             for t in PERIODS:
                 t0 = time.perf_counter()
+                kw = ({"aware": {"rate": rate, "accel": accel}} if guidance == "aware"
+                      else {"flown_observer": rate > 0.0})
                 res = fly(f, lateral=LateralSettings(), rate=rate, accel=accel, period=t,
-                          gains={"eps": eps}, aware={"rate": rate, "accel": accel})
+                          gains={"eps": eps}, **kw)
                 st = row[f"T={t:g}"] = case_stats(res, fl)
                 st["seconds"] = time.perf_counter() - t0
-                print(f"{name} eps {eps:5.3f} T {t:4.1f}: drag rms {st['drag_error_rms']:.3f} "
-                      f"dr std {st['downrange_std_km'] or math.nan:.2f} "
-                      f"({st['seconds']:.1f} s)", flush=True)
+                print(f"{guidance} {name} eps {eps:5.3f} T {t:4.1f}: drag rms "
+                      f"{st['drag_error_rms']:.3f} dr std "
+                      f"{st['downrange_std_km'] or math.nan:.2f} ({st['seconds']:.1f} s)",
+                      flush=True)
     return table
+
+
+CRITERION = 1.2  # the drag-tracking RMS this many times its T = 0.1 s value: a limit in flight
+
+
+def predict(today_file: Path, aware_file: Path) -> dict:
+    """The stability map: per (guidance, actuator) and eps, the period limit predicted by
+    controller/timing.py (the loop with the actuator linearised at the command's step per
+    sample, A = Omega T, Omega the command's rate measured at T = 0.1 s; the aware law with
+    its horizon) and the one flown (lateral_timing.degradation_period at CRITERION)."""
+    today = json.loads(today_file.read_text())["cases"]
+    aware = json.loads(aware_file.read_text())["cases"]
+    rows = {
+        "instantaneous": (today["instantaneous"], 0.0, 0.0, False),
+        "today's, 20°/s, 5°/s²": (today["actuator"], RATE_20, ACCEL_5, False),
+        "aware, 20°/s, 5°/s²": (aware["aware"]["20deg/s,5deg/s2"], RATE_20, ACCEL_5, True),
+        "today's, 40°/s, 10°/s²": (aware["today"]["40deg/s,10deg/s2"], 2 * RATE_20,
+                                   2 * ACCEL_5, False),
+        "aware, 40°/s, 10°/s²": (aware["aware"]["40deg/s,10deg/s2"], 2 * RATE_20,
+                                 2 * ACCEL_5, True),
+    }
+    out = {"criterion": CRITERION, "epsilons": EPSILONS, "columns": {}}
+    for label, (by_eps, rate, accel, is_aware) in rows.items():
+        col = out["columns"][label] = {}
+        for eps in EPSILONS:
+            r = by_eps[f"eps={eps:g}"]
+            omega = math.radians(r["T=0.1"]["command_step_mean_deg"]) / 0.1
+            g = Gains(*(PAPER_MC_GAINS[k] for k in ("eps0", "a", "b", "l1", "l2")), eps)
+            horizon = rate / accel if is_aware and accel > 0 else 0.0
+            pred = actuator_period_limit(g, rate, accel, omega, horizon)
+            flown = degradation_period(r, CRITERION)
+            col[f"eps={eps:g}"] = {"predicted_s": pred if math.isfinite(pred) else None,
+                                   "flown_s": flown, "omega_degps": math.degrees(omega)}
+    return out
 
 
 def main(argv=None) -> int:
@@ -490,7 +537,15 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path)
     ap.add_argument("--timing", action="store_true")
+    ap.add_argument("--predict", action="store_true",
+                    help="the stability map from results_lateral_timing.json and "
+                         "results_actuator_timing.json into results_lateral_stability.json")
     args = ap.parse_args(argv)
+    if args.predict:
+        here = Path(__file__).resolve().parent
+        out = predict(here / "results_lateral_timing.json", here / "results_actuator_timing.json")
+        (here / "results_lateral_stability.json").write_text(json.dumps(out, indent=1) + "\n")
+        return 0
     if args.timing:
         out = {"runs": args.runs, "seed": 0, "plant_step_s": H,
                "command": f"python benchmarks/actuator_study.py --timing --runs {args.runs} "

@@ -121,8 +121,12 @@ __all__ = ["latency_limit", "sampled_loop_matrix", "spectral_radius"]
 # The delay can exceed the period (the actuator still turning to the last command when the
 # next comes): the applied virtual control over [t_j, t_(j+1)) is nu_(j-K-1) for the first r
 # seconds and nu_(j-K) after, L = K T + r. The actuator-aware law (controller/bank_model.py)
-# acts on the error predicted over tau with the acceleration of the command already sent,
-# nu_j = -(a/eps0^2)(y + z tau + nu_(j-1) tau^2/2) - (b/eps0)(z + nu_(j-1) tau).
+# acts on the error predicted over tau, solved for the command consistent with its own slew:
+#   nu_j (1 - B w) = -(a/eps0^2)(y + z tau) - (b/eps0) z + B (1 - w) nu_flown,
+#   B = -(a/eps0^2) tau^2/2 - (b/eps0) tau,
+# linearised: the mean acceleration over the horizon is w nu_j + (1 - w) nu_flown, the
+# command taking effect after the actuator's delay (w = 1 - L/tau in [0, 1]) and nu_flown
+# the one the actuator applies at t_j.
 
 
 def actuator_latency(step: float, rate_limit: float, acceleration_limit: float) -> float:
@@ -152,8 +156,13 @@ def delayed_loop_matrix(gains: GuidanceGains, period: float, latency: float,
     law[0] = ka
     law[3] = kb
     if horizon > 0.0:
+        w = min(1.0, max(0.0, 1.0 - latency / horizon))
+        big_b = ka * horizon * horizon / 2.0 + kb * horizon
         law[3] += ka * horizon
-        law[4] += ka * 0.5 * horizon * horizon + kb * horizon
+        flown = 4 + k_lag if r > 0.0 else (4 + k_lag - 1 if k_lag >= 1 else None)
+        if flown is not None:
+            law[flown] += big_b * (1.0 - w)
+        law /= 1.0 - big_b * w
     a1, b1, _c1, _e1 = _hold(r)
     a2, b2, _c2, _e2 = _hold(period - r)
     f = np.zeros((size, size))
