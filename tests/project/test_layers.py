@@ -37,6 +37,7 @@ FLAT_LAYERS = {
         "computer": 2,  # one guidance step: sample() and step(), the specification of the FMUs
         "parameters": 2,  # the guidance parameters' one table of checks
         "modes": 1, "timing": 1,
+        "bank_model": 0,  # the guidance's model of its bank actuator
         "guidance": 0, "observer": 0, "reference": 0, "lateral": 0},
 }
 NUMERICS_MAY_NOT_IMPORT = ("fmpy", "pythonfmu", "libcosimpy", "ecospy")
