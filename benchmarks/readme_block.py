@@ -1,6 +1,6 @@
 """The benchmarks' tables: each results_*.json rendered as Markdown, written into docs/speed.md
 between <!-- MARK --> and <!-- /MARK --> (the Monte Carlo tables of mc_modes.py into
-docs/results.md).
+docs/results.md; the lateral logic's and the actuator's into docs/lateral.md, LATERAL_BLOCKS).
 
 Each benchmark measures, writes its results_*.json and, with --update-docs, its block. To
 rewrite every block of docs/speed.md from the committed results without measuring anything:
@@ -165,9 +165,174 @@ BLOCKS = {
 }
 
 
+def _km(x, digits=2, signed=False):
+    return f"{x:+.{digits}f}" if signed else f"{x:.{digits}f}"
+
+
+def render_lateral_prototype(out: dict) -> str:
+    """docs/lateral.md, the vectorised prototype's cases (benchmarks/lateral_study.py)."""
+    rows = ["| case | downrange std (km) | ÷ floor std | reachable: downrange std (km) | "
+            "crossrange mean, std (km) | reachable: \\|crossrange\\| p99 (km) | "
+            "\\|crossrange\\| max (km) | reachable: miss mean, p99 (km) | reversals max (mean) | "
+            "altitude mean, std (km) | saturated fraction |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for label, r in out.items():
+        rows.append(
+            f"| {label} | {r['downrange_std_km']:.2f} | {r['downrange_std_over_floor']:.3f} | "
+            f"{r['reachable_downrange_std_km']:.2f} | {_km(r['crossrange_mean_km'], signed=True)}, "
+            f"{r['crossrange_std_km']:.2f} | {r['crossrange_abs_p99_reachable_km']:.2f} | "
+            f"{r['crossrange_abs_max_km']:.2f} | {r['miss_mean_reachable_km']:.2f}, "
+            f"{r['miss_p99_reachable_km']:.2f} | {r['reversals_max']} ({r['reversals_mean']:.1f}) | "
+            f"{r['altitude_mean_km']:.2f}, {r['altitude_std_km']:.2f} | "
+            f"{r['saturated_fraction_mean']:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
+def render_lateral_changes(out: dict) -> str:
+    """docs/lateral.md, what each prototype case changes per draw against another."""
+    rows = ["| case | against | \\|downrange error\\| change: mean, max (km) | "
+            "altitude change: mean, std (km) |", "|---|---|---|---|"]
+    for label, r in out.items():
+        for key, against in (("vs_base", "no lateral logic"),
+                             ("vs_instantaneous", "design, instantaneous bank")):
+            if f"{key}_abs_downrange_increase_mean_km" in r:
+                rows.append(
+                    f"| {label} | {against} | "
+                    f"{r[key + '_abs_downrange_increase_mean_km']:+.2f}, "
+                    f"{r[key + '_abs_downrange_increase_max_km']:+.2f} | "
+                    f"{r[key + '_altitude_change_mean_km']:+.2f}, "
+                    f"{r[key + '_altitude_change_std_km']:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
+def _lateral_rows(cases: dict) -> list[str]:
+    rows = ["| case | downrange std / floor | reachable downrange std (km) | crossrange mean, std "
+            "(km) | reachable \\|crossrange\\| p99 (km) | reachable miss p99 (km) | reversals max "
+            "(mean) | altitude mean, std (km) |", "|---|---|---|---|---|---|---|---|"]
+    for label, r in cases.items():
+        rows.append(
+            f"| {label} | {r['downrange_std_over_floor']:.3f} | "
+            f"{r['reachable_downrange_std_km']:.2f} | {r['crossrange_mean_km']:+.2f}, "
+            f"{r['crossrange_std_km']:.2f} | {r['crossrange_abs_p99_reachable_km']:.2f} | "
+            f"{r['miss_p99_reachable_km']:.2f} | {r['reversals_max']} "
+            f"({r['reversals_mean']:.2f}) | {r['altitude_mean_km']:+.2f}, "
+            f"{r['altitude_std_km']:.2f} |")
+    return rows
+
+
+def render_lateral_native(out: dict) -> str:
+    """docs/lateral.md, the native pair's campaigns (benchmarks/lateral_native.py)."""
+    return "\n".join(_lateral_rows(out["cases"])) + "\n"
+
+
+def render_lateral_aware(out: dict) -> str:
+    """docs/lateral.md, the actuator-aware guidance in the prototype, its ablations
+    (benchmarks/actuator_study.py)."""
+    return "\n".join(_lateral_rows(out["cases"])) + "\n"
+
+
+def render_lateral_targets(out: dict) -> str:
+    """docs/lateral.md, the issue's targets against the native pair's measurements."""
+    c = out["cases"]
+    told, today = c["told the actuator's limits"], c["today's guidance, 20°/s, 5°/s² actuator"]
+    rows = ["| target | required | today's guidance | told its actuator |", "|---|---|---|---|"]
+
+    def row(text, req, key, fmt, ok):
+        rows.append(f"| {text} | {req} | {fmt.format(today[key])} | "
+                    f"**{fmt.format(told[key])}** ({'met' if ok(told[key]) else 'missed'}) |")
+
+    row("reachable downrange std (km)", "≤ 1.0", "reachable_downrange_std_km", "{:.2f}",
+        lambda x: x <= 1.0)
+    row("crossrange std (km)", "≤ 1.0", "crossrange_std_km", "{:.2f}", lambda x: x <= 1.0)
+    row("\\|crossrange\\| p99, reachable draws (km)", "≤ 2.0",
+        "crossrange_abs_p99_reachable_km", "{:.2f}", lambda x: x <= 2.0)
+    row("most reversals in a flight", "≤ 6", "reversals_max", "{}", lambda x: x <= 6)
+    row("downrange std / the floor's", "≤ 1.15", "downrange_std_over_floor", "{:.3f}",
+        lambda x: x <= 1.15)
+    for off in ("told 1.5 × the limits", "told 0.5 × the limits"):
+        r = c[off]
+        worse = [k for k in ("reachable_downrange_std_km", "crossrange_std_km",
+                             "crossrange_abs_p99_reachable_km", "downrange_std_over_floor")
+                 if r[k] > today[k]] + (["reversals_max"] if r["reversals_max"] > 6 else [])
+        rows.append(f"| {off}: not worse than today's | | | reachable {r['reachable_downrange_std_km']:.2f}"
+                    f" km, crossrange {r['crossrange_std_km']:.2f} km, p99 "
+                    f"{r['crossrange_abs_p99_reachable_km']:.2f} km, ÷ floor "
+                    f"{r['downrange_std_over_floor']:.3f}, {r['reversals_max']} reversals "
+                    f"({'met' if not worse else 'worse in ' + ', '.join(worse)}) |")
+    return "\n".join(rows) + "\n"
+
+
+def render_lateral_stability(out: dict) -> str:
+    """docs/lateral.md, the stability map: predicted period limits over the flown ones
+    (benchmarks/actuator_study.py --predict)."""
+    cols = list(out["columns"])
+    rows = ["| ε (s) | " + " | ".join(f"{c}: predicted / flown (s)" for c in cols) + " |",
+            "|---|" + "---|" * len(cols)]
+
+    def cell(p, f):
+        fs = "> 4" if f is None else f"{f:.2f}"
+        ps = "> 4" if p is None else f"{p:.2f}"
+        if p is None and f is None:
+            return f"{ps} / {fs} (both beyond)"
+        if p is None or f is None:
+            return f"{ps} / {fs}"
+        return f"{ps} / {fs} = {p / f:.2f}"
+
+    for eps in out["epsilons"]:
+        rows.append(f"| {eps:g} | " + " | ".join(
+            cell(out["columns"][c][f"eps={eps:g}"]["predicted_s"],
+                 out["columns"][c][f"eps={eps:g}"]["flown_s"]) for c in cols) + " |")
+    return "\n".join(rows) + "\n"
+
+
+def render_lateral_timing(out: dict) -> str:
+    """docs/lateral.md, today's guidance against the linear and pure-delay predictions at the
+    1.5x criterion (benchmarks/lateral_timing.py)."""
+    lin, lat = out["predicted_period_limit_s"], out["predicted_period_limit_with_actuator_latency_s"]
+    sim = out["simulated_period_limit_s"]
+    rows = ["| ε (s) | T* linear (s) | T* with the actuator as a 2° step's latency (s) | "
+            "in flight, instantaneous bank (s) | in flight, actuator (s) |",
+            "|---|---|---|---|---|"]
+    fmt = lambda x: "> 4" if x is None else f"{x:.2f}"  # noqa: E731
+    for key in lin:
+        rows.append(f"| {key[4:]} | {lin[key]:.2f} | {lat['step=2deg'][key]:.2f} | "
+                    f"{fmt(sim['instantaneous'][key])} | {fmt(sim['actuator'][key])} |")
+    return "\n".join(rows) + "\n"
+
+
+def render_aware_cost(out: dict) -> str:
+    """docs/lateral.md, what the actuator-aware law costs per sample (bench_aware_cost.py)."""
+    return (f"| per guidance sample ({out['samples']} samples of a flight) | today's | told its "
+            f"actuator | more |\n|---|---|---|---|\n"
+            f"| Python (`GuidanceComputer.sample` + `step`) | {out['python_today_us']:.0f} µs | "
+            f"{out['python_aware_us']:.0f} µs | +{out['python_extra_us']:.0f} µs "
+            f"({out['python_ratio']:.2f}×) |\n"
+            f"| C (DragGuidanceC through fmpy: set, get, doStep) | {out['c_today_us']:.1f} µs | "
+            f"{out['c_aware_us']:.1f} µs | +{out['c_extra_us']:.1f} µs ({out['c_ratio']:.2f}×) |\n")
+
+
+LATERAL = DOCS / "lateral.md"
+# block in docs/lateral.md -> (results file, renderer)
+LATERAL_BLOCKS = {
+    "lateral:prototype": ("results_lateral.json", render_lateral_prototype),
+    "lateral:prototype-changes": ("results_lateral.json", render_lateral_changes),
+    "lateral:aware": ("results_actuator.json", render_lateral_aware),
+    "lateral:native": ("results_lateral_native.json", render_lateral_native),
+    "lateral:targets": ("results_lateral_native.json", render_lateral_targets),
+    "lateral:stability": ("results_lateral_stability.json", render_lateral_stability),
+    "lateral:timing": ("results_lateral_timing.json", render_lateral_timing),
+    "lateral:cost": ("results_aware_cost.json", render_aware_cost),
+}
+
+
 def render(mark: str) -> str:
-    name, fn = BLOCKS[mark]
+    name, fn = {**BLOCKS, **LATERAL_BLOCKS}[mark]
     return fn(json.loads((HERE / name).read_text()))
+
+
+def update_lateral_docs() -> bool:
+    """Every block of docs/lateral.md from its results file."""
+    return all([update_doc(mark, render(mark), LATERAL) for mark in LATERAL_BLOCKS])
 
 
 def main(argv=None) -> int:
@@ -180,14 +345,17 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.from_results:
         written = [update_doc(mark, render(mark)) for mark in BLOCKS]  # every one, then the code
+        written.append(update_lateral_docs())
         return 0 if all(written) else 1
-    text, stale = SPEED.read_text(), []
-    for mark in BLOCKS:
-        m = _pattern(mark).search(text)
-        if not m or m.group(0) != m.group(1) + render(mark) + m.group(2):
-            stale.append(mark)
+    stale = []
+    for doc, blocks in ((SPEED, BLOCKS), (LATERAL, LATERAL_BLOCKS)):
+        text = doc.read_text()
+        for mark in blocks:
+            m = _pattern(mark).search(text)
+            if not m or m.group(0) != m.group(1) + render(mark) + m.group(2):
+                stale.append(f"{doc.name} {mark}")
     if stale:
-        print(f"docs/speed.md: stale or missing block(s) {', '.join(stale)}: run python "
+        print(f"stale or missing block(s) {', '.join(stale)}: run python "
               "benchmarks/readme_block.py --from-results", file=sys.stderr)
     return 1 if stale else 0
 

@@ -32,6 +32,29 @@ def test_speed_page_is_the_committed_measurements():
             "run python benchmarks/readme_block.py --from-results")
 
 
+def test_lateral_page_is_the_committed_measurements():
+    """docs/lateral.md's tables are their benchmarks' results files, rendered."""
+    rb = _readme_block()
+    text = rb.LATERAL.read_text()
+    for mark in rb.LATERAL_BLOCKS:
+        m = re.search(rf"<!-- {re.escape(mark)} -->\n(.*?)<!-- /{re.escape(mark)} -->", text, re.S)
+        assert m, f"docs/lateral.md has no {mark} block"
+        assert m.group(1) == rb.render(mark), (
+            f"docs/lateral.md {mark} differs from its results file: "
+            "run python benchmarks/readme_block.py --from-results")
+
+
+def test_lateral_targets_follow_the_measurements():
+    """The targets' verdicts are read from the numbers: a worse measurement says missed."""
+    import json
+
+    rb = _readme_block()
+    out = json.loads((ROOT / "benchmarks" / "results_lateral_native.json").read_text())
+    out["cases"]["told the actuator's limits"]["crossrange_std_km"] = 1.234
+    assert "| crossrange std (km) | ≤ 1.0 | 1.09 | **1.23** (missed) |" in \
+        rb.render_lateral_targets(out)
+
+
 def test_speed_block_follows_its_results_file(tmp_path):
     """A changed measurement changes the rendered table (the renderer reads the number)."""
     import json
