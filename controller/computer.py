@@ -18,8 +18,9 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from .guidance import (GuidanceGains, GuidanceModel, drag_dynamics, drag_rate_model,
-                       guidance_law, window_mean_to_now)
+from .bank_model import BankModel
+from .guidance import (GuidanceGains, GuidanceModel, command_from_nu, drag_dynamics,
+                       drag_rate_model, guidance_law, window_mean_to_now)
 from .lateral import PARAMETERS as LATERAL_PARAMETERS
 from .lateral import LateralLogic, LateralSettings, margin_cos, target_offset
 from .modes import (EnergyReference, RangeUpdate, RangeUpdateSettings,
@@ -106,6 +107,11 @@ class GuidanceSettings:
     target_longitude: float = 12.2 * (math.pi / 180.0)  # [rad] (the range update's target)
     target_latitude: float = 0.0  # [rad]
     planet_radius: float = 3397.0e3  # r0 [m] of the target offset
+    # the actuator the guidance is told of (controller/bank_model.py; both 0: instantaneous,
+    # the computer as without a model, operation for operation)
+    bank_rate_limit: float = 0.0  # [rad/s]
+    bank_acceleration_limit: float = 0.0  # [rad/s^2]
+    bank_model_feed: float = 0.0  # [-] share of the model's lift shortfall fed to the observer
 
     @classmethod
     def from_parameters(cls, p) -> "GuidanceSettings":
@@ -120,7 +126,9 @@ class GuidanceSettings:
             float(p["target_downrange"]), bool(p["lateral"]),
             LateralSettings(**{n: float(p["lateral_" + n]) for n, *_ in LATERAL_PARAMETERS}),
             float(p["target_longitude"]), float(p["target_latitude"]),
-            float(p["planet_radius"]))
+            float(p["planet_radius"]),
+            float(p["bank_rate_limit"]), float(p["bank_acceleration_limit"]),
+            float(p["bank_model_feed"]))
 
 
 class GuidanceComputer:
@@ -150,6 +158,14 @@ class GuidanceComputer:
         self._target_place = (s.target_longitude, s.target_latitude, s.planet_radius)
         # the last sample, held over the next step: (t, x1, E, r, S_target - S)
         self._held = (0.0, 0.0, math.nan, math.nan, math.nan)
+        self.bank_model = (BankModel(s.bank_rate_limit, s.bank_acceleration_limit)
+                           if s.bank_rate_limit > 0.0 or s.bank_acceleration_limit > 0.0
+                           else None)
+        self._max_swing = s.lateral_settings.reversal_max_swing
+        self._feed = s.bank_model_feed
+        # with the model, the sample's (command, way round) and (g0, u, nu) for the step
+        self._bank_held = (math.nan, 0.0)
+        self._law_held = (0.0, 0.0, 0.0)
 
     def sample(self, t: float, u: GuidanceInputs) -> GuidanceOutputs:
         """The outputs at time t [s] from the inputs at t. Where the law cannot compute
@@ -184,21 +200,51 @@ class GuidanceComputer:
             elif k != 1.0:
                 ddd_ref = k * ddd_ref
             f, g0 = drag_dynamics(drag, lift, v, gamma, r, self._model)
-            cmd = guidance_law(f, g0, ddd_ref, x1, rate - dd_ref, self._gains)
+            x2 = rate - dd_ref
+            model = self.bank_model
+            c = model.predicted_cos() if model is not None else None
+            if model is None:
+                cmd = guidance_law(f, g0, ddd_ref, x1, x2, self._gains)
+            else:  # the error the actuator's lag will meet, the law solved (bank_model.py, 1.)
+                gn = self._gains
+                e0 = gn.eps0
+                ka, kb = -gn.a / (e0 * e0), -gn.b / e0
+                if c is None:  # (the first sample: nothing sent yet)
+                    nu = -f + ddd_ref + ka * x1 + kb * x2
+                else:
+                    tau = model.horizon
+                    w = model.command_weight(c)
+                    big_b = ka * tau * tau / 2.0 + kb * tau
+                    nu0 = -f + ddd_ref + ka * (x1 + x2 * tau) + kb * x2
+                    nu = (nu0 + big_b * (f + g0 * c - ddd_ref - g0 * w * math.cos(model.held))
+                          ) / (1.0 - big_b * w)
+                cmd = command_from_nu(nu, g0)
             u_raw, cos_sigma, sigma = cmd.u_raw, cmd.u, cmd.bank_angle
         except (ZeroDivisionError, ValueError):
-            u_raw = cos_sigma = sigma = math.nan
+            u_raw = cos_sigma = sigma = nu = g0 = math.nan
         try:
             offset = target_offset(u.longitude, u.latitude, u.heading, *self._target_place)
         except ValueError:  # the cosine of an infinite angle
             offset = math.nan
         corridor = self._corridor(v)
         reversals = 0
+        model = self.bank_model
+        sign, reversed_now = 0.0, False
         if self.lateral is not None:  # the sign from the lateral logic, the bank margin
             cos_sigma = margin_cos(u_raw, self._bank_margin)
             frozen = self.range_update is not None and self.range_update.frozen
-            sigma = self.lateral.sample(t, math.acos(cos_sigma), offset, v, frozen)
+            cheap = None
+            if model is not None and model.started:  # the swing's cost from the model
+                def cheap(reversed_bank):
+                    return model.cheap_reversal(reversed_bank, self._max_swing)
+            sigma = self.lateral.sample(t, math.acos(cos_sigma), offset, v, frozen, cheap)
             reversals = self.lateral.reversals
+            sign = self.lateral.sign
+            reversed_now = self.lateral.last_reversal == t and reversals > 0
+        if model is not None:  # the way round, within what the actuator turns (2.)
+            sigma, _e, direction = model.plan(sigma, cos_sigma, reversed_now, sign)
+            self._bank_held = (sigma, direction)
+            self._law_held = (g0, cos_sigma, nu)
         self._held = (t, x1, energy, r, self._target - u.downrange)
         return GuidanceOutputs(sigma, cos_sigma, u_raw, d_ref, dd_ref, ddd_ref, x1,
                                dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy,
@@ -232,7 +278,17 @@ class GuidanceComputer:
     def step(self, h: float) -> None:
         """Advance over [t, t + h] from the last sample (its x1 and ranges held)."""
         t, x1, energy, r, range_to_go = self._held
-        self.observer.step(x1, h)
+        model = self.bank_model
+        if model is None:
+            self.observer.step(x1, h)
+        else:  # the model over the step; the observer told the saturation (4.)
+            model.hold(*self._bank_held)
+            mean = model.step(h)
+            g0, u, nu = self._law_held
+            d = g0 * u - nu
+            if self._feed:
+                d += self._feed * g0 * (mean - u)
+            self.observer.step(x1, h, d)
         if self.range_update is not None:
             ref_togo = (self._ref_energy.range_to_trigger(energy, r, self._model.mu)
                         if self._energy else time_range_to_go(self._ref, t))
