@@ -11,6 +11,7 @@ import csv
 import xml.etree.ElementTree as ET
 import zipfile
 
+import numpy as np
 import pytest
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry.checks import check
@@ -180,3 +181,45 @@ def test_ssp_export_records_the_choice_and_flies_it(native_pairs, tmp_path, caps
                                                           abs=1e-12)
     cs = flight.run(_exp(pair, 1.0, "co-simulation")).summary
     assert via_ssp["final_downrange_km"] != cs["final_downrange_km"]
+
+
+# Every recorded column of the ME flight against the CS flight's, scaled by the column's
+# largest magnitude. Measured (the dispersed case, DragGuidanceC, FMI 2.0 and 3.0 alike):
+# at h = 1 s the worst column is the controller's drag_error (5.5e-8 of its range), then
+# drag_rate_error_estimate (4.7e-8); the plant's outputs that are not states (altitude,
+# downrange, crossrange, density, drag_acc, lift_acc, drag_acc_rate, gravity,
+# bank_angle_flown, t_state) within 5e-9; at h = 0.1 s everything within 6.5e-9. Integer
+# and Boolean columns (flight_end, termination, bank_reversals) are equal.
+EVERY_COLUMN_TOL = {0.1: 2e-8, 1.0: 2e-7}
+DISCRETE = ("plant.flight_end", "plant.termination", "controller.bank_reversals")
+
+
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+@pytest.mark.parametrize("h", [0.1, 1.0])
+def test_every_output_column_of_the_me_flight_is_the_cs_flights(native_pairs, version, h):
+    """Not only the states: a Model Exchange path that computes an output that is not a
+    state wrongly (the bank flown, the drag rate, the ranges) would pass the state tests."""
+    pair = native_pairs[version]
+    me = flight.run(_exp(pair, h, "model-exchange"))
+    cs = flight.run(_exp(pair, h, "co-simulation"))
+    assert set(me.result.columns) == set(cs.result.columns)
+    plant_outputs = {k for k in me.result.columns if k.startswith("plant.")}
+    for name in ("altitude", "downrange", "crossrange", "density", "drag_acc", "lift_acc",
+                 "drag_acc_rate", "gravity", "bank_angle_flown", "t_state", "flight_end"):
+        assert f"plant.{name}" in plant_outputs
+    assert len(me.result.time) == len(cs.result.time)
+    for key in sorted(me.result.columns):
+        a = np.asarray(me.result[key], dtype=float)
+        b = np.asarray(cs.result[key], dtype=float)
+        if key in DISCRETE:
+            assert np.array_equal(a, b), key
+            continue
+        scale = max(float(np.max(np.abs(b))), 1e-300)
+        assert float(np.max(np.abs(a - b))) <= EVERY_COLUMN_TOL[h] * scale, key
+    # and the summary: every number within the same scaled tolerance, the rest equal
+    for key, b in cs.summary.items():
+        a = me.summary[key]
+        if isinstance(b, float):
+            assert a == pytest.approx(b, rel=EVERY_COLUMN_TOL[h], abs=1e-12), key
+        elif key not in ("plant_interface",):
+            assert a == b, key

@@ -233,3 +233,39 @@ def test_sweep_of_the_me_plant_by_contract_names(me_plant, fmu_dir, tmp_path):
         assert float(row["downrange_error_km"]) == pytest.approx(alone["downrange_error_km"],
                                                                  abs=1e-12)
     assert rows[0]["downrange_error_km"] != rows[1]["downrange_error_km"]
+
+
+# Scaled by each column's largest magnitude. Measured (dispersed case, our guidance): at
+# h = 1 s the worst is the controller's drag_error (4.3e-8 of its range) and
+# drag_rate_error_estimate (3.8e-8); the plant's outputs that are not states (altitude,
+# downrange, crossrange, drag_accel, lift_accel, drag_rate) within 2e-10; at h = 0.1 s
+# everything within 6.5e-9.
+TWIN_TOL = {0.1: 2e-8, 1.0: 2e-7}
+
+
+@pytest.mark.parametrize("version,h", [("2.0", 0.1), ("2.0", 1.0), ("3.0", 1.0)])
+def test_every_contract_column_of_the_me_plant_is_its_cs_twins(me_plants, supplier, fmu_dir,
+                                                               version, h):
+    """SupplierMEPlant (ME, its equations in C) and SupplierPlant (co-simulation, RK4) are
+    one vehicle: every column the loop records in contract names, not only the states,
+    agrees, the outputs the plant computes from its state (drag, lift, drag rate, altitude,
+    downrange) and those the summary derives (crossrange) included. plant.state_time is
+    left out: SupplierPlant gives none, so its last row is the communication time, not the
+    crossing's (summary.derive says so)."""
+    me = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=me_plants[version],
+                                       plant_mapping=ME_MAP, plant_parameters=DISPERSED)).result
+    cs = flight.run(ex.EntryExperiment(fmu_dir=fmu_dir, comm_step=h, plant_fmu=supplier[0],
+                                       plant_mapping=CS_MAP, plant_parameters=DISPERSED)).result
+    contract = {k for k in me.columns if k.startswith("controller.")} | {
+        f"plant.{v}" for v in ("altitude", "radius", "velocity", "flight_path_angle",
+                               "heading", "longitude", "latitude", "downrange", "crossrange",
+                               "drag_accel", "lift_accel", "drag_rate", "termination")}
+    assert contract <= set(me.columns) & set(cs.columns)
+    assert len(me.time) == len(cs.time)
+    for key in sorted(contract):
+        a, b = np.asarray(me[key], dtype=float), np.asarray(cs[key], dtype=float)
+        if key in ("plant.termination", "controller.bank_reversals"):
+            assert np.array_equal(a, b), key
+            continue
+        scale = max(float(np.max(np.abs(b))), 1e-300)
+        assert float(np.max(np.abs(a - b))) <= TWIN_TOL[h] * scale, key
