@@ -294,3 +294,38 @@ def test_an_fmi2_discard_that_is_not_termination_stays_a_failure():
                 None)
     assert len(info.value.partial.time) == 10 and info.value.time == pytest.approx(0.9)
     assert not master.components[0].stopped
+
+
+# The largest jitter each rate takes (Settings.problems: 2 round(jitter / h) < N), as a
+# multiple of h: below h / 2 at rates 1 and 2 (every draw rounds to 0 steps: the samples
+# stay on the grid), 1.49 h at 3 and 4, 2.4 h at 5.
+JITTER_AT_RATE = {1: 0.49, 2: 0.5, 3: 1.49, 4: 1.49, 5: 2.4}
+
+
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+@pytest.mark.parametrize("rate", sorted(JITTER_AT_RATE))
+@pytest.mark.parametrize("who", ["controller", "both"])
+def test_jitter_at_every_rate_same_bits_as_the_python_loop(native_masters, version, rate, who):
+    """Jitter on the controller (and on the plant, at rate 1) at every rate, not only the
+    multi-rate ones of TIMINGS: the compiled loop's sample clock (its own jitter_offset in
+    C) and the Python loop's SampleClock give the same samples, rows and end."""
+    exp, master = native_masters[version]
+    h = exp.comm_step
+    jitter = {"controller": JITTER_AT_RATE[rate] * h}
+    if who == "both":
+        jitter["plant"] = 0.49 * h
+    settings = replace(flight.run_settings(exp, master.system), rates={"controller": rate},
+                       jitter=jitter, jitter_seed=11)
+    assert settings.problems() == []
+    slow, fast = both_loops(master, settings, flight.run_parameters(exp, master))
+    assert_same(slow, fast)
+    assert fast.ended_by == "stop-signal" and fast.steps > 2000
+    samples = fast.samples["controller"]
+    on_grid = samples % rate == 0
+    if rate <= 2:
+        assert on_grid.all()  # the half-period bound leaves no whole step to move
+    else:
+        assert not on_grid.all()  # the jitter moved samples off the grid
+    assert np.all(np.diff(samples) >= 1)  # never two samples at one step
+    if who == "both":
+        assert fast.samples["plant"].tolist() == list(range(len(fast.samples["plant"])))
