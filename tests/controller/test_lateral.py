@@ -227,3 +227,93 @@ def test_observer_mismatch_gain_is_the_held_disturbance_response():
     # measured agreement 1e-17 on entries of order 1e-3 .. 1e-1
     np.testing.assert_allclose(observer_mismatch_gain(m, 0.1), sol.y[:, -1], rtol=1e-9,
                                atol=1e-14)
+
+
+# -- each documented boundary of the lateral logic, walked exactly ----------------------
+
+TINY = 5e-324  # the smallest offset of either sign
+
+
+@pytest.mark.parametrize("offset,sign", [(0.0, 1.0), (-0.0, 1.0), (TINY, -1.0), (-TINY, 1.0)])
+def test_first_sample_sign_at_zero_offset_is_plus(offset, sign):
+    """s = -sign(delta), +1 when delta = 0 (either zero): a rule written with >= 0 turns
+    left on a target dead ahead."""
+    assert LateralLogic().sample(0.0, 0.7, offset=offset, velocity=6000.0) == sign * 0.7
+
+
+def _turning(sign, **settings):
+    s = LateralSettings(corridor_low=1000.0, corridor_high=1000.0, reversal_min_interval=10.0,
+                        reversal_max_swing=math.pi, **settings)
+    logic = LateralLogic(s)
+    logic.sample(0.0, 0.5, offset=-sign * 1.0, velocity=3000.0)
+    assert logic.sign == sign
+    return logic
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_reversal_at_the_corridor_edge_is_strictly_outside(sign):
+    """s = +1 reverses when delta > +d, s = -1 when delta < -d: exactly on the edge (d =
+    1000 m, exact in binary) is inside; the next double out is outside."""
+    edge = sign * 1000.0
+    assert _turning(sign).sample(20.0, 0.5, offset=edge, velocity=3000.0) == sign * 0.5
+    beyond = math.nextafter(edge, sign * math.inf)
+    assert _turning(sign).sample(20.0, 0.5, offset=beyond, velocity=3000.0) == -sign * 0.5
+
+
+def test_reversal_interval_is_reached_exactly_at_its_end():
+    """t - last_reversal >= reversal_min_interval: a reversal at t = 2 s, the next allowed
+    at 12 s exactly, not one ulp before."""
+    logic = _turning(1.0)
+    assert logic.sample(2.0, 0.5, offset=2000.0, velocity=3000.0) < 0  # reversed at t = 2
+    early = math.nextafter(12.0, 0.0)
+    assert logic.sample(early, 0.5, offset=-2000.0, velocity=3000.0) < 0
+    assert logic.sample(12.0, 0.5, offset=-2000.0, velocity=3000.0) > 0
+    assert logic.reversals == 2
+
+
+def test_no_reversal_at_the_minimum_velocity_itself():
+    """V > reversal_min_velocity, strictly: at 1000 m/s none, one ulp above it reverses."""
+    at = _turning(1.0, reversal_min_velocity=1000.0)
+    assert at.sample(20.0, 0.5, offset=2000.0, velocity=1000.0) > 0
+    above = _turning(1.0, reversal_min_velocity=1000.0)
+    assert above.sample(20.0, 0.5, offset=2000.0, velocity=math.nextafter(1000.0, 2e3)) < 0
+
+
+def test_swing_and_critical_factor_at_their_bounds():
+    """A swing of 2 min(m, pi - m) <= reversal_max_swing goes at once (the bound itself
+    included); a larger one waits until |delta| > critical_corridor_factor d, strictly."""
+    swing, m = 0.5, 0.25  # 2 m == swing exactly
+    s = LateralSettings(corridor_low=1000.0, corridor_high=1000.0, reversal_max_swing=swing,
+                        critical_corridor_factor=3.0)
+    logic = LateralLogic(s)
+    logic.sample(0.0, m, offset=-1.0, velocity=3000.0)
+    assert logic.sample(30.0, m, offset=1001.0, velocity=3000.0) < 0  # at the swing bound
+    wide = math.nextafter(m, 1.0)  # a swing one ulp too wide: waits for 3 d
+    for offset, reversed_ in ((3000.0, False), (math.nextafter(3000.0, 4e3), True)):
+        logic = LateralLogic(s)
+        logic.sample(0.0, wide, offset=-1.0, velocity=3000.0)
+        assert (logic.sample(30.0, wide, offset=offset, velocity=3000.0) < 0) == reversed_
+
+
+@pytest.mark.parametrize("command", [math.pi, -math.pi])
+def test_a_half_turn_goes_the_negative_way(command):
+    """e = wrap(sigma_c - sigma) in [-pi, pi): a command exactly half a turn away (from 0 to
+    +pi or to -pi) is reached turning negative, both ways the same profile."""
+    p = BankProfile(0.0, 0.0, command, 20 * DEG, 5 * DEG)
+    assert p.state(0.25 * p.duration)[1] < 0.0
+    assert p.state(0.5 * p.duration)[0] == pytest.approx(-math.pi / 2, abs=1e-12)
+    assert p.state(p.duration)[0] == pytest.approx(-math.pi, abs=1e-12)
+    rate_only = BankProfile(0.0, 0.0, command, 20 * DEG, 0.0)
+    assert rate_only.phases[0][2] == -20 * DEG  # the rate, negative
+
+
+def test_no_error_and_no_rate_is_at_rest_and_a_rate_alone_brakes():
+    """e = 0 with w0 = 0 (on the switching curve): no motion; e = 0 with w0 != 0: it
+    overshoots and comes back (the profile ends on the command at rest)."""
+    still = BankProfile(0.3, 0.0, 0.3, 20 * DEG, 5 * DEG)
+    assert still.duration == 0.0 and still.state(1.0) == (0.3, 0.0)
+    moving = BankProfile(0.3, 10 * DEG, 0.3, 20 * DEG, 5 * DEG)
+    assert moving.duration > 0.0
+    sigma, w = moving.state(moving.duration)
+    assert sigma == pytest.approx(0.3, abs=1e-12) and w == pytest.approx(0.0, abs=1e-12)
+    assert moving.state(moving.duration / 4)[0] > 0.3  # it went on first

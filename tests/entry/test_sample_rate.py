@@ -121,3 +121,37 @@ def test_bias_and_quantization_of_the_accelerometers(loop, fmu_dir):
     meas, true = col["plant.drag_accel"], col["plant.drag_accel_true"]
     np.testing.assert_allclose(meas / 0.05, np.round(meas / 0.05), atol=1e-9)
     assert np.all(np.abs(meas - (true + 0.01)) <= 0.025 + 1e-12)
+
+
+@pytest.mark.parametrize("tc,h,n", [(0.3, 0.1, 3), (0.7, 0.1, 7), (0.1 * 3, 0.1, 3),
+                                    (0.9, 0.3, 3), (0.6, 0.2, 3), (0.1, 0.1, 1)])
+def test_a_period_that_is_an_exact_multiple_is_taken_whatever_its_quotient_rounds_to(tc, h, n):
+    """T_c = N h in decimal is not N h in binary: 0.3 / 0.1 = 2.9999999999999996, 0.7 / 0.1
+    = 7.000000000000001. Each is the multiple it says (a floor or a test of equality would
+    refuse 0.3 or take 2), and a latency of a whole T_c is allowed, L = T_c exactly."""
+    e = ex.EntryExperiment(comm_step=h, controller_period=tc)
+    assert e.controller_rate() == n
+    assert ex.EntryExperiment(comm_step=h, controller_period=tc, latency=tc).latency_steps() == n
+    assert ex.EntryExperiment(comm_step=h, controller_period=tc, latency=h).latency_steps() == 1
+
+
+@pytest.mark.parametrize("tc", [0.3 * (1 + 2e-9), 0.35, 0.05])
+def test_a_period_off_the_multiple_is_refused(tc):
+    """Beyond 1e-9 of the nearest multiple, between two, or below h: refused, naming T_c."""
+    with pytest.raises(ConfigurationError, match="controller period T_c"):
+        ex.EntryExperiment(comm_step=0.1, controller_period=tc).controller_rate()
+    with pytest.raises(ConfigurationError, match="latency L"):
+        ex.EntryExperiment(comm_step=0.1, controller_period=0.3, latency=0.3 + 0.1).latency_steps()
+
+
+def test_the_controller_samples_every_nth_row_at_an_exact_multiple(loop, fmu_dir):
+    """h = 0.1 s, T_c = 0.3 s: the guidance samples at rows 0, 3, 6, ... (not every 2nd or
+    4th), held between: its outputs change only at those rows."""
+    run = fly(loop, fmu_dir, comm_step=0.1, controller_period=0.3, stop_time=30.0)
+    # the period as flown, N h (0.30000000000000004 in binary), not the 0.3 given
+    assert run.summary["controller_period_s"] == pytest.approx(0.3, rel=1e-15)
+    bank = run.result["controller.bank_angle"]
+    rows = np.arange(len(bank))
+    held = rows % 3 != 0
+    assert np.array_equal(bank[held], bank[rows[held] - rows[held] % 3])
+    assert len(np.unique(bank[::3])) > len(bank[::3]) // 2  # and it does change at samples

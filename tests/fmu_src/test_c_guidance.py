@@ -440,3 +440,66 @@ def test_reference_table_with_more_columns_loads_and_a_broken_one_is_refused(
     broken = lines[:20] + [lines[20].replace(",", ";", 1)]
     with pytest.raises(FmuLoadError, match=r"reference_trajectory.csv, line 21"):
         open_component("controller", native_guidance_fmu, unzip_dir=with_table(broken, "broken"))
+
+
+@pytest.mark.parametrize("which", ["c", "python"])
+@pytest.mark.parametrize("target_longitude,sign", [(0.0, 1.0), (-0.0, 1.0), (5e-324, 1.0),
+                                                   (-5e-324, -1.0)])
+def test_first_lateral_sample_at_zero_offset_turns_right_in_both_guidances(
+        controller_fmu, native_guidance_fmu, which, target_longitude, sign):
+    """s = -sign(delta), +1 when delta = 0 (controller/lateral.py), in the C port too. Heading
+    north from (0, 0) with the target on that meridian (target_latitude 0.1 rad): delta is
+    exactly 0 and the first bank is positive; the target one denormal east (on the right,
+    delta < 0) gives +, one west (delta > 0) gives -."""
+    fmu = native_guidance_fmu if which == "c" else controller_fmu
+    comp = open_component("controller", fmu)
+    try:
+        comp.initialize(0.0, {"lateral": True, "target_longitude": target_longitude,
+                              "target_latitude": 0.1})
+        names = ["heading", "longitude", "latitude", "drag_accel", "lift_accel"]
+        comp.set_inputs(comp.input_handles(names), [0.0, 0.0, 0.0, 5.0, 1.0])
+        comp.do_step(0.0, 1.0)
+        out = dict(zip(comp.output_names, comp.get_outputs()))
+    finally:
+        comp.close()
+    assert (out["target_offset"] == 0.0) == (target_longitude == 0.0)
+    assert math.copysign(1.0, out["bank_angle"]) == sign and out["bank_angle"] != 0.0
+
+
+def _two_lateral_samples(fmu, corridor=1000.0):
+    """Two samples of the lateral logic, 30 s apart, heading north from (0, 0): the first
+    with the target 1e-4 rad west (delta > 0: s = -1), the second from 2e-4 rad east of
+    it (delta < 0). (second delta, the two banks)."""
+    comp = open_component("controller", fmu)
+    try:
+        comp.initialize(0.0, {"lateral": True, "target_longitude": -1e-4,
+                              "target_latitude": 0.1, "lateral_corridor_low": corridor,
+                              "lateral_corridor_high": corridor,
+                              "lateral_reversal_max_swing": math.pi})
+        names = ["heading", "longitude", "latitude", "drag_accel", "lift_accel"]
+        handles = comp.input_handles(names)
+        comp.set_inputs(handles, [0.0, 0.0, 0.0, 5.0, 1.0])
+        comp.do_step(0.0, 30.0)
+        first = dict(zip(comp.output_names, comp.get_outputs()))
+        comp.set_inputs(handles, [0.0, -2e-4, 0.0, 5.0, 1.0])
+        comp.do_step(30.0, 30.0)
+        second = dict(zip(comp.output_names, comp.get_outputs()))
+    finally:
+        comp.close()
+    return second["target_offset"], first["bank_angle"], second["bank_angle"]
+
+
+@pytest.mark.parametrize("which", ["c", "python"])
+def test_reversal_exactly_at_the_corridor_edge_is_not_one(controller_fmu, native_guidance_fmu,
+                                                          which):
+    """s = -1 reverses when delta < -d, strictly (controller/lateral.py), in the C port too:
+    the corridor set to exactly the second sample's |delta| keeps the sign; one ulp
+    narrower, it reverses."""
+    fmu = native_guidance_fmu if which == "c" else controller_fmu
+    offset, b1, _ = _two_lateral_samples(fmu)
+    assert b1 < 0.0 and offset < -300.0  # about -338 m
+    edge = -offset
+    _, b1, b2 = _two_lateral_samples(fmu, edge)
+    assert b1 < 0.0 and b2 < 0.0  # on the edge: inside
+    _, b1, b2 = _two_lateral_samples(fmu, math.nextafter(edge, 0.0))
+    assert b1 < 0.0 and b2 > 0.0  # one ulp outside: reversed

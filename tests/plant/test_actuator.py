@@ -312,3 +312,30 @@ def test_mc_takes_the_limits(fmu_dir, tmp_path):
         assert [r["status"] for r in rows] == ["ok", "ok"]
         ends[case] = [float(r["downrange_error_km"]) for r in rows]
     assert all(abs(a - b) > 1e-3 for a, b in zip(ends["on"], ends["off"]))
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("which", ["python", "c", "c3"])
+@pytest.mark.parametrize("command", [math.pi, -math.pi])
+def test_a_half_turn_command_turns_the_negative_way_in_both_plants(plant_fmu, native_plant_fmu,
+                                                                    native_fmi3, which,
+                                                                    command):
+    """The shorter way round has a tie at exactly 180 deg; the documented rule (the error
+    wrapped to [-pi, pi)) breaks it negative. From rest at 0, a command of +pi or -pi: after
+    1 s at 5 deg/s^2 the flown bank is -2.5 deg in the Python plant and in the C plant (its
+    own wrap_angle, FMI 2.0 and 3.0), not +2.5 deg."""
+    fmu, name, scale = {"python": (plant_fmu, "bank_angle", 1.0),
+                        "c": (native_plant_fmu, "bank_cmd_deg", DEG_PER_RAD),
+                        "c3": (native_fmi3["plant"], "bank_cmd_deg", DEG_PER_RAD)}[which]
+    comp = open_component("plant", fmu)
+    try:
+        comp.initialize(0.0, ISSUE)
+        handles = comp.input_handles([name])
+        at = comp.output_names.index("bank_angle_flown")
+        comp.set_inputs(handles, [0.0])
+        comp.do_step(0.0, 1.0)
+        comp.set_inputs(handles, [scale * command])
+        comp.do_step(1.0, 1.0)
+        assert comp.get_outputs()[at] == pytest.approx(-2.5 * D, abs=1e-14)
+    finally:
+        comp.close()
