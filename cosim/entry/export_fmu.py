@@ -112,6 +112,8 @@ def export_loop_fmu(out: str | Path, fmus: str = "python",
             if v.causality != "parameter":
                 continue
             start = parameters.get(comp, {}).get(v.name, v.start)
+            if isinstance(start, bool):  # xs:boolean: str(True) is "True", not valid XML
+                start = "true" if start else "false"
             cv = ModelVariable(type=v.type, variability="fixed", causality="parameter",
                                name=f"{comp}.{v.name}", initial="exact",
                                start=None if start is None else str(start),
