@@ -191,3 +191,28 @@ def test_every_option_is_defined_once():
     assert twice == [], twice
     assert {"--scheme", "--stop-time", "--plant", "--set", "--plant-interface",
             "--me-rtol", "--plot"} <= set(defined)  # the walk sees every kind of definition
+
+
+@pytest.mark.parametrize("forms", [
+    ("controller.range_update=1", "plant.density_factor=+1.1", "plant.trigger_velocity=5.03e2"),
+    ("controller.range_update=TRUE", "plant.density_factor=11E-1", "plant.trigger_velocity=503."),
+])
+def test_set_takes_every_lexical_form_of_a_boolean_and_a_number(fmu_dir, tmp_path, forms):
+    """--set with 1 or TRUE for a Boolean and numbers with a sign, an exponent or a
+    trailing point: the same flight, and the same parameters in the summary, as the plain
+    forms true, 1.1 and 503 (native pair, h = 1 s)."""
+    plain = ("controller.range_update=true", "plant.density_factor=1.1",
+             "plant.trigger_velocity=503")
+    out = {}
+    for name, sets in (("plain", plain), ("forms", forms)):
+        args = ["run", "--fmus", "native", "--fmu-dir", str(fmu_dir), "--comm-step", "1",
+                "--out", str(tmp_path / name)]
+        for s in sets:
+            args += ["--set", s]
+        assert run_cli(args) == EXIT_OK
+        out[name] = json.loads((tmp_path / name / "summary.json").read_text())
+    a, b = out["plain"], out["forms"]
+    assert a["parameters"] == b["parameters"]
+    assert b["parameters"]["controller"]["range_update"] is True
+    assert b["parameters"]["plant"] == {"density_factor": 1.1, "trigger_velocity": 503.0}
+    assert a["downrange_error_km"] == b["downrange_error_km"]

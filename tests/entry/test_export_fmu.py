@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
+import zipfile
 
 import numpy as np
 import pytest
@@ -86,3 +88,32 @@ def test_export_fmu_refuses_unknown_parameters(tmp_path, fmu_dir, capsys):
     assert code == 2
     assert "plant.accel_noise_std: not a parameter" in capsys.readouterr().err
     assert not (tmp_path / "x.fmu").exists()
+
+
+@pytest.mark.parametrize("word", ["true", "1", "TRUE", "false", "0"])
+def test_a_boolean_set_is_an_xs_boolean_start_in_the_loop_fmu(tmp_path, fmu_dir, word):
+    """--set controller.range_update=WORD, in any form --set accepts for a Boolean (true,
+    false in any case, 1, 0): the container's start is xs:boolean "true"/"false" (Python's
+    "True" was written before, which fmpy refuses to load), and the value is the one set:
+    the loop FMU flies as our master does with that setting."""
+    out = tmp_path / "loop.fmu"
+    assert run_cli(["export-fmu", str(out), "--fmus", "native", "--fmu-dir", str(fmu_dir),
+                    "--comm-step", "1", "--set", f"controller.range_update={word}"]) == 0
+    assert validate_fmu(str(out)) == []
+    md = ET.fromstring(zipfile.ZipFile(out).read("modelDescription.xml"))
+    sv = next(v for v in md.iter("ScalarVariable") if v.get("name") == "controller.range_update")
+    on = word.lower() in ("true", "1")
+    assert sv.find("Boolean").get("start") == ("true" if on else "false")
+    comp = open_component("loop", out)
+    try:
+        with Master([comp], []) as m:
+            r = m.run(Settings(comm_step=1.0, stop_time=150.0))
+    finally:
+        comp.close()
+    ours = run(EntryExperiment(fmu_dir=fmu_dir, fmus="native", comm_step=1.0, stop_time=150.0,
+                               controller_parameters={"range_update": on}))
+    other = run(EntryExperiment(fmu_dir=fmu_dir, fmus="native", comm_step=1.0, stop_time=150.0,
+                                controller_parameters={"range_update": not on}))
+    d = r.final("loop.plant.downrange")
+    assert abs(d - ours.result.final("plant.downrange")) < abs(
+        d - other.result.final("plant.downrange"))

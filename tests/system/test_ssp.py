@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import re
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -200,3 +201,49 @@ def test_not_an_ssp(tmp_path):
         read_ssp(bad)
     with pytest.raises(ConfigurationError, match="no such SSP"):
         read_ssp(tmp_path / "missing.ssp")
+
+
+def _ssp_with_values(tmp_path, plant_fmu, controller_fmu, replace):
+    """An unpacked SSP of the loop with Boolean and Real parameter values, its SSD text
+    changed by replace(text)."""
+    params = {"plant": {"density_factor": 1.1},
+              "controller": {"range_update": True, "lateral": False}}
+    src = write_ssp(entry_loop_system(plant_fmu, controller_fmu, parameters=params),
+                    tmp_path / "b.ssp")
+    folder = tmp_path / "unpacked"
+    with zipfile.ZipFile(src) as z:
+        z.extractall(folder)
+    ssd = folder / SSD_NAME
+    text = ssd.read_text(encoding="utf-8")
+    assert re.search(r'Boolean value="true"', text) and re.search(r'Boolean value="false"', text)
+    assert text.count('Real value="1.1"') == 1
+    ssd.write_text(replace(text), encoding="utf-8")
+    return folder
+
+
+@pytest.mark.parametrize("true,false,real", [("true", "false", "1.1"), ("1", "0", "+1.1"),
+                                             ("1", "false", "11e-1"), ("true", "0", "1.1E0")])
+def test_every_lexical_form_of_an_ssv_boolean_and_real(tmp_path, plant_fmu, controller_fmu,
+                                                       true, false, real):
+    """xs:boolean is true, false, 1 or 0; xs:double takes a sign and an exponent: each form
+    reads as the value written (the Booleans as bools, not the number 1)."""
+    folder = _ssp_with_values(tmp_path, plant_fmu, controller_fmu, lambda t: (
+        t.replace('Boolean value="true"', f'Boolean value="{true}"')
+         .replace('Boolean value="false"', f'Boolean value="{false}"')
+         .replace('Real value="1.1"', f'Real value="{real}"')))
+    sysd = read_ssp(folder)
+    try:
+        ctrl = sysd.parameters["controller"]
+        assert ctrl["range_update"] is True and ctrl["lateral"] is False
+        assert sysd.parameters["plant"]["density_factor"] == 1.1
+    finally:
+        sysd.cleanup()
+
+
+@pytest.mark.parametrize("word", ["True", "yes", "2", ""])
+def test_a_boolean_outside_xs_boolean_is_refused_naming_it(tmp_path, plant_fmu, controller_fmu,
+                                                           word):
+    folder = _ssp_with_values(tmp_path, plant_fmu, controller_fmu,
+                              lambda t: t.replace('Boolean value="true"', f'Boolean value="{word}"'))
+    with pytest.raises(ConfigurationError, match=rf"range_update.*ssv:Boolean value='{word}'"):
+        read_ssp(folder)
