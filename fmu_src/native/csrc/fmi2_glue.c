@@ -304,33 +304,40 @@ FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c) {
 }
 
 #define MASK_STATUS (M_STEP | M_FAILED | M_TERM)
+/* status information this FMU cannot give: fmi2Discard (FMI 2.0, 2.1.3: "fmi2Discard is
+   returned also if the slave is not able to return the required status information"),
+   not fmi2Error, which would end the instance */
+static fmi2Status no_status(fmi2Component c, const char *what) {
+    log_message(INST(c), ST_DISCARD, "%s is not available from " MODEL_IDENTIFIER, what);
+    return fmi2Discard;
+}
 FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     (void)s; (void)value;
     ALLOWED(c, "fmi2GetStatus", MASK_STATUS);
-    return unsupported(c, "fmi2GetStatus");
+    return no_status(c, "fmi2GetStatus");
 }
 FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     ALLOWED(c, "fmi2GetRealStatus", MASK_STATUS);
     if (s == fmi2LastSuccessfulTime && value) { *value = INST(c)->time; return fmi2OK; }
-    return unsupported(c, "fmi2GetRealStatus of this kind");
+    return no_status(c, "fmi2GetRealStatus of this kind");
 }
 FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s,
                                             fmi2Integer *value) {
     (void)s; (void)value;
     ALLOWED(c, "fmi2GetIntegerStatus", MASK_STATUS);
-    return unsupported(c, "fmi2GetIntegerStatus");
+    return no_status(c, "fmi2GetIntegerStatus");
 }
 FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s,
                                             fmi2Boolean *value) {
     (void)s; (void)value;
     ALLOWED(c, "fmi2GetBooleanStatus", MASK_STATUS);
-    return unsupported(c, "fmi2GetBooleanStatus");
+    return no_status(c, "fmi2GetBooleanStatus");
 }
 FMI2_Export fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s,
                                            fmi2String *value) {
     (void)s; (void)value;
     ALLOWED(c, "fmi2GetStringStatus", MASK_STATUS);
-    return unsupported(c, "fmi2GetStringStatus");
+    return no_status(c, "fmi2GetStringStatus");
 }
 
 /* ---- Model Exchange ---------------------------------------------------------------- */
