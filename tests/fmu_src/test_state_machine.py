@@ -355,3 +355,160 @@ def test_every_getter_is_checked_against_the_mode(builds):
     # every type the native FMUs have, and the Model Exchange getters, were checked
     assert {"get Real", "get Float64", "get Integer", "get Int32", "get Boolean",
             "get String", "get_states", "get_derivatives", "get_indicators"} <= set(checked)
+
+
+# -- causality: a fixed parameter after initialization --------------------------------------
+
+def _setters(p):
+    """{type: (set(vr, value), get(vr) -> value, a parameter's vr, a new value)} for each
+    type of parameter the FMU has (all of variability fixed)."""
+    f, v2 = p.fmu, p.version == "2.0"
+    out = {}
+    for v in p.md.modelVariables:
+        if v.causality != "parameter" or v.type in out:
+            continue
+        assert v.variability == "fixed"
+        if v.type in ("Real", "Float64"):
+            set_, get, new = (f.setReal, f.getReal, 1.5) if v2 else (f.setFloat64,
+                                                                        f.getFloat64, 1.5)
+            new = float(v.start) * 1.5 if v.start not in (None, "0", "0.0") else 1.5
+        elif v.type == "Boolean":
+            set_, get, new = f.setBoolean, f.getBoolean, v.start not in ("true", "1")
+        elif v.type == "String":
+            set_, get, new = f.setString, f.getString, "x"
+        else:
+            continue
+        out[v.type] = (set_, get, v.valueReference, new)
+    return out
+
+
+@pytest.mark.parametrize("where", ["step", "event", "cont", "after-reset"])
+def test_a_fixed_parameter_is_refused_after_initialization(builds, where):
+    """FMI 2.0 and 3.0: a parameter of variability fixed may be set only in the instantiated
+    state and initialization mode. After exitInitializationMode (step mode, event mode,
+    continuous-time mode) every set of one is refused with Error, logged, and leaves its
+    value as it was; after Reset it may be set again. Each type the FMUs have (Real, Boolean,
+    String), co-simulation and Model Exchange, both versions."""
+    from fmpy.fmi1 import FMICallException
+
+    seen = Counter()
+    for version, fmu, folder in builds:
+        for me in ((False, True) if fmu.stem == "EntryPlantC" else (False,)):
+            if (where in ("event", "cont")) != me and where != "after-reset":
+                continue
+            p = _Player(fmu, folder, version, me)
+            try:
+                setters = _setters(p)
+                ops = (([("setup",)] if version == "2.0" else []) + [("enter",), ("exit",)]
+                       + ([("new_discrete",), ("enter_cont",)] if where == "cont" else []))
+                for op in ops:
+                    p.play(op)
+                if where == "after-reset":
+                    p.play(("reset",))
+                if where == "after-reset":  # allowed again, and taken
+                    for set_, _get, vr, new in setters.values():
+                        set_([vr], [new])
+                    for op in ([("setup",)] if version == "2.0" else []) + [("enter",)]:
+                        p.play(op)
+                    for kind, (_set, get, vr, new) in setters.items():
+                        got = get([vr])[0]
+                        assert (got.decode() if isinstance(got, bytes) else got) == new, kind
+                        seen[kind] += 1
+                    continue
+                for kind, (set_, get, vr, new) in setters.items():
+                    before = get([vr])
+                    p.messages.clear()
+                    with pytest.raises(FMICallException) as info:
+                        set_([vr], [new])
+                    assert info.value.status == 3, (fmu.stem, version, me, kind)
+                    text = p.messages[-1][1]
+                    assert ("fixed after initialization" in text if where != "cont" else
+                            "only if it is a continuous input" in text), text
+                    assert get([vr]) == before, (fmu.stem, kind)
+                    seen[kind] += 1
+            finally:
+                p.free()
+    assert {"Real" if "Real" in seen else "Float64", "Boolean", "String"} <= set(seen) or \
+        where in ("event", "cont")
+
+
+# -- the FMI 2.0 status functions in every state --------------------------------------------
+
+STATUS_ALLOWED = {STEP, FAILED, TERM}  # the standard's table (no asynchronous step here)
+
+
+def _status_calls(p):
+    """(name, call() -> (status, value)) of the five FMI 2.0 status functions, by ctypes."""
+    from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2Status, fmi2String
+
+    dll, comp = p.fmu.dll, p.fmu.component
+
+    def call(name, ctype, kind):
+        def run():
+            value = ctype()
+            f = getattr(dll, name)
+            f.restype = ctypes.c_int
+            status = f(ctypes.c_void_p(comp), ctypes.c_int(kind), ctypes.byref(value))
+            return status, value.value
+        return name, kind, run
+
+    return [call("fmi2GetStatus", fmi2Status, 0), call("fmi2GetRealStatus", fmi2Real, 2),
+            call("fmi2GetIntegerStatus", fmi2Integer, 0),
+            call("fmi2GetBooleanStatus", fmi2Boolean, 3),
+            call("fmi2GetStringStatus", fmi2String, 1)]
+
+
+@pytest.mark.parametrize("state", [INST, INIT, STEP, FAILED, TERM, ERROR, EVENT, CONT])
+def test_status_functions_in_every_state(builds, state):
+    """fmi2GetStatus, fmi2GetRealStatus, fmi2GetIntegerStatus, fmi2GetBooleanStatus and
+    fmi2GetStringStatus: refused with Error and "not allowed" outside step complete, step
+    failed and terminated (Model Exchange's event and continuous-time modes included: they
+    are co-simulation functions); in those three, fmi2LastSuccessfulTime is the time the
+    last successful step reached (in step failed: before the failed step), and the status
+    it cannot give is fmi2Discard (FMI 2.0, 2.1.3), not fmi2Error."""
+    count = 0
+    for version, fmu, folder in builds:
+        if version != "2.0":
+            continue  # FMI 3.0 has no status functions
+        me = state in (EVENT, CONT)
+        if me and fmu.stem != "EntryPlantC":
+            continue  # the guidance is co-simulation only
+        p = _Player(fmu, folder, version, me)
+        try:
+            first = next(v.valueReference for v in p.md.modelVariables
+                         if v.causality == "input")
+            ok_input = 50.0 if p.md.modelName == "EntryPlantC" else 0.05
+            ops = {INST: [], INIT: [("setup",), ("enter",)],
+                   STEP: [("setup",), ("enter",), ("exit",), ("set_real", first, ok_input),
+                          ("step", True, 0.5)],
+                   EVENT: [("setup",), ("enter",), ("exit",)],
+                   CONT: [("setup",), ("enter",), ("exit",), ("new_discrete",),
+                          ("enter_cont",)]}
+            ops[FAILED] = ops[STEP] + [("set_real", first, math.nan), ("step", True, 0.5)]
+            ops[TERM] = ops[STEP] + [("terminate",)]
+            par = next(v.valueReference for v in p.md.modelVariables
+                       if v.causality == "parameter" and v.type == "Real")
+            ops[ERROR] = [("setup",), ("enter",), ("set_real", par, math.nan), ("exit",)]
+            for op in ops[state]:
+                p.play(op)
+            if p.mode != state:
+                assert state == FAILED, (fmu.stem, p.mode)
+                continue  # (an FMU whose step takes a NaN input without failing)
+            for name, kind, run in _status_calls(p):
+                p.messages.clear()
+                status, value = run()
+                if state not in STATUS_ALLOWED:
+                    assert status == 3, (fmu.stem, state, name)
+                    assert "not allowed" in p.messages[-1][1], (fmu.stem, state, name)
+                elif name == "fmi2GetRealStatus":  # fmi2LastSuccessfulTime
+                    assert status == 0 and value == pytest.approx(0.5, abs=1e-12), \
+                        (fmu.stem, state)
+                else:
+                    assert status == 2, (fmu.stem, state, name, status)
+                    assert not any("not allowed" in m for _, m in p.messages)
+                count += 1
+            if state in STATUS_ALLOWED:  # and the instance goes on: it was not an error
+                p.play(("terminate",) if state != TERM else ("reset",))
+        finally:
+            p.free()
+    assert count >= 5
