@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 
 from . import build as cli_build, fly as cli_fly, interop as interop_cli
 from .options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
@@ -52,6 +54,35 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+class _Interrupts:
+    """Ctrl-C seen while a command ran. A pythonfmu FMU runs its Python in this interpreter:
+    the KeyboardInterrupt raised inside its doStep or setReal is caught by pythonfmu and
+    comes back as fmi2Fatal, a failed flight; the command's failure after a Ctrl-C is the
+    interrupt (exit 130), whatever the FMU made of it."""
+
+    def __init__(self):
+        self.seen = False
+        self._before = None
+
+    def _on_sigint(self, signum, frame):
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._before = signal.getsignal(signal.SIGINT)
+            if self._before is signal.default_int_handler:  # not when a caller set its own
+                signal.signal(signal.SIGINT, self._on_sigint)
+            else:
+                self._before = None
+        return self
+
+    def __exit__(self, *exc):
+        if self._before is not None:
+            signal.signal(signal.SIGINT, self._before)
+        return False
+
+
 def run_cli(argv=None) -> int:
     """Parse and run; returns the exit code (no os._exit: usable from tests)."""
     parser = _parser()
@@ -60,12 +91,21 @@ def run_cli(argv=None) -> int:
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_USAGE if exc.code else EXIT_OK
     handler = COMMANDS[args.command][1]
+    interrupts = _Interrupts()
     try:
-        return handler(args)
+        with interrupts:
+            code = handler(args)
+        if interrupts.seen and code != EXIT_OK:  # the failure was the user's Ctrl-C
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        return code
     except (ConfigurationError, FmuLoadError) as exc:
         print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except EntryCosimError as exc:
+        if interrupts.seen:  # the failure was the user's Ctrl-C
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
         print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
