@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 
 from . import build as cli_build, fly as cli_fly, interop as interop_cli
 from .options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
@@ -57,6 +59,35 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+class _Interrupts:
+    """Ctrl-C seen while a command ran. A pythonfmu FMU runs its Python in this interpreter:
+    the KeyboardInterrupt raised inside its doStep or setReal is caught by pythonfmu and
+    comes back as fmi2Fatal, a failed flight; the command's failure after a Ctrl-C is the
+    interrupt (exit 130), whatever the FMU made of it."""
+
+    def __init__(self):
+        self.seen = False
+        self._before = None
+
+    def _on_sigint(self, signum, frame):
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._before = signal.getsignal(signal.SIGINT)
+            if self._before is signal.default_int_handler:  # not when a caller set its own
+                signal.signal(signal.SIGINT, self._on_sigint)
+            else:
+                self._before = None
+        return self
+
+    def __exit__(self, *exc):
+        if self._before is not None:
+            signal.signal(signal.SIGINT, self._before)
+        return False
+
+
 def run_cli(argv=None) -> int:
     """Parse and run; returns the exit code (no os._exit: usable from tests)."""
     parser = _parser()
@@ -68,13 +99,21 @@ def run_cli(argv=None) -> int:
     # what a long build does, as it goes: `build` on stdout (what it makes is its output),
     # the others on stderr when they build the FMUs they fly (fmu_src/progress.py)
     stream = sys.stdout if args.command == "build" else sys.stderr
+    interrupts = _Interrupts()
     try:
-        with progress.reporting(stream, f"entry-cosim {args.command}"):
-            return handler(args)
+        with interrupts, progress.reporting(stream, f"entry-cosim {args.command}"):
+            code = handler(args)
+        if interrupts.seen and code != EXIT_OK:  # the failure was the user's Ctrl-C
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        return code
     except (ConfigurationError, FmuLoadError) as exc:
         print(f"entry-cosim {args.command}: error: {_lines(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except EntryCosimError as exc:
+        if interrupts.seen:  # the failure was the user's Ctrl-C
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
         print(f"entry-cosim {args.command}: error: {_lines(exc)}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
