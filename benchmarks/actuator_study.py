@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from results_files import UPDATE_DOCS_HELP, results_path, write_results
 from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
 from entry_cosim.controller.bank_model import LEAD, QUADRATURE, SIMPSON_PANEL
 from entry_cosim.controller.guidance import GuidanceGains as Gains
@@ -538,13 +539,13 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path)
     ap.add_argument("--timing", action="store_true")
     ap.add_argument("--predict", action="store_true",
-                    help="the stability map from results_lateral_timing.json and "
-                         "results_actuator_timing.json into results_lateral_stability.json")
+                    help="the stability map from the committed lateral_timing and "
+                         "actuator_timing results into the lateral_stability results")
+    ap.add_argument("--update-docs", action="store_true", help=UPDATE_DOCS_HELP)
     args = ap.parse_args(argv)
     if args.predict:
-        here = Path(__file__).resolve().parent
-        out = predict(here / "results_lateral_timing.json", here / "results_actuator_timing.json")
-        (here / "results_lateral_stability.json").write_text(json.dumps(out, indent=1) + "\n")
+        out = predict(results_path("lateral_timing", True), results_path("actuator_timing", True))
+        write_results("lateral_stability", out, args.update_docs, indent=1)
         return 0
     if args.timing:
         out = {"runs": args.runs, "seed": 0, "plant_step_s": H,

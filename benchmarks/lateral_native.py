@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import readme_block
+from results_files import results_path
 
 HERE = Path(__file__).resolve().parent
 DEG = math.pi / 180.0
@@ -89,10 +90,11 @@ def fly(settings: list[str], runs: int, out: Path) -> list[dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
-    ap.add_argument("--json", type=Path, default=HERE / "results_lateral_native.json")
+    ap.add_argument("--json", type=Path, help="where to write (default: results_files' path)")
     ap.add_argument("--cases", help="comma-separated indices of CASES (default: all)")
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args(argv)
+    args.json = args.json or results_path("lateral_native", args.update_docs)
     keep = (set(int(i) for i in args.cases.split(",")) if args.cases else None)
     old = json.loads(args.json.read_text()) if args.json.exists() and keep else {"cases": {}}
     table = old["cases"]

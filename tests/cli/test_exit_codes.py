@@ -75,7 +75,8 @@ def test_each_branch_of_the_error_handler(monkeypatch, capsys, tmp_path, code, e
     lines = err.strip().splitlines()
     assert out == "" and lines[0].startswith(line), err
     if isinstance(exc, CosimulationError):
-        assert lines[1:] == ["plant: fmi2DoStep returned error", "  nan"]
+        # each further line of the message indented under the headline (cli/main.py _lines)
+        assert lines[1:] == ["  plant: fmi2DoStep returned error", "  nan"]
     else:
         assert len(lines) == 1, err
     assert "Traceback" not in err

@@ -221,5 +221,9 @@ def test_every_output_column_of_the_me_flight_is_the_cs_flights(native_pairs, ve
         a = me.summary[key]
         if isinstance(b, float):
             assert a == pytest.approx(b, rel=EVERY_COLUMN_TOL[h], abs=1e-12), key
-        elif key not in ("plant_interface",):
+        elif key not in ("plant_interface", "end_located_by"):
             assert a == b, key
+    # the same end found two ways: the co-simulation plant locates its own trigger inside
+    # its step; under Model Exchange the master's integrator locates it as a state event
+    assert (cs.summary["end_located_by"], me.summary["end_located_by"]) == ("plant",
+                                                                           "state-event")
