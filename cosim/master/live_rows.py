@@ -1,0 +1,118 @@
+"""A run's rows where another process can read them after this one has died.
+
+Off unless a process turns it on (enable(folder)): entry-cosim run's flight child, and the
+campaign workers. Then each run the master starts (either loop) records its rows into a
+file-backed array instead of private memory, at no cost per row beyond the write it makes
+anyway, and the master writes which component it is calling (the compiled loop) into the
+file's header. A process that survives the writer (the command line's parent, a campaign's
+client) reads with last(folder): the rows up to the last communication point, their column
+names, and the FMU that was being called.
+
+    <folder>/current.json       names, components and their FMU files, the rows file
+    <folder>/rows-<n>.f64       float64: HEADER words, then n_rows x width rows
+
+Header words: magic, n_rows, width, t0, h, where (component index + 1 being called; 0:
+none), and two spare. A row k is complete when its time is t0 + k h (a fresh file is zero).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+MAGIC = 26.0626
+HEADER = 8
+WHERE = 5
+_STATE: dict = {}  # "folder": Path, "previous": Path
+_COUNT = itertools.count()
+
+
+def enable(folder: str | Path) -> Path:
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    _STATE.clear()
+    _STATE["folder"] = folder
+    return folder
+
+
+def disable() -> None:
+    _STATE.clear()
+
+
+def enabled() -> bool:
+    return "folder" in _STATE
+
+
+def _fmu_of(c) -> str:
+    path = getattr(c, "path", None)
+    return Path(path).name if path is not None else ""
+
+
+def array(components, n_rows: int, width: int, t0: float, h: float):
+    """(rows, header) for a run that records n_rows rows of width columns, both numpy views
+    of a new shared file; (None, None) when off. names: 'time', then every output."""
+    folder = _STATE.get("folder")
+    if folder is None:
+        return None, None
+    n = next(_COUNT)
+    path = folder / f"rows-{os.getpid()}-{n}.f64"
+    size = (HEADER + n_rows * width) * 8
+    with open(path, "wb") as fh:
+        fh.truncate(size)
+    mem = np.memmap(path, dtype=np.float64, mode="r+", shape=(HEADER + n_rows * width,))
+    mem[:HEADER] = (MAGIC, n_rows, width, t0, h, 0.0, 0.0, 0.0)
+    names = [f"{c.name}.{o}" for c in components for o in c.output_names]
+    meta = {"rows": path.name, "names": names, "components": [c.name for c in components],
+            "fmus": [_fmu_of(c) for c in components]}
+    tmp = folder / f".current.{os.getpid()}.tmp"
+    tmp.write_text(json.dumps(meta))
+    os.replace(tmp, folder / "current.json")
+    previous = _STATE.get("previous")
+    if previous is not None:  # its mapping lives on while the last result holds it
+        previous.unlink(missing_ok=True)
+    _STATE["previous"] = path
+    return mem[HEADER:].reshape(n_rows, width), mem[:HEADER]
+
+
+@dataclass
+class Snapshot:
+    names: list[str]  # the outputs, "component.output"
+    time: np.ndarray
+    data: np.ndarray  # rows x outputs
+    component: str | None  # the component being called when the writer stopped, if known
+    fmu: str | None
+
+    @property
+    def t_last(self) -> float | None:
+        return float(self.time[-1]) if len(self.time) else None
+
+
+def last(folder: str | Path) -> Snapshot | None:
+    """What the newest run recorded into folder, or None if there is none to read."""
+    folder = Path(folder)
+    try:
+        meta = json.loads((folder / "current.json").read_text())
+        raw = np.fromfile(folder / meta["rows"], dtype=np.float64)
+    except (OSError, ValueError, KeyError):
+        return None
+    if raw.size < HEADER or raw[0] != MAGIC:
+        return None
+    n_rows, width, t0, h, where = int(raw[1]), int(raw[2]), raw[3], raw[4], int(raw[WHERE])
+    rows = raw[HEADER:HEADER + n_rows * width].reshape(-1, width)
+    k = np.arange(len(rows))
+    ok = rows[:, 0] == t0 + k * h
+    m = int(np.argmin(ok)) if not ok.all() else len(rows)
+    if m == 1 and not np.any(rows[0, 1:] != 0.0):
+        m = 0  # row 0 untouched (its time t0 = 0 is a zero file's too)
+    comp = fmu = None
+    if 0 < where <= len(meta["components"]):
+        comp, fmu = meta["components"][where - 1], meta["fmus"][where - 1] or None
+    return Snapshot(meta["names"], rows[:m, 0].copy(), rows[:m, 1:].copy(), comp, fmu)
+
+
+__all__ = ["Snapshot", "array", "disable", "enable", "enabled", "last"]

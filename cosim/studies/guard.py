@@ -1,0 +1,253 @@
+"""What stands between an FMU that crashes, hangs or leaks and the rest of a campaign.
+
+On each worker (WorkerGuard, started by the campaign's worker plugin):
+- a note per run, <notes>/<pid>.json, written before the run starts: which task and run the
+  worker is flying, so that the client can tell, when the worker dies, which run killed it;
+- the run's rows in a shared file (cosim/master/live_rows.py): the simulated time reached
+  and the FMU being called when it died;
+- a watchdog thread: a run past its wall-clock bound (run_timeout) or a worker past its
+  memory bound is written into the note as the reason and the worker ends itself
+  (SIGKILL: an FMU stuck in C cannot be stopped any other way); Dask's nanny starts a new
+  one. It also ends a worker whose parent has gone (a client killed with SIGKILL).
+- faulthandler's report of a fatal signal, <notes>/<pid>.fault.
+
+On the client (DeathWatch): the exit status of every worker process that died (the nanny's
+log, for a cluster of this machine) and the notes, turned into one line naming the run's
+failure: `plant FMU F.fmu died with SIGSEGV at t ≈ 100.0 s`, `timeout after 600 s at
+t = 12.3 s`, `worker memory above 1.9 GB (the FMU may leak)`.
+
+On a cluster of other machines the notes are not on this machine's disk: the engine then
+splits a dead batch until the run that kills is alone, and names its worker's death only.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import re
+import signal
+import threading
+import time
+from pathlib import Path
+
+from ..master import live_rows
+
+POLL_S = 0.1
+_GUARD: list = []  # this worker process's WorkerGuard, once started
+
+
+def signal_name(code: int) -> str:
+    """'SIGSEGV' for a process killed by signal 11 (exit code -11), 'exit code 3' else."""
+    if code < 0:
+        try:
+            return signal.Signals(-code).name
+        except ValueError:
+            return f"signal {-code}"
+    return f"exit code {code}"
+
+
+def rss_bytes(pid: int | None = None) -> int:
+    """Resident memory of a process (this one by default), from /proc; 0 if unknown."""
+    try:
+        pages = int(Path(f"/proc/{pid or 'self'}/statm").read_text().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+def gb(n_bytes: float) -> str:
+    return f"{n_bytes / 1e9:.3g}"
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data))
+    os.replace(tmp, path)
+
+
+class WorkerGuard:
+    """The worker side (see the module's docstring)."""
+
+    def __init__(self, notes: str | Path, run_timeout: float | None,
+                 memory_limit: float | None):
+        self.notes = Path(notes)
+        self.run_timeout = run_timeout
+        self.memory_limit = memory_limit  # bytes: the run fails above 95 % of it, as Dask's
+        self.pid = os.getpid()
+        self.parent = os.getppid()
+        self.note = self.notes / f"{self.pid}.json"
+        self.live = self.notes / f"{self.pid}.live"
+        self.current: tuple | None = None  # (task key, run, monotonic start)
+        self._fault = None
+
+    def start(self) -> "WorkerGuard":
+        import faulthandler  # noqa: PLC0415
+
+        self.notes.mkdir(parents=True, exist_ok=True)
+        live_rows.enable(self.live)
+        self._fault = open(self.notes / f"{self.pid}.fault", "w")  # noqa: SIM115 (its life)
+        faulthandler.enable(self._fault)
+        threading.Thread(target=self._watch, name="entry-cosim-guard", daemon=True).start()
+        _GUARD[:] = [self]
+        return self
+
+    def begin(self, task: str, run: int) -> None:
+        _write_json(self.note, {"pid": self.pid, "task": task, "run": run})
+        self.current = (task, run, time.monotonic())
+
+    def end(self) -> None:
+        self.current = None
+
+    def _watch(self) -> None:
+        limit = 0.95 * self.memory_limit if self.memory_limit else None
+        while True:
+            time.sleep(POLL_S)
+            if os.getppid() != self.parent:  # the nanny (or the client) has gone
+                os._exit(1)
+            cur = self.current
+            if cur is None:
+                continue
+            if self.run_timeout and time.monotonic() - cur[2] > self.run_timeout:
+                snap = live_rows.last(self.live)
+                t = snap.t_last if snap is not None else None
+                self._die(cur, f"timeout after {self.run_timeout:g} s at t = "
+                               + (f"{t:.1f} s" if t is not None else "? s (no row yet)"))
+            if limit and rss_bytes() > limit:
+                self._die(cur, f"worker memory above {gb(limit)} GB (the FMU may leak)")
+
+    def _die(self, cur, reason: str) -> None:
+        try:
+            _write_json(self.note, {"pid": self.pid, "task": cur[0], "run": cur[1],
+                                    "reason": reason})
+        finally:
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
+def current() -> WorkerGuard | None:
+    return _GUARD[0] if _GUARD and _GUARD[0].pid == os.getpid() else None
+
+
+class flying:  # noqa: N801 (a context manager named for what it brackets)
+    """with flying(run): the worker's note says it flies run (a no-op off a worker)."""
+
+    def __init__(self, run: int):
+        self.run = run
+        self.guard = current()
+
+    def __enter__(self):
+        if self.guard is not None:
+            from distributed import get_worker  # noqa: PLC0415
+
+            try:
+                task = str(get_worker().get_current_task())
+            except Exception:  # noqa: BLE001 (no task context: still note the run)
+                task = ""
+            self.guard.begin(task, self.run)
+        return self
+
+    def __exit__(self, *exc):
+        if self.guard is not None:
+            self.guard.end()
+
+
+_DEATH = re.compile(r"Worker process (\d+) (?:exited with status (-?\d+)|was killed by "
+                    r"(?:signal (\d+)|unknown signal))")
+_MEMORY = re.compile(r"\(pid=(\d+)\) exceeded (\d+)% memory budget")
+
+
+class _NannyLog(logging.Handler):
+    def __init__(self, watch):
+        super().__init__(logging.INFO)
+        self.watch = watch
+
+    def emit(self, record):
+        try:
+            text = record.getMessage()
+        except Exception:  # noqa: BLE001
+            return
+        m = _DEATH.search(text)
+        if m:
+            code = int(m.group(2)) if m.group(2) else -int(m.group(3) or 0)
+            self.watch.exits[int(m.group(1))] = code
+        m = _MEMORY.search(text)
+        if m:
+            self.watch.memory[int(m.group(1))] = text
+
+
+class DeathWatch:
+    """The client side: what killed a task's worker (see the module's docstring)."""
+
+    def __init__(self, notes: Path | None, memory_limit: float | None = None):
+        self.notes = Path(notes) if notes else None
+        self.memory_limit = memory_limit
+        self.exits: dict[int, int] = {}
+        self.memory: dict[int, str] = {}
+        self._handler = _NannyLog(self)
+        self._loggers = [logging.getLogger("distributed.nanny"),
+                         logging.getLogger("distributed.nanny.memory")]
+        self._levels = []
+        for lg in self._loggers:
+            lg.addHandler(self._handler)
+            self._levels.append(lg.level)
+            if lg.getEffectiveLevel() > logging.INFO:
+                lg.setLevel(logging.INFO)
+
+    def close(self) -> None:
+        for lg, level in zip(self._loggers, self._levels):
+            lg.removeHandler(self._handler)
+            lg.setLevel(level)
+
+    def _note_of(self, task: str) -> dict | None:
+        if self.notes is None:
+            return None
+        for path in self.notes.glob("*.json"):
+            try:
+                note = json.loads(path.read_text())
+            except (OSError, ValueError):
+                continue
+            if note.get("task") == task:
+                return note
+        return None
+
+    def killer(self, task: str, runs, wait_s: float = 2.0) -> tuple[int, str] | None:
+        """(run, reason) of the run that was flying when task's worker died, or None when
+        no note of this machine says (the task had not started, or a remote worker)."""
+        note = self._note_of(task)
+        if note is None or note.get("run") not in runs:
+            return None
+        pid, run = int(note["pid"]), int(note["run"])
+        if note.get("reason"):
+            return run, note["reason"]
+        deadline = time.monotonic() + wait_s
+        while pid not in self.exits and time.monotonic() < deadline:
+            time.sleep(0.05)
+            try:  # the watchdog may have written its reason just before the end
+                note = json.loads((self.notes / f"{pid}.json").read_text())
+                if note.get("reason") and note.get("run") == run:
+                    return run, note["reason"]
+            except (OSError, ValueError):
+                pass
+        if pid in self.memory:
+            limit = f" {gb(0.95 * self.memory_limit)} GB" if self.memory_limit else " its limit"
+            return run, f"worker memory above{limit} (the FMU may leak; Dask's nanny ended it)"
+        snap = live_rows.last(self.notes / f"{pid}.live")
+        how = signal_name(self.exits[pid]) if pid in self.exits else self._fault_text(pid)
+        who = (f"{snap.component} FMU {snap.fmu}" if snap is not None and snap.fmu
+               else "an FMU of the system (which one the Python loop does not record)"
+               if snap is not None else "its worker")
+        at = f" at t ≈ {snap.t_last:.1f} s" if snap is not None and snap.t_last is not None \
+            else ""
+        return run, f"{who} died with {how}{at}"
+
+    def _fault_text(self, pid: int) -> str:
+        try:
+            text = (self.notes / f"{pid}.fault").read_text()
+        except OSError:
+            text = ""
+        m = re.search(r"Fatal Python error: ([A-Za-z ]+)", text)
+        return m.group(1).strip().lower() if m else "no word (its exit status is unknown)"
+
+
+__all__ = ["DeathWatch", "WorkerGuard", "current", "flying", "gb", "rss_bytes",
+           "signal_name"]
