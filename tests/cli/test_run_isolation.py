@@ -79,6 +79,13 @@ def check_partial(out: Path, healthy, last_t: float):
     return summary
 
 
+def left_in_session(sid: int) -> list[str]:
+    """The live processes of a session (a zombie, already dead, is not one)."""
+    ps = subprocess.run(["ps", "-o", "stat=,pid=,args=", "-s", str(sid)], capture_output=True,
+                        text=True).stdout
+    return [ln for ln in ps.splitlines() if ln.strip() and not ln.strip().startswith("Z")]
+
+
 def one_error_line(stderr: str) -> str:
     lines = [ln for ln in stderr.splitlines() if ln.strip()]
     errors = [ln for ln in lines if "error" in ln]
@@ -114,13 +121,17 @@ def test_a_flight_past_run_timeout_is_stopped(fault, faults, fmu_dir, tmp_path, 
     assert data[-1, 0] == pytest.approx(t, abs=0.05)
 
 
-def test_a_leak_is_warned_of_once_and_the_flight_goes_on(faults, fmu_dir, tmp_path):
-    out = tmp_path / "leak"
-    plant = faults("leak", after=200.0, FAULT_LEAK_MB=4)  # ~80 MB leaked by t = 202 s
-    proc, _ = fly(plant, fmu_dir, out, "--memory-warn", "0.05")
+def test_a_leak_is_warned_of_once_and_the_flight_goes_on(supplier, faults, fmu_dir,
+                                                        tmp_path):
+    """20 MB a step from t = 100 s, 500 MB in all: one warning past the 0.3 GB given, none
+    for the healthy plant under the same bound, and the flight ends."""
+    plant = faults("leak", FAULT_LEAK_MB=20, FAULT_LEAK_MAX_MB=500)
+    proc, _ = fly(supplier[0], fmu_dir, tmp_path / "ok", "--memory-warn", "0.3")
+    assert proc.returncode == 0 and "resident memory" not in proc.stderr, proc.stderr
+    proc, _ = fly(plant, fmu_dir, tmp_path / "leak", "--memory-warn", "0.3")
     assert proc.returncode == 0, proc.stderr
     warns = [ln for ln in proc.stderr.splitlines() if "resident memory" in ln]
-    assert len(warns) == 1 and "an FMU may leak" in warns[0], proc.stderr
+    assert len(warns) == 1 and "past 0.3 GB: an FMU may leak" in warns[0], proc.stderr
 
 
 def test_an_error_status_and_a_nan_are_named(faults, fmu_dir, tmp_path, healthy):
@@ -133,7 +144,8 @@ def test_an_error_status_and_a_nan_are_named(faults, fmu_dir, tmp_path, healthy)
     proc, _ = fly(faults("nan"), fmu_dir, out)
     assert proc.returncode == 1, proc.stderr
     # the plant's own outputs are blamed at the point they are read, not the guidance later
-    assert "plant (FaultPlantNan.fmu): output h = nan at t = 100.2 s" in proc.stderr
+    assert "co-simulation failed at t = 100.2 s:\nplant (FaultPlantNan.fmu): output h = nan, " \
+        "not a finite number" in proc.stderr
     assert "sigma_deg" not in proc.stderr
 
 
@@ -152,8 +164,7 @@ def test_sigterm_ends_a_hung_run_with_143(faults, fmu_dir, tmp_path):
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 143, err
     time.sleep(0.3)
-    left = subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True, text=True)
-    assert left.stdout.strip() == "", left.stdout
+    assert left_in_session(proc.pid) == []
     names, data = trajectory(out / "trajectory.csv")
     assert data[-1, 0] == pytest.approx(100.1)
 

@@ -129,7 +129,6 @@ def test_a_crash_in_a_batch_fails_only_its_run(fault, reason, faults, fmu_dir, t
     check_resume_flies_nothing(plant, fmu_dir, out, disp_file, healthy)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("fault,reason", CRASHES[1:])
 def test_abort_and_exit_fail_only_their_run(fault, reason, faults, fmu_dir, tmp_path,
                                             disp_file, healthy):
@@ -177,10 +176,10 @@ def test_a_leaking_fmu_fails_its_run_at_the_worker_memory_limit(faults, fmu_dir,
             assert row["downrange_error_km"] == healthy[i]["downrange_error_km"]
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("fault,reason", [
     ("error", "solver failure at t = 100.1 s: step rejected | (the Jacobian is singular)"),
-    ("nan", "plant (FaultPlantNan.fmu): output h = nan at t = 100.2 s")])
+    ("nan", "co-simulation failed at t = 100.2 s: | plant (FaultPlantNan.fmu): output h = nan, "
+            "not a finite number")])
 def test_statuses_and_nan_fail_their_run_with_the_fmus_word(fault, reason, faults, fmu_dir,
                                                             tmp_path, disp_file, healthy):
     out = tmp_path / fault
@@ -213,7 +212,6 @@ def test_an_fmu_that_cannot_instantiate_keeps_runs_csv_one_line_per_row(faults, 
     assert "damaged" not in proc.stderr and "(0 flown now" in proc.stdout
 
 
-@pytest.mark.slow
 def test_sigterm_ends_a_hung_campaign_like_ctrl_c(faults, fmu_dir, tmp_path, disp_file):
     """SIGTERM while both workers hang in an FMU's loop: exit 143, no process of the campaign
     left, and the folder resumes."""
@@ -222,19 +220,42 @@ def test_sigterm_ends_a_hung_campaign_like_ctrl_c(faults, fmu_dir, tmp_path, dis
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        if (out / "runs.csv").exists() and len(list(Path(out).glob("runs.csv"))) and \
-                (out / "runs.csv").read_bytes().count(b"\n") >= 2:
-            break
+    while time.monotonic() < deadline and not (out / "runs.csv").exists():
         time.sleep(0.2)
-    time.sleep(1.0)
+    time.sleep(6.0)  # the workers up, run 3 in the FMU's loop (its batch records nothing)
     t0 = time.monotonic()
     os.kill(proc.pid, signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, err
     assert time.monotonic() - t0 < 30
     time.sleep(0.5)
-    left = subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True, text=True)
-    assert left.stdout.strip() == "", "processes of the campaign left: " + left.stdout
+    ps = subprocess.run(["ps", "-o", "stat=,pid=,args=", "-s", str(proc.pid)],
+                        capture_output=True, text=True).stdout
+    left = [ln for ln in ps.splitlines() if ln.strip() and not ln.strip().startswith("Z")]
+    assert left == [], left
     rows_of(out / "runs.csv")  # whole rows only
     assert not (out / "campaign.lock").exists()
+
+
+def test_a_campaign_that_makes_no_progress_says_so_and_ends(fmu_dir, tmp_path):
+    """A cluster with no worker: past its bound (run_timeout 1 s, then 5 s of grace) the
+    campaign ends with one line, the folder left resumable."""
+    from distributed import Client, LocalCluster
+
+    from entry_cosim.entry.experiment import EntryExperiment
+    from entry_cosim.studies.campaign.config import CampaignConfig
+    from entry_cosim.studies.campaign.dispersions import TABLE_2
+    from entry_cosim.studies.campaign.runner import run_campaign
+    from entry_cosim.studies.engine import CampaignStalled
+
+    cfg = CampaignConfig(runs=2, seed=0, dispersions=TABLE_2,
+                         base=EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        t0 = time.monotonic()
+        with pytest.raises(CampaignStalled, match=r"^no run ended for 6 s .* --resume flies"):
+            run_campaign(cfg, tmp_path / "s", client=client, run_timeout=1, progress=False,
+                         plots=False)
+        assert time.monotonic() - t0 < 30
+    assert not (tmp_path / "s" / "campaign.lock").exists()
+    assert (tmp_path / "s" / "campaign.json").exists()
