@@ -44,3 +44,17 @@ class CosimulationError(EntryCosimError, RuntimeError):
         self.partial = partial
         lines = [f"co-simulation failed at t = {time:g} s:"] + [str(e) for e in self.errors]
         super().__init__("\n".join(lines))
+
+
+class NonFiniteOutput(ComponentError):
+    """An FMU gave a NaN or an infinite value as an output (with an OK status): the master
+    stops the run where it read it, before the value reaches another component's input."""
+
+    def __init__(self, component: str, fmu: str, output: str, value: float):
+        self.output, self.value, self.fmu = output, value, fmu
+        super().__init__(component, "get outputs", 3)
+        where = f"{component} ({fmu})" if fmu else component
+        self.args = (f"{where}: output {output} = {value!r}, not a finite number",)
+
+    def __str__(self) -> str:
+        return self.args[0]

@@ -7,9 +7,12 @@ import sys
 from pathlib import Path
 
 from . import interop as interop_cli
-from .options import EXIT_FAILED, EXIT_OK
+from .isolated import fly_in_child
+from .options import EXIT_FAILED, EXIT_OK, number
 from .options import FMU_DIR_HELP, model_exchange, opt, own, swap, timing
+from .outcome import guarded
 from ..errors import ConfigurationError, CosimulationError, FmuLoadError
+from ..studies.guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, RUN_MEMORY_WARN_GB
 from ..system.assignments import parse_assignments
 from ..entry.experiment import EntryExperiment
 from ..entry import fly as flight
@@ -20,6 +23,34 @@ from ..entry.plots import left_out, make_figures, not_drawn
 from ..studies.campaign.config import CampaignConfig
 from ..studies.campaign.dispersions import TABLE_2, load_dispersions
 from ..entry.system import COMPONENTS
+
+
+def guards(command: str) -> list:
+    """--run-timeout (run, mc, sweep), with --memory-warn and --in-process (run) or
+    --worker-memory (mc, sweep): the bounds that keep a bad FMU to its own run."""
+    out = [own("--run-timeout", type=number(0.0, low_open=True, what="a wall-clock bound",
+                                            unit="s"),
+               default=DEFAULT_RUN_TIMEOUT_S, metavar="SECONDS",
+               help="wall-clock bound of one flight: past it the flight is stopped and "
+                    "failed, 'timeout after N s at t = ... s' (default "
+                    f"{DEFAULT_RUN_TIMEOUT_S:g}; healthy flights take seconds)")]
+    if command == "run":
+        return out + [
+            own("--memory-warn", type=number(0.0, low_open=True, what="a memory bound",
+                                             unit="GB"),
+                default=RUN_MEMORY_WARN_GB, metavar="GB",
+                help="warn once when the flight's resident memory passes this (default "
+                     f"{RUN_MEMORY_WARN_GB:g} GB)"),
+            own("--in-process", action="store_true",
+                help="fly in this process, not in a child (a few ms faster; an FMU that "
+                     "crashes or hangs then takes the command with it, and --run-timeout "
+                     "and --memory-warn do not apply)")]
+    return out + [own("--worker-memory", type=number(0.0, low_open=True,
+                                                     what="a memory limit", unit="GB"),
+                      default=DEFAULT_WORKER_MEMORY_GB, metavar="GB",
+                      help="memory limit of each Dask worker of this machine: a run past 95 %% "
+                           "of it fails, 'worker memory above N GB (the FMU may leak)' "
+                           f"(default {DEFAULT_WORKER_MEMORY_GB:g})")]
 
 
 def add_run(sub) -> None:
@@ -44,7 +75,7 @@ def add_run(sub) -> None:
             opt("--stop-time", "give up if the flight has not ended by then [s] (default 1000)"),
             opt("--out", "output folder (default results/run)", default=Path("results/run")),
             own("--plot", action="store_true", help="also write the paper's figures as PNG"),
-            opt("--fmu-dir", FMU_DIR_HELP), opt("--fmus"), *swap()])
+            opt("--fmu-dir", FMU_DIR_HELP), opt("--fmus"), *swap(), *guards("run")])
 
 
 def add_mc(sub) -> None:
@@ -55,8 +86,9 @@ def add_mc(sub) -> None:
                     "runs.csv, summary.json, figures.",
         epilog="exit codes: 0 every run on disk and at least one succeeded (the last line "
                "counts the failed ones); 1 none succeeded, or runs.csv could not be written "
-               "mid-campaign (--resume completes it); 2 bad input or a folder --resume refuses "
-               "(nothing changed)",
+               "mid-campaign (--resume completes it), or no run ended for longer than "
+               "--run-timeout; 2 bad input or a folder --resume refuses (nothing changed); "
+               "130 Ctrl-C, 143 SIGTERM or SIGHUP (the rows on disk kept: --resume)",
         parents=[
             own("--runs", type=int, default=1000, help="number of runs (default 1000)"),
             own("--seed", type=int, default=0, help="campaign seed (default 0); run i's "
@@ -72,6 +104,7 @@ def add_mc(sub) -> None:
             opt("--workers", "Dask worker processes on this machine (default: number of "
                 "cores; 0: fly in this process)"),
             opt("--scheduler", "run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786"),
+            *guards("mc"),
             own("--resume", action="store_true",
                 help="continue the campaign in --out, flying only the missing runs"),
             own("--retry-failed", action="store_true",
@@ -108,7 +141,7 @@ def add_sweep(sub) -> None:
             opt("--stop-time"), *model_exchange(),
             opt("--workers", "Dask worker processes (default: number of cores; 0: in this "
                 "process)"),
-            opt("--scheduler", "an existing Dask cluster"),
+            opt("--scheduler", "an existing Dask cluster"), *guards("sweep"),
             opt("--out", default=Path("results/sweep")), opt("--no-progress"), opt("--no-plot")])
 
 
@@ -198,7 +231,8 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_run(args) -> int:
-
+    """One flight, in a child process unless --in-process (cli/isolated.py): an FMU that
+    crashes or hangs ends it with one line, exit 1 and the trajectory so far."""
     if args.ssp is not None and Path(args.ssp).exists() and not (
             args.plant or args.controller) and not interop_cli.is_entry_ssp(args.ssp):
         return interop_cli.cmd_run_generic_ssp(args, _print_summary)
@@ -208,6 +242,18 @@ def cmd_run(args) -> int:
 
     created = missing_parents(args.out)
     prepare_out_folder(args.out)  # a folder that cannot be written: said before the flight
+    if args.in_process:
+        return _fly_and_write(args, exp, created)
+    code = fly_in_child(lambda: guarded("run", _fly_and_write, args, exp, created), args.out,
+                        run_timeout=args.run_timeout, memory_warn=args.memory_warn * 1e9)
+    out = Path(args.out)
+    if code != EXIT_OK and out.is_dir() and not any(out.iterdir()):
+        remove_empty(created)
+    return code
+
+
+def _fly_and_write(args, exp, created) -> int:
+    """The flight and its files (in entry-cosim run's child, or here with --in-process)."""
     try:
         run_ = flight.run(exp)
         status = EXIT_OK
@@ -229,7 +275,6 @@ def cmd_run(args) -> int:
         raise ConfigurationError(f"--out {args.out}: cannot be written ({exc.strerror})"
                                  ) from None
     if args.plot and run_.result.time.size > 1:
-
         files += make_figures(run_, args.out)
         for name, cols in left_out(run_).items():
             print(f"  figure {name} left out: the FMUs do not give {', '.join(cols)}")
@@ -256,7 +301,8 @@ def cmd_mc(args) -> int:
     _require_fmu_files(base)
     res = mc.run_campaign(config, args.out, workers=args.workers, scheduler=args.scheduler,
                           resume=args.resume, progress=not args.no_progress,
-                          plots=not args.no_plot, retry_failed=args.retry_failed)
+                          plots=not args.no_plot, retry_failed=args.retry_failed,
+                          run_timeout=args.run_timeout, worker_memory_gb=args.worker_memory)
     s = res.summary
     print(f"entry-cosim mc: {s['runs']} of {s['runs_requested']} runs on disk "
           f"({s['runs_flown_now']} flown now in {s['wall_time_s']:.1f} s), "
@@ -317,7 +363,8 @@ def cmd_sweep(args) -> int:
                            ssp=_ssp_argument(args), fmus=args.fmus, **_me_options(args),
                            **_mappings(args))
     res = sw.run_sweep(base, axes, args.out, workers=args.workers, scheduler=args.scheduler,
-                       progress=not args.no_progress, plots=not args.no_plot)
+                       progress=not args.no_progress, plots=not args.no_plot,
+                       run_timeout=args.run_timeout, worker_memory_gb=args.worker_memory)
     names = [a.name for a in axes]
     print(f"entry-cosim sweep: {len(res.rows)} points in {res.wall_time_s:.1f} s, "
           f"{sum(r['status'] != 'ok' for r in res.rows)} failed")

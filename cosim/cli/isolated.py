@@ -19,10 +19,12 @@ A child whose parent dies is killed by the kernel (Linux's PR_SET_PDEATHSIG).
 
 from __future__ import annotations
 
-import ctypes
+import codecs
 import csv
+import ctypes
 import json
 import os
+import select
 import shutil
 import signal
 import sys
@@ -33,7 +35,7 @@ from ..components import scratch
 from ..master import live_rows
 from ..studies.guard import gb, rss_bytes, signal_name
 
-POLL_S = 0.02
+MEMORY_POLL_S = 0.2  # how often the parent looks at the time and memory of the flight
 DONE = b"done"
 
 
@@ -47,60 +49,78 @@ def _pdeathsig() -> None:
 def fly_in_child(body, out_dir: Path, *, run_timeout: float | None,
                  memory_warn: float | None, label: str = "entry-cosim run") -> int:
     """body() -> exit code, run in a forked child; returns the exit code the command ends
-    with (see the module's docstring)."""
-    live = scratch.process_folder() / f"run-{os.getpid()}-{time.monotonic_ns()}"
+    with (see the module's docstring). What the child prints reaches this process's
+    sys.stdout and sys.stderr (whatever they are: a terminal, a pipe, a test's capture)."""
+    live = scratch.fast_folder() / f"run-{os.getpid()}-{time.monotonic_ns()}"
     live.mkdir(parents=True, exist_ok=True)
     for stream in (sys.stdout, sys.stderr):
         stream.flush()
-    r, w = os.pipe()
+    pipes = [os.pipe() for _ in range(3)]  # done, stdout, stderr
     pid = os.fork()
     if pid == 0:  # the child
-        os.close(r)
-        _pdeathsig()
-        for sig in (signal.SIGTERM, signal.SIGHUP):
-            signal.signal(sig, signal.SIG_DFL)
-        code = 1
-        try:
-            live_rows.enable(live)
-            code = body()
-        except BaseException as exc:  # noqa: BLE001 (body maps its own errors)
-            code = 130 if isinstance(exc, KeyboardInterrupt) else 1
-        finally:
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except Exception:  # noqa: BLE001
-                    pass
-            try:
-                os.write(w, DONE + bytes([code & 0xFF]))
-            finally:
-                os._exit(code)
-    os.close(w)
+        _child(body, live, pipes)
+    for r, w in pipes:
+        os.close(w)
     try:
-        return _wait(pid, r, live, Path(out_dir), run_timeout, memory_warn, label)
+        return _wait(pid, [r for r, _ in pipes], live, Path(out_dir), run_timeout,
+                     memory_warn, label)
     finally:
-        os.close(r)
+        for r, _ in pipes:
+            os.close(r)
         shutil.rmtree(live, ignore_errors=True)
 
 
-def _wait(pid, r, live, out, run_timeout, memory_warn, label) -> int:
-    import fcntl  # noqa: PLC0415
+def _child(body, live: Path, pipes) -> None:
+    code = 1
+    try:
+        for r, _ in pipes:
+            os.close(r)
+        _pdeathsig()
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_DFL)
+        sys.stdout = open(pipes[1][1], "w", buffering=1, encoding="utf-8",  # noqa: SIM115
+                          errors="replace")
+        sys.stderr = open(pipes[2][1], "w", buffering=1, encoding="utf-8",  # noqa: SIM115
+                          errors="replace")
+        live_rows.enable(live)
+        code = body()
+    except BaseException as exc:  # noqa: BLE001 (body maps its own errors)
+        code = 130 if isinstance(exc, KeyboardInterrupt) else 1
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except Exception:  # noqa: BLE001
+                pass
+        try:
+            os.write(pipes[0][1], DONE + bytes([code & 0xFF]))
+        finally:
+            os._exit(code)
 
-    fcntl.fcntl(r, fcntl.F_SETFL, fcntl.fcntl(r, fcntl.F_GETFL) | os.O_NONBLOCK)
+
+def _wait(pid, fds, live, out, run_timeout, memory_warn, label) -> int:
+    ctl, *streams = fds
+    relay = {streams[0]: (sys.stdout, codecs.getincrementaldecoder("utf-8")("replace")),
+             streams[1]: (sys.stderr, codecs.getincrementaldecoder("utf-8")("replace"))}
     said = b""
+    open_fds = [ctl, *streams]
     start = time.monotonic()
     warned = False
     try:
-        while True:
-            done, status = os.waitpid(pid, os.WNOHANG)
-            try:
-                said += os.read(r, 16)
-            except BlockingIOError:
-                pass
-            if done:
-                break
-            elapsed = time.monotonic() - start
-            if run_timeout and elapsed > run_timeout:
+        while open_fds:
+            # readable: the child's output, its word that it is done, or its death (EOF)
+            ready, _, _ = select.select(open_fds, [], [], MEMORY_POLL_S)
+            for fd in ready:
+                chunk = os.read(fd, 65536)
+                if not chunk:
+                    open_fds.remove(fd)
+                elif fd == ctl:
+                    said += chunk
+                else:
+                    stream, decoder = relay[fd]
+                    stream.write(decoder.decode(chunk))
+                    stream.flush()
+            if run_timeout and time.monotonic() - start > run_timeout:
                 _kill(pid)
                 snap = live_rows.last(live)
                 t = snap.t_last if snap is not None else None
@@ -116,17 +136,13 @@ def _wait(pid, r, live, out, run_timeout, memory_warn, label) -> int:
                           and snap.t_last is not None else "")
                     print(f"warning: the flight's resident memory is {gb(rss)} GB{at}, past "
                           f"{gb(memory_warn)} GB: an FMU may leak", file=sys.stderr)
-            time.sleep(POLL_S)
+        _, status = os.waitpid(pid, 0)
     except BaseException:  # interrupted: the child goes too, what it recorded is kept
         _kill(pid)
         snap = live_rows.last(live)
         if snap is not None and len(snap.time):
             _write_partial(out, snap, "interrupted")
         raise
-    try:
-        said += os.read(r, 16)
-    except (BlockingIOError, OSError):
-        pass
     if said.startswith(DONE) and os.WIFEXITED(status):
         return os.WEXITSTATUS(status)
     code = -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)

@@ -3,7 +3,8 @@ as an SSP or one FMU, check an FMU against the contract, regenerate the referenc
 
 Exit codes: 0 success, 1 the co-simulation failed (partial results are still written; a
 campaign: no run succeeded, or runs.csv could not be written), 2 bad input (one line naming
-it; nothing was run or written), 130 interrupted. The process ends with os._exit after
+it; nothing was run or written), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM,
+SIGHUP: ended as Ctrl-C ends it; cli/outcome.py). The process ends with os._exit after
 flushing its output, because a process that loaded a pythonfmu FMU can abort during
 interpreter shutdown after correct results; the exit code is therefore always the true one.
 
@@ -19,8 +20,10 @@ import os
 import sys
 
 from . import build as cli_build, fly as cli_fly, interop as interop_cli
-from .options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, OneLineParser, apply_types
-from ..errors import ConfigurationError, EntryCosimError, FmuLoadError
+from ..components import scratch
+from .options import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, EXIT_USAGE,
+                      OneLineParser, apply_types)
+from .outcome import guarded, termination_caught
 
 # command -> (its parser, its handler), in the order --help lists them
 COMMANDS = {
@@ -41,7 +44,7 @@ def _parser() -> argparse.ArgumentParser:
         epilog="exit codes: 0 done (mc: every run on disk, at least one succeeded; its last "
                "line counts the\nfailed ones); 1 it ran and failed (a flight, every run of a "
                "campaign, runs.csv unwritable\nmid-campaign: --resume completes it); 2 bad "
-               "input, one line naming it, nothing run or written;\n130 interrupted",
+               "input, one line naming it, nothing run or written;\n130 interrupted (Ctrl-C); 143 terminated (SIGTERM, SIGHUP)",
         description="Mars-entry drag-tracking guidance (ISS law + high-gain observer) as FMI "
                     "co-simulation FMUs (pythonfmu FMI 2.0; native C FMI 2.0 and 3.0): an "
                     "entry-plant FMU, a guidance FMU and an fmpy master.")
@@ -59,30 +62,8 @@ def run_cli(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_USAGE if exc.code else EXIT_OK
-    handler = COMMANDS[args.command][1]
-    try:
-        return handler(args)
-    except (ConfigurationError, FmuLoadError) as exc:
-        print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except EntryCosimError as exc:
-        print(f"entry-cosim {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except OSError as exc:  # a file the command reads or writes, named by the OS
-        where = f"{exc.filename}: " if exc.filename else ""
-        print(f"entry-cosim {args.command}: error: {where}{exc.strerror or exc}",
-              file=sys.stderr)
-        return EXIT_USAGE if exc.filename else EXIT_FAILED
-    except Exception as exc:  # a bug: one line, the traceback on request
-        if os.environ.get("ENTRY_COSIM_DEBUG") == "1":
-            raise
-        text = str(exc).replace("\n", " | ")[:300]
-        print(f"entry-cosim {args.command}: internal error: {type(exc).__name__}: {text} "
-              "(please report it; ENTRY_COSIM_DEBUG=1 shows the traceback)", file=sys.stderr)
-        return EXIT_FAILED
+    with termination_caught():  # SIGTERM, SIGHUP: ended as Ctrl-C ends it, exit 143
+        return guarded(args.command, COMMANDS[args.command][1], args)
 
 
 def main(argv=None) -> None:
@@ -95,7 +76,12 @@ def main(argv=None) -> None:
             stream.flush()
         except BrokenPipeError:
             pass
+    scratch.remove_own()  # os._exit runs no exit handler
     os._exit(code)
+
+
+__all__ = ["COMMANDS", "EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_TERMINATED",
+           "EXIT_USAGE", "main", "run_cli"]
 
 
 if __name__ == "__main__":

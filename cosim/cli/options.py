@@ -36,6 +36,7 @@ from ..components.model_exchange import DEFAULT_SOLVER, METHODS
 from ..components.fmi2 import INTERFACES
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130  # cosim/cli/main.py's docstring
+EXIT_TERMINATED = 143  # SIGTERM / SIGHUP: 128 + SIGTERM, what a shell reports (cli/outcome.py)
 MAX_WORKERS = 256
 
 

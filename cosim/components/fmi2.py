@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Mapping, NamedTuple, Sequence
 
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
-from . import model_description
+from . import model_description, scratch
 from .platforms import require_platform
 from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 import ctypes
@@ -146,7 +146,9 @@ class FmuComponent(Component):
         self.variables = {v.name: v for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
         self._owns_unzip_dir = unzip_dir is None
-        self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
+        if unzip_dir is None:  # under this process's scratch folder, gone at its exit
+            unzip_dir = extract(str(self.path), scratch.extraction_folder(self.path.stem))
+        self._unzip_dir = str(unzip_dir)
         self._make_instance()
         return md
 

@@ -3,6 +3,8 @@ extracted copies (fmpy's extract), and a running flight's rows (cosim/master/liv
 
     <root>/<pid>-<start>/        this process's folder, made at first use
     <root> = $ENTRY_COSIM_SCRATCH, default <the temporary folder>/entry-cosim-<uid>
+    /dev/shm/entry-cosim-<uid>/<pid>-<start>/   the same for files written at every step
+                                 (fast_folder: the rows of a flight; root() without /dev/shm)
 
 The folder goes at exit: remove_own() (the command line calls it before os._exit, an atexit
 handler otherwise), whatever ended the run. A process that cannot clean up (SIGKILL, a
@@ -23,12 +25,28 @@ from pathlib import Path
 _OWN: dict = {}  # {"pid": owner pid, "path": Path}
 
 
+def _uid() -> str:
+    return str(os.getuid()) if hasattr(os, "getuid") else "user"
+
+
 def root() -> Path:
     env = os.environ.get("ENTRY_COSIM_SCRATCH")
     if env:
         return Path(env)
-    uid = os.getuid() if hasattr(os, "getuid") else "user"
-    return Path(tempfile.gettempdir()) / f"entry-cosim-{uid}"
+    return Path(tempfile.gettempdir()) / f"entry-cosim-{_uid()}"
+
+
+def fast_root() -> Path:
+    """Where files written at every step go: memory (/dev/shm) where the machine has it
+    (a file-backed array there costs a fifth of one on disk); root() otherwise, and under
+    ENTRY_COSIM_SCRATCH. Never FMU binaries: /dev/shm is often mounted noexec."""
+    if os.environ.get("ENTRY_COSIM_SCRATCH") or not os.access("/dev/shm", os.W_OK | os.X_OK):
+        return root()
+    return Path("/dev/shm") / f"entry-cosim-{_uid()}"
+
+
+def _roots() -> list[Path]:
+    return list(dict.fromkeys([root(), fast_root()]))
 
 
 def _start_time(pid: int) -> str:
@@ -56,10 +74,12 @@ def _alive(pid: int, start: str) -> bool:
 def sweep_dead() -> list[Path]:
     """Remove the folders under root() of processes that no longer exist; returns them."""
     gone = []
-    try:
-        entries = list(root().iterdir())
-    except OSError:
-        return gone
+    entries = []
+    for base in _roots():
+        try:
+            entries += list(base.iterdir())
+        except OSError:
+            pass
     for p in entries:
         pid, sep, start = p.name.partition("-")
         if not sep or not pid.isdigit() or not start.isdigit():
@@ -88,6 +108,20 @@ def process_folder() -> Path:
     return path
 
 
+def fast_folder() -> Path:
+    """This process's folder under fast_root() (made at first use)."""
+    own = process_folder()
+    base = fast_root()
+    if base == root():
+        return own
+    path = _OWN.get("fast")
+    if path is None:
+        path = base / own.name
+        path.mkdir(parents=True, exist_ok=True)
+        _OWN["fast"] = path
+    return path
+
+
 def extraction_folder(stem: str) -> str:
     """A new empty folder for one FMU's extracted files, inside this process's folder."""
     safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in stem)[:40] or "fmu"
@@ -96,10 +130,13 @@ def extraction_folder(stem: str) -> str:
 
 def remove_own() -> None:
     """Remove this process's folder (only in the process that made it)."""
-    path = _OWN.get("path")
-    if path is not None and _OWN.get("pid") == os.getpid():
-        shutil.rmtree(path, ignore_errors=True)
-        _OWN.pop("path", None)
+    if _OWN.get("pid") != os.getpid():
+        return
+    for key in ("path", "fast"):
+        path = _OWN.pop(key, None)
+        if path is not None:
+            shutil.rmtree(path, ignore_errors=True)
 
 
-__all__ = ["extraction_folder", "process_folder", "remove_own", "root", "sweep_dead"]
+__all__ = ["extraction_folder", "fast_folder", "fast_root", "process_folder", "remove_own", "root",
+           "sweep_dead"]

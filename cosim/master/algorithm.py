@@ -406,6 +406,7 @@ class Master:
             comp, out, op = settings.limit[:3]
             limit_col, limit_op = rec.column(comp, out), OPERATORS[op]
         n_max = max(0, math.floor((settings.stop_time - t0) / h + 1e-9))
+        rec.stream(self.components, n_max + 1, t0, h)
         outputs = [None] * len(self.plan)
         schedule = self._schedule(settings, outputs)
         exchange, step = schedule.exchange, schedule.step

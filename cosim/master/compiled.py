@@ -10,7 +10,10 @@ co-simulation FMUs with a native binary, FMI 2.0 and 3.0 Model Exchange FMUs wit
 binary (integrated in C between communication points: me_integrator.c, compiled_me.py, the
 Python ME path's RK45 steps and events), constant sources (the floor flights' command),
 Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the stop signal
-and stop condition, an FMU's request to terminate. Not covered (the Python loop, said
+and stop condition, an FMU's request to terminate. Every Real output is checked finite as
+it is read (NonFiniteOutput, as the Python loop's schedules do), and with live_rows on
+(entry-cosim run's child, a campaign's workers) the rows, the time reached and the component
+being called are written where a watching process reads them after a crash. Not covered (the Python loop, said
 once per reason in the log `entry_cosim.master.compiled`): pythonfmu FMUs (their time is spent
 inside the FMU), a Model Exchange FMU asked for DOP853, any other component class (user
 components), and a machine without a C compiler.
@@ -42,7 +45,8 @@ from ..components.constant import ConstantSource
 from ..components.fmi2 import FmuComponent
 from ..components.fmi3 import Fmu3Component
 from ..components.model_exchange import FmuMEComponent
-from ..errors import ComponentError, CosimulationError
+from ..errors import ComponentError, CosimulationError, NonFiniteOutput
+from . import live_rows
 from .comparisons import CODES
 from .compiled_me import MePlant
 from .result import ERROR, STOP_CONDITION, STOP_SIGNAL, STOP_TIME, TERMINATE_SIMULATION, Result
@@ -109,7 +113,7 @@ class _Run(ctypes.Structure):
                 ("rows", c_void_p), ("n_rows", c_int64), ("k", c_int64),
                 ("ended", c_int32), ("n_err", c_int32), ("t_err", c_double),
                 ("err_comp", c_void_p), ("err_func", c_void_p), ("err_status", c_void_p),
-                ("err_h", c_void_p)]
+                ("err_h", c_void_p), ("where", c_void_p)]
 
 
 _LIB: list = []  # [ctypes function] once loaded, [None] when it cannot be
@@ -373,8 +377,11 @@ def _run(master, prep, run_loop, settings, when_x):
             s.samples = None
     r.general = int(general)
     width = prep.n_cols + 1
-    rows = np.empty((n_max + 1, width))
+    rows, header = live_rows.array(comps, n_max + 1, width, t0, h)  # rows None: not shared
+    if rows is None:
+        rows = np.empty((n_max + 1, width))
     r.rows = rows.ctypes.data
+    r.where = None if header is None else header.ctypes.data + 8 * live_rows.WHERE
     n = len(comps)
     err = [np.zeros(n, dtype=np.int32) for _ in range(3)] + [np.zeros(n)]
     r.err_comp, r.err_func, r.err_status, r.err_h = (e.ctypes.data for e in err)
@@ -419,6 +426,10 @@ def _run(master, prep, run_loop, settings, when_x):
             errors.append(me[index[c.name]].error(c))
         elif func == 3:
             errors.append(c.failure(f"{v}DoStep(t={t:g}, h={hq:g})", status))
+        elif func == 6:  # status: which Real output is not finite; hq: its value
+            reals = [n for n in c.output_names
+                     if _KIND.get(c.variables[n].type, c.variables[n].type) == "Real"]
+            errors.append(NonFiniteOutput(c.name, c.path.name, reals[status], hq))
         else:
             errors.append(ComponentError(
                 c.name, f"fmi3DoStep(t={t:g}, h={hq:g})", 3,

@@ -40,7 +40,8 @@ typedef int (*f3_do_step)(void *, double, double, bool, bool *, bool *, bool *, 
 typedef int (*stop_cb)(int32_t, double, double, double *);
 
 enum { KIND_CONSTANT = 0, KIND_FMI2 = 2, KIND_FMI3 = 3 };
-enum { FUNC_GET = 1, FUNC_SET = 2, FUNC_STEP = 3, FUNC_EVENT = 4, FUNC_ME = 5 };
+enum { FUNC_GET = 1, FUNC_SET = 2, FUNC_STEP = 3, FUNC_EVENT = 4, FUNC_ME = 5,
+       FUNC_NONFINITE = 6 };
 enum { END_TIME = 0, END_SIGNAL = 1, END_CONDITION = 2, END_TERMINATED = 3, END_ERROR = 4 };
 
 typedef struct {
@@ -82,6 +83,7 @@ typedef struct {
     double t_err;
     int32_t *err_comp, *err_func, *err_status; /* n_comp each */
     double *err_h;
+    double *where; /* NULL, or [the index + 1 of the component being called, last row's t] */
 } efl_run;
 
 typedef struct {
@@ -145,7 +147,16 @@ static void fail(ctx *x, int i, int func, int status, double h) {
     r->n_err++;
 }
 
-/* get_outputs of component i into out (its slice of the outputs vector) */
+/* -(p + 1) when Real output p of component i is not finite (NaN, inf), else 0 */
+static int check_finite(const efl_comp *c, const double *out) {
+    for (int p = 0; p < c->n_real; p++)
+        if (!isfinite(out[p])) return -(p + 1);
+    return 0;
+}
+
+
+/* get_outputs of component i into out (its slice of the outputs vector); the failing
+   status, -(p + 1) for a Real output p that is not finite, or 0 */
 static int read_outputs(ctx *x, int i, double *out) {
     efl_comp *c = &x->c[i];
     int st = 0;
@@ -153,6 +164,7 @@ static int read_outputs(ctx *x, int i, double *out) {
         memcpy(out, c->constant, sizeof(double) * (size_t)c->n_out);
         return 0;
     }
+    if (x->r->where) *x->r->where = (double)(i + 1);
     if (c->kind == KIND_FMI2) {
         if (c->n_real) {
             st = ((f2_get_real)c->get_real)(c->instance, c->vr_real, (size_t)c->n_real, out);
@@ -170,7 +182,7 @@ static int read_outputs(ctx *x, int i, double *out) {
             if (st > 1) return st;
             for (int p = 0; p < c->n_bool; p++) out[c->n_real + c->n_int + p] = (double)b[p];
         }
-        return 0;
+        return check_finite(c, out);
     }
     if (c->n_real) {
         st = ((f3_get_f64)c->get_real)(c->instance, c->vr_real, (size_t)c->n_real, out,
@@ -190,7 +202,7 @@ static int read_outputs(ctx *x, int i, double *out) {
         for (int p = 0; p < c->n_bool; p++)
             out[c->n_real + c->n_int + p] = x->bbuf[p] ? 1.0 : 0.0;
     }
-    return 0;
+    return check_finite(c, out);
 }
 
 /* set_inputs of group g of component i from the vector src; 0 or the failing status */
@@ -206,6 +218,7 @@ static int set_group(ctx *x, int i, int g, const double *src) {
         const double *gain = c->in_gain[g], *off = c->in_off[g];
         for (int p = 0; p < n; p++) buf[p] = src[s[p]] * gain[p] + off[p];
     }
+    if (x->r->where) *x->r->where = (double)(i + 1);
     int st = c->kind == KIND_FMI2
                  ? ((f2_set_real)c->set_real)(c->instance, c->in_vr[g], (size_t)n, buf)
                  : ((f3_set_f64)c->set_real)(c->instance, c->in_vr[g], (size_t)n, buf, (size_t)n);
@@ -225,7 +238,8 @@ static int set_group(ctx *x, int i, int g, const double *src) {
     do {                                                      \
         int st_ = read_outputs(x, (i), (dst));                \
         if (st_) {                                            \
-            fail(x, (i), FUNC_GET, st_, 0.0);                 \
+            if (st_ < 0) fail(x, (i), FUNC_NONFINITE, -st_ - 1, (dst)[-st_ - 1]); \
+            else fail(x, (i), FUNC_GET, st_, 0.0);            \
             return -1;                                        \
         }                                                     \
     } while (0)
@@ -310,6 +324,7 @@ static int me_step(ctx *x, int i, double t, double h);
 static int do_step(ctx *x, int i, double t, double h) {
     efl_comp *c = &x->c[i];
     if (c->kind == KIND_CONSTANT) return 0;
+    if (x->r->where) *x->r->where = (double)(i + 1);
     if (c->me) return me_step(x, i, t, h);
     if (c->kind == KIND_FMI2) {
         int st = ((f2_do_step)c->do_step)(c->instance, t, h, 1);
@@ -456,6 +471,7 @@ int efl_run_loop(efl_run *r, efl_comp *comps) {
         row[0] = t;
         memcpy(row + 1, x.cur, sizeof(double) * (size_t)r->n_cols);
         r->n_rows++;
+        if (r->where) r->where[1] = t; /* the time of the last row, for a process watching */
         if (r->stop_col >= 0 && x.cur[r->stop_col] != 0.0) {
             r->ended = END_SIGNAL;
             break;

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import live_rows
+
 
 class Recorder:
     """Rows of floats, kept as Python lists while running (appending a list is cheaper than
@@ -25,6 +27,12 @@ class Recorder:
         self._index = {c.name: c for c in components}
         self.width = len(self.names) + 1
         self.data: list[list[float]] = []
+        self._live = self._header = None  # shared: the rows (or None), the header (stream)
+
+    def stream(self, components, n_rows: int, t0: float, h: float) -> None:
+        """Copy each row (or its time) also into a shared file, when this process keeps
+        one (live_rows.py: entry-cosim run's flight, a campaign's workers)."""
+        self._live, self._header = live_rows.array(components, n_rows, self.width, t0, h)
 
     def column(self, component: str, output: str) -> int:
         """The row position of component.output."""
@@ -37,6 +45,10 @@ class Recorder:
         for o in outputs:
             row += o
         self.data.append(row)
+        if self._header is not None:
+            if self._live is not None:
+                self._live[len(self.data) - 1] = row
+            self._header[live_rows.WHERE + 1] = t
         return row
 
     def record_so_far(self, sampled=None):

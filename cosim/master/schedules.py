@@ -26,7 +26,7 @@ import zlib
 from collections import deque
 from typing import NamedTuple
 
-from ..errors import ComponentError
+from ..errors import ComponentError, NonFiniteOutput
 
 
 class InputGroup(NamedTuple):
@@ -104,11 +104,30 @@ def _reader(outputs):
     return values
 
 
+def checked_outputs(c):
+    """c.get_outputs, checked: every value finite (one sum for the common case), else
+    NonFiniteOutput naming the component, its FMU file and the first output at fault; so
+    that an FMU's NaN stops the run where it is read, not one step later as another
+    component's complaint about its input."""
+    get, isfinite = c.get_outputs, math.isfinite
+
+    def read():
+        values = get()
+        if not isfinite(sum(values)):  # a NaN or an inf among them (or a sum that overflowed)
+            for name, v in zip(c.output_names, values):
+                if not isfinite(v):
+                    path = getattr(c, "path", None)
+                    raise NonFiniteOutput(c.name, getattr(path, "name", "") if path else "",
+                                          name, v)
+        return values
+    return read
+
+
 def _set_after_read(plan):
     """(index, get_outputs) of the components whose inputs the Gauss-Seidel exchange sets
     after reading their outputs (a backward group): after the exchange at t0 they are read
     again, for the row at t0 only (Master.run)."""
-    return [(i, entry.component.get_outputs) for i, entry in enumerate(plan)
+    return [(i, checked_outputs(entry.component)) for i, entry in enumerate(plan)
             if entry.backward.handles is not None]
 
 
@@ -119,7 +138,7 @@ class PlainSchedule:
         self.sampled: dict = {}
         values = _reader(outputs)
         # bound methods looked up once: this runs every communication step
-        forward = [(i, c.set_inputs, h1, s1, t1, c.get_outputs)
+        forward = [(i, c.set_inputs, h1, s1, t1, checked_outputs(c))
                    for i, (c, (h1, s1, t1), _back) in enumerate(plan)]
         backward = [(c.set_inputs, h2, s2, t2) for c, _fwd, (h2, s2, t2) in plan
                     if h2 is not None]
@@ -132,9 +151,11 @@ class PlainSchedule:
             for set_inputs, handles, sources, tf in backward:
                 set_inputs(handles, values(sources, tf))
 
+        readers = [checked_outputs(entry.component) for entry in plan]
+
         def jacobi(k=0):
-            for i, entry in enumerate(plan):
-                outputs[i] = entry.component.get_outputs()
+            for i, read in enumerate(readers):
+                outputs[i] = read()
             for c, fwd, back in plan:
                 for handles, sources, tf in (fwd, back):
                     if handles is not None:
@@ -190,9 +211,10 @@ class TimedSchedule:
         self._sampled_index = [(i, self.sampled[entry.component.name]) for i, entry in enumerate(plan)
                                if entry.component.name in self.sampled]
         self.active = [True] * len(plan)
+        self._readers = [checked_outputs(entry.component) for entry in plan]
 
     def _read(self, i, k, now):
-        self._outputs[i] = fresh = self._plan[i].component.get_outputs()
+        self._outputs[i] = fresh = self._readers[i]()
         if self._queues[i] is None or now:
             self._seen[i] = fresh
         else:

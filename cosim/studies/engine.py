@@ -4,16 +4,21 @@ there by a worker plugin, so no shared file system is needed), with a progress b
 from __future__ import annotations
 
 import hashlib
+import itertools
 import os
+import shutil
+import time
 from dataclasses import replace
 from pathlib import Path
 
 import dask
-from distributed import Client, LocalCluster, as_completed, get_worker
+from distributed import Client, LocalCluster, get_worker, wait
 from distributed.diagnostics.plugin import WorkerPlugin
 
+from ..components import scratch
 from ..entry import experiment as ex
-from ..errors import ConfigurationError
+from ..errors import ConfigurationError, EntryCosimError
+from .guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, DeathWatch, WorkerGuard
 from .worker_cache import close_all
 import io
 import zipfile
@@ -24,6 +29,7 @@ import atexit
 from tqdm import tqdm
 
 SCHEDULER_TIMEOUT_S = 5.0
+STALL_GRACE_S = 30.0  # at most, past run_timeout: a worker's restart, a batch's last runs
 
 
 def on_worker(exp: ex.EntryExperiment) -> ex.EntryExperiment:
@@ -48,8 +54,13 @@ class EntryFmuPlugin(WorkerPlugin):
     shared file system works the same as this machine) and frees the worker's FMU
     instances at teardown."""
 
-    def __init__(self, plant: Path, controller: Path):
+    def __init__(self, plant: Path, controller: Path, notes: Path | None = None,
+                 run_timeout: float | None = None, memory_limit: float | None = None,
+                 local: bool = False):
         self.blobs = {"plant": plant.read_bytes(), "controller": controller.read_bytes()}
+        # the worker's guard (studies/guard.py): where its notes go, its bounds, and whether
+        # the workers are this process's children (a LocalCluster: they end when it dies)
+        self.guard = (str(notes) if notes else None, run_timeout, memory_limit, local)
         self.names = {"plant": plant.name, "controller": controller.name}
         digest = hashlib.sha256(self.blobs["plant"] + self.blobs["controller"]).hexdigest()
         self.name = f"entry-cosim-fmus-{digest[:12]}"
@@ -71,6 +82,12 @@ class EntryFmuPlugin(WorkerPlugin):
                 tmp.replace(target)
             paths.append(str(target))
         worker.entry_cosim_fmus = tuple(paths)
+        notes, run_timeout, memory_limit, local = self.guard
+        if notes is not None:
+            try:
+                WorkerGuard(notes, run_timeout, memory_limit, orphan_exit=local).start()
+            except OSError:  # a worker of another machine: no notes, no guard
+                pass
 
     def teardown(self, worker):
         close_all()
@@ -99,6 +116,7 @@ def _exit_without_finalizers() -> None:
         except Exception:
             pass
     logging.shutdown()
+    scratch.remove_own()  # os._exit runs no other exit handler
     os._exit(0)
 
 
@@ -124,16 +142,37 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
                                  f"{timeout:g} s)") from None
 
 
-def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: Path, *,
-              key: str, workers=None, scheduler=None, client=None) -> None:
-    """Run fn(*tasks[i]) for every i on Dask and call record(row) as each finishes.
+class CampaignStalled(EntryCosimError):
+    """No task of a campaign finished for longer than its bound: the campaign ends, the rows
+    on disk are kept and --resume flies the others."""
 
-    The worker processes get both FMUs through EntryFmuPlugin. A task that raises, or that
-    kills its worker twice (it is rescheduled once), becomes the row failed(i, exc).
-    workers: processes of a LocalCluster on this machine (default: one per core);
-    scheduler: the address of an existing cluster; client: an existing Client.
+
+def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu: Path, *,
+              key: str, batch: int = 1, workers=None, scheduler=None, client=None,
+              run_timeout: float | None = DEFAULT_RUN_TIMEOUT_S,
+              worker_memory_gb: float | None = DEFAULT_WORKER_MEMORY_GB) -> None:
+    """Fly the runs `ids` on Dask, `batch` runs per task: fn(*args_of(runs)) returns their
+    rows, in order; record(row) is called as each task ends.
+
+    A task whose worker died (a crash inside an FMU, or the worker's guard ending it: a run
+    past run_timeout seconds, memory past 95 % of worker_memory_gb) fails only the run it was
+    flying, failed(i, reason) naming what happened; its other runs are flown again. Without a
+    note of which run it was (a remote cluster), the task's runs are split in halves until
+    the run that kills is alone, flown once more and then failed. When no task ends for
+    longer than run_timeout + min(30 s, max(5 s, run_timeout)) (no worker left, a scheduler
+    gone), the campaign ends with CampaignStalled.
+
+    workers: processes of a LocalCluster on this machine (default: one per core), each with
+    worker_memory_gb of memory (Dask's memory_limit); scheduler: the address of an existing
+    cluster; client: an existing Client.
     """
-    plugin = EntryFmuPlugin(Path(plant_fmu), Path(controller_fmu))
+    memory = worker_memory_gb * 1e9 if worker_memory_gb else None
+    notes = scratch.fast_folder() / f"campaign-{key}-{os.getpid()}"
+    local = client is None and not scheduler  # a LocalCluster of this run's own
+    # the guard's memory bound only on our own workers: a cluster given keeps its own limits
+    plugin = EntryFmuPlugin(Path(plant_fmu), Path(controller_fmu), notes, run_timeout,
+                            memory if local else None, local)
+    watch = DeathWatch(notes, memory if local else None)
     cluster = own_client = None
     try:
         if client is None:
@@ -144,41 +183,101 @@ def run_tasks(fn, tasks: dict, record, failed, plant_fmu: Path, controller_fmu: 
                     raise ConfigurationError(f"--scheduler {scheduler}: cannot connect "
                                              f"({exc})") from None
             else:
-                cluster, client = local_cluster(workers)
+                cluster, client = local_cluster(workers, memory)
                 own_client = client
         client.register_plugin(plugin)
-        futures = {client.submit(fn, *args, key=f"{key}-{i}", pure=False): i
-                   for i, args in tasks.items()}
-        for fut in as_completed(futures):
-            # popped: the last reference to a recorded task goes, so its worker frees the
-            # result (kept, the workers would hold every row until the campaign ends)
-            i = futures.pop(fut)
+        counter = itertools.count()
+        pending: dict = {}
+        alone: set = set()  # runs that already killed a worker flying alone
+
+        def submit(runs):
+            fut = client.submit(fn, *args_of(tuple(runs)), key=f"{key}-{runs[0]}-"
+                                f"{next(counter)}", pure=False)
+            pending[fut] = tuple(runs)
+
+        ids = list(ids)
+        for k in range(0, len(ids), batch):
+            submit(ids[k:k + batch])
+        bound = run_timeout or DEFAULT_RUN_TIMEOUT_S
+        stall = bound + min(STALL_GRACE_S, max(5.0, bound))
+        last = time.monotonic()
+        while pending:
             try:
-                row = fut.result()
-            except Exception as exc:  # KilledWorker or an unexpected task failure
-                row = failed(i, exc)
-            del fut
-            record(row)
+                done, _ = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                done = ()
+            if not done:
+                if time.monotonic() - last > stall:
+                    raise CampaignStalled(
+                        f"no run ended for {stall:g} s ({len(pending)} task(s) of "
+                        f"{sum(map(len, pending.values()))} runs waiting: no worker to fly "
+                        "them?); the rows on disk are kept: --resume flies the others")
+                continue
+            last = time.monotonic()
+            for fut in done:
+                # popped: the last reference to a recorded task goes, so its worker frees
+                # the result (kept, the workers would hold every row until the end)
+                runs = pending.pop(fut)
+                if fut.status == "finished":
+                    rows = fut.result()
+                    del fut
+                    for row in rows:
+                        record(row)
+                    continue
+                exc = fut.exception()
+                task = str(fut.key)
+                del fut
+                if type(exc).__name__ != "KilledWorker":  # a bug in the task: its runs fail
+                    if len(runs) > 1:
+                        half = len(runs) // 2
+                        submit(runs[:half])
+                        submit(runs[half:])
+                    else:
+                        record(failed(runs[0], f"{type(exc).__name__}: {exc}"))
+                    continue
+                found = watch.killer(task, runs)
+                if found is not None:
+                    i, reason = found
+                    record(failed(i, reason))
+                    rest = [r for r in runs if r != i]
+                    if rest:
+                        submit(rest)
+                elif len(runs) > 1:
+                    half = len(runs) // 2
+                    submit(runs[:half])
+                    submit(runs[half:])
+                elif runs[0] not in alone:
+                    alone.add(runs[0])
+                    submit(runs)
+                else:
+                    record(failed(runs[0], "its worker died twice while flying it alone "
+                                           "(the cluster's workers say no more)"))
     finally:
+        watch.close()
         if own_client is not None:
             own_client.close()
         if cluster is not None:
             cluster.close()
+        shutil.rmtree(notes, ignore_errors=True)
+        scratch.sweep_dead()  # the folders of workers that were killed
 
 
-def local_cluster(workers: int | None = None):
+def local_cluster(workers: int | None = None, memory_limit: float | None = None):
     """(cluster, client) of a Dask LocalCluster on this machine as campaigns start it:
     `workers` single-threaded worker processes (default: one per core).
 
-    Its scheduler is configured for campaigns: allowed-failures 1 (a task that kills its
-    worker is rescheduled once, then reported as KilledWorker) and worker-saturation 1.0
-    (a worker holds only the task it is running, so when it dies no innocent task queued
-    behind it is counted as a suspect). A scheduler given by address keeps its own."""
+    Its scheduler is configured for campaigns: allowed-failures 0 (a task whose worker dies
+    is reported as KilledWorker at once: run_tasks decides what is flown again) and
+    worker-saturation 1.0 (a worker holds only the task it is running). memory_limit: bytes
+    per worker (Dask's memory_limit: its nanny restarts a worker past 95 % of it); default
+    Dask's own (the machine's memory shared by the workers). A scheduler given by address
+    keeps its own settings."""
     n = workers if workers else (os.cpu_count() or 1)
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
                           "distributed.scheduler.worker-saturation": 1.0}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=None,
+                               memory_limit=int(memory_limit) if memory_limit else "auto")
         try:
             return cluster, Client(cluster)
         except BaseException:
@@ -211,5 +310,5 @@ class ProgressBar:
             self.bar.close()
 
 
-__all__ = ["EntryFmuPlugin", "ProgressBar", "SCHEDULER_TIMEOUT_S", "check_scheduler",
+__all__ = ["CampaignStalled", "EntryFmuPlugin", "STALL_GRACE_S", "ProgressBar", "SCHEDULER_TIMEOUT_S", "check_scheduler",
            "local_cluster", "on_worker", "run_tasks"]

@@ -8,7 +8,7 @@ On each worker (WorkerGuard, started by the campaign's worker plugin):
 - a watchdog thread: a run past its wall-clock bound (run_timeout) or a worker past its
   memory bound is written into the note as the reason and the worker ends itself
   (SIGKILL: an FMU stuck in C cannot be stopped any other way); Dask's nanny starts a new
-  one. It also ends a worker whose parent has gone (a client killed with SIGKILL).
+  one. It also ends a worker of a LocalCluster whose client has gone (killed by SIGKILL).
 - faulthandler's report of a fatal signal, <notes>/<pid>.fault.
 
 On the client (DeathWatch): the exit status of every worker process that died (the nanny's
@@ -22,6 +22,7 @@ splits a dead batch until the run that kills is alone, and names its worker's de
 
 from __future__ import annotations
 
+import faulthandler
 import json
 import logging
 import os
@@ -34,6 +35,15 @@ from pathlib import Path
 from ..master import live_rows
 
 POLL_S = 0.1
+# A healthy flight here takes well under a minute of wall clock: the native pair ~20 ms,
+# the pythonfmu pair ~1 s, a Model Exchange plant a few seconds, each with its two floor
+# flights, on a loaded 2-core machine; ten minutes is far past any of them, and short of
+# losing an hour to an FMU that hangs.
+DEFAULT_RUN_TIMEOUT_S = 600.0
+# A campaign's worker holds ~0.2 GB (numpy, fmpy, Dask, both FMUs); 2 GB is ten times that.
+DEFAULT_WORKER_MEMORY_GB = 2.0
+# entry-cosim run warns when its flight's resident memory passes this (same reasoning).
+RUN_MEMORY_WARN_GB = 2.0
 _GUARD: list = []  # this worker process's WorkerGuard, once started
 
 
@@ -70,22 +80,20 @@ class WorkerGuard:
     """The worker side (see the module's docstring)."""
 
     def __init__(self, notes: str | Path, run_timeout: float | None,
-                 memory_limit: float | None):
+                 memory_limit: float | None, orphan_exit: bool = False):
         self.notes = Path(notes)
         self.run_timeout = run_timeout
         self.memory_limit = memory_limit  # bytes: the run fails above 95 % of it, as Dask's
         self.pid = os.getpid()
-        self.parent = os.getppid()
+        self.parent = os.getppid() if orphan_exit else None
         self.note = self.notes / f"{self.pid}.json"
         self.live = self.notes / f"{self.pid}.live"
         self.current: tuple | None = None  # (task key, run, monotonic start)
         self._fault = None
 
     def start(self) -> "WorkerGuard":
-        import faulthandler  # noqa: PLC0415
-
         self.notes.mkdir(parents=True, exist_ok=True)
-        live_rows.enable(self.live)
+        live_rows.enable(self.live, rows=False)
         self._fault = open(self.notes / f"{self.pid}.fault", "w")  # noqa: SIM115 (its life)
         faulthandler.enable(self._fault)
         threading.Thread(target=self._watch, name="entry-cosim-guard", daemon=True).start()
@@ -93,6 +101,7 @@ class WorkerGuard:
         return self
 
     def begin(self, task: str, run: int) -> None:
+        live_rows.reset()
         _write_json(self.note, {"pid": self.pid, "task": task, "run": run})
         self.current = (task, run, time.monotonic())
 
@@ -103,7 +112,7 @@ class WorkerGuard:
         limit = 0.95 * self.memory_limit if self.memory_limit else None
         while True:
             time.sleep(POLL_S)
-            if os.getppid() != self.parent:  # the nanny (or the client) has gone
+            if self.parent is not None and os.getppid() != self.parent:  # its client died
                 os._exit(1)
             cur = self.current
             if cur is None:
@@ -137,7 +146,7 @@ class flying:  # noqa: N801 (a context manager named for what it brackets)
 
     def __enter__(self):
         if self.guard is not None:
-            from distributed import get_worker  # noqa: PLC0415
+            from distributed import get_worker  # start-up: Dask, 0.3-1 s of every command's
 
             try:
                 task = str(get_worker().get_current_task())
@@ -186,17 +195,22 @@ class DeathWatch:
         self._handler = _NannyLog(self)
         self._loggers = [logging.getLogger("distributed.nanny"),
                          logging.getLogger("distributed.nanny.memory")]
-        self._levels = []
+        # Dask's own lines about the deaths ("marked as failed because 1 workers died",
+        # "Restarting worker") say less than the row's reason: kept off the terminal
+        self._quiet = logging.getLogger("distributed.scheduler")
+        self._saved = [(lg, lg.level, lg.propagate) for lg in self._loggers + [self._quiet]]
         for lg in self._loggers:
             lg.addHandler(self._handler)
-            self._levels.append(lg.level)
-            if lg.getEffectiveLevel() > logging.INFO:
-                lg.setLevel(logging.INFO)
+            lg.setLevel(logging.INFO)
+            lg.propagate = False
+        self._quiet.setLevel(logging.CRITICAL)
 
     def close(self) -> None:
-        for lg, level in zip(self._loggers, self._levels):
+        for lg in self._loggers:
             lg.removeHandler(self._handler)
+        for lg, level, propagate in self._saved:
             lg.setLevel(level)
+            lg.propagate = propagate
 
     def _note_of(self, task: str) -> dict | None:
         if self.notes is None:
@@ -249,5 +263,5 @@ class DeathWatch:
         return m.group(1).strip().lower() if m else "no word (its exit status is unknown)"
 
 
-__all__ = ["DeathWatch", "WorkerGuard", "current", "flying", "gb", "rss_bytes",
+__all__ = ["DEFAULT_RUN_TIMEOUT_S", "DEFAULT_WORKER_MEMORY_GB", "RUN_MEMORY_WARN_GB", "DeathWatch", "WorkerGuard", "current", "flying", "gb", "rss_bytes",
            "signal_name"]

@@ -8,6 +8,7 @@ from ..entry import experiment as ex
 from ..entry import fly as flight
 from ..entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE, reference
 from ..errors import EntryCosimError
+from .campaign.store import one_line
 from .floor import FLOOR_COLUMNS, SystemFloorFlyer, floor_row
 from ..system.mapping import TABLES
 from ..entry.system import describe
@@ -50,7 +51,8 @@ def floor_of(exp: ex.EntryExperiment) -> dict:
                          reference().final_drag,
                          float(ctrl.get("scale_height", DEFAULT_SCALE_HEIGHT)))
     except EntryCosimError as err:
-        return {k: "" for k in FLOOR_COLUMNS} | {"floor_reachable": f"failed: {err}"[:200]}
+        return {k: "" for k in FLOOR_COLUMNS} | {
+            "floor_reachable": one_line(f"failed: {err}")[:200]}
 
 
 class _OwnedFloorFlyer(SystemFloorFlyer):

@@ -41,6 +41,7 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
+from ..components import scratch
 from ..components.fmi2 import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed
 from ..errors import ConfigurationError
@@ -358,7 +359,8 @@ def read_ssp(path: str | Path) -> SystemDescription:
     elif path.is_file():
         if not zipfile.is_zipfile(path):
             raise ConfigurationError(f"{path}: not an SSP archive (not a zip file)")
-        tmp = tempfile.TemporaryDirectory(prefix="ssp_")
+        # under the scratch folder: gone at exit, or at the next start if this process dies
+        tmp = tempfile.TemporaryDirectory(prefix="ssp_", dir=scratch.process_folder())
         with zipfile.ZipFile(path) as z:
             z.extractall(tmp.name)
         ssd_path = Path(tmp.name) / SSD_NAME

@@ -278,15 +278,16 @@ def test_failed_run_is_recorded_and_the_rest_are_right(fmu_dir, tmp_path, serial
 
 @pytest.mark.fmu
 @pytest.mark.slow
-def test_worker_death_loses_one_run_retried_once(fmu_dir, tmp_path, monkeypatch,
-                                                 serial_reference):
+def test_worker_death_loses_one_run_named(fmu_dir, tmp_path, monkeypatch, serial_reference):
+    """The worker flying run 2 dies (exit 70, before the flight's first row): run 2 alone
+    is failed, saying so; every other run equals the serial reference."""
     rows_ref, _ = serial_reference
     monkeypatch.setenv(mc.FAULT_KILL_RUN, "2")
     out = tmp_path / "k"
     res = mc.run_campaign(small_config(fmu_dir), out, workers=2, progress=False, plots=False)
     rows = {r["run"]: r for r in read_rows(out / "runs.csv")}
     assert sorted(rows) == [str(i) for i in range(6)]
-    assert rows["2"]["status"] == "failed" and "KilledWorker" in rows["2"]["error"]
+    assert rows["2"]["status"] == "failed" and rows["2"]["error"] == "its worker died with exit code 70"
     for i in ("0", "1", "3", "4", "5"):
         assert rows[i] == rows_ref[i]
     assert res.summary["failed"] == 1

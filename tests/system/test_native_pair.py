@@ -197,8 +197,9 @@ def _rows(path):
 def test_native_campaign_in_batches_equals_serial_and_a_killer_run_takes_no_other(
         tmp_path, fmu_dir, native_plant_fmu, native_guidance_fmu, monkeypatch):
     """The native pair flies mc.NATIVE_BATCH runs per Dask task. On 2 workers the rows are
-    the serial rows; a run that kills its worker (in a batch of others) is recorded failed
-    and every other run of its batch is flown again, run by run, and is right."""
+    the serial rows; a run that kills its worker (in a batch of others) is recorded failed,
+    named by its worker's note, and every other run of its batch is flown again and is
+    right."""
     def config():
         return CampaignConfig(runs=12, seed=0, dispersions=TABLE_2,
                                  base=EntryExperiment(fmu_dir=fmu_dir, fmus="native"))
@@ -211,7 +212,7 @@ def test_native_campaign_in_batches_equals_serial_and_a_killer_run_takes_no_othe
     res = mc.run_campaign(config(), tmp_path / "kill", workers=2, progress=False, plots=False)
     rows = _rows(tmp_path / "kill" / "runs.csv")
     assert sorted(rows, key=int) == [str(i) for i in range(12)]
-    assert rows["3"]["status"] == "failed" and "KilledWorker" in rows["3"]["error"]
+    assert rows["3"]["status"] == "failed" and rows["3"]["error"] == "its worker died with exit code 70"
     for i in set(ref) - {"3"}:
         assert rows[i] == ref[i], i
     assert res.summary["failed"] == 1

@@ -10,11 +10,13 @@ With the floor on (the default), each row also carries the draw's physical floor
 flown alone at full lift up and down (cosim/studies/floor.py), and summary.json the campaign's floor
 statistics next to the mode's errors on the same draws.
 
-Failures are data: a run whose FMU reports an error, or that does not end before the stop
-time, is a row with status 'failed' and the reason. A worker process that dies loses only
-the run it was flying; Dask reschedules it once, and if it kills a worker again it is
-recorded as failed. An interrupted campaign continues with resume=True: the rows on disk
-are kept, a torn last line is dropped, and only the missing runs are flown.
+Failures are data: a run whose FMU reports an error, gives a NaN, or does not end before the
+stop time, is a row with status 'failed' and the reason (on one line). A run whose FMU
+kills its worker (a crash), runs past run_timeout seconds of wall clock or takes the worker
+past its memory limit fails alone, named (`plant FMU F.fmu died with SIGSEGV at t ≈ 100.0
+s`, cosim/studies/guard.py); the other runs its worker held are flown again
+(cosim/studies/engine.py). An interrupted campaign continues with resume=True: the rows on
+disk are kept, a torn last line is dropped, and only the missing runs are flown.
 
 Here: one run (fly) and the campaign (run_campaign). Elsewhere: the dispersions
 (dispersions.py), the configuration (config.py), what a process keeps open between
@@ -44,6 +46,7 @@ from .stats import mode_label, summarize_runs
 from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
+from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, flying
 from ..worker_cache import floor_of, master_for
 from ...entry.plots import campaign_figures
 from ...entry.plots import floor_figure
@@ -71,9 +74,9 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     except CosimulationError as err:
         run_ = getattr(err, "partial_run", None)
         s = run_.summary if run_ is not None else {}
-        status, error = "failed", str(err).replace("\n", " | ")
+        status, error = "failed", store.one_line(str(err))
     except EntryCosimError as err:
-        s, status, error = {}, "failed", str(err).replace("\n", " | ")
+        s, status, error = {}, "failed", store.one_line(str(err))
     for key in RESULT_COLUMNS[:-2]:
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
@@ -81,14 +84,6 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
         row.update(floor_of(exp))
     return row
 
-
-
-def _fly_task(config_json: str, i: int) -> dict:
-    """The Dask task: configs travel as JSON, FMUs by the paths the worker plugin wrote."""
-    config = config_from_json(config_json)
-    if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
-        os._exit(70)
-    return fly(config, i, on_worker(config.run_experiment(config.draw(i))))
 
 
 NATIVE_BATCH = 8  # the fewest runs per Dask task for the native pair
@@ -104,14 +99,17 @@ def batch_size(runs: int) -> int:
 
 
 def _fly_batch_task(config_json: str, ids: tuple) -> list[dict]:
-    """The Dask task of a batch of runs (the native pair): their rows, in order."""
+    """The Dask task of a batch of runs (one run, or several of the native pair): their
+    rows, in order. Configs travel as JSON, FMUs by the paths the worker plugin wrote; the
+    worker's note says which run it flies (cosim/guard.py)."""
     config = config_from_json(config_json)
     rows = []
     for i in ids:
-        if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
-            os._exit(70)
-        values = config.draw(i)
-        rows.append(fly(config, i, on_worker(config.run_experiment(values)), values))
+        with flying(i):
+            if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
+                os._exit(70)
+            values = config.draw(i)
+            rows.append(fly(config, i, on_worker(config.run_experiment(values)), values))
     return rows
 
 
@@ -132,7 +130,9 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
                  scheduler: str | None = None, resume: bool = False, progress: bool = True,
                  plots: bool = True, on_row: Callable[[dict], None] | None = None,
                  client=None, retry_failed: bool = False,
-                 warn: Callable[[str], None] | None = None) -> CampaignResult:
+                 warn: Callable[[str], None] | None = None,
+                 run_timeout: float | None = DEFAULT_RUN_TIMEOUT_S,
+                 worker_memory_gb: float | None = DEFAULT_WORKER_MEMORY_GB) -> CampaignResult:
     """Fly the campaign and write runs.csv, campaign.json, summary.json and figures.
 
     workers: Dask worker processes of a LocalCluster on this machine (default: the number of
@@ -144,6 +144,12 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     (cosim/studies/campaign/store.py): a resume completes it to the rows of an uninterrupted
     campaign, dropping and flying again the damaged rows (warn(text) says how many; default:
     printed to stderr), or refuses with a ConfigurationError and changes nothing.
+    run_timeout: seconds of wall clock a run may take on a worker (default 600: healthy
+    flights take seconds) before it is stopped and failed; worker_memory_gb: each worker's
+    memory limit on this machine (default 2 GB), past 95 % of which the run is failed. A
+    campaign in which no run ends for run_timeout + min(30 s, max(5 s, run_timeout)) raises
+    engine.CampaignStalled (rows on disk kept). With workers=0 neither bound applies
+    (nothing can stop an FMU in this process and go on).
     """
     problems = config.problems()
     if retry_failed and not resume:
@@ -162,13 +168,14 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     lock = store.CampaignLock(out).acquire()  # one writer; refused if another holds it
     try:
         return _run_locked(config, base, out, workers, scheduler, resume, progress, plots,
-                           on_row, client, retry_failed, warn)
+                           on_row, client, retry_failed, warn,
+                           {"run_timeout": run_timeout, "worker_memory_gb": worker_memory_gb})
     finally:
         lock.release()
 
 
 def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, on_row, client,
-                retry_failed, warn) -> CampaignResult:
+                retry_failed, warn, bounds) -> CampaignResult:
     description = config.describe()
     key = store.campaign_key(jsonable(description))
     runs_csv = out / "runs.csv"
@@ -231,7 +238,7 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
                             time.sleep(3600.0)
                         record(fly(config, i))
                 else:
-                    _run_on_dask(config, todo, record, workers, scheduler, client)
+                    _run_on_dask(config, todo, record, workers, scheduler, client, bounds)
         finally:
             bar.close()
     rows = sorted(done + new_rows, key=lambda r: int(r["run"]))
@@ -261,39 +268,18 @@ def _warn(text: str) -> None:
     print(f"warning: {text}", file=sys.stderr)
 
 
-def _run_on_dask(config, todo, record, workers, scheduler, client) -> None:
+def _run_on_dask(config, todo, record, workers, scheduler, client, bounds) -> None:
     base = config.experiment()
     payload = config_to_json(config)
     tag = hashlib.sha256(payload.encode()).hexdigest()[:12]
 
-    def failed(i, exc):
+    def failed(i, reason):
         return {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
-                "status": "failed", "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
+                "status": "failed", "error": store.one_line(reason)}
 
-    if base.fmus == "native" and base.ssp is None and len(todo) > 1:
-        # A native run takes ~20 ms, about two scheduler round trips: fly batch_size() runs
-        # per task. A batch that fails as a task (it killed its worker twice) is flown again
-        # run by run below, so a run that kills its worker still takes no other run with it.
-        size = batch_size(len(todo))
-        batches = [tuple(todo[k:k + size]) for k in range(0, len(todo), size)]
-        retry: list[int] = []
-
-        def record_batch(rows):
-            for row in rows or ():
-                record(row)
-
-        def failed_batch(first, exc):
-            retry.extend(next(b for b in batches if b[0] == first))
-            return None
-
-        run_tasks(_fly_batch_task, {b[0]: (payload, b) for b in batches}, record_batch,
-                  failed_batch, base.fmu_path("plant"), base.fmu_path("controller"),
-                  key=f"entry-batch-{tag}", workers=workers, scheduler=scheduler,
-                  client=client)
-        todo = sorted(retry)
-        if not todo:
-            return
-    run_tasks(_fly_task, {i: (payload, i) for i in todo}, record, failed,
+    # A native run takes ~20 ms, about two scheduler round trips: batch_size() runs per
+    # task. A batch whose worker dies fails only the run it was flying (engine.run_tasks).
+    batch = batch_size(len(todo)) if base.fmus == "native" and base.ssp is None else 1
+    run_tasks(_fly_batch_task, lambda runs: (payload, runs), todo, record, failed,
               base.fmu_path("plant"), base.fmu_path("controller"), key=f"entry-run-{tag}",
-              workers=workers, scheduler=scheduler, client=client)
-
+              batch=batch, workers=workers, scheduler=scheduler, client=client, **bounds)

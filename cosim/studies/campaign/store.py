@@ -13,7 +13,11 @@ it (a kill at any byte, a torn or edited file, a second process, a lost campaign
   row's other fields and of the campaign's key (a hash of its configuration, runs count
   excepted). A row that is torn, glued to the next one, edited, or written by another
   campaign fails it and is dropped, and its run flown again; a folder whose campaign.json
-  is lost is resumed only if its rows prove they are this campaign's.
+  is lost is resumed only if its rows prove they are this campaign's. Every text cell is
+  written on one line (one_line: an FMU's multi-line log as ' | '), so that a row is one
+  line of the file: Python's csv module and pandas read runs.csv whatever ended the
+  campaign, and a failed run's row keeps its CRC (a resume never flies it again unless
+  --retry-failed).
 - **Atomic files.** campaign.json, summary.json and a rewritten runs.csv go to a temporary
   file in the same folder, then os.replace: a reader sees the old file or the new one.
   runs.csv itself is append-only between rewrites, each row flushed as it is flown.
@@ -27,6 +31,7 @@ import hashlib
 import io
 import json
 import os
+import re
 import socket
 import time
 import zlib
@@ -174,11 +179,28 @@ def _crc(key: str, body: str) -> str:
     return f"{value:08x}"
 
 
+# what breaks a line for one reader or another: CR, LF (csv, the CRC check's split on b"\n")
+# and the other separators of str.splitlines (editors, pandas' python engine)
+_BREAKS = re.compile("\r\n|[\r\n\v\f\x1c\x1d\x1e\x85\u2028\u2029]")
+_CONTROL = re.compile("[\x00-\x08\x0e-\x1f\x7f]")
+
+
+def one_line(text: str) -> str:
+    """text as one line of a CSV cell: each line break as ' | ', other control characters
+    (a NUL from an FMU's log) as a space."""
+    return _CONTROL.sub(" ", _BREAKS.sub(" | ", text))
+
+
 def format_row(row: dict, columns: list[str], key: str) -> str:
-    """The CSV line of row (columns: without the CRC column), ending in CRLF as csv writes."""
+    """The CSV line of row (columns: without the CRC column), ending in CRLF as csv writes;
+    every text cell on one line (one_line), so that the row is one line of the file whatever
+    an FMU's log put in it, and its CRC holds when it is read back."""
     buf = io.StringIO()
-    csv.writer(buf, lineterminator="").writerow(["" if row.get(c) is None else row.get(c)
-                                                 for c in columns])
+    cells = []
+    for c in columns:
+        v = row.get(c)
+        cells.append("" if v is None else one_line(v) if isinstance(v, str) else v)
+    csv.writer(buf, lineterminator="").writerow(cells)
     body = buf.getvalue()
     return f"{body},{_crc(key, body)}\r\n"
 

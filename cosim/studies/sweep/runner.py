@@ -37,9 +37,10 @@ from ...entry.fly import run
 from ...entry.system import ensure_fmus
 from ...entry.outputs import jsonable
 from ...system.assignments import coerce_value, parse_value
-from ..campaign.store import CampaignWriteError, atomic_write_text, prepare_out_folder
+from ..campaign.store import CampaignWriteError, atomic_write_text, one_line, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
+from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, flying
 from ..worker_cache import master_for
 from ...controller.timing import spectral_radius
 from .plots import sweep_figures
@@ -148,11 +149,11 @@ def evaluate(exp: ex.EntryExperiment, point: dict, index: int) -> dict:
     except CosimulationError as err:
         part = getattr(err, "partial_run", None)
         s = dict(part.summary) if part is not None else {}
-        status, error = "failed", str(err).replace("\n", " | ")
+        status, error = "failed", one_line(str(err))
         if "observer diverged" in error:
             s["observer_stable"] = False
     except EntryCosimError as err:
-        s, status, error = {}, "failed", str(err).replace("\n", " | ")
+        s, status, error = {}, "failed", one_line(str(err))
     for key in METRICS + ("observer_stable", "termination"):
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
@@ -183,8 +184,14 @@ def predicted_radius(exp: ex.EntryExperiment):
         return ""
 
 
-def _point_task(exp_json: str, point_json: str, index: int) -> dict:
-    return evaluate(on_worker(ex.EntryExperiment.from_dict(json.loads(exp_json))), json.loads(point_json), index)
+def _points_task(payloads: list, ids: tuple) -> list[dict]:
+    """The Dask task of points ids ((experiment JSON, point JSON) each): their rows."""
+    rows = []
+    for (exp_json, point_json), index in zip(payloads, ids):
+        with flying(index):
+            exp = on_worker(ex.EntryExperiment.from_dict(json.loads(exp_json)))
+            rows.append(evaluate(exp, json.loads(point_json), index))
+    return rows
 
 
 def _to_json(exp: ex.EntryExperiment) -> str:
@@ -200,8 +207,11 @@ class SweepResult:
 
 def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *,
               workers: int | None = None, scheduler: str | None = None, progress: bool = True,
-              plots: bool = True) -> SweepResult:
-    """Fly every grid point and write sweep.csv, sweep.json and the figures."""
+              plots: bool = True, run_timeout: float | None = DEFAULT_RUN_TIMEOUT_S,
+              worker_memory_gb: float | None = DEFAULT_WORKER_MEMORY_GB) -> SweepResult:
+    """Fly every grid point and write sweep.csv, sweep.json and the figures. run_timeout,
+    worker_memory_gb: each point's wall-clock bound and each worker's memory limit on Dask
+    (campaign.run_campaign's): a point past either fails alone, named."""
 
     if not axes:
         raise ConfigurationError("sweep: give at least one axis with a comma-separated list, "
@@ -255,19 +265,20 @@ def run_sweep(base: ex.EntryExperiment, axes: list[Axis], out_dir: str | Path, *
                 for i, (p, e) in enumerate(zip(points, experiments)):
                     record(evaluate(e, p, i))
             else:
-                tasks = {i: (_to_json(e), json.dumps(p), i)
-                         for i, (p, e) in enumerate(zip(points, experiments))}
-                tag = hashlib.sha256(json.dumps([list(t[:2]) for t in tasks.values()])
+                tasks = {i: (_to_json(e), json.dumps(p)) for i, (p, e) in
+                         enumerate(zip(points, experiments))}
+                tag = hashlib.sha256(json.dumps([list(t) for t in tasks.values()])
                                      .encode()).hexdigest()[:12]
 
-                def failed(i, exc):
+                def failed(i, reason):
                     return {"point": i, **points[i], **{k: "" for k in METRICS + TAIL},
-                            "status": "failed",
-                            "error": f"{type(exc).__name__}: {exc}".replace("\n", " | ")}
+                            "status": "failed", "error": one_line(reason)}
 
-                run_tasks(_point_task, tasks, record, failed, base.fmu_path("plant"),
+                run_tasks(_points_task, lambda ids: ([tasks[i] for i in ids], ids),
+                          list(tasks), record, failed, base.fmu_path("plant"),
                           base.fmu_path("controller"), key=f"entry-sweep-{tag}",
-                          workers=workers, scheduler=scheduler)
+                          workers=workers, scheduler=scheduler, run_timeout=run_timeout,
+                          worker_memory_gb=worker_memory_gb)
         finally:
             bar.close()
     rows.sort(key=lambda r: int(r["point"]))
