@@ -123,7 +123,8 @@ class Snapshot:
 
 
 def last(folder: str | Path) -> Snapshot | None:
-    """What the newest run recorded into folder, or None if there is none to read."""
+    """What the newest run recorded into folder, or None if there is nothing to read (no
+    run, or one that has recorded no row and called no FMU yet)."""
     folder = Path(folder)
     try:
         meta = json.loads((folder / "current.json").read_text())
@@ -148,6 +149,8 @@ def last(folder: str | Path) -> Snapshot | None:
     comp = fmu = None
     if 0 < where <= len(meta["components"]):
         comp, fmu = meta["components"][where - 1], meta["fmus"][where - 1] or None
+    if not len(time_) and comp is None:
+        return None  # this run recorded nothing yet (a new run, or one before its first row)
     return Snapshot(meta["names"], time_, data, comp, fmu)
 
 

@@ -188,15 +188,17 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
 @pytest.mark.fmu
 @pytest.mark.parametrize("density,reason", [
     ("1e308", "non-finite output at t = 0.0 s: drag_acc = inf"),
-    ("1e150", "the state became non-finite in the step from t = 0.0 s"),
-], ids=["first-get", "error-state"])
+    ("1e150", "controller (DragGuidanceC.fmu): output bank_cos_unsaturated = inf, not a "
+              "finite number"),
+], ids=["first-get", "guidance-inf"])
 @pytest.mark.filterwarnings("error::RuntimeWarning")  # the partial run's summary of huge values
 def test_a_native_plant_failure_says_why_without_a_traceback(
         fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys, density, reason):
     """A surface density so absurd that the native plant's first outputs are infinite (its
-    first get refused, nothing recorded yet), or that its first step leaves it in the error
-    state (where Terminate is refused, as the standard says, and closing must not mask the
-    reason): the run fails with the plant's reason and no traceback."""
+    first get refused, nothing recorded yet), or that the guidance's first command is
+    infinite (the master's check of every output it reads stops the run there, before the
+    plant steps into its error state with it): the run fails with the reason, naming the
+    FMU and the output, and no traceback."""
     code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--fmus", "native", "--out",
                     str(tmp_path / "out"), "--set", f"plant.density_surface={density}"])
     err = capsys.readouterr().err
