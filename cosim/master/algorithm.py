@@ -409,6 +409,7 @@ class Master:
         rec.stream(self.components, n_max + 1, t0, h)
         outputs = [None] * len(self.plan)
         schedule = self._schedule(settings, outputs)
+        schedule.where = rec.live_header  # None unless a process watches (live_rows)
         exchange, step = schedule.exchange, schedule.step
 
         def result(ended_by):

@@ -34,6 +34,11 @@ class Recorder:
         one (live_rows.py: entry-cosim run's flight, a campaign's workers)."""
         self._live, self._header = live_rows.array(components, n_rows, self.width, t0, h)
 
+    @property
+    def live_header(self):
+        """The shared header (live_rows), or None: where the schedule says whom it steps."""
+        return self._header
+
     def column(self, component: str, output: str) -> int:
         """The row position of component.output."""
         c = self._index[component]

@@ -27,6 +27,7 @@ from collections import deque
 from typing import NamedTuple
 
 from ..errors import ComponentError, NonFiniteOutput
+from .live_rows import WHERE
 
 
 class InputGroup(NamedTuple):
@@ -174,9 +175,15 @@ class PlainSchedule:
         self._do_steps = [entry.component.do_step for entry in plan]
         self._names = [entry.component.name for entry in plan]
 
+    # live_rows' header (Master.run sets it when this process keeps one): the index + 1 of
+    # the component being stepped goes into where[WHERE], for a process watching a crash
+    where = None
+
     def step(self, t: float, terminated: dict) -> list:
-        h, names, errors = self._h, self._names, []
+        h, names, errors, where = self._h, self._names, [], self.where
         for i, do_step in enumerate(self._do_steps):
+            if where is not None:
+                where[WHERE] = i + 1
             try:
                 if (reached := do_step(t, h)) is not None:
                     terminated[names[i]] = reached
@@ -263,11 +270,15 @@ class TimedSchedule:
             if active[i]:
                 ks.append(k)
 
+    where = None  # as PlainSchedule's
+
     def step(self, t: float, terminated: dict) -> list:
-        errors = []
-        for (c, *_), s, on in zip(self._plan, self.clocks, self.active):
+        errors, where = [], self.where
+        for i, ((c, *_), s, on) in enumerate(zip(self._plan, self.clocks, self.active)):
             if not on:
                 continue  # inside its sample period: still stepping
+            if where is not None:
+                where[WHERE] = i + 1
             try:
                 reached = c.do_step(t, s.length * self._h)
                 if reached is not None:

@@ -248,8 +248,8 @@ class DeathWatch:
         snap = live_rows.last(self.notes / f"{pid}.live")
         how = signal_name(self.exits[pid]) if pid in self.exits else self._fault_text(pid)
         who = (f"{snap.component} FMU {snap.fmu}" if snap is not None and snap.fmu
-               else "an FMU of the system (which one the Python loop does not record)"
-               if snap is not None else "its worker")
+               else "an FMU of the system (not known which)" if snap is not None
+               else "its worker")
         at = f" at t ≈ {snap.t_last:.1f} s" if snap is not None and snap.t_last is not None \
             else ""
         return run, f"{who} died with {how}{at}"

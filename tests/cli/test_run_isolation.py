@@ -175,3 +175,18 @@ def test_in_process_flies_without_a_child(supplier, fmu_dir, tmp_path, healthy):
     assert proc.returncode == 0, proc.stderr
     names, data = trajectory(out / "trajectory.csv")
     np.testing.assert_array_equal(data, healthy[1])
+
+
+def test_a_crash_on_the_python_loop_is_named_too(faults, fmu_dir, tmp_path, healthy):
+    """With the pythonfmu guidance the flight runs on the Python loop, which writes the
+    same shared rows and says which component it steps: the same line, the same rows."""
+    out = tmp_path / "python-loop"
+    plant = faults("segv")
+    cmd = [a if a != "native" else "python" for a in run_cmd(plant, fmu_dir, out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    line = one_error_line(proc.stderr)
+    assert f"plant FMU {plant.name} died with SIGSEGV at t ≈ 100.1 s" in line
+    names, data = trajectory(out / "trajectory.csv")
+    assert data[-1, 0] == pytest.approx(100.1)
+    assert len(data) == 1002
