@@ -3,6 +3,7 @@ there by a worker plugin, so no shared file system is needed), with a progress b
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import itertools
 import os
@@ -224,7 +225,10 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                     for row in rows:
                         record(row)
                     continue
-                exc = fut.exception()
+                try:
+                    exc = fut.exception()
+                except (Exception, asyncio.CancelledError) as lost:  # cancelled: the cluster
+                    exc = lost  # forgot it; its runs are split and flown again as a bug's are
                 task = str(fut.key)
                 del fut
                 if type(exc).__name__ != "KilledWorker":  # a bug in the task: its runs fail
