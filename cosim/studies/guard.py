@@ -27,11 +27,13 @@ import json
 import logging
 import os
 import re
+import shutil
 import signal
 import threading
 import time
 from pathlib import Path
 
+from ..components import scratch
 from ..master import live_rows
 
 POLL_S = 0.1
@@ -118,10 +120,7 @@ class WorkerGuard:
             if cur is None:
                 continue
             if self.run_timeout and time.monotonic() - cur[2] > self.run_timeout:
-                snap = live_rows.last(self.live)
-                t = snap.t_last if snap is not None else None
-                self._die(cur, f"timeout after {self.run_timeout:g} s at t = "
-                               + (f"{t:.1f} s" if t is not None else "? s (no row yet)"))
+                self._die(cur, timeout_reason(self.run_timeout, live_rows.last(self.live)))
             if limit and rss_bytes() > limit:
                 self._die(cur, f"worker memory above {gb(limit)} GB (the FMU may leak)")
 
@@ -131,6 +130,50 @@ class WorkerGuard:
                                     "reason": reason})
         finally:
             os.kill(os.getpid(), signal.SIGKILL)
+
+
+def timeout_reason(run_timeout: float, snap) -> str:
+    t = snap.t_last if snap is not None else None
+    return f"timeout after {run_timeout:g} s at t = " + (
+        f"{t:.1f} s" if t is not None else "? s (no row recorded yet)")
+
+
+class InProcessGuard:
+    """A campaign flown in this process (workers=0): a run past run_timeout cannot be
+    stopped (an FMU stuck in C holds the thread that flies it), so the campaign says so
+    and ends: on_timeout(run, reason) records the run, then the process exits (1). The
+    rows on disk stay; --resume flies the others."""
+
+    def __init__(self, run_timeout: float, on_timeout):
+        self.run_timeout, self.on_timeout = run_timeout, on_timeout
+        self.live = scratch.fast_folder() / f"in-process-{os.getpid()}"
+        live_rows.enable(self.live, rows=False)
+        self.current: tuple | None = None  # (run, monotonic start)
+        self._stop = threading.Event()
+        threading.Thread(target=self._watch, name="entry-cosim-guard", daemon=True).start()
+
+    def begin(self, run: int) -> None:
+        live_rows.reset()
+        self.current = (run, time.monotonic())
+
+    def end(self) -> None:
+        self.current = None
+
+    def _watch(self) -> None:
+        while not self._stop.wait(POLL_S):
+            cur = self.current
+            if cur is not None and time.monotonic() - cur[1] > self.run_timeout:
+                try:
+                    self.on_timeout(cur[0], timeout_reason(self.run_timeout,
+                                                           live_rows.last(self.live)))
+                finally:
+                    scratch.remove_own()
+                    os._exit(1)
+
+    def close(self) -> None:
+        self._stop.set()
+        live_rows.disable()
+        shutil.rmtree(self.live, ignore_errors=True)
 
 
 def current() -> WorkerGuard | None:
@@ -263,5 +306,6 @@ class DeathWatch:
         return m.group(1).strip().lower() if m else "no word (its exit status is unknown)"
 
 
-__all__ = ["DEFAULT_RUN_TIMEOUT_S", "DEFAULT_WORKER_MEMORY_GB", "RUN_MEMORY_WARN_GB", "DeathWatch", "WorkerGuard", "current", "flying", "gb", "rss_bytes",
+__all__ = ["DEFAULT_RUN_TIMEOUT_S", "DEFAULT_WORKER_MEMORY_GB", "RUN_MEMORY_WARN_GB", "DeathWatch",
+           "InProcessGuard", "timeout_reason", "WorkerGuard", "current", "flying", "gb", "rss_bytes",
            "signal_name"]

@@ -259,3 +259,26 @@ def test_a_campaign_that_makes_no_progress_says_so_and_ends(fmu_dir, tmp_path):
         assert time.monotonic() - t0 < 30
     assert not (tmp_path / "s" / "campaign.lock").exists()
     assert (tmp_path / "s" / "campaign.json").exists()
+
+
+def test_a_run_past_its_timeout_in_this_process_ends_the_campaign_with_one_line(
+        faults, fmu_dir, tmp_path, disp_file, healthy):
+    """--workers 0: nothing can stop the FMU's loop in the process that flies it; past
+    --run-timeout the run is recorded failed, one line says why, exit 1, and the rows
+    before it are the healthy campaign's."""
+    out = tmp_path / "here"
+    t0 = time.monotonic()
+    proc = subprocess.run(mc_cmd(faults("loop"), fmu_dir, out, disp_file, "--workers", "0",
+                                 "--run-timeout", "3"), capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    assert time.monotonic() - t0 < 60
+    lines = [ln for ln in proc.stderr.splitlines() if "run 3:" in ln]
+    assert len(lines) == 1 and "timeout after 3 s at t = 100.1 s" in lines[0]
+    assert "the campaign ends here" in lines[0]
+    rows = rows_of(out / "runs.csv")
+    assert sorted(rows, key=int) == ["0", "1", "2", "3"]
+    assert rows["3"]["status"] == "failed"
+    assert rows["3"]["error"] == "timeout after 3 s at t = 100.1 s"
+    for i in "012":
+        assert rows[i] == healthy[i]

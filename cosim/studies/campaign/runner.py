@@ -46,7 +46,7 @@ from .stats import mode_label, summarize_runs
 from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
-from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, flying
+from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, InProcessGuard, flying
 from ..worker_cache import floor_of, master_for
 from ...entry.plots import campaign_figures
 from ...entry.plots import floor_figure
@@ -148,8 +148,9 @@ def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | 
     flights take seconds) before it is stopped and failed; worker_memory_gb: each worker's
     memory limit on this machine (default 2 GB), past 95 % of which the run is failed. A
     campaign in which no run ends for run_timeout + min(30 s, max(5 s, run_timeout)) raises
-    engine.CampaignStalled (rows on disk kept). With workers=0 neither bound applies
-    (nothing can stop an FMU in this process and go on).
+    engine.CampaignStalled (rows on disk kept). With workers=0 a run past run_timeout is
+    recorded failed and ends the process (exit 1, one line): nothing can stop an FMU in
+    this process and go on; the memory bound does not apply.
     """
     problems = config.problems()
     if retry_failed and not resume:
@@ -233,10 +234,7 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
                                              f"({exc.strerror})") from None
             if todo:
                 if workers == 0 and scheduler is None and client is None:
-                    for i in todo:
-                        if os.environ.get(FAULT_HANG_RUN) == str(i):  # fault injection
-                            time.sleep(3600.0)
-                        record(fly(config, i))
+                    _run_here(config, todo, record, bounds["run_timeout"])
                 else:
                     _run_on_dask(config, todo, record, workers, scheduler, client, bounds)
         finally:
@@ -263,6 +261,37 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
     return CampaignResult(out, rows, summary, files, summary["wall_time_s"], warnings)
 
 
+def _run_here(config, todo, record, run_timeout) -> None:
+    """Every run in this process, one after the other; a run past run_timeout ends the
+    campaign (InProcessGuard), recorded failed, with one line saying why."""
+    def on_timeout(i, reason):
+        record(_failed_row(config, i, reason))
+        print(f"entry-cosim mc: run {i}: {reason}; with --workers 0 nothing can stop an FMU "
+              "in this process and go on: the campaign ends here (--resume flies the runs "
+              "not on disk; --workers 1 or more goes on past such a run)", file=sys.stderr)
+        sys.stderr.flush()
+
+    guard = InProcessGuard(run_timeout, on_timeout) if run_timeout else None
+    try:
+        for i in todo:
+            if os.environ.get(FAULT_HANG_RUN) == str(i):  # fault injection
+                time.sleep(3600.0)
+            if guard is not None:
+                guard.begin(i)
+            row = fly(config, i)
+            if guard is not None:
+                guard.end()
+            record(row)
+    finally:
+        if guard is not None:
+            guard.close()
+
+
+def _failed_row(config, i, reason) -> dict:
+    return {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
+            "status": "failed", "error": store.one_line(reason)}
+
+
 def _warn(text: str) -> None:
 
     print(f"warning: {text}", file=sys.stderr)
@@ -274,8 +303,7 @@ def _run_on_dask(config, todo, record, workers, scheduler, client, bounds) -> No
     tag = hashlib.sha256(payload.encode()).hexdigest()[:12]
 
     def failed(i, reason):
-        return {"run": i, **config.draw(i), **{k: "" for k in RESULT_COLUMNS},
-                "status": "failed", "error": store.one_line(reason)}
+        return _failed_row(config, i, reason)
 
     # A native run takes ~20 ms, about two scheduler round trips: batch_size() runs per
     # task. A batch whose worker dies fails only the run it was flying (engine.run_tasks).
