@@ -282,3 +282,20 @@ def test_a_run_past_its_timeout_in_this_process_ends_the_campaign_with_one_line(
     assert rows["3"]["error"] == "timeout after 3 s at t = 100.1 s"
     for i in "012":
         assert rows[i] == healthy[i]
+
+
+def test_a_sweep_point_that_crashes_fails_alone(faults, fmu_dir, tmp_path):
+    """sweep on 2 workers: the point whose FMU segfaults is failed, named; the others fly."""
+    out = tmp_path / "sweep"
+    plant = faults("segv")
+    proc = subprocess.run(
+        [sys.executable, "-m", "entry_cosim.cli.main", "sweep", "--set",
+         "plant.density_factor=1.0,1.15,1.05", "--plant", str(plant), "--plant-mapping",
+         str(MAPPING), "--fmus", "native", "--fmu-dir", str(fmu_dir), "--out", str(out),
+         "--no-progress", "--no-plot", "--workers", "2"], capture_output=True, text=True,
+        timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    with open(out / "sweep.csv", newline="") as fh:
+        rows = {r["point"]: r for r in csv.DictReader(fh)}
+    assert [rows[p]["status"] for p in "012"] == ["ok", "failed", "ok"]
+    assert rows["1"]["error"] == f"plant FMU {plant.name} died with SIGSEGV at t ≈ 100.1 s"
