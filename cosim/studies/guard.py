@@ -132,6 +132,20 @@ class WorkerGuard:
             os.kill(os.getpid(), signal.SIGKILL)
 
 
+def _alive(pid: int) -> bool:
+    """Whether the process exists and is not a zombie (dead, not yet reaped)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
 def timeout_reason(run_timeout: float, snap) -> str:
     t = snap.t_last if snap is not None else None
     return f"timeout after {run_timeout:g} s at t = " + (
@@ -285,6 +299,8 @@ class DeathWatch:
                     return run, note["reason"]
             except (OSError, ValueError):
                 pass
+        if pid not in self.exits and pid not in self.memory and _alive(pid):
+            return None  # not dead: the scheduler lost it (a heavy load), the run is innocent
         if pid in self.memory:
             limit = f" {gb(0.95 * self.memory_limit)} GB" if self.memory_limit else " its limit"
             return run, f"worker memory above{limit} (the FMU may leak; Dask's nanny ended it)"
