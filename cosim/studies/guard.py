@@ -281,9 +281,11 @@ class DeathWatch:
                 return note
         return None
 
-    def killer(self, task: str, runs, wait_s: float = 2.0) -> tuple[int, str] | None:
+    def killer(self, task: str, runs, wait_s: float = 5.0) -> tuple[int, str] | None:
         """(run, reason) of the run that was flying when task's worker died, or None when
-        no note of this machine says (the task had not started, or a remote worker)."""
+        no note of this machine says (the task had not started, or a remote worker) or
+        nothing shows the worker died of it (no reason noted, no exit status but 0, no
+        fatal signal reported: the scheduler lost a live worker)."""
         note = self._note_of(task)
         if note is None or note.get("run") not in runs:
             return None
@@ -304,8 +306,10 @@ class DeathWatch:
         if pid in self.memory:
             limit = f" {gb(0.95 * self.memory_limit)} GB" if self.memory_limit else " its limit"
             return run, f"worker memory above{limit} (the FMU may leak; Dask's nanny ended it)"
+        how = signal_name(self.exits[pid]) if self.exits.get(pid) else self._fault_text(pid)
+        if how is None:  # no evidence that this run killed it (a worker the scheduler lost
+            return None  # and closed under load): its runs are flown again
         snap = live_rows.last(self.notes / f"{pid}.live")
-        how = signal_name(self.exits[pid]) if pid in self.exits else self._fault_text(pid)
         who = (f"{snap.component} FMU {snap.fmu}" if snap is not None and snap.fmu
                else "an FMU of the system (not known which)" if snap is not None
                else "its worker")
@@ -313,13 +317,14 @@ class DeathWatch:
             else ""
         return run, f"{who} died with {how}{at}"
 
-    def _fault_text(self, pid: int) -> str:
+    def _fault_text(self, pid: int) -> str | None:
+        """What faulthandler wrote of the worker's fatal signal, or None."""
         try:
             text = (self.notes / f"{pid}.fault").read_text()
         except OSError:
             text = ""
         m = re.search(r"Fatal Python error: ([A-Za-z ]+)", text)
-        return m.group(1).strip().lower() if m else "no word (its exit status is unknown)"
+        return m.group(1).strip().lower() if m else None
 
 
 __all__ = ["DEFAULT_RUN_TIMEOUT_S", "DEFAULT_WORKER_MEMORY_GB", "RUN_MEMORY_WARN_GB", "DeathWatch",
