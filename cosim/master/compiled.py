@@ -13,10 +13,10 @@ Gauss-Seidel and Jacobi, multi-rate, latency, jitter, gains and offsets, the sto
 and stop condition, an FMU's request to terminate. Every Real output is checked finite as
 it is read (NonFiniteOutput, as the Python loop's schedules do), and with live_rows on
 (entry-cosim run's child, a campaign's workers) the rows, the time reached and the component
-being called are written where a watching process reads them after a crash. Not covered (the Python loop, said
-once per reason in the log `entry_cosim.master.compiled`): pythonfmu FMUs (their time is spent
-inside the FMU), a Model Exchange FMU asked for DOP853, any other component class (user
-components), and a machine without a C compiler.
+being called are written where a watching process reads them after a crash. Not covered
+(the Python loop, said once per reason in the log `entry_cosim.master.compiled`):
+pythonfmu FMUs (their time is spent inside the FMU), a Model Exchange FMU asked for DOP853,
+any other component class (user components), and a machine without a C compiler.
 
 The library (compiled_loop.c and me_integrator.c) is compiled on first use with the C
 compiler the native FMUs use, into $ENTRY_COSIM_CACHE (default: ~/.cache/entry-cosim), named
