@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Mapping, NamedTuple, Sequence
 
 from ..errors import ComponentError, ConfigurationError, FmuLoadError
-from . import model_description
+from . import model_description, scratch
 from .platforms import require_platform
 from .variables import (Access, MasterRefusal, Port, function_of, items_of, ports_of,
                         record_kind, shape_of, to_fmu)
@@ -151,7 +151,9 @@ class FmuComponent(Component):
         self.variables = {v.name: v for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
         self._owns_unzip_dir = unzip_dir is None
-        self._unzip_dir = str(unzip_dir) if unzip_dir else extract(str(self.path))
+        if unzip_dir is None:  # under this process's scratch folder, gone at its exit
+            unzip_dir = extract(str(self.path), scratch.extraction_folder(self.path.stem))
+        self._unzip_dir = str(unzip_dir)
         self.fmi3 = md.fmiVersion.startswith("3")
         self._by_vr = {v.valueReference: v for v in md.modelVariables}
         self._structural: dict[str, object] = {}  # the values the ports were sized with
