@@ -50,7 +50,7 @@ class GuidanceOutputs(NamedTuple):
 
     bank_angle: float  # sigma = arccos(u) [rad]; signed by the lateral logic with lateral
     bank_cos: float  # u, saturated to [-1, 1] ([-cos m, cos m] with lateral: the bank margin)
-    bank_cos_unsaturated: float  # the law's u before saturation (may be -inf/+inf)
+    bank_cos_unsaturated: float  # the law's u before saturation, within +-U_RAW_LIMIT
     drag_ref: float  # k D* [m/s^2]
     drag_rate_ref: float  # k D*' [m/s^3]
     drag_ddot_ref: float  # k D*'' [m/s^4]
@@ -69,6 +69,10 @@ class GuidanceOutputs(NamedTuple):
 # may be -inf/+inf (never NaN): the cosine before saturation when the law has no control
 # authority (no drag and lift measured); the command is then saturated and finite
 MAY_BE_INFINITE = ("bank_cos_unsaturated",)
+# the unsaturated u as an output: the law divides by the measured drag, which a quantized
+# accelerometer reads as 0 before the atmosphere; an FMU output is a finite number (masters
+# refuse inf), so u_raw is clipped here, keeping its sign and any test |u_raw| > 1
+U_RAW_LIMIT = 1e300
 
 
 def number_ok(name: str, x: float) -> bool:
@@ -246,7 +250,9 @@ class GuidanceComputer:
             self._bank_held = (sigma, direction)
             self._law_held = (g0, cos_sigma, nu)
         self._held = (t, x1, energy, r, self._target - u.downrange)
-        return GuidanceOutputs(sigma, cos_sigma, u_raw, d_ref, dd_ref, ddd_ref, x1,
+        u_out = (U_RAW_LIMIT if u_raw > U_RAW_LIMIT else -U_RAW_LIMIT if u_raw < -U_RAW_LIMIT
+                 else u_raw)  # as the C model; a NaN stays NaN, refused as ever
+        return GuidanceOutputs(sigma, cos_sigma, u_out, d_ref, dd_ref, ddd_ref, x1,
                                dd_ref + obs.x2_hat, obs.x1_hat, obs.x2_hat, rate, k, energy,
                                offset, corridor, reversals)
 

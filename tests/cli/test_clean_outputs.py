@@ -48,7 +48,7 @@ def test_documented_defaults_write_under_results_or_build(command):
 
 
 @pytest.mark.fmu
-def test_a_run_or_campaign_without_figures_removes_an_earlier_ones(tmp_path, capsys, fmu_dir,
+def test_a_run_or_campaign_without_figures_removes_an_earlier_ones(tmp_path, capfd, fmu_dir,
                                                                    native_plant_fmu,
                                                                    native_guidance_fmu):
     """`run` without --plot, `mc --no-plot`: the figures an earlier flight left in the folder
@@ -61,10 +61,10 @@ def test_a_run_or_campaign_without_figures_removes_an_earlier_ones(tmp_path, cap
             (folder / name).write_bytes(b"old")
     assert run_cli(["run", "--fmus", "native", "--fmu-dir", str(fmu_dir), "--out",
                     str(run_out)]) == 0
-    err = capsys.readouterr().err
+    err = capfd.readouterr().err
     assert f"entry-cosim run: removed drag.png, lateral.png from {run_out}" in err
     assert sorted(p.name for p in run_out.glob("*.png")) == ["mine.png"]
     assert run_cli(["mc", "--runs", "2", "--workers", "0", "--no-plot", "--no-progress",
                     "--fmus", "native", "--fmu-dir", str(fmu_dir), "--out", str(mc_out)]) == 0
-    assert "entry-cosim mc: removed fig11_errors.png, floor_errors.png" in capsys.readouterr().err
+    assert "entry-cosim mc: removed fig11_errors.png, floor_errors.png" in capfd.readouterr().err
     assert sorted(p.name for p in mc_out.glob("*.png")) == ["mine.png"]

@@ -19,7 +19,9 @@ from pathlib import Path
 
 import pytest
 from entry_cosim.cli import main as cli_main
-from entry_cosim.cli.main import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, run_cli
+from entry_cosim.cli.main import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED,
+                                  EXIT_USAGE, run_cli)
+from entry_cosim.cli.outcome import Terminated
 from entry_cosim.errors import (ComponentError, ConfigurationError, CosimulationError,
                                 EntryCosimError, FmuLoadError)
 
@@ -30,8 +32,9 @@ def test_the_readme_table_is_the_four_codes_of_the_cli():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     table = text.split("## Exit codes", 1)[1].split("\n## ", 1)[0]
     codes = [int(c) for c in re.findall(r"^\| (\d+) \|", table, flags=re.M)]
-    assert codes == [0, 1, 2, 130]
-    assert (EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED) == (0, 1, 2, 130)
+    assert codes == [0, 1, 2, 130, 143]
+    assert (EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED) == (
+        0, 1, 2, 130, 143)
     # and each is asserted below, for the reason the table gives
     assert set(codes) == {code for code, _exc, _line in BRANCHES} | {EXIT_OK}
 
@@ -50,6 +53,7 @@ BRANCHES = [
     (EXIT_FAILED, CosimulationError(12.5, [ComponentError("plant", "fmi2DoStep", 3, ["nan"])]),
      "entry-cosim build: error: co-simulation failed at t = 12.5 s:"),
     (EXIT_INTERRUPTED, KeyboardInterrupt(), "interrupted"),
+    (EXIT_TERMINATED, Terminated(signal.SIGTERM), "terminated (SIGTERM)"),
     (EXIT_USAGE, FileNotFoundError(errno.ENOENT, "No such file or directory", "/no/such/x.toml"),
      "entry-cosim build: error: /no/such/x.toml: No such file or directory"),
     (EXIT_FAILED, OSError(errno.ENOSPC, "No space left on device"),
@@ -62,7 +66,7 @@ BRANCHES = [
 
 @pytest.mark.parametrize("code,exc,line", BRANCHES,
                          ids=["configuration", "fmu-load", "entry-cosim-error", "cosimulation",
-                              "interrupt", "oserror-with-file", "oserror-without-file",
+                              "interrupt", "terminated", "oserror-with-file", "oserror-without-file",
                               "internal-error"])
 def test_each_branch_of_the_error_handler(monkeypatch, capsys, tmp_path, code, exc, line):
     """One line on stderr (a failed flight: that line, then each component's error under
@@ -105,6 +109,7 @@ def test_argparse_own_exits(capsys):
 
 _CHILD = """
 import os, sys
+from entry_cosim import errors
 from entry_cosim.cli import main as m
 exc = {exc}
 def handler(args):
@@ -116,8 +121,8 @@ m.main(["build", "--out", sys.argv[1]])
 
 @pytest.mark.parametrize("code,exc,debug", [
     (EXIT_INTERRUPTED, "KeyboardInterrupt()", False),
-    (EXIT_USAGE, "m.ConfigurationError('bad')", False),
-    (EXIT_FAILED, "m.EntryCosimError('failed')", False),
+    (EXIT_USAGE, "errors.ConfigurationError('bad')", False),
+    (EXIT_FAILED, "errors.EntryCosimError('failed')", False),
     (EXIT_FAILED, "ValueError('boom')", False),
     (EXIT_FAILED, "ValueError('boom')", True),
 ], ids=["interrupt", "usage", "failed", "internal", "internal-debug"])

@@ -55,19 +55,20 @@ def test_pythonfmu_build_says_one_line_per_fmu(tmp_path):
                                         what=rf"{name}\.fmu \(pythonfmu, FMI 2\.0\)"), line)
 
 
-def test_run_says_it_is_building_its_pair(tmp_path, capsys):
+def test_run_says_it_is_building_its_pair(tmp_path, capfd):
     """`run` with an empty --fmu-dir builds the native pair first and says so on stderr;
-    its stdout is the flight's report as ever."""
+    its stdout is the flight's report as ever (the flight's child process writes to the
+    same file descriptors: capfd)."""
     from entry_cosim.cli.main import run_cli
 
     assert run_cli(["run", "--fmus", "native", "--fmu-dir", str(tmp_path / "fmu"), "--out",
                     str(tmp_path / "run")]) == 0
-    out, err = capsys.readouterr()
+    out, err = capfd.readouterr()
     building = [x for x in err.splitlines() if x.startswith("entry-cosim run: building ")]
     assert len(building) == 4, err  # EntryPlantC, DragGuidanceC, FMI 2.0 and 3.0
     assert any("EntryPlantC.fmu (C, FMI 2.0) for linux64" in x for x in building)
     assert "entry-cosim run: finished" in out and "entry-cosim run: building" not in out
-    capsys.readouterr()
+    capfd.readouterr()
     assert run_cli(["run", "--fmus", "native", "--fmu-dir", str(tmp_path / "fmu"), "--out",
                     str(tmp_path / "run2")]) == 0
-    assert "entry-cosim run: building" not in capsys.readouterr().err  # built already: nothing to say
+    assert "entry-cosim run: building" not in capfd.readouterr().err  # built already: nothing to say

@@ -28,10 +28,11 @@ def test_workers_free_each_result_once_it_is_recorded(tmp_path):
         rows.append(row)
         time.sleep(0.2)  # a release reaches the worker a moment after the client lets go
         keys = {k for ks in client.run(_held_keys).values() for k in ks}
-        held.append(sorted(i for i in rows if f"engine-test-{i}" in keys))
+        held.append(sorted(i for i in rows if any(k.startswith(f"engine-test-{i}-")
+                                                   for k in keys)))
 
-    try:
-        run_tasks(abs, {i: (-i,) for i in range(12)}, record, lambda i, exc: None, plant,
+    try:  # a task of one run: list((i,)) -> its one row, i
+        run_tasks(list, lambda runs: (runs,), range(12), record, lambda i, exc: None, plant,
                   controller, key="engine-test", client=client)
     finally:
         client.close()

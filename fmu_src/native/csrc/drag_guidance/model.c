@@ -979,7 +979,8 @@ done:
     m->held_range_to_go = m->target - u->downrange;
     out->bank_angle = cmd[2];
     out->bank_cos = cmd[1];
-    out->bank_cos_unsaturated = cmd[0];
+    /* clipped as controller/computer.py's U_RAW_LIMIT: an output is a finite number */
+    out->bank_cos_unsaturated = cmd[0] > 1e300 ? 1e300 : cmd[0] < -1e300 ? -1e300 : cmd[0];
     out->drag_ref = ref[0];
     out->drag_rate_ref = ref[1];
     out->drag_ddot_ref = ref[2];
