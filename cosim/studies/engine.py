@@ -215,7 +215,9 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                         "them?); the rows on disk are kept: --resume flies the others")
                 continue
             last = time.monotonic()
-            for fut in done:
+            done = list(done)
+            while done:  # popped from both: no reference left to a recorded task's future
+                fut = done.pop()
                 # popped: the last reference to a recorded task goes, so its worker frees
                 # the result (kept, the workers would hold every row until the end)
                 runs = pending.pop(fut)

@@ -21,6 +21,7 @@ from entry_cosim.components.factory import open_component
 from entry_cosim.errors import ComponentError, CosimulationError
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
+from entry_cosim.controller.computer import U_RAW_LIMIT
 from entry_cosim.fmu_src.contract import interface
 from entry_cosim.fmu_src.native.binaries import compiler
 from entry_cosim.fmu_src.native.models import CSRC, REFERENCE_CSV
@@ -322,12 +323,12 @@ def test_a_finite_absurd_input_never_gives_an_ok_nan(controller_fmu, native_guid
     assert said[0] == said[1]
 
 
-def test_no_control_authority_saturates_with_an_infinite_unsaturated_cosine(
+def test_no_control_authority_saturates_with_an_unbounded_unsaturated_cosine(
         controller_fmu, native_guidance_fmu):
     """No drag and no lift measured (a quantized accelerometer before the atmosphere): the
-    law has no control authority, its cosine before saturation is -inf and the command the
-    saturated pi. The one output that may be infinite: both guidances return it with OK and
-    take the step."""
+    law has no control authority, its cosine before saturation is -inf, output as the
+    finite -U_RAW_LIMIT (masters refuse an infinite output; the sign and |u| > 1 kept), and
+    the command the saturated pi: both guidances return it with OK and take the step."""
     ins = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
     for fmu in (native_guidance_fmu, controller_fmu):
         md, comp, messages = _slave(fmu)
@@ -339,7 +340,7 @@ def test_no_control_authority_saturates_with_an_infinite_unsaturated_cosine(
             s.exitInitializationMode()
             s.setReal([vr[n] for n in ins], [0.0, 0.0, 6000.0, -0.2, 3.52e6, 0.0, 1.0e5, *TAIL])
             assert s.getReal([vr["bank_angle"], vr["bank_cos_unsaturated"]]) == [
-                math.pi, -math.inf]
+                math.pi, -U_RAW_LIMIT]
             s.doStep(0.0, 0.1)
             assert not [m for st, m in messages if st >= 2]
         finally:
