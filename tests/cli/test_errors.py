@@ -188,17 +188,16 @@ def test_messages_reach_their_own_component_after_another_is_freed(plant_fmu):
 @pytest.mark.fmu
 @pytest.mark.parametrize("density,reason", [
     ("1e308", "non-finite output at t = 0.0 s: drag_acc = inf"),
-    ("1e150", "controller (DragGuidanceC.fmu): output bank_cos_unsaturated = inf, not a "
-              "finite number"),
+    ("1e150", "plant: fmi2DoStep(t=0, h=0.1) returned error\n  the state became non-finite"),
 ], ids=["first-get", "guidance-inf"])
 @pytest.mark.filterwarnings("error::RuntimeWarning")  # the partial run's summary of huge values
 def test_a_native_plant_failure_says_why_without_a_traceback(
         fmu_dir, native_plant_fmu, native_guidance_fmu, tmp_path, capsys, density, reason):
     """A surface density so absurd that the native plant's first outputs are infinite (its
-    first get refused, nothing recorded yet), or that the guidance's first command is
-    infinite (the master's check of every output it reads stops the run there, before the
-    plant steps into its error state with it): the run fails with the reason, naming the
-    FMU and the output, and no traceback."""
+    first get refused, nothing recorded yet), or that its first step with the guidance's
+    command (its unbounded unsaturated cosine clipped to a finite output) leaves its state
+    non-finite: the run fails with the reason, naming the FMU and the call, and no
+    traceback."""
     code = run_cli(["run", "--fmu-dir", str(fmu_dir), "--fmus", "native", "--out",
                     str(tmp_path / "out"), "--set", f"plant.density_surface={density}"])
     err = capsys.readouterr().err
