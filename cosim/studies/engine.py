@@ -4,6 +4,7 @@ there by a worker plugin, so no shared file system is needed), with a progress b
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import hashlib
 import itertools
 import os
@@ -230,9 +231,23 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                 try:
                     exc = fut.exception()
                 except (Exception, asyncio.CancelledError) as lost:  # cancelled: the cluster
-                    exc = lost  # forgot it; its runs are split and flown again as a bug's are
+                    exc = lost  # forgot it (below: its runs fly again)
                 task = str(fut.key)
                 del fut
+                if exc is None or isinstance(exc, (asyncio.CancelledError,
+                                                   concurrent.futures.CancelledError)):
+                    # the cluster lost the task (a worker's death raced its end) without
+                    # saying why: nothing is known against its runs, so they fly again
+                    if len(runs) > 1:
+                        half = len(runs) // 2
+                        submit(runs[:half])
+                        submit(runs[half:])
+                    elif runs[0] not in alone:
+                        alone.add(runs[0])
+                        submit(runs)
+                    else:
+                        record(failed(runs[0], "the cluster lost its task twice, saying nothing"))
+                    continue
                 if type(exc).__name__ != "KilledWorker":  # a bug in the task: its runs fail
                     if len(runs) > 1:
                         half = len(runs) // 2
