@@ -197,6 +197,19 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                                 f"{next(counter)}", pure=False)
             pending[fut] = tuple(runs)
 
+        def fly_again(runs, twice: str):
+            """Runs whose task died with nothing found against them: a batch is split, a run
+            alone flies once more, then is recorded failed with `twice`."""
+            if len(runs) > 1:
+                half = len(runs) // 2
+                submit(runs[:half])
+                submit(runs[half:])
+            elif runs[0] not in alone:
+                alone.add(runs[0])
+                submit(runs)
+            else:
+                record(failed(runs[0], twice))
+
         ids = list(ids)
         for k in range(0, len(ids), batch):
             submit(ids[k:k + batch])
@@ -238,15 +251,7 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                                                    concurrent.futures.CancelledError)):
                     # the cluster lost the task (a worker's death raced its end) without
                     # saying why: nothing is known against its runs, so they fly again
-                    if len(runs) > 1:
-                        half = len(runs) // 2
-                        submit(runs[:half])
-                        submit(runs[half:])
-                    elif runs[0] not in alone:
-                        alone.add(runs[0])
-                        submit(runs)
-                    else:
-                        record(failed(runs[0], "the cluster lost its task twice, saying nothing"))
+                    fly_again(runs, "the cluster lost its task twice, saying nothing")
                     continue
                 if type(exc).__name__ != "KilledWorker":  # a bug in the task: its runs fail
                     if len(runs) > 1:
@@ -263,16 +268,9 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                     rest = [r for r in runs if r != i]
                     if rest:
                         submit(rest)
-                elif len(runs) > 1:
-                    half = len(runs) // 2
-                    submit(runs[:half])
-                    submit(runs[half:])
-                elif runs[0] not in alone:
-                    alone.add(runs[0])
-                    submit(runs)
                 else:
-                    record(failed(runs[0], "its worker died twice while flying it alone "
-                                           "(the cluster's workers say no more)"))
+                    fly_again(runs, "its worker died twice while flying it alone (the "
+                                    "cluster's workers say no more)")
     finally:
         watch.close()
         if own_client is not None:
