@@ -12,8 +12,9 @@ flushing its output, because a process that loaded a pythonfmu FMU can abort dur
 interpreter shutdown after correct results; the exit code is therefore always the true one.
 
 The commands live in cli/build.py (build, reference), cli/fly.py (run, mc, sweep) and
-cli/interop.py (export-ssp, check, export-fmu); the options they share in cli/options.py,
-every option's type and range in cli/options.py.
+cli/interop.py (export-ssp, check, export-fmu); the options they share, with every option's
+type and range, in cli/options.py; how a command's outcome becomes its exit code in
+cli/outcome.py.
 """
 
 from __future__ import annotations

@@ -29,6 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,9 +49,7 @@ from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, InProcessGuard, flying
 from ..worker_cache import floor_of, master_for
-from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, remove_stale
-from ...entry.plots import floor_figure
-import sys
+from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, floor_figure, remove_stale
 
 # Setting this variable to a run index makes the worker process flying that run die (tests).
 FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
