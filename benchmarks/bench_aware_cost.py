@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from entry_cosim.components.fmi2 import FmuComponent
+from entry_cosim.components.fmu import FmuComponent
 from entry_cosim.controller import (GuidanceComputer, GuidanceInputs,
                                     GuidanceSettings, ReferenceProfile)
 from entry_cosim.controller.modes import EnergyReference
@@ -73,7 +73,7 @@ def walk_c(fmu, rows, told: bool) -> float:
     comp = FmuComponent("controller", fmu)
     try:
         comp.initialize(0.0, {**PARAMS, **(LIMITS if told else {})})
-        s = comp._fmu
+        s = comp.fmu
         vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
         ins = [vr[n] for n in GuidanceInputs._fields]
         out = [vr["bank_angle"], vr["bank_cos"]]

@@ -54,7 +54,7 @@ def cvode_open_loop(fmu, bank, h, rtol=1e-8):
 
     c = open_component("plant", fmu)
     c.initialize(0.0, {})
-    c._fmu.setReal([6], [bank])
+    c.fmu.setReal([6], [bank])
     raw, cc = c._raw, c._c_comp
     pd = ctypes.POINTER(ctypes.c_double)
 
@@ -112,14 +112,14 @@ def main() -> None:
             comp = me_m.by_name["plant"]
             for method in ("RK45", "DOP853"):
                 for rtol in (1e-6, 1e-8, 1e-10):
-                    comp.solver = SolverOptions(rtol=rtol, method=method)
+                    comp.interface.solver = SolverOptions(rtol=rtol, method=method)
                     me = flight.run(me_exp, master=me_m).summary
                     row[f"{method}_rtol_{rtol:g}"] = {
                         "error_m": me["final_downrange_km"] * 1e3 - ref.downrange,
                         "vs_cs_m": (me["final_downrange_km"] - cs["final_downrange_km"]) * 1e3,
-                        "rhs_evaluations": comp.statistics["rhs"],
-                        "solver_steps": comp.statistics["steps"]}
-            comp.solver = SolverOptions()
+                        "rhs_evaluations": comp.interface.statistics["rhs"],
+                        "solver_steps": comp.interface.statistics["steps"]}
+            comp.interface.solver = SolverOptions()
             t_cs, t_me = [], []
             for _ in range(args.repeats):
                 t0 = time.perf_counter()

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .options import EXIT_FAILED, EXIT_OK
 from .options import FMU_DIR_HELP, opt, own, plant_interface, swap
-from ..components.fmi2 import INTERFACES
+from ..components.component import INTERFACES
 from ..components.model_exchange import DEFAULT_SOLVER, SolverOptions
 from ..errors import ComponentError, ConfigurationError, CosimulationError
 from ..master.result import ERROR

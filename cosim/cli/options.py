@@ -33,7 +33,7 @@ import tomllib
 from pathlib import Path
 from ..components.platforms import binary_problem
 from ..components.model_exchange import DEFAULT_SOLVER, METHODS
-from ..components.fmi2 import INTERFACES
+from ..components.component import INTERFACES
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130  # cosim/cli/main.py's docstring
 EXIT_TERMINATED = 143  # SIGTERM / SIGHUP: 128 + SIGTERM, what a shell reports (cli/outcome.py)

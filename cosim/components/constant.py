@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Mapping, Sequence
 
-from .fmi2 import Component
+from .component import Component
 
 
 class ConstantSource(Component):

@@ -1,9 +1,10 @@
 """open_component: the master's component for an FMU file, chosen from its modelDescription.
 
-FMI 2.0 co-simulation: FmuComponent (cosim/components/fmi2.py); FMI 3.0 co-simulation:
-Fmu3Component (cosim/components/fmi3.py); Model Exchange of either version, when the FMU has no
-co-simulation or when interface="model-exchange" asks for it: FmuMEComponent
-(cosim/components/model_exchange.py), which the master integrates with `solver`. Every caller (the entry
+Every FMU is an FmuComponent (cosim/components/fmu.py), its FMI version part (2.0 or 3.0) read
+from the modelDescription; the interface part is chosen here: co-simulation
+(cosim/components/co_simulation.py) where the FMU has it, or Model Exchange
+(cosim/components/model_exchange.py, which the master integrates with `solver`) when the
+FMU has no co-simulation or when interface="model-exchange" asks for it. Every caller (the entry
 experiment, SSP systems, campaigns, sweeps, floor flights) opens FMUs through it, so each
 takes either version and either interface, and loops mix them.
 """
@@ -12,11 +13,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .fmi2 import INTERFACES, FmuComponent
-from .fmi3 import Fmu3Component
 from . import model_description
+from .co_simulation import CoSimulation
+from .component import INTERFACES
+from .fmu import FmuComponent
 from .model_description import version_and_interfaces
-from .model_exchange import FmuMEComponent, SolverOptions
+from .model_exchange import ModelExchange, SolverOptions
 from .validity import require_functions
 from ..errors import ConfigurationError, FmuLoadError
 
@@ -38,12 +40,12 @@ def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = N
     interface: "auto" (co-simulation where the FMU has it, else model exchange),
     "co-simulation" or "model-exchange" (FmuLoadError when the FMU lacks it; an FMU that
     offers neither, e.g. FMI 3.0 Scheduled Execution only, is refused naming what it offers). solver: how
-    a Model Exchange FMU is integrated (default: component_me.DEFAULT_SOLVER); unzip_dir:
+    a Model Exchange FMU is integrated (default: model_exchange.DEFAULT_SOLVER); unzip_dir:
     an extracted copy of the FMU to use (kept at close)."""
     if interface not in INTERFACES:
         raise ConfigurationError(f"{name}: interface {interface!r}: must be one of "
                                  + ", ".join(INTERFACES))
-    version, interfaces = version_and_interfaces(path)
+    _version, interfaces = version_and_interfaces(path)
     if interfaces and not interfaces & {"CoSimulation", "ModelExchange"}:
         raise FmuLoadError(f"{name}: {Path(path).name} offers {_interface_words(interfaces)} "
                            f"only; this master flies {FLOWN}")
@@ -54,10 +56,10 @@ def open_component(name: str, path: str | Path, unzip_dir: str | Path | None = N
                            f"interface (it has {_interface_words(interfaces)})")
     if wanted == "ModelExchange" or ("CoSimulation" not in interfaces
                                      and "ModelExchange" in interfaces):
-        return FmuMEComponent(name, path, unzip_dir, solver)  # integrated by the master
-    if version == "3.0":
-        return Fmu3Component(name, path, unzip_dir)
-    return FmuComponent(name, path, unzip_dir)
+        interface_part = ModelExchange(solver)  # integrated by the master
+    else:
+        interface_part = CoSimulation()
+    return FmuComponent(name, path, unzip_dir, interface_part)
 
 
 def _require_functions(path) -> None:

@@ -1,8 +1,9 @@
-"""FMI 3.0 co-simulation FMUs as master components, through fmpy's FMU3Slave.
+"""The FMI 3.0 part of an FMU component: how an FMI 3.0 instance is made, configured,
+initialized, read, written and stepped (fmpy's FMU3Slave / FMU3Model underneath).
 
-open_component(name, path) (cosim/components/factory.py) returns an Fmu3Component when the FMU is
-FMI 3.0 co-simulation, so every caller takes either version and mixed 2.0/3.0 loops. The same Component interface and call order (see component.py); FMI 3.0
-names: Float64 for Real, Int32 for Integer (every other type through its own functions:
+cosim/components/fmu.py's FmuComponent is given this part when its modelDescription says FMI
+3.0, so every caller takes either version and loops mix them. FMI 3.0 names: Float64 for
+Real, Int32 for Integer (every other type through its own functions:
 cosim/components/variables.py). Co-simulation without event mode: after
 fmi3ExitInitializationMode the instance is in step mode.
 """
@@ -11,148 +12,132 @@ from __future__ import annotations
 
 import ctypes
 from pathlib import Path
-from typing import Mapping
 
-from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _Inputs
-from ..errors import ComponentError, FmuLoadError
-from fmpy.fmi3 import fmi3LogMessageCallback
-from fmpy.fmi3 import (FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32,
-                       fmi3IntermediateUpdateCallback, fmi3ValueReference)
+from fmpy.fmi3 import (FMU3Model, FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32,
+                       fmi3IntermediateUpdateCallback, fmi3LogMessageCallback,
+                       fmi3ValueReference)
 
-_LOGGER3 = []
+from ..errors import ComponentError
+from . import messages
+from .binary import hot_functions
+
+_LOGGER = []
 
 
-def _process_logger3():
-    """One process-wide fmi3LogMessageCallback, filing messages by instanceEnvironment."""
-    if not _LOGGER3:
+def process_logger():
+    """The process's one fmi3LogMessageCallback (see cosim/components/messages.py)."""
+    if not _LOGGER:
 
         def dispatch(env, status, category, message):
-            sink = _LOG_SINKS.get(env or 0)
-            if sink is not None:
-                sink.append((int(status), message.decode("utf-8", "replace") if message else ""))
+            messages.deliver(env, status, message)
 
-        _LOGGER3.append(fmi3LogMessageCallback(dispatch))
-    return _LOGGER3[0]
+        _LOGGER.append(fmi3LogMessageCallback(dispatch))
+    return _LOGGER[0]
 
 
-class Fmu3Component(FmuComponent):
-    """An FMI 3.0 co-simulation FMU through fmpy's FMU3Slave (see FmuComponent)."""
+class _NoInstance(Exception):
+    pass
 
-    api = "fmi3"
 
-    _BASIC = ("Float64", "Int32", "Boolean")  # the fast path's (one raw call per group)
+class Fmi3:
+    """FMI 3.0: the functions' prefix, its scalar types, instantiation and stepping."""
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None):
-        self._open(name, path, unzip_dir, "3.0")
-        self._raw = {n: getattr(self._fmu, n) for n in ("fmi3GetFloat64", "fmi3GetInt32",
-                                                        "fmi3GetBoolean", "fmi3SetFloat64",
-                                                        "fmi3DoStep")}
-        self._vr_type, self._real_type = fmi3ValueReference, fmi3Float64
-        self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
-        self._flag_refs = tuple(ctypes.byref(f) for f in self._flags)
-        self._initialized = False
-        self._stopped = False
-        self._wire_outputs()
+    version, api = "3.0", "fmi3"
+    BASIC = ("Float64", "Int32", "Boolean")  # the fast path's (one raw call per group)
+    FAST_INPUT = "Float64"
+    CTYPES = {"Float64": fmi3Float64, "Int32": fmi3Int32, "Boolean": fmi3Boolean}
+    vr_type, real_type = fmi3ValueReference, fmi3Float64
+    HOT = {"Float64": "fmi3GetFloat64", "Int32": "fmi3GetInt32", "Boolean": "fmi3GetBoolean",
+           "set_real": "fmi3SetFloat64", "do_step": "fmi3DoStep"}
+    UPDATE = "fmi3UpdateDiscreteStates"
 
-    def _wire_outputs(self) -> None:
-        self.__dict__.pop("get_outputs", None)
-        self._groups = []
-        if not self.basic_outputs:
-            self._read_all_types()
-            return
-        ctypes_of = {"Float64": fmi3Float64, "Int32": fmi3Int32, "Boolean": fmi3Boolean}
-        for f in self._BASIC:
-            vrs = [p.vr for p in self.ports if p.type == f]
-            if vrs:
-                self._groups.append((self._raw[f"fmi3Get{f}"],
-                                     (fmi3ValueReference * len(vrs))(*vrs),
-                                     (ctypes_of[f] * len(vrs))(), len(vrs), f == "Float64"))
-
-    def _make_instance(self) -> None:
-        md = self.model_description
-        self._fmu = fmu = FMU3Slave(guid=md.guid, unzipDirectory=self._unzip_dir,
-                                    modelIdentifier=md.coSimulation.modelIdentifier,
-                                    instanceName=self.name)
-        self._log_id = next(_LOG_IDS)
-        _LOG_SINKS[self._log_id] = self.messages
-        self._logger = _process_logger3()
-        self._no_update = fmi3IntermediateUpdateCallback()
-        resources = str(Path(self._unzip_dir) / "resources") + "/"
-        fmu.component = fmu.fmi3InstantiateCoSimulation(
-            self.name.encode(), md.guid.encode(), resources.encode(), fmi3Boolean(False),
-            fmi3Boolean(True), fmi3Boolean(False), fmi3Boolean(False),
-            (fmi3ValueReference * 0)(), 0, self._log_id, self._logger, self._no_update)
+    def instantiate(self, name: str, md, unzip_dir: str, env: int, model_exchange: bool):
+        """fmpy's FMU3Slave or FMU3Model, instantiated with the process logger filing its
+        messages under env."""
+        resources = (str(Path(unzip_dir) / "resources") + "/").encode()
+        self.logger = process_logger()
+        if model_exchange:
+            fmu = FMU3Model(guid=md.guid, unzipDirectory=unzip_dir,
+                            modelIdentifier=md.modelExchange.modelIdentifier,
+                            instanceName=name)
+            fmu.component = fmu.fmi3InstantiateModelExchange(
+                name.encode(), md.guid.encode(), resources, fmi3Boolean(False),
+                fmi3Boolean(True), env, self.logger)
+        else:
+            fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzip_dir,
+                            modelIdentifier=md.coSimulation.modelIdentifier,
+                            instanceName=name)
+            self.no_update = fmi3IntermediateUpdateCallback()
+            fmu.component = fmu.fmi3InstantiateCoSimulation(
+                name.encode(), md.guid.encode(), resources, fmi3Boolean(False),
+                fmi3Boolean(True), fmi3Boolean(False), fmi3Boolean(False),
+                (fmi3ValueReference * 0)(), 0, env, self.logger, self.no_update)
         if not fmu.component:
-            _LOG_SINKS.pop(self._log_id, None)
-            raise FmuLoadError(f"{self.name}: could not instantiate {self.path}"
-                               + self._message_tail())
-        self._component = fmu.component
+            raise _NoInstance("it returned no instance")
+        return fmu
 
-    def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
-        self.check_parameters(parameters)
-        structural, parameters = self._split_structural(parameters)
-        self._configure_instance(structural)
-        fmu = self._fmu
-        step = "fmi3EnterInitializationMode"
-        try:
-            fmu.enterInitializationMode(startTime=start_time)
-            for key, value in parameters.items():
-                self._set_value(self.variables[key], value)
-            step = "fmi3ExitInitializationMode"
-            fmu.exitInitializationMode()
-        except ComponentError:
-            raise
-        except Exception as exc:
-            raise self._fail(step, exc) from None
-        self.messages.clear()
-        self._initialized = True
-        self._stopped = False
-        self._input_values = {}
+    def initialization(self, fmu, start_time: float, tolerance: float | None):
+        return [("fmi3EnterInitializationMode",
+                 lambda: fmu.enterInitializationMode(tolerance=tolerance,
+                                                     startTime=start_time))]
 
-    def _fast_handles(self, vrs):
-        n = len(vrs)
-        return (self._vr_type * n)(*vrs), n, (self._real_type * n)()
+    def configuration(self, fmu, structural, set_value):
+        """FMI 3.0 Configuration Mode: the calls that set the structural parameters before
+        initialization, named for messages."""
+        def set_all():
+            for key, value in structural.items():
+                set_value(key, value)
+        return [("fmi3EnterConfigurationMode", fmu.enterConfigurationMode),
+                ("fmi3EnterConfigurationMode", set_all),
+                ("fmi3ExitConfigurationMode", fmu.exitConfigurationMode)]
 
-    def set_inputs(self, handles, values) -> None:
-        if self._stopped:
-            return  # it asked to end the simulation: no more inputs or steps
-        if isinstance(handles, _Inputs):
-            self._set_any(handles, values)
-            return
-        vrs, n, buf = handles
-        buf[:] = values
-        status = self._raw["fmi3SetFloat64"](self._component, vrs, n, buf, n)
-        if status > 1:
-            raise self._fail("fmi3SetFloat64", status)
+    def update_discrete_states(self, fmu):
+        return fmu.updateDiscreteStates()
 
-    def get_outputs(self) -> list[float]:
-        out = []
-        comp = self._component
-        for getter, vrs, vals, n, is_real in self._groups:
-            status = getter(comp, vrs, n, vals, n)
+    def state_counts(self, fmu, md) -> tuple[int, int]:
+        """(continuous states, event indicators) from the instance (an array state counts
+        its elements, sized by the structural parameters)."""
+        return fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()
+
+    # -- the hot path ---------------------------------------------------------------------
+
+    def hot_functions(self, fmu, roles) -> dict:
+        """The functions of these roles (HOT's keys), GIL kept (cosim/components/binary.py)."""
+        return hot_functions(fmu, {r: self.HOT[r] for r in roles}, typed=("do_step",))
+
+    def array_call(self, raw, instance):
+        """f(vrs, n, values) -> status for a get/set function (FMI 3.0 takes nValues too)."""
+        def call(vrs, n, values):
+            return raw(instance, vrs, n, values, n)
+        return call
+
+    def co_simulation_step(self, component, raw):
+        """do_step(t, h): None, or the time reached when the FMU ends the simulation (FMI
+        3.0's own stop: terminateSimulation with OK, warning or discard, the state at
+        lastSuccessfulTime)."""
+        instance = component.native_handle().instance
+        flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
+        e, term, early, last = (ctypes.byref(f) for f in flags)
+
+        def do_step(t: float, h: float) -> float | None:
+            status = raw(instance, t, h, True, e, term, early, last)
+            if flags[1].value and status <= 2:
+                component.mark_stopped()
+                component.messages.clear()
+                reached = float(flags[3].value)
+                return reached if t <= reached <= t + h else t + h  # (one that does not say)
             if status > 1:
-                raise self._fail("fmi3Get", status)
-            out += vals[:] if is_real else map(float, vals)
-        return out
+                raise component.failure(f"fmi3DoStep(t={t:g}, h={h:g})", status)
+            if flags[0].value or flags[2].value:  # no event mode, no early return
+                raise ComponentError(component.name, f"fmi3DoStep(t={t:g}, h={h:g})", 3,
+                                     ["the FMU asked for event handling or returned early, "
+                                      "which this master does not do"])
+            return None
+        return do_step
 
-    def do_step(self, t: float, h: float) -> float | None:
-        e, term, early, last = self._flag_refs
-        status = self._raw["fmi3DoStep"](self._component, t, h, True, e, term, early, last)
-        # FMI 3.0's own stop: terminateSimulation (with OK, warning or discard), the state
-        # at lastSuccessfulTime
-        if self._flags[1].value and status <= 2:
-            self._stopped = True
-            self.messages.clear()
-            reached = float(self._flags[3].value)
-            return reached if t <= reached <= t + h else t + h  # (one that does not say)
-        if status > 1:
-            raise self._fail(f"fmi3DoStep(t={t:g}, h={h:g})", status)
-        if self._flags[0].value or self._flags[2].value:  # no event mode, no early return
-            raise ComponentError(self.name, f"fmi3DoStep(t={t:g}, h={h:g})", 3,
-                                 ["the FMU asked for event handling or returned early, which "
-                                  "this master does not do"])
+    def status(self, fmu, instance, kind: str, status_kind: int):
+        """FMI 3.0 has no status getters: None."""
         return None
 
 
-
-__all__ = ["Fmu3Component"]
+__all__ = ["Fmi3", "process_logger"]

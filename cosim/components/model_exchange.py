@@ -1,7 +1,8 @@
 """Model Exchange FMUs (FMI 2.0 and 3.0) as master components: the master integrates them.
 
-open_component(name, path) (cosim/components/factory.py) returns an FmuMEComponent when the FMU offers Model Exchange and
-no Co-Simulation, or when its Model Exchange interface is asked for (interface=
+ModelExchange is the interface part an FmuComponent (cosim/components/fmu.py) is given when
+open_component (cosim/components/factory.py) opens an FMU that offers Model Exchange and no
+Co-Simulation, or one whose Model Exchange interface is asked for (interface=
 "model-exchange": an FMU with both, such as EntryPlantC), so a plant exported as ME only goes
 wherever a co-simulation plant goes (run, mc, sweep, floor flights, SSPs). The same
 Component interface and call order (see component.py). do_step(t, h) integrates the FMU's
@@ -51,25 +52,18 @@ from __future__ import annotations
 import ctypes
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 
-from .fmi2 import _LOG_IDS, _LOG_SINKS, FmuComponent, _Inputs, _process_logger
-from .model_description import version_and_interfaces
-from ..errors import ComponentError, ConfigurationError, FmuLoadError
-from .fmi3 import _process_logger3
-from fmpy.fmi3 import FMU3Model, fmi3Boolean
-from fmpy import calloc, free
-from fmpy.fmi2 import FMU2Model, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
-from fmpy.logging import addLoggerProxy
+from ..errors import ComponentError, ConfigurationError
+from .fmu import Inputs
 
-__all__ = ["FmuMEComponent", "SolverOptions", "DEFAULT_SOLVER"]
+__all__ = ["ModelExchange", "SolverOptions", "DEFAULT_SOLVER", "METHODS"]
 
 
 METHODS = ("DOP853", "RK45")
-# what FmuMEComponent.statistics counts besides the derivative evaluations
+# what ModelExchange.statistics counts besides the derivative evaluations
 _STATS = ("steps", "completed_steps", "state_events", "step_events", "time_events")
 
 
@@ -103,46 +97,46 @@ class SolverOptions:
 DEFAULT_SOLVER = SolverOptions()
 
 
-class FmuMEComponent(FmuComponent):
-    """A Model Exchange FMU (FMI 2.0 or 3.0) whose states the master integrates."""
+class ModelExchange:
+    """The Model Exchange interface: the master integrates the FMU's states (one part of an
+    FmuComponent, given to it by open_component)."""
 
-    def __init__(self, name: str, path: str | Path, unzip_dir: str | Path | None = None,
-                 solver: SolverOptions | None = None):
+    name = "model-exchange"
+    model_exchange = True
+
+    def __init__(self, solver: SolverOptions | None = None):
         self.solver = solver or DEFAULT_SOLVER
         bad = self.solver.problems()
         if bad:
             raise ConfigurationError("; ".join(bad))
-        self.fmi3 = version_and_interfaces(path)[0] == "3.0"
-        if self.fmi3:  # the scalar types the fast paths (and the compiled loop) exchange
-            self._BASIC = ("Float64", "Int32", "Boolean")
-        self.api = "fmi3" if self.fmi3 else "fmi2"
-        md = self._open(name, path, unzip_dir, "3.0" if self.fmi3 else "2.0",
-                        model_exchange=True)
-        self._count_states()
-        self._read_all_types()
-        self._bind_raw()
-        # FMI 2.0: needed unless completedIntegratorStepNotNeeded; FMI 3.0: if it says
-        # needsCompletedIntegratorStep. fmpy reads both into needsCompletedIntegratorStep.
-        self._completed_needed = bool(md.modelExchange.needsCompletedIntegratorStep)
-        self._initialized = False
-        self._stopped = False
         self.stopped_by = None  # "terminate" (the FMU asked) or "watch" (a master's stop)
         self._watch = []
         self._stats = dict.fromkeys(_STATS, 0)
+        self._counts = [0]
 
-    def _count_states(self) -> None:
-        """nx, nz: FMI 2.0's from the modelDescription; FMI 3.0's from the instance (an
-        array state counts its elements, sized by the structural parameters)."""
-        md = self.model_description
-        if self.fmi3:
-            self.nx = self._fmu.getNumberOfContinuousStates()
-            self.nz = self._fmu.getNumberOfEventIndicators()
-        else:
-            self.nx = md.numberOfContinuousStates
-            self.nz = md.numberOfEventIndicators
+    @property
+    def tolerance(self) -> float:
+        """The tolerance the FMU is told at initialization (its own iterations follow it)."""
+        return self.solver.rtol
 
-    def _wire_outputs(self) -> None:
-        self._read_all_types()
+    def attach(self, component) -> None:
+        """Bind to the component once its instance exists: the state counts and the
+        functions of the right-hand side."""
+        self.c = component
+        md = component.model_description
+        # FMI 2.0: needed unless completedIntegratorStepNotNeeded; FMI 3.0: if it says
+        # needsCompletedIntegratorStep. fmpy reads both into needsCompletedIntegratorStep.
+        self.completed_needed = bool(md.modelExchange.needsCompletedIntegratorStep)
+        self.nx, self.nz = component.fmi.state_counts(component.fmu, md)
+        self._bind_raw()
+
+    def instance_sized(self) -> None:
+        """The structural parameters were set: the states' number follows the sizes."""
+        nx, nz = self.nx, self.nz
+        c = self.c
+        self.nx, self.nz = c.fmi.state_counts(c.fmu, c.model_description)
+        if (nx, nz) != (self.nx, self.nz):
+            self._bind_raw()
 
     @property
     def statistics(self) -> dict:
@@ -151,11 +145,6 @@ class FmuMEComponent(FmuComponent):
 
     # -- the compiled loop's hook (master/compiled_me.py integrates it in C) -------------
 
-    @property
-    def completed_needed(self) -> bool:
-        """Does the FMU want CompletedIntegratorStep after its integrator's steps?"""
-        return self._completed_needed
-
     def integration_state(self) -> dict:
         """What the integration carries from one communication step to the next: the states
         x, their absolute tolerances atol, the event indicators z, the time, the next time
@@ -163,72 +152,31 @@ class FmuMEComponent(FmuComponent):
         stopped, and the statistics (rhs: derivative evaluations, and the counts)."""
         return {"x": self._x, "atol": self._atol, "z": self._z, "time": self._time,
                 "next_event": self._next_event, "h_try": self._h_try,
-                "stopped": self._stopped, "rhs": self._counts[0], "stats": dict(self._stats)}
+                "stopped": self.c.stopped, "rhs": self._counts[0], "stats": dict(self._stats)}
 
     def set_integration_state(self, state: Mapping[str, object]) -> None:
         """Take back the state the compiled loop's integrator carried on (the keys of
         integration_state; statistics it does not count are left as they are)."""
         self._x, self._atol, self._z = state["x"], state["atol"], state["z"]
         self._time, self._next_event = state["time"], state["next_event"]
-        self._h_try, self._stopped = state["h_try"], state["stopped"]
+        self._h_try, self.c.stopped = state["h_try"], state["stopped"]
         self._counts[0] = state["rhs"]
         self._stats = {k: state["stats"].get(k, v) for k, v in self._stats.items()}
-        if "stopped_by" in state and hasattr(self, "stopped_by"):
+        if "stopped_by" in state:
             self.stopped_by = state["stopped_by"]
 
-    # -- instance ------------------------------------------------------------------------
-
-    def _make_instance(self) -> None:
-        md = self.model_description
-        ident = md.modelExchange.modelIdentifier
-        self._log_id = next(_LOG_IDS)
-        _LOG_SINKS[self._log_id] = self.messages
-        if self.fmi3:
-
-
-            self._fmu = fmu = FMU3Model(guid=md.guid, unzipDirectory=self._unzip_dir,
-                                        modelIdentifier=ident, instanceName=self.name)
-            self._logger = _process_logger3()
-            resources = str(Path(self._unzip_dir) / "resources") + "/"
-            fmu.component = fmu.fmi3InstantiateModelExchange(
-                self.name.encode(), md.guid.encode(), resources.encode(), fmi3Boolean(False),
-                fmi3Boolean(True), self._log_id, self._logger)
-            ok = bool(fmu.component)
-        else:
-
-            self._fmu = fmu = FMU2Model(guid=md.guid, unzipDirectory=self._unzip_dir,
-                                        modelIdentifier=ident, instanceName=self.name)
-            cb = fmi2CallbackFunctions()
-            cb.logger = _process_logger()
-            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            cb.componentEnvironment = self._log_id
-            try:
-
-                addLoggerProxy(ctypes.byref(cb))
-            except Exception:  # the proxy only formats printf-style messages
-                pass
-            self._callbacks = cb
-            try:
-                fmu.instantiate(callbacks=cb, loggingOn=True)
-                ok = True
-            except Exception:
-                ok = False
-        if not ok:
-            _LOG_SINKS.pop(self._log_id, None)
-            raise FmuLoadError(f"{self.name}: could not instantiate {self.path} for model "
-                               "exchange" + self._message_tail())
-        self._component = self._fmu.component
+    # -- the right-hand side ---------------------------------------------------------------
 
     def _bind_raw(self) -> None:
-        """The four functions of the right-hand side, called directly (ctypes, GIL kept):
-        they run a few hundred times per flight-second."""
-        lib = ctypes.PyDLL(self._fmu.dll._name, handle=self._fmu.dll._handle)
-        p = self.api
+        """The functions of the right-hand side, called directly (ctypes, GIL kept): they run
+        a few hundred times per flight-second."""
+        c = self.c
+        lib = ctypes.PyDLL(c.fmu.dll._name, handle=c.fmu.dll._handle)
+        p = c.api
         dbl, vp, sz = ctypes.c_double, ctypes.c_void_p, ctypes.c_size_t
         pd = ctypes.POINTER(dbl)
         names = {"time": f"{p}SetTime", "set_x": f"{p}SetContinuousStates",
-                 "dx": f"{p}GetContinuousStateDerivatives" if self.fmi3 else "fmi2GetDerivatives",
+                 "dx": f"{p}GetContinuousStateDerivatives" if c.fmi3 else "fmi2GetDerivatives",
                  "z": f"{p}GetEventIndicators", "get_x": f"{p}GetContinuousStates",
                  "nominal": f"{p}GetNominalsOfContinuousStates"}
         self._raw = {}
@@ -242,38 +190,38 @@ class FmuMEComponent(FmuComponent):
         self._x_view = np.ctypeslib.as_array(self._xbuf)
         self._dx_view = np.ctypeslib.as_array(self._dxbuf)
         self._z_view = np.ctypeslib.as_array(self._zbuf)
-        self._c_comp = vp(self._component)
+        self._c_comp = vp(c.native_handle().instance)
         self._rhs = self._make_rhs()
 
     def _make_rhs(self):
         """f(t, x) for the integrator: the FMU's derivatives at (t, x), as one closure over
         the ctypes objects (about 5 us a call)."""
-        raw, c, nx = self._raw, self._c_comp, self.nx
+        raw, cc, nx, fail = self._raw, self._c_comp, self.nx, self.c.failure
         set_time, set_x, get_dx = raw["time"], raw["set_x"], raw["dx"]
         xv, xb, dxb, dxv = self._x_view, self._xbuf, self._dxbuf, self._dx_view
-        counts = self._counts = [0]
+        counts = self._counts
 
         def rhs(t, x):
             xv[:] = x
-            status = max(set_time(c, t), set_x(c, xb, nx), get_dx(c, dxb, nx))
+            status = max(set_time(cc, t), set_x(cc, xb, nx), get_dx(cc, dxb, nx))
             if status > 1:
-                raise self._fail(f"derivatives at t = {t:g}", status)
+                raise fail(f"derivatives at t = {t:g}", status)
             counts[0] += 1
             return dxv.copy()
         return rhs
 
     def _call(self, function: str, status: int) -> None:
         if status > 1:
-            raise self._fail(function, status)
+            raise self.c.failure(function, status)
 
     # -- the FMU at (t, x) ---------------------------------------------------------------
 
     def _set_state(self, t: float, x) -> None:
-        raw, c = self._raw, self._c_comp
-        self._call("SetTime", raw["time"](c, t))
+        raw, cc = self._raw, self._c_comp
+        self._call("SetTime", raw["time"](cc, t))
         if self.nx:
             self._x_view[:] = x
-            self._call("SetContinuousStates", raw["set_x"](c, self._xbuf, self.nx))
+            self._call("SetContinuousStates", raw["set_x"](cc, self._xbuf, self.nx))
 
     def _indicators(self) -> list[float]:
         if not self.nz:
@@ -295,40 +243,11 @@ class FmuMEComponent(FmuComponent):
         nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
         return nominal
 
-    # -- Component interface -------------------------------------------------------------
+    # -- the run ---------------------------------------------------------------------------
 
-    def initialize(self, start_time: float, parameters: Mapping[str, object]) -> None:
-        self.check_parameters(parameters)
-        structural, parameters = self._split_structural(parameters)
-        self._configure_instance(structural)
-        if structural:  # the states' number follows the sizes
-            nx, nz = self.nx, self.nz
-            self._count_states()
-            if (nx, nz) != (self.nx, self.nz):
-                self._bind_raw()
-        fmu = self._fmu
-        p = self.api
-        step = f"{p}EnterInitializationMode"
-        try:
-            if self.fmi3:
-                fmu.enterInitializationMode(tolerance=self.solver.rtol, startTime=start_time)
-            else:
-                step = "fmi2SetupExperiment"
-                fmu.setupExperiment(tolerance=self.solver.rtol, startTime=start_time)
-                step = "fmi2EnterInitializationMode"
-                fmu.enterInitializationMode()
-            for key, value in parameters.items():
-                self._set_value(self.variables[key], value)
-            step = f"{p}ExitInitializationMode"
-            fmu.exitInitializationMode()
-        except ComponentError:
-            raise
-        except Exception as exc:
-            raise self._fail(step, exc) from None
-        self.messages.clear()
-        self._initialized = True
-        self._stopped = False
-        self._input_values = {}
+    def initialized(self, start_time: float) -> None:
+        """After exitInitializationMode (which ends in event mode): the discrete states
+        iterated, the continuous states, tolerances and indicators read."""
         self._discrete = {}  # the discrete inputs' values as last set (in event mode)
         self.stopped_by = None
         self._time = float(start_time)
@@ -336,8 +255,8 @@ class FmuMEComponent(FmuComponent):
         self._h_try = None
         self._stats = dict.fromkeys(_STATS, 0)
         self._counts[0] = 0
-        self._event_iteration(self._time)  # initialization ends in event mode
-        if not self._stopped:
+        self._event_iteration(self._time)
+        if not self.c.stopped:
             self._x = self._read_states()
             self._atol = self.solver.rtol * self._nominals()
             self._z = self._indicators()
@@ -345,32 +264,27 @@ class FmuMEComponent(FmuComponent):
     def _event_iteration(self, t: float) -> None:
         """In event mode at t: iterate the discrete states; then continuous-time mode, or
         stopped when the FMU asks to terminate."""
-        fmu = self._fmu
-        p = self.api
+        c = self.c
+        fmu, fmi = c.fmu, c.fmi
         for _ in range(1000):
             try:
-                if self.fmi3:
-                    (more, terminate, _nominals, values, next_defined,
-                     next_time) = fmu.updateDiscreteStates()
-                else:
-                    (more, terminate, _nominals, values, next_defined,
-                     next_time) = fmu.newDiscreteStates()
+                (more, terminate, _nominals, values, next_defined,
+                 next_time) = fmi.update_discrete_states(fmu)
             except Exception as exc:
-                update = "fmi3UpdateDiscreteStates" if self.fmi3 else "fmi2NewDiscreteStates"
-                raise self._fail(f"{update} (t={t:g})", exc) from None
+                raise c.failure(f"{fmi.UPDATE} (t={t:g})", exc) from None
             if terminate:
                 self._stop_at(t, "terminate")
                 return
             if not more:
                 break
         else:
-            raise ComponentError(self.name, f"{p} event iteration (t={t:g})", 3,
+            raise ComponentError(c.name, f"{c.api} event iteration (t={t:g})", 3,
                                  ["the discrete states did not settle in 1000 iterations"])
         self._next_event = float(next_time) if next_defined else None
         try:
             fmu.enterContinuousTimeMode()
         except Exception as exc:
-            raise self._fail(f"{p}EnterContinuousTimeMode (t={t:g})", exc) from None
+            raise c.failure(f"{c.api}EnterContinuousTimeMode (t={t:g})", exc) from None
         self._x = self._read_states()
         if _nominals:
             self._atol = self.solver.rtol * self._nominals()
@@ -378,60 +292,42 @@ class FmuMEComponent(FmuComponent):
 
     def _event(self, t: float, x) -> None:
         self._set_state(t, x)
-        try:
-            self._fmu.enterEventMode()
-        except Exception as exc:
-            raise self._fail(f"{self.api}EnterEventMode (t={t:g})", exc) from None
+        self._enter_event_mode(t)
         self._event_iteration(t)
 
-    def _fast_handles(self, vrs):
-        return list(vrs)
+    def _enter_event_mode(self, t: float) -> None:
+        try:
+            self.c.fmu.enterEventMode()
+        except Exception as exc:
+            raise self.c.failure(f"{self.c.api}EnterEventMode (t={t:g})", exc) from None
 
-    def input_handles(self, names):
-        """As FmuComponent's; inputs of discrete variability always as _Inputs, which
-        set_inputs sets in event mode (the standard allows them nowhere else after
-        initialization)."""
-        handles = FmuComponent.input_handles(self, names)
-        if not isinstance(handles, _Inputs) and any(
-                self.variables[self._elements[n][0].name].variability == "discrete"
-                for n in names):
-            handles = _Inputs(self._elements[n] for n in names)
+    # -- inputs ------------------------------------------------------------------------------
+
+    def _discrete_input(self, port) -> bool:
+        return self.c.variables[port.name].variability == "discrete"
+
+    def input_handles(self, handles, elements):
+        """Inputs of discrete variability always as Inputs, which set_inputs sets in event
+        mode (the standard allows them nowhere else after initialization)."""
+        if not isinstance(handles, Inputs) and any(self._discrete_input(p) for p, _ in elements):
+            return Inputs(elements)
         return handles
 
-    def _set_discrete(self, handles, values) -> bool:
-        """Set the inputs in event mode when a discrete one changes (True: done)."""
+    def set_inputs(self, component, handles: Inputs, values) -> None:
+        """Inputs of any type: in event mode when a discrete one changes, else the
+        continuous ones now."""
         changed = [(p.columns[k], v) for (p, k), v in zip(handles.elements, values)
-                   if self.variables[p.name].variability == "discrete"
-                   and self._discrete.get(p.columns[k], object()) != v]
-        if not changed:
-            return False
-        self._set_state(self._time, self._x)
-        try:
-            self._fmu.enterEventMode()
-        except Exception as exc:
-            raise self._fail(f"{self.api}EnterEventMode (t={self._time:g})", exc) from None
-        self._set_any(handles, values)
-        self._discrete.update(changed)
-        self._event_iteration(self._time)
-        return True
-
-    def set_inputs(self, handles, values) -> None:
-        if self._stopped:
+                   if self._discrete_input(p) and self._discrete.get(p.columns[k], object()) != v]
+        if changed:
+            self._set_state(self._time, self._x)
+            self._enter_event_mode(self._time)
+            component.set_any_inputs(handles, values)
+            self._discrete.update(changed)
+            self._event_iteration(self._time)
             return
-        if isinstance(handles, _Inputs):
-            if not self._set_discrete(handles, values):  # the continuous ones only
-                keep = [(e, v) for e, v in zip(handles.elements, values)
-                        if self.variables[e[0].name].variability != "discrete"]
-                if keep:
-                    self._set_any(_Inputs(e for e, _ in keep), [v for _, v in keep])
-            return
-        try:
-            if self.fmi3:
-                self._fmu.setFloat64(handles, [float(v) for v in values])
-            else:
-                self._fmu.setReal(handles, [float(v) for v in values])
-        except Exception as exc:
-            raise self._fail("SetReal" if not self.fmi3 else "fmi3SetFloat64", exc) from None
+        keep = [(e, v) for e, v in zip(handles.elements, values) if not self._discrete_input(e[0])]
+        if keep:
+            component.set_any_inputs(Inputs(e for e, _ in keep), [v for _, v in keep])
 
     # -- the master's stops, located by the integrator ------------------------------------
 
@@ -444,8 +340,8 @@ class FmuMEComponent(FmuComponent):
         in event mode); the state stays there, and do_step returns that time."""
         self._watch = []
         for name, test in stops:
-            port = next(p for p in self.ports if name in p.columns)
-            self._watch.append((self._access.reader([port]), port.columns.index(name), test))
+            port = next(p for p in self.c.ports if name in p.columns)
+            self._watch.append((self.c.access.reader([port]), port.columns.index(name), test))
 
     def _watched(self) -> bool:
         """Does any watched stop hold at the FMU's current (t, x)?"""
@@ -455,7 +351,7 @@ class FmuMEComponent(FmuComponent):
         return False
 
     def _stop_at(self, t: float, by: str) -> float:
-        self._stopped, self._time, self.stopped_by = True, t, by
+        self.c.stopped, self._time, self.stopped_by = True, t, by
         return t
 
     # -- one communication step ----------------------------------------------------------
@@ -463,7 +359,7 @@ class FmuMEComponent(FmuComponent):
     def do_step(self, t: float, h: float) -> float | None:
         """Integrate from t to t + h; None, or the time where the flight stopped (the FMU's
         terminateSimulation, or a watched stop): the state stays there."""
-        if self._stopped:
+        if self.c.stopped:
             return self._time
         t_end = t + h
         x = self._x
@@ -472,7 +368,7 @@ class FmuMEComponent(FmuComponent):
         if _crossed(self._z, z):
             self._stats["state_events"] += 1
             self._event(t, x)
-            if self._stopped:
+            if self.c.stopped:
                 return t
             if self._watch and self._watched():
                 return self._stop_at(t, "watch")
@@ -482,7 +378,7 @@ class FmuMEComponent(FmuComponent):
         while tc < t_end:
             events += 1
             if events > 10000:
-                raise ComponentError(self.name, f"integration (t={tc:g})", 3, [
+                raise ComponentError(self.c.name, f"integration (t={tc:g})", 3, [
                     "more than 10000 events in one communication step (a time event that "
                     "does not move on?)"])
             te = self._next_event
@@ -490,14 +386,14 @@ class FmuMEComponent(FmuComponent):
             t_stop = max(te, tc) if time_event else t_end
             tc, x, why = self._integrate(tc, x, t_stop)
             self._x = x
-            if self._stopped:  # terminateSimulation from CompletedIntegratorStep
+            if self.c.stopped:  # terminateSimulation from CompletedIntegratorStep
                 return self._time
             if why == "watch":  # a stop condition located inside the step
                 return self._stop_at(tc, "watch")
             if why or (time_event and tc >= t_stop):
                 self._stats[f"{why}_events" if why else "time_events"] += 1
                 self._event(tc, x)
-                if self._stopped:
+                if self.c.stopped:
                     return tc
                 x = self._x
                 if self._watch and self._watched():  # a stop flag set at the event
@@ -505,7 +401,7 @@ class FmuMEComponent(FmuComponent):
                 at_end = t_stop >= t_end - 1e-12 * max(1.0, abs(t_end))
                 if time_event and not why and at_end:
                     break  # the time event was at the communication point itself
-        if self.nx == 0 and self._completed_needed:  # no integrator steps: one at the end
+        if self.nx == 0 and self.completed_needed:  # no integrator steps: one at the end
             self._set_state(t_end, x)
             enter, terminate = self._completed(t_end)
             if terminate:
@@ -513,7 +409,7 @@ class FmuMEComponent(FmuComponent):
             if enter:
                 self._stats["step_events"] += 1
                 self._event(t_end, x)
-                if self._stopped:
+                if self.c.stopped:
                     return t_end
         self._set_state(t_end, self._x)
         self._time = t_end
@@ -525,9 +421,9 @@ class FmuMEComponent(FmuComponent):
         (enterEventMode, terminateSimulation)."""
         self._stats["completed_steps"] += 1
         try:
-            enter, terminate = self._fmu.completedIntegratorStep()
+            enter, terminate = self.c.fmu.completedIntegratorStep()
         except Exception as exc:
-            raise self._fail(f"CompletedIntegratorStep (t={t:g})", exc) from None
+            raise self.c.failure(f"CompletedIntegratorStep (t={t:g})", exc) from None
         return bool(enter), bool(terminate)
 
     def _integrate(self, t0: float, x0, t1: float):
@@ -538,7 +434,7 @@ class FmuMEComponent(FmuComponent):
         (time reached, state there, why it stopped there): "state" (a state event), "step"
         (CompletedIntegratorStep asked for event mode), "watch" (a watched stop holds), or
         None (t1 reached); terminateSimulation from CompletedIntegratorStep sets
-        self._stopped."""
+        self.c.stopped."""
         import scipy.integrate  # start-up: scipy.integrate, 0.7 s of a plain import
 
         if t1 <= t0 or self.nx == 0:
@@ -552,7 +448,7 @@ class FmuMEComponent(FmuComponent):
         while solver.status == "running":
             msg = solver.step()
             if solver.status == "failed":
-                raise ComponentError(self.name, f"integration (t={solver.t:g})", 3,
+                raise ComponentError(self.c.name, f"integration (t={solver.t:g})", 3,
                                      [f"{self.solver.method}: {msg}"])
             self._stats["steps"] += 1
             self._h_try = solver.h_abs  # the step it proposes next: where the next starts
@@ -565,7 +461,7 @@ class FmuMEComponent(FmuComponent):
                     self._set_state(t, x)
                     why = "state" if _crossed(z0, self._indicators()) else "watch"
                 z0 = z1
-            if self._completed_needed:
+            if self.completed_needed:
                 enter, terminate = self._completed(t)
                 if terminate:
                     self._stop_at(t, "terminate")

@@ -10,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..controller import parameters as guidance_parameters
-from ..components.fmi2 import INTERFACES, kind
+from ..components.component import INTERFACES, kind
 from ..fmu_src.contract import interface
 from ..plant import PlantParameters
 

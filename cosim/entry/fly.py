@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..components.fmi2 import kind
+from ..components.component import kind
 from ..system.description import SystemDescription, apply_aliases, locate_end, open_system, translate_parameters
 from ..errors import ComponentError, ConfigurationError, CosimulationError
 from .experiment import EntryExperiment

@@ -25,7 +25,7 @@ from pathlib import Path
 from ..fmu_src.contract import interface
 
 from ..system.contract import errors, refusal, resolve
-from ..components.fmi2 import kind
+from ..components.component import kind
 from ..system.description import Alias, StopCondition, SystemDescription, Unfed, translate_parameters
 from ..errors import ConfigurationError, FmuLoadError
 from ..master.comparisons import FLIP

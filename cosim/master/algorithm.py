@@ -9,7 +9,7 @@ and then steps every component from t_k to t_k + h.
 The parts, as libcosim separates algorithm, observer and slave: Master.check validates a
 run's settings against the system and _make_plan wires it (once per master); the schedule
 (cosim/master/schedules.py: PlainSchedule, TimedSchedule) exchanges and steps; the Recorder
-(cosim/master/recorder.py) keeps the rows; the components (cosim/components/fmi2.py) are the FMUs.
+(cosim/master/recorder.py) keeps the rows; the components (cosim/components/fmu.py) are the FMUs.
 Master.run drives them in this order: check, reset (after the first run), initialize, the
 compiled loop when it covers the run (cosim/master/compiled.py), else first(), then at each t_k
 exchange(k) (k > 0), record, stop checks, step.
@@ -90,7 +90,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .comparisons import OPERATORS
-from ..components.fmi2 import Component
+from ..components.component import Component
 from ..errors import ComponentError, ConfigurationError, CosimulationError
 from .compiled import run_compiled
 from .recorder import Recorder
@@ -484,9 +484,9 @@ class Master:
         return None
 
     def _watch_stops(self, settings: Settings, when_x) -> None:
-        """Hand this run's stops to the components that locate them inside a step (a Model
-        Exchange FMU, whose states the master integrates: FmuMEComponent.watch); the others
-        are stopped at communication points as before."""
+        """Hand this run's stops to the components (Component.watch): those that locate them
+        inside a step keep them (a Model Exchange FMU, whose states the master integrates:
+        ModelExchange.watch); the others are stopped at communication points as before."""
         stops: dict[str, list] = {}
         if settings.stop_signal is not None:
             comp, out = settings.stop_signal
@@ -496,8 +496,7 @@ class Master:
             test = OPERATORS[op]
             stops.setdefault(comp, []).append((out, lambda v, t=test, x=when_x: t(v, x)))
         for c in self.components:
-            if hasattr(c, "watch"):
-                c.watch(stops.get(c.name, []))
+            c.watch(stops.get(c.name, []))
 
     def close(self) -> None:
         """Free every component (collects and re-raises the first failure at the end)."""

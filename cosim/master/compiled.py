@@ -45,9 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from ..components.constant import ConstantSource
-from ..components.fmi2 import FmuComponent
-from ..components.fmi3 import Fmu3Component
-from ..components.model_exchange import FmuMEComponent
+from ..components.fmu import FmuComponent
 from ..errors import ComponentError, CosimulationError, NonFiniteOutput
 from . import live_rows
 from .comparisons import CODES
@@ -89,7 +87,7 @@ _STOP_CB = ctypes.CFUNCTYPE(c_int32, c_int32, c_double, c_double, POINTER(c_doub
 
 def _stop_callback(comps, kinds):
     """compiled_loop.c's stop_cb for these components: the FMU's own stop decided, and the
-    component left, as its do_step leaves it (FmuComponent / Fmu3Component)."""
+    component left, as its do_step leaves it (an FmuComponent in co-simulation)."""
     def on_stop(i, t, h, reached):
         try:
             c = comps[i]
@@ -226,8 +224,6 @@ class _Prepared:
                 if handles is None:
                     continue
                 vrs = handles[0]
-                if i in self.me:  # FmuMEComponent's handles: a list of value references
-                    vrs = (c_uint32 * max(1, len(handles)))(*handles)
                 cols = np.array([self.offsets[j] + p for j, p in sources], dtype=np.int32)
                 self.keep += [vrs, cols]
                 self.array[i].n_in[g] = len(sources)
@@ -273,19 +269,16 @@ def _kinds(master):
     for c in master.components:
         if type(c) is ConstantSource:
             kinds.append(0)
-        elif type(c) is FmuMEComponent:
-            if c.solver.method != "RK45":
-                return (f"{c.name} is integrated with {c.solver.method}, which only the Python "
-                        "loop does")
-            if getattr(c, "compiled_problem", None):  # types or arrays beyond the scalars
-                return f"{c.name}: {c.compiled_problem}, which only the Python loop exchanges"
-            kinds.append(5 if c.fmi3 else 4)
-        elif type(c) in (FmuComponent, Fmu3Component):
-            if c.is_pythonfmu():
+        elif type(c) is FmuComponent:
+            me = c.interface.model_exchange
+            if me and c.interface.solver.method != "RK45":
+                return (f"{c.name} is integrated with {c.interface.solver.method}, which only "
+                        "the Python loop does")
+            if not me and c.is_pythonfmu():
                 return f"{c.name} is a pythonfmu FMU"
             if c.compiled_problem:  # types or arrays beyond Real/Float64, Integer/Int32, Boolean
                 return f"{c.name}: {c.compiled_problem}, which only the Python loop exchanges"
-            kinds.append(2 if type(c) is FmuComponent else 3)
+            kinds.append((3 if c.fmi3 else 2) + (2 if me else 0))
         else:
             return f"{c.name} is a {type(c).__name__}, which only the Python loop steps"
     return kinds
@@ -423,12 +416,10 @@ def _run(master, prep, run_loop, settings, when_x):
     t = float(r.t_err)
     for c, func, status, hq in failures:
         v = "fmi2" if prep.array[index[c.name]].kind == 2 else "fmi3"
-        is_me = index[c.name] in me  # named as FmuMEComponent names them
-        if func == 1:
-            errors.append(c.failure("Get (outputs)" if is_me else f"{v}Get", status))
+        if func == 1:  # named as FmuComponent's get_outputs and set_inputs name them
+            errors.append(c.failure(f"{v}Get", status))
         elif func == 2:
-            errors.append(c.failure("SetReal" if is_me and v == "fmi2" else
-                                    f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
+            errors.append(c.failure(f"{v}SetReal" if v == "fmi2" else "fmi3SetFloat64", status))
         elif func == 5:
             errors.append(me[index[c.name]].error(c))
         elif func == 3:

@@ -318,7 +318,7 @@ static int timed_exchange(ctx *x, int64_t k, const bool *active, int scheme, int
 }
 
 /* one doStep; 0 ok, 1 asked to terminate (FMI's terminateSimulation: c->reached is the
-   time its state reached), -1 failed (recorded); as FmuComponent/Fmu3Component.do_step */
+   time its state reached), -1 failed (recorded); as FmuComponent.do_step in co-simulation */
 static int me_step(ctx *x, int i, double t, double h);
 
 static int do_step(ctx *x, int i, double t, double h) {

@@ -1,16 +1,16 @@
 """Model Exchange plants in the compiled loop: the Python side of me_integrator.c.
 
-An FmuMEComponent (FMI 2.0 or 3.0, a native binary) goes into the compiled exchange loop as
-a component whose doStep is "integrate from t to t + h": me_integrator.c does what
-FmuMEComponent.do_step does (the same calls in the same order, scipy's RK45 written again
+An FmuComponent given the Model Exchange interface (FMI 2.0 or 3.0, a native binary) goes
+into the compiled exchange loop as a component whose doStep is "integrate from t to t + h":
+me_integrator.c does what ModelExchange.do_step (cosim/components/model_exchange.py) does (the same calls in the same order, scipy's RK45 written again
 in C), through the FMI functions fmpy resolved. Python still instantiates and initializes
 the FMU (the initial event iteration included); bind() hands the C integrator the FMU's
 functions, load() the integration's state after initialization (states, absolute
 tolerances, indicators, next time event, the step the solver proposed), store() gives it
 back to the component after the run (so its statistics, a later Python step or a reset see
 what C did), and error() turns a failure into the ComponentError the Python path raises.
-The component is reached through its public hook only (native_handle, completed_needed,
-integration_state, set_integration_state, failure).
+The component is reached through its public hook only (native_handle, failure, and its
+interface part's completed_needed, integration_state, set_integration_state).
 """
 
 from __future__ import annotations
@@ -101,18 +101,20 @@ class MePlant:
 
     @classmethod
     def bind(cls, c, work_size) -> MePlant:
-        """The eme_plant of an FmuMEComponent, its functions from the library fmpy loaded."""
+        """The eme_plant of a Model Exchange FmuComponent, its functions from the library fmpy
+        loaded."""
         dll, instance = c.native_handle()
         functions = {}
+        me = c.interface
         for key, name in _names(c.fmi3).items():
             try:
                 functions[key] = ctypes.cast(dll[name], c_void_p).value
             except AttributeError:  # an optional getter the FMU does not export
                 if not key.startswith("get_") or key in ("get_x", "get_z", "get_dx"):
                     raise
-        sv = c.solver
-        return cls(c.nx, c.nz, 3 if c.fmi3 else 2, instance, functions, sv.rtol,
-                   sv.event_tol, sv.max_step, c.completed_needed, work_size)
+        sv = me.solver
+        return cls(me.nx, me.nz, 3 if c.fmi3 else 2, instance, functions, sv.rtol,
+                   sv.event_tol, sv.max_step, me.completed_needed, work_size)
 
     def address(self) -> int:
         return ctypes.addressof(self.struct)
@@ -121,8 +123,8 @@ class MePlant:
         """The component's integration state after its initialization, for C."""
         s = self.struct
         s.instance = c.native_handle().instance
-        state = c.integration_state()
-        nx, nz = c.nx, c.nz
+        state = c.interface.integration_state()
+        nx, nz = c.interface.nx, c.interface.nz
         if nx:
             self.x[:nx] = state["x"]
             self.atol[:nx] = state["atol"]
@@ -141,13 +143,10 @@ class MePlant:
 
     def watch(self, c, settings, when_x) -> None:
         """The master's stops on this component's outputs for this run, located inside a step
-        as the Python path locates them (FmuMEComponent.watch, which Master.run calls): the
-        stop signal (non-zero) and the stop condition (`output op threshold`). None when
-        this FmuMEComponent does not locate them (it stops at communication points)."""
+        as the Python path locates them (ModelExchange.watch, which Master.run calls): the
+        stop signal (non-zero) and the stop condition (`output op threshold`)."""
         s = self.struct
         s.n_watch = 0
-        if not hasattr(type(c), "watch"):
-            return
         stops = []
         if settings.stop_signal is not None and settings.stop_signal[0] == c.name:
             stops.append((settings.stop_signal[1], -1, 0.0))
@@ -163,7 +162,7 @@ class MePlant:
     def store(self, c) -> None:
         """What C did, back into the component (as if its own do_step had run)."""
         s = self.struct
-        nx, nz = c.nx, c.nz
+        nx, nz = c.interface.nx, c.interface.nz
         state = {"x": self.x[:nx].copy() if nx else np.zeros(0),
                  "atol": self.atol[:nx].copy() if nx else np.zeros(0),
                  "z": self.z[:nz].tolist(), "time": float(s.time),
@@ -176,7 +175,7 @@ class MePlant:
                            "step_events": int(s.step_events)}}
         if s.stopped_by:
             state["stopped_by"] = _STOPPED_BY[int(s.stopped_by)]
-        c.set_integration_state(state)
+        c.interface.set_integration_state(state)
 
     def error(self, c) -> ComponentError:
         """The failure C recorded, as the Python path's do_step raises it."""

@@ -1,6 +1,6 @@
 /* A Model Exchange FMU integrated in C between two communication points (me_integrator.h).
  *
- * The same calls, in the same order, as FmuMEComponent.do_step and its _integrate, _locate
+ * The same calls, in the same order, as ModelExchange.do_step and its _integrate, _locate
  * and _event_iteration (cosim/components/model_exchange.py), with scipy's RK45 written
  * again: the Dormand-Prince 5(4) tableau of scipy.integrate.RK45 (C, A, B, E, and P for
  * the quartic dense output), its RMS error norm with scale atol + max(|y|, |y_new|) rtol,
@@ -16,7 +16,7 @@
  * and the FMU put into event mode there) and CompletedIntegratorStep called when the FMU
  * needs it (at the located instant for a step cut back; once at the end for an FMU without
  * states); the master's stops on the FMU's outputs (the stop signal, the stop condition:
- * FmuMEComponent.watch) tested after every accepted step and every event, one that holds
+ * ModelExchange.watch) tested after every accepted step and every event, one that holds
  * inside a step located like a state event, the flight ended there; the integration stops
  * at the FMU's next time event; in event mode
  * NewDiscreteStates / UpdateDiscreteStates is iterated until the FMU needs no more, the
@@ -191,7 +191,7 @@ static bool crossed(const double *z0, const double *z1, int n) {
     return false;
 }
 
-/* FmuMEComponent._watched: does a watched stop hold at the FMU's current (t, x)? 1, 0, or
+/* ModelExchange._watched: does a watched stop hold at the FMU's current (t, x)? 1, 0, or
    -1 when reading the output failed */
 static int watched(eme_plant *p, double t) {
     for (int i = 0; i < p->n_watch; i++) {
@@ -424,7 +424,7 @@ static int reached_at(eme_plant *p, double t, const double *x, double *tc, int w
     return why;
 }
 
-/* FmuMEComponent._integrate: from (t0, p->x) towards t1, one accepted step at a time. After
+/* ModelExchange._integrate: from (t0, p->x) towards t1, one accepted step at a time. After
    each: the event indicators and the watched stops at its end; where one has turned, the
    step is cut back to the instant located on its dense output; at that accepted point
    CompletedIntegratorStep (when the FMU needs it). *tc the time reached, p->x the state

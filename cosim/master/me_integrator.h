@@ -1,5 +1,5 @@
 /* A Model Exchange FMU (FMI 2.0 or 3.0) integrated in C between two communication points:
- * the do_step of cosim/components/model_exchange.py (FmuMEComponent), call for call, for
+ * the do_step of cosim/components/model_exchange.py (ModelExchange), call for call, for
  * the compiled exchange loop (compiled_loop.c), through the FMI function pointers fmpy
  * resolved. The integrator is scipy's RK45 written again (Dormand-Prince 5(4), the same
  * tableau, error norm, step-size control, initial step and quartic dense output), so the
@@ -57,7 +57,7 @@ typedef struct {
     int32_t err_where, err_status;
     double err_t;
     double *work; /* eme_work_size(nx, nz) doubles */
-    /* the master's stops on this FMU's outputs, located inside a step (FmuMEComponent.watch):
+    /* the master's stops on this FMU's outputs, located inside a step (ModelExchange.watch):
        n_watch of them, read with get_real / get_int / get_bool / get_float32 */
     int32_t n_watch, stopped_by;
     void *get_real, *get_int, *get_bool, *get_float32;

@@ -40,7 +40,7 @@ from pathlib import Path
 from ..fmu_src.contract import interface
 from ..fmu_src.contract.interface import tier_of
 
-from ..components.fmi2 import kind
+from ..components.component import kind
 from ..errors import ConfigurationError
 from ..components.platforms import loadable_interfaces, require_platform
 from ..components.validity import (non_numeric_starts, require_functions, summarize_problems,

@@ -161,7 +161,7 @@ def open_system(system: SystemDescription, overrides=None, solver=None,
                 interfaces=None) -> Master:
     """Load every component of the system and wire it; parameters are checked against each
     FMU's modelDescription (overrides: {component: {variable: value}} on top of the system's,
-    by contract or FMU names). solver: component_me.SolverOptions for a Model Exchange FMU
+    by contract or FMU names). solver: model_exchange.SolverOptions for a Model Exchange FMU
     (None: the defaults); each FMU's interface: interfaces ({component: interface}, over
     system.interfaces). Arrays are sized by the structural parameters' values of the run,
     connections are checked type against type and array connections made element-wise
@@ -202,7 +202,7 @@ def _find(comp, name: str, causality: str):
     """(port, its columns named) of comp's output/input `name` (a variable, or one element
     name[i] of an array), or (None, [])."""
     ports = comp.ports if causality == "output" else list(
-        {id(p): p for p, _ in comp._elements.values()}.values())
+        {id(p): p for p, _ in comp.input_elements.values()}.values())
     for p in ports:
         if p.name == name:
             return p, list(p.columns)
@@ -227,7 +227,7 @@ def wire_connections(connections, comps) -> list[Connection]:
     out, problems = [], []
     for conn in connections:
         src, dst = by.get(conn.source), by.get(conn.destination)
-        if not (hasattr(src, "ports") and hasattr(dst, "_elements")):
+        if not (hasattr(src, "ports") and hasattr(dst, "input_elements")):
             out.append(conn)
             continue
         sp, scols = _find(src, conn.output, "output")

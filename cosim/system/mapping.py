@@ -42,7 +42,7 @@ from pathlib import Path
 
 from ..fmu_src.contract import interface
 
-from ..components.fmi2 import kind
+from ..components.component import kind
 from ..errors import ConfigurationError
 
 ROLES = ("plant", "controller")

@@ -43,7 +43,7 @@ from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from ..components import scratch
-from ..components.fmi2 import kind
+from ..components.component import kind
 from .description import Alias, StopCondition, SystemDescription, Unfed
 from ..errors import ConfigurationError
 from ..master.algorithm import Connection

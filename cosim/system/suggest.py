@@ -32,7 +32,7 @@ from ..fmu_src.contract import interface
 from ..fmu_src.contract.interface import tier_of
 
 from .contract import read_md
-from ..components.fmi2 import kind
+from ..components.component import kind
 from .mapping import SYNONYMS, TABLES, contract_unit, fmu_unit, unit_of, words
 
 _STOP = {"the", "a", "of", "and", "in", "from", "to", "at", "as", "it", "by", "is", "on", "its",

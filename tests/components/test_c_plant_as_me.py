@@ -19,7 +19,7 @@ from entry_cosim.entry import fly as flight
 from entry_cosim.studies import worker_cache
 from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
-from entry_cosim.components.model_exchange import FmuMEComponent
+from entry_cosim.components.model_exchange import ModelExchange
 from entry_cosim.errors import ConfigurationError, FmuLoadError
 from entry_cosim.entry.system import describe
 from entry_cosim.system.ssp import read_ssp, write_ssp
@@ -57,9 +57,9 @@ def test_c_plant_flies_as_model_exchange_like_its_co_simulation_and_the_paper(
     master = flight.open_master(me_exp)
     try:
         plant = master.by_name["plant"]
-        assert isinstance(plant, FmuMEComponent) and plant.fmi3 == (version == "3.0")
+        assert isinstance(plant.interface, ModelExchange) and plant.fmi3 == (version == "3.0")
         me = flight.run(me_exp, master=master).summary
-        assert plant.statistics["state_events"] == 1  # the trigger, as an event indicator
+        assert plant.interface.statistics["state_events"] == 1  # the trigger, as an event indicator
     finally:
         flight.close_master(master)
     cs = flight.run(_exp(pair, h, "co-simulation")).summary
@@ -82,7 +82,7 @@ def test_auto_is_co_simulation_and_bad_choices_are_refused(native_pairs, plant_f
     c_plant = native_pairs["2.0"][0]
     auto = open_component("plant", c_plant)
     try:
-        assert not isinstance(auto, FmuMEComponent)  # both interfaces: co-simulation
+        assert not isinstance(auto.interface, ModelExchange)  # both interfaces: co-simulation
     finally:
         auto.close()
     with pytest.raises(ConfigurationError, match="plant_interface = 'me'"):

@@ -60,7 +60,7 @@ def test_called_after_every_accepted_step_and_the_when_fires(relations_plant):
     with master:
         for stop_signal in (None, ("plant", "phase")):
             r = master.run(Settings(comm_step=1.0, stop_time=400.0, stop_signal=stop_signal))
-            stats = comp.statistics
+            stats = comp.interface.statistics
             assert stats["completed_steps"] == stats["steps"] > 100
             assert r.ended_by == ("terminate-simulation" if stop_signal is None
                                   else "stop-signal")
@@ -79,7 +79,7 @@ def test_not_called_when_the_fmu_says_it_is_not_needed(fmu_dir):
     master, comp = _open_loop(fmu)
     with master:
         master.run(Settings(comm_step=1.0, stop_time=20.0))
-        assert comp.statistics["completed_steps"] == 0 and comp.statistics["steps"] > 5
+        assert comp.interface.statistics["completed_steps"] == 0 and comp.interface.statistics["steps"] > 5
 
 
 def test_dispersed_closed_loop_ends_at_the_trigger(relations_plant, fmu_dir):

@@ -24,7 +24,7 @@ from entry_cosim.entry import fly as flight
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli.main import EXIT_OK, EXIT_USAGE, run_cli
 from entry_cosim.components.factory import open_component
-from entry_cosim.components.model_exchange import FmuMEComponent, SolverOptions
+from entry_cosim.components.model_exchange import ModelExchange, SolverOptions
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.components.constant import ConstantSource
 from entry_cosim.system.mapping import load_mapping, parse_mapping
@@ -72,7 +72,8 @@ def test_it_validates_and_comes_out_of_the_factory_as_model_exchange(me_plants, 
     assert f'fmiVersion="{version}"' in md
     comp = open_component("plant", fmu)
     try:
-        assert isinstance(comp, FmuMEComponent) and comp.nx == 6 and comp.nz == 2
+        assert isinstance(comp.interface, ModelExchange) and comp.interface.nx == 6
+        assert comp.interface.nz == 2
         assert comp.input_names == ("bankCmd",) and comp.fmi3 == (version == "3.0")
     finally:
         comp.close()
@@ -106,7 +107,7 @@ def test_open_loop_flight_matches_the_papers_equations(me_plants, version, h):
     t = np.array(r.time)
     t[-1] = te
     assert np.array_equal(r["plant.beacon"], np.floor(t / 2.5 + 1e-9))
-    assert comp.statistics["time_events"] == int(te // 2.5)
+    assert comp.interface.statistics["time_events"] == int(te // 2.5)
 
 
 @pytest.mark.parametrize("version,h", [("2.0", 0.1), ("2.0", 1.0), ("3.0", 1.0)])

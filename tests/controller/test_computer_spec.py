@@ -13,7 +13,7 @@ import os
 import numpy as np
 import pytest
 
-from entry_cosim.components.fmi2 import FmuComponent
+from entry_cosim.components.fmu import FmuComponent
 from entry_cosim.controller import (DATA_FILE, GuidanceComputer, GuidanceInputs,
                                     GuidanceOutputs, GuidanceSettings, ReferenceProfile,
                                     parameters)
@@ -208,7 +208,7 @@ def _walk_c(fmu, params: dict, h: float, u: np.ndarray) -> np.ndarray:
     comp = FmuComponent("controller", fmu)
     try:
         comp.initialize(0.0, params)
-        s = comp._fmu
+        s = comp.fmu
         vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
         ins, outs = [vr[n] for n in INPUT_NAMES], [vr[n] for n in REAL_OUTPUTS]
         ints = [vr[n] for n in INTEGER_OUTPUTS]

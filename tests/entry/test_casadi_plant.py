@@ -62,7 +62,7 @@ def test_the_export_is_what_casadi_writes(casadi_plant):
     assert sum("not defined" in p for p in problems) >= 10
     comp = open_component("plant", casadi_plant)
     try:
-        assert comp.nx == 7 and comp.nz == 1 and comp.input_names == ("sigma",)
+        assert comp.interface.nx == 7 and comp.interface.nz == 1 and comp.input_names == ("sigma",)
         assert all(comp.variables[n].start is None for n in ("r", "v", "gamma", "stop"))
     finally:
         comp.close()

@@ -71,7 +71,7 @@ def _play(fmu, unzip_dir, ops):
     from fmpy.fmi1 import FMICallException
 
     comp = open_component("fuzz", fmu, unzip_dir=unzip_dir)
-    s, msgs = comp._fmu, comp.messages
+    s, msgs = comp.fmu, comp.messages
     n_vars = len(comp.model_description.modelVariables)
     outputs = _outputs(comp)
     all_outputs = {v.valueReference for v in comp.model_description.modelVariables
@@ -183,7 +183,7 @@ def test_steps_after_an_error_are_refused_with_the_reason(unzipped):
 
     fmu, folder = unzipped["EntryPlantC"]
     comp = open_component("p", fmu, unzip_dir=folder)
-    s = comp._fmu
+    s = comp.fmu
     vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
     try:
         s.setupExperiment(startTime=0.0)
@@ -219,7 +219,7 @@ def test_steps_after_an_error_are_refused_with_the_reason(unzipped):
 
 def _fly_steps(comp, density, n):
     """n steps of the plant with a constant bank, its downrange after them."""
-    s = comp._fmu
+    s = comp.fmu
     vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
@@ -272,7 +272,7 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
     for name in ("EntryPlantC", "DragGuidanceC"):
         fmu, folder = unzipped[name]
         comp = open_component("cycle", fmu, unzip_dir=folder)
-        s: FMU2Slave = comp._fmu
+        s: FMU2Slave = comp.fmu
         inputs = [v.valueReference for v in comp.model_description.modelVariables
                   if v.causality == "input"]
         values = [50.0] if name == "EntryPlantC" else [0.05, 0.01] + [None] * 5  # D, L > 0
@@ -283,7 +283,7 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
             for i in range(2000):
                 if i == 200:
                     before = _rss_kb()
-                s.instantiate(callbacks=comp._callbacks, loggingOn=False)
+                s.instantiate(callbacks=comp.fmi.callbacks, loggingOn=False)
                 s.setupExperiment(startTime=0.0)
                 s.enterInitializationMode()
                 s.exitInitializationMode()
@@ -293,7 +293,7 @@ def test_thousands_of_instantiate_free_cycles_do_not_leak(unzipped):
                 s.fmi2FreeInstance(s.component)
             grown = _rss_kb() - before
             assert grown < 4096, (name, grown)
-            s.instantiate(callbacks=comp._callbacks, loggingOn=False)  # for comp.close()
+            s.instantiate(callbacks=comp.fmi.callbacks, loggingOn=False)  # for comp.close()
             comp._component = s.component
         finally:
             comp._initialized = False
@@ -305,7 +305,7 @@ def _play3(fmu, unzip_dir, ops):
     from fmpy.fmi1 import FMICallException
 
     comp = open_component("fuzz3", fmu, unzip_dir=unzip_dir)
-    s, msgs = comp._fmu, comp.messages
+    s, msgs = comp.fmu, comp.messages
     outputs = _outputs(comp)
     all_outputs = {v.valueReference for v in comp.model_description.modelVariables
                    if v.causality == "output"}
@@ -388,7 +388,7 @@ def test_the_plant_never_returns_an_infinite_output_with_ok(unzipped):
 
     fmu, folder = unzipped["EntryPlantC"]
     comp = open_component("p", fmu, unzip_dir=folder)
-    s = comp._fmu
+    s = comp.fmu
     vr = {v.name: v.valueReference for v in comp.model_description.modelVariables}
     try:
         s.setupExperiment(startTime=0.0)

@@ -295,7 +295,7 @@ def test_a_finite_absurd_input_never_gives_an_ok_nan(controller_fmu, native_guid
     said = []
     for fmu in (native_guidance_fmu, controller_fmu):
         md, comp, messages = _slave(fmu)
-        s = comp._fmu
+        s = comp.fmu
         vr = {v.name: v.valueReference for v in md.modelVariables}
         try:
             s.setupExperiment(startTime=0.0)
@@ -332,7 +332,7 @@ def test_no_control_authority_saturates_with_an_unbounded_unsaturated_cosine(
     ins = [v.name for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]
     for fmu in (native_guidance_fmu, controller_fmu):
         md, comp, messages = _slave(fmu)
-        s = comp._fmu
+        s = comp.fmu
         vr = {v.name: v.valueReference for v in md.modelVariables}
         try:
             s.setupExperiment(startTime=0.0)
@@ -361,7 +361,7 @@ def test_fmu_state_restores_and_rollback_without_it_is_refused(native_guidance_f
     from fmpy.fmi1 import FMICallException
 
     md, comp, messages = _slave(native_guidance_fmu)
-    s = comp._fmu
+    s = comp.fmu
     log = _Texts(messages)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ins = [vr[v.name] for v in interface.GUIDANCE_VARIABLES if v.causality == "input"]

@@ -176,7 +176,7 @@ def _fly(eme, p, h, t_stop):
 
 def _scipy_flight(h, t_stop, rtol=1e-8):
     """The Python ME path's stepping without events: one RK45 per communication interval,
-    started from the step the last one proposed (FmuMEComponent._integrate)."""
+    started from the step the last one proposed (ModelExchange._integrate)."""
     def f(_t, x):
         return np.array([x[1], -x[0]])
     x, h_try, rows, steps = np.array([1.0, 0.0]), None, [(0.0, 1.0, 0.0)], 0
@@ -273,13 +273,13 @@ def _both(master, settings, params):
     master.loop = "python"
     try:
         slow = master.run(settings, params)
-        slow_stats = dict(master.components[0].statistics)
+        slow_stats = dict(master.components[0].interface.statistics)
     finally:
         master.loop = "auto"
     fast = master.run(settings, params)
     prep = fl.prepared(master)
     assert isinstance(prep, fl._Prepared) and prep.me  # C flew it
-    return slow, fast, slow_stats, dict(master.components[0].statistics)
+    return slow, fast, slow_stats, dict(master.components[0].interface.statistics)
 
 
 def _assert_rows(slow, fast):
@@ -316,7 +316,7 @@ def me_masters(native_plant_fmu, native_guidance_fmu, native_fmi3):
 @pytest.mark.parametrize("version", ["2.0", "3.0"])
 def test_entry_plant_c_as_me_rows_of_the_python_me_path(me_masters, version, timing):
     exp, master = me_masters[version]
-    assert type(master.components[0]).__name__ == "FmuMEComponent"
+    assert master.components[0].interface.name == "model-exchange"
     settings = replace(flight.run_settings(exp, master.system), **TIMINGS[timing])
     slow, fast, s_stats, f_stats = _both(master, settings, flight.run_parameters(exp, master))
     _assert_rows(slow, fast)
@@ -469,14 +469,12 @@ def test_a_failing_me_plant_same_error_and_partial_result(native_plant_fmu):
             errs.append(info.value)
         assert isinstance(fl.prepared(master), fl._Prepared) and fl.prepared(master).me
         slow, fast = errs
-        # the same failure: time, component, status and the FMU's own message; the Python
-        # path names the getter and its variables (fmi2GetReal (...)), the compiled loop
-        # only that a get of the outputs failed
+        # the same failure, said the same way: time, component, the function (the outputs'
+        # getter, as a co-simulation FMU's is named), status and the FMU's own message
         assert slow.time == fast.time
-        assert [(e.component, e.status, e.messages) for e in slow.errors] == \
-            [(e.component, e.status, e.messages) for e in fast.errors]
-        assert slow.errors[0].function.startswith("fmi2GetReal (")
-        assert fast.errors[0].function == "Get (outputs)" and "returned discard" in str(fast)
+        assert [(e.component, e.function, e.status, e.messages) for e in slow.errors] == \
+            [(e.component, e.function, e.status, e.messages) for e in fast.errors]
+        assert fast.errors[0].function == "fmi2Get" and "returned discard" in str(fast)
         assert slow.partial.time.tobytes() == fast.partial.time.tobytes()
         assert fast.partial.ended_by == "error"
     finally:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from entry_cosim.components.fmi2 import Component
+from entry_cosim.components.component import Component
 from entry_cosim.errors import ConfigurationError
 from entry_cosim.master.algorithm import Master, Settings
 from entry_cosim.master.result import GROUND

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-import entry_cosim.components.fmi2
+import entry_cosim.components.component
 from entry_cosim.errors import ComponentError, ConfigurationError, CosimulationError
 from entry_cosim.master.algorithm import Connection, Master, Result, Settings
 
@@ -16,7 +16,7 @@ from entry_cosim.master.algorithm import Connection, Master, Result, Settings
 # -- mock component ------------------------------------------------------------------------
 
 
-class FunctionComponent(entry_cosim.components.fmi2.Component):
+class FunctionComponent(entry_cosim.components.component.Component):
     """A component whose behaviour is three plain functions.
 
     init(t0, parameters) -> state

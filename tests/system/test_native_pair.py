@@ -16,10 +16,8 @@ from entry_cosim.studies.campaign.config import CampaignConfig
 from entry_cosim.studies.campaign.dispersions import TABLE_2
 from entry_cosim.system.contract import check_fmu, errors
 from entry_cosim.cli.main import EXIT_OK, run_cli
-from entry_cosim.components.fmi2 import FmuComponent
-from entry_cosim.errors import FmuLoadError
+from entry_cosim.components.fmu import FmuComponent
 from entry_cosim.components.factory import open_component
-from entry_cosim.components.fmi3 import Fmu3Component
 from entry_cosim.entry.experiment import EntryExperiment
 from entry_cosim.entry.fly import run
 from entry_cosim.system.native_pair import native_mapping
@@ -69,14 +67,17 @@ def test_master_flies_fmi3_and_mixed_loops_with_the_same_results(
     assert ref.summary["downrange_error_km"] == pytest.approx(-1.607, abs=1e-3)
     for name, x in ref.result.columns.items():
         assert np.array_equal(x, got.result.columns[name]), name
+    # one class for every FMU, given its version part by the modelDescription and its
+    # interface part by the factory
     three = open_component("c", native_fmi3["controller"])
+    direct = FmuComponent("c", native_fmi3["controller"])
     try:
-        assert type(three) is Fmu3Component
+        for c in (three, direct):
+            assert type(c) is FmuComponent and c.fmi.version == "3.0" and c.api == "fmi3"
+            assert c.interface.name == "co-simulation"
     finally:
         three.close()
-    # each class opens its own version only: the factory is the one that chooses
-    with pytest.raises(FmuLoadError, match=r"is FMI 3\.0; FMI 2\.0 is needed"):
-        FmuComponent("c", native_fmi3["controller"])
+        direct.close()
 
 
 def test_native_pair_equals_the_python_pair(fmu_dir, native_plant_fmu, native_guidance_fmu):
