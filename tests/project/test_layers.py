@@ -247,3 +247,39 @@ def test_package_inits_import_nothing(init):
     by components.factory.open_component, not registered by importing their modules."""
     tree = ast.parse((ROOT / init).read_text())
     assert not [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
+
+
+def _private_imports(text: str) -> list[tuple[int, str]]:
+    """(line, name) of every `from <project module> import _name` in a module's text."""
+    out = []
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.ImportFrom) and (node.level > 0 or (
+                node.module or "").startswith("entry_cosim")):
+            out += [(node.lineno, a.name) for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")]
+    return out
+
+
+def test_no_module_borrows_another_modules_privates():
+    """A module uses what another offers (its public names), never its privates: the FMU
+    classes once imported each other's _LOG_SINKS, _Inputs and loggers to reuse them by
+    inheritance. The scanner sees the form it forbids."""
+    assert _private_imports("from .fmi2 import _LOG_SINKS, FmuComponent\n"
+                            "from entry_cosim.x import _y\nfrom fmpy import _z\n") == [
+        (1, "_LOG_SINKS"), (2, "_y")]
+    found = [f"{_name(p)}:{line} {name}" for p in ALL if _name(p) not in NOT_IMPORTED_HERE
+             for line, name in _private_imports(p.read_text())]
+    assert found == [], f"private names imported from another module: {found}"
+
+
+def test_fmu_components_are_composed_not_inherited():
+    """One FMU class, given its FMI version and its interface as parts: no class of the
+    project derives from FmuComponent (a version or an interface as a subclass overriding
+    most of it is what the parts replaced)."""
+    derived = []
+    for p in ALL:
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.ClassDef) and any(
+                    ast.unparse(b).split(".")[-1] == "FmuComponent" for b in node.bases):
+                derived.append(f"{_name(p)}:{node.lineno} {node.name}")
+    assert derived == [], f"subclasses of FmuComponent: {derived}"
