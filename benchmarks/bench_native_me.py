@@ -16,13 +16,17 @@ version), h = 0.1 s and 1 s, FMI 2.0 and 3.0:
    compiled loop, ME on the Python loop (the reference and the fallback), ME with DOP853
    (which only the Python loop integrates), co-simulation on the Python loop; the supplier
    ME plants (SupplierMEPlant, SupplierMEPlant3: time events every 2.5 s, terminate at the
-   trigger) with DragGuidanceC on the compiled loop;
+   trigger) with DragGuidanceC on the compiled loop; FMI 3.0: the CasADi-exported plant
+   (tests/fixtures/casadi_plant.py: CasADi's own export, ME only, its end a stop flag set
+   at an event) through the draft mapping `check --suggest-mapping` writes, compiled loop
+   and Python loop (when casadi is installed: the test extra has it);
 3. a `--runs`-run campaign (Table 2, seed 0, the floor flights on: 3 flights a run), in
    this process (workers=0), the plant as ME against the plant in co-simulation, after a
    5-run warm-up of each, alternated twice, the lesser CPU time of two each (wall kept).
 
 Targets (issue 27): EntryPlantC as ME <= 2x the pair in CS, both compiled, h = 0.1 and 1 s;
-the supplier ME plants <= 3x the native pair; the ME campaign <= 3x the CS campaign.
+the supplier ME plants and the CasADi plant <= 3x the native pair; the ME campaign <= 3x
+the CS campaign.
 
     python benchmarks/bench_native_me.py [--repeats 5] [--runs 1000] [--update-docs]
 
@@ -61,6 +65,7 @@ from entry_cosim.master import compiled  # noqa: E402
 from entry_cosim.studies.campaign import runner as mc  # noqa: E402
 from entry_cosim.studies.campaign.config import CampaignConfig  # noqa: E402
 from entry_cosim.studies.campaign.dispersions import TABLE_2  # noqa: E402
+from entry_cosim.system.suggest import write_suggestion  # noqa: E402
 
 from tests.oracles import paper_reference as pr  # noqa: E402
 from results_files import UPDATE_DOCS_HELP, write_results  # noqa: E402
@@ -82,7 +87,18 @@ def _deviation(a, b) -> float:
     return worst
 
 
-SLOW = ("me_python_loop", "me_dop853", "supplier_me_python_loop")  # the Python ME path
+SLOW = ("me_python_loop", "me_dop853", "supplier_me_python_loop",
+        "casadi_me_python_loop")  # the Python ME path
+
+
+def casadi_plant(d: Path):
+    """(the CasADi-exported plant, its draft mapping as it comes), or None without casadi."""
+    try:
+        from tests.fixtures.casadi_plant import build_casadi_plant  # optional: casadi
+    except ImportError:
+        return None
+    fmu = build_casadi_plant(d)
+    return fmu, write_suggestion(fmu, "plant", d / "casadi.toml")[0]
 
 
 def flights(version, d, h, repeats, slow_repeats):
@@ -98,6 +114,10 @@ def flights(version, d, h, repeats, slow_repeats):
         ("cs_python_loop", plant, "co-simulation", "python", "RK45", None),
         ("supplier_me", supplier, "auto", "auto", "RK45", ME_MAP),
         ("supplier_me_python_loop", supplier, "auto", "python", "RK45", ME_MAP))
+    casadi = casadi_plant(d / "casadi") if version == "3.0" else None
+    if casadi is not None:
+        kinds += (("casadi_me", casadi[0], "auto", "auto", "RK45", casadi[1]),
+                  ("casadi_me_python_loop", casadi[0], "auto", "python", "RK45", casadi[1]))
     row, masters, results = {}, {}, {}
     for label, fmu, interface, loop, method, mapping in kinds:
         exp = ex.EntryExperiment(plant_fmu=fmu, controller_fmu=guidance, fmus="native",
@@ -115,10 +135,13 @@ def flights(version, d, h, repeats, slow_repeats):
         row[f"{label}_final_velocity_mps"] = s["final_velocity_mps"]
         prep = compiled.prepared(m)
         row[f"{label}_compiled"] = bool(prep) and (bool(prep.me) or "me" not in label)
-        stats = getattr(m.components[0], "statistics", None)
-        if stats:
-            row[f"{label}_integration"] = dict(stats)
-    for a, b in (("me", "me_python_loop"), ("supplier_me", "supplier_me_python_loop")):
+        part = m.components[0].interface
+        if part.model_exchange:
+            row[f"{label}_integration"] = dict(part.statistics)
+    pairs = [("me", "me_python_loop"), ("supplier_me", "supplier_me_python_loop")]
+    if casadi is not None:
+        pairs.append(("casadi_me", "casadi_me_python_loop"))
+    for a, b in pairs:
         row[f"{a}_vs_python_max_relative"] = _deviation(results[a], results[b])
         row[f"{a}_vs_python_downrange_m"] = (row[f"{a}_downrange_error_m"]
                                              - row[f"{b}_downrange_error_m"])
@@ -140,6 +163,8 @@ def flights(version, d, h, repeats, slow_repeats):
     cs = row["cs_s_per_flight"]
     row["me_over_cs"] = row["me_s_per_flight"] / cs
     row["supplier_me_over_cs"] = row["supplier_me_s_per_flight"] / cs
+    if casadi is not None:
+        row["casadi_me_over_cs"] = row["casadi_me_s_per_flight"] / cs
     row["me_python_loop_over_me"] = row["me_python_loop_s_per_flight"] / row["me_s_per_flight"]
     for _exp, m in masters.values():
         flight.close_master(m)

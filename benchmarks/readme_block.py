@@ -180,6 +180,13 @@ def render_native_me_targets(out: dict) -> str:
                   [_ms(r["supplier_me_s_per_flight"]) for r in rows])
     table += line("**supplier ME / native pair in CS**",
                   [f"**{r['supplier_me_over_cs']:.2f}**" for r in rows], "≤ 3")
+    if any("casadi_me_over_cs" in r for r in rows):
+        table += line("CasADi-exported plant (FMI 3.0 ME, draft mapping), compiled",
+                      [_ms(r["casadi_me_s_per_flight"]) if "casadi_me_over_cs" in r else "—"
+                       for r in rows])
+        table += line("**CasADi plant / native pair in CS**",
+                      [f"**{r['casadi_me_over_cs']:.2f}**" if "casadi_me_over_cs" in r else "—"
+                       for r in rows], "≤ 3")
     table += line("EntryPlantC as ME, Python loop (the reference, the fallback)",
                   [_ms(r["me_python_loop_s_per_flight"]) for r in rows])
     table += line("Python ME path / compiled ME",
@@ -242,6 +249,17 @@ def render_supplier_me(out: dict) -> str:
                   f"{_e(r['supplier_me_vs_python_max_relative'])} | "
                   f"{_ms(r['supplier_me_s_per_flight'])} / "
                   f"{_ms(r['supplier_me_python_loop_s_per_flight'])} / "
+                  f"{_ms(r['cs_s_per_flight'])} |\n")
+    for v, h in _CASES:  # the CasADi-exported plant (FMI 3.0 only), through its draft mapping
+        r = out[f"FMI {v}, h={h}"]
+        if "casadi_me_over_cs" not in r:
+            continue
+        table += (f"| {v}, {h} s, the CasADi plant | {_e(r['casadi_me_downrange_error_m'])} m | "
+                  f"{_e(r['casadi_me_python_loop_downrange_error_m'])} m | "
+                  f"{r['casadi_me_same_steps_as_python']}, "
+                  f"{_e(r['casadi_me_vs_python_max_relative'])} | "
+                  f"{_ms(r['casadi_me_s_per_flight'])} / "
+                  f"{_ms(r['casadi_me_python_loop_s_per_flight'])} / "
                   f"{_ms(r['cs_s_per_flight'])} |\n")
     return table
 
