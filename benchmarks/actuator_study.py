@@ -30,12 +30,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from results_files import UPDATE_DOCS_HELP, results_path, write_results
+from results_files import SCRATCH, UPDATE_DOCS_HELP, results_path, write_results
 from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
 from entry_cosim.controller.bank_model import LEAD, QUADRATURE, SIMPSON_PANEL
 from entry_cosim.controller.guidance import GuidanceGains as Gains
@@ -44,7 +45,8 @@ from entry_cosim.controller.lateral import LateralSettings, observer_mismatch_ga
 from entry_cosim.controller.modes import K_MAX, K_MIN, RangeUpdateSettings
 from entry_cosim.controller.observer import discretize, observer_matrices
 from entry_cosim.controller.reference import ReferenceProfile
-from entry_cosim.controller.timing import actuator_period_limit
+from entry_cosim.controller.timing import (actuator_period_limit, forcing_from_trace,
+                                           reduced_loop_rms)
 from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
 from entry_cosim.plant.actuator import reversal_time
 from entry_cosim.plant.parameters import PlantParameters
@@ -52,7 +54,7 @@ from entry_cosim.plant.parameters import PlantParameters
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from lateral_study import (ACCEL_5, RATE_20, EnergyTable, actuator_state,  # noqa: E402
                            actuator_vec, derivs, draws, floor, stats)
-from lateral_timing import case_stats, degradation_period  # noqa: E402
+from lateral_timing import case_stats  # noqa: E402
 
 H = 0.1
 TWO_PI = 2.0 * math.pi
@@ -122,10 +124,22 @@ def swing_ok(aw, sm, wm, reversed_target):
                       duration(profile_e(e2, wm, aw['rate'], aw['accel'])))
 
 
+def _offset(x, radius, tx, ty):
+    """The crossrange offset [m] of the state x from the target plane (fly's lateral logic)."""
+    _r, lon, lat, _v, _g, chi = x
+    ch, sh = np.cos(chi), np.sin(chi)
+    ct, st, cp, sp = np.cos(lat), np.sin(lat), np.cos(lon), np.sin(lon)
+    rv = (ct * cp, ct * sp, st)
+    vv = (-ch * st * cp - sh * sp, -ch * st * sp + sh * cp, ch * ct)
+    nx = rv[1] * vv[2] - rv[2] * vv[1]
+    ny = rv[2] * vv[0] - rv[0] * vv[2]
+    return radius * np.arcsin(np.clip(nx * tx + ny * ty, -1, 1))
+
+
 def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: float = 0.0,
         accel: float = 0.0, aware: dict | None = None, constant_bank: float | None = None, flown_observer: bool = False,
         stop_time: float = 1000.0, record: bool = False, period: float = H,
-        gains: dict | None = None, window: float = 15.0) -> dict:
+        gains: dict | None = None, window: float = 15.0, trace: bool = False) -> dict:
     """All draws at once; returns the trigger states and counters (arrays over the draws).
     period: the guidance period T (a whole number of plant steps H; the observer
     discretized, the range update filtered and the command held over T); gains: the
@@ -134,7 +148,9 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
     `window` [s] after a reversal and the others ("obs_*" arrays).
     With lateral logic, draw 0 is also sampled by controller/lateral.LateralLogic with the
     same inputs, and its sign must equal the arrays' at every step (the rewrite is checked
-    against the module, not trusted)."""
+    against the module, not trusted).
+    trace (period H only): also out["forcing"], the loop's signals along the flight at every
+    step for controller/timing.reduced_loop_rms (timing.forcing_from_trace)."""
     p = PlantParameters()
     n = len(factors)
     mass_f, dens_f, cl_f, cd_f = factors.T
@@ -182,6 +198,10 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
     tx, ty = math.cos(target_lon), math.sin(target_lon)  # target on the equator
     smooth = rate > 0.0 and accel > 0.0
     hist = [] if record else None
+    tr = {key: [] for key in ("r", "v", "gamma", "drag", "lift", "energy", "d", "d_e", "d_ee",
+                              "k", "togo", "ref_togo", "ref_togo_e", "ref_togo_r", "lon", "lat",
+                              "chi", "offset", "offset_lon", "offset_lat", "offset_chi", "sign",
+                              "cbar", "sbar", "active")}
     twin = None  # (the lateral logic's arrays are checked in benchmarks/lateral_study.py)
     aw = dict(AWARE, **aware) if aware is not None else None
     if aw is not None:
@@ -279,13 +299,7 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
                 cmd = mag
             else:
                 # controller/lateral.LateralLogic.sample for arrays
-                ch, sh = np.cos(chi), np.sin(chi)
-                ct, st, cp, sp = np.cos(lat), np.sin(lat), np.cos(lon), np.sin(lon)
-                rv = (ct * cp, ct * sp, st)
-                vv = (-ch * st * cp - sh * sp, -ch * st * sp + sh * cp, ch * ct)
-                nx = rv[1] * vv[2] - rv[2] * vv[1]
-                ny = rv[2] * vv[0] - rv[0] * vv[2]
-                offset = p.planet_radius * np.arcsin(np.clip(nx * tx + ny * ty, -1, 1))
+                offset = _offset(x, p.planet_radius, tx, ty)
                 first = sign == 0
                 sign = np.where(first, np.where(offset > 0, -1.0, 1.0), sign)
                 xc = np.clip((v - lateral.corridor_velocity_low)
@@ -325,6 +339,13 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
                     if scalar != cmd[0] and abs(scalar - cmd[0]) > 1e-12:
                         raise AssertionError(f"lateral logic: arrays {cmd[0]} != "
                                              f"LateralLogic {scalar} at t = {t} s")
+            if trace:
+                for key, val in (("r", r), ("v", v), ("gamma", gamma), ("drag", drag),
+                                 ("lift", lift), ("energy", energy), ("d", d), ("d_e", d_e),
+                                 ("d_ee", d_ee), ("k", k),
+                                 ("sign", sign if lateral is not None else np.ones(n)),
+                                 ("active", active)):
+                    tr[key].append(np.array(val, dtype=float))
             # observer and range update over [t, t + H] with the sample held
             dist = np.zeros(n)
             if aw is not None:  # the model over the period; the observer told the saturation
@@ -343,6 +364,22 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
             kraw = np.where(togo <= 0, K_MAX, np.clip(ref_togo / np.where(togo > 0, togo, 1.0),
                                                        K_MIN, K_MAX))
             k = np.where(frozen, k, k + alpha * (kraw - k))
+            if trace:  # the range to go and its reference, with the latter's partials
+                tr["togo"].append(togo.copy())
+                tr["ref_togo"].append(ref_togo.copy())
+                tr["ref_togo_e"].append((table.range_to_trigger(energy + 1e3, r, gm.mu)
+                                         - table.range_to_trigger(energy - 1e3, r, gm.mu)) / 2e3)
+                tr["ref_togo_r"].append((table.range_to_trigger(energy, r + 10.0, gm.mu)
+                                         - table.range_to_trigger(energy, r - 10.0, gm.mu)) / 20.0)
+                for key, val in (("lon", lon), ("lat", lat), ("chi", chi)):
+                    tr[key].append(val.copy())
+                for key, i in (("offset_lon", 1), ("offset_lat", 2), ("offset_chi", 5)):
+                    up, down = x.copy(), x.copy()
+                    up[i] += 1e-6
+                    down[i] -= 1e-6
+                    tr[key].append((_offset(up, p.planet_radius, tx, ty)
+                                    - _offset(down, p.planet_radius, tx, ty)) / 2e-6)
+                tr["offset"].append(_offset(x, p.planet_radius, tx, ty))
         # the bank over the step: the actuator's profile at the RK4 stage times
         if smooth:
             prof = actuator_vec(flown, flown_rate, cmd, rate, accel)
@@ -362,6 +399,9 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
         k2 = derivs(x + 0.5 * H * k1, s_half, k_drag, k_lift, rho0, p)
         k3 = derivs(x + 0.5 * H * k2, s_half, k_drag, k_lift, rho0, p)
         k4 = derivs(x + H * k3, s_end, k_drag, k_lift, rho0, p)
+        if trace:
+            tr["cbar"].append((np.cos(s0) + 4 * np.cos(s_half) + np.cos(s_end)) / 6)
+            tr["sbar"].append((np.sin(s0) + 4 * np.sin(s_half) + np.sin(s_end)) / 6)
         xn = x + H / 6.0 * (k1 + 2 * (k2 + k3) + k4)
         if record:
             hist.append((t, x[3].copy(), x[2].copy() * p.planet_radius, flown.copy(),
@@ -400,6 +440,8 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
     out["miss_km"] = 2 * p.planet_radius * np.arcsin(np.sqrt(np.clip(hv, 0, 1))) / 1e3
     if record:
         out["history"] = hist
+    if trace:
+        out["forcing"] = {key: np.array(val) for key, val in tr.items()}
     return out
 
 
@@ -499,54 +541,164 @@ def timing(runs: int) -> dict:
 
 
 CRITERION = 1.2  # the drag-tracking RMS this many times its T = 0.1 s value: a limit in flight
+# the stability map's columns: (plant and guidance limits [rad/s], [rad/s^2], aware)
+COLUMNS = {"instantaneous": (0.0, 0.0, False),
+           "today's, 20°/s, 5°/s²": (RATE_20, ACCEL_5, False),
+           "aware, 20°/s, 5°/s²": (RATE_20, ACCEL_5, True),
+           "today's, 40°/s, 10°/s²": (2 * RATE_20, 2 * ACCEL_5, False),
+           "aware, 40°/s, 10°/s²": (2 * RATE_20, 2 * ACCEL_5, True)}
+# where the committed sweep (--timing) flew the same case on the same draws
+SWEPT = {"aware, 20°/s, 5°/s²": ("aware", "20deg/s,5deg/s2"),
+         "today's, 40°/s, 10°/s²": ("today", "40deg/s,10deg/s2"),
+         "aware, 40°/s, 10°/s²": ("aware", "40deg/s,10deg/s2")}
 
 
-def predict(today_file: Path, aware_file: Path) -> dict:
-    """The stability map: per (guidance, actuator) and eps, the period limit predicted by
-    controller/timing.py (the loop with the actuator linearised at the command's step per
-    sample, A = Omega T, Omega the command's rate measured at T = 0.1 s; the aware law with
-    its horizon) and the one flown (lateral_timing.degradation_period at CRITERION)."""
-    today = json.loads(today_file.read_text())["cases"]
-    aware = json.loads(aware_file.read_text())["cases"]
-    rows = {
-        "instantaneous": (today["instantaneous"], 0.0, 0.0, False),
-        "today's, 20°/s, 5°/s²": (today["actuator"], RATE_20, ACCEL_5, False),
-        "aware, 20°/s, 5°/s²": (aware["aware"]["20deg/s,5deg/s2"], RATE_20, ACCEL_5, True),
-        "today's, 40°/s, 10°/s²": (aware["today"]["40deg/s,10deg/s2"], 2 * RATE_20,
-                                   2 * ACCEL_5, False),
-        "aware, 40°/s, 10°/s²": (aware["aware"]["40deg/s,10deg/s2"], 2 * RATE_20,
-                                 2 * ACCEL_5, True),
-    }
-    out = {"criterion": CRITERION, "epsilons": EPSILONS, "columns": {}}
-    for label, (by_eps, rate, accel, is_aware) in rows.items():
+def period_limit(rms, factor: float = CRITERION, coarse=PERIODS) -> tuple:
+    """(T* [s] or None, {T: rms}): the first period at which rms(T) reaches `factor` x
+    rms(0.1): the coarse grid first, then bisection on the plant step's multiples inside
+    the first coarse interval that crosses, interpolated linearly in log T between the two
+    neighbouring multiples (so the limit is resolved to one plant step, 0.1 s, whatever the
+    coarse grid). rms: T -> drag-tracking RMS, called once per period."""
+    seen: dict = {}
+
+    def at(n):
+        t = round(n * H, 10)
+        if t not in seen:
+            seen[t] = rms(t)
+        return seen[t]
+
+    ns = [round(t / H) for t in coarse]
+    ref = at(ns[0]) * factor
+    lo = None
+    for a, b in zip(ns, ns[1:]):
+        if at(b) >= ref:
+            lo, hi = a, b
+            break
+    if lo is None:
+        return None, seen
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if at(mid) >= ref else (mid, hi)
+    y0, y1 = at(lo), at(hi)
+    w = (ref - y0) / (y1 - y0)
+    t0, t1 = lo * H, hi * H
+    return float(math.exp(math.log(t0) + w * (math.log(t1) - math.log(t0)))), seen
+
+
+def predict(runs: int, committed: Path | None, only: list | None = None) -> dict:
+    """The stability map: per column of COLUMNS and eps, the period limit at CRITERION
+    predicted by controller/timing.reduced_loop_rms along the T = 0.1 s flight and the one
+    flown (fly at each period period_limit asks for; the committed sweep's flights reused
+    where it flew the same case on the same draws, checked at T = 0.1 s), with the linear
+    prediction of controller/timing.actuator_period_limit beside them."""
+    f = draws(runs)
+    fl = floor(f)
+    lat = LateralSettings()
+    p = PlantParameters()
+    swept = json.loads(committed.read_text()) if committed and committed.exists() else None
+    if swept is not None and swept["runs"] != runs:
+        swept = None
+    out = {"criterion": CRITERION, "runs": runs, "seed": 0, "plant_step_s": H,
+           "epsilons": EPSILONS, "coarse_periods_s": PERIODS,
+           "command": f"python benchmarks/actuator_study.py --predict --runs {runs}", "columns": {}}
+    for label, (rate, accel, aware) in COLUMNS.items():
+        if only and not any(o in label for o in only):
+            continue
         col = out["columns"][label] = {}
         for eps in EPSILONS:
-            r = by_eps[f"eps={eps:g}"]
-            omega = math.radians(r["T=0.1"]["command_step_mean_deg"]) / 0.1
+            t0 = time.perf_counter()
+            kw = ({"aware": {"rate": rate, "accel": accel}} if aware
+                  else {"flown_observer": rate > 0.0})
+
+            def flight(t, trace=False):
+                return fly(f, lateral=lat, rate=rate, accel=accel, period=t,
+                           gains={"eps": eps}, trace=trace, **kw)
+
+            base_run = flight(H, trace=True)
+            base = case_stats(base_run, fl)["drag_error_rms"]
+            cache = {H: base}
+            if label in SWEPT and swept is not None:
+                rows = swept["cases"][SWEPT[label][0]][SWEPT[label][1]][f"eps={eps:g}"]
+                if abs(rows["T=0.1"]["drag_error_rms"] - base) <= 1e-9 * base:
+                    cache.update({float(k[2:]): r["drag_error_rms"] for k, r in rows.items()})
+            forcing = forcing_from_trace(base_run["forcing"], base_run["termination"] == 1, H,
+                                         math.cos(lat.bank_margin), p.scale_height, p.mu,
+                                         p.planet_radius, RangeUpdateSettings(), lat)
             g = Gains(*(PAPER_MC_GAINS[k] for k in ("eps0", "a", "b", "l1", "l2")), eps)
-            horizon = rate / accel if is_aware and accel > 0 else 0.0
-            pred = actuator_period_limit(g, rate, accel, omega, horizon)
-            flown = degradation_period(r, CRITERION)
-            col[f"eps={eps:g}"] = {"predicted_s": pred if math.isfinite(pred) else None,
-                                   "flown_s": flown, "omega_degps": math.degrees(omega)}
+
+            def flown_rms(t):
+                if t not in cache:
+                    cache[t] = case_stats(flight(t), fl)["drag_error_rms"]
+                return cache[t]
+
+            def model_rms(t):
+                return base if t == H else reduced_loop_rms(forcing, g, t, rate, accel, aware)
+
+            t1 = time.perf_counter()
+            pred, pred_seen = period_limit(model_rms)
+            t2 = time.perf_counter()
+            flown, flown_seen = period_limit(flown_rms)
+            omega = math.radians(base_run["obs_step_sum"][base_run["termination"] == 1].sum()
+                                 / max(base_run["obs_step_n"][base_run["termination"] == 1]
+                                       .sum(), 1)) / H
+            lin = actuator_period_limit(g, rate, accel, omega,
+                                        rate / accel if aware and accel > 0 else 0.0)
+            col[f"eps={eps:g}"] = {
+                "predicted_s": pred, "flown_s": flown,
+                "linear_s": lin if math.isfinite(lin) else None,
+                "rms_t01": base,
+                "predicted_ratio": {f"T={t:g}": v / base for t, v in sorted(pred_seen.items())},
+                "flown_ratio": {f"T={t:g}": v / base for t, v in sorted(flown_seen.items())},
+                "model_seconds": t2 - t1, "seconds": time.perf_counter() - t0}
+            print(f"{label} eps {eps:g}: predicted {pred}, flown {flown}, linear {lin:.2f} "
+                  f"(model {t2 - t1:.0f} s, all {time.perf_counter() - t0:.0f} s)", flush=True)
     return out
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=1000)
+    ap.add_argument("--runs", type=int, help="draws (default 1000; --predict: 50)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path)
     ap.add_argument("--timing", action="store_true")
     ap.add_argument("--predict", action="store_true",
                     help="the stability map from the committed lateral_timing and "
                          "actuator_timing results into the lateral_stability results")
+    ap.add_argument("--only", nargs="+", metavar="WORD",
+                    help="--predict: the columns whose label holds one of these words")
+    ap.add_argument("--merge", nargs="+", type=Path, metavar="PART.json",
+                    help="the stability map from --predict --only runs' files, flying nothing")
     ap.add_argument("--update-docs", action="store_true", help=UPDATE_DOCS_HELP)
     args = ap.parse_args(argv)
-    if args.predict:
-        out = predict(results_path("lateral_timing", True), results_path("actuator_timing", True))
+    if args.merge:
+        parts = [json.loads(x.read_text()) for x in args.merge]
+        out = dict(parts[0], columns={})
+        for label in COLUMNS:  # the map's order
+            for part in parts:
+                if label in part["columns"]:
+                    out["columns"][label] = part["columns"][label]
         write_results("lateral_stability", out, args.update_docs, indent=1)
+        if args.update_docs:
+            from readme_block import update_lateral_docs  # noqa: PLC0415
+
+            update_lateral_docs()
         return 0
+    if args.predict:
+        out = predict(args.runs or 50, results_path("actuator_timing", True), args.only)
+        if args.only:
+            tag = re.sub(r"\W+", "_", "_".join(args.only))
+            path = SCRATCH / f"results_lateral_stability_{tag}.json"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(out, indent=1) + "\n")
+            print(f"wrote {path} (a part: --merge it)")
+            return 0
+        write_results("lateral_stability", out, args.update_docs, indent=1)
+        if args.update_docs:
+            from readme_block import update_lateral_docs  # noqa: PLC0415
+
+            update_lateral_docs()
+        return 0
+    args.runs = args.runs or 1000
     if args.timing:
         out = {"runs": args.runs, "seed": 0, "plant_step_s": H,
                "command": f"python benchmarks/actuator_study.py --timing --runs {args.runs} "
