@@ -19,6 +19,11 @@ The sampled closed loop is xi(j+1) = F xi(j) with
 and it is stable when the spectral radius of F is below 1. The model leaves out the slow
 drift of f, g0 and D*'' over a period (they act as forcing, not on stability) and the
 bank's saturation (which bounds what an unstable loop can do in flight).
+
+Two further models below: the actuator as a delay linearised at the command's step per
+sample (delayed_loop_matrix, actuator_period_limit), and the drag-tracking RMS of the loop
+with the nonlinear servo and saturation along a flown trajectory (reduced_loop_rms), which
+predicts the flights' sample-rate limit criterion directly.
 """
 
 from __future__ import annotations
@@ -110,7 +115,9 @@ def latency_limit(gains: GuidanceGains, period: float, **kw) -> float:
     return lo
 
 
-__all__ = ["latency_limit", "sampled_loop_matrix", "spectral_radius"]
+__all__ = ["LoopForcing", "actuator_latency", "actuator_period_limit", "delayed_loop_matrix",
+           "drag_dynamics_arrays", "forcing_from_trace", "latency_limit", "reduced_loop_rms",
+           "sampled_loop_matrix", "spectral_radius"]
 
 
 # ---- the loop with the bank actuator ---------------------------------------------------
@@ -217,34 +224,44 @@ def actuator_period_limit(gains: GuidanceGains, rate_limit: float, acceleration_
 # the flights degrade well before that: the drag-tracking RMS grows smoothly with T from the
 # shortest period on, and what the flights' criterion reads (the RMS reaching 1.2 x its
 # T = 0.1 s value) is then the loop's response to what disturbs it (the capture of the
-# reference at the drag pulse, the reversals' slews, the saturated phases), not its
-# stability alone. reduced_loop_rms predicts that RMS with the vehicle's longitudinal
-# motion linearised along one flown trajectory per draw (LoopForcing: the flight at the
-# plant step h = 0.1 s, the criterion's own T = 0.1 s reference), the rest nonlinear:
+# reference at the drag pulse, the reversals' slews, the saturated phases, the range
+# update's steps), not its stability alone. reduced_loop_rms predicts that RMS with the
+# vehicle's motion linearised along one flown trajectory per draw (LoopForcing: the flight
+# at the plant step h = 0.1 s, the criterion's own T = 0.1 s reference), the loop itself
+# nonlinear:
 #
-#   plant:    delta = (dr, dv, dgamma), delta' = A(t) delta + B(t) (cbar - cbar_flown),
-#             the point mass (r' = v sin g, v' = -D - g sin g, g' = L cos(sigma)/v
-#             - (g/v - v/r) cos g, D and L proportional to exp(-(r - R)/h_s) v^2)
-#             linearised at the flown state, cbar the mean cos of the bank over a plant step;
-#   guidance: at each sample, the law (Eq. 15) evaluated at the perturbed state: the drag
-#             error against the energy reference k D*(E) (D* to second order in dE), f and
-#             g0 (controller/guidance.drag_dynamics), D*' and D*'' with the observer's
-#             rate estimate, the saturation |cos sigma| <= cos(bank margin), the observer
-#             discretized for T (fed g0 (cos sigma_flown - u) for today's guidance with an
-#             actuator, the saturation deficit g0 u - nu for the aware one); the aware law's
-#             prediction over its horizon, its implicit step and a reversal's way round
-#             (controller/bank_model.py's, as benchmarks/actuator_study.fly writes it);
+#   plant:    delta = (dr, dv, dgamma, dlon, dlat, dchi),
+#             delta' = A(t) delta + B(t) (cbar - cbar_flown, sbar - sbar_flown): the point
+#             mass (benchmarks/lateral_study.derivs: D and L proportional to
+#             exp(-(r - R)/h_s) v^2, the bank's cos in gamma', its sin in chi') linearised at
+#             the flown state, cbar and sbar the mean cos and sin of the bank over a plant
+#             step (Simpson), integrated by Heun's method at h;
+#   guidance: at each sample, evaluated at the perturbed state: the law (Eq. 15) with the
+#             drag error against the energy reference k D*(E) (D* to second order in dE),
+#             f and g0 (controller/guidance.drag_dynamics), D*' and D*'' with the
+#             observer's rate estimate, the saturation |cos sigma| <= cos(bank margin); the
+#             observer discretized for T (fed g0 (cos sigma_flown - u) for today's guidance
+#             with an actuator, the saturation deficit g0 u - nu for the aware one); the
+#             aware law's prediction over its horizon, its implicit step and a reversal's
+#             way round (controller/bank_model.py's, as benchmarks/actuator_study.fly writes
+#             it for arrays); the lateral logic on the perturbed crossrange offset (linear
+#             in dlon, dlat, dchi) with its corridor, interval and swing rules
+#             (controller/lateral.LateralLogic), so the reversals move; the range update's
+#             filtered k on the perturbed range to go and reference range (linear in dr,
+#             dv, dlon), frozen below its freeze range;
 #   servo:    the rate- and acceleration-limited bank, the plant's time-optimal profile
 #             re-planned at each plant step to the held command, the shorter way (or an
 #             instantaneous bank).
 #
-# Held as flown at 0.1 s: the lateral logic's bank sign (so the reversal times), the range
-# update's k, the trigger time; and the heading and crossrange (the lateral motion is not
-# in delta). Seven states a draw besides the recorded trajectory; at the plant step it
-# flies the recorded flight again exactly (delta stays 0). It holds while the perturbation
-# stays small against the trajectory (drag errors of a few m/s^2 against drags of tens)
-# and the reversals keep their times; it is the T = 0.1 s flight plus a linear model, not
-# the flight at T.
+# What it assumes: the perturbation of the trajectory stays small enough to be linear (a
+# drag error of a few m/s^2 against drags of tens; the density and the reference's
+# range-to-go partials taken at the flown state), the draw ends when the T = 0.1 s flight
+# did (the RMS counts the same samples' times), and nothing else of the flight depends on
+# T. At the plant step it flies the recorded flight again exactly (delta stays 0); at
+# longer periods it is the T = 0.1 s flight plus this linear model, and never flies the
+# plant (or an FMU) at T. Twelve states a draw besides the recorded trajectory (delta,
+# the observer's two, the bank and its rate, the guidance's model of them for the aware
+# law), vectorised over the draws.
 
 class LoopForcing(NamedTuple):
     """A flown trajectory at every plant step k (arrays (K, n): K steps, n draws) and what
