@@ -23,6 +23,16 @@ prediction), feed = 1.
 cases (today's guidance: that file's results) with the actuator-aware guidance, plant and
 guidance at the same limits, for the two actuator settings of TIMING_ACTUATORS and the
 instantaneous bank (where the aware guidance is today's).
+
+    python benchmarks/actuator_study.py --predict [--runs 50] [--only WORD ...]
+    python benchmarks/actuator_study.py --merge PART.json ... [--update-docs]
+
+--predict is the stability map (docs/lateral.md): for each column of COLUMNS and eps, the
+sample-rate limit T* (the drag-tracking RMS reaching CRITERION x its T = 0.1 s value) as
+controller/timing.reduced_loop_rms predicts it from the T = 0.1 s flight (fly(trace=True))
+and as the flights give it, both searched by period_limit (coarse grid, then bisection on
+the 0.1 s multiples); --only runs some columns into a scratch part, --merge joins parts
+into results_lateral_stability.json (a part on other draws kept beside the map as a check).
 """
 
 from __future__ import annotations
@@ -36,7 +46,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from results_files import SCRATCH, UPDATE_DOCS_HELP, results_path, write_results
+from results_files import UPDATE_DOCS_HELP, results_path, write_results
 from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
 from entry_cosim.controller.bank_model import LEAD, QUADRATURE, SIMPSON_PANEL
 from entry_cosim.controller.guidance import GuidanceGains as Gains
@@ -638,6 +648,9 @@ def predict(runs: int, committed: Path | None, only: list | None = None) -> dict
             pred, pred_seen = period_limit(model_rms)
             t2 = time.perf_counter()
             flown, flown_seen = period_limit(flown_rms)
+            if pred is not None and flown is not None and not 0.85 <= pred / flown <= 1.15:
+                for t in pred_seen:  # outside 15 %: the flights at the prediction's periods too
+                    flown_seen[t] = flown_rms(t)
             omega = math.radians(base_run["obs_step_sum"][base_run["termination"] == 1].sum()
                                  / max(base_run["obs_step_n"][base_run["termination"] == 1]
                                        .sum(), 1)) / H
@@ -667,16 +680,20 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", metavar="WORD",
                     help="--predict: the columns whose label holds one of these words")
     ap.add_argument("--merge", nargs="+", type=Path, metavar="PART.json",
-                    help="the stability map from --predict --only runs' files, flying nothing")
+                    help="the stability map from --predict --only runs' files, flying nothing "
+                         "(the first part's draws; parts on other draws kept as a check)")
     ap.add_argument("--update-docs", action="store_true", help=UPDATE_DOCS_HELP)
     args = ap.parse_args(argv)
     if args.merge:
         parts = [json.loads(x.read_text()) for x in args.merge]
         out = dict(parts[0], columns={})
-        for label in COLUMNS:  # the map's order
+        for label in COLUMNS:  # the map's order; a part on other draws: a check beside it
             for part in parts:
                 if label in part["columns"]:
-                    out["columns"][label] = part["columns"][label]
+                    into = (out["columns"] if part["runs"] == out["runs"] else
+                            out.setdefault("other_draws", {}).setdefault(
+                                f"runs={part['runs']}", {}))
+                    into[label] = part["columns"][label]
         write_results("lateral_stability", out, args.update_docs, indent=1)
         if args.update_docs:
             from readme_block import update_lateral_docs  # noqa: PLC0415
@@ -687,7 +704,7 @@ def main(argv=None) -> int:
         out = predict(args.runs or 50, results_path("actuator_timing", True), args.only)
         if args.only:
             tag = re.sub(r"\W+", "_", "_".join(args.only))
-            path = SCRATCH / f"results_lateral_stability_{tag}.json"
+            path = results_path(f"lateral_stability_{tag}", False)
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(out, indent=1) + "\n")
             print(f"wrote {path} (a part: --merge it)")

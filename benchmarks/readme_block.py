@@ -378,11 +378,11 @@ def render_lateral_targets(out: dict) -> str:
 
 
 def render_lateral_stability(out: dict) -> str:
-    """docs/lateral.md, the stability map: predicted period limits over the flown ones
-    (benchmarks/actuator_study.py --predict)."""
+    """docs/lateral.md, the stability map: predicted period limits over the flown ones, and
+    how closely the predicted RMS growth follows the flown one at the periods both were
+    evaluated at (benchmarks/actuator_study.py --predict)."""
     cols = list(out["columns"])
-    rows = ["| ε (s) | " + " | ".join(f"{c}: predicted / flown (s)" for c in cols) + " |",
-            "|---|" + "---|" * len(cols)]
+    head = "| ε (s) | " + " | ".join(cols) + " |\n|---|" + "---|" * len(cols)
 
     def cell(p, f):
         fs = "> 4" if f is None else f"{f:.2f}"
@@ -391,13 +391,39 @@ def render_lateral_stability(out: dict) -> str:
             return f"{ps} / {fs} (both beyond)"
         if p is None or f is None:
             return f"{ps} / {fs}"
-        return f"{ps} / {fs} = {p / f:.2f}"
+        return f"{ps} / {fs} = **{p / f:.2f}**"
 
+    def growth(c):
+        pr, fr = c["predicted_ratio"], c["flown_ratio"]
+        both = [k for k in pr if k in fr and k != "T=0.1"]
+        worst = max(both, key=lambda k: abs(pr[k] / fr[k] - 1.0))
+        return f"{100 * abs(pr[worst] / fr[worst] - 1.0):.1f} % ({worst[2:]} s; {len(both)} periods)"
+
+    limits, growths = [head], [head]
     for eps in out["epsilons"]:
-        rows.append(f"| {eps:g} | " + " | ".join(
-            cell(out["columns"][c][f"eps={eps:g}"]["predicted_s"],
-                 out["columns"][c][f"eps={eps:g}"]["flown_s"]) for c in cols) + " |")
-    return "\n".join(rows) + "\n"
+        key = f"eps={eps:g}"
+        limits.append(f"| {eps:g} | " + " | ".join(
+            cell(out["columns"][c][key]["predicted_s"], out["columns"][c][key]["flown_s"])
+            for c in cols) + " |")
+        growths.append(f"| {eps:g} | " + " | ".join(growth(out["columns"][c][key])
+                                                    for c in cols) + " |")
+    text = (f"T* predicted / flown (s) = ratio, the first {out['runs']} draws:\n\n"
+            + "\n".join(limits)
+            + "\n\nThe RMS growth over its T = 0.1 s value, predicted against flown: the "
+            "largest difference over the periods both were evaluated at (where, how many):\n\n"
+            + "\n".join(growths) + "\n")
+    for runs, other in out.get("other_draws", {}).items():
+        names = list(other)
+        rows = ["| ε (s) | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+        for eps in out["epsilons"]:
+            key = f"eps={eps:g}"
+            rows.append(f"| {eps:g} | " + " | ".join(
+                cell(other[c][key]["predicted_s"], other[c][key]["flown_s"]) for c in names)
+                + " |")
+        text += (f"\nThe same on the first {runs[5:]} draws (a check on other draws, where the "
+                 "flights are cheap), T* predicted / flown (s) = ratio:\n\n"
+                 + "\n".join(rows) + "\n")
+    return text
 
 
 def render_lateral_timing(out: dict) -> str:
