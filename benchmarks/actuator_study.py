@@ -703,7 +703,7 @@ def main(argv=None) -> int:
     if args.predict:
         out = predict(args.runs or 50, results_path("actuator_timing", True), args.only)
         if args.only:
-            tag = re.sub(r"\W+", "_", "_".join(args.only))
+            tag = re.sub(r"\W+", "_", "_".join(args.only)) + f"_runs{out['runs']}"
             path = results_path(f"lateral_stability_{tag}", False)
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(out, indent=1) + "\n")

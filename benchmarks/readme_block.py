@@ -420,8 +420,8 @@ def render_lateral_stability(out: dict) -> str:
             rows.append(f"| {eps:g} | " + " | ".join(
                 cell(other[c][key]["predicted_s"], other[c][key]["flown_s"]) for c in names)
                 + " |")
-        text += (f"\nThe same on the first {runs[5:]} draws (a check on other draws, where the "
-                 "flights are cheap), T* predicted / flown (s) = ratio:\n\n"
+        text += (f"\nThe same on the first {runs[5:]} draws (a check on other draws), "
+                 "T* predicted / flown (s) = ratio:\n\n"
                  + "\n".join(rows) + "\n")
     return text
 

@@ -216,8 +216,6 @@ def actuator_period_limit(gains: GuidanceGains, rate_limit: float, acceleration_
     return math.inf
 
 
-
-
 # ---- the loop with the nonlinear servo, linearised along a flown trajectory -------------
 #
 # The linear models above predict where the sampled loop loses stability. With the actuator
@@ -289,7 +287,7 @@ class LoopForcing(NamedTuple):
     offset_chi: np.ndarray
     cbar: np.ndarray  # the flown bank's mean cos over the step [-]
     sbar: np.ndarray  # and its mean sin [-]
-    sign: np.ndarray  # the lateral logic's bank sign (+1, -1)
+    sign: np.ndarray  # the lateral logic's bank sign (+1, -1): its start, all of it if lateral is None
     active: np.ndarray  # the draw still flying (bool)
     ok: np.ndarray  # (n,) the draw reached the trigger (the RMS is over these)
     bank_limit: float  # cos of the bank margin: |u| <= bank_limit
