@@ -159,8 +159,9 @@ def fly(factors: np.ndarray, *, lateral: LateralSettings | None = None, rate: fl
     With lateral logic, draw 0 is also sampled by controller/lateral.LateralLogic with the
     same inputs, and its sign must equal the arrays' at every step (the rewrite is checked
     against the module, not trusted).
-    trace (period H only): also out["forcing"], the loop's signals along the flight at every
-    step for controller/timing.reduced_loop_rms (timing.forcing_from_trace)."""
+    trace: also out["forcing"], the flight's trajectory and the guidance's inputs at every
+    guidance sample (at period H, every plant step: what timing.forcing_from_trace builds
+    controller/timing.reduced_loop_rms's LoopForcing from)."""
     p = PlantParameters()
     n = len(factors)
     mass_f, dens_f, cl_f, cd_f = factors.T

@@ -58,10 +58,13 @@ def test_the_plants_jacobian_is_the_point_mass_differentiated():
     drag = k_drag * rho * xs[3] ** 2
     z = np.zeros((1, n))
     fo = timing.LoopForcing(
-        0.1, xs[0][None], xs[3][None], xs[4][None], drag[None], (ld * drag)[None], z,
-        np.zeros((3, 1, n)), z, z, z, z, z, xs[1][None], xs[2][None], xs[5][None], z, z, z, z,
-        cs[None], sn[None], z, z.astype(bool), np.ones(n, bool), 1.0, p.scale_height, p.mu,
-        p.planet_radius, RangeUpdateSettings(), None, GuidanceModel())
+        h=0.1, r=xs[0][None], v=xs[3][None], gamma=xs[4][None], drag=drag[None],
+        lift=(ld * drag)[None], energy=z, ref=np.zeros((3, 1, n)), k=z, togo=z, ref_togo=z,
+        ref_togo_e=z, ref_togo_r=z, lon=xs[1][None], lat=xs[2][None], chi=xs[5][None],
+        offset=z, offset_lon=z, offset_lat=z, offset_chi=z, cbar=cs[None], sbar=sn[None],
+        sign=z, active=z.astype(bool), ok=np.ones(n, bool), bank_limit=1.0,
+        scale_height=p.scale_height, mu=p.mu, radius=p.planet_radius,
+        range_update=RangeUpdateSettings(), lateral=None, model=GuidanceModel())
     a, b = timing._plant_jacobian(fo, 0)
     order = [0, 3, 4, 1, 2, 5]  # delta's order in the state (r, lon, lat, v, gamma, chi)
     for j in range(n):
@@ -184,3 +187,25 @@ def test_at_longer_periods_the_reduced_loop_predicts_the_flights_rms(study, case
     assert flown > 1.15 * base  # the period degrades the flight: the check has teeth
     got = timing.reduced_loop_rms(forcing, g, period, rate, accel, aware)
     assert (got / base) / (flown / base) == pytest.approx(1.0, abs=0.10)
+
+
+def test_the_limit_search_finds_the_first_crossing_to_a_plant_step(study):
+    """actuator_study.period_limit on RMS curves known in closed form: a ramp from 0.55 s
+    crosses 1.2 x at 0.65 s, between the multiples 0.6 and 0.7 s (interpolated in log T:
+    sqrt(0.6 0.7)), each period evaluated once and none past the coarse bracket; a ramp from
+    2.55 s crosses inside the coarse 2-3 s interval, between 2.9 and 3 s; a curve that stays
+    below 1.2 x up to 4 s has no limit."""
+    actuator_study, _ = study
+    calls = []
+
+    def ramp(t):
+        calls.append(t)
+        return 1.0 + 2.0 * max(0.0, t - 0.55)
+
+    t_star, seen = actuator_study.period_limit(ramp)
+    assert t_star == pytest.approx(math.sqrt(0.6 * 0.7), rel=1e-12)
+    assert len(calls) == len(set(calls)) == len(seen)  # each period evaluated once
+    assert {0.6, 0.7} <= set(seen) and max(seen) == 1.0  # nothing past the bracket flown
+    late, _ = actuator_study.period_limit(lambda t: 1.0 + 0.5 * max(0.0, t - 2.55))
+    assert late == pytest.approx(math.exp(0.5 * (math.log(2.9) + math.log(3.0))), rel=1e-12)
+    assert actuator_study.period_limit(lambda t: 1.0 + 0.01 * t)[0] is None
