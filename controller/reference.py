@@ -69,6 +69,7 @@ class ReferenceProfile:
         coef = np.column_stack(quintic_coefficients(self.dt, d, dd, ddd, d1, dd1, ddd1))
         self._coef = [tuple(row) for row in coef.tolist()]
         self._coef_array = coef
+        self._coef_columns = [np.ascontiguousarray(coef[:, j]) for j in range(6)]
         self._last = float(table[-1, 1])
         self._first = (float(table[0, 1]), float(table[0, 2]), float(table[0, 3]))
 
@@ -110,8 +111,8 @@ class ReferenceProfile:
         x = (t - self.t0) / self.dt
         i = np.clip(np.floor(x).astype(int), 0, self.n - 1)
         s = np.clip(x - i, 0.0, 1.0)
-        c = self._coef_array[i]
-        y = c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * (c[:, 3] + s * (c[:, 4] + s * c[:, 5]))))
+        c0, c1, c2, c3, c4, c5 = (col.take(i) for col in self._coef_columns)  # contiguous
+        y = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
         y = np.where(x > self.n, self._last, y)
         return np.where(x < 0.0, self._first[0], y)
 

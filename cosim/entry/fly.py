@@ -4,6 +4,7 @@ contract names with the end located, and its summary (summary.py)."""
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -47,11 +48,14 @@ class EntryRun:
     warnings: list[str] = field(default_factory=list)  # e.g. a foreign SSP's schema errors
 
 
-def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
+def run(exp: EntryExperiment, master: Master | None = None, *,
+        row_only: bool = False) -> EntryRun:
     """Check, describe (build, check the contract, wire), load, fly and summarize one
     experiment. master: an open Master of the same system (open_master), reused with its
     components reset. A failure in flight raises CosimulationError with the partial EntryRun
-    in .partial_run."""
+    in .partial_run. row_only: what a campaign's row takes and no more (the summary's
+    ROW_FIELDS, summarize(row=True), and no plausibility check of the plant's outputs, whose
+    warnings a row does not carry): of a native run's ~4 ms, ~1.3 ms less."""
     check(exp)
     own = master is None
     master = master or open_master(exp)
@@ -70,7 +74,7 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
             partial = err.partial if err.partial is not None else _no_rows(master, settings)
             if len(partial.time):
                 finish(partial, master)
-                summary = summarize(partial, exp, master)
+                summary = summarize(partial, exp, master, row=row_only)
             else:  # a failure at t0: nothing recorded, nothing to summarize but that
                 summary = {"termination": ERROR, "final_time_s": None,
                            "communication_steps": 0}
@@ -78,7 +82,7 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
             err.partial_run = EntryRun(exp, partial, summary, units, list(system.warnings))
             raise
         finish(result, master)
-        summary = summarize(result, exp, master)
+        summary = summarize(result, exp, master, row=row_only)
         plant_table = {v.name: v for v in TABLES["plant"]}
         for name in result.metadata.get("derived", {}):  # contract units for derived columns
             var = plant_table.get(name.partition(".")[2])
@@ -88,9 +92,9 @@ def run(exp: EntryExperiment, master: Master | None = None) -> EntryRun:
             summary.update(ssp=str(exp.ssp), parameters=params, drag_rate_source=str(
                 params.get("controller", {}).get("drag_rate_source", "observer")))
         # the plant's outputs against the kinematics the contract ties them by (first 20 s)
-        plausible = of_run(result, exp, master)
+        plausible = [] if row_only else of_run(result, exp, master).warnings()
         return EntryRun(exp, result, summary, units,
-                        list(system.warnings) + mapping_warnings(system) + plausible.warnings())
+                        list(system.warnings) + mapping_warnings(system) + plausible)
     finally:
         if own:
             close_master(master)
@@ -170,9 +174,12 @@ def finish(result: Result, master: Master) -> Result:
     system = master.system
     if system is None:
         return result
-    real = {f"{c.name}.{n}" for c in master.components for n, v in
+    real = _REAL_OUTPUTS.get(master)
+    if real is None:  # the same for every run of a master
+        real = _REAL_OUTPUTS[master] = frozenset(
+            f"{c.name}.{n}" for c in master.components for n, v in
             getattr(c, "variables", {}).items() if v.causality == "output"
-            and kind(v.type) == "Real"}
+            and kind(v.type) == "Real")
     t_end = locate_end(result, system, real)
     if result.ended_by == GROUND:
         t_end = _locate_ground(result, real)
@@ -231,8 +238,21 @@ def close_master(master: Master) -> None:
             system.cleanup()
 
 
+# per master, what is the same at each of its runs: its Real output columns, its units
+_REAL_OUTPUTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_UNITS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
 def _units(master: Master) -> dict[str, str]:
-    """Column -> unit: the FMUs' declared units, the contract's for contract-named columns."""
+    """Column -> unit: the FMUs' declared units, the contract's for contract-named columns
+    (a new dict each run, from the master's, worked out at its first)."""
+    units = _UNITS.get(master)
+    if units is None:
+        units = _UNITS[master] = _declared_units(master)
+    return dict(units)
+
+
+def _declared_units(master: Master) -> dict[str, str]:
     units = {}
     for c in master.components:
         variables = getattr(c, "variables", {})

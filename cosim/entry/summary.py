@@ -157,10 +157,19 @@ def termination_label(result: Result, exp: EntryExperiment, master, stop: dict) 
     return STOP_CONDITION if "condition" in stop else STOP_SIGNAL
 
 
-def summarize(result: Result, exp: EntryExperiment, master: Master | None = None) -> dict:
+# what a campaign's row takes of a summary (summarize(row=True) computes only these)
+ROW_FIELDS = ("status", "termination", "downrange_error_km", "altitude_error_km",
+              "crossrange_km", "miss_km", "bank_reversals", "final_time_s",
+              "final_velocity_mps", "drag_error_rms", "saturated_fraction")
+
+
+def summarize(result: Result, exp: EntryExperiment, master: Master | None = None, *,
+              row: bool = False) -> dict:
     """The summary.json content: end state and errors against the mission targets, from the
     outputs the plant and the guidance give (and what can be derived from them); says what it
-    derived (`derived`) and what was not given (`not_given`), and how the end was located."""
+    derived (`derived`) and what was not given (`not_given`), and how the end was located.
+    row: only ROW_FIELDS (those a campaign's runs.csv takes; the same values), without the
+    rest's cost (the estimator's errors, the bank rate, the paths and parameters)."""
     derive(result, exp, master)
     col = result.columns
     t_state = col["plant.state_time"]
@@ -177,7 +186,7 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
             return None
         return result.final(key) / scale
 
-    est = col.get("controller.drag_rate_estimate")
+    est = None if row else col.get("controller.drag_rate_estimate")
     # Controller samples where the plant's state is at the communication time: every N-th
     # row (N = T_c / h), less the last row of a flight that ended inside a step, whose
     # controller values belong to the next sample.
@@ -192,7 +201,7 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
     rate = col.get("plant.drag_rate")
     est_err = (est - rate)[synced] if est is not None and rate is not None else None
     alt, down = final("altitude"), final("downrange")
-    fpa = final("flight_path_angle")
+    fpa = None if row else final("flight_path_angle")
     cross = final("crossrange", 1e3)
     miss = None
     if down is not None and cross is not None:
@@ -205,6 +214,20 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         counts = col["controller.bank_reversals"][synced]
         reversals = int(round(counts[-1] if len(counts) else result.final(
             "controller.bank_reversals")))
+    status = ("ok" if result.ended_by in (STOP_SIGNAL, STOP_CONDITION, TERMINATE_SIMULATION,
+                                          GROUND) else "no-termination")
+    drag_error_rms = _rms(drag - d_ref) if drag is not None else None
+    if row:
+        out = {"status": status, "termination": termination,
+               "downrange_error_km": None if down is None else (down - TARGET_DOWNRANGE) / 1e3,
+               "altitude_error_km": None if alt is None else (alt - TARGET_ALTITUDE) / 1e3,
+               "crossrange_km": cross, "miss_km": miss, "bank_reversals": reversals,
+               "final_time_s": float(t_state[-1]), "final_velocity_mps": final("velocity"),
+               "drag_error_rms": drag_error_rms}
+        if "controller.bank_cos_unsaturated" in col:
+            u_raw = col["controller.bank_cos_unsaturated"][synced]
+            out["saturated_fraction"] = float(np.mean(np.abs(u_raw) > 1.0))
+        return out
     if "end_event" in result.metadata and result.ended_by in (STOP_SIGNAL, STOP_CONDITION):
         located = "state-event"  # a Model Exchange plant: the master's integrator found it
     elif result.ended_by in (STOP_CONDITION, GROUND):
@@ -216,9 +239,7 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
     else:
         located = None
     summary = {
-        "status": "ok" if result.ended_by in (STOP_SIGNAL, STOP_CONDITION,
-                                              TERMINATE_SIMULATION, GROUND)
-        else "no-termination",
+        "status": status,
         "termination": termination,
         "end_located_by": located,
         "stop": (stop.get("condition") or stop.get("signal") or stop.get("terminate")
@@ -242,7 +263,7 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
         "scheme": exp.scheme,
         "drag_rate_source": exp.drag_rate,
         "communication_steps": result.steps,
-        "drag_error_rms": _rms(drag - d_ref) if drag is not None else None,
+        "drag_error_rms": drag_error_rms,
         "drag_rate_estimate_error_rms": _rms(est_err) if est_err is not None else None,
         "drag_rate_estimate_error_max": (float(np.max(np.abs(est_err), initial=0.0))
                                          if est_err is not None else None),
@@ -286,7 +307,7 @@ def summarize(result: Result, exp: EntryExperiment, master: Master | None = None
 
 
 
-__all__ = ["PAPER_DOWNRANGE_ERROR_KM", "TARGET_ALTITUDE", "TARGET_DOWNRANGE",
+__all__ = ["PAPER_DOWNRANGE_ERROR_KM", "ROW_FIELDS", "TARGET_ALTITUDE", "TARGET_DOWNRANGE",
            "at_communication_time", "contract_parameter", "derive", "miss_distance",
            "reference", "summarize",
            "termination_label"]

@@ -137,6 +137,8 @@ class SystemFloorFlyer(FloorFlyer):
         self.source = ConstantSource("controller", {conn.output: 0.0})
         self.master = Master([self.source, self.plant], [replace(conn)], system=self.system)
         self.comm_step = comm_step
+        self._have = {"plant": set(self.plant.variables)}
+        self._given = None  # (the last draw's plant parameters, their FMU names and units)
         self.use(exp)
 
     def use(self, exp) -> "SystemFloorFlyer":
@@ -152,8 +154,12 @@ class SystemFloorFlyer(FloorFlyer):
 
     def fly(self, bank_angle: float, plant_parameters: Mapping[str, object]) -> ConstantBankEnd:
 
-        have = {"plant": set(self.plant.variables)}
-        given = translate_parameters(self.system, {"plant": dict(plant_parameters)}, have)
+        # a draw's two flights (floor_row) translate its parameters once
+        values = dict(plant_parameters)
+        if self._given is None or self._given[0] != values:
+            self._given = (values, translate_parameters(self.system, {"plant": values},
+                                                        self._have))
+        given = self._given[1]
         params = {"controller": {self._command: self._to_command(bank_angle)},
                   "plant": {**self.bindings, **given.get("plant", {})}}
         result = flight.finish(self.master.run(self.settings, params), self.master)

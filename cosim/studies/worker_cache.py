@@ -29,9 +29,10 @@ def system_key(exp: ex.EntryExperiment) -> tuple:
             exp.plant_interface)
 
 
-def master_for(exp: ex.EntryExperiment):
-    """The open Master of the experiment's system (opened at its first run)."""
-    key = system_key(exp)
+def master_for(exp: ex.EntryExperiment, key: tuple | None = None):
+    """The open Master of the experiment's system (opened at its first run); key: its
+    system_key(exp), when the caller has it."""
+    key = system_key(exp) if key is None else key
     master = _MASTERS.get(key)
     if master is None:
         master = flight.open_master(exp)
@@ -39,9 +40,11 @@ def master_for(exp: ex.EntryExperiment):
     return master
 
 
-def floor_of(exp: ex.EntryExperiment) -> dict:
-    """The floor columns of this draw (its plant parameters), flown with the same plant."""
-    key = system_key(exp)  # the plant's wiring depends on both mappings
+def floor_of(exp: ex.EntryExperiment, key: tuple | None = None) -> dict:
+    """The floor columns of this draw (its plant parameters), flown with the same plant;
+    key: system_key(exp), when the caller has it."""
+    # the plant's wiring depends on both mappings
+    key = system_key(exp) if key is None else key
     try:
         if key not in _FLOORS:
             _FLOORS[key] = _open_floor_flyer(exp)

@@ -48,7 +48,7 @@ from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, InProcessGuard, flying
-from ..worker_cache import floor_of, master_for
+from ..worker_cache import floor_of, master_for, system_key
 from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, floor_figure, remove_stale
 
 # Setting this variable to a run index makes the worker process flying that run die (tests).
@@ -65,8 +65,9 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     values = config.draw(i) if values is None else values
     row = {"run": i, **values}
     exp = exp_override or config.run_experiment(values)
+    key = system_key(exp)
     try:
-        result = flight.run(exp, master=master_for(exp))
+        result = flight.run(exp, master=master_for(exp, key), row_only=True)
         s = result.summary
         status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination "
                                                                   f"before {exp.stop_time:g} s")
@@ -80,7 +81,7 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
     if config.floor:
-        row.update(floor_of(exp))
+        row.update(floor_of(exp, key))
     return row
 
 
