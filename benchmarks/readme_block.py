@@ -78,6 +78,30 @@ def render_scale(out: dict) -> str:
            f"**scaling {out['scaling_1_to_2']:.2f}×** |\n" if "scaling_runs" in out else ""))
 
 
+def render_campaign_cost(out: dict) -> str:
+    """bench_campaign_cost.py: the C flight and a campaign's marginal cost per run."""
+    c, n = out["c_flight_s"], out["runs"]
+    table = (
+        f"| native pair, h = 0.1 s | per run | ratio to the C flight | target |\n"
+        "|---|---|---|---|\n"
+        f"| C master (fly_loop.c), one flight (mean of {out['c_flights']}, the faster of a "
+        f"measurement before and after) | {c * 1e3:.2f} ms | 1 | |\n")
+    for key in ("1w_no_floor", "2w_no_floor", "1w_floor", "2w_floor"):
+        r = out["cases"][key]
+        mark = "**" if r["ratio_to_c"] <= out["target_ratio"] else ""
+        table += (
+            f"| campaign's marginal cost, {r['workers']} worker{'s' if r['workers'] > 1 else ''}"
+            f", floor {'on' if r['floor'] else 'off'} (T({n + out['small_runs']}) "
+            f"{r['t_large_s']:.2f} s − T({out['small_runs']}) {r['t_small_s']:.2f} s; CPU "
+            f"{r['marginal_cpu_s_per_run'] * 1e3:.2f} ms a run) | "
+            f"{r['marginal_s_per_run'] * 1e3:.2f} ms | {mark}{r['ratio_to_c']:.2f} × C{mark} "
+            f"| ≤ {out['target_ratio']:g} |\n")
+    table += (f"\nWhole `entry-cosim mc` processes, each time the fastest of {out['repeats']}; "
+              "rows of the 1- and 2-worker campaigns identical: "
+              f"{out['rows_identical_1_2_workers']}. Load average: {out['load_average']}.\n")
+    return table
+
+
 def render_interop(out: dict) -> str:
     def row(key):
         return f"{out[key]['wall_s']:.3f} s"
@@ -277,6 +301,7 @@ BLOCKS = {
     "bench:native": ("results_native.json", render_native),
     "bench:scale": ("results_scale.json", render_scale),
     "bench:interop": ("results_interop.json", render_interop),
+    "bench:campaign-cost": ("results_campaign_cost.json", render_campaign_cost),
 }
 
 

@@ -65,9 +65,9 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     values = config.draw(i) if values is None else values
     row = {"run": i, **values}
     exp = exp_override or config.run_experiment(values)
-    key = system_key(exp)
+    system = system_key(exp)  # the master's and the floor flyer's
     try:
-        result = flight.run(exp, master=master_for(exp, key), row_only=True)
+        result = flight.run(exp, master=master_for(exp, system), row_only=True)
         s = result.summary
         status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination "
                                                                   f"before {exp.stop_time:g} s")
@@ -81,7 +81,7 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
     if config.floor:
-        row.update(floor_of(exp, key))
+        row.update(floor_of(exp, system))
     return row
 
 
