@@ -74,9 +74,16 @@ def array(components, n_rows: int, width: int, t0: float, h: float):
     folder = _STATE.get("folder")
     if folder is None:
         return None, None
-    names = [f"{c.name}.{o}" for c in components for o in c.output_names]
-    meta = {"names": names, "components": [c.name for c in components],
-            "fmus": [_fmu_of(c) for c in components]}
+    components = list(components)
+    last = _STATE.get("last")  # (components, meta) of the last run: a master's next run
+    if last is not None and len(last[0]) == len(components) and all(
+            a is b for a, b in zip(last[0], components)):
+        meta = dict(last[1])
+    else:
+        names = [f"{c.name}.{o}" for c in components for o in c.output_names]
+        meta = {"names": names, "components": [c.name for c in components],
+                "fmus": [_fmu_of(c) for c in components]}
+        _STATE["last"] = (components, dict(meta))
     if not _STATE["rows"]:
         header = _STATE.get("header")
         if header is None:

@@ -287,13 +287,16 @@ def local_cluster(workers: int | None = None, memory_limit: float | None = None)
 
     Its scheduler is configured for campaigns: allowed-failures 0 (a task whose worker dies
     is reported as KilledWorker at once: run_tasks decides what is flown again) and
-    worker-saturation 1.0 (a worker holds only the task it is running). memory_limit: bytes
+    worker-saturation 1.0 (a worker holds only the task it is running); the workers'
+    statistical profiler off (a stack sample every 10 ms of the thread flying the runs, for
+    a dashboard campaigns do not start). memory_limit: bytes
     per worker (Dask's memory_limit: its nanny restarts a worker past 95 % of it); default
     Dask's own (the machine's memory shared by the workers). A scheduler given by address
     keeps its own settings."""
     n = workers if workers else (os.cpu_count() or 1)
     with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                          "distributed.scheduler.worker-saturation": 1.0}):
+                          "distributed.scheduler.worker-saturation": 1.0,
+                          "distributed.worker.profile.enabled": False}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=None,
                                memory_limit=int(memory_limit) if memory_limit else "auto")

@@ -78,6 +78,15 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
+NOTE_BYTES = 512  # a run's note, padded: written over the last in place, one pwrite
+
+
+def _padded(data: dict) -> bytes | None:
+    """The note as NOTE_BYTES of JSON and spaces, or None when it does not fit."""
+    text = json.dumps(data).encode()
+    return text.ljust(NOTE_BYTES) if len(text) <= NOTE_BYTES else None
+
+
 class WorkerGuard:
     """The worker side (see the module's docstring)."""
 
@@ -92,6 +101,7 @@ class WorkerGuard:
         self.live = self.notes / f"{self.pid}.live"
         self.current: tuple | None = None  # (task key, run, monotonic start)
         self._fault = None
+        self._note_fd: int | None = None  # the note, open for the worker's life
 
     def start(self) -> "WorkerGuard":
         self.notes.mkdir(parents=True, exist_ok=True)
@@ -103,9 +113,26 @@ class WorkerGuard:
         return self
 
     def begin(self, task: str, run: int) -> None:
+        """The note says (task, run) before the run starts: a fixed-size record written over
+        the last one with one pwrite (~4 us against ~60 us for a new file renamed into
+        place, a run of the native pair taking ~3 ms); whole or not at all, as a reader
+        comes only after the worker's death, and the page cache keeps it past a SIGKILL."""
         live_rows.reset()
-        _write_json(self.note, {"pid": self.pid, "task": task, "run": run})
+        note = {"pid": self.pid, "task": task, "run": run}
+        record = _padded(note)
+        if record is not None and self._note_fd is None:
+            self._note_fd = os.open(self.note, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        if record is not None:
+            os.pwrite(self._note_fd, record, 0)
+        else:  # a task key too long for the record: a file of its own, as _die writes
+            self._close_note()
+            _write_json(self.note, note)
         self.current = (task, run, time.monotonic())
+
+    def _close_note(self) -> None:
+        if self._note_fd is not None:
+            os.close(self._note_fd)
+            self._note_fd = None
 
     def end(self) -> None:
         self.current = None

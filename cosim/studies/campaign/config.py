@@ -66,8 +66,11 @@ class CampaignConfig:
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, i]))
         return {d.variable: d.sample(rng) for d in self.dispersions}
 
-    def run_experiment(self, values: dict[str, float]) -> ex.EntryExperiment:
-        base = self.experiment()
+    def run_experiment(self, values: dict[str, float],
+                       base: ex.EntryExperiment | None = None) -> ex.EntryExperiment:
+        """The experiment of a run's values; base: self.experiment(), or that experiment
+        with other FMU files (a worker's copies), when the caller has it."""
+        base = self.experiment() if base is None else base
         params = {c: dict(p) for c, p in base.parameters().items()}
         for key, value in values.items():
             comp, _, name = key.partition(".")

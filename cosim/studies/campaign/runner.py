@@ -103,13 +103,14 @@ def _fly_batch_task(config_json: str, ids: tuple) -> list[dict]:
     rows, in order. Configs travel as JSON, FMUs by the paths the worker plugin wrote; the
     worker's note says which run it flies (cosim/guard.py)."""
     config = config_from_json(config_json)
+    base = on_worker(config.experiment())  # the same for every run of the batch
     rows = []
     for i in ids:
         with flying(i):
             if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
                 os._exit(70)
             values = config.draw(i)
-            rows.append(fly(config, i, on_worker(config.run_experiment(values)), values))
+            rows.append(fly(config, i, config.run_experiment(values, base), values))
     return rows
 
 
