@@ -53,7 +53,8 @@ def problems(exp: EntryExperiment) -> list[str]:
         except ConfigurationError as err:
             problems.append(str(err))
             safe[name] = None if name == "controller_period" else 0.0
-    problems += replace(exp, **safe).settings().problems()
+    # (a copy only when something is replaced: a replace of an experiment costs ~30 us)
+    problems += (replace(exp, **safe) if safe else exp).settings().problems()
     problems += exp.solver().problems()
     if exp.plant_interface not in INTERFACES:
         problems.append(f"plant_interface = {exp.plant_interface!r}: must be one of "
