@@ -87,15 +87,17 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
 
 
 NATIVE_BATCH = 8  # the fewest runs per Dask task for the native pair
-MAX_BATCH = 256  # the most (a task of ~5 s on the compiled loop)
+MAX_BATCH = 256  # the most (a task of ~1.5 s on the compiled loop)
+TASKS = 24  # a campaign's tasks, as far as the bounds allow
 
 
 def batch_size(runs: int) -> int:
-    """Runs per Dask task for a campaign of `runs` native runs: about 48 tasks (a Dask task
-    costs ~10 ms of scheduler and client time on this machine, a compiled-loop run with its
-    floor flights ~20 ms), so the per-task cost stays near 2 % while the last tasks still
-    balance over the workers; between NATIVE_BATCH and MAX_BATCH."""
-    return min(MAX_BATCH, max(NATIVE_BATCH, runs // 48))
+    """Runs per Dask task for a campaign of `runs` native runs: about TASKS = 24 tasks (a
+    Dask task costs ~8 ms of the client's and the scheduler's CPU on this machine, and its
+    worker waits for the next one; a compiled-loop run takes ~3 ms, ~5 ms with its floor
+    flights), so the per-task cost stays near 5 % of a 1000-run campaign while its last
+    tasks still balance over 2 workers (12 each); between NATIVE_BATCH and MAX_BATCH."""
+    return min(MAX_BATCH, max(NATIVE_BATCH, runs // TASKS))
 
 
 def _fly_batch_task(config_json: str, ids: tuple) -> list[dict]:
@@ -310,8 +312,8 @@ def _run_on_dask(config, todo, record, workers, scheduler, client, bounds) -> No
     def failed(i, reason):
         return _failed_row(config, i, reason)
 
-    # A native run takes ~20 ms, about two scheduler round trips: batch_size() runs per
-    # task. A batch whose worker dies fails only the run it was flying (engine.run_tasks).
+    # A native run takes ~3 ms, less than a task's scheduler round trip: batch_size() runs
+    # per task. A batch whose worker dies fails only the run it was flying (engine.run_tasks).
     batch = batch_size(len(todo)) if base.fmus == "native" and base.ssp is None else 1
     run_tasks(_fly_batch_task, lambda runs: (payload, runs), todo, record, failed,
               base.fmu_path("plant"), base.fmu_path("controller"), key=f"entry-run-{tag}",
