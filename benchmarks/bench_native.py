@@ -124,20 +124,26 @@ def _parallel(commands) -> float:
     return wall
 
 
+def c_master(fmu_dir: Path, tmp: Path) -> list[str]:
+    """The command line of the C master (fly_loop.c, built into tmp) flying the native pair
+    of fmu_dir, dispersed as in native.md (density x1.1, C_D x0.9), h = 0.1 s; the number of
+    flights goes last."""
+    exe = tmp / "fly_loop"
+    subprocess.run([compiler(), "-O2", "-std=c99", "-D_POSIX_C_SOURCE=200809L",
+                    f"-I{fmi_headers()}", str(PROGRAM), "-o", str(exe), "-ldl", "-lm"],
+                   check=True)
+    dirs = []
+    for name in ("EntryPlantC", "DragGuidanceC"):
+        with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as z:
+            z.extractall(tmp / name)
+        dirs.append(str(tmp / name))
+    return ["env", "-i", str(exe), *dirs, "0.1", "1.1", "0.9"]
+
+
 def c_program(args, flights_total):
     """(seconds per flight, wall time of flights_total flights over 2 processes)."""
     with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        exe = tmp / "fly_loop"
-        subprocess.run([compiler(), "-O2", "-std=c99", "-D_POSIX_C_SOURCE=200809L",
-                        f"-I{fmi_headers()}", str(PROGRAM), "-o", str(exe), "-ldl", "-lm"],
-                       check=True)
-        dirs = []
-        for name in ("EntryPlantC", "DragGuidanceC"):
-            with zipfile.ZipFile(args.fmu_dir / f"{name}.fmu") as z:
-                z.extractall(tmp / name)
-            dirs.append(str(tmp / name))
-        cmd = ["env", "-i", str(exe), *dirs, "0.1", "1.1", "0.9"]
+        cmd = c_master(args.fmu_dir, Path(tmp))
         out = subprocess.run([*cmd, str(args.flights)], capture_output=True, text=True,
                              check=True)
         wall = _parallel([[*cmd, str(n)] for n in _halves(flights_total)]) if flights_total \

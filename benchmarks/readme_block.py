@@ -85,7 +85,8 @@ def render_campaign_cost(out: dict) -> str:
         f"| native pair, h = 0.1 s | per run | ratio to the C flight | target |\n"
         "|---|---|---|---|\n"
         f"| C master (fly_loop.c), one flight (mean of {out['c_flights']}, the faster of a "
-        f"measurement before and after) | {c * 1e3:.2f} ms | 1 | |\n")
+        f"measurement before and after; CPU {out['c_flight_cpu_s'] * 1e3:.2f} ms) | "
+        f"{c * 1e3:.2f} ms | 1 | |\n")
     for key in ("1w_no_floor", "2w_no_floor", "1w_floor", "2w_floor"):
         r = out["cases"][key]
         mark = "**" if r["ratio_to_c"] <= out["target_ratio"] else ""
@@ -95,7 +96,7 @@ def render_campaign_cost(out: dict) -> str:
             f"{r['t_large_s']:.2f} s − T({out['small_runs']}) {r['t_small_s']:.2f} s; CPU "
             f"{r['marginal_cpu_s_per_run'] * 1e3:.2f} ms a run) | "
             f"{r['marginal_s_per_run'] * 1e3:.2f} ms | {mark}{r['ratio_to_c']:.2f} × C{mark} "
-            f"| ≤ {out['target_ratio']:g} |\n")
+            f"(CPU {r['cpu_ratio_to_c']:.2f} × C) | ≤ {out['target_ratio']:g} |\n")
     table += (f"\nWhole `entry-cosim mc` processes, each time the fastest of {out['repeats']}; "
               "rows of the 1- and 2-worker campaigns identical: "
               f"{out['rows_identical_1_2_workers']}. Load average: {out['load_average']}.\n")
