@@ -88,11 +88,14 @@ def array(components, n_rows: int, width: int, t0: float, h: float):
         header = _STATE.get("header")
         if header is None:
             path = folder / f"header-{os.getpid()}.f64"
-            header = np.memmap(path, dtype=np.float64, mode="w+", shape=(HEADER,))
-            _STATE.update(header=header, header_file=path.name)
+            mapped = np.memmap(path, dtype=np.float64, mode="w+", shape=(HEADER,))
+            # a plain view of the mapping: its slices at each run are not memmaps (~10 us)
+            header = mapped.view(np.ndarray)
+            _STATE.update(header=header, header_file=path.name,
+                          meta_file=str(folder / "current.json"))
         header[:] = (MAGIC, 0, width, t0, h, 0.0, np.nan, 0.0)
         meta["rows"] = _STATE["header_file"]
-        if _STATE.get("meta") != meta or not (folder / "current.json").exists():
+        if _STATE.get("meta") != meta or not os.path.exists(_STATE["meta_file"]):
             _write_meta(folder, meta)
             _STATE["meta"] = meta
         return None, header
