@@ -48,7 +48,7 @@ from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, InProcessGuard, flying
-from ..worker_cache import floor_of, master_for
+from ..worker_cache import floor_of, master_for, system_key
 from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, floor_figure, remove_stale
 
 # Setting this variable to a run index makes the worker process flying that run die (tests).
@@ -65,8 +65,9 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
     values = config.draw(i) if values is None else values
     row = {"run": i, **values}
     exp = exp_override or config.run_experiment(values)
+    system = system_key(exp)  # the master's and the floor flyer's
     try:
-        result = flight.run(exp, master=master_for(exp))
+        result = flight.run(exp, master=master_for(exp, system), row_only=True)
         s = result.summary
         status, error = ("ok", "") if s["status"] == "ok" else ("failed", "no termination "
                                                                   f"before {exp.stop_time:g} s")
@@ -80,21 +81,23 @@ def fly(config: CampaignConfig, i: int, exp_override: ex.EntryExperiment | None 
         row[key] = s.get(key, "")
     row["status"], row["error"] = status, error
     if config.floor:
-        row.update(floor_of(exp))
+        row.update(floor_of(exp, system))
     return row
 
 
 
 NATIVE_BATCH = 8  # the fewest runs per Dask task for the native pair
-MAX_BATCH = 256  # the most (a task of ~5 s on the compiled loop)
+MAX_BATCH = 256  # the most (a task of ~1.5 s on the compiled loop)
+TASKS = 24  # a campaign's tasks, as far as the bounds allow
 
 
 def batch_size(runs: int) -> int:
-    """Runs per Dask task for a campaign of `runs` native runs: about 48 tasks (a Dask task
-    costs ~10 ms of scheduler and client time on this machine, a compiled-loop run with its
-    floor flights ~20 ms), so the per-task cost stays near 2 % while the last tasks still
-    balance over the workers; between NATIVE_BATCH and MAX_BATCH."""
-    return min(MAX_BATCH, max(NATIVE_BATCH, runs // 48))
+    """Runs per Dask task for a campaign of `runs` native runs: about TASKS = 24 tasks (a
+    Dask task costs ~8 ms of the client's and the scheduler's CPU on this machine, and its
+    worker waits for the next one; a compiled-loop run takes ~3 ms, ~5 ms with its floor
+    flights), so the per-task cost stays near 5 % of a 1000-run campaign while its last
+    tasks still balance over 2 workers (12 each); between NATIVE_BATCH and MAX_BATCH."""
+    return min(MAX_BATCH, max(NATIVE_BATCH, runs // TASKS))
 
 
 def _fly_batch_task(config_json: str, ids: tuple) -> list[dict]:
@@ -102,13 +105,14 @@ def _fly_batch_task(config_json: str, ids: tuple) -> list[dict]:
     rows, in order. Configs travel as JSON, FMUs by the paths the worker plugin wrote; the
     worker's note says which run it flies (cosim/guard.py)."""
     config = config_from_json(config_json)
+    base = on_worker(config.experiment())  # the same for every run of the batch
     rows = []
     for i in ids:
         with flying(i):
             if os.environ.get(FAULT_KILL_RUN) == str(i):  # fault injection for the tests
                 os._exit(70)
             values = config.draw(i)
-            rows.append(fly(config, i, on_worker(config.run_experiment(values)), values))
+            rows.append(fly(config, i, config.run_experiment(values, base), values))
     return rows
 
 
@@ -308,8 +312,8 @@ def _run_on_dask(config, todo, record, workers, scheduler, client, bounds) -> No
     def failed(i, reason):
         return _failed_row(config, i, reason)
 
-    # A native run takes ~20 ms, about two scheduler round trips: batch_size() runs per
-    # task. A batch whose worker dies fails only the run it was flying (engine.run_tasks).
+    # A native run takes ~3 ms, less than a task's scheduler round trip: batch_size() runs
+    # per task. A batch whose worker dies fails only the run it was flying (engine.run_tasks).
     batch = batch_size(len(todo)) if base.fmus == "native" and base.ssp is None else 1
     run_tasks(_fly_batch_task, lambda runs: (payload, runs), todo, record, failed,
               base.fmu_path("plant"), base.fmu_path("controller"), key=f"entry-run-{tag}",
