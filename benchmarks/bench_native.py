@@ -59,7 +59,7 @@ from entry_cosim.entry import experiment as ex  # noqa: E402
 from entry_cosim.entry import fly as flight  # noqa: E402
 from entry_cosim.entry.system import ensure_fmus  # noqa: E402
 from entry_cosim.controller import ReferenceProfile  # noqa: E402
-from entry_cosim.master.compiled import _Prepared  # noqa: E402
+from entry_cosim.master import compiled  # noqa: E402
 from entry_cosim.fmu_src.native.binaries import compiler, fmi_headers  # noqa: E402
 from tests.oracles.monolithic import continuous_loop  # noqa: E402
 
@@ -86,7 +86,7 @@ def flights(args, ssp):
             "ode": lambda: continuous_loop(reference=ref, rtol=1e-6)}
     for f in jobs.values():  # warm-up
         f()
-    assert all(isinstance(m._compiled, _Prepared) for m in (nat, on_ssp))  # compiled loop
+    assert all(compiled.prepared(m) for m in (nat, on_ssp))  # the compiled loop flew them
     times = {k: [] for k in jobs}
     for _ in range(args.repeats):
         for k, f in jobs.items():
