@@ -90,6 +90,7 @@ class FmuComponent(Component):
         self.unzip_dir = str(unzip_dir)
         self._by_vr = {v.valueReference: v for v in md.modelVariables}
         self._structural: dict[str, object] = {}  # the values the ports were sized with
+        self._scalar_ports: dict[str, Port] = {}  # _port's, of the scalar variables
         self._input_values: dict[str, list] = {}  # arrays' elements as last set (set_any_inputs)
         self._initialized = False
         self.stopped = False  # it asked to end the simulation (no more inputs or steps)
@@ -162,7 +163,17 @@ class FmuComponent(Component):
 
     def _port(self, var, structural=None):
         """A Port of any variable (a parameter's too), sized as the run's (structural: values
-        of structural parameters over those the ports were sized with)."""
+        of structural parameters over those the ports were sized with). A scalar's is made
+        once (no size of it depends on the structural parameters): every run's parameters
+        are checked and set through it."""
+        if getattr(var, "dimensions", None):
+            return self._new_port(var, structural)
+        port = self._scalar_ports.get(var.name)
+        if port is None:
+            port = self._scalar_ports[var.name] = self._new_port(var, None)
+        return port
+
+    def _new_port(self, var, structural):
         f = function_of(var.type, self.fmi3)
         if f is None:
             raise ConfigurationError(f"{self.name}.{var.name}: type {var.type} is not set by "
@@ -303,6 +314,27 @@ class FmuComponent(Component):
         port = self._port(var)
         self.access.set([port], [to_fmu(f"{self.name}.{var.name}", port, value)])
 
+    def _set_parameters(self, parameters: Mapping[str, object]) -> None:
+        """Set a run's (checked) parameters: the Real (Float64) scalars in one call of the
+        fast path's setter, every other through its own function."""
+        fast = self.fmi.FAST_INPUT
+        vrs, values, names = [], [], []
+        for key, value in parameters.items():
+            var = self.variables[key]
+            port = self._port(var)
+            if port.type == fast and not port.shape:
+                vrs.append(port.vr)
+                values += to_fmu(f"{self.name}.{key}", port, value)
+                names.append(key)
+            else:
+                self._set_value(var, value)
+        if vrs:
+            n = len(vrs)
+            status = self._raw_set_real((self.fmi.vr_type * n)(*vrs), c_size_t(n),
+                                        (self.fmi.real_type * n)(*values))
+            if status > 1:
+                raise self.failure(f"{self.api}Set{fast} ({', '.join(names)})", status)
+
     def _calls(self, calls) -> None:
         """Make these (FMI function, call) in turn; a failure is the component's, named."""
         for step, call in calls:
@@ -328,8 +360,7 @@ class FmuComponent(Component):
             self.interface.instance_sized()
         exit_call = f"{fmi.api}ExitInitializationMode"
         self._calls(fmi.initialization(fmu, start_time, self.interface.tolerance) + [
-            (exit_call, lambda: [self._set_value(self.variables[k], v)
-                                 for k, v in parameters.items()]),
+            (exit_call, lambda: self._set_parameters(parameters)),
             (exit_call, fmu.exitInitializationMode)])
         errors = [m for s, m in self.messages if s >= 3]
         if errors:  # pythonfmu cannot fail exitInitializationMode; it logs instead
