@@ -345,9 +345,10 @@ def cmd_mc(args) -> int:
               "--resume flies the others")
         return EXIT_FAILED
     if s["ok"] == 0:
-        first = next((r["error"] for r in res.rows if r.get("error")), "")
+        # the first failed row on disk (not every row: a campaign's rows are not in memory)
+        bad = next((r for r in res.iter_rows() if r.get("error")), None)
         print(f"entry-cosim mc: FAILED: all {s['runs']} runs failed"
-              + (f" (run {res.rows[0]['run']}: {first[:160]})" if first else ""))
+              + (f" (run {bad['run']}: {bad['error'][:160]})" if bad else ""))
         return EXIT_FAILED
     print(f"entry-cosim mc: {s['runs']} of {s['runs_requested']} runs, {s['failed']} failed"
           + (" (their reasons: the error column of runs.csv)" if s["failed"] else ""))

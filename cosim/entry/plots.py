@@ -24,6 +24,7 @@ and says so when reporting (fmu_src/progress.py: the command line).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -359,32 +360,61 @@ def _downrange(plt, r, s, case):
     return fig
 
 
-def campaign_figure_data(rows) -> dict[str, np.ndarray] | None:
-    """What Fig. 11 and the histograms plot: the runs that reached the velocity trigger,
-    with their downrange and altitude errors [km] (None when there are none)."""
+HISTOGRAM_BINS = 40
+HISTOGRAMS = ("downrange_error_km", "altitude_error_km", "crossrange_km", "miss_km")
+
+
+def _histogram(x: np.ndarray, bins: int = HISTOGRAM_BINS):
+    """(counts, edges) of np.histogram(x, bins), or None without values."""
+    return np.histogram(x, bins=bins) if len(x) else None
+
+
+def campaign_figure_data(rows) -> dict | None:
+    """What Fig. 11 and the histograms plot, from rows in memory: the runs that reached the
+    velocity trigger, with their downrange and altitude errors, crossrange and miss distance
+    [km] (every one: no sample), their count and that of the others, and each histogram as
+    (counts, edges) over HISTOGRAM_BINS bins (crossrange and miss: their finite values;
+    None without any). None when no run reached the trigger. A campaign's figures come
+    from the same record built from runs.csv in chunks (studies/campaign/figures.py)."""
     ok = [r for r in rows if r["status"] == "ok" and r["termination"] == "velocity-trigger"]
     if not ok:
         return None
-    return {"run": np.array([int(r["run"]) for r in ok]),
+    data = {"run": np.array([int(r["run"]) for r in ok]),
             "downrange_error_km": np.array([float(r["downrange_error_km"]) for r in ok]),
             "altitude_error_km": np.array([float(r["altitude_error_km"]) for r in ok]),
             "crossrange_km": np.array([as_float(r.get("crossrange_km")) for r in ok]),
             "miss_km": np.array([as_float(r.get("miss_km")) for r in ok]),
-            "others": np.array(len(rows) - len(ok))}
+            "others": np.array(len(rows) - len(ok)), "count": len(ok)}
+    data["histograms"] = {k: _histogram(x[np.isfinite(x)]) for k, x in data.items()
+                          if k in HISTOGRAMS}
+    return data
+
+
+def _hist(ax, hist, **kw) -> None:
+    """A histogram from its (counts, edges), drawn as ax.hist draws the values."""
+    if hist is not None:
+        counts, edges = hist
+        ax.hist(edges[:-1], bins=edges, weights=counts, **kw)
 
 
 def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
-    """Fig. 11 (downrange and altitude error of every run) and their histograms; the
-    crossrange and miss-distance histograms (lateral_histograms.png) when the rows have
-    them (a plant without crossrange leaves them blank)."""
-    plt = pyplot()
-    out = Path(out_dir)
-    data = campaign_figure_data(rows)
+    """Fig. 11 and the histograms (draw_campaign_figures) of rows in memory."""
+    return draw_campaign_figures(campaign_figure_data(rows), out_dir)
+
+
+def draw_campaign_figures(data: dict | None, out_dir: str | Path) -> list[Path]:
+    """Fig. 11 (downrange and altitude error of every run, or of a sample of them: data
+    says, campaign_figure_data) and their histograms; the crossrange and miss-distance
+    histograms (lateral_histograms.png) when the runs have them (a plant without crossrange
+    leaves them blank)."""
     if data is None:
         return []
+    plt = pyplot()
+    out = Path(out_dir)
     idx, dr, dh = data["run"], data["downrange_error_km"], data["altitude_error_km"]
-    n_bad = int(data["others"])
-    note = f"{len(idx)} runs at the velocity trigger" + (f", {n_bad} others" if n_bad else "")
+    n_bad, count = int(data["others"]), int(data["count"])
+    note = f"{count} runs at the velocity trigger" + (f", {n_bad} others" if n_bad else "")
+    shown = "" if len(idx) == count else f" (a sample of {len(idx)} shown)"
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     a1.plot(idx, dr, ".", ms=3)
     a1.set_ylabel("downrange error [km]")
@@ -393,35 +423,33 @@ def campaign_figures(rows, out_dir: str | Path) -> list[Path]:
     for a in (a1, a2):
         a.set_xlabel("run")
         a.grid(True, alpha=0.3)
-    fig.suptitle(f"Monte Carlo study (Fig. 11): {note}")
+    fig.suptitle(f"Monte Carlo study (Fig. 11): {note}{shown}")
     fig.tight_layout()
     fig11 = save(fig, out / "fig11_errors.png")
+    hist = data["histograms"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    a1.hist(dr, bins=40)
+    _hist(a1, hist["downrange_error_km"])
     a1.set_xlabel("downrange error [km]")
-    a2.hist(dh, bins=40, color="C1")
+    _hist(a2, hist["altitude_error_km"], color="C1")
     a2.set_xlabel("altitude error [km]")
     for a in (a1, a2):
         a.set_ylabel("runs")
         a.grid(True, alpha=0.3)
     fig.suptitle(f"Monte Carlo error distributions: {note}")
     fig.tight_layout()
-    hist = save(fig, out / "histograms.png")
-    paths = [fig11, hist]
-    cr, miss = data["crossrange_km"], data["miss_km"]
-    if np.isfinite(cr).any() or np.isfinite(miss).any():
+    paths = [fig11, save(fig, out / "histograms.png")]
+    if hist["crossrange_km"] is not None or hist["miss_km"] is not None:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-        a1.hist(cr[np.isfinite(cr)], bins=40, color="C2")
+        _hist(a1, hist["crossrange_km"], color="C2")
         a1.set_xlabel("crossrange at the trigger [km] (+ left)")
-        a2.hist(miss[np.isfinite(miss)], bins=40, color="C4")
+        _hist(a2, hist["miss_km"], color="C4")
         a2.set_xlabel("miss distance to the target [km]")
         for a in (a1, a2):
             a.set_ylabel("runs")
             a.grid(True, alpha=0.3)
         fig.suptitle(f"Monte Carlo lateral distributions: {note}")
         fig.tight_layout()
-        lat = save(fig, out / "lateral_histograms.png")
-        paths.append(lat)
+        paths.append(save(fig, out / "lateral_histograms.png"))
     remove_stale(out, CAMPAIGN_FIGURES, paths)  # (floor_errors.png: drawn after, if at all)
     return paths
 
@@ -451,32 +479,64 @@ def indexing_label(label: str) -> str:
     return label
 
 
+@dataclass
+class FloorPoints:
+    """What floor_figure draws of one mode: per run that ended ok at the trigger with a floor
+    (all of them, or a sample: count says how many there are), its C_L/C_D relative to
+    nominal, downrange error, floor, altitude error and altitude floor [km]; and the std
+    (ddof 1) of the downrange error over all of them (nan for fewer than two)."""
+
+    lift_drag: np.ndarray
+    downrange_error_km: np.ndarray
+    floor_km: np.ndarray
+    altitude_error_km: np.ndarray
+    altitude_floor_km: np.ndarray
+    downrange_std_km: float
+    count: int
+
+
+def floor_points(rows) -> FloorPoints | None:
+    """FloorPoints of runs.csv rows in memory (None when none has a floor)."""
+    ok = [r for r in rows if r.get("status") == "ok" and r.get("floor_km", "") != ""
+          and r.get("termination") == "velocity-trigger"]
+    if not ok:
+        return None
+
+    def col(name):
+        return np.array([as_float(r.get(name)) for r in ok])
+
+    dr = col("downrange_error_km")
+    return FloorPoints(col("plant.cl_factor") / col("plant.cd_factor"), dr, col("floor_km"),
+                       col("altitude_error_km"), col("altitude_floor_km"),
+                       float(dr.std(ddof=1)) if len(dr) > 1 else float("nan"), len(ok))
+
+
 def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) -> Path | None:
     """Each mode's downrange and altitude error per run against the run's floor, on the same
-    draws. modes: {label: runs.csv rows with the floor columns}. Left: downrange error
-    against C_L/C_D relative to nominal, with the downrange floor (0 where the target is
-    reachable); right: altitude error against the altitude floor of a drag tracker."""
+    draws. modes: {label: runs.csv rows with the floor columns, or their FloorPoints}. Left:
+    downrange error against C_L/C_D relative to nominal, with the downrange floor (0 where
+    the target is reachable); right: altitude error against the altitude floor of a drag
+    tracker."""
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
     drawn = False
     floor_drawn = False
+    sampled = []
     for k, (label, rows) in enumerate(modes.items()):
-        ok = [r for r in rows if r.get("status") == "ok" and r.get("floor_km", "") != ""
-              and r.get("termination") == "velocity-trigger"]
-        if not ok:
+        p = rows if isinstance(rows, FloorPoints) else floor_points(rows)
+        if p is None:
             continue
-        ld = np.array([as_float(r["plant.cl_factor"]) / as_float(r["plant.cd_factor"]) for r in ok])
-        dr = np.array([as_float(r["downrange_error_km"]) for r in ok])
-        fl = np.array([as_float(r["floor_km"]) for r in ok])
-        dh = np.array([as_float(r["altitude_error_km"]) for r in ok])
-        hf = np.array([as_float(r["altitude_floor_km"]) for r in ok])
+        ld, dr, fl = p.lift_drag, p.downrange_error_km, p.floor_km
+        dh, hf = p.altitude_error_km, p.altitude_floor_km
+        if len(dr) < p.count:
+            sampled.append(f"{len(dr)} of {p.count}")
         if not floor_drawn:
             a1.plot(ld, fl, "o", ms=4, mfc="none", mec="k", mew=0.6,
                     label="floor (full lift up/down)", zorder=5)
             a2.plot(hf, hf, "k-", lw=1, label="altitude floor", zorder=5)
             floor_drawn = True
         label = indexing_label(label)
-        a1.plot(ld, dr, ".", ms=2.5, color=f"C{k}", label=f"{label} (std {dr.std(ddof=1):.2f} km)")
+        a1.plot(ld, dr, ".", ms=2.5, color=f"C{k}", label=f"{label} (std {p.downrange_std_km:.2f} km)")
         a2.plot(hf, dh, ".", ms=2.5, color=f"C{k}", label=label)
         drawn = True
     if not drawn:
@@ -489,6 +549,7 @@ def floor_figure(modes: dict, out_path: str | Path, title: str | None = None) ->
     for a in (a1, a2):
         a.grid(True, alpha=0.3)
         a.legend(fontsize=8, markerscale=3)
-    fig.suptitle(title or "Error of each run against its physical floor (same draws)")
+    fig.suptitle((title or "Error of each run against its physical floor (same draws)")
+                 + (f" (a sample of {', '.join(sampled)} runs shown)" if sampled else ""))
     fig.tight_layout()
     return save(fig, out_path, dpi=100)

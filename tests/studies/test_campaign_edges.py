@@ -57,8 +57,8 @@ def test_resume_refuses_a_row_of_the_run_just_past_runs(tmp_path):
     # runs 0-2 only: accepted, nothing left to fly
     path.write_bytes((store.header(cols) + "".join(store.format_row(r, cols, "k")
                                                    for r in rows[:3])).encode())
-    done, todo, _warnings, _lines = plan_resume(tmp_path, path, cfg, "k", False)
-    assert [r["run"] for r in done] == ["0", "1", "2"] and todo == []
+    plan = plan_resume(tmp_path, path, cfg, "k", False)
+    assert (plan.kept, plan.todo, plan.keep_positions) == (3, [], None)
 
 
 BASE = ex.EntryExperiment()

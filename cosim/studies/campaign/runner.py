@@ -5,7 +5,9 @@ run i's parameters, drawn from numpy's SeedSequence([seed, i]) (so they depend o
 seed and i, whatever the engine, the number of workers or the order runs finish in) ->
 tasks on a Dask cluster (each worker process extracts and instantiates both FMUs once and
 resets them between runs) -> one CSV row per run, appended and flushed as each finishes ->
-summary.json (the paper's Table 3 and counts) and figures (Fig. 11 and histograms).
+summary.json (the paper's Table 3 and counts) and figures (Fig. 11 and histograms), both
+computed from runs.csv a chunk of rows at a time (stats.py, figures.py): the client keeps no
+row, so its memory does not grow with the campaign's runs.
 With the floor on (the default), each row also carries the draw's physical floor: its plant
 flown alone at full lift up and down (cosim/studies/floor.py), and summary.json the campaign's floor
 statistics next to the mode's errors on the same draws.
@@ -26,6 +28,7 @@ statistics (stats.py) and the folder (store.py).
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import json
 import os
@@ -42,14 +45,15 @@ from ...entry import fly as flight
 from ...entry.system import ensure_fmus
 from ...entry.outputs import jsonable
 from .config import RESULT_COLUMNS, CampaignConfig, config_from_json, config_to_json
-from .resume import plan_resume
-from .stats import mode_label, summarize_runs
+from .figures import FigureSample, campaign_plots
+from .resume import ResumePlan, plan_resume
+from .stats import mode_label, summarize_file
 from .store import CampaignWriteError, prepare_out_folder
 from ..engine import ProgressBar, check_scheduler, on_worker, run_tasks
 from ...errors import ConfigurationError, CosimulationError, EntryCosimError
 from ..guard import DEFAULT_RUN_TIMEOUT_S, DEFAULT_WORKER_MEMORY_GB, InProcessGuard, flying
 from ..worker_cache import floor_of, master_for
-from ...entry.plots import CAMPAIGN_FIGURES, campaign_figures, floor_figure, remove_stale
+from ...entry.plots import CAMPAIGN_FIGURES, remove_stale
 
 # Setting this variable to a run index makes the worker process flying that run die (tests).
 FAULT_KILL_RUN = "ENTRY_COSIM_FAULT_KILL_RUN"
@@ -117,12 +121,42 @@ def _fly_batch_task(config_json: str, ids: tuple) -> list[dict]:
 
 @dataclass
 class CampaignResult:
+    """A campaign's folder, its summary and the files written. Its rows are in runs.csv,
+    not in memory: iter_rows() reads them one at a time, rows all at once."""
+
     out_dir: Path
-    rows: list[dict]
     summary: dict
     files: list[Path]
     wall_time_s: float
     warnings: list[str] = field(default_factory=list)
+
+    def iter_rows(self):
+        """runs.csv's rows in file order, one at a time, the cells as values: an integer or
+        a number as int or float (floats round-trip: runs.csv has their repr), a blank as
+        "", text as str."""
+        with open(self.out_dir / "runs.csv", newline="", encoding="utf-8") as fh:
+            for row in csv.DictReader(fh):
+                row.pop(store.CRC_COLUMN, None)
+                yield {k: _value(v) for k, v in row.items()}
+
+    @property
+    def rows(self) -> list[dict]:
+        """Every row of runs.csv (iter_rows), sorted by run: for a campaign that fits in
+        memory (a row is ~3 kB as dicts)."""
+        return sorted(self.iter_rows(), key=lambda r: r["run"])
+
+
+def _value(cell: str):
+    if cell == "":
+        return cell
+    try:
+        return int(cell)
+    except ValueError:
+        pass
+    try:
+        return float(cell)
+    except ValueError:
+        return cell
 
 
 def run_campaign(config: CampaignConfig, out_dir: str | Path, *, workers: int | None = None,
@@ -184,26 +218,28 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
     columns = config.columns()
     warnings: list[str] = []
     if resume:
-        done, todo, warnings, lines = plan_resume(out, runs_csv, config, key, retry_failed)
+        plan = plan_resume(out, runs_csv, config, key, retry_failed)
+        warnings = plan.warnings
         for w in warnings:
             (warn or _warn)(w)
     else:
         if runs_csv.exists() and (runs_csv.is_dir() or runs_csv.stat().st_size > 0):
             raise ConfigurationError(f"{runs_csv} exists: pass --resume to continue that "
                                      "campaign, or choose another --out")
-        done, todo, lines = [], list(range(config.runs)), []
+        plan = ResumePlan(0, range(config.runs), [], keep_positions=[])
+    todo = plan.todo
     stored = {**jsonable(description), "campaign_key": key}
     try:  # campaign.json first: rows on disk always have their campaign beside them
         store.atomic_write_text(out / "campaign.json", json.dumps(stored, indent=2) + "\n")
-        if lines is not None:
-            store.rewrite(runs_csv, columns, lines)
+        if plan.keep_positions is not None:
+            store.rewrite_keeping(runs_csv, columns, key, plan.keep_positions)
     except OSError as exc:
         raise ConfigurationError(f"--out {out}: cannot be written ({exc.strerror})") from None
     if base.own_fmu("plant") or base.own_fmu("controller"):
         ensure_fmus(base.fmu_dir, fmus=base.fmus)
 
     t_start = time.perf_counter()
-    new_rows: list[dict] = []
+    flown = [0]  # rows written now (the rows themselves are not kept: runs.csv has them)
     try:
         # unbuffered: each row reaches the file as it is written, and a write that fails
         # leaves nothing behind in a buffer to fail again at close
@@ -211,17 +247,17 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
     except OSError as exc:
         raise ConfigurationError(f"{runs_csv}: cannot be written ({exc.strerror})") from None
     with fh:
-        bar = ProgressBar(len(todo), len(done), progress)
+        bar = ProgressBar(len(todo), plan.kept, progress)
 
         def record(row):
             try:
                 store.write_all(fh, store.format_row(row, columns, key))
             except OSError as exc:
                 raise CampaignWriteError(
-                    f"{runs_csv}: cannot be written ({exc.strerror}) after {len(new_rows)} of "
+                    f"{runs_csv}: cannot be written ({exc.strerror}) after {flown[0]} of "
                     f"the {len(todo)} runs to fly; the rows on disk are kept: fix it and run "
                     "again with --resume to complete the campaign") from None
-            new_rows.append(row)
+            flown[0] += 1
             bar.update(row["status"] != "ok")
             if on_row is not None:
                 on_row(row)
@@ -240,10 +276,10 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
                     _run_on_dask(config, todo, record, workers, scheduler, client, bounds)
         finally:
             bar.close()
-    rows = sorted(done + new_rows, key=lambda r: int(r["run"]))
-    summary = summarize_runs(rows, config)
+    first = FigureSample(config.seed) if plots else None
+    summary = summarize_file(runs_csv, config, also=[first] if first is not None else [])
     summary["wall_time_s"] = time.perf_counter() - t_start
-    summary["runs_flown_now"] = len(new_rows)
+    summary["runs_flown_now"] = flown[0]
     files = [runs_csv, out / "campaign.json", out / "summary.json"]
     try:
         store.atomic_write_text(out / "summary.json",
@@ -251,17 +287,12 @@ def _run_locked(config, base, out, workers, scheduler, resume, progress, plots, 
     except OSError as exc:
         raise CampaignWriteError(f"{out / 'summary.json'}: cannot be written ({exc.strerror}); "
                                  "every run is in runs.csv: --resume writes it") from None
-    if plots:
-
-        files += campaign_figures(rows, out)
-        if config.floor:
-
-            label = mode_label(base.parameters()["controller"])
-            fig = floor_figure({label: rows}, out / "floor_errors.png")
-            files += [fig] if fig is not None else []
+    if first is not None:
+        label = mode_label(base.parameters()["controller"]) if config.floor else None
+        files += campaign_plots(runs_csv, out, first, label)
     else:  # no figures of this campaign: none of an earlier one's may pass for them
         remove_stale(out, CAMPAIGN_FIGURES, [])
-    return CampaignResult(out, rows, summary, files, summary["wall_time_s"], warnings)
+    return CampaignResult(out, summary, files, summary["wall_time_s"], warnings)
 
 
 def _run_here(config, todo, record, run_timeout) -> None:

@@ -217,56 +217,76 @@ def header(columns: list[str]) -> str:
 
 
 @dataclass
-class OnDisk:
-    """What a runs.csv holds: its rows that prove to be this campaign's (dicts of strings,
-    with their line), how many lines were damaged (torn, glued, edited or another
-    campaign's), and whether the file has to be rewritten before appending."""
+class Found:
+    """What a pass over a runs.csv found besides its rows: how many lines were damaged
+    (torn, glued, edited or another campaign's), how many complete lines it has, whether
+    it has to be rewritten before appending, whether it exists."""
 
-    rows: list[dict] = field(default_factory=list)
-    lines: list[bytes] = field(default_factory=list)
     damaged: int = 0
     complete_lines: int = 0
     rewrite: bool = False
     exists: bool = False
 
 
-def read_rows(path: Path, columns: list[str], key: str) -> OnDisk:
-    """The rows of path (see OnDisk). Refuses (ConfigurationError) a file whose header is
-    not this campaign's columns: it is another file, not a damaged one."""
+@dataclass
+class OnDisk(Found):
+    """What a runs.csv holds, all in memory: its rows that prove to be this campaign's
+    (dicts of strings, with their line), and what Found says (for a small file; a campaign
+    reads its file with iter_rows, one line at a time)."""
+
+    rows: list[dict] = field(default_factory=list)
+    lines: list[bytes] = field(default_factory=list)
+
+
+def iter_rows(path: Path, columns: list[str], key: str, found: Found):
+    """(position, row, line) of each row of path that proves to be this campaign's, one line
+    at a time: position counts the complete lines after the header (damaged ones too), row
+    is a dict of strings, line ends in CRLF. Fills found as it goes (rewrite once it has
+    been read to the end). Refuses (ConfigurationError) a file whose header is not this
+    campaign's columns: it is another file, not a damaged one."""
     path = Path(path)
-    out = OnDisk()
     if not path.exists():
-        return out
+        return
     if path.is_dir():
         raise ConfigurationError(f"{path}: is a folder, not a campaign's runs.csv")
-    out.exists = True
-    data = path.read_bytes()
-    lines = data.split(b"\n")
-    tail = lines.pop()  # after the last newline: b"" if the file ends in one, else torn
+    found.exists = True
     head = header(columns).rstrip("\r\n").encode()
-    if not lines:  # no complete line: empty, or a header torn while it was written
-        if tail and not head.startswith(tail.rstrip(b"\r")):
-            raise ConfigurationError(f"{path}: is not a runs.csv of this campaign (its first "
-                                     "line is not the campaign's columns); use another --out")
-        out.rewrite = True
-        return out
-    if lines[0].rstrip(b"\r") != head:
-        raise ConfigurationError(f"{path}: its columns do not match this campaign's"
-                                 f"{_column_difference(lines[0], columns)}; use another "
-                                 "--out folder (a runs.csv of another version or campaign "
-                                 "is not continued)")
     n = len(columns)
-    for raw in lines[1:]:
-        out.complete_lines += 1
-        row = _parse(raw.rstrip(b"\r"), columns, n, key)
-        if row is None:
-            out.damaged += 1
-        else:
-            out.rows.append(row)
-            out.lines.append(raw.rstrip(b"\r") + b"\r\n")
-    if tail:
-        out.damaged += 1
-    out.rewrite = out.damaged > 0
+    with open(path, "rb") as fh:
+        first = fh.readline()
+        if not first.endswith(b"\n"):  # no complete line: empty, or a header torn while written
+            if first and not head.startswith(first.rstrip(b"\r")):
+                raise ConfigurationError(f"{path}: is not a runs.csv of this campaign (its "
+                                         "first line is not the campaign's columns); use "
+                                         "another --out")
+            found.rewrite = True
+            return
+        if first[:-1].rstrip(b"\r") != head:
+            raise ConfigurationError(f"{path}: its columns do not match this campaign's"
+                                     f"{_column_difference(first[:-1], columns)}; use another "
+                                     "--out folder (a runs.csv of another version or campaign "
+                                     "is not continued)")
+        for raw in fh:
+            if not raw.endswith(b"\n"):  # after the last newline: torn
+                found.damaged += 1
+                break
+            body = raw[:-1].rstrip(b"\r")
+            pos = found.complete_lines
+            found.complete_lines += 1
+            row = _parse(body, columns, n, key)
+            if row is None:
+                found.damaged += 1
+            else:
+                yield pos, row, body + b"\r\n"
+    found.rewrite = found.damaged > 0
+
+
+def read_rows(path: Path, columns: list[str], key: str) -> OnDisk:
+    """The rows of path, all in memory (see OnDisk, iter_rows)."""
+    out = OnDisk()
+    for _pos, row, line in iter_rows(path, columns, key, out):
+        out.rows.append(row)
+        out.lines.append(line)
     return out
 
 
@@ -301,3 +321,27 @@ def _parse(raw: bytes, columns: list[str], n: int, key: str) -> dict | None:
 def rewrite(path: Path, columns: list[str], lines: list[bytes]) -> None:
     """runs.csv as its header and these lines, atomically."""
     atomic_write_text(path, header(columns) + b"".join(lines).decode("utf-8"))
+
+
+def rewrite_keeping(path: Path, columns: list[str], key: str, positions) -> None:
+    """runs.csv as its header and the lines at these positions (iter_rows', increasing),
+    atomically, streamed: the file is read again line by line, never held whole."""
+    path = Path(path)
+    keep = iter(positions)
+    want = next(keep, None)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as out:
+            out.write(header(columns).encode())
+            for pos, _row, line in iter_rows(path, columns, key, Found()):
+                if want is not None and pos == want:
+                    out.write(line)
+                    want = next(keep, None)
+            out.flush()
+            os.fsync(out.fileno())
+        if want is not None:
+            raise ValueError(f"{path}: no row at line position {want} to keep")
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
