@@ -9,12 +9,13 @@ import hashlib
 import itertools
 import os
 import shutil
+import threading
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import dask
-from distributed import Client, LocalCluster, get_worker, wait
+from distributed import Client, LocalCluster, get_worker
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from ..components import scratch
@@ -192,10 +193,16 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
         pending: dict = {}
         alone: set = set()  # runs that already killed a worker flying alone
 
+        # a task's end wakes the loop below (distributed.wait(FIRST_COMPLETED) would leave
+        # an asyncio task behind for every future still pending at every call: 12 000 alive
+        # for 300 futures, ~500 MB of the client's memory over a 10^5-run campaign)
+        ended = threading.Event()
+
         def submit(runs):
             fut = client.submit(fn, *args_of(tuple(runs)), key=f"{key}-{runs[0]}-"
                                 f"{next(counter)}", pure=False)
             pending[fut] = tuple(runs)
+            fut.add_done_callback(lambda _: ended.set())
 
         def fly_again(runs, twice: str):
             """Runs whose task died with nothing found against them: a batch is split, a run
@@ -217,10 +224,9 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
         stall = bound + min(STALL_GRACE_S, max(5.0, bound))
         last = time.monotonic()
         while pending:
-            try:
-                done, _ = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
-            except TimeoutError:
-                done = ()
+            ended.wait(timeout=1.0)
+            ended.clear()  # before the scan: a task that ends after it sets it again
+            done = [f for f in pending if f.status != "pending"]
             if not done:
                 if time.monotonic() - last > stall:
                     raise CampaignStalled(
