@@ -24,6 +24,7 @@ import pytest
 from entry_cosim.entry import experiment as ex
 from entry_cosim.entry.plots import HISTOGRAM_BINS
 from entry_cosim.studies.campaign import runner as mc
+from entry_cosim.studies.campaign.analysis import explain, explain_file
 from entry_cosim.studies.campaign import store
 from entry_cosim.studies.campaign.columns import read_chunks
 from entry_cosim.studies.campaign.config import CampaignConfig
@@ -268,3 +269,11 @@ def test_the_streamed_moments_agree_with_numpy_over_many_chunks():
     assert_same(stream.result(), old.summarize_runs(rows, cfg), rel=1e-14)
     t3 = stream.result()["table_3"]["downrange_error_km"]
     assert math.isclose(t3["mean"], x.mean(), rel_tol=1e-15)
+
+
+@pytest.mark.fmu
+def test_the_analysis_command_reads_the_file_by_columns(campaign):
+    """python -m ...campaign.analysis: the same regression from the columns read in chunks
+    as from every row in memory (the same values in the same order: the same floats)."""
+    res, rows, _ = campaign
+    assert explain_file(res.out_dir / "runs.csv") == explain(rows)

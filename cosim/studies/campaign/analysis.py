@@ -18,6 +18,10 @@ and r2 of the full fit. The campaign's terms (runs.csv columns):
   saturated_fraction  share of guidance samples with |u| > 1.
 
     python -m entry_cosim.studies.campaign.analysis results/mc/runs.csv      # prints the table as JSON
+
+The command reads runs.csv by columns, a chunk of rows at a time (columns.py), keeping only
+the columns of the fit as float arrays: 8 bytes a run a column (a least-squares fit needs
+every value), not the rows as dicts (~3 kB a run).
 """
 
 from __future__ import annotations
@@ -30,7 +34,11 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from .columns import numbers, read_chunks
+from .stats import reached_trigger
+
 ERRORS = ("downrange_error_km", "altitude_error_km")
+DISPERSED = ("plant.density_factor", "plant.cd_factor", "plant.mass_factor", "plant.cl_factor")
 
 
 def _sse(y: np.ndarray, columns: Sequence[np.ndarray]) -> tuple[float, np.ndarray]:
@@ -62,16 +70,19 @@ def regress(y, terms: Mapping[str, Sequence[float]]) -> dict:
 
 def campaign_terms(rows: Sequence[Mapping[str, object]]) -> dict[str, np.ndarray]:
     """The regression terms of a campaign's rows (Table 2 dispersion columns)."""
-    def col(name):
-        return np.array([float(r[name]) for r in rows])
+    names = DISPERSED + (("saturated_fraction",) if rows and "saturated_fraction" in rows[0]
+                         else ())
+    return _terms({n: np.array([float(r[n]) for r in rows]) for n in names})
 
+
+def _terms(col: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     terms = {
-        "ln_ballistic": np.log(col("plant.density_factor") * col("plant.cd_factor")
-                               / col("plant.mass_factor")),
-        "ln_lift_drag": np.log(col("plant.cl_factor") / col("plant.cd_factor")),
+        "ln_ballistic": np.log(col["plant.density_factor"] * col["plant.cd_factor"]
+                               / col["plant.mass_factor"]),
+        "ln_lift_drag": np.log(col["plant.cl_factor"] / col["plant.cd_factor"]),
     }
-    if rows and "saturated_fraction" in rows[0]:
-        terms["saturated_fraction"] = col("saturated_fraction")
+    if "saturated_fraction" in col:
+        terms["saturated_fraction"] = col["saturated_fraction"]
     return terms
 
 
@@ -81,6 +92,32 @@ def explain(rows: Sequence[Mapping[str, object]]) -> dict:
     ok = [r for r in rows if r.get("status") == "ok" and r.get("termination") == "velocity-trigger"]
     terms = campaign_terms(ok)
     return {err: regress([float(r[err]) for r in ok], terms) for err in ERRORS}
+
+
+def read_columns(path: str | Path) -> dict[str, np.ndarray]:
+    """The columns explain_file fits (the errors, the dispersions, saturated_fraction when
+    the file has it) of the runs that ended ok at the trigger, read a chunk at a time.
+    KeyError names a column the file does not have."""
+    with open(path, newline="") as fh:
+        head = next(csv.reader(fh), [])
+    for name in ERRORS + DISPERSED:
+        if name not in head:
+            raise KeyError(name)
+    names = ERRORS + DISPERSED + (("saturated_fraction",) if "saturated_fraction" in head
+                                  else ())
+    parts: dict[str, list] = {n: [] for n in names}
+    for chunk in read_chunks(path, ("status", "termination") + names):
+        mask = reached_trigger(chunk)
+        for n in names:
+            parts[n].append(numbers(chunk[n])[0][mask])
+    return {n: np.concatenate(v) if v else np.empty(0) for n, v in parts.items()}
+
+
+def explain_file(path: str | Path) -> dict:
+    """explain of the runs.csv at path, read by columns."""
+    col = read_columns(path)
+    terms = _terms(col)
+    return {err: regress(col[err], terms) for err in ERRORS}
 
 
 def read_rows(path: str | Path) -> list[dict]:
@@ -94,8 +131,7 @@ def main(argv=None) -> int:
         print("usage: python -m entry_cosim.studies.campaign.analysis RUNS.csv", file=sys.stderr)
         return 2
     try:
-        rows = read_rows(argv[0])
-        print(json.dumps(explain(rows), indent=2))
+        print(json.dumps(explain_file(argv[0]), indent=2))
     except (OSError, KeyError, ValueError) as exc:
         print(f"entry_cosim.studies.campaign.analysis: error: {argv[0]}: {exc}", file=sys.stderr)
         return 2
@@ -106,4 +142,4 @@ if __name__ == "__main__":
     raise SystemExit(main())
 
 
-__all__ = ["campaign_terms", "explain", "regress"]
+__all__ = ["campaign_terms", "explain", "explain_file", "read_columns", "regress"]
