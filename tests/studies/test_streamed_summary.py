@@ -222,12 +222,12 @@ def _synthetic_runs_csv(path: Path, rows: list[dict], columns: list[str], n: int
 @pytest.mark.fmu
 def test_the_statistics_memory_does_not_grow_with_the_rows(campaign, tmp_path):
     """Peak Python memory (tracemalloc: numpy's arrays included) of the summary and the
-    figures' passes over 5 000 and over 30 000 rows: within 1 MB (the rows kept in memory,
-    as before, would be ~75 MB more)."""
+    figures' passes over 10 000 and over 40 000 rows: within 1 MB (the rows kept in memory,
+    as before, would be ~90 MB more; measured: 4.7 MB at 10^4 and at 6·10^4 rows)."""
     res, rows, cfg = campaign
     columns = list(rows[0])
     peaks = {}
-    for n in (5_000, 30_000):
+    for n in (10_000, 40_000):
         path = tmp_path / f"runs_{n}.csv"
         _synthetic_runs_csv(path, rows, columns, n)
         tracemalloc.start()
@@ -237,7 +237,7 @@ def test_the_statistics_memory_does_not_grow_with_the_rows(campaign, tmp_path):
         peaks[n] = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         assert summary["runs"] == n
-    assert peaks[30_000] < peaks[5_000] + 1_000_000, peaks
+    assert peaks[40_000] < peaks[10_000] + 1_000_000, peaks
 
 
 def test_read_chunks_gives_every_row_once_and_blank_for_a_missing_column(tmp_path):

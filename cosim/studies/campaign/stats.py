@@ -233,6 +233,7 @@ def scan(path: str | Path, consumers: Sequence, chunk_rows: int = CHUNK_ROWS) ->
     for chunk in read_chunks(path, names, chunk_rows):
         for c in consumers:
             c.add(chunk)
+        del chunk  # not alive while the next one is read: one chunk in memory at a time
 
 
 def summarize_file(path: str | Path, config: CampaignConfig, also: Sequence = (),
