@@ -78,6 +78,39 @@ def render_scale(out: dict) -> str:
            f"**scaling {out['scaling_1_to_2']:.2f}×** |\n" if "scaling_runs" in out else ""))
 
 
+def render_scale_memory(out: dict) -> str:
+    """Peak memory against the campaign's runs (bench_scale.py's memory points), beside an
+    earlier measurement of the same points when the results carry one (memory_before)."""
+    def mb(x):
+        return f"{x:.0f} MB"
+
+    def workers(m):
+        return ", ".join(f"{w:.0f}" for w in m["worker_peak_rss_mb"]) + " MB"
+
+    before = {m["runs"]: m for m in out.get("memory_before", {}).get("memory", [])}
+    if before:
+        code = out["memory_before"]["code"]
+        table = (f"| runs (2 workers, floor on, no figures) | client, before ({code}) | "
+                 "**client, now** | each worker, before | each worker, now |\n"
+                 "|---|---|---|---|---|\n")
+    else:
+        table = ("| runs (2 workers, floor on, no figures) | client | each worker |\n"
+                 "|---|---|---|\n")
+    for m in out["memory"]:
+        b = before.get(m["runs"])
+        if before:
+            table += (f"| {m['runs']} | {mb(b['client_peak_rss_mb']) if b else '–'} | "
+                      f"**{mb(m['client_peak_rss_mb'])}** | {workers(b) if b else '–'} | "
+                      f"{workers(m)} |\n")
+        else:
+            table += f"| {m['runs']} | {mb(m['client_peak_rss_mb'])} | {workers(m)} |\n"
+    if "client_peak_with_figures_rss_mb" in out:
+        table += (f"\nWith the figures then drawn from the {out['runs']}-run campaign's runs.csv "
+                  f"({out['figures_s']:.1f} s), the client's peak: "
+                  f"{mb(out['client_peak_with_figures_rss_mb'])}.\n")
+    return table
+
+
 def render_interop(out: dict) -> str:
     def row(key):
         return f"{out[key]['wall_s']:.3f} s"
@@ -276,6 +309,7 @@ BLOCKS = {
     "bench:campaign": ("results_campaign.json", render_campaign),
     "bench:native": ("results_native.json", render_native),
     "bench:scale": ("results_scale.json", render_scale),
+    "bench:scale-memory": ("results_scale.json", render_scale_memory),
     "bench:interop": ("results_interop.json", render_interop),
 }
 
