@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -73,10 +74,11 @@ def resume_plan(rows: list[dict], runs: int, retry_failed: bool = False
 @dataclass
 class ResumePlan:
     """What a resume does: keeps `kept` rows of runs.csv (rewriting it first with only the
-    lines at keep_positions when it holds anything else; None: as it is), flies `todo`."""
+    lines at keep_positions when it holds anything else; None: as it is), flies `todo` (in
+    increasing order; a fresh campaign's is a range, nothing per run in memory)."""
 
     kept: int
-    todo: list[int]
+    todo: Sequence[int]
     warnings: list[str] = field(default_factory=list)
     keep_positions: np.ndarray | None = None
 

@@ -318,11 +318,6 @@ def _parse(raw: bytes, columns: list[str], n: int, key: str) -> dict | None:
     return dict(zip(columns, fields))
 
 
-def rewrite(path: Path, columns: list[str], lines: list[bytes]) -> None:
-    """runs.csv as its header and these lines, atomically."""
-    atomic_write_text(path, header(columns) + b"".join(lines).decode("utf-8"))
-
-
 def rewrite_keeping(path: Path, columns: list[str], key: str, positions) -> None:
     """runs.csv as its header and the lines at these positions (iter_rows', increasing),
     atomically, streamed: the file is read again line by line, never held whole."""
