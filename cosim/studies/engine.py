@@ -33,6 +33,9 @@ from tqdm import tqdm
 
 SCHEDULER_TIMEOUT_S = 5.0
 STALL_GRACE_S = 30.0  # at most, past run_timeout: a worker's restart, a batch's last runs
+# tasks submitted ahead of the ones running: at least this many, and this many a worker
+# thread (a worker finishing one finds the next at the scheduler)
+MIN_TASKS_AHEAD, TASKS_AHEAD_PER_THREAD = 16, 4
 
 
 def on_worker(exp: ex.EntryExperiment) -> ex.EntryExperiment:
@@ -217,9 +220,21 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
             else:
                 record(failed(runs[0], twice))
 
-        ids = list(ids)
-        for k in range(0, len(ids), batch):
-            submit(ids[k:k + batch])
+        # the batches submitted as tasks end, a few per worker thread ahead: every task
+        # submitted at once kept its future, key and runs on the client (~45 bytes a run)
+        # and its graph on the scheduler for the whole campaign
+        ids = ids if isinstance(ids, (range, list, tuple)) else list(ids)
+        batches = (ids[k:k + batch] for k in range(0, len(ids), batch))
+        ahead = max(MIN_TASKS_AHEAD, TASKS_AHEAD_PER_THREAD * sum(client.nthreads().values()))
+
+        def top_up():
+            while len(pending) < ahead:
+                runs = next(batches, None)
+                if runs is None:
+                    return
+                submit(runs)
+
+        top_up()
         bound = run_timeout or DEFAULT_RUN_TIMEOUT_S
         stall = bound + min(STALL_GRACE_S, max(5.0, bound))
         last = time.monotonic()
@@ -277,6 +292,7 @@ def run_tasks(fn, args_of, ids, record, failed, plant_fmu: Path, controller_fmu:
                 else:
                     fly_again(runs, "its worker died twice while flying it alone (the "
                                     "cluster's workers say no more)")
+            top_up()
     finally:
         watch.close()
         if own_client is not None:

@@ -43,6 +43,41 @@ def test_workers_free_each_result_once_it_is_recorded(tmp_path):
     assert held == [[]] * 12, held
 
 
+def _tasks_known(dask_scheduler) -> int:
+    return sum(1 for k in dask_scheduler.tasks if str(k).startswith("engine-ahead-"))
+
+
+def test_tasks_are_submitted_a_few_ahead_not_all_at_once(tmp_path):
+    """A campaign of many tasks keeps only a few per worker thread submitted ahead (the
+    client held every task's future, key and runs, and the scheduler its graph, for the
+    whole campaign: ~140 bytes a run at 10^5 runs); every run is still flown exactly once,
+    in batches as asked, each batch's rows together."""
+    from entry_cosim.studies import engine
+
+    plant, controller = tmp_path / "p.fmu", tmp_path / "c.fmu"
+    plant.write_bytes(b"plant")
+    controller.write_bytes(b"controller")
+    cluster, client = local_cluster(1)
+    rows, known = [], []
+
+    def record(row):
+        rows.append(row)
+        known.append(client.run_on_scheduler(_tasks_known))
+
+    runs = 3 * engine.MIN_TASKS_AHEAD * 2 + 1  # batches of 2: 97 tasks, the last of one run
+    try:
+        run_tasks(list, lambda batch: (batch,), range(runs), record, lambda i, exc: None,
+                  plant, controller, key="engine-ahead", batch=2, client=client)
+    finally:
+        client.close()
+        cluster.close()
+    assert sorted(rows) == list(range(runs)) and len(rows) == runs
+    at = {r: k for k, r in enumerate(rows)}
+    assert all(at[r + 1] == at[r] + 1 for r in range(0, runs - 1, 2))  # each batch together
+    # never more tasks at the scheduler than submitted ahead (all at once: 97 at the start)
+    assert max(known) <= engine.MIN_TASKS_AHEAD, max(known)
+
+
 CHILD = r"""
 import atexit, sys, types
 from pathlib import Path
