@@ -48,13 +48,14 @@ from pathlib import Path
 import numpy as np
 from results_files import UPDATE_DOCS_HELP, results_path, write_results
 from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
-from entry_cosim.controller.bank_model import LEAD, QUADRATURE, SIMPSON_PANEL
+from entry_cosim.controller.bank_model import LEAD
 from entry_cosim.controller.guidance import GuidanceGains as Gains
 from entry_cosim.controller.guidance import GuidanceModel
 from entry_cosim.controller.lateral import LateralSettings, observer_mismatch_gain
 from entry_cosim.controller.modes import K_MAX, K_MIN, RangeUpdateSettings
 from entry_cosim.controller.observer import discretize, observer_matrices
 from entry_cosim.controller.reference import ReferenceProfile
+from entry_cosim.controller import timing  # noqa: E402
 from entry_cosim.controller.timing import (actuator_period_limit, forcing_from_trace,
                                            reduced_loop_rms)
 from entry_cosim.entry.summary import TARGET_ALTITUDE, TARGET_DOWNRANGE
@@ -79,51 +80,13 @@ PERIODS = (0.1, 0.3, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0)
 EPSILONS = (0.3, 0.481, 1.0, 2.0)
 
 
-def wrap(x):
-    return np.mod(x + math.pi, TWO_PI) - math.pi
-
-
-def profile_e(e, w0, wm, am):
-    """controller/bank_model.slew for arrays (wm, am > 0): lateral_study.actuator_vec for a
-    displacement e not wrapped (the way round is its sign)."""
-    w0 = np.clip(w0, -wm, wm)
-    margin = e - w0 * np.abs(w0) / (2 * am)
-    on = np.abs(margin) <= 1e-12
-    s = np.where(margin > 0, 1.0, -1.0)
-    big_e, big_w0 = s * e, s * w0
-    wp = np.minimum(wm, np.sqrt(np.maximum(0.0, (2 * am * big_e + big_w0 ** 2) / 2)))
-    t1 = np.maximum(0.0, (wp - big_w0) / am)
-    t2 = np.where(wp > 0, np.maximum(0.0, (big_e - (2 * wp ** 2 - big_w0 ** 2) / (2 * am))
-                                     / np.where(wp > 0, wp, 1.0)), 0.0)
-    s = np.where(on, np.where(w0 >= 0, 1.0, -1.0), s)
-    wp = np.where(on, np.abs(w0), wp)
-    t1 = np.where(on, 0.0, t1)
-    t2 = np.where(on, 0.0, t2)
-    return t1, t2, wp / am, s, wp, w0, e
+wrap = timing.wrap_angle
+# controller/bank_model's slew, its mean cos and its lift cost, for arrays
+profile_e, lift_cost, mean_cos = timing.slew_profile, timing.slew_lift_cost, timing.slew_mean_cos
 
 
 def duration(prof):
     return prof[0] + prof[1] + prof[2]
-
-
-def lift_cost(prof, sig0, u, am):
-    """BankModel.lift_cost for arrays."""
-    d = duration(prof)
-    c = 0.0
-    for i in range(QUADRATURE):
-        c = c + (np.cos(actuator_state(prof, sig0, d * (i + 0.5) / QUADRATURE, am)[0]) - u) ** 2
-    return c * d / QUADRATURE
-
-
-def mean_cos(prof, sig0, interval, am):
-    """BankModel.mean_cos for arrays."""
-    m = max(1, math.ceil(interval / SIMPSON_PANEL))
-    h = interval / (2 * m)
-    acc = 0.0
-    for j in range(2 * m + 1):
-        w = 1 if j in (0, 2 * m) else (4 if j % 2 else 2)
-        acc = acc + w * np.cos(actuator_state(prof, sig0, j * h, am)[0])
-    return acc * h / 3 / interval
 
 
 def swing_ok(aw, sm, wm, reversed_target):

@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 from entry_cosim.studies.campaign.config import PAPER_MC_GAINS
 from entry_cosim.studies.campaign.dispersions import TABLE_2
+from entry_cosim.controller import timing
 from entry_cosim.controller.guidance import GuidanceModel
 from entry_cosim.controller.lateral import (
     LateralLogic,
@@ -135,20 +136,7 @@ def actuator_vec(sig0, w0, cmd, wm, am):
     return t1, t2, t3, s, wp, w0, e
 
 
-def actuator_state(prof, sig0, tau, am):
-    """(flown bank, rate) at tau of the profile (unwrapped from sig0)."""
-    t1, t2, t3, s, wp, w0, e = prof
-    a = s * am
-    x1 = np.minimum(tau, t1)
-    sig = sig0 + w0 * x1 + 0.5 * a * x1 * x1
-    w = w0 + a * x1
-    x2 = np.clip(tau - t1, 0.0, t2)
-    sig = sig + s * wp * x2
-    x3 = np.clip(tau - t1 - t2, 0.0, t3)
-    sig = sig + s * wp * x3 - 0.5 * a * x3 * x3
-    w = np.where(tau > t1, s * wp - a * x3, w)
-    done = tau >= t1 + t2 + t3
-    return np.where(done, sig0 + e, sig), np.where(done, 0.0, w)
+actuator_state = timing.slew_state  # (flown bank, rate) at tau of the profile
 
 
 def check_actuator_vec() -> float:

@@ -33,6 +33,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .bank_model import LEAD, QUADRATURE, SIMPSON_PANEL
 from .guidance import GuidanceGains, GuidanceModel
 from .lateral import LateralSettings
 from .modes import K_MAX, K_MIN, RangeUpdateSettings
@@ -332,16 +333,13 @@ def drag_dynamics_arrays(drag, lift, v, gamma, r, m: GuidanceModel):
               + 2.0 * g * s * v_dot / (v * v))
     return drag * a_ * a_ + drag * a_dot0, -(v / hs + 2.0 * g / v) * lift * drag * c / v
 _TWO_PI = 2.0 * math.pi
-_LEAD = 150.0 * math.pi / 180.0  # controller/bank_model.LEAD
-_QUADRATURE = 8  # controller/bank_model.QUADRATURE
-_PANEL = 0.5  # controller/bank_model.SIMPSON_PANEL
 
 
-def _wrap(x):
+def wrap_angle(x):
     return np.mod(x + math.pi, _TWO_PI) - math.pi
 
 
-def _profile(e, w0, wm, am):
+def slew_profile(e, w0, wm, am):
     """controller/bank_model.slew for arrays (wm, am > 0): the time-optimal motion by e [rad]
     (not wrapped) from rate w0 to rest, as (t1, t2, t3, s, wp, w0, e)."""
     w0 = np.clip(w0, -wm, wm)
@@ -360,8 +358,8 @@ def _profile(e, w0, wm, am):
     return t1, t2, wp / am, s, wp, w0, e
 
 
-def _state(prof, sig0, tau, am):
-    """(bank [rad], rate [rad/s]) at tau of a _profile from sig0 (not wrapped)."""
+def slew_state(prof, sig0, tau, am):
+    """(bank [rad], rate [rad/s]) at tau of a slew_profile from sig0 (not wrapped)."""
     t1, t2, t3, s, wp, w0, e = prof
     a = s * am
     x1 = np.minimum(tau, t1)
@@ -376,24 +374,24 @@ def _state(prof, sig0, tau, am):
     return np.where(done, sig0 + e, sig), np.where(done, 0.0, w)
 
 
-def _mean_cos(prof, sig0, interval, am):
-    """Mean cos of the bank over [0, interval] of a _profile (BankModel.mean_cos)."""
-    m = max(1, math.ceil(interval / _PANEL))
+def slew_mean_cos(prof, sig0, interval, am):
+    """Mean cos of the bank over [0, interval] of a slew_profile (BankModel.mean_cos)."""
+    m = max(1, math.ceil(interval / SIMPSON_PANEL))
     h = interval / (2 * m)
     acc = 0.0
     for j in range(2 * m + 1):
         wt = 1 if j in (0, 2 * m) else (4 if j % 2 else 2)
-        acc = acc + wt * np.cos(_state(prof, sig0, j * h, am)[0])
+        acc = acc + wt * np.cos(slew_state(prof, sig0, j * h, am)[0])
     return acc * h / 3 / interval
 
 
-def _lift_cost(prof, sig0, u, am):
+def slew_lift_cost(prof, sig0, u, am):
     """BankModel.lift_cost for arrays."""
     d = prof[0] + prof[1] + prof[2]
     c = 0.0
-    for i in range(_QUADRATURE):
-        c = c + (np.cos(_state(prof, sig0, d * (i + 0.5) / _QUADRATURE, am)[0]) - u) ** 2
-    return c * d / _QUADRATURE
+    for i in range(QUADRATURE):
+        c = c + (np.cos(slew_state(prof, sig0, d * (i + 0.5) / QUADRATURE, am)[0]) - u) ** 2
+    return c * d / QUADRATURE
 
 
 def _rest_to_rest(delta: float, rate_limit: float, acceleration_limit: float) -> float:
@@ -407,10 +405,10 @@ def _rest_to_rest(delta: float, rate_limit: float, acceleration_limit: float) ->
 def _swing_time(sm, wm, target, rate_limit, acceleration_limit):
     """The model's slew time from (sm, wm) to target, the faster way round
     (benchmarks/actuator_study.swing_ok)."""
-    e1 = _wrap(target - sm)
+    e1 = wrap_angle(target - sm)
     e2 = e1 - np.where(e1 >= 0, _TWO_PI, -_TWO_PI)
-    p1 = _profile(e1, wm, rate_limit, acceleration_limit)
-    p2 = _profile(e2, wm, rate_limit, acceleration_limit)
+    p1 = slew_profile(e1, wm, rate_limit, acceleration_limit)
+    p2 = slew_profile(e2, wm, rate_limit, acceleration_limit)
     return np.minimum(p1[0] + p1[1] + p1[2], p2[0] + p2[1] + p2[2])
 
 
@@ -524,12 +522,12 @@ def reduced_loop_rms(forcing: LoopForcing, gains: GuidanceGains, period: float,
             sq += np.where(act, x1 * x1, 0.0)
             count += act
             if aware and k > 0:
-                prof_p = _profile(_wrap(cmd - sm), wm, rate_limit, acceleration_limit)
-                c_p = _mean_cos(prof_p, sm, horizon, acceleration_limit)
+                prof_p = slew_profile(wrap_angle(cmd - sm), wm, rate_limit, acceleration_limit)
+                c_p = slew_mean_cos(prof_p, sm, horizon, acceleration_limit)
                 acc_p = f + g0 * c_p - ddd
                 toward = (np.where(np.abs(cmd) < math.pi / 2, 1.0, -1.0)
                           * np.where(cmd >= 0, 1.0, -1.0) * deg)
-                c_d = _mean_cos(_profile(_wrap(cmd + toward - sm), wm, rate_limit,
+                c_d = slew_mean_cos(slew_profile(wrap_angle(cmd + toward - sm), wm, rate_limit,
                                          acceleration_limit), sm, horizon, acceleration_limit)
                 w_c = np.clip((c_d - c_p) / (np.cos(cmd + toward) - np.cos(cmd)), 0.0, 1.0)
                 nu0 = -f + ddd + ka * (x1 + xh2 * horizon) + kb * xh2
@@ -566,23 +564,23 @@ def reduced_loop_rms(forcing: LoopForcing, gains: GuidanceGains, period: float,
             if aware:
                 if k == 0:  # the model and the plant's actuator at rest on the first command
                     sm, flown = target.copy(), target.copy()
-                e1 = _wrap(target - sm)
+                e1 = wrap_angle(target - sm)
                 rev = (sign != sign_prev) & act
                 if rev.any():
                     e2 = e1 - np.where(e1 >= 0, _TWO_PI, -_TWO_PI)
-                    c1 = _lift_cost(_profile(e1, wm, rate_limit, acceleration_limit), sm, u,
+                    c1 = slew_lift_cost(slew_profile(e1, wm, rate_limit, acceleration_limit), sm, u,
                                     acceleration_limit)
-                    c2 = _lift_cost(_profile(e2, wm, rate_limit, acceleration_limit), sm, u,
+                    c2 = slew_lift_cost(slew_profile(e2, wm, rate_limit, acceleration_limit), sm, u,
                                     acceleration_limit)
                     rdir = np.where(rev, np.where(c2 < c1, np.sign(e2), np.sign(e1)), rdir)
                 rdir = np.where(sm * sign > 0, 0.0, rdir)
                 e = np.where((rdir != 0) & (np.sign(e1) != rdir), e1 + rdir * _TWO_PI, e1)
-                e_sent = np.clip(e, -_LEAD, _LEAD)
-                cmd = _wrap(sm + e_sent)
+                e_sent = np.clip(e, -LEAD, LEAD)
+                cmd = wrap_angle(sm + e_sent)
                 dist = g0 * u - nu
-                s_next, wm = _state(_profile(e_sent, wm, rate_limit, acceleration_limit), sm,
+                s_next, wm = slew_state(slew_profile(e_sent, wm, rate_limit, acceleration_limit), sm,
                                     period, acceleration_limit)
-                sm = _wrap(s_next)
+                sm = wrap_angle(s_next)
             else:
                 cmd = target
                 if smooth and observer_feed:
@@ -601,12 +599,12 @@ def reduced_loop_rms(forcing: LoopForcing, gains: GuidanceGains, period: float,
             xh1, xh2 = (phi[0, 0] * xh1 + phi[0, 1] * xh2 + gam[0] * x1 + gam_d[0] * dist,
                         phi[1, 0] * xh1 + phi[1, 1] * xh2 + gam[1] * x1 + gam_d[1] * dist)
         if smooth:
-            prof = _profile(_wrap(cmd - flown), flown_rate, rate_limit, acceleration_limit)
-            s_half = _state(prof, flown, 0.5 * h, acceleration_limit)[0]
-            s_end, w_end = _state(prof, flown, h, acceleration_limit)
+            prof = slew_profile(wrap_angle(cmd - flown), flown_rate, rate_limit, acceleration_limit)
+            s_half = slew_state(prof, flown, 0.5 * h, acceleration_limit)[0]
+            s_end, w_end = slew_state(prof, flown, h, acceleration_limit)
             cbar = (np.cos(flown) + 4 * np.cos(s_half) + np.cos(s_end)) / 6
             sbar = (np.sin(flown) + 4 * np.sin(s_half) + np.sin(s_end)) / 6
-            flown, flown_rate = _wrap(s_end), w_end
+            flown, flown_rate = wrap_angle(s_end), w_end
         else:
             cbar, sbar = np.cos(cmd), np.sin(cmd)
             flown = cmd

@@ -104,17 +104,17 @@ def test_the_servo_is_the_plants_actuator():
     sig0, cmd = rng.uniform(-math.pi, math.pi, n), rng.uniform(-math.pi, math.pi, n)
     w0 = rng.uniform(-20 * DEG, 20 * DEG, n)
     tau = rng.uniform(0.0, 12.0, n)
-    prof = timing._profile(timing._wrap(cmd - sig0), w0, 20 * DEG, 5 * DEG)
-    got, rate = timing._state(prof, sig0, tau, 5 * DEG)
+    prof = timing.slew_profile(timing.wrap_angle(cmd - sig0), w0, 20 * DEG, 5 * DEG)
+    got, rate = timing.slew_state(prof, sig0, tau, 5 * DEG)
     for i in range(n):
         want = BankProfile(sig0[i], w0[i], cmd[i], 20 * DEG, 5 * DEG).state(tau[i])
-        assert timing._wrap(got[i] - want[0]) == pytest.approx(0.0, abs=1e-9)
+        assert timing.wrap_angle(got[i] - want[0]) == pytest.approx(0.0, abs=1e-9)
         assert rate[i] == pytest.approx(want[1], abs=1e-9)
     j = np.arange(5)
     t = np.linspace(0.0, 4.0, 4001)
     fine = np.array([[math.cos(BankProfile(sig0[i], w0[i], cmd[i], 20 * DEG, 5 * DEG)
                                .state(x)[0]) for x in t] for i in j])
-    mean = timing._mean_cos(tuple(q[j] for q in prof), sig0[j], 4.0, 5 * DEG)
+    mean = timing.slew_mean_cos(tuple(q[j] for q in prof), sig0[j], 4.0, 5 * DEG)
     np.testing.assert_allclose(mean, np.trapezoid(fine, t, axis=1) / 4.0, atol=2e-4)
 
 
